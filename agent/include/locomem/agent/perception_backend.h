@@ -1,0 +1,57 @@
+// The perception contract every backend (local, openai, cascade) implements.
+#pragma once
+
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "locomem/agent/event.h"
+#include "locomem/status.h"
+#include "locomem/types.h"
+
+namespace locomem::agent {
+
+using Deadline = std::chrono::steady_clock::time_point;
+
+/// What a backend may use besides the event itself.
+struct PerceptionContext {
+  StmContext stm;                  ///< empty in NoMem
+  std::optional<Deadline> deadline;
+  std::string ns;                  ///< LTM namespace of the deployment/request
+};
+
+/// Token accounting of one call (LLM backends; zero for local).
+struct Usage {
+  std::int64_t prompt_tokens = 0;
+  std::int64_t completion_tokens = 0;
+  [[nodiscard]] std::int64_t total() const { return prompt_tokens + completion_tokens; }
+};
+
+struct PerceptionOutput {
+  Perception perception;
+  Usage usage;
+};
+
+class PerceptionBackend {
+ public:
+  virtual ~PerceptionBackend() = default;
+  /// "local", "openai", ...
+  [[nodiscard]] virtual std::string_view name() const = 0;
+
+  /// Step 1 of method.md. Returns a validated record (see ValidatePerception).
+  virtual Result<PerceptionOutput> Perceive(const Event& event, const PerceptionContext& ctx) = 0;
+
+  /// Refinement: STM as it was before this event, the retrieved LTM events,
+  /// and the initial perception.
+  virtual Result<PerceptionOutput> Refine(const Event& event, const PerceptionContext& ctx,
+                                          const std::vector<LtmHit>& ltm, const Perception& initial) = 0;
+};
+
+/// INVALID_ARGUMENT (naming the field) when a score is outside [0,1] or NaN,
+/// or mode probabilities are malformed. Every backend's output passes here.
+Status ValidatePerception(const Perception& p);
+
+}  // namespace locomem::agent

@@ -1,0 +1,100 @@
+// The per-event pipeline of method.md: perception, STM update, clarity,
+// refinement with LTM, LTM store, and the safety guard.
+#pragma once
+
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "locomem/agent/embedder.h"
+#include "locomem/agent/event.h"
+#include "locomem/agent/perception_backend.h"
+#include "locomem/agent/safety_guard.h"
+#include "locomem/memory/memory_backend.h"
+#include "locomem/status.h"
+
+namespace locomem::agent {
+
+enum class Condition { kNoMem, kStmOnly, kStmLtm };
+std::string_view ConditionName(Condition c);  // "nomem", "stm", "stm+ltm"
+std::optional<Condition> ConditionFromName(std::string_view name);
+
+/// Defaults equal method.md's table.
+struct PipelineConfig {
+  Condition condition = Condition::kStmLtm;
+  bool guard_enabled = true;
+  std::string ns = "default";
+  // clarity = w_v*(1-vagueness) + w_d*(1-discrepancy) + w_c*confidence
+  double clarity_w_vagueness = 0.3;
+  double clarity_w_discrepancy = 0.5;
+  double clarity_w_confidence = 0.2;
+  // threshold = min(max, base + step * cycles_so_far)
+  double threshold_base = 0.35;
+  double threshold_step = 0.01;
+  double threshold_max = 0.75;
+  int ltm_top_k = 5;
+};
+
+/// Per-request overrides (from the API).
+struct RequestOptions {
+  std::optional<Condition> condition;
+  std::optional<bool> guard_enabled;
+  std::optional<std::string> ns;
+  std::optional<Deadline> deadline;
+};
+
+struct StageTiming {
+  std::string stage;
+  double ms = 0.0;
+};
+
+struct PredictionResult {
+  std::string event_id;
+  std::string session_id;
+  double timestamp = 0.0;
+  Condition condition = Condition::kStmLtm;
+  Perception initial;     ///< perception before refinement
+  Perception final;       ///< after refinement and guard
+  double clarity = 0.0;
+  double threshold = 0.0;
+  bool refined = false;
+  std::vector<LtmHit> retrieved;
+  GuardVerdict guard;
+  std::string backend;          ///< backend that produced `final`
+  std::string fallback_reason;  ///< set when a fallback backend answered
+  bool degraded = false;        ///< memory unreachable: answered as NoMem
+  std::int64_t llm_tokens = 0;
+  std::vector<StageTiming> timings;
+};
+
+/// clarity of method.md.
+double Clarity(const Scores& s, const PipelineConfig& cfg);
+/// Dynamic threshold for a session that has completed `cycles_so_far` events.
+double ClarityThreshold(std::int64_t cycles_so_far, const PipelineConfig& cfg);
+
+/// Runs the pipeline. Thread-safe: events of different sessions run
+/// concurrently; events of one session must be submitted in order (the
+/// prediction service serialises per session).
+class Pipeline {
+ public:
+  Pipeline(PipelineConfig cfg, std::shared_ptr<PerceptionBackend> backend,
+           std::shared_ptr<TextEmbedder> text_embedder, std::shared_ptr<ImageEmbedder> image_embedder,
+           std::shared_ptr<memory::MemoryBackend> memory);
+  ~Pipeline();
+  Pipeline(const Pipeline&) = delete;
+  Pipeline& operator=(const Pipeline&) = delete;
+
+  Result<PredictionResult> Predict(Event event, const RequestOptions& opts = {});
+  /// Forgets the per-session cycle counter (the STM is cleared via memory).
+  void EndSession(const std::string& session_id);
+
+  [[nodiscard]] const PipelineConfig& config() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace locomem::agent

@@ -1,0 +1,1 @@
+# Benchmarks: see docs/PERFORMANCE.md (added with the benchmark work).

@@ -1,0 +1,16 @@
+// Registration of the `locomem` subcommands. Each lives in cmd_<name>.cc and
+// adds itself to the CLI11 app; the callback stores the exit code in `exit_code`.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace locomem::cli {
+
+/// `locomem predict`: one event in-process.
+void AddPredictCommand(CLI::App& app, int& exit_code);
+/// `locomem eval`: replay a recording and measure.
+void AddEvalCommand(CLI::App& app, int& exit_code);
+/// `locomem memory ...`: LTM/STM administration and calibration import.
+void AddMemoryCommand(CLI::App& app, int& exit_code);
+
+}  // namespace locomem::cli

@@ -1,0 +1,118 @@
+// The one error model of locomem's core libraries.
+//
+// Every fallible function in common/, memory_store/ and agent/ returns a
+// Status or a Result<T>; exceptions never cross a library boundary. The codes
+// are gRPC's canonical codes so that services map them 1:1 (see
+// services/common/status_mapping.h for the gRPC code and HTTP status).
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <utility>
+#include <variant>
+
+namespace locomem {
+
+enum class StatusCode : int {
+  kOk = 0,
+  kCancelled = 1,
+  kUnknown = 2,
+  kInvalidArgument = 3,
+  kDeadlineExceeded = 4,
+  kNotFound = 5,
+  kAlreadyExists = 6,
+  kPermissionDenied = 7,
+  kResourceExhausted = 8,
+  kFailedPrecondition = 9,
+  kAborted = 10,
+  kOutOfRange = 11,
+  kUnimplemented = 12,
+  kInternal = 13,
+  kUnavailable = 14,
+  kDataLoss = 15,
+  kUnauthenticated = 16,
+};
+
+/// Canonical upper-case name, e.g. "INVALID_ARGUMENT".
+std::string_view StatusCodeName(StatusCode code);
+
+/// A code and a human-readable message that says what is wrong.
+class Status {
+ public:
+  Status() = default;
+  Status(StatusCode code, std::string message) : code_(code), message_(std::move(message)) {}
+
+  static Status Ok() { return {}; }
+
+  [[nodiscard]] bool ok() const { return code_ == StatusCode::kOk; }
+  [[nodiscard]] StatusCode code() const { return code_; }
+  [[nodiscard]] const std::string& message() const { return message_; }
+  /// "INVALID_ARGUMENT: command is empty".
+  [[nodiscard]] std::string ToString() const;
+
+  /// Returns a copy whose message is prefixed with `context + ": "`.
+  [[nodiscard]] Status WithContext(std::string_view context) const;
+
+ private:
+  StatusCode code_ = StatusCode::kOk;
+  std::string message_;
+};
+
+inline Status InvalidArgument(std::string msg) { return {StatusCode::kInvalidArgument, std::move(msg)}; }
+inline Status NotFound(std::string msg) { return {StatusCode::kNotFound, std::move(msg)}; }
+inline Status FailedPrecondition(std::string msg) { return {StatusCode::kFailedPrecondition, std::move(msg)}; }
+inline Status Unavailable(std::string msg) { return {StatusCode::kUnavailable, std::move(msg)}; }
+inline Status Internal(std::string msg) { return {StatusCode::kInternal, std::move(msg)}; }
+inline Status DeadlineExceeded(std::string msg) { return {StatusCode::kDeadlineExceeded, std::move(msg)}; }
+inline Status ResourceExhausted(std::string msg) { return {StatusCode::kResourceExhausted, std::move(msg)}; }
+inline Status DataLoss(std::string msg) { return {StatusCode::kDataLoss, std::move(msg)}; }
+inline Status PermissionDenied(std::string msg) { return {StatusCode::kPermissionDenied, std::move(msg)}; }
+inline Status Unauthenticated(std::string msg) { return {StatusCode::kUnauthenticated, std::move(msg)}; }
+inline Status Cancelled(std::string msg) { return {StatusCode::kCancelled, std::move(msg)}; }
+inline Status Aborted(std::string msg) { return {StatusCode::kAborted, std::move(msg)}; }
+
+/// A value or the Status that explains why there is none.
+template <typename T>
+class Result {
+ public:
+  Result(T value) : data_(std::move(value)) {}  // NOLINT(google-explicit-constructor)
+  Result(Status status) : data_(std::move(status)) {  // NOLINT(google-explicit-constructor)
+    if (std::get<Status>(data_).ok()) data_ = Status(StatusCode::kInternal, "Result built from an OK status");
+  }
+
+  [[nodiscard]] bool ok() const { return std::holds_alternative<T>(data_); }
+  /// The error; Status::Ok() when a value is held.
+  [[nodiscard]] Status status() const { return ok() ? Status::Ok() : std::get<Status>(data_); }
+
+  T& value() & { return std::get<T>(data_); }
+  const T& value() const& { return std::get<T>(data_); }
+  T&& value() && { return std::get<T>(std::move(data_)); }
+  T* operator->() { return &value(); }
+  const T* operator->() const { return &value(); }
+  T& operator*() & { return value(); }
+  const T& operator*() const& { return value(); }
+
+ private:
+  std::variant<T, Status> data_;
+};
+
+}  // namespace locomem
+
+#define LOCOMEM_CONCAT_INNER(a, b) a##b
+#define LOCOMEM_CONCAT(a, b) LOCOMEM_CONCAT_INNER(a, b)
+
+/// Returns the Status from the enclosing function when `expr` is not OK.
+#define LOCOMEM_RETURN_IF_ERROR(expr)                 \
+  do {                                                \
+    ::locomem::Status locomem_status_ = (expr);       \
+    if (!locomem_status_.ok()) return locomem_status_; \
+  } while (false)
+
+#define LOCOMEM_ASSIGN_OR_RETURN_IMPL(tmp, lhs, expr) \
+  auto tmp = (expr);                                  \
+  if (!tmp.ok()) return tmp.status();                 \
+  lhs = std::move(tmp).value()
+
+/// `LOCOMEM_ASSIGN_OR_RETURN(auto x, F());` assigns the value or returns the error.
+#define LOCOMEM_ASSIGN_OR_RETURN(lhs, expr) \
+  LOCOMEM_ASSIGN_OR_RETURN_IMPL(LOCOMEM_CONCAT(locomem_result_, __LINE__), lhs, expr)

@@ -1,0 +1,106 @@
+// Domain records shared by memory_store/, agent/ and the services.
+//
+// Times are capture times in seconds (double). For a live session this is
+// Unix time; for a replayed recording it is the offset into the recording.
+// Memory never reads the server's clock, so a replay behaves like the live
+// session (method.md, STM).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "locomem/modes.h"
+
+namespace locomem {
+
+/// The four perception scores, each in [0, 1].
+struct Scores {
+  double confidence = 0.0;
+  double vagueness = 0.0;
+  double discrepancy = 0.0;
+  double importance = 0.7;
+};
+
+/// The full perception record of method.md, as produced by any backend.
+struct Perception {
+  Mode mode = Mode::kLevelGround;
+  std::string chain_of_thought;
+  Scores scores;
+  std::string environment;
+  std::string primary_object;
+  std::vector<std::string> secondary_objects;
+  std::string spatial_relationship;
+  std::string short_summary;
+  /// Optional full distribution over the 12 modes (index ModeIndex(m)).
+  /// Backends that only name one mode leave it empty.
+  std::vector<double> mode_probabilities;
+};
+
+/// One event as remembered in a worker session's short-term memory.
+struct StmEntry {
+  std::string event_id;
+  double timestamp = 0.0;
+  Mode mode = Mode::kLevelGround;
+  std::string command;
+  std::string environment;
+  std::string primary_object;
+  std::string short_summary;
+  Scores scores;
+};
+
+/// A session's STM as of a time: entries inside the retention window, newest
+/// first, and one rendered context line per entry (same order):
+/// "At {timestamp}: {mode} in a {environment} environment, interacting with a {primary_object}".
+struct StmContext {
+  std::vector<StmEntry> entries;
+  std::vector<std::string> lines;
+};
+
+enum class LtmCategory : int { kRoutine = 1, kSafetyCritical = 2 };
+
+/// One event in long-term memory.
+struct LtmEvent {
+  std::string id;             ///< Assigned by the store when empty on add.
+  std::string ns;             ///< Namespace (a site or one worker); queries never cross it.
+  std::vector<float> text_embedding;
+  std::vector<float> image_embedding;
+  Mode mode = Mode::kLevelGround;
+  Scores scores;
+  std::string command;
+  std::string summary;
+  double timestamp = 0.0;       ///< Capture time of the event.
+  double importance = 0.7;      ///< Current importance (decayed lazily, see method.md).
+  double last_reinforced = 0.0; ///< Time the importance was last set; decay runs from here.
+  std::int64_t access_count = 0;
+  LtmCategory category = LtmCategory::kRoutine;
+  std::optional<Mode> confirmed_mode;  ///< Label from a supervisor or a calibration walk.
+  std::string session_id;              ///< Session the event came from (informational).
+
+  /// The mode that memory should trust: the confirmed one when labelled.
+  [[nodiscard]] Mode effective_mode() const { return confirmed_mode.value_or(mode); }
+};
+
+/// A retrieval request (method.md, LTM retrieval).
+struct LtmQuery {
+  std::string ns;
+  std::vector<float> text_embedding;
+  std::vector<float> image_embedding;
+  double discrepancy = 0.0;  ///< Current event's discrepancy d.
+  int top_k = 5;
+  bool reinforce = true;     ///< Count this retrieval (access_count, importance boost).
+};
+
+/// One retrieved event with the parts of its score.
+struct LtmHit {
+  LtmEvent event;
+  double text_similarity = 0.0;
+  double image_similarity = 0.0;
+  double similarity = 0.0;  ///< (1-d)*text + d*image
+  double penalty = 0.0;
+  double composite = 0.0;   ///< 0.65*sim + 0.2*importance + 0.15*confidence - penalty
+};
+
+}  // namespace locomem

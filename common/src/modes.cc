@@ -1,0 +1,64 @@
+#include "locomem/modes.h"
+
+#include <string>
+
+namespace locomem {
+namespace {
+
+struct ModeInfo {
+  std::string_view name;
+  std::string_view abbreviation;
+};
+
+constexpr std::array<ModeInfo, kModeCount> kInfo = {{
+    {"Construction Ladder Down Climbing", "CDwn"},
+    {"Construction Ladder Up Climbing", "CUp"},
+    {"Vertical Ladder Down Climbing", "VDwn"},
+    {"Vertical Ladder Up Climbing", "VUp"},
+    {"Level-Ground Navigation", "LGN"},
+    {"Low Space Navigation", "LSN"},
+    {"Sitting Down", "SD"},
+    {"Standing Up", "SU"},
+    {"Stair Ascension", "SAsc"},
+    {"Stair Descension", "SDsc"},
+    {"Stepping over Box", "SoB"},
+    {"Stepping over Pipe", "SoP"},
+}};
+
+std::string_view Trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+  return s;
+}
+
+}  // namespace
+
+std::string_view ModeName(Mode m) {
+  const int i = ModeIndex(m);
+  return (i >= 0 && i < kModeCount) ? kInfo[static_cast<std::size_t>(i)].name : std::string_view("Unknown");
+}
+
+std::string_view ModeAbbreviation(Mode m) {
+  const int i = ModeIndex(m);
+  return (i >= 0 && i < kModeCount) ? kInfo[static_cast<std::size_t>(i)].abbreviation : std::string_view("?");
+}
+
+std::optional<Mode> ModeFromName(std::string_view name) {
+  name = Trim(name);
+  for (int i = 0; i < kModeCount; ++i) {
+    if (kInfo[static_cast<std::size_t>(i)].name == name) return ModeAt(i);
+  }
+  return std::nullopt;
+}
+
+bool IsSafetyCritical(Mode m) {
+  return m == Mode::kConstructionLadderDown || m == Mode::kVerticalLadderDown ||
+         m == Mode::kStairDescension || m == Mode::kLowSpace;
+}
+
+bool IsLadder(Mode m) {
+  return m == Mode::kConstructionLadderDown || m == Mode::kConstructionLadderUp ||
+         m == Mode::kVerticalLadderDown || m == Mode::kVerticalLadderUp;
+}
+
+}  // namespace locomem

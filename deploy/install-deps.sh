@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Installs every build, test and runtime dependency of locomem from Debian 12
+# packages (apt only). Used by the README Quickstart, .ci/run and the Dockerfile.
+#   deploy/install-deps.sh            build + test dependencies (default)
+#   deploy/install-deps.sh --runtime  only the shared libraries the binaries need
+set -euo pipefail
+
+mode=${1:-build}
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+
+runtime_pkgs=(
+  libgrpc++1.51 libprotobuf32 libopencv-core406 libopencv-imgproc406
+  libopencv-imgcodecs406 libopencv-video406 libcurl4 libspdlog1.10
+  libsqlite3-0 libyaml-cpp0.7 libcpp-httplib0.11 libprometheus-cpp-core1.0
+  libprometheus-cpp-pull1.0 ca-certificates openssl
+)
+build_pkgs=(
+  build-essential cmake ninja-build pkg-config git
+  libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler grpc-proto
+  libopencv-dev libeigen3-dev libcurl4-openssl-dev nlohmann-json3-dev
+  libspdlog-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
+  libsqlite3-dev libhnswlib-dev libcpp-httplib-dev libyaml-cpp-dev
+  libcli11-dev prometheus-cpp-dev libssl-dev zlib1g-dev
+  python3 python3-grpcio python3-grpc-tools python3-numpy python3-sklearn python3-yaml
+  openssl curl sqlite3 file
+)
+
+case "$mode" in
+  --runtime) pkgs=("${runtime_pkgs[@]}") ;;
+  build|--build) pkgs=("${build_pkgs[@]}") ;;
+  *) echo "usage: $0 [--runtime|--build]" >&2; exit 2 ;;
+esac
+
+missing=()
+for p in "${pkgs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#pkgs[@]} packages already installed"
+  exit 0
+fi
+echo "install-deps: installing ${#missing[@]} packages: ${missing[*]}"
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

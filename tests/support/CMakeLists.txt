@@ -1,0 +1,10 @@
+# Helpers shared by tests: free loopback ports, launching the real binaries,
+# the fake OpenAI-compatible server, synthetic frames.
+file(GLOB LOCOMEM_TEST_SUPPORT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+add_library(locomem_test_support STATIC ${LOCOMEM_TEST_SUPPORT_SOURCES})
+target_include_directories(locomem_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(locomem_test_support PUBLIC locomem_common GTest::gtest
+  PkgConfig::HTTPLIB nlohmann_json::nlohmann_json ${OpenCV_LIBS} Threads::Threads)
+target_compile_definitions(locomem_test_support PUBLIC
+  LOCOMEM_BINARY_DIR="${CMAKE_BINARY_DIR}" LOCOMEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  LOCOMEM_DEV_DATASET="${LOCOMEM_DEV_DATASET}")
