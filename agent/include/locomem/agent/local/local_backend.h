@@ -1,0 +1,74 @@
+// The local (offline) perception backend: the embedded default.
+//
+// It implements PerceptionBackend without any model weights or network:
+//   - command understanding from a lexicon of how workers talk (verbs,
+//     directions, objects, tense, negation, "again"/"back"), giving a
+//     distribution over the 12 modes and a vagueness score;
+//   - visual evidence from the nine frames with OpenCV (camera motion by
+//     optical flow, pitch/brightness of the upper and lower field, repeated
+//     horizontal edges such as rungs or steps, clutter in the lower field);
+//   - fusion with short-term memory (the recent modes, e.g. after climbing up
+//     a ladder the next ladder event is its descent) and, in Refine, with the
+//     retrieved long-term memory events (weighted by the composite score,
+//     confirmed/labelled events counting more).
+// The output is a full, validated Perception: calibrated mode probabilities,
+// the four scores, the objects/environment fields, and a chain of thought in
+// the sections the LLM prompt uses (frame analysis, command interpretation,
+// discrepancy, transition safety) that names the evidence actually used.
+//
+// Namespace: everything lives in locomem::agent::local.
+//
+// Determinism: the same event, context and LTM hits give the same output.
+// Thread safety: the backend is stateless after construction; Perceive and
+// Refine may be called concurrently from many threads.
+#pragma once
+
+#include <memory>
+
+#include "locomem/agent/perception_backend.h"
+
+namespace locomem::agent::local {
+
+/// Tuning of the local backend. Every field has a documented default; a
+/// default-constructed config is the one the product ships with.
+struct LocalBackendConfig {
+  // --- Evidence weights (log-linear fusion: each source contributes
+  // weight * log(p_source(mode)); the sum is normalised by a softmax). ---
+  /// Weight of the command's distribution.
+  double command_weight = 1.0;
+  /// Weight of the visual (frames) distribution.
+  double visual_weight = 1.0;
+  /// Weight of the transition prior from the most recent STM modes.
+  double stm_weight = 1.0;
+  /// Weight of the LTM vote in Refine (retrieved events' modes).
+  double ltm_weight = 1.0;
+
+  // --- Long-term memory vote (Refine). ---
+  /// Vote multiplier of an event with a confirmed (labelled) mode.
+  double ltm_labelled_vote = 1.0;
+  /// Vote multiplier of an unconfirmed event (the system's own past answer).
+  double ltm_unlabelled_vote = 0.4;
+  /// Hits whose similarity is below this floor do not vote.
+  double ltm_min_similarity = 0.0;
+
+  // --- Calibration. ---
+  /// Softmax temperature applied to the fused log-scores (>1 flattens).
+  double temperature = 1.0;
+  /// Floor mixed into every source distribution so no source can veto a
+  /// mode completely (epsilon of a uniform mixture).
+  double source_floor = 0.02;
+
+  // --- Visual analysis. ---
+  /// Frames are analysed at this side length (pixels, square, grayscale);
+  /// smaller is faster. Optical flow runs on these downscaled frames.
+  int analysis_side = 96;
+  /// When false the frames are ignored (command + memory only).
+  bool use_visual = true;
+};
+
+/// Creates the local backend. Never fails: an invalid config value is
+/// clamped to its nearest valid value (weights >= 0, temperature > 0,
+/// analysis_side in [32, 512]). The returned backend reports name() "local".
+std::shared_ptr<PerceptionBackend> MakeLocalBackend(const LocalBackendConfig& cfg = {});
+
+}  // namespace locomem::agent::local
