@@ -1,1 +1,20 @@
-# memory_store
+# memory_store: STM per worker session, vector indexes, the durable LTM store
+# (SQLite system of record) and EmbeddedMemory, the in-process MemoryBackend.
+add_library(locomem_memory_store STATIC
+  src/stm.cc
+  src/stm_format.cc
+  src/vector_index.cc
+  src/exact_index.cc
+  src/hnsw_index.cc
+  src/ltm_scoring.cc
+  src/sqlite_db.cc
+  src/ltm_schema.cc
+  src/ltm_store.cc
+  src/ltm_store_query.cc
+  src/embedded_memory.cc)
+target_include_directories(locomem_memory_store PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                                PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_include_directories(locomem_memory_store SYSTEM PRIVATE ${HNSWLIB_INCLUDE_DIR})
+target_link_libraries(locomem_memory_store PUBLIC locomem_common Threads::Threads
+                                           PRIVATE SQLite::SQLite3 Eigen3::Eigen)
+locomem_target_defaults(locomem_memory_store)

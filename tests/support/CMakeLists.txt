@@ -3,7 +3,7 @@
 file(GLOB LOCOMEM_TEST_SUPPORT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_library(locomem_test_support STATIC ${LOCOMEM_TEST_SUPPORT_SOURCES})
 target_include_directories(locomem_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(locomem_test_support PUBLIC locomem_common GTest::gtest
+target_link_libraries(locomem_test_support PUBLIC locomem_common locomem_proto GTest::gtest
   PkgConfig::HTTPLIB nlohmann_json::nlohmann_json ${OpenCV_LIBS} Threads::Threads)
 target_compile_definitions(locomem_test_support PUBLIC
   LOCOMEM_BINARY_DIR="${CMAKE_BINARY_DIR}" LOCOMEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"

@@ -91,6 +91,9 @@ struct LtmQuery {
   double discrepancy = 0.0;  ///< Current event's discrepancy d.
   int top_k = 5;
   bool reinforce = true;     ///< Count this retrieval (access_count, importance boost).
+  /// Capture time the query happens at (decay of importance, reinforcement time).
+  /// 0 = the newest event time in the namespace.
+  double as_of = 0.0;
 };
 
 /// One retrieved event with the parts of its score.

@@ -1,0 +1,145 @@
+// The durable long-term memory (method.md, LTM).
+//
+// SQLite (WAL journal) is the system of record: every event with its two
+// embeddings (float32 BLOBs), scores, importance state, access count,
+// category, label and namespace. The vector indexes (one text and one image
+// index per namespace, ExactIndex or HnswIndex by LtmConfig::index) and the
+// per-event metadata live in memory and are rebuilt from SQLite at Open().
+//
+// Durability: Add/AddBatch return only after their transaction committed.
+// With SyncMode::kFull the WAL is fsync'ed at commit (survives kill -9 and
+// power loss); with kNormal the commit is written to the WAL file but fsync'ed
+// only at checkpoints, which still survives kill -9 of the process.
+//
+// Importance: the store keeps, per event, `base_importance` (importance at
+// `last_reinforced`) and computes the current importance as a pure function
+// DecayedImportance(base, last_reinforced, t). Maintenance persists the
+// current value (for stats) and prunes, but never moves `base` or
+// `last_reinforced`, so running it twice at the same instant changes nothing.
+// Only a boosted retrieval (reinforcement) rebases: base = boosted current,
+// last_reinforced = query time.
+//
+// Fields of an added event that the store owns and ignores on input:
+// importance (initially scores.importance), last_reinforced (initially the
+// event's timestamp), access_count (0) and category (derived from the mode,
+// or from the confirmed mode once labelled). An empty namespace means
+// "default". An empty id is replaced by a generated one.
+//
+// Thread safety: all methods may be called concurrently. Searches share a
+// reader lock; writes take it exclusively; the SQLite connection has its own
+// mutex.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <random>
+#include <shared_mutex>
+#include <string>
+#include <unordered_map>
+#include <unordered_set>
+#include <vector>
+
+#include "locomem/memory/ltm_config.h"
+#include "locomem/memory/memory_backend.h"
+#include "locomem/memory/vector_index.h"
+#include "locomem/status.h"
+#include "locomem/types.h"
+
+namespace locomem::memory {
+
+namespace sqlite {
+class Database;
+}
+
+/// Namespace used when an event or query names none.
+inline constexpr const char* kDefaultNamespace = "default";
+
+class LtmStore {
+ public:
+  /// Opens or creates the store at `path` (":memory:" for a throwaway store).
+  /// FAILED_PRECONDITION for an unknown schema version or a foreign database,
+  /// INVALID_ARGUMENT for an invalid config, DATA_LOSS for a corrupt file.
+  static Result<std::unique_ptr<LtmStore>> Open(const std::string& path, LtmConfig config = {});
+  ~LtmStore();
+  LtmStore(const LtmStore&) = delete;
+  LtmStore& operator=(const LtmStore&) = delete;
+
+  /// Validates and stores one event; returns its id once committed.
+  /// INVALID_ARGUMENT for bad scores/embeddings/mode, or an embedding whose
+  /// dimension differs from the namespace's; ALREADY_EXISTS for a duplicate id.
+  Result<std::string> Add(const LtmEvent& event);
+  /// All events in one transaction: either all are stored or none.
+  Result<std::vector<std::string>> AddBatch(const std::vector<LtmEvent>& events);
+
+  /// method.md retrieval: 3k candidates from each collection, union (missing
+  /// similarity = 0), blended similarity, composite ranking, top k. Hits carry
+  /// the event without embeddings; `event.importance` is the current
+  /// (decayed, then reinforced) importance. With query.reinforce the returned
+  /// events are counted as accessed (and boosted past the 15th access), which
+  /// is persisted before returning. An unknown namespace yields no hits.
+  Result<std::vector<LtmHit>> Query(const LtmQuery& query);
+
+  /// Decay + prune as of `as_of` (nullopt: each namespace's newest event time)
+  /// for one namespace or all (empty `ns`). `decayed` counts events whose
+  /// persisted importance changed.
+  Result<MaintenanceReport> Maintain(std::optional<double> as_of, const std::string& ns);
+
+  /// Per-namespace statistics (one namespace or all, sorted by name).
+  /// NOT_FOUND for a named namespace that does not exist.
+  Result<std::vector<NamespaceStats>> Stats(const std::string& ns) const;
+
+  /// NOT_FOUND when no event has this id.
+  Status Delete(const std::string& id);
+  /// Sets the confirmed mode (and the category it implies); returns the event.
+  Result<LtmEvent> Label(const std::string& id, Mode confirmed_mode);
+  /// The full event including embeddings (read from SQLite).
+  Result<LtmEvent> Get(const std::string& id) const;
+
+  /// Newest event time in a namespace (nullopt when it has no events).
+  std::optional<double> NewestTimestamp(const std::string& ns) const;
+  /// Names of all namespaces, sorted.
+  std::vector<std::string> Namespaces() const;
+  IndexKind index_kind() const { return config_.index; }
+  const LtmConfig& config() const { return config_; }
+
+  /// Closes the database (checkpointing the WAL). Further calls fail with UNAVAILABLE.
+  Status Close();
+
+ private:
+  struct Row {
+    LtmEvent event;  // without embeddings
+    double base_importance = 0.0;
+  };
+  struct Namespace {
+    int text_dim = 0;
+    int image_dim = 0;
+    std::unique_ptr<VectorIndex> text;
+    std::unique_ptr<VectorIndex> image;
+    std::unordered_set<std::int64_t> rows;
+    std::optional<double> newest;
+  };
+  struct Prepared;  // a validated event ready to insert
+
+  LtmStore(std::string path, LtmConfig config, std::unique_ptr<sqlite::Database> db);
+  Status LoadAll();
+  Status ValidateEvent(const LtmEvent& e, std::size_t index) const;
+  Namespace& EnsureNamespace(const std::string& ns, int text_dim, int image_dim);
+  void RemoveRowLocked(std::int64_t row);
+  std::string NewIdLocked();
+  Status CheckOpenLocked() const;
+
+  std::string path_;
+  LtmConfig config_;
+  mutable std::shared_mutex state_mu_;  // rows_, ids_, namespaces_, indexes
+  mutable std::mutex db_mu_;            // the SQLite connection; taken after state_mu_
+  std::unique_ptr<sqlite::Database> db_;
+  std::unordered_map<std::int64_t, Row> rows_;
+  std::unordered_map<std::string, std::int64_t> ids_;
+  std::map<std::string, Namespace> namespaces_;
+  std::mt19937_64 id_rng_;
+};
+
+}  // namespace locomem::memory

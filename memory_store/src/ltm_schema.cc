@@ -1,0 +1,75 @@
+#include "ltm_schema.h"
+
+namespace locomem::memory {
+namespace {
+
+constexpr const char* kCreateSchema = R"sql(
+CREATE TABLE schema_version (version INTEGER NOT NULL);
+CREATE TABLE namespaces (
+  name TEXT PRIMARY KEY,
+  text_dim INTEGER NOT NULL,
+  image_dim INTEGER NOT NULL
+);
+CREATE TABLE events (
+  row INTEGER PRIMARY KEY AUTOINCREMENT,  -- never reused: doubles as the vector-index label
+  id TEXT NOT NULL UNIQUE,
+  namespace TEXT NOT NULL REFERENCES namespaces(name),
+  session_id TEXT NOT NULL,
+  mode INTEGER NOT NULL,
+  confirmed_mode INTEGER,                 -- NULL when not labelled
+  category INTEGER NOT NULL,              -- 1 routine, 2 safety_critical
+  confidence REAL NOT NULL,
+  vagueness REAL NOT NULL,
+  discrepancy REAL NOT NULL,
+  importance_score REAL NOT NULL,         -- the perception's importance score
+  command TEXT NOT NULL,
+  summary TEXT NOT NULL,
+  timestamp REAL NOT NULL,
+  base_importance REAL NOT NULL,          -- importance at last_reinforced; decay runs from here
+  last_reinforced REAL NOT NULL,
+  importance REAL NOT NULL,               -- current importance as of the last maintenance
+  access_count INTEGER NOT NULL,
+  text_embedding BLOB NOT NULL,
+  image_embedding BLOB NOT NULL
+);
+CREATE INDEX events_by_namespace ON events(namespace);
+)sql";
+
+Result<bool> TableExists(sqlite::Database& db, const char* name) {
+  LOCOMEM_ASSIGN_OR_RETURN(auto stmt,
+                           db.Prepare("SELECT 1 FROM sqlite_master WHERE type='table' AND name=?"));
+  LOCOMEM_RETURN_IF_ERROR(stmt.Bind(1, std::string_view(name)));
+  return stmt.Step();
+}
+
+}  // namespace
+
+Status EnsureLtmSchema(sqlite::Database& db, const std::string& path) {
+  LOCOMEM_ASSIGN_OR_RETURN(bool has_version, TableExists(db, "schema_version"));
+  if (!has_version) {
+    LOCOMEM_ASSIGN_OR_RETURN(auto count_stmt, db.Prepare("SELECT count(*) FROM sqlite_master"));
+    LOCOMEM_ASSIGN_OR_RETURN(bool row, count_stmt.Step());
+    if (row && count_stmt.ColumnInt(0) > 0) {
+      return FailedPrecondition(
+          "'" + path + "' is a SQLite database without a schema_version table: not a locomem LTM store");
+    }
+    sqlite::Transaction txn(db);
+    LOCOMEM_RETURN_IF_ERROR(txn.Begin());
+    LOCOMEM_RETURN_IF_ERROR(db.Exec(kCreateSchema));
+    LOCOMEM_RETURN_IF_ERROR(
+        db.Exec("INSERT INTO schema_version(version) VALUES (" + std::to_string(kLtmSchemaVersion) + ")"));
+    return txn.Commit();
+  }
+  LOCOMEM_ASSIGN_OR_RETURN(auto stmt, db.Prepare("SELECT version FROM schema_version"));
+  LOCOMEM_ASSIGN_OR_RETURN(bool row, stmt.Step());
+  if (!row) return FailedPrecondition("'" + path + "' has an empty schema_version table");
+  const auto version = stmt.ColumnInt(0);
+  if (version != kLtmSchemaVersion) {
+    return FailedPrecondition("LTM database '" + path + "' has schema version " + std::to_string(version) +
+                              "; this build of locomem reads version " + std::to_string(kLtmSchemaVersion) +
+                              " only");
+  }
+  return Status::Ok();
+}
+
+}  // namespace locomem::memory

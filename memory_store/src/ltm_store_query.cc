@@ -1,0 +1,208 @@
+// LtmStore retrieval (method.md: candidates, union, composite ranking,
+// reinforcement) and maintenance (decay + prune).
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+#include "locomem/memory/ltm_store.h"
+#include "sqlite_db.h"
+
+namespace locomem::memory {
+namespace {
+
+struct Candidate {
+  std::int64_t row = 0;
+  double text = 0.0;   // 0 when not among the text candidates (method.md)
+  double image = 0.0;  // 0 when not among the image candidates
+};
+
+}  // namespace
+
+Result<std::vector<LtmHit>> LtmStore::Query(const LtmQuery& query) {
+  if (!std::isfinite(query.discrepancy) || query.discrepancy < 0.0 || query.discrepancy > 1.0) {
+    return InvalidArgument("discrepancy must be in [0, 1], got " + std::to_string(query.discrepancy));
+  }
+  if (query.top_k < 0 || query.top_k > config_.max_top_k) {
+    return InvalidArgument("top_k must be in [0, " + std::to_string(config_.max_top_k) + "], got " +
+                           std::to_string(query.top_k));
+  }
+  if (!std::isfinite(query.as_of)) return InvalidArgument("as_of is not a finite number");
+  const int k = query.top_k == 0 ? config_.default_top_k : query.top_k;
+  const std::string ns_name = query.ns.empty() ? std::string(kDefaultNamespace) : query.ns;
+  const auto candidates_per_collection =
+      static_cast<std::size_t>(config_.candidate_multiplier) * static_cast<std::size_t>(k);
+
+  std::vector<LtmHit> hits;
+  double as_of = query.as_of;
+  {
+    std::shared_lock lock(state_mu_);
+    LOCOMEM_RETURN_IF_ERROR(CheckOpenLocked());
+    auto nit = namespaces_.find(ns_name);
+    if (nit == namespaces_.end()) {
+      // Still validate the vectors so that a malformed query is never "OK".
+      if (auto r = NormalizeL2(query.text_embedding, "text_embedding"); !r.ok()) return r.status();
+      if (auto r = NormalizeL2(query.image_embedding, "image_embedding"); !r.ok()) return r.status();
+      return hits;
+    }
+    const Namespace& ns = nit->second;
+    if (static_cast<int>(query.text_embedding.size()) != ns.text_dim ||
+        static_cast<int>(query.image_embedding.size()) != ns.image_dim) {
+      return InvalidArgument("namespace '" + ns_name + "' holds " + std::to_string(ns.text_dim) +
+                             "-d text and " + std::to_string(ns.image_dim) +
+                             "-d image embeddings, the query has " +
+                             std::to_string(query.text_embedding.size()) + "-d and " +
+                             std::to_string(query.image_embedding.size()) + "-d");
+    }
+    LOCOMEM_ASSIGN_OR_RETURN(auto text_hits,
+                             ns.text->Search(query.text_embedding, candidates_per_collection));
+    LOCOMEM_ASSIGN_OR_RETURN(auto image_hits,
+                             ns.image->Search(query.image_embedding, candidates_per_collection));
+    if (as_of == 0.0) as_of = ns.newest.value_or(0.0);
+
+    std::unordered_map<std::int64_t, Candidate> union_;
+    for (const auto& h : text_hits) union_[h.label] = {h.label, h.similarity, 0.0};
+    for (const auto& h : image_hits) {
+      auto& c = union_[h.label];
+      c.row = h.label;
+      c.image = h.similarity;
+    }
+    hits.reserve(union_.size());
+    for (const auto& [row, c] : union_) {
+      const Row& r = rows_.at(row);
+      LtmHit hit;
+      hit.text_similarity = c.text;
+      hit.image_similarity = c.image;
+      hit.similarity = BlendSimilarity(c.text, c.image, query.discrepancy);
+      const double importance =
+          DecayedImportance(config_, r.event.category, r.base_importance, r.event.last_reinforced, as_of);
+      hit.penalty = Penalty(config_, r.event.scores, r.event.category);
+      hit.composite = Composite(config_, hit.similarity, importance, r.event.scores.confidence, hit.penalty);
+      hit.event = r.event;
+      hit.event.importance = importance;
+      hits.push_back(std::move(hit));
+    }
+    // Rank by composite; ties broken by id so results are deterministic.
+    std::vector<std::size_t> order(hits.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      if (hits[a].composite != hits[b].composite) return hits[a].composite > hits[b].composite;
+      return hits[a].event.id < hits[b].event.id;
+    });
+    std::vector<LtmHit> ranked;
+    const std::size_t top = std::min(order.size(), static_cast<std::size_t>(k));
+    for (std::size_t i = 0; i < top; ++i) ranked.push_back(std::move(hits[order[i]]));
+    hits = std::move(ranked);
+  }
+  if (!query.reinforce || hits.empty()) return hits;
+
+  // Reinforcement: count the access of every returned event; past the
+  // threshold, boost the (decayed) importance and rebase decay at as_of.
+  std::unique_lock lock(state_mu_);
+  LOCOMEM_RETURN_IF_ERROR(CheckOpenLocked());
+  struct Update {
+    std::int64_t row;
+    std::int64_t access_count;
+    double base;
+    double last_reinforced;
+    double importance;
+  };
+  std::vector<Update> updates;
+  for (auto& hit : hits) {
+    auto idit = ids_.find(hit.event.id);
+    if (idit == ids_.end()) continue;  // deleted between the search and now
+    const Row& r = rows_.at(idit->second);
+    Update u{idit->second, r.event.access_count + 1, r.base_importance, r.event.last_reinforced,
+             r.event.importance};
+    if (ShouldReinforce(config_, u.access_count)) {
+      const double current =
+          DecayedImportance(config_, r.event.category, r.base_importance, r.event.last_reinforced, as_of);
+      u.base = ReinforcedImportance(config_, r.event.category, current);
+      u.last_reinforced = std::max(r.event.last_reinforced, as_of);
+      u.importance = u.base;
+    }
+    updates.push_back(u);
+  }
+  {
+    std::lock_guard db_lock(db_mu_);
+    sqlite::Transaction txn(*db_);
+    LOCOMEM_RETURN_IF_ERROR(txn.Begin());
+    LOCOMEM_ASSIGN_OR_RETURN(auto upd,
+                             db_->Prepare("UPDATE events SET access_count = ?, base_importance = ?, "
+                                          "last_reinforced = ?, importance = ? WHERE row = ?"));
+    for (const auto& u : updates) {
+      LOCOMEM_RETURN_IF_ERROR(upd.Bind(1, u.access_count));
+      LOCOMEM_RETURN_IF_ERROR(upd.Bind(2, u.base));
+      LOCOMEM_RETURN_IF_ERROR(upd.Bind(3, u.last_reinforced));
+      LOCOMEM_RETURN_IF_ERROR(upd.Bind(4, u.importance));
+      LOCOMEM_RETURN_IF_ERROR(upd.Bind(5, u.row));
+      LOCOMEM_RETURN_IF_ERROR(upd.Run());
+    }
+    LOCOMEM_RETURN_IF_ERROR(txn.Commit());
+  }
+  for (const auto& u : updates) {
+    Row& r = rows_.at(u.row);
+    const bool boosted = u.last_reinforced != r.event.last_reinforced || u.base != r.base_importance;
+    r.event.access_count = u.access_count;
+    r.base_importance = u.base;
+    r.event.last_reinforced = u.last_reinforced;
+    r.event.importance = u.importance;
+    for (auto& hit : hits) {
+      if (hit.event.id != r.event.id) continue;
+      hit.event.access_count = u.access_count;
+      hit.event.last_reinforced = u.last_reinforced;
+      if (boosted) hit.event.importance = u.base;
+    }
+  }
+  return hits;
+}
+
+Result<MaintenanceReport> LtmStore::Maintain(std::optional<double> as_of, const std::string& ns) {
+  if (as_of && !std::isfinite(*as_of)) return InvalidArgument("as_of is not a finite number");
+  std::unique_lock lock(state_mu_);
+  LOCOMEM_RETURN_IF_ERROR(CheckOpenLocked());
+  if (!ns.empty() && namespaces_.count(ns) == 0) return NotFound("no LTM namespace '" + ns + "'");
+
+  MaintenanceReport report;
+  std::vector<std::pair<std::int64_t, double>> decayed;  // row, new importance
+  std::vector<std::int64_t> pruned;
+  for (const auto& [name, space] : namespaces_) {
+    if (!ns.empty() && name != ns) continue;
+    if (!space.newest) continue;
+    const double t = as_of.value_or(*space.newest);
+    for (std::int64_t row : space.rows) {
+      const Row& r = rows_.at(row);
+      const double current =
+          DecayedImportance(config_, r.event.category, r.base_importance, r.event.last_reinforced, t);
+      if (ShouldPrune(config_, r.event.category, current)) {
+        pruned.push_back(row);
+      } else if (current != r.event.importance) {
+        decayed.emplace_back(row, current);
+      }
+    }
+  }
+  if (decayed.empty() && pruned.empty()) return report;
+  {
+    std::lock_guard db_lock(db_mu_);
+    sqlite::Transaction txn(*db_);
+    LOCOMEM_RETURN_IF_ERROR(txn.Begin());
+    LOCOMEM_ASSIGN_OR_RETURN(auto upd, db_->Prepare("UPDATE events SET importance = ? WHERE row = ?"));
+    for (const auto& [row, importance] : decayed) {
+      LOCOMEM_RETURN_IF_ERROR(upd.Bind(1, importance));
+      LOCOMEM_RETURN_IF_ERROR(upd.Bind(2, row));
+      LOCOMEM_RETURN_IF_ERROR(upd.Run());
+    }
+    LOCOMEM_ASSIGN_OR_RETURN(auto del, db_->Prepare("DELETE FROM events WHERE row = ?"));
+    for (std::int64_t row : pruned) {
+      LOCOMEM_RETURN_IF_ERROR(del.Bind(1, row));
+      LOCOMEM_RETURN_IF_ERROR(del.Run());
+    }
+    LOCOMEM_RETURN_IF_ERROR(txn.Commit());
+  }
+  for (const auto& [row, importance] : decayed) rows_.at(row).event.importance = importance;
+  for (std::int64_t row : pruned) RemoveRowLocked(row);
+  report.decayed = static_cast<std::int64_t>(decayed.size());
+  report.pruned = static_cast<std::int64_t>(pruned.size());
+  return report;
+}
+
+}  // namespace locomem::memory

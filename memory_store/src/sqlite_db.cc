@@ -1,0 +1,202 @@
+#include "sqlite_db.h"
+
+#include <cstring>
+#include <utility>
+
+namespace locomem::memory::sqlite {
+namespace {
+
+Status FromCode(sqlite3* db, int rc, std::string_view what) {
+  const char* msg = db != nullptr ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
+  std::string text = std::string(what) + ": " + (msg != nullptr ? msg : "unknown SQLite error");
+  switch (rc & 0xff) {
+    case SQLITE_BUSY:
+    case SQLITE_LOCKED:
+      return Unavailable(std::move(text));
+    case SQLITE_CORRUPT:
+    case SQLITE_NOTADB:
+      return DataLoss(std::move(text));
+    case SQLITE_FULL:
+      return ResourceExhausted(std::move(text));
+    case SQLITE_CONSTRAINT:
+      return {StatusCode::kAlreadyExists, std::move(text)};
+    case SQLITE_CANTOPEN:
+    case SQLITE_PERM:
+    case SQLITE_READONLY:
+      return FailedPrecondition(std::move(text));
+    default:
+      return Internal(std::move(text));
+  }
+}
+
+}  // namespace
+
+Statement::Statement(Statement&& other) noexcept
+    : db_(std::exchange(other.db_, nullptr)), stmt_(std::exchange(other.stmt_, nullptr)) {}
+
+Statement& Statement::operator=(Statement&& other) noexcept {
+  if (this != &other) {
+    if (stmt_ != nullptr) sqlite3_finalize(stmt_);
+    db_ = std::exchange(other.db_, nullptr);
+    stmt_ = std::exchange(other.stmt_, nullptr);
+  }
+  return *this;
+}
+
+Statement::~Statement() {
+  if (stmt_ != nullptr) sqlite3_finalize(stmt_);
+}
+
+Status Statement::Bind(int index, std::int64_t value) {
+  const int rc = sqlite3_bind_int64(stmt_, index, value);
+  return rc == SQLITE_OK ? Status::Ok() : FromCode(db_, rc, "bind");
+}
+
+Status Statement::Bind(int index, double value) {
+  const int rc = sqlite3_bind_double(stmt_, index, value);
+  return rc == SQLITE_OK ? Status::Ok() : FromCode(db_, rc, "bind");
+}
+
+Status Statement::Bind(int index, std::string_view text) {
+  const int rc =
+      sqlite3_bind_text(stmt_, index, text.data(), static_cast<int>(text.size()), SQLITE_TRANSIENT);
+  return rc == SQLITE_OK ? Status::Ok() : FromCode(db_, rc, "bind");
+}
+
+Status Statement::BindNull(int index) {
+  const int rc = sqlite3_bind_null(stmt_, index);
+  return rc == SQLITE_OK ? Status::Ok() : FromCode(db_, rc, "bind");
+}
+
+Status Statement::BindBlob(int index, std::span<const float> floats) {
+  // Stored as the host's float32 layout; every supported target is little-endian.
+  const int rc =
+      sqlite3_bind_blob(stmt_, index, floats.data(), static_cast<int>(floats.size_bytes()), SQLITE_TRANSIENT);
+  return rc == SQLITE_OK ? Status::Ok() : FromCode(db_, rc, "bind");
+}
+
+Result<bool> Statement::Step() {
+  const int rc = sqlite3_step(stmt_);
+  if (rc == SQLITE_ROW) return true;
+  if (rc == SQLITE_DONE) return false;
+  return FromCode(db_, rc, "step");
+}
+
+Status Statement::Run() {
+  auto r = Step();
+  Reset();
+  if (!r.ok()) return r.status();
+  return Status::Ok();
+}
+
+void Statement::Reset() {
+  sqlite3_reset(stmt_);
+  sqlite3_clear_bindings(stmt_);
+}
+
+std::int64_t Statement::ColumnInt(int col) const {
+  return sqlite3_column_int64(stmt_, col);
+}
+double Statement::ColumnDouble(int col) const {
+  return sqlite3_column_double(stmt_, col);
+}
+
+std::string Statement::ColumnText(int col) const {
+  const auto* p = sqlite3_column_text(stmt_, col);
+  const int n = sqlite3_column_bytes(stmt_, col);
+  return p != nullptr ? std::string(reinterpret_cast<const char*>(p), static_cast<std::size_t>(n))
+                      : std::string();
+}
+
+bool Statement::ColumnIsNull(int col) const {
+  return sqlite3_column_type(stmt_, col) == SQLITE_NULL;
+}
+
+Result<std::vector<float>> Statement::ColumnFloats(int col) const {
+  const void* p = sqlite3_column_blob(stmt_, col);
+  const int n = sqlite3_column_bytes(stmt_, col);
+  if (n % static_cast<int>(sizeof(float)) != 0) {
+    return DataLoss("embedding BLOB of " + std::to_string(n) +
+                    " bytes is not a whole number of float32 values");
+  }
+  std::vector<float> out(static_cast<std::size_t>(n) / sizeof(float));
+  if (n > 0) std::memcpy(out.data(), p, static_cast<std::size_t>(n));
+  return out;
+}
+
+Database::Database(Database&& other) noexcept : db_(std::exchange(other.db_, nullptr)) {}
+
+Database& Database::operator=(Database&& other) noexcept {
+  if (this != &other) {
+    (void)Close();
+    db_ = std::exchange(other.db_, nullptr);
+  }
+  return *this;
+}
+
+Database::~Database() {
+  (void)Close();
+}
+
+Result<Database> Database::Open(const std::string& path) {
+  sqlite3* db = nullptr;
+  const int rc = sqlite3_open_v2(path.c_str(), &db,
+                                 SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, nullptr);
+  if (rc != SQLITE_OK) {
+    Status s = FromCode(db, rc, "cannot open SQLite database '" + path + "'");
+    sqlite3_close(db);
+    return s;
+  }
+  sqlite3_extended_result_codes(db, 1);
+  return Database(db);
+}
+
+Status Database::Exec(const std::string& sql) {
+  char* err = nullptr;
+  const int rc = sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err);
+  if (rc == SQLITE_OK) return Status::Ok();
+  Status s = FromCode(db_, rc, "SQL '" + sql.substr(0, 60) + "'");
+  sqlite3_free(err);
+  return s;
+}
+
+Result<Statement> Database::Prepare(std::string_view sql) {
+  sqlite3_stmt* stmt = nullptr;
+  const int rc = sqlite3_prepare_v2(db_, sql.data(), static_cast<int>(sql.size()), &stmt, nullptr);
+  if (rc != SQLITE_OK) return FromCode(db_, rc, "prepare '" + std::string(sql.substr(0, 60)) + "'");
+  return Statement(db_, stmt);
+}
+
+std::int64_t Database::LastInsertRowId() const {
+  return sqlite3_last_insert_rowid(db_);
+}
+
+std::string Database::ErrorMessage() const {
+  return db_ != nullptr ? sqlite3_errmsg(db_) : "closed";
+}
+
+Status Database::Close() {
+  if (db_ == nullptr) return Status::Ok();
+  const int rc = sqlite3_close(db_);
+  if (rc != SQLITE_OK) return FromCode(db_, rc, "close");
+  db_ = nullptr;
+  return Status::Ok();
+}
+
+Transaction::~Transaction() {
+  if (open_) (void)db_.Exec("ROLLBACK");
+}
+
+Status Transaction::Begin() {
+  LOCOMEM_RETURN_IF_ERROR(db_.Exec("BEGIN IMMEDIATE"));
+  open_ = true;
+  return Status::Ok();
+}
+
+Status Transaction::Commit() {
+  LOCOMEM_RETURN_IF_ERROR(db_.Exec("COMMIT"));
+  open_ = false;
+  return Status::Ok();
+}
+
+}  // namespace locomem::memory::sqlite

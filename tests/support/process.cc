@@ -1,0 +1,131 @@
+#include "support/process.h"
+
+#include <fcntl.h>
+#include <grpcpp/grpcpp.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "grpc/health/v1/health.grpc.pb.h"
+
+extern char** environ;
+
+namespace locomem::testing {
+
+std::string BinaryPath(const std::string& relative) {
+  return std::string(LOCOMEM_BINARY_DIR) + "/" + relative;
+}
+
+std::unique_ptr<ChildProcess> ChildProcess::Start(const Options& options, std::string* error) {
+  // Build argv/envp before fork: only async-signal-safe calls in the child.
+  std::vector<std::string> argv_s{options.path};
+  argv_s.insert(argv_s.end(), options.args.begin(), options.args.end());
+  std::map<std::string, std::string> env;
+  for (char** e = environ; *e != nullptr; ++e) {
+    std::string kv(*e);
+    const auto eq = kv.find('=');
+    if (eq != std::string::npos) env[kv.substr(0, eq)] = kv.substr(eq + 1);
+  }
+  for (const auto& [k, v] : options.env) env[k] = v;
+  std::vector<std::string> env_s;
+  for (const auto& [k, v] : env) env_s.push_back(k + "=" + v);
+  std::vector<char*> argv;
+  for (auto& s : argv_s) argv.push_back(s.data());
+  argv.push_back(nullptr);
+  std::vector<char*> envp;
+  for (auto& s : env_s) envp.push_back(s.data());
+  envp.push_back(nullptr);
+
+  const std::string log = options.log_file.empty() ? "/dev/null" : options.log_file;
+  const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    if (error) *error = "cannot open log file " + log + ": " + std::strerror(errno);
+    return nullptr;
+  }
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fd);
+    if (error) *error = std::string("fork failed: ") + std::strerror(errno);
+    return nullptr;
+  }
+  if (pid == 0) {
+    ::dup2(fd, STDOUT_FILENO);
+    ::dup2(fd, STDERR_FILENO);
+    ::execve(argv[0], argv.data(), envp.data());
+    const char msg[] = "execve failed\n";
+    (void)!::write(STDERR_FILENO, msg, sizeof(msg) - 1);
+    ::_exit(127);
+  }
+  ::close(fd);
+  return std::unique_ptr<ChildProcess>(new ChildProcess(pid, options.log_file));
+}
+
+ChildProcess::~ChildProcess() {
+  if (Running()) Kill();
+}
+
+bool ChildProcess::Running() {
+  if (exit_status_) return false;
+  int status = 0;
+  const pid_t r = ::waitpid(pid_, &status, WNOHANG);
+  if (r == 0) return true;
+  if (r == pid_) {
+    exit_status_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  } else {
+    exit_status_ = -1;
+  }
+  return false;
+}
+
+std::optional<int> ChildProcess::Wait(std::chrono::milliseconds timeout) {
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  while (Running()) {
+    if (std::chrono::steady_clock::now() >= until) return std::nullopt;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return exit_status_;
+}
+
+std::optional<int> ChildProcess::Terminate(std::chrono::milliseconds timeout) {
+  if (Running()) ::kill(pid_, SIGTERM);
+  return Wait(timeout);
+}
+
+void ChildProcess::Kill() {
+  if (!Running()) return;
+  ::kill(pid_, SIGKILL);
+  (void)Wait(std::chrono::seconds(30));
+}
+
+std::string ChildProcess::Log() const {
+  if (log_file_.empty()) return {};
+  std::ifstream in(log_file_);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+bool WaitForGrpcServing(const std::string& address, std::chrono::milliseconds timeout,
+                        const std::string& service) {
+  auto channel = grpc::CreateChannel(address, grpc::InsecureChannelCredentials());
+  auto stub = grpc::health::v1::Health::NewStub(channel);
+  return WaitUntil(
+      [&] {
+        grpc::ClientContext ctx;
+        ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::milliseconds(500));
+        grpc::health::v1::HealthCheckRequest req;
+        req.set_service(service);
+        grpc::health::v1::HealthCheckResponse resp;
+        const grpc::Status s = stub->Check(&ctx, req, &resp);
+        return s.ok() && resp.status() == grpc::health::v1::HealthCheckResponse::SERVING;
+      },
+      timeout);
+}
+
+}  // namespace locomem::testing
