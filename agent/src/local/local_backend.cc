@@ -1,0 +1,86 @@
+// The local perception backend: evidence extraction, fusion and the record.
+#include "locomem/agent/local/local_backend.h"
+
+#include <algorithm>
+#include <chrono>
+
+#include "command_model.h"
+#include "fusion.h"
+#include "memory_evidence.h"
+#include "record.h"
+#include "visual_features.h"
+#include "visual_model.h"
+
+namespace locomem::agent::local {
+namespace {
+
+LocalBackendConfig Sanitise(LocalBackendConfig c) {
+  auto nonneg = [](double& v) {
+    if (!(v >= 0.0)) v = 0.0;
+  };
+  nonneg(c.command_weight);
+  nonneg(c.visual_weight);
+  nonneg(c.stm_weight);
+  nonneg(c.ltm_weight);
+  nonneg(c.ltm_labelled_vote);
+  nonneg(c.ltm_unlabelled_vote);
+  if (!(c.ltm_min_similarity >= 0.0)) c.ltm_min_similarity = 0.0;
+  if (!(c.temperature > 0.0)) c.temperature = 1.0;
+  if (!(c.source_floor > 0.0)) c.source_floor = 1e-3;
+  c.source_floor = std::min(c.source_floor, 0.9);
+  c.analysis_side = std::clamp(c.analysis_side, 32, 512);
+  return c;
+}
+
+class LocalBackend final : public PerceptionBackend {
+ public:
+  explicit LocalBackend(const LocalBackendConfig& cfg) : cfg_(Sanitise(cfg)) {}
+
+  [[nodiscard]] std::string_view name() const override { return "local"; }
+
+  Result<PerceptionOutput> Perceive(const Event& event, const PerceptionContext& ctx) override {
+    return Run(event, ctx, nullptr);
+  }
+
+  Result<PerceptionOutput> Refine(const Event& event, const PerceptionContext& ctx,
+                                  const std::vector<LtmHit>& ltm, const Perception& /*initial*/) override {
+    // The local evidence is recomputed (it is cheap and deterministic) so the
+    // explanation can name every cue; the LTM vote is added on top.
+    return Run(event, ctx, &ltm);
+  }
+
+ private:
+  Result<PerceptionOutput> Run(const Event& event, const PerceptionContext& ctx,
+                               const std::vector<LtmHit>* hits) {
+    if (ctx.deadline && std::chrono::steady_clock::now() > *ctx.deadline) {
+      return DeadlineExceeded("local perception: the request deadline had already passed");
+    }
+    const CommandEvidence cmd = UnderstandCommand(event.command);
+    VisualFeatures feats;
+    if (cfg_.use_visual) feats = AnalyseFrames(event.frames, cfg_.analysis_side);
+    const VisualEvidence vis = InterpretVisual(feats);
+    const StmEvidence stm = StmPrior(ctx.stm);
+    LtmEvidence ltm;
+    if (hits != nullptr) {
+      ltm = LtmVote(*hits,
+                    LtmVoteConfig{cfg_.ltm_labelled_vote, cfg_.ltm_unlabelled_vote, cfg_.ltm_min_similarity});
+    }
+    const FusionResult fused = Fuse(cmd, vis, stm, hits ? &ltm : nullptr, cfg_);
+    EvidenceBundle b{event.command, &cmd, &feats, &vis, &stm, hits ? &ltm : nullptr, &fused};
+    PerceptionOutput out;
+    out.perception = BuildPerception(b);
+    LOCOMEM_RETURN_IF_ERROR(
+        ValidatePerception(out.perception).WithContext("local backend produced an invalid record"));
+    return out;
+  }
+
+  const LocalBackendConfig cfg_;
+};
+
+}  // namespace
+
+std::shared_ptr<PerceptionBackend> MakeLocalBackend(const LocalBackendConfig& cfg) {
+  return std::make_shared<LocalBackend>(cfg);
+}
+
+}  // namespace locomem::agent::local

@@ -1,0 +1,24 @@
+// Internal: turns the evidence and the fusion result into the Perception
+// record (fields, chain of thought, summary).
+#pragma once
+
+#include <string_view>
+
+#include "fusion.h"
+#include "locomem/types.h"
+
+namespace locomem::agent::local {
+
+struct EvidenceBundle {
+  std::string_view command;
+  const CommandEvidence* cmd = nullptr;
+  const VisualFeatures* features = nullptr;
+  const VisualEvidence* vis = nullptr;
+  const StmEvidence* stm = nullptr;
+  const LtmEvidence* ltm = nullptr;  ///< null in Perceive
+  const FusionResult* fused = nullptr;
+};
+
+Perception BuildPerception(const EvidenceBundle& b);
+
+}  // namespace locomem::agent::local

@@ -1,0 +1,256 @@
+#include "visual_features.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
+
+namespace locomem::agent::local {
+namespace {
+
+constexpr int kTinySide = 8;
+constexpr int kTinyFrames = 3;  // first, middle, last
+constexpr int kHueBins = 12;
+constexpr int kSatBins = 3;
+constexpr int kOrientBins = 8;
+constexpr int kOrientCells = 4;  // 2x2
+constexpr int kDescriptorDim =
+    kTinyFrames * kTinySide * kTinySide + kHueBins * kSatBins + kOrientBins * kOrientCells;
+
+struct PairMotion {
+  bool ok = false;
+  double dx = 0.0, dy = 0.0, log_scale = 0.0, angle = 0.0;
+};
+
+PairMotion EstimateMotion(const cv::Mat& a, const cv::Mat& b) {
+  PairMotion m;
+  const int side = a.cols;
+  std::vector<cv::Point2f> pts;
+  cv::goodFeaturesToTrack(a, pts, 80, 0.01, std::max(3.0, side / 16.0));
+  if (pts.size() >= 8) {
+    std::vector<cv::Point2f> next;
+    std::vector<unsigned char> status;
+    std::vector<float> err;
+    cv::calcOpticalFlowPyrLK(a, b, pts, next, status, err, cv::Size(15, 15), 3,
+                             cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 0.03));
+    std::vector<cv::Point2f> p0, p1;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      if (status[i]) {
+        p0.push_back(pts[i]);
+        p1.push_back(next[i]);
+      }
+    }
+    if (p0.size() >= 6) {
+      std::vector<unsigned char> inliers;
+      cv::Mat t = cv::estimateAffinePartial2D(p0, p1, inliers, cv::RANSAC, 2.0, 500, 0.99, 10);
+      int n_in = 0;
+      for (unsigned char v : inliers) n_in += v ? 1 : 0;
+      if (!t.empty() && n_in >= 5) {
+        const double ca = t.at<double>(0, 0), sa = t.at<double>(1, 0);
+        const double c = side / 2.0;
+        // Displacement of the image centre under the fitted similarity.
+        m.dx = (ca * c - sa * c + t.at<double>(0, 2)) - c;
+        m.dy = (sa * c + ca * c + t.at<double>(1, 2)) - c;
+        m.log_scale = std::log(std::max(1e-6, std::hypot(ca, sa)));
+        m.angle = std::atan2(sa, ca);
+        m.ok = true;
+        return m;
+      }
+    }
+  }
+  // Texture-poor frames: global translation by phase correlation.
+  cv::Mat fa, fb;
+  a.convertTo(fa, CV_32F);
+  b.convertTo(fb, CV_32F);
+  double response = 0.0;
+  const cv::Point2d shift = cv::phaseCorrelate(fa, fb, cv::noArray(), &response);
+  if (response > 0.05) {
+    m.dx = shift.x;
+    m.dy = shift.y;
+    m.ok = true;
+  }
+  return m;
+}
+
+/// Strength in [0,1] of a periodic row profile of horizontal edges.
+double RowPeriodicity(const cv::Mat& gy_abs) {
+  const int rows = gy_abs.rows;
+  const int c0 = gy_abs.cols / 5, c1 = gy_abs.cols - gy_abs.cols / 5;
+  std::vector<double> prof(static_cast<std::size_t>(rows), 0.0);
+  for (int r = 0; r < rows; ++r) {
+    const float* row = gy_abs.ptr<float>(r);
+    double s = 0.0;
+    for (int c = c0; c < c1; ++c) s += row[c];
+    prof[static_cast<std::size_t>(r)] = s / (c1 - c0);
+  }
+  double mean = 0.0;
+  for (double v : prof) mean += v;
+  mean /= rows;
+  double var = 0.0;
+  for (double& v : prof) {
+    v -= mean;
+    var += v * v;
+  }
+  if (var <= 1e-9) return 0.0;
+  double best = 0.0;
+  const int min_lag = std::max(3, rows / 24), max_lag = rows / 3;
+  for (int lag = min_lag; lag <= max_lag; ++lag) {
+    double s = 0.0;
+    for (int r = 0; r + lag < rows; ++r)
+      s += prof[static_cast<std::size_t>(r)] * prof[static_cast<std::size_t>(r + lag)];
+    // Normalise for the shrinking overlap.
+    s = s / var * rows / (rows - lag);
+    best = std::max(best, s);
+  }
+  return std::clamp(best, 0.0, 1.0);
+}
+
+void L2Normalise(float* v, int n, float weight) {
+  double s = 0.0;
+  for (int i = 0; i < n; ++i) s += static_cast<double>(v[i]) * v[i];
+  const double k = s > 0 ? weight / std::sqrt(s) : 0.0;
+  for (int i = 0; i < n; ++i) v[i] = static_cast<float>(v[i] * k);
+}
+
+}  // namespace
+
+int DescriptorDimension() {
+  return kDescriptorDim;
+}
+
+VisualFeatures AnalyseFrames(const Frames& frames, int side) {
+  VisualFeatures f;
+  std::array<cv::Mat, kFrameCount> gray, small_bgr;
+  for (int i = 0; i < kFrameCount; ++i) {
+    const cv::Mat& src = frames.frames[static_cast<std::size_t>(i)];
+    if (src.empty() || src.channels() != 3) return f;
+    cv::resize(src, small_bgr[i], cv::Size(side, side), 0, 0, cv::INTER_AREA);
+    cv::cvtColor(small_bgr[i], gray[i], cv::COLOR_BGR2GRAY);
+  }
+  f.descriptor.assign(static_cast<std::size_t>(kDescriptorDim), 0.0f);
+  float* desc = f.descriptor.data();
+
+  // ---- Camera motion ----
+  int ok_pairs = 0;
+  double change = 0.0;
+  for (int i = 0; i + 1 < kFrameCount; ++i) {
+    const PairMotion m = EstimateMotion(gray[i], gray[i + 1]);
+    cv::Mat diff;
+    cv::absdiff(gray[i], gray[i + 1], diff);
+    change += cv::mean(diff)[0] / 255.0;
+    if (!m.ok) continue;
+    ++ok_pairs;
+    f.vertical_motion += m.dy / side;
+    f.horizontal_motion += std::fabs(m.dx) / side;
+    f.expansion += m.log_scale;
+    f.rotation += std::fabs(m.angle);
+    f.motion_energy += std::hypot(m.dx, m.dy) / side;
+  }
+  f.tracked_fraction = ok_pairs / static_cast<double>(kFrameCount - 1);
+  if (ok_pairs > 0) f.motion_energy /= ok_pairs;
+  f.frame_change = change / (kFrameCount - 1);
+
+  // ---- Structure and brightness ----
+  const int third = side / 3;
+  double hist_total = 0.0;
+  float* hue_hist = desc + kTinyFrames * kTinySide * kTinySide;
+  float* orient = hue_hist + kHueBins * kSatBins;
+  for (int i = 0; i < kFrameCount; ++i) {
+    cv::Mat g32, gx, gy;
+    gray[i].convertTo(g32, CV_32F, 1.0 / 255.0);
+    cv::Sobel(g32, gx, CV_32F, 1, 0, 3);
+    cv::Sobel(g32, gy, CV_32F, 0, 1, 3);
+    cv::Mat ax = cv::abs(gx), ay = cv::abs(gy);
+    const double ex = cv::sum(ax)[0], ey = cv::sum(ay)[0];
+    f.horizontal_edge_share += (ex + ey) > 0 ? ey / (ex + ey) : 0.5;
+    f.rung_periodicity += RowPeriodicity(ay);
+    const cv::Rect lower(0, side - third, side, third);
+    f.lower_clutter += std::clamp((cv::mean(ax(lower))[0] + cv::mean(ay(lower))[0]) * 2.0, 0.0, 1.0);
+    const cv::Rect upper(0, 0, side, third);
+    f.upper_brightness += cv::mean(gray[i](upper))[0] / 255.0;
+    f.lower_brightness += cv::mean(gray[i](lower))[0] / 255.0;
+    f.mean_brightness += cv::mean(gray[i])[0] / 255.0;
+    cv::Mat dark;
+    cv::compare(gray[i](upper), 50, dark, cv::CMP_LT);
+    f.upper_dark_share += cv::countNonZero(dark) / static_cast<double>(upper.area());
+
+    // Colour: hazard yellow and warm saturated colours, plus the hue histogram.
+    cv::Mat hsv;
+    cv::cvtColor(small_bgr[i], hsv, cv::COLOR_BGR2HSV);
+    int yellow_up = 0, yellow = 0, warm = 0;
+    for (int r = 0; r < side; ++r) {
+      const cv::Vec3b* row = hsv.ptr<cv::Vec3b>(r);
+      for (int c = 0; c < side; ++c) {
+        const int h = row[c][0], s = row[c][1], v = row[c][2];
+        const bool is_yellow = h >= 15 && h <= 35 && s >= 110 && v >= 80;
+        if (is_yellow) {
+          ++yellow;
+          if (r < side / 2) ++yellow_up;
+        }
+        if ((h <= 8 || h >= 165) && s >= 120 && v >= 60) ++warm;
+        const int hb = std::min(kHueBins - 1, h * kHueBins / 180);
+        const int sb = std::min(kSatBins - 1, s * kSatBins / 256);
+        hue_hist[hb * kSatBins + sb] += static_cast<float>(v / 255.0);
+        hist_total += v / 255.0;
+      }
+    }
+    const double n = static_cast<double>(side) * side;
+    f.hazard_upper += yellow_up / (n / 2.0);
+    f.hazard_any += yellow / n;
+    f.warm_saturated += warm / n;
+
+    // Gradient orientation histogram of the middle frame, 2x2 cells.
+    if (i == kFrameCount / 2) {
+      for (int r = 0; r < side; ++r) {
+        const float* px = gx.ptr<float>(r);
+        const float* py = gy.ptr<float>(r);
+        for (int c = 0; c < side; ++c) {
+          const double mag = std::hypot(px[c], py[c]);
+          if (mag < 0.05) continue;
+          double ang = std::atan2(py[c], px[c]);
+          if (ang < 0) ang += M_PI;  // orientation, not direction
+          const int b = std::min(kOrientBins - 1, static_cast<int>(ang / M_PI * kOrientBins));
+          const int cell = (r >= side / 2 ? 2 : 0) + (c >= side / 2 ? 1 : 0);
+          orient[cell * kOrientBins + b] += static_cast<float>(mag);
+        }
+      }
+    }
+  }
+  const double k = 1.0 / kFrameCount;
+  f.horizontal_edge_share *= k;
+  f.rung_periodicity *= k;
+  f.lower_clutter *= k;
+  f.upper_brightness *= k;
+  f.lower_brightness *= k;
+  f.mean_brightness *= k;
+  f.upper_dark_share *= k;
+  f.hazard_upper *= k;
+  f.hazard_any *= k;
+  f.warm_saturated *= k;
+
+  // ---- Descriptor: tiny zero-mean images of the first, middle, last frame ----
+  const std::array<int, kTinyFrames> tiny_idx = {0, kFrameCount / 2, kFrameCount - 1};
+  for (int t = 0; t < kTinyFrames; ++t) {
+    cv::Mat tiny;
+    cv::resize(gray[tiny_idx[t]], tiny, cv::Size(kTinySide, kTinySide), 0, 0, cv::INTER_AREA);
+    const double mean = cv::mean(tiny)[0];
+    float* out = desc + t * kTinySide * kTinySide;
+    for (int r = 0; r < kTinySide; ++r) {
+      for (int c = 0; c < kTinySide; ++c)
+        out[r * kTinySide + c] = static_cast<float>(tiny.at<unsigned char>(r, c) - mean);
+    }
+    L2Normalise(out, kTinySide * kTinySide, 0.45f);
+  }
+  for (int i = 0; i < kHueBins * kSatBins; ++i)
+    hue_hist[i] = static_cast<float>(std::sqrt(hue_hist[i] / std::max(1e-9, hist_total)));
+  L2Normalise(hue_hist, kHueBins * kSatBins, 0.6f);
+  for (int i = 0; i < kOrientBins * kOrientCells; ++i) orient[i] = std::sqrt(orient[i]);
+  L2Normalise(orient, kOrientBins * kOrientCells, 0.5f);
+  L2Normalise(desc, kDescriptorDim, 1.0f);
+  f.valid = true;
+  return f;
+}
+
+}  // namespace locomem::agent::local

@@ -1,0 +1,109 @@
+#include "visual_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace locomem::agent::local {
+namespace {
+
+std::string Fmt(const char* text, double v) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, text, v);
+  return buf;
+}
+
+void Scale(ModeDist& d, std::initializer_list<int> modes, double factor) {
+  for (int m : modes) d[m] *= factor;
+}
+
+}  // namespace
+
+VisualEvidence InterpretVisual(const VisualFeatures& f) {
+  VisualEvidence ev;
+  ev.probabilities = Uniform();
+  if (!f.valid) {
+    ev.cues.emplace_back("frames could not be analysed; vision not used");
+    return ev;
+  }
+  ModeDist& d = ev.probabilities;
+
+  // Hazard marking (saturated yellow, typically black/yellow stripes) in the
+  // upper field marks low clearance: the worker has to duck under it.
+  if (f.hazard_upper > 0.01) {
+    const double k = 1.0 + 5.0 * std::min(1.0, f.hazard_upper / 0.04);
+    Scale(d, {kLSN}, k);
+    ev.hazard_overhead = true;
+    ev.cues.push_back(
+        Fmt("yellow hazard marking in the upper field (%.0f%% of pixels): low overhead clearance",
+            100.0 * f.hazard_upper));
+    ev.scene_objects.emplace_back("hazard-striped overhead beam");
+  } else if (f.hazard_upper < 0.003) {
+    Scale(d, {kLSN}, 0.75);
+  }
+
+  // Dark, enclosed upper field: under a structure (low space, or seated low).
+  // Bright/open upper field: ladders and stairs are climbed in open space.
+  if (f.upper_dark_share > 0.5) {
+    Scale(d, {kLSN}, 1.6);
+    Scale(d, {kSD, kSU}, 1.2);
+    Scale(d, {kCDwn, kCUp, kVDwn, kVUp}, 0.55);
+    Scale(d, {kSAsc}, 0.7);
+    ev.enclosed_above = true;
+    ev.cues.push_back(
+        Fmt("upper field mostly dark (%.0f%%): enclosed or low overhead", 100.0 * f.upper_dark_share));
+  } else if (f.upper_dark_share < 0.2) {
+    Scale(d, {kCDwn, kCUp, kVDwn, kVUp}, 1.5);
+    Scale(d, {kSAsc, kSDsc}, 1.15);
+    Scale(d, {kLSN}, 0.6);
+    Scale(d, {kSD, kSU}, 0.8);
+    ev.open_above = true;
+    ev.cues.push_back(
+        Fmt("upper field open and lit (only %.0f%% dark): open vertical space", 100.0 * f.upper_dark_share));
+  }
+
+  // Camera motion across the nine frames. Positive vertical_motion means the
+  // scene slides down the image: the head rises or tilts up.
+  const double v = std::clamp(f.vertical_motion, -1.0, 1.0);
+  if (f.tracked_fraction >= 0.5 && std::fabs(v) > 0.2) {
+    const double k = std::exp(0.9 * std::fabs(v));
+    if (v < 0) {
+      Scale(d, {kCDwn, kVDwn, kSDsc}, k);
+      Scale(d, {kLSN, kSD}, std::sqrt(k));
+      Scale(d, {kCUp, kVUp, kSAsc, kSU}, 1.0 / k);
+      ev.moving_down = true;
+      ev.cues.push_back(Fmt("camera moves/tilts down across the frames (%.2f frame heights)", -v));
+    } else {
+      Scale(d, {kCUp, kVUp, kSAsc, kSU}, k);
+      Scale(d, {kCDwn, kVDwn, kSDsc, kSD}, 1.0 / k);
+      ev.moving_up = true;
+      ev.cues.push_back(Fmt("camera moves/tilts up across the frames (%.2f frame heights)", v));
+    }
+  }
+
+  // Regularly repeated horizontal edges: rungs or stair nosings.
+  if (f.rung_periodicity > 0.3) {
+    Scale(d, {kCDwn, kCUp, kVDwn, kVUp, kSAsc, kSDsc}, 1.3);
+    ev.repeated_horizontal = true;
+    ev.cues.push_back(
+        Fmt("regularly repeated horizontal edges (periodicity %.2f): rungs or steps", f.rung_periodicity));
+    ev.scene_objects.emplace_back("rungs or steps");
+  }
+
+  // A nearly static view: a posture change in place rather than travel.
+  if (f.tracked_fraction >= 0.5 && f.motion_energy < 0.085 && f.frame_change < 0.09) {
+    Scale(d, {kSD, kSU}, 1.3);
+    Scale(d, {kLGN}, 0.85);
+    ev.cues.push_back(
+        Fmt("little camera motion (%.3f per frame): change of posture in place", f.motion_energy));
+  }
+
+  Normalise(d);
+  ev.strength = std::clamp(1.0 - NormalisedEntropy(d), 0.0, 1.0);
+  ev.environment =
+      (f.hazard_any > 0.005 || f.upper_dark_share > 0.45) ? "industrial construction" : "construction";
+  if (ev.cues.empty()) ev.cues.emplace_back("no distinctive visual cue (level view, moderate motion)");
+  return ev;
+}
+
+}  // namespace locomem::agent::local
