@@ -1,4 +1,4 @@
-foreach(part common memory prediction probe)
+foreach(part common security memory prediction probe)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
   endif()

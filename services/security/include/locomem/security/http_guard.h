@@ -1,0 +1,54 @@
+// REST adapters of ServerSecurity for cpp-httplib servers.
+//
+// Integration (exact calls):
+//
+//   LOCOMEM_ASSIGN_OR_RETURN(auto http, security::MakeHttpServer(cfg.security.tls));  // TLS-aware factory
+//   security::InstallHttpGuard(*http, sec);            // pre-routing: 401/403/429 before any body is read
+//   http->Post("/v1/predict", [&](const httplib::Request& req, httplib::Response& res) {
+//     ... parse the body to get session_id ...
+//     if (!security::AdmitHttpSession(*sec, req, res, session_id)) return;  // 403/429 filled in
+//     ...
+//   });
+//
+// An application that needs its own pre-routing handler passes it as `next`
+// to InstallHttpGuard (it runs only for admitted requests), or calls
+// CheckHttpRequest() from its handler. Route keys are "METHOD /path" (see
+// access_policy.h). Errors use the project's JSON shape
+// {"error":{"code":401,"status":"UNAUTHENTICATED","message":"..."}}; 401 adds
+// "WWW-Authenticate: Bearer", 429 adds "Retry-After: <seconds>".
+//
+// Thread safety: the functions are safe to call from httplib's worker threads.
+#pragma once
+
+#include <httplib.h>
+
+#include <memory>
+#include <string_view>
+
+#include "locomem/security/server_security.h"
+
+namespace locomem::security {
+
+/// Authenticates the request, checks its route's role and the per-client
+/// rate limit. Handled (response filled) when refused, Unhandled otherwise.
+httplib::Server::HandlerResponse CheckHttpRequest(const ServerSecurity& security, const httplib::Request& req,
+                                                  httplib::Response& res);
+
+/// Sets the server's pre-routing handler to CheckHttpRequest followed by `next`.
+/// `security` is kept alive by the handler.
+void InstallHttpGuard(httplib::Server& server, std::shared_ptr<const ServerSecurity> security,
+                      httplib::Server::HandlerWithResponse next = nullptr);
+
+/// Session checks for a request already admitted by the guard: the session
+/// must match the caller's patterns (403) and its bucket must have a token
+/// (429). Returns false with the response filled when refused.
+bool AdmitHttpSession(const ServerSecurity& security, const httplib::Request& req, httplib::Response& res,
+                      std::string_view session_id);
+
+/// Writes the JSON error for `status` (HTTP code from its gRPC code).
+void WriteHttpError(httplib::Response& res, const Status& status, double retry_after_seconds = 0);
+
+/// HTTP status for a canonical code (the project's convention).
+int HttpStatusFor(StatusCode code);
+
+}  // namespace locomem::security

@@ -1,0 +1,151 @@
+#include "locomem/security/http_guard.h"
+
+#include <string>
+
+#include "locomem/security/tls.h"
+
+namespace locomem::security {
+namespace {
+
+std::string JsonEscape(std::string_view s) {
+  std::string out;
+  out.reserve(s.size() + 8);
+  for (char c : s) {
+    switch (c) {
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          char buf[8];
+          std::snprintf(buf, sizeof(buf), "\\u%04x", c);
+          out += buf;
+        } else {
+          out += c;
+        }
+    }
+  }
+  return out;
+}
+
+Result<Principal> HttpPrincipal(const ServerSecurity& security, const httplib::Request& req) {
+  return security.Authenticate(req.get_header_value("Authorization"), HttpPeerIdentities(req));
+}
+
+}  // namespace
+
+int HttpStatusFor(StatusCode code) {
+  switch (code) {
+    case StatusCode::kOk:
+      return 200;
+    case StatusCode::kInvalidArgument:
+    case StatusCode::kFailedPrecondition:
+    case StatusCode::kOutOfRange:
+      return 400;
+    case StatusCode::kUnauthenticated:
+      return 401;
+    case StatusCode::kPermissionDenied:
+      return 403;
+    case StatusCode::kNotFound:
+      return 404;
+    case StatusCode::kAlreadyExists:
+    case StatusCode::kAborted:
+      return 409;
+    case StatusCode::kResourceExhausted:
+      return 429;
+    case StatusCode::kCancelled:
+      return 499;
+    case StatusCode::kUnimplemented:
+      return 501;
+    case StatusCode::kUnavailable:
+      return 503;
+    case StatusCode::kDeadlineExceeded:
+      return 504;
+    default:
+      return 500;
+  }
+}
+
+void WriteHttpError(httplib::Response& res, const Status& status, double retry_after_seconds) {
+  res.status = HttpStatusFor(status.code());
+  if (status.code() == StatusCode::kUnauthenticated)
+    res.set_header("WWW-Authenticate", "Bearer realm=\"locomem\"");
+  if (retry_after_seconds > 0)
+    res.set_header("Retry-After", std::to_string(RetryAfterSeconds(retry_after_seconds)));
+  res.set_content("{\"error\":{\"code\":" + std::to_string(res.status) + ",\"status\":\"" +
+                      std::string(StatusCodeName(status.code())) + "\",\"message\":\"" +
+                      JsonEscape(status.message()) + "\"}}",
+                  "application/json");
+}
+
+httplib::Server::HandlerResponse CheckHttpRequest(const ServerSecurity& security, const httplib::Request& req,
+                                                  httplib::Response& res) {
+  const std::string route = req.method + " " + req.path;
+  const Role need = security.http_policy().Required(route);
+  Principal principal;
+  if (need == Role::kPublic) {
+    const auto ids = HttpPeerIdentities(req);
+    principal = Principal{"anonymous", Role::kPublic, ids.empty() ? "" : ids.front(), {}};
+  } else {
+    auto authenticated = HttpPrincipal(security, req);
+    if (!authenticated.ok()) {
+      WriteHttpError(res, authenticated.status());
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    principal = std::move(*authenticated);
+    if (Status s = security.http_policy().Check(principal, route); !s.ok()) {
+      WriteHttpError(res, s);
+      return httplib::Server::HandlerResponse::Handled;
+    }
+  }
+  if (RateDecision d = security.LimitClient(principal, req.remote_addr); !d.allowed) {
+    WriteHttpError(
+        res,
+        ResourceExhausted(security.LimitMessage("client '" + principal.name + "'",
+                                                security.config().client_rate, d.retry_after_seconds)),
+        d.retry_after_seconds);
+    return httplib::Server::HandlerResponse::Handled;
+  }
+  return httplib::Server::HandlerResponse::Unhandled;
+}
+
+void InstallHttpGuard(httplib::Server& server, std::shared_ptr<const ServerSecurity> security,
+                      httplib::Server::HandlerWithResponse next) {
+  server.set_pre_routing_handler([security = std::move(security), next = std::move(next)](
+                                     const httplib::Request& req, httplib::Response& res) {
+    if (CheckHttpRequest(*security, req, res) == httplib::Server::HandlerResponse::Handled) {
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    return next ? next(req, res) : httplib::Server::HandlerResponse::Unhandled;
+  });
+}
+
+bool AdmitHttpSession(const ServerSecurity& security, const httplib::Request& req, httplib::Response& res,
+                      std::string_view session_id) {
+  auto principal = HttpPrincipal(security, req);
+  if (!principal.ok()) {
+    WriteHttpError(res, principal.status());
+    return false;
+  }
+  if (Status s = ServerSecurity::CheckSession(*principal, session_id); !s.ok()) {
+    WriteHttpError(res, s);
+    return false;
+  }
+  if (RateDecision d = security.LimitSession(session_id); !d.allowed) {
+    WriteHttpError(
+        res,
+        ResourceExhausted(security.LimitMessage("session '" + std::string(session_id) + "'",
+                                                security.config().session_rate, d.retry_after_seconds)),
+        d.retry_after_seconds);
+    return false;
+  }
+  return true;
+}
+
+}  // namespace locomem::security
