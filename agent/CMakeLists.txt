@@ -1,1 +1,32 @@
-# agent
+# locomem_agent: the per-event pipeline of method.md as a plain library
+# (frames, perception contract, backends, embedders, safety guard, pipeline).
+# Sources of the local offline backend (agent/src/local, its own issue) are
+# globbed in so that it compiles into the same library.
+file(GLOB LOCOMEM_AGENT_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/local/*.cc)
+
+# Prompts live as versioned text files under prompts/; they are compiled into
+# the library (no runtime file lookup) by a generated source file.
+file(GLOB LOCOMEM_PROMPT_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/prompts/v*/*.txt)
+set(LOCOMEM_PROMPTS_CC ${CMAKE_CURRENT_BINARY_DIR}/generated/prompt_texts.cc)
+add_custom_command(
+  OUTPUT ${LOCOMEM_PROMPTS_CC}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${LOCOMEM_PROMPTS_CC} -DPROMPT_DIR=${CMAKE_CURRENT_SOURCE_DIR}/prompts
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/prompts/embed_prompts.cmake
+  DEPENDS ${LOCOMEM_PROMPT_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/prompts/embed_prompts.cmake
+  COMMENT "Embedding agent prompts")
+
+add_library(locomem_agent STATIC ${LOCOMEM_AGENT_SOURCES} ${LOCOMEM_PROMPTS_CC})
+target_include_directories(locomem_agent
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_SOURCE_DIR}/memory_store/include
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(locomem_agent
+  PUBLIC locomem_common ${OpenCV_LIBS} nlohmann_json::nlohmann_json yaml-cpp Eigen3::Eigen
+  PRIVATE CURL::libcurl spdlog::spdlog Threads::Threads)
+if(TARGET locomem_memory_store)
+  target_link_libraries(locomem_agent PUBLIC locomem_memory_store)
+endif()
+target_include_directories(locomem_agent SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+set_target_properties(locomem_agent PROPERTIES POSITION_INDEPENDENT_CODE ON)
+locomem_target_defaults(locomem_agent)

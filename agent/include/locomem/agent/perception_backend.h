@@ -18,9 +18,9 @@ using Deadline = std::chrono::steady_clock::time_point;
 
 /// What a backend may use besides the event itself.
 struct PerceptionContext {
-  StmContext stm;                  ///< empty in NoMem
+  StmContext stm;  ///< empty in NoMem
   std::optional<Deadline> deadline;
-  std::string ns;                  ///< LTM namespace of the deployment/request
+  std::string ns;  ///< LTM namespace of the deployment/request
 };
 
 /// Token accounting of one call (LLM backends; zero for local).

@@ -55,8 +55,8 @@ struct PredictionResult {
   std::string session_id;
   double timestamp = 0.0;
   Condition condition = Condition::kStmLtm;
-  Perception initial;     ///< perception before refinement
-  Perception final;       ///< after refinement and guard
+  Perception initial;  ///< perception before refinement
+  Perception final;    ///< after refinement and guard
   double clarity = 0.0;
   double threshold = 0.0;
   bool refined = false;
@@ -79,18 +79,44 @@ double ClarityThreshold(std::int64_t cycles_so_far, const PipelineConfig& cfg);
 /// prediction service serialises per session).
 class Pipeline {
  public:
+  /// `memory` may be null only for deployments that run NoMem exclusively
+  /// (other conditions then fail with FAILED_PRECONDITION); the embedders may
+  /// be null unless STM+LTM is used. Uses the default SafetyGuard.
   Pipeline(PipelineConfig cfg, std::shared_ptr<PerceptionBackend> backend,
            std::shared_ptr<TextEmbedder> text_embedder, std::shared_ptr<ImageEmbedder> image_embedder,
            std::shared_ptr<memory::MemoryBackend> memory);
+  /// Same with a configured guard policy.
+  Pipeline(PipelineConfig cfg, std::shared_ptr<PerceptionBackend> backend,
+           std::shared_ptr<TextEmbedder> text_embedder, std::shared_ptr<ImageEmbedder> image_embedder,
+           std::shared_ptr<memory::MemoryBackend> memory, SafetyGuard guard);
   ~Pipeline();
   Pipeline(const Pipeline&) = delete;
   Pipeline& operator=(const Pipeline&) = delete;
 
+  /// One event (frames already decoded). Steps, exactly method.md:
+  ///  1. validate; generate event_id when empty;
+  ///  2. STM+LTM only: embed command and frames ("embed");
+  ///  3. STMOnly/STM+LTM: STM context as of event.timestamp ("stm_read");
+  ///  4. Perceive with that context (empty in NoMem) ("perceive");
+  ///  5. clarity vs the session threshold (cycles completed so far); in
+  ///     STM+LTM when clarity <= threshold: LTM query with both embeddings and
+  ///     the event's discrepancy ("ltm_query"), then Refine with the same STM
+  ///     context, the hits and the initial perception ("refine"). A failed
+  ///     refinement keeps the initial perception (fallback_reason says why);
+  ///  6. the guard against the previous mode: the newest STM entry, or in
+  ///     NoMem/degraded the pipeline's own last final mode ("guard");
+  ///  7. append the final event to STM (STMOnly, STM+LTM) and store it in LTM
+  ///     (STM+LTM) with the initial perception's scores and the embeddings;
+  ///     the LTM id is the event id ("store").
+  /// Memory UNAVAILABLE/DEADLINE_EXCEEDED never fails the call: the rest runs
+  /// as NoMem with degraded=true. Other memory errors (e.g. an out-of-order
+  /// timestamp, FAILED_PRECONDITION) and backend errors are returned.
   Result<PredictionResult> Predict(Event event, const RequestOptions& opts = {});
   /// Forgets the per-session cycle counter (the STM is cleared via memory).
   void EndSession(const std::string& session_id);
 
   [[nodiscard]] const PipelineConfig& config() const;
+  [[nodiscard]] const SafetyGuard& guard() const;
 
  private:
   struct Impl;

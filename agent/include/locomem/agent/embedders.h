@@ -1,0 +1,101 @@
+// The concrete embedders and a factory that picks one by name.
+//
+// Local embedders need no weights and no network and are deterministic: the
+// same input always gives the same vector, on any machine (FNV-1a hashing, no
+// std::hash). Every output is L2-normalised (a zero vector is never returned).
+// Thread safety: all embedders here are immutable after construction and may
+// be used concurrently.
+#pragma once
+
+#include <chrono>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "locomem/agent/embedder.h"
+#include "locomem/status.h"
+
+namespace locomem::agent {
+
+inline constexpr int kDefaultEmbeddingDim = 768;
+
+/// Word unigrams + word bigrams + character 3..5-grams of the lower-cased
+/// text, hashed (signed feature hashing) into `dim` buckets.
+class HashedTextEmbedder final : public TextEmbedder {
+ public:
+  explicit HashedTextEmbedder(int dim = kDefaultEmbeddingDim);
+  [[nodiscard]] int dimension() const override { return dim_; }
+  /// INVALID_ARGUMENT for an empty text.
+  Result<std::vector<float>> Embed(std::string_view text) override;
+
+ private:
+  int dim_;
+};
+
+/// OpenCV descriptors over the nine frames: an HSV colour histogram of all
+/// frames, an 8x8 grey thumbnail of every frame (mean-centred), and a
+/// gradient-orientation histogram of every frame, each block normalised and
+/// weighted, folded into `dim` buckets by signed feature hashing.
+class ImageDescriptorEmbedder final : public ImageEmbedder {
+ public:
+  explicit ImageDescriptorEmbedder(int dim = kDefaultEmbeddingDim);
+  [[nodiscard]] int dimension() const override { return dim_; }
+  /// INVALID_ARGUMENT when a frame is missing.
+  Result<std::vector<float>> Embed(const Frames& frames) override;
+
+ private:
+  int dim_;
+};
+
+/// Settings of a remote OpenAI-compatible embeddings endpoint.
+struct OpenAiEmbedderConfig {
+  std::string base_url =
+      "https://api.openai.com/v1";               ///< env LOCOMEM_EMBED_BASE_URL, else LOCOMEM_LLM_BASE_URL
+  std::string model = "text-embedding-ada-002";  ///< env LOCOMEM_EMBED_MODEL
+  std::string api_key;                           ///< env LOCOMEM_LLM_API_KEY, else OPENAI_API_KEY
+  int dim = kDefaultEmbeddingDim;                ///< expected length; a mismatch is an error
+  std::chrono::milliseconds timeout{10000};
+  int max_attempts = 3;
+};
+
+/// Environment overrides (see field comments); empty variables are ignored.
+void ApplyEnvOverrides(OpenAiEmbedderConfig& cfg);
+
+/// `POST {base_url}/embeddings {model, input, encoding_format:"float"}`, with
+/// retries on 429/5xx/connection errors. Errors: UNAVAILABLE (server down or
+/// failing), DEADLINE_EXCEEDED (timeout), INVALID_ARGUMENT (empty text),
+/// INTERNAL (malformed reply or wrong dimension).
+class OpenAiTextEmbedder final : public TextEmbedder {
+ public:
+  explicit OpenAiTextEmbedder(OpenAiEmbedderConfig cfg);
+  [[nodiscard]] int dimension() const override { return cfg_.dim; }
+  Result<std::vector<float>> Embed(std::string_view text) override;
+
+ private:
+  OpenAiEmbedderConfig cfg_;
+};
+
+/// Which embedders a deployment uses.
+struct EmbedderConfig {
+  std::string text = "hashed";       ///< "hashed" | "openai" | a registered name
+  std::string image = "descriptor";  ///< "descriptor" | a registered name
+  int text_dim = kDefaultEmbeddingDim;
+  int image_dim = kDefaultEmbeddingDim;
+  OpenAiEmbedderConfig openai;
+};
+
+/// Extra embedders by name (e.g. the local backend's image embedder). Owned by
+/// the caller (an App object), not global.
+struct EmbedderRegistry {
+  std::map<std::string, std::function<Result<std::shared_ptr<TextEmbedder>>(const EmbedderConfig&)>> text;
+  std::map<std::string, std::function<Result<std::shared_ptr<ImageEmbedder>>(const EmbedderConfig&)>> image;
+};
+
+/// INVALID_ARGUMENT for an unknown name or a dimension outside [8, 8192].
+Result<std::shared_ptr<TextEmbedder>> MakeTextEmbedder(const EmbedderConfig& cfg,
+                                                       const EmbedderRegistry* extra = nullptr);
+Result<std::shared_ptr<ImageEmbedder>> MakeImageEmbedder(const EmbedderConfig& cfg,
+                                                         const EmbedderRegistry* extra = nullptr);
+
+}  // namespace locomem::agent

@@ -1,0 +1,15 @@
+# Turns prompts/v<N>/<name>.txt into one C++ source with a lookup function
+# locomem::agent::prompts::PromptText("v1/system") (see src/prompts.h).
+file(GLOB files RELATIVE ${PROMPT_DIR} ${PROMPT_DIR}/v*/*.txt)
+list(SORT files)
+set(body "// Generated from agent/prompts/*.txt by embed_prompts.cmake. Do not edit.\n")
+string(APPEND body "#include <string_view>\n\nnamespace locomem::agent::prompts {\n\n")
+string(APPEND body "std::string_view PromptText(std::string_view key) {\n")
+foreach(f ${files})
+  file(READ ${PROMPT_DIR}/${f} text)
+  string(REGEX REPLACE "\\.txt$" "" key ${f})
+  string(APPEND body "  if (key == \"${key}\") return R\"LOCOMEM_PROMPT(${text})LOCOMEM_PROMPT\";\n")
+endforeach()
+string(APPEND body "  return {};\n}\n\n}  // namespace locomem::agent::prompts\n")
+file(WRITE ${OUT}.tmp "${body}")
+file(COPY_FILE ${OUT}.tmp ${OUT} ONLY_IF_DIFFERENT)

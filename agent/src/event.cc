@@ -1,0 +1,45 @@
+// Validation of an event's scalar fields (frames are validated by decoding).
+#include "locomem/agent/event.h"
+
+#include <cmath>
+#include <string>
+
+#include "text_util.h"
+
+namespace locomem::agent {
+
+Status ValidateEventFields(const std::string& session_id, double timestamp, const std::string& command) {
+  if (session_id.empty()) return InvalidArgument("session_id is empty");
+  if (session_id.size() > kMaxSessionIdBytes) {
+    return InvalidArgument("session_id is " + std::to_string(session_id.size()) + " bytes, more than " +
+                           std::to_string(kMaxSessionIdBytes));
+  }
+  for (char ch : session_id) {
+    const bool ok = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') ||
+                    ch == '-' || ch == '_' || ch == '.' || ch == ':' || ch == '@';
+    if (!ok) {
+      return InvalidArgument("session_id contains a character outside [A-Za-z0-9._:@-] (byte " +
+                             std::to_string(static_cast<int>(static_cast<unsigned char>(ch))) + ")");
+    }
+  }
+  if (!std::isfinite(timestamp)) return InvalidArgument("timestamp is not a finite number");
+  if (timestamp < 0) return InvalidArgument("timestamp is negative (" + std::to_string(timestamp) + ")");
+  if (command.size() > kMaxCommandBytes) {
+    return InvalidArgument("command is " + std::to_string(command.size()) +
+                           " bytes, more than the limit of " + std::to_string(kMaxCommandBytes));
+  }
+  if (const std::size_t bad = text::FirstInvalidUtf8(command); bad != std::string::npos) {
+    return InvalidArgument("command is not valid UTF-8 (at byte " + std::to_string(bad) + ")");
+  }
+  for (char ch : command) {
+    const auto u = static_cast<unsigned char>(ch);
+    if (u < 0x20 && ch != '\t' && ch != '\n' && ch != '\r') {
+      return InvalidArgument("command contains a control character (byte " +
+                             std::to_string(static_cast<int>(u)) + ")");
+    }
+  }
+  if (text::Trim(command).empty()) return InvalidArgument("command is empty");
+  return Status::Ok();
+}
+
+}  // namespace locomem::agent

@@ -1,0 +1,200 @@
+// Frame decoding: byte limits first, then header dimensions, then the pixels.
+#include "locomem/agent/frames.h"
+
+#include <cmath>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
+
+namespace locomem::agent {
+namespace {
+
+constexpr unsigned char kPngSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+
+std::uint32_t ReadBe32(std::string_view b, std::size_t pos) {
+  return (static_cast<std::uint32_t>(static_cast<unsigned char>(b[pos])) << 24) |
+         (static_cast<std::uint32_t>(static_cast<unsigned char>(b[pos + 1])) << 16) |
+         (static_cast<std::uint32_t>(static_cast<unsigned char>(b[pos + 2])) << 8) |
+         static_cast<std::uint32_t>(static_cast<unsigned char>(b[pos + 3]));
+}
+
+int ReadBe16(std::string_view b, std::size_t pos) {
+  return (static_cast<unsigned char>(b[pos]) << 8) | static_cast<unsigned char>(b[pos + 1]);
+}
+
+bool IsPng(std::string_view b) {
+  if (b.size() < 8) return false;
+  for (std::size_t i = 0; i < 8; ++i) {
+    if (static_cast<unsigned char>(b[i]) != kPngSignature[i]) return false;
+  }
+  return true;
+}
+
+bool IsJpeg(std::string_view b) {
+  return b.size() >= 3 && static_cast<unsigned char>(b[0]) == 0xFF &&
+         static_cast<unsigned char>(b[1]) == 0xD8;
+}
+
+Result<ImageInfo> ProbePng(std::string_view b) {
+  // Signature (8) + chunk length (4) + "IHDR" (4) + width (4) + height (4).
+  if (b.size() < 24 || b.substr(12, 4) != "IHDR")
+    return InvalidArgument("PNG header is truncated or has no IHDR chunk");
+  const std::uint32_t w = ReadBe32(b, 16);
+  const std::uint32_t h = ReadBe32(b, 20);
+  if (w == 0 || h == 0 || w > 0x7fffffffu || h > 0x7fffffffu) {
+    return InvalidArgument("PNG header declares invalid dimensions " + std::to_string(w) + "x" +
+                           std::to_string(h));
+  }
+  return ImageInfo{"png", static_cast<int>(w), static_cast<int>(h)};
+}
+
+bool IsSofMarker(unsigned char m) {
+  // SOF0..SOF15 except DHT (C4), JPG (C8) and DAC (CC).
+  return m >= 0xC0 && m <= 0xCF && m != 0xC4 && m != 0xC8 && m != 0xCC;
+}
+
+Result<ImageInfo> ProbeJpeg(std::string_view b) {
+  std::size_t pos = 2;
+  while (pos + 1 < b.size()) {
+    if (static_cast<unsigned char>(b[pos]) != 0xFF)
+      return InvalidArgument("JPEG marker structure is corrupt");
+    while (pos < b.size() && static_cast<unsigned char>(b[pos]) == 0xFF) ++pos;  // fill bytes
+    if (pos >= b.size()) break;
+    const unsigned char marker = static_cast<unsigned char>(b[pos]);
+    ++pos;
+    if (marker == 0xD8 || marker == 0x01 || (marker >= 0xD0 && marker <= 0xD7)) continue;  // no payload
+    if (marker == 0xD9 || marker == 0xDA) break;  // EOI / start of scan before any SOF
+    if (pos + 2 > b.size()) break;
+    const int len = ReadBe16(b, pos);
+    if (len < 2) return InvalidArgument("JPEG segment length is corrupt");
+    if (IsSofMarker(marker)) {
+      if (pos + 7 > b.size()) break;
+      const int h = ReadBe16(b, pos + 3);
+      const int w = ReadBe16(b, pos + 5);
+      if (w == 0 || h == 0) {
+        return InvalidArgument("JPEG header declares invalid dimensions " + std::to_string(w) + "x" +
+                               std::to_string(h));
+      }
+      return ImageInfo{"jpeg", w, h};
+    }
+    pos += static_cast<std::size_t>(len);
+  }
+  return InvalidArgument("JPEG header is truncated or has no frame (SOF) marker");
+}
+
+/// Checks the encoded bytes and header against the limits, then decodes.
+/// `what` names the image in messages ("grid", "frame 4 of 9").
+Result<cv::Mat> DecodeOne(std::string_view bytes, const FrameLimits& limits, const std::string& what) {
+  if (bytes.empty()) return InvalidArgument(what + " is empty");
+  if (bytes.size() > limits.max_encoded_bytes) {
+    return ResourceExhausted(what + " is " + std::to_string(bytes.size()) +
+                             " bytes, more than the limit of " + std::to_string(limits.max_encoded_bytes));
+  }
+  auto info = ProbeImage(bytes);
+  if (!info.ok())
+    return InvalidArgument(what + " is not a decodable JPEG/PNG image (" + info.status().message() + ")");
+  if (info->width > limits.max_side || info->height > limits.max_side) {
+    return InvalidArgument(what + " is " + std::to_string(info->width) + "x" + std::to_string(info->height) +
+                           " pixels; the largest side allowed is " + std::to_string(limits.max_side));
+  }
+  if (static_cast<std::int64_t>(info->width) * info->height > limits.max_pixels) {
+    return InvalidArgument(what + " has " +
+                           std::to_string(static_cast<std::int64_t>(info->width) * info->height) +
+                           " pixels, more than the limit of " + std::to_string(limits.max_pixels));
+  }
+  cv::Mat decoded;
+  try {
+    const cv::Mat raw(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data()));
+    decoded = cv::imdecode(raw, cv::IMREAD_COLOR | cv::IMREAD_IGNORE_ORIENTATION);
+  } catch (const cv::Exception& e) {
+    return InvalidArgument(what + " is not a decodable JPEG/PNG image (" + e.what() + ")");
+  }
+  if (decoded.empty()) return InvalidArgument(what + " is not a decodable JPEG/PNG image");
+  if (decoded.cols != info->width || decoded.rows != info->height) {
+    return InvalidArgument(what + " decodes to " + std::to_string(decoded.cols) + "x" +
+                           std::to_string(decoded.rows) + " but its header declares " +
+                           std::to_string(info->width) + "x" + std::to_string(info->height));
+  }
+  return decoded;
+}
+
+}  // namespace
+
+Result<ImageInfo> ProbeImage(std::string_view bytes) {
+  if (IsPng(bytes)) return ProbePng(bytes);
+  if (IsJpeg(bytes)) return ProbeJpeg(bytes);
+  return InvalidArgument("bytes are neither PNG nor JPEG (unknown signature)");
+}
+
+Result<Frames> DecodeGrid(std::string_view bytes, const FrameLimits& limits) {
+  LOCOMEM_ASSIGN_OR_RETURN(cv::Mat grid, DecodeOne(bytes, limits, "grid"));
+  const int tile_w = grid.cols / 3;
+  const int tile_h = grid.rows / 3;
+  if (tile_w < limits.min_side || tile_h < limits.min_side) {
+    return InvalidArgument("grid is " + std::to_string(grid.cols) + "x" + std::to_string(grid.rows) +
+                           " pixels: its 3x3 tiles would be " + std::to_string(tile_w) + "x" +
+                           std::to_string(tile_h) + ", smaller than the minimum frame side of " +
+                           std::to_string(limits.min_side));
+  }
+  Frames out;
+  out.from_grid = true;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) {
+      const int x = static_cast<int>(std::lround(c * grid.cols / 3.0));
+      const int y = static_cast<int>(std::lround(r * grid.rows / 3.0));
+      const int w = std::min(tile_w, grid.cols - x);
+      const int h = std::min(tile_h, grid.rows - y);
+      cv::Mat tile = grid(cv::Rect(x, y, w, h));
+      if (w != tile_w || h != tile_h) cv::resize(tile, tile, cv::Size(tile_w, tile_h));
+      out.frames[static_cast<std::size_t>(r * 3 + c)] = tile.clone();
+    }
+  }
+  out.encoded.emplace_back(bytes);
+  return out;
+}
+
+Result<Frames> DecodeFrames(const std::vector<std::string>& frames, const FrameLimits& limits) {
+  if (frames.size() != static_cast<std::size_t>(kFrameCount)) {
+    return InvalidArgument("expected " + std::to_string(kFrameCount) + " frames, got " +
+                           std::to_string(frames.size()));
+  }
+  Frames out;
+  out.from_grid = false;
+  for (int i = 0; i < kFrameCount; ++i) {
+    const std::string what = "frame " + std::to_string(i + 1) + " of " + std::to_string(kFrameCount);
+    LOCOMEM_ASSIGN_OR_RETURN(cv::Mat m, DecodeOne(frames[static_cast<std::size_t>(i)], limits, what));
+    if (m.cols < limits.min_side || m.rows < limits.min_side) {
+      return InvalidArgument(what + " is " + std::to_string(m.cols) + "x" + std::to_string(m.rows) +
+                             " pixels, smaller than the minimum side of " + std::to_string(limits.min_side));
+    }
+    if (i > 0 && m.size() != out.frames[0].size()) {
+      return InvalidArgument(what + " is " + std::to_string(m.cols) + "x" + std::to_string(m.rows) +
+                             " but frame 1 is " + std::to_string(out.frames[0].cols) + "x" +
+                             std::to_string(out.frames[0].rows) + "; all frames must have the same size");
+    }
+    out.frames[static_cast<std::size_t>(i)] = std::move(m);
+  }
+  out.encoded = frames;
+  return out;
+}
+
+cv::Mat ComposeGrid(const Frames& frames) {
+  const cv::Size size = frames.frames[0].size();
+  for (const cv::Mat& f : frames.frames) {
+    if (f.empty() || f.size() != size || f.type() != frames.frames[0].type()) return {};
+  }
+  std::vector<cv::Mat> rows;
+  for (int r = 0; r < 3; ++r) {
+    cv::Mat row;
+    cv::hconcat(std::vector<cv::Mat>{frames.frames[static_cast<std::size_t>(r * 3)],
+                                     frames.frames[static_cast<std::size_t>(r * 3 + 1)],
+                                     frames.frames[static_cast<std::size_t>(r * 3 + 2)]},
+                row);
+    rows.push_back(std::move(row));
+  }
+  cv::Mat grid;
+  cv::vconcat(rows, grid);
+  return grid;
+}
+
+}  // namespace locomem::agent

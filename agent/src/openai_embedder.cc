@@ -1,0 +1,112 @@
+// Remote text embeddings through an OpenAI-compatible /embeddings endpoint,
+// and the embedder factory.
+#include <cstdlib>
+#include <nlohmann/json.hpp>
+
+#include "hashing.h"
+#include "http_client.h"
+#include "locomem/agent/embedders.h"
+#include "text_util.h"
+
+namespace locomem::agent {
+namespace {
+
+std::string Env(const char* name) {
+  const char* v = std::getenv(name);
+  return v ? std::string(v) : std::string();
+}
+
+}  // namespace
+
+void ApplyEnvOverrides(OpenAiEmbedderConfig& cfg) {
+  if (auto v = Env("LOCOMEM_EMBED_BASE_URL"); !v.empty()) {
+    cfg.base_url = v;
+  } else if (auto b = Env("LOCOMEM_LLM_BASE_URL"); !b.empty()) {
+    cfg.base_url = b;
+  }
+  if (auto v = Env("LOCOMEM_EMBED_MODEL"); !v.empty()) cfg.model = v;
+  if (auto v = Env("LOCOMEM_LLM_API_KEY"); !v.empty()) {
+    cfg.api_key = v;
+  } else if (auto k = Env("OPENAI_API_KEY"); !k.empty() && cfg.api_key.empty()) {
+    cfg.api_key = k;
+  }
+}
+
+OpenAiTextEmbedder::OpenAiTextEmbedder(OpenAiEmbedderConfig cfg) : cfg_(std::move(cfg)) {}
+
+Result<std::vector<float>> OpenAiTextEmbedder::Embed(std::string_view input) {
+  if (text::Trim(input).empty()) return InvalidArgument("text to embed is empty");
+  nlohmann::json body = {{"model", cfg_.model}, {"input", std::string(input)}, {"encoding_format", "float"}};
+  http::Request req;
+  req.url = http::JoinUrl(cfg_.base_url, "embeddings");
+  req.headers = {"Content-Type: application/json"};
+  if (!cfg_.api_key.empty()) req.headers.push_back("Authorization: Bearer " + cfg_.api_key);
+  req.body = body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  req.timeout = cfg_.timeout;
+  http::RetryPolicy policy;
+  policy.max_attempts = cfg_.max_attempts;
+  const http::RetryOutcome out = http::PostWithRetry(std::move(req), policy, std::nullopt);
+  if (!out.last.ok()) return out.last.status().WithContext("embeddings");
+  const http::Response& resp = *out.last;
+  if (resp.status == 429 || resp.status >= 500) {
+    return Unavailable("embeddings server answered HTTP " + std::to_string(resp.status) + " after " +
+                       std::to_string(out.attempts) + " attempts: " + http::Snippet(resp.body));
+  }
+  if (resp.status == 401) return Unauthenticated("embeddings server rejected the API key (HTTP 401)");
+  if (resp.status != 200) {
+    return FailedPrecondition("embeddings server answered HTTP " + std::to_string(resp.status) + ": " +
+                              http::Snippet(resp.body));
+  }
+  const auto j = nlohmann::json::parse(resp.body, nullptr, false);
+  if (j.is_discarded() || !j.is_object() || !j.contains("data") || !j["data"].is_array() ||
+      j["data"].empty() || !j["data"][0].is_object() || !j["data"][0].contains("embedding") ||
+      !j["data"][0]["embedding"].is_array()) {
+    return Internal("embeddings reply has no data[0].embedding array: " + http::Snippet(resp.body));
+  }
+  std::vector<float> v;
+  for (const auto& x : j["data"][0]["embedding"]) {
+    if (!x.is_number()) return Internal("embeddings reply contains a non-number");
+    v.push_back(x.get<float>());
+  }
+  if (static_cast<int>(v.size()) != cfg_.dim) {
+    return Internal("embeddings reply has dimension " + std::to_string(v.size()) + ", configured " +
+                    std::to_string(cfg_.dim));
+  }
+  if (!hashing::L2Normalise(v)) return Internal("embeddings reply is a zero vector");
+  return v;
+}
+
+Result<std::shared_ptr<TextEmbedder>> MakeTextEmbedder(const EmbedderConfig& cfg,
+                                                       const EmbedderRegistry* extra) {
+  if (cfg.text_dim < 8 || cfg.text_dim > 8192) {
+    return InvalidArgument("embedder.text_dim is " + std::to_string(cfg.text_dim) + ", outside [8, 8192]");
+  }
+  if (extra) {
+    if (const auto it = extra->text.find(cfg.text); it != extra->text.end()) return it->second(cfg);
+  }
+  if (cfg.text == "hashed")
+    return std::shared_ptr<TextEmbedder>(std::make_shared<HashedTextEmbedder>(cfg.text_dim));
+  if (cfg.text == "openai") {
+    OpenAiEmbedderConfig o = cfg.openai;
+    o.dim = cfg.text_dim;
+    ApplyEnvOverrides(o);
+    return std::shared_ptr<TextEmbedder>(std::make_shared<OpenAiTextEmbedder>(std::move(o)));
+  }
+  return InvalidArgument("unknown text embedder '" + cfg.text + "' (known: hashed, openai)");
+}
+
+Result<std::shared_ptr<ImageEmbedder>> MakeImageEmbedder(const EmbedderConfig& cfg,
+                                                         const EmbedderRegistry* extra) {
+  if (cfg.image_dim < 8 || cfg.image_dim > 8192) {
+    return InvalidArgument("embedder.image_dim is " + std::to_string(cfg.image_dim) + ", outside [8, 8192]");
+  }
+  if (extra) {
+    if (const auto it = extra->image.find(cfg.image); it != extra->image.end()) return it->second(cfg);
+  }
+  if (cfg.image == "descriptor") {
+    return std::shared_ptr<ImageEmbedder>(std::make_shared<ImageDescriptorEmbedder>(cfg.image_dim));
+  }
+  return InvalidArgument("unknown image embedder '" + cfg.image + "' (known: descriptor)");
+}
+
+}  // namespace locomem::agent

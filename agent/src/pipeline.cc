@@ -1,0 +1,368 @@
+// The per-event pipeline of method.md (see pipeline.h for the contract).
+#include "locomem/agent/pipeline.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <functional>
+#include <mutex>
+#include <random>
+#include <unordered_map>
+
+#include "text_util.h"
+
+namespace locomem::agent {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// Memory failures that mean "memory is down": the pipeline degrades to NoMem.
+bool IsUnreachable(const Status& s) {
+  return s.code() == StatusCode::kUnavailable || s.code() == StatusCode::kDeadlineExceeded;
+}
+
+struct SessionState {
+  std::int64_t cycles = 0;
+  std::optional<Mode> last_mode;
+};
+
+/// Per-session counters, sharded so that sessions never contend on one lock.
+class SessionTable {
+ public:
+  SessionState Get(const std::string& id) {
+    Shard& s = ShardFor(id);
+    std::lock_guard lock(s.mu);
+    const auto it = s.map.find(id);
+    return it == s.map.end() ? SessionState{} : it->second;
+  }
+  void Complete(const std::string& id, Mode final_mode) {
+    Shard& s = ShardFor(id);
+    std::lock_guard lock(s.mu);
+    SessionState& st = s.map[id];
+    ++st.cycles;
+    st.last_mode = final_mode;
+  }
+  void Erase(const std::string& id) {
+    Shard& s = ShardFor(id);
+    std::lock_guard lock(s.mu);
+    s.map.erase(id);
+  }
+
+ private:
+  static constexpr std::size_t kShards = 32;
+  struct Shard {
+    std::mutex mu;
+    std::unordered_map<std::string, SessionState> map;
+  };
+  Shard& ShardFor(const std::string& id) { return shards_[std::hash<std::string>{}(id) % kShards]; }
+  std::array<Shard, kShards> shards_;
+};
+
+class Stopwatch {
+ public:
+  explicit Stopwatch(std::vector<StageTiming>& out) : out_(out) {}
+  void Record(const char* stage) {
+    const auto now = Clock::now();
+    out_.push_back({stage, std::chrono::duration<double, std::milli>(now - last_).count()});
+    last_ = now;
+  }
+  void Restart() { last_ = Clock::now(); }
+
+ private:
+  std::vector<StageTiming>& out_;
+  Clock::time_point last_ = Clock::now();
+};
+
+Status CheckEventId(const std::string& id) {
+  if (id.size() > 128)
+    return InvalidArgument("event_id is " + std::to_string(id.size()) + " bytes, more than 128");
+  if (text::FirstInvalidUtf8(id) != std::string::npos) return InvalidArgument("event_id is not valid UTF-8");
+  for (char ch : id) {
+    if (static_cast<unsigned char>(ch) < 0x20)
+      return InvalidArgument("event_id contains a control character");
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+std::string_view ConditionName(Condition c) {
+  switch (c) {
+    case Condition::kNoMem:
+      return "nomem";
+    case Condition::kStmOnly:
+      return "stm";
+    case Condition::kStmLtm:
+      return "stm+ltm";
+  }
+  return "stm+ltm";
+}
+
+std::optional<Condition> ConditionFromName(std::string_view name) {
+  const std::string n = text::AsciiLower(text::Trim(name));
+  if (n == "nomem" || n == "no_mem" || n == "none") return Condition::kNoMem;
+  if (n == "stm" || n == "stmonly" || n == "stm_only") return Condition::kStmOnly;
+  if (n == "stm+ltm" || n == "stm_ltm" || n == "stmltm" || n == "full") return Condition::kStmLtm;
+  return std::nullopt;
+}
+
+double Clarity(const Scores& s, const PipelineConfig& cfg) {
+  return cfg.clarity_w_vagueness * (1.0 - s.vagueness) + cfg.clarity_w_discrepancy * (1.0 - s.discrepancy) +
+         cfg.clarity_w_confidence * s.confidence;
+}
+
+double ClarityThreshold(std::int64_t cycles_so_far, const PipelineConfig& cfg) {
+  const double cycles = static_cast<double>(std::max<std::int64_t>(0, cycles_so_far));
+  return std::min(cfg.threshold_max, cfg.threshold_base + cfg.threshold_step * cycles);
+}
+
+struct Pipeline::Impl {
+  PipelineConfig cfg;
+  std::shared_ptr<PerceptionBackend> backend;
+  std::shared_ptr<TextEmbedder> text_embedder;
+  std::shared_ptr<ImageEmbedder> image_embedder;
+  std::shared_ptr<memory::MemoryBackend> memory;
+  SafetyGuard guard;
+  SessionTable sessions;
+  std::atomic<std::uint64_t> id_counter{0};
+  std::uint64_t id_prefix = 0;
+
+  std::string NewEventId() {
+    char buf[48];
+    std::snprintf(buf, sizeof(buf), "evt-%016llx-%08llx", static_cast<unsigned long long>(id_prefix),
+                  static_cast<unsigned long long>(id_counter.fetch_add(1) + 1));
+    return buf;
+  }
+};
+
+Pipeline::Pipeline(PipelineConfig cfg, std::shared_ptr<PerceptionBackend> backend,
+                   std::shared_ptr<TextEmbedder> text_embedder, std::shared_ptr<ImageEmbedder> image_embedder,
+                   std::shared_ptr<memory::MemoryBackend> memory)
+    : Pipeline(std::move(cfg), std::move(backend), std::move(text_embedder), std::move(image_embedder),
+               std::move(memory), SafetyGuard()) {}
+
+Pipeline::Pipeline(PipelineConfig cfg, std::shared_ptr<PerceptionBackend> backend,
+                   std::shared_ptr<TextEmbedder> text_embedder, std::shared_ptr<ImageEmbedder> image_embedder,
+                   std::shared_ptr<memory::MemoryBackend> memory, SafetyGuard guard)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->cfg = std::move(cfg);
+  impl_->backend = std::move(backend);
+  impl_->text_embedder = std::move(text_embedder);
+  impl_->image_embedder = std::move(image_embedder);
+  impl_->memory = std::move(memory);
+  impl_->guard = std::move(guard);
+  std::random_device rd;
+  impl_->id_prefix = (static_cast<std::uint64_t>(rd()) << 32) ^ rd();
+}
+
+Pipeline::~Pipeline() = default;
+
+const PipelineConfig& Pipeline::config() const {
+  return impl_->cfg;
+}
+const SafetyGuard& Pipeline::guard() const {
+  return impl_->guard;
+}
+
+void Pipeline::EndSession(const std::string& session_id) {
+  impl_->sessions.Erase(session_id);
+}
+
+Result<PredictionResult> Pipeline::Predict(Event event, const RequestOptions& opts) {
+  Impl& im = *impl_;
+  const auto start = Clock::now();
+  LOCOMEM_RETURN_IF_ERROR(ValidateEventFields(event.session_id, event.timestamp, event.command));
+  for (int i = 0; i < kFrameCount; ++i) {
+    if (event.frames.frames[static_cast<std::size_t>(i)].empty()) {
+      return InvalidArgument("frame " + std::to_string(i + 1) + " of 9 is missing (decode the frames first)");
+    }
+  }
+  if (!im.backend) return FailedPrecondition("pipeline has no perception backend");
+  LOCOMEM_RETURN_IF_ERROR(CheckEventId(event.event_id));
+  if (event.event_id.empty()) event.event_id = im.NewEventId();
+
+  const Condition condition = opts.condition.value_or(im.cfg.condition);
+  const bool guard_on = opts.guard_enabled.value_or(im.cfg.guard_enabled);
+  const std::string ns = (opts.ns && !opts.ns->empty()) ? *opts.ns : im.cfg.ns;
+  if (opts.deadline && Clock::now() >= *opts.deadline) {
+    return DeadlineExceeded("the request deadline expired before the pipeline started");
+  }
+  bool use_stm = condition != Condition::kNoMem;
+  bool use_ltm = condition == Condition::kStmLtm;
+  if ((use_stm || use_ltm) && !im.memory) {
+    return FailedPrecondition("pipeline has no memory backend; only the nomem condition is available");
+  }
+  if (use_ltm && (!im.text_embedder || !im.image_embedder)) {
+    return FailedPrecondition(
+        "pipeline has no embedders; the stm+ltm condition needs text and image embedders");
+  }
+
+  PredictionResult r;
+  r.event_id = event.event_id;
+  r.session_id = event.session_id;
+  r.timestamp = event.timestamp;
+  r.condition = condition;
+  r.backend = std::string(im.backend->name());
+  const memory::CallOptions mopts{opts.deadline};
+  const SessionState state = im.sessions.Get(event.session_id);
+  Stopwatch sw(r.timings);
+  auto degrade = [&](const Status& s, const char* what) {
+    r.degraded = true;
+    use_stm = use_ltm = false;
+    if (r.fallback_reason.empty())
+      r.fallback_reason = std::string("memory unreachable (") + what + "): " + s.ToString();
+  };
+
+  // Embeddings of the command and the frames (only LTM uses them).
+  std::vector<float> text_emb, image_emb;
+  if (use_ltm) {
+    auto te = im.text_embedder->Embed(event.command);
+    auto ie = te.ok() ? im.image_embedder->Embed(event.frames) : Result<std::vector<float>>(te.status());
+    if (!te.ok() || !ie.ok()) {
+      const Status s = te.ok() ? ie.status() : te.status();
+      if (!IsUnreachable(s)) return s.WithContext("embedding");
+      r.degraded = true;
+      use_ltm = false;
+      r.fallback_reason = "embedder unreachable, long-term memory skipped: " + s.ToString();
+    } else {
+      text_emb = std::move(te).value();
+      image_emb = std::move(ie).value();
+    }
+    sw.Record("embed");
+  }
+
+  // STM as of this event's capture time (before this event is appended).
+  PerceptionContext pctx;
+  pctx.deadline = opts.deadline;
+  pctx.ns = ns;
+  if (use_stm) {
+    auto stm = im.memory->GetStmContext(event.session_id, event.timestamp, mopts);
+    if (stm.ok()) {
+      pctx.stm = std::move(stm).value();
+    } else if (IsUnreachable(stm.status())) {
+      degrade(stm.status(), "stm read");
+    } else {
+      return stm.status().WithContext("short-term memory");
+    }
+    sw.Record("stm_read");
+  }
+
+  sw.Restart();
+  auto perceived = im.backend->Perceive(event, pctx);
+  if (!perceived.ok()) return perceived.status().WithContext("perception (" + r.backend + ")");
+  LOCOMEM_RETURN_IF_ERROR(
+      ValidatePerception(perceived->perception).WithContext("perception (" + r.backend + ")"));
+  sw.Record("perceive");
+  r.initial = perceived->perception;
+  r.llm_tokens += perceived->usage.total();
+  r.clarity = Clarity(r.initial.scores, im.cfg);
+  r.threshold = ClarityThreshold(state.cycles, im.cfg);
+  Perception final_p = r.initial;
+
+  if (use_ltm && r.clarity <= r.threshold) {
+    LtmQuery q;
+    q.ns = ns;
+    q.text_embedding = text_emb;
+    q.image_embedding = image_emb;
+    q.discrepancy = r.initial.scores.discrepancy;
+    q.top_k = im.cfg.ltm_top_k;
+    auto hits = im.memory->QueryLtm(q, mopts);
+    sw.Record("ltm_query");
+    if (hits.ok()) {
+      r.retrieved = std::move(hits).value();
+      auto refined = im.backend->Refine(event, pctx, r.retrieved, r.initial);
+      if (refined.ok()) {
+        if (Status v = ValidatePerception(refined->perception); !v.ok()) {
+          r.fallback_reason =
+              "refinement returned an invalid record, initial perception kept: " + v.ToString();
+        } else {
+          final_p = refined->perception;
+          r.refined = true;
+        }
+        r.llm_tokens += refined->usage.total();
+      } else {
+        r.fallback_reason = "refinement failed, initial perception kept: " + refined.status().ToString();
+      }
+      sw.Record("refine");
+    } else if (IsUnreachable(hits.status())) {
+      degrade(hits.status(), "ltm query");
+    } else {
+      return hits.status().WithContext("long-term memory");
+    }
+  }
+
+  // Safety guard against the worker's last mode: the newest STM entry, or the
+  // pipeline's own record when STM is not used (NoMem, degraded).
+  std::optional<Mode> previous;
+  if (condition != Condition::kNoMem && !r.degraded) {
+    const StmEntry* newest = nullptr;
+    for (const StmEntry& e : pctx.stm.entries) {
+      if (!newest || e.timestamp > newest->timestamp) newest = &e;
+    }
+    if (newest) previous = newest->mode;
+  } else {
+    previous = state.last_mode;
+  }
+  if (guard_on) {
+    r.guard = im.guard.Check(previous, final_p.mode, final_p.mode_probabilities);
+    if (r.guard.overridden) {
+      const std::size_t idx = static_cast<std::size_t>(ModeIndex(r.guard.final_mode));
+      final_p.mode = r.guard.final_mode;
+      if (final_p.mode_probabilities.size() == static_cast<std::size_t>(kModeCount)) {
+        final_p.scores.confidence = final_p.mode_probabilities[idx];
+      }
+      final_p.chain_of_thought += "\n\nSafety guard: " + r.guard.reason;
+    }
+  } else {
+    r.guard.previous_mode = previous;
+    r.guard.original_mode = r.guard.final_mode = final_p.mode;
+  }
+  sw.Record("guard");
+
+  // The final event: STM (STMOnly, STM+LTM) and LTM (STM+LTM) with the
+  // perception's scores and embeddings.
+  if (use_stm) {
+    StmEntry e;
+    e.event_id = r.event_id;
+    e.timestamp = event.timestamp;
+    e.mode = final_p.mode;
+    e.command = event.command;
+    e.environment = final_p.environment;
+    e.primary_object = final_p.primary_object;
+    e.short_summary = final_p.short_summary;
+    e.scores = final_p.scores;
+    if (Status s = im.memory->AppendStm(event.session_id, e, mopts); !s.ok()) {
+      if (!IsUnreachable(s)) return s.WithContext("short-term memory append");
+      degrade(s, "stm append");
+    }
+  }
+  if (use_ltm) {
+    LtmEvent le;
+    le.id = r.event_id;
+    le.ns = ns;
+    le.text_embedding = std::move(text_emb);
+    le.image_embedding = std::move(image_emb);
+    le.mode = final_p.mode;
+    le.scores = r.initial.scores;
+    le.command = event.command;
+    le.summary = final_p.short_summary;
+    le.timestamp = event.timestamp;
+    le.importance = r.initial.scores.importance;
+    le.last_reinforced = event.timestamp;
+    le.category = IsSafetyCritical(le.mode) ? LtmCategory::kSafetyCritical : LtmCategory::kRoutine;
+    le.session_id = event.session_id;
+    auto added = im.memory->AddLtmEvent(le, mopts);
+    if (!added.ok()) {
+      if (!IsUnreachable(added.status())) return added.status().WithContext("long-term memory store");
+      degrade(added.status(), "ltm store");
+    }
+  }
+  if (condition != Condition::kNoMem) sw.Record("store");
+
+  im.sessions.Complete(event.session_id, final_p.mode);
+  r.final = std::move(final_p);
+  r.timings.push_back({"total", std::chrono::duration<double, std::milli>(Clock::now() - start).count()});
+  return r;
+}
+
+}  // namespace locomem::agent

@@ -1,0 +1,28 @@
+// Small text helpers shared by the agent's sources (private header).
+#pragma once
+
+#include <string>
+#include <string_view>
+
+namespace locomem::agent::text {
+
+/// Offset of the first byte that breaks strict UTF-8 (overlong forms,
+/// surrogates and code points above U+10FFFF are invalid), or npos.
+std::size_t FirstInvalidUtf8(std::string_view s);
+
+/// Strips ASCII whitespace at both ends.
+std::string_view Trim(std::string_view s);
+
+/// Lower-cases ASCII letters; other bytes are kept.
+std::string AsciiLower(std::string_view s);
+
+/// Replaces every "{key}" in `tmpl` by `value`.
+std::string ReplaceAll(std::string tmpl, std::string_view key, std::string_view value);
+
+/// Formats a double with up to `digits` decimals, without trailing zeros.
+std::string FormatNumber(double v, int digits = 2);
+
+/// Standard base64 (RFC 4648, with padding).
+std::string Base64Encode(std::string_view bytes);
+
+}  // namespace locomem::agent::text
