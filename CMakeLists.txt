@@ -40,6 +40,7 @@ add_subdirectory(proto)
 add_subdirectory(common)
 add_subdirectory(memory_store)
 add_subdirectory(agent)
+add_subdirectory(synth)
 add_subdirectory(services)
 add_subdirectory(clients)
 

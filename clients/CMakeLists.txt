@@ -1,4 +1,4 @@
-foreach(part cli loadgen examples)
+foreach(part eval cli loadgen examples)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
   endif()

@@ -1,0 +1,46 @@
+// One evaluated event under one condition: everything needed to recompute
+// every figure (it is also one line of the --predictions JSONL file).
+#pragma once
+
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "locomem/eval/dataset.h"
+#include "locomem/modes.h"
+
+namespace locomem::eval {
+
+struct EvalRecord {
+  std::string id;
+  std::string condition;  ///< "nomem", "stm", "stm+ltm"
+  double timestamp = 0.0;
+  std::string command;
+  CommandType command_type = CommandType::kClear;
+  Mode true_mode = Mode::kLevelGround;
+  std::optional<Mode> previous_true_mode;  ///< true mode of the preceding event (session order)
+  /// Empty when the prediction failed (then `error` says why).
+  std::optional<Mode> predicted_mode;
+  std::optional<Mode> initial_mode;  ///< perception before refinement and guard
+  double confidence = 0.0;
+  double vagueness = 0.0;
+  double discrepancy = 0.0;
+  double importance = 0.0;
+  double clarity = 0.0;
+  double threshold = 0.0;
+  bool refined = false;
+  bool guard_override = false;
+  std::optional<Mode> guard_original_mode;  ///< what the model said when the guard overrode it
+  std::string backend;
+  std::string fallback_reason;
+  bool degraded = false;
+  double latency_ms = 0.0;                               ///< measured by the evaluator around the whole call
+  std::vector<std::pair<std::string, double>> stage_ms;  ///< per-stage timings reported by the pipeline
+  std::string error;
+
+  [[nodiscard]] bool ok() const { return predicted_mode.has_value(); }
+  [[nodiscard]] bool correct() const { return predicted_mode && *predicted_mode == true_mode; }
+};
+
+}  // namespace locomem::eval

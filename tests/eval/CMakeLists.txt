@@ -1,0 +1,16 @@
+# Tests of locomem eval (metrics, outputs, report, runner) and the synthetic
+# data generator.
+add_executable(eval_core_test metrics_test.cc output_test.cc synth_test.cc)
+target_link_libraries(eval_core_test PRIVATE locomem_eval_core locomem_synth locomem_test_support GTest::gtest_main)
+locomem_target_defaults(eval_core_test)
+gtest_discover_tests(eval_core_test DISCOVERY_TIMEOUT 60)
+
+if(TARGET locomem_eval)
+  file(GLOB LOCOMEM_EVAL_E2E_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/e2e_*.cc)
+  if(LOCOMEM_EVAL_E2E_SOURCES)
+    add_executable(eval_e2e_test ${LOCOMEM_EVAL_E2E_SOURCES})
+    target_link_libraries(eval_e2e_test PRIVATE locomem_eval locomem_synth locomem_test_support GTest::gtest_main)
+    locomem_target_defaults(eval_e2e_test)
+    gtest_discover_tests(eval_e2e_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  endif()
+endif()
