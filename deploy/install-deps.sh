@@ -3,6 +3,10 @@
 # packages (apt only). Used by the README Quickstart, .ci/run and the Dockerfile.
 #   deploy/install-deps.sh            build + test dependencies (default)
 #   deploy/install-deps.sh --runtime  only the shared libraries the binaries need
+#   deploy/install-deps.sh --list-runtime | --list-build
+#                                     print the package names, one per line, and
+#                                     install nothing (used by the Debian package's
+#                                     Depends and by tests/deploy)
 set -euo pipefail
 
 mode=${1:-build}
@@ -14,7 +18,7 @@ runtime_pkgs=(
   libgrpc++1.51 libprotobuf32 libopencv-core406 libopencv-imgproc406
   libopencv-imgcodecs406 libopencv-video406 libcurl4 libspdlog1.10
   libsqlite3-0 libyaml-cpp0.7 libcpp-httplib0.11 libprometheus-cpp-core1.0
-  libprometheus-cpp-pull1.0 ca-certificates openssl
+  libprometheus-cpp-pull1.0 libssl3 ca-certificates openssl adduser
 )
 build_pkgs=(
   build-essential cmake ninja-build pkg-config git
@@ -30,7 +34,9 @@ build_pkgs=(
 case "$mode" in
   --runtime) pkgs=("${runtime_pkgs[@]}") ;;
   build|--build) pkgs=("${build_pkgs[@]}") ;;
-  *) echo "usage: $0 [--runtime|--build]" >&2; exit 2 ;;
+  --list-runtime) printf '%s\n' "${runtime_pkgs[@]}"; exit 0 ;;
+  --list-build) printf '%s\n' "${build_pkgs[@]}"; exit 0 ;;
+  *) echo "usage: $0 [--runtime|--build|--list-runtime|--list-build]" >&2; exit 2 ;;
 esac
 
 missing=()

@@ -1,0 +1,17 @@
+# locomem-memory default configuration. Every key is optional; the values
+# below are the built-in defaults (method.md's table). Unknown keys are
+# rejected. Environment variables override the file (LOCOMEM_MEMORY_LISTEN,
+# _DB, _METRICS_LISTEN, _INDEX, _SYNC, _MAINTENANCE_INTERVAL) and command-line
+# flags override both (--listen, --db, --metrics-listen). Installed as
+# /etc/locomem/memory.yaml by the Debian package (the systemd unit passes
+# --db /var/lib/locomem/memory.db).
+listen: 127.0.0.1:50061
+db: locomem-memory.db              # SQLite LTM database (relative to the working directory)
+metrics_listen: ""                 # e.g. 127.0.0.1:9461 for Prometheus; "" = off
+maintenance_interval_seconds: 300  # background decay + prune; 0 = only the RPC
+shutdown_grace_seconds: 10         # in-flight calls may finish this long on SIGTERM
+stm:
+  retention_seconds: 45            # method.md: STM window
+ltm:
+  index: exact                     # exact | hnsw
+  sync: full                       # SQLite synchronous=FULL: acknowledged adds survive a crash
