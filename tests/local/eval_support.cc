@@ -130,6 +130,9 @@ Result<std::vector<EvalRecord>> RunWalk(const std::string& dir, const RunOptions
     rec.vagueness = r->final.scores.vagueness;
     rec.discrepancy = r->final.scores.discrepancy;
     rec.refined = r->refined;
+    rec.chain_of_thought = r->final.chain_of_thought;
+    for (const auto& h : r->retrieved)
+      rec.hit_similarities.emplace_back(h.text_similarity, h.image_similarity);
     rec.decode_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
     rec.predict_ms = std::chrono::duration<double, std::milli>(t2 - t1).count();
     out.push_back(std::move(rec));

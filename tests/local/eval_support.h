@@ -23,6 +23,8 @@ struct EvalRecord {
   double confidence = 0.0;
   double vagueness = 0.0;
   double discrepancy = 0.0;
+  std::string chain_of_thought;
+  std::vector<std::pair<double, double>> hit_similarities;  ///< (text, image) of retrieved events
   bool refined = false;
   double predict_ms = 0.0;  ///< whole Pipeline::Predict (embeddings, SQLite, backend)
   double decode_ms = 0.0;   ///< decoding the grid

@@ -35,6 +35,10 @@ bool SetField(agent::local::LocalBackendConfig& c, const std::string& kv) {
     c.ltm_unlabelled_vote = v;
   else if (k == "ltm_min_similarity")
     c.ltm_min_similarity = v;
+  else if (k == "ltm_text_floor")
+    c.ltm_text_floor = v;
+  else if (k == "ltm_image_floor")
+    c.ltm_image_floor = v;
   else if (k == "temperature")
     c.temperature = v;
   else if (k == "source_floor")
@@ -48,6 +52,9 @@ bool SetField(agent::local::LocalBackendConfig& c, const std::string& kv) {
   return true;
 }
 
+bool g_cot = false;
+std::string g_only;  // run only the conditions whose label contains this
+
 void PrintEvents(const std::vector<local_eval::EvalRecord>& recs) {
   for (std::size_t i = 0; i < recs.size(); ++i) {
     const auto& r = recs[i];
@@ -55,6 +62,11 @@ void PrintEvents(const std::vector<local_eval::EvalRecord>& recs) {
                 r.truth == r.predicted ? "  " : "XX", std::string(ModeAbbreviation(r.truth)).c_str(),
                 std::string(ModeAbbreviation(r.predicted)).c_str(), r.confidence, r.vagueness, r.discrepancy,
                 r.refined ? "R" : " ", r.command_type.substr(0, 5).c_str(), r.command.c_str());
+    if (g_cot && r.truth != r.predicted) {
+      std::printf("%s\n   hits:", r.chain_of_thought.c_str());
+      for (const auto& [t, im] : r.hit_similarities) std::printf(" (%.2f,%.2f)", t, im);
+      std::printf("\n");
+    }
   }
 }
 
@@ -78,6 +90,10 @@ int main(int argc, char** argv) {
       per_event = true;
     else if (a == "--no-guard")
       guard = false;
+    else if (a == "--cot")
+      g_cot = per_event = true;
+    else if (a == "--only" && i + 1 < argc)
+      g_only = argv[++i];
     else if (a == "--set" && i + 1 < argc && SetField(cfg, argv[i + 1]))
       ++i;
     else {
@@ -96,6 +112,7 @@ int main(int argc, char** argv) {
                          Run{"calib nomem  ", agent::Condition::kNoMem, true},
                          Run{"calib stm    ", agent::Condition::kStmOnly, true},
                          Run{"calib stm+ltm", agent::Condition::kStmLtm, true}}) {
+    if (!g_only.empty() && std::string(run.label).find(g_only) == std::string::npos) continue;
     local_eval::RunOptions o;
     o.condition = run.cond;
     o.guard = guard;
@@ -106,7 +123,7 @@ int main(int argc, char** argv) {
       std::cerr << run.label << ": " << recs.status().ToString() << "\n";
       return 1;
     }
-    if (per_event && run.cond == agent::Condition::kStmLtm) PrintEvents(*recs);
+    if (per_event) PrintEvents(*recs);
     std::printf("%s %s\n", run.label, local_eval::FormatMetrics(local_eval::ComputeMetrics(*recs)).c_str());
   }
   return 0;

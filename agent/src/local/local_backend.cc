@@ -39,19 +39,19 @@ class LocalBackend final : public PerceptionBackend {
   [[nodiscard]] std::string_view name() const override { return "local"; }
 
   Result<PerceptionOutput> Perceive(const Event& event, const PerceptionContext& ctx) override {
-    return Run(event, ctx, nullptr);
+    return Run(event, ctx, nullptr, 0.0);
   }
 
   Result<PerceptionOutput> Refine(const Event& event, const PerceptionContext& ctx,
-                                  const std::vector<LtmHit>& ltm, const Perception& /*initial*/) override {
+                                  const std::vector<LtmHit>& ltm, const Perception& initial) override {
     // The local evidence is recomputed (it is cheap and deterministic) so the
     // explanation can name every cue; the LTM vote is added on top.
-    return Run(event, ctx, &ltm);
+    return Run(event, ctx, &ltm, initial.scores.discrepancy);
   }
 
  private:
   Result<PerceptionOutput> Run(const Event& event, const PerceptionContext& ctx,
-                               const std::vector<LtmHit>* hits) {
+                               const std::vector<LtmHit>* hits, double discrepancy) {
     if (ctx.deadline && std::chrono::steady_clock::now() > *ctx.deadline) {
       return DeadlineExceeded("local perception: the request deadline had already passed");
     }

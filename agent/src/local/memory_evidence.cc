@@ -1,6 +1,7 @@
 #include "memory_evidence.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 namespace locomem::agent::local {
@@ -9,43 +10,50 @@ namespace {
 /// Row of the transition prior P(next | last), from how the modes chain
 /// physically. Unnormalised; normalised by the caller.
 ModeDist TransitionRow(Mode last) {
+  // Only physical constraints are strong; otherwise the row is close to flat
+  // with a mild preference for resuming level walking (the command, not the
+  // habit, should decide what comes next).
   ModeDist d{};
-  d.fill(0.03);
+  d.fill(0.07);
+  d[kLGN] = 0.16;
   switch (last) {
     case Mode::kLevelGround:
-      // Commands mark changes of activity: after walking comes almost anything.
-      d = {0.02, 0.07, 0.02, 0.07, 0.12, 0.17, 0.07, 0.01, 0.08, 0.07, 0.09, 0.09};
+      d[kLGN] = 0.10;              // a new command usually marks a change of activity
+      d[kCDwn] = d[kVDwn] = 0.04;  // descending a ladder needs being on one
       break;
     case Mode::kConstructionLadderUp:
       // An A-frame ladder leads nowhere: the worker comes back down it.
-      d = {0.80, 0.02, 0.01, 0.01, 0.08, 0.02, 0.01, 0.01, 0.01, 0.01, 0.01, 0.01};
+      d.fill(0.01);
+      d[kCDwn] = 0.80;
+      d[kLGN] = 0.06;
+      d[kCUp] = 0.03;
       break;
     case Mode::kVerticalLadderUp:
       // A fixed ladder leads to a landing: down again, or walk on the landing.
-      d = {0.01, 0.01, 0.62, 0.02, 0.24, 0.04, 0.01, 0.01, 0.01, 0.01, 0.01, 0.01};
+      d.fill(0.01);
+      d[kVDwn] = 0.60;
+      d[kLGN] = 0.26;
+      d[kLSN] = 0.03;
       break;
     case Mode::kConstructionLadderDown:
     case Mode::kVerticalLadderDown:
-      d = {0.01, 0.04, 0.01, 0.04, 0.60, 0.07, 0.04, 0.01, 0.04, 0.04, 0.05, 0.05};
-      break;
-    case Mode::kLowSpace:
-      d = {0.01, 0.02, 0.01, 0.02, 0.62, 0.08, 0.04, 0.04, 0.03, 0.03, 0.05, 0.05};
+      d[kLGN] = 0.25;
+      d[kCDwn] = d[kVDwn] = 0.03;
       break;
     case Mode::kSittingDown:
-      d = {0.01, 0.01, 0.01, 0.01, 0.05, 0.03, 0.02, 0.82, 0.01, 0.01, 0.01, 0.01};
+      d.fill(0.01);
+      d[kSU] = 0.82;
+      d[kLGN] = 0.04;
+      d[kSD] = 0.03;
       break;
+    case Mode::kLowSpace:
     case Mode::kStandingUp:
-      d = {0.01, 0.03, 0.01, 0.03, 0.62, 0.08, 0.03, 0.01, 0.04, 0.04, 0.05, 0.05};
-      break;
     case Mode::kStairAscension:
-      d = {0.02, 0.04, 0.02, 0.04, 0.50, 0.07, 0.04, 0.01, 0.03, 0.10, 0.06, 0.06};
-      break;
     case Mode::kStairDescension:
-      d = {0.02, 0.04, 0.02, 0.04, 0.55, 0.07, 0.04, 0.01, 0.06, 0.03, 0.06, 0.06};
-      break;
     case Mode::kSteppingOverBox:
     case Mode::kSteppingOverPipe:
-      d = {0.01, 0.03, 0.01, 0.03, 0.58, 0.08, 0.03, 0.01, 0.04, 0.04, 0.07, 0.07};
+      d[kLGN] = 0.22;
+      d[kCDwn] = d[kVDwn] = 0.04;
       break;
   }
   return d;
@@ -99,8 +107,13 @@ StmEvidence StmPrior(const StmContext& stm) {
     ev.reasons.emplace_back("still seated: standing up is expected");
   }
   if (!ev.seated) {
-    // Standing up needs a prior sit (or crouch).
-    d[kSU] *= last.mode == Mode::kLowSpace ? 0.8 : 0.4;
+    // Standing up needs a prior sit (or a crouch); mild, since the recorded
+    // modes are themselves predictions and may have missed the sit.
+    d[kSU] *= last.mode == Mode::kLowSpace ? 0.9 : 0.6;
+  }
+  if (ev.on_ladder) {
+    // The ladder type persists: coming down the other kind is implausible.
+    d[*ev.on_ladder == Mode::kConstructionLadderUp ? kVDwn : kCDwn] *= 0.3;
   }
   Normalise(d);
   ev.probabilities = d;
@@ -117,8 +130,16 @@ LtmEvidence LtmVote(const std::vector<LtmHit>& hits, const LtmVoteConfig& cfg) {
     // Composite already blends similarity, importance, confidence and the
     // stored event's vagueness/discrepancy; emphasise similarity further so
     // that a near-duplicate counts much more than a loosely related event.
-    const double sim = std::clamp(h.similarity, 0.0, 1.0);
-    double w = std::max(0.0, h.composite) * (0.25 + 0.75 * sim * sim);
+    // Similarities of the default embedders have a high floor (unrelated
+    // commands share "I'm ..."; site frames share colours), so only the part
+    // above a floor is informative. Blend like retrieval does: by the
+    // current event's discrepancy d.
+    const double t_info =
+        std::pow(std::clamp((h.text_similarity - cfg.text_floor) / (1.0 - cfg.text_floor), 0.0, 1.0), 2.0);
+    const double i_info =
+        std::pow(std::clamp((h.image_similarity - cfg.image_floor) / (1.0 - cfg.image_floor), 0.0, 1.0), 2.0);
+    const double info = (1.0 - cfg.discrepancy) * t_info + cfg.discrepancy * i_info;
+    double w = info * (0.5 + std::max(0.0, h.composite));
     w *= labelled ? cfg.labelled_vote : cfg.unlabelled_vote;
     if (w <= 0.0) continue;
     const Mode m = h.event.effective_mode();

@@ -39,6 +39,9 @@ struct LtmVoteConfig {
   double labelled_vote = 1.0;
   double unlabelled_vote = 0.4;
   double min_similarity = 0.0;
+  double text_floor = 0.55;   ///< text similarity carrying no information
+  double image_floor = 0.80;  ///< image similarity carrying no information
+  double discrepancy = 0.0;   ///< current event's discrepancy (text vs image blend)
 };
 
 LtmEvidence LtmVote(const std::vector<LtmHit>& hits, const LtmVoteConfig& cfg);

@@ -90,6 +90,18 @@ VisualEvidence InterpretVisual(const VisualFeatures& f) {
     ev.scene_objects.emplace_back("rungs or steps");
   }
 
+  // Saturated warm colour (red/orange): fibreglass step ladders are made in
+  // such safety colours, fixed ladders are bare metal.
+  if (f.warm_saturated > 0.015) {
+    const double k = 1.0 + std::min(1.0, f.warm_saturated / 0.04);
+    Scale(d, {kCDwn, kCUp}, k);
+    Scale(d, {kVDwn, kVUp}, 1.0 / k);
+    ev.cues.push_back(
+        Fmt("saturated red/orange surfaces (%.1f%% of pixels): a fibreglass construction ladder",
+            100.0 * f.warm_saturated));
+    ev.scene_objects.emplace_back("red/orange ladder rails");
+  }
+
   // A nearly static view: a posture change in place rather than travel.
   if (f.tracked_fraction >= 0.5 && f.motion_energy < 0.085 && f.frame_change < 0.09) {
     Scale(d, {kSD, kSU}, 1.3);

@@ -48,8 +48,13 @@ struct LocalBackendConfig {
   double ltm_labelled_vote = 1.0;
   /// Vote multiplier of an unconfirmed event (the system's own past answer).
   double ltm_unlabelled_vote = 0.4;
-  /// Hits whose similarity is below this floor do not vote.
+  /// Hits whose blended similarity is below this do not vote.
   double ltm_min_similarity = 0.0;
+  /// Text / image cosine similarity that carries no information (the
+  /// default embedders give unrelated events similarities up to about this);
+  /// only the part above the floor makes a hit vote.
+  double ltm_text_floor = 0.55;
+  double ltm_image_floor = 0.80;
 
   // --- Calibration. ---
   /// Softmax temperature applied to the fused log-scores (>1 flattens).
