@@ -6,8 +6,7 @@
 namespace locomem::security {
 
 grpc::Status TokenAuthProcessor::Process(const InputMetadata& auth_metadata, grpc::AuthContext* context,
-                                         OutputMetadata* consumed_auth_metadata,
-                                         OutputMetadata* /*response*/) {
+                                         OutputMetadata* /*consumed*/, OutputMetadata* /*response*/) {
   // gRPC core hands the processor the request headers including ":path".
   std::string method;
   if (auto it = auth_metadata.find(":path"); it != auth_metadata.end()) {
@@ -19,20 +18,14 @@ grpc::Status TokenAuthProcessor::Process(const InputMetadata& auth_metadata, grp
   std::string authorization;
   if (auto it = auth_metadata.find("authorization"); it != auth_metadata.end()) {
     authorization.assign(it->second.data(), it->second.size());
-    // Consumed: the token never reaches handler-visible metadata (or its logs).
-    consumed_auth_metadata->insert({"authorization", authorization});
   }
+  // The metadata is deliberately not consumed and nothing is added to the auth
+  // context: in gRPC 1.51 that context belongs to the connection (shared by
+  // concurrent calls), so Admit() authenticates each call again from its own
+  // metadata.
   auto principal = security_->Authenticate(authorization, GrpcPeerIdentities(*context));
   if (!principal.ok()) return ToGrpcStatus(principal.status());
-  if (Status allowed = security_->grpc_policy().Check(*principal, method); !allowed.ok())
-    return ToGrpcStatus(allowed);
-
-  context->AddProperty(kPrincipalProperty, principal->name);
-  context->AddProperty(kRoleProperty, std::string(RoleName(principal->role)));
-  if (!principal->client_identity.empty())
-    context->AddProperty(kClientIdentityProperty, principal->client_identity);
-  for (const auto& p : principal->session_patterns) context->AddProperty(kSessionPatternProperty, p);
-  return grpc::Status::OK;
+  return ToGrpcStatus(security_->grpc_policy().Check(*principal, method));
 }
 
 }  // namespace locomem::security

@@ -13,11 +13,6 @@
 namespace locomem::security {
 namespace {
 
-std::string Prop(const grpc::AuthContext& auth, const char* name) {
-  auto values = auth.FindPropertyValues(name);
-  return values.empty() ? std::string() : std::string(values.front().data(), values.front().size());
-}
-
 std::string FormatNumber(double v) {
   char buf[32];
   std::snprintf(buf, sizeof(buf), "%g", v);
@@ -142,28 +137,18 @@ std::string ServerSecurity::LimitMessage(std::string_view what, const RateLimitC
 grpc::Status ServerSecurity::Admit(grpc::ServerContext* context, std::string_view method,
                                    std::string_view session_id, Principal* out) const {
   const auto auth = context->auth_context();
+  const std::vector<std::string> ids = auth ? GrpcPeerIdentities(*auth) : std::vector<std::string>{};
   Principal principal;
-  if (std::string name = auth ? Prop(*auth, kPrincipalProperty) : std::string(); !name.empty()) {
-    // Authenticated by the auth processor for this call.
-    principal.name = std::move(name);
-    auto role = ParseRole(Prop(*auth, kRoleProperty));
-    principal.role = role.ok() ? *role : Role::kPublic;
-    principal.client_identity = Prop(*auth, kClientIdentityProperty);
-    for (const auto& p : auth->FindPropertyValues(kSessionPatternProperty))
-      principal.session_patterns.emplace_back(p.data(), p.size());
+  if (grpc_policy_.Required(method) == Role::kPublic) {
+    principal = Principal{"anonymous", Role::kPublic, ids.empty() ? "" : ids.front(), {}};
   } else {
     std::string authorization;
     const auto& md = context->client_metadata();
     if (auto it = md.find("authorization"); it != md.end())
       authorization.assign(it->second.data(), it->second.size());
-    const std::vector<std::string> ids = auth ? GrpcPeerIdentities(*auth) : std::vector<std::string>{};
-    if (grpc_policy_.Required(method) == Role::kPublic) {
-      principal = Principal{"anonymous", Role::kPublic, ids.empty() ? "" : ids.front(), {}};
-    } else {
-      auto authenticated = Authenticate(authorization, ids);
-      if (!authenticated.ok()) return ToGrpcStatus(authenticated.status());
-      principal = std::move(*authenticated);
-    }
+    auto authenticated = Authenticate(authorization, ids);
+    if (!authenticated.ok()) return ToGrpcStatus(authenticated.status());
+    principal = std::move(*authenticated);
   }
   if (Status s = grpc_policy_.Check(principal, method); !s.ok()) return ToGrpcStatus(s);
   if (Status s = CheckSession(principal, session_id); !s.ok()) return ToGrpcStatus(s);

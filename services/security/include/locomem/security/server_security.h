@@ -23,8 +23,9 @@
 //    calls without a valid token (or accepted client certificate) fail with
 //    UNAUTHENTICATED, calls of a method above the caller's role with
 //    PERMISSION_DENIED, before any handler runs.
-//  * Admit() repeats that check (it is the enforcement point on plaintext,
-//    where gRPC cannot run an auth processor), checks the session id against
+//  * Admit() authenticates the call again from its own metadata and repeats
+//    the role check (it is the enforcement point on plaintext, where gRPC
+//    cannot run an auth processor), checks the session id against
 //    the principal's session patterns (PERMISSION_DENIED), then takes a token
 //    from the per-client and per-session buckets (RESOURCE_EXHAUSTED with
 //    trailing metadata "retry-after: <seconds>").
@@ -48,12 +49,6 @@
 #include "locomem/status.h"
 
 namespace locomem::security {
-
-/// Auth-context property names set by the gRPC auth processor.
-inline constexpr char kPrincipalProperty[] = "locomem.principal";
-inline constexpr char kRoleProperty[] = "locomem.role";
-inline constexpr char kSessionPatternProperty[] = "locomem.session_pattern";
-inline constexpr char kClientIdentityProperty[] = "locomem.client_identity";
 
 class ServerSecurity {
  public:

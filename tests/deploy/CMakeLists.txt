@@ -1,0 +1,33 @@
+# Deployment and security tests: locomem_security unit + end-to-end (TLS, mTLS,
+# tokens, rate limits) on real gRPC/HTTP servers, the locomem-probe binary,
+# the deployment files (YAML, Dockerfile, systemd) and the .deb install test.
+add_library(locomem_deploy_test_support STATIC cert_fixture.cc test_servers.cc)
+target_include_directories(locomem_deploy_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(locomem_deploy_test_support PUBLIC locomem_security locomem_proto locomem_test_support
+  GTest::gtest)
+locomem_target_defaults(locomem_deploy_test_support)
+
+foreach(t security_unit_test grpc_security_test http_security_test probe_test)
+  add_executable(locomem_${t} ${t}.cc)
+  target_link_libraries(locomem_${t} PRIVATE locomem_deploy_test_support GTest::gtest_main)
+  locomem_target_defaults(locomem_${t})
+  gtest_discover_tests(locomem_${t} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "deploy;security" TIMEOUT 180)
+endforeach()
+if(TARGET locomem-probe)
+  add_dependencies(locomem_probe_test locomem-probe)
+endif()
+
+# Static checks of deploy/: every YAML parses, the Dockerfile builds with the
+# same dependency script as CI and installs exactly install-deps.sh --runtime,
+# the units pass systemd-analyze verify (skipped where it is missing).
+add_test(NAME deploy_files_test
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/deploy_files_test.py ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(deploy_files_test PROPERTIES LABELS "deploy" TIMEOUT 120 SKIP_RETURN_CODE 77)
+
+# Builds the .deb from this build tree, installs it with dpkg, runs the
+# installed binaries on loopback, probes them, purges the package.
+# Skips (77) unless root with dpkg and cpack available.
+add_test(NAME deb_install_test
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deb_install_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+set_tests_properties(deb_install_test PROPERTIES LABELS "deb;deploy" TIMEOUT 900 SKIP_RETURN_CODE 77
+  RUN_SERIAL TRUE)

@@ -1,0 +1,140 @@
+#!/usr/bin/env bash
+# Builds the Debian package from the build tree, installs it with dpkg, runs
+# the installed services directly (no systemd PID 1 here) as the package's
+# `locomem` user on loopback ports, checks them with the installed
+# locomem-probe, then purges the package and checks nothing is left.
+#   deb_install_test.sh BUILD_DIR SOURCE_DIR
+# Exit 77 (ctest SKIP) unless root with dpkg and cpack available.
+set -euo pipefail
+BUILD=$(cd "$1" && pwd)
+SRC=$(cd "$2" && pwd)
+
+skip() { echo "SKIP: $*"; exit 77; }
+fail() { echo "FAIL: $*" >&2; exit 1; }
+[ "$(id -u)" -eq 0 ] || skip "needs root to dpkg -i (run as root to exercise the .deb)"
+command -v dpkg >/dev/null && command -v dpkg-deb >/dev/null || skip "dpkg is not available"
+command -v cpack >/dev/null || skip "cpack is not available"
+if dpkg-query -W -f='${Status}' locomem 2>/dev/null | grep -q "ok installed"; then
+  skip "a locomem package is already installed here; refusing to replace it"
+fi
+for b in services/memory/locomem-memory services/probe/locomem-probe; do
+  [ -x "$BUILD/$b" ] || skip "$BUILD/$b is not built"
+done
+has_prediction=0
+[ -x "$BUILD/services/prediction/locomem-prediction" ] && has_prediction=1
+
+WORK=$(mktemp -d /tmp/locomem-deb-test.XXXXXX)
+pids=()
+cleanup() {
+  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
+  for p in "${pids[@]}"; do wait "$p" 2>/dev/null || true; done
+  if dpkg-query -W -f='${Status}' locomem 2>/dev/null | grep -q "installed"; then
+    dpkg --purge locomem >/dev/null 2>&1 || true
+  fi
+  rm -rf "$WORK"
+}
+trap cleanup EXIT
+
+echo "== cpack -G DEB"
+cmake --build "$BUILD" >"$WORK/build.log" 2>&1 || { tail -30 "$WORK/build.log"; fail "build tree does not build"; }
+(cd "$WORK" && cpack --config "$BUILD/CPackConfig.cmake" -G DEB -B "$WORK/pkg") >"$WORK/cpack.log" 2>&1 ||
+  { cat "$WORK/cpack.log"; fail "cpack failed"; }
+version=$(sed -n 's/^set(CPACK_PACKAGE_VERSION "\(.*\)")$/\1/p' "$BUILD/CPackConfig.cmake")
+deb="$WORK/pkg/locomem_${version}_amd64.deb"
+[ -f "$deb" ] || { ls -la "$WORK/pkg"; fail "expected $deb"; }
+echo "built $(basename "$deb") ($(du -h "$deb" | cut -f1))"
+
+echo "== package metadata"
+depends=$(dpkg-deb -f "$deb" Depends)
+for p in $("$SRC/deploy/install-deps.sh" --list-runtime); do
+  echo "$depends" | tr ',' '\n' | sed 's/^ *//; s/ .*//' | grep -qx "$p" || fail "Depends lacks runtime package $p: $depends"
+done
+contents=$(dpkg-deb -c "$deb" | awk '{print $6}')
+for f in ./usr/bin/locomem-memory ./usr/bin/locomem-probe ./etc/locomem/memory.yaml ./etc/default/locomem \
+         ./usr/lib/systemd/system/locomem-memory.service ./usr/lib/systemd/system/locomem-prediction.service \
+         ./usr/share/doc/locomem/DEPLOYMENT.md ./usr/share/doc/locomem/SECURITY.md; do
+  echo "$contents" | grep -qx "$f" || fail "package lacks $f"
+done
+[ $has_prediction -eq 0 ] || echo "$contents" | grep -qx ./usr/bin/locomem-prediction || fail "package lacks locomem-prediction"
+dpkg-deb -e "$deb" "$WORK/control"
+grep -qx /etc/locomem/memory.yaml "$WORK/control/conffiles" || fail "memory.yaml is not a conffile"
+grep -qx /etc/default/locomem "$WORK/control/conffiles" || fail "/etc/default/locomem is not a conffile"
+
+# Every shared library a binary links directly must come from a package the
+# .deb depends on, or from one of their dependencies (checked with apt-cache).
+closure="$WORK/closure.txt"
+{ echo "$depends" | tr ',' '\n' | sed 's/^ *//; s/ .*//'
+  # shellcheck disable=SC2046
+  apt-cache depends --recurse --no-recommends --no-suggests --no-conflicts --no-breaks --no-replaces \
+    --no-enhances $(echo "$depends" | tr ',' ' ' | sed 's/([^)]*)//g') 2>/dev/null | sed -n 's/^ *\(Pre\)\?Depends: //p'
+  echo libc6; echo libstdc++6; echo libgcc-s1
+} | sed 's/:amd64$//; s/[<>]//g' | sort -u >"$closure"
+dpkg-deb -x "$deb" "$WORK/root"
+for bin in "$WORK"/root/usr/bin/*; do
+  while read -r lib; do
+    path=$(ldd "$bin" | awk -v l="$lib" '$1 == l {print $3}')
+    [ -n "$path" ] || fail "$(basename "$bin"): $lib not found"
+    real=$(readlink -f "$path")
+    pkg=$(dpkg -S "$real" 2>/dev/null | head -1 | cut -d: -f1)
+    [ -n "$pkg" ] || pkg=$(dpkg -S "$path" 2>/dev/null | head -1 | cut -d: -f1)
+    [ -n "$pkg" ] || fail "$(basename "$bin"): $lib ($real) belongs to no package"
+    grep -qx "$pkg" "$closure" || fail "$(basename "$bin") needs $lib from $pkg, which the .deb's Depends do not bring"
+  done < <(objdump -p "$bin" | awk '/NEEDED/ {print $2}')
+done
+
+echo "== dpkg -i"
+dpkg -i "$deb" >"$WORK/dpkg.log" 2>&1 || { cat "$WORK/dpkg.log"; fail "dpkg -i failed"; }
+getent passwd locomem >/dev/null || fail "postinst did not create the locomem user"
+[ "$(stat -c %U:%a /var/lib/locomem)" = "locomem:750" ] || fail "/var/lib/locomem is $(stat -c %U:%a /var/lib/locomem)"
+[ "$(stat -c %G:%a /etc/default/locomem)" = "locomem:640" ] || fail "/etc/default/locomem is $(stat -c %G:%a /etc/default/locomem)"
+if command -v systemd-analyze >/dev/null; then
+  units=(/usr/lib/systemd/system/locomem-memory.service)
+  [ $has_prediction -eq 0 ] || units+=(/usr/lib/systemd/system/locomem-prediction.service)
+  systemd-analyze verify "${units[@]}" || fail "systemd-analyze verify of the installed units"
+fi
+
+free_port() { /usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])'; }
+wait_probe() {  # args...: retry the installed probe for up to 90 s
+  for _ in $(seq 1 180); do
+    if /usr/bin/locomem-probe "$@" --timeout 2 2>"$WORK/probe.err"; then cat "$WORK/probe.err"; return 0; fi
+    sleep 0.5
+  done
+  cat "$WORK/probe.err"; return 1
+}
+
+echo "== run the installed services as user locomem"
+mem_port=$(free_port)
+cd /var/lib/locomem
+runuser -u locomem -- /usr/bin/locomem-memory --config /etc/locomem/memory.yaml \
+  --listen "127.0.0.1:$mem_port" --db /var/lib/locomem/deb-test-memory.db >"$WORK/memory.log" 2>&1 &
+pids+=($!)
+wait_probe --addr "127.0.0.1:$mem_port" || { cat "$WORK/memory.log"; fail "installed locomem-memory never became SERVING"; }
+[ -f /var/lib/locomem/deb-test-memory.db ] || fail "memory service did not create its database"
+[ "$(stat -c %U /var/lib/locomem/deb-test-memory.db)" = locomem ] || fail "database not owned by locomem"
+
+if [ $has_prediction -eq 1 ]; then
+  grpc_port=$(free_port)
+  http_port=$(free_port)
+  runuser -u locomem -- /usr/bin/locomem-prediction --config /etc/locomem/prediction.yaml \
+    --listen "127.0.0.1:$grpc_port" --http-listen "127.0.0.1:$http_port" --memory "127.0.0.1:$mem_port" \
+    --backend local --db /var/lib/locomem/deb-test-prediction.db >"$WORK/prediction.log" 2>&1 &
+  pids+=($!)
+  wait_probe --addr "127.0.0.1:$grpc_port" || { cat "$WORK/prediction.log"; fail "installed locomem-prediction never became SERVING"; }
+  wait_probe --http "http://127.0.0.1:$http_port/readyz" || { cat "$WORK/prediction.log"; fail "/readyz never answered 2xx"; }
+else
+  echo "NOTE: locomem-prediction is not built yet; only the memory service was checked"
+fi
+
+for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
+for p in "${pids[@]}"; do wait "$p" 2>/dev/null || true; done
+pids=()
+if /usr/bin/locomem-probe --addr "127.0.0.1:$mem_port" --timeout 1 2>/dev/null; then fail "memory still serving after SIGTERM"; fi
+cd /
+
+echo "== dpkg --purge"
+dpkg --purge locomem >"$WORK/purge.log" 2>&1 || { cat "$WORK/purge.log"; fail "dpkg --purge failed"; }
+for f in /usr/bin/locomem-memory /usr/bin/locomem-probe /etc/locomem /etc/default/locomem /var/lib/locomem; do
+  [ ! -e "$f" ] || fail "$f left after purge"
+done
+getent passwd locomem >/dev/null && fail "locomem user left after purge"
+echo "deb_install_test: OK"

@@ -1,0 +1,256 @@
+// Unit tests of locomem_security's transport-independent parts: tokens,
+// roles and access tables, token buckets (manual clock), secrets, config.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <fstream>
+
+#include "cert_fixture.h"
+#include "locomem/security/access_policy.h"
+#include "locomem/security/rate_limiter.h"
+#include "locomem/security/secrets.h"
+#include "locomem/security/security_config.h"
+#include "locomem/security/token_store.h"
+
+namespace locomem::security {
+namespace {
+
+using namespace std::chrono_literals;
+
+std::string WriteFile(const std::string& name, const std::string& text) {
+  static const std::string dir = testing::MakeTempDir("locomem-sec-unit");
+  const std::string path = dir + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST(TokenStore, AuthenticatesByDigestPlainAndFileAndRejectsUnknown) {
+  const std::string token_path = WriteFile("ops.token", "file-token-abcdefghijklmnop\n");
+  const std::string path = WriteFile("tokens.yaml",
+                                     "tokens:\n"
+                                     "  - {name: gw, role: gateway, sha256: " +
+                                         Sha256Hex("digest-token-abcdefghijkl") +
+                                         "}\n"
+                                         "  - {name: plain, role: admin, token: plain-token-abcdefghijklm}\n"
+                                         "  - {name: ops, role: admin, token_file: " +
+                                         token_path + "}\n");
+  auto store = TokenStore::FromFile(path);
+  ASSERT_TRUE(store.ok()) << store.status().ToString();
+  EXPECT_EQ(store->token_count(), 3u);
+  auto gw = store->Authenticate("digest-token-abcdefghijkl", {});
+  ASSERT_TRUE(gw.ok());
+  EXPECT_EQ(gw->name, "gw");
+  EXPECT_EQ(gw->role, Role::kGateway);
+  EXPECT_EQ(store->Authenticate("plain-token-abcdefghijklm", {})->role, Role::kAdmin);
+  EXPECT_EQ(store->Authenticate("file-token-abcdefghijklmnop", {})->name, "ops");
+  EXPECT_EQ(store->Authenticate("wrong-token-abcdefghijklm", {}).status().code(),
+            StatusCode::kUnauthenticated);
+  EXPECT_EQ(store->Authenticate("", {}).status().code(), StatusCode::kUnauthenticated);
+}
+
+TEST(TokenStore, RejectsBadFiles) {
+  EXPECT_EQ(TokenStore::FromFile(WriteFile("a.yaml",
+                                           "tokens:\n  - {name: x, role: admin, token: "
+                                           "abcdefghijklmnopq, colour: red}\n"))
+                .status()
+                .code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(TokenStore::FromFile(WriteFile("b.yaml", "tokenz: []\n")).status().code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(TokenStore::FromFile(
+                WriteFile("c.yaml", "tokens:\n  - {name: x, role: boss, token: abcdefghijklmnopq}\n"))
+                .status()
+                .code(),
+            StatusCode::kInvalidArgument);
+  // Too short, duplicate value, missing file.
+  EXPECT_FALSE(
+      TokenStore::FromFile(WriteFile("d.yaml", "tokens:\n  - {name: x, role: admin, token: short}\n")).ok());
+  EXPECT_FALSE(
+      TokenStore::FromFile(WriteFile("e.yaml",
+                                     "tokens:\n  - {name: x, role: admin, token: abcdefghijklmnopq}\n"
+                                     "  - {name: y, role: gateway, token: abcdefghijklmnopq}\n"))
+          .ok());
+  EXPECT_EQ(TokenStore::FromFile("/nonexistent/tokens.yaml").status().code(), StatusCode::kNotFound);
+}
+
+TEST(TokenStore, ErrorsNeverContainTheToken) {
+  auto bad = TokenStore::FromFile(
+      WriteFile("f.yaml", "tokens:\n  - {name: x, role: boss, token: s3cr3t-abcdefghijkl}\n"));
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.status().message().find("s3cr3t"), std::string::npos) << bad.status().message();
+}
+
+TEST(TokenStore, EnvStringAndCertificateBinding) {
+  auto store = TokenStore::FromEnvString("gw:gateway:env-token-abcdefghijk, ops:admin:env-admin-abcdefghijk");
+  ASSERT_TRUE(store.ok()) << store.status().ToString();
+  EXPECT_EQ(store->Authenticate("env-admin-abcdefghijk", {})->role, Role::kAdmin);
+  EXPECT_FALSE(TokenStore::FromEnvString("gw-gateway-token").ok());
+
+  TokenStore bound;
+  ASSERT_TRUE(bound.AddToken("gw1", Role::kGateway, "bound-token-abcdefghij", {}, "gateway-01").ok());
+  ASSERT_TRUE(bound.AddIdentity("gateway-02", Role::kGateway, {"site-b-*"}).ok());
+  EXPECT_EQ(bound.Authenticate("bound-token-abcdefghij", {}).status().code(), StatusCode::kUnauthenticated);
+  EXPECT_EQ(bound.Authenticate("bound-token-abcdefghij", {"gateway-01"})->client_identity, "gateway-01");
+  auto by_cert = bound.Authenticate("", {"gateway-02", "gw-02.site-b"});
+  ASSERT_TRUE(by_cert.ok());
+  EXPECT_EQ(by_cert->name, "gateway-02");
+  EXPECT_TRUE(by_cert->MaySession("site-b-7"));
+  EXPECT_FALSE(by_cert->MaySession("site-a-7"));
+  EXPECT_EQ(bound.Authenticate("", {"stranger"}).status().code(), StatusCode::kUnauthenticated);
+}
+
+TEST(BearerToken, ParsesSchemeCaseInsensitively) {
+  EXPECT_EQ(BearerToken("Bearer abc"), "abc");
+  EXPECT_EQ(BearerToken("bearer   abc  "), "abc");
+  EXPECT_EQ(BearerToken("Basic abc"), "");
+  EXPECT_EQ(BearerToken(""), "");
+}
+
+TEST(AccessPolicy, DefaultTablesAndOverrides) {
+  const auto g = AccessPolicy::DefaultGrpc();
+  EXPECT_EQ(g.Required("/grpc.health.v1.Health/Check"), Role::kPublic);
+  EXPECT_EQ(g.Required("/locomem.v1.PredictionService/Predict"), Role::kGateway);
+  EXPECT_EQ(g.Required("/locomem.v1.PredictionService/StreamPredict"), Role::kGateway);
+  EXPECT_EQ(g.Required("/locomem.v1.PredictionService/SubmitFeedback"), Role::kGateway);
+  EXPECT_EQ(g.Required("/locomem.v1.PredictionService/GetSession"), Role::kAdmin);
+  EXPECT_EQ(g.Required("/locomem.v1.MemoryService/QueryLtm"), Role::kAdmin);
+  EXPECT_EQ(g.Required("/some.Unknown/Method"), Role::kAdmin);
+  const auto h = AccessPolicy::DefaultHttp();
+  EXPECT_EQ(h.Required("GET /readyz"), Role::kPublic);
+  EXPECT_EQ(h.Required("POST /v1/predict"), Role::kGateway);
+  EXPECT_EQ(h.Required("DELETE /v1/sessions/w1"), Role::kAdmin);
+  EXPECT_EQ(h.Required("GET /metrics"), Role::kAdmin);
+
+  auto p = AccessPolicy::DefaultHttp();
+  ASSERT_TRUE(p.Override({{"GET /metrics", "public"}, {"GET /v1/sessions/*", "gateway"}}).ok());
+  EXPECT_EQ(p.Required("GET /metrics"), Role::kPublic);
+  EXPECT_EQ(p.Required("GET /v1/sessions/w1"), Role::kGateway);
+  EXPECT_FALSE(p.Override({{"GET /x", "root"}}).ok());
+
+  Principal gw{"gw", Role::kGateway, "", {}};
+  EXPECT_TRUE(g.Check(gw, "/locomem.v1.PredictionService/Predict").ok());
+  auto denied = g.Check(gw, "/locomem.v1.PredictionService/EndSession");
+  EXPECT_EQ(denied.code(), StatusCode::kPermissionDenied);
+  EXPECT_NE(denied.message().find("requires role admin"), std::string::npos);
+}
+
+struct ManualClock {
+  std::chrono::steady_clock::time_point now{};
+  RateLimiter::Clock fn() {
+    return [this] { return now; };
+  }
+};
+
+TEST(RateLimiter, TriggersAndRecovers) {
+  ManualClock clock;
+  RateLimiter limiter({.rate_per_second = 2, .burst = 3}, clock.fn());
+  for (int i = 0; i < 3; ++i) EXPECT_TRUE(limiter.Acquire("s1").allowed) << i;
+  auto refused = limiter.Acquire("s1");
+  EXPECT_FALSE(refused.allowed);
+  EXPECT_DOUBLE_EQ(refused.retry_after_seconds, 0.5);
+  EXPECT_TRUE(limiter.Acquire("s2").allowed) << "keys are independent";
+  clock.now += 250ms;
+  EXPECT_FALSE(limiter.Acquire("s1").allowed);
+  clock.now += 250ms;
+  EXPECT_TRUE(limiter.Acquire("s1").allowed) << "one token after 0.5 s at 2/s";
+  clock.now += 10s;
+  for (int i = 0; i < 3; ++i) EXPECT_TRUE(limiter.Acquire("s1").allowed) << "refilled only up to burst";
+  EXPECT_FALSE(limiter.Acquire("s1").allowed);
+}
+
+TEST(RateLimiter, DisabledAlwaysAllows) {
+  RateLimiter limiter({});
+  for (int i = 0; i < 1000; ++i) ASSERT_TRUE(limiter.Acquire("k").allowed);
+  EXPECT_EQ(limiter.size(), 0u);
+}
+
+TEST(RateLimiter, MemoryIsBoundedAndIdleBucketsAreForgottenLosslessly) {
+  ManualClock clock;
+  RateLimiter limiter({.rate_per_second = 1, .burst = 2, .max_keys = 64, .shards = 4}, clock.fn());
+  for (int i = 0; i < 10000; ++i) limiter.Acquire("key-" + std::to_string(i));
+  EXPECT_LE(limiter.size(), 64u);
+  // A drained bucket that was evicted only after refilling behaves like a new one.
+  ASSERT_TRUE(limiter.Acquire("hot").allowed);
+  ASSERT_TRUE(limiter.Acquire("hot").allowed);
+  ASSERT_FALSE(limiter.Acquire("hot").allowed);
+  clock.now += 3s;
+  for (int i = 0; i < 1000; ++i) limiter.Acquire("other-" + std::to_string(i));
+  EXPECT_TRUE(limiter.Acquire("hot").allowed);
+  EXPECT_TRUE(limiter.Acquire("hot").allowed);
+  EXPECT_FALSE(limiter.Acquire("hot").allowed);
+}
+
+TEST(Secrets, RedactsCredentialsInText) {
+  const std::string text =
+      "Authorization: Bearer abc.def-123 api_key=sk-live-1234567890abcdef "
+      "{\"password\": \"hunter2\", \"mode\": \"walk\"} token: zzz-top";
+  const std::string red = RedactSecrets(text);
+  for (const char* secret : {"abc.def-123", "sk-live-1234567890abcdef", "hunter2", "zzz-top"}) {
+    EXPECT_EQ(red.find(secret), std::string::npos) << secret << " in " << red;
+  }
+  EXPECT_NE(red.find("walk"), std::string::npos) << red;
+  EXPECT_EQ(Fingerprint("x").rfind("<redacted sha256:", 0), 0u);
+  EXPECT_EQ(Fingerprint("x").find('x', 1), std::string::npos);
+}
+
+TEST(Secrets, ResolvesFromEnvironmentOrFile) {
+  ::unsetenv("LOCOMEM_TEST_SECRET");
+  ::unsetenv("LOCOMEM_TEST_SECRET_FILE");
+  EXPECT_EQ(ResolveSecret("LOCOMEM_TEST_SECRET").status().code(), StatusCode::kNotFound);
+  ::setenv("LOCOMEM_TEST_SECRET_FILE", WriteFile("secret", "from-file\n").c_str(), 1);
+  EXPECT_EQ(*ResolveSecret("LOCOMEM_TEST_SECRET"), "from-file");
+  ::setenv("LOCOMEM_TEST_SECRET", "from-env", 1);
+  EXPECT_EQ(*ResolveSecret("LOCOMEM_TEST_SECRET"), "from-env");
+  ::unsetenv("LOCOMEM_TEST_SECRET");
+  ::setenv("LOCOMEM_TEST_SECRET_FILE", "/nonexistent/secret", 1);
+  EXPECT_FALSE(ResolveSecret("LOCOMEM_TEST_SECRET").ok());
+  ::unsetenv("LOCOMEM_TEST_SECRET_FILE");
+}
+
+TEST(SecurityConfig, ParsesAndRejectsUnknownKeys) {
+  auto cfg = ParseSecurityConfig(
+      YAML::Load("tls: {cert_file: /c, key_file: /k, client_ca_file: /ca, require_client_cert: true}\n"
+                 "tokens_file: /t.yaml\n"
+                 "http_access: {'GET /metrics': public}\n"
+                 "rate_limit: {client: {rate_per_second: 5, burst: 10}, session: {rate_per_second: 1}, "
+                 "max_keys: 500}\n"));
+  ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
+  EXPECT_EQ(cfg->tls.cert_file, "/c");
+  EXPECT_TRUE(cfg->tls.require_client_cert);
+  EXPECT_EQ(cfg->tokens_file, "/t.yaml");
+  EXPECT_EQ(cfg->http_access.at("GET /metrics"), "public");
+  EXPECT_DOUBLE_EQ(cfg->client_rate.burst, 10);
+  EXPECT_EQ(cfg->session_rate.max_keys, 500u);
+  EXPECT_EQ(ParseSecurityConfig(YAML::Load("tls: {certfile: /c}")).status().code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(ParseSecurityConfig(YAML::Load("rate_limit: {client: {burst: 0}}")).status().code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_TRUE(ParseSecurityConfig(YAML::Node()).ok());
+
+  ::setenv("LOCOMEM_TLS_REQUIRE_CLIENT_CERT", "maybe", 1);
+  EXPECT_FALSE(ApplySecurityEnv(*cfg).ok());
+  ::setenv("LOCOMEM_TLS_REQUIRE_CLIENT_CERT", "false", 1);
+  ::setenv("LOCOMEM_TLS_CERT_FILE", "/env.crt", 1);
+  EXPECT_TRUE(ApplySecurityEnv(*cfg).ok());
+  EXPECT_EQ(cfg->tls.cert_file, "/env.crt");
+  EXPECT_FALSE(cfg->tls.require_client_cert);
+  ::unsetenv("LOCOMEM_TLS_REQUIRE_CLIENT_CERT");
+  ::unsetenv("LOCOMEM_TLS_CERT_FILE");
+}
+
+TEST(TlsConfig, ValidatesFilesAndKeyMatch) {
+  const auto& c = testing::Certs();
+  ASSERT_TRUE(c.error.empty()) << c.error;
+  EXPECT_TRUE(ValidateTlsServerConfig({c.server_crt, c.server_key, c.ca_crt, true}).ok());
+  EXPECT_EQ(ValidateTlsServerConfig({c.server_crt, c.client_key, "", false}).code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(ValidateTlsServerConfig({c.server_crt, "", "", false}).code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(ValidateTlsServerConfig({c.server_crt, c.server_key, "", true}).code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(ValidateTlsServerConfig({"/nonexistent.crt", c.server_key, "", false}).code(),
+            StatusCode::kNotFound);
+  EXPECT_TRUE(ValidateTlsServerConfig({}).ok());
+}
+
+}  // namespace
+}  // namespace locomem::security
