@@ -35,6 +35,8 @@ bool SetField(agent::local::LocalBackendConfig& c, const std::string& kv) {
     c.ltm_unlabelled_vote = v;
   else if (k == "ltm_min_similarity")
     c.ltm_min_similarity = v;
+  else if (k == "vagueness_discount")
+    c.vagueness_discount = v;
   else if (k == "ltm_text_floor")
     c.ltm_text_floor = v;
   else if (k == "ltm_image_floor")

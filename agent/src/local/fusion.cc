@@ -38,7 +38,8 @@ FusionResult Fuse(const CommandEvidence& cmd, const VisualEvidence& vis, const S
   r.context_mode = ModeAt(ArgMax(r.context));
 
   ModeDist all = ctx;
-  AddLog(all, cmd.probabilities, cfg.command_weight, eps);
+  // A vague command is weaker evidence than a specific one.
+  AddLog(all, cmd.probabilities, cfg.command_weight * (1.0 - cfg.vagueness_discount * cmd.vagueness), eps);
   if (ltm != nullptr && ltm->mass > 0.0) {
     // The vote counts in proportion to how much (and how similar) memory there is.
     r.ltm_influence = cfg.ltm_weight * ltm->mass / (ltm->mass + 0.3);

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 
 #include "command_model.h"
 #include "fusion.h"
@@ -19,6 +20,8 @@ LocalBackendConfig Sanitise(LocalBackendConfig c) {
     if (!(v >= 0.0)) v = 0.0;
   };
   nonneg(c.command_weight);
+  c.vagueness_discount =
+      std::clamp(std::isfinite(c.vagueness_discount) ? c.vagueness_discount : 0.0, 0.0, 1.0);
   nonneg(c.visual_weight);
   nonneg(c.stm_weight);
   nonneg(c.ltm_weight);

@@ -100,6 +100,11 @@ VisualEvidence InterpretVisual(const VisualFeatures& f) {
         Fmt("saturated red/orange surfaces (%.1f%% of pixels): a fibreglass construction ladder",
             100.0 * f.warm_saturated));
     ev.scene_objects.emplace_back("red/orange ladder rails");
+  } else if (f.warm_saturated < 0.012) {
+    // Climbing a fibreglass ladder keeps its coloured rails in view; none
+    // are visible, so an upward climb is more likely on a bare metal ladder.
+    Scale(d, {kCUp}, 0.6);
+    Scale(d, {kVUp}, 1.4);
   }
 
   // A nearly static view: a posture change in place rather than travel.

@@ -36,6 +36,9 @@ struct LocalBackendConfig {
   // weight * log(p_source(mode)); the sum is normalised by a softmax). ---
   /// Weight of the command's distribution.
   double command_weight = 1.0;
+  /// The command's weight is multiplied by (1 - vagueness_discount *
+  /// vagueness): a vague command counts less against frames and memory.
+  double vagueness_discount = 0.5;
   /// Weight of the visual (frames) distribution.
   double visual_weight = 1.0;
   /// Weight of the transition prior from the most recent STM modes.
@@ -58,7 +61,7 @@ struct LocalBackendConfig {
 
   // --- Calibration. ---
   /// Softmax temperature applied to the fused log-scores (>1 flattens).
-  double temperature = 1.0;
+  double temperature = 0.7;
   /// Floor mixed into every source distribution so no source can veto a
   /// mode completely (epsilon of a uniform mixture).
   double source_floor = 0.02;
