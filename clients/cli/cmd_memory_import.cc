@@ -1,0 +1,102 @@
+// `locomem memory import`: site calibration. Imports a labelled walk
+// (data.json + images/<id>.jpg) into long-term memory as confirmed events,
+// embedded with the same embedders the pipeline uses (the defaults of
+// locomem::agent::EmbedderConfig, i.e. the weight-free local embedders), so a
+// site's LTM starts with knowledge of its own ladders, stairs and obstacles.
+//
+//   locomem memory import --data DIR [--db PATH | --target HOST:PORT] [--namespace NS] [--limit N]
+//
+// Registered by the `memory` subcommand (cmd_memory.cc) through
+// AddMemoryImportCommand(memory_app, exit_code).
+#include <CLI/CLI.hpp>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "locomem/agent/embedders.h"
+#include "locomem/agent/local/calibration.h"
+#include "locomem/agent/local/local_backend.h"
+#include "locomem/memory/embedded_memory.h"
+#include "locomem/service/remote_memory.h"
+
+namespace locomem::cli {
+
+void AddMemoryImportCommand(CLI::App& memory_app, int& exit_code);
+
+namespace {
+
+struct ImportArgs {
+  std::string data;
+  std::string db;
+  std::string target;
+  std::string ns = "default";
+  std::size_t limit = 0;
+  int timeout_ms = 10000;
+};
+
+Result<std::shared_ptr<memory::MemoryBackend>> OpenMemory(const ImportArgs& a) {
+  if (!a.target.empty()) {
+    service::RemoteMemoryOptions o;
+    o.target = a.target;
+    o.default_timeout = std::chrono::milliseconds(a.timeout_ms);
+    auto remote = std::make_shared<service::RemoteMemory>(o);
+    if (!remote->Reachable()) return Unavailable("memory service at " + a.target + " is not reachable");
+    return std::shared_ptr<memory::MemoryBackend>(remote);
+  }
+  memory::EmbeddedMemoryConfig mc;
+  mc.db_path = a.db;
+  LOCOMEM_ASSIGN_OR_RETURN(auto mem, memory::EmbeddedMemory::Open(mc));
+  return std::shared_ptr<memory::MemoryBackend>(std::move(mem));
+}
+
+int RunImport(const ImportArgs& a) {
+  if (a.db.empty() == a.target.empty()) {
+    std::cerr << "locomem memory import: give exactly one of --db PATH or --target HOST:PORT\n";
+    return 2;
+  }
+  auto mem = OpenMemory(a);
+  if (!mem.ok()) {
+    std::cerr << "locomem memory import: " << mem.status().ToString() << "\n";
+    return 1;
+  }
+  const agent::EmbedderConfig ec;
+  auto te = agent::MakeTextEmbedder(ec);
+  auto ie = agent::MakeImageEmbedder(ec);
+  if (!te.ok() || !ie.ok()) {
+    std::cerr << "locomem memory import: " << (te.ok() ? ie.status() : te.status()).ToString() << "\n";
+    return 1;
+  }
+  auto backend = agent::local::MakeLocalBackend();
+  agent::local::ImportOptions io;
+  io.ns = a.ns;
+  if (a.limit > 0) io.limit = a.limit;
+  auto report = agent::local::ImportLabelledWalk(a.data, **mem, **te, **ie, *backend, io);
+  if (!report.ok()) {
+    std::cerr << "locomem memory import: " << report.status().ToString() << "\n";
+    return report.status().code() == StatusCode::kInvalidArgument || report.status().code() == StatusCode::kNotFound
+               ? 2
+               : 1;
+  }
+  std::cout << "imported " << report->imported << " labelled events (" << report->safety_critical
+            << " safety-critical) into namespace '" << a.ns << "'\n";
+  return 0;
+}
+
+}  // namespace
+
+void AddMemoryImportCommand(CLI::App& memory_app, int& exit_code) {
+  auto args = std::make_shared<ImportArgs>();
+  CLI::App* cmd = memory_app.add_subcommand(
+      "import", "Import a labelled walk (data.json + images/) into LTM as confirmed events (site calibration)");
+  cmd->add_option("--data", args->data, "Directory with data.json and images/<id>.jpg")->required();
+  auto* db = cmd->add_option("--db", args->db, "SQLite LTM file of an embedded deployment");
+  auto* target = cmd->add_option("--target", args->target, "host:port of a running locomem-memory service");
+  db->excludes(target);
+  cmd->add_option("--namespace", args->ns, "LTM namespace (site)")->capture_default_str();
+  cmd->add_option("--limit", args->limit, "Import only the first N events (0 = all)");
+  cmd->add_option("--timeout-ms", args->timeout_ms, "Per-call timeout with --target")->capture_default_str();
+  cmd->callback([args, &exit_code] { exit_code = RunImport(*args); });
+}
+
+}  // namespace locomem::cli
