@@ -4,7 +4,8 @@
 # globbed in so that it compiles into the same library.
 file(GLOB LOCOMEM_AGENT_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/local/*.cc)
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/local/*.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/cascade/*.cc)
 
 # Prompts live as versioned text files under prompts/; they are compiled into
 # the library (no runtime file lookup) by a generated source file.
@@ -19,7 +20,7 @@ add_custom_command(
 
 add_library(locomem_agent STATIC ${LOCOMEM_AGENT_SOURCES} ${LOCOMEM_PROMPTS_CC})
 target_include_directories(locomem_agent
-  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_SOURCE_DIR}/memory_store/include
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/../memory_store/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(locomem_agent
   PUBLIC locomem_common ${OpenCV_LIBS} nlohmann_json::nlohmann_json yaml-cpp Eigen3::Eigen

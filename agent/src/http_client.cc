@@ -141,7 +141,8 @@ RetryOutcome PostWithRetry(Request req, const RetryPolicy& policy, std::optional
     ++out.attempts;
     if (!Retryable(out.last, policy) || attempt + 1 == attempts) return out;
 
-    // Exponential backoff with full jitter, or the server's Retry-After.
+    // Exponential backoff with jitter (50-100% of the capped step), or the
+    // server's Retry-After when it is longer.
     const double cap =
         std::min<double>(static_cast<double>(policy.max_backoff.count()),
                          static_cast<double>(policy.initial_backoff.count()) * std::pow(2.0, attempt));

@@ -1,7 +1,7 @@
 // libcurl behind one RAII wrapper, with bounded retries (private header).
 //
 // Every request has an explicit timeout; retries use exponential backoff with
-// full jitter, honour Retry-After, and never run past the caller's deadline.
+// jitter, honour Retry-After, and never run past the caller's deadline.
 // Thread safety: the functions are reentrant (one curl easy handle per call).
 #pragma once
 

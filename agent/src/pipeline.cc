@@ -73,6 +73,10 @@ class Stopwatch {
   Clock::time_point last_ = Clock::now();
 };
 
+bool IsUnreachableStatus(const Status& s) {
+  return IsUnreachable(s);
+}
+
 Status CheckEventId(const std::string& id) {
   if (id.size() > 128)
     return InvalidArgument("event_id is " + std::to_string(id.size()) + " bytes, more than 128");
@@ -168,6 +172,74 @@ void Pipeline::EndSession(const std::string& session_id) {
   impl_->sessions.Erase(session_id);
 }
 
+namespace {
+
+/// Step 7: the final event into STM (STMOnly, STM+LTM) and LTM (STM+LTM) with
+/// the initial perception's scores and the embeddings. An unreachable memory
+/// marks the result degraded (and skips the rest) instead of failing.
+Status StoreFinal(memory::MemoryBackend& mem, const DeferredStore& d, const memory::CallOptions& mopts,
+                  PredictionResult& r, double timestamp) {
+  auto degrade = [&](const Status& s, const char* what) {
+    r.degraded = true;
+    if (r.fallback_reason.empty())
+      r.fallback_reason = std::string("memory unreachable (") + what + "): " + s.ToString();
+  };
+  if (d.store_stm) {
+    StmEntry e;
+    e.event_id = r.event_id;
+    e.timestamp = timestamp;
+    e.mode = r.final.mode;
+    e.command = d.command;
+    e.environment = r.final.environment;
+    e.primary_object = r.final.primary_object;
+    e.short_summary = r.final.short_summary;
+    e.scores = r.final.scores;
+    if (Status s = mem.AppendStm(r.session_id, e, mopts); !s.ok()) {
+      if (!IsUnreachableStatus(s)) return s.WithContext("short-term memory append");
+      degrade(s, "stm append");
+      return Status::Ok();
+    }
+  }
+  if (d.store_ltm) {
+    LtmEvent le;
+    le.id = r.event_id;
+    le.ns = d.ns;
+    le.text_embedding = d.text_embedding;
+    le.image_embedding = d.image_embedding;
+    le.mode = r.final.mode;
+    le.scores = r.initial.scores;
+    le.command = d.command;
+    le.summary = r.final.short_summary;
+    le.timestamp = timestamp;
+    le.importance = r.initial.scores.importance;
+    le.last_reinforced = timestamp;
+    le.category = IsSafetyCritical(le.mode) ? LtmCategory::kSafetyCritical : LtmCategory::kRoutine;
+    le.session_id = r.session_id;
+    auto added = mem.AddLtmEvent(le, mopts);
+    if (!added.ok()) {
+      if (!IsUnreachableStatus(added.status())) return added.status().WithContext("long-term memory store");
+      degrade(added.status(), "ltm store");
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status Pipeline::Commit(PredictionResult& result, const RequestOptions& opts) {
+  Impl& im = *impl_;
+  if (!result.deferred) return FailedPrecondition("event " + result.event_id + " has nothing left to commit");
+  const DeferredStore& d = *result.deferred;
+  if ((d.store_stm || d.store_ltm) && !im.memory) return FailedPrecondition("pipeline has no memory backend");
+  if (d.store_stm || d.store_ltm) {
+    const memory::CallOptions mopts{opts.deadline};
+    LOCOMEM_RETURN_IF_ERROR(StoreFinal(*im.memory, d, mopts, result, result.timestamp));
+  }
+  im.sessions.Complete(result.session_id, result.final.mode);
+  result.deferred.reset();
+  return Status::Ok();
+}
+
 Result<PredictionResult> Pipeline::Predict(Event event, const RequestOptions& opts) {
   Impl& im = *impl_;
   const auto start = Clock::now();
@@ -177,7 +249,9 @@ Result<PredictionResult> Pipeline::Predict(Event event, const RequestOptions& op
       return InvalidArgument("frame " + std::to_string(i + 1) + " of 9 is missing (decode the frames first)");
     }
   }
-  if (!im.backend) return FailedPrecondition("pipeline has no perception backend");
+  const std::shared_ptr<PerceptionBackend>& backend = opts.backend ? opts.backend : im.backend;
+  if (!backend) return FailedPrecondition("pipeline has no perception backend");
+  const DeferredStore* replay = opts.replay;
   LOCOMEM_RETURN_IF_ERROR(CheckEventId(event.event_id));
   if (event.event_id.empty()) event.event_id = im.NewEventId();
 
@@ -202,9 +276,17 @@ Result<PredictionResult> Pipeline::Predict(Event event, const RequestOptions& op
   r.session_id = event.session_id;
   r.timestamp = event.timestamp;
   r.condition = condition;
-  r.backend = std::string(im.backend->name());
+  r.backend = std::string(backend->name());
   const memory::CallOptions mopts{opts.deadline};
-  const SessionState state = im.sessions.Get(event.session_id);
+  SessionState state = im.sessions.Get(event.session_id);
+  if (replay) {
+    // Same inputs as the first run of this event (nothing was stored since).
+    state.cycles = replay->cycles_so_far;
+    state.last_mode = replay->previous_mode;
+    use_stm = use_stm && replay->store_stm;
+    use_ltm = use_ltm && replay->store_ltm;
+    r.degraded = replay->degraded;
+  }
   Stopwatch sw(r.timings);
   auto degrade = [&](const Status& s, const char* what) {
     r.degraded = true;
@@ -215,7 +297,10 @@ Result<PredictionResult> Pipeline::Predict(Event event, const RequestOptions& op
 
   // Embeddings of the command and the frames (only LTM uses them).
   std::vector<float> text_emb, image_emb;
-  if (use_ltm) {
+  if (use_ltm && replay) {
+    text_emb = replay->text_embedding;
+    image_emb = replay->image_embedding;
+  } else if (use_ltm) {
     auto te = im.text_embedder->Embed(event.command);
     auto ie = te.ok() ? im.image_embedder->Embed(event.frames) : Result<std::vector<float>>(te.status());
     if (!te.ok() || !ie.ok()) {
@@ -235,7 +320,9 @@ Result<PredictionResult> Pipeline::Predict(Event event, const RequestOptions& op
   PerceptionContext pctx;
   pctx.deadline = opts.deadline;
   pctx.ns = ns;
-  if (use_stm) {
+  if (use_stm && replay) {
+    pctx.stm = replay->stm;
+  } else if (use_stm) {
     auto stm = im.memory->GetStmContext(event.session_id, event.timestamp, mopts);
     if (stm.ok()) {
       pctx.stm = std::move(stm).value();
@@ -248,7 +335,7 @@ Result<PredictionResult> Pipeline::Predict(Event event, const RequestOptions& op
   }
 
   sw.Restart();
-  auto perceived = im.backend->Perceive(event, pctx);
+  auto perceived = backend->Perceive(event, pctx);
   if (!perceived.ok()) return perceived.status().WithContext("perception (" + r.backend + ")");
   LOCOMEM_RETURN_IF_ERROR(
       ValidatePerception(perceived->perception).WithContext("perception (" + r.backend + ")"));
@@ -266,11 +353,13 @@ Result<PredictionResult> Pipeline::Predict(Event event, const RequestOptions& op
     q.image_embedding = image_emb;
     q.discrepancy = r.initial.scores.discrepancy;
     q.top_k = im.cfg.ltm_top_k;
+    q.as_of = event.timestamp;
+    q.reinforce = opts.reinforce_ltm.value_or(true);
     auto hits = im.memory->QueryLtm(q, mopts);
     sw.Record("ltm_query");
     if (hits.ok()) {
       r.retrieved = std::move(hits).value();
-      auto refined = im.backend->Refine(event, pctx, r.retrieved, r.initial);
+      auto refined = backend->Refine(event, pctx, r.retrieved, r.initial);
       if (refined.ok()) {
         if (Status v = ValidatePerception(refined->perception); !v.ok()) {
           r.fallback_reason =
@@ -294,7 +383,9 @@ Result<PredictionResult> Pipeline::Predict(Event event, const RequestOptions& op
   // Safety guard against the worker's last mode: the newest STM entry, or the
   // pipeline's own record when STM is not used (NoMem, degraded).
   std::optional<Mode> previous;
-  if (condition != Condition::kNoMem && !r.degraded) {
+  if (replay) {
+    previous = replay->previous_mode;
+  } else if (condition != Condition::kNoMem && !r.degraded) {
     const StmEntry* newest = nullptr;
     for (const StmEntry& e : pctx.stm.entries) {
       if (!newest || e.timestamp > newest->timestamp) newest = &e;
@@ -320,47 +411,26 @@ Result<PredictionResult> Pipeline::Predict(Event event, const RequestOptions& op
   sw.Record("guard");
 
   // The final event: STM (STMOnly, STM+LTM) and LTM (STM+LTM) with the
-  // perception's scores and embeddings.
-  if (use_stm) {
-    StmEntry e;
-    e.event_id = r.event_id;
-    e.timestamp = event.timestamp;
-    e.mode = final_p.mode;
-    e.command = event.command;
-    e.environment = final_p.environment;
-    e.primary_object = final_p.primary_object;
-    e.short_summary = final_p.short_summary;
-    e.scores = final_p.scores;
-    if (Status s = im.memory->AppendStm(event.session_id, e, mopts); !s.ok()) {
-      if (!IsUnreachable(s)) return s.WithContext("short-term memory append");
-      degrade(s, "stm append");
-    }
-  }
-  if (use_ltm) {
-    LtmEvent le;
-    le.id = r.event_id;
-    le.ns = ns;
-    le.text_embedding = std::move(text_emb);
-    le.image_embedding = std::move(image_emb);
-    le.mode = final_p.mode;
-    le.scores = r.initial.scores;
-    le.command = event.command;
-    le.summary = final_p.short_summary;
-    le.timestamp = event.timestamp;
-    le.importance = r.initial.scores.importance;
-    le.last_reinforced = event.timestamp;
-    le.category = IsSafetyCritical(le.mode) ? LtmCategory::kSafetyCritical : LtmCategory::kRoutine;
-    le.session_id = event.session_id;
-    auto added = im.memory->AddLtmEvent(le, mopts);
-    if (!added.ok()) {
-      if (!IsUnreachable(added.status())) return added.status().WithContext("long-term memory store");
-      degrade(added.status(), "ltm store");
-    }
-  }
-  if (condition != Condition::kNoMem) sw.Record("store");
-
-  im.sessions.Complete(event.session_id, final_p.mode);
+  // perception's scores and embeddings (now, or at Commit when deferred).
   r.final = std::move(final_p);
+  DeferredStore d;
+  d.ns = ns;
+  d.command = event.command;
+  d.store_stm = use_stm;
+  d.store_ltm = use_ltm;
+  d.text_embedding = std::move(text_emb);
+  d.image_embedding = std::move(image_emb);
+  d.previous_mode = previous;
+  d.cycles_so_far = state.cycles;
+  d.degraded = r.degraded;
+  if (opts.defer_store) {
+    d.stm = std::move(pctx.stm);
+    r.deferred = std::move(d);
+  } else {
+    if (use_stm || use_ltm) LOCOMEM_RETURN_IF_ERROR(StoreFinal(*im.memory, d, mopts, r, event.timestamp));
+    if (condition != Condition::kNoMem) sw.Record("store");
+    im.sessions.Complete(event.session_id, r.final.mode);
+  }
   r.timings.push_back({"total", std::chrono::duration<double, std::milli>(Clock::now() - start).count()});
   return r;
 }

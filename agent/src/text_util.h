@@ -3,6 +3,8 @@
 
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 namespace locomem::agent::text {
 
@@ -18,6 +20,10 @@ std::string AsciiLower(std::string_view s);
 
 /// Replaces every "{key}" in `tmpl` by `value`.
 std::string ReplaceAll(std::string tmpl, std::string_view key, std::string_view value);
+
+/// Replaces every "{key}" of `vars` in one pass over `tmpl`, so that values
+/// containing "{...}" are never expanded again. Unknown placeholders are kept.
+std::string FillTemplate(std::string_view tmpl, const std::vector<std::pair<std::string, std::string>>& vars);
 
 /// Formats a double with up to `digits` decimals, without trailing zeros.
 std::string FormatNumber(double v, int digits = 2);

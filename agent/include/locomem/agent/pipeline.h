@@ -37,17 +37,52 @@ struct PipelineConfig {
   int ltm_top_k = 5;
 };
 
+struct DeferredStore;
+
 /// Per-request overrides (from the API).
 struct RequestOptions {
   std::optional<Condition> condition;
   std::optional<bool> guard_enabled;
   std::optional<std::string> ns;
   std::optional<Deadline> deadline;
+
+  // --- Deferred storing (the cascade backend; see Pipeline::Commit). ---
+  /// When true, step 7 (STM append, LTM store) and the session's cycle count
+  /// are NOT done by Predict: the result carries `deferred`, and the caller
+  /// must call Commit() with the result it wants remembered before the
+  /// session's next event is predicted.
+  bool defer_store = false;
+  /// Use this backend instead of the pipeline's own for this event (same
+  /// memory, embedders, guard and session counters). Null = the pipeline's.
+  std::shared_ptr<PerceptionBackend> backend;
+  /// false: the LTM query does not count as a retrieval (no access_count or
+  /// importance change), e.g. when an event is predicted a second time.
+  std::optional<bool> reinforce_ltm;
+  /// Re-predicts an event already predicted with defer_store: reuses that
+  /// run's embeddings, STM context, previous mode, cycle count and memory
+  /// condition instead of reading memory again, so the second answer is
+  /// computed from exactly the same inputs (borrowed; must outlive Predict).
+  const DeferredStore* replay = nullptr;
 };
 
 struct StageTiming {
   std::string stage;
   double ms = 0.0;
+};
+
+/// What a deferred Predict (RequestOptions::defer_store) still has to write,
+/// and the inputs it computed from (for RequestOptions::replay).
+struct DeferredStore {
+  std::string ns;
+  std::string command;
+  bool store_stm = false;  ///< STMOnly / STM+LTM and memory reachable
+  bool store_ltm = false;  ///< STM+LTM, memory and embedders reachable
+  std::vector<float> text_embedding;
+  std::vector<float> image_embedding;
+  StmContext stm;                     ///< the context the event was predicted with
+  std::optional<Mode> previous_mode;  ///< what the guard compared against
+  std::int64_t cycles_so_far = 0;     ///< the session's cycles before this event
+  bool degraded = false;              ///< memory was unreachable during the run
 };
 
 struct PredictionResult {
@@ -67,6 +102,8 @@ struct PredictionResult {
   bool degraded = false;        ///< memory unreachable: answered as NoMem
   std::int64_t llm_tokens = 0;
   std::vector<StageTiming> timings;
+  /// Set only by a deferred Predict until Commit() wrote it.
+  std::optional<DeferredStore> deferred;
 };
 
 /// clarity of method.md.
@@ -112,6 +149,14 @@ class Pipeline {
   /// as NoMem with degraded=true. Other memory errors (e.g. an out-of-order
   /// timestamp, FAILED_PRECONDITION) and backend errors are returned.
   Result<PredictionResult> Predict(Event event, const RequestOptions& opts = {});
+  /// Step 7 for a result of a deferred Predict: appends `result.final` to the
+  /// session's STM and stores it in LTM (as Predict would have), counts the
+  /// session's cycle and records the final mode, then clears
+  /// `result.deferred`. Exactly one result per event may be committed.
+  /// Memory UNAVAILABLE/DEADLINE_EXCEEDED marks the result degraded and still
+  /// counts the cycle (OK); other memory errors are returned.
+  /// FAILED_PRECONDITION when the result has nothing deferred.
+  Status Commit(PredictionResult& result, const RequestOptions& opts = {});
   /// Forgets the per-session cycle counter (the STM is cleared via memory).
   void EndSession(const std::string& session_id);
 

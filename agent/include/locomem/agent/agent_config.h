@@ -1,0 +1,66 @@
+// AgentConfig: everything a service needs to build the agent, loaded once
+// from YAML (unknown keys rejected), with environment overrides for the LLM
+// address and secrets. Defaults equal method.md's table.
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include "locomem/agent/cascade/cascade_config.h"
+#include "locomem/agent/embedders.h"
+#include "locomem/agent/local/local_backend.h"
+#include "locomem/agent/openai_backend.h"
+#include "locomem/agent/pipeline.h"
+#include "locomem/agent/safety_guard.h"
+
+namespace locomem::agent {
+
+struct AgentConfig {
+  PipelineConfig pipeline;
+  std::string backend = "local";  ///< "local" | "openai" | "cascade" (env LOCOMEM_BACKEND)
+  OpenAiConfig llm;
+  EmbedderConfig embedder;
+  local::LocalBackendConfig local;
+  std::string guard_policy_file;   ///< YAML/JSON policy; empty = the default table
+  cascade::CascadeConfig cascade;  ///< the `cascade` backend (local + llm); see cascade_config.h
+};
+
+/// Parses the agent mapping (the value under a service's `agent:` key):
+///   condition: stm+ltm          # nomem | stm | stm+ltm
+///   namespace: default
+///   backend: local              # local | openai | cascade
+///   guard: {enabled: true, policy_file: ""}
+///   clarity: {w_vagueness: 0.3, w_discrepancy: 0.5, w_confidence: 0.2}
+///   threshold: {base: 0.35, step: 0.01, max: 0.75}
+///   ltm_top_k: 5
+///   llm: {base_url, model, api_key, temperature_perceive, temperature_refine, max_tokens,
+///         timeout_ms, connect_timeout_ms, max_attempts, initial_backoff_ms, max_backoff_ms,
+///         max_retry_after_ms, repair_attempts, image_detail, response_format, prompt_version}
+///   embedder: {text: hashed, image: descriptor, text_dim: 768, image_dim: 768,
+///              openai: {base_url, model, api_key, timeout_ms, max_attempts}}
+///   local: {command_weight, visual_weight, stm_weight, ltm_weight, ltm_labelled_vote,
+///           ltm_unlabelled_vote, ltm_min_similarity, temperature, source_floor,
+///           analysis_side, use_visual}
+///   cascade: {policy, local_deadline_ms, llm_deadline_ms, commit, max_revision_age_ms,
+///             max_concurrent_llm, max_queue, daily_token_budget, circuit_failures, circuit_open_ms}
+/// A null/absent node gives the defaults. INVALID_ARGUMENT names the key.
+Result<AgentConfig> AgentConfigFromYaml(const YAML::Node& node);
+/// Same from YAML text.
+Result<AgentConfig> ParseAgentConfig(std::string_view yaml);
+/// LOCOMEM_BACKEND plus the LLM and embedder overrides (see their headers).
+void ApplyEnvOverrides(AgentConfig& cfg);
+
+/// "local" (the local backend's MakeLocalBackend) or "openai"
+/// (MakeOpenAiBackend(cfg.llm)); INVALID_ARGUMENT for another name. "cascade"
+/// is not a single backend: it is built with cascade::MakeCascadeCoordinator
+/// (locomem/agent/cascade/cascade_coordinator.h), and asking for it here is
+/// INVALID_ARGUMENT saying so.
+Result<std::shared_ptr<PerceptionBackend>> MakePerceptionBackend(std::string_view name,
+                                                                 const AgentConfig& cfg);
+/// The default guard, or the policy file's.
+Result<SafetyGuard> MakeSafetyGuard(const AgentConfig& cfg);
+
+}  // namespace locomem::agent

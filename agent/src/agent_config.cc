@@ -1,0 +1,194 @@
+// YAML loading of AgentConfig and the backend factory.
+#include "locomem/agent/agent_config.h"
+
+#include <cstdlib>
+#include <set>
+
+namespace locomem::agent {
+namespace {
+
+/// Rejects keys of `node` outside `known` (typo protection).
+Status CheckKeys(const YAML::Node& node, const std::string& where, const std::set<std::string>& known) {
+  if (!node.IsMap()) return InvalidArgument(where + " must be a mapping");
+  for (const auto& kv : node) {
+    const std::string k = kv.first.as<std::string>();
+    if (!known.count(k)) return InvalidArgument((where.empty() ? "" : where + ".") + k + ": unknown key");
+  }
+  return Status::Ok();
+}
+
+template <typename T>
+Status Read(const YAML::Node& node, const char* key, const std::string& where, T& out) {
+  const YAML::Node v = node[key];
+  if (!v) return Status::Ok();
+  try {
+    out = v.as<T>();
+  } catch (const YAML::Exception&) {
+    return InvalidArgument((where.empty() ? "" : where + ".") + key + ": wrong type");
+  }
+  return Status::Ok();
+}
+
+Status ReadMs(const YAML::Node& node, const char* key, const std::string& where,
+              std::chrono::milliseconds& out) {
+  std::int64_t ms = out.count();
+  LOCOMEM_RETURN_IF_ERROR(Read(node, key, where, ms));
+  if (ms < 0) return InvalidArgument(where + "." + key + " must not be negative");
+  out = std::chrono::milliseconds(ms);
+  return Status::Ok();
+}
+
+Status ReadLlm(const YAML::Node& n, OpenAiConfig& c) {
+  const std::string w = "llm";
+  LOCOMEM_RETURN_IF_ERROR(
+      CheckKeys(n, w,
+                {"base_url", "model", "api_key", "temperature_perceive", "temperature_refine", "max_tokens",
+                 "timeout_ms", "connect_timeout_ms", "max_attempts", "initial_backoff_ms", "max_backoff_ms",
+                 "max_retry_after_ms", "repair_attempts", "image_detail", "response_format", "prompt_version",
+                 "extra_headers"}));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "base_url", w, c.base_url));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "model", w, c.model));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "api_key", w, c.api_key));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "temperature_perceive", w, c.temperature_perceive));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "temperature_refine", w, c.temperature_refine));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "max_tokens", w, c.max_tokens));
+  LOCOMEM_RETURN_IF_ERROR(ReadMs(n, "timeout_ms", w, c.timeout));
+  LOCOMEM_RETURN_IF_ERROR(ReadMs(n, "connect_timeout_ms", w, c.connect_timeout));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "max_attempts", w, c.max_attempts));
+  LOCOMEM_RETURN_IF_ERROR(ReadMs(n, "initial_backoff_ms", w, c.initial_backoff));
+  LOCOMEM_RETURN_IF_ERROR(ReadMs(n, "max_backoff_ms", w, c.max_backoff));
+  LOCOMEM_RETURN_IF_ERROR(ReadMs(n, "max_retry_after_ms", w, c.max_retry_after));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "repair_attempts", w, c.repair_attempts));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "image_detail", w, c.image_detail));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "response_format", w, c.response_format));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "prompt_version", w, c.prompt_version));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "extra_headers", w, c.extra_headers));
+  return Status::Ok();
+}
+
+Status ReadEmbedder(const YAML::Node& n, EmbedderConfig& c) {
+  LOCOMEM_RETURN_IF_ERROR(CheckKeys(n, "embedder", {"text", "image", "text_dim", "image_dim", "openai"}));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "text", "embedder", c.text));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "image", "embedder", c.image));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "text_dim", "embedder", c.text_dim));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "image_dim", "embedder", c.image_dim));
+  if (const YAML::Node o = n["openai"]) {
+    const std::string w = "embedder.openai";
+    LOCOMEM_RETURN_IF_ERROR(CheckKeys(o, w, {"base_url", "model", "api_key", "timeout_ms", "max_attempts"}));
+    LOCOMEM_RETURN_IF_ERROR(Read(o, "base_url", w, c.openai.base_url));
+    LOCOMEM_RETURN_IF_ERROR(Read(o, "model", w, c.openai.model));
+    LOCOMEM_RETURN_IF_ERROR(Read(o, "api_key", w, c.openai.api_key));
+    LOCOMEM_RETURN_IF_ERROR(ReadMs(o, "timeout_ms", w, c.openai.timeout));
+    LOCOMEM_RETURN_IF_ERROR(Read(o, "max_attempts", w, c.openai.max_attempts));
+  }
+  return Status::Ok();
+}
+
+Status ReadLocal(const YAML::Node& n, local::LocalBackendConfig& c) {
+  const std::string w = "local";
+  LOCOMEM_RETURN_IF_ERROR(CheckKeys(n, w,
+                                    {"command_weight", "visual_weight", "stm_weight", "ltm_weight",
+                                     "ltm_labelled_vote", "ltm_unlabelled_vote", "ltm_min_similarity",
+                                     "temperature", "source_floor", "analysis_side", "use_visual"}));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "command_weight", w, c.command_weight));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "visual_weight", w, c.visual_weight));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "stm_weight", w, c.stm_weight));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "ltm_weight", w, c.ltm_weight));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "ltm_labelled_vote", w, c.ltm_labelled_vote));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "ltm_unlabelled_vote", w, c.ltm_unlabelled_vote));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "ltm_min_similarity", w, c.ltm_min_similarity));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "temperature", w, c.temperature));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "source_floor", w, c.source_floor));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "analysis_side", w, c.analysis_side));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "use_visual", w, c.use_visual));
+  return Status::Ok();
+}
+
+Status ReadPipeline(const YAML::Node& n, AgentConfig& c) {
+  PipelineConfig& p = c.pipeline;
+  if (const YAML::Node v = n["condition"]) {
+    const auto cond = ConditionFromName(v.as<std::string>());
+    if (!cond)
+      return InvalidArgument("condition: '" + v.as<std::string>() + "' is not nomem, stm or stm+ltm");
+    p.condition = *cond;
+  }
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "namespace", "", p.ns));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "backend", "", c.backend));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "ltm_top_k", "", p.ltm_top_k));
+  if (p.ltm_top_k < 1 || p.ltm_top_k > 100) return InvalidArgument("ltm_top_k must be in [1, 100]");
+  if (const YAML::Node g = n["guard"]) {
+    LOCOMEM_RETURN_IF_ERROR(CheckKeys(g, "guard", {"enabled", "policy_file"}));
+    LOCOMEM_RETURN_IF_ERROR(Read(g, "enabled", "guard", p.guard_enabled));
+    LOCOMEM_RETURN_IF_ERROR(Read(g, "policy_file", "guard", c.guard_policy_file));
+  }
+  if (const YAML::Node cl = n["clarity"]) {
+    LOCOMEM_RETURN_IF_ERROR(CheckKeys(cl, "clarity", {"w_vagueness", "w_discrepancy", "w_confidence"}));
+    LOCOMEM_RETURN_IF_ERROR(Read(cl, "w_vagueness", "clarity", p.clarity_w_vagueness));
+    LOCOMEM_RETURN_IF_ERROR(Read(cl, "w_discrepancy", "clarity", p.clarity_w_discrepancy));
+    LOCOMEM_RETURN_IF_ERROR(Read(cl, "w_confidence", "clarity", p.clarity_w_confidence));
+  }
+  if (const YAML::Node t = n["threshold"]) {
+    LOCOMEM_RETURN_IF_ERROR(CheckKeys(t, "threshold", {"base", "step", "max"}));
+    LOCOMEM_RETURN_IF_ERROR(Read(t, "base", "threshold", p.threshold_base));
+    LOCOMEM_RETURN_IF_ERROR(Read(t, "step", "threshold", p.threshold_step));
+    LOCOMEM_RETURN_IF_ERROR(Read(t, "max", "threshold", p.threshold_max));
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Result<AgentConfig> AgentConfigFromYaml(const YAML::Node& node) {
+  AgentConfig c;
+  if (!node || node.IsNull()) return c;
+  try {
+    LOCOMEM_RETURN_IF_ERROR(CheckKeys(node, "",
+                                      {"condition", "namespace", "backend", "guard", "clarity", "threshold",
+                                       "ltm_top_k", "llm", "embedder", "local", "cascade"}));
+    LOCOMEM_RETURN_IF_ERROR(ReadPipeline(node, c));
+    if (const YAML::Node l = node["llm"]) LOCOMEM_RETURN_IF_ERROR(ReadLlm(l, c.llm));
+    if (const YAML::Node e = node["embedder"]) LOCOMEM_RETURN_IF_ERROR(ReadEmbedder(e, c.embedder));
+    if (const YAML::Node l = node["local"]) LOCOMEM_RETURN_IF_ERROR(ReadLocal(l, c.local));
+    if (const YAML::Node k = node["cascade"])
+      LOCOMEM_RETURN_IF_ERROR(cascade::ReadCascadeConfig(k, c.cascade));
+  } catch (const YAML::Exception& e) {
+    return InvalidArgument(std::string("agent config: ") + e.what());
+  }
+  if (c.backend != "local" && c.backend != "openai" && c.backend != "cascade") {
+    return InvalidArgument("backend: '" + c.backend + "' is not local or openai or cascade");
+  }
+  return c;
+}
+
+Result<AgentConfig> ParseAgentConfig(std::string_view yaml) {
+  try {
+    return AgentConfigFromYaml(YAML::Load(std::string(yaml)));
+  } catch (const YAML::Exception& e) {
+    return InvalidArgument(std::string("agent config is not valid YAML: ") + e.what());
+  }
+}
+
+void ApplyEnvOverrides(AgentConfig& cfg) {
+  if (const char* b = std::getenv("LOCOMEM_BACKEND"); b && *b) cfg.backend = b;
+  ApplyEnvOverrides(cfg.llm);
+  ApplyEnvOverrides(cfg.embedder.openai);
+}
+
+Result<std::shared_ptr<PerceptionBackend>> MakePerceptionBackend(std::string_view name,
+                                                                 const AgentConfig& cfg) {
+  if (name == "local") return local::MakeLocalBackend(cfg.local);
+  if (name == "openai") return MakeOpenAiBackend(cfg.llm);
+  if (name == "cascade")
+    return InvalidArgument(
+        "the cascade backend combines local and openai behind a CascadeCoordinator; build it with "
+        "cascade::MakeCascadeCoordinator, not as a single perception backend");
+  return InvalidArgument("unknown perception backend '" + std::string(name) + "' (known: local, openai)");
+}
+
+Result<SafetyGuard> MakeSafetyGuard(const AgentConfig& cfg) {
+  if (cfg.guard_policy_file.empty()) return SafetyGuard();
+  LOCOMEM_ASSIGN_OR_RETURN(GuardPolicy policy, LoadGuardPolicyFile(cfg.guard_policy_file));
+  return SafetyGuard(std::move(policy));
+}
+
+}  // namespace locomem::agent

@@ -1,0 +1,95 @@
+#include "prompts.h"
+
+#include "text_util.h"
+
+namespace locomem::agent::prompts {
+namespace {
+
+std::string Text(std::string_view version, std::string_view name) {
+  return std::string(PromptText(std::string(version) + "/" + std::string(name)));
+}
+
+std::string FrameSize(const Event& e) {
+  return std::to_string(e.frames.frame_width()) + "x" + std::to_string(e.frames.frame_height()) + " px";
+}
+
+std::vector<std::pair<std::string, std::string>> EventVars(const Event& e, const StmContext& stm) {
+  return {{"command", e.command},
+          {"timestamp", text::FormatNumber(e.timestamp, 3)},
+          {"frame_size", FrameSize(e)},
+          {"stm_context", StmContextText(stm)}};
+}
+
+std::string ScoresText(const Scores& s) {
+  return "confidence " + text::FormatNumber(s.confidence) + ", vagueness " + text::FormatNumber(s.vagueness) +
+         ", discrepancy " + text::FormatNumber(s.discrepancy) + ", importance " +
+         text::FormatNumber(s.importance);
+}
+
+}  // namespace
+
+bool HasVersion(std::string_view version) {
+  for (const char* name : {"system", "perceive_user", "refine_user", "repair"}) {
+    if (Text(version, name).empty()) return false;
+  }
+  return true;
+}
+
+std::string System(std::string_view version) {
+  return Text(version, "system");
+}
+
+std::string StmContextText(const StmContext& stm) {
+  std::string out;
+  if (!stm.lines.empty()) {
+    for (const std::string& l : stm.lines) out += "- " + l + "\n";
+  } else {
+    for (const StmEntry& e : stm.entries) {
+      out += "- At " + text::FormatNumber(e.timestamp, 3) + ": " + std::string(ModeName(e.mode)) + " in a " +
+             e.environment + " environment, interacting with a " + e.primary_object + "\n";
+    }
+  }
+  if (out.empty()) return "(none: no recent events)";
+  out.pop_back();
+  return out;
+}
+
+std::string LtmContextText(const std::vector<LtmHit>& hits) {
+  std::string out;
+  int i = 0;
+  for (const LtmHit& h : hits) {
+    const LtmEvent& e = h.event;
+    out += std::to_string(++i) + ". " + std::string(ModeName(e.effective_mode()));
+    if (e.confirmed_mode) out += " (confirmed)";
+    out += ": " + (e.summary.empty() ? std::string("(no summary)") : e.summary);
+    if (!e.command.empty()) out += " Command was: \"" + e.command + "\".";
+    out += " [composite " + text::FormatNumber(h.composite) + ", similarity " +
+           text::FormatNumber(h.similarity) + "; " + ScoresText(e.scores) + "]\n";
+  }
+  if (out.empty()) return "(none: no similar past events)";
+  out.pop_back();
+  return out;
+}
+
+std::string InitialText(const Perception& p) {
+  return "- mode: " + std::string(ModeName(p.mode)) + "\n- scores: " + ScoresText(p.scores) +
+         "\n- summary: " + p.short_summary + "\n- reasoning: " + p.chain_of_thought;
+}
+
+std::string PerceiveUser(std::string_view version, const Event& event, const StmContext& stm) {
+  return text::FillTemplate(Text(version, "perceive_user"), EventVars(event, stm));
+}
+
+std::string RefineUser(std::string_view version, const Event& event, const StmContext& stm,
+                       const std::vector<LtmHit>& ltm, const Perception& initial) {
+  auto vars = EventVars(event, stm);
+  vars.emplace_back("ltm_context", LtmContextText(ltm));
+  vars.emplace_back("initial", InitialText(initial));
+  return text::FillTemplate(Text(version, "refine_user"), vars);
+}
+
+std::string Repair(std::string_view version, std::string_view error) {
+  return text::FillTemplate(Text(version, "repair"), {{"error", std::string(error)}});
+}
+
+}  // namespace locomem::agent::prompts
