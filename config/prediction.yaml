@@ -1,0 +1,102 @@
+# locomem-prediction default configuration. Every key is optional; the values
+# below are the built-in defaults (method.md's table where it has one).
+# Unknown keys are rejected. Environment variables override the file
+# (LOCOMEM_LISTEN, LOCOMEM_HTTP_LISTEN, LOCOMEM_MEMORY, LOCOMEM_DB,
+# LOCOMEM_BACKEND, LOCOMEM_WORKERS, LOCOMEM_LOG_FORMAT, LOCOMEM_LOG_LEVEL,
+# LOCOMEM_LLM_BASE_URL, LOCOMEM_LLM_MODEL, LOCOMEM_LLM_API_KEY / OPENAI_API_KEY,
+# LOCOMEM_EMBED_BASE_URL, LOCOMEM_EMBED_MODEL) and flags override both.
+server:
+  listen: 127.0.0.1:50051         # gRPC
+  http_listen: 127.0.0.1:8080     # REST gateway; "" disables it
+  max_receive_bytes: 33554432     # 32 MiB: nine PNG frames fit; larger -> RESOURCE_EXHAUSTED
+  http_max_body_bytes: 33554432   # larger REST bodies -> 413
+  http_threads: 8
+  workers: 4                      # prediction worker threads
+  max_pending: 1024               # queued events before RESOURCE_EXHAUSTED
+  default_timeout_ms: 30000       # per event when the client sets no deadline
+  drain_timeout_ms: 10000         # graceful shutdown budget
+logging:
+  format: text                    # text | json
+  level: info
+memory:
+  address: embedded               # or HOST:PORT of locomem-memory
+  db: locomem-prediction.db       # SQLite file of the embedded store
+  call_timeout_ms: 2000           # cap of one memory call
+  probe_interval_ms: 1000         # reachability probe of a remote store
+  stm:
+    retention_seconds: 45         # method.md (paper table)
+    max_entries_per_session: 256
+    idle_eviction_seconds: 1800
+    shards: 16
+  ltm:                            # same keys as locomem-memory's ltm section
+    index: exact                  # exact | hnsw
+    sync: full                    # full | normal
+    top_k: 5
+    max_top_k: 100
+    candidate_multiplier: 3       # 3k candidates per collection
+    prune_below: 0.1              # routine events under this importance are deleted
+    busy_timeout_ms: 5000
+    weights: {similarity: 0.65, importance: 0.2, confidence: 0.15}
+    penalty: {discrepancy: 0.3, vagueness: 0.2, safety_factor: 0.7}
+    reinforce: {after_accesses: 15, factor: 1.1, safety_factor: 1.2, max_importance: 1.0}
+    decay: {rate_safety: 0.005, rate_routine: 0.03, floor_safety: 0.3, floor_routine: 0.05}   # per day
+frames:                           # decoding limits of request images
+  max_encoded_bytes: 8388608      # per image
+  min_side: 32
+  max_side: 4096
+  max_pixels: 16000000
+agent:                            # parsed by agent/ (AgentConfigFromYaml)
+  backend: local                  # local | openai
+  condition: stm+ltm              # nomem | stm | stm+ltm
+  namespace: default              # LTM namespace
+  guard:
+    enabled: true
+    policy_file: ""               # empty = the built-in transition table
+  clarity:                        # clarity = 0.3(1-v) + 0.5(1-d) + 0.2c
+    w_vagueness: 0.3
+    w_discrepancy: 0.5
+    w_confidence: 0.2
+  threshold:                      # min(max, base + step * cycles)
+    base: 0.35
+    step: 0.01
+    max: 0.75
+  ltm_top_k: 5
+  llm:                            # any OpenAI-compatible chat-completions server
+    base_url: https://api.openai.com/v1   # env LOCOMEM_LLM_BASE_URL
+    model: gpt-4o                         # env LOCOMEM_LLM_MODEL
+    api_key: ""                           # env LOCOMEM_LLM_API_KEY or OPENAI_API_KEY
+    temperature_perceive: 0.7
+    temperature_refine: 0.5
+    max_tokens: 600
+    timeout_ms: 60000
+    connect_timeout_ms: 5000
+    max_attempts: 4
+    initial_backoff_ms: 500
+    max_backoff_ms: 8000
+    max_retry_after_ms: 30000
+    repair_attempts: 1
+    image_detail: auto
+    response_format: json_schema
+    prompt_version: v1
+  embedder:
+    text: hashed                  # hashed | openai
+    image: descriptor
+    text_dim: 768
+    image_dim: 768
+    openai:
+      base_url: https://api.openai.com/v1
+      model: text-embedding-ada-002
+      timeout_ms: 10000
+      max_attempts: 3
+  local:
+    command_weight: 1.0
+    visual_weight: 1.0
+    stm_weight: 1.0
+    ltm_weight: 1.0
+    ltm_labelled_vote: 1.0
+    ltm_unlabelled_vote: 0.4
+    ltm_min_similarity: 0.0
+    temperature: 1.0
+    source_floor: 0.02
+    analysis_side: 96
+    use_visual: true

@@ -1,0 +1,299 @@
+openapi: 3.0.3
+info:
+  title: locomem-prediction REST gateway
+  version: 0.1.0
+  description: |
+    Locomotion-mode prediction for exoskeleton wearers from a spoken command and
+    nine field-of-view frames, with per-session short-term memory and long-term
+    vector memory. The same service is available over gRPC
+    (locomem.v1.PredictionService, proto/locomem/v1/prediction.proto); REST
+    answers use protobuf's JSON mapping of the same messages. See docs/API.md.
+servers:
+  - url: http://127.0.0.1:8080
+paths:
+  /v1/predict:
+    post:
+      summary: Predict the locomotion mode of one event
+      description: |
+        Events of one session run in arrival order. Give either `grid` (one 3x3
+        grid image) or `frames` (nine images), JPEG or PNG.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: '#/components/schemas/PredictJsonRequest'}
+          multipart/form-data:
+            schema: {$ref: '#/components/schemas/PredictFormRequest'}
+      responses:
+        '200':
+          description: The full result
+          headers:
+            X-Request-Id:
+              schema: {type: string}
+              description: Id of this prediction in the service's logs
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/PredictResult'}
+        '400': {$ref: '#/components/responses/Error'}
+        '413': {$ref: '#/components/responses/Error'}
+        '415': {$ref: '#/components/responses/Error'}
+        '429': {$ref: '#/components/responses/Error'}
+        '503': {$ref: '#/components/responses/Error'}
+        '504': {$ref: '#/components/responses/Error'}
+  /v1/sessions/{id}:
+    parameters:
+      - {name: id, in: path, required: true, schema: {type: string}, description: worker session id}
+    get:
+      summary: The session's short-term memory, newest first
+      responses:
+        '200':
+          description: STM entries and rendered context lines
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/GetSessionResponse'}
+        '404': {$ref: '#/components/responses/Error'}
+        '503': {$ref: '#/components/responses/Error'}
+    delete:
+      summary: End the session (clear its STM and clarity-threshold counter)
+      responses:
+        '200':
+          description: Whether the session existed
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  existed: {type: boolean}
+        '503': {$ref: '#/components/responses/Error'}
+  /v1/feedback:
+    post:
+      summary: Confirm the mode of an earlier event (stored in LTM as a label)
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: '#/components/schemas/FeedbackRequest'}
+      responses:
+        '200':
+          description: The label was stored
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  eventId: {type: string}
+                  confirmedMode: {$ref: '#/components/schemas/LocomotionMode'}
+        '400': {$ref: '#/components/responses/Error'}
+        '404': {$ref: '#/components/responses/Error'}
+        '503': {$ref: '#/components/responses/Error'}
+  /healthz:
+    get:
+      summary: Liveness (the process answers)
+      responses:
+        '200':
+          description: Alive
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  status: {type: string, enum: [ok]}
+  /readyz:
+    get:
+      summary: Readiness (serving; also reports degraded memory and draining)
+      responses:
+        '200':
+          description: Serving (possibly degraded)
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Readiness'}
+        '503':
+          description: Not serving yet, or draining
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Readiness'}
+  /metrics:
+    get:
+      summary: Prometheus metrics (text exposition format 0.0.4)
+      responses:
+        '200':
+          description: Metrics
+          content:
+            text/plain:
+              schema: {type: string}
+components:
+  responses:
+    Error:
+      description: The one error shape
+      content:
+        application/json:
+          schema: {$ref: '#/components/schemas/Error'}
+  schemas:
+    Error:
+      type: object
+      required: [error]
+      properties:
+        error:
+          type: object
+          required: [code, status, message]
+          properties:
+            code: {type: integer, description: HTTP status, example: 400}
+            status: {type: string, description: canonical gRPC code name, example: INVALID_ARGUMENT}
+            message: {type: string, description: what exactly is wrong}
+    Condition:
+      type: string
+      description: Memory condition of the ablation (default = deployment's); short names nomem, stm, stm+ltm are accepted too
+      enum: [CONDITION_UNSPECIFIED, NO_MEM, STM_ONLY, STM_LTM]
+    LocomotionMode:
+      type: string
+      enum: [LOCOMOTION_MODE_UNSPECIFIED, CONSTRUCTION_LADDER_DOWN_CLIMBING, CONSTRUCTION_LADDER_UP_CLIMBING,
+             VERTICAL_LADDER_DOWN_CLIMBING, VERTICAL_LADDER_UP_CLIMBING, LEVEL_GROUND_NAVIGATION,
+             LOW_SPACE_NAVIGATION, SITTING_DOWN, STANDING_UP, STAIR_ASCENSION, STAIR_DESCENSION,
+             STEPPING_OVER_BOX, STEPPING_OVER_PIPE]
+    Timestamp:
+      description: Capture time, seconds (number or numeric string) or RFC 3339 (e.g. 2026-03-01T08:15:30Z); default = server clock
+      oneOf:
+        - {type: number, minimum: 0}
+        - {type: string}
+    PredictJsonRequest:
+      type: object
+      additionalProperties: false
+      required: [command]
+      properties:
+        session_id: {type: string, description: 'worker session (default "default")', maxLength: 128}
+        event_id: {type: string, description: generated when absent}
+        command: {type: string, description: transcribed spoken command, maxLength: 2000}
+        timestamp: {$ref: '#/components/schemas/Timestamp'}
+        grid: {type: string, format: byte, description: one 3x3 grid image, base64 (a data URL is accepted)}
+        frames:
+          type: array
+          minItems: 9
+          maxItems: 9
+          items: {type: string, format: byte}
+          description: nine frames, base64, chronological
+        condition: {$ref: '#/components/schemas/Condition'}
+        backend: {type: string, description: 'local | openai (when configured)'}
+        namespace: {type: string, description: LTM namespace}
+        disable_guard: {type: boolean, description: ablations only}
+        wait_for_llm: {type: boolean}
+        true_mode: {type: string, description: ground truth of evaluation replays; never used for prediction}
+    PredictFormRequest:
+      type: object
+      required: [command]
+      properties:
+        grid: {type: string, format: binary}
+        frames:
+          type: array
+          items: {type: string, format: binary}
+          description: nine repeated parts (or frame1..frame9)
+        frame1: {type: string, format: binary}
+        command: {type: string}
+        session_id: {type: string}
+        event_id: {type: string}
+        timestamp: {type: string}
+        condition: {type: string}
+        backend: {type: string}
+        namespace: {type: string}
+        disable_guard: {type: string, enum: ['true', 'false']}
+    Scores:
+      type: object
+      properties:
+        confidence: {type: number}
+        vagueness: {type: number}
+        discrepancy: {type: number}
+        importance: {type: number}
+    Perception:
+      type: object
+      properties:
+        mode: {$ref: '#/components/schemas/LocomotionMode'}
+        modeName: {type: string, example: Level-Ground Navigation}
+        chainOfThought: {type: string}
+        scores: {$ref: '#/components/schemas/Scores'}
+        environment: {type: string}
+        primaryObject: {type: string}
+        secondaryObjects: {type: array, items: {type: string}}
+        spatialRelationship: {type: string}
+        shortSummary: {type: string}
+        modeProbabilities: {type: array, items: {type: number}}
+    LtmHit:
+      type: object
+      properties:
+        event:
+          type: object
+          description: the stored event (embeddings omitted)
+        textSimilarity: {type: number}
+        imageSimilarity: {type: number}
+        similarity: {type: number}
+        penalty: {type: number}
+        composite: {type: number}
+    PredictResult:
+      type: object
+      properties:
+        eventId: {type: string}
+        sessionId: {type: string}
+        requestId: {type: string}
+        revision: {type: integer}
+        provisional: {type: boolean}
+        perception: {$ref: '#/components/schemas/Perception'}
+        initial: {$ref: '#/components/schemas/Perception'}
+        clarity: {type: number}
+        threshold: {type: number}
+        refined: {type: boolean}
+        retrieved: {type: array, items: {$ref: '#/components/schemas/LtmHit'}}
+        guard:
+          type: object
+          properties:
+            overridden: {type: boolean}
+            originalMode: {$ref: '#/components/schemas/LocomotionMode'}
+            previousMode: {$ref: '#/components/schemas/LocomotionMode'}
+            reason: {type: string}
+        backend: {type: string}
+        fallbackReason: {type: string}
+        degraded: {type: boolean, description: memory unreachable, answered in NoMem}
+        condition: {$ref: '#/components/schemas/Condition'}
+        timings:
+          type: array
+          items:
+            type: object
+            properties:
+              stage: {type: string}
+              ms: {type: number}
+        llmTokens: {type: string, description: int64 as a string (protobuf JSON)}
+        timestamp: {type: number}
+    GetSessionResponse:
+      type: object
+      properties:
+        sessionId: {type: string}
+        entries:
+          type: array
+          items:
+            type: object
+            properties:
+              eventId: {type: string}
+              timestamp: {type: number}
+              mode: {$ref: '#/components/schemas/LocomotionMode'}
+              command: {type: string}
+              environment: {type: string}
+              primaryObject: {type: string}
+              shortSummary: {type: string}
+              scores: {$ref: '#/components/schemas/Scores'}
+        lines: {type: array, items: {type: string}}
+    FeedbackRequest:
+      type: object
+      additionalProperties: false
+      required: [event_id, confirmed_mode]
+      properties:
+        event_id: {type: string}
+        confirmed_mode:
+          description: enum name, display name ("Stair Ascension") or number 1..12
+          oneOf:
+            - {$ref: '#/components/schemas/LocomotionMode'}
+            - {type: string}
+            - {type: integer, minimum: 1, maximum: 12}
+        session_id: {type: string}
+    Readiness:
+      type: object
+      properties:
+        status: {type: string, enum: [serving, degraded, not_serving, draining]}
+        memory: {type: string, enum: [reachable, unreachable]}
+        memory_mode: {type: string, enum: [embedded, remote]}

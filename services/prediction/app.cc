@@ -1,0 +1,164 @@
+#include "app.h"
+
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/health_check_service_interface.h>
+#include <spdlog/spdlog.h>
+
+#include "grpc_service.h"
+#include "locomem/agent/agent_config.h"
+#include "locomem/agent/embedders.h"
+#include "locomem/memory/embedded_memory.h"
+#include "locomem/service/remote_memory.h"
+
+namespace locomem::prediction {
+
+namespace {
+constexpr const char* kServiceName = "locomem.v1.PredictionService";
+}
+
+App::App(PredictionConfig cfg) : cfg_(std::move(cfg)) {}
+
+App::~App() {
+  Shutdown();
+}
+
+Result<std::shared_ptr<memory::MemoryBackend>> App::OpenMemory() {
+  if (cfg_.memory.address == "embedded") {
+    LOCOMEM_ASSIGN_OR_RETURN(auto embedded, memory::EmbeddedMemory::Open(cfg_.memory.embedded));
+    spdlog::info("embedded memory open (db {})", cfg_.memory.embedded.db_path);
+    return std::shared_ptr<memory::MemoryBackend>(std::move(embedded));
+  }
+  spdlog::info("remote memory service at {}", cfg_.memory.address);
+  service::RemoteMemoryOptions o;
+  o.target = cfg_.memory.address;
+  o.default_timeout = cfg_.memory.call_timeout;
+  return std::shared_ptr<memory::MemoryBackend>(std::make_shared<service::RemoteMemory>(o));
+}
+
+Result<BackendSet> App::MakeBackends() {
+  BackendSet set;
+  LOCOMEM_ASSIGN_OR_RETURN(set.text_embedder, agent::MakeTextEmbedder(cfg_.agent.embedder));
+  LOCOMEM_ASSIGN_OR_RETURN(set.image_embedder, agent::MakeImageEmbedder(cfg_.agent.embedder));
+  LOCOMEM_ASSIGN_OR_RETURN(set.guard, agent::MakeSafetyGuard(cfg_.agent));
+  for (const char* name : {"local", "openai"}) {
+    auto backend = agent::MakePerceptionBackend(name, cfg_.agent);
+    if (backend.ok()) {
+      set.perception[name] = std::move(backend).value();
+    } else if (cfg_.agent.backend == name) {
+      return backend.status().WithContext(std::string("backend ") + name);
+    } else {
+      // Only the default backend must be usable; requests naming this one get INVALID_ARGUMENT.
+      spdlog::info("backend {} not available: {}", name, backend.status().ToString());
+    }
+  }
+  return set;
+}
+
+Status App::Start() {
+  LOCOMEM_RETURN_IF_ERROR(ValidateConfig(cfg_));
+  LOCOMEM_ASSIGN_OR_RETURN(auto store, OpenMemory());
+  MemoryLink::Options link_opts;
+  link_opts.remote = cfg_.memory.address != "embedded";
+  link_opts.call_timeout = cfg_.memory.call_timeout;
+  link_opts.probe_interval = cfg_.memory.probe_interval;
+  memory_ = std::make_unique<MemoryLink>(std::move(store), link_opts);
+
+  LOCOMEM_ASSIGN_OR_RETURN(BackendSet backends, MakeBackends());
+  LogicOptions lo;
+  lo.pipeline = cfg_.agent.pipeline;
+  lo.default_backend = cfg_.agent.backend;
+  lo.frame_limits = cfg_.frames;
+  lo.default_timeout = cfg_.server.default_timeout;
+  lo.executor.workers = cfg_.server.workers;
+  lo.executor.max_pending = cfg_.server.max_pending;
+  logic_ = std::make_unique<PredictionLogic>(std::move(lo), std::move(backends), *memory_, metrics_);
+
+  LOCOMEM_RETURN_IF_ERROR(BuildGrpcServer());
+  if (!cfg_.server.http_listen.empty()) {
+    LOCOMEM_ASSIGN_OR_RETURN(const auto hp, SplitHostPort(cfg_.server.http_listen));
+    HttpGateway::Options go;
+    go.max_body_bytes = cfg_.server.http_max_body_bytes;
+    go.threads = cfg_.server.http_threads;
+    gateway_ = std::make_unique<HttpGateway>(
+        *logic_, metrics_, [this] { return Health(); }, go);
+    LOCOMEM_RETURN_IF_ERROR(gateway_->Bind(hp.first, hp.second));
+    gateway_->Start();
+  }
+  // Health follows memory reachability from here on.
+  memory_->AddListener([this](bool reachable) { OnMemoryReachable(reachable); });
+  memory_->Start();
+  OnMemoryReachable(memory_->reachable());
+  spdlog::info("locomem-prediction: gRPC on port {}, REST on {}, memory {}, backend {}, {} workers",
+               grpc_port_, gateway_ ? std::to_string(gateway_->port()) : std::string("(disabled)"),
+               cfg_.memory.address, cfg_.agent.backend, cfg_.server.workers);
+  return Status::Ok();
+}
+
+Status App::BuildGrpcServer() {
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  service_ = std::make_unique<PredictionGrpcService>(*logic_, metrics_);
+  grpc::ServerBuilder builder;
+  builder.AddListeningPort(cfg_.server.listen, grpc::InsecureServerCredentials(), &grpc_port_);
+  builder.RegisterService(service_.get());
+  builder.SetMaxReceiveMessageSize(static_cast<int>(cfg_.server.max_receive_bytes));
+  builder.SetMaxSendMessageSize(static_cast<int>(cfg_.server.max_receive_bytes));
+  // Gateways keep streams open for hours: accept their keepalive pings.
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS, 10000);
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  server_ = builder.BuildAndStart();
+  if (!server_ || grpc_port_ == 0) return Unavailable("cannot listen for gRPC on " + cfg_.server.listen);
+  SetServing(false);
+  return Status::Ok();
+}
+
+void App::OnMemoryReachable(bool reachable) {
+  metrics_.SetMemoryReachable(reachable);
+  // Once serving, a lost memory store degrades predictions instead of
+  // withdrawing the instance: every replica shares the store, and NoMem answers
+  // are better for the wearer than none.
+  if (reachable && !serving_.load() && !draining_.load()) SetServing(true);
+}
+
+void App::SetServing(bool serving) {
+  std::lock_guard lock(health_mu_);
+  serving_.store(serving);
+  if (!server_) return;
+  auto* health = server_->GetHealthCheckService();
+  if (health == nullptr) return;
+  health->SetServingStatus("", serving);
+  health->SetServingStatus(kServiceName, serving);
+}
+
+HealthView App::Health() const {
+  HealthView h;
+  h.serving = serving_.load();
+  h.draining = draining_.load();
+  h.memory_reachable = memory_ && memory_->reachable();
+  h.memory_remote = memory_ && memory_->remote();
+  return h;
+}
+
+void App::Shutdown() {
+  std::call_once(shutdown_once_, [this] {
+    if (!server_ && !gateway_ && !logic_) return;
+    spdlog::info("shutting down: draining for up to {} ms", cfg_.server.drain_timeout.count());
+    draining_.store(true);
+    SetServing(false);
+    if (gateway_) gateway_->Stop();
+    if (server_) {
+      server_->Shutdown(std::chrono::system_clock::now() + cfg_.server.drain_timeout);
+      server_->Wait();
+    }
+    if (logic_) logic_->Shutdown();
+    // Reverse order of construction: everything below borrows from what follows.
+    gateway_.reset();
+    server_.reset();
+    service_.reset();
+    logic_.reset();
+    memory_.reset();
+    spdlog::info("shutdown complete");
+  });
+}
+
+}  // namespace locomem::prediction

@@ -1,0 +1,72 @@
+// The locomem-prediction process: one App object owns every component
+// (memory, backends, logic, gRPC server, REST gateway) and their lifetimes.
+//
+// Server construction lives in BuildGrpcServer() only, so that credentials
+// (TLS), interceptors and further services are added in one place.
+//
+// States: Start() -> health NOT_SERVING until the memory store is reachable
+// (embedded: once open) -> SERVING; Shutdown() -> NOT_SERVING (draining),
+// REST stops, gRPC stops accepting and in-flight calls and streams get
+// `drain_timeout` to finish, queued events run, memory closes.
+//
+// Thread safety: Start() and Shutdown() from one controlling thread;
+// Shutdown() is idempotent.
+#pragma once
+
+#include <grpcpp/grpcpp.h>
+
+#include <atomic>
+#include <memory>
+#include <mutex>
+
+#include "http_gateway.h"
+#include "memory_link.h"
+#include "prediction_config.h"
+#include "prediction_logic.h"
+#include "prediction_metrics.h"
+
+namespace locomem::prediction {
+
+class PredictionGrpcService;
+
+class App {
+ public:
+  explicit App(PredictionConfig cfg);
+  ~App();
+  App(const App&) = delete;
+  App& operator=(const App&) = delete;
+
+  /// Opens memory, builds the backends, binds both listeners. Errors name the
+  /// failing part (UNAVAILABLE for a port in use, INVALID_ARGUMENT for config).
+  Status Start();
+  /// Graceful shutdown (see above). Idempotent.
+  void Shutdown();
+
+  [[nodiscard]] int grpc_port() const { return grpc_port_; }
+  [[nodiscard]] int http_port() const { return gateway_ ? gateway_->port() : 0; }
+  [[nodiscard]] const PredictionConfig& config() const { return cfg_; }
+
+ private:
+  Result<std::shared_ptr<memory::MemoryBackend>> OpenMemory();
+  Result<BackendSet> MakeBackends();
+  Status BuildGrpcServer();
+  void OnMemoryReachable(bool reachable);
+  void SetServing(bool serving);
+  [[nodiscard]] HealthView Health() const;
+
+  PredictionConfig cfg_;
+  PredictionMetrics metrics_;
+  std::unique_ptr<MemoryLink> memory_;
+  std::unique_ptr<PredictionLogic> logic_;
+  std::unique_ptr<PredictionGrpcService> service_;
+  std::unique_ptr<grpc::Server> server_;
+  std::unique_ptr<HttpGateway> gateway_;
+  int grpc_port_ = 0;
+
+  std::mutex health_mu_;  // orders health updates
+  std::atomic<bool> serving_{false};
+  std::atomic<bool> draining_{false};
+  std::once_flag shutdown_once_;
+};
+
+}  // namespace locomem::prediction

@@ -1,0 +1,50 @@
+// gRPC adapter: locomem.v1.PredictionService on top of PredictionLogic.
+//
+// Unary calls block their gRPC thread until the logic answers. StreamPredict
+// reads events on its own thread and queues each one on its session's strand;
+// results are written as they complete (in order per session, sessions
+// interleaved). A failed event does not end the stream: its result carries
+// `error`. When the stream breaks, events already queued still run (their
+// results are stored in STM/LTM even if they can no longer be sent), and every
+// result that was sent was stored before it was sent.
+//
+// Thread safety: gRPC calls the methods concurrently; the class only holds
+// references to thread-safe collaborators.
+#pragma once
+
+#include <grpcpp/grpcpp.h>
+
+#include <atomic>
+
+#include "locomem/v1/prediction.grpc.pb.h"
+#include "prediction_logic.h"
+#include "prediction_metrics.h"
+
+namespace locomem::prediction {
+
+class PredictionGrpcService final : public v1::PredictionService::Service {
+ public:
+  PredictionGrpcService(PredictionLogic& logic, PredictionMetrics& metrics)
+      : logic_(logic), metrics_(metrics) {}
+
+  grpc::Status Predict(grpc::ServerContext* ctx, const v1::PredictRequest* request,
+                       v1::PredictResult* reply) override;
+  grpc::Status StreamPredict(
+      grpc::ServerContext* ctx,
+      grpc::ServerReaderWriter<v1::PredictResult, v1::PredictRequest>* stream) override;
+  grpc::Status GetSession(grpc::ServerContext* ctx, const v1::GetSessionRequest* request,
+                          v1::GetSessionResponse* reply) override;
+  grpc::Status EndSession(grpc::ServerContext* ctx, const v1::EndSessionRequest* request,
+                          v1::EndSessionResponse* reply) override;
+  grpc::Status SubmitFeedback(grpc::ServerContext* ctx, const v1::FeedbackRequest* request,
+                              v1::FeedbackResponse* reply) override;
+
+ private:
+  CallContext ContextOf(grpc::ServerContext* ctx) const;
+  grpc::Status Finish(std::string_view rpc, const Status& status, Clock::time_point start);
+
+  PredictionLogic& logic_;
+  PredictionMetrics& metrics_;
+};
+
+}  // namespace locomem::prediction

@@ -1,0 +1,220 @@
+#include "http_gateway.h"
+
+#include <google/protobuf/util/json_util.h>
+#include <httplib.h>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <nlohmann/json.hpp>
+
+#include "http_errors.h"
+#include "locomem/service/status_mapping.h"
+#include "rest_request.h"
+
+namespace locomem::prediction {
+namespace {
+
+using google::protobuf::Message;
+
+constexpr const char* kJson = "application/json";
+// Carries the canonical code of an error response to the access logger (metrics).
+constexpr const char* kErrorHeader = "X-Locomem-Status";
+
+double UnixNow() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+std::string ToJson(const Message& m) {
+  google::protobuf::util::JsonPrintOptions o;
+  o.always_print_primitive_fields = true;
+  std::string out;
+  const auto s = google::protobuf::util::MessageToJsonString(m, &out, o);
+  if (!s.ok()) return service::ErrorJson(Internal("cannot print the result as JSON"));
+  return out;
+}
+
+// `http_status` overrides the table of services/common (413, 415, unknown routes).
+void SendError(httplib::Response& res, const Status& status, int http_status = 0) {
+  res.set_header(kErrorHeader, std::string(StatusCodeName(status.code())));
+  if (http_status == 0) {
+    res.status = service::HttpStatusFor(status.code());
+    res.set_content(service::ErrorJson(status), kJson);
+  } else {
+    res.status = http_status;
+    res.set_content(ErrorJsonWithHttpStatus(status, http_status), kJson);
+  }
+}
+
+template <typename T>
+void SendResult(httplib::Response& res, const Result<T>& r) {
+  if (!r.ok()) return SendError(res, r.status());
+  res.status = 200;
+  res.set_content(ToJson(*r), kJson);
+}
+
+CallContext HttpContext() {
+  CallContext c;
+  c.transport = "http";
+  return c;
+}
+
+}  // namespace
+
+HttpGateway::HttpGateway(PredictionLogic& logic, PredictionMetrics& metrics,
+                         std::function<HealthView()> health, Options options)
+    : logic_(logic),
+      metrics_(metrics),
+      health_(std::move(health)),
+      options_(options),
+      server_(std::make_unique<httplib::Server>()) {
+  server_->set_payload_max_length(options_.max_body_bytes);
+  const int threads = std::max(1, options_.threads);
+  server_->new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<std::size_t>(threads)); };
+  Routes();
+}
+
+HttpGateway::~HttpGateway() {
+  Stop();
+}
+
+Status HttpGateway::Bind(const std::string& host, int port) {
+  if (port == 0) {
+    port_ = server_->bind_to_any_port(host);
+    if (port_ <= 0) return Unavailable("cannot bind the REST listener on " + host);
+  } else {
+    if (!server_->bind_to_port(host, port)) {
+      return Unavailable("cannot bind the REST listener on " + host + ":" + std::to_string(port) +
+                         " (address in use or not local)");
+    }
+    port_ = port;
+  }
+  return Status::Ok();
+}
+
+void HttpGateway::Start() {
+  thread_ = std::thread([this] { server_->listen_after_bind(); });
+}
+
+void HttpGateway::Stop() {
+  if (server_) server_->stop();
+  if (thread_.joinable()) thread_.join();
+}
+
+void HttpGateway::Routes() {
+  httplib::Server& s = *server_;
+
+  // Errors by canonical code, for every failed request (also those httplib itself answers).
+  s.set_logger([this](const httplib::Request& req, const httplib::Response& res) {
+    if (res.status >= 400) {
+      const std::string name = res.get_header_value(kErrorHeader);
+      StatusCode code = StatusCode::kUnknown;
+      for (int c = 1; c <= 16; ++c) {
+        if (StatusCodeName(static_cast<StatusCode>(c)) == name) code = static_cast<StatusCode>(c);
+      }
+      metrics_.CountError("http", code);
+    }
+    spdlog::debug("http {} {} -> {}", req.method, req.path, res.status);
+  });
+
+  // Fills the JSON error shape for errors raised by httplib itself (413, unknown routes, ...).
+  s.set_error_handler(
+      httplib::Server::HandlerWithResponse([](const httplib::Request&, httplib::Response& res) {
+        if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
+        if (res.status == 413) {
+          SendError(res, ResourceExhausted("request body larger than the configured limit"), 413);
+        } else if (res.status == 404) {
+          SendError(res, NotFound("no such route"), 404);
+        } else {
+          SendError(res,
+                    Status(res.status >= 500 ? StatusCode::kInternal : StatusCode::kInvalidArgument,
+                           "HTTP error " + std::to_string(res.status)),
+                    res.status);
+        }
+        return httplib::Server::HandlerResponse::Handled;
+      }));
+  s.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr ep) {
+    std::string what = "unexpected error";
+    try {
+      if (ep) std::rethrow_exception(ep);
+    } catch (const std::exception& e) {
+      what = e.what();
+    } catch (...) {
+    }
+    spdlog::error("REST handler raised: {}", what);
+    SendError(res, Internal("internal error"));
+  });
+
+  auto timed = [this](std::string route, auto handler) {
+    return [this, route = std::move(route), handler](const httplib::Request& req, httplib::Response& res) {
+      const auto start = std::chrono::steady_clock::now();
+      handler(req, res);
+      metrics_.ObserveHttp(route, req.method, res.status,
+                           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    };
+  };
+
+  s.Post("/v1/predict", timed("/v1/predict", [this](const httplib::Request& req, httplib::Response& res) {
+           RestDefaults defaults;
+           defaults.now = UnixNow();
+           Result<v1::PredictRequest> parsed = InvalidArgument("unsupported Content-Type");
+           const std::string type = req.get_header_value("Content-Type");
+           if (req.is_multipart_form_data()) {
+             std::vector<FormPart> parts;
+             parts.reserve(req.files.size());
+             for (const auto& [name, part] : req.files) parts.push_back({name, part.content});
+             parsed = ParsePredictForm(parts, defaults);
+           } else if (type.starts_with(kJson) ||
+                      (type.empty() && !req.body.empty() && req.body.front() == '{')) {
+             parsed = ParsePredictJson(req.body, defaults);
+           } else {
+             return SendError(res,
+                              InvalidArgument("unsupported Content-Type '" + type +
+                                              "': send application/json or multipart/form-data"),
+                              415);
+           }
+           if (!parsed.ok()) return SendError(res, parsed.status());
+           auto result = logic_.Predict(*parsed, HttpContext());
+           if (result.ok()) res.set_header("X-Request-Id", result->request_id());
+           SendResult(res, result);
+         }));
+
+  s.Get(R"(/v1/sessions/([^/]+))",
+        timed("/v1/sessions/{id}", [this](const httplib::Request& req, httplib::Response& res) {
+          v1::GetSessionRequest r;
+          r.set_session_id(req.matches[1]);
+          SendResult(res, logic_.GetSession(r, HttpContext()));
+        }));
+  s.Delete(R"(/v1/sessions/([^/]+))",
+           timed("/v1/sessions/{id}", [this](const httplib::Request& req, httplib::Response& res) {
+             v1::EndSessionRequest r;
+             r.set_session_id(req.matches[1]);
+             SendResult(res, logic_.EndSession(r, HttpContext()));
+           }));
+
+  s.Post("/v1/feedback", timed("/v1/feedback", [this](const httplib::Request& req, httplib::Response& res) {
+           auto parsed = ParseFeedbackJson(req.body);
+           if (!parsed.ok()) return SendError(res, parsed.status());
+           SendResult(res, logic_.SubmitFeedback(*parsed, HttpContext()));
+         }));
+
+  s.Get("/healthz", [](const httplib::Request&, httplib::Response& res) {
+    res.set_content(R"({"status":"ok"})", kJson);
+  });
+  s.Get("/readyz", [this](const httplib::Request&, httplib::Response& res) {
+    const HealthView h = health_();
+    const bool ready = h.serving && !h.draining;
+    nlohmann::json body = {{"status", h.draining           ? "draining"
+                                      : !h.serving         ? "not_serving"
+                                      : h.memory_reachable ? "serving"
+                                                           : "degraded"},
+                           {"memory", h.memory_reachable ? "reachable" : "unreachable"},
+                           {"memory_mode", h.memory_remote ? "remote" : "embedded"}};
+    res.status = ready ? 200 : 503;
+    res.set_content(body.dump(), kJson);
+  });
+  s.Get("/metrics", [this](const httplib::Request&, httplib::Response& res) {
+    res.set_content(metrics_.Serialize(), "text/plain; version=0.0.4; charset=utf-8");
+  });
+}
+
+}  // namespace locomem::prediction

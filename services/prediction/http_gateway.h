@@ -1,0 +1,68 @@
+// REST gateway (cpp-httplib) in the prediction process: JSON and multipart
+// predictions, sessions, feedback, health and Prometheus metrics. Every
+// handler translates the HTTP request into the gRPC request message, calls
+// PredictionLogic, and prints the answer with protobuf's JSON mapping, so REST
+// and gRPC return the same fields. Every failure has the JSON error shape of
+// http_errors.h.
+//
+// Thread safety: httplib runs handlers on its own thread pool; the gateway
+// only holds references to thread-safe collaborators.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "locomem/status.h"
+#include "prediction_logic.h"
+#include "prediction_metrics.h"
+
+namespace httplib {
+class Server;
+}
+
+namespace locomem::prediction {
+
+/// What /readyz and /healthz report.
+struct HealthView {
+  bool serving = false;  ///< grpc.health SERVING
+  bool memory_reachable = false;
+  bool memory_remote = false;
+  bool draining = false;
+};
+
+class HttpGateway {
+ public:
+  struct Options {
+    std::size_t max_body_bytes = 32u << 20;  ///< larger bodies: 413
+    int threads = 8;
+  };
+
+  HttpGateway(PredictionLogic& logic, PredictionMetrics& metrics, std::function<HealthView()> health,
+              Options options);
+  ~HttpGateway();
+  HttpGateway(const HttpGateway&) = delete;
+  HttpGateway& operator=(const HttpGateway&) = delete;
+
+  /// Binds `host:port` (port 0 picks a free one). UNAVAILABLE when it cannot.
+  Status Bind(const std::string& host, int port);
+  [[nodiscard]] int port() const { return port_; }
+  /// Serves on a background thread until Stop().
+  void Start();
+  /// Stops accepting, lets in-flight requests finish, joins. Idempotent.
+  void Stop();
+
+ private:
+  void Routes();
+
+  PredictionLogic& logic_;
+  PredictionMetrics& metrics_;
+  std::function<HealthView()> health_;
+  Options options_;
+  std::unique_ptr<httplib::Server> server_;
+  std::thread thread_;
+  int port_ = 0;
+};
+
+}  // namespace locomem::prediction

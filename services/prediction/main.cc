@@ -1,0 +1,65 @@
+// locomem-prediction: the prediction service (gRPC + REST) around agent/.
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <string>
+
+#include "app.h"
+#include "locomem/service/shutdown.h"
+#include "logging.h"
+#include "prediction_config.h"
+
+int main(int argc, char** argv) {
+  using locomem::prediction::PredictionConfig;
+  CLI::App cli{
+      "locomem-prediction: locomotion-mode prediction service (gRPC PredictionService + REST gateway)"};
+  std::string config_file, listen, http_listen, memory, db, backend, log_format, log_level;
+  int workers = 0;
+  cli.add_option("--config", config_file, "YAML configuration file (unknown keys are rejected)");
+  cli.add_option("--listen", listen, "gRPC address HOST:PORT (default 127.0.0.1:50051; env LOCOMEM_LISTEN)");
+  cli.add_option("--http-listen", http_listen,
+                 "REST address HOST:PORT, or 'off' (default 127.0.0.1:8080; env LOCOMEM_HTTP_LISTEN)");
+  cli.add_option("--memory", memory,
+                 "'embedded' (default) or HOST:PORT of locomem-memory (env LOCOMEM_MEMORY)");
+  cli.add_option("--db", db, "SQLite file of the embedded store (env LOCOMEM_DB)");
+  cli.add_option("--backend", backend, "default perception backend: local | openai (env LOCOMEM_BACKEND)");
+  cli.add_option("--workers", workers, "prediction worker threads (env LOCOMEM_WORKERS)")
+      ->check(CLI::Range(1, 1024));
+  cli.add_option("--log-format", log_format, "text | json (env LOCOMEM_LOG_FORMAT)");
+  cli.add_option("--log-level", log_level, "trace | debug | info | warn | error (env LOCOMEM_LOG_LEVEL)");
+  CLI11_PARSE(cli, argc, argv);
+
+  PredictionConfig cfg;
+  auto fail = [](const locomem::Status& s) {
+    std::fprintf(stderr, "locomem-prediction: %s\n", s.ToString().c_str());
+    return 2;
+  };
+  if (!config_file.empty()) {
+    if (auto s = locomem::prediction::LoadConfigFile(config_file, cfg); !s.ok()) return fail(s);
+  }
+  if (auto s = locomem::prediction::ApplyEnvironment(cfg); !s.ok()) return fail(s);
+  if (!listen.empty()) cfg.server.listen = listen;
+  if (!http_listen.empty()) cfg.server.http_listen = http_listen == "off" ? "" : http_listen;
+  if (!memory.empty()) cfg.memory.address = memory;
+  if (!db.empty()) cfg.memory.embedded.db_path = db;
+  if (!backend.empty()) cfg.agent.backend = backend;
+  if (workers > 0) cfg.server.workers = workers;
+  if (!log_format.empty()) cfg.logging.format = log_format;
+  if (!log_level.empty()) cfg.logging.level = log_level;
+  if (auto s = locomem::prediction::ValidateConfig(cfg); !s.ok()) return fail(s);
+  if (auto s = locomem::prediction::ConfigureLogging(cfg.logging.format, cfg.logging.level); !s.ok())
+    return fail(s);
+
+  // Before any other thread exists, so that all of them inherit the blocked mask.
+  locomem::service::ShutdownSignal shutdown;
+  locomem::prediction::App app(cfg);
+  if (auto s = app.Start(); !s.ok()) {
+    spdlog::critical("cannot start: {}", s.ToString());
+    return 1;
+  }
+  const int sig = shutdown.Wait();
+  spdlog::info("received signal {}", sig);
+  app.Shutdown();
+  return 0;
+}

@@ -1,0 +1,73 @@
+// Typed configuration of locomem-prediction, loaded once at start.
+//
+// Precedence: built-in defaults (method.md's table) < YAML file (--config;
+// unknown keys are rejected) < environment (LOCOMEM_*) < command-line flags.
+// config/prediction.yaml lists every key with its default.
+#pragma once
+
+#include <chrono>
+#include <cstddef>
+#include <string>
+
+#include "locomem/agent/agent_config.h"
+#include "locomem/agent/frames.h"
+#include "locomem/memory/embedded_memory.h"
+#include "locomem/status.h"
+
+namespace locomem::prediction {
+
+struct ServerConfig {
+  std::string listen = "127.0.0.1:50051";       ///< gRPC; env LOCOMEM_LISTEN
+  std::string http_listen = "127.0.0.1:8080";   ///< REST; "" disables; env LOCOMEM_HTTP_LISTEN
+  std::size_t max_receive_bytes = 32u << 20;    ///< gRPC request limit (RESOURCE_EXHAUSTED above)
+  std::size_t http_max_body_bytes = 32u << 20;  ///< REST body limit (413 above)
+  int http_threads = 8;
+  int workers = 4;                                   ///< prediction worker threads; env LOCOMEM_WORKERS
+  std::size_t max_pending = 1024;                    ///< queued events before RESOURCE_EXHAUSTED
+  std::chrono::milliseconds default_timeout{30000};  ///< per event when the client sets no deadline
+  std::chrono::milliseconds drain_timeout{10000};    ///< graceful shutdown budget
+};
+
+struct LoggingConfig {
+  std::string format = "text";  ///< "text" | "json"; env LOCOMEM_LOG_FORMAT
+  std::string level = "info";   ///< spdlog level name; env LOCOMEM_LOG_LEVEL
+};
+
+struct MemoryLinkConfig {
+  std::string address = "embedded";  ///< "embedded" or HOST:PORT of locomem-memory; env LOCOMEM_MEMORY
+  std::chrono::milliseconds call_timeout{2000};
+  std::chrono::milliseconds probe_interval{1000};
+  /// The embedded store (db path: env LOCOMEM_DB; default "locomem-prediction.db").
+  memory::EmbeddedMemoryConfig embedded = DefaultEmbedded();
+
+  static memory::EmbeddedMemoryConfig DefaultEmbedded() {
+    memory::EmbeddedMemoryConfig c;
+    c.db_path = "locomem-prediction.db";
+    return c;
+  }
+};
+
+struct PredictionConfig {
+  ServerConfig server;
+  LoggingConfig logging;
+  MemoryLinkConfig memory;
+  agent::FrameLimits frames;  ///< decoding limits of the request images
+  /// Pipeline, default backend (env LOCOMEM_BACKEND), LLM (env LOCOMEM_LLM_*),
+  /// embedders and local backend: parsed by agent::AgentConfigFromYaml.
+  agent::AgentConfig agent;
+};
+
+/// Reads a YAML file over the defaults. INVALID_ARGUMENT naming the key for
+/// unknown keys, wrong types and out-of-range values; NOT_FOUND for a missing file.
+Status LoadConfigFile(const std::string& path, PredictionConfig& cfg);
+/// Same from YAML text (tests).
+Status LoadConfigText(const std::string& yaml, PredictionConfig& cfg);
+/// Applies LOCOMEM_* environment variables (empty ones are ignored).
+Status ApplyEnvironment(PredictionConfig& cfg);
+/// Cross-field checks after all sources were applied.
+Status ValidateConfig(const PredictionConfig& cfg);
+
+/// Splits "HOST:PORT" ("[::1]:50051" for IPv6). INVALID_ARGUMENT otherwise.
+Result<std::pair<std::string, int>> SplitHostPort(const std::string& address);
+
+}  // namespace locomem::prediction

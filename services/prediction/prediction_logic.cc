@@ -1,0 +1,245 @@
+#include "prediction_logic.h"
+
+#include <spdlog/spdlog.h>
+
+#include <cinttypes>
+#include <cstdio>
+#include <future>
+#include <random>
+
+#include "locomem/agent/event.h"
+#include "locomem/service/convert.h"
+#include "result_convert.h"
+
+namespace locomem::prediction {
+namespace {
+
+double MsSince(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+Status ValidateShape(const v1::PredictRequest& r) {
+  LOCOMEM_RETURN_IF_ERROR(agent::ValidateEventFields(r.session_id(), r.timestamp(), r.command()));
+  if (r.grid().empty() && r.frames_size() == 0)
+    return InvalidArgument("no image: set 'grid' (one 3x3 grid) or 'frames' (nine frames)");
+  if (!r.grid().empty() && r.frames_size() > 0)
+    return InvalidArgument("set either 'grid' or 'frames', not both");
+  if (r.frames_size() > 0 && r.frames_size() != agent::kFrameCount)
+    return InvalidArgument("frames: expected " + std::to_string(agent::kFrameCount) + " frames, got " +
+                           std::to_string(r.frames_size()));
+  if (!v1::Condition_IsValid(r.condition()))
+    return InvalidArgument("condition: unknown value " + std::to_string(r.condition()));
+  return Status::Ok();
+}
+
+Result<agent::Frames> DecodeRequestFrames(const v1::PredictRequest& r, const agent::FrameLimits& limits) {
+  if (!r.grid().empty()) return agent::DecodeGrid(r.grid(), limits);
+  std::vector<std::string> frames(r.frames().begin(), r.frames().end());
+  return agent::DecodeFrames(frames, limits);
+}
+
+}  // namespace
+
+PredictionLogic::PredictionLogic(LogicOptions options, BackendSet backends, MemoryLink& memory,
+                                 PredictionMetrics& metrics)
+    : options_(std::move(options)),
+      backends_(std::move(backends)),
+      memory_(memory),
+      metrics_(metrics),
+      instance_tag_(std::random_device{}() ^ (static_cast<std::uint64_t>(std::random_device{}()) << 32)),
+      executor_(options_.executor) {
+  for (const auto& [name, backend] : backends_.perception) {
+    pipelines_.emplace(
+        name, std::make_unique<agent::Pipeline>(options_.pipeline, backend, backends_.text_embedder,
+                                                backends_.image_embedder, memory_.memory(), backends_.guard));
+  }
+}
+
+PredictionLogic::~PredictionLogic() {
+  Shutdown();
+}
+
+void PredictionLogic::Shutdown() {
+  executor_.Shutdown();
+}
+
+std::string PredictionLogic::NewRequestId() {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%08" PRIx64 "-%06" PRIu64, instance_tag_ & 0xffffffffu,
+                request_counter_.fetch_add(1) + 1);
+  return buf;
+}
+
+Clock::time_point PredictionLogic::EffectiveDeadline(const CallContext& ctx) const {
+  const auto fallback = Clock::now() + options_.default_timeout;
+  if (!ctx.deadline) return fallback;
+  return *ctx.deadline;
+}
+
+Status PredictionLogic::PredictAsync(const v1::PredictRequest& request, CallContext ctx, Callback done) {
+  LOCOMEM_RETURN_IF_ERROR(ValidateShape(request));
+  const std::string backend = request.backend().empty() ? options_.default_backend : request.backend();
+  if (!pipelines_.contains(backend)) {
+    std::string known;
+    for (const auto& [name, p] : pipelines_) known += (known.empty() ? "" : ", ") + name;
+    return InvalidArgument("backend: '" + backend +
+                           "' is not configured on this server (available: " + known + ")");
+  }
+  const auto deadline = EffectiveDeadline(ctx);
+  const auto queued_at = Clock::now();
+  auto req = std::make_shared<v1::PredictRequest>(request);
+  if (req->event_id().empty()) {
+    char buf[48];
+    std::snprintf(buf, sizeof buf, "evt-%016" PRIx64 "-%" PRIu64, instance_tag_,
+                  request_counter_.fetch_add(1) + 1);
+    req->set_event_id(buf);
+  }
+  const std::string request_id = NewRequestId();
+  auto task = [this, req, ctx = std::move(ctx), done = std::move(done), backend, request_id, deadline,
+               queued_at] {
+    metrics_.SetPendingEvents(static_cast<double>(executor_.pending()));
+    const double queue_ms = MsSince(queued_at);
+    Result<v1::PredictResult> result = Cancelled("the caller cancelled the request");
+    if (ctx.cancelled && ctx.cancelled()) {
+      result = Cancelled("the caller cancelled the request before it ran");
+    } else if (Clock::now() >= deadline) {
+      result = DeadlineExceeded("the deadline expired while the event waited behind earlier events (" +
+                                std::to_string(static_cast<int>(queue_ms)) + " ms queued)");
+    } else {
+      result = RunPrediction(*req, ctx, backend, request_id, deadline);
+      if (result.ok()) {
+        auto* t = result->add_timings();
+        t->set_stage("queue");
+        t->set_ms(queue_ms);
+      }
+    }
+    if (!result.ok()) {
+      spdlog::info("request_id={} transport={} session={} event={} failed: {}", request_id, ctx.transport,
+                   req->session_id(), req->event_id(), result.status().ToString());
+    }
+    done(std::move(result));
+  };
+  return executor_.Submit(request.session_id(), std::move(task));
+}
+
+Result<v1::PredictResult> PredictionLogic::Predict(const v1::PredictRequest& request, CallContext ctx) {
+  auto promise = std::make_shared<std::promise<Result<v1::PredictResult>>>();
+  auto future = promise->get_future();
+  LOCOMEM_RETURN_IF_ERROR(PredictAsync(
+      request, std::move(ctx), [promise](Result<v1::PredictResult> r) { promise->set_value(std::move(r)); }));
+  return future.get();
+}
+
+Result<v1::PredictResult> PredictionLogic::RunPrediction(const v1::PredictRequest& request,
+                                                         const CallContext& ctx, const std::string& backend,
+                                                         const std::string& request_id,
+                                                         Clock::time_point deadline) {
+  const auto decode_start = Clock::now();
+  LOCOMEM_ASSIGN_OR_RETURN(agent::Frames frames, DecodeRequestFrames(request, options_.frame_limits));
+  const double decode_ms = MsSince(decode_start);
+
+  agent::Event event;
+  event.session_id = request.session_id();
+  event.event_id = request.event_id();
+  event.timestamp = request.timestamp();
+  event.command = request.command();
+  event.frames = std::move(frames);
+
+  agent::RequestOptions opts;
+  if (request.condition() != v1::CONDITION_UNSPECIFIED)
+    opts.condition = ConditionFromProto(request.condition());
+  if (request.disable_guard()) opts.guard_enabled = false;
+  if (!request.namespace_().empty()) opts.ns = request.namespace_();
+  opts.deadline = deadline;
+
+  // Known to be down: NoMem without touching the store (the pipeline itself
+  // degrades when a memory call fails in the middle of a prediction).
+  const bool memory_down = !memory_.reachable();
+  const agent::Condition wanted = opts.condition.value_or(options_.pipeline.condition);
+  if (memory_down && wanted != agent::Condition::kNoMem) opts.condition = agent::Condition::kNoMem;
+  auto r = pipelines_.at(backend)->Predict(std::move(event), opts);
+  if (!r.ok()) return r.status();
+  if (memory_down && wanted != agent::Condition::kNoMem) {
+    r->degraded = true;
+    if (r->fallback_reason.empty())
+      r->fallback_reason = "memory store unreachable: answered without memory (NoMem)";
+  }
+  metrics_.ObservePrediction(*r);
+  v1::PredictResult out = PredictResultToProto(*r);
+  out.set_request_id(request_id);
+  auto* t = out.add_timings();
+  t->set_stage("decode");
+  t->set_ms(decode_ms);
+  spdlog::info(
+      "request_id={} transport={} session={} event={} backend={} mode=\"{}\" confidence={:.3f} "
+      "clarity={:.3f} "
+      "refined={} guard_override={} degraded={} total_ms={:.1f}",
+      request_id, ctx.transport, out.session_id(), out.event_id(), out.backend(),
+      out.perception().mode_name(), out.perception().scores().confidence(), out.clarity(), out.refined(),
+      out.guard().overridden(), out.degraded(), [&] {
+        for (const auto& timing : r->timings)
+          if (timing.stage == "total") return timing.ms;
+        return 0.0;
+      }());
+  return out;
+}
+
+Result<v1::GetSessionResponse> PredictionLogic::GetSession(const v1::GetSessionRequest& request,
+                                                           const CallContext& ctx) {
+  if (request.session_id().empty()) return InvalidArgument("session_id is empty");
+  memory::CallOptions opts;
+  opts.deadline = EffectiveDeadline(ctx);
+  LOCOMEM_ASSIGN_OR_RETURN(const StmContext stm,
+                           memory_.memory()->GetStmContext(request.session_id(), std::nullopt, opts));
+  // As of its newest entry a live session always has one entry in its window,
+  // so an empty context means the session does not exist (or was ended).
+  if (stm.entries.empty()) return NotFound("session '" + request.session_id() + "' has no short-term memory");
+  v1::GetSessionResponse out;
+  out.set_session_id(request.session_id());
+  for (const auto& e : stm.entries) service::ToProto(e, out.add_entries());
+  for (const auto& l : stm.lines) out.add_lines(l);
+  return out;
+}
+
+Result<v1::EndSessionResponse> PredictionLogic::EndSession(const v1::EndSessionRequest& request,
+                                                           const CallContext& ctx) {
+  if (request.session_id().empty()) return InvalidArgument("session_id is empty");
+  memory::CallOptions opts;
+  opts.deadline = EffectiveDeadline(ctx);
+  LOCOMEM_ASSIGN_OR_RETURN(const bool existed, memory_.memory()->ClearSession(request.session_id(), opts));
+  for (auto& [name, p] : pipelines_) p->EndSession(request.session_id());
+  v1::EndSessionResponse out;
+  out.set_existed(existed);
+  return out;
+}
+
+Result<v1::FeedbackResponse> PredictionLogic::SubmitFeedback(const v1::FeedbackRequest& request,
+                                                             const CallContext& ctx) {
+  if (request.event_id().empty()) return InvalidArgument("event_id is empty");
+  std::optional<Mode> mode;
+  if (request.confirmed_mode() != v1::LOCOMOTION_MODE_UNSPECIFIED) {
+    if (!v1::LocomotionMode_IsValid(request.confirmed_mode()))
+      return InvalidArgument("confirmed_mode: unknown value " + std::to_string(request.confirmed_mode()));
+    mode = static_cast<Mode>(static_cast<int>(request.confirmed_mode()));
+  }
+  if (!request.confirmed_mode_name().empty()) {
+    const auto named = ModeFromName(request.confirmed_mode_name());
+    if (!named)
+      return InvalidArgument("confirmed_mode_name: '" + request.confirmed_mode_name() + "' is not a mode");
+    if (mode && *mode != *named)
+      return InvalidArgument("confirmed_mode and confirmed_mode_name name different modes");
+    mode = named;
+  }
+  if (!mode) return InvalidArgument("confirmed_mode is missing");
+  memory::CallOptions opts;
+  opts.deadline = EffectiveDeadline(ctx);
+  LOCOMEM_ASSIGN_OR_RETURN(const LtmEvent labelled,
+                           memory_.memory()->LabelLtmEvent(request.event_id(), *mode, opts));
+  spdlog::info("feedback event={} confirmed_mode=\"{}\"", labelled.id, ModeName(*mode));
+  v1::FeedbackResponse out;
+  out.set_event_id(labelled.id);
+  out.set_confirmed_mode(static_cast<v1::LocomotionMode>(static_cast<int>(*mode)));
+  return out;
+}
+
+}  // namespace locomem::prediction

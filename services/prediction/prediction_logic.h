@@ -1,0 +1,109 @@
+// The one service-logic class of locomem-prediction. The gRPC service and the
+// REST gateway are thin adapters around it: both hand it the same request
+// messages and get the same results, so a behaviour is tested once here.
+//
+// Predictions run on a SessionExecutor: events of one session in arrival
+// order, sessions in parallel on `workers` threads. Each session's STM lives
+// in the memory store under its own id, so sessions never see each other's
+// memory. When the memory store is unreachable, predictions are answered in
+// NoMem with `degraded = true` instead of failing.
+//
+// Ownership: owns the pipelines and the executor; borrows the MemoryLink and
+// the metrics, which must outlive it. Thread safety: all methods may be
+// called concurrently.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "locomem/agent/embedder.h"
+#include "locomem/agent/frames.h"
+#include "locomem/agent/perception_backend.h"
+#include "locomem/agent/pipeline.h"
+#include "locomem/agent/safety_guard.h"
+#include "locomem/status.h"
+#include "locomem/v1/prediction.pb.h"
+#include "memory_link.h"
+#include "prediction_metrics.h"
+#include "session_executor.h"
+
+namespace locomem::prediction {
+
+using Clock = std::chrono::steady_clock;
+
+/// The perception backends and embedders the service may use.
+struct BackendSet {
+  std::map<std::string, std::shared_ptr<agent::PerceptionBackend>> perception;  ///< by name
+  std::shared_ptr<agent::TextEmbedder> text_embedder;
+  std::shared_ptr<agent::ImageEmbedder> image_embedder;
+  agent::SafetyGuard guard;  ///< transition policy of every pipeline
+};
+
+struct LogicOptions {
+  agent::PipelineConfig pipeline;  ///< deployment defaults (method.md)
+  std::string default_backend = "local";
+  agent::FrameLimits frame_limits;
+  std::chrono::milliseconds default_timeout{30000};  ///< when the caller sets no deadline
+  SessionExecutor::Options executor;
+};
+
+/// What a transport knows about the call.
+struct CallContext {
+  std::optional<Clock::time_point> deadline;  ///< the caller's deadline, if any
+  std::function<bool()> cancelled;            ///< optional: true once the caller went away
+  std::string transport = "grpc";             ///< "grpc" or "http", for logs
+};
+
+class PredictionLogic {
+ public:
+  using Callback = std::function<void(Result<v1::PredictResult>)>;
+
+  PredictionLogic(LogicOptions options, BackendSet backends, MemoryLink& memory, PredictionMetrics& metrics);
+  ~PredictionLogic();
+  PredictionLogic(const PredictionLogic&) = delete;
+  PredictionLogic& operator=(const PredictionLogic&) = delete;
+
+  /// Checks the request and queues it behind the earlier events of its
+  /// session. On OK, `done` is called exactly once on a worker thread (results
+  /// of one session in submission order). On error (invalid request,
+  /// overload, shutting down) `done` is never called.
+  Status PredictAsync(const v1::PredictRequest& request, CallContext ctx, Callback done);
+  /// Blocking form of PredictAsync.
+  Result<v1::PredictResult> Predict(const v1::PredictRequest& request, CallContext ctx);
+
+  /// The session's STM (newest first). NOT_FOUND when it has no entries.
+  Result<v1::GetSessionResponse> GetSession(const v1::GetSessionRequest& request, const CallContext& ctx);
+  /// Clears the session's STM and its clarity-threshold cycle counter.
+  Result<v1::EndSessionResponse> EndSession(const v1::EndSessionRequest& request, const CallContext& ctx);
+  /// Stores the confirmed mode of an earlier event as an LTM label.
+  Result<v1::FeedbackResponse> SubmitFeedback(const v1::FeedbackRequest& request, const CallContext& ctx);
+
+  /// Finishes every accepted event, then refuses new ones (UNAVAILABLE).
+  void Shutdown();
+
+  [[nodiscard]] std::size_t pending() const { return executor_.pending(); }
+  [[nodiscard]] const LogicOptions& options() const { return options_; }
+
+ private:
+  Result<v1::PredictResult> RunPrediction(const v1::PredictRequest& request, const CallContext& ctx,
+                                          const std::string& backend, const std::string& request_id,
+                                          Clock::time_point deadline);
+  [[nodiscard]] Clock::time_point EffectiveDeadline(const CallContext& ctx) const;
+  std::string NewRequestId();
+
+  LogicOptions options_;
+  BackendSet backends_;
+  MemoryLink& memory_;
+  PredictionMetrics& metrics_;
+  std::map<std::string, std::unique_ptr<agent::Pipeline>> pipelines_;  // immutable after construction
+  std::atomic<std::uint64_t> request_counter_{0};
+  std::uint64_t instance_tag_;
+  SessionExecutor executor_;  // last: its workers use the members above
+};
+
+}  // namespace locomem::prediction

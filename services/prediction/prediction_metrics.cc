@@ -1,0 +1,122 @@
+#include "prediction_metrics.h"
+
+#include <prometheus/text_serializer.h>
+
+#include <sstream>
+
+#include "locomem/service/metrics.h"
+
+namespace locomem::prediction {
+namespace {
+
+const prometheus::Histogram::BucketBoundaries& LatencyBuckets() {
+  static const prometheus::Histogram::BucketBoundaries kBuckets = service::LatencyBuckets();
+  return kBuckets;
+}
+
+std::string S(std::string_view v) {
+  return std::string(v);
+}
+
+}  // namespace
+
+PredictionMetrics::PredictionMetrics() : registry_(std::make_shared<prometheus::Registry>()) {
+  http_latency_ = &prometheus::BuildHistogram()
+                       .Name("locomem_http_request_duration_seconds")
+                       .Help("REST request latency by route template, method and HTTP status")
+                       .Register(*registry_);
+  grpc_latency_ = &prometheus::BuildHistogram()
+                       .Name("locomem_grpc_request_duration_seconds")
+                       .Help("gRPC latency by method and status code (one observation per streamed event)")
+                       .Register(*registry_);
+  stage_latency_ = &prometheus::BuildHistogram()
+                        .Name("locomem_pipeline_stage_duration_seconds")
+                        .Help("Time spent in each pipeline stage, by backend")
+                        .Register(*registry_);
+  errors_ = &prometheus::BuildCounter()
+                 .Name("locomem_errors_total")
+                 .Help("Failed requests by transport and canonical status code")
+                 .Register(*registry_);
+  predictions_ = &prometheus::BuildCounter()
+                      .Name("locomem_predictions_total")
+                      .Help("Successful predictions by backend and memory condition")
+                      .Register(*registry_);
+  refinements_ = &prometheus::BuildCounter()
+                      .Name("locomem_refinements_total")
+                      .Help("Predictions whose clarity was below the threshold and were refined with LTM")
+                      .Register(*registry_);
+  guard_overrides_ = &prometheus::BuildCounter()
+                          .Name("locomem_guard_overrides_total")
+                          .Help("Predictions whose mode the safety guard replaced")
+                          .Register(*registry_);
+  degraded_ = &prometheus::BuildCounter()
+                   .Name("locomem_degraded_predictions_total")
+                   .Help("Predictions answered in NoMem because the memory service was unreachable")
+                   .Register(*registry_)
+                   .Add({});
+  memory_reachable_ = &prometheus::BuildGauge()
+                           .Name("locomem_memory_reachable")
+                           .Help("1 when the memory store answers, 0 otherwise")
+                           .Register(*registry_)
+                           .Add({});
+  pending_events_ = &prometheus::BuildGauge()
+                         .Name("locomem_pending_events")
+                         .Help("Events accepted and not yet answered")
+                         .Register(*registry_)
+                         .Add({});
+  open_streams_ = &prometheus::BuildGauge()
+                       .Name("locomem_open_streams")
+                       .Help("StreamPredict streams currently open")
+                       .Register(*registry_)
+                       .Add({});
+}
+
+void PredictionMetrics::ObserveHttp(std::string_view route, std::string_view method, int http_status,
+                                    double seconds) {
+  http_latency_
+      ->Add({{"route", S(route)}, {"method", S(method)}, {"status", std::to_string(http_status)}},
+            LatencyBuckets())
+      .Observe(seconds);
+}
+
+void PredictionMetrics::ObserveGrpc(std::string_view rpc, StatusCode code, double seconds) {
+  grpc_latency_->Add({{"method", S(rpc)}, {"code", S(StatusCodeName(code))}}, LatencyBuckets())
+      .Observe(seconds);
+}
+
+void PredictionMetrics::CountError(std::string_view transport, StatusCode code) {
+  errors_->Add({{"transport", S(transport)}, {"code", S(StatusCodeName(code))}}).Increment();
+}
+
+void PredictionMetrics::ObservePrediction(const agent::PredictionResult& result) {
+  const std::string backend = result.backend.empty() ? "unknown" : result.backend;
+  for (const auto& t : result.timings) {
+    stage_latency_->Add({{"stage", t.stage}, {"backend", backend}}, LatencyBuckets()).Observe(t.ms / 1000.0);
+  }
+  predictions_->Add({{"backend", backend}, {"condition", S(agent::ConditionName(result.condition))}})
+      .Increment();
+  if (result.refined) refinements_->Add({{"backend", backend}}).Increment();
+  if (result.guard.overridden) guard_overrides_->Add({{"backend", backend}}).Increment();
+  if (result.degraded) degraded_->Increment();
+}
+
+void PredictionMetrics::SetMemoryReachable(bool reachable) {
+  memory_reachable_->Set(reachable ? 1 : 0);
+}
+void PredictionMetrics::SetPendingEvents(double pending) {
+  pending_events_->Set(pending);
+}
+void PredictionMetrics::StreamOpened() {
+  open_streams_->Increment();
+}
+void PredictionMetrics::StreamClosed() {
+  open_streams_->Decrement();
+}
+
+std::string PredictionMetrics::Serialize() const {
+  std::ostringstream out;
+  prometheus::TextSerializer().Serialize(out, registry_->Collect());
+  return out.str();
+}
+
+}  // namespace locomem::prediction

@@ -1,0 +1,49 @@
+// Translation of REST request bodies into the gRPC request messages, so that
+// the REST gateway and the gRPC service call the same logic with the same
+// inputs. Pure functions (no I/O), thread-safe.
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "locomem/status.h"
+#include "locomem/v1/prediction.pb.h"
+
+namespace locomem::prediction {
+
+/// Values the gateway fills in when the body leaves them out.
+struct RestDefaults {
+  std::string session_id = "default";  ///< curl users often omit it
+  double now = 0.0;                    ///< Unix seconds; used when no timestamp is given
+};
+
+/// POST /v1/predict with `Content-Type: application/json`:
+/// {"session_id", "command", "timestamp" (number of seconds, or a string of
+/// seconds or RFC 3339), "grid": base64 | "frames": [nine base64],
+/// optional "event_id", "condition", "backend", "namespace", "disable_guard",
+/// "wait_for_llm", "true_mode"}. camelCase spellings are accepted too.
+/// Unknown fields, wrong types and bad base64 are INVALID_ARGUMENT naming the field.
+Result<v1::PredictRequest> ParsePredictJson(std::string_view body, const RestDefaults& defaults);
+
+/// One part of a multipart/form-data body.
+struct FormPart {
+  std::string name;
+  std::string content;
+};
+
+/// POST /v1/predict with `multipart/form-data`: a `grid` file, or nine frame
+/// files named frame1..frame9 or nine repeated `frames` parts (in order), plus
+/// the same text fields as the JSON form.
+Result<v1::PredictRequest> ParsePredictForm(const std::vector<FormPart>& parts, const RestDefaults& defaults);
+
+/// POST /v1/feedback: {"event_id", "confirmed_mode" (enum name such as
+/// "STAIR_ASCENSION" or display name such as "Stair Ascension"), optional "session_id"}.
+Result<v1::FeedbackRequest> ParseFeedbackJson(std::string_view body);
+
+/// Parses a condition given as enum name ("STM_LTM") or short name
+/// ("nomem", "stm", "stm+ltm").
+Result<v1::Condition> ParseConditionName(std::string_view text);
+
+}  // namespace locomem::prediction

@@ -1,0 +1,63 @@
+#include "result_convert.h"
+
+#include "locomem/service/convert.h"
+
+namespace locomem::prediction {
+
+std::optional<agent::Condition> ConditionFromProto(v1::Condition c) {
+  switch (c) {
+    case v1::NO_MEM:
+      return agent::Condition::kNoMem;
+    case v1::STM_ONLY:
+      return agent::Condition::kStmOnly;
+    case v1::STM_LTM:
+      return agent::Condition::kStmLtm;
+    default:
+      return std::nullopt;
+  }
+}
+
+v1::Condition ConditionToProto(agent::Condition c) {
+  switch (c) {
+    case agent::Condition::kNoMem:
+      return v1::NO_MEM;
+    case agent::Condition::kStmOnly:
+      return v1::STM_ONLY;
+    case agent::Condition::kStmLtm:
+      return v1::STM_LTM;
+  }
+  return v1::CONDITION_UNSPECIFIED;
+}
+
+v1::PredictResult PredictResultToProto(const agent::PredictionResult& r) {
+  v1::PredictResult out;
+  out.set_event_id(r.event_id);
+  out.set_session_id(r.session_id);
+  out.set_timestamp(r.timestamp);
+  out.set_revision(0);
+  out.set_provisional(false);
+  service::ToProto(r.final, out.mutable_perception());
+  service::ToProto(r.initial, out.mutable_initial());
+  out.set_clarity(r.clarity);
+  out.set_threshold(r.threshold);
+  out.set_refined(r.refined);
+  for (const auto& h : r.retrieved) service::ToProto(h, out.add_retrieved(), /*with_embeddings=*/false);
+  auto* g = out.mutable_guard();
+  g->set_overridden(r.guard.overridden);
+  g->set_original_mode(service::ToProto(r.guard.original_mode));
+  if (r.guard.previous_mode) g->set_previous_mode(service::ToProto(*r.guard.previous_mode));
+  g->set_reason(r.guard.reason);
+  out.set_backend(r.backend);
+  out.set_fallback_reason(r.fallback_reason);
+  out.set_degraded(r.degraded);
+  out.set_condition(ConditionToProto(r.condition));
+  for (const auto& t : r.timings) {
+    auto* pt = out.add_timings();
+    pt->set_stage(t.stage);
+    pt->set_ms(t.ms);
+  }
+  out.set_llm_tokens(r.llm_tokens);
+  return out;
+}
+
+}  // namespace locomem::prediction

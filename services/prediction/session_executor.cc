@@ -1,0 +1,114 @@
+#include "session_executor.h"
+
+#include <algorithm>
+
+namespace locomem::prediction {
+
+SessionExecutor::SessionExecutor(Options options) : options_(options) {
+  options_.workers = std::max(1, options_.workers);
+  options_.shard_count = std::max(1, options_.shard_count);
+  options_.max_pending = std::max<std::size_t>(1, options_.max_pending);
+  shards_.reserve(static_cast<std::size_t>(options_.shard_count));
+  for (int i = 0; i < options_.shard_count; ++i) shards_.push_back(std::make_unique<Shard>());
+  threads_.reserve(static_cast<std::size_t>(options_.workers));
+  for (int i = 0; i < options_.workers; ++i) threads_.emplace_back([this] { WorkerLoop(); });
+}
+
+SessionExecutor::~SessionExecutor() {
+  Shutdown();
+}
+
+Status SessionExecutor::Submit(const std::string& session_id, std::function<void()> task) {
+  if (!accepting_.load()) return Unavailable("the prediction service is shutting down");
+  // Reserve a slot first so that the limit holds under concurrent submits.
+  const std::size_t before = pending_.fetch_add(1);
+  if (before >= options_.max_pending) {
+    pending_.fetch_sub(1);
+    return ResourceExhausted("too many events queued (" + std::to_string(options_.max_pending) +
+                             "); retry later");
+  }
+  const std::size_t shard_index = std::hash<std::string>{}(session_id) % shards_.size();
+  Shard& shard = *shards_[shard_index];
+  std::shared_ptr<Strand> to_post;
+  {
+    std::lock_guard lock(shard.mu);
+    auto& strand = shard.strands[session_id];
+    if (!strand) {
+      strand = std::make_shared<Strand>();
+      strand->session_id = session_id;
+      strand->shard = shard_index;
+    }
+    strand->tasks.push_back(std::move(task));
+    if (!strand->scheduled) {
+      strand->scheduled = true;
+      to_post = strand;
+    }
+  }
+  if (to_post) Post(std::move(to_post));
+  return Status::Ok();
+}
+
+void SessionExecutor::Post(std::shared_ptr<Strand> strand) {
+  {
+    std::lock_guard lock(ready_mu_);
+    ready_.push_back(std::move(strand));
+  }
+  ready_cv_.notify_one();
+}
+
+void SessionExecutor::WorkerLoop() {
+  for (;;) {
+    std::shared_ptr<Strand> strand;
+    {
+      std::unique_lock lock(ready_mu_);
+      ready_cv_.wait(lock, [&] { return stop_workers_ || !ready_.empty(); });
+      if (ready_.empty()) return;  // stop requested and nothing left
+      strand = std::move(ready_.front());
+      ready_.pop_front();
+    }
+    RunOne(strand);
+  }
+}
+
+void SessionExecutor::RunOne(const std::shared_ptr<Strand>& strand) {
+  Shard& shard = *shards_[strand->shard];
+  std::function<void()> task;
+  {
+    std::lock_guard lock(shard.mu);
+    task = std::move(strand->tasks.front());
+    strand->tasks.pop_front();
+  }
+  task();
+  bool repost = false;
+  {
+    std::lock_guard lock(shard.mu);
+    if (strand->tasks.empty()) {
+      strand->scheduled = false;
+      // Forget idle sessions so that the map does not grow with every session ever seen.
+      auto it = shard.strands.find(strand->session_id);
+      if (it != shard.strands.end() && it->second == strand) shard.strands.erase(it);
+    } else {
+      repost = true;  // one task per turn keeps busy sessions from starving others
+    }
+  }
+  if (pending_.fetch_sub(1) == 1) {
+    std::lock_guard lock(ready_mu_);
+    idle_cv_.notify_all();
+  }
+  if (repost) Post(strand);
+}
+
+void SessionExecutor::Shutdown() {
+  std::call_once(shutdown_once_, [this] {
+    accepting_.store(false);
+    {
+      std::unique_lock lock(ready_mu_);
+      idle_cv_.wait(lock, [&] { return pending_.load() == 0; });
+      stop_workers_ = true;
+    }
+    ready_cv_.notify_all();
+    for (auto& t : threads_) t.join();
+  });
+}
+
+}  // namespace locomem::prediction

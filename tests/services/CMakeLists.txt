@@ -1,0 +1,25 @@
+# Tests of locomem-prediction: unit tests of its parts and the logic
+# in-process, and integration tests that launch the real binaries on loopback.
+add_library(locomem_prediction_test_util STATIC prediction_test_util.cc)
+target_link_libraries(locomem_prediction_test_util PUBLIC locomem_test_support locomem_synth locomem_proto
+                                                          gRPC::grpc++ ${OpenCV_LIBS})
+locomem_target_defaults(locomem_prediction_test_util)
+
+add_executable(prediction_unit_tests rest_parsing_test.cc session_executor_test.cc prediction_config_test.cc
+                                     prediction_logic_test.cc)
+target_link_libraries(prediction_unit_tests PRIVATE locomem_prediction_core locomem_prediction_test_util GTest::gtest_main)
+locomem_target_defaults(prediction_unit_tests)
+gtest_discover_tests(prediction_unit_tests DISCOVERY_TIMEOUT 60)
+
+# Integration: need the binaries built first.
+add_executable(prediction_integration_tests prediction_grpc_test.cc prediction_rest_test.cc
+                                            prediction_degraded_test.cc prediction_clients_test.cc)
+target_link_libraries(prediction_integration_tests PRIVATE locomem_prediction_test_util locomem_prediction_core
+                                                           PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
+                                                           yaml-cpp GTest::gtest_main)
+locomem_target_defaults(prediction_integration_tests)
+add_dependencies(prediction_integration_tests locomem-prediction locomem-memory locomem-synth locomem-replay)
+if(TARGET locomem_python_stubs)
+  add_dependencies(prediction_integration_tests locomem_python_stubs)
+endif()
+gtest_discover_tests(prediction_integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

@@ -1,0 +1,109 @@
+// Configuration of locomem-prediction: the committed default file equals the
+// built-in defaults, unknown keys are rejected, environment overrides apply.
+#include "../../services/prediction/prediction_config.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+namespace locomem::prediction {
+namespace {
+
+std::string ReadAll(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(PredictionConfig, DefaultFileLoadsAndEqualsBuiltInDefaults) {
+  PredictionConfig fromFile;
+  const Status s = LoadConfigFile(std::string(LOCOMEM_SOURCE_DIR) + "/config/prediction.yaml", fromFile);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  ASSERT_TRUE(ValidateConfig(fromFile).ok());
+  const PredictionConfig def;
+  EXPECT_EQ(fromFile.server.listen, def.server.listen);
+  EXPECT_EQ(fromFile.server.http_listen, def.server.http_listen);
+  EXPECT_EQ(fromFile.server.max_receive_bytes, def.server.max_receive_bytes);
+  EXPECT_EQ(fromFile.server.workers, def.server.workers);
+  EXPECT_EQ(fromFile.memory.address, "embedded");
+  EXPECT_EQ(fromFile.memory.embedded.stm.retention_seconds, 45.0);
+  EXPECT_EQ(fromFile.memory.embedded.ltm.default_top_k, 5);
+  EXPECT_EQ(fromFile.memory.embedded.ltm.weight_similarity, 0.65);
+  EXPECT_EQ(fromFile.memory.embedded.ltm.decay_rate_routine, 0.03);
+  const auto& p = fromFile.agent.pipeline;
+  EXPECT_EQ(p.condition, agent::Condition::kStmLtm);
+  EXPECT_EQ(p.clarity_w_vagueness, 0.3);
+  EXPECT_EQ(p.clarity_w_discrepancy, 0.5);
+  EXPECT_EQ(p.clarity_w_confidence, 0.2);
+  EXPECT_EQ(p.threshold_base, 0.35);
+  EXPECT_EQ(p.threshold_step, 0.01);
+  EXPECT_EQ(p.threshold_max, 0.75);
+  EXPECT_EQ(p.ltm_top_k, 5);
+  EXPECT_EQ(fromFile.agent.llm.model, "gpt-4o");
+  EXPECT_EQ(fromFile.agent.llm.max_tokens, 600);
+  EXPECT_EQ(fromFile.agent.llm.temperature_perceive, 0.7);
+  EXPECT_EQ(fromFile.agent.llm.temperature_refine, 0.5);
+  EXPECT_EQ(fromFile.agent.backend, "local");
+}
+
+TEST(PredictionConfig, UnknownKeysAreRejectedWithTheirPath) {
+  for (const char* yaml :
+       {"serverr: {}\n", "server:\n  listn: 1\n", "memory:\n  ltm:\n    weights:\n      simlarity: 1\n",
+        "agent:\n  colour: red\n"}) {
+    PredictionConfig cfg;
+    const Status s = LoadConfigText(yaml, cfg);
+    EXPECT_EQ(s.code(), StatusCode::kInvalidArgument) << yaml;
+  }
+  PredictionConfig cfg;
+  const Status s = LoadConfigText("server:\n  workers: many\n", cfg);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+}
+
+TEST(PredictionConfig, ValuesAndValidation) {
+  PredictionConfig cfg;
+  ASSERT_TRUE(
+      LoadConfigText("server:\n  workers: 7\n  http_listen: ''\nmemory:\n  address: 10.0.0.5:50061\n", cfg)
+          .ok());
+  EXPECT_EQ(cfg.server.workers, 7);
+  EXPECT_TRUE(cfg.server.http_listen.empty());
+  EXPECT_EQ(cfg.memory.address, "10.0.0.5:50061");
+  EXPECT_TRUE(ValidateConfig(cfg).ok());
+  cfg.memory.address = "nowhere";
+  EXPECT_FALSE(ValidateConfig(cfg).ok());
+  cfg = PredictionConfig{};
+  cfg.logging.format = "xml";
+  EXPECT_FALSE(ValidateConfig(cfg).ok());
+  cfg = PredictionConfig{};
+  cfg.server.workers = 0;
+  EXPECT_FALSE(ValidateConfig(cfg).ok());
+}
+
+TEST(PredictionConfig, EnvironmentOverridesTheFile) {
+  PredictionConfig cfg;
+  ASSERT_TRUE(LoadConfigText("server:\n  workers: 2\n", cfg).ok());
+  ::setenv("LOCOMEM_WORKERS", "5", 1);
+  ::setenv("LOCOMEM_MEMORY", "127.0.0.1:1", 1);
+  const Status s = ApplyEnvironment(cfg);
+  ::unsetenv("LOCOMEM_WORKERS");
+  ::unsetenv("LOCOMEM_MEMORY");
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  EXPECT_EQ(cfg.server.workers, 5);
+  EXPECT_EQ(cfg.memory.address, "127.0.0.1:1");
+  ::setenv("LOCOMEM_WORKERS", "lots", 1);
+  EXPECT_FALSE(ApplyEnvironment(cfg).ok());
+  ::unsetenv("LOCOMEM_WORKERS");
+}
+
+TEST(PredictionConfig, HostPort) {
+  EXPECT_EQ(SplitHostPort("127.0.0.1:8080")->second, 8080);
+  EXPECT_EQ(SplitHostPort("[::1]:50051")->first, "::1");
+  EXPECT_FALSE(SplitHostPort("localhost").ok());
+  EXPECT_FALSE(SplitHostPort("host:99999").ok());
+  EXPECT_FALSE(SplitHostPort("host:http").ok());
+}
+
+}  // namespace
+}  // namespace locomem::prediction
