@@ -313,6 +313,10 @@ CommandEvidence UnderstandCommand(std::string_view command) {
   const int i_ground = r.Find(kGround);
   const int i_seat = r.Find(kSeat);
   const int i_future = r.Find(kFuture);
+  // Words that are ladders by themselves; "construction" or "vertical" alone
+  // ("construction site") are not.
+  const int i_ladder_word = r.Find(L({"stepladder", "step-ladder", "a-frame"}));
+  const bool ladder_named = i_ladder >= 0 || i_ladder_word >= 0;
   // "get up" = stand; "get down" = lower oneself (or descend).
   const int i_get_up = r.FindAfter(L({"get", "getting", "got"}), L({"up"}), 1);
   const int i_get_down = r.FindAfter(L({"get", "getting", "got"}), L({"down"}), 1);
@@ -504,17 +508,24 @@ CommandEvidence UnderstandCommand(std::string_view command) {
     w[kSDsc] += 1.2;
     Cue(ev, r, i_stairs, "stairs, direction not said");
     specific += 0.5;
-  } else if (!climb && !postural && !step_over && i_ladder >= 0) {
-    w[kCUp] += 0.8;
-    w[kVUp] += 0.8;
-    w[kCDwn] += 0.4;
-    w[kVDwn] += 0.4;
-    Cue(ev, r, i_ladder, "ladder, direction not said");
+  } else if (!climb && !postural && !step_over && ladder_named) {
+    // A ladder without a direction ("get on the stepladder"): usually the
+    // start of a climb up.
+    const bool constr = i_constr >= 0 && i_vert < 0;
+    const bool vert = i_vert >= 0 && i_constr < 0;
+    w[kCUp] += vert ? 0.2 : (constr ? 1.8 : 0.8);
+    w[kVUp] += constr ? 0.2 : (vert ? 1.8 : 0.8);
+    w[kCDwn] += vert ? 0.05 : (constr ? 0.5 : 0.4);
+    w[kVDwn] += constr ? 0.05 : (vert ? 0.5 : 0.4);
+    Cue(ev, r, i_ladder >= 0 ? i_ladder : i_ladder_word, "ladder, direction not said");
+    if (constr) Cue(ev, r, i_constr, "construction/A-frame ladder");
+    if (vert) Cue(ev, r, i_vert, "vertical/fixed ladder");
+    specific += 0.5;
   }
 
   // ---- Walking on level ground ----
-  const bool any_mode_cue = climb || postural || step_over || ev.direction_up || ev.direction_down ||
-                            i_stairs >= 0 || i_ladder >= 0;
+  const bool any_mode_cue =
+      climb || postural || step_over || ev.direction_up || ev.direction_down || i_stairs >= 0 || ladder_named;
   if (!any_mode_cue || ground_named) {
     if (i_walk >= 0) {
       w[kLGN] += 3.0;

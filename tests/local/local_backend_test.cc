@@ -1,0 +1,197 @@
+// The local backend end to end: a validated record, determinism, the
+// explanation naming the deciding evidence, STM and LTM fusion.
+#include "locomem/agent/local/local_backend.h"
+
+#include <gtest/gtest.h>
+
+#include "synthetic_frames.h"
+
+namespace locomem::agent::local {
+namespace {
+
+Event MakeEvent(const std::string& command, Frames frames) {
+  Event e;
+  e.session_id = "s1";
+  e.event_id = "e1";
+  e.timestamp = 100.0;
+  e.command = command;
+  e.frames = std::move(frames);
+  return e;
+}
+
+Frames LevelFrames() {
+  return local_test::CropSequence(local_test::TexturedScene(320, 320, 5), 40, 40, 4, 0, 233);
+}
+
+StmContext StmWith(Mode m, double t) {
+  StmContext c;
+  StmEntry e;
+  e.event_id = "prev";
+  e.timestamp = t;
+  e.mode = m;
+  e.environment = "construction";
+  e.primary_object = "ladder";
+  c.entries.push_back(e);
+  c.lines.push_back("At " + std::to_string(t) + ": " + std::string(ModeName(m)));
+  return c;
+}
+
+double P(const Perception& p, Mode m) {
+  return p.mode_probabilities[static_cast<std::size_t>(ModeIndex(m))];
+}
+
+TEST(LocalBackend, ProducesAValidFullRecord) {
+  auto backend = MakeLocalBackend();
+  EXPECT_EQ(backend->name(), "local");
+  auto out = backend->Perceive(MakeEvent("I'm climbing this vertical ladder", LevelFrames()), {});
+  ASSERT_TRUE(out.ok()) << out.status().ToString();
+  const Perception& p = out->perception;
+  EXPECT_TRUE(ValidatePerception(p).ok());
+  EXPECT_EQ(p.mode, Mode::kVerticalLadderUp);
+  ASSERT_EQ(p.mode_probabilities.size(), static_cast<std::size_t>(kModeCount));
+  EXPECT_DOUBLE_EQ(p.scores.confidence, P(p, p.mode));
+  EXPECT_FALSE(p.environment.empty());
+  EXPECT_EQ(p.primary_object, "vertical ladder");
+  EXPECT_FALSE(p.spatial_relationship.empty());
+  EXPECT_NE(p.short_summary.find("I'm climbing this vertical ladder"), std::string::npos);
+  for (const char* section :
+       {"Frame analysis:", "Command interpretation:", "Discrepancy:", "Transition safety:"}) {
+    EXPECT_NE(p.chain_of_thought.find(section), std::string::npos) << section;
+  }
+  EXPECT_EQ(out->usage.total(), 0);
+}
+
+TEST(LocalBackend, SameInputSameOutput) {
+  auto a = MakeLocalBackend();
+  auto b = MakeLocalBackend();
+  const Event e = MakeEvent("I'm heading up", local_test::LowCeiling(233));
+  PerceptionContext ctx;
+  ctx.stm = StmWith(Mode::kLevelGround, 90.0);
+  auto r1 = a->Perceive(e, ctx);
+  auto r2 = a->Perceive(e, ctx);
+  auto r3 = b->Perceive(e, ctx);
+  ASSERT_TRUE(r1.ok() && r2.ok() && r3.ok());
+  EXPECT_EQ(r1->perception.mode_probabilities, r2->perception.mode_probabilities);
+  EXPECT_EQ(r1->perception.chain_of_thought, r2->perception.chain_of_thought);
+  EXPECT_EQ(r1->perception.mode_probabilities, r3->perception.mode_probabilities);
+  EXPECT_EQ(r1->perception.chain_of_thought, r3->perception.chain_of_thought);
+}
+
+TEST(LocalBackend, ExplanationNamesTheDecidingEvidence) {
+  auto backend = MakeLocalBackend();
+  // Vague command, low ceiling with hazard marking: the frames decide.
+  auto out = backend->Perceive(MakeEvent("I'll get down", local_test::LowCeiling(233)), {});
+  ASSERT_TRUE(out.ok());
+  const Perception& p = out->perception;
+  EXPECT_EQ(p.mode, Mode::kLowSpace);
+  EXPECT_NE(p.chain_of_thought.find("hazard marking"), std::string::npos) << p.chain_of_thought;
+  EXPECT_NE(p.chain_of_thought.find("'down'"), std::string::npos) << p.chain_of_thought;
+  EXPECT_GT(p.scores.vagueness, 0.5);
+}
+
+TEST(LocalBackend, AfterClimbingUpAConstructionLadderTheWayIsDown) {
+  auto backend = MakeLocalBackend();
+  PerceptionContext ctx;
+  ctx.stm = StmWith(Mode::kConstructionLadderUp, 90.0);
+  auto out = backend->Perceive(MakeEvent("I'm climbing down", LevelFrames()), ctx);
+  ASSERT_TRUE(out.ok());
+  EXPECT_EQ(out->perception.mode, Mode::kConstructionLadderDown);
+  EXPECT_NE(out->perception.chain_of_thought.find("construction ladder"), std::string::npos);
+  // Without STM the ladder type is open.
+  auto cold = backend->Perceive(MakeEvent("I'm climbing down", LevelFrames()), {});
+  ASSERT_TRUE(cold.ok());
+  EXPECT_LT(P(cold->perception, Mode::kConstructionLadderDown),
+            P(out->perception, Mode::kConstructionLadderDown));
+  EXPECT_GT(out->perception.scores.importance, 0.6);  // safety-critical descent
+}
+
+TEST(LocalBackend, AfterSittingDownComesStandingUp) {
+  auto backend = MakeLocalBackend();
+  PerceptionContext ctx;
+  ctx.stm = StmWith(Mode::kSittingDown, 90.0);
+  auto out = backend->Perceive(MakeEvent("I'm moving", LevelFrames()), ctx);
+  ASSERT_TRUE(out.ok());
+  EXPECT_EQ(out->perception.mode, Mode::kStandingUp);
+}
+
+TEST(LocalBackend, RefineUsesLabelledMemory) {
+  auto backend = MakeLocalBackend();
+  const Event e = MakeEvent("I'm lowering down", LevelFrames());
+  auto initial = backend->Perceive(e, {});
+  ASSERT_TRUE(initial.ok());
+  std::vector<LtmHit> hits;
+  for (int i = 0; i < 3; ++i) {
+    LtmHit h;
+    h.event.id = "l" + std::to_string(i);
+    h.event.command = "I'm lowering down";
+    h.event.mode = Mode::kLowSpace;
+    h.event.confirmed_mode = Mode::kSittingDown;  // the label wins over the stored mode
+    h.text_similarity = 0.98;
+    h.image_similarity = 0.85;
+    h.similarity = 0.97;
+    h.composite = 0.8;
+    hits.push_back(h);
+  }
+  auto refined = backend->Refine(e, {}, hits, initial->perception);
+  ASSERT_TRUE(refined.ok());
+  EXPECT_EQ(refined->perception.mode, Mode::kSittingDown);
+  EXPECT_GT(P(refined->perception, Mode::kSittingDown), P(initial->perception, Mode::kSittingDown));
+  EXPECT_NE(refined->perception.chain_of_thought.find("Memory: 3 similar past events (3 labelled)"),
+            std::string::npos)
+      << refined->perception.chain_of_thought;
+  // Unconfirmed memories count less than labelled ones.
+  for (auto& h : hits) h.event.confirmed_mode.reset(), h.event.mode = Mode::kSittingDown;
+  auto weak = backend->Refine(e, {}, hits, initial->perception);
+  ASSERT_TRUE(weak.ok());
+  EXPECT_LT(P(weak->perception, Mode::kSittingDown), P(refined->perception, Mode::kSittingDown));
+}
+
+TEST(LocalBackend, RefineWithUnrelatedMemoryChangesLittle) {
+  auto backend = MakeLocalBackend();
+  const Event e = MakeEvent("I'm stepping over these pipes", LevelFrames());
+  auto initial = backend->Perceive(e, {});
+  ASSERT_TRUE(initial.ok());
+  LtmHit h;
+  h.event.command = "I'm walking";
+  h.event.mode = Mode::kLevelGround;
+  h.text_similarity = 0.4;  // below the information floor
+  h.image_similarity = 0.7;
+  h.similarity = 0.4;
+  h.composite = 0.5;
+  auto refined = backend->Refine(e, {}, {h}, initial->perception);
+  ASSERT_TRUE(refined.ok());
+  EXPECT_EQ(refined->perception.mode, Mode::kSteppingOverPipe);
+  EXPECT_NEAR(P(refined->perception, Mode::kSteppingOverPipe),
+              P(initial->perception, Mode::kSteppingOverPipe), 1e-6);
+}
+
+TEST(LocalBackend, ExpiredDeadlineIsReported) {
+  auto backend = MakeLocalBackend();
+  PerceptionContext ctx;
+  ctx.deadline = std::chrono::steady_clock::now() - std::chrono::seconds(1);
+  auto out = backend->Perceive(MakeEvent("I'm walking", LevelFrames()), ctx);
+  ASSERT_FALSE(out.ok());
+  EXPECT_EQ(out.status().code(), StatusCode::kDeadlineExceeded);
+}
+
+TEST(LocalBackend, InvalidConfigIsClampedNotFatal) {
+  LocalBackendConfig cfg;
+  cfg.temperature = -3.0;
+  cfg.visual_weight = -1.0;
+  cfg.analysis_side = 100000;
+  auto backend = MakeLocalBackend(cfg);
+  auto out = backend->Perceive(MakeEvent("I'm walking", LevelFrames()), {});
+  ASSERT_TRUE(out.ok()) << out.status().ToString();
+  EXPECT_EQ(out->perception.mode, Mode::kLevelGround);
+}
+
+TEST(LocalBackend, EmptyFramesStillAnswerFromTheCommand) {
+  auto backend = MakeLocalBackend();
+  auto out = backend->Perceive(MakeEvent("I'm sitting down", Frames{}), {});
+  ASSERT_TRUE(out.ok());
+  EXPECT_EQ(out->perception.mode, Mode::kSittingDown);
+  EXPECT_NE(out->perception.chain_of_thought.find("vision not used"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace locomem::agent::local

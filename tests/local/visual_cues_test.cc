@@ -1,0 +1,95 @@
+// Visual cues on synthetic frames rendered here with OpenCV: camera motion
+// up/down, repeated horizontal rungs, a low ceiling with hazard marking.
+#include <gtest/gtest.h>
+
+#include "synthetic_frames.h"
+#include "visual_features.h"
+#include "visual_model.h"
+
+namespace locomem::agent::local {
+namespace {
+
+using local_test::CropSequence;
+using local_test::TexturedScene;
+
+double Sum(const ModeDist& d, std::initializer_list<int> modes) {
+  double s = 0.0;
+  for (int m : modes) s += d[static_cast<std::size_t>(m)];
+  return s;
+}
+
+TEST(VisualCues, SceneMovingDownMeansCameraMovingUp) {
+  const cv::Mat scene = TexturedScene(400, 700, 11);
+  // Window moves up the scene (y decreasing): content slides down the image.
+  const Frames f = CropSequence(scene, 80, 9 * 24 + 20, 0, -24, 233);
+  const VisualFeatures feats = AnalyseFrames(f, 96);
+  ASSERT_TRUE(feats.valid);
+  EXPECT_GT(feats.vertical_motion, 0.3);
+  const VisualEvidence ev = InterpretVisual(feats);
+  EXPECT_TRUE(ev.moving_up);
+  EXPECT_GT(Sum(ev.probabilities, {kCUp, kVUp, kSAsc}), Sum(ev.probabilities, {kCDwn, kVDwn, kSDsc}));
+}
+
+TEST(VisualCues, SceneMovingUpMeansCameraMovingDown) {
+  const cv::Mat scene = TexturedScene(400, 700, 12);
+  const Frames f = CropSequence(scene, 80, 20, 0, 24, 233);
+  const VisualFeatures feats = AnalyseFrames(f, 96);
+  ASSERT_TRUE(feats.valid);
+  EXPECT_LT(feats.vertical_motion, -0.3);
+  const VisualEvidence ev = InterpretVisual(feats);
+  EXPECT_TRUE(ev.moving_down);
+  EXPECT_GT(Sum(ev.probabilities, {kCDwn, kVDwn, kSDsc}), Sum(ev.probabilities, {kCUp, kVUp, kSAsc}));
+  bool named = false;
+  for (const auto& c : ev.cues) named |= c.find("camera moves/tilts down") != std::string::npos;
+  EXPECT_TRUE(named);
+}
+
+TEST(VisualCues, StaticSceneHasNoVerticalMotion) {
+  const cv::Mat scene = TexturedScene(300, 300, 13);
+  const VisualFeatures feats = AnalyseFrames(CropSequence(scene, 30, 30, 0, 0, 233), 96);
+  EXPECT_NEAR(feats.vertical_motion, 0.0, 0.05);
+  EXPECT_LT(feats.motion_energy, 0.02);
+}
+
+TEST(VisualCues, HorizontalRungsAreDetected) {
+  const VisualFeatures rungs = AnalyseFrames(local_test::HorizontalRungs(233, 26), 96);
+  const VisualFeatures clutter =
+      AnalyseFrames(CropSequence(TexturedScene(300, 300, 14), 20, 20, 0, 0, 233), 96);
+  EXPECT_GT(rungs.rung_periodicity, 0.3);
+  EXPECT_GT(rungs.rung_periodicity, clutter.rung_periodicity);
+  EXPECT_GT(rungs.horizontal_edge_share, 0.55);
+  const VisualEvidence ev = InterpretVisual(rungs);
+  EXPECT_TRUE(ev.repeated_horizontal);
+  EXPECT_GT(Sum(ev.probabilities, {kCDwn, kCUp, kVDwn, kVUp, kSAsc, kSDsc}), 6.0 / 12.0);
+}
+
+TEST(VisualCues, LowCeilingWithHazardMarkingPointsToLowSpace) {
+  const VisualFeatures feats = AnalyseFrames(local_test::LowCeiling(233), 96);
+  EXPECT_GT(feats.hazard_upper, 0.02);
+  EXPECT_GT(feats.upper_dark_share, 0.5);
+  const VisualEvidence ev = InterpretVisual(feats);
+  EXPECT_TRUE(ev.hazard_overhead);
+  EXPECT_TRUE(ev.enclosed_above);
+  EXPECT_EQ(ArgMax(ev.probabilities), kLSN);
+}
+
+TEST(VisualCues, DescriptorIsNormalisedAndDeterministic) {
+  const Frames f = local_test::LowCeiling(233);
+  const VisualFeatures a = AnalyseFrames(f, 96), b = AnalyseFrames(f, 96);
+  ASSERT_EQ(a.descriptor.size(), static_cast<std::size_t>(DescriptorDimension()));
+  double n = 0.0;
+  for (float v : a.descriptor) n += static_cast<double>(v) * v;
+  EXPECT_NEAR(n, 1.0, 1e-4);
+  EXPECT_EQ(a.descriptor, b.descriptor);
+  EXPECT_EQ(a.vertical_motion, b.vertical_motion);
+}
+
+TEST(VisualCues, EmptyFramesAreNotAnalysed) {
+  const VisualFeatures feats = AnalyseFrames(Frames{}, 96);
+  EXPECT_FALSE(feats.valid);
+  const VisualEvidence ev = InterpretVisual(feats);
+  EXPECT_NEAR(ev.strength, 0.0, 1e-9);
+}
+
+}  // namespace
+}  // namespace locomem::agent::local
