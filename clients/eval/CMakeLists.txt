@@ -4,14 +4,14 @@
 #   locomem_eval       + the predictors (in-process pipeline, gRPC service)
 add_library(locomem_eval_core STATIC
   src/dataset.cc src/metrics.cc src/summary.cc src/result.cc src/json_output.cc
-  src/kde.cc src/svg.cc src/report_charts.cc src/report.cc src/runner.cc)
+  src/kde.cc src/svg.cc src/report_charts.cc src/report.cc src/runner.cc src/interrupt.cc)
 target_include_directories(locomem_eval_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                              PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(locomem_eval_core PUBLIC locomem_common nlohmann_json::nlohmann_json)
+target_link_libraries(locomem_eval_core PUBLIC locomem_common nlohmann_json::nlohmann_json Threads::Threads)
 locomem_target_defaults(locomem_eval_core)
 
 if(TARGET locomem_agent)
-  add_library(locomem_eval STATIC src/inprocess_predictor.cc src/calibration.cc src/remote_predictor.cc)
+  add_library(locomem_eval STATIC src/inprocess_predictor.cc src/remote_predictor.cc)
   target_include_directories(locomem_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(locomem_eval PUBLIC locomem_eval_core locomem_agent locomem_proto)
