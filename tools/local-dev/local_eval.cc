@@ -5,12 +5,20 @@
 //
 //   locomem_local_eval DATASET_DIR [--split N] [--per-event] [--no-guard]
 //                      [--set key=value ...]   (LocalBackendConfig fields)
+#include <time.h>
+
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <iostream>
+#include <opencv2/core/utility.hpp>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "eval_support.h"
+#include "locomem/agent/local/calibration.h"
 
 using namespace locomem;
 
@@ -72,6 +80,62 @@ void PrintEvents(const std::vector<local_eval::EvalRecord>& recs) {
   }
 }
 
+double ThreadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
+}
+
+/// Per-event cost of decoding the grid + local Perceive (no memory), in
+/// thread CPU time so that other load on the machine does not count.
+int Timing(const std::string& dir, const agent::local::LocalBackendConfig& cfg) {
+  auto walk = agent::local::LoadLabelledWalk(dir);
+  if (!walk.ok()) {
+    std::cerr << walk.status().ToString() << "\n";
+    return 1;
+  }
+  // One core: OpenCV's worker threads would otherwise hide work from the
+  // thread CPU clock.
+  cv::setNumThreads(1);
+  auto backend = agent::local::MakeLocalBackend(cfg);
+  std::vector<double> decode, perceive, total;
+  for (int rep = 0; rep < 2; ++rep) {
+    for (const auto& le : *walk) {
+      std::ifstream in(le.image_path, std::ios::binary);
+      std::ostringstream ss;
+      ss << in.rdbuf();
+      const std::string bytes = ss.str();
+      const double t0 = ThreadCpuMs();
+      auto frames = agent::DecodeGrid(bytes);
+      const double t1 = ThreadCpuMs();
+      if (!frames.ok()) return 1;
+      agent::Event ev;
+      ev.session_id = "t";
+      ev.command = le.command;
+      ev.frames = std::move(frames).value();
+      auto out = backend->Perceive(ev, {});
+      const double t2 = ThreadCpuMs();
+      if (!out.ok()) return 1;
+      if (rep == 0) continue;  // warm-up pass
+      decode.push_back(t1 - t0);
+      perceive.push_back(t2 - t1);
+      total.push_back(t2 - t0);
+    }
+  }
+  auto report = [](const char* name, std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    double mean = 0;
+    for (double x : v) mean += x;
+    mean /= v.size();
+    std::printf("%-9s mean=%.2fms median=%.2fms p95=%.2fms max=%.2fms (thread CPU, n=%zu)\n", name, mean,
+                v[v.size() / 2], v[v.size() * 95 / 100], v.back(), v.size());
+  };
+  report("decode", decode);
+  report("perceive", perceive);
+  report("total", total);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -92,6 +156,8 @@ int main(int argc, char** argv) {
       per_event = true;
     else if (a == "--no-guard")
       guard = false;
+    else if (a == "--timing")
+      return Timing(dir, cfg);
     else if (a == "--cot")
       g_cot = per_event = true;
     else if (a == "--only" && i + 1 < argc)
