@@ -113,10 +113,14 @@ std::string ChildProcess::Log() const {
 
 bool WaitForGrpcServing(const std::string& address, std::chrono::milliseconds timeout,
                         const std::string& service) {
-  auto channel = grpc::CreateChannel(address, grpc::InsecureChannelCredentials());
-  auto stub = grpc::health::v1::Health::NewStub(channel);
   return WaitUntil(
       [&] {
+        // A fresh channel per attempt: a channel that failed to connect backs
+        // off for seconds before retrying, which would slow every start-up.
+        grpc::ChannelArguments args;
+        args.SetInt(GRPC_ARG_USE_LOCAL_SUBCHANNEL_POOL, 1);
+        auto channel = grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args);
+        auto stub = grpc::health::v1::Health::NewStub(channel);
         grpc::ClientContext ctx;
         ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::milliseconds(500));
         grpc::health::v1::HealthCheckRequest req;

@@ -35,7 +35,7 @@ Result<IndexKind> ParseIndexKind(std::string_view name);
 
 struct HnswParams {
   std::size_t m = 16;                   ///< graph degree
-  std::size_t ef_construction = 200;    ///< build-time beam width
+  std::size_t ef_construction = 100;    ///< build-time beam width
   std::size_t ef_search = 96;           ///< query-time beam width (raised to k when smaller)
   std::size_t initial_capacity = 1024;  ///< grown by doubling
 };

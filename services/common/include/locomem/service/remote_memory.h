@@ -1,0 +1,75 @@
+// RemoteMemory: the MemoryBackend over locomem-memory's gRPC MemoryService.
+//
+// Every call carries a deadline: CallOptions::deadline when given, otherwise
+// now + default_timeout. Transport errors come back as Status with the gRPC
+// code (UNAVAILABLE when the service is down, DEADLINE_EXCEEDED on timeout).
+// Message size limits are raised on the channel (embeddings of large batches
+// exceed gRPC's 4 MiB default).
+//
+// Thread safety: all methods may be called concurrently (gRPC stubs are).
+#pragma once
+
+#include <grpcpp/grpcpp.h>
+
+#include <chrono>
+#include <memory>
+#include <string>
+
+#include "locomem/memory/memory_backend.h"
+#include "locomem/v1/memory.grpc.pb.h"
+
+namespace locomem::service {
+
+struct RemoteMemoryOptions {
+  std::string target;  ///< "host:port"
+  std::chrono::milliseconds default_timeout{2000};
+  int max_message_bytes = 64 * 1024 * 1024;
+  /// Credentials for the channel; null = insecure (loopback / trusted network).
+  std::shared_ptr<grpc::ChannelCredentials> credentials;
+};
+
+class RemoteMemory final : public memory::MemoryBackend {
+ public:
+  explicit RemoteMemory(const RemoteMemoryOptions& options);
+  /// Uses an existing channel (shared with other stubs).
+  RemoteMemory(std::shared_ptr<grpc::Channel> channel, std::chrono::milliseconds default_timeout);
+
+  Status AppendStm(const std::string& session_id, const StmEntry& entry,
+                   const memory::CallOptions& opts = {}) override;
+  Result<StmContext> GetStmContext(const std::string& session_id, std::optional<double> as_of,
+                                   const memory::CallOptions& opts = {}) override;
+  Result<bool> ClearSession(const std::string& session_id, const memory::CallOptions& opts = {}) override;
+  Result<std::vector<memory::SessionSummary>> ListSessions(const memory::CallOptions& opts = {}) override;
+
+  Result<std::string> AddLtmEvent(const LtmEvent& event, const memory::CallOptions& opts = {}) override;
+  Result<std::vector<std::string>> AddLtmEvents(const std::vector<LtmEvent>& events,
+                                                const memory::CallOptions& opts = {}) override;
+  Result<std::vector<LtmHit>> QueryLtm(const LtmQuery& query, const memory::CallOptions& opts = {}) override;
+  Result<memory::MaintenanceReport> RunMaintenance(std::optional<double> as_of, const std::string& ns,
+                                                   const memory::CallOptions& opts = {}) override;
+  Result<std::vector<memory::NamespaceStats>> GetLtmStats(const std::string& ns,
+                                                          const memory::CallOptions& opts = {}) override;
+  Status DeleteLtmEvent(const std::string& id, const memory::CallOptions& opts = {}) override;
+  Result<LtmEvent> LabelLtmEvent(const std::string& id, Mode confirmed_mode,
+                                 const memory::CallOptions& opts = {}) override;
+  Result<LtmEvent> GetLtmEvent(const std::string& id, const memory::CallOptions& opts = {}) override;
+
+  /// True when the channel is READY, or a health check answers SERVING within 300 ms.
+  bool Reachable() override;
+
+  const std::shared_ptr<grpc::Channel>& channel() const { return channel_; }
+
+ private:
+  void Prepare(grpc::ClientContext* ctx, const memory::CallOptions& opts) const;
+
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<v1::MemoryService::Stub> stub_;
+  std::chrono::milliseconds default_timeout_;
+};
+
+/// A channel to `target` with raised message limits (and the given credentials, or insecure).
+std::shared_ptr<grpc::Channel> MakeMemoryChannel(
+    const std::string& target, int max_message_bytes,
+    std::shared_ptr<grpc::ChannelCredentials> credentials = nullptr);
+
+}  // namespace locomem::service

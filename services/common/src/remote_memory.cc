@@ -1,0 +1,193 @@
+#include "locomem/service/remote_memory.h"
+
+#include "grpc/health/v1/health.grpc.pb.h"
+#include "locomem/service/convert.h"
+#include "locomem/service/status_mapping.h"
+
+namespace locomem::service {
+namespace {
+
+/// Converts a steady-clock deadline to the system clock gRPC expects.
+std::chrono::system_clock::time_point ToSystem(memory::Deadline deadline) {
+  const auto left = deadline - std::chrono::steady_clock::now();
+  return std::chrono::system_clock::now() +
+         std::chrono::duration_cast<std::chrono::system_clock::duration>(left);
+}
+
+}  // namespace
+
+std::shared_ptr<grpc::Channel> MakeMemoryChannel(const std::string& target, int max_message_bytes,
+                                                 std::shared_ptr<grpc::ChannelCredentials> credentials) {
+  grpc::ChannelArguments args;
+  args.SetMaxReceiveMessageSize(max_message_bytes);
+  args.SetMaxSendMessageSize(max_message_bytes);
+  if (!credentials) credentials = grpc::InsecureChannelCredentials();
+  return grpc::CreateCustomChannel(target, credentials, args);
+}
+
+RemoteMemory::RemoteMemory(const RemoteMemoryOptions& options)
+    : RemoteMemory(MakeMemoryChannel(options.target, options.max_message_bytes, options.credentials),
+                   options.default_timeout) {}
+
+RemoteMemory::RemoteMemory(std::shared_ptr<grpc::Channel> channel, std::chrono::milliseconds default_timeout)
+    : channel_(std::move(channel)),
+      stub_(v1::MemoryService::NewStub(channel_)),
+      default_timeout_(default_timeout) {}
+
+void RemoteMemory::Prepare(grpc::ClientContext* ctx, const memory::CallOptions& opts) const {
+  if (opts.deadline) {
+    ctx->set_deadline(ToSystem(*opts.deadline));
+  } else {
+    ctx->set_deadline(std::chrono::system_clock::now() + default_timeout_);
+  }
+}
+
+Status RemoteMemory::AppendStm(const std::string& session_id, const StmEntry& entry,
+                               const memory::CallOptions& opts) {
+  grpc::ClientContext ctx;
+  Prepare(&ctx, opts);
+  v1::AppendStmRequest req;
+  req.set_session_id(session_id);
+  ToProto(entry, req.mutable_entry());
+  v1::AppendStmResponse resp;
+  return FromGrpcStatus(stub_->AppendStm(&ctx, req, &resp));
+}
+
+Result<StmContext> RemoteMemory::GetStmContext(const std::string& session_id, std::optional<double> as_of,
+                                               const memory::CallOptions& opts) {
+  grpc::ClientContext ctx;
+  Prepare(&ctx, opts);
+  v1::GetStmContextRequest req;
+  req.set_session_id(session_id);
+  req.set_as_of(as_of.value_or(0.0));
+  v1::GetStmContextResponse resp;
+  LOCOMEM_RETURN_IF_ERROR(FromGrpcStatus(stub_->GetStmContext(&ctx, req, &resp)));
+  return FromProto(resp);
+}
+
+Result<bool> RemoteMemory::ClearSession(const std::string& session_id, const memory::CallOptions& opts) {
+  grpc::ClientContext ctx;
+  Prepare(&ctx, opts);
+  v1::ClearSessionRequest req;
+  req.set_session_id(session_id);
+  v1::ClearSessionResponse resp;
+  LOCOMEM_RETURN_IF_ERROR(FromGrpcStatus(stub_->ClearSession(&ctx, req, &resp)));
+  return resp.existed();
+}
+
+Result<std::vector<memory::SessionSummary>> RemoteMemory::ListSessions(const memory::CallOptions& opts) {
+  grpc::ClientContext ctx;
+  Prepare(&ctx, opts);
+  v1::ListSessionsRequest req;
+  v1::ListSessionsResponse resp;
+  LOCOMEM_RETURN_IF_ERROR(FromGrpcStatus(stub_->ListSessions(&ctx, req, &resp)));
+  std::vector<memory::SessionSummary> out;
+  for (const auto& s : resp.sessions()) out.push_back(FromProto(s));
+  return out;
+}
+
+Result<std::string> RemoteMemory::AddLtmEvent(const LtmEvent& event, const memory::CallOptions& opts) {
+  grpc::ClientContext ctx;
+  Prepare(&ctx, opts);
+  v1::AddLtmEventRequest req;
+  ToProto(event, req.mutable_event());
+  v1::AddLtmEventResponse resp;
+  LOCOMEM_RETURN_IF_ERROR(FromGrpcStatus(stub_->AddLtmEvent(&ctx, req, &resp)));
+  return resp.id();
+}
+
+Result<std::vector<std::string>> RemoteMemory::AddLtmEvents(const std::vector<LtmEvent>& events,
+                                                            const memory::CallOptions& opts) {
+  grpc::ClientContext ctx;
+  Prepare(&ctx, opts);
+  v1::AddLtmEventsRequest req;
+  for (const auto& e : events) ToProto(e, req.add_events());
+  v1::AddLtmEventsResponse resp;
+  LOCOMEM_RETURN_IF_ERROR(FromGrpcStatus(stub_->AddLtmEvents(&ctx, req, &resp)));
+  return std::vector<std::string>(resp.ids().begin(), resp.ids().end());
+}
+
+Result<std::vector<LtmHit>> RemoteMemory::QueryLtm(const LtmQuery& query, const memory::CallOptions& opts) {
+  grpc::ClientContext ctx;
+  Prepare(&ctx, opts);
+  v1::QueryLtmRequest req;
+  ToProto(query, &req);
+  v1::QueryLtmResponse resp;
+  LOCOMEM_RETURN_IF_ERROR(FromGrpcStatus(stub_->QueryLtm(&ctx, req, &resp)));
+  std::vector<LtmHit> hits;
+  for (const auto& h : resp.hits()) {
+    LOCOMEM_ASSIGN_OR_RETURN(auto hit, FromProto(h));
+    hits.push_back(std::move(hit));
+  }
+  return hits;
+}
+
+Result<memory::MaintenanceReport> RemoteMemory::RunMaintenance(std::optional<double> as_of,
+                                                               const std::string& ns,
+                                                               const memory::CallOptions& opts) {
+  grpc::ClientContext ctx;
+  Prepare(&ctx, opts);
+  v1::RunMaintenanceRequest req;
+  req.set_as_of(as_of.value_or(0.0));
+  req.set_namespace_(ns);
+  v1::RunMaintenanceResponse resp;
+  LOCOMEM_RETURN_IF_ERROR(FromGrpcStatus(stub_->RunMaintenance(&ctx, req, &resp)));
+  return memory::MaintenanceReport{resp.decayed(), resp.pruned()};
+}
+
+Result<std::vector<memory::NamespaceStats>> RemoteMemory::GetLtmStats(const std::string& ns,
+                                                                      const memory::CallOptions& opts) {
+  grpc::ClientContext ctx;
+  Prepare(&ctx, opts);
+  v1::GetLtmStatsRequest req;
+  req.set_namespace_(ns);
+  v1::GetLtmStatsResponse resp;
+  LOCOMEM_RETURN_IF_ERROR(FromGrpcStatus(stub_->GetLtmStats(&ctx, req, &resp)));
+  std::vector<memory::NamespaceStats> out;
+  for (const auto& s : resp.namespaces()) out.push_back(FromProto(s));
+  return out;
+}
+
+Status RemoteMemory::DeleteLtmEvent(const std::string& id, const memory::CallOptions& opts) {
+  grpc::ClientContext ctx;
+  Prepare(&ctx, opts);
+  v1::DeleteLtmEventRequest req;
+  req.set_id(id);
+  v1::DeleteLtmEventResponse resp;
+  return FromGrpcStatus(stub_->DeleteLtmEvent(&ctx, req, &resp));
+}
+
+Result<LtmEvent> RemoteMemory::LabelLtmEvent(const std::string& id, Mode confirmed_mode,
+                                             const memory::CallOptions& opts) {
+  grpc::ClientContext ctx;
+  Prepare(&ctx, opts);
+  v1::LabelLtmEventRequest req;
+  req.set_id(id);
+  req.set_confirmed_mode(ToProto(confirmed_mode));
+  v1::LabelLtmEventResponse resp;
+  LOCOMEM_RETURN_IF_ERROR(FromGrpcStatus(stub_->LabelLtmEvent(&ctx, req, &resp)));
+  return FromProto(resp.event());
+}
+
+Result<LtmEvent> RemoteMemory::GetLtmEvent(const std::string& id, const memory::CallOptions& opts) {
+  grpc::ClientContext ctx;
+  Prepare(&ctx, opts);
+  v1::GetLtmEventRequest req;
+  req.set_id(id);
+  v1::GetLtmEventResponse resp;
+  LOCOMEM_RETURN_IF_ERROR(FromGrpcStatus(stub_->GetLtmEvent(&ctx, req, &resp)));
+  return FromProto(resp.event());
+}
+
+bool RemoteMemory::Reachable() {
+  if (channel_->GetState(/*try_to_connect=*/true) == GRPC_CHANNEL_READY) return true;
+  auto health = grpc::health::v1::Health::NewStub(channel_);
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::milliseconds(300));
+  grpc::health::v1::HealthCheckRequest req;
+  grpc::health::v1::HealthCheckResponse resp;
+  const grpc::Status s = health->Check(&ctx, req, &resp);
+  return s.ok() && resp.status() == grpc::health::v1::HealthCheckResponse::SERVING;
+}
+
+}  // namespace locomem::service

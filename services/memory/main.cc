@@ -1,0 +1,56 @@
+// locomem-memory: STM per worker session + durable LTM vector store over gRPC.
+//
+//   locomem-memory [--config FILE] [--listen HOST:PORT] [--db PATH]
+//                  [--metrics-listen HOST:PORT] [--index exact|hnsw]
+//
+// Precedence: defaults < --config YAML < LOCOMEM_MEMORY_* env < flags.
+// Exit codes: 0 clean shutdown, 1 runtime failure, 2 bad configuration.
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+
+#include "locomem/service/shutdown.h"
+#include "memory_app.h"
+
+int main(int argc, char** argv) {
+  // First: block SIGTERM/SIGINT before any thread (gRPC, spdlog) starts.
+  locomem::service::ShutdownSignal shutdown;
+
+  CLI::App cli{"locomem-memory: short-term and long-term memory service (gRPC)"};
+  std::string config_file, listen, db, metrics_listen, index;
+  cli.add_option("--config", config_file, "YAML configuration file (see docs/MEMORY.md)")
+      ->check(CLI::ExistingFile);
+  cli.add_option("--listen", listen, "gRPC listen address HOST:PORT (env LOCOMEM_MEMORY_LISTEN)");
+  cli.add_option("--db", db, "SQLite LTM database path (env LOCOMEM_MEMORY_DB)");
+  cli.add_option("--metrics-listen", metrics_listen,
+                 "Prometheus /metrics address HOST:PORT, empty = off (env LOCOMEM_MEMORY_METRICS_LISTEN)");
+  cli.add_option("--index", index, "vector index: exact or hnsw (env LOCOMEM_MEMORY_INDEX)")
+      ->check(CLI::IsMember({"exact", "hnsw"}));
+  CLI11_PARSE(cli, argc, argv);
+
+  locomem::memory_service::MemoryServiceConfig config;
+  locomem::Status s;
+  if (!config_file.empty()) s = locomem::memory_service::ApplyYamlFile(config_file, &config);
+  if (s.ok()) s = locomem::memory_service::ApplyEnv(&config);
+  if (s.ok()) {
+    if (!listen.empty()) config.listen = listen;
+    if (!db.empty()) config.db = db;
+    if (cli.count("--metrics-listen") > 0) config.metrics_listen = metrics_listen;
+    if (!index.empty()) config.ltm.index = *locomem::memory::ParseIndexKind(index);
+    s = locomem::memory_service::Validate(config);
+  }
+  if (!s.ok()) {
+    std::fprintf(stderr, "locomem-memory: configuration error: %s\n", s.ToString().c_str());
+    return 2;
+  }
+
+  locomem::memory_service::MemoryApp app(std::move(config));
+  if (locomem::Status started = app.Start(); !started.ok()) {
+    std::fprintf(stderr, "locomem-memory: %s\n", started.ToString().c_str());
+    return 1;
+  }
+  const int signo = shutdown.Wait();
+  spdlog::info("received signal {}, shutting down", signo);
+  return app.Shutdown().ok() ? 0 : 1;
+}

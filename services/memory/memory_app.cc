@@ -1,0 +1,151 @@
+#include "memory_app.h"
+
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/health_check_service_interface.h>
+#include <spdlog/spdlog.h>
+
+namespace locomem::memory_service {
+namespace {
+
+constexpr auto kGaugeRefresh = std::chrono::seconds(5);
+constexpr auto kTick = std::chrono::milliseconds(250);
+
+std::string HostOf(const std::string& address) {
+  const auto colon = address.rfind(':');
+  return colon == std::string::npos ? address : address.substr(0, colon);
+}
+
+}  // namespace
+
+MemoryApp::MemoryApp(MemoryServiceConfig config) : config_(std::move(config)) {}
+
+MemoryApp::~MemoryApp() {
+  (void)Shutdown();
+}
+
+Status MemoryApp::Start() {
+  LOCOMEM_RETURN_IF_ERROR(Validate(config_));
+  LOCOMEM_ASSIGN_OR_RETURN(metrics_server_, service::MetricsServer::Start(config_.metrics_listen));
+  auto& registry = metrics_server_->registry();
+  rpc_metrics_ = std::make_unique<service::RpcMetrics>(registry, "locomem_memory");
+  events_gauge_ = &prometheus::BuildGauge()
+                       .Name("locomem_memory_ltm_events")
+                       .Help("LTM events stored, by namespace")
+                       .Register(registry);
+  sessions_gauge_ = &prometheus::BuildGauge()
+                         .Name("locomem_memory_stm_sessions")
+                         .Help("Live STM sessions")
+                         .Register(registry)
+                         .Add({});
+  maintenance_runs_ = &prometheus::BuildCounter()
+                           .Name("locomem_memory_maintenance_runs_total")
+                           .Help("Background LTM maintenance runs")
+                           .Register(registry)
+                           .Add({});
+  pruned_total_ = &prometheus::BuildCounter()
+                       .Name("locomem_memory_ltm_pruned_total")
+                       .Help("LTM events pruned by background maintenance")
+                       .Register(registry)
+                       .Add({});
+
+  memory::EmbeddedMemoryConfig mc;
+  mc.db_path = config_.db;
+  mc.stm = config_.stm;
+  mc.ltm = config_.ltm;
+  auto memory = memory::EmbeddedMemory::Open(mc);
+  if (!memory.ok()) return memory.status().WithContext("opening the LTM database");
+  memory_ = std::move(*memory);
+  service_ = std::make_unique<MemoryServiceImpl>(*memory_, *rpc_metrics_);
+
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort(config_.listen, grpc::InsecureServerCredentials(), &port);
+  builder.SetMaxReceiveMessageSize(config_.max_message_bytes);
+  builder.SetMaxSendMessageSize(config_.max_message_bytes);
+  // Clients may ping every 10 s without data (keepalive); refuse faster pings.
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS, 10000);
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  builder.RegisterService(service_.get());
+  server_ = builder.BuildAndStart();
+  if (!server_ || port == 0) {
+    server_.reset();
+    (void)memory_->Close();
+    return Unavailable("cannot listen on '" + config_.listen + "' (address in use or invalid)");
+  }
+  bound_address_ = HostOf(config_.listen) + ":" + std::to_string(port);
+  auto* health = server_->GetHealthCheckService();
+  health->SetServingStatus(true);
+  health->SetServingStatus("locomem.v1.MemoryService", true);
+  RefreshGauges();
+  housekeeping_ = std::thread([this] { Housekeeping(); });
+  spdlog::info("locomem-memory listening on {} (db {}, index {}, metrics {})", bound_address_, config_.db,
+               memory::IndexKindName(config_.ltm.index),
+               config_.metrics_listen.empty() ? std::string("off") : config_.metrics_listen);
+  return Status::Ok();
+}
+
+void MemoryApp::RefreshGauges() {
+  sessions_gauge_->Set(static_cast<double>(memory_->stm().SessionCount()));
+  auto stats = memory_->ltm().Stats("");
+  if (!stats.ok()) return;
+  for (const auto& s : *stats) events_gauge_->Add({{"namespace", s.ns}}).Set(static_cast<double>(s.events));
+}
+
+void MemoryApp::Housekeeping() {
+  auto next_gauges = std::chrono::steady_clock::now() + kGaugeRefresh;
+  auto next_maintenance = std::chrono::steady_clock::now() + config_.maintenance_interval;
+  std::unique_lock lock(mu_);
+  while (!stopping_) {
+    cv_.wait_for(lock, kTick, [this] { return stopping_; });
+    if (stopping_) break;
+    lock.unlock();
+    const auto now = std::chrono::steady_clock::now();
+    memory_->stm().EvictIdle();
+    if (config_.maintenance_interval.count() > 0 && now >= next_maintenance) {
+      // as_of = each namespace's newest event time: capture times may be a
+      // replay, so the server clock means nothing to decay.
+      auto report = memory_->RunMaintenance(std::nullopt, "");
+      if (report.ok()) {
+        maintenance_runs_->Increment();
+        pruned_total_->Increment(static_cast<double>(report->pruned));
+        if (report->decayed > 0 || report->pruned > 0) {
+          spdlog::info("maintenance: {} decayed, {} pruned", report->decayed, report->pruned);
+        }
+      } else {
+        spdlog::warn("maintenance failed: {}", report.status().ToString());
+      }
+      next_maintenance = now + config_.maintenance_interval;
+    }
+    if (now >= next_gauges) {
+      RefreshGauges();
+      next_gauges = now + kGaugeRefresh;
+    }
+    lock.lock();
+  }
+}
+
+Status MemoryApp::Shutdown() {
+  {
+    std::lock_guard lock(mu_);
+    if (stopped_) return Status::Ok();
+    stopped_ = true;
+    stopping_ = true;
+  }
+  cv_.notify_all();
+  if (server_) {
+    auto* health = server_->GetHealthCheckService();
+    health->SetServingStatus(false);
+    health->SetServingStatus("locomem.v1.MemoryService", false);
+    server_->Shutdown(std::chrono::system_clock::now() + config_.shutdown_grace);
+    server_->Wait();
+  }
+  if (housekeeping_.joinable()) housekeeping_.join();
+  Status s;
+  if (memory_) s = memory_->Close();
+  spdlog::info("locomem-memory stopped{}", s.ok() ? "" : " (close failed: " + s.ToString() + ")");
+  return s;
+}
+
+}  // namespace locomem::memory_service

@@ -1,0 +1,62 @@
+// MemoryApp: the one object that owns everything locomem-memory runs —
+// EmbeddedMemory, the metrics registry/exposer, the gRPC server and the
+// housekeeping thread (STM eviction, gauges, periodic LTM maintenance).
+//
+// Lifecycle: Start() -> serving (health SERVING) -> Shutdown(): health
+// NOT_SERVING, stop accepting, let in-flight calls finish (up to
+// shutdown_grace, then cancel), stop housekeeping, close the database.
+#pragma once
+
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "locomem/memory/embedded_memory.h"
+#include "locomem/service/metrics.h"
+#include "memory_config.h"
+#include "memory_service.h"
+
+namespace locomem::memory_service {
+
+class MemoryApp {
+ public:
+  explicit MemoryApp(MemoryServiceConfig config);
+  ~MemoryApp();
+  MemoryApp(const MemoryApp&) = delete;
+  MemoryApp& operator=(const MemoryApp&) = delete;
+
+  /// Opens the store, the metrics endpoint and the gRPC server. Errors name
+  /// what failed (bad database, address in use...).
+  Status Start();
+  /// Graceful stop; idempotent. Returns the database close status.
+  Status Shutdown();
+
+  /// Address actually bound (resolves port 0).
+  const std::string& bound_address() const { return bound_address_; }
+
+ private:
+  void Housekeeping();
+  void RefreshGauges();
+
+  MemoryServiceConfig config_;
+  std::unique_ptr<service::MetricsServer> metrics_server_;
+  std::unique_ptr<service::RpcMetrics> rpc_metrics_;
+  prometheus::Family<prometheus::Gauge>* events_gauge_ = nullptr;
+  prometheus::Gauge* sessions_gauge_ = nullptr;
+  prometheus::Counter* maintenance_runs_ = nullptr;
+  prometheus::Counter* pruned_total_ = nullptr;
+  std::unique_ptr<memory::EmbeddedMemory> memory_;
+  std::unique_ptr<MemoryServiceImpl> service_;
+  std::unique_ptr<grpc::Server> server_;
+  std::string bound_address_;
+
+  std::mutex mu_;
+  std::condition_variable cv_;
+  bool stopping_ = false;
+  bool stopped_ = false;
+  std::thread housekeeping_;
+};
+
+}  // namespace locomem::memory_service

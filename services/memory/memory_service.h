@@ -1,0 +1,72 @@
+// The gRPC MemoryService: thin handlers over EmbeddedMemory. Each handler
+// converts the request (rejecting malformed input with INVALID_ARGUMENT and
+// changing nothing), passes the call's deadline on, maps the Status back and
+// records request count + latency.
+//
+// Thread safety: gRPC calls handlers concurrently; EmbeddedMemory is thread-safe.
+#pragma once
+
+#include <grpcpp/grpcpp.h>
+
+#include <memory>
+
+#include "locomem/memory/embedded_memory.h"
+#include "locomem/service/metrics.h"
+#include "locomem/v1/memory.grpc.pb.h"
+
+namespace locomem::memory_service {
+
+class MemoryServiceImpl final : public v1::MemoryService::Service {
+ public:
+  /// `memory` and `metrics` must outlive the service.
+  MemoryServiceImpl(memory::EmbeddedMemory& memory, service::RpcMetrics& metrics)
+      : memory_(memory), metrics_(metrics) {}
+
+  grpc::Status AppendStm(grpc::ServerContext* ctx, const v1::AppendStmRequest* req,
+                         v1::AppendStmResponse* resp) override;
+  grpc::Status GetStmContext(grpc::ServerContext* ctx, const v1::GetStmContextRequest* req,
+                             v1::GetStmContextResponse* resp) override;
+  grpc::Status ClearSession(grpc::ServerContext* ctx, const v1::ClearSessionRequest* req,
+                            v1::ClearSessionResponse* resp) override;
+  grpc::Status ListSessions(grpc::ServerContext* ctx, const v1::ListSessionsRequest* req,
+                            v1::ListSessionsResponse* resp) override;
+
+  grpc::Status AddLtmEvent(grpc::ServerContext* ctx, const v1::AddLtmEventRequest* req,
+                           v1::AddLtmEventResponse* resp) override;
+  grpc::Status AddLtmEvents(grpc::ServerContext* ctx, const v1::AddLtmEventsRequest* req,
+                            v1::AddLtmEventsResponse* resp) override;
+  grpc::Status QueryLtm(grpc::ServerContext* ctx, const v1::QueryLtmRequest* req,
+                        v1::QueryLtmResponse* resp) override;
+  grpc::Status RunMaintenance(grpc::ServerContext* ctx, const v1::RunMaintenanceRequest* req,
+                              v1::RunMaintenanceResponse* resp) override;
+  grpc::Status GetLtmStats(grpc::ServerContext* ctx, const v1::GetLtmStatsRequest* req,
+                           v1::GetLtmStatsResponse* resp) override;
+  grpc::Status DeleteLtmEvent(grpc::ServerContext* ctx, const v1::DeleteLtmEventRequest* req,
+                              v1::DeleteLtmEventResponse* resp) override;
+  grpc::Status LabelLtmEvent(grpc::ServerContext* ctx, const v1::LabelLtmEventRequest* req,
+                             v1::LabelLtmEventResponse* resp) override;
+  grpc::Status GetLtmEvent(grpc::ServerContext* ctx, const v1::GetLtmEventRequest* req,
+                           v1::GetLtmEventResponse* resp) override;
+
+ private:
+  memory::EmbeddedMemory& memory_;
+  service::RpcMetrics& metrics_;
+};
+
+/// Call options carrying the client's deadline (none when the client set none).
+memory::CallOptions OptionsFrom(const grpc::ServerContext& ctx);
+/// CANCELLED / DEADLINE_EXCEEDED when the call is already over; OK otherwise.
+Status CheckCall(grpc::ServerContext& ctx);
+/// Maps `status` to gRPC and records it on `timer`.
+grpc::Status Finish(service::RpcTimer& timer, const Status& status);
+
+}  // namespace locomem::memory_service
+
+/// Returns the mapped gRPC status from a handler when `expr` is not OK.
+#define LOCOMEM_RETURN_IF_ERROR_GRPC(timer, expr)                                                          \
+  do {                                                                                                     \
+    ::locomem::Status locomem_grpc_status_ = (expr);                                                       \
+    if (!locomem_grpc_status_.ok()) return ::locomem::memory_service::Finish(timer, locomem_grpc_status_); \
+  } while (false)
+
+namespace locomem::memory_service {}  // namespace locomem::memory_service

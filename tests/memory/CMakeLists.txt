@@ -1,0 +1,23 @@
+# memory_store unit tests and locomem-memory integration tests.
+add_executable(memory_unit_tests
+  stm_test.cc
+  ltm_scoring_test.cc
+  ltm_store_test.cc
+  ltm_lifecycle_test.cc
+  vector_index_test.cc
+  service_common_test.cc)
+target_link_libraries(memory_unit_tests PRIVATE locomem_memory_store locomem_service_common locomem_test_support
+                                                SQLite::SQLite3 GTest::gtest_main)
+locomem_target_defaults(memory_unit_tests)
+gtest_discover_tests(memory_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit;memory")
+
+add_executable(memory_service_tests
+  memory_server.cc
+  memory_service_test.cc
+  memory_durability_test.cc
+  remote_memory_test.cc)
+target_link_libraries(memory_service_tests PRIVATE locomem_service_common locomem_test_support SQLite::SQLite3
+                                                   GTest::gtest_main)
+locomem_target_defaults(memory_service_tests)
+add_dependencies(memory_service_tests locomem-memory)
+gtest_discover_tests(memory_service_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "integration;memory" TIMEOUT 300)

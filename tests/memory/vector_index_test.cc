@@ -1,0 +1,100 @@
+// Exact index as the oracle for HNSW: recall@15 on 10k random 768-d vectors.
+#include "locomem/memory/vector_index.h"
+
+#include <gtest/gtest.h>
+
+#include <unordered_set>
+
+#include "test_util.h"
+
+namespace locomem::memory {
+namespace {
+
+using testing::Axis;
+using testing::RandomVector;
+
+TEST(VectorIndexTest, ExactIndexAddRemoveSearch) {
+  auto index = MakeVectorIndex(IndexKind::kExact, 4);
+  ASSERT_TRUE(index->Add(1, Axis(4, 0)).ok());
+  ASSERT_TRUE(index->Add(2, std::vector<float>{3.0F, 4.0F, 0.0F, 0.0F}).ok());  // normalised by the index
+  ASSERT_TRUE(index->Add(3, Axis(4, 1)).ok());
+  EXPECT_EQ(index->Add(3, Axis(4, 2)).code(), StatusCode::kAlreadyExists);
+  EXPECT_EQ(index->Add(4, Axis(5, 0)).code(), StatusCode::kInvalidArgument);
+  auto hits = index->Search(Axis(4, 0), 2);
+  ASSERT_TRUE(hits.ok());
+  ASSERT_EQ(hits->size(), 2U);
+  EXPECT_EQ((*hits)[0].label, 1);
+  EXPECT_NEAR((*hits)[0].similarity, 1.0, 1e-6);
+  EXPECT_EQ((*hits)[1].label, 2);
+  EXPECT_NEAR((*hits)[1].similarity, 0.6, 1e-6);
+  ASSERT_TRUE(index->Remove(1).ok());
+  EXPECT_EQ(index->Remove(1).code(), StatusCode::kNotFound);
+  hits = index->Search(Axis(4, 0), 5);
+  ASSERT_TRUE(hits.ok());
+  ASSERT_EQ(hits->size(), 2U);
+  EXPECT_EQ((*hits)[0].label, 2);
+  EXPECT_EQ(index->Search(std::vector<float>(4, 0.0F), 1).status().code(), StatusCode::kInvalidArgument);
+}
+
+TEST(VectorIndexTest, HnswIndexRemoveAndReadd) {
+  auto index = MakeVectorIndex(IndexKind::kHnsw, 4);
+  for (int i = 0; i < 4; ++i) ASSERT_TRUE(index->Add(i, Axis(4, i)).ok());
+  ASSERT_TRUE(index->Remove(0).ok());
+  auto hits = index->Search(Axis(4, 0), 4);
+  ASSERT_TRUE(hits.ok());
+  EXPECT_EQ(hits->size(), 3U);
+  for (const auto& h : *hits) EXPECT_NE(h.label, 0);
+  ASSERT_TRUE(index->Add(0, Axis(4, 0)).ok());
+  hits = index->Search(Axis(4, 0), 1);
+  ASSERT_TRUE(hits.ok());
+  EXPECT_EQ((*hits)[0].label, 0);
+  EXPECT_EQ(index->size(), 4U);
+}
+
+// Embeddings are not isotropic noise: events of one kind cluster. The
+// vectors here are random draws around 100 random centres with noise larger
+// than the centre (same-cluster cosine ~0.3). On i.i.d. isotropic Gaussian
+// vectors every point is nearly equidistant from every query and HNSW needs
+// ef_search ~800 for this recall (docs/MEMORY.md), slower than exact search.
+std::vector<float> ClusteredVector(std::mt19937& rng, const std::vector<std::vector<float>>& centres) {
+  std::normal_distribution<float> noise(0.0F, 1.5F);
+  std::vector<float> v = centres[rng() % centres.size()];
+  for (auto& x : v) x += noise(rng);
+  return v;
+}
+
+TEST(VectorIndexTest, HnswRecallAt15AgainstExactOracle) {
+  constexpr int kDim = 768;
+  constexpr int kCount = 10000;
+  constexpr int kQueries = 100;
+  constexpr std::size_t kK = 15;
+  std::mt19937 rng(7);
+  std::vector<std::vector<float>> centres;
+  for (int c = 0; c < 100; ++c) centres.push_back(RandomVector(rng, kDim));
+  auto exact = MakeVectorIndex(IndexKind::kExact, kDim);
+  auto hnsw = MakeVectorIndex(IndexKind::kHnsw, kDim, HnswParams{});
+  for (int i = 0; i < kCount; ++i) {
+    auto v = ClusteredVector(rng, centres);
+    ASSERT_TRUE(exact->Add(i, v).ok());
+    ASSERT_TRUE(hnsw->Add(i, v).ok());
+  }
+  std::size_t found = 0;
+  for (int q = 0; q < kQueries; ++q) {
+    auto v = ClusteredVector(rng, centres);
+    auto truth = exact->Search(v, kK);
+    auto approx = hnsw->Search(v, kK);
+    ASSERT_TRUE(truth.ok());
+    ASSERT_TRUE(approx.ok());
+    std::unordered_set<std::int64_t> want;
+    for (const auto& h : *truth) want.insert(h.label);
+    for (const auto& h : *approx) found += want.count(h.label);
+  }
+  const double recall = static_cast<double>(found) / (kQueries * kK);
+  RecordProperty("recall_at_15", std::to_string(recall));
+  std::printf("HNSW recall@15 = %.4f (M=%zu, ef_construction=%zu, ef_search=%zu)\n", recall, HnswParams{}.m,
+              HnswParams{}.ef_construction, HnswParams{}.ef_search);
+  EXPECT_GE(recall, 0.95);
+}
+
+}  // namespace
+}  // namespace locomem::memory
