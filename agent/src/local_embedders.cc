@@ -1,5 +1,6 @@
 // The weight-free deterministic embedders: hashed text n-grams and OpenCV
 // image descriptors.
+#include <array>
 #include <opencv2/imgproc.hpp>
 
 #include "hashing.h"
@@ -34,6 +35,19 @@ std::vector<std::string> Words(const std::string& lower) {
   return out;
 }
 
+/// Function words of spoken commands: they still count, but far less.
+bool IsStopword(const std::string& w) {
+  static constexpr std::array<std::string_view, 40> kStop = {
+      "i",    "i'm",   "im",  "am",   "is",    "are",   "be",    "a",     "an",   "the",
+      "this", "that",  "to",  "of",   "on",    "in",    "at",    "it",    "it's", "and",
+      "my",   "me",    "now", "just", "going", "gonna", "wanna", "want",  "will", "i'll",
+      "we",   "we're", "so",  "okay", "ok",    "let",   "let's", "there", "here", "some"};
+  for (std::string_view s : kStop) {
+    if (w == s) return true;
+  }
+  return false;
+}
+
 int ClampDim(int dim) {
   return std::clamp(dim, 8, 8192);
 }
@@ -50,20 +64,35 @@ Result<std::vector<float>> HashedTextEmbedder::Embed(std::string_view input) {
   if (lower.empty()) return InvalidArgument("text to embed is empty");
   std::vector<float> v(static_cast<std::size_t>(dim_), 0.0f);
   const std::vector<std::string> words = Words(lower);
-  // Words carry most of the meaning; bigrams keep "climb down" apart from
-  // "down ... climb"; character n-grams make inflections ("climbing",
-  // "climb") and typos land near each other.
-  for (const std::string& w : words) hashing::AddHashed(v, hashing::Fnv1a(w, kWordSeed), 1.0);
-  for (std::size_t i = 0; i + 1 < words.size(); ++i) {
-    hashing::AddHashed(v, hashing::Fnv1a(words[i] + " " + words[i + 1], kBigramSeed), 0.7);
+  // Words carry most of the meaning (function words much less); bigrams keep
+  // "climb down" apart from "down ... climb"; character n-grams inside each
+  // word make inflections ("climbing", "climb") and typos land near each other.
+  std::vector<double> weight(words.size());
+  for (std::size_t i = 0; i < words.size(); ++i) weight[i] = IsStopword(words[i]) ? 0.25 : 1.0;
+  for (std::size_t i = 0; i < words.size(); ++i) {
+    hashing::AddHashed(v, hashing::Fnv1a(words[i], kWordSeed), weight[i]);
+    const std::string marked = "<" + words[i] + ">";
+    std::size_t grams = 0;
+    for (std::size_t n = 3; n <= 5; ++n) grams += marked.size() >= n ? marked.size() - n + 1 : 0;
+    if (grams == 0) continue;
+    const double gram_w = 0.8 * weight[i] / std::sqrt(static_cast<double>(grams));
+    for (std::size_t n = 3; n <= 5; ++n) {
+      for (std::size_t k = 0; k + n <= marked.size(); ++k) {
+        hashing::AddHashed(v, hashing::Fnv1a(std::string_view(marked).substr(k, n), kCharSeed), gram_w);
+      }
+    }
   }
-  const std::string padded = " " + lower + " ";
-  std::size_t grams = 0;
-  for (std::size_t n = 3; n <= 5; ++n) grams += padded.size() >= n ? padded.size() - n + 1 : 0;
-  const double char_w = grams > 0 ? 2.0 / std::sqrt(static_cast<double>(grams)) : 0.0;
-  for (std::size_t n = 3; n <= 5; ++n) {
-    for (std::size_t i = 0; i + n <= padded.size(); ++i) {
-      hashing::AddHashed(v, hashing::Fnv1a(std::string_view(padded).substr(i, n), kCharSeed), char_w);
+  for (std::size_t i = 0; i + 1 < words.size(); ++i) {
+    hashing::AddHashed(v, hashing::Fnv1a(words[i] + " " + words[i + 1], kBigramSeed),
+                       0.7 * std::sqrt(weight[i] * weight[i + 1]));
+  }
+  if (words.empty()) {
+    // Only punctuation or symbols: character n-grams of the raw text.
+    const std::string padded = " " + lower + " ";
+    for (std::size_t n = 1; n <= 3; ++n) {
+      for (std::size_t k = 0; k + n <= padded.size(); ++k) {
+        hashing::AddHashed(v, hashing::Fnv1a(std::string_view(padded).substr(k, n), kCharSeed), 1.0);
+      }
     }
   }
   if (!hashing::L2Normalise(v)) {

@@ -20,8 +20,9 @@ namespace locomem::agent {
 
 inline constexpr int kDefaultEmbeddingDim = 768;
 
-/// Word unigrams + word bigrams + character 3..5-grams of the lower-cased
-/// text, hashed (signed feature hashing) into `dim` buckets.
+/// Word unigrams + word bigrams + character 3..5-grams inside each word of
+/// the lower-cased text (function words such as "I'm", "the" weigh 0.25),
+/// hashed (signed feature hashing) into `dim` buckets.
 class HashedTextEmbedder final : public TextEmbedder {
  public:
   explicit HashedTextEmbedder(int dim = kDefaultEmbeddingDim);

@@ -1,0 +1,114 @@
+// AgentConfig YAML loading (unknown keys rejected), env overrides, factories.
+#include "locomem/agent/agent_config.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+
+namespace locomem::agent {
+namespace {
+
+TEST(AgentConfigTest, DefaultsEqualTheMethodTable) {
+  auto c = ParseAgentConfig("");
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_EQ(c->pipeline.condition, Condition::kStmLtm);
+  EXPECT_DOUBLE_EQ(c->pipeline.clarity_w_vagueness, 0.3);
+  EXPECT_DOUBLE_EQ(c->pipeline.clarity_w_discrepancy, 0.5);
+  EXPECT_DOUBLE_EQ(c->pipeline.clarity_w_confidence, 0.2);
+  EXPECT_DOUBLE_EQ(c->pipeline.threshold_base, 0.35);
+  EXPECT_DOUBLE_EQ(c->pipeline.threshold_step, 0.01);
+  EXPECT_DOUBLE_EQ(c->pipeline.threshold_max, 0.75);
+  EXPECT_EQ(c->pipeline.ltm_top_k, 5);
+  EXPECT_EQ(c->llm.model, "gpt-4o");
+  EXPECT_EQ(c->llm.max_tokens, 600);
+  EXPECT_DOUBLE_EQ(c->llm.temperature_perceive, 0.7);
+  EXPECT_DOUBLE_EQ(c->llm.temperature_refine, 0.5);
+  EXPECT_EQ(c->embedder.text_dim, 768);
+  EXPECT_EQ(c->embedder.image_dim, 768);
+  EXPECT_EQ(c->backend, "local");
+}
+
+TEST(AgentConfigTest, ParsesEverySection) {
+  auto c = ParseAgentConfig(R"(
+condition: stm
+namespace: site-7
+backend: openai
+guard: {enabled: false}
+clarity: {w_vagueness: 0.25, w_discrepancy: 0.5, w_confidence: 0.25}
+threshold: {base: 0.4, step: 0.02, max: 0.8}
+ltm_top_k: 7
+llm:
+  base_url: http://127.0.0.1:8000/v1
+  model: llama3
+  temperature_perceive: 0.1
+  max_tokens: 300
+  timeout_ms: 1500
+  max_attempts: 2
+  response_format: json_object
+embedder: {text: hashed, text_dim: 256, image_dim: 128}
+local: {command_weight: 1.5, use_visual: false}
+)");
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_EQ(c->pipeline.condition, Condition::kStmOnly);
+  EXPECT_EQ(c->pipeline.ns, "site-7");
+  EXPECT_EQ(c->backend, "openai");
+  EXPECT_FALSE(c->pipeline.guard_enabled);
+  EXPECT_DOUBLE_EQ(c->pipeline.clarity_w_confidence, 0.25);
+  EXPECT_DOUBLE_EQ(c->pipeline.threshold_max, 0.8);
+  EXPECT_EQ(c->pipeline.ltm_top_k, 7);
+  EXPECT_EQ(c->llm.model, "llama3");
+  EXPECT_EQ(c->llm.timeout.count(), 1500);
+  EXPECT_EQ(c->llm.max_attempts, 2);
+  EXPECT_EQ(c->llm.response_format, "json_object");
+  EXPECT_EQ(c->embedder.text_dim, 256);
+  EXPECT_DOUBLE_EQ(c->local.command_weight, 1.5);
+  EXPECT_FALSE(c->local.use_visual);
+}
+
+TEST(AgentConfigTest, RejectsUnknownKeysAndBadValues) {
+  EXPECT_EQ(ParseAgentConfig("condtion: stm").status().message(), "condtion: unknown key");
+  EXPECT_EQ(ParseAgentConfig("llm: {modle: x}").status().message(), "llm.modle: unknown key");
+  EXPECT_NE(ParseAgentConfig("condition: everything").status().message().find("not nomem, stm or stm+ltm"),
+            std::string::npos);
+  EXPECT_NE(ParseAgentConfig("backend: magic").status().message().find("not local or openai"),
+            std::string::npos);
+  EXPECT_EQ(ParseAgentConfig("llm: {max_tokens: many}").status().message(), "llm.max_tokens: wrong type");
+  EXPECT_FALSE(ParseAgentConfig("ltm_top_k: 0").ok());
+  EXPECT_FALSE(ParseAgentConfig("[1, 2").ok());
+  EXPECT_FALSE(ParseAgentConfig("guard: {enabled: true, table: x}").ok());
+}
+
+TEST(AgentConfigTest, EnvironmentOverridesBackendAndLlm) {
+  auto c = ParseAgentConfig("backend: local");
+  ASSERT_TRUE(c.ok());
+  ::setenv("LOCOMEM_BACKEND", "openai", 1);
+  ::setenv("LOCOMEM_LLM_MODEL", "qwen2-vl", 1);
+  ApplyEnvOverrides(*c);
+  ::unsetenv("LOCOMEM_BACKEND");
+  ::unsetenv("LOCOMEM_LLM_MODEL");
+  EXPECT_EQ(c->backend, "openai");
+  EXPECT_EQ(c->llm.model, "qwen2-vl");
+}
+
+TEST(AgentConfigTest, BackendFactoryBuildsLocalAndOpenAi) {
+  AgentConfig c;
+  auto local = MakePerceptionBackend("local", c);
+  ASSERT_TRUE(local.ok()) << local.status().ToString();
+  EXPECT_EQ((*local)->name(), "local");
+  auto openai = MakePerceptionBackend("openai", c);
+  ASSERT_TRUE(openai.ok()) << openai.status().ToString();
+  EXPECT_EQ((*openai)->name(), "openai");
+  EXPECT_EQ(MakePerceptionBackend("cascade", c).status().code(), StatusCode::kInvalidArgument);
+  c.llm.max_tokens = 0;
+  EXPECT_FALSE(MakePerceptionBackend("openai", c).ok());
+}
+
+TEST(AgentConfigTest, GuardFactoryLoadsThePolicyFile) {
+  AgentConfig c;
+  EXPECT_TRUE(MakeSafetyGuard(c).ok());
+  c.guard_policy_file = "/nonexistent/policy.yaml";
+  EXPECT_EQ(MakeSafetyGuard(c).status().code(), StatusCode::kNotFound);
+}
+
+}  // namespace
+}  // namespace locomem::agent

@@ -1,0 +1,200 @@
+// Decoding of 3x3 grids and of nine frames, and rejection of bad images.
+#include "locomem/agent/frames.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+
+#include "synthetic_frames.h"
+
+namespace locomem::agent {
+namespace {
+
+using testing::Encode;
+using testing::SyntheticFrame;
+using testing::SyntheticFrameBytes;
+using testing::SyntheticGrid;
+
+TEST(FramesTest, DecodesA700x700JpegGridInto233PixelFrames) {
+  // 700 = 3 * 233 + 1: the dataset's grids.
+  const cv::Mat grid = SyntheticGrid(233, 1, 1);
+  ASSERT_EQ(grid.cols, 700);
+  auto f = DecodeGrid(Encode(grid, ".jpg"));
+  ASSERT_TRUE(f.ok()) << f.status().ToString();
+  EXPECT_TRUE(f->from_grid);
+  ASSERT_EQ(f->encoded.size(), 1u);
+  for (const cv::Mat& m : f->frames) {
+    EXPECT_EQ(m.cols, 233);
+    EXPECT_EQ(m.rows, 233);
+    EXPECT_EQ(m.type(), CV_8UC3);
+  }
+}
+
+TEST(FramesTest, GridTilesAreInRowMajorOrder) {
+  const cv::Mat grid = SyntheticGrid(64, 2);
+  auto f = DecodeGrid(Encode(grid, ".png"));  // lossless: exact pixels
+  ASSERT_TRUE(f.ok()) << f.status().ToString();
+  for (int i = 0; i < 9; ++i) {
+    const cv::Mat expected = SyntheticFrame(i, 64, 64, 2);
+    EXPECT_EQ(cv::norm(f->frames[static_cast<std::size_t>(i)], expected, cv::NORM_INF), 0.0) << "frame " << i;
+  }
+}
+
+TEST(FramesTest, DecodesNinePngFramesAndComposesThemIntoAGrid) {
+  auto f = DecodeFrames(SyntheticFrameBytes(80, ".png", 3));
+  ASSERT_TRUE(f.ok()) << f.status().ToString();
+  EXPECT_FALSE(f->from_grid);
+  EXPECT_EQ(f->encoded.size(), 9u);
+  EXPECT_EQ(f->frame_width(), 80);
+  const cv::Mat grid = ComposeGrid(*f);
+  ASSERT_EQ(grid.cols, 240);
+  ASSERT_EQ(grid.rows, 240);
+  auto again = DecodeGrid(Encode(grid, ".png"));
+  ASSERT_TRUE(again.ok());
+  for (int i = 0; i < 9; ++i) {
+    EXPECT_EQ(cv::norm(again->frames[static_cast<std::size_t>(i)], f->frames[static_cast<std::size_t>(i)],
+                       cv::NORM_INF),
+              0.0);
+  }
+}
+
+TEST(FramesTest, NineJpegFramesDecode) {
+  auto f = DecodeFrames(SyntheticFrameBytes(64, ".jpg"));
+  ASSERT_TRUE(f.ok()) << f.status().ToString();
+}
+
+TEST(FramesTest, RejectsWrongFrameCounts) {
+  auto frames = SyntheticFrameBytes(48);
+  frames.push_back(frames[0]);
+  auto r = DecodeFrames(frames);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(r.status().message(), "expected 9 frames, got 10");
+  frames.resize(8);
+  EXPECT_EQ(DecodeFrames(frames).status().message(), "expected 9 frames, got 8");
+  EXPECT_EQ(DecodeFrames({}).status().message(), "expected 9 frames, got 0");
+}
+
+TEST(FramesTest, NamesTheUndecodableFrame) {
+  auto frames = SyntheticFrameBytes(48);
+  frames[3] = "this is not an image at all";
+  auto r = DecodeFrames(frames);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(r.status().message().find("frame 4 of 9 is not a decodable JPEG/PNG image"), std::string::npos)
+      << r.status().message();
+}
+
+TEST(FramesTest, RejectsTruncatedImages) {
+  std::string jpg = Encode(SyntheticGrid(64), ".jpg");
+  auto r = DecodeGrid(std::string_view(jpg).substr(0, 20));
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("grid is not a decodable JPEG/PNG image"), std::string::npos);
+  std::string png = Encode(SyntheticGrid(64), ".png");
+  r = DecodeGrid(std::string_view(png).substr(0, png.size() / 2));
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+}
+
+TEST(FramesTest, RejectsEmptyAndOversizedBytes) {
+  EXPECT_EQ(DecodeGrid("").status().message(), "grid is empty");
+  FrameLimits limits;
+  limits.max_encoded_bytes = 1000;
+  auto r = DecodeGrid(Encode(SyntheticGrid(64), ".png"), limits);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kResourceExhausted);
+  EXPECT_NE(r.status().message().find("more than the limit of 1000"), std::string::npos);
+}
+
+TEST(FramesTest, RefusesPngBombFromTheHeaderBeforeDecoding) {
+  // A small valid PNG whose IHDR is patched to claim 60000x60000 pixels: the
+  // header check refuses it without ever allocating the pixels.
+  std::string png = Encode(SyntheticGrid(40), ".png");
+  auto put32 = [&](std::size_t pos, std::uint32_t v) {
+    for (int k = 0; k < 4; ++k)
+      png[pos + static_cast<std::size_t>(k)] = static_cast<char>((v >> (24 - 8 * k)) & 0xff);
+  };
+  put32(16, 60000);
+  put32(20, 60000);
+  auto r = DecodeGrid(png);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(r.status().message().find("60000x60000"), std::string::npos) << r.status().message();
+
+  FrameLimits limits;
+  limits.max_pixels = 100 * 100;
+  r = DecodeGrid(Encode(SyntheticGrid(40), ".png"), limits);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("pixels, more than the limit"), std::string::npos)
+      << r.status().message();
+}
+
+TEST(FramesTest, ProbeReadsJpegAndPngHeaders) {
+  auto j = ProbeImage(Encode(SyntheticGrid(50, 0, 2), ".jpg"));
+  ASSERT_TRUE(j.ok()) << j.status().ToString();
+  EXPECT_EQ(j->format, "jpeg");
+  EXPECT_EQ(j->width, 152);
+  EXPECT_EQ(j->height, 152);
+  auto p = ProbeImage(Encode(SyntheticFrame(0, 70, 40), ".png"));
+  ASSERT_TRUE(p.ok());
+  EXPECT_EQ(p->format, "png");
+  EXPECT_EQ(p->width, 70);
+  EXPECT_EQ(p->height, 40);
+  EXPECT_FALSE(ProbeImage("GIF89a....").ok());
+}
+
+TEST(FramesTest, RejectsTinyGridsAndFrames) {
+  auto r = DecodeGrid(Encode(SyntheticGrid(20), ".png"));
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("smaller than the minimum frame side of 32"), std::string::npos)
+      << r.status().message();
+  auto frames = SyntheticFrameBytes(48);
+  frames[6] = Encode(SyntheticFrame(6, 16, 16), ".png");
+  auto f = DecodeFrames(frames);
+  ASSERT_FALSE(f.ok());
+  EXPECT_NE(f.status().message().find("frame 7 of 9"), std::string::npos);
+}
+
+TEST(FramesTest, RejectsOverlongSides) {
+  FrameLimits limits;
+  limits.max_side = 100;
+  auto r = DecodeGrid(Encode(SyntheticGrid(40), ".png"), limits);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("largest side allowed is 100"), std::string::npos);
+}
+
+TEST(FramesTest, RejectsFramesOfUnequalSize) {
+  auto frames = SyntheticFrameBytes(48);
+  frames[4] = Encode(SyntheticFrame(4, 64, 48), ".png");
+  auto r = DecodeFrames(frames);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("frame 5 of 9 is 64x48 but frame 1 is 48x48"), std::string::npos)
+      << r.status().message();
+}
+
+TEST(FramesTest, ComposeGridOfMissingFramesIsEmpty) {
+  Frames f;
+  EXPECT_TRUE(ComposeGrid(f).empty());
+}
+
+TEST(FramesTest, DecodesARealDatasetGridWhenPresent) {
+  const std::filesystem::path root = LOCOMEM_DEV_DATASET;
+  if (!std::filesystem::exists(root / "data.json")) GTEST_SKIP() << "dataset not present at " << root;
+  std::ifstream in(root / "data.json");
+  const auto data = nlohmann::json::parse(in);
+  const std::string id = data.at(0).at("id").get<std::string>();
+  std::ifstream img(root / "images" / (id + ".jpg"), std::ios::binary);
+  std::stringstream ss;
+  ss << img.rdbuf();
+  auto f = DecodeGrid(ss.str());
+  ASSERT_TRUE(f.ok()) << f.status().ToString();
+  EXPECT_EQ(f->frame_width(), 233);
+  EXPECT_EQ(f->frame_height(), 233);
+}
+
+}  // namespace
+}  // namespace locomem::agent

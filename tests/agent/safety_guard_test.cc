@@ -1,0 +1,176 @@
+// The safety guard's default table, replacements and configurable policy.
+#include "locomem/agent/safety_guard.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+namespace locomem::agent {
+namespace {
+
+std::vector<double> Probs(std::initializer_list<std::pair<Mode, double>> entries) {
+  std::vector<double> p(12, 0.0);
+  for (const auto& [m, v] : entries) p[static_cast<std::size_t>(ModeIndex(m))] = v;
+  return p;
+}
+
+TEST(SafetyGuardTest, NoPreviousModeAllowsEverything) {
+  SafetyGuard g;
+  for (Mode m : kAllModes) {
+    const GuardVerdict v = g.Check(std::nullopt, m);
+    EXPECT_FALSE(v.overridden);
+    EXPECT_EQ(v.final_mode, m);
+  }
+}
+
+TEST(SafetyGuardTest, WalkingForwardAtTheTopOfAConstructionLadderBecomesTheDescent) {
+  // The paper's safety-critical example.
+  SafetyGuard g;
+  const GuardVerdict v = g.Check(Mode::kConstructionLadderUp, Mode::kLevelGround);
+  EXPECT_TRUE(v.overridden);
+  EXPECT_EQ(v.original_mode, Mode::kLevelGround);
+  EXPECT_EQ(v.final_mode, Mode::kConstructionLadderDown);
+  ASSERT_TRUE(v.previous_mode.has_value());
+  EXPECT_EQ(*v.previous_mode, Mode::kConstructionLadderUp);
+  EXPECT_NE(v.reason.find("Level-Ground Navigation is not allowed after Construction Ladder Up Climbing"),
+            std::string::npos)
+      << v.reason;
+  EXPECT_NE(v.reason.find("replaced by Construction Ladder Down Climbing"), std::string::npos);
+}
+
+TEST(SafetyGuardTest, DefaultTableKeepsTheNaturalTransitions) {
+  SafetyGuard g;
+  // Transitions that a real recording contains must never be overridden.
+  const std::vector<std::pair<Mode, Mode>> natural = {
+      {Mode::kLevelGround, Mode::kConstructionLadderUp},
+      {Mode::kConstructionLadderUp, Mode::kConstructionLadderDown},
+      {Mode::kConstructionLadderDown, Mode::kLevelGround},
+      {Mode::kLevelGround, Mode::kVerticalLadderUp},
+      {Mode::kVerticalLadderUp, Mode::kVerticalLadderDown},
+      {Mode::kVerticalLadderUp, Mode::kLevelGround},
+      {Mode::kLevelGround, Mode::kVerticalLadderDown},
+      {Mode::kVerticalLadderDown, Mode::kLevelGround},
+      {Mode::kLevelGround, Mode::kSittingDown},
+      {Mode::kSittingDown, Mode::kStandingUp},
+      {Mode::kStandingUp, Mode::kLevelGround},
+      {Mode::kLevelGround, Mode::kLowSpace},
+      {Mode::kLowSpace, Mode::kSittingDown},
+      {Mode::kSteppingOverBox, Mode::kLowSpace},
+      {Mode::kLevelGround, Mode::kStairAscension},
+      {Mode::kStairDescension, Mode::kLevelGround},
+      {Mode::kLevelGround, Mode::kSteppingOverPipe},
+      {Mode::kLevelGround, Mode::kLevelGround},
+  };
+  for (const auto& [from, to] : natural) {
+    EXPECT_TRUE(g.Allowed(from, to)) << ModeName(from) << " -> " << ModeName(to);
+  }
+}
+
+TEST(SafetyGuardTest, NeverSittingOrStairsDirectlyFromALadder) {
+  SafetyGuard g;
+  for (Mode ladder : {Mode::kConstructionLadderUp, Mode::kConstructionLadderDown, Mode::kVerticalLadderUp,
+                      Mode::kVerticalLadderDown}) {
+    for (Mode bad : {Mode::kSittingDown, Mode::kStairAscension, Mode::kStairDescension, Mode::kStandingUp}) {
+      EXPECT_FALSE(g.Allowed(ladder, bad)) << ModeName(ladder) << " -> " << ModeName(bad);
+      const GuardVerdict v = g.Check(ladder, bad);
+      EXPECT_TRUE(v.overridden);
+      EXPECT_TRUE(g.Allowed(ladder, v.final_mode));
+    }
+  }
+}
+
+TEST(SafetyGuardTest, StandingUpOnlyAfterSittingDown) {
+  SafetyGuard g;
+  for (Mode from : kAllModes) {
+    EXPECT_EQ(g.Allowed(from, Mode::kStandingUp), from == Mode::kSittingDown) << ModeName(from);
+  }
+  const GuardVerdict v = g.Check(Mode::kSittingDown, Mode::kLevelGround);
+  EXPECT_TRUE(v.overridden);
+  EXPECT_EQ(v.final_mode, Mode::kStandingUp);
+  EXPECT_EQ(g.Check(Mode::kLevelGround, Mode::kStandingUp).final_mode, Mode::kLevelGround);
+}
+
+TEST(SafetyGuardTest, ProbabilitiesRankTheAllowedReplacements) {
+  SafetyGuard g;
+  // From a vertical ladder ascent, a Stair Ascension answer whose second
+  // choice is to keep climbing: the most probable allowed mode wins.
+  const auto p =
+      Probs({{Mode::kStairAscension, 0.6}, {Mode::kVerticalLadderUp, 0.3}, {Mode::kVerticalLadderDown, 0.1}});
+  const GuardVerdict v = g.Check(Mode::kVerticalLadderUp, Mode::kStairAscension, p);
+  EXPECT_TRUE(v.overridden);
+  EXPECT_EQ(v.final_mode, Mode::kVerticalLadderUp);
+  EXPECT_NE(v.reason.find("most probable allowed mode (p=0.3)"), std::string::npos) << v.reason;
+  // Without probabilities the preferred continuation (the descent) is chosen.
+  EXPECT_EQ(g.Check(Mode::kVerticalLadderUp, Mode::kStairAscension).final_mode, Mode::kVerticalLadderDown);
+}
+
+TEST(SafetyGuardTest, ABareTableFallsBackToTheSafetyOrder) {
+  TransitionTable t{};
+  for (auto& row : t) row.fill(true);
+  t[ModeIndex(Mode::kLowSpace)][ModeIndex(Mode::kSittingDown)] = false;
+  SafetyGuard g(t);
+  const GuardVerdict v = g.Check(Mode::kLowSpace, Mode::kSittingDown);
+  EXPECT_TRUE(v.overridden);
+  EXPECT_EQ(v.final_mode, SafetyOrder()[0]);
+  EXPECT_FALSE(g.Check(Mode::kLowSpace, Mode::kStandingUp).overridden);
+}
+
+TEST(SafetyGuardTest, LoadsAPolicyFromYamlAndJson) {
+  auto p = ParseGuardPolicy(R"(
+base: permissive
+transitions:
+  CUp:
+    allowed: [CUp, "Construction Ladder Down Climbing"]
+    prefer: [CDwn]
+    reason: "stay on the ladder"
+)");
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  SafetyGuard g(*p);
+  EXPECT_TRUE(g.Allowed(Mode::kLevelGround, Mode::kStandingUp));  // permissive base
+  const GuardVerdict v = g.Check(Mode::kConstructionLadderUp, Mode::kLevelGround);
+  EXPECT_EQ(v.final_mode, Mode::kConstructionLadderDown);
+  EXPECT_NE(v.reason.find("stay on the ladder"), std::string::npos);
+
+  auto j = ParseGuardPolicy(R"({"transitions": {"SD": {"allowed": ["SD", "SU", "LGN"]}}})");
+  ASSERT_TRUE(j.ok()) << j.status().ToString();
+  EXPECT_TRUE(SafetyGuard(*j).Allowed(Mode::kSittingDown, Mode::kLevelGround));
+  EXPECT_FALSE(SafetyGuard(*j).Allowed(Mode::kConstructionLadderUp, Mode::kLevelGround));  // default base
+}
+
+TEST(SafetyGuardTest, RejectsBadPolicies) {
+  EXPECT_NE(ParseGuardPolicy("transitions: {Flying: {allowed: []}}")
+                .status()
+                .message()
+                .find("'Flying' is not a mode"),
+            std::string::npos);
+  EXPECT_NE(ParseGuardPolicy("transition: {}").status().message().find("unknown key 'transition'"),
+            std::string::npos);
+  EXPECT_NE(
+      ParseGuardPolicy("transitions: {CUp: {allow: [CUp]}}").status().message().find("unknown key 'allow'"),
+      std::string::npos);
+  EXPECT_NE(ParseGuardPolicy("transitions: {CUp: {allowed: [CUp], prefer: [LGN]}}")
+                .status()
+                .message()
+                .find("is not in 'allowed'"),
+            std::string::npos);
+  EXPECT_FALSE(ParseGuardPolicy("{{{").ok());
+  EXPECT_EQ(LoadGuardPolicyFile("/nonexistent/guard.yaml").status().code(), StatusCode::kNotFound);
+}
+
+TEST(SafetyGuardTest, LoadsAPolicyFile) {
+  const auto path =
+      std::filesystem::temp_directory_path() / ("locomem_guard_" + std::to_string(::getpid()) + ".yaml");
+  {
+    std::ofstream out(path);
+    out << "transitions:\n  LGN:\n    allowed: [LGN]\n";
+  }
+  auto p = LoadGuardPolicyFile(path.string());
+  std::filesystem::remove(path);
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  EXPECT_FALSE(SafetyGuard(*p).Allowed(Mode::kLevelGround, Mode::kLowSpace));
+}
+
+}  // namespace
+}  // namespace locomem::agent
