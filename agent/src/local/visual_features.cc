@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
@@ -24,6 +23,13 @@ struct PairMotion {
   double dx = 0.0, dy = 0.0, log_scale = 0.0, angle = 0.0;
 };
 
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
 PairMotion EstimateMotion(const cv::Mat& a, const cv::Mat& b) {
   PairMotion m;
   const int side = a.cols;
@@ -43,21 +49,35 @@ PairMotion EstimateMotion(const cv::Mat& a, const cv::Mat& b) {
       }
     }
     if (p0.size() >= 6) {
-      std::vector<unsigned char> inliers;
-      cv::Mat t = cv::estimateAffinePartial2D(p0, p1, inliers, cv::RANSAC, 2.0, 500, 0.99, 10);
-      int n_in = 0;
-      for (unsigned char v : inliers) n_in += v ? 1 : 0;
-      if (!t.empty() && n_in >= 5) {
-        const double ca = t.at<double>(0, 0), sa = t.at<double>(1, 0);
-        const double c = side / 2.0;
-        // Displacement of the image centre under the fitted similarity.
-        m.dx = (ca * c - sa * c + t.at<double>(0, 2)) - c;
-        m.dy = (sa * c + ca * c + t.at<double>(1, 2)) - c;
-        m.log_scale = std::log(std::max(1e-6, std::hypot(ca, sa)));
-        m.angle = std::atan2(sa, ca);
-        m.ok = true;
-        return m;
+      // Robust similarity fit by medians (no RANSAC dependency): translation
+      // of the point cloud, scale and rotation about its centroid.
+      std::vector<double> dxs, dys;
+      cv::Point2d c0(0, 0), c1(0, 0);
+      for (std::size_t i = 0; i < p0.size(); ++i) {
+        dxs.push_back(p1[i].x - p0[i].x);
+        dys.push_back(p1[i].y - p0[i].y);
+        c0 += cv::Point2d(p0[i]);
+        c1 += cv::Point2d(p1[i]);
       }
+      c0 *= 1.0 / p0.size();
+      c1 *= 1.0 / p1.size();
+      std::vector<double> scales, angles;
+      for (std::size_t i = 0; i < p0.size(); ++i) {
+        const cv::Point2d a0 = cv::Point2d(p0[i]) - c0, a1 = cv::Point2d(p1[i]) - c1;
+        const double r0 = std::hypot(a0.x, a0.y), r1 = std::hypot(a1.x, a1.y);
+        if (r0 < side / 10.0) continue;
+        scales.push_back(r1 / r0);
+        double da = std::atan2(a1.y, a1.x) - std::atan2(a0.y, a0.x);
+        while (da > M_PI) da -= 2 * M_PI;
+        while (da < -M_PI) da += 2 * M_PI;
+        angles.push_back(da);
+      }
+      m.dx = Median(dxs);
+      m.dy = Median(dys);
+      m.log_scale = scales.size() >= 4 ? std::log(std::max(1e-3, Median(scales))) : 0.0;
+      m.angle = angles.size() >= 4 ? Median(angles) : 0.0;
+      m.ok = true;
+      return m;
     }
   }
   // Texture-poor frames: global translation by phase correlation.
