@@ -1,0 +1,174 @@
+// `locomem predict`: one event through the agent in-process, with the
+// embedded memory (an in-memory store, or a SQLite file with --db).
+#include <chrono>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "commands.h"
+#include "locomem/agent/agent_config.h"
+#include "locomem/agent/result_json.h"
+#include "locomem/memory/embedded_memory.h"
+
+namespace locomem::cli {
+namespace {
+
+struct PredictArgs {
+  std::string grid;
+  std::vector<std::string> frames;
+  std::string command;
+  std::string session = "cli";
+  double timestamp = -1.0;  // < 0: now (Unix time)
+  std::string backend;
+  std::string condition;
+  std::string config;
+  std::string db = ":memory:";
+  bool json = false;
+  bool no_guard = false;
+};
+
+Result<std::string> ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return NotFound("cannot open '" + path + "'");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+Result<agent::AgentConfig> LoadConfig(const PredictArgs& a) {
+  agent::AgentConfig cfg;
+  if (!a.config.empty()) {
+    LOCOMEM_ASSIGN_OR_RETURN(std::string text, ReadFile(a.config));
+    YAML::Node root;
+    try {
+      root = YAML::Load(text);
+    } catch (const YAML::Exception& e) {
+      return InvalidArgument(a.config + " is not valid YAML: " + e.what());
+    }
+    // Accept a whole service config (agent: ...) or the agent mapping itself.
+    const YAML::Node node = (root.IsMap() && root["agent"]) ? root["agent"] : root;
+    auto parsed = agent::AgentConfigFromYaml(node);
+    if (!parsed.ok()) return parsed.status().WithContext(a.config);
+    cfg = std::move(parsed).value();
+  }
+  agent::ApplyEnvOverrides(cfg);
+  if (!a.backend.empty()) cfg.backend = a.backend;
+  if (!a.condition.empty()) {
+    auto c = agent::ConditionFromName(a.condition);
+    if (!c) return InvalidArgument("--condition must be nomem, stm or stm+ltm");
+    cfg.pipeline.condition = *c;
+  }
+  if (a.no_guard) cfg.pipeline.guard_enabled = false;
+  return cfg;
+}
+
+Result<agent::PredictionResult> Run(const PredictArgs& a) {
+  LOCOMEM_ASSIGN_OR_RETURN(agent::AgentConfig cfg, LoadConfig(a));
+  const auto t0 = std::chrono::steady_clock::now();
+  agent::Event ev;
+  if (!a.grid.empty()) {
+    LOCOMEM_ASSIGN_OR_RETURN(std::string bytes, ReadFile(a.grid));
+    LOCOMEM_ASSIGN_OR_RETURN(ev.frames, agent::DecodeGrid(bytes));
+  } else {
+    std::vector<std::string> frames;
+    for (const std::string& f : a.frames) {
+      LOCOMEM_ASSIGN_OR_RETURN(std::string bytes, ReadFile(f));
+      frames.push_back(std::move(bytes));
+    }
+    LOCOMEM_ASSIGN_OR_RETURN(ev.frames, agent::DecodeFrames(frames));
+  }
+  const double decode_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  ev.session_id = a.session;
+  ev.command = a.command;
+  ev.timestamp =
+      a.timestamp >= 0
+          ? a.timestamp
+          : std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+
+  memory::EmbeddedMemoryConfig mcfg;
+  mcfg.db_path = a.db;
+  auto mem = memory::EmbeddedMemory::Open(mcfg);
+  if (!mem.ok()) return mem.status().WithContext("memory");
+  std::shared_ptr<memory::MemoryBackend> memory(std::move(mem).value());
+  LOCOMEM_ASSIGN_OR_RETURN(auto backend, agent::MakePerceptionBackend(cfg.backend, cfg));
+  LOCOMEM_ASSIGN_OR_RETURN(auto text_embedder, agent::MakeTextEmbedder(cfg.embedder));
+  LOCOMEM_ASSIGN_OR_RETURN(auto image_embedder, agent::MakeImageEmbedder(cfg.embedder));
+  LOCOMEM_ASSIGN_OR_RETURN(agent::SafetyGuard guard, agent::MakeSafetyGuard(cfg));
+  agent::Pipeline pipeline(cfg.pipeline, backend, text_embedder, image_embedder, memory, std::move(guard));
+  LOCOMEM_ASSIGN_OR_RETURN(agent::PredictionResult r, pipeline.Predict(std::move(ev)));
+  r.timings.insert(r.timings.begin(), agent::StageTiming{"decode", decode_ms});
+  return r;
+}
+
+std::string Num(double v) {
+  std::ostringstream os;
+  os.precision(3);
+  os << std::fixed << v;
+  return os.str();
+}
+
+void PrintHuman(const agent::PredictionResult& r) {
+  std::cout << "mode:        " << ModeName(r.final.mode) << "\n"
+            << "confidence:  " << Num(r.final.scores.confidence) << "\n"
+            << "clarity:     " << Num(r.clarity) << " (threshold " << Num(r.threshold)
+            << (r.refined ? ", refined with " + std::to_string(r.retrieved.size()) + " LTM event(s)"
+                          : ", not refined")
+            << ")\n"
+            << "scores:      vagueness " << Num(r.final.scores.vagueness) << ", discrepancy "
+            << Num(r.final.scores.discrepancy) << ", importance " << Num(r.final.scores.importance) << "\n"
+            << "backend:     " << r.backend << " (" << agent::ConditionName(r.condition) << ")"
+            << (r.degraded ? ", degraded" : "") << "\n";
+  if (r.guard.overridden) std::cout << "guard:       " << r.guard.reason << "\n";
+  if (!r.fallback_reason.empty()) std::cout << "note:        " << r.fallback_reason << "\n";
+  std::cout << "summary:     " << r.final.short_summary << "\n"
+            << "reasoning:\n"
+            << r.final.chain_of_thought << "\n";
+}
+
+}  // namespace
+
+void AddPredictCommand(CLI::App& app, int& exit_code) {
+  auto args = std::make_shared<PredictArgs>();
+  CLI::App* cmd = app.add_subcommand("predict", "Predict the locomotion mode of one event in-process");
+  auto* grid = cmd->add_option("--grid", args->grid, "3x3 grid image (JPEG/PNG)")->check(CLI::ExistingFile);
+  auto* frames =
+      cmd->add_option("--frames", args->frames, "nine frame images (JPEG/PNG), chronological")->expected(9);
+  grid->excludes(frames);
+  frames->excludes(grid);
+  cmd->add_option("--command", args->command, "the spoken command")->required();
+  cmd->add_option("--session", args->session, "worker session id")->capture_default_str();
+  cmd->add_option("--timestamp", args->timestamp, "capture time in seconds (default: now)");
+  cmd->add_option("--backend", args->backend, "perception backend")
+      ->check(CLI::IsMember({"local", "openai"}));
+  cmd->add_option("--condition", args->condition, "nomem | stm | stm+ltm (default from config: stm+ltm)");
+  cmd->add_option("--config", args->config, "YAML config (an `agent:` mapping)")->check(CLI::ExistingFile);
+  cmd->add_option("--db", args->db, "SQLite file of the long-term memory")->capture_default_str();
+  cmd->add_flag("--no-guard", args->no_guard, "disable the safety guard (ablations)");
+  cmd->add_flag("--json", args->json, "print the result as the API's JSON");
+  cmd->callback([args, &exit_code, grid, frames] {
+    if (grid->count() == 0 && frames->count() == 0) {
+      std::cerr << "error: one of --grid or --frames is required\n";
+      exit_code = 2;
+      return;
+    }
+    auto r = Run(*args);
+    if (!r.ok()) {
+      std::cerr << "error: " << r.status().ToString() << "\n";
+      exit_code =
+          r.status().code() == StatusCode::kInvalidArgument || r.status().code() == StatusCode::kNotFound ? 2
+                                                                                                          : 1;
+      return;
+    }
+    if (args->json) {
+      std::cout << agent::PredictionResultToJson(*r).dump(2, ' ', false,
+                                                          nlohmann::json::error_handler_t::replace)
+                << "\n";
+    } else {
+      PrintHuman(*r);
+    }
+    exit_code = 0;
+  });
+}
+
+}  // namespace locomem::cli
