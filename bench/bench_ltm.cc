@@ -1,0 +1,286 @@
+// Long-term memory: durable adds (single and batched, fsync'ed WAL) and
+// retrieval at 1k / 10k / 100k events per namespace for the exact and the
+// HNSW index, with recall@5 of HNSW against exact as a counter.
+//
+// Two levels are measured:
+//   - Index/Search: the VectorIndex alone (k = 15 = the 3k candidates a
+//     retrieval asks each collection for);
+//   - Store/Query: LtmStore::Query (two searches, union, composite ranking)
+//     on a SQLite fixture, reinforce = false so the fixture stays unchanged.
+// The p50/p90/p99 counters are thread CPU time per query (robust on a shared
+// machine); Google Benchmark's Time column is the mean wall time.
+// Sizes: LOCOMEM_BENCH_LTM_SIZES (comma list, default "1000,10000"); 100000
+// builds take minutes (the HNSW graphs are rebuilt at every store Open), so
+// scripts/bench.sh adds it explicitly. Store fixtures are cached in
+// CacheDir()/ltm-<N>.db and reused by later runs.
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <set>
+#include <sstream>
+
+#include "bench_support.h"
+#include "locomem/memory/ltm_store.h"
+#include "locomem/memory/vector_index.h"
+
+namespace {
+
+using namespace locomem;
+using Clock = std::chrono::steady_clock;
+
+constexpr int kDim = 768;
+constexpr const char* kNs = "site";
+constexpr int kRecallQueries = 200;
+
+std::vector<long> Sizes() {
+  const char* env = std::getenv("LOCOMEM_BENCH_LTM_SIZES");
+  std::vector<long> out;
+  std::stringstream in(env != nullptr && *env != '\0' ? env : "1000,10000");
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    if (const long v = std::strtol(item.c_str(), nullptr, 10); v > 0) out.push_back(v);
+  }
+  return out;
+}
+
+double Micros(Clock::duration d) {
+  return std::chrono::duration<double, std::micro>(d).count();
+}
+
+// ---------------------------------------------------------------- durable adds
+
+void BM_LtmAdd(benchmark::State& state) {
+  const auto batch = static_cast<std::size_t>(state.range(0));
+  const bool full_sync = state.range(1) != 0;
+  const auto dir = bench::FreshTempDir("ltm-add");
+  memory::LtmConfig cfg;
+  cfg.sync = full_sync ? memory::SyncMode::kFull : memory::SyncMode::kNormal;
+  auto store = memory::LtmStore::Open((dir / "ltm.db").string(), cfg);
+  if (!store.ok()) {
+    state.SkipWithError(store.status().ToString().c_str());
+    return;
+  }
+  std::mt19937_64 rng(11);
+  // Pre-generated events so the timing is the store's work only.
+  std::vector<LtmEvent> pool;
+  for (int i = 0; i < 256; ++i) pool.push_back(bench::RandomLtmEvent(rng, kDim, kNs, i));
+  std::int64_t added = 0;
+  double t = 1000.0;
+  for (auto _ : state) {
+    if (batch == 1) {
+      LtmEvent e = pool[static_cast<std::size_t>(added) % pool.size()];
+      e.timestamp = t++;
+      auto id = (*store)->Add(e);
+      if (!id.ok()) {
+        state.SkipWithError(id.status().ToString().c_str());
+        break;
+      }
+    } else {
+      state.PauseTiming();
+      std::vector<LtmEvent> events;
+      for (std::size_t i = 0; i < batch; ++i) {
+        events.push_back(pool[(static_cast<std::size_t>(added) + i) % pool.size()]);
+        events.back().timestamp = t++;
+      }
+      state.ResumeTiming();
+      auto ids = (*store)->AddBatch(events);
+      if (!ids.ok()) {
+        state.SkipWithError(ids.status().ToString().c_str());
+        break;
+      }
+    }
+    added += static_cast<std::int64_t>(batch);
+  }
+  state.counters["events_per_s"] =
+      benchmark::Counter(static_cast<double>(added), benchmark::Counter::kIsRate);
+  store->reset();
+  std::filesystem::remove_all(dir);
+}
+BENCHMARK(BM_LtmAdd)
+    ->ArgNames({"batch", "fsync"})
+    ->Args({1, 1})
+    ->Args({1, 0})
+    ->Args({100, 1})
+    ->Args({1000, 1})
+    ->Args({1000, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// ---------------------------------------------------------------- index level
+
+struct IndexFixture {
+  std::unique_ptr<memory::VectorIndex> exact;
+  std::unique_ptr<memory::VectorIndex> hnsw;
+  std::vector<std::vector<float>> queries;
+  double hnsw_build_s = 0.0;
+  double recall_at_5 = 0.0;
+};
+
+IndexFixture& Indexes(long n) {
+  static std::map<long, std::unique_ptr<IndexFixture>> cache;  // one build per size per process
+  auto& slot = cache[n];
+  if (slot) return *slot;
+  slot = std::make_unique<IndexFixture>();
+  auto& f = *slot;
+  f.exact = memory::MakeVectorIndex(memory::IndexKind::kExact, kDim);
+  f.hnsw = memory::MakeVectorIndex(memory::IndexKind::kHnsw, kDim);
+  std::mt19937_64 rng(static_cast<std::uint64_t>(n));
+  for (long i = 0; i < n; ++i) {
+    const auto v = bench::RandomUnit(kDim, rng);
+    (void)f.exact->Add(i, v);
+    const auto t = Clock::now();
+    (void)f.hnsw->Add(i, v);
+    f.hnsw_build_s += std::chrono::duration<double>(Clock::now() - t).count();
+  }
+  for (int q = 0; q < kRecallQueries; ++q) f.queries.push_back(bench::RandomUnit(kDim, rng));
+  double hits = 0;
+  for (const auto& q : f.queries) {
+    const auto truth = *f.exact->Search(q, 5);
+    const auto approx = *f.hnsw->Search(q, 5);
+    std::set<std::int64_t> want;
+    for (const auto& h : truth) want.insert(h.label);
+    for (const auto& h : approx) hits += want.contains(h.label) ? 1 : 0;
+  }
+  f.recall_at_5 = hits / (5.0 * kRecallQueries);
+  return f;
+}
+
+void BM_IndexSearch(benchmark::State& state, memory::IndexKind kind, long n) {
+  IndexFixture& f = Indexes(n);
+  const memory::VectorIndex& index = kind == memory::IndexKind::kHnsw ? *f.hnsw : *f.exact;
+  loadgen::Histogram us;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto t = bench::ThreadCpuMicros();
+    auto hits = index.Search(f.queries[i++ % f.queries.size()], 15);
+    us.Record(bench::ThreadCpuMicros() - t);
+    benchmark::DoNotOptimize(hits.ok());
+  }
+  bench::SetLatencyCounters(state, us);
+  if (kind == memory::IndexKind::kHnsw) {
+    state.counters["recall_at_5"] = f.recall_at_5;
+    state.counters["build_s"] = f.hnsw_build_s;
+  }
+  state.counters["events"] = static_cast<double>(n);
+}
+
+// ---------------------------------------------------------------- store level
+
+// Creates (once) CacheDir()/ltm-<n>.db with n random events in namespace kNs.
+Result<std::string> StoreFixture(long n) {
+  const auto path = bench::CacheDir() / ("ltm-" + std::to_string(n) + ".db");
+  const auto done = bench::CacheDir() / ("ltm-" + std::to_string(n) + ".done");
+  if (std::filesystem::exists(done)) return path.string();
+  for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path.string() + suffix);
+  memory::LtmConfig cfg;
+  cfg.sync = memory::SyncMode::kNormal;
+  {
+    LOCOMEM_ASSIGN_OR_RETURN(auto store, memory::LtmStore::Open(path.string(), cfg));
+    std::mt19937_64 rng(static_cast<std::uint64_t>(n) * 7919);
+    std::vector<LtmEvent> batch;
+    for (long i = 0; i < n; ++i) {
+      batch.push_back(bench::RandomLtmEvent(rng, kDim, kNs, static_cast<double>(i)));
+      if (batch.size() == 1000 || i + 1 == n) {
+        LOCOMEM_ASSIGN_OR_RETURN(auto ids, store->AddBatch(batch));
+        batch.clear();
+      }
+    }
+    LOCOMEM_RETURN_IF_ERROR(store->Close());
+  }
+  std::ofstream(done) << n << "\n";
+  return path.string();
+}
+
+struct StoreFixtureOpen {
+  std::unique_ptr<memory::LtmStore> store;
+  double open_s = 0.0;
+};
+
+StoreFixtureOpen& OpenStore(long n, memory::IndexKind kind) {
+  static std::map<std::pair<long, int>, std::unique_ptr<StoreFixtureOpen>> cache;
+  auto& slot = cache[{n, static_cast<int>(kind)}];
+  if (slot) return *slot;
+  slot = std::make_unique<StoreFixtureOpen>();
+  auto path = StoreFixture(n);
+  if (!path.ok()) return *slot;
+  memory::LtmConfig cfg;
+  cfg.index = kind;
+  const auto t = Clock::now();
+  auto store = memory::LtmStore::Open(*path, cfg);
+  slot->open_s = std::chrono::duration<double>(Clock::now() - t).count();
+  if (store.ok()) slot->store = std::move(*store);
+  return *slot;
+}
+
+LtmQuery QueryFor(std::mt19937_64& rng) {
+  LtmQuery q;
+  q.ns = kNs;
+  q.text_embedding = bench::RandomUnit(kDim, rng);
+  q.image_embedding = bench::RandomUnit(kDim, rng);
+  q.discrepancy = 0.3;
+  q.top_k = 5;
+  q.reinforce = false;
+  return q;
+}
+
+void BM_StoreQuery(benchmark::State& state, memory::IndexKind kind, long n) {
+  StoreFixtureOpen& f = OpenStore(n, kind);
+  if (!f.store) {
+    state.SkipWithError("cannot build or open the LTM fixture");
+    return;
+  }
+  std::mt19937_64 rng(99);
+  std::vector<LtmQuery> queries;
+  for (int i = 0; i < 64; ++i) queries.push_back(QueryFor(rng));
+  loadgen::Histogram us;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto t = bench::ThreadCpuMicros();
+    auto hits = f.store->Query(queries[i++ % queries.size()]);
+    us.Record(bench::ThreadCpuMicros() - t);
+    if (!hits.ok()) {
+      state.SkipWithError(hits.status().ToString().c_str());
+      return;
+    }
+  }
+  bench::SetLatencyCounters(state, us);
+  state.counters["open_s"] = f.open_s;
+  state.counters["events"] = static_cast<double>(n);
+  if (kind == memory::IndexKind::kHnsw) {
+    // Recall@5 of the final ranked hits against the exact store on the same file.
+    StoreFixtureOpen& exact = OpenStore(n, memory::IndexKind::kExact);
+    if (exact.store) {
+      double found = 0, total = 0;
+      for (const auto& q : queries) {
+        std::set<std::string> want;
+        for (const auto& h : *exact.store->Query(q)) want.insert(h.event.id);
+        for (const auto& h : *f.store->Query(q)) found += want.contains(h.event.id) ? 1 : 0;
+        total += static_cast<double>(want.size());
+      }
+      state.counters["recall_at_5"] = total > 0 ? found / total : 0.0;
+    }
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  for (const long n : Sizes()) {
+    for (const auto kind : {memory::IndexKind::kExact, memory::IndexKind::kHnsw}) {
+      const std::string name(memory::IndexKindName(kind));
+      benchmark::RegisterBenchmark(("Index/Search/" + name + "/" + std::to_string(n)).c_str(), BM_IndexSearch,
+                                   kind, n)
+          ->Unit(benchmark::kMicrosecond);
+      benchmark::RegisterBenchmark(("Store/Query/" + name + "/" + std::to_string(n)).c_str(), BM_StoreQuery,
+                                   kind, n)
+          ->Unit(benchmark::kMicrosecond);
+    }
+  }
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -1,0 +1,92 @@
+// The whole in-process pipeline per event, on one thread: decode the grid,
+// then Pipeline::Predict with the local backend, local embedders and
+// EmbeddedMemory (STM + durable LTM on a temp SQLite file). Counters give the
+// mean milliseconds of every pipeline stage, so the split of the per-event
+// cost is visible next to the total.
+#include <map>
+
+#include "bench_support.h"
+#include "locomem/agent/embedders.h"
+#include "locomem/agent/local/local_backend.h"
+#include "locomem/agent/pipeline.h"
+#include "locomem/memory/embedded_memory.h"
+
+namespace {
+
+using namespace locomem;
+
+void BM_PipelineEvent(benchmark::State& state) {
+  const auto condition = static_cast<agent::Condition>(state.range(0));
+  const bool decode_each = state.range(1) != 0;
+  const auto dir = bench::FreshTempDir("pipeline");
+  memory::EmbeddedMemoryConfig mcfg;
+  mcfg.db_path = (dir / "ltm.db").string();
+  mcfg.ltm.index = state.range(2) != 0 ? memory::IndexKind::kHnsw : memory::IndexKind::kExact;
+  auto mem = memory::EmbeddedMemory::Open(mcfg);
+  if (!mem.ok()) {
+    state.SkipWithError(mem.status().ToString().c_str());
+    return;
+  }
+  std::shared_ptr<memory::MemoryBackend> memory = std::move(*mem);
+  agent::PipelineConfig pcfg;
+  pcfg.condition = condition;
+  agent::Pipeline pipeline(pcfg, agent::local::MakeLocalBackend(),
+                           std::make_shared<agent::HashedTextEmbedder>(),
+                           std::make_shared<agent::ImageDescriptorEmbedder>(), memory);
+  const auto events = bench::SyntheticEvents(32, 5);
+  std::vector<agent::Frames> decoded;
+  for (const auto& e : events) decoded.push_back(*agent::DecodeGrid(e.grid));
+
+  constexpr int kSessions = 8;
+  std::map<std::string, double> stage_ms;
+  std::int64_t refined = 0;
+  std::int64_t n = 0;
+  for (auto _ : state) {
+    const std::size_t i = static_cast<std::size_t>(n) % events.size();
+    agent::Event ev;
+    ev.session_id = "s" + std::to_string(n % kSessions);
+    ev.timestamp = 1000.0 + 2.0 * static_cast<double>(n / kSessions);
+    ev.command = events[i].command;
+    if (decode_each) {
+      auto frames = agent::DecodeGrid(events[i].grid);
+      if (!frames.ok()) {
+        state.SkipWithError(frames.status().ToString().c_str());
+        break;
+      }
+      ev.frames = std::move(*frames);
+    } else {
+      ev.frames = decoded[i];
+    }
+    auto r = pipeline.Predict(std::move(ev));
+    if (!r.ok()) {
+      state.SkipWithError(r.status().ToString().c_str());
+      break;
+    }
+    for (const auto& t : r->timings) stage_ms[t.stage] += t.ms;
+    refined += r->refined ? 1 : 0;
+    ++n;
+  }
+  state.counters["events_per_s"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsRate);
+  if (n > 0) {
+    for (const auto& [stage, ms] : stage_ms) state.counters[stage + "_ms"] = ms / static_cast<double>(n);
+    state.counters["refined_frac"] = static_cast<double>(refined) / static_cast<double>(n);
+  }
+  memory.reset();
+  std::filesystem::remove_all(dir);
+}
+// Args: condition (agent::Condition value), decode the grid per event (0/1), HNSW LTM index (0/1).
+void Args(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"cond", "decode", "hnsw"});
+  b->Args({static_cast<int>(agent::Condition::kStmLtm), 1, 0});
+  b->Args({static_cast<int>(agent::Condition::kStmLtm), 0, 0});
+  b->Args({static_cast<int>(agent::Condition::kStmLtm), 1, 1});
+  b->Args({static_cast<int>(agent::Condition::kStmOnly), 1, 0});
+  b->Args({static_cast<int>(agent::Condition::kNoMem), 1, 0});
+  b->Unit(benchmark::kMillisecond);
+  b->MinTime(3.0);
+}
+BENCHMARK(BM_PipelineEvent)->Apply(Args);
+
+}  // namespace
+
+BENCHMARK_MAIN();

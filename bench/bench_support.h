@@ -1,0 +1,59 @@
+// Shared fixtures of the locomem benchmarks: test grids, random unit
+// vectors, environment knobs, a cache directory, and latency percentile
+// counters (the HDR-style histogram of locomem-loadgen).
+//
+// Everything here is deterministic for a given seed, so two runs of a
+// benchmark measure the same work.
+#pragma once
+
+#include <benchmark/benchmark.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "locomem/loadgen/histogram.h"
+#include "locomem/types.h"
+
+namespace locomem::bench {
+
+/// A 700x700 JPEG grid rendered by locomem_synth (seeded), like the dataset's.
+std::string SyntheticGrid(std::uint64_t seed = 1);
+/// Several synthetic events (command + grid) of a plausible walk.
+struct BenchEvent {
+  std::string command;
+  std::string grid;
+};
+std::vector<BenchEvent> SyntheticEvents(int count, std::uint64_t seed = 1);
+/// The first grid of the dev dataset (LOCOMEM_DEV_DATASET env var, else the
+/// compiled-in path) when it exists; nullopt otherwise (benchmarks skip it).
+std::optional<std::string> DatasetGrid();
+
+/// `dim` floats drawn from N(0,1) and scaled to unit length.
+std::vector<float> RandomUnit(int dim, std::mt19937_64& rng);
+
+/// Integer environment knob with a default (e.g. LOCOMEM_BENCH_LTM_MAX).
+long EnvLong(const char* name, long fallback);
+
+/// Directory for cached fixtures: $LOCOMEM_BENCH_CACHE or /tmp/locomem-bench (created).
+std::filesystem::path CacheDir();
+/// A fresh empty directory under the system temp dir (removed by the caller).
+std::filesystem::path FreshTempDir(const std::string& name);
+
+/// A valid LTM event with random 768-d embeddings (the dimension is `dim`).
+LtmEvent RandomLtmEvent(std::mt19937_64& rng, int dim, const std::string& ns, double timestamp);
+
+/// CPU time consumed by the calling thread, in microseconds. Per-iteration
+/// percentiles use it so that other processes on a shared machine do not
+/// inflate them (wall time is in Google Benchmark's own columns).
+std::int64_t ThreadCpuMicros();
+
+/// Sets p50_ms / p90_ms / p99_ms / max_ms counters from a histogram of
+/// microseconds (per-iteration latencies measured by the benchmark).
+void SetLatencyCounters(benchmark::State& state, const loadgen::Histogram& micros,
+                        const std::string& prefix = "");
+
+}  // namespace locomem::bench
