@@ -462,6 +462,8 @@ Result<UnaryAnswer> CascadeCoordinator::PredictUnary(Event event, const RequestO
   u.result = std::move(ans.result);
   u.provisional_latency_ms = ans.latency_ms;
   u.revision_pending = ans.revision_pending;
+  u.provisional_mode = u.result.final.mode;
+  u.skip = ans.skip;
   if (!ans.revision_pending) {
     u.revision_note =
         "no LLM revision (" + std::string(SkipReasonName(*ans.skip)) + "); the local answer is final";
@@ -481,6 +483,8 @@ Result<UnaryAnswer> CascadeCoordinator::PredictUnary(Event event, const RequestO
   }
   u.revision_pending = false;
   u.revision_note = w->revision->note;
+  u.skip = w->revision->skip;
+  u.delivered = w->revision;
   if (w->revision->from_llm) {
     u.result = std::move(w->revision->result);
     u.revision = 1;

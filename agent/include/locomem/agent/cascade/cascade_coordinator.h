@@ -108,6 +108,11 @@ struct UnaryAnswer {
   bool revision_pending = false;
   std::string revision_note;  ///< the revision's note, or why the local answer is returned
   double provisional_latency_ms = 0.0;
+  Mode provisional_mode = Mode::kLevelGround;  ///< the local answer's final mode
+  std::optional<SkipReason> skip;              ///< set when no LLM answer was scheduled or came
+  /// The delivered revision when it came before the caller's deadline
+  /// (wait_for_llm), including agreement and mode-change flags.
+  std::optional<Revision> delivered;
 };
 
 /// Metrics hooks (the service exports them). Called from any thread, outside
