@@ -12,6 +12,6 @@ maintenance_interval_seconds: 300  # background decay + prune; 0 = only the RPC
 shutdown_grace_seconds: 10         # in-flight calls may finish this long on SIGTERM
 stm:
   retention_seconds: 45            # method.md: STM window
-ltm:
-  index: exact                     # exact | hnsw
-  sync: full                       # SQLite synchronous=FULL: acknowledged adds survive a crash
+# ltm: (index: exact|hnsw, sync: full|normal, weights, penalty, reinforce,
+# decay, hnsw: see docs/MEMORY.md). Defaults: exact index, synchronous=FULL
+# (acknowledged adds survive a crash), the paper's weights.

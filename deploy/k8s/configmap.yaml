@@ -15,6 +15,3 @@ data:
     db: /var/lib/locomem/memory.db
     maintenance_interval_seconds: 300
     shutdown_grace_seconds: 10
-    ltm:
-      index: exact
-      sync: full

@@ -4,6 +4,8 @@
 # `locomem` user on loopback ports, checks them with the installed
 # locomem-probe, then purges the package and checks nothing is left.
 #   deb_install_test.sh BUILD_DIR SOURCE_DIR
+# LOCOMEM_DEB=/path/to/locomem_<ver>_amd64.deb tests that package instead of
+# building one (e.g. a package built by a release job).
 # Exit 77 (ctest SKIP) unless root with dpkg and cpack available.
 set -euo pipefail
 BUILD=$(cd "$1" && pwd)
@@ -20,8 +22,6 @@ fi
 for b in services/memory/locomem-memory services/probe/locomem-probe; do
   [ -x "$BUILD/$b" ] || skip "$BUILD/$b is not built"
 done
-has_prediction=0
-[ -x "$BUILD/services/prediction/locomem-prediction" ] && has_prediction=1
 
 WORK=$(mktemp -d /tmp/locomem-deb-test.XXXXXX)
 pids=()
@@ -35,27 +35,39 @@ cleanup() {
 }
 trap cleanup EXIT
 
-echo "== cpack -G DEB"
-cmake --build "$BUILD" >"$WORK/build.log" 2>&1 || { tail -30 "$WORK/build.log"; fail "build tree does not build"; }
-(cd "$WORK" && cpack --config "$BUILD/CPackConfig.cmake" -G DEB -B "$WORK/pkg") >"$WORK/cpack.log" 2>&1 ||
-  { cat "$WORK/cpack.log"; fail "cpack failed"; }
-version=$(sed -n 's/^set(CPACK_PACKAGE_VERSION "\(.*\)")$/\1/p' "$BUILD/CPackConfig.cmake")
-deb="$WORK/pkg/locomem_${version}_amd64.deb"
-[ -f "$deb" ] || { ls -la "$WORK/pkg"; fail "expected $deb"; }
-echo "built $(basename "$deb") ($(du -h "$deb" | cut -f1))"
+if [ -n "${LOCOMEM_DEB:-}" ]; then
+  deb=$LOCOMEM_DEB
+  [ -f "$deb" ] || fail "LOCOMEM_DEB=$deb does not exist"
+else
+  echo "== cpack -G DEB"
+  cmake --build "$BUILD" >"$WORK/build.log" 2>&1 || { tail -30 "$WORK/build.log"; fail "build tree does not build"; }
+  (cd "$WORK" && cpack --config "$BUILD/CPackConfig.cmake" -G DEB -B "$WORK/pkg") >"$WORK/cpack.log" 2>&1 ||
+    { cat "$WORK/cpack.log"; fail "cpack failed"; }
+  version=$(sed -n 's/^set(CPACK_PACKAGE_VERSION "\(.*\)")$/\1/p' "$BUILD/CPackConfig.cmake")
+  deb="$WORK/pkg/locomem_${version}_amd64.deb"
+  [ -f "$deb" ] || { ls -la "$WORK/pkg"; fail "expected $deb"; }
+fi
+echo "package $(basename "$deb") ($(du -h "$deb" | cut -f1))"
+has_prediction=0
+contents=$(dpkg-deb -c "$deb" | awk '{print $6}')
+# (here-strings, not pipes into grep -q: with pipefail an early grep exit
+# would turn a match into a SIGPIPE failure)
+if grep -qx ./usr/bin/locomem-prediction <<<"$contents"; then has_prediction=1; fi
 
 echo "== package metadata"
 depends=$(dpkg-deb -f "$deb" Depends)
+depends_list=$(tr ',' '\n' <<<"$depends" | sed 's/^ *//; s/ .*//')
 for p in $("$SRC/deploy/install-deps.sh" --list-runtime); do
-  echo "$depends" | tr ',' '\n' | sed 's/^ *//; s/ .*//' | grep -qx "$p" || fail "Depends lacks runtime package $p: $depends"
+  grep -qx "$p" <<<"$depends_list" || fail "Depends lacks runtime package $p: $depends"
 done
-contents=$(dpkg-deb -c "$deb" | awk '{print $6}')
 for f in ./usr/bin/locomem-memory ./usr/bin/locomem-probe ./etc/locomem/memory.yaml ./etc/default/locomem \
          ./usr/lib/systemd/system/locomem-memory.service ./usr/lib/systemd/system/locomem-prediction.service \
          ./usr/share/doc/locomem/DEPLOYMENT.md ./usr/share/doc/locomem/SECURITY.md; do
-  echo "$contents" | grep -qx "$f" || fail "package lacks $f"
+  grep -qx "$f" <<<"$contents" || fail "package lacks $f"
 done
-[ $has_prediction -eq 0 ] || echo "$contents" | grep -qx ./usr/bin/locomem-prediction || fail "package lacks locomem-prediction"
+if [ -x "$BUILD/services/prediction/locomem-prediction" ] && [ -z "${LOCOMEM_DEB:-}" ] && [ $has_prediction -eq 0 ]; then
+  fail "package lacks locomem-prediction although it is built"
+fi
 dpkg-deb -e "$deb" "$WORK/control"
 grep -qx /etc/locomem/memory.yaml "$WORK/control/conffiles" || fail "memory.yaml is not a conffile"
 grep -qx /etc/default/locomem "$WORK/control/conffiles" || fail "/etc/default/locomem is not a conffile"
@@ -63,24 +75,29 @@ grep -qx /etc/default/locomem "$WORK/control/conffiles" || fail "/etc/default/lo
 # Every shared library a binary links directly must come from a package the
 # .deb depends on, or from one of their dependencies (checked with apt-cache).
 closure="$WORK/closure.txt"
-{ echo "$depends" | tr ',' '\n' | sed 's/^ *//; s/ .*//'
+{ echo "$depends_list"
   # shellcheck disable=SC2046
   apt-cache depends --recurse --no-recommends --no-suggests --no-conflicts --no-breaks --no-replaces \
     --no-enhances $(echo "$depends" | tr ',' ' ' | sed 's/([^)]*)//g') 2>/dev/null | sed -n 's/^ *\(Pre\)\?Depends: //p'
   echo libc6; echo libstdc++6; echo libgcc-s1
 } | sed 's/:amd64$//; s/[<>]//g' | sort -u >"$closure"
 dpkg-deb -x "$deb" "$WORK/root"
+declare -A lib_pkg=()
 for bin in "$WORK"/root/usr/bin/*; do
   while read -r lib; do
-    path=$(ldd "$bin" | awk -v l="$lib" '$1 == l {print $3}')
-    [ -n "$path" ] || fail "$(basename "$bin"): $lib not found"
-    real=$(readlink -f "$path")
-    pkg=$(dpkg -S "$real" 2>/dev/null | head -1 | cut -d: -f1)
-    [ -n "$pkg" ] || pkg=$(dpkg -S "$path" 2>/dev/null | head -1 | cut -d: -f1)
-    [ -n "$pkg" ] || fail "$(basename "$bin"): $lib ($real) belongs to no package"
-    grep -qx "$pkg" "$closure" || fail "$(basename "$bin") needs $lib from $pkg, which the .deb's Depends do not bring"
+    if [ -z "${lib_pkg[$lib]:-}" ]; then
+      path=$(ldd "$bin" | awk -v l="$lib" '$1 == l {print $3}')
+      [ -n "$path" ] || fail "$(basename "$bin"): $lib not found"
+      # dpkg knows a library by the path its package ships (/lib or /usr/lib under usrmerge).
+      pkg=$({ dpkg -S "$path" 2>/dev/null || dpkg -S "$(readlink -f "$path")" 2>/dev/null || true; } | head -1 | cut -d: -f1)
+      [ -n "$pkg" ] || fail "$(basename "$bin"): $lib ($path) belongs to no package"
+      lib_pkg[$lib]=$pkg
+    fi
+    grep -qx "${lib_pkg[$lib]}" "$closure" ||
+      fail "$(basename "$bin") needs $lib from ${lib_pkg[$lib]}, which the .deb's Depends do not bring"
   done < <(objdump -p "$bin" | awk '/NEEDED/ {print $2}')
 done
+echo "shared libraries of $(ls "$WORK"/root/usr/bin | wc -l) binaries come from: $(printf '%s\n' "${lib_pkg[@]}" | sort -u | tr '\n' ' ')"
 
 echo "== dpkg -i"
 dpkg -i "$deb" >"$WORK/dpkg.log" 2>&1 || { cat "$WORK/dpkg.log"; fail "dpkg -i failed"; }

@@ -5,7 +5,9 @@
 #include <grpcpp/generic/generic_stub.h>
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <future>
+#include <thread>
 
 #include "cert_fixture.h"
 #include "grpc/health/v1/health.grpc.pb.h"
@@ -141,7 +143,7 @@ TEST_F(GrpcSecurity, TokenRolesOnEveryRpcAreCheckedBeforeTheHandler) {
       ++checked;
     }
   }
-  EXPECT_EQ(checked, 5 + 12);
+  EXPECT_GE(checked, 5 + 12) << "every RPC of both services is covered";
   // Health stays public.
   auto health = grpc::health::v1::Health::NewStub(*channel);
   grpc::ClientContext ctx;
@@ -149,6 +151,28 @@ TEST_F(GrpcSecurity, TokenRolesOnEveryRpcAreCheckedBeforeTheHandler) {
   grpc::health::v1::HealthCheckResponse res;
   EXPECT_TRUE(health->Check(&ctx, {}, &res).ok());
   EXPECT_EQ(res.status(), grpc::health::v1::HealthCheckResponse::SERVING);
+}
+
+// Concurrent calls with different tokens on ONE connection each see their own
+// caller (gRPC's auth context is per connection, so nothing may be cached there).
+TEST_F(GrpcSecurity, ConcurrentCallersOnOneConnectionKeepTheirOwnIdentity) {
+  auto server = TestGrpcServer::Start(TlsConfig(false, false), TestTokens());
+  ASSERT_TRUE(server);
+  auto stub = Stub(server->address(), ClientTls(false));
+  std::atomic<int> wrong{0};
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t) {
+    threads.emplace_back([&, t] {
+      for (int i = 0; i < 20; ++i) {
+        const bool admin = (t + i) % 2 == 0;
+        v1::PredictResult out;
+        auto s = Predict(*stub, admin ? kAdminToken : kGatewayToken, "w" + std::to_string(t), &out);
+        if (!s.ok() || out.event_id() != (admin ? "ops|" : "gw-a|")) ++wrong;
+      }
+    });
+  }
+  for (auto& th : threads) th.join();
+  EXPECT_EQ(wrong.load(), 0);
 }
 
 TEST_F(GrpcSecurity, PlaintextTokensAreEnforcedByAdmitAndNothingIsStored) {

@@ -11,8 +11,8 @@
 //
 //   // first statement of every handler (before anything is read or stored):
 //   grpc::Status Predict(grpc::ServerContext* ctx, const PredictRequest* req, PredictResult* out) override {
-//     if (auto s = sec_->Admit(ctx, "/locomem.v1.PredictionService/Predict", req->session_id()); !s.ok())
-//     return s;
+//     auto admitted = sec_->Admit(ctx, "/locomem.v1.PredictionService/Predict", req->session_id());
+//     if (!admitted.ok()) return admitted;
 //     ...
 //   }
 //   // StreamPredict: call Admit per received message with that message's session_id
