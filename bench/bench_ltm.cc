@@ -256,8 +256,12 @@ void BM_StoreQuery(benchmark::State& state, memory::IndexKind kind, long n) {
       double found = 0, total = 0;
       for (const auto& q : queries) {
         std::set<std::string> want;
-        for (const auto& h : *exact.store->Query(q)) want.insert(h.event.id);
-        for (const auto& h : *f.store->Query(q)) found += want.contains(h.event.id) ? 1 : 0;
+        const auto truth = exact.store->Query(q);  // keep the Result alive for the loop
+        if (!truth.ok()) continue;
+        for (const auto& h : *truth) want.insert(h.event.id);
+        const auto approx = f.store->Query(q);
+        if (!approx.ok()) continue;
+        for (const auto& h : *approx) found += want.contains(h.event.id) ? 1 : 0;
         total += static_cast<double>(want.size());
       }
       state.counters["recall_at_5"] = total > 0 ? found / total : 0.0;

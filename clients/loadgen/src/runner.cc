@@ -87,12 +87,15 @@ class Run {
       }
       s.busy = true;
     }
-    Send(slot);
+    Send(slot, /*from_dispatcher=*/true);
   }
 
-  void Send(const Slot& slot) {
+  // `from_dispatcher`: sent on time by the schedule (its lateness is the
+  // client's own lag), rather than after waiting for the session's previous event.
+  void Send(const Slot& slot, bool from_dispatcher) {
     const auto due = DueTime(slot);
-    recorder_.OnSent(std::chrono::duration<double, std::milli>(Clock::now() - due).count());
+    recorder_.OnSent(from_dispatcher ? std::chrono::duration<double, std::milli>(Clock::now() - due).count()
+                                     : 0.0);
     driver_.Start(EventFor(slot, options_, items_), [this, slot, due](Outcome outcome) {
       const auto now = Clock::now();
       const auto latency_us = std::chrono::duration_cast<std::chrono::microseconds>(now - due).count();
@@ -119,7 +122,7 @@ class Run {
       next = s.waiting.front();
       s.waiting.pop_front();
     }
-    Send(*next);
+    Send(*next, /*from_dispatcher=*/false);
   }
 
   const RunOptions& options_;
