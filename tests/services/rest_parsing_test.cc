@@ -76,7 +76,9 @@ TEST(PredictJson, RejectsEveryKindOfBadBody) {
         R"({"command":"x","grid":"aGk=","disable_guard":"yes"})"}) {
     auto r = ParsePredictJson(body, def);
     EXPECT_FALSE(r.ok()) << body;
-    if (!r.ok()) EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument) << body;
+    if (!r.ok()) {
+      EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument) << body;
+    }
   }
 }
 
