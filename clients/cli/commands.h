@@ -12,5 +12,8 @@ void AddPredictCommand(CLI::App& app, int& exit_code);
 void AddEvalCommand(CLI::App& app, int& exit_code);
 /// `locomem memory ...`: LTM/STM administration and calibration import.
 void AddMemoryCommand(CLI::App& app, int& exit_code);
+/// `locomem memory import`: site calibration import (cmd_memory_import.cc);
+/// registered by AddMemoryCommand on the `memory` subcommand.
+void AddMemoryImportCommand(CLI::App& memory_app, int& exit_code);
 
 }  // namespace locomem::cli

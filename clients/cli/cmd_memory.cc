@@ -1,0 +1,221 @@
+// `locomem memory ...`: administration of STM/LTM, against the memory service
+// (--target HOST:PORT, over RemoteMemory) or a database file (--db PATH,
+// EmbeddedMemory in this process). Every subcommand prints what it did and
+// exits non-zero with the error's code name and message on failure.
+//
+//   locomem memory --target 127.0.0.1:50061 stats [--namespace NS]
+//   locomem memory --db memory.db show ev-0123
+//   locomem memory --db memory.db label ev-0123 "Stair Descension"
+//   locomem memory --target ... maintain --as-of 1765674000
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "commands.h"
+#include "locomem/memory/embedded_memory.h"
+#include "locomem/modes.h"
+#include "locomem/service/remote_memory.h"
+
+namespace locomem::cli {
+namespace {
+
+struct MemoryCliOptions {
+  std::string target;
+  std::string db;
+  std::string index = "exact";
+  double timeout_seconds = 10.0;
+};
+
+Result<std::unique_ptr<memory::MemoryBackend>> OpenBackend(const MemoryCliOptions& o) {
+  if (o.target.empty() == o.db.empty()) {
+    return InvalidArgument(
+        "give exactly one of --target HOST:PORT (memory service) or --db PATH (database file)");
+  }
+  if (!o.target.empty()) {
+    service::RemoteMemoryOptions ro;
+    ro.target = o.target;
+    ro.default_timeout = std::chrono::milliseconds(static_cast<std::int64_t>(o.timeout_seconds * 1000));
+    return std::unique_ptr<memory::MemoryBackend>(std::make_unique<service::RemoteMemory>(ro));
+  }
+  memory::EmbeddedMemoryConfig config;
+  config.db_path = o.db;
+  LOCOMEM_ASSIGN_OR_RETURN(config.ltm.index, memory::ParseIndexKind(o.index));
+  LOCOMEM_ASSIGN_OR_RETURN(auto embedded, memory::EmbeddedMemory::Open(std::move(config)));
+  return std::unique_ptr<memory::MemoryBackend>(std::move(embedded));
+}
+
+/// Display name ("Stair Descension"), abbreviation ("SDsc") or number (1-12).
+Result<Mode> ParseModeArg(const std::string& text) {
+  if (auto m = ModeFromName(text)) return *m;
+  for (Mode m : kAllModes) {
+    if (ModeAbbreviation(m) == text) return m;
+  }
+  try {
+    std::size_t used = 0;
+    const int n = std::stoi(text, &used);
+    if (used == text.size() && n >= 1 && n <= kModeCount) return ModeAt(n - 1);
+  } catch (const std::exception&) {
+  }
+  return InvalidArgument("'" + text +
+                         "' is not a locomotion mode (use its name, abbreviation or number 1-12)");
+}
+
+int Fail(const Status& s) {
+  std::fprintf(stderr, "locomem memory: %s\n", s.ToString().c_str());
+  return 1;
+}
+
+void PrintEvent(const LtmEvent& e) {
+  std::printf("id:              %s\n", e.id.c_str());
+  std::printf("namespace:       %s\n", e.ns.c_str());
+  std::printf("session:         %s\n", e.session_id.c_str());
+  std::printf("mode:            %s\n", std::string(ModeName(e.mode)).c_str());
+  std::printf("confirmed mode:  %s\n",
+              e.confirmed_mode ? std::string(ModeName(*e.confirmed_mode)).c_str() : "-");
+  std::printf("category:        %s\n",
+              e.category == LtmCategory::kSafetyCritical ? "safety_critical" : "routine");
+  std::printf("timestamp:       %.3f\n", e.timestamp);
+  std::printf("importance:      %.6f (last reinforced %.3f, %lld accesses)\n", e.importance,
+              e.last_reinforced, static_cast<long long>(e.access_count));
+  std::printf("scores:          confidence %.3f  vagueness %.3f  discrepancy %.3f  importance %.3f\n",
+              e.scores.confidence, e.scores.vagueness, e.scores.discrepancy, e.scores.importance);
+  std::printf("command:         %s\n", e.command.c_str());
+  std::printf("summary:         %s\n", e.summary.c_str());
+  std::printf("embeddings:      text %zu-d, image %zu-d\n", e.text_embedding.size(),
+              e.image_embedding.size());
+}
+
+/// Runs `body` against the opened backend; stores its exit code.
+template <typename F>
+void Run(const MemoryCliOptions& o, int& exit_code, F&& body) {
+  auto backend = OpenBackend(o);
+  if (!backend.ok()) {
+    exit_code = Fail(backend.status());
+    return;
+  }
+  exit_code = body(**backend);
+}
+
+}  // namespace
+
+void AddMemoryCommand(CLI::App& app, int& exit_code) {
+  auto options = std::make_shared<MemoryCliOptions>();
+  CLI::App* memory_app = app.add_subcommand("memory", "Inspect and administer short- and long-term memory");
+  memory_app->require_subcommand(1);
+  memory_app->add_option("--target", options->target, "memory service address HOST:PORT");
+  memory_app->add_option("--db", options->db, "LTM database file (opened in this process)");
+  memory_app->add_option("--index", options->index, "vector index for --db: exact or hnsw")
+      ->check(CLI::IsMember({"exact", "hnsw"}));
+  memory_app->add_option("--timeout", options->timeout_seconds, "per-call deadline in seconds for --target");
+
+  auto add = [&](const char* name, const char* help) {
+    CLI::App* sub = memory_app->add_subcommand(name, help);
+    sub->fallthrough();  // --target/--db may also follow the subcommand
+    return sub;
+  };
+
+  auto ns = std::make_shared<std::string>();
+  CLI::App* stats = add("stats", "LTM statistics per namespace");
+  stats->add_option("--namespace", *ns, "only this namespace");
+  stats->callback([options, ns, &exit_code] {
+    Run(*options, exit_code, [&](memory::MemoryBackend& m) {
+      auto s = m.GetLtmStats(*ns);
+      if (!s.ok()) return Fail(s.status());
+      std::printf("%-24s %8s %8s %8s %6s %10s\n", "namespace", "events", "safety", "labelled", "dim",
+                  "mean_imp");
+      for (const auto& n : *s) {
+        std::printf("%-24s %8lld %8lld %8lld %6d %10.4f\n", n.ns.c_str(), static_cast<long long>(n.events),
+                    static_cast<long long>(n.safety_critical), static_cast<long long>(n.labelled),
+                    n.dimension, n.mean_importance);
+      }
+      return 0;
+    });
+  });
+
+  CLI::App* sessions = add("sessions", "STM sessions (live only in the service: use --target)");
+  sessions->callback([options, &exit_code] {
+    Run(*options, exit_code, [&](memory::MemoryBackend& m) {
+      auto s = m.ListSessions();
+      if (!s.ok()) return Fail(s.status());
+      std::printf("%-32s %8s %16s\n", "session", "entries", "newest");
+      for (const auto& x : *s)
+        std::printf("%-32s %8d %16.3f\n", x.session_id.c_str(), x.entries, x.newest_timestamp);
+      return 0;
+    });
+  });
+
+  auto id = std::make_shared<std::string>();
+  CLI::App* clear = add("clear-session", "Forget a worker session's STM");
+  clear->add_option("session_id", *id, "session id")->required();
+  clear->callback([options, id, &exit_code] {
+    Run(*options, exit_code, [&](memory::MemoryBackend& m) {
+      auto existed = m.ClearSession(*id);
+      if (!existed.ok()) return Fail(existed.status());
+      std::printf("%s %s\n", id->c_str(), *existed ? "cleared" : "did not exist");
+      return 0;
+    });
+  });
+
+  CLI::App* del = add("delete", "Delete one LTM event");
+  del->add_option("id", *id, "event id")->required();
+  del->callback([options, id, &exit_code] {
+    Run(*options, exit_code, [&](memory::MemoryBackend& m) {
+      Status s = m.DeleteLtmEvent(*id);
+      if (!s.ok()) return Fail(s);
+      std::printf("deleted %s\n", id->c_str());
+      return 0;
+    });
+  });
+
+  auto mode = std::make_shared<std::string>();
+  CLI::App* label = add("label", "Record the confirmed mode of an LTM event (supervisor correction)");
+  label->add_option("id", *id, "event id")->required();
+  label->add_option("mode", *mode, "mode name, abbreviation or number 1-12")->required();
+  label->callback([options, id, mode, &exit_code] {
+    auto parsed = ParseModeArg(*mode);
+    if (!parsed.ok()) {
+      exit_code = Fail(parsed.status());
+      return;
+    }
+    Run(*options, exit_code, [&](memory::MemoryBackend& m) {
+      auto e = m.LabelLtmEvent(*id, *parsed);
+      if (!e.ok()) return Fail(e.status());
+      PrintEvent(*e);
+      return 0;
+    });
+  });
+
+  auto as_of = std::make_shared<double>(0.0);
+  CLI::App* maintain = add("maintain", "Decay and prune LTM as of a capture time");
+  maintain->add_option("--as-of", *as_of, "capture time (seconds); default: newest event time per namespace");
+  maintain->add_option("--namespace", *ns, "only this namespace");
+  maintain->callback([options, as_of, ns, maintain, &exit_code] {
+    Run(*options, exit_code, [&](memory::MemoryBackend& m) {
+      std::optional<double> t;
+      if (maintain->count("--as-of") > 0) t = *as_of;
+      auto r = m.RunMaintenance(t, *ns);
+      if (!r.ok()) return Fail(r.status());
+      std::printf("decayed %lld, pruned %lld\n", static_cast<long long>(r->decayed),
+                  static_cast<long long>(r->pruned));
+      return 0;
+    });
+  });
+
+  CLI::App* show = add("show", "Print one LTM event");
+  show->add_option("id", *id, "event id")->required();
+  show->callback([options, id, &exit_code] {
+    Run(*options, exit_code, [&](memory::MemoryBackend& m) {
+      auto e = m.GetLtmEvent(*id);
+      if (!e.ok()) return Fail(e.status());
+      PrintEvent(*e);
+      return 0;
+    });
+  });
+
+#if defined(LOCOMEM_CLI_HAS_MEMORY_IMPORT)
+  AddMemoryImportCommand(*memory_app, exit_code);
+#endif
+}
+
+}  // namespace locomem::cli
