@@ -28,6 +28,10 @@ LocalBackendConfig Sanitise(LocalBackendConfig c) {
   nonneg(c.ltm_labelled_vote);
   nonneg(c.ltm_unlabelled_vote);
   if (!(c.ltm_min_similarity >= 0.0)) c.ltm_min_similarity = 0.0;
+  if (!(c.ltm_text_floor >= 0.0 && c.ltm_text_floor < 1.0))
+    c.ltm_text_floor = LocalBackendConfig{}.ltm_text_floor;
+  if (!(c.ltm_image_floor >= 0.0 && c.ltm_image_floor < 1.0))
+    c.ltm_image_floor = LocalBackendConfig{}.ltm_image_floor;
   if (!(c.temperature > 0.0)) c.temperature = 1.0;
   if (!(c.source_floor > 0.0)) c.source_floor = 1e-3;
   c.source_floor = std::min(c.source_floor, 0.9);

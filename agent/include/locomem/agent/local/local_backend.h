@@ -76,7 +76,10 @@ struct LocalBackendConfig {
 
 /// Creates the local backend. Never fails: an invalid config value is
 /// clamped to its nearest valid value (weights >= 0, temperature > 0,
-/// analysis_side in [32, 512]). The returned backend reports name() "local".
+/// vagueness_discount in [0,1], analysis_side in [32, 512]); a NaN or
+/// out-of-range LTM floor falls back to its default. The returned backend
+/// reports name() "local". The caller shares ownership; the backend holds no
+/// reference to the config.
 std::shared_ptr<PerceptionBackend> MakeLocalBackend(const LocalBackendConfig& cfg = {});
 
 }  // namespace locomem::agent::local
