@@ -64,8 +64,9 @@ TEST_F(InProcessEval, ReplaysAllThreeConditionsAndReports) {
     EXPECT_EQ(r.backend, "local");
     EXPECT_GE(r.confidence, 0.0);
     EXPECT_LE(r.confidence, 1.0);
-    if (r.condition == "nomem") EXPECT_FALSE(r.refined) << "NoMem never refines";
-    if (r.condition == "stm") EXPECT_FALSE(r.refined) << "STMOnly never refines";
+    if (r.condition == "nomem" || r.condition == "stm") {
+      EXPECT_FALSE(r.refined) << r.condition << " never refines";
+    }
   }
   EvalResult result;
   result.meta.dataset = ds_.dir.string();
