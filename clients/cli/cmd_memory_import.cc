@@ -14,6 +14,7 @@
 #include <optional>
 #include <string>
 
+#include "commands.h"
 #include "locomem/agent/embedders.h"
 #include "locomem/agent/local/calibration.h"
 #include "locomem/agent/local/local_backend.h"
@@ -21,9 +22,6 @@
 #include "locomem/service/remote_memory.h"
 
 namespace locomem::cli {
-
-void AddMemoryImportCommand(CLI::App& memory_app, int& exit_code);
-
 namespace {
 
 struct ImportArgs {
@@ -74,7 +72,8 @@ int RunImport(const ImportArgs& a) {
   auto report = agent::local::ImportLabelledWalk(a.data, **mem, **te, **ie, *backend, io);
   if (!report.ok()) {
     std::cerr << "locomem memory import: " << report.status().ToString() << "\n";
-    return report.status().code() == StatusCode::kInvalidArgument || report.status().code() == StatusCode::kNotFound
+    return report.status().code() == StatusCode::kInvalidArgument ||
+                   report.status().code() == StatusCode::kNotFound
                ? 2
                : 1;
   }
@@ -88,7 +87,8 @@ int RunImport(const ImportArgs& a) {
 void AddMemoryImportCommand(CLI::App& memory_app, int& exit_code) {
   auto args = std::make_shared<ImportArgs>();
   CLI::App* cmd = memory_app.add_subcommand(
-      "import", "Import a labelled walk (data.json + images/) into LTM as confirmed events (site calibration)");
+      "import",
+      "Import a labelled walk (data.json + images/) into LTM as confirmed events (site calibration)");
   cmd->add_option("--data", args->data, "Directory with data.json and images/<id>.jpg")->required();
   auto* db = cmd->add_option("--db", args->db, "SQLite LTM file of an embedded deployment");
   auto* target = cmd->add_option("--target", args->target, "host:port of a running locomem-memory service");
