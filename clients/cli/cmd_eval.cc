@@ -101,6 +101,18 @@ void PrintSummary(const eval::EvalResult& r) {
                 s.guard.overrides, s.unsafe_transitions);
   }
   for (const auto& s : r.summaries) {
+    const eval::CascadeFigures& c = s.cascade;
+    if (c.events == 0) continue;
+    std::string skips;
+    for (const auto& [reason, n] : c.skips) skips += " " + reason + "=" + std::to_string(n);
+    std::printf("%-8s cascade: revised %d/%d, agreement %.3f (%d/%d), mode changed %d, provisional correct %d, "
+                "final correct %d, fixed %d, broken %d, skipped:%s\n",
+                std::string(eval::ConditionDisplayName(s.condition)).c_str(), c.revised, c.events,
+                c.revised > 0 ? static_cast<double>(c.agreed) / c.revised : 0.0, c.agreed, c.revised,
+                c.changed_mode, c.provisional_correct, c.final_correct, c.fixed, c.broken,
+                skips.empty() ? " none" : skips.c_str());
+  }
+  for (const auto& s : r.summaries) {
     std::printf("%-8s F1 by type:", std::string(eval::ConditionDisplayName(s.condition)).c_str());
     for (int i = 0; i < eval::kCommandTypeCount; ++i) {
       const auto& f = s.by_command_type[static_cast<std::size_t>(i)];

@@ -10,3 +10,15 @@ target_include_directories(locomem_cascade_tests PRIVATE ${CMAKE_CURRENT_SOURCE_
   ${CMAKE_CURRENT_SOURCE_DIR}/../agent)
 locomem_target_defaults(locomem_cascade_tests)
 gtest_discover_tests(locomem_cascade_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "cascade")
+
+# `locomem eval --backend cascade` through the real binaries.
+add_executable(locomem_cascade_eval_tests cascade_eval_test.cc)
+target_link_libraries(locomem_cascade_eval_tests PRIVATE locomem_test_support GTest::gtest_main Threads::Threads)
+locomem_target_defaults(locomem_cascade_eval_tests)
+foreach(dep locomem locomem-synth)
+  if(TARGET ${dep})
+    add_dependencies(locomem_cascade_eval_tests ${dep})
+  endif()
+endforeach()
+gtest_discover_tests(locomem_cascade_eval_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "cascade" TIMEOUT 300)
+

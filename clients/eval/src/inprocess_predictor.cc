@@ -5,6 +5,8 @@
 #include "locomem/agent/embedders.h"
 #include "locomem/agent/frames.h"
 #include "locomem/agent/local/calibration.h"
+#include "locomem/agent/local/local_backend.h"
+#include "locomem/agent/openai_backend.h"
 
 namespace locomem::eval {
 
@@ -27,8 +29,30 @@ void FillRecord(const agent::PredictionResult& result, EvalRecord& record) {
   for (const auto& t : result.timings) record.stage_ms.emplace_back(t.stage, t.ms);
 }
 
+void FillCascadeRecord(const agent::cascade::UnaryAnswer& answer, EvalRecord& record) {
+  FillRecord(answer.result, record);
+  record.provisional_mode = answer.provisional_mode;
+  record.llm_revised = answer.revision > 0;
+  if (answer.delivered && answer.delivered->from_llm) {
+    record.llm_agreed = answer.delivered->agreed;
+    record.revision_changed_mode = answer.delivered->mode_changed;
+  }
+  if (!record.llm_revised) {
+    record.llm_skip = answer.skip ? std::string(agent::cascade::SkipReasonName(*answer.skip)) : "deadline";
+  }
+}
+
 Result<std::unique_ptr<InProcessPredictor>> InProcessPredictor::Create(InProcessConfig cfg) {
-  LOCOMEM_ASSIGN_OR_RETURN(auto backend, agent::MakePerceptionBackend(cfg.agent.backend, cfg.agent));
+  std::shared_ptr<agent::PerceptionBackend> backend;
+  if (cfg.agent.backend == "cascade") {
+    // The cascade's fast path is the local backend (also used for calibration);
+    // its LLM side is checked here so that a bad config fails before any event.
+    LOCOMEM_RETURN_IF_ERROR(agent::cascade::ValidateCascadeConfig(cfg.agent.cascade));
+    LOCOMEM_RETURN_IF_ERROR(agent::MakeOpenAiBackend(cfg.agent.llm).status());
+    backend = agent::local::MakeLocalBackend(cfg.agent.local);
+  } else {
+    LOCOMEM_ASSIGN_OR_RETURN(backend, agent::MakePerceptionBackend(cfg.agent.backend, cfg.agent));
+  }
   LOCOMEM_ASSIGN_OR_RETURN(auto text, agent::MakeTextEmbedder(cfg.agent.embedder));
   LOCOMEM_ASSIGN_OR_RETURN(auto image, agent::MakeImageEmbedder(cfg.agent.embedder));
   LOCOMEM_ASSIGN_OR_RETURN(auto guard, agent::MakeSafetyGuard(cfg.agent));
@@ -81,14 +105,21 @@ Status InProcessPredictor::BeginCondition(const std::string& condition) {
                                                                            *text_, *image_, *backend_, io));
     calibration_events_ = static_cast<int>(report.imported);
   }
-  pipeline_ = std::make_unique<agent::Pipeline>(pc, backend_, text_, image_, memory_, guard_);
+  if (cfg_.agent.backend == "cascade") {
+    agent::AgentConfig ac = cfg_.agent;
+    ac.pipeline = pc;
+    LOCOMEM_ASSIGN_OR_RETURN(cascade_,
+                             agent::cascade::MakeCascadeCoordinator(ac, memory_, text_, image_, guard_));
+  } else {
+    pipeline_ = std::make_unique<agent::Pipeline>(pc, backend_, text_, image_, memory_, guard_);
+  }
   session_id_ = "eval-" + slug;
   return Status::Ok();
 }
 
 Status InProcessPredictor::Predict(const DatasetEvent& event, const std::string& grid_jpeg,
                                    EvalRecord& record) {
-  if (!pipeline_) return FailedPrecondition("Predict called before BeginCondition");
+  if (!pipeline_ && !cascade_) return FailedPrecondition("Predict called before BeginCondition");
   auto frames = agent::DecodeGrid(grid_jpeg);
   if (!frames.ok()) return frames.status().WithContext(event.image_path.string());
   agent::Event ev;
@@ -97,6 +128,13 @@ Status InProcessPredictor::Predict(const DatasetEvent& event, const std::string&
   ev.timestamp = event.start;
   ev.command = event.command;
   ev.frames = std::move(frames).value();
+  if (cascade_) {
+    agent::RequestOptions o;
+    o.deadline = std::chrono::steady_clock::now() + cfg_.agent.cascade.llm_deadline;
+    LOCOMEM_ASSIGN_OR_RETURN(auto answer, cascade_->PredictUnary(std::move(ev), o, /*wait_for_llm=*/true));
+    FillCascadeRecord(answer, record);
+    return Status::Ok();
+  }
   LOCOMEM_ASSIGN_OR_RETURN(auto result, pipeline_->Predict(std::move(ev)));
   FillRecord(result, record);
   return Status::Ok();
@@ -105,6 +143,11 @@ Status InProcessPredictor::Predict(const DatasetEvent& event, const std::string&
 Status InProcessPredictor::EndCondition() {
   Status st;
   if (pipeline_) pipeline_->EndSession(session_id_);
+  if (cascade_) {
+    cascade_->EndSession(session_id_);
+    cascade_->Shutdown();  // joins its LLM workers before memory closes
+    cascade_.reset();
+  }
   if (memory_) {
     auto cleared = memory_->ClearSession(session_id_);
     if (!cleared.ok()) st = cleared.status();
@@ -125,6 +168,7 @@ Status InProcessPredictor::EndCondition() {
 }
 
 std::string InProcessPredictor::Describe() const {
+  if (cfg_.agent.backend == "cascade") return "in-process cascade (local + " + cfg_.agent.llm.model + ")";
   return "in-process " + std::string(backend_->name());
 }
 

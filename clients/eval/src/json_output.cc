@@ -69,6 +69,19 @@ json SummaryToJson(const ConditionSummary& s) {
                   {"fixed", s.refined.fixed},         {"broken", s.refined.broken}};
   j["guard_overrides"] = s.guard.overrides;
   j["guard"] = {{"overrides", s.guard.overrides}, {"fixed", s.guard.fixed}, {"broken", s.guard.broken}};
+  if (s.cascade.events > 0) {
+    const CascadeFigures& c = s.cascade;
+    j["cascade"] = {{"events", c.events},
+                    {"revised", c.revised},
+                    {"agreed", c.agreed},
+                    {"agreement_rate", c.revised > 0 ? static_cast<double>(c.agreed) / c.revised : 0.0},
+                    {"changed_mode", c.changed_mode},
+                    {"provisional_correct", c.provisional_correct},
+                    {"final_correct", c.final_correct},
+                    {"fixed", c.fixed},
+                    {"broken", c.broken},
+                    {"skips", c.skips}};
+  }
   j["unsafe_transitions"] = s.unsafe_transitions;
   j["transitions_checked"] = s.transitions_checked;
   j["score_means"] = {{"correct", Means(s.means_correct)}, {"incorrect", Means(s.means_incorrect)}};
@@ -116,30 +129,38 @@ json ResultToJson(const EvalResult& r) {
 json RecordToJson(const EvalRecord& r) {
   json stages = json::object();
   for (const auto& [stage, ms] : r.stage_ms) stages[stage] = ms;
-  return {{"id", r.id},
-          {"condition", r.condition},
-          {"timestamp", r.timestamp},
-          {"command", r.command},
-          {"command_type", std::string(CommandTypeName(r.command_type))},
-          {"true_mode", std::string(ModeName(r.true_mode))},
-          {"previous_true_mode", OptionalMode(r.previous_true_mode)},
-          {"predicted_mode", OptionalMode(r.predicted_mode)},
-          {"initial_mode", OptionalMode(r.initial_mode)},
-          {"correct", r.correct()},
-          {"confidence", r.confidence},
-          {"vagueness", r.vagueness},
-          {"discrepancy", r.discrepancy},
-          {"importance", r.importance},
-          {"clarity", r.clarity},
-          {"threshold", r.threshold},
-          {"refined", r.refined},
-          {"guard_override", r.guard_override},
-          {"guard_original_mode", OptionalMode(r.guard_original_mode)},
-          {"backend", r.backend},
-          {"fallback_reason", r.fallback_reason},
-          {"degraded", r.degraded},
-          {"latency", {{"client_total_ms", r.latency_ms}, {"stages_ms", stages}}},
-          {"error", r.error}};
+  json j = {{"id", r.id},
+            {"condition", r.condition},
+            {"timestamp", r.timestamp},
+            {"command", r.command},
+            {"command_type", std::string(CommandTypeName(r.command_type))},
+            {"true_mode", std::string(ModeName(r.true_mode))},
+            {"previous_true_mode", OptionalMode(r.previous_true_mode)},
+            {"predicted_mode", OptionalMode(r.predicted_mode)},
+            {"initial_mode", OptionalMode(r.initial_mode)},
+            {"correct", r.correct()},
+            {"confidence", r.confidence},
+            {"vagueness", r.vagueness},
+            {"discrepancy", r.discrepancy},
+            {"importance", r.importance},
+            {"clarity", r.clarity},
+            {"threshold", r.threshold},
+            {"refined", r.refined},
+            {"guard_override", r.guard_override},
+            {"guard_original_mode", OptionalMode(r.guard_original_mode)},
+            {"backend", r.backend},
+            {"fallback_reason", r.fallback_reason},
+            {"degraded", r.degraded},
+            {"latency", {{"client_total_ms", r.latency_ms}, {"stages_ms", stages}}},
+            {"error", r.error}};
+  if (r.provisional_mode) {
+    j["cascade"] = {{"provisional_mode", OptionalMode(r.provisional_mode)},
+                    {"llm_revised", r.llm_revised},
+                    {"llm_agreed", r.llm_agreed},
+                    {"revision_changed_mode", r.revision_changed_mode},
+                    {"llm_skip", r.llm_skip}};
+  }
+  return j;
 }
 
 Status WriteTextFile(const std::filesystem::path& path, const std::string& text) {

@@ -81,6 +81,22 @@ ConditionSummary Summarize(const std::string& condition, const std::vector<EvalR
       if (!model_right && r.correct()) ++s.guard.fixed;
       if (model_right && !r.correct()) ++s.guard.broken;
     }
+    if (r.provisional_mode) {
+      CascadeFigures& c = s.cascade;
+      ++c.events;
+      const bool provisional_right = *r.provisional_mode == r.true_mode;
+      if (provisional_right) ++c.provisional_correct;
+      if (r.correct()) ++c.final_correct;
+      if (r.llm_revised) {
+        ++c.revised;
+        if (r.llm_agreed) ++c.agreed;
+        if (r.revision_changed_mode) ++c.changed_mode;
+        if (!provisional_right && r.correct()) ++c.fixed;
+        if (provisional_right && !r.correct()) ++c.broken;
+      } else if (!r.llm_skip.empty()) {
+        ++c.skips[r.llm_skip];
+      }
+    }
     if (r.previous_true_mode && allowed) {
       ++s.transitions_checked;
       if (!allowed(*r.previous_true_mode, *r.predicted_mode)) ++s.unsafe_transitions;

@@ -16,6 +16,7 @@
 #include <string>
 
 #include "locomem/agent/agent_config.h"
+#include "locomem/agent/cascade/cascade_coordinator.h"
 #include "locomem/agent/pipeline.h"
 #include "locomem/eval/predictor.h"
 #include "locomem/memory/embedded_memory.h"
@@ -56,6 +57,10 @@ class InProcessPredictor final : public EventPredictor {
   agent::SafetyGuard guard_;
   std::shared_ptr<memory::EmbeddedMemory> memory_;
   std::unique_ptr<agent::Pipeline> pipeline_;
+  /// Backend "cascade": replaces pipeline_. Each event waits for its LLM
+  /// revision (up to cascade.llm_deadline), so the recorded answer is the
+  /// final one and memory holds it before the next event.
+  std::unique_ptr<agent::cascade::CascadeCoordinator> cascade_;
   std::filesystem::path db_path_;
   std::string condition_;
   std::string session_id_;
@@ -64,5 +69,7 @@ class InProcessPredictor final : public EventPredictor {
 
 /// Copies a pipeline result into the prediction fields of a record.
 void FillRecord(const agent::PredictionResult& result, EvalRecord& record);
+/// FillRecord of the cascade's answer plus the provisional/revision fields.
+void FillCascadeRecord(const agent::cascade::UnaryAnswer& answer, EvalRecord& record);
 
 }  // namespace locomem::eval

@@ -38,6 +38,12 @@ struct EvalRecord {
   double latency_ms = 0.0;                               ///< measured by the evaluator around the whole call
   std::vector<std::pair<std::string, double>> stage_ms;  ///< per-stage timings reported by the pipeline
   std::string error;
+  // --- cascade backend only (backend "cascade"; empty/false otherwise) ---
+  std::optional<Mode> provisional_mode;  ///< the local answer (revision 0)
+  bool llm_revised = false;              ///< the recorded answer is the LLM's revision
+  bool llm_agreed = false;               ///< the LLM's model answer equalled the local one's
+  bool revision_changed_mode = false;    ///< the revision's final mode differs from the provisional one
+  std::string llm_skip;                  ///< why no LLM revision came (policy, budget, deadline, ...)
 
   [[nodiscard]] bool ok() const { return predicted_mode.has_value(); }
   [[nodiscard]] bool correct() const { return predicted_mode && *predicted_mode == true_mode; }

@@ -53,6 +53,20 @@ struct GuardFigures {
   int broken = 0;  ///< model right, guard's substitute wrong
 };
 
+/// The cascade backend: the provisional (local) answers against the final
+/// ones. Zero everywhere for other backends.
+struct CascadeFigures {
+  int events = 0;              ///< records with a provisional answer
+  int revised = 0;             ///< final answer is an LLM revision
+  int agreed = 0;              ///< of `revised`: the LLM agreed with the local model
+  int changed_mode = 0;        ///< of `revised`: the final mode changed
+  int provisional_correct = 0;
+  int final_correct = 0;
+  int fixed = 0;   ///< provisional wrong -> revision right
+  int broken = 0;  ///< provisional right -> revision wrong
+  std::map<std::string, int> skips;  ///< no revision, by reason
+};
+
 struct LatencyFigures {
   int count = 0;
   double mean = 0.0, p50 = 0.0, p90 = 0.0, p99 = 0.0, max = 0.0;
@@ -80,6 +94,7 @@ struct ConditionSummary {
   ScoreMeans means_correct;
   ScoreMeans means_incorrect;
   std::map<std::string, LatencyFigures> latency_ms;  ///< per stage, plus "client_total"
+  CascadeFigures cascade;
 };
 
 ConditionSummary Summarize(const std::string& condition, const std::vector<EvalRecord>& records,
