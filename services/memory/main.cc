@@ -2,6 +2,7 @@
 //
 //   locomem-memory [--config FILE] [--listen HOST:PORT] [--db PATH]
 //                  [--metrics-listen HOST:PORT] [--index exact|hnsw]
+//                  [--tls-cert PEM --tls-key PEM [--tls-client-ca PEM]] [--tokens-file FILE]
 //
 // Precedence: defaults < --config YAML < LOCOMEM_MEMORY_* env < flags.
 // Exit codes: 0 clean shutdown, 1 runtime failure, 2 bad configuration.
@@ -9,6 +10,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <exception>
 
 #include "locomem/service/shutdown.h"
 #include "memory_app.h"
@@ -19,6 +21,7 @@ int main(int argc, char** argv) {
 
   CLI::App cli{"locomem-memory: short-term and long-term memory service (gRPC)"};
   std::string config_file, listen, db, metrics_listen, index;
+  std::string tls_cert, tls_key, tls_client_ca, tokens_file;
   cli.add_option("--config", config_file, "YAML configuration file (see docs/MEMORY.md)")
       ->check(CLI::ExistingFile);
   cli.add_option("--listen", listen, "gRPC listen address HOST:PORT (env LOCOMEM_MEMORY_LISTEN)");
@@ -27,17 +30,33 @@ int main(int argc, char** argv) {
                  "Prometheus /metrics address HOST:PORT, empty = off (env LOCOMEM_MEMORY_METRICS_LISTEN)");
   cli.add_option("--index", index, "vector index: exact or hnsw (env LOCOMEM_MEMORY_INDEX)")
       ->check(CLI::IsMember({"exact", "hnsw"}));
+  cli.add_option("--tls-cert", tls_cert, "PEM server certificate; enables TLS (env LOCOMEM_TLS_CERT_FILE)");
+  cli.add_option("--tls-key", tls_key, "PEM private key of --tls-cert (env LOCOMEM_TLS_KEY_FILE)");
+  cli.add_option("--tls-client-ca", tls_client_ca,
+                 "PEM CA of client certificates; enables mTLS (env LOCOMEM_TLS_CLIENT_CA_FILE)");
+  cli.add_option("--tokens-file", tokens_file,
+                 "API token file; enables access control (env LOCOMEM_TOKENS_FILE, see docs/SECURITY.md)");
   CLI11_PARSE(cli, argc, argv);
 
   locomem::memory_service::MemoryServiceConfig config;
   locomem::Status s;
-  if (!config_file.empty()) s = locomem::memory_service::ApplyYamlFile(config_file, &config);
-  if (s.ok()) s = locomem::memory_service::ApplyEnv(&config);
+  // Config loading returns Status; the catch is the last line of defence so a
+  // malformed file can never abort the process (exit code 2 below).
+  try {
+    if (!config_file.empty()) s = locomem::memory_service::ApplyYamlFile(config_file, &config);
+    if (s.ok()) s = locomem::memory_service::ApplyEnv(&config);
+  } catch (const std::exception& e) {
+    s = locomem::InvalidArgument(config_file + ": " + e.what());
+  }
   if (s.ok()) {
     if (!listen.empty()) config.listen = listen;
     if (!db.empty()) config.db = db;
     if (cli.count("--metrics-listen") > 0) config.metrics_listen = metrics_listen;
     if (!index.empty()) config.ltm.index = *locomem::memory::ParseIndexKind(index);
+    if (!tls_cert.empty()) config.security.tls.cert_file = tls_cert;
+    if (!tls_key.empty()) config.security.tls.key_file = tls_key;
+    if (!tls_client_ca.empty()) config.security.tls.client_ca_file = tls_client_ca;
+    if (!tokens_file.empty()) config.security.tokens_file = tokens_file;
     s = locomem::memory_service::Validate(config);
   }
   if (!s.ok()) {

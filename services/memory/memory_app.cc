@@ -25,6 +25,8 @@ MemoryApp::~MemoryApp() {
 
 Status MemoryApp::Start() {
   LOCOMEM_RETURN_IF_ERROR(Validate(config_));
+  // Security first: bad TLS files or token files fail before anything opens.
+  LOCOMEM_ASSIGN_OR_RETURN(security_, security::ServerSecurity::Create(config_.security, "locomem-memory"));
   LOCOMEM_ASSIGN_OR_RETURN(metrics_server_, service::MetricsServer::Start(config_.metrics_listen));
   auto& registry = metrics_server_->registry();
   rpc_metrics_ = std::make_unique<service::RpcMetrics>(registry, "locomem_memory");
@@ -55,13 +57,16 @@ Status MemoryApp::Start() {
   auto memory = memory::EmbeddedMemory::Open(mc);
   if (!memory.ok()) return memory.status().WithContext("opening the LTM database");
   memory_ = std::move(*memory);
-  service_ = std::make_unique<MemoryServiceImpl>(*memory_, *rpc_metrics_);
+  service_ = std::make_unique<MemoryServiceImpl>(*memory_, *rpc_metrics_, *security_);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   int port = 0;
-  builder.AddListeningPort(config_.listen, grpc::InsecureServerCredentials(), &port);
+  if (Status listening = security_->AddListeningPort(builder, config_.listen, &port); !listening.ok()) {
+    (void)memory_->Close();
+    return listening;
+  }
   builder.SetMaxReceiveMessageSize(config_.max_message_bytes);
   builder.SetMaxSendMessageSize(config_.max_message_bytes);
   // Clients may ping every 10 s without data (keepalive); refuse faster pings.
@@ -80,7 +85,9 @@ Status MemoryApp::Start() {
   health->SetServingStatus("locomem.v1.MemoryService", true);
   RefreshGauges();
   housekeeping_ = std::thread([this] { Housekeeping(); });
-  spdlog::info("locomem-memory listening on {} (db {}, index {}, metrics {})", bound_address_, config_.db,
+  spdlog::info("locomem-memory listening on {} ({}, access control {}, db {}, index {}, metrics {})",
+               bound_address_, config_.security.tls.enabled() ? "TLS" : "plaintext",
+               security_->auth_enabled() ? "on" : "DISABLED", config_.db,
                memory::IndexKindName(config_.ltm.index),
                config_.metrics_listen.empty() ? std::string("off") : config_.metrics_listen);
   return Status::Ok();

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "locomem/memory/embedded_memory.h"
+#include "locomem/security/server_security.h"
 #include "locomem/service/metrics.h"
 #include "memory_config.h"
 #include "memory_service.h"
@@ -43,6 +44,8 @@ class MemoryApp {
   MemoryServiceConfig config_;
   std::unique_ptr<service::MetricsServer> metrics_server_;
   std::unique_ptr<service::RpcMetrics> rpc_metrics_;
+  // Before service_ and server_: both use it until they are gone.
+  std::shared_ptr<security::ServerSecurity> security_;
   prometheus::Family<prometheus::Gauge>* events_gauge_ = nullptr;
   prometheus::Gauge* sessions_gauge_ = nullptr;
   prometheus::Counter* maintenance_runs_ = nullptr;

@@ -21,6 +21,15 @@ Result<memory::SyncMode> ParseSync(const std::string& s, const std::string& wher
   return InvalidArgument(where + ": sync must be 'full' or 'normal', got '" + s + "'");
 }
 
+// The child mapping `key` of `n`, or a null node when `n` is not a map or
+// lacks the key: a missing key of a const yaml-cpp node is an "invalid" node
+// whose queries throw, so partial sections must never reach the readers.
+YAML::Node Child(const YAML::Node& n, const char* key) {
+  if (!n.IsDefined() || !n.IsMap()) return YAML::Node();
+  const YAML::Node child = n[key];
+  return child.IsDefined() ? child : YAML::Node();
+}
+
 Status ApplyStm(const YAML::Node& n, const std::string& where, memory::StmConfig* stm) {
   LOCOMEM_RETURN_IF_ERROR(CheckKeys(
       n, {"retention_seconds", "max_entries_per_session", "idle_eviction_seconds", "shards"}, where));
@@ -51,21 +60,21 @@ Status ApplyLtm(const YAML::Node& n, const std::string& where, memory::LtmConfig
   LOCOMEM_RETURN_IF_ERROR(ReadInt(n, "busy_timeout_ms", &ltm->busy_timeout_ms, where));
   if (n.IsDefined() && n.IsMap()) {
     const std::string w = where + ".weights";
-    const YAML::Node weights = n["weights"];
+    const YAML::Node weights = Child(n, "weights");
     LOCOMEM_RETURN_IF_ERROR(CheckKeys(weights, {"similarity", "importance", "confidence"}, w));
     LOCOMEM_RETURN_IF_ERROR(ReadDouble(weights, "similarity", &ltm->weight_similarity, w));
     LOCOMEM_RETURN_IF_ERROR(ReadDouble(weights, "importance", &ltm->weight_importance, w));
     LOCOMEM_RETURN_IF_ERROR(ReadDouble(weights, "confidence", &ltm->weight_confidence, w));
 
     const std::string p = where + ".penalty";
-    const YAML::Node penalty = n["penalty"];
+    const YAML::Node penalty = Child(n, "penalty");
     LOCOMEM_RETURN_IF_ERROR(CheckKeys(penalty, {"discrepancy", "vagueness", "safety_factor"}, p));
     LOCOMEM_RETURN_IF_ERROR(ReadDouble(penalty, "discrepancy", &ltm->penalty_discrepancy, p));
     LOCOMEM_RETURN_IF_ERROR(ReadDouble(penalty, "vagueness", &ltm->penalty_vagueness, p));
     LOCOMEM_RETURN_IF_ERROR(ReadDouble(penalty, "safety_factor", &ltm->penalty_safety_factor, p));
 
     const std::string r = where + ".reinforce";
-    const YAML::Node reinforce = n["reinforce"];
+    const YAML::Node reinforce = Child(n, "reinforce");
     LOCOMEM_RETURN_IF_ERROR(
         CheckKeys(reinforce, {"after_accesses", "factor", "safety_factor", "max_importance"}, r));
     LOCOMEM_RETURN_IF_ERROR(ReadInt(reinforce, "after_accesses", &ltm->reinforce_after_accesses, r));
@@ -74,7 +83,7 @@ Status ApplyLtm(const YAML::Node& n, const std::string& where, memory::LtmConfig
     LOCOMEM_RETURN_IF_ERROR(ReadDouble(reinforce, "max_importance", &ltm->max_importance, r));
 
     const std::string d = where + ".decay";
-    const YAML::Node decay = n["decay"];
+    const YAML::Node decay = Child(n, "decay");
     LOCOMEM_RETURN_IF_ERROR(
         CheckKeys(decay, {"rate_safety", "rate_routine", "floor_safety", "floor_routine"}, d));
     LOCOMEM_RETURN_IF_ERROR(ReadDouble(decay, "rate_safety", &ltm->decay_rate_safety, d));
@@ -83,7 +92,7 @@ Status ApplyLtm(const YAML::Node& n, const std::string& where, memory::LtmConfig
     LOCOMEM_RETURN_IF_ERROR(ReadDouble(decay, "floor_routine", &ltm->floor_routine, d));
 
     const std::string h = where + ".hnsw";
-    const YAML::Node hnsw = n["hnsw"];
+    const YAML::Node hnsw = Child(n, "hnsw");
     LOCOMEM_RETURN_IF_ERROR(CheckKeys(hnsw, {"m", "ef_construction", "ef_search", "initial_capacity"}, h));
     LOCOMEM_RETURN_IF_ERROR(ReadSize(hnsw, "m", &ltm->hnsw.m, h));
     LOCOMEM_RETURN_IF_ERROR(ReadSize(hnsw, "ef_construction", &ltm->hnsw.ef_construction, h));
@@ -107,10 +116,11 @@ Status ApplyYaml(const std::string& yaml_text, const std::string& where, MemoryS
 }
 
 static Status ApplyRoot(const YAML::Node& root, const std::string& where, MemoryServiceConfig* c) {
-  LOCOMEM_RETURN_IF_ERROR(CheckKeys(root,
-                                    {"listen", "db", "metrics_listen", "max_message_bytes",
-                                     "maintenance_interval_seconds", "shutdown_grace_seconds", "stm", "ltm"},
-                                    where));
+  LOCOMEM_RETURN_IF_ERROR(
+      CheckKeys(root,
+                {"listen", "db", "metrics_listen", "max_message_bytes", "maintenance_interval_seconds",
+                 "shutdown_grace_seconds", "stm", "ltm", "security"},
+                where));
   LOCOMEM_RETURN_IF_ERROR(ReadString(root, "listen", &c->listen, where));
   LOCOMEM_RETURN_IF_ERROR(ReadString(root, "db", &c->db, where));
   LOCOMEM_RETURN_IF_ERROR(ReadString(root, "metrics_listen", &c->metrics_listen, where));
@@ -118,8 +128,11 @@ static Status ApplyRoot(const YAML::Node& root, const std::string& where, Memory
   LOCOMEM_RETURN_IF_ERROR(ReadSeconds(root, "maintenance_interval_seconds", &c->maintenance_interval, where));
   LOCOMEM_RETURN_IF_ERROR(ReadSeconds(root, "shutdown_grace_seconds", &c->shutdown_grace, where));
   if (root.IsMap()) {
-    LOCOMEM_RETURN_IF_ERROR(ApplyStm(root["stm"], where + ": stm", &c->stm));
-    LOCOMEM_RETURN_IF_ERROR(ApplyLtm(root["ltm"], where + ": ltm", &c->ltm));
+    LOCOMEM_RETURN_IF_ERROR(ApplyStm(Child(root, "stm"), where + ": stm", &c->stm));
+    LOCOMEM_RETURN_IF_ERROR(ApplyLtm(Child(root, "ltm"), where + ": ltm", &c->ltm));
+    auto security = security::ParseSecurityConfig(Child(root, "security"));
+    if (!security.ok()) return security.status().WithContext(where + ": security");
+    c->security = std::move(*security);
   }
   return Status::Ok();
 }
@@ -151,7 +164,7 @@ Status ApplyEnv(MemoryServiceConfig* c) {
     c->maintenance_interval =
         std::chrono::milliseconds(static_cast<std::int64_t>(std::llround(interval * 1000)));
   }
-  return Status::Ok();
+  return security::ApplySecurityEnv(c->security);
 }
 
 Status Validate(const MemoryServiceConfig& c) {

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "locomem/memory/embedded_memory.h"
+#include "locomem/security/security_config.h"
 #include "locomem/status.h"
 
 namespace locomem::memory_service {
@@ -22,13 +23,16 @@ struct MemoryServiceConfig {
   std::chrono::milliseconds shutdown_grace = std::chrono::seconds(10);
   memory::StmConfig stm;
   memory::LtmConfig ltm;
+  /// TLS, API tokens, rate limits (docs/SECURITY.md); defaults: plaintext, access control disabled.
+  security::SecurityConfig security;
 };
 
 /// Applies the YAML document (already parsed from `where`) on top of `config`.
 Status ApplyYaml(const std::string& yaml_text, const std::string& where, MemoryServiceConfig* config);
 /// Reads the file and applies it (NOT_FOUND when missing).
 Status ApplyYamlFile(const std::string& path, MemoryServiceConfig* config);
-/// LOCOMEM_MEMORY_LISTEN, _DB, _METRICS_LISTEN, _INDEX, _SYNC, _MAINTENANCE_INTERVAL (seconds).
+/// LOCOMEM_MEMORY_LISTEN, _DB, _METRICS_LISTEN, _INDEX, _SYNC, _MAINTENANCE_INTERVAL (seconds),
+/// and the security overrides (LOCOMEM_TLS_*, LOCOMEM_TOKENS_FILE; see security_config.h).
 Status ApplyEnv(MemoryServiceConfig* config);
 /// Range checks across the whole config.
 Status Validate(const MemoryServiceConfig& config);

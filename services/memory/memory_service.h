@@ -9,8 +9,10 @@
 #include <grpcpp/grpcpp.h>
 
 #include <memory>
+#include <string_view>
 
 #include "locomem/memory/embedded_memory.h"
+#include "locomem/security/server_security.h"
 #include "locomem/service/metrics.h"
 #include "locomem/v1/memory.grpc.pb.h"
 
@@ -18,9 +20,12 @@ namespace locomem::memory_service {
 
 class MemoryServiceImpl final : public v1::MemoryService::Service {
  public:
-  /// `memory` and `metrics` must outlive the service.
-  MemoryServiceImpl(memory::EmbeddedMemory& memory, service::RpcMetrics& metrics)
-      : memory_(memory), metrics_(metrics) {}
+  /// `memory`, `metrics` and `security` must outlive the service. Every
+  /// handler first passes the call through security.Admit() (token, role,
+  /// session patterns, rate limits) and touches nothing when it is refused.
+  MemoryServiceImpl(memory::EmbeddedMemory& memory, service::RpcMetrics& metrics,
+                    const security::ServerSecurity& security)
+      : memory_(memory), metrics_(metrics), security_(security) {}
 
   grpc::Status AppendStm(grpc::ServerContext* ctx, const v1::AppendStmRequest* req,
                          v1::AppendStmResponse* resp) override;
@@ -49,8 +54,14 @@ class MemoryServiceImpl final : public v1::MemoryService::Service {
                            v1::GetLtmEventResponse* resp) override;
 
  private:
+  /// security_.Admit() for "/locomem.v1.MemoryService/<method>"; records a
+  /// refusal on `timer`.
+  grpc::Status Admit(grpc::ServerContext* ctx, std::string_view method, std::string_view session_id,
+                     service::RpcTimer& timer) const;
+
   memory::EmbeddedMemory& memory_;
   service::RpcMetrics& metrics_;
+  const security::ServerSecurity& security_;
 };
 
 /// Call options carrying the client's deadline (none when the client set none).
@@ -63,6 +74,13 @@ grpc::Status Finish(service::RpcTimer& timer, const Status& status);
 }  // namespace locomem::memory_service
 
 /// Returns the mapped gRPC status from a handler when `expr` is not OK.
+/// Returns the refusal from a handler when the call is not admitted.
+#define LOCOMEM_ADMIT_GRPC(timer, method, session_id)                             \
+  do {                                                                            \
+    ::grpc::Status locomem_admit_status_ = Admit(ctx, method, session_id, timer); \
+    if (!locomem_admit_status_.ok()) return locomem_admit_status_;                \
+  } while (false)
+
 #define LOCOMEM_RETURN_IF_ERROR_GRPC(timer, expr)                                                          \
   do {                                                                                                     \
     ::locomem::Status locomem_grpc_status_ = (expr);                                                       \

@@ -8,6 +8,7 @@ namespace locomem::memory_service {
 grpc::Status MemoryServiceImpl::AddLtmEvent(grpc::ServerContext* ctx, const v1::AddLtmEventRequest* req,
                                             v1::AddLtmEventResponse* resp) {
   service::RpcTimer timer(metrics_, "AddLtmEvent");
+  LOCOMEM_ADMIT_GRPC(timer, "/locomem.v1.MemoryService/AddLtmEvent", "");
   LOCOMEM_RETURN_IF_ERROR_GRPC(timer, CheckCall(*ctx));
   if (!req->has_event()) return Finish(timer, InvalidArgument("event is required"));
   auto event = service::FromProto(req->event());
@@ -20,6 +21,7 @@ grpc::Status MemoryServiceImpl::AddLtmEvent(grpc::ServerContext* ctx, const v1::
 grpc::Status MemoryServiceImpl::AddLtmEvents(grpc::ServerContext* ctx, const v1::AddLtmEventsRequest* req,
                                              v1::AddLtmEventsResponse* resp) {
   service::RpcTimer timer(metrics_, "AddLtmEvents");
+  LOCOMEM_ADMIT_GRPC(timer, "/locomem.v1.MemoryService/AddLtmEvents", "");
   LOCOMEM_RETURN_IF_ERROR_GRPC(timer, CheckCall(*ctx));
   std::vector<LtmEvent> events;
   events.reserve(static_cast<std::size_t>(req->events_size()));
@@ -38,6 +40,7 @@ grpc::Status MemoryServiceImpl::AddLtmEvents(grpc::ServerContext* ctx, const v1:
 grpc::Status MemoryServiceImpl::QueryLtm(grpc::ServerContext* ctx, const v1::QueryLtmRequest* req,
                                          v1::QueryLtmResponse* resp) {
   service::RpcTimer timer(metrics_, "QueryLtm");
+  LOCOMEM_ADMIT_GRPC(timer, "/locomem.v1.MemoryService/QueryLtm", "");
   LOCOMEM_RETURN_IF_ERROR_GRPC(timer, CheckCall(*ctx));
   auto hits = memory_.QueryLtm(service::FromProto(*req), OptionsFrom(*ctx));
   if (hits.ok()) {
@@ -49,6 +52,7 @@ grpc::Status MemoryServiceImpl::QueryLtm(grpc::ServerContext* ctx, const v1::Que
 grpc::Status MemoryServiceImpl::RunMaintenance(grpc::ServerContext* ctx, const v1::RunMaintenanceRequest* req,
                                                v1::RunMaintenanceResponse* resp) {
   service::RpcTimer timer(metrics_, "RunMaintenance");
+  LOCOMEM_ADMIT_GRPC(timer, "/locomem.v1.MemoryService/RunMaintenance", "");
   LOCOMEM_RETURN_IF_ERROR_GRPC(timer, CheckCall(*ctx));
   std::optional<double> as_of;
   if (req->as_of() != 0.0) as_of = req->as_of();
@@ -63,6 +67,7 @@ grpc::Status MemoryServiceImpl::RunMaintenance(grpc::ServerContext* ctx, const v
 grpc::Status MemoryServiceImpl::GetLtmStats(grpc::ServerContext* ctx, const v1::GetLtmStatsRequest* req,
                                             v1::GetLtmStatsResponse* resp) {
   service::RpcTimer timer(metrics_, "GetLtmStats");
+  LOCOMEM_ADMIT_GRPC(timer, "/locomem.v1.MemoryService/GetLtmStats", "");
   LOCOMEM_RETURN_IF_ERROR_GRPC(timer, CheckCall(*ctx));
   auto stats = memory_.GetLtmStats(req->namespace_(), OptionsFrom(*ctx));
   if (stats.ok()) {
@@ -75,6 +80,7 @@ grpc::Status MemoryServiceImpl::GetLtmStats(grpc::ServerContext* ctx, const v1::
 grpc::Status MemoryServiceImpl::DeleteLtmEvent(grpc::ServerContext* ctx, const v1::DeleteLtmEventRequest* req,
                                                v1::DeleteLtmEventResponse* /*resp*/) {
   service::RpcTimer timer(metrics_, "DeleteLtmEvent");
+  LOCOMEM_ADMIT_GRPC(timer, "/locomem.v1.MemoryService/DeleteLtmEvent", "");
   LOCOMEM_RETURN_IF_ERROR_GRPC(timer, CheckCall(*ctx));
   if (req->id().empty()) return Finish(timer, InvalidArgument("id is required"));
   return Finish(timer, memory_.DeleteLtmEvent(req->id(), OptionsFrom(*ctx)));
@@ -83,6 +89,7 @@ grpc::Status MemoryServiceImpl::DeleteLtmEvent(grpc::ServerContext* ctx, const v
 grpc::Status MemoryServiceImpl::LabelLtmEvent(grpc::ServerContext* ctx, const v1::LabelLtmEventRequest* req,
                                               v1::LabelLtmEventResponse* resp) {
   service::RpcTimer timer(metrics_, "LabelLtmEvent");
+  LOCOMEM_ADMIT_GRPC(timer, "/locomem.v1.MemoryService/LabelLtmEvent", "");
   LOCOMEM_RETURN_IF_ERROR_GRPC(timer, CheckCall(*ctx));
   if (req->id().empty()) return Finish(timer, InvalidArgument("id is required"));
   auto mode = service::ModeFromProto(req->confirmed_mode(), "confirmed_mode");
@@ -95,6 +102,7 @@ grpc::Status MemoryServiceImpl::LabelLtmEvent(grpc::ServerContext* ctx, const v1
 grpc::Status MemoryServiceImpl::GetLtmEvent(grpc::ServerContext* ctx, const v1::GetLtmEventRequest* req,
                                             v1::GetLtmEventResponse* resp) {
   service::RpcTimer timer(metrics_, "GetLtmEvent");
+  LOCOMEM_ADMIT_GRPC(timer, "/locomem.v1.MemoryService/GetLtmEvent", "");
   LOCOMEM_RETURN_IF_ERROR_GRPC(timer, CheckCall(*ctx));
   if (req->id().empty()) return Finish(timer, InvalidArgument("id is required"));
   auto event = memory_.GetLtmEvent(req->id(), OptionsFrom(*ctx));

@@ -30,9 +30,17 @@ grpc::Status Finish(service::RpcTimer& timer, const Status& status) {
   return service::ToGrpcStatus(status);
 }
 
+grpc::Status MemoryServiceImpl::Admit(grpc::ServerContext* ctx, std::string_view method,
+                                      std::string_view session_id, service::RpcTimer& timer) const {
+  grpc::Status admitted = security_.Admit(ctx, method, session_id);
+  if (!admitted.ok()) timer.set_code(static_cast<StatusCode>(admitted.error_code()));
+  return admitted;
+}
+
 grpc::Status MemoryServiceImpl::AppendStm(grpc::ServerContext* ctx, const v1::AppendStmRequest* req,
                                           v1::AppendStmResponse* resp) {
   service::RpcTimer timer(metrics_, "AppendStm");
+  LOCOMEM_ADMIT_GRPC(timer, "/locomem.v1.MemoryService/AppendStm", req->session_id());
   LOCOMEM_RETURN_IF_ERROR_GRPC(timer, CheckCall(*ctx));
   if (!req->has_entry()) return Finish(timer, InvalidArgument("entry is required"));
   auto entry = service::FromProto(req->entry());
@@ -47,6 +55,7 @@ grpc::Status MemoryServiceImpl::AppendStm(grpc::ServerContext* ctx, const v1::Ap
 grpc::Status MemoryServiceImpl::GetStmContext(grpc::ServerContext* ctx, const v1::GetStmContextRequest* req,
                                               v1::GetStmContextResponse* resp) {
   service::RpcTimer timer(metrics_, "GetStmContext");
+  LOCOMEM_ADMIT_GRPC(timer, "/locomem.v1.MemoryService/GetStmContext", req->session_id());
   LOCOMEM_RETURN_IF_ERROR_GRPC(timer, CheckCall(*ctx));
   std::optional<double> as_of;
   if (req->as_of() != 0.0) as_of = req->as_of();
@@ -58,6 +67,7 @@ grpc::Status MemoryServiceImpl::GetStmContext(grpc::ServerContext* ctx, const v1
 grpc::Status MemoryServiceImpl::ClearSession(grpc::ServerContext* ctx, const v1::ClearSessionRequest* req,
                                              v1::ClearSessionResponse* resp) {
   service::RpcTimer timer(metrics_, "ClearSession");
+  LOCOMEM_ADMIT_GRPC(timer, "/locomem.v1.MemoryService/ClearSession", req->session_id());
   LOCOMEM_RETURN_IF_ERROR_GRPC(timer, CheckCall(*ctx));
   auto existed = memory_.ClearSession(req->session_id(), OptionsFrom(*ctx));
   if (existed.ok()) resp->set_existed(*existed);
@@ -67,6 +77,7 @@ grpc::Status MemoryServiceImpl::ClearSession(grpc::ServerContext* ctx, const v1:
 grpc::Status MemoryServiceImpl::ListSessions(grpc::ServerContext* ctx, const v1::ListSessionsRequest* /*req*/,
                                              v1::ListSessionsResponse* resp) {
   service::RpcTimer timer(metrics_, "ListSessions");
+  LOCOMEM_ADMIT_GRPC(timer, "/locomem.v1.MemoryService/ListSessions", "");
   LOCOMEM_RETURN_IF_ERROR_GRPC(timer, CheckCall(*ctx));
   auto sessions = memory_.ListSessions(OptionsFrom(*ctx));
   if (sessions.ok()) {

@@ -13,6 +13,18 @@ foreach(t security_unit_test grpc_security_test http_security_test probe_test)
   locomem_target_defaults(locomem_${t})
   gtest_discover_tests(locomem_${t} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "deploy;security" TIMEOUT 180)
 endforeach()
+# The real service binaries with security wired in (TLS, tokens, roles,
+# rate limits) and their config loaders.
+add_executable(locomem_service_security_test service_security_test.cc)
+target_link_libraries(locomem_service_security_test PRIVATE locomem_deploy_test_support GTest::gtest_main)
+locomem_target_defaults(locomem_service_security_test)
+gtest_discover_tests(locomem_service_security_test DISCOVERY_TIMEOUT 60
+  PROPERTIES LABELS "deploy;security" TIMEOUT 300)
+foreach(bin locomem-memory)
+  if(TARGET ${bin})
+    add_dependencies(locomem_service_security_test ${bin})
+  endif()
+endforeach()
 if(TARGET locomem-probe)
   add_dependencies(locomem_probe_test locomem-probe)
 endif()
