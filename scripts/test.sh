@@ -7,6 +7,7 @@ cd "$(dirname "$0")/.."
 ./deploy/install-deps.sh
 BUILD_DIR=${BUILD_DIR:-build}
 JOBS=${JOBS:-$(nproc)}
-cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo ${CMAKE_ARGS:-}
+# Benchmarks are built and run by scripts/bench.sh, not by the test suite.
+cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLOCOMEM_BUILD_BENCH=OFF ${CMAKE_ARGS:-}
 cmake --build "$BUILD_DIR" -j "$JOBS"
-ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" ${CTEST_ARGS:-}
+ctest --test-dir "$BUILD_DIR" --output-on-failure --timeout 600 -j "$JOBS" ${CTEST_ARGS:-}
