@@ -28,8 +28,8 @@ std::string Slurp(const fs::path& p) {
   return ss.str();
 }
 
-std::optional<int> Run(const std::string& binary, const std::vector<std::string>& args,
-                       std::map<std::string, std::string> env, const fs::path& log) {
+std::optional<int> RunBinary(const std::string& binary, const std::vector<std::string>& args,
+                             std::map<std::string, std::string> env, const fs::path& log) {
   std::string error;
   auto child = ChildProcess::Start({BinaryPath(binary), args, std::move(env), log.string()}, &error);
   if (!child) {
@@ -45,9 +45,10 @@ TEST(CascadeEval, EvalWithTheCascadeReportsAgreementAndRevisions) {
   const fs::path dir = fs::temp_directory_path() / ("locomem-cascade-eval-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
-  ASSERT_EQ(Run("synth/locomem-synth", {"--out", (dir / "walk").string(), "--events", "8", "--seed", "3"}, {},
+  ASSERT_EQ(
+      RunBinary("synth/locomem-synth", {"--out", (dir / "walk").string(), "--events", "8", "--seed", "3"}, {},
                 dir / "synth.log"),
-            0)
+      0)
       << Slurp(dir / "synth.log");
 
   FakeOpenAiServer server;
@@ -61,12 +62,12 @@ TEST(CascadeEval, EvalWithTheCascadeReportsAgreementAndRevisions) {
     cfg << "cascade: {policy: always, llm_deadline_ms: 20000}\n"
         << "llm: {max_attempts: 1, repair_attempts: 0}\n";
   }
-  const auto rc = Run("clients/cli/locomem",
-                      {"eval", "--data", (dir / "walk").string(), "--backend", "cascade", "--conditions",
-                       "stm,stm+ltm", "--config", (dir / "agent.yaml").string(), "--json",
-                       (dir / "out.json").string(), "--predictions", (dir / "pred.jsonl").string()},
-                      {{"LOCOMEM_LLM_BASE_URL", server.base_url()}, {"LOCOMEM_LLM_API_KEY", "test-key"}},
-                      dir / "eval.log");
+  const auto rc = RunBinary(
+      "clients/cli/locomem",
+      {"eval", "--data", (dir / "walk").string(), "--backend", "cascade", "--conditions", "stm,stm+ltm",
+       "--config", (dir / "agent.yaml").string(), "--json", (dir / "out.json").string(), "--predictions",
+       (dir / "pred.jsonl").string()},
+      {{"LOCOMEM_LLM_BASE_URL", server.base_url()}, {"LOCOMEM_LLM_API_KEY", "test-key"}}, dir / "eval.log");
   const std::string log = Slurp(dir / "eval.log");
   ASSERT_EQ(rc, 0) << log;
   EXPECT_NE(log.find("cascade: revised 8/8"), std::string::npos) << log;
