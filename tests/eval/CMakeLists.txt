@@ -16,6 +16,7 @@ if(TARGET locomem_eval)
     if(TARGET locomem-prediction)
       add_dependencies(eval_e2e_test locomem-prediction)
     endif()
-    gtest_discover_tests(eval_e2e_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+    # A regression must fail, not hang CI: every e2e test is bounded.
+    gtest_discover_tests(eval_e2e_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 240)
   endif()
 endif()

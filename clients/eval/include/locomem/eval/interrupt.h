@@ -5,8 +5,10 @@
 // ends the process at once with status 130 (the user insists).
 //
 // Construct it before any other thread exists (first thing in main or the
-// command), keep it alive for the run. The destructor stops the watcher and
-// restores the previous signal mask of the constructing thread.
+// command), keep it alive for the run. The destructor stops the watcher
+// (woken by a thread-directed SIGUSR2; it also re-checks a flag every 200 ms,
+// so the join can never block forever) and restores the previous signal mask
+// of the constructing thread.
 // Thread safety: stop() may be read from any thread.
 #pragma once
 
@@ -28,6 +30,7 @@ class InterruptWatcher {
 
  private:
   std::atomic<bool> stop_{false};
+  std::atomic<bool> done_{false};  ///< set by the destructor
   std::atomic<int> signal_{0};
   sigset_t previous_{};
   std::thread watcher_;
