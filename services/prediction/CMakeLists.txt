@@ -2,6 +2,7 @@
 # The logic and adapters are a library so that tests link the same code.
 add_library(locomem_prediction_core STATIC
   app.cc
+  cascade_metrics.cc
   grpc_service.cc
   http_errors.cc
   http_gateway.cc
@@ -15,7 +16,7 @@ add_library(locomem_prediction_core STATIC
   session_executor.cc)
 target_include_directories(locomem_prediction_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(locomem_prediction_core PUBLIC
-  locomem_agent locomem_memory_store locomem_service_common locomem_proto locomem_common
+  locomem_agent locomem_memory_store locomem_service_common locomem_security locomem_proto locomem_common
   gRPC::grpc++ gRPC::grpc++_reflection protobuf::libprotobuf
   PkgConfig::HTTPLIB nlohmann_json::nlohmann_json spdlog::spdlog yaml-cpp
   prometheus-cpp::core Threads::Threads)

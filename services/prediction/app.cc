@@ -51,11 +51,23 @@ Result<BackendSet> App::MakeBackends() {
       spdlog::info("backend {} not available: {}", name, backend.status().ToString());
     }
   }
+  if (cfg_.agent.backend == "cascade") {
+    cascade_metrics_ = std::make_unique<CascadeMetrics>(*metrics_.registry());
+    auto cascade = agent::cascade::MakeCascadeCoordinator(cfg_.agent, memory_->memory(), set.text_embedder,
+                                                          set.image_embedder, set.guard, cascade_metrics_.get());
+    if (!cascade.ok()) return cascade.status().WithContext("backend cascade");
+    set.cascade = std::move(cascade).value();
+    spdlog::info("cascade: policy {}, local deadline {} ms, LLM {} at {}",
+                 agent::cascade::LlmPolicyName(cfg_.agent.cascade.policy), cfg_.agent.cascade.local_deadline.count(),
+                 cfg_.agent.llm.model, cfg_.agent.llm.base_url);
+  }
   return set;
 }
 
 Status App::Start() {
   LOCOMEM_RETURN_IF_ERROR(ValidateConfig(cfg_));
+  // First: bad TLS or token files fail before the store opens.
+  LOCOMEM_ASSIGN_OR_RETURN(security_, security::ServerSecurity::Create(cfg_.security, "locomem-prediction"));
   LOCOMEM_ASSIGN_OR_RETURN(auto store, OpenMemory());
   MemoryLink::Options link_opts;
   link_opts.remote = cfg_.memory.address != "embedded";
@@ -79,8 +91,9 @@ Status App::Start() {
     HttpGateway::Options go;
     go.max_body_bytes = cfg_.server.http_max_body_bytes;
     go.threads = cfg_.server.http_threads;
+    go.tls = cfg_.security.tls;
     gateway_ = std::make_unique<HttpGateway>(
-        *logic_, metrics_, [this] { return Health(); }, go);
+        *logic_, metrics_, [this] { return Health(); }, go, security_);
     LOCOMEM_RETURN_IF_ERROR(gateway_->Bind(hp.first, hp.second));
     gateway_->Start();
   }
@@ -88,8 +101,9 @@ Status App::Start() {
   memory_->AddListener([this](bool reachable) { OnMemoryReachable(reachable); });
   memory_->Start();
   OnMemoryReachable(memory_->reachable());
-  spdlog::info("locomem-prediction: gRPC on port {}, REST on {}, memory {}, backend {}, {} workers",
-               grpc_port_, gateway_ ? std::to_string(gateway_->port()) : std::string("(disabled)"),
+  spdlog::info("locomem-prediction: gRPC on port {} ({}, access control {}), REST on {}, memory {}, backend {}, {} workers",
+               grpc_port_, cfg_.security.tls.enabled() ? "TLS" : "plaintext",
+               security_->auth_enabled() ? "on" : "DISABLED", gateway_ ? std::to_string(gateway_->port()) : std::string("(disabled)"),
                cfg_.memory.address, cfg_.agent.backend, cfg_.server.workers);
   return Status::Ok();
 }
@@ -97,9 +111,9 @@ Status App::Start() {
 Status App::BuildGrpcServer() {
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
-  service_ = std::make_unique<PredictionGrpcService>(*logic_, metrics_);
+  service_ = std::make_unique<PredictionGrpcService>(*logic_, metrics_, security_);
   grpc::ServerBuilder builder;
-  builder.AddListeningPort(cfg_.server.listen, grpc::InsecureServerCredentials(), &grpc_port_);
+  LOCOMEM_RETURN_IF_ERROR(security_->AddListeningPort(builder, cfg_.server.listen, &grpc_port_));
   builder.RegisterService(service_.get());
   builder.SetMaxReceiveMessageSize(static_cast<int>(cfg_.server.max_receive_bytes));
   builder.SetMaxSendMessageSize(static_cast<int>(cfg_.server.max_receive_bytes));
@@ -155,6 +169,7 @@ void App::Shutdown() {
     gateway_.reset();
     server_.reset();
     service_.reset();
+    security_.reset();
     logic_.reset();
     memory_.reset();
     spdlog::info("shutdown complete");

@@ -19,7 +19,9 @@
 #include <memory>
 #include <mutex>
 
+#include "cascade_metrics.h"
 #include "http_gateway.h"
+#include "locomem/security/server_security.h"
 #include "memory_link.h"
 #include "prediction_config.h"
 #include "prediction_logic.h"
@@ -56,8 +58,11 @@ class App {
 
   PredictionConfig cfg_;
   PredictionMetrics metrics_;
+  std::unique_ptr<CascadeMetrics> cascade_metrics_;  // backend "cascade"; outlives logic_
   std::unique_ptr<MemoryLink> memory_;
   std::unique_ptr<PredictionLogic> logic_;
+  // TLS, tokens, rate limits of both listeners; used by service_ and gateway_.
+  std::shared_ptr<security::ServerSecurity> security_;
   std::unique_ptr<PredictionGrpcService> service_;
   std::unique_ptr<grpc::Server> server_;
   std::unique_ptr<HttpGateway> gateway_;

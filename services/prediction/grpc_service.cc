@@ -3,7 +3,9 @@
 #include <spdlog/spdlog.h>
 
 #include <condition_variable>
+#include <map>
 #include <mutex>
+#include <set>
 
 #include "locomem/service/status_mapping.h"
 
@@ -23,12 +25,35 @@ class StreamState {
     ++outstanding_;
   }
   // Returns false once the stream is broken (the result could not be sent).
-  bool Write(grpc::ServerReaderWriter<v1::PredictResult, v1::PredictRequest>* stream,
-             const v1::PredictResult& r) {
+  // A provisional result (cascade) announces its revision: the stream stays
+  // open until that revision was written too, and a revision that came early
+  // is written right after it.
+  bool Write(grpc::ServerReaderWriter<v1::PredictResult, v1::PredictRequest>* stream, const v1::PredictResult& r) {
     std::lock_guard lock(mu_);
-    if (broken_) return false;
-    if (!stream->Write(r)) broken_ = true;
+    WriteLocked(stream, r);
+    if (r.provisional()) {
+      const auto early = early_.find(r.event_id());
+      if (early != early_.end()) {
+        WriteLocked(stream, early->second);
+        early_.erase(early);
+      } else {
+        awaited_.insert(r.event_id());
+        ++outstanding_;
+      }
+    }
     return !broken_;
+  }
+  void WriteRevision(grpc::ServerReaderWriter<v1::PredictResult, v1::PredictRequest>* stream,
+                     v1::PredictResult r) {
+    std::lock_guard lock(mu_);
+    const auto it = awaited_.find(r.event_id());
+    if (it == awaited_.end()) {
+      early_.emplace(r.event_id(), std::move(r));
+      return;
+    }
+    awaited_.erase(it);
+    WriteLocked(stream, r);
+    if (--outstanding_ == 0) cv_.notify_all();
   }
   void Done() {
     std::lock_guard lock(mu_);
@@ -42,15 +67,28 @@ class StreamState {
  private:
   std::mutex mu_;
   std::condition_variable cv_;
+  void WriteLocked(grpc::ServerReaderWriter<v1::PredictResult, v1::PredictRequest>* stream,
+                   const v1::PredictResult& r) {
+    if (!broken_ && !stream->Write(r)) broken_ = true;
+  }
+
   int outstanding_ = 0;
   bool broken_ = false;
+  std::multiset<std::string> awaited_;                 // provisional written, revision not yet
+  std::multimap<std::string, v1::PredictResult> early_;  // revision before its provisional result
 };
 
-v1::PredictResult ErrorResult(const v1::PredictRequest& req, const Status& s) {
+// What an error result echoes of its request (not the frames: they can be megabytes).
+struct EventKey {
+  std::string event_id, session_id;
+  double timestamp = 0.0;
+};
+
+v1::PredictResult ErrorResult(const EventKey& key, const Status& s) {
   v1::PredictResult r;
-  r.set_event_id(req.event_id());
-  r.set_session_id(req.session_id());
-  r.set_timestamp(req.timestamp());
+  r.set_event_id(key.event_id);
+  r.set_session_id(key.session_id);
+  r.set_timestamp(key.timestamp);
   auto* e = r.mutable_error();
   e->set_code(static_cast<int>(s.code()));
   e->set_status(std::string(StatusCodeName(s.code())));
@@ -80,9 +118,22 @@ grpc::Status PredictionGrpcService::Finish(std::string_view rpc, const Status& s
   return service::ToGrpcStatus(status);
 }
 
+grpc::Status PredictionGrpcService::Admit(grpc::ServerContext* ctx, std::string_view rpc,
+                                          std::string_view session_id, Clock::time_point start) {
+  const grpc::Status admitted =
+      security_->Admit(ctx, std::string("/locomem.v1.PredictionService/") + std::string(rpc), session_id);
+  if (!admitted.ok()) {
+    const auto code = static_cast<StatusCode>(admitted.error_code());
+    metrics_.ObserveGrpc(rpc, code, SecondsSince(start));
+    metrics_.CountError("grpc", code);
+  }
+  return admitted;
+}
+
 grpc::Status PredictionGrpcService::Predict(grpc::ServerContext* ctx, const v1::PredictRequest* request,
                                             v1::PredictResult* reply) {
   const auto start = Clock::now();
+  if (auto admitted = Admit(ctx, "Predict", request->session_id(), start); !admitted.ok()) return admitted;
   auto result = logic_.Predict(*request, ContextOf(ctx));
   if (result.ok()) *reply = std::move(result).value();
   return Finish("Predict", result.status(), start);
@@ -97,23 +148,33 @@ grpc::Status PredictionGrpcService::StreamPredict(
   while (stream->Read(&request)) {
     ++events;
     const auto start = Clock::now();
-    // A stream has no per-event deadline; the logic's default timeout bounds each event.
-    CallContext c;
+    // Each event is bounded by the stream's deadline when the client set one,
+    // else by the logic's default timeout.
+    CallContext c = ContextOf(ctx);
     c.transport = "grpc-stream";
-    c.cancelled = [ctx] { return ctx->IsCancelled(); };
+    c.on_revision = [&state, stream](v1::PredictResult r) { state.WriteRevision(stream, std::move(r)); };
+    const EventKey key{request.event_id(), request.session_id(), request.timestamp()};
+    // Per event: a refused event is answered with its error, the stream stays open.
+    if (auto admitted = Admit(ctx, "StreamPredict", request.session_id(), start); !admitted.ok()) {
+      state.Added();
+      state.Write(stream, ErrorResult(key, Status(static_cast<StatusCode>(admitted.error_code()),
+                                                  admitted.error_message())));
+      state.Done();
+      continue;
+    }
     state.Added();
     const Status queued =
-        logic_.PredictAsync(request, c, [this, &state, stream, request, start](Result<v1::PredictResult> r) {
+        logic_.PredictAsync(std::move(request), c, [this, &state, stream, key, start](Result<v1::PredictResult> r) {
           const Status s = r.status();
           metrics_.ObserveGrpc("StreamPredict", s.code(), SecondsSince(start));
           if (!s.ok()) metrics_.CountError("grpc", s.code());
-          state.Write(stream, r.ok() ? r.value() : ErrorResult(request, s));
+          state.Write(stream, r.ok() ? r.value() : ErrorResult(key, s));
           state.Done();
         });
     if (!queued.ok()) {
       metrics_.ObserveGrpc("StreamPredict", queued.code(), SecondsSince(start));
       metrics_.CountError("grpc", queued.code());
-      state.Write(stream, ErrorResult(request, queued));
+      state.Write(stream, ErrorResult(key, queued));
       state.Done();
     }
   }
@@ -127,6 +188,7 @@ grpc::Status PredictionGrpcService::StreamPredict(
 grpc::Status PredictionGrpcService::GetSession(grpc::ServerContext* ctx, const v1::GetSessionRequest* request,
                                                v1::GetSessionResponse* reply) {
   const auto start = Clock::now();
+  if (auto admitted = Admit(ctx, "GetSession", request->session_id(), start); !admitted.ok()) return admitted;
   auto r = logic_.GetSession(*request, ContextOf(ctx));
   if (r.ok()) *reply = std::move(r).value();
   return Finish("GetSession", r.status(), start);
@@ -135,6 +197,7 @@ grpc::Status PredictionGrpcService::GetSession(grpc::ServerContext* ctx, const v
 grpc::Status PredictionGrpcService::EndSession(grpc::ServerContext* ctx, const v1::EndSessionRequest* request,
                                                v1::EndSessionResponse* reply) {
   const auto start = Clock::now();
+  if (auto admitted = Admit(ctx, "EndSession", request->session_id(), start); !admitted.ok()) return admitted;
   auto r = logic_.EndSession(*request, ContextOf(ctx));
   if (r.ok()) *reply = std::move(r).value();
   return Finish("EndSession", r.status(), start);
@@ -144,6 +207,7 @@ grpc::Status PredictionGrpcService::SubmitFeedback(grpc::ServerContext* ctx,
                                                    const v1::FeedbackRequest* request,
                                                    v1::FeedbackResponse* reply) {
   const auto start = Clock::now();
+  if (auto admitted = Admit(ctx, "SubmitFeedback", request->session_id(), start); !admitted.ok()) return admitted;
   auto r = logic_.SubmitFeedback(*request, ContextOf(ctx));
   if (r.ok()) *reply = std::move(r).value();
   return Finish("SubmitFeedback", r.status(), start);

@@ -15,7 +15,10 @@
 #include <grpcpp/grpcpp.h>
 
 #include <atomic>
+#include <memory>
+#include <string_view>
 
+#include "locomem/security/server_security.h"
 #include "locomem/v1/prediction.grpc.pb.h"
 #include "prediction_logic.h"
 #include "prediction_metrics.h"
@@ -24,8 +27,12 @@ namespace locomem::prediction {
 
 class PredictionGrpcService final : public v1::PredictionService::Service {
  public:
-  PredictionGrpcService(PredictionLogic& logic, PredictionMetrics& metrics)
-      : logic_(logic), metrics_(metrics) {}
+  /// Every handler first passes the call through `security`->Admit() (token,
+  /// role, session patterns, rate limits; StreamPredict: per event) and reads
+  /// or stores nothing when refused. `security` must outlive the service.
+  PredictionGrpcService(PredictionLogic& logic, PredictionMetrics& metrics,
+                        std::shared_ptr<const security::ServerSecurity> security)
+      : logic_(logic), metrics_(metrics), security_(std::move(security)) {}
 
   grpc::Status Predict(grpc::ServerContext* ctx, const v1::PredictRequest* request,
                        v1::PredictResult* reply) override;
@@ -42,9 +49,13 @@ class PredictionGrpcService final : public v1::PredictionService::Service {
  private:
   CallContext ContextOf(grpc::ServerContext* ctx) const;
   grpc::Status Finish(std::string_view rpc, const Status& status, Clock::time_point start);
+  /// security_->Admit(); a refusal is counted like any other failed call.
+  grpc::Status Admit(grpc::ServerContext* ctx, std::string_view rpc, std::string_view session_id,
+                     Clock::time_point start);
 
   PredictionLogic& logic_;
   PredictionMetrics& metrics_;
+  std::shared_ptr<const security::ServerSecurity> security_;
 };
 
 }  // namespace locomem::prediction

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "http_errors.h"
+#include "locomem/security/http_guard.h"
 #include "locomem/service/status_mapping.h"
 #include "rest_request.h"
 
@@ -61,12 +62,22 @@ CallContext HttpContext() {
 }  // namespace
 
 HttpGateway::HttpGateway(PredictionLogic& logic, PredictionMetrics& metrics,
-                         std::function<HealthView()> health, Options options)
+                         std::function<HealthView()> health, Options options,
+                         std::shared_ptr<const security::ServerSecurity> security)
     : logic_(logic),
       metrics_(metrics),
       health_(std::move(health)),
-      options_(options),
-      server_(std::make_unique<httplib::Server>()) {
+      options_(std::move(options)),
+      security_(std::move(security)) {
+  auto made = security::MakeHttpServer(options_.tls);
+  if (made.ok()) {
+    server_ = std::move(made).value();
+  } else {
+    init_status_ = made.status().WithContext("REST listener");
+    server_ = std::make_unique<httplib::Server>();  // never bound: Bind() reports init_status_
+  }
+  // Pre-routing: tokens, roles and the per-client limit before any body is read.
+  if (security_) security::InstallHttpGuard(*server_, security_);
   server_->set_payload_max_length(options_.max_body_bytes);
   const int threads = std::max(1, options_.threads);
   server_->new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<std::size_t>(threads)); };
@@ -78,6 +89,7 @@ HttpGateway::~HttpGateway() {
 }
 
 Status HttpGateway::Bind(const std::string& host, int port) {
+  LOCOMEM_RETURN_IF_ERROR(init_status_);
   if (port == 0) {
     port_ = server_->bind_to_any_port(host);
     if (port_ <= 0) return Unavailable("cannot bind the REST listener on " + host);
@@ -98,6 +110,19 @@ void HttpGateway::Start() {
 void HttpGateway::Stop() {
   if (server_) server_->stop();
   if (thread_.joinable()) thread_.join();
+}
+
+bool HttpGateway::AdmitSession(const httplib::Request& req, httplib::Response& res,
+                               const std::string& session_id) const {
+  if (!security_ || security::AdmitHttpSession(*security_, req, res, session_id)) return true;
+  // Refused (403/429, JSON body written): tag the code for the access logger's metrics.
+  for (int c = 1; c <= 16; ++c) {
+    if (security::HttpStatusFor(static_cast<StatusCode>(c)) == res.status) {
+      res.set_header(kErrorHeader, std::string(StatusCodeName(static_cast<StatusCode>(c))));
+      break;
+    }
+  }
+  return false;
 }
 
 void HttpGateway::Routes() {
@@ -173,7 +198,8 @@ void HttpGateway::Routes() {
                               415);
            }
            if (!parsed.ok()) return SendError(res, parsed.status());
-           auto result = logic_.Predict(*parsed, HttpContext());
+           if (!AdmitSession(req, res, parsed->session_id())) return;
+           auto result = logic_.Predict(std::move(parsed).value(), HttpContext());
            if (result.ok()) res.set_header("X-Request-Id", result->request_id());
            SendResult(res, result);
          }));
@@ -182,18 +208,21 @@ void HttpGateway::Routes() {
         timed("/v1/sessions/{id}", [this](const httplib::Request& req, httplib::Response& res) {
           v1::GetSessionRequest r;
           r.set_session_id(req.matches[1]);
+          if (!AdmitSession(req, res, r.session_id())) return;
           SendResult(res, logic_.GetSession(r, HttpContext()));
         }));
   s.Delete(R"(/v1/sessions/([^/]+))",
            timed("/v1/sessions/{id}", [this](const httplib::Request& req, httplib::Response& res) {
              v1::EndSessionRequest r;
              r.set_session_id(req.matches[1]);
+             if (!AdmitSession(req, res, r.session_id())) return;
              SendResult(res, logic_.EndSession(r, HttpContext()));
            }));
 
   s.Post("/v1/feedback", timed("/v1/feedback", [this](const httplib::Request& req, httplib::Response& res) {
            auto parsed = ParseFeedbackJson(req.body);
            if (!parsed.ok()) return SendError(res, parsed.status());
+           if (!AdmitSession(req, res, parsed->session_id())) return;
            SendResult(res, logic_.SubmitFeedback(*parsed, HttpContext()));
          }));
 

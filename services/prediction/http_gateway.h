@@ -14,13 +14,17 @@
 #include <string>
 #include <thread>
 
+#include "locomem/security/server_security.h"
+#include "locomem/security/tls.h"
 #include "locomem/status.h"
 #include "prediction_logic.h"
 #include "prediction_metrics.h"
 
 namespace httplib {
 class Server;
-}
+struct Request;
+struct Response;
+}  // namespace httplib
 
 namespace locomem::prediction {
 
@@ -37,15 +41,20 @@ class HttpGateway {
   struct Options {
     std::size_t max_body_bytes = 32u << 20;  ///< larger bodies: 413
     int threads = 8;
+    security::TlsServerConfig tls;  ///< cert set: HTTPS (same files as the gRPC port)
   };
 
+  /// `security` guards every route (401/403/429 before the body is read, then
+  /// the session checks in the handlers that know the session id); null means
+  /// no guard (embedding tests only).
   HttpGateway(PredictionLogic& logic, PredictionMetrics& metrics, std::function<HealthView()> health,
-              Options options);
+              Options options, std::shared_ptr<const security::ServerSecurity> security);
   ~HttpGateway();
   HttpGateway(const HttpGateway&) = delete;
   HttpGateway& operator=(const HttpGateway&) = delete;
 
-  /// Binds `host:port` (port 0 picks a free one). UNAVAILABLE when it cannot.
+  /// Binds `host:port` (port 0 picks a free one). UNAVAILABLE when it cannot;
+  /// the TLS setup error when the HTTPS server could not be made.
   Status Bind(const std::string& host, int port);
   [[nodiscard]] int port() const { return port_; }
   /// Serves on a background thread until Stop().
@@ -55,11 +64,16 @@ class HttpGateway {
 
  private:
   void Routes();
+  /// Session checks once the handler knows the session id; false when refused
+  /// (response written).
+  bool AdmitSession(const httplib::Request& req, httplib::Response& res, const std::string& session_id) const;
 
   PredictionLogic& logic_;
   PredictionMetrics& metrics_;
   std::function<HealthView()> health_;
   Options options_;
+  std::shared_ptr<const security::ServerSecurity> security_;
+  Status init_status_;  // failure of the TLS-aware server factory, reported by Bind()
   std::unique_ptr<httplib::Server> server_;
   std::thread thread_;
   int port_ = 0;

@@ -24,6 +24,14 @@ Status ReadMs(const YAML::Node& n, const char* key, std::chrono::milliseconds* o
   return Status::Ok();
 }
 
+// The child `key` of mapping `n`, or a null node when absent (never an
+// "invalid" node, whose queries throw).
+YAML::Node Child(const YAML::Node& n, const char* key) {
+  if (!n.IsDefined() || !n.IsMap()) return YAML::Node();
+  const YAML::Node child = n[key];
+  return child.IsDefined() ? child : YAML::Node();
+}
+
 Status ApplyServer(const YAML::Node& n, const std::string& w, ServerConfig* c) {
   LOCOMEM_RETURN_IF_ERROR(
       CheckKeys(n,
@@ -77,20 +85,22 @@ Status ApplyLtm(const YAML::Node& n, const std::string& w, memory::LtmConfig* lt
   LOCOMEM_RETURN_IF_ERROR(ReadInt(n, "candidate_multiplier", &ltm->candidate_multiplier, w));
   LOCOMEM_RETURN_IF_ERROR(ReadDouble(n, "prune_below", &ltm->prune_below, w));
   LOCOMEM_RETURN_IF_ERROR(ReadInt(n, "busy_timeout_ms", &ltm->busy_timeout_ms, w));
-  if (!n.IsMap()) return Status::Ok();
-  const YAML::Node weights = n["weights"];
+  // A missing section is an "invalid" yaml-cpp node whose type queries throw:
+  // IsDefined() first, and Child() for the subsections.
+  if (!n.IsDefined() || !n.IsMap()) return Status::Ok();
+  const YAML::Node weights = Child(n, "weights");
   const std::string ww = w + ".weights";
   LOCOMEM_RETURN_IF_ERROR(CheckKeys(weights, {"similarity", "importance", "confidence"}, ww));
   LOCOMEM_RETURN_IF_ERROR(ReadDouble(weights, "similarity", &ltm->weight_similarity, ww));
   LOCOMEM_RETURN_IF_ERROR(ReadDouble(weights, "importance", &ltm->weight_importance, ww));
   LOCOMEM_RETURN_IF_ERROR(ReadDouble(weights, "confidence", &ltm->weight_confidence, ww));
-  const YAML::Node penalty = n["penalty"];
+  const YAML::Node penalty = Child(n, "penalty");
   const std::string pw = w + ".penalty";
   LOCOMEM_RETURN_IF_ERROR(CheckKeys(penalty, {"discrepancy", "vagueness", "safety_factor"}, pw));
   LOCOMEM_RETURN_IF_ERROR(ReadDouble(penalty, "discrepancy", &ltm->penalty_discrepancy, pw));
   LOCOMEM_RETURN_IF_ERROR(ReadDouble(penalty, "vagueness", &ltm->penalty_vagueness, pw));
   LOCOMEM_RETURN_IF_ERROR(ReadDouble(penalty, "safety_factor", &ltm->penalty_safety_factor, pw));
-  const YAML::Node reinforce = n["reinforce"];
+  const YAML::Node reinforce = Child(n, "reinforce");
   const std::string rw = w + ".reinforce";
   LOCOMEM_RETURN_IF_ERROR(
       CheckKeys(reinforce, {"after_accesses", "factor", "safety_factor", "max_importance"}, rw));
@@ -98,7 +108,7 @@ Status ApplyLtm(const YAML::Node& n, const std::string& w, memory::LtmConfig* lt
   LOCOMEM_RETURN_IF_ERROR(ReadDouble(reinforce, "factor", &ltm->reinforce_factor, rw));
   LOCOMEM_RETURN_IF_ERROR(ReadDouble(reinforce, "safety_factor", &ltm->reinforce_safety_factor, rw));
   LOCOMEM_RETURN_IF_ERROR(ReadDouble(reinforce, "max_importance", &ltm->max_importance, rw));
-  const YAML::Node decay = n["decay"];
+  const YAML::Node decay = Child(n, "decay");
   const std::string dw = w + ".decay";
   LOCOMEM_RETURN_IF_ERROR(
       CheckKeys(decay, {"rate_safety", "rate_routine", "floor_safety", "floor_routine"}, dw));
@@ -116,9 +126,9 @@ Status ApplyMemory(const YAML::Node& n, const std::string& w, MemoryLinkConfig* 
   LOCOMEM_RETURN_IF_ERROR(ReadString(n, "db", &c->embedded.db_path, w));
   LOCOMEM_RETURN_IF_ERROR(ReadMs(n, "call_timeout_ms", &c->call_timeout, w));
   LOCOMEM_RETURN_IF_ERROR(ReadMs(n, "probe_interval_ms", &c->probe_interval, w));
-  if (!n.IsMap()) return Status::Ok();
-  LOCOMEM_RETURN_IF_ERROR(ApplyStm(n["stm"], w + ".stm", &c->embedded.stm));
-  return ApplyLtm(n["ltm"], w + ".ltm", &c->embedded.ltm);
+  if (!n.IsDefined() || !n.IsMap()) return Status::Ok();
+  LOCOMEM_RETURN_IF_ERROR(ApplyStm(Child(n, "stm"), w + ".stm", &c->embedded.stm));
+  return ApplyLtm(Child(n, "ltm"), w + ".ltm", &c->embedded.ltm);
 }
 
 Status ApplyFrames(const YAML::Node& n, const std::string& w, agent::FrameLimits* c) {
@@ -130,30 +140,44 @@ Status ApplyFrames(const YAML::Node& n, const std::string& w, agent::FrameLimits
 }
 
 Status ApplyRoot(const YAML::Node& root, const std::string& where, PredictionConfig& cfg) {
-  LOCOMEM_RETURN_IF_ERROR(CheckKeys(root, {"server", "logging", "memory", "frames", "agent"}, where));
-  if (!root.IsMap()) return Status::Ok();
-  LOCOMEM_RETURN_IF_ERROR(ApplyServer(root["server"], where + ": server", &cfg.server));
-  LOCOMEM_RETURN_IF_ERROR(ApplyLogging(root["logging"], where + ": logging", &cfg.logging));
-  LOCOMEM_RETURN_IF_ERROR(ApplyMemory(root["memory"], where + ": memory", &cfg.memory));
-  LOCOMEM_RETURN_IF_ERROR(ApplyFrames(root["frames"], where + ": frames", &cfg.frames));
-  if (root["agent"]) {
-    auto agent_cfg = agent::AgentConfigFromYaml(root["agent"]);
+  LOCOMEM_RETURN_IF_ERROR(
+      CheckKeys(root, {"server", "logging", "memory", "frames", "agent", "security"}, where));
+  if (!root.IsDefined() || !root.IsMap()) return Status::Ok();
+  LOCOMEM_RETURN_IF_ERROR(ApplyServer(Child(root, "server"), where + ": server", &cfg.server));
+  LOCOMEM_RETURN_IF_ERROR(ApplyLogging(Child(root, "logging"), where + ": logging", &cfg.logging));
+  LOCOMEM_RETURN_IF_ERROR(ApplyMemory(Child(root, "memory"), where + ": memory", &cfg.memory));
+  LOCOMEM_RETURN_IF_ERROR(ApplyFrames(Child(root, "frames"), where + ": frames", &cfg.frames));
+  auto security_cfg = security::ParseSecurityConfig(Child(root, "security"));
+  if (!security_cfg.ok()) return security_cfg.status().WithContext(where + ": security");
+  cfg.security = std::move(*security_cfg);
+  if (const YAML::Node agent_node = Child(root, "agent"); !agent_node.IsNull()) {
+    auto agent_cfg = agent::AgentConfigFromYaml(agent_node);
     if (!agent_cfg.ok()) return agent_cfg.status().WithContext(where + ": agent");
     cfg.agent = std::move(agent_cfg).value();
   }
   return Status::Ok();
 }
 
+// yaml-cpp throws on misuse of odd documents; a config error must never
+// escape as an exception (the binary reports it and exits with code 2).
+Status ApplyRootNoThrow(const YAML::Node& root, const std::string& where, PredictionConfig& cfg) {
+  try {
+    return ApplyRoot(root, where, cfg);
+  } catch (const YAML::Exception& e) {
+    return InvalidArgument(where + ": " + e.msg);
+  }
+}
+
 }  // namespace
 
 Status LoadConfigText(const std::string& yaml, PredictionConfig& cfg) {
   LOCOMEM_ASSIGN_OR_RETURN(YAML::Node root, service::ParseYaml(yaml, "configuration"));
-  return ApplyRoot(root, "configuration", cfg);
+  return ApplyRootNoThrow(root, "configuration", cfg);
 }
 
 Status LoadConfigFile(const std::string& path, PredictionConfig& cfg) {
   LOCOMEM_ASSIGN_OR_RETURN(YAML::Node root, service::LoadYamlFile(path));
-  return ApplyRoot(root, path, cfg);
+  return ApplyRootNoThrow(root, path, cfg);
 }
 
 Status ApplyEnvironment(PredictionConfig& cfg) {
@@ -166,7 +190,8 @@ Status ApplyEnvironment(PredictionConfig& cfg) {
   LOCOMEM_RETURN_IF_ERROR(service::OverrideFromEnv("LOCOMEM_LOG_LEVEL", &cfg.logging.level));
   // LOCOMEM_BACKEND, LOCOMEM_LLM_* (base URL, model, key) and the embedder variables.
   agent::ApplyEnvOverrides(cfg.agent);
-  return Status::Ok();
+  // LOCOMEM_TLS_*, LOCOMEM_TOKENS_FILE (the tokens themselves are read by ServerSecurity::Create).
+  return security::ApplySecurityEnv(cfg.security);
 }
 
 Result<std::pair<std::string, int>> SplitHostPort(const std::string& address) {

@@ -12,6 +12,7 @@
 #include "locomem/agent/agent_config.h"
 #include "locomem/agent/frames.h"
 #include "locomem/memory/embedded_memory.h"
+#include "locomem/security/security_config.h"
 #include "locomem/status.h"
 
 namespace locomem::prediction {
@@ -55,6 +56,9 @@ struct PredictionConfig {
   /// Pipeline, default backend (env LOCOMEM_BACKEND), LLM (env LOCOMEM_LLM_*),
   /// embedders and local backend: parsed by agent::AgentConfigFromYaml.
   agent::AgentConfig agent;
+  /// TLS (gRPC and REST ports), API tokens, rate limits: docs/SECURITY.md.
+  /// Env LOCOMEM_TLS_*, LOCOMEM_TOKENS_FILE, LOCOMEM_API_TOKENS[_FILE].
+  security::SecurityConfig security;
 };
 
 /// Reads a YAML file over the defaults. INVALID_ARGUMENT naming the key for

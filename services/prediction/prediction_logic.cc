@@ -61,6 +61,8 @@ PredictionLogic::~PredictionLogic() {
 
 void PredictionLogic::Shutdown() {
   executor_.Shutdown();
+  // Queued LLM revisions are resolved (streams get their final revision).
+  if (backends_.cascade) backends_.cascade->Shutdown();
 }
 
 std::string PredictionLogic::NewRequestId() {
@@ -76,18 +78,20 @@ Clock::time_point PredictionLogic::EffectiveDeadline(const CallContext& ctx) con
   return *ctx.deadline;
 }
 
-Status PredictionLogic::PredictAsync(const v1::PredictRequest& request, CallContext ctx, Callback done) {
+Status PredictionLogic::PredictAsync(v1::PredictRequest request, CallContext ctx, Callback done) {
   LOCOMEM_RETURN_IF_ERROR(ValidateShape(request));
   const std::string backend = request.backend().empty() ? options_.default_backend : request.backend();
-  if (!pipelines_.contains(backend)) {
+  if (!pipelines_.contains(backend) && !(backend == "cascade" && backends_.cascade)) {
     std::string known;
     for (const auto& [name, p] : pipelines_) known += (known.empty() ? "" : ", ") + name;
+    if (backends_.cascade) known += ", cascade";
     return InvalidArgument("backend: '" + backend +
                            "' is not configured on this server (available: " + known + ")");
   }
   const auto deadline = EffectiveDeadline(ctx);
   const auto queued_at = Clock::now();
-  auto req = std::make_shared<v1::PredictRequest>(request);
+  const std::string session_id = request.session_id();
+  auto req = std::make_shared<v1::PredictRequest>(std::move(request));
   if (req->event_id().empty()) {
     char buf[48];
     std::snprintf(buf, sizeof buf, "evt-%016" PRIx64 "-%" PRIu64, instance_tag_,
@@ -119,14 +123,14 @@ Status PredictionLogic::PredictAsync(const v1::PredictRequest& request, CallCont
     }
     done(std::move(result));
   };
-  return executor_.Submit(request.session_id(), std::move(task));
+  return executor_.Submit(session_id, std::move(task));
 }
 
-Result<v1::PredictResult> PredictionLogic::Predict(const v1::PredictRequest& request, CallContext ctx) {
+Result<v1::PredictResult> PredictionLogic::Predict(v1::PredictRequest request, CallContext ctx) {
   auto promise = std::make_shared<std::promise<Result<v1::PredictResult>>>();
   auto future = promise->get_future();
   LOCOMEM_RETURN_IF_ERROR(PredictAsync(
-      request, std::move(ctx), [promise](Result<v1::PredictResult> r) { promise->set_value(std::move(r)); }));
+      std::move(request), std::move(ctx), [promise](Result<v1::PredictResult> r) { promise->set_value(std::move(r)); }));
   return future.get();
 }
 
@@ -157,7 +161,43 @@ Result<v1::PredictResult> PredictionLogic::RunPrediction(const v1::PredictReques
   const bool memory_down = !memory_.reachable();
   const agent::Condition wanted = opts.condition.value_or(options_.pipeline.condition);
   if (memory_down && wanted != agent::Condition::kNoMem) opts.condition = agent::Condition::kNoMem;
-  auto r = pipelines_.at(backend)->Predict(std::move(event), opts);
+  // The cascade: the local answer first, the LLM's revision behind it
+  // (streams get it through ctx.on_revision; unary calls may wait for it).
+  std::uint32_t revision = 0;
+  bool provisional = false;
+  std::string revision_note;
+  Result<agent::PredictionResult> r = Internal("no prediction");
+  if (backend == "cascade") {
+    if (ctx.on_revision) {
+      agent::cascade::CascadeListener listener;
+      listener.on_revision = [sink = ctx.on_revision, request_id](const agent::cascade::Revision& rv) {
+        v1::PredictResult o = PredictResultToProto(rv.result);
+        o.set_request_id(request_id);
+        o.set_revision(rv.revision);
+        o.set_provisional(false);
+        o.set_revision_note(rv.note);
+        sink(std::move(o));
+      };
+      auto a = backends_.cascade->Predict(std::move(event), opts, std::move(listener));
+      if (!a.ok()) return a.status();
+      provisional = a->revision_pending;
+      if (a->skip) revision_note = "no LLM revision (" + std::string(agent::cascade::SkipReasonName(*a->skip)) + ")";
+      r = std::move(a->result);
+    } else {
+      // Leave the caller time to receive the answer before its own deadline.
+      agent::RequestOptions uo = opts;
+      const auto remaining = deadline - Clock::now();
+      if (remaining > Clock::duration::zero())
+        uo.deadline = deadline - std::min<Clock::duration>(std::chrono::milliseconds(100), remaining / 10);
+      auto u = backends_.cascade->PredictUnary(std::move(event), uo, request.wait_for_llm());
+      if (!u.ok()) return u.status();
+      revision = u->revision;
+      revision_note = u->revision_note;
+      r = std::move(u->result);
+    }
+  } else {
+    r = pipelines_.at(backend)->Predict(std::move(event), opts);
+  }
   if (!r.ok()) return r.status();
   if (memory_down && wanted != agent::Condition::kNoMem) {
     r->degraded = true;
@@ -167,6 +207,9 @@ Result<v1::PredictResult> PredictionLogic::RunPrediction(const v1::PredictReques
   metrics_.ObservePrediction(*r);
   v1::PredictResult out = PredictResultToProto(*r);
   out.set_request_id(request_id);
+  out.set_revision(revision);
+  out.set_provisional(provisional);
+  if (!revision_note.empty()) out.set_revision_note(revision_note);
   auto* t = out.add_timings();
   t->set_stage("decode");
   t->set_ms(decode_ms);
@@ -206,6 +249,8 @@ Result<v1::EndSessionResponse> PredictionLogic::EndSession(const v1::EndSessionR
   if (request.session_id().empty()) return InvalidArgument("session_id is empty");
   memory::CallOptions opts;
   opts.deadline = EffectiveDeadline(ctx);
+  // The cascade writes its pending record first, so the clear removes it too.
+  if (backends_.cascade) backends_.cascade->EndSession(request.session_id());
   LOCOMEM_ASSIGN_OR_RETURN(const bool existed, memory_.memory()->ClearSession(request.session_id(), opts));
   for (auto& [name, p] : pipelines_) p->EndSession(request.session_id());
   v1::EndSessionResponse out;

@@ -21,6 +21,7 @@
 #include <optional>
 #include <string>
 
+#include "locomem/agent/cascade/cascade_coordinator.h"
 #include "locomem/agent/embedder.h"
 #include "locomem/agent/frames.h"
 #include "locomem/agent/perception_backend.h"
@@ -41,6 +42,8 @@ struct BackendSet {
   std::map<std::string, std::shared_ptr<agent::PerceptionBackend>> perception;  ///< by name
   std::shared_ptr<agent::TextEmbedder> text_embedder;
   std::shared_ptr<agent::ImageEmbedder> image_embedder;
+  /// Backend "cascade" (docs/CASCADE.md); null when not configured.
+  std::shared_ptr<agent::cascade::CascadeCoordinator> cascade;
   agent::SafetyGuard guard;  ///< transition policy of every pipeline
 };
 
@@ -57,6 +60,11 @@ struct CallContext {
   std::optional<Clock::time_point> deadline;  ///< the caller's deadline, if any
   std::function<bool()> cancelled;            ///< optional: true once the caller went away
   std::string transport = "grpc";             ///< "grpc" or "http", for logs
+  /// Streams only: receives the cascade's revision (revision 1) of an event
+  /// whose result had provisional = true, on an internal thread; it may come
+  /// before `done` delivered that result (the stream orders them). Null =
+  /// unary semantics (PredictRequest.wait_for_llm).
+  std::function<void(v1::PredictResult)> on_revision;
 };
 
 class PredictionLogic {
@@ -72,9 +80,9 @@ class PredictionLogic {
   /// session. On OK, `done` is called exactly once on a worker thread (results
   /// of one session in submission order). On error (invalid request,
   /// overload, shutting down) `done` is never called.
-  Status PredictAsync(const v1::PredictRequest& request, CallContext ctx, Callback done);
+  Status PredictAsync(v1::PredictRequest request, CallContext ctx, Callback done);
   /// Blocking form of PredictAsync.
-  Result<v1::PredictResult> Predict(const v1::PredictRequest& request, CallContext ctx);
+  Result<v1::PredictResult> Predict(v1::PredictRequest request, CallContext ctx);
 
   /// The session's STM (newest first). NOT_FOUND when it has no entries.
   Result<v1::GetSessionResponse> GetSession(const v1::GetSessionRequest& request, const CallContext& ctx);

@@ -22,3 +22,12 @@ foreach(dep locomem locomem-synth)
 endforeach()
 gtest_discover_tests(locomem_cascade_eval_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "cascade" TIMEOUT 300)
 
+# The cascade through the real locomem-prediction binary (StreamPredict, Predict).
+if(TARGET locomem_prediction_test_util AND TARGET locomem-prediction)
+  add_executable(locomem_cascade_service_tests cascade_service_test.cc)
+  target_link_libraries(locomem_cascade_service_tests PRIVATE locomem_prediction_test_util GTest::gtest_main)
+  target_include_directories(locomem_cascade_service_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../services)
+  locomem_target_defaults(locomem_cascade_service_tests)
+  add_dependencies(locomem_cascade_service_tests locomem-prediction locomem-synth)
+  gtest_discover_tests(locomem_cascade_service_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "cascade" TIMEOUT 300)
+endif()
