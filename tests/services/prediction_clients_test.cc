@@ -22,7 +22,7 @@ struct CommandResult {
   std::string output;
 };
 
-CommandResult Run(const std::string& command) {
+CommandResult RunCommand(const std::string& command) {
   CommandResult r;
   FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
   if (pipe == nullptr) return r;
@@ -67,7 +67,7 @@ class PredictionClientsTest : public ::testing::Test {
     server_ = PredictionServer::Start({}).release();
     if (server_ == nullptr) return;
     dataset_ = server_->dir() + "/walk";
-    const auto synth = Run(BinaryPath("synth/locomem-synth") + " --out " + dataset_ + " --events 6 --seed 7");
+    const auto synth = RunCommand(BinaryPath("synth/locomem-synth") + " --out " + dataset_ + " --events 6 --seed 7");
     if (synth.exit_code != 0) ADD_FAILURE() << "locomem-synth failed: " << synth.output;
   }
   static void TearDownTestSuite() {
@@ -102,7 +102,7 @@ TEST_F(PredictionClientsTest, ApiDocCurlExamplesRunAsWritten) {
       std::ofstream out(script);
       out << "set -euo pipefail\ncd " << work << "\nexport LOCOMEM=" << server_->http_base() << "\n" << block;
     }
-    const auto r = Run("bash " + script);
+    const auto r = RunCommand("bash " + script);
     ASSERT_EQ(r.exit_code, 0) << "example " << index << " failed:\n" << block << "\n---\n" << r.output;
     const bool expects_error = block.find("# expect: error") != std::string::npos;
     if (block.find("/metrics") != std::string::npos) {
@@ -151,7 +151,7 @@ TEST_F(PredictionClientsTest, PythonClientCallsPredictAndStreamPredict) {
     std::ofstream out(grid, std::ios::binary);
     out << SyntheticGridJpeg(Mode::kStairAscension);
   }
-  auto unary = Run(base + " predict --grid " + grid +
+  auto unary = RunCommand(base + " predict --grid " + grid +
                    " --command \"I'm going up the stairs\" --session py-u --timestamp 3");
   ASSERT_EQ(unary.exit_code, 0) << unary.output;
   const auto u = nlohmann::json::parse(unary.output, nullptr, false);
@@ -159,7 +159,7 @@ TEST_F(PredictionClientsTest, PythonClientCallsPredictAndStreamPredict) {
   EXPECT_EQ(u["sessionId"], "py-u");
   EXPECT_TRUE(u["perception"]["modeName"].is_string());
 
-  auto stream = Run(base + " stream --dataset " + dataset_ + " --sessions 2");
+  auto stream = RunCommand(base + " stream --dataset " + dataset_ + " --sessions 2");
   ASSERT_EQ(stream.exit_code, 0) << stream.output;
   std::istringstream lines(stream.output);
   std::string line;
@@ -175,7 +175,7 @@ TEST_F(PredictionClientsTest, PythonClientCallsPredictAndStreamPredict) {
 }
 
 TEST_F(PredictionClientsTest, CppReplayExampleStreamsASyntheticWalk) {
-  const auto r = Run(BinaryPath("clients/examples/locomem-replay") + " --target " + server_->grpc_address() +
+  const auto r = RunCommand(BinaryPath("clients/examples/locomem-replay") + " --target " + server_->grpc_address() +
                      " --dataset " + dataset_ + " --stream --session cpp-replay");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("6 events replayed"), std::string::npos) << r.output;
