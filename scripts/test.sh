@@ -10,4 +10,5 @@ JOBS=${JOBS:-$(nproc)}
 # Benchmarks are built and run by scripts/bench.sh, not by the test suite.
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLOCOMEM_BUILD_BENCH=OFF ${CMAKE_ARGS:-}
 cmake --build "$BUILD_DIR" -j "$JOBS"
-ctest --test-dir "$BUILD_DIR" --output-on-failure --timeout 600 -j "$JOBS" ${CTEST_ARGS:-}
+# The .deb install test (label deb) is run separately: ctest -L deb (see docs/DEPLOYMENT.md).
+ctest --test-dir "$BUILD_DIR" --output-on-failure --timeout 600 -j "$JOBS" -LE deb ${CTEST_ARGS:-}
