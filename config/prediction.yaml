@@ -89,14 +89,19 @@ agent:                            # parsed by agent/ (AgentConfigFromYaml)
       timeout_ms: 10000
       max_attempts: 3
   local:
+    # The shipped calibration of the local backend (docs/LOCAL_BACKEND.md);
+    # these equal the code defaults.
     command_weight: 1.0
+    vagueness_discount: 0.5
     visual_weight: 1.0
     stm_weight: 1.0
     ltm_weight: 1.0
     ltm_labelled_vote: 1.0
     ltm_unlabelled_vote: 0.4
     ltm_min_similarity: 0.0
-    temperature: 1.0
+    ltm_text_floor: 0.55
+    ltm_image_floor: 0.65
+    temperature: 0.5
     source_floor: 0.02
-    analysis_side: 96
+    analysis_side: 64
     use_visual: true

@@ -86,10 +86,11 @@ Status ReadEmbedder(const YAML::Node& n, EmbedderConfig& c) {
 
 Status ReadLocal(const YAML::Node& n, local::LocalBackendConfig& c) {
   const std::string w = "local";
-  LOCOMEM_RETURN_IF_ERROR(CheckKeys(n, w,
-                                    {"command_weight", "visual_weight", "stm_weight", "ltm_weight",
-                                     "ltm_labelled_vote", "ltm_unlabelled_vote", "ltm_min_similarity",
-                                     "temperature", "source_floor", "analysis_side", "use_visual"}));
+  LOCOMEM_RETURN_IF_ERROR(
+      CheckKeys(n, w,
+                {"command_weight", "vagueness_discount", "visual_weight", "stm_weight", "ltm_weight",
+                 "ltm_labelled_vote", "ltm_unlabelled_vote", "ltm_min_similarity", "ltm_text_floor",
+                 "ltm_image_floor", "temperature", "source_floor", "analysis_side", "use_visual"}));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "command_weight", w, c.command_weight));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "visual_weight", w, c.visual_weight));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "stm_weight", w, c.stm_weight));
@@ -97,6 +98,9 @@ Status ReadLocal(const YAML::Node& n, local::LocalBackendConfig& c) {
   LOCOMEM_RETURN_IF_ERROR(Read(n, "ltm_labelled_vote", w, c.ltm_labelled_vote));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "ltm_unlabelled_vote", w, c.ltm_unlabelled_vote));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "ltm_min_similarity", w, c.ltm_min_similarity));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "vagueness_discount", w, c.vagueness_discount));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "ltm_text_floor", w, c.ltm_text_floor));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "ltm_image_floor", w, c.ltm_image_floor));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "temperature", w, c.temperature));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "source_floor", w, c.source_floor));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "analysis_side", w, c.analysis_side));

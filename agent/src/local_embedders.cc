@@ -4,6 +4,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "hashing.h"
+#include "image_descriptor.h"
 #include "locomem/agent/embedders.h"
 #include "text_util.h"
 
@@ -109,79 +110,19 @@ Result<std::vector<float>> ImageDescriptorEmbedder::Embed(const Frames& frames) 
       return InvalidArgument("frame " + std::to_string(i + 1) + " of 9 is missing");
     }
   }
-  // Native descriptor blocks, each L2-normalised then weighted, so that no
-  // block dominates because of its length.
-  std::vector<std::vector<float>> blocks;
-  std::vector<double> weights;
-
-  // 1. HSV colour histogram over all frames (12 hue x 4 sat x 4 value).
-  {
-    std::vector<float> h(12 * 4 * 4, 0.0f);
-    for (const cv::Mat& f : frames.frames) {
-      cv::Mat small, hsv;
-      cv::resize(f, small, cv::Size(48, 48), 0, 0, cv::INTER_AREA);
-      cv::cvtColor(small, hsv, cv::COLOR_BGR2HSV);
-      for (int y = 0; y < hsv.rows; ++y) {
-        for (int x = 0; x < hsv.cols; ++x) {
-          const cv::Vec3b p = hsv.at<cv::Vec3b>(y, x);
-          const int hb = std::min(11, p[0] * 12 / 180);
-          const int sb = std::min(3, p[1] / 64);
-          const int vb = std::min(3, p[2] / 64);
-          h[static_cast<std::size_t>((hb * 4 + sb) * 4 + vb)] += 1.0f;
-        }
-      }
-    }
-    for (float& x : h) x = std::sqrt(x);  // Hellinger: tames dominant colours
-    blocks.push_back(std::move(h));
-    weights.push_back(1.0);
-  }
-  // 2. 8x8 grey thumbnail per frame, mean-centred (layout and motion).
-  // 3. Gradient-orientation histogram per frame (8 bins, magnitude-weighted;
-  //    rungs and steps give strong horizontal edges).
-  {
-    std::vector<float> thumbs, orient;
-    for (const cv::Mat& f : frames.frames) {
-      cv::Mat grey, thumb, small;
-      cv::cvtColor(f, grey, cv::COLOR_BGR2GRAY);
-      cv::resize(grey, thumb, cv::Size(8, 8), 0, 0, cv::INTER_AREA);
-      const double mean = cv::mean(thumb)[0];
-      for (int y = 0; y < 8; ++y) {
-        for (int x = 0; x < 8; ++x)
-          thumbs.push_back(static_cast<float>(thumb.at<unsigned char>(y, x) - mean));
-      }
-      cv::resize(grey, small, cv::Size(64, 64), 0, 0, cv::INTER_AREA);
-      cv::Mat gx, gy, mag, ang;
-      cv::Sobel(small, gx, CV_32F, 1, 0);
-      cv::Sobel(small, gy, CV_32F, 0, 1);
-      cv::cartToPolar(gx, gy, mag, ang);
-      std::array<float, 8> bins{};
-      for (int y = 0; y < mag.rows; ++y) {
-        for (int x = 0; x < mag.cols; ++x) {
-          // Orientation modulo pi: an edge and its opposite are the same edge.
-          double a = ang.at<float>(y, x);
-          if (a >= CV_PI) a -= CV_PI;
-          const int b = std::min(7, static_cast<int>(a / CV_PI * 8.0));
-          bins[static_cast<std::size_t>(b)] += mag.at<float>(y, x);
-        }
-      }
-      orient.insert(orient.end(), bins.begin(), bins.end());
-    }
-    blocks.push_back(std::move(thumbs));
-    weights.push_back(1.0);
-    blocks.push_back(std::move(orient));
-    weights.push_back(0.8);
-  }
-
+  const std::vector<float> native = PlaceDescriptor(frames);
   std::vector<float> v(static_cast<std::size_t>(dim_), 0.0f);
-  for (std::size_t b = 0; b < blocks.size(); ++b) {
-    std::vector<float>& blk = blocks[b];
-    if (!hashing::L2Normalise(blk)) continue;  // e.g. a uniform image has no gradients
-    for (std::size_t i = 0; i < blk.size(); ++i) {
-      const std::string key = std::to_string(b) + ":" + std::to_string(i);
-      hashing::AddHashed(v, hashing::Fnv1a(key, kImageSeed), weights[b] * blk[i]);
+  if (native.size() <= v.size()) {
+    // Fits: copied as is (zero padding changes no cosine).
+    std::copy(native.begin(), native.end(), v.begin());
+  } else {
+    // A smaller embedding: fold by signed feature hashing, which keeps inner
+    // products in expectation.
+    for (std::size_t i = 0; i < native.size(); ++i) {
+      hashing::AddHashed(v, hashing::Fnv1a(std::to_string(i), kImageSeed), native[i]);
     }
   }
-  if (!hashing::L2Normalise(v)) v[0] = 1.0f;
+  if (!hashing::L2Normalise(v)) v[0] = 1.0f;  // e.g. uniform grey frames: still a unit vector
   return v;
 }
 

@@ -154,8 +154,8 @@ TEST(LocalBackend, RefineWithUnrelatedMemoryChangesLittle) {
   LtmHit h;
   h.event.command = "I'm walking";
   h.event.mode = Mode::kLevelGround;
-  h.text_similarity = 0.4;  // below the information floor
-  h.image_similarity = 0.7;
+  h.text_similarity = 0.4;   // below the text information floor (0.55)
+  h.image_similarity = 0.6;  // below the image information floor (0.65)
   h.similarity = 0.4;
   h.composite = 0.5;
   auto refined = backend->Refine(e, {}, {h}, initial->perception);
@@ -163,6 +163,66 @@ TEST(LocalBackend, RefineWithUnrelatedMemoryChangesLittle) {
   EXPECT_EQ(refined->perception.mode, Mode::kSteppingOverPipe);
   EXPECT_NEAR(P(refined->perception, Mode::kSteppingOverPipe),
               P(initial->perception, Mode::kSteppingOverPipe), 1e-6);
+}
+
+// When the command disagrees with the frames (high discrepancy), what similar
+// places were decides: the vote blends text and image similarity by the
+// event's discrepancy, like retrieval. With no discrepancy the same hits,
+// similar only in image, do not vote.
+TEST(LocalBackend, RefineWeighsImageSimilarityByDiscrepancy) {
+  auto backend = MakeLocalBackend();
+  const Event e = MakeEvent("I'm moving", LevelFrames());
+  auto initial = backend->Perceive(e, {});
+  ASSERT_TRUE(initial.ok());
+  std::vector<LtmHit> hits;
+  for (int i = 0; i < 3; ++i) {
+    LtmHit h;
+    h.event.id = "p" + std::to_string(i);
+    h.event.command = "I'm stepping over these pipes";
+    h.event.mode = Mode::kSteppingOverPipe;
+    h.event.confirmed_mode = Mode::kSteppingOverPipe;
+    h.text_similarity = 0.3;    // unrelated words
+    h.image_similarity = 0.95;  // the same place
+    h.similarity = 0.9;
+    h.composite = 0.7;
+    hits.push_back(h);
+  }
+  Perception conflicted = initial->perception;
+  conflicted.scores.discrepancy = 0.9;
+  auto by_image = backend->Refine(e, {}, hits, conflicted);
+  ASSERT_TRUE(by_image.ok());
+  Perception agreeing = initial->perception;
+  agreeing.scores.discrepancy = 0.0;
+  auto by_text = backend->Refine(e, {}, hits, agreeing);
+  ASSERT_TRUE(by_text.ok());
+  EXPECT_GT(P(by_image->perception, Mode::kSteppingOverPipe),
+            P(by_text->perception, Mode::kSteppingOverPipe) + 0.05);
+  EXPECT_NEAR(P(by_text->perception, Mode::kSteppingOverPipe),
+              P(initial->perception, Mode::kSteppingOverPipe), 1e-6);
+}
+
+// Refine reuses Perceive's frame analysis of the same event; the answer must
+// be exactly what a fresh backend computes, and other frames under the same
+// event id must never get the cached analysis.
+TEST(LocalBackend, ReusedAnalysisNeverChangesTheAnswer) {
+  auto warm = MakeLocalBackend();
+  const Event e = MakeEvent("I'm going up", LevelFrames());
+  auto initial = warm->Perceive(e, {});
+  ASSERT_TRUE(initial.ok());
+  auto reused = warm->Refine(e, {}, {}, initial->perception);
+  auto fresh = MakeLocalBackend()->Refine(e, {}, {}, initial->perception);
+  ASSERT_TRUE(reused.ok());
+  ASSERT_TRUE(fresh.ok());
+  EXPECT_EQ(reused->perception.mode_probabilities, fresh->perception.mode_probabilities);
+  EXPECT_EQ(reused->perception.chain_of_thought, fresh->perception.chain_of_thought);
+
+  const Event other = MakeEvent("I'm going up", local_test::HorizontalRungs(233, 20));  // same id "e1"
+  auto other_warm = warm->Refine(other, {}, {}, initial->perception);
+  auto other_fresh = MakeLocalBackend()->Refine(other, {}, {}, initial->perception);
+  ASSERT_TRUE(other_warm.ok());
+  ASSERT_TRUE(other_fresh.ok());
+  EXPECT_EQ(other_warm->perception.mode_probabilities, other_fresh->perception.mode_probabilities);
+  EXPECT_NE(other_warm->perception.mode_probabilities, reused->perception.mode_probabilities);
 }
 
 TEST(LocalBackend, ExpiredDeadlineIsReported) {

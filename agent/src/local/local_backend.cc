@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "analysis_cache.h"
 #include "command_model.h"
 #include "fusion.h"
 #include "memory_evidence.h"
@@ -64,13 +65,27 @@ class LocalBackend final : public PerceptionBackend {
     }
     const CommandEvidence cmd = UnderstandCommand(event.command);
     VisualFeatures feats;
-    if (cfg_.use_visual) feats = AnalyseFrames(event.frames, cfg_.analysis_side);
+    if (cfg_.use_visual) {
+      if (auto cached = analyses_.Find(event.event_id, event.frames, cfg_.analysis_side)) {
+        feats = std::move(*cached);
+      } else {
+        feats = AnalyseFrames(event.frames, cfg_.analysis_side);
+        analyses_.Store(event.event_id, event.frames, cfg_.analysis_side, feats);
+      }
+    }
     const VisualEvidence vis = InterpretVisual(feats);
     const StmEvidence stm = StmPrior(ctx.stm);
     LtmEvidence ltm;
     if (hits != nullptr) {
-      ltm = LtmVote(*hits,
-                    LtmVoteConfig{cfg_.ltm_labelled_vote, cfg_.ltm_unlabelled_vote, cfg_.ltm_min_similarity});
+      LtmVoteConfig vote;
+      vote.labelled_vote = cfg_.ltm_labelled_vote;
+      vote.unlabelled_vote = cfg_.ltm_unlabelled_vote;
+      vote.min_similarity = cfg_.ltm_min_similarity;
+      vote.text_floor = cfg_.ltm_text_floor;
+      vote.image_floor = cfg_.ltm_image_floor;
+      // Blend text and image like retrieval does, by the event's discrepancy.
+      vote.discrepancy = discrepancy;
+      ltm = LtmVote(*hits, vote);
     }
     const FusionResult fused = Fuse(cmd, vis, stm, hits ? &ltm : nullptr, cfg_);
     EvidenceBundle b{event.command, &cmd, &feats, &vis, &stm, hits ? &ltm : nullptr, &fused};
@@ -82,6 +97,8 @@ class LocalBackend final : public PerceptionBackend {
   }
 
   const LocalBackendConfig cfg_;
+  /// Perceive's analysis, reused by Refine of the same event.
+  AnalysisCache analyses_;
 };
 
 }  // namespace

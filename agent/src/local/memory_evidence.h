@@ -40,7 +40,7 @@ struct LtmVoteConfig {
   double unlabelled_vote = 0.4;
   double min_similarity = 0.0;
   double text_floor = 0.55;   ///< text similarity carrying no information
-  double image_floor = 0.80;  ///< image similarity carrying no information
+  double image_floor = 0.65;  ///< image similarity carrying no information
   double discrepancy = 0.0;   ///< current event's discrepancy (text vs image blend)
 };
 

@@ -6,6 +6,8 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
+#include "image_ops.h"
+
 namespace locomem::agent::local {
 namespace {
 
@@ -17,6 +19,11 @@ constexpr int kOrientBins = 8;
 constexpr int kOrientCells = 4;  // 2x2
 constexpr int kDescriptorDim =
     kTinyFrames * kTinySide * kTinySide + kHueBins * kSatBins + kOrientBins * kOrientCells;
+
+constexpr int kFlowPoints = 25;
+constexpr int kFlowWindow = 9;
+constexpr int kFlowLevels = 2;
+constexpr int kFlowIterations = 10;
 
 struct PairMotion {
   bool ok = false;
@@ -34,13 +41,17 @@ PairMotion EstimateMotion(const cv::Mat& a, const cv::Mat& b) {
   PairMotion m;
   const int side = a.cols;
   std::vector<cv::Point2f> pts;
-  cv::goodFeaturesToTrack(a, pts, 80, 0.01, std::max(3.0, side / 16.0));
+  // Only the global (median) motion is used, so a few dozen well-spread
+  // corners and a short LK search suffice; this is the dominant cost of the
+  // whole local backend, hence the modest settings.
+  cv::goodFeaturesToTrack(a, pts, kFlowPoints, 0.01, std::max(3.0, side / 12.0));
   if (pts.size() >= 8) {
     std::vector<cv::Point2f> next;
     std::vector<unsigned char> status;
     std::vector<float> err;
-    cv::calcOpticalFlowPyrLK(a, b, pts, next, status, err, cv::Size(15, 15), 3,
-                             cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 0.03));
+    cv::calcOpticalFlowPyrLK(
+        a, b, pts, next, status, err, cv::Size(kFlowWindow, kFlowWindow), kFlowLevels,
+        cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, kFlowIterations, 0.05));
     std::vector<cv::Point2f> p0, p1;
     for (std::size_t i = 0; i < pts.size(); ++i) {
       if (status[i]) {
@@ -146,7 +157,7 @@ VisualFeatures AnalyseFrames(const Frames& frames, int side) {
   for (int i = 0; i < kFrameCount; ++i) {
     const cv::Mat& src = frames.frames[static_cast<std::size_t>(i)];
     if (src.empty() || src.channels() != 3) return f;
-    cv::resize(src, small_bgr[i], cv::Size(side, side), 0, 0, cv::INTER_AREA);
+    Downscale(src, small_bgr[i], side);
     cv::cvtColor(small_bgr[i], gray[i], cv::COLOR_BGR2GRAY);
   }
   f.descriptor.assign(static_cast<std::size_t>(kDescriptorDim), 0.0f);

@@ -41,9 +41,9 @@ struct AgentConfig {
 ///         max_retry_after_ms, repair_attempts, image_detail, response_format, prompt_version}
 ///   embedder: {text: hashed, image: descriptor, text_dim: 768, image_dim: 768,
 ///              openai: {base_url, model, api_key, timeout_ms, max_attempts}}
-///   local: {command_weight, visual_weight, stm_weight, ltm_weight, ltm_labelled_vote,
-///           ltm_unlabelled_vote, ltm_min_similarity, temperature, source_floor,
-///           analysis_side, use_visual}
+///   local: {command_weight, vagueness_discount, visual_weight, stm_weight, ltm_weight,
+///           ltm_labelled_vote, ltm_unlabelled_vote, ltm_min_similarity, ltm_text_floor,
+///           ltm_image_floor, temperature, source_floor, analysis_side, use_visual}
 ///   cascade: {policy, local_deadline_ms, llm_deadline_ms, commit, max_revision_age_ms,
 ///             max_concurrent_llm, max_queue, daily_token_budget, circuit_failures, circuit_open_ms}
 /// A null/absent node gives the defaults. INVALID_ARGUMENT names the key.

@@ -34,10 +34,12 @@ class HashedTextEmbedder final : public TextEmbedder {
   int dim_;
 };
 
-/// OpenCV descriptors over the nine frames: an HSV colour histogram of all
-/// frames, an 8x8 grey thumbnail of every frame (mean-centred), and a
-/// gradient-orientation histogram of every frame, each block normalised and
-/// weighted, folded into `dim` buckets by signed feature hashing.
+/// OpenCV place descriptor of the nine frames (no weights): per frame a 3x3
+/// grid of gradient-orientation histograms (the layout of rails, rungs,
+/// steps, openings), mean-centred so unrelated scenes score near 0, plus hue
+/// histograms of the upper/middle/lower band weighted by saturation (safety
+/// colours, pipes, boxes). 685 native values, zero-padded to `dim`, or folded
+/// by signed feature hashing when `dim` is smaller. Deterministic.
 class ImageDescriptorEmbedder final : public ImageEmbedder {
  public:
   explicit ImageDescriptorEmbedder(int dim = kDefaultEmbeddingDim);

@@ -19,8 +19,10 @@
 // Namespace: everything lives in locomem::agent::local.
 //
 // Determinism: the same event, context and LTM hits give the same output.
-// Thread safety: the backend is stateless after construction; Perceive and
-// Refine may be called concurrently from many threads.
+// Thread safety: Perceive and Refine may be called concurrently from many
+// threads. The only state is a small cache of the last frame analyses (so
+// that Refine does not analyse an event's frames again); it never changes an
+// answer.
 #pragma once
 
 #include <memory>
@@ -57,11 +59,11 @@ struct LocalBackendConfig {
   /// default embedders give unrelated events similarities up to about this);
   /// only the part above the floor makes a hit vote.
   double ltm_text_floor = 0.55;
-  double ltm_image_floor = 0.80;
+  double ltm_image_floor = 0.65;
 
   // --- Calibration. ---
   /// Softmax temperature applied to the fused log-scores (>1 flattens).
-  double temperature = 0.7;
+  double temperature = 0.5;
   /// Floor mixed into every source distribution so no source can veto a
   /// mode completely (epsilon of a uniform mixture).
   double source_floor = 0.02;
@@ -69,7 +71,7 @@ struct LocalBackendConfig {
   // --- Visual analysis. ---
   /// Frames are analysed at this side length (pixels, square, grayscale);
   /// smaller is faster. Optical flow runs on these downscaled frames.
-  int analysis_side = 96;
+  int analysis_side = 64;
   /// When false the frames are ignored (command + memory only).
   bool use_visual = true;
 };

@@ -1,0 +1,45 @@
+#include "analysis_cache.h"
+
+namespace locomem::agent::local {
+
+AnalysisCache::Key AnalysisCache::MakeKey(const std::string& event_id, const Frames& frames, int side) {
+  Key k;
+  k.event_id = event_id;
+  k.side = side;
+  // FNV-1a over 64 pixels sampled across all nine frames.
+  std::uint64_t h = 1469598103934665603ULL;
+  for (const cv::Mat& f : frames.frames) {
+    if (f.empty()) continue;
+    const std::size_t bytes = f.total() * f.elemSize();
+    if (!f.isContinuous() || bytes == 0) continue;
+    for (std::size_t i = 0; i < 7; ++i) {
+      h ^= f.data[(bytes - 1) * i / 6];
+      h *= 1099511628211ULL;
+    }
+  }
+  k.pixels = frames.frames[0].empty() ? nullptr : frames.frames[0].data;
+  k.checksum = h;
+  return k;
+}
+
+std::optional<VisualFeatures> AnalysisCache::Find(const std::string& event_id, const Frames& frames,
+                                                  int side) const {
+  if (event_id.empty()) return std::nullopt;  // no identity: never share
+  const Key k = MakeKey(event_id, frames, side);
+  std::lock_guard lock(mu_);
+  for (auto it = entries_.rbegin(); it != entries_.rend(); ++it) {
+    if (it->key == k) return it->features;
+  }
+  return std::nullopt;
+}
+
+void AnalysisCache::Store(const std::string& event_id, const Frames& frames, int side,
+                          const VisualFeatures& features) {
+  if (event_id.empty() || capacity_ == 0) return;
+  Key k = MakeKey(event_id, frames, side);
+  std::lock_guard lock(mu_);
+  if (entries_.size() >= capacity_) entries_.pop_front();
+  entries_.push_back(Entry{std::move(k), features});
+}
+
+}  // namespace locomem::agent::local
