@@ -9,11 +9,17 @@
 //     on a SQLite fixture, reinforce = false so the fixture stays unchanged.
 // The p50/p90/p99 counters are thread CPU time per query (robust on a shared
 // machine); Google Benchmark's Time column is the mean wall time.
+// Two vector sets: "random" (i.i.d. isotropic unit vectors: no neighbourhood
+// structure at all, the worst case for HNSW) and "clustered"
+// (bench::ClusteredUnits: 1 cluster per 500 events, same-cluster cosine
+// ~0.4, i.e. events resemble earlier events of their kind, as embeddings of
+// real events do). The store fixtures are clustered.
 // Sizes: LOCOMEM_BENCH_LTM_SIZES (comma list, default "1000,10000"); 100000
-// builds take minutes (the HNSW graphs are rebuilt at every store Open), so
-// scripts/bench.sh adds it explicitly. Store fixtures are cached in
-// CacheDir()/ltm-<N>.db and reused by later runs.
+// builds take minutes, so scripts/bench.sh adds it explicitly. Store
+// fixtures are cached in CacheDir()/ltm-clustered-<N>.db (their HNSW graphs
+// persist beside them, so only the first run builds them).
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdlib>
 #include <fstream>
@@ -21,6 +27,7 @@
 #include <memory>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include "bench_support.h"
 #include "locomem/memory/ltm_store.h"
@@ -46,9 +53,6 @@ std::vector<long> Sizes() {
   return out;
 }
 
-double Micros(Clock::duration d) {
-  return std::chrono::duration<double, std::micro>(d).count();
-}
 
 // ---------------------------------------------------------------- durable adds
 
@@ -109,6 +113,61 @@ BENCHMARK(BM_LtmAdd)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
+// Concurrent single-event adds (one event per call, as the prediction
+// service stores them): group commit writes whatever queued during the
+// previous fsync in one transaction.
+void BM_LtmAddConcurrent(benchmark::State& state) {
+  const auto threads = static_cast<int>(state.range(0));
+  const bool full_sync = state.range(1) != 0;
+  constexpr int kPerThread = 100;
+  const auto dir = bench::FreshTempDir("ltm-add-concurrent");
+  memory::LtmConfig cfg;
+  cfg.sync = full_sync ? memory::SyncMode::kFull : memory::SyncMode::kNormal;
+  auto store = memory::LtmStore::Open((dir / "ltm.db").string(), cfg);
+  if (!store.ok()) {
+    state.SkipWithError(store.status().ToString().c_str());
+    return;
+  }
+  std::mt19937_64 rng(12);
+  std::vector<LtmEvent> pool;
+  for (int i = 0; i < 256; ++i) pool.push_back(bench::RandomLtmEvent(rng, kDim, kNs, i));
+  std::atomic<std::int64_t> added{0};
+  std::atomic<bool> failed{false};
+  double seconds = 0;
+  for (auto _ : state) {
+    const auto t = Clock::now();
+    std::vector<std::thread> pool_threads;
+    for (int th = 0; th < threads; ++th) {
+      pool_threads.emplace_back([&, th] {
+        for (int i = 0; i < kPerThread; ++i) {
+          LtmEvent e = pool[static_cast<std::size_t>(th * kPerThread + i) % pool.size()];
+          e.timestamp = static_cast<double>(added.load());
+          if (!(*store)->Add(e).ok()) failed = true;
+          ++added;
+        }
+      });
+    }
+    for (auto& th : pool_threads) th.join();
+    const double s = std::chrono::duration<double>(Clock::now() - t).count();
+    seconds += s;
+    state.SetIterationTime(s);
+    if (failed) {
+      state.SkipWithError("an add failed");
+      break;
+    }
+  }
+  state.counters["events_per_s"] = seconds > 0 ? static_cast<double>(added.load()) / seconds : 0.0;
+  store->reset();
+  std::filesystem::remove_all(dir);
+}
+BENCHMARK(BM_LtmAddConcurrent)
+    ->ArgNames({"threads", "fsync"})
+    ->Args({8, 1})
+    ->Args({32, 1})
+    ->Args({32, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->UseManualTime();
+
 // ---------------------------------------------------------------- index level
 
 struct IndexFixture {
@@ -119,23 +178,35 @@ struct IndexFixture {
   double recall_at_5 = 0.0;
 };
 
-IndexFixture& Indexes(long n) {
-  static std::map<long, std::unique_ptr<IndexFixture>> cache;  // one build per size per process
-  auto& slot = cache[n];
+std::size_t ClustersFor(long n) {
+  return static_cast<std::size_t>(std::max(10L, n / 500));
+}
+
+IndexFixture& Indexes(long n, bool clustered) {
+  static std::map<std::pair<long, bool>, std::unique_ptr<IndexFixture>> cache;  // one build per process
+  auto& slot = cache[{n, clustered}];
   if (slot) return *slot;
   slot = std::make_unique<IndexFixture>();
   auto& f = *slot;
   f.exact = memory::MakeVectorIndex(memory::IndexKind::kExact, kDim);
   f.hnsw = memory::MakeVectorIndex(memory::IndexKind::kHnsw, kDim);
   std::mt19937_64 rng(static_cast<std::uint64_t>(n));
+  const bench::ClusteredUnits units(kDim, static_cast<int>(ClustersFor(n)), 17);
+  auto draw = [&] {
+    return clustered ? units.Draw(rng() % units.clusters(), rng) : bench::RandomUnit(kDim, rng);
+  };
+  std::vector<std::int64_t> labels;
+  std::vector<std::vector<float>> vectors;
   for (long i = 0; i < n; ++i) {
-    const auto v = bench::RandomUnit(kDim, rng);
-    (void)f.exact->Add(i, v);
-    const auto t = Clock::now();
-    (void)f.hnsw->Add(i, v);
-    f.hnsw_build_s += std::chrono::duration<double>(Clock::now() - t).count();
+    labels.push_back(i);
+    vectors.push_back(draw());
+    (void)f.exact->Add(i, vectors.back());
   }
-  for (int q = 0; q < kRecallQueries; ++q) f.queries.push_back(bench::RandomUnit(kDim, rng));
+  // Built as LtmStore::Open builds a graph: in parallel on every core.
+  const auto t = Clock::now();
+  (void)f.hnsw->AddMany(labels, vectors, static_cast<int>(std::max(1U, std::thread::hardware_concurrency())));
+  f.hnsw_build_s = std::chrono::duration<double>(Clock::now() - t).count();
+  for (int q = 0; q < kRecallQueries; ++q) f.queries.push_back(draw());
   double hits = 0;
   for (const auto& q : f.queries) {
     const auto truth = *f.exact->Search(q, 5);
@@ -148,8 +219,8 @@ IndexFixture& Indexes(long n) {
   return f;
 }
 
-void BM_IndexSearch(benchmark::State& state, memory::IndexKind kind, long n) {
-  IndexFixture& f = Indexes(n);
+void BM_IndexSearch(benchmark::State& state, memory::IndexKind kind, long n, bool clustered) {
+  IndexFixture& f = Indexes(n, clustered);
   const memory::VectorIndex& index = kind == memory::IndexKind::kHnsw ? *f.hnsw : *f.exact;
   loadgen::Histogram us;
   std::size_t i = 0;
@@ -169,20 +240,41 @@ void BM_IndexSearch(benchmark::State& state, memory::IndexKind kind, long n) {
 
 // ---------------------------------------------------------------- store level
 
-// Creates (once) CacheDir()/ltm-<n>.db with n random events in namespace kNs.
+// An event whose two embeddings come from the same cluster index (an event
+// kind determines both what is said and what is seen).
+LtmEvent ClusteredEvent(std::mt19937_64& rng, const bench::ClusteredUnits& text,
+                        const bench::ClusteredUnits& image, double timestamp) {
+  LtmEvent e = bench::RandomLtmEvent(rng, 1, kNs, timestamp);
+  const std::size_t c = rng() % text.clusters();
+  e.text_embedding = text.Draw(c, rng);
+  e.image_embedding = image.Draw(c, rng);
+  return e;
+}
+
+struct Embeddings {
+  bench::ClusteredUnits text;
+  bench::ClusteredUnits image;
+  explicit Embeddings(long n)
+      : text(kDim, static_cast<int>(ClustersFor(n)), 101),
+        image(kDim, static_cast<int>(ClustersFor(n)), 202) {}
+};
+
+// Creates (once) CacheDir()/ltm-clustered-<n>.db with n clustered events in namespace kNs.
 Result<std::string> StoreFixture(long n) {
-  const auto path = bench::CacheDir() / ("ltm-" + std::to_string(n) + ".db");
-  const auto done = bench::CacheDir() / ("ltm-" + std::to_string(n) + ".done");
+  const auto path = bench::CacheDir() / ("ltm-clustered-" + std::to_string(n) + ".db");
+  const auto done = bench::CacheDir() / ("ltm-clustered-" + std::to_string(n) + ".done");
   if (std::filesystem::exists(done)) return path.string();
   for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path.string() + suffix);
+  std::filesystem::remove_all(path.string() + ".hnsw");
   memory::LtmConfig cfg;
   cfg.sync = memory::SyncMode::kNormal;
   {
     LOCOMEM_ASSIGN_OR_RETURN(auto store, memory::LtmStore::Open(path.string(), cfg));
     std::mt19937_64 rng(static_cast<std::uint64_t>(n) * 7919);
+    const Embeddings emb(n);
     std::vector<LtmEvent> batch;
     for (long i = 0; i < n; ++i) {
-      batch.push_back(bench::RandomLtmEvent(rng, kDim, kNs, static_cast<double>(i)));
+      batch.push_back(ClusteredEvent(rng, emb.text, emb.image, static_cast<double>(i)));
       if (batch.size() == 1000 || i + 1 == n) {
         LOCOMEM_ASSIGN_OR_RETURN(auto ids, store->AddBatch(batch));
         batch.clear();
@@ -197,6 +289,7 @@ Result<std::string> StoreFixture(long n) {
 struct StoreFixtureOpen {
   std::unique_ptr<memory::LtmStore> store;
   double open_s = 0.0;
+  double graph_built = 0.0;  // 1 when Open built a graph, 0 when it read the persisted one
 };
 
 StoreFixtureOpen& OpenStore(long n, memory::IndexKind kind) {
@@ -211,15 +304,19 @@ StoreFixtureOpen& OpenStore(long n, memory::IndexKind kind) {
   const auto t = Clock::now();
   auto store = memory::LtmStore::Open(*path, cfg);
   slot->open_s = std::chrono::duration<double>(Clock::now() - t).count();
-  if (store.ok()) slot->store = std::move(*store);
+  if (store.ok()) {
+    for (const auto& g : (*store)->graph_loads()) slot->graph_built += g.outcome == "built" ? 0.5 : 0.0;
+    slot->store = std::move(*store);
+  }
   return *slot;
 }
 
-LtmQuery QueryFor(std::mt19937_64& rng) {
+LtmQuery QueryFor(std::mt19937_64& rng, const Embeddings& emb) {
   LtmQuery q;
   q.ns = kNs;
-  q.text_embedding = bench::RandomUnit(kDim, rng);
-  q.image_embedding = bench::RandomUnit(kDim, rng);
+  const std::size_t c = rng() % emb.text.clusters();
+  q.text_embedding = emb.text.Draw(c, rng);
+  q.image_embedding = emb.image.Draw(c, rng);
   q.discrepancy = 0.3;
   q.top_k = 5;
   q.reinforce = false;
@@ -233,8 +330,9 @@ void BM_StoreQuery(benchmark::State& state, memory::IndexKind kind, long n) {
     return;
   }
   std::mt19937_64 rng(99);
+  const Embeddings emb(n);
   std::vector<LtmQuery> queries;
-  for (int i = 0; i < 64; ++i) queries.push_back(QueryFor(rng));
+  for (int i = 0; i < 64; ++i) queries.push_back(QueryFor(rng, emb));
   loadgen::Histogram us;
   std::size_t i = 0;
   for (auto _ : state) {
@@ -250,6 +348,7 @@ void BM_StoreQuery(benchmark::State& state, memory::IndexKind kind, long n) {
   state.counters["open_s"] = f.open_s;
   state.counters["events"] = static_cast<double>(n);
   if (kind == memory::IndexKind::kHnsw) {
+    state.counters["graph_built"] = f.graph_built;
     // Recall@5 of the final ranked hits against the exact store on the same file.
     StoreFixtureOpen& exact = OpenStore(n, memory::IndexKind::kExact);
     if (exact.store) {
@@ -276,9 +375,13 @@ int main(int argc, char** argv) {
   for (const long n : Sizes()) {
     for (const auto kind : {memory::IndexKind::kExact, memory::IndexKind::kHnsw}) {
       const std::string name(memory::IndexKindName(kind));
-      benchmark::RegisterBenchmark(("Index/Search/" + name + "/" + std::to_string(n)).c_str(), BM_IndexSearch,
-                                   kind, n)
-          ->Unit(benchmark::kMicrosecond);
+      for (const bool clustered : {false, true}) {
+        benchmark::RegisterBenchmark(
+            ("Index/Search/" + name + "/" + (clustered ? "clustered" : "random") + "/" + std::to_string(n))
+                .c_str(),
+            BM_IndexSearch, kind, n, clustered)
+            ->Unit(benchmark::kMicrosecond);
+      }
       benchmark::RegisterBenchmark(("Store/Query/" + name + "/" + std::to_string(n)).c_str(), BM_StoreQuery,
                                    kind, n)
           ->Unit(benchmark::kMicrosecond);

@@ -89,6 +89,25 @@ std::filesystem::path FreshTempDir(const std::string& name) {
   return dir;
 }
 
+ClusteredUnits::ClusteredUnits(int dim, int clusters, std::uint64_t seed, double noise)
+    : dim_(dim), sigma_(std::sqrt(noise / static_cast<double>(dim))) {
+  std::mt19937_64 rng(seed);
+  for (int c = 0; c < clusters; ++c) centres_.push_back(RandomUnit(dim, rng));
+}
+
+std::vector<float> ClusteredUnits::Draw(std::size_t cluster, std::mt19937_64& rng) const {
+  std::normal_distribution<double> n(0.0, sigma_);
+  std::vector<float> v = centres_[cluster % centres_.size()];
+  double norm = 0;
+  for (float& x : v) {
+    x = static_cast<float>(x + n(rng));
+    norm += static_cast<double>(x) * x;
+  }
+  const auto inv = static_cast<float>(1.0 / std::sqrt(norm));
+  for (float& x : v) x *= inv;
+  return v;
+}
+
 LtmEvent RandomLtmEvent(std::mt19937_64& rng, int dim, const std::string& ns, double timestamp) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   LtmEvent e;

@@ -35,6 +35,24 @@ std::optional<std::string> DatasetGrid();
 /// `dim` floats drawn from N(0,1) and scaled to unit length.
 std::vector<float> RandomUnit(int dim, std::mt19937_64& rng);
 
+/// Unit vectors with neighbourhood structure, as embeddings of similar
+/// events have: `clusters` random unit centres; a draw is a centre plus
+/// isotropic noise whose energy is `noise` times the centre's, normalised.
+/// Two draws of one cluster then have cosine ~ 1 / (1 + noise) (0.4 for the
+/// default 1.5), draws of different clusters ~ 0.
+class ClusteredUnits {
+ public:
+  ClusteredUnits(int dim, int clusters, std::uint64_t seed, double noise = 1.5);
+  /// A draw from cluster `cluster` (mod the cluster count).
+  std::vector<float> Draw(std::size_t cluster, std::mt19937_64& rng) const;
+  std::size_t clusters() const { return centres_.size(); }
+
+ private:
+  int dim_;
+  double sigma_;
+  std::vector<std::vector<float>> centres_;
+};
+
 /// Integer environment knob with a default (e.g. LOCOMEM_BENCH_LTM_MAX).
 long EnvLong(const char* name, long fallback);
 

@@ -4,12 +4,16 @@ add_library(locomem_memory_store STATIC
   src/stm.cc
   src/stm_format.cc
   src/vector_index.cc
+  src/simd_dot.cc
   src/exact_index.cc
   src/hnsw_index.cc
+  src/hnsw_persist.cc
   src/ltm_scoring.cc
   src/sqlite_db.cc
   src/ltm_schema.cc
   src/ltm_store.cc
+  src/ltm_store_load.cc
+  src/ltm_store_write.cc
   src/ltm_store_query.cc
   src/embedded_memory.cc)
 target_include_directories(locomem_memory_store PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

@@ -1,5 +1,19 @@
-// Brute-force cosine index: the oracle for HnswIndex. Vectors live row-major
-// in one contiguous buffer; removal swaps the last row into the hole.
+// Exact cosine index: the oracle for HnswIndex, and the default index.
+//
+// Vectors live row-major in one contiguous float buffer (unit rows); removal
+// swaps the last row into the hole. Beside every float row the index keeps an
+// int8 copy (per-row scale) so that a search over many rows reads a quarter
+// of the bytes (the float scan at 100k x 768 is memory-bandwidth bound):
+//
+//   1. approximate score a_r = s_r * s_q * <q8, x8_r> for every row;
+//   2. exact float dot for the best C approximate rows -> k-th best exact T;
+//   3. exact float dot for every other row whose upper bound a_r + e_r >= T,
+//      where e_r bounds the quantisation error (see exact_index.cc).
+//
+// Step 3 makes the result identical to a full float scan: a row that is not
+// re-scored has an exact score strictly below T. Similarities are always the
+// float dot of the unit rows, never the approximation. Below
+// kQuantizedMinRows rows the float scan is used directly.
 #pragma once
 
 #include <cstdint>
@@ -12,6 +26,9 @@ namespace locomem::memory {
 
 class ExactIndex final : public VectorIndex {
  public:
+  /// Row count from which Search uses the quantised pre-scan.
+  static constexpr std::size_t kQuantizedMinRows = 512;
+
   explicit ExactIndex(int dimension);
 
   int dimension() const override { return dim_; }
@@ -21,9 +38,15 @@ class ExactIndex final : public VectorIndex {
   Result<std::vector<IndexHit>> Search(std::span<const float> query, std::size_t k) const override;
 
  private:
+  std::vector<IndexHit> SearchFloat(const std::vector<float>& unit, std::size_t k) const;
+  std::vector<IndexHit> SearchQuantized(const std::vector<float>& unit, std::size_t k) const;
+
   int dim_;
-  std::vector<float> data_;                             // size() * dim_ floats, unit rows
-  std::vector<std::int64_t> labels_;                    // row -> label
+  std::vector<float> data_;           // size() * dim_ floats, unit rows
+  std::vector<std::int8_t> codes_;    // size() * dim_ int8, row r ~ data_ row r / scales_[r]
+  std::vector<float> scales_;         // per row: max |x| / 127
+  std::vector<float> l1_;             // per row: L1 norm of the dequantised row
+  std::vector<std::int64_t> labels_;  // row -> label
   std::unordered_map<std::int64_t, std::size_t> rows_;  // label -> row
 };
 

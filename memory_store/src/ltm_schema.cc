@@ -44,6 +44,29 @@ Result<bool> TableExists(sqlite::Database& db, const char* name) {
 
 }  // namespace
 
+/// Reads the metadata columns (kEventColumns order) into an event.
+LtmEvent ReadEventColumns(const sqlite::Statement& s, double* base_importance) {
+  LtmEvent e;
+  e.id = s.ColumnText(1);
+  e.ns = s.ColumnText(2);
+  e.session_id = s.ColumnText(3);
+  e.mode = static_cast<Mode>(s.ColumnInt(4));
+  if (!s.ColumnIsNull(5)) e.confirmed_mode = static_cast<Mode>(s.ColumnInt(5));
+  e.category = static_cast<LtmCategory>(s.ColumnInt(6));
+  e.scores.confidence = s.ColumnDouble(7);
+  e.scores.vagueness = s.ColumnDouble(8);
+  e.scores.discrepancy = s.ColumnDouble(9);
+  e.scores.importance = s.ColumnDouble(10);
+  e.command = s.ColumnText(11);
+  e.summary = s.ColumnText(12);
+  e.timestamp = s.ColumnDouble(13);
+  *base_importance = s.ColumnDouble(14);
+  e.last_reinforced = s.ColumnDouble(15);
+  e.importance = s.ColumnDouble(16);
+  e.access_count = s.ColumnInt(17);
+  return e;
+}
+
 Status EnsureLtmSchema(sqlite::Database& db, const std::string& path) {
   LOCOMEM_ASSIGN_OR_RETURN(bool has_version, TableExists(db, "schema_version"));
   if (!has_version) {

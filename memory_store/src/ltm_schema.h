@@ -6,6 +6,7 @@
 
 #include <string>
 
+#include "locomem/types.h"
 #include "sqlite_db.h"
 
 namespace locomem::memory {
@@ -17,5 +18,15 @@ inline constexpr int kLtmSchemaVersion = 1;
 /// the file and both versions when it does not, or when the file holds
 /// tables but is not a locomem LTM database.
 Status EnsureLtmSchema(sqlite::Database& db, const std::string& path);
+
+/// The event metadata columns, in the order ReadEventColumns expects (column
+/// 0 is the row id); embeddings are not included.
+inline constexpr const char* kEventColumns =
+    "row, id, namespace, session_id, mode, confirmed_mode, category, confidence, vagueness, discrepancy, "
+    "importance_score, command, summary, timestamp, base_importance, last_reinforced, importance, "
+    "access_count";
+
+/// Reads the kEventColumns of the current row into an event (no embeddings).
+LtmEvent ReadEventColumns(const sqlite::Statement& s, double* base_importance);
 
 }  // namespace locomem::memory

@@ -45,6 +45,7 @@ Status ValidateLtmConfig(const LtmConfig& c) {
     return InvalidArgument("ltm hnsw parameters: m >= 2, ef_construction >= 1, ef_search >= 1");
   }
   if (c.busy_timeout_ms < 0) return InvalidArgument("ltm busy_timeout_ms must be >= 0");
+  if (c.build_threads < 0) return InvalidArgument("ltm build_threads must be >= 0");
   return Status::Ok();
 }
 

@@ -18,6 +18,13 @@ Result<IndexKind> ParseIndexKind(std::string_view name) {
   return InvalidArgument("unknown index kind '" + std::string(name) + "' (expected exact or hnsw)");
 }
 
+Status VectorIndex::AddMany(std::span<const std::int64_t> labels, std::span<const std::vector<float>> vectors,
+                            int /*threads*/) {
+  if (labels.size() != vectors.size()) return InvalidArgument("AddMany: labels and vectors differ in count");
+  for (std::size_t i = 0; i < labels.size(); ++i) LOCOMEM_RETURN_IF_ERROR(Add(labels[i], vectors[i]));
+  return Status::Ok();
+}
+
 std::unique_ptr<VectorIndex> MakeVectorIndex(IndexKind kind, int dimension, const HnswParams& params) {
   if (kind == IndexKind::kHnsw) return std::make_unique<HnswIndex>(dimension, params);
   return std::make_unique<ExactIndex>(dimension);

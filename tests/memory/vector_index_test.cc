@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <unordered_set>
 
 #include "test_util.h"
@@ -94,6 +96,72 @@ TEST(VectorIndexTest, HnswRecallAt15AgainstExactOracle) {
   std::printf("HNSW recall@15 = %.4f (M=%zu, ef_construction=%zu, ef_search=%zu)\n", recall, HnswParams{}.m,
               HnswParams{}.ef_construction, HnswParams{}.ef_search);
   EXPECT_GE(recall, 0.95);
+}
+
+}  // namespace
+}  // namespace locomem::memory
+
+namespace locomem::memory {
+namespace {
+
+// The exact index pre-scans int8 codes and re-scores in float (exact_index.h):
+// it must return exactly what a double-precision brute force returns, on
+// isotropic, clustered and near-duplicate vectors, after removals too.
+TEST(VectorIndexTest, ExactIndexEqualsBruteForceAboveTheQuantisedThreshold) {
+  constexpr int kDim = 96;
+  constexpr int kCount = 3000;
+  std::mt19937 rng(11);
+  std::vector<std::vector<float>> centres;
+  for (int c = 0; c < 20; ++c) centres.push_back(RandomVector(rng, kDim));
+  std::vector<std::vector<double>> units;
+  auto index = MakeVectorIndex(IndexKind::kExact, kDim);
+  for (int i = 0; i < kCount; ++i) {
+    std::vector<float> v = i % 3 == 0   ? RandomVector(rng, kDim)
+                           : i % 3 == 1 ? ClusteredVector(rng, centres)
+                                        : centres[static_cast<std::size_t>(i) % centres.size()];
+    if (i % 3 == 2)
+      v[static_cast<std::size_t>(i) % kDim] += 1e-3F * static_cast<float>(i % 7);  // near-duplicates
+    ASSERT_TRUE(index->Add(i, v).ok());
+    double norm = 0;
+    for (float x : v) norm += static_cast<double>(x) * x;
+    std::vector<double> u;
+    for (float x : v) u.push_back(x / std::sqrt(norm));
+    units.push_back(u);
+  }
+  std::unordered_set<std::int64_t> removed;
+  for (int i = 0; i < kCount; i += 10) {
+    ASSERT_TRUE(index->Remove(i).ok());
+    removed.insert(i);
+  }
+  for (int q = 0; q < 60; ++q) {
+    const auto query = q % 2 == 0 ? RandomVector(rng, kDim) : ClusteredVector(rng, centres);
+    double qn = 0;
+    for (float x : query) qn += static_cast<double>(x) * x;
+    std::vector<std::pair<double, std::int64_t>> truth;
+    for (int i = 0; i < kCount; ++i) {
+      if (removed.count(i) != 0) continue;
+      double dot = 0;
+      for (int j = 0; j < kDim; ++j)
+        dot += units[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] *
+               query[static_cast<std::size_t>(j)];
+      truth.emplace_back(dot / std::sqrt(qn), i);
+    }
+    std::sort(truth.begin(), truth.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+    for (std::size_t k : {1U, 5U, 15U, 100U}) {
+      auto hits = index->Search(query, k);
+      ASSERT_TRUE(hits.ok());
+      ASSERT_EQ(hits->size(), k);
+      for (std::size_t i = 0; i < k; ++i) {
+        // Same similarity (float rounding) at every rank; same label unless
+        // two candidates tie within that rounding.
+        EXPECT_NEAR((*hits)[i].similarity, truth[i].first, 1e-5) << "query " << q << " rank " << i;
+        if (std::fabs(truth[i].first - truth[i + 1].first) > 1e-5 &&
+            (i == 0 || std::fabs(truth[i].first - truth[i - 1].first) > 1e-5)) {
+          EXPECT_EQ((*hits)[i].label, truth[i].second) << "query " << q << " rank " << i;
+        }
+      }
+    }
+  }
 }
 
 }  // namespace

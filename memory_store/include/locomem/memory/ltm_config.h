@@ -50,6 +50,10 @@ struct LtmConfig {
   IndexKind index = IndexKind::kExact;
   HnswParams hnsw;
   SyncMode sync = SyncMode::kFull;
+  /// Keep HNSW graphs in "<db path>.hnsw/" across restarts (ltm_store.h).
+  bool persist_hnsw = true;
+  /// Threads for building / repairing HNSW graphs at Open (0: one per core).
+  int build_threads = 0;
   int busy_timeout_ms = 5000;
 };
 

@@ -6,10 +6,25 @@
 // index per namespace, ExactIndex or HnswIndex by LtmConfig::index) and the
 // per-event metadata live in memory and are rebuilt from SQLite at Open().
 //
+// HNSW graphs are derived data persisted beside the database (directory
+// "<path>.hnsw", LtmConfig::persist_hnsw): written at Close() and after an
+// Open() that had to build or repair them, read back at Open() after a
+// checksum and a consistency check against the database (the graph's labels
+// must be the namespace's rows and sampled vectors must equal the stored
+// embeddings). A missing, corrupt or foreign graph is rebuilt from SQLite; a
+// stale one (events added or deleted after it was written, e.g. after kill
+// -9) is repaired by adding / removing just the difference. The database
+// stays the only system of record: deleting the directory is always safe.
+//
 // Durability: Add/AddBatch return only after their transaction committed.
 // With SyncMode::kFull the WAL is fsync'ed at commit (survives kill -9 and
 // power loss); with kNormal the commit is written to the WAL file but fsync'ed
 // only at checkpoints, which still survives kill -9 of the process.
+// Group commit: concurrent Add/AddBatch calls are written together, one
+// transaction (one fsync) for everything that queued while the previous
+// commit was in flight; each call keeps its all-or-nothing semantics (a
+// savepoint per call) and returns only once its own events are committed.
+// Queries are not blocked while a commit waits for the disk.
 //
 // Importance: the store keeps, per event, `base_importance` (importance at
 // `last_reinforced`) and computes the current importance as a pure function
@@ -30,7 +45,9 @@
 // mutex.
 #pragma once
 
+#include <condition_variable>
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -105,6 +122,26 @@ class LtmStore {
   IndexKind index_kind() const { return config_.index; }
   const LtmConfig& config() const { return config_; }
 
+  /// How Open() obtained each HNSW graph (empty for the exact index).
+  struct GraphLoad {
+    std::string ns;
+    std::string collection;  ///< "text" or "image"
+    /// "loaded" (file used as is), "repaired" (file used, difference applied),
+    /// "built" (no usable file: `reason` says why).
+    std::string outcome;
+    std::string reason;
+    std::size_t added = 0;    ///< vectors added to the graph at Open
+    std::size_t removed = 0;  ///< labels removed from the graph at Open
+    double seconds = 0.0;
+  };
+  const std::vector<GraphLoad>& graph_loads() const { return graph_loads_; }
+
+  /// Writes the HNSW graphs that changed since they were last read or
+  /// written (no-op for the exact index, ":memory:" or persist_hnsw off).
+  /// Close() calls it; callers may call it at quiet times to bound the
+  /// repair work after a crash.
+  Status SaveGraphs();
+
   /// Closes the database (checkpointing the WAL). Further calls fail with UNAVAILABLE.
   Status Close();
 
@@ -120,11 +157,20 @@ class LtmStore {
     std::unique_ptr<VectorIndex> image;
     std::unordered_set<std::int64_t> rows;
     std::optional<double> newest;
+    bool graph_dirty = false;  // indexes changed since their graph files were read or written
   };
-  struct Prepared;  // a validated event ready to insert
+  struct WriteRequest;  // one Add/AddBatch call waiting for group commit
 
   LtmStore(std::string path, LtmConfig config, std::unique_ptr<sqlite::Database> db);
   Status LoadAll();
+  Status LoadVectors(const std::string& name, Namespace& ns);
+  Status LoadGraph(const std::string& name, Namespace& ns, bool text, std::vector<std::int64_t>* missing);
+  Status FillIndexes(const std::string& name, Namespace& ns, const std::vector<std::int64_t>* text_rows,
+                     const std::vector<std::int64_t>* image_rows);
+  Status SaveGraphsLocked();
+  void WriteGroup(std::vector<WriteRequest*>& group);
+  void MirrorLocked(WriteRequest& request);
+  void ReleasePendingLocked(const WriteRequest& request);
   Status ValidateEvent(const LtmEvent& e, std::size_t index) const;
   Namespace& EnsureNamespace(const std::string& ns, int text_dim, int image_dim);
   void RemoveRowLocked(std::int64_t row);
@@ -139,7 +185,16 @@ class LtmStore {
   std::unordered_map<std::int64_t, Row> rows_;
   std::unordered_map<std::string, std::int64_t> ids_;
   std::map<std::string, Namespace> namespaces_;
-  std::mt19937_64 id_rng_;
+  std::vector<GraphLoad> graph_loads_;  // written by Open only
+
+  // Group commit (taken after state_mu_ when both are held).
+  std::mutex commit_mu_;
+  std::condition_variable commit_cv_;
+  std::deque<WriteRequest*> commit_queue_;
+  bool commit_leader_ = false;                   // a thread is writing a group
+  std::unordered_set<std::string> pending_ids_;  // ids of queued, uncommitted events
+  std::map<std::string, std::pair<std::pair<int, int>, int>> pending_namespaces_;  // dims, users
+  std::mt19937_64 id_rng_;                                                         // under commit_mu_
 };
 
 }  // namespace locomem::memory

@@ -56,6 +56,11 @@ class VectorIndex {
   /// Adds a vector. INVALID_ARGUMENT on wrong dimension / zero / non-finite
   /// values; ALREADY_EXISTS if the label is live.
   virtual Status Add(std::int64_t label, std::span<const float> vector) = 0;
+  /// Adds labels[i] -> vectors[i] for all i (same errors as Add; stops at the
+  /// first error, earlier vectors stay added). `threads` > 1 lets an index
+  /// build in parallel (HNSW); the default adds one by one.
+  virtual Status AddMany(std::span<const std::int64_t> labels, std::span<const std::vector<float>> vectors,
+                         int threads);
   /// NOT_FOUND if the label is not live.
   virtual Status Remove(std::int64_t label) = 0;
   /// Up to k nearest live vectors, most similar first. INVALID_ARGUMENT on a
