@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# Sanitizer builds and test runs (see docs/RELIABILITY.md, "Bad input, fuzzing, sanitizers").
+#   scripts/sanitizers.sh asan   ASan+UBSan build of the tree (build-asan/), runs ctest -LE deb
+#   scripts/sanitizers.sh tsan   TSan build (build-tsan/) of the concurrent STM/LTM/session tests, runs them
+#   scripts/sanitizers.sh all    both (default)
+# Environment: JOBS (build/test parallelism, default nproc), ASAN_BUILD_DIR, TSAN_BUILD_DIR,
+#   ASAN_TARGETS (default: all targets), ASAN_CTEST_ARGS (extra ctest args, e.g. "-L unit").
+# gRPC/protobuf/OpenCV from Debian are not instrumented; scripts/sanitizers/*.supp suppress
+# reports whose frames are in those libraries only (each entry says why).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROOT=$(pwd)
+MODE=${1:-all}
+JOBS=${JOBS:-$(nproc)}
+ASAN_BUILD_DIR=${ASAN_BUILD_DIR:-build-asan}
+TSAN_BUILD_DIR=${TSAN_BUILD_DIR:-build-tsan}
+SUPP="$ROOT/scripts/sanitizers"
+LAUNCHER=()
+if command -v ccache >/dev/null; then LAUNCHER=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache); fi
+
+run_asan() {
+  local start=$SECONDS
+  cmake -S . -B "$ASAN_BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLOCOMEM_BUILD_BENCH=OFF \
+    -DLOCOMEM_SANITIZE=ON "${LAUNCHER[@]}"
+  # shellcheck disable=SC2086
+  cmake --build "$ASAN_BUILD_DIR" -j "$JOBS" ${ASAN_TARGETS:+--target $ASAN_TARGETS}
+  echo "asan: build took $((SECONDS - start)) s"
+  local tstart=$SECONDS
+  # Child processes launched by integration tests (the service binaries) inherit these.
+  export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:halt_on_error=1:detect_stack_use_after_return=0:strict_string_checks=1:check_initialization_order=1"
+  export LSAN_OPTIONS="suppressions=$SUPP/lsan.supp:print_suppressions=0"
+  export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$SUPP/ubsan.supp"
+  # shellcheck disable=SC2086
+  ctest --test-dir "$ASAN_BUILD_DIR" --output-on-failure --timeout 900 -j "$JOBS" -LE deb ${ASAN_CTEST_ARGS:-}
+  echo "asan: tests took $((SECONDS - tstart)) s, total $((SECONDS - start)) s"
+}
+
+# The concurrent tests: STM/LTM stores and vector index (memory_unit_tests), the memory
+# service under concurrent RPCs (memory_service_tests), the per-session executor.
+TSAN_TARGETS=(memory_unit_tests memory_service_tests prediction_unit_tests locomem-memory)
+TSAN_REGEX='Stm|Ltm|VectorIndex|MemoryService|SessionExecutor|Concurren'
+
+run_tsan() {
+  local start=$SECONDS
+  cmake -S . -B "$TSAN_BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLOCOMEM_BUILD_BENCH=OFF \
+    -DLOCOMEM_TSAN=ON "${LAUNCHER[@]}"
+  cmake --build "$TSAN_BUILD_DIR" -j "$JOBS" --target "${TSAN_TARGETS[@]}"
+  echo "tsan: build took $((SECONDS - start)) s"
+  local tstart=$SECONDS
+  export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$SUPP/tsan.supp"
+  ctest --test-dir "$TSAN_BUILD_DIR" --output-on-failure --timeout 900 -j "$JOBS" -R "$TSAN_REGEX" ${TSAN_CTEST_ARGS:-}
+  echo "tsan: tests took $((SECONDS - tstart)) s, total $((SECONDS - start)) s"
+}
+
+case "$MODE" in
+  asan) run_asan ;;
+  tsan) run_tsan ;;
+  all) run_asan; run_tsan ;;
+  *) echo "usage: $0 [asan|tsan|all]" >&2; exit 2 ;;
+esac
