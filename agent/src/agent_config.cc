@@ -104,6 +104,18 @@ Status ReadLocal(const YAML::Node& n, local::LocalBackendConfig& c) {
   return Status::Ok();
 }
 
+Status ReadFallback(const YAML::Node& n, FallbackConfig& c) {
+  const std::string w = "fallback";
+  LOCOMEM_RETURN_IF_ERROR(
+      CheckKeys(n, w, {"enabled", "backend", "circuit_failures", "circuit_open_ms", "reserve_ms"}));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "enabled", w, c.enabled));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "backend", w, c.backend));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "circuit_failures", w, c.circuit_failures));
+  LOCOMEM_RETURN_IF_ERROR(ReadMs(n, "circuit_open_ms", w, c.circuit_open));
+  LOCOMEM_RETURN_IF_ERROR(ReadMs(n, "reserve_ms", w, c.reserve));
+  return ValidateFallbackConfig(c);
+}
+
 Status ReadPipeline(const YAML::Node& n, AgentConfig& c) {
   PipelineConfig& p = c.pipeline;
   if (const YAML::Node v = n["condition"]) {
@@ -144,13 +156,14 @@ Result<AgentConfig> AgentConfigFromYaml(const YAML::Node& node) {
   try {
     LOCOMEM_RETURN_IF_ERROR(CheckKeys(node, "",
                                       {"condition", "namespace", "backend", "guard", "clarity", "threshold",
-                                       "ltm_top_k", "llm", "embedder", "local", "cascade"}));
+                                       "ltm_top_k", "llm", "embedder", "local", "cascade", "fallback"}));
     LOCOMEM_RETURN_IF_ERROR(ReadPipeline(node, c));
     if (const YAML::Node l = node["llm"]) LOCOMEM_RETURN_IF_ERROR(ReadLlm(l, c.llm));
     if (const YAML::Node e = node["embedder"]) LOCOMEM_RETURN_IF_ERROR(ReadEmbedder(e, c.embedder));
     if (const YAML::Node l = node["local"]) LOCOMEM_RETURN_IF_ERROR(ReadLocal(l, c.local));
     if (const YAML::Node k = node["cascade"])
       LOCOMEM_RETURN_IF_ERROR(cascade::ReadCascadeConfig(k, c.cascade));
+    if (const YAML::Node f = node["fallback"]) LOCOMEM_RETURN_IF_ERROR(ReadFallback(f, c.fallback));
   } catch (const YAML::Exception& e) {
     return InvalidArgument(std::string("agent config: ") + e.what());
   }
@@ -175,9 +188,17 @@ void ApplyEnvOverrides(AgentConfig& cfg) {
 }
 
 Result<std::shared_ptr<PerceptionBackend>> MakePerceptionBackend(std::string_view name,
-                                                                 const AgentConfig& cfg) {
+                                                                 const AgentConfig& cfg,
+                                                                 FallbackObserver* observer) {
   if (name == "local") return local::MakeLocalBackend(cfg.local);
-  if (name == "openai") return MakeOpenAiBackend(cfg.llm);
+  if (name == "openai") {
+    LOCOMEM_ASSIGN_OR_RETURN(auto llm, MakeOpenAiBackend(cfg.llm));
+    if (!cfg.fallback.enabled) return llm;
+    // Only "local" passes ValidateFallbackConfig.
+    LOCOMEM_ASSIGN_OR_RETURN(auto fb, MakeFallbackBackend(llm, local::MakeLocalBackend(cfg.local), cfg.fallback,
+                                                          observer));
+    return std::shared_ptr<PerceptionBackend>(std::move(fb));
+  }
   if (name == "cascade")
     return InvalidArgument(
         "the cascade backend combines local and openai behind a CascadeCoordinator; build it with "

@@ -77,6 +77,18 @@ bool IsUnreachableStatus(const Status& s) {
   return IsUnreachable(s);
 }
 
+/// A backend that delegated (FallbackBackend) names the one that answered:
+/// it becomes the result's backend (the one that produced `final`), and its reason is added to the result's.
+void NoteAnswerer(const PerceptionOutput& out, std::string_view called, PredictionResult& r) {
+  r.backend = out.answered_by.empty() ? std::string(called) : out.answered_by;
+  if (out.fallback_reason.empty()) return;
+  if (r.fallback_reason.empty()) {
+    r.fallback_reason = out.fallback_reason;
+  } else if (r.fallback_reason.find(out.fallback_reason) == std::string::npos) {
+    r.fallback_reason += "; " + out.fallback_reason;
+  }
+}
+
 Status CheckEventId(const std::string& id) {
   if (id.size() > 128)
     return InvalidArgument("event_id is " + std::to_string(id.size()) + " bytes, more than 128");
@@ -340,6 +352,7 @@ Result<PredictionResult> Pipeline::Predict(Event event, const RequestOptions& op
   LOCOMEM_RETURN_IF_ERROR(
       ValidatePerception(perceived->perception).WithContext("perception (" + r.backend + ")"));
   sw.Record("perceive");
+  NoteAnswerer(*perceived, backend->name(), r);
   r.initial = perceived->perception;
   r.llm_tokens += perceived->usage.total();
   r.clarity = Clarity(r.initial.scores, im.cfg);
@@ -367,6 +380,7 @@ Result<PredictionResult> Pipeline::Predict(Event event, const RequestOptions& op
         } else {
           final_p = refined->perception;
           r.refined = true;
+          NoteAnswerer(*refined, backend->name(), r);
         }
         r.llm_tokens += refined->usage.total();
       } else {

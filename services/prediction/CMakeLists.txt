@@ -3,6 +3,7 @@
 add_library(locomem_prediction_core STATIC
   app.cc
   cascade_metrics.cc
+  fallback_metrics.cc
   grpc_service.cc
   http_errors.cc
   http_gateway.cc

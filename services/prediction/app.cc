@@ -9,6 +9,7 @@
 #include "locomem/agent/embedders.h"
 #include "locomem/memory/embedded_memory.h"
 #include "locomem/service/remote_memory.h"
+#include "locomem/service/remote_memory_config.h"
 
 namespace locomem::prediction {
 
@@ -28,11 +29,13 @@ Result<std::shared_ptr<memory::MemoryBackend>> App::OpenMemory() {
     spdlog::info("embedded memory open (db {})", cfg_.memory.embedded.db_path);
     return std::shared_ptr<memory::MemoryBackend>(std::move(embedded));
   }
-  spdlog::info("remote memory service at {}", cfg_.memory.address);
-  service::RemoteMemoryOptions o;
-  o.target = cfg_.memory.address;
-  o.default_timeout = cfg_.memory.call_timeout;
-  return std::shared_ptr<memory::MemoryBackend>(std::make_shared<service::RemoteMemory>(o));
+  // TLS/mTLS and the API token of memory.remote (the token is never logged).
+  std::string how;
+  LOCOMEM_ASSIGN_OR_RETURN(auto remote, service::ConnectRemoteMemory(cfg_.memory.address,
+                                                                     cfg_.memory.call_timeout,
+                                                                     cfg_.memory.remote, &how));
+  spdlog::info("remote memory service at {} ({})", cfg_.memory.address, how);
+  return std::shared_ptr<memory::MemoryBackend>(std::move(remote));
 }
 
 Result<BackendSet> App::MakeBackends() {
@@ -40,8 +43,9 @@ Result<BackendSet> App::MakeBackends() {
   LOCOMEM_ASSIGN_OR_RETURN(set.text_embedder, agent::MakeTextEmbedder(cfg_.agent.embedder));
   LOCOMEM_ASSIGN_OR_RETURN(set.image_embedder, agent::MakeImageEmbedder(cfg_.agent.embedder));
   LOCOMEM_ASSIGN_OR_RETURN(set.guard, agent::MakeSafetyGuard(cfg_.agent));
+  fallback_metrics_ = std::make_unique<FallbackMetrics>(*metrics_.registry());
   for (const char* name : {"local", "openai"}) {
-    auto backend = agent::MakePerceptionBackend(name, cfg_.agent);
+    auto backend = agent::MakePerceptionBackend(name, cfg_.agent, fallback_metrics_.get());
     if (backend.ok()) {
       set.perception[name] = std::move(backend).value();
     } else if (cfg_.agent.backend == name) {

@@ -20,6 +20,7 @@
 #include <mutex>
 
 #include "cascade_metrics.h"
+#include "fallback_metrics.h"
 #include "http_gateway.h"
 #include "locomem/security/server_security.h"
 #include "memory_link.h"
@@ -59,6 +60,7 @@ class App {
   PredictionConfig cfg_;
   PredictionMetrics metrics_;
   std::unique_ptr<CascadeMetrics> cascade_metrics_;  // backend "cascade"; outlives logic_
+  std::unique_ptr<FallbackMetrics> fallback_metrics_;  // the openai backend's fallback; outlives logic_
   std::unique_ptr<MemoryLink> memory_;
   std::unique_ptr<PredictionLogic> logic_;
   // TLS, tokens, rate limits of both listeners; used by service_ and gateway_.

@@ -48,6 +48,17 @@ FakeOpenAiServer::FakeOpenAiServer() : server_(std::make_unique<httplib::Server>
     }
     res.status = reply.status;
     for (const auto& [k, v] : reply.headers) res.set_header(k, v);
+    if (reply.truncate_at && *reply.truncate_at < reply.body.size()) {
+      // Full length declared, part sent, then the provider fails: httplib
+      // closes the connection mid-body.
+      const std::string part = reply.body.substr(0, *reply.truncate_at);
+      res.set_content_provider(reply.body.size(), "application/json",
+                               [part](std::size_t offset, std::size_t, httplib::DataSink& sink) {
+                                 if (offset < part.size()) sink.write(part.data() + offset, part.size() - offset);
+                                 return offset < part.size();
+                               });
+      return;
+    }
     res.set_content(reply.body, "application/json");
   };
   server_->Post(R"(/.*)", handler);
@@ -167,7 +178,7 @@ FakeReply FakeOpenAiServer::Chat(const std::string& content, int prompt_tokens, 
        {{"prompt_tokens", prompt_tokens},
         {"completion_tokens", completion_tokens},
         {"total_tokens", prompt_tokens + completion_tokens}}}};
-  return FakeReply{200, body.dump(), {}, {}};
+  return FakeReply{200, body.dump(), {}, {}, {}};
 }
 
 FakeReply FakeOpenAiServer::ChatJson(const nlohmann::json& perception, int prompt_tokens,
@@ -197,7 +208,7 @@ FakeReply FakeOpenAiServer::Embeddings(const std::vector<std::vector<float>>& ve
                          {"data", data},
                          {"model", "fake-embedding"},
                          {"usage", {{"prompt_tokens", 5}, {"total_tokens", 5}}}};
-  return FakeReply{200, body.dump(), {}, {}};
+  return FakeReply{200, body.dump(), {}, {}, {}};
 }
 
 nlohmann::json FakeOpenAiServer::Perception(const std::string& mode, double confidence, double vagueness,

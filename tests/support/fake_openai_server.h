@@ -38,6 +38,9 @@ struct FakeReply {
   /// Sleep before answering. Longer than the client's timeout = a hang; the
   /// sleep ends early when the server stops.
   std::chrono::milliseconds delay{0};
+  /// When set: declares the full body's Content-Length but sends only its
+  /// first `truncate_at` bytes, then drops the connection (a truncated reply).
+  std::optional<std::size_t> truncate_at;
 };
 
 struct RecordedRequest {

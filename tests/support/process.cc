@@ -1,8 +1,10 @@
 #include "support/process.h"
 
 #include <fcntl.h>
+#include <grp.h>
 #include <grpcpp/grpcpp.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -57,6 +59,14 @@ std::unique_ptr<ChildProcess> ChildProcess::Start(const Options& options, std::s
   if (pid == 0) {
     ::dup2(fd, STDOUT_FILENO);
     ::dup2(fd, STDERR_FILENO);
+    if (options.max_file_size) {
+      ::signal(SIGXFSZ, SIG_IGN);  // kept across execve: write() returns EFBIG instead of killing
+      const rlimit lim{static_cast<rlim_t>(*options.max_file_size), static_cast<rlim_t>(*options.max_file_size)};
+      if (::setrlimit(RLIMIT_FSIZE, &lim) != 0) ::_exit(126);
+    }
+    if (options.uid && ::setgroups(0, nullptr) != 0) ::_exit(126);
+    if (options.gid && ::setgid(*options.gid) != 0) ::_exit(126);
+    if (options.uid && ::setuid(*options.uid) != 0) ::_exit(126);
     ::execve(argv[0], argv.data(), envp.data());
     const char msg[] = "execve failed\n";
     (void)!::write(STDERR_FILENO, msg, sizeof(msg) - 1);
@@ -95,6 +105,10 @@ std::optional<int> ChildProcess::Wait(std::chrono::milliseconds timeout) {
 std::optional<int> ChildProcess::Terminate(std::chrono::milliseconds timeout) {
   if (Running()) ::kill(pid_, SIGTERM);
   return Wait(timeout);
+}
+
+bool ChildProcess::Signal(int signal) {
+  return Running() && ::kill(pid_, signal) == 0;
 }
 
 void ChildProcess::Kill() {

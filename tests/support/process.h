@@ -9,6 +9,7 @@
 #include <sys/types.h>
 
 #include <chrono>
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <optional>
@@ -27,6 +28,13 @@ class ChildProcess {
     std::vector<std::string> args;           ///< argv[1..]
     std::map<std::string, std::string> env;  ///< added to (overriding) the test's environment
     std::string log_file;                    ///< stdout+stderr go here (appended); empty = /dev/null
+    /// RLIMIT_FSIZE of the child in bytes (a full disk without root): SIGXFSZ
+    /// is ignored in the child, so a write past the limit fails with EFBIG.
+    std::optional<std::uint64_t> max_file_size;
+    /// Run the child as this uid/gid (setgid + setuid before exec; needs root).
+    /// Lets tests running as root see file permissions enforced.
+    std::optional<uid_t> uid;
+    std::optional<gid_t> gid;
   };
 
   /// Starts the child; nullptr (with a message in *error) when fork/exec fails.
@@ -36,6 +44,8 @@ class ChildProcess {
   ChildProcess& operator=(const ChildProcess&) = delete;
 
   pid_t pid() const { return pid_; }
+  /// Sends `signal` (e.g. SIGSTOP / SIGCONT) to the child; false when it is gone.
+  bool Signal(int signal);
   /// True while the child has not exited (reaps it when it has).
   bool Running();
   /// Sends SIGTERM and waits up to `timeout`; returns the exit status (see Wait).

@@ -265,7 +265,7 @@ struct CascadeCoordinator::Impl {
                      "the LLM job waited past its deadline in the queue");
     if (ledger.Exhausted())
       return Resolve(slot, std::nullopt, SkipReason::kBudget, "the daily token budget is spent");
-    if (!breaker.Allow())
+    if (!breaker.Acquire().allowed)
       return Resolve(slot, std::nullopt, SkipReason::kCircuitOpen, "LLM calls are paused");
     RequestOptions o = slot->opts;
     o.defer_store = true;
@@ -316,7 +316,7 @@ struct CascadeCoordinator::Impl {
         if (!safety) return SkipReason::kPolicy;
         break;
     }
-    if (!breaker.Allow()) return SkipReason::kCircuitOpen;
+    if (!breaker.WouldAllow()) return SkipReason::kCircuitOpen;
     if (ledger.Exhausted()) return SkipReason::kBudget;
     return std::nullopt;
   }

@@ -1,4 +1,4 @@
-// Token ledger and circuit breaker of the cascade (see load_control.h).
+// Token ledger of the cascade (see load_control.h).
 #include "cascade/load_control.h"
 
 namespace locomem::agent::cascade {
@@ -52,23 +52,6 @@ std::int64_t TokenLedger::Today() const {
 std::int64_t TokenLedger::Total() const {
   std::lock_guard lock(mu_);
   return total_;
-}
-
-bool CircuitBreaker::Allow() const {
-  if (failures_ <= 0) return true;
-  std::lock_guard lock(mu_);
-  return std::chrono::steady_clock::now() >= open_until_;
-}
-
-void CircuitBreaker::Success() {
-  std::lock_guard lock(mu_);
-  consecutive_ = 0;
-}
-
-void CircuitBreaker::Failure() {
-  if (failures_ <= 0) return;
-  std::lock_guard lock(mu_);
-  if (++consecutive_ >= failures_) open_until_ = std::chrono::steady_clock::now() + open_for_;
 }
 
 }  // namespace locomem::agent::cascade

@@ -1,6 +1,7 @@
 // Load control of the cascade's LLM path: a bounded job queue that sheds
 // routine jobs before safety-critical ones, the token ledger (per event,
-// per session, per UTC day, optional daily budget) and a circuit breaker.
+// per session, per UTC day, optional daily budget); the circuit breaker is
+// the shared one of locomem/agent/circuit_breaker.h.
 // Internal to agent/src/cascade. Thread safety: every class is internally
 // locked; all methods may be called concurrently.
 #pragma once
@@ -14,6 +15,8 @@
 #include <string>
 #include <unordered_map>
 #include <vector>
+
+#include "locomem/agent/circuit_breaker.h"
 
 namespace locomem::agent::cascade {
 
@@ -127,22 +130,8 @@ class TokenLedger {
   std::unordered_map<std::string, std::int64_t> sessions_;
 };
 
-/// Opens after `failures` consecutive failures for `open_for`; then lets
-/// calls through again (one more failure re-opens it at once).
-class CircuitBreaker {
- public:
-  CircuitBreaker(int failures, std::chrono::milliseconds open_for)
-      : failures_(failures), open_for_(open_for) {}
-  [[nodiscard]] bool Allow() const;
-  void Success();
-  void Failure();
-
- private:
-  const int failures_;
-  const std::chrono::milliseconds open_for_;
-  mutable std::mutex mu_;
-  int consecutive_ = 0;
-  std::chrono::steady_clock::time_point open_until_{};
-};
+// The circuit breaker is the shared locomem::agent::CircuitBreaker
+// (locomem/agent/circuit_breaker.h): closed / open / half-open with one probe.
+using ::locomem::agent::CircuitBreaker;
 
 }  // namespace locomem::agent::cascade

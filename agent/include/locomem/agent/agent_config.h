@@ -11,6 +11,7 @@
 
 #include "locomem/agent/cascade/cascade_config.h"
 #include "locomem/agent/embedders.h"
+#include "locomem/agent/fallback_backend.h"
 #include "locomem/agent/local/local_backend.h"
 #include "locomem/agent/openai_backend.h"
 #include "locomem/agent/pipeline.h"
@@ -26,6 +27,7 @@ struct AgentConfig {
   local::LocalBackendConfig local;
   std::string guard_policy_file;   ///< YAML/JSON policy; empty = the default table
   cascade::CascadeConfig cascade;  ///< the `cascade` backend (local + llm); see cascade_config.h
+  FallbackConfig fallback;         ///< who answers when `openai` fails; see fallback_backend.h
 };
 
 /// Parses the agent mapping (the value under a service's `agent:` key):
@@ -46,6 +48,11 @@ struct AgentConfig {
 ///           analysis_side, use_visual}
 ///   cascade: {policy, local_deadline_ms, llm_deadline_ms, commit, max_revision_age_ms,
 ///             max_concurrent_llm, max_queue, daily_token_budget, circuit_failures, circuit_open_ms}
+///   fallback: {enabled: true, backend: local, circuit_failures: 3, circuit_open_ms: 30000,
+///              reserve_ms: 500}
+///       # backend openai only: when the LLM fails after its retries, is skipped by the open
+///       # circuit breaker, or would leave less than reserve_ms before the deadline, the
+///       # fallback answers (PredictionResult.backend / fallback_reason say who and why)
 /// A null/absent node gives the defaults. INVALID_ARGUMENT names the key.
 Result<AgentConfig> AgentConfigFromYaml(const YAML::Node& node);
 /// Same from YAML text.
@@ -54,12 +61,15 @@ Result<AgentConfig> ParseAgentConfig(std::string_view yaml);
 void ApplyEnvOverrides(AgentConfig& cfg);
 
 /// "local" (the local backend's MakeLocalBackend) or "openai"
-/// (MakeOpenAiBackend(cfg.llm)); INVALID_ARGUMENT for another name. "cascade"
+/// (MakeOpenAiBackend(cfg.llm), wrapped in a FallbackBackend with the local
+/// backend when cfg.fallback.enabled; `observer`, borrowed, receives its
+/// fallbacks and breaker states); INVALID_ARGUMENT for another name. "cascade"
 /// is not a single backend: it is built with cascade::MakeCascadeCoordinator
 /// (locomem/agent/cascade/cascade_coordinator.h), and asking for it here is
 /// INVALID_ARGUMENT saying so.
 Result<std::shared_ptr<PerceptionBackend>> MakePerceptionBackend(std::string_view name,
-                                                                 const AgentConfig& cfg);
+                                                                 const AgentConfig& cfg,
+                                                                 FallbackObserver* observer = nullptr);
 /// The default guard, or the policy file's.
 Result<SafetyGuard> MakeSafetyGuard(const AgentConfig& cfg);
 

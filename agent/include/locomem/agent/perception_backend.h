@@ -33,6 +33,13 @@ struct Usage {
 struct PerceptionOutput {
   Perception perception;
   Usage usage;
+  /// Name of the backend that produced `perception` when it is not the called
+  /// backend's own name() (a FallbackBackend whose fallback answered); empty
+  /// = the called backend. The pipeline reports it as PredictionResult.backend.
+  std::string answered_by;
+  /// Why another backend answered (e.g. "openai failed: UNAVAILABLE: ...;
+  /// local answered"); empty when the called backend answered itself.
+  std::string fallback_reason;
 };
 
 class PerceptionBackend {
