@@ -4,7 +4,8 @@
 # (LOCOMEM_LISTEN, LOCOMEM_HTTP_LISTEN, LOCOMEM_MEMORY, LOCOMEM_DB,
 # LOCOMEM_BACKEND, LOCOMEM_WORKERS, LOCOMEM_LOG_FORMAT, LOCOMEM_LOG_LEVEL,
 # LOCOMEM_LLM_BASE_URL, LOCOMEM_LLM_MODEL, LOCOMEM_LLM_API_KEY / OPENAI_API_KEY,
-# LOCOMEM_EMBED_BASE_URL, LOCOMEM_EMBED_MODEL) and flags override both.
+# LOCOMEM_EMBED_BASE_URL, LOCOMEM_EMBED_MODEL, LOCOMEM_TLS_*, LOCOMEM_TOKENS_FILE,
+# LOCOMEM_MEMORY_TLS_*, LOCOMEM_MEMORY_TOKEN[_FILE]) and flags override both.
 server:
   listen: 127.0.0.1:50051         # gRPC
   http_listen: 127.0.0.1:8080     # REST gateway; "" disables it
@@ -23,6 +24,14 @@ memory:
   db: locomem-prediction.db       # SQLite file of the embedded store
   call_timeout_ms: 2000           # cap of one memory call
   probe_interval_ms: 1000         # reachability probe of a remote store
+  remote:                         # the link to a remote locomem-memory (docs/SECURITY.md)
+    tls:
+      ca_file: ""                 # CA of the memory server's certificate; set = TLS (env LOCOMEM_MEMORY_TLS_CA_FILE)
+      cert_file: ""               # client certificate for mTLS (env LOCOMEM_MEMORY_TLS_CERT_FILE)
+      key_file: ""                # its key (env LOCOMEM_MEMORY_TLS_KEY_FILE)
+      server_name: ""             # name to verify; "" = host of address (env LOCOMEM_MEMORY_TLS_SERVER_NAME)
+    token_file: ""                # file with the API token for the memory service; the token itself
+                                  # never goes here (env LOCOMEM_MEMORY_TOKEN or LOCOMEM_MEMORY_TOKEN_FILE)
   stm:
     retention_seconds: 45         # method.md (paper table)
     max_entries_per_session: 256
@@ -78,6 +87,12 @@ agent:                            # parsed by agent/ (AgentConfigFromYaml)
     image_detail: auto
     response_format: json_schema
     prompt_version: v1
+  fallback:                       # backend openai: who answers when the LLM cannot (docs/AGENT.md)
+    enabled: true
+    backend: local
+    circuit_failures: 3           # consecutive LLM failures that open the breaker; 0 = none
+    circuit_open_ms: 30000        # cool-down before one probe call
+    reserve_ms: 500               # time kept before the deadline for the fallback
   embedder:
     text: hashed                  # hashed | openai
     image: descriptor
@@ -100,3 +115,15 @@ agent:                            # parsed by agent/ (AgentConfigFromYaml)
     source_floor: 0.02
     analysis_side: 96
     use_visual: true
+security:                         # TLS, API tokens, rate limits of both ports: docs/SECURITY.md
+  tls:
+    cert_file: ""                 # PEM server certificate; set = TLS on gRPC and REST (env LOCOMEM_TLS_CERT_FILE)
+    key_file: ""                  # its key (env LOCOMEM_TLS_KEY_FILE)
+    client_ca_file: ""            # CA of client certificates: mTLS (env LOCOMEM_TLS_CLIENT_CA_FILE)
+    require_client_cert: false    # refuse clients without one (env LOCOMEM_TLS_REQUIRE_CLIENT_CERT)
+  tokens_file: ""                 # token file: access control on (env LOCOMEM_TOKENS_FILE; tokens also
+                                  # from LOCOMEM_API_TOKENS / LOCOMEM_API_TOKENS_FILE, never from this file)
+  rate_limit:
+    client: {rate_per_second: 0, burst: 1}    # per principal; 0 = off
+    session: {rate_per_second: 0, burst: 1}   # per worker session; 0 = off
+    max_keys: 100000
