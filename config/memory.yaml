@@ -15,3 +15,15 @@ stm:
 # ltm: (index: exact|hnsw, sync: full|normal, weights, penalty, reinforce,
 # decay, hnsw: see docs/MEMORY.md). Defaults: exact index, synchronous=FULL
 # (acknowledged adds survive a crash), the paper's weights.
+security:                          # TLS, API tokens, rate limits: docs/SECURITY.md
+  tls:
+    cert_file: ""                  # PEM server certificate; set = TLS (env LOCOMEM_TLS_CERT_FILE)
+    key_file: ""                   # its key (env LOCOMEM_TLS_KEY_FILE)
+    client_ca_file: ""             # CA of client certificates: mTLS (env LOCOMEM_TLS_CLIENT_CA_FILE)
+    require_client_cert: false     # (env LOCOMEM_TLS_REQUIRE_CLIENT_CERT)
+  tokens_file: ""                  # every MemoryService RPC then needs an admin token (env LOCOMEM_TOKENS_FILE;
+                                   # tokens also from LOCOMEM_API_TOKENS / LOCOMEM_API_TOKENS_FILE)
+  rate_limit:
+    client: {rate_per_second: 0, burst: 1}   # 0 = off
+    session: {rate_per_second: 0, burst: 1}
+    max_keys: 100000

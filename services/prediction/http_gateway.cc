@@ -117,7 +117,7 @@ bool HttpGateway::AdmitSession(const httplib::Request& req, httplib::Response& r
   if (!security_ || security::AdmitHttpSession(*security_, req, res, session_id)) return true;
   // Refused (403/429, JSON body written): tag the code for the access logger's metrics.
   for (int c = 1; c <= 16; ++c) {
-    if (security::HttpStatusFor(static_cast<StatusCode>(c)) == res.status) {
+    if (service::HttpStatusFor(static_cast<StatusCode>(c)) == res.status) {
       res.set_header(kErrorHeader, std::string(StatusCodeName(static_cast<StatusCode>(c))));
       break;
     }

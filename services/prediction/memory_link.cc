@@ -64,13 +64,27 @@ class MemoryLink::Monitored final : public memory::MemoryBackend {
     return out;
   }
   Status Watch(Status s) {
-    if (!s.ok() && link_.options_.remote && IsTransportFailure(s)) link_.ReportFailure(s);
+    if (s.ok() || !link_.options_.remote) return s;
+    if (IsTransportFailure(s)) {
+      link_.ReportFailure(s);
+      return s;
+    }
+    if (IsCredentialFailure(s)) {
+      // The memory service refused this service's token or certificate: a
+      // deployment error, not a bad request. Predictions go on without memory
+      // (degraded, the reason names the refusal) instead of failing; the link
+      // stays "reachable" (the store answers), so every call shows the reason.
+      if (!link_.credential_warned_.exchange(true))
+        spdlog::error("memory service refused this service's credentials (check memory.remote): {}",
+                      s.ToString());
+      return Unavailable("memory service refused the credentials: " + s.ToString());
+    }
     return s;
   }
   template <typename T>
   Result<T> Watch(Result<T> r) {
-    if (!r.ok()) (void)Watch(r.status());
-    return r;
+    if (r.ok()) return r;
+    return Watch(r.status());  // possibly rewritten (credential refusals)
   }
 
   MemoryLink& link_;
@@ -101,6 +115,10 @@ void MemoryLink::AddListener(std::function<void(bool)> listener) {
 
 bool MemoryLink::IsTransportFailure(const Status& status) {
   return status.code() == StatusCode::kUnavailable || status.code() == StatusCode::kDeadlineExceeded;
+}
+
+bool MemoryLink::IsCredentialFailure(const Status& status) {
+  return status.code() == StatusCode::kUnauthenticated || status.code() == StatusCode::kPermissionDenied;
 }
 
 void MemoryLink::ReportFailure(const Status& status) {

@@ -6,7 +6,10 @@
 //  - notices transport failures (UNAVAILABLE, DEADLINE_EXCEEDED from the
 //    remote store): the link is then marked unreachable, and a background
 //    prober calls Reachable() every `probe_interval` until the store answers
-//    again, so memory use resumes by itself.
+//    again, so memory use resumes by itself, and
+//  - turns a remote store's refusal of this service's credentials (wrong or
+//    missing memory.remote token/certificate) into UNAVAILABLE naming it, so
+//    predictions degrade with that reason instead of failing.
 // While the link is unreachable the service answers predictions in NoMem with
 // `degraded = true` without calling the store (no per-call timeouts while it
 // is down); a call that fails mid-prediction is degraded by the pipeline itself.
@@ -59,6 +62,11 @@ class MemoryLink {
   void ReportFailure(const Status& status);
   /// True for the codes that mean "the store did not answer".
   static bool IsTransportFailure(const Status& status);
+  /// True for the codes a remote store answers when it refuses this service's
+  /// token or certificate (UNAUTHENTICATED, PERMISSION_DENIED). The decorator
+  /// turns them into UNAVAILABLE ("memory service refused the credentials:
+  /// UNAUTHENTICATED: ...") so the pipeline degrades to NoMem with that reason.
+  static bool IsCredentialFailure(const Status& status);
 
  private:
   class Monitored;
@@ -69,6 +77,7 @@ class MemoryLink {
   std::shared_ptr<memory::MemoryBackend> store_;
   std::shared_ptr<memory::MemoryBackend> monitored_;
   std::atomic<bool> reachable_{false};
+  std::atomic<bool> credential_warned_{false};  // the refusal is logged once
 
   std::mutex mu_;
   std::condition_variable cv_;

@@ -121,12 +121,13 @@ Status ApplyLtm(const YAML::Node& n, const std::string& w, memory::LtmConfig* lt
 
 Status ApplyMemory(const YAML::Node& n, const std::string& w, MemoryLinkConfig* c) {
   LOCOMEM_RETURN_IF_ERROR(
-      CheckKeys(n, {"address", "db", "call_timeout_ms", "probe_interval_ms", "stm", "ltm"}, w));
+      CheckKeys(n, {"address", "db", "call_timeout_ms", "probe_interval_ms", "remote", "stm", "ltm"}, w));
   LOCOMEM_RETURN_IF_ERROR(ReadString(n, "address", &c->address, w));
   LOCOMEM_RETURN_IF_ERROR(ReadString(n, "db", &c->embedded.db_path, w));
   LOCOMEM_RETURN_IF_ERROR(ReadMs(n, "call_timeout_ms", &c->call_timeout, w));
   LOCOMEM_RETURN_IF_ERROR(ReadMs(n, "probe_interval_ms", &c->probe_interval, w));
   if (!n.IsDefined() || !n.IsMap()) return Status::Ok();
+  LOCOMEM_RETURN_IF_ERROR(service::ParseRemoteMemorySecurity(Child(n, "remote"), w + ".remote", &c->remote));
   LOCOMEM_RETURN_IF_ERROR(ApplyStm(Child(n, "stm"), w + ".stm", &c->embedded.stm));
   return ApplyLtm(Child(n, "ltm"), w + ".ltm", &c->embedded.ltm);
 }
@@ -186,6 +187,8 @@ Status ApplyEnvironment(PredictionConfig& cfg) {
   LOCOMEM_RETURN_IF_ERROR(service::OverrideFromEnv("LOCOMEM_WORKERS", &cfg.server.workers));
   LOCOMEM_RETURN_IF_ERROR(service::OverrideFromEnv("LOCOMEM_MEMORY", &cfg.memory.address));
   LOCOMEM_RETURN_IF_ERROR(service::OverrideFromEnv("LOCOMEM_DB", &cfg.memory.embedded.db_path));
+  // LOCOMEM_MEMORY_TLS_*; the token (LOCOMEM_MEMORY_TOKEN[_FILE]) is read when connecting.
+  LOCOMEM_RETURN_IF_ERROR(service::ApplyRemoteMemorySecurityEnv(&cfg.memory.remote));
   LOCOMEM_RETURN_IF_ERROR(service::OverrideFromEnv("LOCOMEM_LOG_FORMAT", &cfg.logging.format));
   LOCOMEM_RETURN_IF_ERROR(service::OverrideFromEnv("LOCOMEM_LOG_LEVEL", &cfg.logging.level));
   // LOCOMEM_BACKEND, LOCOMEM_LLM_* (base URL, model, key) and the embedder variables.
@@ -227,6 +230,8 @@ Status ValidateConfig(const PredictionConfig& cfg) {
     LOCOMEM_RETURN_IF_ERROR(SplitHostPort(cfg.memory.address).status().WithContext("memory.address"));
   if (cfg.memory.call_timeout.count() <= 0) return InvalidArgument("memory.call_timeout_ms: must be > 0");
   if (cfg.memory.probe_interval.count() <= 0) return InvalidArgument("memory.probe_interval_ms: must be > 0");
+  LOCOMEM_RETURN_IF_ERROR(
+      service::ValidateRemoteMemorySecurity(cfg.memory.remote).WithContext("memory.remote"));
   LOCOMEM_RETURN_IF_ERROR(memory::ValidateStmConfig(cfg.memory.embedded.stm).WithContext("memory.stm"));
   LOCOMEM_RETURN_IF_ERROR(memory::ValidateLtmConfig(cfg.memory.embedded.ltm).WithContext("memory.ltm"));
   return Status::Ok();

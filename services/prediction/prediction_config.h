@@ -13,6 +13,7 @@
 #include "locomem/agent/frames.h"
 #include "locomem/memory/embedded_memory.h"
 #include "locomem/security/security_config.h"
+#include "locomem/service/remote_memory_config.h"
 #include "locomem/status.h"
 
 namespace locomem::prediction {
@@ -38,6 +39,10 @@ struct MemoryLinkConfig {
   std::string address = "embedded";  ///< "embedded" or HOST:PORT of locomem-memory; env LOCOMEM_MEMORY
   std::chrono::milliseconds call_timeout{2000};
   std::chrono::milliseconds probe_interval{1000};
+  /// `memory.remote`: TLS/mTLS and the API token of the link to a remote
+  /// locomem-memory (remote_memory_config.h; env LOCOMEM_MEMORY_TLS_*,
+  /// LOCOMEM_MEMORY_TOKEN[_FILE]). Ignored with the embedded store.
+  service::RemoteMemorySecurity remote;
   /// The embedded store (db path: env LOCOMEM_DB; default "locomem-prediction.db").
   memory::EmbeddedMemoryConfig embedded = DefaultEmbedded();
 

@@ -1,10 +1,10 @@
 # Deployment and security tests: locomem_security unit + end-to-end (TLS, mTLS,
 # tokens, rate limits) on real gRPC/HTTP servers, the locomem-probe binary,
 # the deployment files (YAML, Dockerfile, systemd) and the .deb install test.
-add_library(locomem_deploy_test_support STATIC cert_fixture.cc test_servers.cc)
+add_library(locomem_deploy_test_support STATIC cert_fixture.cc test_servers.cc service_launch.cc)
 target_include_directories(locomem_deploy_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(locomem_deploy_test_support PUBLIC locomem_security locomem_proto locomem_test_support
-  GTest::gtest)
+  locomem_synth ${OpenCV_LIBS} GTest::gtest)
 locomem_target_defaults(locomem_deploy_test_support)
 
 foreach(t security_unit_test grpc_security_test http_security_test probe_test)
@@ -20,6 +20,20 @@ target_link_libraries(locomem_service_security_test PRIVATE locomem_deploy_test_
 locomem_target_defaults(locomem_service_security_test)
 gtest_discover_tests(locomem_service_security_test DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS "deploy;security" TIMEOUT 300)
+# The real binaries with security from config files and the environment:
+# roles on every RPC/route, TLS/mTLS and certificate identities, rate limits,
+# secrets kept out of the logs, the prediction -> memory link with TLS + token.
+foreach(t prediction_auth_test memory_rpc_auth_test prediction_tls_test prediction_limits_test
+          prediction_secrets_test remote_memory_security_test)
+  add_executable(locomem_${t} ${t}.cc)
+  target_link_libraries(locomem_${t} PRIVATE locomem_deploy_test_support GTest::gtest_main)
+  locomem_target_defaults(locomem_${t})
+  gtest_discover_tests(locomem_${t} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "deploy;security" TIMEOUT 300)
+  add_dependencies(locomem_${t} locomem-memory)
+  if(TARGET locomem-prediction)
+    add_dependencies(locomem_${t} locomem-prediction)
+  endif()
+endforeach()
 foreach(bin locomem-memory)
   if(TARGET ${bin})
     add_dependencies(locomem_service_security_test ${bin})

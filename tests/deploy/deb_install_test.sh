@@ -82,14 +82,34 @@ closure="$WORK/closure.txt"
   echo libc6; echo libstdc++6; echo libgcc-s1
 } | sed 's/:amd64$//; s/[<>]//g' | sort -u >"$closure"
 dpkg-deb -x "$deb" "$WORK/root"
+# ldd prints "name => /path (addr)" for ordinary libraries but "/path (addr)"
+# for the dynamic loader (ld-linux-x86-64.so.2), so both forms are matched.
+lib_path() {  # binary library-name
+  # (awk reads all of ldd's output: an early exit would SIGPIPE ldd under pipefail)
+  ldd "$1" | awk -v l="$2" '!found && $1 == l && $2 == "=>" {print $3; found = 1}
+                           !found && $1 ~ /^\// && (n = split($1, p, "/")) && p[n] == l {print $1; found = 1}'
+}
+# dpkg -S only knows the path as the package recorded it; under usrmerge
+# /lib, /lib64 and /usr/lib* are the same directories, and ldd may print a
+# symlink (e.g. /lib64/ld-linux-x86-64.so.2 -> /lib/x86_64-linux-gnu/...).
+owner() {  # path
+  local real cand c pkg
+  real=$(readlink -f "$1")
+  for cand in "$1" "$real"; do
+    for c in "$cand" "/usr${cand#/usr}" "${cand#/usr}"; do
+      pkg=$(dpkg -S "$c" 2>/dev/null | sed -n '1s/:.*//p') || true
+      [ -z "$pkg" ] || { echo "$pkg"; return 0; }
+    done
+  done
+  return 0
+}
 declare -A lib_pkg=()
 for bin in "$WORK"/root/usr/bin/*; do
   while read -r lib; do
     if [ -z "${lib_pkg[$lib]:-}" ]; then
-      path=$(ldd "$bin" | awk -v l="$lib" '$1 == l {print $3}')
-      [ -n "$path" ] || fail "$(basename "$bin"): $lib not found"
-      # dpkg knows a library by the path its package ships (/lib or /usr/lib under usrmerge).
-      pkg=$({ dpkg -S "$path" 2>/dev/null || dpkg -S "$(readlink -f "$path")" 2>/dev/null || true; } | head -1 | cut -d: -f1)
+      path=$(lib_path "$bin" "$lib")
+      [ -n "$path" ] || fail "$(basename "$bin"): $lib not found by ldd"
+      pkg=$(owner "$path")
       [ -n "$pkg" ] || fail "$(basename "$bin"): $lib ($path) belongs to no package"
       lib_pkg[$lib]=$pkg
     fi
@@ -119,23 +139,49 @@ wait_probe() {  # args...: retry the installed probe for up to 90 s
   cat "$WORK/probe.err"; return 1
 }
 
-echo "== run the installed services as user locomem"
+# Runs an installed unit's ExecStart the way systemd would (no systemd PID 1
+# here): as its User=, in its WorkingDirectory=, with only the variables of its
+# EnvironmentFile= (plus the overrides given, which move the listeners to free
+# loopback ports so the test never collides with a running instance).
+unit_key() {  # unit-file key
+  sed -n "s/^$2=//p" "$1" | tail -1
+}
+run_unit() {  # unit-name log-file VAR=value...
+  local unit=/usr/lib/systemd/system/$1.service log=$2
+  shift 2
+  local exec user dir envfile
+  exec=$(unit_key "$unit" ExecStart)
+  user=$(unit_key "$unit" User)
+  dir=$(unit_key "$unit" WorkingDirectory)
+  envfile=$(unit_key "$unit" EnvironmentFile)
+  envfile=${envfile#-}
+  [ -n "$exec" ] && [ -n "$user" ] || fail "$unit has no ExecStart/User"
+  local -a envs=()
+  if [ -n "$envfile" ] && [ -f "$envfile" ]; then
+    # systemd's EnvironmentFile= syntax as used by the shipped file: KEY=value lines, # comments.
+    while IFS= read -r line; do
+      case "$line" in '' | '#'*) continue ;; *=*) envs+=("$line") ;; esac
+    done <"$envfile"
+  fi
+  echo "$1: $exec (user $user, cwd ${dir:-/}, $(( ${#envs[@]} )) variables from ${envfile:-no env file})"
+  # shellcheck disable=SC2086  # ExecStart is a plain word list in the shipped units
+  (cd "${dir:-/}" && exec runuser -u "$user" -- env -i PATH=/usr/bin:/bin "${envs[@]}" "$@" $exec) >"$log" 2>&1 &
+  pids+=($!)
+}
+
+echo "== run the installed services as their units do"
 mem_port=$(free_port)
-cd /var/lib/locomem
-runuser -u locomem -- /usr/bin/locomem-memory --config /etc/locomem/memory.yaml \
-  --listen "127.0.0.1:$mem_port" --db /var/lib/locomem/deb-test-memory.db >"$WORK/memory.log" 2>&1 &
-pids+=($!)
+run_unit locomem-memory "$WORK/memory.log" "LOCOMEM_MEMORY_LISTEN=127.0.0.1:$mem_port"
 wait_probe --addr "127.0.0.1:$mem_port" || { cat "$WORK/memory.log"; fail "installed locomem-memory never became SERVING"; }
-[ -f /var/lib/locomem/deb-test-memory.db ] || fail "memory service did not create its database"
-[ "$(stat -c %U /var/lib/locomem/deb-test-memory.db)" = locomem ] || fail "database not owned by locomem"
+db=$(sed -n 's/.*--db \([^ ]*\).*/\1/p' <<<"$(unit_key /usr/lib/systemd/system/locomem-memory.service ExecStart)")
+[ -f "$db" ] || fail "memory service did not create its database $db"
+[ "$(stat -c %U "$db")" = locomem ] || fail "database $db not owned by locomem"
 
 if [ $has_prediction -eq 1 ]; then
   grpc_port=$(free_port)
   http_port=$(free_port)
-  runuser -u locomem -- /usr/bin/locomem-prediction --config /etc/locomem/prediction.yaml \
-    --listen "127.0.0.1:$grpc_port" --http-listen "127.0.0.1:$http_port" --memory "127.0.0.1:$mem_port" \
-    --backend local --db /var/lib/locomem/deb-test-prediction.db >"$WORK/prediction.log" 2>&1 &
-  pids+=($!)
+  run_unit locomem-prediction "$WORK/prediction.log" "LOCOMEM_LISTEN=127.0.0.1:$grpc_port" \
+    "LOCOMEM_HTTP_LISTEN=127.0.0.1:$http_port" "LOCOMEM_MEMORY=127.0.0.1:$mem_port"
   wait_probe --addr "127.0.0.1:$grpc_port" || { cat "$WORK/prediction.log"; fail "installed locomem-prediction never became SERVING"; }
   wait_probe --http "http://127.0.0.1:$http_port/readyz" || { cat "$WORK/prediction.log"; fail "/readyz never answered 2xx"; }
 else
@@ -146,7 +192,6 @@ for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
 for p in "${pids[@]}"; do wait "$p" 2>/dev/null || true; done
 pids=()
 if /usr/bin/locomem-probe --addr "127.0.0.1:$mem_port" --timeout 1 2>/dev/null; then fail "memory still serving after SIGTERM"; fi
-cd /
 
 echo "== dpkg --purge"
 dpkg --purge locomem >"$WORK/purge.log" 2>&1 || { cat "$WORK/purge.log"; fail "dpkg --purge failed"; }

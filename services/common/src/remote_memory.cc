@@ -17,22 +17,27 @@ std::chrono::system_clock::time_point ToSystem(memory::Deadline deadline) {
 }  // namespace
 
 std::shared_ptr<grpc::Channel> MakeMemoryChannel(const std::string& target, int max_message_bytes,
-                                                 std::shared_ptr<grpc::ChannelCredentials> credentials) {
+                                                 std::shared_ptr<grpc::ChannelCredentials> credentials,
+                                                 const std::string& ssl_target_name) {
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(max_message_bytes);
   args.SetMaxSendMessageSize(max_message_bytes);
+  if (!ssl_target_name.empty()) args.SetSslTargetNameOverride(ssl_target_name);
   if (!credentials) credentials = grpc::InsecureChannelCredentials();
   return grpc::CreateCustomChannel(target, credentials, args);
 }
 
 RemoteMemory::RemoteMemory(const RemoteMemoryOptions& options)
-    : RemoteMemory(MakeMemoryChannel(options.target, options.max_message_bytes, options.credentials),
-                   options.default_timeout) {}
+    : RemoteMemory(MakeMemoryChannel(options.target, options.max_message_bytes, options.credentials,
+                                     options.ssl_target_name),
+                   options.default_timeout, options.bearer_token) {}
 
-RemoteMemory::RemoteMemory(std::shared_ptr<grpc::Channel> channel, std::chrono::milliseconds default_timeout)
+RemoteMemory::RemoteMemory(std::shared_ptr<grpc::Channel> channel, std::chrono::milliseconds default_timeout,
+                           std::string bearer_token)
     : channel_(std::move(channel)),
       stub_(v1::MemoryService::NewStub(channel_)),
-      default_timeout_(default_timeout) {}
+      default_timeout_(default_timeout),
+      bearer_token_(std::move(bearer_token)) {}
 
 void RemoteMemory::Prepare(grpc::ClientContext* ctx, const memory::CallOptions& opts) const {
   if (opts.deadline) {
@@ -40,6 +45,9 @@ void RemoteMemory::Prepare(grpc::ClientContext* ctx, const memory::CallOptions& 
   } else {
     ctx->set_deadline(std::chrono::system_clock::now() + default_timeout_);
   }
+  // Per-call metadata, not call credentials: gRPC drops call credentials on
+  // plaintext channels, and the memory service also checks tokens there.
+  if (!bearer_token_.empty()) ctx->AddMetadata("authorization", "Bearer " + bearer_token_);
 }
 
 Status RemoteMemory::AppendStm(const std::string& session_id, const StmEntry& entry,
@@ -180,7 +188,9 @@ Result<LtmEvent> RemoteMemory::GetLtmEvent(const std::string& id, const memory::
 }
 
 bool RemoteMemory::Reachable() {
-  if (channel_->GetState(/*try_to_connect=*/true) == GRPC_CHANNEL_READY) return true;
+  // A READY channel is not proof: a hung (e.g. SIGSTOP'd) server keeps its
+  // TCP connection, so only an answered health check counts.
+  (void)channel_->GetState(/*try_to_connect=*/true);
   auto health = grpc::health::v1::Health::NewStub(channel_);
   grpc::ClientContext ctx;
   ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::milliseconds(300));

@@ -58,7 +58,9 @@ std::string ErrorJson(const Status& status) {
   j["error"]["code"] = HttpStatusFor(status.code());
   j["error"]["status"] = std::string(StatusCodeName(status.code()));
   j["error"]["message"] = status.message();
-  return j.dump();
+  // Messages may echo client input (a field name, a value): invalid UTF-8 in
+  // it must not turn the error response itself into an exception.
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 }  // namespace locomem::service

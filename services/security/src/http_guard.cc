@@ -3,36 +3,10 @@
 #include <string>
 
 #include "locomem/security/tls.h"
+#include "locomem/service/status_mapping.h"
 
 namespace locomem::security {
 namespace {
-
-std::string JsonEscape(std::string_view s) {
-  std::string out;
-  out.reserve(s.size() + 8);
-  for (char c : s) {
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof(buf), "\\u%04x", c);
-          out += buf;
-        } else {
-          out += c;
-        }
-    }
-  }
-  return out;
-}
 
 Result<Principal> HttpPrincipal(const ServerSecurity& security, const httplib::Request& req) {
   return security.Authenticate(req.get_header_value("Authorization"), HttpPeerIdentities(req));
@@ -40,48 +14,14 @@ Result<Principal> HttpPrincipal(const ServerSecurity& security, const httplib::R
 
 }  // namespace
 
-int HttpStatusFor(StatusCode code) {
-  switch (code) {
-    case StatusCode::kOk:
-      return 200;
-    case StatusCode::kInvalidArgument:
-    case StatusCode::kFailedPrecondition:
-    case StatusCode::kOutOfRange:
-      return 400;
-    case StatusCode::kUnauthenticated:
-      return 401;
-    case StatusCode::kPermissionDenied:
-      return 403;
-    case StatusCode::kNotFound:
-      return 404;
-    case StatusCode::kAlreadyExists:
-    case StatusCode::kAborted:
-      return 409;
-    case StatusCode::kResourceExhausted:
-      return 429;
-    case StatusCode::kCancelled:
-      return 499;
-    case StatusCode::kUnimplemented:
-      return 501;
-    case StatusCode::kUnavailable:
-      return 503;
-    case StatusCode::kDeadlineExceeded:
-      return 504;
-    default:
-      return 500;
-  }
-}
-
 void WriteHttpError(httplib::Response& res, const Status& status, double retry_after_seconds) {
-  res.status = HttpStatusFor(status.code());
+  // The project's one table and error body (services/common/status_mapping.h).
+  res.status = service::HttpStatusFor(status.code());
   if (status.code() == StatusCode::kUnauthenticated)
     res.set_header("WWW-Authenticate", "Bearer realm=\"locomem\"");
   if (retry_after_seconds > 0)
     res.set_header("Retry-After", std::to_string(RetryAfterSeconds(retry_after_seconds)));
-  res.set_content("{\"error\":{\"code\":" + std::to_string(res.status) + ",\"status\":\"" +
-                      std::string(StatusCodeName(status.code())) + "\",\"message\":\"" +
-                      JsonEscape(status.message()) + "\"}}",
-                  "application/json");
+  res.set_content(service::ErrorJson(status), "application/json");
 }
 
 httplib::Server::HandlerResponse CheckHttpRequest(const ServerSecurity& security, const httplib::Request& req,

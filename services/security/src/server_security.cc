@@ -9,6 +9,7 @@
 #include "grpc_auth_processor.h"
 #include "locomem/security/secrets.h"
 #include "locomem/security/tls.h"
+#include "locomem/service/status_mapping.h"
 
 namespace locomem::security {
 namespace {
@@ -26,8 +27,7 @@ int RetryAfterSeconds(double seconds) {
 }
 
 grpc::Status ToGrpcStatus(const Status& status) {
-  if (status.ok()) return grpc::Status::OK;
-  return {static_cast<grpc::StatusCode>(static_cast<int>(status.code())), status.message()};
+  return service::ToGrpcStatus(status);
 }
 
 ServerSecurity::ServerSecurity(SecurityConfig config, TokenStore tokens, AccessPolicy grpc, AccessPolicy http)

@@ -4,7 +4,10 @@
 // now + default_timeout. Transport errors come back as Status with the gRPC
 // code (UNAVAILABLE when the service is down, DEADLINE_EXCEEDED on timeout).
 // Message size limits are raised on the channel (embeddings of large batches
-// exceed gRPC's 4 MiB default).
+// exceed gRPC's 4 MiB default). With a bearer token every call carries
+// "authorization: Bearer <token>" (the memory service's access control, see
+// docs/SECURITY.md); TLS comes with the credentials. ConnectRemoteMemory()
+// (remote_memory_config.h) builds both from the prediction config.
 //
 // Thread safety: all methods may be called concurrently (gRPC stubs are).
 #pragma once
@@ -26,13 +29,18 @@ struct RemoteMemoryOptions {
   int max_message_bytes = 64 * 1024 * 1024;
   /// Credentials for the channel; null = insecure (loopback / trusted network).
   std::shared_ptr<grpc::ChannelCredentials> credentials;
+  /// TLS: the name to verify in the server certificate instead of the host of `target` ("" = host).
+  std::string ssl_target_name;
+  /// API token sent with every call ("" = none). Never logged.
+  std::string bearer_token;
 };
 
 class RemoteMemory final : public memory::MemoryBackend {
  public:
   explicit RemoteMemory(const RemoteMemoryOptions& options);
-  /// Uses an existing channel (shared with other stubs).
-  RemoteMemory(std::shared_ptr<grpc::Channel> channel, std::chrono::milliseconds default_timeout);
+  /// Uses an existing channel (shared with other stubs); `bearer_token` as in the options.
+  RemoteMemory(std::shared_ptr<grpc::Channel> channel, std::chrono::milliseconds default_timeout,
+               std::string bearer_token = {});
 
   Status AppendStm(const std::string& session_id, const StmEntry& entry,
                    const memory::CallOptions& opts = {}) override;
@@ -65,11 +73,13 @@ class RemoteMemory final : public memory::MemoryBackend {
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::MemoryService::Stub> stub_;
   std::chrono::milliseconds default_timeout_;
+  std::string bearer_token_;
 };
 
-/// A channel to `target` with raised message limits (and the given credentials, or insecure).
+/// A channel to `target` with raised message limits (and the given credentials, or insecure;
+/// `ssl_target_name` overrides the name verified in a TLS server certificate).
 std::shared_ptr<grpc::Channel> MakeMemoryChannel(
     const std::string& target, int max_message_bytes,
-    std::shared_ptr<grpc::ChannelCredentials> credentials = nullptr);
+    std::shared_ptr<grpc::ChannelCredentials> credentials = nullptr, const std::string& ssl_target_name = {});
 
 }  // namespace locomem::service

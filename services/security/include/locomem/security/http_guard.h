@@ -45,10 +45,8 @@ void InstallHttpGuard(httplib::Server& server, std::shared_ptr<const ServerSecur
 bool AdmitHttpSession(const ServerSecurity& security, const httplib::Request& req, httplib::Response& res,
                       std::string_view session_id);
 
-/// Writes the JSON error for `status` (HTTP code from its gRPC code).
+/// Writes the JSON error for `status`: HTTP code and body from the project's
+/// one mapping (locomem/service/status_mapping.h: HttpStatusFor, ErrorJson).
 void WriteHttpError(httplib::Response& res, const Status& status, double retry_after_seconds = 0);
-
-/// HTTP status for a canonical code (the project's convention).
-int HttpStatusFor(StatusCode code);
 
 }  // namespace locomem::security

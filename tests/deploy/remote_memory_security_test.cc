@@ -1,0 +1,122 @@
+// The prediction service's client of the memory service (RemoteMemory) with
+// TLS, a client certificate (mTLS) and an API token, between the REAL
+// binaries: with the right token predictions use the remote memory (not
+// degraded, the session is in the memory service); with a wrong token they
+// are answered degraded and the reason says UNAUTHENTICATED; a token in the
+// config text is rejected (tokens come from a file or the environment).
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <string>
+
+#include "cert_fixture.h"
+#include "service_launch.h"
+#include "support/process.h"
+#include "test_servers.h"
+
+namespace locomem::testing {
+namespace {
+
+constexpr char kLinkToken[] = "prediction-link-token-0123456789";
+
+class RemoteMemorySecurity : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(Certs().error.empty()) << Certs().error;
+    dir_ = MakeTempDir("locomem-link");
+    // Memory: TLS with required client certificates, admin token "prediction" for the link.
+    Launch ml;
+    ml.config_yaml = "security:\n  tokens_file: " +
+                     WriteTokenFile(dir_, std::string("  - {name: prediction, role: admin, token: ") +
+                                              kLinkToken + "}\n") +
+                     "\n" + ServerTlsYaml(/*client_ca=*/true, /*require=*/true);
+    ml.probe_tls = TestClientTls(/*with_cert=*/true);
+    memory_ = StartMemoryService(ml);
+    ASSERT_TRUE(memory_);
+    WriteTextFile(dir_ + "/link.token", std::string(kLinkToken) + "\n");
+  }
+
+  /// memory.remote in the config file; the token from `token_env`.
+  std::unique_ptr<Service> StartPrediction(const std::map<std::string, std::string>& token_env,
+                                           const std::string& token_file_key = "") {
+    Launch pl;
+    pl.memory = memory_->grpc_address();
+    pl.config_yaml = "memory:\n  remote:\n    tls:\n      ca_file: " + Certs().ca_crt +
+                     "\n      cert_file: " + Certs().client_crt + "\n      key_file: " + Certs().client_key +
+                     "\n      server_name: localhost\n" + token_file_key;
+    pl.env = token_env;
+    return StartPredictionService(pl);
+  }
+
+  v1::PredictResult Predict(Service& prediction, const std::string& session) {
+    auto stub = v1::PredictionService::NewStub(prediction.Channel({}));
+    auto ctx = CallContext("");
+    v1::PredictResult out;
+    const grpc::Status s =
+        stub->Predict(ctx.get(), PredictRequestFor(session, ++ts_, Mode::kLevelGround), &out);
+    EXPECT_TRUE(s.ok()) << s.error_message();
+    return out;
+  }
+
+  int MemorySessions() {
+    auto stub = v1::MemoryService::NewStub(memory_->Channel(TestClientTls(true)));
+    auto ctx = CallContext(kAdminToken);
+    v1::ListSessionsRequest req;
+    v1::ListSessionsResponse resp;
+    const grpc::Status s = stub->ListSessions(ctx.get(), req, &resp);
+    EXPECT_TRUE(s.ok()) << s.error_message();
+    return resp.sessions_size();
+  }
+
+  std::string dir_;
+  std::unique_ptr<Service> memory_;
+  double ts_ = 100;
+};
+
+TEST_F(RemoteMemorySecurity, TlsClientCertificateAndTokenFromFileReachTheMemoryService) {
+  auto prediction = StartPrediction({}, "    token_file: " + dir_ + "/link.token\n");
+  ASSERT_TRUE(prediction);
+  const v1::PredictResult r = Predict(*prediction, "site-a-w1");
+  EXPECT_FALSE(r.degraded()) << r.fallback_reason();
+  EXPECT_EQ(MemorySessions(), 1) << "the prediction's STM entry is in the memory service";
+  const std::string log = prediction->Log();
+  EXPECT_NE(log.find("TLS (CA "), std::string::npos) << log;
+  EXPECT_NE(log.find("client certificate"), std::string::npos) << log;
+  EXPECT_EQ(log.find(kLinkToken), std::string::npos) << "the link token was logged";
+}
+
+TEST_F(RemoteMemorySecurity, TokenFromTheEnvironmentWorksAndAWrongOneDegradesWithTheReason) {
+  {
+    auto prediction = StartPrediction({{"LOCOMEM_MEMORY_TOKEN_FILE", dir_ + "/link.token"}});
+    ASSERT_TRUE(prediction);
+    const v1::PredictResult r = Predict(*prediction, "site-a-w2");
+    EXPECT_FALSE(r.degraded()) << r.fallback_reason();
+  }
+  EXPECT_EQ(MemorySessions(), 1);
+  // LOCOMEM_MEMORY_TOKEN wins over the file named in the config.
+  auto wrong = StartPrediction({{"LOCOMEM_MEMORY_TOKEN", "not-the-link-token-0123456789"}},
+                               "    token_file: " + dir_ + "/link.token\n");
+  ASSERT_TRUE(wrong);
+  const v1::PredictResult r = Predict(*wrong, "site-a-w3");
+  EXPECT_TRUE(r.degraded());
+  EXPECT_NE(r.fallback_reason().find("UNAUTHENTICATED"), std::string::npos) << r.fallback_reason();
+  EXPECT_EQ(MemorySessions(), 1) << "nothing was stored with the wrong token";
+  EXPECT_NE(wrong->Log().find("refused this service's credentials"), std::string::npos) << wrong->Log();
+}
+
+TEST_F(RemoteMemorySecurity, TokensAreNotAcceptedInTheConfigText) {
+  const std::string config = dir_ + "/bad.yaml";
+  WriteTextFile(config, std::string("memory:\n  remote:\n    token: ") + kLinkToken + "\n");
+  ChildProcess::Options o;
+  o.path = BinaryPath("services/prediction/locomem-prediction");
+  o.args = {"--config", config};
+  o.log_file = dir_ + "/bad.log";
+  auto child = ChildProcess::Start(o);
+  ASSERT_TRUE(child);
+  EXPECT_EQ(child->Wait(std::chrono::seconds(30)), 2);
+  EXPECT_NE(child->Log().find("unknown key 'token'"), std::string::npos) << child->Log();
+  EXPECT_EQ(child->Log().find(kLinkToken), std::string::npos);
+}
+
+}  // namespace
+}  // namespace locomem::testing
