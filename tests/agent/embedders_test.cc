@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <numeric>
+#include <opencv2/imgproc.hpp>
 
 #include "support/fake_openai_server.h"
 #include "synthetic_frames.h"
@@ -69,6 +70,48 @@ TEST(ImageDescriptorEmbedderTest, IsDeterministicAndSeparatesScenes) {
   EXPECT_NEAR(Norm(*a), 1.0, 1e-5);
   EXPECT_LT(Cos(*a, *c), 0.999);
   EXPECT_EQ(ImageDescriptorEmbedder(128).Embed(f1)->size(), 128u);
+}
+
+// Nine 233x233 frames of a drawn scene, shifted by `shift` px per frame.
+Frames DrawnScene(bool horizontal_bars, bool brown_box, int shift) {
+  Frames f;
+  for (int i = 0; i < kFrameCount; ++i) {
+    cv::Mat m(233, 233, CV_8UC3, cv::Scalar(90, 90, 90));
+    for (int k = 0; k < 12; ++k) {
+      const int p = (k * 20 + i * shift) % 233;
+      if (horizontal_bars) {
+        cv::rectangle(m, cv::Rect(20, p, 193, 6), cv::Scalar(200, 200, 200), cv::FILLED);
+      } else {
+        cv::rectangle(m, cv::Rect(p, 20, 6, 193), cv::Scalar(200, 200, 200), cv::FILLED);
+      }
+    }
+    if (brown_box) cv::rectangle(m, cv::Rect(80, 160, 70, 55), cv::Scalar(40, 90, 150), cv::FILLED);
+    f.frames[static_cast<std::size_t>(i)] = m;
+  }
+  return f;
+}
+
+// The place descriptor is mean-centred: the same layout seen again scores
+// high, a different layout near zero (raw histograms would give both ~0.8).
+TEST(ImageDescriptorEmbedderTest, SameLayoutScoresHighOtherLayoutLow) {
+  ImageDescriptorEmbedder e(768);
+  auto rungs = e.Embed(DrawnScene(true, false, 2));
+  auto rungs_again = e.Embed(DrawnScene(true, false, 3));
+  auto rails = e.Embed(DrawnScene(false, false, 2));
+  ASSERT_TRUE(rungs.ok() && rungs_again.ok() && rails.ok());
+  EXPECT_GT(Cos(*rungs, *rungs_again), 0.8);
+  EXPECT_LT(Cos(*rungs, *rails), 0.5);
+}
+
+// A coloured object (a brown box in the lower field) makes a scene closer to
+// other views with the box than to the same place without it.
+TEST(ImageDescriptorEmbedderTest, ColouredObjectsCount) {
+  ImageDescriptorEmbedder e(768);
+  auto box = e.Embed(DrawnScene(true, true, 2));
+  auto box_again = e.Embed(DrawnScene(true, true, 4));
+  auto no_box = e.Embed(DrawnScene(true, false, 2));
+  ASSERT_TRUE(box.ok() && box_again.ok() && no_box.ok());
+  EXPECT_GT(Cos(*box, *box_again), Cos(*box, *no_box));
 }
 
 TEST(ImageDescriptorEmbedderTest, RejectsMissingFrames) {
