@@ -66,8 +66,8 @@ Status LtmStore::ValidateEvent(const LtmEvent& e, std::size_t index) const {
   if (e.text_embedding.size() > kMaxDimension || e.image_embedding.size() > kMaxDimension) {
     return InvalidArgument(at + ": embeddings are limited to 65536 dimensions");
   }
-  if (auto r = NormalizeL2(e.text_embedding, at + ": text_embedding"); !r.ok()) return r.status();
-  if (auto r = NormalizeL2(e.image_embedding, at + ": image_embedding"); !r.ok()) return r.status();
+  LOCOMEM_RETURN_IF_ERROR(CheckNormalizable(e.text_embedding, at + ": text_embedding"));
+  LOCOMEM_RETURN_IF_ERROR(CheckNormalizable(e.image_embedding, at + ": image_embedding"));
   return Status::Ok();
 }
 

@@ -5,6 +5,7 @@
 #include <unordered_map>
 
 #include "locomem/memory/ltm_store.h"
+#include "ltm_write_request.h"
 #include "sqlite_db.h"
 
 namespace locomem::memory {
@@ -97,62 +98,46 @@ Result<std::vector<LtmHit>> LtmStore::Query(const LtmQuery& query) {
 
   // Reinforcement: count the access of every returned event; past the
   // threshold, boost the (decayed) importance and rebase decay at as_of.
-  std::unique_lock lock(state_mu_);
-  LOCOMEM_RETURN_IF_ERROR(CheckOpenLocked());
-  struct Update {
-    std::int64_t row;
-    std::int64_t access_count;
-    double base;
-    double last_reinforced;
-    double importance;
-  };
-  std::vector<Update> updates;
-  for (auto& hit : hits) {
-    auto idit = ids_.find(hit.event.id);
-    if (idit == ids_.end()) continue;  // deleted between the search and now
-    const Row& r = rows_.at(idit->second);
-    Update u{idit->second, r.event.access_count + 1, r.base_importance, r.event.last_reinforced,
-             r.event.importance};
-    if (ShouldReinforce(config_, u.access_count)) {
-      const double current =
-          DecayedImportance(config_, r.event.category, r.base_importance, r.event.last_reinforced, as_of);
-      u.base = ReinforcedImportance(config_, r.event.category, current);
-      u.last_reinforced = std::max(r.event.last_reinforced, as_of);
-      u.importance = u.base;
-    }
-    updates.push_back(u);
-  }
+  // The new values are applied in memory under the exclusive lock and queued
+  // for the group commit in the same critical section (so the database sees
+  // them in the order memory did); the query returns once they are durable.
+  // Readers are not blocked while the commit waits for the disk.
+  WriteRequest request;
   {
-    std::lock_guard db_lock(db_mu_);
-    sqlite::Transaction txn(*db_);
-    LOCOMEM_RETURN_IF_ERROR(txn.Begin());
-    LOCOMEM_ASSIGN_OR_RETURN(auto upd,
-                             db_->Prepare("UPDATE events SET access_count = ?, base_importance = ?, "
-                                          "last_reinforced = ?, importance = ? WHERE row = ?"));
-    for (const auto& u : updates) {
-      LOCOMEM_RETURN_IF_ERROR(upd.Bind(1, u.access_count));
-      LOCOMEM_RETURN_IF_ERROR(upd.Bind(2, u.base));
-      LOCOMEM_RETURN_IF_ERROR(upd.Bind(3, u.last_reinforced));
-      LOCOMEM_RETURN_IF_ERROR(upd.Bind(4, u.importance));
-      LOCOMEM_RETURN_IF_ERROR(upd.Bind(5, u.row));
-      LOCOMEM_RETURN_IF_ERROR(upd.Run());
-    }
-    LOCOMEM_RETURN_IF_ERROR(txn.Commit());
-  }
-  for (const auto& u : updates) {
-    Row& r = rows_.at(u.row);
-    const bool boosted = u.last_reinforced != r.event.last_reinforced || u.base != r.base_importance;
-    r.event.access_count = u.access_count;
-    r.base_importance = u.base;
-    r.event.last_reinforced = u.last_reinforced;
-    r.event.importance = u.importance;
+    std::unique_lock lock(state_mu_);
+    LOCOMEM_RETURN_IF_ERROR(CheckOpenLocked());
     for (auto& hit : hits) {
-      if (hit.event.id != r.event.id) continue;
+      auto idit = ids_.find(hit.event.id);
+      if (idit == ids_.end()) continue;  // deleted between the search and now
+      Row& r = rows_.at(idit->second);
+      AccessWrite u{idit->second, r.event.access_count + 1, r.base_importance, r.event.last_reinforced,
+                    r.event.importance};
+      const bool boosted = ShouldReinforce(config_, u.access_count);
+      if (boosted) {
+        const double current =
+            DecayedImportance(config_, r.event.category, r.base_importance, r.event.last_reinforced, as_of);
+        u.base = ReinforcedImportance(config_, r.event.category, current);
+        u.last_reinforced = std::max(r.event.last_reinforced, as_of);
+        u.importance = u.base;
+      }
+      r.event.access_count = u.access_count;
+      r.base_importance = u.base;
+      r.event.last_reinforced = u.last_reinforced;
+      r.event.importance = u.importance;
       hit.event.access_count = u.access_count;
       hit.event.last_reinforced = u.last_reinforced;
       if (boosted) hit.event.importance = u.base;
+      request.access.push_back(u);
     }
+    if (request.access.empty()) return hits;
+    std::lock_guard commit(commit_mu_);
+    commit_queue_.push_back(&request);
   }
+  AwaitCommit(request);
+  // A retrieval whose reinforcement cannot be written (disk full, read-only
+  // database) still answers: reads go on during a disk fault. The counts stay
+  // applied in memory and are lost at restart; the fault itself shows in every
+  // write, which fails with its code (docs/RELIABILITY.md).
   return hits;
 }
 

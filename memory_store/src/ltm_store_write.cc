@@ -1,4 +1,4 @@
-// LtmStore: adding events with group commit.
+// LtmStore: adding events (and persisting reinforcement) with group commit.
 //
 // A call validates its events, reserves their ids and namespaces (so that
 // concurrent calls cannot collide), queues itself and waits. Whichever
@@ -11,18 +11,10 @@
 #include <string_view>
 
 #include "locomem/memory/ltm_store.h"
+#include "ltm_write_request.h"
 #include "sqlite_db.h"
 
 namespace locomem::memory {
-
-struct LtmStore::WriteRequest {
-  const std::vector<LtmEvent>* source = nullptr;          // the caller's events (with embeddings)
-  std::vector<LtmEvent> events;                           // prepared copies, without embeddings
-  std::map<std::string, std::pair<int, int>> namespaces;  // namespaces the call may create
-  std::vector<std::int64_t> rows;
-  Status status;
-  bool done = false;
-};
 
 std::string LtmStore::NewIdLocked() {
   while (true) {
@@ -105,7 +97,15 @@ Result<std::vector<std::string>> LtmStore::AddBatch(const std::vector<LtmEvent>&
     }
     commit_queue_.push_back(&request);
   }
+  AwaitCommit(request);
+  if (!request.status.ok()) return request.status;
+  std::vector<std::string> ids;
+  ids.reserve(request.events.size());
+  for (const auto& e : request.events) ids.push_back(e.id);
+  return ids;
+}
 
+void LtmStore::AwaitCommit(WriteRequest& request) {
   std::unique_lock commit(commit_mu_);
   while (!request.done) {
     if (commit_leader_) {
@@ -125,11 +125,6 @@ Result<std::vector<std::string>> LtmStore::AddBatch(const std::vector<LtmEvent>&
     commit_leader_ = false;
     commit_cv_.notify_all();
   }
-  if (!request.status.ok()) return request.status;
-  std::vector<std::string> ids;
-  ids.reserve(request.events.size());
-  for (const auto& e : request.events) ids.push_back(e.id);
-  return ids;
 }
 
 void LtmStore::ReleasePendingLocked(const WriteRequest& request) {
@@ -141,6 +136,18 @@ void LtmStore::ReleasePendingLocked(const WriteRequest& request) {
 }
 
 namespace {
+
+Status WriteAccess(sqlite::Statement& upd, const std::vector<AccessWrite>& access) {
+  for (const auto& u : access) {
+    LOCOMEM_RETURN_IF_ERROR(upd.Bind(1, u.access_count));
+    LOCOMEM_RETURN_IF_ERROR(upd.Bind(2, u.base));
+    LOCOMEM_RETURN_IF_ERROR(upd.Bind(3, u.last_reinforced));
+    LOCOMEM_RETURN_IF_ERROR(upd.Bind(4, u.importance));
+    LOCOMEM_RETURN_IF_ERROR(upd.Bind(5, u.row));
+    LOCOMEM_RETURN_IF_ERROR(upd.Run());
+  }
+  return Status::Ok();
+}
 
 Status InsertRequestRows(sqlite::Database& db, sqlite::Statement& ns_ins, sqlite::Statement& ins,
                          const std::map<std::string, std::pair<int, int>>& namespaces,
@@ -204,16 +211,23 @@ void LtmStore::WriteGroup(std::vector<WriteRequest*>& group) {
         "confidence, vagueness, discrepancy, importance_score, command, summary, timestamp, "
         "base_importance, last_reinforced, importance, access_count, text_embedding, "
         "image_embedding) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,0,?,?)");
+    auto upd = db_->Prepare(
+        "UPDATE events SET access_count = ?, base_importance = ?, last_reinforced = ?, importance = ? "
+        "WHERE row = ?");
     if (!ns_ins.ok()) return fail_all(ns_ins.status());
     if (!ins.ok()) return fail_all(ins.status());
+    if (!upd.ok()) return fail_all(upd.status());
     bool any = false;
     for (WriteRequest* r : group) {
       if (Status s = db_->Exec("SAVEPOINT add_call"); !s.ok()) return fail_all(s);
-      Status s = InsertRequestRows(*db_, *ns_ins, *ins, r->namespaces, r->events, *r->source, &r->rows);
+      Status s = r->access.empty()
+                     ? InsertRequestRows(*db_, *ns_ins, *ins, r->namespaces, r->events, *r->source, &r->rows)
+                     : WriteAccess(*upd, r->access);
       if (!s.ok()) {
         // Undo just this call; the statements may be mid-step.
         ns_ins->Reset();
         ins->Reset();
+        upd->Reset();
         if (Status u = db_->Exec("ROLLBACK TO add_call"); !u.ok()) return fail_all(u);
         r->status = s;
         r->rows.clear();

@@ -1,14 +1,62 @@
 #include "sqlite_db.h"
 
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/statvfs.h>
+
 #include <cstring>
+#include <optional>
+#include <string>
 #include <utility>
 
 namespace locomem::memory::sqlite {
 namespace {
 
+/// Why a failed write is a lack of space, if it is one. SQLite maps ENOSPC to
+/// SQLITE_FULL only for some writes and EFBIG (a file-size limit) never; the
+/// rest come as SQLITE_IOERR_WRITE without a reliable errno
+/// (sqlite3_system_errno reads errno after it was overwritten), so the
+/// file system and the process limit are checked directly.
+std::optional<std::string> NoSpaceReason(sqlite3* db) {
+  const int ext = sqlite3_extended_errcode(db);
+  if (ext != SQLITE_IOERR_WRITE && ext != SQLITE_IOERR_TRUNCATE && ext != SQLITE_IOERR_FSYNC &&
+      ext != SQLITE_IOERR_SHMSIZE && ext != SQLITE_IOERR)
+    return std::nullopt;
+  const char* file = sqlite3_db_filename(db, "main");
+  if (file == nullptr || *file == '\0') return std::nullopt;
+  const std::string path(file);
+  const std::string dir = path.find('/') == std::string::npos ? "." : path.substr(0, path.rfind('/') + 1);
+  struct statvfs fs {};
+  if (::statvfs(dir.c_str(), &fs) == 0 &&
+      static_cast<unsigned long long>(fs.f_bavail) * fs.f_frsize < (1ull << 20)) {
+    return std::string("the file system is full");
+  }
+  rlimit lim{};
+  if (::getrlimit(RLIMIT_FSIZE, &lim) == 0 && lim.rlim_cur != RLIM_INFINITY) {
+    for (const std::string& f : {path, path + "-wal", path + "-journal"}) {
+      struct stat st {};
+      // A write past the limit stops at it: the file ends within a page or so of it.
+      if (::stat(f.c_str(), &st) == 0 && static_cast<rlim_t>(st.st_size) + (256u << 10) >= lim.rlim_cur) {
+        return "the process file size limit (RLIMIT_FSIZE, " + std::to_string(lim.rlim_cur) +
+               " bytes) is reached";
+      }
+    }
+  }
+  return std::nullopt;
+}
+
 Status FromCode(sqlite3* db, int rc, std::string_view what) {
   const char* msg = db != nullptr ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
   std::string text = std::string(what) + ": " + (msg != nullptr ? msg : "unknown SQLite error");
+  const char* file = db != nullptr ? sqlite3_db_filename(db, "main") : nullptr;
+  const std::string where = file != nullptr && *file ? std::string(" '") + file + "'" : std::string();
+  if ((rc & 0xff) == SQLITE_IOERR && db != nullptr) {
+    if (auto why = NoSpaceReason(db)) {
+      return ResourceExhausted(text + ": no space left for the LTM database" + where + " (" + *why +
+                               "); the write was not stored");
+    }
+    text += " (SQLite extended code " + std::to_string(sqlite3_extended_errcode(db)) + ")";
+  }
   switch (rc & 0xff) {
     case SQLITE_BUSY:
     case SQLITE_LOCKED:
@@ -17,12 +65,16 @@ Status FromCode(sqlite3* db, int rc, std::string_view what) {
     case SQLITE_NOTADB:
       return DataLoss(std::move(text));
     case SQLITE_FULL:
-      return ResourceExhausted(std::move(text));
+      return ResourceExhausted(text + ": no space left for the LTM database" + where +
+                               "; the write was not stored");
     case SQLITE_CONSTRAINT:
       return {StatusCode::kAlreadyExists, std::move(text)};
+    case SQLITE_READONLY:
+      return FailedPrecondition(
+          text + ": the LTM database" + where +
+          " is read-only (check the permissions of the file and its directory, and the mount)");
     case SQLITE_CANTOPEN:
     case SQLITE_PERM:
-    case SQLITE_READONLY:
       return FailedPrecondition(std::move(text));
     default:
       return Internal(std::move(text));

@@ -30,6 +30,17 @@ std::unique_ptr<VectorIndex> MakeVectorIndex(IndexKind kind, int dimension, cons
   return std::make_unique<ExactIndex>(dimension);
 }
 
+Status CheckNormalizable(std::span<const float> v, std::string_view what) {
+  if (v.empty()) return InvalidArgument(std::string(what) + " is empty");
+  double sum = 0.0;
+  for (float x : v) {
+    if (!std::isfinite(x)) return InvalidArgument(std::string(what) + " contains a non-finite value");
+    sum += static_cast<double>(x) * static_cast<double>(x);
+  }
+  if (!(sum > 0.0)) return InvalidArgument(std::string(what) + " has zero norm");
+  return Status::Ok();
+}
+
 Result<std::vector<float>> NormalizeL2(std::span<const float> v, std::string_view what) {
   if (v.empty()) return InvalidArgument(std::string(what) + " is empty");
   double sum = 0.0;

@@ -96,7 +96,10 @@ class LtmStore {
   /// the event without embeddings; `event.importance` is the current
   /// (decayed, then reinforced) importance. With query.reinforce the returned
   /// events are counted as accessed (and boosted past the 15th access), which
-  /// is persisted before returning. An unknown namespace yields no hits.
+  /// is persisted before returning (through the group commit; memory counts
+  /// the access first, so if the write fails the in-memory count is ahead of
+  /// the database until the next successful write of that event or a
+  /// restart). An unknown namespace yields no hits.
   Result<std::vector<LtmHit>> Query(const LtmQuery& query);
 
   /// Decay + prune as of `as_of` (nullopt: each namespace's newest event time)
@@ -168,6 +171,7 @@ class LtmStore {
   Status FillIndexes(const std::string& name, Namespace& ns, const std::vector<std::int64_t>* text_rows,
                      const std::vector<std::int64_t>* image_rows);
   Status SaveGraphsLocked();
+  void AwaitCommit(WriteRequest& request);
   void WriteGroup(std::vector<WriteRequest*>& group);
   void MirrorLocked(WriteRequest& request);
   void ReleasePendingLocked(const WriteRequest& request);

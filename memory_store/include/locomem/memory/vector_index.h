@@ -75,4 +75,7 @@ std::unique_ptr<VectorIndex> MakeVectorIndex(IndexKind kind, int dimension, cons
 /// has a non-finite value or a zero norm. `what` names the vector in messages.
 Result<std::vector<float>> NormalizeL2(std::span<const float> v, std::string_view what);
 
+/// The checks of NormalizeL2 without the copy: OK when `v` can be normalised.
+Status CheckNormalizable(std::span<const float> v, std::string_view what);
+
 }  // namespace locomem::memory

@@ -1,0 +1,38 @@
+// One caller's share of a group commit (ltm_store_write.cc): the events of
+// an Add/AddBatch call, or the access-count / importance writes of a
+// reinforcing Query. Lives on the caller's stack while it waits.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "locomem/memory/ltm_store.h"
+
+namespace locomem::memory {
+
+/// New persisted values of one event after a reinforced retrieval.
+struct AccessWrite {
+  std::int64_t row = 0;
+  std::int64_t access_count = 0;
+  double base = 0.0;
+  double last_reinforced = 0.0;
+  double importance = 0.0;
+};
+
+struct LtmStore::WriteRequest {
+  // --- Add/AddBatch: mirrored into memory after the commit.
+  const std::vector<LtmEvent>* source = nullptr;          // the caller's events (with embeddings)
+  std::vector<LtmEvent> events;                           // prepared copies, without embeddings
+  std::map<std::string, std::pair<int, int>> namespaces;  // namespaces the call may create
+  std::vector<std::int64_t> rows;
+  // --- Query reinforcement: already applied in memory (in queue order).
+  std::vector<AccessWrite> access;
+
+  Status status;
+  bool done = false;
+};
+
+}  // namespace locomem::memory
