@@ -5,7 +5,9 @@
 # locomem-probe, then purges the package and checks nothing is left.
 #   deb_install_test.sh BUILD_DIR SOURCE_DIR
 # LOCOMEM_DEB=/path/to/locomem_<ver>_amd64.deb tests that package instead of
-# building one (e.g. a package built by a release job).
+# building one (e.g. a package built by a release job). LOCOMEM_DEB_NO_BUILD=1
+# packages the tree as it is (the installed targets must be built) instead of
+# building all targets first (CI builds everything before the tests anyway).
 # Exit 77 (ctest SKIP) unless root with dpkg and cpack available.
 set -euo pipefail
 BUILD=$(cd "$1" && pwd)
@@ -40,7 +42,9 @@ if [ -n "${LOCOMEM_DEB:-}" ]; then
   [ -f "$deb" ] || fail "LOCOMEM_DEB=$deb does not exist"
 else
   echo "== cpack -G DEB"
-  cmake --build "$BUILD" >"$WORK/build.log" 2>&1 || { tail -30 "$WORK/build.log"; fail "build tree does not build"; }
+  if [ "${LOCOMEM_DEB_NO_BUILD:-0}" != 1 ]; then
+    cmake --build "$BUILD" >"$WORK/build.log" 2>&1 || { tail -30 "$WORK/build.log"; fail "build tree does not build"; }
+  fi
   (cd "$WORK" && cpack --config "$BUILD/CPackConfig.cmake" -G DEB -B "$WORK/pkg") >"$WORK/cpack.log" 2>&1 ||
     { cat "$WORK/cpack.log"; fail "cpack failed"; }
   version=$(sed -n 's/^set(CPACK_PACKAGE_VERSION "\(.*\)")$/\1/p' "$BUILD/CPackConfig.cmake")
