@@ -10,6 +10,14 @@
 
 namespace locomem::testing {
 
+MemoryProcessOptions MemoryOptions(int port, std::string db, std::string log_file) {
+  MemoryProcessOptions o;
+  o.port = port;
+  o.db = std::move(db);
+  o.log_file = std::move(log_file);
+  return o;
+}
+
 std::unique_ptr<ChildProcess> StartMemoryProcess(const MemoryProcessOptions& o) {
   ChildProcess::Options c;
   c.path = BinaryPath("services/memory/locomem-memory");

@@ -29,6 +29,9 @@ struct MemoryProcessOptions {
   bool wait_serving = true;  ///< wait up to 60 s for health SERVING
 };
 
+/// Options with the three fields every test sets.
+MemoryProcessOptions MemoryOptions(int port, std::string db, std::string log_file);
+
 /// Starts locomem-memory; nullptr (test failure added) when it does not come up.
 std::unique_ptr<ChildProcess> StartMemoryProcess(const MemoryProcessOptions& o);
 
