@@ -5,6 +5,7 @@
 #include <openssl/ssl.h>
 #include <openssl/x509.h>
 
+#include <csignal>
 #include <fstream>
 #include <sstream>
 
@@ -53,6 +54,21 @@ bool SetupHttpSslContext(SSL_CTX& ctx, const TlsServerConfig& tls) {
     SSL_CTX_set_verify(&ctx, SSL_VERIFY_NONE, nullptr);
   }
   return true;
+}
+
+// OpenSSL writes with write(2), not send(MSG_NOSIGNAL) as httplib does on
+// plain sockets: a peer that closed its end turns the next SSL_write into a
+// SIGPIPE, whose default action kills the process. Ignore it (the write then
+// fails with EPIPE and httplib drops the connection), unless the program
+// installed its own handler.
+void IgnoreSigpipeUnlessHandled() {
+  struct sigaction current {};
+  if (sigaction(SIGPIPE, nullptr, &current) == 0 && current.sa_handler == SIG_DFL) {
+    struct sigaction ignore {};
+    ignore.sa_handler = SIG_IGN;
+    sigemptyset(&ignore.sa_mask);
+    sigaction(SIGPIPE, &ignore, nullptr);
+  }
 }
 
 }  // namespace
@@ -146,6 +162,7 @@ void AddBearerToken(grpc::ClientContext& context, const std::string& token) {
 Result<std::unique_ptr<httplib::Server>> MakeHttpServer(const TlsServerConfig& tls) {
   LOCOMEM_RETURN_IF_ERROR(ValidateTlsServerConfig(tls));
   if (!tls.enabled()) return std::make_unique<httplib::Server>();
+  IgnoreSigpipeUnlessHandled();
   auto server =
       std::make_unique<httplib::SSLServer>([tls](SSL_CTX& ctx) { return SetupHttpSslContext(ctx, tls); });
   if (!server->is_valid()) return InvalidArgument("tls: cannot set up the HTTPS server: " + OpenSslError());
@@ -156,6 +173,7 @@ Result<std::unique_ptr<httplib::Client>> MakeHttpClient(const std::string& host,
                                                         const TlsClientConfig& tls) {
   if (!tls.enabled()) return std::make_unique<httplib::Client>(host, port);
   LOCOMEM_ASSIGN_OR_RETURN(std::string ca, ReadPem(tls.ca_file, "tls CA"));
+  IgnoreSigpipeUnlessHandled();
   const std::string name = tls.server_name.empty() ? host : tls.server_name;
   const std::string url = "https://" + name + ":" + std::to_string(port);
   std::unique_ptr<httplib::Client> client;

@@ -67,6 +67,9 @@ void AddBearerToken(grpc::ClientContext& context, const std::string& token);
 /// An httplib::Server when TLS is off, else an httplib::SSLServer (TLS >= 1.2)
 /// that verifies client certificates against client_ca_file and, when
 /// require_client_cert is set, refuses a handshake without one.
+/// With TLS (here and in MakeHttpClient) SIGPIPE is set to ignored when it
+/// still has its default action: OpenSSL writes with write(2), and a peer
+/// that closed its end would otherwise kill the process.
 Result<std::unique_ptr<httplib::Server>> MakeHttpServer(const TlsServerConfig& tls);
 
 /// An httplib client for "host", "port" honouring `tls` (CA verification,
