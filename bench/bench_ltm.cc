@@ -53,7 +53,6 @@ std::vector<long> Sizes() {
   return out;
 }
 
-
 // ---------------------------------------------------------------- durable adds
 
 void BM_LtmAdd(benchmark::State& state) {
