@@ -115,11 +115,26 @@ std::string ServiceDir(const std::string& prefix) {
   return dir;
 }
 
-void AsUnprivileged(MemoryProcessOptions& o) {
-  if (::geteuid() == 0) {
-    o.uid = 65534;  // nobody: root would ignore the permissions under test
-    o.gid = 65534;
+/// True when a user other than the owner may run `path` (every directory on
+/// the way searchable, the file executable, by "others").
+bool OthersCanExecute(const fs::path& path) {
+  fs::path p;
+  for (const auto& part : fs::absolute(path)) {
+    p /= part;
+    struct stat st {};
+    if (::stat(p.c_str(), &st) != 0 || (st.st_mode & S_IXOTH) == 0) return false;
   }
+  return true;
+}
+
+/// Root ignores file permissions: the service then runs as nobody. False
+/// when that is needed but nobody cannot run the binary from this tree.
+bool AsUnprivileged(MemoryProcessOptions& o) {
+  if (::geteuid() != 0) return true;
+  if (!OthersCanExecute(BinaryPath("services/memory/locomem-memory"))) return false;
+  o.uid = 65534;  // nobody
+  o.gid = 65534;
+  return true;
 }
 
 TEST(DiskFaults, FullDiskFailsWritesWithResourceExhaustedReadsGoOnAndRestartKeepsEveryAcknowledgedEvent) {
@@ -185,7 +200,11 @@ TEST(DiskFaults, ReadOnlyDatabaseServesReadsRefusesWritesWithFailedPreconditionA
   const std::string dir = ServiceDir("locomem-rel-ro");
   const int port = PickFreePort();
   MemoryProcessOptions o = MemoryOptions(port, dir + "/memory.db", dir + "/memory-rw.log");
-  AsUnprivileged(o);
+  if (!AsUnprivileged(o)) {
+    GTEST_SKIP()
+        << "running as root and user nobody cannot execute " << BinaryPath("services/memory/locomem-memory")
+        << " (a directory on its path is not world-searchable), so read-only files cannot be enforced";
+  }
   auto memory = StartMemoryProcess(o);
   ASSERT_NE(memory, nullptr);
   auto stub = MemoryStub(port);
