@@ -3,6 +3,8 @@
 #   scripts/sanitizers.sh asan   ASan+UBSan build of the tree (build-asan/), runs ctest -LE deb
 #   scripts/sanitizers.sh tsan   TSan build (build-tsan/) of the concurrent STM/LTM/session tests, runs them
 #   scripts/sanitizers.sh all    both (default)
+#   scripts/sanitizers.sh asan-unit  ASan+UBSan of the unit tests only (memory store, agent, prediction
+#                                    parsing/executor, fuzz regressions): the CI-sized subset
 # Environment: JOBS (build/test parallelism, default nproc), ASAN_BUILD_DIR, TSAN_BUILD_DIR,
 #   ASAN_TARGETS (default: all targets), ASAN_CTEST_ARGS (extra ctest args, e.g. "-L unit").
 # gRPC/protobuf/OpenCV from Debian are not instrumented; scripts/sanitizers/*.supp suppress
@@ -26,13 +28,38 @@ run_asan() {
   cmake --build "$ASAN_BUILD_DIR" -j "$JOBS" ${ASAN_TARGETS:+--target $ASAN_TARGETS}
   echo "asan: build took $((SECONDS - start)) s"
   local tstart=$SECONDS
+  asan_env
+  # shellcheck disable=SC2086
+  ctest --test-dir "$ASAN_BUILD_DIR" --output-on-failure --timeout 900 -j "$JOBS" -LE deb ${ASAN_CTEST_ARGS:-}
+  echo "asan: tests took $((SECONDS - tstart)) s, total $((SECONDS - start)) s"
+}
+
+# The CI-sized subset: in-process unit tests, no service binaries needed.
+ASAN_UNIT_TESTS=(tests/memory/memory_unit_tests tests/agent/locomem_agent_tests
+                 tests/services/prediction_unit_tests tests/reliability/bad_input_fuzz_regression_tests)
+
+asan_env() {
   # Child processes launched by integration tests (the service binaries) inherit these.
   export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:halt_on_error=1:detect_stack_use_after_return=0:strict_string_checks=1:check_initialization_order=1"
   export LSAN_OPTIONS="suppressions=$SUPP/lsan.supp:print_suppressions=0"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$SUPP/ubsan.supp"
-  # shellcheck disable=SC2086
-  ctest --test-dir "$ASAN_BUILD_DIR" --output-on-failure --timeout 900 -j "$JOBS" -LE deb ${ASAN_CTEST_ARGS:-}
-  echo "asan: tests took $((SECONDS - tstart)) s, total $((SECONDS - start)) s"
+}
+
+run_asan_unit() {
+  local start=$SECONDS targets=()
+  for t in "${ASAN_UNIT_TESTS[@]}"; do targets+=("$(basename "$t")"); done
+  cmake -S . -B "$ASAN_BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLOCOMEM_BUILD_BENCH=OFF \
+    -DLOCOMEM_SANITIZE=ON "${LAUNCHER[@]}"
+  cmake --build "$ASAN_BUILD_DIR" -j "$JOBS" --target "${targets[@]}"
+  echo "asan-unit: build took $((SECONDS - start)) s"
+  local tstart=$SECONDS failed=0
+  asan_env
+  for t in "${ASAN_UNIT_TESTS[@]}"; do
+    echo "== $t"
+    "$ASAN_BUILD_DIR/$t" --gtest_brief=1 || failed=1
+  done
+  echo "asan-unit: tests took $((SECONDS - tstart)) s, total $((SECONDS - start)) s"
+  return $failed
 }
 
 # The concurrent tests: STM/LTM stores and vector index (memory_unit_tests), the memory
@@ -54,7 +81,8 @@ run_tsan() {
 
 case "$MODE" in
   asan) run_asan ;;
+  asan-unit) run_asan_unit ;;
   tsan) run_tsan ;;
   all) run_asan; run_tsan ;;
-  *) echo "usage: $0 [asan|tsan|all]" >&2; exit 2 ;;
+  *) echo "usage: $0 [asan|asan-unit|tsan|all]" >&2; exit 2 ;;
 esac

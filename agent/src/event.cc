@@ -8,7 +8,7 @@
 
 namespace locomem::agent {
 
-Status ValidateEventFields(const std::string& session_id, double timestamp, const std::string& command) {
+Status ValidateSessionId(const std::string& session_id) {
   if (session_id.empty()) return InvalidArgument("session_id is empty");
   if (session_id.size() > kMaxSessionIdBytes) {
     return InvalidArgument("session_id is " + std::to_string(session_id.size()) + " bytes, more than " +
@@ -22,6 +22,11 @@ Status ValidateEventFields(const std::string& session_id, double timestamp, cons
                              std::to_string(static_cast<int>(static_cast<unsigned char>(ch))) + ")");
     }
   }
+  return Status::Ok();
+}
+
+Status ValidateEventFields(const std::string& session_id, double timestamp, const std::string& command) {
+  LOCOMEM_RETURN_IF_ERROR(ValidateSessionId(session_id));
   if (!std::isfinite(timestamp)) return InvalidArgument("timestamp is not a finite number");
   if (timestamp < 0) return InvalidArgument("timestamp is negative (" + std::to_string(timestamp) + ")");
   if (command.size() > kMaxCommandBytes) {

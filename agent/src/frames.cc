@@ -53,6 +53,30 @@ bool IsSofMarker(unsigned char m) {
   return m >= 0xC0 && m <= 0xCF && m != 0xC4 && m != 0xC8 && m != 0xCC;
 }
 
+// libjpeg decodes a JPEG cut short with only a warning (the missing rows
+// come out grey), so a truncated upload would be "seen" as a half-grey grid.
+// Refuse it instead: walk the segments after the frame header to the first
+// start of scan, then require the end-of-image marker after it (0xFF 0xD9
+// cannot occur inside entropy-coded data, where 0xFF is always stuffed).
+Status CheckJpegComplete(std::string_view b, std::size_t pos) {
+  while (pos + 4 <= b.size()) {
+    if (static_cast<unsigned char>(b[pos]) != 0xFF) return InvalidArgument("JPEG marker structure is corrupt");
+    const unsigned char marker = static_cast<unsigned char>(b[pos + 1]);
+    if (marker == 0xFF) {  // fill byte
+      ++pos;
+      continue;
+    }
+    if (marker == 0xDA) {
+      if (b.find("\xFF\xD9", pos + 2) == std::string_view::npos)
+        return InvalidArgument("JPEG data is truncated (no end-of-image marker after the scan)");
+      return Status::Ok();
+    }
+    if (marker == 0xD9) return InvalidArgument("JPEG ends before its first scan");
+    pos += 2 + static_cast<std::size_t>(ReadBe16(b, pos + 2));
+  }
+  return InvalidArgument("JPEG data is truncated (it ends before the first scan)");
+}
+
 Result<ImageInfo> ProbeJpeg(std::string_view b) {
   std::size_t pos = 2;
   while (pos + 1 < b.size()) {
@@ -75,6 +99,7 @@ Result<ImageInfo> ProbeJpeg(std::string_view b) {
         return InvalidArgument("JPEG header declares invalid dimensions " + std::to_string(w) + "x" +
                                std::to_string(h));
       }
+      LOCOMEM_RETURN_IF_ERROR(CheckJpegComplete(b, pos + static_cast<std::size_t>(len)));
       return ImageInfo{"jpeg", w, h};
     }
     pos += static_cast<std::size_t>(len);

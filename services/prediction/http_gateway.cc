@@ -143,9 +143,15 @@ void HttpGateway::Routes() {
 
   // Fills the JSON error shape for errors raised by httplib itself (413, unknown routes, ...).
   s.set_error_handler(
-      httplib::Server::HandlerWithResponse([](const httplib::Request&, httplib::Response& res) {
+      httplib::Server::HandlerWithResponse([](const httplib::Request& req, httplib::Response& res) {
         if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
-        if (res.status == 413) {
+        if (res.status == 400 && req.is_multipart_form_data()) {
+          // httplib refuses a multipart body it cannot split before any handler runs.
+          SendError(res,
+                    InvalidArgument("malformed multipart/form-data body: the boundary is missing or does not "
+                                    "match, or a part is not terminated"),
+                    400);
+        } else if (res.status == 413) {
           SendError(res, ResourceExhausted("request body larger than the configured limit"), 413);
         } else if (res.status == 404) {
           SendError(res, NotFound("no such route"), 404);

@@ -134,6 +134,23 @@ Result<v1::PredictResult> PredictionLogic::Predict(v1::PredictRequest request, C
   return future.get();
 }
 
+Status PredictionLogic::CheckNotBackwards(const v1::PredictRequest& request, Clock::time_point deadline) {
+  // The STM append at the end of the pipeline refuses an event older than
+  // the session's newest entry, but only after perception and an LTM query
+  // (which reinforces the hits it returns). Refusing it here keeps a rejected
+  // event free of side effects. A failed read is left to the pipeline, which
+  // degrades or reports it.
+  memory::CallOptions opts;
+  opts.deadline = deadline;
+  const auto stm = memory_.memory()->GetStmContext(request.session_id(), std::nullopt, opts);
+  if (!stm.ok() || stm->entries.empty()) return Status::Ok();
+  const double newest = stm->entries.front().timestamp;  // newest first
+  if (request.timestamp() >= newest) return Status::Ok();
+  return FailedPrecondition("timestamp goes backwards in session '" + request.session_id() + "': " +
+                            std::to_string(request.timestamp()) + " is older than its newest event at " +
+                            std::to_string(newest));
+}
+
 Result<v1::PredictResult> PredictionLogic::RunPrediction(const v1::PredictRequest& request,
                                                          const CallContext& ctx, const std::string& backend,
                                                          const std::string& request_id,
@@ -161,6 +178,7 @@ Result<v1::PredictResult> PredictionLogic::RunPrediction(const v1::PredictReques
   const bool memory_down = !memory_.reachable();
   const agent::Condition wanted = opts.condition.value_or(options_.pipeline.condition);
   if (memory_down && wanted != agent::Condition::kNoMem) opts.condition = agent::Condition::kNoMem;
+  if (!memory_down && wanted != agent::Condition::kNoMem) LOCOMEM_RETURN_IF_ERROR(CheckNotBackwards(request, deadline));
   // The cascade: the local answer first, the LLM's revision behind it
   // (streams get it through ctx.on_revision; unary calls may wait for it).
   std::uint32_t revision = 0;
@@ -229,7 +247,9 @@ Result<v1::PredictResult> PredictionLogic::RunPrediction(const v1::PredictReques
 
 Result<v1::GetSessionResponse> PredictionLogic::GetSession(const v1::GetSessionRequest& request,
                                                            const CallContext& ctx) {
-  if (request.session_id().empty()) return InvalidArgument("session_id is empty");
+  // The same rules as an event's session id: an id no event could have is a
+  // bad request (INVALID_ARGUMENT), not an unknown session (NOT_FOUND).
+  LOCOMEM_RETURN_IF_ERROR(agent::ValidateSessionId(request.session_id()));
   memory::CallOptions opts;
   opts.deadline = EffectiveDeadline(ctx);
   LOCOMEM_ASSIGN_OR_RETURN(const StmContext stm,
@@ -246,7 +266,7 @@ Result<v1::GetSessionResponse> PredictionLogic::GetSession(const v1::GetSessionR
 
 Result<v1::EndSessionResponse> PredictionLogic::EndSession(const v1::EndSessionRequest& request,
                                                            const CallContext& ctx) {
-  if (request.session_id().empty()) return InvalidArgument("session_id is empty");
+  LOCOMEM_RETURN_IF_ERROR(agent::ValidateSessionId(request.session_id()));
   memory::CallOptions opts;
   opts.deadline = EffectiveDeadline(ctx);
   // The cascade writes its pending record first, so the clear removes it too.

@@ -80,6 +80,23 @@ Status Finish(const TextFields& f, const RestDefaults& defaults, v1::PredictRequ
   return Status::Ok();
 }
 
+// Parses a request body. The parser's own explanation (line, column, what it
+// expected, e.g. "ill-formed UTF-8 byte") is kept so that the client can fix
+// the body. nlohmann's parser is iterative, so deep nesting cannot overflow
+// the stack.
+Result<json> ParseBody(std::string_view body) {
+  try {
+    return json::parse(body);
+  } catch (const json::exception& e) {
+    std::string what = e.what();
+    // Drop the "[json.exception.parse_error.101] " prefix: it means nothing to a client.
+    if (const auto close = what.find("] "); what.starts_with("[json.") && close != std::string::npos)
+      what.erase(0, close + 2);
+    if (what.size() > 200) what.resize(200);
+    return InvalidArgument("request body is not valid JSON: " + what);
+  }
+}
+
 Result<std::string> RequireString(const json& v, const std::string& field) {
   if (!v.is_string())
     return InvalidArgument(field + ": expected a string, got " + std::string(v.type_name()));
@@ -99,8 +116,7 @@ Result<v1::Condition> ParseConditionName(std::string_view text) {
 }
 
 Result<v1::PredictRequest> ParsePredictJson(std::string_view body, const RestDefaults& defaults) {
-  json doc = json::parse(body, nullptr, /*allow_exceptions=*/false);
-  if (doc.is_discarded()) return InvalidArgument("request body is not valid JSON");
+  LOCOMEM_ASSIGN_OR_RETURN(const json doc, ParseBody(body));
   if (!doc.is_object()) return InvalidArgument("request body must be a JSON object");
   v1::PredictRequest req;
   TextFields f;
@@ -220,8 +236,7 @@ Result<v1::PredictRequest> ParsePredictForm(const std::vector<FormPart>& parts,
 }
 
 Result<v1::FeedbackRequest> ParseFeedbackJson(std::string_view body) {
-  json doc = json::parse(body, nullptr, /*allow_exceptions=*/false);
-  if (doc.is_discarded()) return InvalidArgument("request body is not valid JSON");
+  LOCOMEM_ASSIGN_OR_RETURN(const json doc, ParseBody(body));
   if (!doc.is_object()) return InvalidArgument("request body must be a JSON object");
   v1::FeedbackRequest req;
   for (const auto& [key, value] : doc.items()) {

@@ -1,5 +1,31 @@
 # Reliability tests (docs/RELIABILITY.md): bad input, faults, fuzz regressions.
 
+# --- Bad input (owner: badin) ---
+# Table-driven malformed requests over gRPC and REST against the real binaries.
+# Each binary starts its services once and runs all its cases, so each is one
+# ctest test (gtest_discover_tests would relaunch the services per case).
+add_library(locomem_bad_input_cases STATIC bad_input_cases.cc)
+target_link_libraries(locomem_bad_input_cases PUBLIC locomem_prediction_test_util locomem_synth locomem_proto
+                                                     PkgConfig::HTTPLIB GTest::gtest)
+locomem_target_defaults(locomem_bad_input_cases)
+
+foreach(transport grpc rest)
+  add_executable(bad_input_${transport}_tests bad_input_${transport}_test.cc)
+  target_link_libraries(bad_input_${transport}_tests PRIVATE locomem_bad_input_cases nlohmann_json::nlohmann_json
+                                                             GTest::gtest_main)
+  locomem_target_defaults(bad_input_${transport}_tests)
+  add_dependencies(bad_input_${transport}_tests locomem-prediction locomem-memory)
+  add_test(NAME reliability.bad_input_${transport} COMMAND bad_input_${transport}_tests)
+  set_tests_properties(reliability.bad_input_${transport} PROPERTIES LABELS "integration;reliability" TIMEOUT 600)
+endforeach()
+
+# Crashing inputs found by the fuzz targets (fuzz/), replayed as unit tests.
+add_executable(bad_input_fuzz_regression_tests bad_input_fuzz_regression_test.cc)
+target_link_libraries(bad_input_fuzz_regression_tests PRIVATE locomem_prediction_core locomem_agent
+                                                              GTest::gtest_main)
+locomem_target_defaults(bad_input_fuzz_regression_tests)
+gtest_discover_tests(bad_input_fuzz_regression_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit;reliability")
+
 # --- Faults (owner: rel) ---
 # LLM fallback + circuit breaker (fake OpenAI server on loopback), memory
 # service stopped / killed under load, disk read-only / full, all through the

@@ -20,7 +20,11 @@ struct Event {
   Frames frames;
 };
 
-/// Checks session id, timestamp (finite, >= 0), command (non-empty after
+/// Checks a session id: non-empty, at most kMaxSessionIdBytes, characters in
+/// [A-Za-z0-9._:@-]. INVALID_ARGUMENT naming the problem otherwise.
+Status ValidateSessionId(const std::string& session_id);
+
+/// Checks session id (ValidateSessionId), timestamp (finite, >= 0), command (non-empty after
 /// trimming, valid UTF-8, <= kMaxCommandBytes). Frames are checked by decoding.
 Status ValidateEventFields(const std::string& session_id, double timestamp, const std::string& command);
 
