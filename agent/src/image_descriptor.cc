@@ -30,19 +30,22 @@ void EdgeLayout(const cv::Mat& small_bgr, float* out) {
   grey.convertTo(g32, CV_32F);
   cv::Sobel(g32, gx, CV_32F, 1, 0);
   cv::Sobel(g32, gy, CV_32F, 0, 1);
+  // Vectorised polar conversion (OpenCV's fast atan, ~0.3 degree accuracy,
+  // far finer than the 22.5 degree bins) instead of atan2 per pixel.
+  cv::Mat mag, ang;
+  cv::cartToPolar(gx, gy, mag, ang, /*angleInDegrees=*/false);
   constexpr int cell = kSide / kCells;
   for (int cy = 0; cy < kCells; ++cy) {
     for (int cx = 0; cx < kCells; ++cx) {
       std::array<double, kOrientBins> h{};
       for (int y = cy * cell; y < (cy + 1) * cell; ++y) {
-        const float* rx = gx.ptr<float>(y);
-        const float* ry = gy.ptr<float>(y);
+        const float* rm = mag.ptr<float>(y);
+        const float* ra = ang.ptr<float>(y);
         for (int x = cx * cell; x < (cx + 1) * cell; ++x) {
-          const double m = std::hypot(rx[x], ry[x]);
-          double a = std::atan2(ry[x], rx[x]);
-          if (a < 0) a += CV_PI;  // an edge and its opposite are the same edge
-          const int b = std::min(kOrientBins - 1, static_cast<int>(a / CV_PI * kOrientBins));
-          h[static_cast<std::size_t>(b)] += m;
+          double a = ra[x];
+          if (a >= CV_PI) a -= CV_PI;  // an edge and its opposite are the same edge
+          const int b = std::clamp(static_cast<int>(a / CV_PI * kOrientBins), 0, kOrientBins - 1);
+          h[static_cast<std::size_t>(b)] += rm[x];
         }
       }
       double total = 0.0;
