@@ -43,8 +43,13 @@ struct Rpc {
   std::function<grpc::Status(Stub&, grpc::ClientContext*)> call;
 };
 
+/// Ids the server assigned to the events added by admitted calls.
+struct Ids {
+  std::string single = "e-single", batch_second = "e-batch-2";
+};
+
 /// One call of each of the 12 RPCs, with requests that would change the store when admitted.
-std::vector<Rpc> AllRpcs() {
+std::vector<Rpc> AllRpcs(Ids& ids) {
   return {
       {"AppendStm",
        [](Stub& s, grpc::ClientContext* c) {
@@ -77,19 +82,23 @@ std::vector<Rpc> AllRpcs() {
          return s.ListSessions(c, r, &o);
        }},
       {"AddLtmEvent",
-       [](Stub& s, grpc::ClientContext* c) {
+       [&ids](Stub& s, grpc::ClientContext* c) {
          v1::AddLtmEventRequest r;
          *r.mutable_event() = Event("e-single");
          v1::AddLtmEventResponse o;
-         return s.AddLtmEvent(c, r, &o);
+         grpc::Status st = s.AddLtmEvent(c, r, &o);
+         if (st.ok()) ids.single = o.id();
+         return st;
        }},
       {"AddLtmEvents",
-       [](Stub& s, grpc::ClientContext* c) {
+       [&ids](Stub& s, grpc::ClientContext* c) {
          v1::AddLtmEventsRequest r;
          *r.add_events() = Event("e-batch-1");
          *r.add_events() = Event("e-batch-2");
          v1::AddLtmEventsResponse o;
-         return s.AddLtmEvents(c, r, &o);
+         grpc::Status st = s.AddLtmEvents(c, r, &o);
+         if (st.ok() && o.ids_size() == 2) ids.batch_second = o.ids(1);
+         return st;
        }},
       {"QueryLtm",
        [](Stub& s, grpc::ClientContext* c) {
@@ -102,12 +111,6 @@ std::vector<Rpc> AllRpcs() {
          v1::QueryLtmResponse o;
          return s.QueryLtm(c, r, &o);
        }},
-      {"RunMaintenance",
-       [](Stub& s, grpc::ClientContext* c) {
-         v1::RunMaintenanceRequest r;
-         v1::RunMaintenanceResponse o;
-         return s.RunMaintenance(c, r, &o);
-       }},
       {"GetLtmStats",
        [](Stub& s, grpc::ClientContext* c) {
          v1::GetLtmStatsRequest r;
@@ -115,26 +118,33 @@ std::vector<Rpc> AllRpcs() {
          return s.GetLtmStats(c, r, &o);
        }},
       {"LabelLtmEvent",
-       [](Stub& s, grpc::ClientContext* c) {
+       [&ids](Stub& s, grpc::ClientContext* c) {
          v1::LabelLtmEventRequest r;
-         r.set_id("e-single");
+         r.set_id(ids.single);
          r.set_confirmed_mode(v1::STAIR_ASCENSION);
          v1::LabelLtmEventResponse o;
          return s.LabelLtmEvent(c, r, &o);
        }},
       {"GetLtmEvent",
-       [](Stub& s, grpc::ClientContext* c) {
+       [&ids](Stub& s, grpc::ClientContext* c) {
          v1::GetLtmEventRequest r;
-         r.set_id("e-single");
+         r.set_id(ids.single);
          v1::GetLtmEventResponse o;
          return s.GetLtmEvent(c, r, &o);
        }},
       {"DeleteLtmEvent",
-       [](Stub& s, grpc::ClientContext* c) {
+       [&ids](Stub& s, grpc::ClientContext* c) {
          v1::DeleteLtmEventRequest r;
-         r.set_id("e-batch-2");
+         r.set_id(ids.batch_second);
          v1::DeleteLtmEventResponse o;
          return s.DeleteLtmEvent(c, r, &o);
+       }},
+      {"RunMaintenance",
+       [](Stub& s, grpc::ClientContext* c) {
+         v1::RunMaintenanceRequest r;
+         r.set_as_of(100.0);  // the events' own time: nothing decays or is pruned
+         v1::RunMaintenanceResponse o;
+         return s.RunMaintenance(c, r, &o);
        }},
   };
 }
@@ -176,8 +186,10 @@ TEST_P(MemoryRpcAuth, EveryRpcIsAdminOnlyAndRefusedCallsChangeNothing) {
   ASSERT_TRUE(memory);
   auto stub = v1::MemoryService::NewStub(memory->Channel(l.probe_tls));
   const Snapshot empty = Take(*stub);
+  Ids ids;
+  const std::vector<Rpc> rpcs = AllRpcs(ids);
 
-  for (const auto& rpc : AllRpcs()) {
+  for (const auto& rpc : rpcs) {
     SCOPED_TRACE(rpc.name);
     EXPECT_EQ(rpc.call(*stub, CallContext("").get()).error_code(), StatusCode::UNAUTHENTICATED);
     EXPECT_EQ(rpc.call(*stub, CallContext("wrong-token-0123456789abcdef").get()).error_code(),
@@ -186,12 +198,14 @@ TEST_P(MemoryRpcAuth, EveryRpcIsAdminOnlyAndRefusedCallsChangeNothing) {
   }
   EXPECT_TRUE(Take(*stub) == empty) << "a refused call changed the store";
 
-  for (const auto& rpc : AllRpcs()) {
+  Snapshot after;
+  for (const auto& rpc : rpcs) {
     SCOPED_TRACE(rpc.name);
+    // (before maintenance, which may decay and prune what the calls added)
+    if (std::string(rpc.name) == "RunMaintenance") after = Take(*stub);
     const grpc::Status s = rpc.call(*stub, CallContext(kAdminToken).get());
     EXPECT_TRUE(s.ok()) << s.error_code() << " " << s.error_message();
   }
-  const Snapshot after = Take(*stub);
   EXPECT_EQ(after.sessions, 0) << "ClearSession ran after AppendStm";
   EXPECT_EQ(after.events, 2) << "three added, one deleted";
   EXPECT_EQ(after.labelled, 1);
@@ -199,7 +213,7 @@ TEST_P(MemoryRpcAuth, EveryRpcIsAdminOnlyAndRefusedCallsChangeNothing) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Transport, MemoryRpcAuth, ::testing::Values(false, true),
-                         [](const auto& info) { return info.param ? "Tls" : "Plaintext"; });
+                         [](const auto& p) { return p.param ? "Tls" : "Plaintext"; });
 
 }  // namespace
 }  // namespace locomem::testing

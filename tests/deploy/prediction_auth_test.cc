@@ -259,7 +259,7 @@ TEST_P(PredictionAuth, EveryRestRouteRefusesWithoutTokenAndByRoleAndStoresNothin
 }
 
 INSTANTIATE_TEST_SUITE_P(Transport, PredictionAuth, ::testing::Values(false, true),
-                         [](const auto& info) { return info.param ? "Tls" : "Plaintext"; });
+                         [](const auto& p) { return p.param ? "Tls" : "Plaintext"; });
 
 }  // namespace
 }  // namespace locomem::testing
