@@ -151,7 +151,7 @@ unit_key() {  # unit-file key
   sed -n "s/^$2=//p" "$1" | tail -1
 }
 run_unit() {  # unit-name log-file VAR=value...
-  local unit=/usr/lib/systemd/system/$1.service log=$2
+  local name=$1 unit=/usr/lib/systemd/system/$1.service log=$2
   shift 2
   local exec user dir envfile
   exec=$(unit_key "$unit" ExecStart)
@@ -167,7 +167,7 @@ run_unit() {  # unit-name log-file VAR=value...
       case "$line" in '' | '#'*) continue ;; *=*) envs+=("$line") ;; esac
     done <"$envfile"
   fi
-  echo "$1: $exec (user $user, cwd ${dir:-/}, $(( ${#envs[@]} )) variables from ${envfile:-no env file})"
+  echo "$name: $exec (user $user, cwd ${dir:-/}, $(( ${#envs[@]} )) variables from ${envfile:-no env file})"
   # shellcheck disable=SC2086  # ExecStart is a plain word list in the shipped units
   (cd "${dir:-/}" && exec runuser -u "$user" -- env -i PATH=/usr/bin:/bin "${envs[@]}" "$@" $exec) >"$log" 2>&1 &
   pids+=($!)
