@@ -112,16 +112,30 @@ void HttpGateway::Stop() {
   if (thread_.joinable()) thread_.join();
 }
 
-bool HttpGateway::AdmitSession(const httplib::Request& req, httplib::Response& res,
-                               const std::string& session_id) const {
-  if (!security_ || security::AdmitHttpSession(*security_, req, res, session_id)) return true;
-  // Refused (403/429, JSON body written): tag the code for the access logger's metrics.
+namespace {
+/// Tags a refusal's code for the access logger's metrics.
+void TagRefusal(httplib::Response& res) {
   for (int c = 1; c <= 16; ++c) {
     if (service::HttpStatusFor(static_cast<StatusCode>(c)) == res.status) {
       res.set_header(kErrorHeader, std::string(StatusCodeName(static_cast<StatusCode>(c))));
       break;
     }
   }
+}
+}  // namespace
+
+bool HttpGateway::AdmitSession(const httplib::Request& req, httplib::Response& res,
+                               const std::string& session_id) const {
+  if (!security_ || security::AdmitHttpSession(*security_, req, res, session_id)) return true;
+  TagRefusal(res);  // refused (403/429, JSON body written)
+  return false;
+}
+
+bool HttpGateway::AdmitBody(const httplib::Request& req, httplib::Response& res) const {
+  if (!security_ ||
+      security::CheckHttpRequest(*security_, req, res) == httplib::Server::HandlerResponse::Unhandled)
+    return true;
+  TagRefusal(res);  // refused (401/403/429, JSON body written)
   return false;
 }
 
@@ -185,6 +199,7 @@ void HttpGateway::Routes() {
   };
 
   s.Post("/v1/predict", timed("/v1/predict", [this](const httplib::Request& req, httplib::Response& res) {
+           if (!AdmitBody(req, res)) return;
            RestDefaults defaults;
            defaults.now = UnixNow();
            Result<v1::PredictRequest> parsed = InvalidArgument("unsupported Content-Type");
@@ -226,6 +241,7 @@ void HttpGateway::Routes() {
            }));
 
   s.Post("/v1/feedback", timed("/v1/feedback", [this](const httplib::Request& req, httplib::Response& res) {
+           if (!AdmitBody(req, res)) return;
            auto parsed = ParseFeedbackJson(req.body);
            if (!parsed.ok()) return SendError(res, parsed.status());
            if (!AdmitSession(req, res, parsed->session_id())) return;

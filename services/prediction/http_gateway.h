@@ -67,6 +67,10 @@ class HttpGateway {
   /// Session checks once the handler knows the session id; false when refused
   /// (response written).
   bool AdmitSession(const httplib::Request& req, httplib::Response& res, const std::string& session_id) const;
+  /// Token, role and client-rate checks of a request with a body, run by its
+  /// handler after the body was read (see security::InstallHttpGuard); false
+  /// when refused (response written).
+  bool AdmitBody(const httplib::Request& req, httplib::Response& res) const;
 
   PredictionLogic& logic_;
   PredictionMetrics& metrics_;

@@ -1,5 +1,6 @@
 #include "locomem/security/http_guard.h"
 
+#include <cstdlib>
 #include <string>
 
 #include "locomem/security/tls.h"
@@ -55,10 +56,23 @@ httplib::Server::HandlerResponse CheckHttpRequest(const ServerSecurity& security
   return httplib::Server::HandlerResponse::Unhandled;
 }
 
+bool RequestCarriesBody(const httplib::Request& req) {
+  if (req.has_header("Transfer-Encoding")) return true;
+  const std::string length = req.get_header_value("Content-Length");
+  return !length.empty() && std::strtoull(length.c_str(), nullptr, 10) > 0;
+}
+
 void InstallHttpGuard(httplib::Server& server, std::shared_ptr<const ServerSecurity> security,
                       httplib::Server::HandlerWithResponse next) {
   server.set_pre_routing_handler([security = std::move(security), next = std::move(next)](
                                      const httplib::Request& req, httplib::Response& res) {
+    // A refusal sent before the body was read leaves the body unread in the
+    // socket; httplib then closes the connection and the kernel answers the
+    // unread bytes with a RST, which can destroy the refusal before the client
+    // reads it (seen reliably over TLS). Requests that carry a body are
+    // therefore checked by their handler after the body was read (see
+    // RequestCarriesBody in the header).
+    if (RequestCarriesBody(req)) return next ? next(req, res) : httplib::Server::HandlerResponse::Unhandled;
     if (CheckHttpRequest(*security, req, res) == httplib::Server::HandlerResponse::Handled) {
       return httplib::Server::HandlerResponse::Handled;
     }

@@ -3,8 +3,9 @@
 // Integration (exact calls):
 //
 //   LOCOMEM_ASSIGN_OR_RETURN(auto http, security::MakeHttpServer(cfg.security.tls));  // TLS-aware factory
-//   security::InstallHttpGuard(*http, sec);            // pre-routing: 401/403/429 before any body is read
-//   http->Post("/v1/predict", [&](const httplib::Request& req, httplib::Response& res) {
+//   security::InstallHttpGuard(*http, sec);            // pre-routing: 401/403/429 for requests without a
+//   body http->Post("/v1/predict", [&](const httplib::Request& req, httplib::Response& res) {
+//     if (security::CheckHttpRequest(*sec, req, res) == Handled) return;  // requests with a body: here
 //     ... parse the body to get session_id ...
 //     if (!security::AdmitHttpSession(*sec, req, res, session_id)) return;  // 403/429 filled in
 //     ...
@@ -34,8 +35,16 @@ namespace locomem::security {
 httplib::Server::HandlerResponse CheckHttpRequest(const ServerSecurity& security, const httplib::Request& req,
                                                   httplib::Response& res);
 
-/// Sets the server's pre-routing handler to CheckHttpRequest followed by `next`.
-/// `security` is kept alive by the handler.
+/// True when the request has a body (Content-Length > 0 or chunked).
+bool RequestCarriesBody(const httplib::Request& req);
+
+/// Sets the server's pre-routing handler to CheckHttpRequest followed by `next`
+/// for requests WITHOUT a body. A request with a body is passed on unchecked:
+/// refusing it before its body is read makes the connection close with
+/// unread bytes, and the resulting TCP RST can destroy the refusal before the
+/// client reads it. Every route that accepts a body must therefore call
+/// CheckHttpRequest() first in its handler. `security` is kept alive by the
+/// handler.
 void InstallHttpGuard(httplib::Server& server, std::shared_ptr<const ServerSecurity> security,
                       httplib::Server::HandlerWithResponse next = nullptr);
 
