@@ -110,7 +110,7 @@ TEST_F(HttpSecurity, TokenRolesPerRouteAreCheckedBeforeTheHandler) {
   EXPECT_EQ(PostPredict(*client, "wrong-token-0123456789", "w1"), 401);
   EXPECT_EQ(Get(*client, "/v1/sessions/w1", ""), 401);
   EXPECT_EQ(Get(*client, "/metrics", ""), 401);
-  EXPECT_EQ(server->handler_calls.load(), 0) << "refusals happen in pre-routing";
+  EXPECT_EQ(server->handler_calls.load(), 0) << "refusals happen before any handler logic";
 
   EXPECT_EQ(PostPredict(*client, kGatewayToken, "w1"), 200);
   EXPECT_EQ(Get(*client, "/v1/sessions/w1", kGatewayToken), 403);
