@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 #include <httplib.h>
 
+#include <chrono>
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "../../services/prediction/rest_values.h"
 #include "prediction_test_util.h"
@@ -207,10 +209,19 @@ TEST_F(PredictionRestTest, HealthReadinessAndMetrics) {
   ASSERT_EQ(client_->Post("/v1/predict", PredictBody("rest-metrics", 1).dump(), "application/json")->status,
             200);
   client_->Post("/v1/predict", "{bad", "application/json");
-  auto m = client_->Get("/metrics");
-  ASSERT_TRUE(m);
-  ASSERT_EQ(m->status, 200);
-  const std::string& text = m->body;
+  // Errors are counted by the access logger, which httplib runs after the
+  // response was written: poll until the refused request has been counted.
+  const std::string error_line = "locomem_errors_total{code=\"INVALID_ARGUMENT\",transport=\"http\"}";
+  std::string text;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  do {
+    auto m = client_->Get("/metrics");
+    ASSERT_TRUE(m);
+    ASSERT_EQ(m->status, 200);
+    text = m->body;
+    if (text.find(error_line) != std::string::npos) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  } while (std::chrono::steady_clock::now() < until);
   EXPECT_NE(text.find("locomem_http_request_duration_seconds_bucket{"), std::string::npos);
   EXPECT_NE(text.find("route=\"/v1/predict\""), std::string::npos);
   EXPECT_NE(text.find("locomem_pipeline_stage_duration_seconds_bucket{"), std::string::npos);
