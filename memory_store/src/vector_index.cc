@@ -30,7 +30,10 @@ std::unique_ptr<VectorIndex> MakeVectorIndex(IndexKind kind, int dimension, cons
   return std::make_unique<ExactIndex>(dimension);
 }
 
-Status CheckNormalizable(std::span<const float> v, std::string_view what) {
+namespace {
+/// The squared L2 norm of a vector that can be normalised; INVALID_ARGUMENT
+/// (naming `what`) when it is empty, has a non-finite value or is zero.
+Result<double> NormalizableSquaredNorm(std::span<const float> v, std::string_view what) {
   if (v.empty()) return InvalidArgument(std::string(what) + " is empty");
   double sum = 0.0;
   for (float x : v) {
@@ -38,17 +41,16 @@ Status CheckNormalizable(std::span<const float> v, std::string_view what) {
     sum += static_cast<double>(x) * static_cast<double>(x);
   }
   if (!(sum > 0.0)) return InvalidArgument(std::string(what) + " has zero norm");
-  return Status::Ok();
+  return sum;
+}
+}  // namespace
+
+Status CheckNormalizable(std::span<const float> v, std::string_view what) {
+  return NormalizableSquaredNorm(v, what).status();
 }
 
 Result<std::vector<float>> NormalizeL2(std::span<const float> v, std::string_view what) {
-  if (v.empty()) return InvalidArgument(std::string(what) + " is empty");
-  double sum = 0.0;
-  for (float x : v) {
-    if (!std::isfinite(x)) return InvalidArgument(std::string(what) + " contains a non-finite value");
-    sum += static_cast<double>(x) * static_cast<double>(x);
-  }
-  if (!(sum > 0.0)) return InvalidArgument(std::string(what) + " has zero norm");
+  LOCOMEM_ASSIGN_OR_RETURN(const double sum, NormalizableSquaredNorm(v, what));
   const double inv = 1.0 / std::sqrt(sum);
   std::vector<float> out(v.size());
   for (std::size_t i = 0; i < v.size(); ++i) out[i] = static_cast<float>(static_cast<double>(v[i]) * inv);
