@@ -54,6 +54,7 @@ frames:                           # decoding limits of request images
   min_side: 32
   max_side: 4096
   max_pixels: 16000000
+  working_side: 96                # JPEGs decoded at 1/2..1/8 scale keeping frames >= this side (0 = full); the LLM gets the original bytes
 agent:                            # parsed by agent/ (AgentConfigFromYaml)
   backend: local                  # local | openai
   condition: stm+ltm              # nomem | stm | stm+ltm

@@ -60,7 +60,8 @@ bool IsSofMarker(unsigned char m) {
 // cannot occur inside entropy-coded data, where 0xFF is always stuffed).
 Status CheckJpegComplete(std::string_view b, std::size_t pos) {
   while (pos + 4 <= b.size()) {
-    if (static_cast<unsigned char>(b[pos]) != 0xFF) return InvalidArgument("JPEG marker structure is corrupt");
+    if (static_cast<unsigned char>(b[pos]) != 0xFF)
+      return InvalidArgument("JPEG marker structure is corrupt");
     const unsigned char marker = static_cast<unsigned char>(b[pos + 1]);
     if (marker == 0xFF) {  // fill byte
       ++pos;
@@ -107,9 +108,42 @@ Result<ImageInfo> ProbeJpeg(std::string_view b) {
   return InvalidArgument("JPEG header is truncated or has no frame (SOF) marker");
 }
 
+/// A decoded image and its size as received.
+struct Decoded {
+  cv::Mat image;
+  ImageInfo info;
+};
+
+/// The libjpeg scale denominator (1, 2, 4 or 8) for an image whose smallest
+/// frame is `frame_side` pixels: the coarsest that keeps it >= working_side.
+int ReductionFor(const ImageInfo& info, int frame_side, int working_side) {
+  if (info.format != "jpeg" || working_side <= 0) return 1;
+  for (int d : {8, 4, 2}) {
+    if (frame_side / d >= working_side) return d;
+  }
+  return 1;
+}
+
+int ReadFlags(int reduction) {
+  const int base = cv::IMREAD_IGNORE_ORIENTATION;
+  switch (reduction) {
+    case 2:
+      return base | cv::IMREAD_REDUCED_COLOR_2;
+    case 4:
+      return base | cv::IMREAD_REDUCED_COLOR_4;
+    case 8:
+      return base | cv::IMREAD_REDUCED_COLOR_8;
+    default:
+      return base | cv::IMREAD_COLOR;
+  }
+}
+
 /// Checks the encoded bytes and header against the limits, then decodes.
-/// `what` names the image in messages ("grid", "frame 4 of 9").
-Result<cv::Mat> DecodeOne(std::string_view bytes, const FrameLimits& limits, const std::string& what) {
+/// `what` names the image in messages ("grid", "frame 4 of 9"); `tiles` is
+/// the number of frames per side (3 for a grid, 1 for a frame), used to
+/// choose the decode scale.
+Result<Decoded> DecodeOne(std::string_view bytes, const FrameLimits& limits, const std::string& what,
+                          int tiles) {
   if (bytes.empty()) return InvalidArgument(what + " is empty");
   if (bytes.size() > limits.max_encoded_bytes) {
     return ResourceExhausted(what + " is " + std::to_string(bytes.size()) +
@@ -127,20 +161,24 @@ Result<cv::Mat> DecodeOne(std::string_view bytes, const FrameLimits& limits, con
                            std::to_string(static_cast<std::int64_t>(info->width) * info->height) +
                            " pixels, more than the limit of " + std::to_string(limits.max_pixels));
   }
+  const int reduction = ReductionFor(*info, std::min(info->width, info->height) / tiles, limits.working_side);
   cv::Mat decoded;
   try {
     const cv::Mat raw(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data()));
-    decoded = cv::imdecode(raw, cv::IMREAD_COLOR | cv::IMREAD_IGNORE_ORIENTATION);
+    decoded = cv::imdecode(raw, ReadFlags(reduction));
   } catch (const cv::Exception& e) {
     return InvalidArgument(what + " is not a decodable JPEG/PNG image (" + e.what() + ")");
   }
   if (decoded.empty()) return InvalidArgument(what + " is not a decodable JPEG/PNG image");
-  if (decoded.cols != info->width || decoded.rows != info->height) {
-    return InvalidArgument(what + " decodes to " + std::to_string(decoded.cols) + "x" +
-                           std::to_string(decoded.rows) + " but its header declares " +
+  // libjpeg's scaled output is ceil(side / reduction).
+  const int want_w = (info->width + reduction - 1) / reduction;
+  const int want_h = (info->height + reduction - 1) / reduction;
+  if (decoded.cols != want_w || decoded.rows != want_h) {
+    return InvalidArgument(what + " decodes to " + std::to_string(decoded.cols * reduction) + "x" +
+                           std::to_string(decoded.rows * reduction) + " but its header declares " +
                            std::to_string(info->width) + "x" + std::to_string(info->height));
   }
-  return decoded;
+  return Decoded{std::move(decoded), *info};
 }
 
 }  // namespace
@@ -152,17 +190,20 @@ Result<ImageInfo> ProbeImage(std::string_view bytes) {
 }
 
 Result<Frames> DecodeGrid(std::string_view bytes, const FrameLimits& limits) {
-  LOCOMEM_ASSIGN_OR_RETURN(cv::Mat grid, DecodeOne(bytes, limits, "grid"));
-  const int tile_w = grid.cols / 3;
-  const int tile_h = grid.rows / 3;
-  if (tile_w < limits.min_side || tile_h < limits.min_side) {
-    return InvalidArgument("grid is " + std::to_string(grid.cols) + "x" + std::to_string(grid.rows) +
-                           " pixels: its 3x3 tiles would be " + std::to_string(tile_w) + "x" +
-                           std::to_string(tile_h) + ", smaller than the minimum frame side of " +
+  LOCOMEM_ASSIGN_OR_RETURN(Decoded d, DecodeOne(bytes, limits, "grid", 3));
+  if (d.info.width / 3 < limits.min_side || d.info.height / 3 < limits.min_side) {
+    return InvalidArgument("grid is " + std::to_string(d.info.width) + "x" + std::to_string(d.info.height) +
+                           " pixels: its 3x3 tiles would be " + std::to_string(d.info.width / 3) + "x" +
+                           std::to_string(d.info.height / 3) + ", smaller than the minimum frame side of " +
                            std::to_string(limits.min_side));
   }
+  const cv::Mat& grid = d.image;
+  const int tile_w = grid.cols / 3;
+  const int tile_h = grid.rows / 3;
   Frames out;
   out.from_grid = true;
+  out.source_frame_width = d.info.width / 3;
+  out.source_frame_height = d.info.height / 3;
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 3; ++c) {
       const int x = static_cast<int>(std::lround(c * grid.cols / 3.0));
@@ -187,17 +228,27 @@ Result<Frames> DecodeFrames(const std::vector<std::string>& frames, const FrameL
   out.from_grid = false;
   for (int i = 0; i < kFrameCount; ++i) {
     const std::string what = "frame " + std::to_string(i + 1) + " of " + std::to_string(kFrameCount);
-    LOCOMEM_ASSIGN_OR_RETURN(cv::Mat m, DecodeOne(frames[static_cast<std::size_t>(i)], limits, what));
-    if (m.cols < limits.min_side || m.rows < limits.min_side) {
-      return InvalidArgument(what + " is " + std::to_string(m.cols) + "x" + std::to_string(m.rows) +
+    LOCOMEM_ASSIGN_OR_RETURN(Decoded d, DecodeOne(frames[static_cast<std::size_t>(i)], limits, what, 1));
+    const int w = d.info.width;
+    const int h = d.info.height;
+    if (w < limits.min_side || h < limits.min_side) {
+      return InvalidArgument(what + " is " + std::to_string(w) + "x" + std::to_string(h) +
                              " pixels, smaller than the minimum side of " + std::to_string(limits.min_side));
     }
-    if (i > 0 && m.size() != out.frames[0].size()) {
-      return InvalidArgument(what + " is " + std::to_string(m.cols) + "x" + std::to_string(m.rows) +
-                             " but frame 1 is " + std::to_string(out.frames[0].cols) + "x" +
-                             std::to_string(out.frames[0].rows) + "; all frames must have the same size");
+    if (i == 0) {
+      out.source_frame_width = w;
+      out.source_frame_height = h;
+    } else if (w != out.source_frame_width || h != out.source_frame_height) {
+      return InvalidArgument(what + " is " + std::to_string(w) + "x" + std::to_string(h) +
+                             " but frame 1 is " + std::to_string(out.source_frame_width) + "x" +
+                             std::to_string(out.source_frame_height) +
+                             "; all frames must have the same size");
+    } else if (d.image.size() != out.frames[0].size()) {
+      // Same size as received but decoded at another scale (a PNG among
+      // JPEGs): bring it to the first frame's working size.
+      cv::resize(d.image, d.image, out.frames[0].size(), 0, 0, cv::INTER_AREA);
     }
-    out.frames[static_cast<std::size_t>(i)] = std::move(m);
+    out.frames[static_cast<std::size_t>(i)] = std::move(d.image);
   }
   out.encoded = frames;
   return out;

@@ -31,7 +31,17 @@ Result<std::string> GridDataUrl(const Frames& frames) {
       return "data:image/" + info->format + ";base64," + text::Base64Encode(frames.encoded[0]);
     }
   }
-  const cv::Mat grid = ComposeGrid(frames);
+  // Frames decoded at the working scale are decoded again at full
+  // resolution: the model should see what the glasses sent.
+  cv::Mat grid;
+  if (frames.reduced() && frames.encoded.size() == static_cast<std::size_t>(kFrameCount)) {
+    FrameLimits full;
+    full.working_side = 0;
+    LOCOMEM_ASSIGN_OR_RETURN(Frames original, DecodeFrames(frames.encoded, full));
+    grid = ComposeGrid(original);
+  } else {
+    grid = ComposeGrid(frames);
+  }
   if (grid.empty())
     return InvalidArgument("frames cannot be composed into a grid (missing or unequal frames)");
   std::vector<unsigned char> buf;

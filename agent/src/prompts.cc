@@ -10,7 +10,10 @@ std::string Text(std::string_view version, std::string_view name) {
 }
 
 std::string FrameSize(const Event& e) {
-  return std::to_string(e.frames.frame_width()) + "x" + std::to_string(e.frames.frame_height()) + " px";
+  // The size the model sees: the frames as received, not the working copy.
+  const int w = e.frames.source_frame_width > 0 ? e.frames.source_frame_width : e.frames.frame_width();
+  const int h = e.frames.source_frame_height > 0 ? e.frames.source_frame_height : e.frames.frame_height();
+  return std::to_string(w) + "x" + std::to_string(h) + " px";
 }
 
 std::vector<std::pair<std::string, std::string>> EventVars(const Event& e, const StmContext& stm) {

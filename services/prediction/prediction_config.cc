@@ -133,10 +133,13 @@ Status ApplyMemory(const YAML::Node& n, const std::string& w, MemoryLinkConfig* 
 }
 
 Status ApplyFrames(const YAML::Node& n, const std::string& w, agent::FrameLimits* c) {
-  LOCOMEM_RETURN_IF_ERROR(CheckKeys(n, {"max_encoded_bytes", "min_side", "max_side", "max_pixels"}, w));
+  LOCOMEM_RETURN_IF_ERROR(
+      CheckKeys(n, {"max_encoded_bytes", "min_side", "max_side", "max_pixels", "working_side"}, w));
   LOCOMEM_RETURN_IF_ERROR(ReadSize(n, "max_encoded_bytes", &c->max_encoded_bytes, w));
   LOCOMEM_RETURN_IF_ERROR(ReadInt(n, "min_side", &c->min_side, w));
   LOCOMEM_RETURN_IF_ERROR(ReadInt(n, "max_side", &c->max_side, w));
+  LOCOMEM_RETURN_IF_ERROR(ReadInt(n, "working_side", &c->working_side, w));
+  if (c->working_side < 0) return InvalidArgument(w + ": working_side must be >= 0 (0 = full resolution)");
   return ReadInt(n, "max_pixels", &c->max_pixels, w);
 }
 

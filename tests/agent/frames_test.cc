@@ -7,6 +7,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "synthetic_frames.h"
@@ -19,19 +20,83 @@ using testing::SyntheticFrame;
 using testing::SyntheticFrameBytes;
 using testing::SyntheticGrid;
 
+FrameLimits FullResolution() {
+  FrameLimits l;
+  l.working_side = 0;
+  return l;
+}
+
 TEST(FramesTest, DecodesA700x700JpegGridInto233PixelFrames) {
   // 700 = 3 * 233 + 1: the dataset's grids.
   const cv::Mat grid = SyntheticGrid(233, 1, 1);
   ASSERT_EQ(grid.cols, 700);
-  auto f = DecodeGrid(Encode(grid, ".jpg"));
+  auto f = DecodeGrid(Encode(grid, ".jpg"), FullResolution());
   ASSERT_TRUE(f.ok()) << f.status().ToString();
   EXPECT_TRUE(f->from_grid);
+  EXPECT_FALSE(f->reduced());
   ASSERT_EQ(f->encoded.size(), 1u);
   for (const cv::Mat& m : f->frames) {
     EXPECT_EQ(m.cols, 233);
     EXPECT_EQ(m.rows, 233);
     EXPECT_EQ(m.type(), CV_8UC3);
   }
+}
+
+TEST(FramesTest, JpegGridIsDecodedAtTheCoarsestScaleThatKeepsTheWorkingSide) {
+  const cv::Mat grid = SyntheticGrid(233, 1, 1);
+  const std::string bytes = Encode(grid, ".jpg");
+  auto full = DecodeGrid(bytes, FullResolution());
+  ASSERT_TRUE(full.ok()) << full.status().ToString();
+  // Default working side 96: 233 / 2 = 116 >= 96 but 233 / 4 < 96.
+  auto half = DecodeGrid(bytes);
+  ASSERT_TRUE(half.ok()) << half.status().ToString();
+  EXPECT_TRUE(half->reduced());
+  EXPECT_EQ(half->frame_width(), 116);
+  EXPECT_EQ(half->frame_height(), 116);
+  EXPECT_EQ(half->source_frame_width, 233);
+  EXPECT_EQ(half->source_frame_height, 233);
+  ASSERT_EQ(half->encoded.size(), 1u);
+  EXPECT_EQ(half->encoded[0], bytes);  // the original bytes are kept for an LLM
+  // The reduced frames are the full frames, smaller: same content, not a crop.
+  for (int i = 0; i < 9; ++i) {
+    cv::Mat shrunk;
+    cv::resize(full->frames[static_cast<std::size_t>(i)], shrunk, cv::Size(116, 116), 0, 0, cv::INTER_AREA);
+    EXPECT_LT(cv::norm(shrunk, half->frames[static_cast<std::size_t>(i)], cv::NORM_L1) / (116.0 * 116 * 3),
+              6.0)
+        << "frame " << i;
+  }
+  FrameLimits small;
+  small.working_side = 48;  // 233 / 4 = 58 >= 48
+  auto quarter = DecodeGrid(bytes, small);
+  ASSERT_TRUE(quarter.ok());
+  EXPECT_EQ(quarter->frame_width(), 58);
+}
+
+TEST(FramesTest, PngFramesAreNotReducedAndAMixOfPngAndJpegFramesSharesOneSize) {
+  auto png = DecodeFrames(SyntheticFrameBytes(240, ".png", 3));
+  ASSERT_TRUE(png.ok()) << png.status().ToString();
+  EXPECT_EQ(png->frame_width(), 240);
+  EXPECT_FALSE(png->reduced());
+  std::vector<std::string> mixed = SyntheticFrameBytes(240, ".jpg", 3);
+  mixed[4] = SyntheticFrameBytes(240, ".png", 3)[4];
+  auto m = DecodeFrames(mixed);
+  ASSERT_TRUE(m.ok()) << m.status().ToString();
+  EXPECT_EQ(m->frame_width(), 120);
+  for (const cv::Mat& f : m->frames) EXPECT_EQ(f.size(), m->frames[0].size());
+  EXPECT_EQ(m->source_frame_width, 240);
+}
+
+TEST(FramesTest, SizeLimitsApplyToTheImageAsReceivedNotTheReducedCopy) {
+  FrameLimits l;
+  l.min_side = 100;
+  // 3 * 120 px: tiles of 120 px pass min_side 100 although they decode to 60 px.
+  auto ok = DecodeGrid(Encode(SyntheticGrid(120, 1, 0), ".jpg"), l);
+  ASSERT_TRUE(ok.ok()) << ok.status().ToString();
+  EXPECT_EQ(ok->source_frame_width, 120);
+  l.min_side = 130;
+  auto refused = DecodeGrid(Encode(SyntheticGrid(120, 1, 0), ".jpg"), l);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("120x120"), std::string::npos) << refused.status().message();
 }
 
 TEST(FramesTest, GridTilesAreInRowMajorOrder) {
@@ -192,8 +257,9 @@ TEST(FramesTest, DecodesARealDatasetGridWhenPresent) {
   ss << img.rdbuf();
   auto f = DecodeGrid(ss.str());
   ASSERT_TRUE(f.ok()) << f.status().ToString();
-  EXPECT_EQ(f->frame_width(), 233);
-  EXPECT_EQ(f->frame_height(), 233);
+  EXPECT_EQ(f->source_frame_width, 233);
+  EXPECT_EQ(f->source_frame_height, 233);
+  EXPECT_EQ(f->frame_width(), 116);  // working copy at 1/2 scale
 }
 
 }  // namespace

@@ -73,15 +73,14 @@ TEST(VisualCues, LowCeilingWithHazardMarkingPointsToLowSpace) {
   EXPECT_EQ(ArgMax(ev.probabilities), kLSN);
 }
 
-TEST(VisualCues, DescriptorIsNormalisedAndDeterministic) {
+TEST(VisualCues, AnalysisIsDeterministic) {
   const Frames f = local_test::LowCeiling(233);
   const VisualFeatures a = AnalyseFrames(f, 96), b = AnalyseFrames(f, 96);
-  ASSERT_EQ(a.descriptor.size(), static_cast<std::size_t>(DescriptorDimension()));
-  double n = 0.0;
-  for (float v : a.descriptor) n += static_cast<double>(v) * v;
-  EXPECT_NEAR(n, 1.0, 1e-4);
-  EXPECT_EQ(a.descriptor, b.descriptor);
+  ASSERT_TRUE(a.valid);
   EXPECT_EQ(a.vertical_motion, b.vertical_motion);
+  EXPECT_EQ(a.rung_periodicity, b.rung_periodicity);
+  EXPECT_EQ(a.upper_dark_share, b.upper_dark_share);
+  EXPECT_EQ(a.hazard_upper, b.hazard_upper);
 }
 
 TEST(VisualCues, EmptyFramesAreNotAnalysed) {

@@ -11,15 +11,6 @@
 namespace locomem::agent::local {
 namespace {
 
-constexpr int kTinySide = 8;
-constexpr int kTinyFrames = 3;  // first, middle, last
-constexpr int kHueBins = 12;
-constexpr int kSatBins = 3;
-constexpr int kOrientBins = 8;
-constexpr int kOrientCells = 4;  // 2x2
-constexpr int kDescriptorDim =
-    kTinyFrames * kTinySide * kTinySide + kHueBins * kSatBins + kOrientBins * kOrientCells;
-
 constexpr int kFlowPoints = 25;
 constexpr int kFlowWindow = 9;
 constexpr int kFlowLevels = 2;
@@ -138,18 +129,7 @@ double RowPeriodicity(const cv::Mat& gy_abs) {
   return std::clamp(best, 0.0, 1.0);
 }
 
-void L2Normalise(float* v, int n, float weight) {
-  double s = 0.0;
-  for (int i = 0; i < n; ++i) s += static_cast<double>(v[i]) * v[i];
-  const double k = s > 0 ? weight / std::sqrt(s) : 0.0;
-  for (int i = 0; i < n; ++i) v[i] = static_cast<float>(v[i] * k);
-}
-
 }  // namespace
-
-int DescriptorDimension() {
-  return kDescriptorDim;
-}
 
 VisualFeatures AnalyseFrames(const Frames& frames, int side) {
   VisualFeatures f;
@@ -160,8 +140,6 @@ VisualFeatures AnalyseFrames(const Frames& frames, int side) {
     Downscale(src, small_bgr[i], side);
     cv::cvtColor(small_bgr[i], gray[i], cv::COLOR_BGR2GRAY);
   }
-  f.descriptor.assign(static_cast<std::size_t>(kDescriptorDim), 0.0f);
-  float* desc = f.descriptor.data();
 
   // ---- Camera motion ----
   int ok_pairs = 0;
@@ -185,9 +163,6 @@ VisualFeatures AnalyseFrames(const Frames& frames, int side) {
 
   // ---- Structure and brightness ----
   const int third = side / 3;
-  double hist_total = 0.0;
-  float* hue_hist = desc + kTinyFrames * kTinySide * kTinySide;
-  float* orient = hue_hist + kHueBins * kSatBins;
   for (int i = 0; i < kFrameCount; ++i) {
     cv::Mat g32, gx, gy;
     gray[i].convertTo(g32, CV_32F, 1.0 / 255.0);
@@ -207,7 +182,7 @@ VisualFeatures AnalyseFrames(const Frames& frames, int side) {
     cv::compare(gray[i](upper), 50, dark, cv::CMP_LT);
     f.upper_dark_share += cv::countNonZero(dark) / static_cast<double>(upper.area());
 
-    // Colour: hazard yellow and warm saturated colours, plus the hue histogram.
+    // Colour: hazard yellow and warm saturated colours.
     cv::Mat hsv;
     cv::cvtColor(small_bgr[i], hsv, cv::COLOR_BGR2HSV);
     int yellow_up = 0, yellow = 0, warm = 0;
@@ -221,33 +196,12 @@ VisualFeatures AnalyseFrames(const Frames& frames, int side) {
           if (r < side / 2) ++yellow_up;
         }
         if ((h <= 8 || h >= 165) && s >= 120 && v >= 60) ++warm;
-        const int hb = std::min(kHueBins - 1, h * kHueBins / 180);
-        const int sb = std::min(kSatBins - 1, s * kSatBins / 256);
-        hue_hist[hb * kSatBins + sb] += static_cast<float>(v / 255.0);
-        hist_total += v / 255.0;
       }
     }
     const double n = static_cast<double>(side) * side;
     f.hazard_upper += yellow_up / (n / 2.0);
     f.hazard_any += yellow / n;
     f.warm_saturated += warm / n;
-
-    // Gradient orientation histogram of the middle frame, 2x2 cells.
-    if (i == kFrameCount / 2) {
-      for (int r = 0; r < side; ++r) {
-        const float* px = gx.ptr<float>(r);
-        const float* py = gy.ptr<float>(r);
-        for (int c = 0; c < side; ++c) {
-          const double mag = std::hypot(px[c], py[c]);
-          if (mag < 0.05) continue;
-          double ang = std::atan2(py[c], px[c]);
-          if (ang < 0) ang += M_PI;  // orientation, not direction
-          const int b = std::min(kOrientBins - 1, static_cast<int>(ang / M_PI * kOrientBins));
-          const int cell = (r >= side / 2 ? 2 : 0) + (c >= side / 2 ? 1 : 0);
-          orient[cell * kOrientBins + b] += static_cast<float>(mag);
-        }
-      }
-    }
   }
   const double k = 1.0 / kFrameCount;
   f.horizontal_edge_share *= k;
@@ -261,25 +215,6 @@ VisualFeatures AnalyseFrames(const Frames& frames, int side) {
   f.hazard_any *= k;
   f.warm_saturated *= k;
 
-  // ---- Descriptor: tiny zero-mean images of the first, middle, last frame ----
-  const std::array<int, kTinyFrames> tiny_idx = {0, kFrameCount / 2, kFrameCount - 1};
-  for (int t = 0; t < kTinyFrames; ++t) {
-    cv::Mat tiny;
-    cv::resize(gray[tiny_idx[t]], tiny, cv::Size(kTinySide, kTinySide), 0, 0, cv::INTER_AREA);
-    const double mean = cv::mean(tiny)[0];
-    float* out = desc + t * kTinySide * kTinySide;
-    for (int r = 0; r < kTinySide; ++r) {
-      for (int c = 0; c < kTinySide; ++c)
-        out[r * kTinySide + c] = static_cast<float>(tiny.at<unsigned char>(r, c) - mean);
-    }
-    L2Normalise(out, kTinySide * kTinySide, 0.45f);
-  }
-  for (int i = 0; i < kHueBins * kSatBins; ++i)
-    hue_hist[i] = static_cast<float>(std::sqrt(hue_hist[i] / std::max(1e-9, hist_total)));
-  L2Normalise(hue_hist, kHueBins * kSatBins, 0.6f);
-  for (int i = 0; i < kOrientBins * kOrientCells; ++i) orient[i] = std::sqrt(orient[i]);
-  L2Normalise(orient, kOrientBins * kOrientCells, 0.5f);
-  L2Normalise(desc, kDescriptorDim, 1.0f);
   f.valid = true;
   return f;
 }

@@ -9,9 +9,9 @@
 //     the share of horizontal vs vertical edges, clutter in the lower field,
 //     brightness of the upper vs lower field (low ceiling, looking down);
 //   - colour: hazard marking (saturated yellow in the upper field), warm
-//     saturated colours (fibreglass ladders);
-//   - a compact descriptor (tiny images + colour and gradient histograms)
-//     for similarity between events.
+//     saturated colours (fibreglass ladders).
+// Similarity between events uses the image embedder's place descriptor
+// (agent/src/image_descriptor.h), not these measurements.
 #pragma once
 
 #include <vector>
@@ -44,15 +44,10 @@ struct VisualFeatures {
   double hazard_upper = 0.0;    ///< share of saturated yellow pixels in the upper half
   double hazard_any = 0.0;      ///< share of saturated yellow pixels anywhere
   double warm_saturated = 0.0;  ///< share of saturated red/orange pixels
-  /// L2-normalised descriptor for event similarity (fixed length).
-  std::vector<float> descriptor;
 };
 
 /// Analyses the frames at `side` x `side` pixels. Frames that are empty
 /// give valid == false (the caller then ignores vision). Deterministic.
 VisualFeatures AnalyseFrames(const Frames& frames, int side);
-
-/// Length of VisualFeatures::descriptor.
-int DescriptorDimension();
 
 }  // namespace locomem::agent::local

@@ -14,13 +14,22 @@ namespace locomem::agent {
 
 inline constexpr int kFrameCount = 9;
 
-/// Limits applied before and after decoding. Defaults accept the dataset's
-/// 700x700 grids and nine PNG frames, and reject absurd inputs.
+/// Limits applied before and after decoding, and the working resolution.
+/// Defaults accept the dataset's 700x700 grids and nine PNG frames, and
+/// reject absurd inputs. The limits apply to the image as received.
 struct FrameLimits {
   std::size_t max_encoded_bytes = 8u << 20;  ///< per image
   int min_side = 32;                         ///< per frame, pixels
   int max_side = 4096;                       ///< per decoded image, pixels
   std::int64_t max_pixels = 16'000'000;      ///< per decoded image (PNG bombs)
+  /// Smallest frame side the local analysis needs. A JPEG is decoded at the
+  /// coarsest libjpeg DCT scale (1/2, 1/4, 1/8) that keeps every frame at
+  /// least this many pixels on its shorter side, which is several times
+  /// cheaper than a full decode (the local backend works at 64 px per frame,
+  /// the image descriptor at 48). 0 decodes at full resolution. PNGs are
+  /// always decoded at full resolution. An LLM backend always receives the
+  /// original bytes (see Frames::encoded).
+  int working_side = 96;
 };
 
 /// Nine decoded BGR frames, chronological (row-major order of the grid).
@@ -30,8 +39,14 @@ struct Frames {
   std::array<cv::Mat, kFrameCount> frames;
   std::vector<std::string> encoded;  ///< 1 grid or 9 frames, as received
   bool from_grid = true;
+  /// Size of one frame as received; frames[] may be smaller when the image
+  /// was decoded at a reduced scale (FrameLimits::working_side).
+  int source_frame_width = 0;
+  int source_frame_height = 0;
   [[nodiscard]] int frame_width() const { return frames[0].cols; }
   [[nodiscard]] int frame_height() const { return frames[0].rows; }
+  /// True when frames[] were decoded below the received resolution.
+  [[nodiscard]] bool reduced() const { return frame_width() < source_frame_width; }
 };
 
 /// Format and dimensions read from an encoded image's header, without decoding
