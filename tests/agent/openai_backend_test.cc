@@ -136,6 +136,25 @@ TEST_F(OpenAiBackendTest, NineFramesAreSentAsOneComposedGrid) {
   EXPECT_EQ(img.rows, 150);
 }
 
+TEST_F(OpenAiBackendTest, NineJpegFramesDecodedAtWorkingScaleReachTheModelAtFullResolution) {
+  server_.Enqueue(FakeOpenAiServer::ChatJson(FakeOpenAiServer::Perception()));
+  Event ev = MakeEvent();
+  auto frames = DecodeFrames(testing::SyntheticFrameBytes(240, ".jpg"));  // decoded at 1/2: 120 px
+  ASSERT_TRUE(frames.ok());
+  ASSERT_TRUE(frames->reduced());
+  ev.frames = *frames;
+  ASSERT_TRUE(Backend(Config())->Perceive(ev, {}).ok());
+  const json body = server_.requests()[0].json();
+  const std::string url = body["messages"][1]["content"][1]["image_url"]["url"];
+  ASSERT_EQ(url.rfind("data:image/jpeg;base64,", 0), 0u);
+  const std::string jpg = Base64Decode(url.substr(23));
+  const cv::Mat img = cv::imdecode(
+      cv::Mat(1, static_cast<int>(jpg.size()), CV_8UC1, const_cast<char*>(jpg.data())), cv::IMREAD_COLOR);
+  EXPECT_EQ(img.cols, 720);
+  EXPECT_EQ(img.rows, 720);
+  EXPECT_NE(UserText(server_.requests()[0]).get<std::string>().find("240x240 px"), std::string::npos);
+}
+
 TEST_F(OpenAiBackendTest, RefineSendsLtmContextInitialPerceptionAndLowerTemperature) {
   server_.Enqueue(
       FakeOpenAiServer::ChatJson(FakeOpenAiServer::Perception("Construction Ladder Down Climbing")));
