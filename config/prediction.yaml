@@ -112,12 +112,13 @@ agent:                            # parsed by agent/ (AgentConfigFromYaml)
     visual_weight: 1.0
     stm_weight: 1.0
     ltm_weight: 1.0
+    ltm_place_weight: 1.5         # frames like those of past events count as visual evidence (Refine)
     ltm_labelled_vote: 1.0
     ltm_unlabelled_vote: 0.4
     ltm_min_similarity: 0.0
     ltm_text_floor: 0.55
     ltm_image_floor: 0.65
-    temperature: 0.5
+    temperature: 0.45
     source_floor: 0.02
     analysis_side: 64
     use_visual: true

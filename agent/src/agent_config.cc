@@ -86,15 +86,16 @@ Status ReadEmbedder(const YAML::Node& n, EmbedderConfig& c) {
 
 Status ReadLocal(const YAML::Node& n, local::LocalBackendConfig& c) {
   const std::string w = "local";
-  LOCOMEM_RETURN_IF_ERROR(
-      CheckKeys(n, w,
-                {"command_weight", "vagueness_discount", "visual_weight", "stm_weight", "ltm_weight",
-                 "ltm_labelled_vote", "ltm_unlabelled_vote", "ltm_min_similarity", "ltm_text_floor",
-                 "ltm_image_floor", "temperature", "source_floor", "analysis_side", "use_visual"}));
+  LOCOMEM_RETURN_IF_ERROR(CheckKeys(
+      n, w,
+      {"command_weight", "vagueness_discount", "visual_weight", "stm_weight", "ltm_weight",
+       "ltm_place_weight", "ltm_labelled_vote", "ltm_unlabelled_vote", "ltm_min_similarity", "ltm_text_floor",
+       "ltm_image_floor", "temperature", "source_floor", "analysis_side", "use_visual"}));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "command_weight", w, c.command_weight));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "visual_weight", w, c.visual_weight));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "stm_weight", w, c.stm_weight));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "ltm_weight", w, c.ltm_weight));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "ltm_place_weight", w, c.ltm_place_weight));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "ltm_labelled_vote", w, c.ltm_labelled_vote));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "ltm_unlabelled_vote", w, c.ltm_unlabelled_vote));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "ltm_min_similarity", w, c.ltm_min_similarity));
@@ -199,8 +200,8 @@ Result<std::shared_ptr<PerceptionBackend>> MakePerceptionBackend(std::string_vie
     LOCOMEM_ASSIGN_OR_RETURN(auto llm, MakeOpenAiBackend(cfg.llm));
     if (!cfg.fallback.enabled) return llm;
     // Only "local" passes ValidateFallbackConfig.
-    LOCOMEM_ASSIGN_OR_RETURN(auto fb, MakeFallbackBackend(llm, local::MakeLocalBackend(cfg.local), cfg.fallback,
-                                                          observer));
+    LOCOMEM_ASSIGN_OR_RETURN(
+        auto fb, MakeFallbackBackend(llm, local::MakeLocalBackend(cfg.local), cfg.fallback, observer));
     return std::shared_ptr<PerceptionBackend>(std::move(fb));
   }
   if (name == "cascade")

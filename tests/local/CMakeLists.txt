@@ -7,6 +7,7 @@ locomem_target_defaults(locomem_local_eval_support)
 
 add_executable(locomem_local_eval ${CMAKE_SOURCE_DIR}/tools/local-dev/local_eval.cc)
 target_link_libraries(locomem_local_eval PRIVATE locomem_local_eval_support)
+target_include_directories(locomem_local_eval PRIVATE ${CMAKE_SOURCE_DIR}/agent/src/local)
 locomem_target_defaults(locomem_local_eval)
 
 file(GLOB LOCOMEM_LOCAL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)

@@ -44,9 +44,10 @@ TEST(DatasetQuality, CalibratedOnTheFirstHalf) {
   EXPECT_GE(m.f1, 0.93);
   EXPECT_LE(m.ece, 0.06);
   EXPECT_GE(m.type_accuracy.at("Vague"), 0.80);
-  // Safety-critical commands (4 events in this half): reported, see
-  // docs/LOCAL_BACKEND.md for the measured figure.
-  EXPECT_GE(m.type_accuracy.at("Safety-Critical"), 0.5);
+  // Safety-critical commands (4 events in this half): the issue asks 0.80;
+  // the backend reaches 3 of 4 (docs/LOCAL_BACKEND.md says which one it
+  // misses and why). Guard the measured level against regressions.
+  EXPECT_GE(m.type_accuracy.at("Safety-Critical"), 0.75);
 }
 
 }  // namespace

@@ -165,15 +165,7 @@ TEST(LocalBackend, RefineWithUnrelatedMemoryChangesLittle) {
               P(initial->perception, Mode::kSteppingOverPipe), 1e-6);
 }
 
-// When the command disagrees with the frames (high discrepancy), what similar
-// places were decides: the vote blends text and image similarity by the
-// event's discrepancy, like retrieval. With no discrepancy the same hits,
-// similar only in image, do not vote.
-TEST(LocalBackend, RefineWeighsImageSimilarityByDiscrepancy) {
-  auto backend = MakeLocalBackend();
-  const Event e = MakeEvent("I'm moving", LevelFrames());
-  auto initial = backend->Perceive(e, {});
-  ASSERT_TRUE(initial.ok());
+std::vector<LtmHit> SamePlaceOtherWords() {
   std::vector<LtmHit> hits;
   for (int i = 0; i < 3; ++i) {
     LtmHit h;
@@ -187,6 +179,22 @@ TEST(LocalBackend, RefineWeighsImageSimilarityByDiscrepancy) {
     h.composite = 0.7;
     hits.push_back(h);
   }
+  return hits;
+}
+
+// When the command disagrees with the frames (high discrepancy), what similar
+// places were decides: the memory vote blends text and image similarity by
+// the event's discrepancy, like retrieval. With no discrepancy the same hits,
+// similar only in image, do not vote (place memory switched off here; it is
+// tested below).
+TEST(LocalBackend, RefineWeighsImageSimilarityByDiscrepancy) {
+  LocalBackendConfig cfg;
+  cfg.ltm_place_weight = 0.0;
+  auto backend = MakeLocalBackend(cfg);
+  const Event e = MakeEvent("I'm moving", LevelFrames());
+  auto initial = backend->Perceive(e, {});
+  ASSERT_TRUE(initial.ok());
+  const std::vector<LtmHit> hits = SamePlaceOtherWords();
   Perception conflicted = initial->perception;
   conflicted.scores.discrepancy = 0.9;
   auto by_image = backend->Refine(e, {}, hits, conflicted);
@@ -198,6 +206,40 @@ TEST(LocalBackend, RefineWeighsImageSimilarityByDiscrepancy) {
   EXPECT_GT(P(by_image->perception, Mode::kSteppingOverPipe),
             P(by_text->perception, Mode::kSteppingOverPipe) + 0.05);
   EXPECT_NEAR(P(by_text->perception, Mode::kSteppingOverPipe),
+              P(initial->perception, Mode::kSteppingOverPipe), 1e-6);
+}
+
+// Place memory: past events whose frames look like these are visual evidence
+// learned from the site, whatever the command said; they join the frames'
+// side of the fusion and the explanation names them.
+TEST(LocalBackend, PlaceMemoryCountsAsVisualEvidenceWhateverWasSaid) {
+  const Event e = MakeEvent("I'm moving", LevelFrames());
+  LocalBackendConfig off;
+  off.ltm_place_weight = 0.0;
+  auto with_place = MakeLocalBackend();
+  auto without = MakeLocalBackend(off);
+  auto initial = with_place->Perceive(e, {});
+  ASSERT_TRUE(initial.ok());
+  Perception agreeing = initial->perception;
+  agreeing.scores.discrepancy = 0.0;  // no help from the discrepancy blend
+  auto placed = with_place->Refine(e, {}, SamePlaceOtherWords(), agreeing);
+  auto plain = without->Refine(e, {}, SamePlaceOtherWords(), agreeing);
+  ASSERT_TRUE(placed.ok() && plain.ok());
+  EXPECT_GT(P(placed->perception, Mode::kSteppingOverPipe),
+            P(plain->perception, Mode::kSteppingOverPipe) + 0.05);
+  EXPECT_NE(
+      placed->perception.chain_of_thought.find(
+          "Place memory: frames like those of labelled event 'I'm stepping over these pipes' (SoP, image "
+          "similarity 0.95)"),
+      std::string::npos)
+      << placed->perception.chain_of_thought;
+  EXPECT_EQ(plain->perception.chain_of_thought.find("Place memory"), std::string::npos);
+  // Frames that only resemble a past place loosely (below the image floor) teach nothing.
+  std::vector<LtmHit> loose = SamePlaceOtherWords();
+  for (auto& h : loose) h.image_similarity = 0.6;
+  auto unmoved = with_place->Refine(e, {}, loose, agreeing);
+  ASSERT_TRUE(unmoved.ok());
+  EXPECT_NEAR(P(unmoved->perception, Mode::kSteppingOverPipe),
               P(initial->perception, Mode::kSteppingOverPipe), 1e-6);
 }
 

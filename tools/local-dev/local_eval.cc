@@ -19,6 +19,7 @@
 
 #include "eval_support.h"
 #include "locomem/agent/local/calibration.h"
+#include "visual_features.h"
 
 using namespace locomem;
 
@@ -37,6 +38,8 @@ bool SetField(agent::local::LocalBackendConfig& c, const std::string& kv) {
     c.stm_weight = v;
   else if (k == "ltm_weight")
     c.ltm_weight = v;
+  else if (k == "ltm_place_weight")
+    c.ltm_place_weight = v;
   else if (k == "ltm_labelled_vote")
     c.ltm_labelled_vote = v;
   else if (k == "ltm_unlabelled_vote")
@@ -84,6 +87,37 @@ double ThreadCpuMs() {
   timespec ts{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
   return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
+}
+
+/// Prints the raw visual measurements of every event as CSV (to study which
+/// cues separate which modes; nothing is stored).
+int Features(const std::string& dir, const agent::local::LocalBackendConfig& cfg) {
+  auto walk = agent::local::LoadLabelledWalk(dir);
+  if (!walk.ok()) {
+    std::cerr << walk.status().ToString() << "\n";
+    return 1;
+  }
+  std::printf(
+      "i,mode,type,vmotion,hmotion,expansion,rotation,energy,change,tracked,rungs,hshare,lower_clutter,"
+      "upper_b,lower_b,mean_b,upper_dark,hazard_up,hazard,warm,command\n");
+  int i = 0;
+  for (const auto& le : *walk) {
+    std::ifstream in(le.image_path, std::ios::binary);
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    auto frames = agent::DecodeGrid(ss.str());
+    if (!frames.ok()) return 1;
+    const auto f = agent::local::AnalyseFrames(*frames, cfg.analysis_side);
+    std::printf(
+        "%d,%s,%s,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.2f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.4f,%.4f,%.4f,\"%"
+        "s\"\n",
+        i++, std::string(ModeAbbreviation(le.mode)).c_str(), le.command_type.substr(0, 5).c_str(),
+        f.vertical_motion, f.horizontal_motion, f.expansion, f.rotation, f.motion_energy, f.frame_change,
+        f.tracked_fraction, f.rung_periodicity, f.horizontal_edge_share, f.lower_clutter, f.upper_brightness,
+        f.lower_brightness, f.mean_brightness, f.upper_dark_share, f.hazard_upper, f.hazard_any,
+        f.warm_saturated, le.command.c_str());
+  }
+  return 0;
 }
 
 /// Per-event cost of decoding the grid + local Perceive (no memory), in
@@ -158,6 +192,8 @@ int main(int argc, char** argv) {
       guard = false;
     else if (a == "--timing")
       return Timing(dir, cfg);
+    else if (a == "--features")
+      return Features(dir, cfg);
     else if (a == "--cot")
       g_cot = per_event = true;
     else if (a == "--only" && i + 1 < argc)

@@ -34,6 +34,11 @@ FusionResult Fuse(const CommandEvidence& cmd, const VisualEvidence& vis, const S
   ctx.fill(0.0);
   AddLog(ctx, vis.probabilities, wv, eps);
   AddLog(ctx, stm.probabilities, ws, eps);
+  if (ltm != nullptr && ltm->place_mass > 0.0) {
+    // Frames like those of past events at this site: learned visual evidence.
+    r.place_influence = cfg.ltm_place_weight * ltm->place_mass / (ltm->place_mass + 0.3);
+    AddLog(ctx, ltm->place_probabilities, r.place_influence, eps);
+  }
   r.context = Softmax(ctx, 1.0);
   r.context_mode = ModeAt(ArgMax(r.context));
 

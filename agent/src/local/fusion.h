@@ -16,7 +16,8 @@ struct FusionResult {
   /// Frames + STM combined (without the command): what the situation says.
   ModeDist context{};
   Mode context_mode = Mode::kLevelGround;
-  double ltm_influence = 0.0;  ///< effective weight the LTM vote got
+  double ltm_influence = 0.0;    ///< effective weight the LTM vote got
+  double place_influence = 0.0;  ///< effective weight the place-memory vote got
 };
 
 /// `ltm` may be null (Perceive). Deterministic.

@@ -26,6 +26,7 @@ LocalBackendConfig Sanitise(LocalBackendConfig c) {
   nonneg(c.visual_weight);
   nonneg(c.stm_weight);
   nonneg(c.ltm_weight);
+  nonneg(c.ltm_place_weight);
   nonneg(c.ltm_labelled_vote);
   nonneg(c.ltm_unlabelled_vote);
   if (!(c.ltm_min_similarity >= 0.0)) c.ltm_min_similarity = 0.0;

@@ -124,6 +124,8 @@ LtmEvidence LtmVote(const std::vector<LtmHit>& hits, const LtmVoteConfig& cfg) {
   LtmEvidence ev;
   ModeDist votes{};
   votes.fill(0.0);
+  ModeDist place{};
+  place.fill(0.0);
   for (const LtmHit& h : hits) {
     if (h.similarity < cfg.min_similarity) continue;
     const bool labelled = h.event.confirmed_mode.has_value();
@@ -139,10 +141,21 @@ LtmEvidence LtmVote(const std::vector<LtmHit>& hits, const LtmVoteConfig& cfg) {
     const double i_info =
         std::pow(std::clamp((h.image_similarity - cfg.image_floor) / (1.0 - cfg.image_floor), 0.0, 1.0), 2.0);
     const double info = (1.0 - cfg.discrepancy) * t_info + cfg.discrepancy * i_info;
-    double w = info * (0.5 + std::max(0.0, h.composite));
-    w *= labelled ? cfg.labelled_vote : cfg.unlabelled_vote;
-    if (w <= 0.0) continue;
+    const double trust = labelled ? cfg.labelled_vote : cfg.unlabelled_vote;
     const Mode m = h.event.effective_mode();
+    if (const double pw = i_info * trust; pw > 0.0) {
+      place[ModeIndex(m)] += pw;
+      ev.place_mass += pw;
+      ++ev.place_voters;
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "frames like those of %s event '%s' (%s, image similarity %.2f)",
+                    labelled ? "labelled" : "unconfirmed", h.event.command.substr(0, 60).c_str(),
+                    std::string(ModeAbbreviation(m)).c_str(), h.image_similarity);
+      ev.place_reasons.emplace_back(buf);
+    }
+    double w = info * (0.5 + std::max(0.0, h.composite));
+    w *= trust;
+    if (w <= 0.0) continue;
     votes[ModeIndex(m)] += w;
     ev.mass += w;
     ++ev.voters;
@@ -153,15 +166,16 @@ LtmEvidence LtmVote(const std::vector<LtmHit>& hits, const LtmVoteConfig& cfg) {
                   std::string(ModeAbbreviation(m)).c_str(), h.similarity, h.composite);
     ev.reasons.emplace_back(buf);
   }
-  if (ev.mass <= 0.0) {
-    ev.probabilities = Uniform();
-    return ev;
-  }
   // Dirichlet-style smoothing: a single weak vote moves little.
   const double alpha = 0.15;
-  for (int i = 0; i < kModeCount; ++i) votes[i] += alpha / kModeCount;
-  Normalise(votes);
-  ev.probabilities = votes;
+  auto smooth = [alpha](ModeDist d, double mass) {
+    if (mass <= 0.0) return Uniform();
+    for (int i = 0; i < kModeCount; ++i) d[i] += alpha / kModeCount;
+    Normalise(d);
+    return d;
+  };
+  ev.probabilities = smooth(votes, ev.mass);
+  ev.place_probabilities = smooth(place, ev.place_mass);
   return ev;
 }
 

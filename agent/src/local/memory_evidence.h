@@ -33,6 +33,13 @@ struct LtmEvidence {
   int voters = 0;
   int labelled_voters = 0;
   std::vector<std::string> reasons;
+  /// Place memory: the modes of past events whose frames look like these
+  /// (image similarity only, whatever was said). Visual evidence learned
+  /// from the site: it joins the frames' side of the fusion.
+  ModeDist place_probabilities{};
+  double place_mass = 0.0;
+  int place_voters = 0;
+  std::vector<std::string> place_reasons;
 };
 
 struct LtmVoteConfig {

@@ -95,7 +95,12 @@ Perception BuildPerception(const EvidenceBundle& b) {
   // ---- Chain of thought, in the sections of the LLM prompt ----
   std::string cot;
   cot += "Frame analysis: " + Join(vis.cues, "; ") + ". Frames alone suggest " +
-         DescribeTop(vis.probabilities) + ".\n";
+         DescribeTop(vis.probabilities) + ".";
+  if (b.ltm != nullptr && b.ltm->place_voters > 0 && fu.place_influence > 0.0) {
+    cot += " Place memory: " + Join(b.ltm->place_reasons, "; ") + ": the frames resemble " +
+           DescribeTop(b.ltm->place_probabilities) + ".";
+  }
+  cot += "\n";
   cot += "Command interpretation: \"" + std::string(b.command.substr(0, 200)) + "\" — ";
   cot += cmd.cues.empty() ? std::string("no recognised locomotion words") : "cues " + Join(cmd.cues, ", ");
   cot += ". " + cmd.intent + (cmd.future_tense ? " (stated as an intention)" : "") +

@@ -43,7 +43,7 @@ struct AgentConfig {
 ///         max_retry_after_ms, repair_attempts, image_detail, response_format, prompt_version}
 ///   embedder: {text: hashed, image: descriptor, text_dim: 768, image_dim: 768,
 ///              openai: {base_url, model, api_key, timeout_ms, max_attempts}}
-///   local: {command_weight, vagueness_discount, visual_weight, stm_weight, ltm_weight,
+///   local: {command_weight, vagueness_discount, visual_weight, stm_weight, ltm_weight, ltm_place_weight,
 ///           ltm_labelled_vote, ltm_unlabelled_vote, ltm_min_similarity, ltm_text_floor,
 ///           ltm_image_floor, temperature, source_floor, analysis_side, use_visual}
 ///   cascade: {policy, local_deadline_ms, llm_deadline_ms, commit, max_revision_age_ms,

@@ -47,6 +47,10 @@ struct LocalBackendConfig {
   double stm_weight = 1.0;
   /// Weight of the LTM vote in Refine (retrieved events' modes).
   double ltm_weight = 1.0;
+  /// Weight of the place-memory vote in Refine: the modes of retrieved
+  /// events whose frames resemble these (image similarity above
+  /// ltm_image_floor), counted as visual evidence whatever was said.
+  double ltm_place_weight = 1.5;
 
   // --- Long-term memory vote (Refine). ---
   /// Vote multiplier of an event with a confirmed (labelled) mode.
@@ -63,7 +67,7 @@ struct LocalBackendConfig {
 
   // --- Calibration. ---
   /// Softmax temperature applied to the fused log-scores (>1 flattens).
-  double temperature = 0.5;
+  double temperature = 0.45;
   /// Floor mixed into every source distribution so no source can veto a
   /// mode completely (epsilon of a uniform mixture).
   double source_floor = 0.02;
