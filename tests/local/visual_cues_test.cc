@@ -10,6 +10,7 @@ namespace locomem::agent::local {
 namespace {
 
 using local_test::CropSequence;
+using local_test::ForwardSequence;
 using local_test::TexturedScene;
 
 double Sum(const ModeDist& d, std::initializer_list<int> modes) {
@@ -28,6 +29,33 @@ TEST(VisualCues, SceneMovingDownMeansCameraMovingUp) {
   const VisualEvidence ev = InterpretVisual(feats);
   EXPECT_TRUE(ev.moving_up);
   EXPECT_GT(Sum(ev.probabilities, {kCUp, kVUp, kSAsc}), Sum(ev.probabilities, {kCDwn, kVDwn, kSDsc}));
+}
+
+// Tilting down while moving forward is watching one's footing (stairs ahead),
+// not descending a ladder: an upward reading then favours the stairs, and
+// the explanation says why.
+TEST(VisualCues, TiltingDownWhileMovingForwardFavoursStairsOverLadders) {
+  const cv::Mat scene = TexturedScene(600, 900, 13);
+  const Frames f = ForwardSequence(scene, 300, 330, 300, 12, 14, 233);
+  const VisualFeatures feats = AnalyseFrames(f, 96);
+  ASSERT_TRUE(feats.valid);
+  EXPECT_LT(feats.vertical_motion, -0.2);
+  EXPECT_GT(feats.expansion, 0.3);
+  const VisualEvidence ev = InterpretVisual(feats);
+  EXPECT_TRUE(ev.moving_down);
+  EXPECT_GT(ev.probabilities[kSAsc], ev.probabilities[kVUp]);
+  bool named = false;
+  for (const auto& c : ev.cues) named |= c.find("watching the footing ahead") != std::string::npos;
+  EXPECT_TRUE(named);
+  // The same tilt without moving forward is a descent: stairs up lose too.
+  const Frames still = CropSequence(scene, 150, 100, 0, 24, 233);
+  const VisualEvidence down = InterpretVisual(AnalyseFrames(still, 96));
+  ASSERT_TRUE(down.moving_down);
+  EXPECT_LT(down.probabilities[kSAsc], ev.probabilities[kSAsc]);
+  auto stairs_vs_ladders = [](const VisualEvidence& e) {
+    return e.probabilities[kSAsc] / (e.probabilities[kCUp] + e.probabilities[kVUp]);
+  };
+  EXPECT_GT(stairs_vs_ladders(ev), 1.3 * stairs_vs_ladders(down));
 }
 
 TEST(VisualCues, SceneMovingUpMeansCameraMovingDown) {

@@ -13,6 +13,10 @@ std::string Fmt(const char* text, double v) {
   return buf;
 }
 
+/// Log-scale growth of the scene across the frames above which the worker is
+/// moving forward (the dataset's level walking averages about 0.26).
+constexpr double kForwardExpansion = 0.3;
+
 void Scale(ModeDist& d, std::initializer_list<int> modes, double factor) {
   for (int m : modes) d[m] *= factor;
 }
@@ -70,9 +74,19 @@ VisualEvidence InterpretVisual(const VisualFeatures& f) {
     if (v < 0) {
       Scale(d, {kCDwn, kVDwn, kSDsc}, k);
       Scale(d, {kLSN, kSD}, std::sqrt(k));
-      Scale(d, {kCUp, kVUp, kSAsc, kSU}, 1.0 / k);
       ev.moving_down = true;
       ev.cues.push_back(Fmt("camera moves/tilts down across the frames (%.2f frame heights)", -v));
+      if (f.expansion > kForwardExpansion) {
+        // Tilting down while moving forward is watching one's footing:
+        // climbing stairs looks at the steps ahead, whereas climbing a
+        // ladder faces the rungs and the view rises.
+        Scale(d, {kCUp, kVUp, kSU}, 1.0 / k);
+        Scale(d, {kSAsc}, std::sqrt(k));
+        ev.cues.push_back(
+            Fmt("while moving forward (expansion %.2f): watching the footing ahead", f.expansion));
+      } else {
+        Scale(d, {kCUp, kVUp, kSAsc, kSU}, 1.0 / k);
+      }
     } else {
       Scale(d, {kCUp, kVUp, kSAsc, kSU}, k);
       Scale(d, {kCDwn, kVDwn, kSDsc, kSD}, 1.0 / k);
