@@ -105,12 +105,12 @@ void PrintSummary(const eval::EvalResult& r) {
     if (c.events == 0) continue;
     std::string skips;
     for (const auto& [reason, n] : c.skips) skips += " " + reason + "=" + std::to_string(n);
-    std::printf("%-8s cascade: revised %d/%d, agreement %.3f (%d/%d), mode changed %d, provisional correct %d, "
-                "final correct %d, fixed %d, broken %d, skipped:%s\n",
-                std::string(eval::ConditionDisplayName(s.condition)).c_str(), c.revised, c.events,
-                c.revised > 0 ? static_cast<double>(c.agreed) / c.revised : 0.0, c.agreed, c.revised,
-                c.changed_mode, c.provisional_correct, c.final_correct, c.fixed, c.broken,
-                skips.empty() ? " none" : skips.c_str());
+    std::printf(
+        "%-8s cascade: revised %d/%d, agreement %.3f (%d/%d), mode changed %d, provisional correct %d, "
+        "final correct %d, fixed %d, broken %d, skipped:%s\n",
+        std::string(eval::ConditionDisplayName(s.condition)).c_str(), c.revised, c.events,
+        c.revised > 0 ? static_cast<double>(c.agreed) / c.revised : 0.0, c.agreed, c.revised, c.changed_mode,
+        c.provisional_correct, c.final_correct, c.fixed, c.broken, skips.empty() ? " none" : skips.c_str());
   }
   for (const auto& s : r.summaries) {
     std::printf("%-8s F1 by type:", std::string(eval::ConditionDisplayName(s.condition)).c_str());

@@ -16,6 +16,7 @@
 #include "locomem/memory/embedded_memory.h"
 #include "locomem/modes.h"
 #include "locomem/service/remote_memory.h"
+#include "memory_link.h"
 
 namespace locomem::cli {
 namespace {
@@ -25,24 +26,27 @@ struct MemoryCliOptions {
   std::string db;
   std::string index = "exact";
   double timeout_seconds = 10.0;
+  MemoryLinkFlags link;  ///< TLS / token for --target
 };
 
-Result<std::unique_ptr<memory::MemoryBackend>> OpenBackend(const MemoryCliOptions& o) {
+Result<std::shared_ptr<memory::MemoryBackend>> OpenBackend(const MemoryCliOptions& o) {
   if (o.target.empty() == o.db.empty()) {
     return InvalidArgument(
         "give exactly one of --target HOST:PORT (memory service) or --db PATH (database file)");
   }
   if (!o.target.empty()) {
-    service::RemoteMemoryOptions ro;
-    ro.target = o.target;
-    ro.default_timeout = std::chrono::milliseconds(static_cast<std::int64_t>(o.timeout_seconds * 1000));
-    return std::unique_ptr<memory::MemoryBackend>(std::make_unique<service::RemoteMemory>(ro));
+    LOCOMEM_ASSIGN_OR_RETURN(
+        auto remote,
+        ConnectMemoryLink(o.target,
+                          std::chrono::milliseconds(static_cast<std::int64_t>(o.timeout_seconds * 1000)),
+                          o.link));
+    return std::shared_ptr<memory::MemoryBackend>(std::move(remote));
   }
   memory::EmbeddedMemoryConfig config;
   config.db_path = o.db;
   LOCOMEM_ASSIGN_OR_RETURN(config.ltm.index, memory::ParseIndexKind(o.index));
   LOCOMEM_ASSIGN_OR_RETURN(auto embedded, memory::EmbeddedMemory::Open(std::move(config)));
-  return std::unique_ptr<memory::MemoryBackend>(std::move(embedded));
+  return std::shared_ptr<memory::MemoryBackend>(std::move(embedded));
 }
 
 /// Display name ("Stair Descension"), abbreviation ("SDsc") or number (1-12).
@@ -108,6 +112,7 @@ void AddMemoryCommand(CLI::App& app, int& exit_code) {
   memory_app->add_option("--index", options->index, "vector index for --db: exact or hnsw")
       ->check(CLI::IsMember({"exact", "hnsw"}));
   memory_app->add_option("--timeout", options->timeout_seconds, "per-call deadline in seconds for --target");
+  AddMemoryLinkOptions(memory_app, &options->link);
 
   auto add = [&](const char* name, const char* help) {
     CLI::App* sub = memory_app->add_subcommand(name, help);

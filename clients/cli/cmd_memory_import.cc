@@ -20,6 +20,7 @@
 #include "locomem/agent/local/local_backend.h"
 #include "locomem/memory/embedded_memory.h"
 #include "locomem/service/remote_memory.h"
+#include "memory_link.h"
 
 namespace locomem::cli {
 namespace {
@@ -31,14 +32,13 @@ struct ImportArgs {
   std::string ns = "default";
   std::size_t limit = 0;
   int timeout_ms = 10000;
+  MemoryLinkFlags link;  ///< TLS / token for --target
 };
 
 Result<std::shared_ptr<memory::MemoryBackend>> OpenMemory(const ImportArgs& a) {
   if (!a.target.empty()) {
-    service::RemoteMemoryOptions o;
-    o.target = a.target;
-    o.default_timeout = std::chrono::milliseconds(a.timeout_ms);
-    auto remote = std::make_shared<service::RemoteMemory>(o);
+    LOCOMEM_ASSIGN_OR_RETURN(auto remote,
+                             ConnectMemoryLink(a.target, std::chrono::milliseconds(a.timeout_ms), a.link));
     if (!remote->Reachable()) return Unavailable("memory service at " + a.target + " is not reachable");
     return std::shared_ptr<memory::MemoryBackend>(remote);
   }
@@ -96,6 +96,7 @@ void AddMemoryImportCommand(CLI::App& memory_app, int& exit_code) {
   cmd->add_option("--namespace", args->ns, "LTM namespace (site)")->capture_default_str();
   cmd->add_option("--limit", args->limit, "Import only the first N events (0 = all)");
   cmd->add_option("--timeout-ms", args->timeout_ms, "Per-call timeout with --target")->capture_default_str();
+  AddMemoryLinkOptions(cmd, &args->link);
   cmd->callback([args, &exit_code] { exit_code = RunImport(*args); });
 }
 

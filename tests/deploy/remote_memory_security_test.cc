@@ -118,5 +118,65 @@ TEST_F(RemoteMemorySecurity, TokensAreNotAcceptedInTheConfigText) {
   EXPECT_EQ(child->Log().find(kLinkToken), std::string::npos);
 }
 
+// The `locomem memory` admin commands reach a secured memory service with the
+// same TLS / mTLS and token settings as the prediction service's link:
+// flags for the certificates, the token from a file or the environment.
+TEST_F(RemoteMemorySecurity, CliMemoryCommandsSendTlsClientCertificateAndToken) {
+  auto run = [&](const std::vector<std::string>& extra, const std::map<std::string, std::string>& env,
+                 const std::string& log) {
+    ChildProcess::Options o;
+    o.path = BinaryPath("clients/cli/locomem");
+    o.args = {"memory",
+              "--target",
+              memory_->grpc_address(),
+              "--tls-ca",
+              Certs().ca_crt,
+              "--tls-cert",
+              Certs().client_crt,
+              "--tls-key",
+              Certs().client_key,
+              "--tls-server-name",
+              "localhost"};
+    o.args.insert(o.args.end(), extra.begin(), extra.end());
+    o.args.emplace_back("stats");
+    o.env = env;
+    o.log_file = dir_ + "/" + log;
+    std::string error;
+    auto child = ChildProcess::Start(o, &error);
+    EXPECT_TRUE(child) << error;
+    if (!child) return std::make_pair(-1, std::string());
+    const auto code = child->Wait(std::chrono::seconds(30));
+    return std::make_pair(code.value_or(-1), child->Log());
+  };
+  const auto [no_token, no_token_log] = run({}, {}, "cli-none.log");
+  EXPECT_NE(no_token, 0) << no_token_log;
+  EXPECT_NE(no_token_log.find("UNAUTHENTICATED"), std::string::npos) << no_token_log;
+  const auto [by_env, by_env_log] = run({}, {{"LOCOMEM_MEMORY_TOKEN", kLinkToken}}, "cli-env.log");
+  EXPECT_EQ(by_env, 0) << by_env_log;
+  const auto [by_file, by_file_log] = run({"--token-file", dir_ + "/link.token"}, {}, "cli-file.log");
+  EXPECT_EQ(by_file, 0) << by_file_log;
+  EXPECT_EQ(by_file_log.find(kLinkToken), std::string::npos);  // never printed
+  // Without the client certificate the mTLS server refuses the connection.
+  ChildProcess::Options o;
+  o.path = BinaryPath("clients/cli/locomem");
+  o.args = {"memory",    "--target",     memory_->grpc_address(),
+            "--tls-ca",  Certs().ca_crt, "--tls-server-name",
+            "localhost", "--timeout",    "3",
+            "stats"};
+  o.env = {{"LOCOMEM_MEMORY_TOKEN", kLinkToken}};
+  o.log_file = dir_ + "/cli-nocert.log";
+  auto child = ChildProcess::Start(o);
+  ASSERT_TRUE(child);
+  EXPECT_NE(child->Wait(std::chrono::seconds(30)).value_or(0), 0) << child->Log();
+  // A certificate without its key is refused before any connection, naming the setting.
+  o.args = {"memory",       "--target",   memory_->grpc_address(), "--tls-ca",
+            Certs().ca_crt, "--tls-cert", Certs().client_crt,      "stats"};
+  o.log_file = dir_ + "/cli-nokey.log";
+  auto nokey = ChildProcess::Start(o);
+  ASSERT_TRUE(nokey);
+  EXPECT_NE(nokey->Wait(std::chrono::seconds(30)).value_or(0), 0);
+  EXPECT_NE(nokey->Log().find("key"), std::string::npos) << nokey->Log();
+}
+
 }  // namespace
 }  // namespace locomem::testing
