@@ -40,7 +40,7 @@ class ScriptedBackend final : public PerceptionBackend {
     std::lock_guard l(mu_);
     calls_.push_back({"perceive", event.command, ctx.stm, {}, {}});
     if (perceive_.empty()) return Internal("scripted backend: no perception scripted");
-    PerceptionOutput out{perceive_.front(), Usage{10, 5}};
+    PerceptionOutput out{perceive_.front(), Usage{10, 5}, {}, {}};
     perceive_.pop_front();
     return out;
   }
@@ -52,7 +52,7 @@ class ScriptedBackend final : public PerceptionBackend {
     Result<Perception> r = refine_.front();
     refine_.pop_front();
     if (!r.ok()) return r.status();
-    return PerceptionOutput{*r, Usage{20, 7}};
+    return PerceptionOutput{*r, Usage{20, 7}, {}, {}};
   }
   std::vector<BackendCall> calls() {
     std::lock_guard l(mu_);

@@ -11,13 +11,6 @@
 namespace locomem::prediction {
 namespace {
 
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 TEST(PredictionConfig, DefaultFileLoadsAndEqualsBuiltInDefaults) {
   PredictionConfig fromFile;
   const Status s = LoadConfigFile(std::string(LOCOMEM_SOURCE_DIR) + "/config/prediction.yaml", fromFile);
