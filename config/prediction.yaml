@@ -11,7 +11,7 @@ server:
   http_listen: 127.0.0.1:8080     # REST gateway; "" disables it
   max_receive_bytes: 33554432     # 32 MiB: nine PNG frames fit; larger -> RESOURCE_EXHAUSTED
   http_max_body_bytes: 33554432   # larger REST bodies -> 413
-  http_threads: 8
+  http_threads: 64                # REST: one thread per open keep-alive connection; >= concurrent REST clients
   workers: 4                      # prediction worker threads
   max_pending: 1024               # queued events before RESOURCE_EXHAUSTED
   default_timeout_ms: 30000       # per event when the client sets no deadline

@@ -23,7 +23,11 @@ struct ServerConfig {
   std::string http_listen = "127.0.0.1:8080";   ///< REST; "" disables; env LOCOMEM_HTTP_LISTEN
   std::size_t max_receive_bytes = 32u << 20;    ///< gRPC request limit (RESOURCE_EXHAUSTED above)
   std::size_t http_max_body_bytes = 32u << 20;  ///< REST body limit (413 above)
-  int http_threads = 8;
+  /// REST worker threads. cpp-httplib serves a keep-alive connection on one
+  /// thread for its lifetime, so this must cover the concurrent REST
+  /// connections: with 8 threads and 32 client connections, 24 waited and
+  /// timed out (TRANSPORT errors, p99 15 s); with 64, none did (docs/PERFORMANCE.md).
+  int http_threads = 64;
   int workers = 4;                                   ///< prediction worker threads; env LOCOMEM_WORKERS
   std::size_t max_pending = 1024;                    ///< queued events before RESOURCE_EXHAUSTED
   std::chrono::milliseconds default_timeout{30000};  ///< per event when the client sets no deadline
