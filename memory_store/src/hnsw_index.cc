@@ -1,5 +1,14 @@
 #include "hnsw_index.h"
 
+// Without USE_SSE hnswlib compiles out its _mm_prefetch hints, and that is
+// the point: HierarchicalNSW::searchBaseLayer (hnswalg.h:214 in 0.6.2)
+// prefetches through datal[j + 1] for the last neighbour j too, so on a full
+// upper-level link list it reads 4 bytes past the malloc'd block (ASan:
+// heap-buffer-overflow from HnswIndex::Add). The SIMD distance kernels this
+// also turns off are not used: UnitInnerProductSpace brings its own
+// (simd_dot.h). This file is the only one that includes hnswlib, so the
+// setting is the same for every instantiation (no ODR split).
+#define NO_MANUAL_VECTORIZATION
 #include <hnswlib/hnswlib.h>
 
 #include <algorithm>
