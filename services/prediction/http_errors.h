@@ -1,6 +1,6 @@
 // JSON error bodies for failures that the HTTP layer reports with a status
-// outside services/common's Status -> HTTP table (413 body too large, 415
-// unsupported media type, 404 unknown route). Same shape as
+// outside services/common's Status -> HTTP table (415 unsupported media
+// type, other statuses httplib chose itself). Same shape as
 // service::ErrorJson: {"error":{"code":<http>,"status":"<NAME>","message":"..."}}.
 #pragma once
 

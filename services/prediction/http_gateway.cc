@@ -34,11 +34,11 @@ std::string ToJson(const Message& m) {
   return out;
 }
 
-// `http_status` overrides the table of services/common (413, 415, unknown routes).
+// `http_status` overrides the table of services/common (415, statuses httplib chose itself).
 void SendError(httplib::Response& res, const Status& status, int http_status = 0) {
   res.set_header(kErrorHeader, std::string(StatusCodeName(status.code())));
   if (http_status == 0) {
-    res.status = service::HttpStatusFor(status.code());
+    res.status = service::HttpStatusFor(status);
     res.set_content(service::ErrorJson(status), kJson);
   } else {
     res.status = http_status;
@@ -157,7 +157,7 @@ void HttpGateway::Routes() {
 
   // Fills the JSON error shape for errors raised by httplib itself (413, unknown routes, ...).
   s.set_error_handler(
-      httplib::Server::HandlerWithResponse([](const httplib::Request& req, httplib::Response& res) {
+      httplib::Server::HandlerWithResponse([this](const httplib::Request& req, httplib::Response& res) {
         if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
         if (res.status == 400 && req.is_multipart_form_data()) {
           // httplib refuses a multipart body it cannot split before any handler runs.
@@ -166,7 +166,9 @@ void HttpGateway::Routes() {
                                     "match, or a part is not terminated"),
                     400);
         } else if (res.status == 413) {
-          SendError(res, ResourceExhausted("request body larger than the configured limit"), 413);
+          SendError(res, PayloadTooLarge("request body larger than the configured limit of " +
+                                         std::to_string(options_.max_body_bytes) +
+                                         " bytes (server.http_max_body_bytes)"));
         } else if (res.status == 404) {
           SendError(res, NotFound("no such route"), 404);
         } else {

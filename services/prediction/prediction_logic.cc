@@ -32,6 +32,24 @@ Status ValidateShape(const v1::PredictRequest& r) {
   return Status::Ok();
 }
 
+// The per-image byte limit, checked before the event is queued. The decoder
+// checks it too (agent/frames.h), but this check says which limit it is
+// (REST answers it with 413, not the 429 of a rate limit) and costs nothing.
+Status CheckImageSizes(const v1::PredictRequest& r, const agent::FrameLimits& limits) {
+  const auto check = [&](const std::string& bytes, const std::string& what) {
+    if (bytes.size() <= limits.max_encoded_bytes) return Status::Ok();
+    return PayloadTooLarge(what + " is " + std::to_string(bytes.size()) +
+                           " bytes, more than the per-image limit of " +
+                           std::to_string(limits.max_encoded_bytes) + " bytes (frames.max_encoded_bytes)");
+  };
+  if (!r.grid().empty()) return check(r.grid(), "grid");
+  for (int i = 0; i < r.frames_size(); ++i) {
+    LOCOMEM_RETURN_IF_ERROR(
+        check(r.frames(i), "frame " + std::to_string(i + 1) + " of " + std::to_string(r.frames_size())));
+  }
+  return Status::Ok();
+}
+
 Result<agent::Frames> DecodeRequestFrames(const v1::PredictRequest& r, const agent::FrameLimits& limits) {
   if (!r.grid().empty()) return agent::DecodeGrid(r.grid(), limits);
   std::vector<std::string> frames(r.frames().begin(), r.frames().end());
@@ -80,6 +98,7 @@ Clock::time_point PredictionLogic::EffectiveDeadline(const CallContext& ctx) con
 
 Status PredictionLogic::PredictAsync(v1::PredictRequest request, CallContext ctx, Callback done) {
   LOCOMEM_RETURN_IF_ERROR(ValidateShape(request));
+  LOCOMEM_RETURN_IF_ERROR(CheckImageSizes(request, options_.frame_limits));
   const std::string backend = request.backend().empty() ? options_.default_backend : request.backend();
   if (!pipelines_.contains(backend) && !(backend == "cascade" && backends_.cascade)) {
     std::string known;
@@ -129,8 +148,9 @@ Status PredictionLogic::PredictAsync(v1::PredictRequest request, CallContext ctx
 Result<v1::PredictResult> PredictionLogic::Predict(v1::PredictRequest request, CallContext ctx) {
   auto promise = std::make_shared<std::promise<Result<v1::PredictResult>>>();
   auto future = promise->get_future();
-  LOCOMEM_RETURN_IF_ERROR(PredictAsync(
-      std::move(request), std::move(ctx), [promise](Result<v1::PredictResult> r) { promise->set_value(std::move(r)); }));
+  LOCOMEM_RETURN_IF_ERROR(
+      PredictAsync(std::move(request), std::move(ctx),
+                   [promise](Result<v1::PredictResult> r) { promise->set_value(std::move(r)); }));
   return future.get();
 }
 
@@ -146,9 +166,9 @@ Status PredictionLogic::CheckNotBackwards(const v1::PredictRequest& request, Clo
   if (!stm.ok() || stm->entries.empty()) return Status::Ok();
   const double newest = stm->entries.front().timestamp;  // newest first
   if (request.timestamp() >= newest) return Status::Ok();
-  return FailedPrecondition("timestamp goes backwards in session '" + request.session_id() + "': " +
-                            std::to_string(request.timestamp()) + " is older than its newest event at " +
-                            std::to_string(newest));
+  return FailedPrecondition("timestamp goes backwards in session '" + request.session_id() +
+                            "': " + std::to_string(request.timestamp()) +
+                            " is older than its newest event at " + std::to_string(newest));
 }
 
 Result<v1::PredictResult> PredictionLogic::RunPrediction(const v1::PredictRequest& request,
@@ -178,7 +198,8 @@ Result<v1::PredictResult> PredictionLogic::RunPrediction(const v1::PredictReques
   const bool memory_down = !memory_.reachable();
   const agent::Condition wanted = opts.condition.value_or(options_.pipeline.condition);
   if (memory_down && wanted != agent::Condition::kNoMem) opts.condition = agent::Condition::kNoMem;
-  if (!memory_down && wanted != agent::Condition::kNoMem) LOCOMEM_RETURN_IF_ERROR(CheckNotBackwards(request, deadline));
+  if (!memory_down && wanted != agent::Condition::kNoMem)
+    LOCOMEM_RETURN_IF_ERROR(CheckNotBackwards(request, deadline));
   // The cascade: the local answer first, the LLM's revision behind it
   // (streams get it through ctx.on_revision; unary calls may wait for it).
   std::uint32_t revision = 0;
@@ -199,7 +220,8 @@ Result<v1::PredictResult> PredictionLogic::RunPrediction(const v1::PredictReques
       auto a = backends_.cascade->Predict(std::move(event), opts, std::move(listener));
       if (!a.ok()) return a.status();
       provisional = a->revision_pending;
-      if (a->skip) revision_note = "no LLM revision (" + std::string(agent::cascade::SkipReasonName(*a->skip)) + ")";
+      if (a->skip)
+        revision_note = "no LLM revision (" + std::string(agent::cascade::SkipReasonName(*a->skip)) + ")";
       r = std::move(a->result);
     } else {
       // Leave the caller time to receive the answer before its own deadline.

@@ -33,6 +33,24 @@ TEST(StatusMappingTest, GrpcRoundTripAndHttpTable) {
             R"({"error":{"code":400,"message":"bad \"x\"","status":"INVALID_ARGUMENT"}})");
 }
 
+// A payload over a size limit is RESOURCE_EXHAUSTED on gRPC but 413 on REST
+// (the client must send less; 429 would tell it to retry the same request).
+TEST(StatusMappingTest, PayloadTooLargeIsResourceExhaustedOverGrpcAnd413OverHttp) {
+  const Status too_large =
+      PayloadTooLarge("grid is 9437184 bytes, more than the per-image limit of 8388608 bytes");
+  EXPECT_EQ(too_large.code(), StatusCode::kResourceExhausted);
+  EXPECT_EQ(too_large.reason(), StatusReason::kPayloadTooLarge);
+  EXPECT_EQ(ToGrpcStatus(too_large).error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(ToGrpcStatus(too_large).error_message(), too_large.message());
+  EXPECT_EQ(HttpStatusFor(too_large), 413);
+  EXPECT_NE(ErrorJson(too_large).find(R"("code":413)"), std::string::npos) << ErrorJson(too_large);
+  EXPECT_NE(ErrorJson(too_large).find(R"("status":"RESOURCE_EXHAUSTED")"), std::string::npos);
+  // Context keeps the reason; a plain RESOURCE_EXHAUSTED (rate/queue limit) stays 429.
+  EXPECT_EQ(HttpStatusFor(too_large.WithContext("request")), 413);
+  EXPECT_EQ(HttpStatusFor(ResourceExhausted("too many events queued")), 429);
+  EXPECT_EQ(HttpStatusFor(InvalidArgument("x")), 400);
+}
+
 TEST(ConvertTest, LtmEventRoundTrip) {
   LtmEvent e = memory::testing::MakeEvent("site", {1, 2, 3}, {4, 5}, Mode::kStairDescension, 12.5);
   e.id = "ev-1";

@@ -36,46 +36,87 @@ enum class StatusCode : int {
 /// Canonical upper-case name, e.g. "INVALID_ARGUMENT".
 std::string_view StatusCodeName(StatusCode code);
 
-/// A code and a human-readable message that says what is wrong.
+/// A finer cause under a canonical code, for transports that tell more causes
+/// apart than the codes do. gRPC sends only the code; REST answers
+/// RESOURCE_EXHAUSTED + kPayloadTooLarge with 413 (the client must send less)
+/// and plain RESOURCE_EXHAUSTED with 429 (a rate or queue limit: retry later).
+enum class StatusReason : int {
+  kNone = 0,
+  kPayloadTooLarge = 1,  ///< a request or a part of it (one image) is over a size limit
+};
+
+/// A code, a human-readable message that says what is wrong, and an optional reason.
 class Status {
  public:
   Status() = default;
-  Status(StatusCode code, std::string message) : code_(code), message_(std::move(message)) {}
+  Status(StatusCode code, std::string message, StatusReason reason = StatusReason::kNone)
+      : code_(code), message_(std::move(message)), reason_(reason) {}
 
   static Status Ok() { return {}; }
 
   [[nodiscard]] bool ok() const { return code_ == StatusCode::kOk; }
   [[nodiscard]] StatusCode code() const { return code_; }
   [[nodiscard]] const std::string& message() const { return message_; }
+  [[nodiscard]] StatusReason reason() const { return reason_; }
   /// "INVALID_ARGUMENT: command is empty".
   [[nodiscard]] std::string ToString() const;
 
-  /// Returns a copy whose message is prefixed with `context + ": "`.
+  /// Returns a copy whose message is prefixed with `context + ": "` (same code and reason).
   [[nodiscard]] Status WithContext(std::string_view context) const;
 
  private:
   StatusCode code_ = StatusCode::kOk;
   std::string message_;
+  StatusReason reason_ = StatusReason::kNone;
 };
 
-inline Status InvalidArgument(std::string msg) { return {StatusCode::kInvalidArgument, std::move(msg)}; }
-inline Status NotFound(std::string msg) { return {StatusCode::kNotFound, std::move(msg)}; }
-inline Status FailedPrecondition(std::string msg) { return {StatusCode::kFailedPrecondition, std::move(msg)}; }
-inline Status Unavailable(std::string msg) { return {StatusCode::kUnavailable, std::move(msg)}; }
-inline Status Internal(std::string msg) { return {StatusCode::kInternal, std::move(msg)}; }
-inline Status DeadlineExceeded(std::string msg) { return {StatusCode::kDeadlineExceeded, std::move(msg)}; }
-inline Status ResourceExhausted(std::string msg) { return {StatusCode::kResourceExhausted, std::move(msg)}; }
-inline Status DataLoss(std::string msg) { return {StatusCode::kDataLoss, std::move(msg)}; }
-inline Status PermissionDenied(std::string msg) { return {StatusCode::kPermissionDenied, std::move(msg)}; }
-inline Status Unauthenticated(std::string msg) { return {StatusCode::kUnauthenticated, std::move(msg)}; }
-inline Status Cancelled(std::string msg) { return {StatusCode::kCancelled, std::move(msg)}; }
-inline Status Aborted(std::string msg) { return {StatusCode::kAborted, std::move(msg)}; }
+inline Status InvalidArgument(std::string msg) {
+  return {StatusCode::kInvalidArgument, std::move(msg)};
+}
+inline Status NotFound(std::string msg) {
+  return {StatusCode::kNotFound, std::move(msg)};
+}
+inline Status FailedPrecondition(std::string msg) {
+  return {StatusCode::kFailedPrecondition, std::move(msg)};
+}
+inline Status Unavailable(std::string msg) {
+  return {StatusCode::kUnavailable, std::move(msg)};
+}
+inline Status Internal(std::string msg) {
+  return {StatusCode::kInternal, std::move(msg)};
+}
+inline Status DeadlineExceeded(std::string msg) {
+  return {StatusCode::kDeadlineExceeded, std::move(msg)};
+}
+inline Status ResourceExhausted(std::string msg) {
+  return {StatusCode::kResourceExhausted, std::move(msg)};
+}
+/// RESOURCE_EXHAUSTED because the request (or one of its parts) is over a size
+/// limit; the message should name the limit. REST answers it with 413.
+inline Status PayloadTooLarge(std::string msg) {
+  return {StatusCode::kResourceExhausted, std::move(msg), StatusReason::kPayloadTooLarge};
+}
+inline Status DataLoss(std::string msg) {
+  return {StatusCode::kDataLoss, std::move(msg)};
+}
+inline Status PermissionDenied(std::string msg) {
+  return {StatusCode::kPermissionDenied, std::move(msg)};
+}
+inline Status Unauthenticated(std::string msg) {
+  return {StatusCode::kUnauthenticated, std::move(msg)};
+}
+inline Status Cancelled(std::string msg) {
+  return {StatusCode::kCancelled, std::move(msg)};
+}
+inline Status Aborted(std::string msg) {
+  return {StatusCode::kAborted, std::move(msg)};
+}
 
 /// A value or the Status that explains why there is none.
 template <typename T>
 class Result {
  public:
-  Result(T value) : data_(std::move(value)) {}  // NOLINT(google-explicit-constructor)
+  Result(T value) : data_(std::move(value)) {}        // NOLINT(google-explicit-constructor)
   Result(Status status) : data_(std::move(status)) {  // NOLINT(google-explicit-constructor)
     if (std::get<Status>(data_).ok()) data_ = Status(StatusCode::kInternal, "Result built from an OK status");
   }
@@ -102,9 +143,9 @@ class Result {
 #define LOCOMEM_CONCAT(a, b) LOCOMEM_CONCAT_INNER(a, b)
 
 /// Returns the Status from the enclosing function when `expr` is not OK.
-#define LOCOMEM_RETURN_IF_ERROR(expr)                 \
-  do {                                                \
-    ::locomem::Status locomem_status_ = (expr);       \
+#define LOCOMEM_RETURN_IF_ERROR(expr)                  \
+  do {                                                 \
+    ::locomem::Status locomem_status_ = (expr);        \
     if (!locomem_status_.ok()) return locomem_status_; \
   } while (false)
 

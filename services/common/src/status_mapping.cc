@@ -53,9 +53,16 @@ int HttpStatusFor(StatusCode code) {
   return 500;
 }
 
+int HttpStatusFor(const Status& status) {
+  if (status.code() == StatusCode::kResourceExhausted && status.reason() == StatusReason::kPayloadTooLarge) {
+    return 413;
+  }
+  return HttpStatusFor(status.code());
+}
+
 std::string ErrorJson(const Status& status) {
   nlohmann::json j;
-  j["error"]["code"] = HttpStatusFor(status.code());
+  j["error"]["code"] = HttpStatusFor(status);
   j["error"]["status"] = std::string(StatusCodeName(status.code()));
   j["error"]["message"] = status.message();
   // Messages may echo client input (a field name, a value): invalid UTF-8 in

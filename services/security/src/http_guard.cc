@@ -17,7 +17,7 @@ Result<Principal> HttpPrincipal(const ServerSecurity& security, const httplib::R
 
 void WriteHttpError(httplib::Response& res, const Status& status, double retry_after_seconds) {
   // The project's one table and error body (services/common/status_mapping.h).
-  res.status = service::HttpStatusFor(status.code());
+  res.status = service::HttpStatusFor(status);
   if (status.code() == StatusCode::kUnauthenticated)
     res.set_header("WWW-Authenticate", "Bearer realm=\"locomem\"");
   if (retry_after_seconds > 0)
