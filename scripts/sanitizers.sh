@@ -30,19 +30,42 @@ run_asan() {
   local tstart=$SECONDS
   asan_env
   # shellcheck disable=SC2086
-  ctest --test-dir "$ASAN_BUILD_DIR" --output-on-failure --timeout 900 -j "$JOBS" -LE deb ${ASAN_CTEST_ARGS:-}
+  local failed=0
+  ctest --test-dir "$ASAN_BUILD_DIR" --output-on-failure --timeout 900 -j "$JOBS" -LE deb ${ASAN_CTEST_ARGS:-} || failed=1
   echo "asan: tests took $((SECONDS - tstart)) s, total $((SECONDS - start)) s"
+  check_reports "$ASAN_BUILD_DIR" || failed=1
+  return $failed
 }
 
 # The CI-sized subset: in-process unit tests, no service binaries needed.
 ASAN_UNIT_TESTS=(tests/memory/memory_unit_tests tests/agent/locomem_agent_tests
                  tests/services/prediction_unit_tests tests/reliability/bad_input_fuzz_regression_tests)
 
+# Reports go to files, one per process (<dir>/<tool>.<exe>.<pid>), not to stderr: the service
+# binaries that integration tests launch write stderr into temporary directories the tests
+# delete, and a leak found when a service exits after SIGTERM fails no test by itself.
+# report_dir <build dir> <tool> prints the option; check_reports prints every report and fails.
+report_dir() { mkdir -p "$ROOT/$1/sanitizer-reports" && rm -f "$ROOT/$1/sanitizer-reports/$2".*; echo "log_path=$ROOT/$1/sanitizer-reports/$2:log_exe_name=1"; }
+check_reports() {
+  local dir="$ROOT/$1/sanitizer-reports" f found=0
+  for f in "$dir"/*; do
+    [ -s "$f" ] || continue
+    found=1
+    echo "== sanitizer report $f"
+    cat "$f"
+  done
+  if [ "$found" = 1 ]; then echo "$1: sanitizer reports above (files in $dir)"; return 1; fi
+  echo "$1: no sanitizer report"
+}
+
 asan_env() {
   # Child processes launched by integration tests (the service binaries) inherit these.
-  export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:halt_on_error=1:detect_stack_use_after_return=0:strict_string_checks=1:check_initialization_order=1"
+  # LOCOMEM_TEST_TIME_SCALE stretches the internal deadlines of tests that wait for something
+  # (tests/support/time_scale.h): instrumented code runs 2-5x slower; assertions are unchanged.
+  export LOCOMEM_TEST_TIME_SCALE=${LOCOMEM_TEST_TIME_SCALE:-3}
+  export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:halt_on_error=1:detect_stack_use_after_return=0:strict_string_checks=1:check_initialization_order=1:$(report_dir "$ASAN_BUILD_DIR" asan)"
   export LSAN_OPTIONS="suppressions=$SUPP/lsan.supp:print_suppressions=0"
-  export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$SUPP/ubsan.supp"
+  export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$SUPP/ubsan.supp:$(report_dir "$ASAN_BUILD_DIR" ubsan)"
 }
 
 run_asan_unit() {
@@ -59,6 +82,7 @@ run_asan_unit() {
     "$ASAN_BUILD_DIR/$t" --gtest_brief=1 || failed=1
   done
   echo "asan-unit: tests took $((SECONDS - tstart)) s, total $((SECONDS - start)) s"
+  check_reports "$ASAN_BUILD_DIR" || failed=1
   return $failed
 }
 
@@ -74,15 +98,19 @@ run_tsan() {
   cmake --build "$TSAN_BUILD_DIR" -j "$JOBS" --target "${TSAN_TARGETS[@]}"
   echo "tsan: build took $((SECONDS - start)) s"
   local tstart=$SECONDS
-  export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$SUPP/tsan.supp"
-  ctest --test-dir "$TSAN_BUILD_DIR" --output-on-failure --timeout 900 -j "$JOBS" -R "$TSAN_REGEX" ${TSAN_CTEST_ARGS:-}
+  export LOCOMEM_TEST_TIME_SCALE=${LOCOMEM_TEST_TIME_SCALE:-5}
+  export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$SUPP/tsan.supp:$(report_dir "$TSAN_BUILD_DIR" tsan)"
+  local failed=0
+  ctest --test-dir "$TSAN_BUILD_DIR" --output-on-failure --timeout 900 -j "$JOBS" -R "$TSAN_REGEX" ${TSAN_CTEST_ARGS:-} || failed=1
   echo "tsan: tests took $((SECONDS - tstart)) s, total $((SECONDS - start)) s"
+  check_reports "$TSAN_BUILD_DIR" || failed=1
+  return $failed
 }
 
 case "$MODE" in
   asan) run_asan ;;
   asan-unit) run_asan_unit ;;
   tsan) run_tsan ;;
-  all) run_asan; run_tsan ;;
+  all) rc=0; run_asan || rc=1; run_tsan || rc=1; exit $rc ;;
   *) echo "usage: $0 [asan|asan-unit|tsan|all]" >&2; exit 2 ;;
 esac

@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "support/time_scale.h"
+
 namespace locomem::testing {
 namespace {
 
@@ -40,7 +42,7 @@ std::string LoopbackAddress(int port) {
 }
 
 bool WaitForPortOpen(int port, std::chrono::milliseconds timeout) {
-  const auto until = std::chrono::steady_clock::now() + timeout;
+  const auto until = std::chrono::steady_clock::now() + Scaled(timeout);
   while (std::chrono::steady_clock::now() < until) {
     const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
     if (fd >= 0) {

@@ -14,7 +14,8 @@ int PickFreePort();
 /// "127.0.0.1:<port>".
 std::string LoopbackAddress(int port);
 
-/// Polls until a TCP connect to 127.0.0.1:port succeeds or `timeout` passes.
+/// Polls until a TCP connect to 127.0.0.1:port succeeds or `timeout` (times
+/// TestTimeScale(), support/time_scale.h) passes.
 bool WaitForPortOpen(int port, std::chrono::milliseconds timeout);
 
 }  // namespace locomem::testing

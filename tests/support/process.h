@@ -70,7 +70,9 @@ class ChildProcess {
 bool WaitForGrpcServing(const std::string& address, std::chrono::milliseconds timeout,
                         const std::string& service = "");
 
-/// Polls `condition` every 20 ms until true or `timeout` passes.
+/// Polls `condition` every 20 ms until true or `timeout` times
+/// TestTimeScale() passes (support/time_scale.h: longer under sanitizers).
+/// WaitForGrpcServing and WaitForPortOpen scale their timeouts the same way.
 template <typename F>
 bool WaitUntil(F&& condition, std::chrono::milliseconds timeout);
 
@@ -78,9 +80,11 @@ bool WaitUntil(F&& condition, std::chrono::milliseconds timeout);
 
 #include <thread>
 
+#include "support/time_scale.h"
+
 template <typename F>
 bool locomem::testing::WaitUntil(F&& condition, std::chrono::milliseconds timeout) {
-  const auto until = std::chrono::steady_clock::now() + timeout;
+  const auto until = std::chrono::steady_clock::now() + Scaled(timeout);
   while (true) {
     if (condition()) return true;
     if (std::chrono::steady_clock::now() >= until) return false;
