@@ -110,6 +110,12 @@ std::string NotAnImage() {
   return "GIF89a this is not a JPEG or a PNG, whatever its name says";
 }
 
+std::string OversizedImage(std::size_t bytes) {
+  std::string image = ValidGridJpeg();
+  if (image.size() < bytes) image.resize(bytes, '\0');
+  return image;
+}
+
 std::string InvalidUtf8Command() {
   return std::string("I'm climbing \xC3\x28 the ladder \xFF\xFE");
 }
@@ -153,6 +159,21 @@ std::string ParamName(const std::string& name) {
   std::replace_if(
       out.begin(), out.end(), [](char c) { return !std::isalnum(static_cast<unsigned char>(c)); }, '_');
   return out;
+}
+
+void ExpectRejectedAndUnchanged(Services& services, const std::string& case_name,
+                                const std::function<void()>& send_and_check) {
+  std::string error;
+  const std::string before = services.Snapshot(&error);
+  ASSERT_FALSE(before.empty()) << error;
+
+  send_and_check();
+  if (::testing::Test::HasFatalFailure()) return;
+
+  ASSERT_TRUE(services.StillUp()) << services.Logs();
+  const std::string after = services.Snapshot(&error);
+  ASSERT_FALSE(after.empty()) << error;
+  EXPECT_EQ(before, after) << case_name << " changed STM/LTM";
 }
 
 // --- Services ---------------------------------------------------------------

@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -49,6 +50,11 @@ std::string PngBomb(std::uint32_t width, std::uint32_t height);
 std::string JpegOfSize(int width, int height);
 /// Bytes that are neither PNG nor JPEG.
 std::string NotAnImage();
+/// A valid grid JPEG padded after its end-of-image marker (which decoders
+/// ignore) to `bytes`: an image refused for its size alone.
+std::string OversizedImage(std::size_t bytes);
+/// The service's default per-image limit (frames.max_encoded_bytes, 8 MiB).
+inline constexpr std::size_t kImageLimitBytes = 8u << 20;
 /// A command with an invalid UTF-8 sequence in the middle.
 std::string InvalidUtf8Command();
 /// `depth` nested JSON arrays: "[[[...]]]" (balanced).
@@ -123,5 +129,35 @@ v1::PredictRequest ValidRequest(const std::string& session, double timestamp);
 
 /// Test-name-safe form of a case name (gtest parameter names are [A-Za-z0-9_]).
 std::string ParamName(const std::string& name);
+
+/// gtest parameter-name generator for a table of cases with a `name` member.
+struct CaseName {
+  template <typename Case>
+  std::string operator()(const ::testing::TestParamInfo<Case>& p) const {
+    return ParamName(p.param.name);
+  }
+};
+
+// --- The fixture of both tables ---------------------------------------------
+
+/// Starts the services once per test binary (they are slow to start and every
+/// case must leave them as they were anyway).
+template <typename Case>
+class BadInputTest : public ::testing::TestWithParam<Case> {
+ protected:
+  static void SetUpTestSuite() { services_ = Services::Start(); }
+  static void TearDownTestSuite() { services_.reset(); }
+  void SetUp() override { ASSERT_NE(services_, nullptr); }
+  static Services& services() { return *services_; }
+
+ private:
+  static inline std::unique_ptr<Services> services_;
+};
+
+/// One case: snapshots STM/LTM, runs `send_and_check` (sends the malformed
+/// request and checks its answer; a fatal failure in it ends the case), then
+/// checks that both services are still up and the snapshot is unchanged.
+void ExpectRejectedAndUnchanged(Services& services, const std::string& case_name,
+                                const std::function<void()>& send_and_check);
 
 }  // namespace locomem::testing::bad_input

@@ -179,6 +179,17 @@ std::vector<GrpcCase> Cases() {
                   [](auto& r) {
                     for (auto& f : ValidFramesPng()) r.add_frames(f);
                   }),
+      // One image over the per-image limit in a request under the 32 MiB receive limit.
+      PredictCase("grid_over_image_limit", C::RESOURCE_EXHAUSTED,
+                  "grid is 9437184 bytes, more than the per-image limit of 8388608 bytes",
+                  [](auto& r) { r.set_grid(OversizedImage(kImageLimitBytes + (1u << 20))); }),
+      PredictCase("frame_3_over_image_limit", C::RESOURCE_EXHAUSTED,
+                  "frame 3 of 9 is 8388609 bytes, more than the per-image limit of 8388608 bytes",
+                  [](auto& r) {
+                    auto frames = ValidFramesPng();
+                    frames[2] = OversizedImage(kImageLimitBytes + 1);
+                    UseFrames(r, frames);
+                  }),
       PredictCase("body_50mb", C::RESOURCE_EXHAUSTED, "larger than max",
                   [](auto& r) { r.set_grid(std::string(50u << 20, '\x7f')); }),
       // Command.
@@ -373,39 +384,21 @@ void PrintTo(const GrpcCase& c, std::ostream* os) {
   *os << c.name;
 }
 
-class GrpcBadInputTest : public ::testing::TestWithParam<GrpcCase> {
- protected:
-  static void SetUpTestSuite() { services_ = Services::Start().release(); }
-  static void TearDownTestSuite() {
-    delete services_;
-    services_ = nullptr;
-  }
-  void SetUp() override { ASSERT_NE(services_, nullptr); }
-  static Services* services_;
-};
-Services* GrpcBadInputTest::services_ = nullptr;
+using GrpcBadInputTest = BadInputTest<GrpcCase>;
 
 TEST_P(GrpcBadInputTest, IsRejectedWithItsCodeAndChangesNothing) {
   const GrpcCase& c = GetParam();
-  Services& s = *services_;
-  std::string error;
-  const std::string before = s.Snapshot(&error);
-  ASSERT_FALSE(before.empty()) << error;
-
-  const grpc::Status status = c.run(s);
-  EXPECT_EQ(status.error_code(), c.code)
-      << c.name << ": got code " << status.error_code() << " (" << status.error_message() << ")";
-  EXPECT_NE(status.error_message().find(c.message), std::string::npos)
-      << c.name << ": message '" << status.error_message() << "' does not contain '" << c.message << "'";
-
-  ASSERT_TRUE(s.StillUp()) << s.Logs();
-  const std::string after = s.Snapshot(&error);
-  ASSERT_FALSE(after.empty()) << error;
-  EXPECT_EQ(before, after) << c.name << " changed STM/LTM";
+  Services& s = services();
+  ExpectRejectedAndUnchanged(s, c.name, [&] {
+    const grpc::Status status = c.run(s);
+    EXPECT_EQ(status.error_code(), c.code)
+        << c.name << ": got code " << status.error_code() << " (" << status.error_message() << ")";
+    EXPECT_NE(status.error_message().find(c.message), std::string::npos)
+        << c.name << ": message '" << status.error_message() << "' does not contain '" << c.message << "'";
+  });
 }
 
-INSTANTIATE_TEST_SUITE_P(Cases, GrpcBadInputTest, ::testing::ValuesIn(Cases()),
-                         [](const ::testing::TestParamInfo<GrpcCase>& p) { return ParamName(p.param.name); });
+INSTANTIATE_TEST_SUITE_P(Cases, GrpcBadInputTest, ::testing::ValuesIn(Cases()), CaseName());
 
 }  // namespace
 }  // namespace locomem::testing::bad_input

@@ -156,14 +156,28 @@ std::vector<RestCase> Cases() {
                  UseFrameParts(f, ValidFramesPng(), true);
                  RemovePart(f, "frame5");
                }),
-      // Size.
-      RawCase("json_body_50mb", 413, "RESOURCE_EXHAUSTED", "larger than the configured limit", "/v1/predict",
+      // Size. One image over the per-image limit (8 MiB) in a body under the 32 MiB
+      // body limit is 413 like an oversized body, not the 429 of a rate limit.
+      JsonCase("json_grid_over_image_limit", 413, "RESOURCE_EXHAUSTED",
+               "grid is 9437184 bytes, more than the per-image limit of 8388608 bytes",
+               [](json& b) { b["grid"] = Base64(OversizedImage(kImageLimitBytes + (1u << 20))); }),
+      FormCase("form_frame_3_over_image_limit", 413, "RESOURCE_EXHAUSTED",
+               "frame 3 of 9 is 8388609 bytes, more than the per-image limit of 8388608 bytes",
+               [](auto& f) {
+                 auto frames = ValidFramesPng();
+                 frames[2] = OversizedImage(kImageLimitBytes + 1);
+                 UseFrameParts(f, frames, true);
+               }),
+      RawCase("json_body_50mb", 413, "RESOURCE_EXHAUSTED",
+              "larger than the configured limit of 33554432 bytes (server.http_max_body_bytes)",
+              "/v1/predict",
               [] {
                 json b = ValidBody();
                 b["grid"] = std::string(50u << 20, 'A');
                 return b.dump();
               }),
-      FormCase("form_body_50mb", 413, "RESOURCE_EXHAUSTED", "larger than the configured limit",
+      FormCase("form_body_50mb", 413, "RESOURCE_EXHAUSTED",
+               "larger than the configured limit of 33554432 bytes",
                [](auto& f) { SetPart(f, "grid", std::string(50u << 20, '\x01')); }),
       // Command.
       RawCase("json_command_invalid_utf8", 400, IA, "ill-formed UTF-8 byte", "/v1/predict",
@@ -323,49 +337,30 @@ void PrintTo(const RestCase& c, std::ostream* os) {
   *os << c.name;
 }
 
-class RestBadInputTest : public ::testing::TestWithParam<RestCase> {
- protected:
-  static void SetUpTestSuite() { services_ = Services::Start().release(); }
-  static void TearDownTestSuite() {
-    delete services_;
-    services_ = nullptr;
-  }
-  void SetUp() override { ASSERT_NE(services_, nullptr); }
-  static Services* services_;
-};
-Services* RestBadInputTest::services_ = nullptr;
+using RestBadInputTest = BadInputTest<RestCase>;
 
 TEST_P(RestBadInputTest, IsRejectedWithItsStatusAndChangesNothing) {
   const RestCase& c = GetParam();
-  Services& s = *services_;
-  std::string error;
-  const std::string before = s.Snapshot(&error);
-  ASSERT_FALSE(before.empty()) << error;
-
-  httplib::Client client("127.0.0.1", s.http_port());
-  client.set_read_timeout(120, 0);
-  client.set_write_timeout(120, 0);
-  const httplib::Result r = c.send(client, s);
-  ASSERT_TRUE(r) << c.name << ": no response (" << httplib::to_string(r.error()) << ")";
-  EXPECT_EQ(r->status, c.http_status) << c.name << ": " << r->body.substr(0, 500);
-  const json body = json::parse(r->body, nullptr, false);
-  if (!c.status_name.empty()) {
+  Services& s = services();
+  ExpectRejectedAndUnchanged(s, c.name, [&] {
+    httplib::Client client("127.0.0.1", s.http_port());
+    client.set_read_timeout(120, 0);
+    client.set_write_timeout(120, 0);
+    const httplib::Result r = c.send(client, s);
+    ASSERT_TRUE(r) << c.name << ": no response (" << httplib::to_string(r.error()) << ")";
+    EXPECT_EQ(r->status, c.http_status) << c.name << ": " << r->body.substr(0, 500);
+    if (c.status_name.empty()) return;
+    const json body = json::parse(r->body, nullptr, false);
     ASSERT_TRUE(body.is_object() && body.contains("error")) << c.name << ": " << r->body.substr(0, 500);
     EXPECT_EQ(body["error"]["code"], c.http_status);
     EXPECT_EQ(body["error"]["status"], c.status_name) << c.name;
     const std::string message = body["error"]["message"].get<std::string>();
     EXPECT_NE(message.find(c.message), std::string::npos)
         << c.name << ": message '" << message << "' does not contain '" << c.message << "'";
-  }
-
-  ASSERT_TRUE(s.StillUp()) << s.Logs();
-  const std::string after = s.Snapshot(&error);
-  ASSERT_FALSE(after.empty()) << error;
-  EXPECT_EQ(before, after) << c.name << " changed STM/LTM";
+  });
 }
 
-INSTANTIATE_TEST_SUITE_P(Cases, RestBadInputTest, ::testing::ValuesIn(Cases()),
-                         [](const ::testing::TestParamInfo<RestCase>& p) { return ParamName(p.param.name); });
+INSTANTIATE_TEST_SUITE_P(Cases, RestBadInputTest, ::testing::ValuesIn(Cases()), CaseName());
 
 }  // namespace
 }  // namespace locomem::testing::bad_input
