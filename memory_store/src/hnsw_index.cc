@@ -170,8 +170,10 @@ Status HnswIndex::AddMany(std::span<const std::int64_t> labels, std::span<const 
   }
   if (!simple) return VectorIndex::AddMany(labels, vectors, threads);
   LOCOMEM_RETURN_IF_ERROR(ReserveFor(labels.size()));
-  // hnswlib's addPoint is safe to call concurrently for distinct new labels
-  // once the capacity is reserved (per-node link locks).
+  // hnswlib's addPoint may be called concurrently for distinct new labels
+  // once the capacity is reserved (per-node link locks), except for one
+  // unguarded draw from the graph's level RNG (getRandomLevel): a benign race
+  // that TSan reports and scripts/sanitizers/tsan.supp names.
   std::atomic<std::size_t> next{0};
   std::atomic<bool> failed{false};
   std::string error;
