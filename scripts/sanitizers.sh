@@ -99,7 +99,7 @@ run_tsan() {
   echo "tsan: build took $((SECONDS - start)) s"
   local tstart=$SECONDS
   export LOCOMEM_TEST_TIME_SCALE=${LOCOMEM_TEST_TIME_SCALE:-5}
-  export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$SUPP/tsan.supp:$(report_dir "$TSAN_BUILD_DIR" tsan)"
+  export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:history_size=7:suppressions=$SUPP/tsan.supp:$(report_dir "$TSAN_BUILD_DIR" tsan)"
   local failed=0
   ctest --test-dir "$TSAN_BUILD_DIR" --output-on-failure --timeout 900 -j "$JOBS" -R "$TSAN_REGEX" ${TSAN_CTEST_ARGS:-} || failed=1
   echo "tsan: tests took $((SECONDS - tstart)) s, total $((SECONDS - start)) s"
