@@ -6,7 +6,9 @@
 #   scripts/sanitizers.sh asan-unit  ASan+UBSan of the unit tests only (memory store, agent, prediction
 #                                    parsing/executor, fuzz regressions): the CI-sized subset
 # Environment: JOBS (build/test parallelism, default nproc), ASAN_BUILD_DIR, TSAN_BUILD_DIR,
-#   ASAN_TARGETS (default: all targets), ASAN_CTEST_ARGS (extra ctest args, e.g. "-L unit").
+#   ASAN_TARGETS (default: all targets), ASAN_CTEST_ARGS (extra ctest args, e.g. "-L unit"),
+#   TSAN_CTEST_ARGS, LOCOMEM_TEST_TIME_SCALE (test waits x3 under ASan, x5 under TSan by default).
+# Sanitizer reports of every process go to <build dir>/sanitizer-reports/; any report fails the run.
 # gRPC/protobuf/OpenCV from Debian are not instrumented; scripts/sanitizers/*.supp suppress
 # reports whose frames are in those libraries only (each entry says why).
 set -euo pipefail
