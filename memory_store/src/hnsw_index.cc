@@ -1,5 +1,14 @@
 #include "hnsw_index.h"
 
+// Without USE_SSE hnswlib compiles out its _mm_prefetch hints, and that is
+// the point: HierarchicalNSW::searchBaseLayer (hnswalg.h:214 in 0.6.2)
+// prefetches through datal[j + 1] for the last neighbour j too, so on a full
+// upper-level link list it reads 4 bytes past the malloc'd block (ASan:
+// heap-buffer-overflow from HnswIndex::Add). The SIMD distance kernels this
+// also turns off are not used: UnitInnerProductSpace brings its own
+// (simd_dot.h). This file is the only one that includes hnswlib, so the
+// setting is the same for every instantiation (no ODR split).
+#define NO_MANUAL_VECTORIZATION
 #include <hnswlib/hnswlib.h>
 
 #include <algorithm>
@@ -161,8 +170,10 @@ Status HnswIndex::AddMany(std::span<const std::int64_t> labels, std::span<const 
   }
   if (!simple) return VectorIndex::AddMany(labels, vectors, threads);
   LOCOMEM_RETURN_IF_ERROR(ReserveFor(labels.size()));
-  // hnswlib's addPoint is safe to call concurrently for distinct new labels
-  // once the capacity is reserved (per-node link locks).
+  // hnswlib's addPoint may be called concurrently for distinct new labels
+  // once the capacity is reserved (per-node link locks), except for one
+  // unguarded draw from the graph's level RNG (getRandomLevel): a benign race
+  // that TSan reports and scripts/sanitizers/tsan.supp names.
   std::atomic<std::size_t> next{0};
   std::atomic<bool> failed{false};
   std::string error;
