@@ -34,6 +34,13 @@ std::string Base64Decode(const std::string& in) {
   return out;
 }
 
+/// The image of a "data:image/jpeg;base64,..." URL, decoded.
+cv::Mat DecodeJpegDataUrl(const std::string& url) {
+  const std::string jpg = Base64Decode(url.substr(std::string("data:image/jpeg;base64,").size()));
+  return cv::imdecode(cv::Mat(1, static_cast<int>(jpg.size()), CV_8UC1, const_cast<char*>(jpg.data())),
+                      cv::IMREAD_COLOR);
+}
+
 class OpenAiBackendTest : public ::testing::Test {
  protected:
   OpenAiConfig Config() const {
@@ -129,9 +136,7 @@ TEST_F(OpenAiBackendTest, NineFramesAreSentAsOneComposedGrid) {
   ASSERT_TRUE(Backend(Config())->Perceive(ev, {}).ok());
   const std::string url = server_.requests()[0].json()["messages"][1]["content"][1]["image_url"]["url"];
   ASSERT_EQ(url.rfind("data:image/jpeg;base64,", 0), 0u);
-  const std::string jpg = Base64Decode(url.substr(23));
-  const cv::Mat img = cv::imdecode(
-      cv::Mat(1, static_cast<int>(jpg.size()), CV_8UC1, const_cast<char*>(jpg.data())), cv::IMREAD_COLOR);
+  const cv::Mat img = DecodeJpegDataUrl(url);
   EXPECT_EQ(img.cols, 150);
   EXPECT_EQ(img.rows, 150);
 }
@@ -147,9 +152,7 @@ TEST_F(OpenAiBackendTest, NineJpegFramesDecodedAtWorkingScaleReachTheModelAtFull
   const json body = server_.requests()[0].json();
   const std::string url = body["messages"][1]["content"][1]["image_url"]["url"];
   ASSERT_EQ(url.rfind("data:image/jpeg;base64,", 0), 0u);
-  const std::string jpg = Base64Decode(url.substr(23));
-  const cv::Mat img = cv::imdecode(
-      cv::Mat(1, static_cast<int>(jpg.size()), CV_8UC1, const_cast<char*>(jpg.data())), cv::IMREAD_COLOR);
+  const cv::Mat img = DecodeJpegDataUrl(url);
   EXPECT_EQ(img.cols, 720);
   EXPECT_EQ(img.rows, 720);
   EXPECT_NE(UserText(server_.requests()[0]).get<std::string>().find("240x240 px"), std::string::npos);

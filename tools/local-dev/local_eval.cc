@@ -89,6 +89,13 @@ double ThreadCpuMs() {
   return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
 }
 
+std::string ReadFileBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
 /// Prints the raw visual measurements of every event as CSV (to study which
 /// cues separate which modes; nothing is stored).
 int Features(const std::string& dir, const agent::local::LocalBackendConfig& cfg) {
@@ -102,10 +109,7 @@ int Features(const std::string& dir, const agent::local::LocalBackendConfig& cfg
       "upper_b,lower_b,mean_b,upper_dark,hazard_up,hazard,warm,command\n");
   int i = 0;
   for (const auto& le : *walk) {
-    std::ifstream in(le.image_path, std::ios::binary);
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    auto frames = agent::DecodeGrid(ss.str());
+    auto frames = agent::DecodeGrid(ReadFileBytes(le.image_path));
     if (!frames.ok()) return 1;
     const auto f = agent::local::AnalyseFrames(*frames, cfg.analysis_side);
     std::printf(
@@ -135,10 +139,7 @@ int Timing(const std::string& dir, const agent::local::LocalBackendConfig& cfg) 
   std::vector<double> decode, perceive, total;
   for (int rep = 0; rep < 2; ++rep) {
     for (const auto& le : *walk) {
-      std::ifstream in(le.image_path, std::ios::binary);
-      std::ostringstream ss;
-      ss << in.rdbuf();
-      const std::string bytes = ss.str();
+      const std::string bytes = ReadFileBytes(le.image_path);
       const double t0 = ThreadCpuMs();
       auto frames = agent::DecodeGrid(bytes);
       const double t1 = ThreadCpuMs();
