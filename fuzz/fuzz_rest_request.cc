@@ -9,6 +9,7 @@
 #include <string_view>
 #include <vector>
 
+#include "locomem/text.h"
 #include "rest_request.h"
 #include "rest_values.h"
 
@@ -67,7 +68,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     case 3: {
       const auto decoded = DecodeBase64(input, "grid");
       if (decoded.ok()) {
-        const auto again = DecodeBase64(EncodeBase64(*decoded), "grid");
+        const auto again = DecodeBase64(locomem::text::Base64Encode(*decoded), "grid");
         Check(again.ok() && *again == *decoded);
       }
       break;

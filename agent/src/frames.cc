@@ -146,8 +146,10 @@ Result<Decoded> DecodeOne(std::string_view bytes, const FrameLimits& limits, con
                           int tiles) {
   if (bytes.empty()) return InvalidArgument(what + " is empty");
   if (bytes.size() > limits.max_encoded_bytes) {
-    return ResourceExhausted(what + " is " + std::to_string(bytes.size()) +
-                             " bytes, more than the limit of " + std::to_string(limits.max_encoded_bytes));
+    // PayloadTooLarge: the client must send less (REST 413), not retry later.
+    return PayloadTooLarge(what + " is " + std::to_string(bytes.size()) +
+                           " bytes, more than the per-image limit of " +
+                           std::to_string(limits.max_encoded_bytes) + " bytes (frames.max_encoded_bytes)");
   }
   auto info = ProbeImage(bytes);
   if (!info.ok())

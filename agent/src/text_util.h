@@ -6,11 +6,13 @@
 #include <utility>
 #include <vector>
 
+#include "locomem/text.h"
+
 namespace locomem::agent::text {
 
-/// Offset of the first byte that breaks strict UTF-8 (overlong forms,
-/// surrogates and code points above U+10FFFF are invalid), or npos.
-std::size_t FirstInvalidUtf8(std::string_view s);
+// Shared with the services (locomem/text.h).
+using ::locomem::text::Base64Encode;
+using ::locomem::text::FirstInvalidUtf8;
 
 /// Strips ASCII whitespace at both ends.
 std::string_view Trim(std::string_view s);
@@ -27,8 +29,5 @@ std::string FillTemplate(std::string_view tmpl, const std::vector<std::pair<std:
 
 /// Formats a double with up to `digits` decimals, without trailing zeros.
 std::string FormatNumber(double v, int digits = 2);
-
-/// Standard base64 (RFC 4648, with padding).
-std::string Base64Encode(std::string_view bytes);
 
 }  // namespace locomem::agent::text

@@ -11,6 +11,7 @@ add_library(locomem_prediction_core STATIC
   prediction_config.cc
   prediction_logic.cc
   prediction_metrics.cc
+  request_decoding.cc
   rest_request.cc
   rest_values.cc
   result_convert.cc

@@ -8,9 +8,12 @@
 #include <set>
 
 #include "locomem/service/status_mapping.h"
+#include "request_decoding.h"
 
 namespace locomem::prediction {
 namespace {
+
+using ResultStream = grpc::ServerReaderWriter<v1::PredictResult, grpc::ByteBuffer>;
 
 double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -28,7 +31,7 @@ class StreamState {
   // A provisional result (cascade) announces its revision: the stream stays
   // open until that revision was written too, and a revision that came early
   // is written right after it.
-  bool Write(grpc::ServerReaderWriter<v1::PredictResult, v1::PredictRequest>* stream, const v1::PredictResult& r) {
+  bool Write(ResultStream* stream, const v1::PredictResult& r) {
     std::lock_guard lock(mu_);
     WriteLocked(stream, r);
     if (r.provisional()) {
@@ -43,8 +46,7 @@ class StreamState {
     }
     return !broken_;
   }
-  void WriteRevision(grpc::ServerReaderWriter<v1::PredictResult, v1::PredictRequest>* stream,
-                     v1::PredictResult r) {
+  void WriteRevision(ResultStream* stream, v1::PredictResult r) {
     std::lock_guard lock(mu_);
     const auto it = awaited_.find(r.event_id());
     if (it == awaited_.end()) {
@@ -67,14 +69,13 @@ class StreamState {
  private:
   std::mutex mu_;
   std::condition_variable cv_;
-  void WriteLocked(grpc::ServerReaderWriter<v1::PredictResult, v1::PredictRequest>* stream,
-                   const v1::PredictResult& r) {
+  void WriteLocked(ResultStream* stream, const v1::PredictResult& r) {
     if (!broken_ && !stream->Write(r)) broken_ = true;
   }
 
   int outstanding_ = 0;
   bool broken_ = false;
-  std::multiset<std::string> awaited_;                 // provisional written, revision not yet
+  std::multiset<std::string> awaited_;                   // provisional written, revision not yet
   std::multimap<std::string, v1::PredictResult> early_;  // revision before its provisional result
 };
 
@@ -96,7 +97,59 @@ v1::PredictResult ErrorResult(const EventKey& key, const Status& s) {
   return r;
 }
 
+int MethodIndex(std::string_view method) {
+  const auto* service = v1::PredictRequest::descriptor()->file()->FindServiceByName("PredictionService");
+  return service->FindMethodByName(std::string(method))->index();
+}
+
 }  // namespace
+
+PredictionGrpcService::PredictionGrpcService(PredictionLogic& logic, PredictionMetrics& metrics,
+                                             std::shared_ptr<const security::ServerSecurity> security)
+    : logic_(logic), metrics_(metrics), security_(std::move(security)) {
+  DecodeRequestsHere("Predict", &PredictionGrpcService::Predict);
+  DecodeRequestsHere("GetSession", &PredictionGrpcService::GetSession);
+  DecodeRequestsHere("EndSession", &PredictionGrpcService::EndSession);
+  DecodeRequestsHere("SubmitFeedback", &PredictionGrpcService::SubmitFeedback);
+  // Same for the stream; the handler's type is the generated code's own
+  // (grpc::internal, as in the generated WithStreamedUnaryMethod_* classes).
+  MarkMethodStreamed(
+      MethodIndex("StreamPredict"),
+      new grpc::internal::BidiStreamingHandler<PredictionGrpcService, grpc::ByteBuffer, v1::PredictResult>(
+          [](PredictionGrpcService* self, grpc::ServerContext* ctx, ResultStream* stream) {
+            return self->ServeStream(ctx, stream);
+          },
+          this));
+}
+
+template <class Request, class Reply>
+void PredictionGrpcService::DecodeRequestsHere(
+    std::string_view rpc,
+    grpc::Status (PredictionGrpcService::*handler)(grpc::ServerContext*, const Request*, Reply*)) {
+  // A "streamed unary" handler reads the one request as bytes; the wire
+  // protocol stays unary for clients.
+  MarkMethodStreamed(MethodIndex(rpc),
+                     new grpc::internal::StreamedUnaryHandler<grpc::ByteBuffer, Reply>(
+                         [this, rpc, handler](grpc::ServerContext* ctx,
+                                              grpc::ServerUnaryStreamer<grpc::ByteBuffer, Reply>* call) {
+                           const auto start = Clock::now();
+                           grpc::ByteBuffer bytes;
+                           if (!call->Read(&bytes))
+                             return grpc::Status(grpc::StatusCode::CANCELLED, "the request never arrived");
+                           Request request;
+                           if (const Status decoded = DecodeRequest(bytes, request); !decoded.ok()) {
+                             // Only an authenticated caller learns what is wrong with its bytes.
+                             if (auto admitted = Admit(ctx, rpc, "", start); !admitted.ok()) return admitted;
+                             return Finish(rpc, decoded, start);
+                           }
+                           Reply reply;
+                           grpc::Status status = (this->*handler)(ctx, &request, &reply);
+                           if (status.ok() && !call->Write(reply))
+                             status =
+                                 grpc::Status(grpc::StatusCode::CANCELLED, "the reply could not be sent");
+                           return status;
+                         }));
+}
 
 CallContext PredictionGrpcService::ContextOf(grpc::ServerContext* ctx) const {
   CallContext c;
@@ -139,15 +192,32 @@ grpc::Status PredictionGrpcService::Predict(grpc::ServerContext* ctx, const v1::
   return Finish("Predict", result.status(), start);
 }
 
-grpc::Status PredictionGrpcService::StreamPredict(
-    grpc::ServerContext* ctx, grpc::ServerReaderWriter<v1::PredictResult, v1::PredictRequest>* stream) {
+grpc::Status PredictionGrpcService::ServeStream(grpc::ServerContext* ctx, ResultStream* stream) {
   metrics_.StreamOpened();
   StreamState state;
-  v1::PredictRequest request;
+  grpc::ByteBuffer bytes;
   std::uint64_t events = 0;
-  while (stream->Read(&request)) {
+  while (stream->Read(&bytes)) {
     ++events;
     const auto start = Clock::now();
+    v1::PredictRequest request;
+    if (const Status decoded = DecodeRequest(bytes, request); !decoded.ok()) {
+      // Answered in the stream like any refused event; only an authenticated
+      // caller learns what is wrong with its bytes.
+      auto admitted = Admit(ctx, "StreamPredict", "", start);
+      const Status refusal =
+          admitted.ok() ? decoded
+                        : Status(static_cast<StatusCode>(admitted.error_code()), admitted.error_message());
+      if (admitted.ok()) {
+        metrics_.ObserveGrpc("StreamPredict", refusal.code(), SecondsSince(start));
+        metrics_.CountError("grpc", refusal.code());
+      }
+      state.Added();
+      state.Write(stream, ErrorResult(EventKey{request.event_id(), request.session_id(), request.timestamp()},
+                                      refusal));
+      state.Done();
+      continue;
+    }
     // Each event is bounded by the stream's deadline when the client set one,
     // else by the logic's default timeout.
     CallContext c = ContextOf(ctx);
@@ -163,8 +233,8 @@ grpc::Status PredictionGrpcService::StreamPredict(
       continue;
     }
     state.Added();
-    const Status queued =
-        logic_.PredictAsync(std::move(request), c, [this, &state, stream, key, start](Result<v1::PredictResult> r) {
+    const Status queued = logic_.PredictAsync(
+        std::move(request), c, [this, &state, stream, key, start](Result<v1::PredictResult> r) {
           const Status s = r.status();
           metrics_.ObserveGrpc("StreamPredict", s.code(), SecondsSince(start));
           if (!s.ok()) metrics_.CountError("grpc", s.code());
@@ -207,7 +277,8 @@ grpc::Status PredictionGrpcService::SubmitFeedback(grpc::ServerContext* ctx,
                                                    const v1::FeedbackRequest* request,
                                                    v1::FeedbackResponse* reply) {
   const auto start = Clock::now();
-  if (auto admitted = Admit(ctx, "SubmitFeedback", request->session_id(), start); !admitted.ok()) return admitted;
+  if (auto admitted = Admit(ctx, "SubmitFeedback", request->session_id(), start); !admitted.ok())
+    return admitted;
   auto r = logic_.SubmitFeedback(*request, ContextOf(ctx));
   if (r.ok()) *reply = std::move(r).value();
   return Finish("SubmitFeedback", r.status(), start);

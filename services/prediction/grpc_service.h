@@ -8,6 +8,11 @@
 // results are stored in STM/LTM even if they can no longer be sent), and every
 // result that was sent was stored before it was sent.
 //
+// Requests arrive as bytes and are parsed by the service (request_decoding.h),
+// so that a malformed one (invalid UTF-8 in a string field) gets
+// INVALID_ARGUMENT naming the field, not gRPC's bare INTERNAL. Clients see
+// the same unary and streaming RPCs.
+//
 // Thread safety: gRPC calls the methods concurrently; the class only holds
 // references to thread-safe collaborators.
 #pragma once
@@ -31,14 +36,10 @@ class PredictionGrpcService final : public v1::PredictionService::Service {
   /// role, session patterns, rate limits; StreamPredict: per event) and reads
   /// or stores nothing when refused. `security` must outlive the service.
   PredictionGrpcService(PredictionLogic& logic, PredictionMetrics& metrics,
-                        std::shared_ptr<const security::ServerSecurity> security)
-      : logic_(logic), metrics_(metrics), security_(std::move(security)) {}
+                        std::shared_ptr<const security::ServerSecurity> security);
 
   grpc::Status Predict(grpc::ServerContext* ctx, const v1::PredictRequest* request,
                        v1::PredictResult* reply) override;
-  grpc::Status StreamPredict(
-      grpc::ServerContext* ctx,
-      grpc::ServerReaderWriter<v1::PredictResult, v1::PredictRequest>* stream) override;
   grpc::Status GetSession(grpc::ServerContext* ctx, const v1::GetSessionRequest* request,
                           v1::GetSessionResponse* reply) override;
   grpc::Status EndSession(grpc::ServerContext* ctx, const v1::EndSessionRequest* request,
@@ -47,6 +48,17 @@ class PredictionGrpcService final : public v1::PredictionService::Service {
                               v1::FeedbackResponse* reply) override;
 
  private:
+  /// Replaces the generated handler of unary `rpc` by one that reads the
+  /// request as bytes, decodes it (a failure is the call's status) and then
+  /// calls `handler` as the generated one would.
+  template <class Request, class Reply>
+  void DecodeRequestsHere(std::string_view rpc,
+                          grpc::Status (PredictionGrpcService::*handler)(grpc::ServerContext*, const Request*,
+                                                                         Reply*));
+  /// StreamPredict over requests received as bytes: an event that does not
+  /// decode is answered in the stream with its error.
+  grpc::Status ServeStream(grpc::ServerContext* ctx,
+                           grpc::ServerReaderWriter<v1::PredictResult, grpc::ByteBuffer>* stream);
   CallContext ContextOf(grpc::ServerContext* ctx) const;
   grpc::Status Finish(std::string_view rpc, const Status& status, Clock::time_point start);
   /// security_->Admit(); a refusal is counted like any other failed call.

@@ -32,9 +32,9 @@ Status ValidateShape(const v1::PredictRequest& r) {
   return Status::Ok();
 }
 
-// The per-image byte limit, checked before the event is queued. The decoder
-// checks it too (agent/frames.h), but this check says which limit it is
-// (REST answers it with 413, not the 429 of a rate limit) and costs nothing.
+// The per-image byte limit, checked before the event is queued so that an
+// oversized request takes no queue slot. The decoder (agent/frames.h) refuses
+// the same images with the same PayloadTooLarge for its other callers.
 Status CheckImageSizes(const v1::PredictRequest& r, const agent::FrameLimits& limits) {
   const auto check = [&](const std::string& bytes, const std::string& what) {
     if (bytes.size() <= limits.max_encoded_bytes) return Status::Ok();

@@ -1,4 +1,5 @@
-// Value parsers of the REST gateway: strict base64 and capture timestamps.
+// Value parsers of the REST gateway: strict base64 and capture timestamps
+// (encoding: locomem/text.h).
 // Pure functions, thread-safe.
 #pragma once
 
@@ -15,9 +16,6 @@ namespace locomem::prediction {
 /// INVALID_ARGUMENT naming `field` on any other character or a truncated
 /// final group.
 Result<std::string> DecodeBase64(std::string_view text, std::string_view field);
-
-/// Encodes standard base64 with padding.
-std::string EncodeBase64(std::string_view bytes);
 
 /// Parses a capture time given as a string: either seconds ("12.5") or
 /// RFC 3339 ("2026-03-01T08:15:30.250Z", "2026-03-01T09:15:30+01:00"),

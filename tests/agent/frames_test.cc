@@ -172,7 +172,8 @@ TEST(FramesTest, RejectsEmptyAndOversizedBytes) {
   auto r = DecodeGrid(Encode(SyntheticGrid(64), ".png"), limits);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().code(), StatusCode::kResourceExhausted);
-  EXPECT_NE(r.status().message().find("more than the limit of 1000"), std::string::npos);
+  EXPECT_NE(r.status().message().find("more than the per-image limit of 1000 bytes"), std::string::npos);
+  EXPECT_EQ(r.status().reason(), StatusReason::kPayloadTooLarge) << "REST answers 413, not a retryable 429";
 }
 
 TEST(FramesTest, RefusesPngBombFromTheHeaderBeforeDecoding) {

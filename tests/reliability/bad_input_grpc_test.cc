@@ -193,8 +193,10 @@ std::vector<GrpcCase> Cases() {
       PredictCase("body_50mb", C::RESOURCE_EXHAUSTED, "larger than max",
                   [](auto& r) { r.set_grid(std::string(50u << 20, '\x7f')); }),
       // Command.
-      PredictCase("command_invalid_utf8", C::INTERNAL, "",
+      PredictCase("command_invalid_utf8", C::INVALID_ARGUMENT, "command is not valid UTF-8 (at byte 13)",
                   [](auto& r) { r.set_command(InvalidUtf8Command()); }),
+      PredictCase("namespace_invalid_utf8", C::INVALID_ARGUMENT, "namespace is not valid UTF-8 (at byte 0)",
+                  [](auto& r) { r.set_namespace_("\xC0\xAF"); }),
       PredictCase("command_100kb", C::INVALID_ARGUMENT, "more than the limit of 2000",
                   [](auto& r) { r.set_command(std::string(100 * 1024, 'a')); }),
       PredictCase("command_empty", C::INVALID_ARGUMENT, "command is empty",
@@ -242,7 +244,25 @@ std::vector<GrpcCase> Cases() {
          if (!end.ok()) return grpc::Status(C::UNKNOWN, "stream ended with " + end.error_message());
          return grpc::Status(static_cast<C>(result.error().code()), result.error().message());
        }},
-      {"not_a_protobuf", C::INTERNAL, "",
+      {"stream_invalid_utf8_is_answered_in_stream", C::INVALID_ARGUMENT,
+       "command is not valid UTF-8 (at byte 13)",
+       [](Services& s) {
+         grpc::ClientContext ctx;
+         SetDeadline(ctx);
+         auto stream = s.Prediction()->StreamPredict(&ctx);
+         v1::PredictRequest bad = ValidRequest("bad-grpc-stream-utf8", 1.0);
+         bad.set_command(InvalidUtf8Command());
+         if (!stream->Write(bad)) return grpc::Status(C::UNKNOWN, "stream write failed");
+         stream->WritesDone();
+         v1::PredictResult refused;
+         const bool got = stream->Read(&refused);
+         const grpc::Status end = stream->Finish();
+         if (!got) return grpc::Status(C::UNKNOWN, "no result on the stream: " + end.error_message());
+         if (!end.ok()) return grpc::Status(C::UNKNOWN, "stream ended with " + end.error_message());
+         return grpc::Status(static_cast<C>(refused.error().code()), refused.error().message());
+       }},
+      {"not_a_protobuf", C::INVALID_ARGUMENT,
+       "the request is not a valid locomem.v1.PredictRequest protobuf message (malformed wire format)",
        [](Services& s) {
          return RawCall(s, "/locomem.v1.PredictionService/Predict",
                         std::string("\xff\xff\xff\xff\xff\x0f", 6));
@@ -263,6 +283,15 @@ std::vector<GrpcCase> Cases() {
          SetDeadline(ctx);
          v1::GetSessionResponse out;
          return s.Prediction()->GetSession(&ctx, v1::GetSessionRequest(), &out);
+       }},
+      {"get_session_invalid_utf8_id", C::INVALID_ARGUMENT, "session_id is not valid UTF-8 (at byte 6)",
+       [](Services& s) {
+         grpc::ClientContext ctx;
+         SetDeadline(ctx);
+         v1::GetSessionRequest r;
+         r.set_session_id("worker\xFF");
+         v1::GetSessionResponse out;
+         return s.Prediction()->GetSession(&ctx, r, &out);
        }},
       // Ending an unknown session is idempotent: OK, existed = false.
       {"end_session_unknown", C::OK, "",

@@ -161,29 +161,86 @@ TEST_F(PredictionGrpcTest, ManyStreamsAtOnce) {
   EXPECT_EQ(results.load(), kStreams * 3);
 }
 
-TEST_F(PredictionGrpcTest, ABadEventInAStreamDoesNotEndIt) {
-  auto stub = server_->Stub();
+// Streams `bad` then a valid event of the same session; returns the results
+// (the refusal first: it is answered without running the pipeline).
+std::vector<v1::PredictResult> StreamBadThenGood(PredictionServer& server, v1::PredictRequest bad,
+                                                 const std::string& good_id) {
+  auto stub = server.Stub();
   grpc::ClientContext ctx;
   ctx.set_deadline(DeadlineIn(60));
   auto stream = stub->StreamPredict(&ctx);
-  auto bad = MakeRequest("stream-bad", 1, "I'm walking", Mode::kLevelGround);
-  bad.set_grid("not an image");
-  bad.set_event_id("bad-1");
-  auto good = MakeRequest("stream-bad", 2, "I'm walking", Mode::kLevelGround);
-  good.set_event_id("good-2");
-  ASSERT_TRUE(stream->Write(bad));
-  ASSERT_TRUE(stream->Write(good));
+  auto good = MakeRequest(bad.session_id(), bad.timestamp() + 1, "I'm walking", Mode::kLevelGround);
+  good.set_event_id(good_id);
+  EXPECT_TRUE(stream->Write(bad));
+  EXPECT_TRUE(stream->Write(good));
   stream->WritesDone();
   std::vector<v1::PredictResult> out;
   v1::PredictResult res;
   while (stream->Read(&res)) out.push_back(res);
-  ASSERT_TRUE(stream->Finish().ok());
+  EXPECT_TRUE(stream->Finish().ok());
+  return out;
+}
+
+TEST_F(PredictionGrpcTest, ABadEventInAStreamDoesNotEndIt) {
+  auto bad = MakeRequest("stream-bad", 1, "I'm walking", Mode::kLevelGround);
+  bad.set_grid("not an image");
+  bad.set_event_id("bad-1");
+  const auto out = StreamBadThenGood(*server_, bad, "good-2");
   ASSERT_EQ(out.size(), 2u);
   EXPECT_EQ(out[0].event_id(), "bad-1");
   EXPECT_TRUE(out[0].has_error());
   EXPECT_EQ(out[0].error().status(), "INVALID_ARGUMENT");
   EXPECT_EQ(out[1].event_id(), "good-2");
   EXPECT_FALSE(out[1].has_error());
+}
+
+TEST_F(PredictionGrpcTest, AnEventThatDoesNotDecodeIsAnsweredInTheStreamWhichGoesOn) {
+  // Protobuf's parser refuses invalid UTF-8 in a string field; the service
+  // decodes requests itself and says which field.
+  auto bad = MakeRequest("stream-utf8", 1, "I'm walking \xC3\x28 on", Mode::kLevelGround);
+  bad.set_event_id("bad-utf8-1");
+  const auto out = StreamBadThenGood(*server_, bad, "good-utf8-2");
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_EQ(out[0].event_id(), "bad-utf8-1") << "the refusal echoes the event's readable fields";
+  EXPECT_EQ(out[0].session_id(), "stream-utf8");
+  EXPECT_EQ(out[0].error().status(), "INVALID_ARGUMENT");
+  EXPECT_EQ(out[0].error().message(), "command is not valid UTF-8 (at byte 12)");
+  EXPECT_EQ(out[1].event_id(), "good-utf8-2");
+  EXPECT_FALSE(out[1].has_error()) << out[1].error().message();
+}
+
+TEST_F(PredictionGrpcTest, UnaryCallsDecodeTheirRequestsAndSayWhatIsWrong) {
+  auto stub = server_->Stub();
+  {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(DeadlineIn(60));
+    v1::PredictResult out;
+    const auto status =
+        stub->Predict(&ctx, MakeRequest("unary-utf8", 1, "up \xFF", Mode::kLevelGround), &out);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_EQ(status.error_message(), "command is not valid UTF-8 (at byte 3)");
+  }
+  {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(DeadlineIn(60));
+    v1::FeedbackRequest feedback;
+    feedback.set_event_id("evt-\xFF");
+    feedback.set_confirmed_mode(v1::LEVEL_GROUND_NAVIGATION);
+    v1::FeedbackResponse out;
+    const auto status = stub->SubmitFeedback(&ctx, feedback, &out);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_EQ(status.error_message(), "event_id is not valid UTF-8 (at byte 4)");
+  }
+  {
+    // A valid call through the same path still works, including the reply.
+    grpc::ClientContext ctx;
+    ctx.set_deadline(DeadlineIn(60));
+    v1::PredictResult out;
+    ASSERT_TRUE(
+        stub->Predict(&ctx, MakeRequest("unary-utf8", 2, "I'm walking", Mode::kLevelGround), &out).ok());
+    EXPECT_EQ(out.session_id(), "unary-utf8");
+    EXPECT_TRUE(out.has_perception());
+  }
 }
 
 TEST_F(PredictionGrpcTest, BrokenStreamKeepsAcknowledgedEvents) {

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "locomem/text.h"
 #include "../../services/prediction/rest_values.h"
 #include "prediction_test_util.h"
 
@@ -50,7 +51,7 @@ class PredictionRestTest : public ::testing::Test {
     return {{"session_id", session},
             {"command", "I'm walking forward"},
             {"timestamp", t},
-            {"grid", prediction::EncodeBase64(SyntheticGridJpeg(Mode::kLevelGround))}};
+            {"grid", locomem::text::Base64Encode(SyntheticGridJpeg(Mode::kLevelGround))}};
   }
 
   static PredictionServer* server_;
@@ -79,7 +80,7 @@ TEST_F(PredictionRestTest, Rfc3339TimestampsAndNineFrames) {
   body["timestamp"] = "2026-03-01T08:15:30.250Z";
   body["frames"] = json::array();
   for (const auto& f : SyntheticFramesPng(Mode::kLevelGround))
-    body["frames"].push_back(prediction::EncodeBase64(f));
+    body["frames"].push_back(locomem::text::Base64Encode(f));
   auto r = client_->Post("/v1/predict", body.dump(), "application/json");
   ASSERT_TRUE(r);
   ASSERT_EQ(r->status, 200) << r->body;
@@ -131,7 +132,7 @@ TEST_F(PredictionRestTest, ErrorPathsHaveTheirStatusAndShape) {
             std::string::npos);
   // Corrupt image (valid base64, not an image).
   b = PredictBody("err", 1);
-  b["grid"] = prediction::EncodeBase64("this is not a jpeg at all, just text bytes");
+  b["grid"] = locomem::text::Base64Encode("this is not a jpeg at all, just text bytes");
   ExpectError(client_->Post("/v1/predict", b.dump(), "application/json"), 400, "INVALID_ARGUMENT");
   // Wrong types.
   b = PredictBody("err", 1);
@@ -149,7 +150,7 @@ TEST_F(PredictionRestTest, ErrorPathsHaveTheirStatusAndShape) {
   // Wrong frame count.
   b = PredictBody("err", 1);
   b.erase("grid");
-  b["frames"] = json::array({prediction::EncodeBase64(SyntheticGridJpeg(Mode::kLevelGround))});
+  b["frames"] = json::array({locomem::text::Base64Encode(SyntheticGridJpeg(Mode::kLevelGround))});
   ExpectError(client_->Post("/v1/predict", b.dump(), "application/json"), 400, "INVALID_ARGUMENT");
   // Unsupported media type.
   ExpectError(client_->Post("/v1/predict", "hello", "text/plain"), 415, "INVALID_ARGUMENT");

@@ -1,6 +1,7 @@
 // Unit tests of the REST gateway's pure parsers (no network).
 #include <gtest/gtest.h>
 
+#include "locomem/text.h"
 #include "../../services/prediction/rest_request.h"
 #include "../../services/prediction/rest_values.h"
 
@@ -9,7 +10,7 @@ namespace {
 
 TEST(Base64, RoundTripsAndAcceptsDataUrlsAndUrlSafeAlphabet) {
   const std::string bytes("\x00\x01\xfe\xffhello world", 15);
-  const std::string enc = EncodeBase64(bytes);
+  const std::string enc = locomem::text::Base64Encode(bytes);
   auto dec = DecodeBase64(enc, "grid");
   ASSERT_TRUE(dec.ok());
   EXPECT_EQ(*dec, bytes);
