@@ -7,6 +7,7 @@
 #                                    parsing/executor, fuzz regressions): the CI-sized subset
 # Environment: JOBS (build/test parallelism, default nproc), ASAN_BUILD_DIR, TSAN_BUILD_DIR,
 #   ASAN_TARGETS (default: all targets), ASAN_CTEST_ARGS (extra ctest args, e.g. "-L unit"),
+#   ASAN_TEST_DIRS (run only the tests of these build subdirectories, e.g. "tests/local tests/eval"),
 #   TSAN_CTEST_ARGS, LOCOMEM_TEST_TIME_SCALE (test waits x3 under ASan, x5 under TSan by default).
 # Sanitizer reports of every process go to <build dir>/sanitizer-reports/; any report fails the run.
 # gRPC/protobuf/OpenCV from Debian are not instrumented; scripts/sanitizers/*.supp suppress
@@ -32,8 +33,13 @@ run_asan() {
   local tstart=$SECONDS
   asan_env
   # shellcheck disable=SC2086
-  local failed=0
-  ctest --test-dir "$ASAN_BUILD_DIR" --output-on-failure --timeout 900 -j "$JOBS" -LE deb ${ASAN_CTEST_ARGS:-} || failed=1
+  local failed=0 dir
+  # shellcheck disable=SC2086
+  for dir in ${ASAN_TEST_DIRS:-.}; do
+    echo "== asan: tests of $dir"
+    ctest --test-dir "$ASAN_BUILD_DIR/$dir" --output-on-failure --timeout 900 -j "$JOBS" -LE deb \
+      ${ASAN_CTEST_ARGS:-} || failed=1
+  done
   echo "asan: tests took $((SECONDS - tstart)) s, total $((SECONDS - start)) s"
   check_reports "$ASAN_BUILD_DIR" || failed=1
   return $failed
@@ -92,6 +98,12 @@ run_asan_unit() {
 # service under concurrent RPCs (memory_service_tests), the per-session executor.
 TSAN_TARGETS=(memory_unit_tests memory_service_tests prediction_unit_tests locomem-memory)
 TSAN_REGEX='Stm|Ltm|VectorIndex|MemoryService|SessionExecutor|Concurren'
+# Tests run without TSan's lock-order (deadlock) detector: rebuilding HNSW graphs destroys and
+# re-creates hnswlib's std::vector<std::mutex> (std::mutex has a trivial destructor, so TSan never
+# sees the mutexes die); the detector then reports hundreds of single-thread "cycles" between
+# mutex ids it made up (address 0x0, every stack <null>), which no suppression can match.
+# docs/RELIABILITY.md, "Sanitizers".
+TSAN_NO_DEADLOCK_DETECTION='LtmPersistenceTest.MissingCorruptOrForeignGraphIsRebuilt'
 
 run_tsan() {
   local start=$SECONDS
@@ -103,7 +115,12 @@ run_tsan() {
   export LOCOMEM_TEST_TIME_SCALE=${LOCOMEM_TEST_TIME_SCALE:-5}
   export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:history_size=7:suppressions=$SUPP/tsan.supp:$(report_dir "$TSAN_BUILD_DIR" tsan)"
   local failed=0
-  ctest --test-dir "$TSAN_BUILD_DIR" --output-on-failure --timeout 900 -j "$JOBS" -R "$TSAN_REGEX" ${TSAN_CTEST_ARGS:-} || failed=1
+  # shellcheck disable=SC2086
+  ctest --test-dir "$TSAN_BUILD_DIR" --output-on-failure --timeout 900 -j "$JOBS" -R "$TSAN_REGEX" \
+    -E "$TSAN_NO_DEADLOCK_DETECTION" ${TSAN_CTEST_ARGS:-} || failed=1
+  # Races are still checked in these tests; only the lock-order graph is off (see above).
+  TSAN_OPTIONS="$TSAN_OPTIONS:detect_deadlocks=0" \
+    ctest --test-dir "$TSAN_BUILD_DIR" --output-on-failure --timeout 900 -R "$TSAN_NO_DEADLOCK_DETECTION" || failed=1
   echo "tsan: tests took $((SECONDS - tstart)) s, total $((SECONDS - start)) s"
   check_reports "$TSAN_BUILD_DIR" || failed=1
   return $failed

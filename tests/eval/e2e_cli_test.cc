@@ -38,7 +38,8 @@ class EvalCli : public ::testing::Test {
   std::optional<int> Run(const std::string& binary, const std::vector<std::string>& args,
                          const std::string& log, std::chrono::seconds timeout = std::chrono::seconds(240)) {
     std::string error;
-    auto child = ChildProcess::Start({BinaryPath(binary), args, {}, (dir_ / log).string()}, &error);
+    auto child = ChildProcess::Start(
+        {.path = BinaryPath(binary), .args = args, .log_file = (dir_ / log).string()}, &error);
     if (!child) {
       ADD_FAILURE() << "cannot start " << binary << ": " << error;
       return std::nullopt;
@@ -98,10 +99,9 @@ TEST_F(EvalCli, SigintStopsCleanlyAndReportsWhatWasDone) {
   Synth("walk", 120, 5);
   std::string error;
   auto child = ChildProcess::Start(
-      {BinaryPath("clients/cli/locomem"),
-       {"eval", "--data", (dir_ / "walk").string(), "--json", (dir_ / "out.json").string()},
-       {},
-       (dir_ / "eval.log").string()},
+      {.path = BinaryPath("clients/cli/locomem"),
+       .args = {"eval", "--data", (dir_ / "walk").string(), "--json", (dir_ / "out.json").string()},
+       .log_file = (dir_ / "eval.log").string()},
       &error);
   ASSERT_NE(child, nullptr) << error;
   // Progress lines appear every 10 % (stderr is not a terminal); interrupt

@@ -32,18 +32,16 @@ TEST(EvalAgainstService, ReplaysThroughGrpcWithOneSessionPerCondition) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   std::string error;
-  auto synth = ChildProcess::Start({BinaryPath("synth/locomem-synth"),
-                                    {"--out", (dir / "walk").string(), "--events", "12", "--seed", "8"},
-                                    {},
-                                    ""},
-                                   &error);
+  auto synth =
+      ChildProcess::Start({.path = BinaryPath("synth/locomem-synth"),
+                           .args = {"--out", (dir / "walk").string(), "--events", "12", "--seed", "8"}},
+                          &error);
   ASSERT_NE(synth, nullptr) << error;
   ASSERT_EQ(synth->Wait(std::chrono::seconds(60)), 0);
-  ASSERT_NE(synth = ChildProcess::Start({BinaryPath("synth/locomem-synth"),
-                                         {"--out", (dir / "calib").string(), "--events", "6", "--seed", "9"},
-                                         {},
-                                         ""},
-                                        &error),
+  ASSERT_NE(synth = ChildProcess::Start(
+                {.path = BinaryPath("synth/locomem-synth"),
+                 .args = {"--out", (dir / "calib").string(), "--events", "6", "--seed", "9"}},
+                &error),
             nullptr);
   ASSERT_EQ(synth->Wait(std::chrono::seconds(60)), 0);
 
@@ -54,10 +52,9 @@ TEST(EvalAgainstService, ReplaysThroughGrpcWithOneSessionPerCondition) {
     const int port = locomem::testing::PickFreePort();
     address = locomem::testing::LoopbackAddress(port);
     server = ChildProcess::Start(
-        {server_bin,
-         {"--listen", address, "--http-listen", "off", "--db", (dir / "svc.sqlite").string()},
-         {},
-         (dir / "server.log").string()},
+        {.path = server_bin,
+         .args = {"--listen", address, "--http-listen", "off", "--db", (dir / "svc.sqlite").string()},
+         .log_file = (dir / "server.log").string()},
         &error);
     ASSERT_NE(server, nullptr) << error;
     if (!locomem::testing::WaitForGrpcServing(address, std::chrono::seconds(60))) {
@@ -67,14 +64,13 @@ TEST(EvalAgainstService, ReplaysThroughGrpcWithOneSessionPerCondition) {
   }
   ASSERT_NE(server, nullptr) << "locomem-prediction did not become SERVING: " << Slurp(dir / "server.log");
 
-  auto eval =
-      ChildProcess::Start({BinaryPath("clients/cli/locomem"),
-                           {"eval", "--data", (dir / "walk").string(), "--target", address, "--calibrate",
-                            (dir / "calib").string(), "--json", (dir / "out.json").string(), "--predictions",
-                            (dir / "pred.jsonl").string(), "--quiet"},
-                           {},
-                           (dir / "eval.log").string()},
-                          &error);
+  auto eval = ChildProcess::Start(
+      {.path = BinaryPath("clients/cli/locomem"),
+       .args = {"eval", "--data", (dir / "walk").string(), "--target", address, "--calibrate",
+                (dir / "calib").string(), "--json", (dir / "out.json").string(), "--predictions",
+                (dir / "pred.jsonl").string(), "--quiet"},
+       .log_file = (dir / "eval.log").string()},
+      &error);
   ASSERT_NE(eval, nullptr) << error;
   const auto rc = eval->Wait(std::chrono::seconds(240));
   ASSERT_EQ(rc, 0) << Slurp(dir / "eval.log") << "\nserver:\n" << Slurp(dir / "server.log");
