@@ -31,7 +31,9 @@ std::string Slurp(const fs::path& p) {
 std::optional<int> RunBinary(const std::string& binary, const std::vector<std::string>& args,
                              std::map<std::string, std::string> env, const fs::path& log) {
   std::string error;
-  auto child = ChildProcess::Start({BinaryPath(binary), args, std::move(env), log.string()}, &error);
+  auto options = ChildProcess::Options::Command(BinaryPath(binary), args, log.string());
+  options.env = std::move(env);
+  auto child = ChildProcess::Start(options, &error);
   if (!child) {
     ADD_FAILURE() << "cannot start " << binary << ": " << error;
     return std::nullopt;

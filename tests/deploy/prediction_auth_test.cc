@@ -75,7 +75,9 @@ class PredictionAuth : public ::testing::TestWithParam<bool> {
     stub_ = v1::PredictionService::NewStub(prediction_->Channel(tls_));
   }
   void TearDown() override {
-    if (prediction_) EXPECT_EQ(prediction_->process->Terminate(), 0) << prediction_->Log();
+    if (prediction_) {
+      EXPECT_EQ(prediction_->process->Terminate(), 0) << prediction_->Log();
+    }
   }
 
   grpc::Status Predict(const std::string& token, const std::string& session,

@@ -80,7 +80,9 @@ class PredictionLimits : public ::testing::Test {
     return false;
   }
   void TearDown() override {
-    if (server_) EXPECT_EQ(server_->process->Terminate(), 0) << server_->Log();
+    if (server_) {
+      EXPECT_EQ(server_->process->Terminate(), 0) << server_->Log();
+    }
   }
 
   std::unique_ptr<Service> server_;

@@ -88,7 +88,9 @@ class PredictionTls : public ::testing::Test {
     return r ? r->status : -1;
   }
   void TearDown() override {
-    if (server_) EXPECT_EQ(server_->process->Terminate(), 0) << server_->Log();
+    if (server_) {
+      EXPECT_EQ(server_->process->Terminate(), 0) << server_->Log();
+    }
   }
 
   std::unique_ptr<Service> server_;

@@ -17,6 +17,7 @@ namespace {
 namespace fs = std::filesystem;
 using locomem::testing::BinaryPath;
 using locomem::testing::ChildProcess;
+
 using nlohmann::json;
 
 std::string Slurp(const fs::path& p) {
@@ -39,7 +40,7 @@ class EvalCli : public ::testing::Test {
                          const std::string& log, std::chrono::seconds timeout = std::chrono::seconds(240)) {
     std::string error;
     auto child = ChildProcess::Start(
-        {.path = BinaryPath(binary), .args = args, .log_file = (dir_ / log).string()}, &error);
+        ChildProcess::Options::Command(BinaryPath(binary), args, (dir_ / log).string()), &error);
     if (!child) {
       ADD_FAILURE() << "cannot start " << binary << ": " << error;
       return std::nullopt;
@@ -98,11 +99,11 @@ TEST_F(EvalCli, WritesJsonPredictionsAndReport) {
 TEST_F(EvalCli, SigintStopsCleanlyAndReportsWhatWasDone) {
   Synth("walk", 120, 5);
   std::string error;
-  auto child = ChildProcess::Start(
-      {.path = BinaryPath("clients/cli/locomem"),
-       .args = {"eval", "--data", (dir_ / "walk").string(), "--json", (dir_ / "out.json").string()},
-       .log_file = (dir_ / "eval.log").string()},
-      &error);
+  auto child = ChildProcess::Start(ChildProcess::Options::Command(BinaryPath("clients/cli/locomem"),
+                                                                  {"eval", "--data", (dir_ / "walk").string(),
+                                                                   "--json", (dir_ / "out.json").string()},
+                                                                  (dir_ / "eval.log").string()),
+                                   &error);
   ASSERT_NE(child, nullptr) << error;
   // Progress lines appear every 10 % (stderr is not a terminal); interrupt
   // once the first condition has started.

@@ -16,6 +16,7 @@ namespace {
 namespace fs = std::filesystem;
 using locomem::testing::BinaryPath;
 using locomem::testing::ChildProcess;
+
 using nlohmann::json;
 
 std::string Slurp(const fs::path& p) {
@@ -32,16 +33,16 @@ TEST(EvalAgainstService, ReplaysThroughGrpcWithOneSessionPerCondition) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   std::string error;
-  auto synth =
-      ChildProcess::Start({.path = BinaryPath("synth/locomem-synth"),
-                           .args = {"--out", (dir / "walk").string(), "--events", "12", "--seed", "8"}},
-                          &error);
+  auto synth = ChildProcess::Start(
+      ChildProcess::Options::Command(BinaryPath("synth/locomem-synth"),
+                                     {"--out", (dir / "walk").string(), "--events", "12", "--seed", "8"}),
+      &error);
   ASSERT_NE(synth, nullptr) << error;
   ASSERT_EQ(synth->Wait(std::chrono::seconds(60)), 0);
-  ASSERT_NE(synth = ChildProcess::Start(
-                {.path = BinaryPath("synth/locomem-synth"),
-                 .args = {"--out", (dir / "calib").string(), "--events", "6", "--seed", "9"}},
-                &error),
+  ASSERT_NE(synth = ChildProcess::Start(ChildProcess::Options::Command(BinaryPath("synth/locomem-synth"),
+                                                                       {"--out", (dir / "calib").string(),
+                                                                        "--events", "6", "--seed", "9"}),
+                                        &error),
             nullptr);
   ASSERT_EQ(synth->Wait(std::chrono::seconds(60)), 0);
 
@@ -52,9 +53,9 @@ TEST(EvalAgainstService, ReplaysThroughGrpcWithOneSessionPerCondition) {
     const int port = locomem::testing::PickFreePort();
     address = locomem::testing::LoopbackAddress(port);
     server = ChildProcess::Start(
-        {.path = server_bin,
-         .args = {"--listen", address, "--http-listen", "off", "--db", (dir / "svc.sqlite").string()},
-         .log_file = (dir / "server.log").string()},
+        ChildProcess::Options::Command(
+            server_bin, {"--listen", address, "--http-listen", "off", "--db", (dir / "svc.sqlite").string()},
+            (dir / "server.log").string()),
         &error);
     ASSERT_NE(server, nullptr) << error;
     if (!locomem::testing::WaitForGrpcServing(address, std::chrono::seconds(60))) {
@@ -64,13 +65,14 @@ TEST(EvalAgainstService, ReplaysThroughGrpcWithOneSessionPerCondition) {
   }
   ASSERT_NE(server, nullptr) << "locomem-prediction did not become SERVING: " << Slurp(dir / "server.log");
 
-  auto eval = ChildProcess::Start(
-      {.path = BinaryPath("clients/cli/locomem"),
-       .args = {"eval", "--data", (dir / "walk").string(), "--target", address, "--calibrate",
-                (dir / "calib").string(), "--json", (dir / "out.json").string(), "--predictions",
-                (dir / "pred.jsonl").string(), "--quiet"},
-       .log_file = (dir / "eval.log").string()},
-      &error);
+  auto eval =
+      ChildProcess::Start(ChildProcess::Options::Command(
+                              BinaryPath("clients/cli/locomem"),
+                              {"eval", "--data", (dir / "walk").string(), "--target", address, "--calibrate",
+                               (dir / "calib").string(), "--json", (dir / "out.json").string(),
+                               "--predictions", (dir / "pred.jsonl").string(), "--quiet"},
+                              (dir / "eval.log").string()),
+                          &error);
   ASSERT_NE(eval, nullptr) << error;
   const auto rc = eval->Wait(std::chrono::seconds(240));
   ASSERT_EQ(rc, 0) << Slurp(dir / "eval.log") << "\nserver:\n" << Slurp(dir / "server.log");
@@ -85,7 +87,9 @@ TEST(EvalAgainstService, ReplaysThroughGrpcWithOneSessionPerCondition) {
   std::ifstream pred(dir / "pred.jsonl");
   for (std::string line; std::getline(pred, line);) {
     const json p = json::parse(line);
-    if (p["condition"] != "stm+ltm") EXPECT_FALSE(p["refined"].get<bool>()) << line;
+    if (p["condition"] != "stm+ltm") {
+      EXPECT_FALSE(p["refined"].get<bool>()) << line;
+    }
   }
   server->Terminate();
   fs::remove_all(dir);

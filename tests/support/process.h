@@ -35,6 +35,15 @@ class ChildProcess {
     /// Lets tests running as root see file permissions enforced.
     std::optional<uid_t> uid;
     std::optional<gid_t> gid;
+
+    /// A command line and its log file; the other options keep their defaults.
+    static Options Command(std::string path, std::vector<std::string> args, std::string log_file = "") {
+      Options o;
+      o.path = std::move(path);
+      o.args = std::move(args);
+      o.log_file = std::move(log_file);
+      return o;
+    }
   };
 
   /// Starts the child; nullptr (with a message in *error) when fork/exec fails.
