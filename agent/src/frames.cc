@@ -145,12 +145,7 @@ int ReadFlags(int reduction) {
 Result<Decoded> DecodeOne(std::string_view bytes, const FrameLimits& limits, const std::string& what,
                           int tiles) {
   if (bytes.empty()) return InvalidArgument(what + " is empty");
-  if (bytes.size() > limits.max_encoded_bytes) {
-    // PayloadTooLarge: the client must send less (REST 413), not retry later.
-    return PayloadTooLarge(what + " is " + std::to_string(bytes.size()) +
-                           " bytes, more than the per-image limit of " +
-                           std::to_string(limits.max_encoded_bytes) + " bytes (frames.max_encoded_bytes)");
-  }
+  LOCOMEM_RETURN_IF_ERROR(CheckEncodedSize(bytes, limits, what));
   auto info = ProbeImage(bytes);
   if (!info.ok())
     return InvalidArgument(what + " is not a decodable JPEG/PNG image (" + info.status().message() + ")");
@@ -184,6 +179,14 @@ Result<Decoded> DecodeOne(std::string_view bytes, const FrameLimits& limits, con
 }
 
 }  // namespace
+
+Status CheckEncodedSize(std::string_view bytes, const FrameLimits& limits, const std::string& what) {
+  if (bytes.size() <= limits.max_encoded_bytes) return Status::Ok();
+  // PayloadTooLarge: the client must send less (REST 413), not retry later.
+  return PayloadTooLarge(what + " is " + std::to_string(bytes.size()) +
+                         " bytes, more than the per-image limit of " +
+                         std::to_string(limits.max_encoded_bytes) + " bytes (frames.max_encoded_bytes)");
+}
 
 Result<ImageInfo> ProbeImage(std::string_view bytes) {
   if (IsPng(bytes)) return ProbePng(bytes);

@@ -33,19 +33,13 @@ Status ValidateShape(const v1::PredictRequest& r) {
 }
 
 // The per-image byte limit, checked before the event is queued so that an
-// oversized request takes no queue slot. The decoder (agent/frames.h) refuses
-// the same images with the same PayloadTooLarge for its other callers.
+// oversized request takes no queue slot (the decoder checks it again for its
+// other callers).
 Status CheckImageSizes(const v1::PredictRequest& r, const agent::FrameLimits& limits) {
-  const auto check = [&](const std::string& bytes, const std::string& what) {
-    if (bytes.size() <= limits.max_encoded_bytes) return Status::Ok();
-    return PayloadTooLarge(what + " is " + std::to_string(bytes.size()) +
-                           " bytes, more than the per-image limit of " +
-                           std::to_string(limits.max_encoded_bytes) + " bytes (frames.max_encoded_bytes)");
-  };
-  if (!r.grid().empty()) return check(r.grid(), "grid");
+  if (!r.grid().empty()) return agent::CheckEncodedSize(r.grid(), limits, "grid");
   for (int i = 0; i < r.frames_size(); ++i) {
-    LOCOMEM_RETURN_IF_ERROR(
-        check(r.frames(i), "frame " + std::to_string(i + 1) + " of " + std::to_string(r.frames_size())));
+    LOCOMEM_RETURN_IF_ERROR(agent::CheckEncodedSize(
+        r.frames(i), limits, "frame " + std::to_string(i + 1) + " of " + std::to_string(r.frames_size())));
   }
   return Status::Ok();
 }

@@ -61,11 +61,17 @@ struct ImageInfo {
 /// bytes are neither a PNG nor a JPEG or the header is truncated/corrupt.
 Result<ImageInfo> ProbeImage(std::string_view bytes);
 
+/// The per-image byte limit: PayloadTooLarge (RESOURCE_EXHAUSTED; REST 413)
+/// when `bytes` exceed limits.max_encoded_bytes, naming the image (`what`:
+/// "grid", "frame 4 of 9") and the limit. The decoders below check it first;
+/// a service may check it before queueing the work.
+Status CheckEncodedSize(std::string_view bytes, const FrameLimits& limits, const std::string& what);
+
 /// Decodes one 3x3 grid (JPEG or PNG) and splits it into nine frames.
 /// A side that is not a multiple of 3 is split robustly: tile i starts at
 /// round(i * side / 3) and every tile is floor(side / 3) pixels, so all nine
 /// frames have the same size (a 700x700 dataset grid gives 233x233 frames).
-/// Errors: RESOURCE_EXHAUSTED when the bytes exceed max_encoded_bytes,
+/// Errors: CheckEncodedSize's when the bytes exceed max_encoded_bytes,
 /// INVALID_ARGUMENT (naming the problem) for anything else.
 Result<Frames> DecodeGrid(std::string_view bytes, const FrameLimits& limits = {});
 /// Decodes nine separate frames (JPEG or PNG). Any other count is rejected;
