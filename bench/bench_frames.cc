@@ -40,6 +40,7 @@ void BM_ProbeImage(benchmark::State& state, const std::string& grid) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  bench::UseServiceImageThreads();
   benchmark::Initialize(&argc, argv);
   static const std::string synthetic = bench::SyntheticGrid();
   benchmark::RegisterBenchmark("Frames/DecodeGrid/synthetic", BM_DecodeGrid, synthetic)

@@ -43,11 +43,15 @@ agent::PerceptionContext StmContext() {
 
 void BM_LocalPerceive(benchmark::State& state) {
   const auto backend = agent::local::MakeLocalBackend();
-  const auto events = Events();
+  auto events = Events();
   const agent::PerceptionContext ctx = state.range(0) != 0 ? StmContext() : agent::PerceptionContext{};
   std::size_t i = 0;
   for (auto _ : state) {
-    auto out = backend->Perceive(events[i++ % events.size()], ctx);
+    // A new event id each time: the backend keeps the frame analysis of an
+    // event for its refinement, and a repeated id would time that cache.
+    agent::Event& event = events[i % events.size()];
+    event.event_id = "e" + std::to_string(i++);
+    auto out = backend->Perceive(event, ctx);
     if (!out.ok()) {
       state.SkipWithError(out.status().ToString().c_str());
       return;
@@ -97,4 +101,6 @@ BENCHMARK(BM_ImageEmbed)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  return locomem::bench::RunBenchmarks(argc, argv);
+}

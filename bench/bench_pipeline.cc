@@ -89,4 +89,6 @@ BENCHMARK(BM_PipelineEvent)->Apply(Args);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  return locomem::bench::RunBenchmarks(argc, argv);
+}

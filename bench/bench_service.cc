@@ -5,10 +5,17 @@
 //
 // Counters of Service/Predict: the server-reported stage times, the
 // perception time (perceive + refine), and
-//   overhead_ms         = call latency - perception time (the definition)
-//   transport_ms        = call latency - the pipeline's "total" stage
-//   echo_ms             = median latency of the echo measured in the same process
-//   overhead_vs_echo    = overhead_ms / echo_ms, transport_vs_echo likewise.
+//   overhead_ms          = call latency - perception time (the literal definition:
+//                          decoding, embedding and the memory calls count as overhead)
+//   service_overhead_ms  = call latency - (decode + the pipeline's "total" stage): what the
+//                          service adds around the agent's work (transport, request decoding,
+//                          validation, queueing, the reply)
+//   echo_ms              = median latency of the bare echo, measured in the same process
+//   matched_echo_ms      = median latency of the same echo whose handler computes for as long as
+//                          Predict's server-side work, minus that work: what a bare gRPC call of
+//                          that duration pays on this machine (wake-ups after a long handler
+//                          cost more than after an instant one)
+//   *_vs_echo / *_vs_matched_echo = the ratios.
 #include <grpcpp/grpcpp.h>
 
 #include <map>
@@ -25,6 +32,11 @@ using Clock = std::chrono::steady_clock;
 
 class EchoService final : public bench::BenchEcho::Service {
   grpc::Status Echo(grpc::ServerContext*, const bench::EchoRequest* req, bench::EchoReply* reply) override {
+    if (req->busy_us() > 0) {
+      const auto until = Clock::now() + std::chrono::microseconds(req->busy_us());
+      volatile std::uint64_t spin = 0;
+      while (Clock::now() < until) spin = spin + 1;
+    }
     reply->mutable_payload()->assign(static_cast<std::size_t>(std::max(0, req->reply_bytes())), 'x');
     return grpc::Status::OK;
   }
@@ -89,8 +101,9 @@ v1::PredictRequest Request(const bench::BenchEvent& e, std::int64_t n) {
   return req;
 }
 
-double EchoMedianMs(bench::BenchEcho::Stub& stub, const Sizes& sizes, int calls) {
+double EchoMedianMs(bench::BenchEcho::Stub& stub, const Sizes& sizes, int calls, int busy_us = 0) {
   bench::EchoRequest req;
+  req.set_busy_us(busy_us);
   req.set_payload(std::string(sizes.request, 'p'));
   req.set_reply_bytes(static_cast<int>(sizes.reply));
   loadgen::Histogram us;
@@ -154,7 +167,7 @@ void BM_Predict(benchmark::State& state) {
 
   loadgen::Histogram us;
   std::map<std::string, double> stage_ms;
-  double perception_ms = 0, overhead_ms = 0, transport_ms = 0;
+  double perception_ms = 0, overhead_ms = 0, service_ms = 0, work_ms = 0;
   std::int64_t n = 1;  // event 0 was used to measure sizes
   for (auto _ : state) {
     const auto req = Request(events[static_cast<std::size_t>(n) % events.size()], n);
@@ -169,28 +182,34 @@ void BM_Predict(benchmark::State& state) {
       return;
     }
     us.Record(static_cast<std::int64_t>(call_ms * 1000));
-    double perceive = 0, total = 0;
+    double perceive = 0, work = 0;
     for (const auto& timing : result.timings()) {
       stage_ms[timing.stage()] += timing.ms();
       if (timing.stage() == "perceive" || timing.stage() == "refine") perceive += timing.ms();
-      if (timing.stage() == "total") total = timing.ms();
+      if (timing.stage() == "total" || timing.stage() == "decode") work += timing.ms();
     }
     perception_ms += perceive;
     overhead_ms += call_ms - perceive;
-    transport_ms += call_ms - total;
+    service_ms += call_ms - work;
+    work_ms += work;
     ++n;
   }
   const double count = static_cast<double>(n - 1);
   if (count <= 0) return;
   const double echo_ms = EchoMedianMs(*echo_stub, sizes, 300);
+  const double busy_ms = work_ms / count;
+  const double matched_echo_ms =
+      EchoMedianMs(*echo_stub, sizes, 300, static_cast<int>(busy_ms * 1000)) - busy_ms;
   bench::SetLatencyCounters(state, us);
   for (const auto& [stage, ms] : stage_ms) state.counters["stage_" + stage + "_ms"] = ms / count;
   state.counters["perception_ms"] = perception_ms / count;
   state.counters["overhead_ms"] = overhead_ms / count;
-  state.counters["transport_ms"] = transport_ms / count;
+  state.counters["service_overhead_ms"] = service_ms / count;
   state.counters["echo_ms"] = echo_ms;
+  state.counters["matched_echo_ms"] = matched_echo_ms;
   state.counters["overhead_vs_echo"] = overhead_ms / count / echo_ms;
-  state.counters["transport_vs_echo"] = transport_ms / count / echo_ms;
+  state.counters["service_overhead_vs_echo"] = service_ms / count / echo_ms;
+  state.counters["service_overhead_vs_matched_echo"] = service_ms / count / matched_echo_ms;
   state.counters["request_bytes"] = static_cast<double>(sizes.request);
   state.counters["reply_bytes"] = static_cast<double>(sizes.reply);
 }
@@ -198,4 +217,6 @@ BENCHMARK(BM_Predict)->Name("Service/Predict")->Unit(benchmark::kMillisecond)->U
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  return locomem::bench::RunBenchmarks(argc, argv);
+}

@@ -55,4 +55,6 @@ BENCHMARK(BM_StmContext);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  return locomem::bench::RunBenchmarks(argc, argv);
+}

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
@@ -14,6 +15,19 @@
 #include "locomem/synth/synth.h"
 
 namespace locomem::bench {
+
+void UseServiceImageThreads() {
+  cv::setNumThreads(1);
+}
+
+int RunBenchmarks(int argc, char** argv) {
+  UseServiceImageThreads();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
 
 namespace {
 std::string Encode(const cv::Mat& grid) {

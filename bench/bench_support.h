@@ -20,6 +20,16 @@
 
 namespace locomem::bench {
 
+/// OpenCV on one thread per operation, as the services run it by default
+/// (`server.image_threads: 1`, agent/image_threads.h): the in-process
+/// benchmarks then time the configuration that is deployed, and OpenCV's
+/// pool does not spin beside the timed thread.
+void UseServiceImageThreads();
+
+/// main() of a benchmark binary: UseServiceImageThreads, then Google
+/// Benchmark's usual flags and run.
+int RunBenchmarks(int argc, char** argv);
+
 /// A 700x700 JPEG grid rendered by locomem_synth (seeded), like the dataset's.
 std::string SyntheticGrid(std::uint64_t seed = 1);
 /// Several synthetic events (command + grid) of a plausible walk.

@@ -13,6 +13,7 @@ server:
   http_max_body_bytes: 33554432   # larger REST bodies -> 413
   http_threads: 64                # REST: one thread per open keep-alive connection; >= concurrent REST clients
   workers: 4                      # prediction worker threads
+  image_threads: 1                # OpenCV threads per image operation (1: on the worker; more only spins)
   max_pending: 1024               # queued events before RESOURCE_EXHAUSTED
   default_timeout_ms: 30000       # per event when the client sets no deadline
   drain_timeout_ms: 10000         # graceful shutdown budget

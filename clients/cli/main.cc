@@ -2,8 +2,12 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.h"
+#include "locomem/agent/image_threads.h"
 
 int main(int argc, char** argv) {
+  // Events are decoded and analysed one after another on few tiny images:
+  // OpenCV's thread pool would only spin (agent/image_threads.h).
+  (void)locomem::agent::SetImageLibraryThreads(1);
   CLI::App app{"locomem: locomotion-mode prediction with memory for powered exoskeletons"};
   app.require_subcommand(1);
   int exit_code = 0;

@@ -7,6 +7,7 @@
 #include "grpc_service.h"
 #include "locomem/agent/agent_config.h"
 #include "locomem/agent/embedders.h"
+#include "locomem/agent/image_threads.h"
 #include "locomem/memory/embedded_memory.h"
 #include "locomem/service/remote_memory.h"
 #include "locomem/service/remote_memory_config.h"
@@ -70,6 +71,7 @@ Result<BackendSet> App::MakeBackends() {
 
 Status App::Start() {
   LOCOMEM_RETURN_IF_ERROR(ValidateConfig(cfg_));
+  LOCOMEM_RETURN_IF_ERROR(agent::SetImageLibraryThreads(cfg_.server.image_threads));
   // First: bad TLS or token files fail before the store opens.
   LOCOMEM_ASSIGN_OR_RETURN(security_, security::ServerSecurity::Create(cfg_.security, "locomem-prediction"));
   LOCOMEM_ASSIGN_OR_RETURN(auto store, OpenMemory());
@@ -105,10 +107,10 @@ Status App::Start() {
   memory_->AddListener([this](bool reachable) { OnMemoryReachable(reachable); });
   memory_->Start();
   OnMemoryReachable(memory_->reachable());
-  spdlog::info("locomem-prediction: gRPC on port {} ({}, access control {}), REST on {}, memory {}, backend {}, {} workers",
+  spdlog::info("locomem-prediction: gRPC on port {} ({}, access control {}), REST on {}, memory {}, backend {}, {} workers, {} image threads",
                grpc_port_, cfg_.security.tls.enabled() ? "TLS" : "plaintext",
                security_->auth_enabled() ? "on" : "DISABLED", gateway_ ? std::to_string(gateway_->port()) : std::string("(disabled)"),
-               cfg_.memory.address, cfg_.agent.backend, cfg_.server.workers);
+               cfg_.memory.address, cfg_.agent.backend, cfg_.server.workers, agent::ImageLibraryThreads());
   return Status::Ok();
 }
 
@@ -121,6 +123,15 @@ Status App::BuildGrpcServer() {
   builder.RegisterService(service_.get());
   builder.SetMaxReceiveMessageSize(static_cast<int>(cfg_.server.max_receive_bytes));
   builder.SetMaxSendMessageSize(static_cast<int>(cfg_.server.max_receive_bytes));
+  // Unary handlers run their event on the gRPC thread (SessionExecutor::
+  // RunHereOrSubmit), so a thread is busy for a whole prediction. gRPC's
+  // sync server keeps at most MAX_POLLERS idle threads and creates one
+  // whenever none is idle: with its default of 2, a server at 250 events/s
+  // created and destroyed ~90 threads a second (clone, stack faults). Keeping
+  // as many idle threads as can be busy ends that churn.
+  builder.SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MIN_POLLERS, 2);
+  builder.SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MAX_POLLERS,
+                              std::max(4, 2 * cfg_.server.workers));
   // Gateways keep streams open for hours: accept their keepalive pings.
   builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS, 10000);
   builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);

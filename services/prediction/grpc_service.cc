@@ -6,6 +6,7 @@
 #include <map>
 #include <mutex>
 #include <set>
+#include <type_traits>
 
 #include "locomem/service/status_mapping.h"
 #include "request_decoding.h"
@@ -107,7 +108,7 @@ int MethodIndex(std::string_view method) {
 PredictionGrpcService::PredictionGrpcService(PredictionLogic& logic, PredictionMetrics& metrics,
                                              std::shared_ptr<const security::ServerSecurity> security)
     : logic_(logic), metrics_(metrics), security_(std::move(security)) {
-  DecodeRequestsHere("Predict", &PredictionGrpcService::Predict);
+  DecodeRequestsHere("Predict", &PredictionGrpcService::PredictOwned);
   DecodeRequestsHere("GetSession", &PredictionGrpcService::GetSession);
   DecodeRequestsHere("EndSession", &PredictionGrpcService::EndSession);
   DecodeRequestsHere("SubmitFeedback", &PredictionGrpcService::SubmitFeedback);
@@ -125,7 +126,7 @@ PredictionGrpcService::PredictionGrpcService(PredictionLogic& logic, PredictionM
 template <class Request, class Reply>
 void PredictionGrpcService::DecodeRequestsHere(
     std::string_view rpc,
-    grpc::Status (PredictionGrpcService::*handler)(grpc::ServerContext*, const Request*, Reply*)) {
+    grpc::Status (PredictionGrpcService::*handler)(grpc::ServerContext*, Request*, Reply*)) {
   // A "streamed unary" handler reads the one request as bytes; the wire
   // protocol stays unary for clients.
   MarkMethodStreamed(MethodIndex(rpc),
@@ -136,7 +137,7 @@ void PredictionGrpcService::DecodeRequestsHere(
                            grpc::ByteBuffer bytes;
                            if (!call->Read(&bytes))
                              return grpc::Status(grpc::StatusCode::CANCELLED, "the request never arrived");
-                           Request request;
+                           std::remove_const_t<Request> request;
                            if (const Status decoded = DecodeRequest(bytes, request); !decoded.ok()) {
                              // Only an authenticated caller learns what is wrong with its bytes.
                              if (auto admitted = Admit(ctx, rpc, "", start); !admitted.ok()) return admitted;
@@ -144,7 +145,9 @@ void PredictionGrpcService::DecodeRequestsHere(
                            }
                            Reply reply;
                            grpc::Status status = (this->*handler)(ctx, &request, &reply);
-                           if (status.ok() && !call->Write(reply))
+                           // The last message: gRPC sends it with the status in one batch
+                           // (one wake-up of the client instead of two).
+                           if (status.ok() && !call->Write(reply, grpc::WriteOptions().set_last_message()))
                              status =
                                  grpc::Status(grpc::StatusCode::CANCELLED, "the reply could not be sent");
                            return status;
@@ -185,9 +188,15 @@ grpc::Status PredictionGrpcService::Admit(grpc::ServerContext* ctx, std::string_
 
 grpc::Status PredictionGrpcService::Predict(grpc::ServerContext* ctx, const v1::PredictRequest* request,
                                             v1::PredictResult* reply) {
+  v1::PredictRequest copy = *request;
+  return PredictOwned(ctx, &copy, reply);
+}
+
+grpc::Status PredictionGrpcService::PredictOwned(grpc::ServerContext* ctx, v1::PredictRequest* request,
+                                                 v1::PredictResult* reply) {
   const auto start = Clock::now();
   if (auto admitted = Admit(ctx, "Predict", request->session_id(), start); !admitted.ok()) return admitted;
-  auto result = logic_.Predict(*request, ContextOf(ctx));
+  auto result = logic_.Predict(std::move(*request), ContextOf(ctx));
   if (result.ok()) *reply = std::move(result).value();
   return Finish("Predict", result.status(), start);
 }

@@ -51,10 +51,13 @@ class PredictionGrpcService final : public v1::PredictionService::Service {
   /// Replaces the generated handler of unary `rpc` by one that reads the
   /// request as bytes, decodes it (a failure is the call's status) and then
   /// calls `handler` as the generated one would.
+  /// `Request` may be const (the generated signatures) or not (a handler
+  /// that takes the decoded request over instead of copying it).
   template <class Request, class Reply>
   void DecodeRequestsHere(std::string_view rpc,
-                          grpc::Status (PredictionGrpcService::*handler)(grpc::ServerContext*, const Request*,
-                                                                         Reply*));
+                          grpc::Status (PredictionGrpcService::*handler)(grpc::ServerContext*, Request*, Reply*));
+  /// Predict on a decoded request it may move from (the grid is not copied).
+  grpc::Status PredictOwned(grpc::ServerContext* ctx, v1::PredictRequest* request, v1::PredictResult* reply);
   /// StreamPredict over requests received as bytes: an event that does not
   /// decode is answered in the stream with its error.
   grpc::Status ServeStream(grpc::ServerContext* ctx,

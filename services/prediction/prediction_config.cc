@@ -36,7 +36,7 @@ Status ApplyServer(const YAML::Node& n, const std::string& w, ServerConfig* c) {
   LOCOMEM_RETURN_IF_ERROR(
       CheckKeys(n,
                 {"listen", "http_listen", "max_receive_bytes", "http_max_body_bytes", "http_threads",
-                 "workers", "max_pending", "default_timeout_ms", "drain_timeout_ms"},
+                 "workers", "image_threads", "max_pending", "default_timeout_ms", "drain_timeout_ms"},
                 w));
   LOCOMEM_RETURN_IF_ERROR(ReadString(n, "listen", &c->listen, w));
   LOCOMEM_RETURN_IF_ERROR(ReadString(n, "http_listen", &c->http_listen, w));
@@ -44,6 +44,7 @@ Status ApplyServer(const YAML::Node& n, const std::string& w, ServerConfig* c) {
   LOCOMEM_RETURN_IF_ERROR(ReadSize(n, "http_max_body_bytes", &c->http_max_body_bytes, w));
   LOCOMEM_RETURN_IF_ERROR(ReadInt(n, "http_threads", &c->http_threads, w));
   LOCOMEM_RETURN_IF_ERROR(ReadInt(n, "workers", &c->workers, w));
+  LOCOMEM_RETURN_IF_ERROR(ReadInt(n, "image_threads", &c->image_threads, w));
   LOCOMEM_RETURN_IF_ERROR(ReadSize(n, "max_pending", &c->max_pending, w));
   LOCOMEM_RETURN_IF_ERROR(ReadMs(n, "default_timeout_ms", &c->default_timeout, w));
   return ReadMs(n, "drain_timeout_ms", &c->drain_timeout, w);
@@ -188,6 +189,7 @@ Status ApplyEnvironment(PredictionConfig& cfg) {
   LOCOMEM_RETURN_IF_ERROR(service::OverrideFromEnv("LOCOMEM_LISTEN", &cfg.server.listen));
   LOCOMEM_RETURN_IF_ERROR(service::OverrideFromEnv("LOCOMEM_HTTP_LISTEN", &cfg.server.http_listen));
   LOCOMEM_RETURN_IF_ERROR(service::OverrideFromEnv("LOCOMEM_WORKERS", &cfg.server.workers));
+  LOCOMEM_RETURN_IF_ERROR(service::OverrideFromEnv("LOCOMEM_IMAGE_THREADS", &cfg.server.image_threads));
   LOCOMEM_RETURN_IF_ERROR(service::OverrideFromEnv("LOCOMEM_MEMORY", &cfg.memory.address));
   LOCOMEM_RETURN_IF_ERROR(service::OverrideFromEnv("LOCOMEM_DB", &cfg.memory.embedded.db_path));
   // LOCOMEM_MEMORY_TLS_*; the token (LOCOMEM_MEMORY_TOKEN[_FILE]) is read when connecting.
@@ -218,6 +220,8 @@ Status ValidateConfig(const PredictionConfig& cfg) {
     LOCOMEM_RETURN_IF_ERROR(SplitHostPort(cfg.server.http_listen).status().WithContext("server.http_listen"));
   if (cfg.server.workers < 1 || cfg.server.workers > 1024)
     return InvalidArgument("server.workers: must be in [1, 1024]");
+  if (cfg.server.image_threads < 1 || cfg.server.image_threads > 256)
+    return InvalidArgument("server.image_threads: must be in [1, 256]");
   if (cfg.server.http_threads < 1 || cfg.server.http_threads > 1024)
     return InvalidArgument("server.http_threads: must be in [1, 1024]");
   if (cfg.server.max_pending < 1) return InvalidArgument("server.max_pending: must be >= 1");

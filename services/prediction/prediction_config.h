@@ -29,6 +29,11 @@ struct ServerConfig {
   /// timed out (TRANSPORT errors, p99 15 s); with 64, none did (docs/PERFORMANCE.md).
   int http_threads = 64;
   int workers = 4;                                   ///< prediction worker threads; env LOCOMEM_WORKERS
+  /// OpenCV's own threads per image operation (process-wide). 1: each image
+  /// operation runs on the event's worker, which is fastest because the
+  /// workers already run events in parallel (agent/image_threads.h);
+  /// env LOCOMEM_IMAGE_THREADS.
+  int image_threads = 1;
   std::size_t max_pending = 1024;                    ///< queued events before RESOURCE_EXHAUSTED
   std::chrono::milliseconds default_timeout{30000};  ///< per event when the client sets no deadline
   std::chrono::milliseconds drain_timeout{10000};    ///< graceful shutdown budget

@@ -91,6 +91,10 @@ Clock::time_point PredictionLogic::EffectiveDeadline(const CallContext& ctx) con
 }
 
 Status PredictionLogic::PredictAsync(v1::PredictRequest request, CallContext ctx, Callback done) {
+  return Enqueue(std::move(request), std::move(ctx), std::move(done), /*may_run_here=*/false);
+}
+
+Status PredictionLogic::Enqueue(v1::PredictRequest request, CallContext ctx, Callback done, bool may_run_here) {
   LOCOMEM_RETURN_IF_ERROR(ValidateShape(request));
   LOCOMEM_RETURN_IF_ERROR(CheckImageSizes(request, options_.frame_limits));
   const std::string backend = request.backend().empty() ? options_.default_backend : request.backend();
@@ -136,15 +140,16 @@ Status PredictionLogic::PredictAsync(v1::PredictRequest request, CallContext ctx
     }
     done(std::move(result));
   };
-  return executor_.Submit(session_id, std::move(task));
+  return may_run_here ? executor_.RunHereOrSubmit(session_id, std::move(task))
+                      : executor_.Submit(session_id, std::move(task));
 }
 
 Result<v1::PredictResult> PredictionLogic::Predict(v1::PredictRequest request, CallContext ctx) {
   auto promise = std::make_shared<std::promise<Result<v1::PredictResult>>>();
   auto future = promise->get_future();
-  LOCOMEM_RETURN_IF_ERROR(
-      PredictAsync(std::move(request), std::move(ctx),
-                   [promise](Result<v1::PredictResult> r) { promise->set_value(std::move(r)); }));
+  LOCOMEM_RETURN_IF_ERROR(Enqueue(
+      std::move(request), std::move(ctx),
+      [promise](Result<v1::PredictResult> r) { promise->set_value(std::move(r)); }, /*may_run_here=*/true));
   return future.get();
 }
 

@@ -81,7 +81,9 @@ class PredictionLogic {
   /// of one session in submission order). On error (invalid request,
   /// overload, shutting down) `done` is never called.
   Status PredictAsync(v1::PredictRequest request, CallContext ctx, Callback done);
-  /// Blocking form of PredictAsync.
+  /// Blocking form of PredictAsync. The event runs on the calling thread
+  /// when its session has nothing queued and a worker slot is free (no
+  /// hand-off to a worker and back), else on a worker as PredictAsync.
   Result<v1::PredictResult> Predict(v1::PredictRequest request, CallContext ctx);
 
   /// The session's STM (newest first). NOT_FOUND when it has no entries.
@@ -98,6 +100,8 @@ class PredictionLogic {
   [[nodiscard]] const LogicOptions& options() const { return options_; }
 
  private:
+  /// PredictAsync's body; `may_run_here` lets the executor run it inline.
+  Status Enqueue(v1::PredictRequest request, CallContext ctx, Callback done, bool may_run_here);
   Result<v1::PredictResult> RunPrediction(const v1::PredictRequest& request, const CallContext& ctx,
                                           const std::string& backend, const std::string& request_id,
                                           Clock::time_point deadline);

@@ -18,7 +18,7 @@ SessionExecutor::~SessionExecutor() {
   Shutdown();
 }
 
-Status SessionExecutor::Submit(const std::string& session_id, std::function<void()> task) {
+Status SessionExecutor::Reserve() {
   if (!accepting_.load()) return Unavailable("the prediction service is shutting down");
   // Reserve a slot first so that the limit holds under concurrent submits.
   const std::size_t before = pending_.fetch_add(1);
@@ -27,17 +27,28 @@ Status SessionExecutor::Submit(const std::string& session_id, std::function<void
     return ResourceExhausted("too many events queued (" + std::to_string(options_.max_pending) +
                              "); retry later");
   }
+  return Status::Ok();
+}
+
+std::shared_ptr<SessionExecutor::Strand>& SessionExecutor::StrandOf(Shard& shard, std::size_t shard_index,
+                                                                    const std::string& session_id) {
+  auto& strand = shard.strands[session_id];
+  if (!strand) {
+    strand = std::make_shared<Strand>();
+    strand->session_id = session_id;
+    strand->shard = shard_index;
+  }
+  return strand;
+}
+
+Status SessionExecutor::Submit(const std::string& session_id, std::function<void()> task) {
+  LOCOMEM_RETURN_IF_ERROR(Reserve());
   const std::size_t shard_index = std::hash<std::string>{}(session_id) % shards_.size();
   Shard& shard = *shards_[shard_index];
   std::shared_ptr<Strand> to_post;
   {
     std::lock_guard lock(shard.mu);
-    auto& strand = shard.strands[session_id];
-    if (!strand) {
-      strand = std::make_shared<Strand>();
-      strand->session_id = session_id;
-      strand->shard = shard_index;
-    }
+    auto& strand = StrandOf(shard, shard_index, session_id);
     strand->tasks.push_back(std::move(task));
     if (!strand->scheduled) {
       strand->scheduled = true;
@@ -46,6 +57,51 @@ Status SessionExecutor::Submit(const std::string& session_id, std::function<void
   }
   if (to_post) Post(std::move(to_post));
   return Status::Ok();
+}
+
+Status SessionExecutor::RunHereOrSubmit(const std::string& session_id, std::function<void()> task) {
+  LOCOMEM_RETURN_IF_ERROR(Reserve());
+  const std::size_t shard_index = std::hash<std::string>{}(session_id) % shards_.size();
+  Shard& shard = *shards_[shard_index];
+  std::shared_ptr<Strand> to_post, run_here;
+  {
+    std::lock_guard lock(shard.mu);
+    auto& strand = StrandOf(shard, shard_index, session_id);
+    if (!strand->scheduled && TryTakeRunSlot()) {
+      // Scheduled without a queued task: later tasks of the session wait
+      // in its strand until this one has finished.
+      strand->scheduled = true;
+      run_here = strand;
+    } else {
+      strand->tasks.push_back(std::move(task));
+      if (!strand->scheduled) {
+        strand->scheduled = true;
+        to_post = strand;
+      }
+    }
+  }
+  if (to_post) Post(std::move(to_post));
+  if (run_here) {
+    task();
+    ReleaseRunSlot();
+    FinishTurn(run_here);
+  }
+  return Status::Ok();
+}
+
+bool SessionExecutor::TryTakeRunSlot() {
+  std::lock_guard lock(ready_mu_);
+  if (stop_workers_ || !ready_.empty() || running_ >= options_.workers) return false;
+  ++running_;
+  return true;
+}
+
+void SessionExecutor::ReleaseRunSlot() {
+  {
+    std::lock_guard lock(ready_mu_);
+    --running_;
+  }
+  ready_cv_.notify_one();  // a worker may have waited for the slot
 }
 
 void SessionExecutor::Post(std::shared_ptr<Strand> strand) {
@@ -61,12 +117,17 @@ void SessionExecutor::WorkerLoop() {
     std::shared_ptr<Strand> strand;
     {
       std::unique_lock lock(ready_mu_);
-      ready_cv_.wait(lock, [&] { return stop_workers_ || !ready_.empty(); });
+      ready_cv_.wait(lock, [&] {
+        return (stop_workers_ && ready_.empty()) || (!ready_.empty() && running_ < options_.workers);
+      });
       if (ready_.empty()) return;  // stop requested and nothing left
       strand = std::move(ready_.front());
       ready_.pop_front();
+      ++running_;
     }
     RunOne(strand);
+    ReleaseRunSlot();
+    FinishTurn(strand);
   }
 }
 
@@ -79,6 +140,10 @@ void SessionExecutor::RunOne(const std::shared_ptr<Strand>& strand) {
     strand->tasks.pop_front();
   }
   task();
+}
+
+void SessionExecutor::FinishTurn(const std::shared_ptr<Strand>& strand) {
+  Shard& shard = *shards_[strand->shard];
   bool repost = false;
   {
     std::lock_guard lock(shard.mu);

@@ -6,6 +6,13 @@
 // tasks); the strand, not the task, is what sits in the pool's ready queue,
 // so at most one task of a session runs at any time.
 //
+// A caller that waits for its task anyway (a unary gRPC call, a REST
+// request) may run it itself with RunHereOrSubmit: when nothing of its
+// session is queued or running, nothing waits in the ready queue and fewer
+// than `workers` tasks run, the task runs on the calling thread. That saves
+// two thread hand-offs (to a worker and back) per event, and the bound on
+// concurrently running tasks (`workers`, inline ones included) still holds.
+//
 // Locking: session strands live in `shard_count` independently locked
 // shards (hash of the session id), so submitting for different sessions does
 // not contend on one lock. The pool's ready queue lock is held only to push or
@@ -49,6 +56,13 @@ class SessionExecutor {
   /// `max_pending` tasks are already queued, UNAVAILABLE after Shutdown().
   Status Submit(const std::string& session_id, std::function<void()> task);
 
+  /// Runs `task` on the calling thread if its session is idle, no strand
+  /// waits in the ready queue and a run slot is free (the task has finished
+  /// when this returns OK); otherwise queues it exactly like Submit. Tasks of
+  /// the session submitted meanwhile run after it, in order. Same errors as
+  /// Submit.
+  Status RunHereOrSubmit(const std::string& session_id, std::function<void()> task);
+
   /// Refuses new tasks, runs every task already accepted, joins the workers.
   /// Idempotent.
   void Shutdown();
@@ -69,9 +83,17 @@ class SessionExecutor {
     std::unordered_map<std::string, std::shared_ptr<Strand>> strands;
   };
 
+  Status Reserve();
+  std::shared_ptr<Strand>& StrandOf(Shard& shard, std::size_t shard_index, const std::string& session_id);
+  // True (and one run slot taken) if a task may start now without passing
+  // queued work; the caller holds its shard's lock.
+  bool TryTakeRunSlot();
+  void ReleaseRunSlot();
   void Post(std::shared_ptr<Strand> strand);
   void WorkerLoop();
   void RunOne(const std::shared_ptr<Strand>& strand);
+  // After a strand's task finished: forget the strand if idle, else requeue it.
+  void FinishTurn(const std::shared_ptr<Strand>& strand);
 
   Options options_;
   std::vector<std::unique_ptr<Shard>> shards_;
@@ -82,6 +104,7 @@ class SessionExecutor {
   std::condition_variable ready_cv_;
   std::condition_variable idle_cv_;
   std::deque<std::shared_ptr<Strand>> ready_;  // guarded by ready_mu_
+  int running_ = 0;                            // tasks running now, inline ones too; guarded by ready_mu_
   bool stop_workers_ = false;                  // guarded by ready_mu_
   std::vector<std::thread> threads_;
   std::once_flag shutdown_once_;

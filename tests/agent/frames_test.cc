@@ -1,5 +1,6 @@
 // Decoding of 3x3 grids and of nine frames, and rejection of bad images.
 #include "locomem/agent/frames.h"
+#include "locomem/agent/image_threads.h"
 
 #include <gtest/gtest.h>
 
@@ -261,6 +262,21 @@ TEST(FramesTest, DecodesARealDatasetGridWhenPresent) {
   EXPECT_EQ(f->source_frame_width, 233);
   EXPECT_EQ(f->source_frame_height, 233);
   EXPECT_EQ(f->frame_width(), 116);  // working copy at 1/2 scale
+}
+
+TEST(ImageThreadsTest, SetsTheProcessWideCountAndRefusesNonsense) {
+  const int before = ImageLibraryThreads();
+  ASSERT_TRUE(SetImageLibraryThreads(1).ok());
+  EXPECT_EQ(ImageLibraryThreads(), 1);
+  ASSERT_TRUE(SetImageLibraryThreads(2).ok());
+  EXPECT_EQ(ImageLibraryThreads(), 2);
+  for (int bad : {0, -1, 257}) {
+    const Status s = SetImageLibraryThreads(bad);
+    EXPECT_EQ(s.code(), StatusCode::kInvalidArgument) << bad;
+    EXPECT_NE(s.message().find(std::to_string(bad)), std::string::npos) << s.ToString();
+  }
+  EXPECT_EQ(ImageLibraryThreads(), 2);  // a refused value changes nothing
+  ASSERT_TRUE(SetImageLibraryThreads(std::max(1, before)).ok());
 }
 
 }  // namespace

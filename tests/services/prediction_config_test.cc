@@ -21,6 +21,8 @@ TEST(PredictionConfig, DefaultFileLoadsAndEqualsBuiltInDefaults) {
   EXPECT_EQ(fromFile.server.http_listen, def.server.http_listen);
   EXPECT_EQ(fromFile.server.max_receive_bytes, def.server.max_receive_bytes);
   EXPECT_EQ(fromFile.server.workers, def.server.workers);
+  EXPECT_EQ(fromFile.server.image_threads, 1);
+  EXPECT_EQ(def.server.image_threads, 1);
   EXPECT_EQ(fromFile.memory.address, "embedded");
   EXPECT_EQ(fromFile.memory.embedded.stm.retention_seconds, 45.0);
   EXPECT_EQ(fromFile.memory.embedded.ltm.default_top_k, 5);
@@ -72,18 +74,29 @@ TEST(PredictionConfig, ValuesAndValidation) {
   cfg = PredictionConfig{};
   cfg.server.workers = 0;
   EXPECT_FALSE(ValidateConfig(cfg).ok());
+  cfg = PredictionConfig{};
+  ASSERT_TRUE(LoadConfigText("server:\n  image_threads: 3\n", cfg).ok());
+  EXPECT_EQ(cfg.server.image_threads, 3);
+  EXPECT_TRUE(ValidateConfig(cfg).ok());
+  cfg.server.image_threads = 0;
+  const Status zero = ValidateConfig(cfg);
+  EXPECT_EQ(zero.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(zero.message().find("server.image_threads"), std::string::npos) << zero.ToString();
 }
 
 TEST(PredictionConfig, EnvironmentOverridesTheFile) {
   PredictionConfig cfg;
   ASSERT_TRUE(LoadConfigText("server:\n  workers: 2\n", cfg).ok());
   ::setenv("LOCOMEM_WORKERS", "5", 1);
+  ::setenv("LOCOMEM_IMAGE_THREADS", "2", 1);
   ::setenv("LOCOMEM_MEMORY", "127.0.0.1:1", 1);
   const Status s = ApplyEnvironment(cfg);
   ::unsetenv("LOCOMEM_WORKERS");
+  ::unsetenv("LOCOMEM_IMAGE_THREADS");
   ::unsetenv("LOCOMEM_MEMORY");
   ASSERT_TRUE(s.ok()) << s.ToString();
   EXPECT_EQ(cfg.server.workers, 5);
+  EXPECT_EQ(cfg.server.image_threads, 2);
   EXPECT_EQ(cfg.memory.address, "127.0.0.1:1");
   ::setenv("LOCOMEM_WORKERS", "lots", 1);
   EXPECT_FALSE(ApplyEnvironment(cfg).ok());
