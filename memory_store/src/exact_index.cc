@@ -42,6 +42,14 @@ bool Better(const IndexHit& a, const IndexHit& b) {
 
 ExactIndex::ExactIndex(int dimension) : dim_(std::max(1, dimension)) {}
 
+float* ExactIndex::FloatRow(std::size_t row) const {
+  return blocks_[row / kBlockRows].data.get() + (row % kBlockRows) * static_cast<std::size_t>(dim_);
+}
+
+std::int8_t* ExactIndex::CodeRow(std::size_t row) const {
+  return blocks_[row / kBlockRows].codes.get() + (row % kBlockRows) * static_cast<std::size_t>(dim_);
+}
+
 Status ExactIndex::Add(std::int64_t label, std::span<const float> vector) {
   if (static_cast<int>(vector.size()) != dim_) {
     return InvalidArgument("vector has dimension " + std::to_string(vector.size()) + ", index expects " +
@@ -51,11 +59,16 @@ Status ExactIndex::Add(std::int64_t label, std::span<const float> vector) {
     return {StatusCode::kAlreadyExists, "label " + std::to_string(label) + " exists"};
   LOCOMEM_ASSIGN_OR_RETURN(auto unit, NormalizeL2(vector, "vector"));
   const auto d = static_cast<std::size_t>(dim_);
-  rows_[label] = labels_.size();
+  const std::size_t row = labels_.size();
+  if (row / kBlockRows >= blocks_.size()) {
+    // Uninitialised: pages fault in as rows are written, not all at once here.
+    blocks_.push_back({std::make_unique_for_overwrite<float[]>(kBlockRows * d),
+                       std::make_unique_for_overwrite<std::int8_t[]>(kBlockRows * d)});
+  }
+  rows_[label] = row;
   labels_.push_back(label);
-  data_.insert(data_.end(), unit.begin(), unit.end());
-  codes_.resize(codes_.size() + d);
-  std::int8_t* code = codes_.data() + codes_.size() - d;
+  std::copy(unit.begin(), unit.end(), FloatRow(row));
+  std::int8_t* code = CodeRow(row);
   const float scale = Quantize(unit.data(), d, code);
   scales_.push_back(scale);
   float l1 = 0.0F;
@@ -71,18 +84,15 @@ Status ExactIndex::Remove(std::int64_t label) {
   const std::size_t last = labels_.size() - 1;
   const auto d = static_cast<std::size_t>(dim_);
   if (row != last) {
-    std::copy_n(data_.begin() + static_cast<std::ptrdiff_t>(last * d), d,
-                data_.begin() + static_cast<std::ptrdiff_t>(row * d));
-    std::copy_n(codes_.begin() + static_cast<std::ptrdiff_t>(last * d), d,
-                codes_.begin() + static_cast<std::ptrdiff_t>(row * d));
+    std::copy_n(FloatRow(last), d, FloatRow(row));
+    std::copy_n(CodeRow(last), d, CodeRow(row));
     scales_[row] = scales_[last];
     l1_[row] = l1_[last];
     labels_[row] = labels_[last];
     rows_[labels_[row]] = row;
   }
   labels_.pop_back();
-  data_.resize(last * d);
-  codes_.resize(last * d);
+  if (last % kBlockRows == 0) blocks_.pop_back();  // the removed row was the last block's only one
   scales_.pop_back();
   l1_.pop_back();
   rows_.erase(label);
@@ -104,8 +114,7 @@ std::vector<IndexHit> ExactIndex::SearchFloat(const std::vector<float>& unit, st
   const std::size_t n = labels_.size();
   const auto d = static_cast<std::size_t>(dim_);
   std::vector<IndexHit> hits(n);
-  for (std::size_t r = 0; r < n; ++r)
-    hits[r] = {labels_[r], simd::DotF32(data_.data() + r * d, unit.data(), d)};
+  for (std::size_t r = 0; r < n; ++r) hits[r] = {labels_[r], simd::DotF32(FloatRow(r), unit.data(), d)};
   const std::size_t top = std::min(k, n);
   std::partial_sort(hits.begin(), hits.begin() + static_cast<std::ptrdiff_t>(top), hits.end(), Better);
   hits.resize(top);
@@ -123,7 +132,11 @@ std::vector<IndexHit> ExactIndex::SearchQuantized(const std::vector<float>& unit
   float q_l1 = 0.0F;
   for (float x : unit) q_l1 += std::fabs(x);
   std::vector<std::int32_t> dots(n);
-  simd::DotI8Rows(codes_.data(), n, d, qcode.data(), dots.data());
+  for (std::size_t b = 0; b * kBlockRows < n; ++b) {
+    const std::size_t first = b * kBlockRows;
+    simd::DotI8Rows(blocks_[b].codes.get(), std::min(kBlockRows, n - first), d, qcode.data(),
+                    dots.data() + first);
+  }
   std::vector<float> approx(n);
   for (std::size_t r = 0; r < n; ++r) approx[r] = scales_[r] * qscale * static_cast<float>(dots[r]);
 
@@ -144,7 +157,7 @@ std::vector<IndexHit> ExactIndex::SearchQuantized(const std::vector<float>& unit
   std::priority_queue<IndexHit, std::vector<IndexHit>, decltype(worse_on_top)> best(worse_on_top);
   auto score = [&](std::size_t r) {
     scored[r] = 1;
-    const IndexHit hit{labels_[r], simd::DotF32(data_.data() + r * d, unit.data(), d)};
+    const IndexHit hit{labels_[r], simd::DotF32(FloatRow(r), unit.data(), d)};
     if (best.size() < k) {
       best.push(hit);
     } else if (Better(hit, best.top())) {

@@ -1,7 +1,12 @@
 // Exact cosine index: the oracle for HnswIndex, and the default index.
 //
-// Vectors live row-major in one contiguous float buffer (unit rows); removal
-// swaps the last row into the hole. Beside every float row the index keeps an
+// Vectors live row-major in fixed-size blocks of kBlockRows unit rows; removal
+// swaps the last row into the hole. Blocks, not one growing buffer: growing a
+// contiguous buffer copies every row into freshly faulted memory under the
+// store's exclusive lock (at 4,096 rows of 768-d, over 100 ms on the
+// reference VM, a stall every prediction behind it waited for); a new block
+// costs one allocation whose pages fault in as rows are appended.
+// Beside every float row the index keeps an
 // int8 copy (per-row scale) so that a search over many rows reads a quarter
 // of the bytes (the float scan at 100k x 768 is memory-bandwidth bound):
 //
@@ -17,6 +22,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <unordered_map>
 #include <vector>
 
@@ -28,6 +34,8 @@ class ExactIndex final : public VectorIndex {
  public:
   /// Row count from which Search uses the quantised pre-scan.
   static constexpr std::size_t kQuantizedMinRows = 512;
+  /// Rows per storage block.
+  static constexpr std::size_t kBlockRows = 1024;
 
   explicit ExactIndex(int dimension);
 
@@ -41,9 +49,16 @@ class ExactIndex final : public VectorIndex {
   std::vector<IndexHit> SearchFloat(const std::vector<float>& unit, std::size_t k) const;
   std::vector<IndexHit> SearchQuantized(const std::vector<float>& unit, std::size_t k) const;
 
+  /// kBlockRows rows of floats and of their int8 codes (uninitialised until written).
+  struct Block {
+    std::unique_ptr<float[]> data;
+    std::unique_ptr<std::int8_t[]> codes;
+  };
+  [[nodiscard]] float* FloatRow(std::size_t row) const;
+  [[nodiscard]] std::int8_t* CodeRow(std::size_t row) const;
+
   int dim_;
-  std::vector<float> data_;           // size() * dim_ floats, unit rows
-  std::vector<std::int8_t> codes_;    // size() * dim_ int8, row r ~ data_ row r / scales_[r]
+  std::vector<Block> blocks_;         // row r in blocks_[r / kBlockRows], unit floats + codes
   std::vector<float> scales_;         // per row: max |x| / 127
   std::vector<float> l1_;             // per row: L1 norm of the dequantised row
   std::vector<std::int64_t> labels_;  // row -> label

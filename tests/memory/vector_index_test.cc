@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <unordered_set>
 
 #include "test_util.h"
@@ -162,6 +163,63 @@ TEST(VectorIndexTest, ExactIndexEqualsBruteForceAboveTheQuantisedThreshold) {
       }
     }
   }
+}
+
+TEST(VectorIndexTest, ExactIndexShrinksAndRegrowsAcrossStorageBlocks) {
+  // Rows live in blocks of 1024: grow past two block boundaries, remove rows
+  // (moving rows across blocks) until the last blocks are empty and freed,
+  // then grow again; every search must equal a brute-force scan.
+  constexpr int kDim = 16;
+  std::mt19937 rng(5);
+  auto index = MakeVectorIndex(IndexKind::kExact, kDim);
+  std::map<std::int64_t, std::vector<float>> live;
+  auto check = [&](const char* when) {
+    ASSERT_EQ(index->size(), live.size()) << when;
+    for (int q = 0; q < 5; ++q) {
+      const auto query = RandomVector(rng, kDim);
+      std::vector<std::pair<double, std::int64_t>> truth;
+      for (const auto& [label, v] : live) {
+        double dot = 0, vn = 0, qn = 0;
+        for (int j = 0; j < kDim; ++j) {
+          dot += static_cast<double>(v[j]) * query[j];
+          vn += static_cast<double>(v[j]) * v[j];
+          qn += static_cast<double>(query[j]) * query[j];
+        }
+        truth.emplace_back(dot / std::sqrt(vn * qn), label);
+      }
+      std::sort(truth.begin(), truth.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+      auto hits = index->Search(query, 10);
+      ASSERT_TRUE(hits.ok()) << when;
+      ASSERT_EQ(hits->size(), std::min<std::size_t>(10, live.size())) << when;
+      for (std::size_t i = 0; i < hits->size(); ++i)
+        EXPECT_NEAR((*hits)[i].similarity, truth[i].first, 1e-5) << when << " rank " << i;
+    }
+  };
+  std::int64_t next = 0;
+  auto add = [&](int n) {
+    for (int i = 0; i < n; ++i) {
+      auto v = RandomVector(rng, kDim);
+      ASSERT_TRUE(index->Add(next, v).ok());
+      live[next++] = v;
+    }
+  };
+  add(2100);  // three blocks
+  check("after growing to 2100");
+  // Remove from the front: each removal moves the last row into the hole.
+  while (live.size() > 1000) {
+    ASSERT_TRUE(index->Remove(live.begin()->first).ok());
+    live.erase(live.begin());
+  }
+  check("after shrinking to 1000 (one block)");
+  add(1500);  // blocks allocated again
+  check("after growing again to 2500");
+  while (!live.empty()) {
+    ASSERT_TRUE(index->Remove(live.rbegin()->first).ok());
+    live.erase(std::prev(live.end()));
+  }
+  EXPECT_EQ(index->size(), 0U);
+  add(3);
+  check("after emptying and adding 3");
 }
 
 }  // namespace
