@@ -26,7 +26,7 @@ locomem_add_bench(ltm locomem_memory_store)
 
 if(TARGET locomem_prediction_core)
   # The echo service is compiled into the bench only (test-only proto).
-  locomem_add_bench(service locomem_prediction_core locomem_proto)
+  locomem_add_bench(service locomem_prediction_core locomem_proto spdlog::spdlog)
   set(LOCOMEM_BENCH_PROTO_OUT ${CMAKE_CURRENT_BINARY_DIR}/gen)
   file(MAKE_DIRECTORY ${LOCOMEM_BENCH_PROTO_OUT})
   target_sources(locomem_bench_service PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/echo.proto)

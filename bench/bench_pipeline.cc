@@ -15,10 +15,22 @@ namespace {
 
 using namespace locomem;
 
+/// Removes the directory when it goes out of scope: declared before the store
+/// and the pipeline, it runs after both are gone (the HNSW graphs are saved at
+/// close, so removing the directory earlier left them behind).
+struct RemovedAtExit {
+  std::filesystem::path dir;
+  ~RemovedAtExit() {
+    std::error_code ec;
+    std::filesystem::remove_all(dir, ec);
+  }
+};
+
 void BM_PipelineEvent(benchmark::State& state) {
   const auto condition = static_cast<agent::Condition>(state.range(0));
   const bool decode_each = state.range(1) != 0;
   const auto dir = bench::FreshTempDir("pipeline");
+  const RemovedAtExit cleanup{dir};
   memory::EmbeddedMemoryConfig mcfg;
   mcfg.db_path = (dir / "ltm.db").string();
   mcfg.ltm.index = state.range(2) != 0 ? memory::IndexKind::kHnsw : memory::IndexKind::kExact;
@@ -71,8 +83,6 @@ void BM_PipelineEvent(benchmark::State& state) {
     for (const auto& [stage, ms] : stage_ms) state.counters[stage + "_ms"] = ms / static_cast<double>(n);
     state.counters["refined_frac"] = static_cast<double>(refined) / static_cast<double>(n);
   }
-  memory.reset();
-  std::filesystem::remove_all(dir);
 }
 // Args: condition (agent::Condition value), decode the grid per event (0/1), HNSW LTM index (0/1).
 void Args(benchmark::internal::Benchmark* b) {

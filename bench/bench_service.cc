@@ -20,6 +20,8 @@
 
 #include <map>
 
+#include <spdlog/spdlog.h>
+
 #include "app.h"
 #include "bench_support.h"
 #include "echo.grpc.pb.h"
@@ -82,6 +84,10 @@ struct PredictionServer {
     cfg.memory.embedded.db_path = (dir / "ltm.db").string();
     cfg.agent.backend = "local";
     cfg.logging.level = "warn";
+    // The level locomem-prediction's main would set from cfg.logging: the App
+    // does not touch the process-wide logger, and at the default level every
+    // event logs its info line, which this benchmark is not about.
+    spdlog::set_level(spdlog::level::warn);
     app = std::make_unique<prediction::App>(cfg);
     status = app->Start();
   }
