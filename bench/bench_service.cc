@@ -17,10 +17,9 @@
 //                          cost more than after an instant one)
 //   *_vs_echo / *_vs_matched_echo = the ratios.
 #include <grpcpp/grpcpp.h>
+#include <spdlog/spdlog.h>
 
 #include <map>
-
-#include <spdlog/spdlog.h>
 
 #include "app.h"
 #include "bench_support.h"
