@@ -40,14 +40,17 @@ bool Better(const IndexHit& a, const IndexHit& b) {
 
 }  // namespace
 
-ExactIndex::ExactIndex(int dimension) : dim_(std::max(1, dimension)) {}
+ExactIndex::ExactIndex(int dimension)
+    : dim_(std::max(1, dimension)),
+      block_rows_(std::clamp<std::size_t>(
+          (std::size_t{1} << 20) / (sizeof(float) * static_cast<std::size_t>(dim_)), 1, kMaxBlockRows)) {}
 
 float* ExactIndex::FloatRow(std::size_t row) const {
-  return blocks_[row / kBlockRows].data.get() + (row % kBlockRows) * static_cast<std::size_t>(dim_);
+  return blocks_[row / block_rows_].data.get() + (row % block_rows_) * static_cast<std::size_t>(dim_);
 }
 
 std::int8_t* ExactIndex::CodeRow(std::size_t row) const {
-  return blocks_[row / kBlockRows].codes.get() + (row % kBlockRows) * static_cast<std::size_t>(dim_);
+  return blocks_[row / block_rows_].codes.get() + (row % block_rows_) * static_cast<std::size_t>(dim_);
 }
 
 Status ExactIndex::Add(std::int64_t label, std::span<const float> vector) {
@@ -60,10 +63,10 @@ Status ExactIndex::Add(std::int64_t label, std::span<const float> vector) {
   LOCOMEM_ASSIGN_OR_RETURN(auto unit, NormalizeL2(vector, "vector"));
   const auto d = static_cast<std::size_t>(dim_);
   const std::size_t row = labels_.size();
-  if (row / kBlockRows >= blocks_.size()) {
+  if (row / block_rows_ >= blocks_.size()) {
     // Uninitialised: pages fault in as rows are written, not all at once here.
-    blocks_.push_back({std::make_unique_for_overwrite<float[]>(kBlockRows * d),
-                       std::make_unique_for_overwrite<std::int8_t[]>(kBlockRows * d)});
+    blocks_.push_back({std::make_unique_for_overwrite<float[]>(block_rows_ * d),
+                       std::make_unique_for_overwrite<std::int8_t[]>(block_rows_ * d)});
   }
   rows_[label] = row;
   labels_.push_back(label);
@@ -92,7 +95,7 @@ Status ExactIndex::Remove(std::int64_t label) {
     rows_[labels_[row]] = row;
   }
   labels_.pop_back();
-  if (last % kBlockRows == 0) blocks_.pop_back();  // the removed row was the last block's only one
+  if (last % block_rows_ == 0) blocks_.pop_back();  // the removed row was the last block's only one
   scales_.pop_back();
   l1_.pop_back();
   rows_.erase(label);
@@ -132,9 +135,9 @@ std::vector<IndexHit> ExactIndex::SearchQuantized(const std::vector<float>& unit
   float q_l1 = 0.0F;
   for (float x : unit) q_l1 += std::fabs(x);
   std::vector<std::int32_t> dots(n);
-  for (std::size_t b = 0; b * kBlockRows < n; ++b) {
-    const std::size_t first = b * kBlockRows;
-    simd::DotI8Rows(blocks_[b].codes.get(), std::min(kBlockRows, n - first), d, qcode.data(),
+  for (std::size_t b = 0; b * block_rows_ < n; ++b) {
+    const std::size_t first = b * block_rows_;
+    simd::DotI8Rows(blocks_[b].codes.get(), std::min(block_rows_, n - first), d, qcode.data(),
                     dots.data() + first);
   }
   std::vector<float> approx(n);

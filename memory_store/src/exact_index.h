@@ -1,6 +1,7 @@
 // Exact cosine index: the oracle for HnswIndex, and the default index.
 //
-// Vectors live row-major in fixed-size blocks of kBlockRows unit rows; removal
+// Vectors live row-major in fixed-size blocks of unit rows (about 1 MiB of
+// floats each, at most kMaxBlockRows rows); removal
 // swaps the last row into the hole. Blocks, not one growing buffer: growing a
 // contiguous buffer copies every row into freshly faulted memory under the
 // store's exclusive lock (at 4,096 rows of 768-d, over 100 ms on the
@@ -34,8 +35,9 @@ class ExactIndex final : public VectorIndex {
  public:
   /// Row count from which Search uses the quantised pre-scan.
   static constexpr std::size_t kQuantizedMinRows = 512;
-  /// Rows per storage block.
-  static constexpr std::size_t kBlockRows = 1024;
+  /// Rows per storage block at most (small dimensions); large dimensions
+  /// get fewer, so that a block stays about 1 MiB of floats.
+  static constexpr std::size_t kMaxBlockRows = 1024;
 
   explicit ExactIndex(int dimension);
 
@@ -49,7 +51,7 @@ class ExactIndex final : public VectorIndex {
   std::vector<IndexHit> SearchFloat(const std::vector<float>& unit, std::size_t k) const;
   std::vector<IndexHit> SearchQuantized(const std::vector<float>& unit, std::size_t k) const;
 
-  /// kBlockRows rows of floats and of their int8 codes (uninitialised until written).
+  /// block_rows_ rows of floats and of their int8 codes (uninitialised until written).
   struct Block {
     std::unique_ptr<float[]> data;
     std::unique_ptr<std::int8_t[]> codes;
@@ -58,7 +60,8 @@ class ExactIndex final : public VectorIndex {
   [[nodiscard]] std::int8_t* CodeRow(std::size_t row) const;
 
   int dim_;
-  std::vector<Block> blocks_;         // row r in blocks_[r / kBlockRows], unit floats + codes
+  std::size_t block_rows_;            // rows per block
+  std::vector<Block> blocks_;         // row r in blocks_[r / block_rows_], unit floats + codes
   std::vector<float> scales_;         // per row: max |x| / 127
   std::vector<float> l1_;             // per row: L1 norm of the dequantised row
   std::vector<std::int64_t> labels_;  // row -> label

@@ -32,9 +32,9 @@ Result<std::shared_ptr<memory::MemoryBackend>> App::OpenMemory() {
   }
   // TLS/mTLS and the API token of memory.remote (the token is never logged).
   std::string how;
-  LOCOMEM_ASSIGN_OR_RETURN(auto remote, service::ConnectRemoteMemory(cfg_.memory.address,
-                                                                     cfg_.memory.call_timeout,
-                                                                     cfg_.memory.remote, &how));
+  LOCOMEM_ASSIGN_OR_RETURN(
+      auto remote,
+      service::ConnectRemoteMemory(cfg_.memory.address, cfg_.memory.call_timeout, cfg_.memory.remote, &how));
   spdlog::info("remote memory service at {} ({})", cfg_.memory.address, how);
   return std::shared_ptr<memory::MemoryBackend>(std::move(remote));
 }
@@ -58,13 +58,14 @@ Result<BackendSet> App::MakeBackends() {
   }
   if (cfg_.agent.backend == "cascade") {
     cascade_metrics_ = std::make_unique<CascadeMetrics>(*metrics_.registry());
-    auto cascade = agent::cascade::MakeCascadeCoordinator(cfg_.agent, memory_->memory(), set.text_embedder,
-                                                          set.image_embedder, set.guard, cascade_metrics_.get());
+    auto cascade =
+        agent::cascade::MakeCascadeCoordinator(cfg_.agent, memory_->memory(), set.text_embedder,
+                                               set.image_embedder, set.guard, cascade_metrics_.get());
     if (!cascade.ok()) return cascade.status().WithContext("backend cascade");
     set.cascade = std::move(cascade).value();
     spdlog::info("cascade: policy {}, local deadline {} ms, LLM {} at {}",
-                 agent::cascade::LlmPolicyName(cfg_.agent.cascade.policy), cfg_.agent.cascade.local_deadline.count(),
-                 cfg_.agent.llm.model, cfg_.agent.llm.base_url);
+                 agent::cascade::LlmPolicyName(cfg_.agent.cascade.policy),
+                 cfg_.agent.cascade.local_deadline.count(), cfg_.agent.llm.model, cfg_.agent.llm.base_url);
   }
   return set;
 }
@@ -107,10 +108,13 @@ Status App::Start() {
   memory_->AddListener([this](bool reachable) { OnMemoryReachable(reachable); });
   memory_->Start();
   OnMemoryReachable(memory_->reachable());
-  spdlog::info("locomem-prediction: gRPC on port {} ({}, access control {}), REST on {}, memory {}, backend {}, {} workers, {} image threads",
-               grpc_port_, cfg_.security.tls.enabled() ? "TLS" : "plaintext",
-               security_->auth_enabled() ? "on" : "DISABLED", gateway_ ? std::to_string(gateway_->port()) : std::string("(disabled)"),
-               cfg_.memory.address, cfg_.agent.backend, cfg_.server.workers, agent::ImageLibraryThreads());
+  spdlog::info(
+      "locomem-prediction: gRPC on port {} ({}, access control {}), REST on {}, memory {}, backend {}, {} "
+      "workers, {} image threads",
+      grpc_port_, cfg_.security.tls.enabled() ? "TLS" : "plaintext",
+      security_->auth_enabled() ? "on" : "DISABLED",
+      gateway_ ? std::to_string(gateway_->port()) : std::string("(disabled)"), cfg_.memory.address,
+      cfg_.agent.backend, cfg_.server.workers, agent::ImageLibraryThreads());
   return Status::Ok();
 }
 
@@ -123,12 +127,12 @@ Status App::BuildGrpcServer() {
   builder.RegisterService(service_.get());
   builder.SetMaxReceiveMessageSize(static_cast<int>(cfg_.server.max_receive_bytes));
   builder.SetMaxSendMessageSize(static_cast<int>(cfg_.server.max_receive_bytes));
-  // Unary handlers run their event on the gRPC thread (SessionExecutor::
-  // RunHereOrSubmit), so a thread is busy for a whole prediction. gRPC's
-  // sync server keeps at most MAX_POLLERS idle threads and creates one
-  // whenever none is idle: with its default of 2, a server at 250 events/s
-  // created and destroyed ~90 threads a second (clone, stack faults). Keeping
-  // as many idle threads as can be busy ends that churn.
+  // A unary handler's thread is busy for a whole prediction (it runs the
+  // event or waits for it; streams hold one for their lifetime). gRPC's sync
+  // server lets at most MAX_POLLERS threads wait idle and starts a new one
+  // whenever none does: with its default of 2, a server at 250 events/s
+  // created and destroyed ~90 threads a second (clone, stack faults).
+  // Letting up to 2x workers threads wait idle keeps them for the next calls.
   builder.SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MIN_POLLERS, 2);
   builder.SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MAX_POLLERS,
                               std::max(4, 2 * cfg_.server.workers));

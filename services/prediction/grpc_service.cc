@@ -146,7 +146,8 @@ void PredictionGrpcService::DecodeRequestsHere(
                            Reply reply;
                            grpc::Status status = (this->*handler)(ctx, &request, &reply);
                            // The last message: gRPC sends it with the status in one batch
-                           // (one wake-up of the client instead of two).
+                           // (one wake-up of the client instead of two). Such a Write only
+                           // queues (returns true); a failed send shows in the call's end.
                            if (status.ok() && !call->Write(reply, grpc::WriteOptions().set_last_message()))
                              status =
                                  grpc::Status(grpc::StatusCode::CANCELLED, "the reply could not be sent");

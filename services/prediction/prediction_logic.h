@@ -82,8 +82,9 @@ class PredictionLogic {
   /// overload, shutting down) `done` is never called.
   Status PredictAsync(v1::PredictRequest request, CallContext ctx, Callback done);
   /// Blocking form of PredictAsync. The event runs on the calling thread
-  /// when its session has nothing queued and a worker slot is free (no
-  /// hand-off to a worker and back), else on a worker as PredictAsync.
+  /// when its session has nothing queued, no other session waits and a
+  /// worker slot is free (no hand-off to a worker and back), else on a
+  /// worker as PredictAsync.
   Result<v1::PredictResult> Predict(v1::PredictRequest request, CallContext ctx);
 
   /// The session's STM (newest first). NOT_FOUND when it has no entries.

@@ -19,15 +19,21 @@ SessionExecutor::~SessionExecutor() {
 }
 
 Status SessionExecutor::Reserve() {
-  if (!accepting_.load()) return Unavailable("the prediction service is shutting down");
-  // Reserve a slot first so that the limit holds under concurrent submits.
+  // Count first, then check: Shutdown clears accepting_ and then waits for
+  // pending_ to reach 0, so either it sees this reservation or this call
+  // sees the shutdown (both are sequentially consistent atomics).
   const std::size_t before = pending_.fetch_add(1);
-  if (before >= options_.max_pending) {
-    pending_.fetch_sub(1);
-    return ResourceExhausted("too many events queued (" + std::to_string(options_.max_pending) +
-                             "); retry later");
+  Status refused;
+  if (!accepting_.load()) {
+    refused = Unavailable("the prediction service is shutting down");
+  } else if (before >= options_.max_pending) {
+    refused = ResourceExhausted("too many events queued (" + std::to_string(options_.max_pending) +
+                                "); retry later");
   }
-  return Status::Ok();
+  if (refused.ok()) return refused;
+  std::lock_guard lock(ready_mu_);
+  if (pending_.fetch_sub(1) == 1) idle_cv_.notify_all();
+  return refused;
 }
 
 std::shared_ptr<SessionExecutor::Strand>& SessionExecutor::StrandOf(Shard& shard, std::size_t shard_index,
@@ -83,7 +89,6 @@ Status SessionExecutor::RunHereOrSubmit(const std::string& session_id, std::func
   if (to_post) Post(std::move(to_post));
   if (run_here) {
     task();
-    ReleaseRunSlot();
     FinishTurn(run_here);
   }
   return Status::Ok();
@@ -94,14 +99,6 @@ bool SessionExecutor::TryTakeRunSlot() {
   if (stop_workers_ || !ready_.empty() || running_ >= options_.workers) return false;
   ++running_;
   return true;
-}
-
-void SessionExecutor::ReleaseRunSlot() {
-  {
-    std::lock_guard lock(ready_mu_);
-    --running_;
-  }
-  ready_cv_.notify_one();  // a worker may have waited for the slot
 }
 
 void SessionExecutor::Post(std::shared_ptr<Strand> strand) {
@@ -126,7 +123,6 @@ void SessionExecutor::WorkerLoop() {
       ++running_;
     }
     RunOne(strand);
-    ReleaseRunSlot();
     FinishTurn(strand);
   }
 }
@@ -156,11 +152,18 @@ void SessionExecutor::FinishTurn(const std::shared_ptr<Strand>& strand) {
       repost = true;  // one task per turn keeps busy sessions from starving others
     }
   }
-  if (pending_.fetch_sub(1) == 1) {
+  {
+    // Requeue and free the run slot in one step: a caller of RunHereOrSubmit
+    // must not see a free slot and an empty queue in between and pass ahead
+    // of this session's waiting events. The pending count drops last, under
+    // the same lock, so that Shutdown (waiting for 0) cannot return while
+    // this thread still touches the executor.
     std::lock_guard lock(ready_mu_);
-    idle_cv_.notify_all();
+    if (repost) ready_.push_back(strand);
+    --running_;
+    ready_cv_.notify_one();  // a worker may have waited for the slot or the strand
+    if (pending_.fetch_sub(1) == 1) idle_cv_.notify_all();
   }
-  if (repost) Post(strand);
 }
 
 void SessionExecutor::Shutdown() {

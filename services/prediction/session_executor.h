@@ -15,8 +15,10 @@
 //
 // Locking: session strands live in `shard_count` independently locked
 // shards (hash of the session id), so submitting for different sessions does
-// not contend on one lock. The pool's ready queue lock is held only to push or
-// pop a strand pointer; no lock is held while a task runs.
+// not contend on one lock. The pool's ready queue lock (which also guards the
+// count of running tasks) is held only briefly; the only nesting is a shard
+// lock, then the ready queue lock (RunHereOrSubmit's slot check), never the
+// reverse. No lock is held while a task runs.
 //
 // Thread safety: every method may be called from any thread.
 #pragma once
@@ -60,7 +62,7 @@ class SessionExecutor {
   /// waits in the ready queue and a run slot is free (the task has finished
   /// when this returns OK); otherwise queues it exactly like Submit. Tasks of
   /// the session submitted meanwhile run after it, in order. Same errors as
-  /// Submit.
+  /// Submit; the task must not throw either.
   Status RunHereOrSubmit(const std::string& session_id, std::function<void()> task);
 
   /// Refuses new tasks, runs every task already accepted, joins the workers.
@@ -88,11 +90,11 @@ class SessionExecutor {
   // True (and one run slot taken) if a task may start now without passing
   // queued work; the caller holds its shard's lock.
   bool TryTakeRunSlot();
-  void ReleaseRunSlot();
   void Post(std::shared_ptr<Strand> strand);
   void WorkerLoop();
   void RunOne(const std::shared_ptr<Strand>& strand);
-  // After a strand's task finished: forget the strand if idle, else requeue it.
+  // After a strand's task finished: forget the strand if idle, else requeue
+  // it; free the task's run slot and its pending count.
   void FinishTurn(const std::shared_ptr<Strand>& strand);
 
   Options options_;

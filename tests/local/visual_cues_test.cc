@@ -2,6 +2,9 @@
 // up/down, repeated horizontal rungs, a low ceiling with hazard marking.
 #include <gtest/gtest.h>
 
+#include <opencv2/imgproc.hpp>
+
+#include "../image_ops.h"
 #include "synthetic_frames.h"
 #include "visual_features.h"
 #include "visual_model.h"
@@ -116,6 +119,27 @@ TEST(VisualCues, EmptyFramesAreNotAnalysed) {
   EXPECT_FALSE(feats.valid);
   const VisualEvidence ev = InterpretVisual(feats);
   EXPECT_NEAR(ev.strength, 0.0, 1e-9);
+}
+
+// Downscale's fast path (bilinear to 2x the target, then the exact 2x area
+// average) stands in for OpenCV's INTER_AREA, which is slow for non-integer
+// ratios: for the sizes decoded grids give it must produce nearly the same
+// pixels, or the visual cues and the place descriptor would drift.
+TEST(VisualCues, DownscaleMatchesAreaAveragingForDecodedFrameSizes) {
+  const cv::Mat scene = TexturedScene(400, 400, 21);
+  for (const int source : {117, 150, 233}) {
+    for (const int side : {48, 64, 96}) {
+      if (source <= side) continue;
+      cv::Mat src, fast, area, diff;
+      cv::resize(scene(cv::Rect(0, 0, 300, 300)), src, cv::Size(source, source), 0, 0, cv::INTER_AREA);
+      agent::Downscale(src, fast, side);
+      cv::resize(src, area, cv::Size(side, side), 0, 0, cv::INTER_AREA);
+      ASSERT_EQ(fast.size(), area.size());
+      cv::absdiff(fast, area, diff);
+      const double mean = cv::mean(diff.reshape(1))[0];
+      EXPECT_LT(mean, 1.5) << source << " -> " << side;  // grey levels of 255; measured 0.3-1.0
+    }
+  }
 }
 
 }  // namespace

@@ -166,7 +166,7 @@ TEST(VectorIndexTest, ExactIndexEqualsBruteForceAboveTheQuantisedThreshold) {
 }
 
 TEST(VectorIndexTest, ExactIndexShrinksAndRegrowsAcrossStorageBlocks) {
-  // Rows live in blocks of 1024: grow past two block boundaries, remove rows
+  // Rows live in blocks (1024 rows at this small dimension): grow past two block boundaries, remove rows
   // (moving rows across blocks) until the last blocks are empty and freed,
   // then grow again; every search must equal a brute-force scan.
   constexpr int kDim = 16;

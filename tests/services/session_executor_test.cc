@@ -133,8 +133,11 @@ TEST(SessionExecutor, TasksSubmittedWhileOneRunsHereWaitForIt) {
   std::vector<int> order;
   std::promise<void> submitted;
   auto submitted_future = submitted.get_future();
+  const std::thread::id caller = std::this_thread::get_id();
+  std::thread::id first_ran_on;
   std::thread other;
   ASSERT_TRUE(ex.RunHereOrSubmit("a", [&] {
+                  first_ran_on = std::this_thread::get_id();
                   // While this runs inline, another thread submits to the same session.
                   other = std::thread([&] {
                     EXPECT_TRUE(ex.Submit("a", [&] {
@@ -144,12 +147,14 @@ TEST(SessionExecutor, TasksSubmittedWhileOneRunsHereWaitForIt) {
                     submitted.set_value();
                   });
                   submitted_future.wait();
-                  std::this_thread::sleep_for(std::chrono::milliseconds(20));  // a worker would run it now if allowed
+                  std::this_thread::sleep_for(
+                      std::chrono::milliseconds(20));  // a worker would run it now if allowed
                   std::lock_guard l(mu);
                   order.push_back(1);
                 }).ok());
-  other.join();
   ex.Shutdown();
+  if (other.joinable()) other.join();
+  EXPECT_EQ(first_ran_on, caller);  // it ran inline (the scenario under test)
   EXPECT_EQ(order, (std::vector<int>{1, 2}));
 }
 

@@ -16,8 +16,9 @@ namespace locomem::agent {
 
 /// Sets OpenCV's thread count for the whole process: 1 = every image
 /// operation runs on the calling thread (the default of locomem's binaries);
-/// N > 1 = a pool of N. INVALID_ARGUMENT outside [1, 256]. Thread-safe, but it
-/// changes process-global library state: call it from main / service start.
+/// N > 1 = a pool of N. INVALID_ARGUMENT outside [1, 256]. It rebuilds
+/// OpenCV's global pool: call it at start-up (main, service start), not
+/// while image operations may run on other threads.
 Status SetImageLibraryThreads(int threads);
 
 /// OpenCV's current thread count (for logs and tests).
