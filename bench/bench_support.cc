@@ -7,17 +7,17 @@
 #include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
+#include "locomem/agent/image_threads.h"
 #include "locomem/modes.h"
 #include "locomem/synth/synth.h"
 
 namespace locomem::bench {
 
 void UseServiceImageThreads() {
-  cv::setNumThreads(1);
+  (void)agent::SetImageLibraryThreads(1);
 }
 
 int RunBenchmarks(int argc, char** argv) {

@@ -48,24 +48,15 @@ std::shared_ptr<SessionExecutor::Strand>& SessionExecutor::StrandOf(Shard& shard
 }
 
 Status SessionExecutor::Submit(const std::string& session_id, std::function<void()> task) {
-  LOCOMEM_RETURN_IF_ERROR(Reserve());
-  const std::size_t shard_index = std::hash<std::string>{}(session_id) % shards_.size();
-  Shard& shard = *shards_[shard_index];
-  std::shared_ptr<Strand> to_post;
-  {
-    std::lock_guard lock(shard.mu);
-    auto& strand = StrandOf(shard, shard_index, session_id);
-    strand->tasks.push_back(std::move(task));
-    if (!strand->scheduled) {
-      strand->scheduled = true;
-      to_post = strand;
-    }
-  }
-  if (to_post) Post(std::move(to_post));
-  return Status::Ok();
+  return Schedule(session_id, std::move(task), /*may_run_here=*/false);
 }
 
 Status SessionExecutor::RunHereOrSubmit(const std::string& session_id, std::function<void()> task) {
+  return Schedule(session_id, std::move(task), /*may_run_here=*/true);
+}
+
+Status SessionExecutor::Schedule(const std::string& session_id, std::function<void()> task,
+                                 bool may_run_here) {
   LOCOMEM_RETURN_IF_ERROR(Reserve());
   const std::size_t shard_index = std::hash<std::string>{}(session_id) % shards_.size();
   Shard& shard = *shards_[shard_index];
@@ -73,7 +64,7 @@ Status SessionExecutor::RunHereOrSubmit(const std::string& session_id, std::func
   {
     std::lock_guard lock(shard.mu);
     auto& strand = StrandOf(shard, shard_index, session_id);
-    if (!strand->scheduled && TryTakeRunSlot()) {
+    if (may_run_here && !strand->scheduled && TryTakeRunSlot()) {
       // Scheduled without a queued task: later tasks of the session wait
       // in its strand until this one has finished.
       strand->scheduled = true;

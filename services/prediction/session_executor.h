@@ -86,6 +86,8 @@ class SessionExecutor {
   };
 
   Status Reserve();
+  // Submit and RunHereOrSubmit: queue `task`, or run it here when allowed and possible.
+  Status Schedule(const std::string& session_id, std::function<void()> task, bool may_run_here);
   std::shared_ptr<Strand>& StrandOf(Shard& shard, std::size_t shard_index, const std::string& session_id);
   // True (and one run slot taken) if a task may start now without passing
   // queued work; the caller holds its shard's lock.
