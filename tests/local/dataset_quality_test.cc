@@ -44,10 +44,14 @@ TEST(DatasetQuality, CalibratedOnTheFirstHalf) {
   EXPECT_GE(m.f1, 0.93);
   EXPECT_LE(m.ece, 0.06);
   EXPECT_GE(m.type_accuracy.at("Vague"), 0.80);
-  // Safety-critical commands (4 events in this half): the issue asks 0.80;
-  // the backend reaches 3 of 4 (docs/LOCAL_BACKEND.md says which one it
-  // misses and why). Guard the measured level against regressions.
-  EXPECT_GE(m.type_accuracy.at("Safety-Critical"), 0.75);
+  // Safety-critical commands (4 events in this half): the issue asks 0.80,
+  // that is all four.
+  EXPECT_GE(m.type_accuracy.at("Safety-Critical"), 0.80);
+  // The memory earns its place after calibration too.
+  const EvalMetrics nomem = RunCondition(agent::Condition::kNoMem, 56);
+  const EvalMetrics stm = RunCondition(agent::Condition::kStmOnly, 56);
+  EXPECT_LT(nomem.f1, stm.f1);
+  EXPECT_LE(stm.f1, m.f1);
 }
 
 }  // namespace

@@ -89,6 +89,26 @@ TEST(LocalBackend, ExplanationNamesTheDecidingEvidence) {
   EXPECT_GT(p.scores.vagueness, 0.5);
 }
 
+TEST(LocalBackend, WalkCommandWithABoxInThePathErrsOnTheSafeSide) {
+  // "Walk on the ground" said in front of a box: the frames contradict the
+  // command, and the safe reading is stepping over it.
+  auto backend = MakeLocalBackend();
+  auto out =
+      backend->Perceive(MakeEvent("I'm going to walk on the ground.", local_test::BoxAhead(233, 0.5, 9)), {});
+  ASSERT_TRUE(out.ok());
+  const Perception& p = out->perception;
+  EXPECT_EQ(p.mode, Mode::kSteppingOverBox);
+  EXPECT_GT(p.scores.discrepancy, 0.5);
+  EXPECT_NE(p.chain_of_thought.find("box-like object in the path"), std::string::npos) << p.chain_of_thought;
+  EXPECT_EQ(p.primary_object, "box on the floor");
+
+  // The same command on a clear grating is plain walking.
+  auto clear =
+      backend->Perceive(MakeEvent("I'm going to walk on the ground.", local_test::BoxAhead(233, 0.5, 0)), {});
+  ASSERT_TRUE(clear.ok());
+  EXPECT_EQ(clear->perception.mode, Mode::kLevelGround);
+}
+
 TEST(LocalBackend, AfterClimbingUpAConstructionLadderTheWayIsDown) {
   auto backend = MakeLocalBackend();
   PerceptionContext ctx;

@@ -75,6 +75,27 @@ agent::Frames LowCeiling(int side) {
   return f;
 }
 
+agent::Frames BoxAhead(int side, double centre_x, int frames_with_box, double box_w_over_h) {
+  cv::Mat grating(side, side, CV_8UC3, cv::Scalar(95, 95, 95));
+  for (int x = 0; x < side; x += 9) cv::line(grating, {x, 0}, {x, side}, cv::Scalar(140, 140, 140), 2);
+  for (int y = 0; y < side; y += 23) cv::line(grating, {0, y}, {side, y}, cv::Scalar(125, 125, 125), 1);
+  agent::Frames f;
+  for (int i = 0; i < agent::kFrameCount; ++i) {
+    cv::Mat img = grating.clone();
+    if (i < frames_with_box) {
+      const double h = side * (0.13 + 0.012 * i);
+      const double w = h * box_w_over_h;
+      const double cy = side * (0.62 + 0.025 * i);
+      const cv::Rect box(static_cast<int>(centre_x * side - w / 2), static_cast<int>(cy - h / 2),
+                         static_cast<int>(w), static_cast<int>(h));
+      cv::rectangle(img, box, cv::Scalar(70, 120, 175), cv::FILLED);  // BGR cardboard
+      cv::rectangle(img, box, cv::Scalar(45, 80, 120), 2);            // darker edges
+    }
+    f.frames[static_cast<std::size_t>(i)] = img;
+  }
+  return f;
+}
+
 std::string EncodeGridJpeg(const agent::Frames& frames) {
   const cv::Mat grid = agent::ComposeGrid(frames);
   std::vector<unsigned char> buf;

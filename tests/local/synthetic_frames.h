@@ -27,6 +27,12 @@ agent::Frames HorizontalRungs(int side, int period);
 /// beam across it, lit textured floor below.
 agent::Frames LowCeiling(int side);
 
+/// Nine frames of a grey floor grating with a cardboard-brown box ahead: the
+/// box is centred at `centre_x` (share of the width) and drawn in the first
+/// `frames_with_box` frames, growing and sliding down the image as the
+/// worker approaches. `box_w_over_h` < 1 draws a tall thin shape (a rail).
+agent::Frames BoxAhead(int side, double centre_x, int frames_with_box, double box_w_over_h = 1.2);
+
 /// Encodes nine frames as one 3x3 JPEG grid.
 std::string EncodeGridJpeg(const agent::Frames& frames);
 

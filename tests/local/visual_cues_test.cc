@@ -1,5 +1,6 @@
 // Visual cues on synthetic frames rendered here with OpenCV: camera motion
-// up/down, repeated horizontal rungs, a low ceiling with hazard marking.
+// up/down, repeated horizontal rungs, a low ceiling with hazard marking, a
+// box in the walking path.
 #include <gtest/gtest.h>
 
 #include <opencv2/imgproc.hpp>
@@ -102,6 +103,39 @@ TEST(VisualCues, LowCeilingWithHazardMarkingPointsToLowSpace) {
   EXPECT_TRUE(ev.hazard_overhead);
   EXPECT_TRUE(ev.enclosed_above);
   EXPECT_EQ(ArgMax(ev.probabilities), kLSN);
+}
+
+TEST(VisualCues, BoxInThePathPointsToSteppingOverIt) {
+  const VisualFeatures feats = AnalyseFrames(local_test::BoxAhead(233, 0.5, 9), 64);
+  EXPECT_EQ(feats.path_obstacle_frames, 9);
+  EXPECT_GT(feats.path_obstacle_area, 0.01);
+  const VisualEvidence ev = InterpretVisual(feats);
+  EXPECT_TRUE(ev.obstacle_ahead);
+  EXPECT_EQ(ArgMax(ev.probabilities), kSoB);
+  EXPECT_GT(ev.probabilities[kSoB], 5.0 * ev.probabilities[kLGN]);
+}
+
+TEST(VisualCues, ObstacleEvidenceGrowsWithTheFramesThatShowIt) {
+  const VisualEvidence some = InterpretVisual(AnalyseFrames(local_test::BoxAhead(233, 0.5, 5), 64));
+  const VisualEvidence all = InterpretVisual(AnalyseFrames(local_test::BoxAhead(233, 0.5, 9), 64));
+  EXPECT_TRUE(some.obstacle_ahead);
+  EXPECT_GT(all.probabilities[kSoB], some.probabilities[kSoB]);
+}
+
+TEST(VisualCues, BoxBesideThePathOrGlimpsedOrThinIsNoObstacle) {
+  // Off to the side: walked past, not over.
+  const VisualFeatures beside = AnalyseFrames(local_test::BoxAhead(233, 0.15, 9), 64);
+  EXPECT_EQ(beside.path_obstacle_frames, 0);
+  EXPECT_FALSE(InterpretVisual(beside).obstacle_ahead);
+  // In the path in only two frames: glimpsed while turning.
+  const VisualFeatures glimpsed = AnalyseFrames(local_test::BoxAhead(233, 0.5, 2), 64);
+  EXPECT_EQ(glimpsed.path_obstacle_frames, 2);
+  EXPECT_FALSE(InterpretVisual(glimpsed).obstacle_ahead);
+  // A tall thin brown shape (a ladder rail) is not a box.
+  const VisualFeatures rail = AnalyseFrames(local_test::BoxAhead(233, 0.5, 9, 0.2), 64);
+  EXPECT_EQ(rail.path_obstacle_frames, 0);
+  // A bare grating has nothing in the way.
+  EXPECT_EQ(AnalyseFrames(local_test::BoxAhead(233, 0.5, 0), 64).path_obstacle_frames, 0);
 }
 
 TEST(VisualCues, AnalysisIsDeterministic) {

@@ -1,19 +1,24 @@
 #include "analysis_cache.h"
 
 namespace locomem::agent::local {
+namespace {
+constexpr std::size_t kSamplesPerFrame = 256;
+}  // namespace
 
 AnalysisCache::Key AnalysisCache::MakeKey(const std::string& event_id, const Frames& frames, int side) {
   Key k;
   k.event_id = event_id;
   k.side = side;
-  // FNV-1a over 64 pixels sampled across all nine frames.
+  // FNV-1a over bytes sampled across all nine frames (257 per frame, ~2 us):
+  // enough that a re-sent event id with other frames (a changed object, a
+  // re-captured view) does not reuse the old analysis.
   std::uint64_t h = 1469598103934665603ULL;
   for (const cv::Mat& f : frames.frames) {
     if (f.empty()) continue;
     const std::size_t bytes = f.total() * f.elemSize();
     if (!f.isContinuous() || bytes == 0) continue;
-    for (std::size_t i = 0; i < 7; ++i) {
-      h ^= f.data[(bytes - 1) * i / 6];
+    for (std::size_t i = 0; i <= kSamplesPerFrame; ++i) {
+      h ^= f.data[(bytes - 1) * i / kSamplesPerFrame];
       h *= 1099511628211ULL;
     }
   }

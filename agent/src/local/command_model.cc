@@ -529,6 +529,10 @@ CommandEvidence UnderstandCommand(std::string_view command) {
   if (!any_mode_cue || ground_named) {
     if (i_walk >= 0) {
       w[kLGN] += 3.0;
+      // Walking is the gait of the floor: stepping over what lies on it is
+      // still "walking" to a worker, climbing or sitting is not.
+      w[kSoB] += 0.15;
+      w[kSoP] += 0.15;
       Cue(ev, r, i_walk, "walking verb");
       specific += 1.0;
     } else if (i_move >= 0) {

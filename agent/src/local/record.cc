@@ -131,7 +131,7 @@ Perception BuildPerception(const EvidenceBundle& b) {
     }
   }
   cot += "Decision: " + std::string(ModeName(fu.mode)) + " with probability " + Num(fu.scores.confidence) +
-         " (alternatives: " + DescribeTop(fu.probabilities, 3, 0.03) + ").";
+         " (candidates: " + DescribeTop(fu.probabilities, 3, 0.03) + ").";
   p.chain_of_thought = std::move(cot);
   if (p.chain_of_thought.size() > 15000) p.chain_of_thought.resize(15000);
 

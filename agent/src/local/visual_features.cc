@@ -129,6 +129,88 @@ double RowPeriodicity(const cv::Mat& gy_abs) {
   return std::clamp(best, 0.0, 1.0);
 }
 
+/// A box-like object in the walking path of one frame: the largest compact,
+/// solid blob of cardboard colour whose centre lies in the central lower
+/// field and which stands on a plain floor. Returns its area as a share of
+/// the frame, 0 when there is none.
+///
+/// Why these tests: boxes left on walkways are cardboard (a brown/tan of
+/// moderate saturation); seen from standing height they are solid, roughly
+/// rectangular blobs; only what is ahead in the central lower field is in
+/// the way of the next steps; and a walking surface (grating, concrete) is
+/// grey, so an obstacle stands out from an unsaturated surround, whereas a
+/// brown patch among other colours is clutter, not a thing in the way.
+/// Ladder rails share the hue but are thin or off to the side; hazard
+/// stripes are elongated and overhead.
+constexpr double kMinObstacleArea = 0.006;  ///< share of the frame
+
+/// Morphological opening of a 0/1 mask by a 2x2 square: keeps the pixels
+/// covered by some 2x2 block of ones. Written out because OpenCV's filter
+/// set-up costs more than the whole 64x64 operation.
+cv::Mat Open2x2(const cv::Mat& mask) {
+  const int rows = mask.rows, cols = mask.cols;
+  cv::Mat eroded = cv::Mat::zeros(rows, cols, CV_8U), opened = cv::Mat::zeros(rows, cols, CV_8U);
+  for (int r = 0; r + 1 < rows; ++r) {
+    const unsigned char* a = mask.ptr<unsigned char>(r);
+    const unsigned char* b = mask.ptr<unsigned char>(r + 1);
+    unsigned char* e = eroded.ptr<unsigned char>(r);
+    for (int c = 0; c + 1 < cols; ++c) e[c] = a[c] & a[c + 1] & b[c] & b[c + 1];
+  }
+  for (int r = 0; r < rows; ++r) {
+    const unsigned char* e0 = eroded.ptr<unsigned char>(r);
+    const unsigned char* e1 = r > 0 ? eroded.ptr<unsigned char>(r - 1) : e0;
+    unsigned char* o = opened.ptr<unsigned char>(r);
+    for (int c = 0; c < cols; ++c) {
+      const int cl = c > 0 ? c - 1 : c;
+      o[c] = e0[c] | e0[cl] | e1[c] | e1[cl];
+    }
+  }
+  return opened;
+}
+
+double PathObstacleArea(const cv::Mat& cardboard_mask, const cv::Mat& hsv) {
+  const int side = cardboard_mask.cols;
+  const double frame_area = static_cast<double>(side) * side;
+  // Only blobs centred in the path count; labelling the band around it (the
+  // lower 70 %, minus a sixth on each side) halves the work and still holds
+  // every box of plausible size centred there.
+  const cv::Rect band(side / 6, side * 3 / 10, side - 2 * (side / 6), side - side * 3 / 10);
+  cv::Mat labels, stats, centroids;
+  // Drop isolated pixels (grating glints, JPEG noise) before labelling.
+  const cv::Mat opened = Open2x2(cardboard_mask(band));
+  const int n = cv::connectedComponentsWithStats(opened, labels, stats, centroids, 8, CV_32S);
+  double best = 0.0;
+  for (int j = 1; j < n; ++j) {
+    const cv::Rect bbox(band.x + stats.at<int>(j, cv::CC_STAT_LEFT),
+                        band.y + stats.at<int>(j, cv::CC_STAT_TOP), stats.at<int>(j, cv::CC_STAT_WIDTH),
+                        stats.at<int>(j, cv::CC_STAT_HEIGHT));
+    const int pixels = stats.at<int>(j, cv::CC_STAT_AREA);
+    const double area = pixels / frame_area;
+    const double fill = pixels / static_cast<double>(bbox.area());
+    const double aspect = bbox.width / static_cast<double>(bbox.height);
+    const double cx = (band.x + centroids.at<double>(j, 0)) / side;
+    const double cy = (band.y + centroids.at<double>(j, 1)) / side;
+    const bool compact = area >= kMinObstacleArea && fill >= 0.45 && aspect >= 0.4 && aspect <= 2.5;
+    const bool in_path = cx >= 0.33 && cx <= 0.67 && cy >= 0.45;
+    if (!compact || !in_path || area <= best) continue;
+    // The surround: the box grown by half its size on each side, minus the box.
+    const cv::Rect grown =
+        cv::Rect(bbox.x - bbox.width / 2, bbox.y - bbox.height / 2, bbox.width * 2, bbox.height * 2) &
+        cv::Rect(0, 0, side, side);
+    int ring = 0, saturated = 0;
+    for (int r = grown.y; r < grown.y + grown.height; ++r) {
+      const cv::Vec3b* row = hsv.ptr<cv::Vec3b>(r);
+      for (int c = grown.x; c < grown.x + grown.width; ++c) {
+        if (bbox.contains({c, r})) continue;
+        ++ring;
+        if (row[c][1] >= 60 && row[c][2] >= 40) ++saturated;
+      }
+    }
+    if (ring > 0 && saturated < 0.3 * ring) best = area;
+  }
+  return best;
+}
+
 }  // namespace
 
 VisualFeatures AnalyseFrames(const Frames& frames, int side) {
@@ -163,6 +245,7 @@ VisualFeatures AnalyseFrames(const Frames& frames, int side) {
 
   // ---- Structure and brightness ----
   const int third = side / 3;
+  std::array<double, kFrameCount> obstacle_area{};
   for (int i = 0; i < kFrameCount; ++i) {
     cv::Mat g32, gx, gy;
     gray[i].convertTo(g32, CV_32F, 1.0 / 255.0);
@@ -185,11 +268,17 @@ VisualFeatures AnalyseFrames(const Frames& frames, int side) {
     // Colour: hazard yellow and warm saturated colours.
     cv::Mat hsv;
     cv::cvtColor(small_bgr[i], hsv, cv::COLOR_BGR2HSV);
-    int yellow_up = 0, yellow = 0, warm = 0;
+    int yellow_up = 0, yellow = 0, warm = 0, cardboard_pixels = 0;
+    cv::Mat cardboard(side, side, CV_8U);
     for (int r = 0; r < side; ++r) {
       const cv::Vec3b* row = hsv.ptr<cv::Vec3b>(r);
+      unsigned char* card = cardboard.ptr<unsigned char>(r);
       for (int c = 0; c < side; ++c) {
         const int h = row[c][0], s = row[c][1], v = row[c][2];
+        // Brown/tan (OpenCV hue 6-24 of 180), moderately saturated, not dark.
+        card[c] = (h >= 6 && h <= 24 && s >= 50 && v >= 60) ? 1 : 0;
+        // Counted in the band PathObstacleArea labels.
+        if (r >= side * 3 / 10 && c >= side / 6 && c < side - side / 6) cardboard_pixels += card[c];
         const bool is_yellow = h >= 15 && h <= 35 && s >= 110 && v >= 80;
         if (is_yellow) {
           ++yellow;
@@ -202,6 +291,11 @@ VisualFeatures AnalyseFrames(const Frames& frames, int side) {
     f.hazard_upper += yellow_up / (n / 2.0);
     f.hazard_any += yellow / n;
     f.warm_saturated += warm / n;
+    // Most frames hold too little cardboard colour around the path for any
+    // box: skip the blob analysis there.
+    if (cardboard_pixels >= kMinObstacleArea * n) {
+      obstacle_area[static_cast<std::size_t>(i)] = PathObstacleArea(cardboard, hsv);
+    }
   }
   const double k = 1.0 / kFrameCount;
   f.horizontal_edge_share *= k;
@@ -214,6 +308,14 @@ VisualFeatures AnalyseFrames(const Frames& frames, int side) {
   f.hazard_upper *= k;
   f.hazard_any *= k;
   f.warm_saturated *= k;
+
+  double obstacle_total = 0.0;
+  for (const double a : obstacle_area) {
+    if (a <= 0.0) continue;
+    ++f.path_obstacle_frames;
+    obstacle_total += a;
+  }
+  if (f.path_obstacle_frames > 0) f.path_obstacle_area = obstacle_total / f.path_obstacle_frames;
 
   f.valid = true;
   return f;

@@ -9,7 +9,9 @@
 //     the share of horizontal vs vertical edges, clutter in the lower field,
 //     brightness of the upper vs lower field (low ceiling, looking down);
 //   - colour: hazard marking (saturated yellow in the upper field), warm
-//     saturated colours (fibreglass ladders).
+//     saturated colours (fibreglass ladders);
+//   - an obstacle in the path: a compact, solid, cardboard-coloured object in
+//     the central lower field (where the next steps go), frame by frame.
 // Similarity between events uses the image embedder's place descriptor
 // (agent/src/image_descriptor.h), not these measurements.
 #pragma once
@@ -44,6 +46,9 @@ struct VisualFeatures {
   double hazard_upper = 0.0;    ///< share of saturated yellow pixels in the upper half
   double hazard_any = 0.0;      ///< share of saturated yellow pixels anywhere
   double warm_saturated = 0.0;  ///< share of saturated red/orange pixels
+  // Obstacle in the path.
+  int path_obstacle_frames = 0;     ///< frames with a box-like object in the central lower field
+  double path_obstacle_area = 0.0;  ///< its mean area over those frames, share of the frame
 };
 
 /// Analyses the frames at `side` x `side` pixels. Frames that are empty

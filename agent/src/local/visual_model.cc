@@ -17,6 +17,13 @@ std::string Fmt(const char* text, double v) {
 /// moving forward (the dataset's level walking averages about 0.26).
 constexpr double kForwardExpansion = 0.3;
 
+/// Frames (of nine) that must show an object in the path before it counts as
+/// an obstacle to step over rather than something passed by.
+constexpr int kObstacleFrames = 4;
+/// Likelihood factor of stepping over a box when an object is in the path in
+/// all nine frames.
+constexpr double kObstacleMaxFactor = 60;
+
 void Scale(ModeDist& d, std::initializer_list<int> modes, double factor) {
   for (int m : modes) d[m] *= factor;
 }
@@ -119,6 +126,24 @@ VisualEvidence InterpretVisual(const VisualFeatures& f) {
     // are visible, so an upward climb is more likely on a bare metal ladder.
     Scale(d, {kCUp}, 0.6);
     Scale(d, {kVUp}, 1.4);
+  }
+
+  // A box-like object ahead in the walking path in most frames: the next
+  // steps have to clear it, whatever the command says. Walking past a box
+  // keeps it to the side or leaves it in only a few frames.
+  if (f.path_obstacle_frames >= kObstacleFrames) {
+    // The more frames show it, the surer: from a mild hint at kObstacleFrames
+    // to strong evidence when it is there throughout.
+    const double persistence = (f.path_obstacle_frames - kObstacleFrames + 1) /
+                               static_cast<double>(kFrameCount - kObstacleFrames + 1);
+    const double k = std::pow(kObstacleMaxFactor, persistence);
+    Scale(d, {kSoB}, k);
+    Scale(d, {kSoP}, std::sqrt(k));
+    Scale(d, {kLGN}, 1.0 / std::sqrt(k));
+    ev.obstacle_ahead = true;
+    ev.cues.push_back(Fmt("a box-like object in the path ahead in %.0f of the nine frames",
+                          static_cast<double>(f.path_obstacle_frames)));
+    ev.scene_objects.emplace_back("box in the path");
   }
 
   // A nearly static view: a posture change in place rather than travel.

@@ -29,6 +29,7 @@ struct VisualEvidence {
   bool open_above = false;
   bool enclosed_above = false;
   bool repeated_horizontal = false;
+  bool obstacle_ahead = false;  ///< a box-like object in the walking path
 };
 
 VisualEvidence InterpretVisual(const VisualFeatures& f);
