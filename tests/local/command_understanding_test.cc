@@ -19,6 +19,17 @@ struct Case {
   Mode expected;
 };
 
+TEST(CommandUnderstanding, WalkingLeavesRoomForSteppingOverButNotForClimbing) {
+  // Stepping over what lies on the floor is still "walking" to a worker;
+  // climbing or sitting is not.
+  for (const char* text : {"Strolling along the corridor", "I'll walk on ahead"}) {
+    const CommandEvidence e = UnderstandCommand(text);
+    EXPECT_EQ(Top(e), Mode::kLevelGround) << text;
+    EXPECT_GT(P(e, Mode::kSteppingOverBox), 2.0 * P(e, Mode::kConstructionLadderUp)) << text;
+    EXPECT_GT(P(e, Mode::kSteppingOverPipe), 2.0 * P(e, Mode::kSittingDown)) << text;
+  }
+}
+
 TEST(CommandUnderstanding, UnseenPhrasingsMapToTheRightMode) {
   const Case cases[] = {
       {"Ascending the staircase now", Mode::kStairAscension},

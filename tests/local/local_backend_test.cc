@@ -93,8 +93,7 @@ TEST(LocalBackend, WalkCommandWithABoxInThePathErrsOnTheSafeSide) {
   // "Walk on the ground" said in front of a box: the frames contradict the
   // command, and the safe reading is stepping over it.
   auto backend = MakeLocalBackend();
-  auto out =
-      backend->Perceive(MakeEvent("I'm going to walk on the ground.", local_test::BoxAhead(233, 0.5, 9)), {});
+  auto out = backend->Perceive(MakeEvent("I'm going to walk on the ground.", local_test::BoxAhead(233)), {});
   ASSERT_TRUE(out.ok());
   const Perception& p = out->perception;
   EXPECT_EQ(p.mode, Mode::kSteppingOverBox);
@@ -102,9 +101,11 @@ TEST(LocalBackend, WalkCommandWithABoxInThePathErrsOnTheSafeSide) {
   EXPECT_NE(p.chain_of_thought.find("box-like object in the path"), std::string::npos) << p.chain_of_thought;
   EXPECT_EQ(p.primary_object, "box on the floor");
 
-  // The same command on a clear grating is plain walking.
-  auto clear =
-      backend->Perceive(MakeEvent("I'm going to walk on the ground.", local_test::BoxAhead(233, 0.5, 0)), {});
+  // The same command on a clear grating is plain walking. (The same event id
+  // with other frames: the backend must analyse the new frames, not reuse
+  // its cached analysis of the box.)
+  auto clear = backend->Perceive(
+      MakeEvent("I'm going to walk on the ground.", local_test::BoxAhead(233, {.frames_with_box = 0})), {});
   ASSERT_TRUE(clear.ok());
   EXPECT_EQ(clear->perception.mode, Mode::kLevelGround);
 }

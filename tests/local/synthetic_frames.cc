@@ -75,21 +75,43 @@ agent::Frames LowCeiling(int side) {
   return f;
 }
 
-agent::Frames BoxAhead(int side, double centre_x, int frames_with_box, double box_w_over_h) {
-  cv::Mat grating(side, side, CV_8UC3, cv::Scalar(95, 95, 95));
-  for (int x = 0; x < side; x += 9) cv::line(grating, {x, 0}, {x, side}, cv::Scalar(140, 140, 140), 2);
-  for (int y = 0; y < side; y += 23) cv::line(grating, {0, y}, {side, y}, cv::Scalar(125, 125, 125), 1);
+agent::Frames BoxAhead(int side, const BoxScene& scene) {
+  const cv::Scalar cardboard(70, 120, 175), cardboard_edge(45, 80, 120);  // BGR
+  cv::Mat floor(side, side, CV_8UC3, scene.tan_floor ? cardboard : cv::Scalar(95, 95, 95));
+  if (scene.coloured_floor) {
+    cv::RNG rng(3);
+    for (int y = 0; y < side; y += 12)
+      for (int x = 0; x < side; x += 12)
+        cv::rectangle(floor, cv::Rect(x, y, 12, 12),
+                      cv::Scalar(rng.uniform(0, 255), rng.uniform(0, 255), rng.uniform(0, 255)), cv::FILLED);
+  } else if (!scene.tan_floor) {
+    for (int x = 0; x < side; x += 9) cv::line(floor, {x, 0}, {x, side}, cv::Scalar(140, 140, 140), 2);
+    for (int y = 0; y < side; y += 23) cv::line(floor, {0, y}, {side, y}, cv::Scalar(125, 125, 125), 1);
+  }
   agent::Frames f;
   for (int i = 0; i < agent::kFrameCount; ++i) {
-    cv::Mat img = grating.clone();
-    if (i < frames_with_box) {
+    cv::Mat img = floor.clone();
+    if (scene.plank) {
+      // Wide at the feet, narrowing into the distance, as perspective draws it.
+      const std::vector<cv::Point> poly = {{side * 45 / 100, side / 10},
+                                           {side * 55 / 100, side / 10},
+                                           {side * 70 / 100, side},
+                                           {side * 30 / 100, side}};
+      cv::fillConvexPoly(img, poly, cardboard);
+    } else if (i < scene.frames_with_box) {
       const double h = side * (0.13 + 0.012 * i);
-      const double w = h * box_w_over_h;
-      const double cy = side * (0.62 + 0.025 * i);
-      const cv::Rect box(static_cast<int>(centre_x * side - w / 2), static_cast<int>(cy - h / 2),
+      const double w = h * scene.w_over_h;
+      const double cy = scene.at_bottom ? side - h / 2 : side * (0.62 + 0.025 * i);
+      const cv::Rect box(static_cast<int>(scene.centre_x * side - w / 2), static_cast<int>(cy - h / 2),
                          static_cast<int>(w), static_cast<int>(h));
-      cv::rectangle(img, box, cv::Scalar(70, 120, 175), cv::FILLED);  // BGR cardboard
-      cv::rectangle(img, box, cv::Scalar(45, 80, 120), 2);            // darker edges
+      if (scene.l_shape) {
+        const int bar = std::max(2, box.height / 6);
+        cv::rectangle(img, cv::Rect(box.x, box.y, bar, box.height), cardboard, cv::FILLED);
+        cv::rectangle(img, cv::Rect(box.x, box.y + box.height - bar, box.width, bar), cardboard, cv::FILLED);
+      } else {
+        cv::rectangle(img, box, cardboard, cv::FILLED);
+        cv::rectangle(img, box, cardboard_edge, 2);
+      }
     }
     f.frames[static_cast<std::size_t>(i)] = img;
   }

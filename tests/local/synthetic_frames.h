@@ -27,11 +27,21 @@ agent::Frames HorizontalRungs(int side, int period);
 /// beam across it, lit textured floor below.
 agent::Frames LowCeiling(int side);
 
-/// Nine frames of a grey floor grating with a cardboard-brown box ahead: the
-/// box is centred at `centre_x` (share of the width) and drawn in the first
-/// `frames_with_box` frames, growing and sliding down the image as the
-/// worker approaches. `box_w_over_h` < 1 draws a tall thin shape (a rail).
-agent::Frames BoxAhead(int side, double centre_x, int frames_with_box, double box_w_over_h = 1.2);
+/// How BoxAhead draws its scene.
+struct BoxScene {
+  double centre_x = 0.5;        ///< box centre, share of the width
+  int frames_with_box = 9;      ///< the box is drawn in the first this many frames
+  double w_over_h = 1.2;        ///< < 1: a tall thin shape (a rail)
+  bool l_shape = false;         ///< an L of two bars instead of a solid box (not compact)
+  bool at_bottom = false;       ///< the shape sits on the bottom edge in every frame (boots)
+  bool coloured_floor = false;  ///< the floor is a patchwork of saturated colours
+  bool tan_floor = false;       ///< the whole floor is cardboard-coloured (no grating)
+  bool plank = false;  ///< instead of the box, a tan plank running ahead from the feet (a walkway board)
+};
+
+/// Nine frames of a grey floor grating with a cardboard-brown box ahead that
+/// grows and slides down the image as the worker approaches it.
+agent::Frames BoxAhead(int side, const BoxScene& scene = {});
 
 /// Encodes nine frames as one 3x3 JPEG grid.
 std::string EncodeGridJpeg(const agent::Frames& frames);

@@ -106,7 +106,7 @@ TEST(VisualCues, LowCeilingWithHazardMarkingPointsToLowSpace) {
 }
 
 TEST(VisualCues, BoxInThePathPointsToSteppingOverIt) {
-  const VisualFeatures feats = AnalyseFrames(local_test::BoxAhead(233, 0.5, 9), 64);
+  const VisualFeatures feats = AnalyseFrames(local_test::BoxAhead(233), 64);
   EXPECT_EQ(feats.path_obstacle_frames, 9);
   EXPECT_GT(feats.path_obstacle_area, 0.01);
   const VisualEvidence ev = InterpretVisual(feats);
@@ -116,26 +116,52 @@ TEST(VisualCues, BoxInThePathPointsToSteppingOverIt) {
 }
 
 TEST(VisualCues, ObstacleEvidenceGrowsWithTheFramesThatShowIt) {
-  const VisualEvidence some = InterpretVisual(AnalyseFrames(local_test::BoxAhead(233, 0.5, 5), 64));
-  const VisualEvidence all = InterpretVisual(AnalyseFrames(local_test::BoxAhead(233, 0.5, 9), 64));
+  const VisualEvidence some =
+      InterpretVisual(AnalyseFrames(local_test::BoxAhead(233, {.frames_with_box = 5}), 64));
+  const VisualEvidence all = InterpretVisual(AnalyseFrames(local_test::BoxAhead(233), 64));
   EXPECT_TRUE(some.obstacle_ahead);
   EXPECT_GT(all.probabilities[kSoB], some.probabilities[kSoB]);
 }
 
 TEST(VisualCues, BoxBesideThePathOrGlimpsedOrThinIsNoObstacle) {
   // Off to the side: walked past, not over.
-  const VisualFeatures beside = AnalyseFrames(local_test::BoxAhead(233, 0.15, 9), 64);
+  const VisualFeatures beside = AnalyseFrames(local_test::BoxAhead(233, {.centre_x = 0.15}), 64);
   EXPECT_EQ(beside.path_obstacle_frames, 0);
   EXPECT_FALSE(InterpretVisual(beside).obstacle_ahead);
   // In the path in only two frames: glimpsed while turning.
-  const VisualFeatures glimpsed = AnalyseFrames(local_test::BoxAhead(233, 0.5, 2), 64);
+  const VisualFeatures glimpsed = AnalyseFrames(local_test::BoxAhead(233, {.frames_with_box = 2}), 64);
   EXPECT_EQ(glimpsed.path_obstacle_frames, 2);
   EXPECT_FALSE(InterpretVisual(glimpsed).obstacle_ahead);
   // A tall thin brown shape (a ladder rail) is not a box.
-  const VisualFeatures rail = AnalyseFrames(local_test::BoxAhead(233, 0.5, 9, 0.2), 64);
+  const VisualFeatures rail = AnalyseFrames(local_test::BoxAhead(233, {.w_over_h = 0.2}), 64);
   EXPECT_EQ(rail.path_obstacle_frames, 0);
   // A bare grating has nothing in the way.
-  EXPECT_EQ(AnalyseFrames(local_test::BoxAhead(233, 0.5, 0), 64).path_obstacle_frames, 0);
+  EXPECT_EQ(AnalyseFrames(local_test::BoxAhead(233, {.frames_with_box = 0}), 64).path_obstacle_frames, 0);
+}
+
+TEST(VisualCues, OnlyASolidObjectOnAPlainFloorIsAnObstacle) {
+  // An L of two bars is not a solid object.
+  EXPECT_EQ(AnalyseFrames(local_test::BoxAhead(233, {.l_shape = true}), 64).path_obstacle_frames, 0);
+  // A brown patch in a patchwork of colours is clutter.
+  EXPECT_EQ(AnalyseFrames(local_test::BoxAhead(233, {.coloured_floor = true}), 64).path_obstacle_frames, 0);
+  // A floor that is cardboard-coloured all over is a surface, not a box.
+  EXPECT_EQ(AnalyseFrames(local_test::BoxAhead(233, {.frames_with_box = 0, .tan_floor = true}), 64)
+                .path_obstacle_frames,
+            0);
+  // A tan board running ahead along the walkway is walked on, not over.
+  EXPECT_EQ(AnalyseFrames(local_test::BoxAhead(233, {.plank = true}), 64).path_obstacle_frames, 0);
+  // Something on the bottom edge in every frame moves with the worker (boots).
+  EXPECT_EQ(AnalyseFrames(local_test::BoxAhead(233, {.at_bottom = true}), 64).path_obstacle_frames, 0);
+}
+
+TEST(VisualCues, ObstacleCueWorksAtEveryAnalysisSize) {
+  for (const int side : {32, 33, 47, 97, 116}) {
+    const VisualFeatures box = AnalyseFrames(local_test::BoxAhead(233), side);
+    ASSERT_TRUE(box.valid) << side;
+    EXPECT_GE(box.path_obstacle_frames, 8) << side;
+    EXPECT_EQ(AnalyseFrames(local_test::BoxAhead(233, {.frames_with_box = 0}), side).path_obstacle_frames, 0)
+        << side;
+  }
 }
 
 TEST(VisualCues, AnalysisIsDeterministic) {

@@ -9,9 +9,11 @@ AnalysisCache::Key AnalysisCache::MakeKey(const std::string& event_id, const Fra
   Key k;
   k.event_id = event_id;
   k.side = side;
-  // FNV-1a over bytes sampled across all nine frames (257 per frame, ~2 us):
-  // enough that a re-sent event id with other frames (a changed object, a
-  // re-captured view) does not reuse the old analysis.
+  // FNV-1a over 257 bytes sampled evenly across each frame (~2 us for nine):
+  // a re-sent event id with other frames (a re-captured view) almost always
+  // gets a new key. It is a guard, not a proof: a change confined to a few
+  // rows of a full-resolution frame can fall between the samples, and the
+  // event id remains the key's main part.
   std::uint64_t h = 1469598103934665603ULL;
   for (const cv::Mat& f : frames.frames) {
     if (f.empty()) continue;

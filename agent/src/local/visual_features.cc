@@ -129,20 +129,13 @@ double RowPeriodicity(const cv::Mat& gy_abs) {
   return std::clamp(best, 0.0, 1.0);
 }
 
-/// A box-like object in the walking path of one frame: the largest compact,
-/// solid blob of cardboard colour whose centre lies in the central lower
-/// field and which stands on a plain floor. Returns its area as a share of
-/// the frame, 0 when there is none.
-///
-/// Why these tests: boxes left on walkways are cardboard (a brown/tan of
-/// moderate saturation); seen from standing height they are solid, roughly
-/// rectangular blobs; only what is ahead in the central lower field is in
-/// the way of the next steps; and a walking surface (grating, concrete) is
-/// grey, so an obstacle stands out from an unsaturated surround, whereas a
-/// brown patch among other colours is clutter, not a thing in the way.
-/// Ladder rails share the hue but are thin or off to the side; hazard
-/// stripes are elongated and overhead.
 constexpr double kMinObstacleArea = 0.006;  ///< share of the frame
+/// Larger than this (a fifth of the frame) is a surface, not an obstacle.
+constexpr double kMaxObstacleArea = 0.2;
+/// Saturation (of 255) from which a brown/tan pixel is cardboard.
+constexpr int kCardboardMinSaturation = 50;
+/// Saturation from which any pixel is clearly coloured (not grey floor).
+constexpr int kColouredSaturation = 60;
 
 /// Morphological opening of a 0/1 mask by a 2x2 square: keeps the pixels
 /// covered by some 2x2 block of ones. Written out because OpenCV's filter
@@ -168,7 +161,25 @@ cv::Mat Open2x2(const cv::Mat& mask) {
   return opened;
 }
 
-double PathObstacleArea(const cv::Mat& cardboard_mask, const cv::Mat& hsv) {
+struct PathObstacle {
+  double area = 0.0;            ///< share of the frame; 0 = none
+  bool at_bottom_edge = false;  ///< reaches the frame's bottom row
+};
+
+/// A box-like object in the walking path of one frame: the largest compact,
+/// solid blob of cardboard colour, wholly inside the lower field, centred in
+/// its middle third, standing on a plain floor (area 0 when there is none).
+///
+/// Why these tests: boxes left on walkways are cardboard (a brown/tan of
+/// moderate saturation); seen from standing height they are solid, roughly
+/// rectangular blobs of bounded size; only what is ahead in the central lower
+/// field is in the way of the next steps; and a walking surface (grating,
+/// concrete) is grey, so an obstacle stands out from an unsaturated
+/// surround, whereas a brown patch among other colours is clutter and a tan
+/// region running out of the field is a surface, not a thing in the way.
+/// Ladder rails share the hue but are thin or off to the side; hazard
+/// stripes are elongated and overhead.
+PathObstacle FindPathObstacle(const cv::Mat& cardboard_mask, const cv::Mat& hsv) {
   const int side = cardboard_mask.cols;
   const double frame_area = static_cast<double>(side) * side;
   // Only blobs centred in the path count; labelling the band around it (the
@@ -179,7 +190,7 @@ double PathObstacleArea(const cv::Mat& cardboard_mask, const cv::Mat& hsv) {
   // Drop isolated pixels (grating glints, JPEG noise) before labelling.
   const cv::Mat opened = Open2x2(cardboard_mask(band));
   const int n = cv::connectedComponentsWithStats(opened, labels, stats, centroids, 8, CV_32S);
-  double best = 0.0;
+  PathObstacle best;
   for (int j = 1; j < n; ++j) {
     const cv::Rect bbox(band.x + stats.at<int>(j, cv::CC_STAT_LEFT),
                         band.y + stats.at<int>(j, cv::CC_STAT_TOP), stats.at<int>(j, cv::CC_STAT_WIDTH),
@@ -190,23 +201,33 @@ double PathObstacleArea(const cv::Mat& cardboard_mask, const cv::Mat& hsv) {
     const double aspect = bbox.width / static_cast<double>(bbox.height);
     const double cx = (band.x + centroids.at<double>(j, 0)) / side;
     const double cy = (band.y + centroids.at<double>(j, 1)) / side;
-    const bool compact = area >= kMinObstacleArea && fill >= 0.45 && aspect >= 0.4 && aspect <= 2.5;
+    const bool compact = area >= kMinObstacleArea && area <= kMaxObstacleArea && fill >= 0.45 &&
+                         aspect >= 0.4 && aspect <= 2.5;
     const bool in_path = cx >= 0.33 && cx <= 0.67 && cy >= 0.45;
-    if (!compact || !in_path || area <= best) continue;
+    // A region cut by the band's top or sides is larger than the band (a
+    // tan floor, a plank across the view): clipping would make it look like
+    // a neat rectangle, so it is not an object in the path.
+    const bool cut = bbox.x == band.x || bbox.y == band.y || bbox.br().x == band.br().x;
+    if (!compact || !in_path || cut || area <= best.area) continue;
     // The surround: the box grown by half its size on each side, minus the box.
     const cv::Rect grown =
         cv::Rect(bbox.x - bbox.width / 2, bbox.y - bbox.height / 2, bbox.width * 2, bbox.height * 2) &
         cv::Rect(0, 0, side, side);
-    int ring = 0, saturated = 0;
+    // A plain floor is grey: few of its pixels are clearly coloured or of the
+    // object's own colour (which would make the object part of a surface).
+    // One pixel next to the box is its blurred edge, not floor.
+    const cv::Rect edge(bbox.x - 1, bbox.y - 1, bbox.width + 2, bbox.height + 2);
+    int ring = 0, coloured = 0;
     for (int r = grown.y; r < grown.y + grown.height; ++r) {
       const cv::Vec3b* row = hsv.ptr<cv::Vec3b>(r);
+      const unsigned char* card = cardboard_mask.ptr<unsigned char>(r);
       for (int c = grown.x; c < grown.x + grown.width; ++c) {
-        if (bbox.contains({c, r})) continue;
+        if (edge.contains({c, r})) continue;
         ++ring;
-        if (row[c][1] >= 60 && row[c][2] >= 40) ++saturated;
+        if (row[c][1] >= kColouredSaturation || card[c] != 0) ++coloured;
       }
     }
-    if (ring > 0 && saturated < 0.3 * ring) best = area;
+    if (ring > 0 && coloured < 0.3 * ring) best = {area, bbox.br().y == side};
   }
   return best;
 }
@@ -245,7 +266,7 @@ VisualFeatures AnalyseFrames(const Frames& frames, int side) {
 
   // ---- Structure and brightness ----
   const int third = side / 3;
-  std::array<double, kFrameCount> obstacle_area{};
+  std::array<PathObstacle, kFrameCount> obstacles{};
   for (int i = 0; i < kFrameCount; ++i) {
     cv::Mat g32, gx, gy;
     gray[i].convertTo(g32, CV_32F, 1.0 / 255.0);
@@ -276,8 +297,8 @@ VisualFeatures AnalyseFrames(const Frames& frames, int side) {
       for (int c = 0; c < side; ++c) {
         const int h = row[c][0], s = row[c][1], v = row[c][2];
         // Brown/tan (OpenCV hue 6-24 of 180), moderately saturated, not dark.
-        card[c] = (h >= 6 && h <= 24 && s >= 50 && v >= 60) ? 1 : 0;
-        // Counted in the band PathObstacleArea labels.
+        card[c] = (h >= 6 && h <= 24 && s >= kCardboardMinSaturation && v >= 60) ? 1 : 0;
+        // Counted in the band FindPathObstacle labels.
         if (r >= side * 3 / 10 && c >= side / 6 && c < side - side / 6) cardboard_pixels += card[c];
         const bool is_yellow = h >= 15 && h <= 35 && s >= 110 && v >= 80;
         if (is_yellow) {
@@ -294,7 +315,7 @@ VisualFeatures AnalyseFrames(const Frames& frames, int side) {
     // Most frames hold too little cardboard colour around the path for any
     // box: skip the blob analysis there.
     if (cardboard_pixels >= kMinObstacleArea * n) {
-      obstacle_area[static_cast<std::size_t>(i)] = PathObstacleArea(cardboard, hsv);
+      obstacles[static_cast<std::size_t>(i)] = FindPathObstacle(cardboard, hsv);
     }
   }
   const double k = 1.0 / kFrameCount;
@@ -309,12 +330,18 @@ VisualFeatures AnalyseFrames(const Frames& frames, int side) {
   f.hazard_any *= k;
   f.warm_saturated *= k;
 
+  // Something that stays at the bottom edge in every frame it is seen moves
+  // with the worker (boots, knees, a carried load); an obstacle ahead is
+  // first seen clear of the bottom edge and reaches it only when close.
   double obstacle_total = 0.0;
-  for (const double a : obstacle_area) {
-    if (a <= 0.0) continue;
+  int clear_of_bottom = 0;
+  for (const PathObstacle& o : obstacles) {
+    if (o.area <= 0.0) continue;
     ++f.path_obstacle_frames;
-    obstacle_total += a;
+    obstacle_total += o.area;
+    if (!o.at_bottom_edge) ++clear_of_bottom;
   }
+  if (2 * clear_of_bottom < f.path_obstacle_frames) f.path_obstacle_frames = 0;
   if (f.path_obstacle_frames > 0) f.path_obstacle_area = obstacle_total / f.path_obstacle_frames;
 
   f.valid = true;

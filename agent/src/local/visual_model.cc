@@ -141,8 +141,11 @@ VisualEvidence InterpretVisual(const VisualFeatures& f) {
     Scale(d, {kSoP}, std::sqrt(k));
     Scale(d, {kLGN}, 1.0 / std::sqrt(k));
     ev.obstacle_ahead = true;
-    ev.cues.push_back(Fmt("a box-like object in the path ahead in %.0f of the nine frames",
-                          static_cast<double>(f.path_obstacle_frames)));
+    char buf[160];
+    std::snprintf(buf, sizeof buf,
+                  "a box-like object in the path ahead in %d of the nine frames (%.1f%% of the view)",
+                  f.path_obstacle_frames, 100.0 * f.path_obstacle_area);
+    ev.cues.emplace_back(buf);
     ev.scene_objects.emplace_back("box in the path");
   }
 
