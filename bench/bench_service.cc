@@ -7,9 +7,14 @@
 // perception time (perceive + refine), and
 //   overhead_ms          = call latency - perception time (the literal definition:
 //                          decoding, embedding and the memory calls count as overhead)
-//   service_overhead_ms  = call latency - (decode + the pipeline's "total" stage): what the
-//                          service adds around the agent's work (transport, request decoding,
-//                          validation, queueing, the reply)
+//   service_overhead_ms  = median over calls of call latency - (decode + the pipeline's "total"
+//                          stage): what the service adds around the agent's work (transport,
+//                          request decoding, validation, queueing, the reply); the mean is
+//                          service_overhead_mean_ms
+//   handler_overhead_ms  = the part of it inside the server's Predict handler: mean handler
+//                          time (the service's gRPC latency metric: request read and parsed,
+//                          admission, the event's run, the result converted) minus the agent's
+//                          work; the rest is gRPC transport and wake-ups
 //   echo_ms              = median latency of the bare echo, measured in the same process
 //   matched_echo_ms      = median latency of the same echo whose handler computes for as long as
 //                          Predict's server-side work, minus that work: what a bare gRPC call of
@@ -19,7 +24,9 @@
 #include <grpcpp/grpcpp.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <map>
+#include <vector>
 
 #include "app.h"
 #include "bench_support.h"
@@ -106,6 +113,24 @@ v1::PredictRequest Request(const bench::BenchEvent& e, std::int64_t n) {
   return req;
 }
 
+/// Mean seconds of the server's own Predict handler (from reading the request
+/// to the status, before the reply is written), from its gRPC latency metric.
+double HandlerMeanMs(const prediction::App& app) {
+  for (const auto& family : app.metrics().registry()->Collect()) {
+    if (family.name != "locomem_grpc_request_duration_seconds") continue;
+    for (const auto& m : family.metric) {
+      bool predict = false, ok = false;
+      for (const auto& l : m.label) {
+        predict |= l.name == "method" && l.value == "Predict";
+        ok |= l.name == "code" && l.value == "OK";
+      }
+      if (predict && ok && m.histogram.sample_count > 0)
+        return 1000.0 * m.histogram.sample_sum / static_cast<double>(m.histogram.sample_count);
+    }
+  }
+  return 0.0;
+}
+
 double EchoMedianMs(bench::BenchEcho::Stub& stub, const Sizes& sizes, int calls, int busy_us = 0) {
   bench::EchoRequest req;
   req.set_busy_us(busy_us);
@@ -173,7 +198,8 @@ void BM_Predict(benchmark::State& state) {
   loadgen::Histogram us;
   std::map<std::string, double> stage_ms;
   double perception_ms = 0, overhead_ms = 0, service_ms = 0, work_ms = 0;
-  std::int64_t n = 1;  // event 0 was used to measure sizes
+  std::vector<double> service_per_call;  // for the median: the echoes are compared by median too
+  std::int64_t n = 1;                    // event 0 was used to measure sizes
   for (auto _ : state) {
     const auto req = Request(events[static_cast<std::size_t>(n) % events.size()], n);
     grpc::ClientContext ctx;
@@ -196,11 +222,14 @@ void BM_Predict(benchmark::State& state) {
     perception_ms += perceive;
     overhead_ms += call_ms - perceive;
     service_ms += call_ms - work;
+    service_per_call.push_back(call_ms - work);
     work_ms += work;
     ++n;
   }
   const double count = static_cast<double>(n - 1);
   if (count <= 0) return;
+  // Includes the call measuring sizes (one in ~800, negligible).
+  const double handler_ms = HandlerMeanMs(*server.app);
   const double echo_ms = EchoMedianMs(*echo_stub, sizes, 300);
   const double busy_ms = work_ms / count;
   const double matched_echo_ms =
@@ -209,12 +238,20 @@ void BM_Predict(benchmark::State& state) {
   for (const auto& [stage, ms] : stage_ms) state.counters["stage_" + stage + "_ms"] = ms / count;
   state.counters["perception_ms"] = perception_ms / count;
   state.counters["overhead_ms"] = overhead_ms / count;
-  state.counters["service_overhead_ms"] = service_ms / count;
+  // Median against median: a mean would carry the rare slow call (a SQLite
+  // checkpoint, a page-fault burst) that the echoes' medians leave out.
+  const auto mid = service_per_call.begin() + static_cast<std::ptrdiff_t>(service_per_call.size() / 2);
+  std::nth_element(service_per_call.begin(), mid, service_per_call.end());
+  const double service_median_ms = *mid;
+  state.counters["service_overhead_ms"] = service_median_ms;
+  state.counters["service_overhead_mean_ms"] = service_ms / count;
+  state.counters["handler_overhead_ms"] = handler_ms - work_ms / count;
+  state.counters["handler_overhead_vs_echo"] = (handler_ms - work_ms / count) / echo_ms;
   state.counters["echo_ms"] = echo_ms;
   state.counters["matched_echo_ms"] = matched_echo_ms;
   state.counters["overhead_vs_echo"] = overhead_ms / count / echo_ms;
-  state.counters["service_overhead_vs_echo"] = service_ms / count / echo_ms;
-  state.counters["service_overhead_vs_matched_echo"] = service_ms / count / matched_echo_ms;
+  state.counters["service_overhead_vs_echo"] = service_median_ms / echo_ms;
+  state.counters["service_overhead_vs_matched_echo"] = service_median_ms / matched_echo_ms;
   state.counters["request_bytes"] = static_cast<double>(sizes.request);
   state.counters["reply_bytes"] = static_cast<double>(sizes.reply);
 }

@@ -307,6 +307,33 @@ Result<PredictionResult> Pipeline::Predict(Event event, const RequestOptions& op
       r.fallback_reason = std::string("memory unreachable (") + what + "): " + s.ToString();
   };
 
+  // STM as of this event's capture time (before this event is appended).
+  PerceptionContext pctx;
+  pctx.deadline = opts.deadline;
+  pctx.ns = ns;
+  if (use_stm && replay) {
+    pctx.stm = replay->stm;
+  } else if (use_stm) {
+    auto stm = im.memory->GetStmContext(event.session_id, event.timestamp, mopts);
+    if (stm.ok()) {
+      pctx.stm = std::move(stm).value();
+      // The STM append at the end would refuse an event older than the
+      // session's newest entry, but only after perception and an LTM query
+      // (which reinforces its hits). Refusing it here, before any work,
+      // keeps a rejected event free of side effects.
+      if (pctx.stm.newest_timestamp && event.timestamp < *pctx.stm.newest_timestamp) {
+        return FailedPrecondition("timestamp goes backwards in session '" + event.session_id + "': " +
+                                  std::to_string(event.timestamp) + " is older than its newest event at " +
+                                  std::to_string(*pctx.stm.newest_timestamp));
+      }
+    } else if (IsUnreachable(stm.status())) {
+      degrade(stm.status(), "stm read");
+    } else {
+      return stm.status().WithContext("short-term memory");
+    }
+    sw.Record("stm_read");
+  }
+
   // Embeddings of the command and the frames (only LTM uses them).
   std::vector<float> text_emb, image_emb;
   if (use_ltm && replay) {
@@ -326,24 +353,6 @@ Result<PredictionResult> Pipeline::Predict(Event event, const RequestOptions& op
       image_emb = std::move(ie).value();
     }
     sw.Record("embed");
-  }
-
-  // STM as of this event's capture time (before this event is appended).
-  PerceptionContext pctx;
-  pctx.deadline = opts.deadline;
-  pctx.ns = ns;
-  if (use_stm && replay) {
-    pctx.stm = replay->stm;
-  } else if (use_stm) {
-    auto stm = im.memory->GetStmContext(event.session_id, event.timestamp, mopts);
-    if (stm.ok()) {
-      pctx.stm = std::move(stm).value();
-    } else if (IsUnreachable(stm.status())) {
-      degrade(stm.status(), "stm read");
-    } else {
-      return stm.status().WithContext("short-term memory");
-    }
-    sw.Record("stm_read");
   }
 
   sw.Restart();

@@ -89,6 +89,7 @@ StmContext ShortTermMemory::Context(const std::string& session_id, std::optional
   session.last_touched = now;
   if (session.entries.empty()) return context;
   const double newest = session.entries.back().timestamp;
+  context.newest_timestamp = newest;
   const double at = as_of.value_or(newest);
   const double cutoff = at - config_.retention_seconds;
   // Time only moves forward within a session (appends are never older than

@@ -47,6 +47,8 @@ class App {
 
   [[nodiscard]] int grpc_port() const { return grpc_port_; }
   [[nodiscard]] int http_port() const { return gateway_ ? gateway_->port() : 0; }
+  /// The service's metrics (what GET /metrics serves).
+  [[nodiscard]] const PredictionMetrics& metrics() const { return metrics_; }
   [[nodiscard]] const PredictionConfig& config() const { return cfg_; }
 
  private:
@@ -59,7 +61,7 @@ class App {
 
   PredictionConfig cfg_;
   PredictionMetrics metrics_;
-  std::unique_ptr<CascadeMetrics> cascade_metrics_;  // backend "cascade"; outlives logic_
+  std::unique_ptr<CascadeMetrics> cascade_metrics_;    // backend "cascade"; outlives logic_
   std::unique_ptr<FallbackMetrics> fallback_metrics_;  // the openai backend's fallback; outlives logic_
   std::unique_ptr<MemoryLink> memory_;
   std::unique_ptr<PredictionLogic> logic_;

@@ -94,7 +94,8 @@ Status PredictionLogic::PredictAsync(v1::PredictRequest request, CallContext ctx
   return Enqueue(std::move(request), std::move(ctx), std::move(done), /*may_run_here=*/false);
 }
 
-Status PredictionLogic::Enqueue(v1::PredictRequest request, CallContext ctx, Callback done, bool may_run_here) {
+Status PredictionLogic::Enqueue(v1::PredictRequest request, CallContext ctx, Callback done,
+                                bool may_run_here) {
   LOCOMEM_RETURN_IF_ERROR(ValidateShape(request));
   LOCOMEM_RETURN_IF_ERROR(CheckImageSizes(request, options_.frame_limits));
   const std::string backend = request.backend().empty() ? options_.default_backend : request.backend();
@@ -153,23 +154,6 @@ Result<v1::PredictResult> PredictionLogic::Predict(v1::PredictRequest request, C
   return future.get();
 }
 
-Status PredictionLogic::CheckNotBackwards(const v1::PredictRequest& request, Clock::time_point deadline) {
-  // The STM append at the end of the pipeline refuses an event older than
-  // the session's newest entry, but only after perception and an LTM query
-  // (which reinforces the hits it returns). Refusing it here keeps a rejected
-  // event free of side effects. A failed read is left to the pipeline, which
-  // degrades or reports it.
-  memory::CallOptions opts;
-  opts.deadline = deadline;
-  const auto stm = memory_.memory()->GetStmContext(request.session_id(), std::nullopt, opts);
-  if (!stm.ok() || stm->entries.empty()) return Status::Ok();
-  const double newest = stm->entries.front().timestamp;  // newest first
-  if (request.timestamp() >= newest) return Status::Ok();
-  return FailedPrecondition("timestamp goes backwards in session '" + request.session_id() +
-                            "': " + std::to_string(request.timestamp()) +
-                            " is older than its newest event at " + std::to_string(newest));
-}
-
 Result<v1::PredictResult> PredictionLogic::RunPrediction(const v1::PredictRequest& request,
                                                          const CallContext& ctx, const std::string& backend,
                                                          const std::string& request_id,
@@ -197,8 +181,8 @@ Result<v1::PredictResult> PredictionLogic::RunPrediction(const v1::PredictReques
   const bool memory_down = !memory_.reachable();
   const agent::Condition wanted = opts.condition.value_or(options_.pipeline.condition);
   if (memory_down && wanted != agent::Condition::kNoMem) opts.condition = agent::Condition::kNoMem;
-  if (!memory_down && wanted != agent::Condition::kNoMem)
-    LOCOMEM_RETURN_IF_ERROR(CheckNotBackwards(request, deadline));
+  // An event older than its session's newest is refused by the pipeline
+  // right after its STM read, before any other work.
   // The cascade: the local answer first, the LLM's revision behind it
   // (streams get it through ctx.on_revision; unary calls may wait for it).
   std::uint32_t revision = 0;

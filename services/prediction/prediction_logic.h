@@ -106,8 +106,6 @@ class PredictionLogic {
   Result<v1::PredictResult> RunPrediction(const v1::PredictRequest& request, const CallContext& ctx,
                                           const std::string& backend, const std::string& request_id,
                                           Clock::time_point deadline);
-  /// FAILED_PRECONDITION when the event is older than its session's newest STM entry.
-  Status CheckNotBackwards(const v1::PredictRequest& request, Clock::time_point deadline);
   [[nodiscard]] Clock::time_point EffectiveDeadline(const CallContext& ctx) const;
   std::string NewRequestId();
 

@@ -176,7 +176,7 @@ TEST_F(PipelineTest, StmLtmStoresClearEventsWithoutRefinement) {
   EXPECT_EQ(stored->category, LtmCategory::kRoutine);
   EXPECT_EQ(Stm("w1").size(), 1u);
   EXPECT_EQ(Stages(*r),
-            (std::vector<std::string>{"embed", "stm_read", "perceive", "guard", "store", "total"}));
+            (std::vector<std::string>{"stm_read", "embed", "perceive", "guard", "store", "total"}));
 }
 
 TEST_F(PipelineTest, UnclearEventsAreRefinedWithRetrievedLtmAndStmBeforeTheEvent) {
@@ -219,7 +219,7 @@ TEST_F(PipelineTest, UnclearEventsAreRefinedWithRetrievedLtmAndStmBeforeTheEvent
   EXPECT_DOUBLE_EQ(stored->scores.discrepancy, 0.8);
   EXPECT_EQ(stored->category, LtmCategory::kSafetyCritical);
   EXPECT_EQ(Stm("w1")[0].mode, Mode::kConstructionLadderDown);
-  EXPECT_EQ(Stages(*r), (std::vector<std::string>{"embed", "stm_read", "perceive", "ltm_query", "refine",
+  EXPECT_EQ(Stages(*r), (std::vector<std::string>{"stm_read", "embed", "perceive", "ltm_query", "refine",
                                                   "guard", "store", "total"}));
 }
 
@@ -403,6 +403,27 @@ TEST_F(PipelineTest, OutOfOrderTimestampsAreRejectedByStm) {
   auto r = p->Predict(Ev("w1", 10, "walking"));
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().code(), StatusCode::kFailedPrecondition);
+}
+
+TEST_F(PipelineTest, AnEventOlderThanItsSessionIsRefusedBeforeAnyWork) {
+  auto p = Make(Condition::kStmLtm);
+  backend_->Perceives(P(Mode::kLevelGround, 0.9, 0.1, 0.1));
+  ASSERT_TRUE(p->Predict(Ev("w1", 20, "walking")).ok());
+  const std::size_t calls = backend_->calls().size();
+  const std::int64_t ltm = LtmEvents();
+  // Earlier than the session's newest event (20 s): refused right after the
+  // STM read, so the backend is never asked and LTM is neither queried
+  // (reinforcing its hits) nor written.
+  auto r = p->Predict(Ev("w1", 10, "walking"));
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_NE(r.status().message().find("goes backwards"), std::string::npos) << r.status().message();
+  EXPECT_EQ(backend_->calls().size(), calls);
+  EXPECT_EQ(LtmEvents(), ltm);
+  ASSERT_EQ(Stm("w1").size(), 1U);
+  // The same time as the newest is not backwards.
+  backend_->Perceives(P(Mode::kLevelGround, 0.9, 0.1, 0.1));
+  EXPECT_TRUE(p->Predict(Ev("w1", 20, "walking")).ok());
 }
 
 TEST_F(PipelineTest, GeneratesUniqueEventIdsAndKeepsGivenOnes) {

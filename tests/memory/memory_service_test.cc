@@ -6,6 +6,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <optional>
 
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "memory_server.h"
@@ -128,19 +129,34 @@ TEST_F(MemoryServiceTest, StmRpcs) {
     v1::AppendStmResponse resp;
     EXPECT_EQ(stub_->AppendStm(&ctx, req, &resp).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   }
-  {
+  auto get_stm = [this](const std::string& session, std::optional<double> as_of) {
     grpc::ClientContext ctx;
     SetDeadline(&ctx);
     v1::GetStmContextRequest req;
-    req.set_session_id("w1");
+    req.set_session_id(session);
+    if (as_of) req.set_as_of(*as_of);
     v1::GetStmContextResponse resp;
-    ASSERT_TRUE(stub_->GetStmContext(&ctx, req, &resp).ok());
+    EXPECT_TRUE(stub_->GetStmContext(&ctx, req, &resp).ok());
+    return resp;
+  };
+  {
+    const auto resp = get_stm("w1", std::nullopt);
     ASSERT_EQ(resp.entries_size(), 1);
     EXPECT_EQ(resp.entries(0).mode(), v1::STANDING_UP);
     ASSERT_EQ(resp.lines_size(), 1);
     EXPECT_EQ(resp.lines(0),
               "At 60.000s: Standing Up in a construction environment, interacting with a staircase");
+    ASSERT_TRUE(resp.has_newest());
+    EXPECT_DOUBLE_EQ(resp.newest_timestamp(), 60.0);
   }
+  {
+    // As of an earlier time: the window then, and still the session's newest.
+    const auto resp = get_stm("w1", 30.0);
+    EXPECT_EQ(resp.entries_size(), 0);
+    ASSERT_TRUE(resp.has_newest());
+    EXPECT_DOUBLE_EQ(resp.newest_timestamp(), 60.0);
+  }
+  EXPECT_FALSE(get_stm("nobody", std::nullopt).has_newest());
   {
     grpc::ClientContext ctx;
     SetDeadline(&ctx);

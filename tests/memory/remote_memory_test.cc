@@ -35,6 +35,8 @@ TEST(RemoteMemoryTest, ImplementsTheBackendOverTheRealService) {
   auto past = remote.GetStmContext("w", 1.5);
   ASSERT_TRUE(past.ok());
   EXPECT_EQ(past->entries.size(), 1U);
+  ASSERT_TRUE(past->newest_timestamp.has_value());  // the session's newest, over the wire
+  EXPECT_DOUBLE_EQ(*past->newest_timestamp, 2.0);
   auto sessions = remote.ListSessions();
   ASSERT_TRUE(sessions.ok());
   ASSERT_EQ(sessions->size(), 1U);

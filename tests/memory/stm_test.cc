@@ -68,6 +68,18 @@ TEST(StmTest, RejectsBackwardsTimestampsWithoutChangingTheSession) {
   EXPECT_EQ(stm.Context("w", std::nullopt).entries.front().event_id, "same-time");
 }
 
+TEST(StmTest, ContextReportsTheSessionsNewestTimeEvenWhenReadAsOfEarlier) {
+  ShortTermMemory stm;
+  EXPECT_FALSE(stm.Context("w", std::nullopt).newest_timestamp.has_value());  // no session
+  ASSERT_TRUE(stm.Append("w", MakeEntry(10.0)).ok());
+  ASSERT_TRUE(stm.Append("w", MakeEntry(30.0)).ok());
+  const StmContext earlier = stm.Context("w", 20.0);
+  ASSERT_EQ(earlier.entries.size(), 1U);  // only the entry at 10 s is as of 20 s
+  ASSERT_TRUE(earlier.newest_timestamp.has_value());
+  EXPECT_DOUBLE_EQ(*earlier.newest_timestamp, 30.0);
+  EXPECT_DOUBLE_EQ(*stm.Context("w", std::nullopt).newest_timestamp, 30.0);
+}
+
 TEST(StmTest, RejectsBadInput) {
   ShortTermMemory stm;
   EXPECT_EQ(stm.Append("", MakeEntry(1.0)).status().code(), StatusCode::kInvalidArgument);

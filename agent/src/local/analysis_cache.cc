@@ -29,24 +29,19 @@ AnalysisCache::Key AnalysisCache::MakeKey(const std::string& event_id, const Fra
   return k;
 }
 
-std::optional<VisualFeatures> AnalysisCache::Find(const std::string& event_id, const Frames& frames,
-                                                  int side) const {
-  if (event_id.empty()) return std::nullopt;  // no identity: never share
-  const Key k = MakeKey(event_id, frames, side);
+std::optional<VisualFeatures> AnalysisCache::Find(const Key& key) const {
   std::lock_guard lock(mu_);
   for (auto it = entries_.rbegin(); it != entries_.rend(); ++it) {
-    if (it->key == k) return it->features;
+    if (it->key == key) return it->features;
   }
   return std::nullopt;
 }
 
-void AnalysisCache::Store(const std::string& event_id, const Frames& frames, int side,
-                          const VisualFeatures& features) {
-  if (event_id.empty() || capacity_ == 0) return;
-  Key k = MakeKey(event_id, frames, side);
+void AnalysisCache::Store(Key key, const VisualFeatures& features) {
+  if (capacity_ == 0) return;
   std::lock_guard lock(mu_);
   if (entries_.size() >= capacity_) entries_.pop_front();
-  entries_.push_back(Entry{std::move(k), features});
+  entries_.push_back(Entry{std::move(key), features});
 }
 
 }  // namespace locomem::agent::local

@@ -25,10 +25,19 @@ class AnalysisCache {
  public:
   explicit AnalysisCache(std::size_t capacity = 64) : capacity_(capacity) {}
 
-  /// The cached analysis of these frames at `side`, if present.
-  std::optional<VisualFeatures> Find(const std::string& event_id, const Frames& frames, int side) const;
-  /// Stores an analysis (evicting the oldest when full).
-  void Store(const std::string& event_id, const Frames& frames, int side, const VisualFeatures& features);
+  /// The cached analysis of these frames at `side`, or else `analyse()`'s,
+  /// which is then stored (evicting the oldest when full). The key is
+  /// computed once for both steps.
+  template <class Analyse>
+  VisualFeatures FindOrAnalyse(const std::string& event_id, const Frames& frames, int side,
+                               Analyse&& analyse) {
+    if (event_id.empty()) return analyse();  // no identity: never share
+    Key key = MakeKey(event_id, frames, side);
+    if (auto hit = Find(key)) return std::move(*hit);
+    VisualFeatures features = analyse();
+    Store(std::move(key), features);
+    return features;
+  }
 
  private:
   struct Key {
@@ -43,6 +52,8 @@ class AnalysisCache {
     VisualFeatures features;
   };
   static Key MakeKey(const std::string& event_id, const Frames& frames, int side);
+  std::optional<VisualFeatures> Find(const Key& key) const;
+  void Store(Key key, const VisualFeatures& features);
 
   std::size_t capacity_;
   mutable std::mutex mu_;

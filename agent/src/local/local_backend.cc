@@ -67,12 +67,8 @@ class LocalBackend final : public PerceptionBackend {
     const CommandEvidence cmd = UnderstandCommand(event.command);
     VisualFeatures feats;
     if (cfg_.use_visual) {
-      if (auto cached = analyses_.Find(event.event_id, event.frames, cfg_.analysis_side)) {
-        feats = std::move(*cached);
-      } else {
-        feats = AnalyseFrames(event.frames, cfg_.analysis_side);
-        analyses_.Store(event.event_id, event.frames, cfg_.analysis_side, feats);
-      }
+      feats = analyses_.FindOrAnalyse(event.event_id, event.frames, cfg_.analysis_side,
+                                      [&] { return AnalyseFrames(event.frames, cfg_.analysis_side); });
     }
     const VisualEvidence vis = InterpretVisual(feats);
     const StmEvidence stm = StmPrior(ctx.stm);

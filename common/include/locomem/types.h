@@ -57,23 +57,28 @@ struct StmEntry {
 struct StmContext {
   std::vector<StmEntry> entries;
   std::vector<std::string> lines;
+  /// Capture time of the session's newest entry, also when it is later than
+  /// the time the context was read as of (so a caller can refuse an event
+  /// that would go backwards before doing any work). Empty for a session
+  /// with no entries, or from a memory service too old to report it.
+  std::optional<double> newest_timestamp;
 };
 
 enum class LtmCategory : int { kRoutine = 1, kSafetyCritical = 2 };
 
 /// One event in long-term memory.
 struct LtmEvent {
-  std::string id;             ///< Assigned by the store when empty on add.
-  std::string ns;             ///< Namespace (a site or one worker); queries never cross it.
+  std::string id;  ///< Assigned by the store when empty on add.
+  std::string ns;  ///< Namespace (a site or one worker); queries never cross it.
   std::vector<float> text_embedding;
   std::vector<float> image_embedding;
   Mode mode = Mode::kLevelGround;
   Scores scores;
   std::string command;
   std::string summary;
-  double timestamp = 0.0;       ///< Capture time of the event.
-  double importance = 0.7;      ///< Current importance (decayed lazily, see method.md).
-  double last_reinforced = 0.0; ///< Time the importance was last set; decay runs from here.
+  double timestamp = 0.0;        ///< Capture time of the event.
+  double importance = 0.7;       ///< Current importance (decayed lazily, see method.md).
+  double last_reinforced = 0.0;  ///< Time the importance was last set; decay runs from here.
   std::int64_t access_count = 0;
   LtmCategory category = LtmCategory::kRoutine;
   std::optional<Mode> confirmed_mode;  ///< Label from a supervisor or a calibration walk.
@@ -90,7 +95,7 @@ struct LtmQuery {
   std::vector<float> image_embedding;
   double discrepancy = 0.0;  ///< Current event's discrepancy d.
   int top_k = 5;
-  bool reinforce = true;     ///< Count this retrieval (access_count, importance boost).
+  bool reinforce = true;  ///< Count this retrieval (access_count, importance boost).
   /// Capture time the query happens at (decay of importance, reinforcement time).
   /// 0 = the newest event time in the namespace.
   double as_of = 0.0;
@@ -103,7 +108,7 @@ struct LtmHit {
   double image_similarity = 0.0;
   double similarity = 0.0;  ///< (1-d)*text + d*image
   double penalty = 0.0;
-  double composite = 0.0;   ///< 0.65*sim + 0.2*importance + 0.15*confidence - penalty
+  double composite = 0.0;  ///< 0.65*sim + 0.2*importance + 0.15*confidence - penalty
 };
 
 }  // namespace locomem

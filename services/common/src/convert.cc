@@ -110,6 +110,8 @@ void ToProto(const StmContext& in, v1::GetStmContextResponse* out) {
   out->clear_lines();
   for (const auto& e : in.entries) ToProto(e, out->add_entries());
   for (const auto& l : in.lines) out->add_lines(l);
+  out->set_has_newest(in.newest_timestamp.has_value());
+  out->set_newest_timestamp(in.newest_timestamp.value_or(0.0));
 }
 
 Result<StmContext> FromProto(const v1::GetStmContextResponse& in) {
@@ -119,6 +121,7 @@ Result<StmContext> FromProto(const v1::GetStmContextResponse& in) {
     c.entries.push_back(std::move(entry));
   }
   c.lines.assign(in.lines().begin(), in.lines().end());
+  if (in.has_newest()) c.newest_timestamp = in.newest_timestamp();
   return c;
 }
 
