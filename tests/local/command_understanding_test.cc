@@ -42,6 +42,8 @@ TEST(CommandUnderstanding, UnseenPhrasingsMapToTheRightMode) {
       {"Coming down the a shaped ladder", Mode::kConstructionLadderDown},
       {"Gonna crouch under this beam", Mode::kLowSpace},
       {"Ducking under the low duct", Mode::kLowSpace},
+      {"Going under this low ceiling", Mode::kLowSpace},
+      {"Walking underneath the scaffold beams", Mode::kLowSpace},
       {"Hopping over the hose", Mode::kSteppingOverPipe},
       {"Step across these crates", Mode::kSteppingOverBox},
       {"I'll sit on this bench for a moment", Mode::kSittingDown},

@@ -524,8 +524,12 @@ CommandEvidence UnderstandCommand(std::string_view command) {
   }
 
   // ---- Walking on level ground ----
-  const bool any_mode_cue =
-      climb || postural || step_over || ev.direction_up || ev.direction_down || i_stairs >= 0 || ladder_named;
+  // Passing beneath something ("going under this low ceiling", "walking
+  // underneath the beams") is a low-space passage even without a bending
+  // verb: the movement verb then says how, not where.
+  const bool passing_under = i_overhead >= 0 && r.Tok(i_overhead) != "head";
+  const bool any_mode_cue = climb || postural || step_over || passing_under || ev.direction_up ||
+                            ev.direction_down || i_stairs >= 0 || ladder_named;
   if (!any_mode_cue || ground_named) {
     if (i_walk >= 0) {
       w[kLGN] += 3.0;
