@@ -183,6 +183,7 @@ Result<v1::PredictResult> PredictionLogic::RunPrediction(const v1::PredictReques
   if (memory_down && wanted != agent::Condition::kNoMem) opts.condition = agent::Condition::kNoMem;
   // An event older than its session's newest is refused by the pipeline
   // right after its STM read, before any other work.
+
   // The cascade: the local answer first, the LLM's revision behind it
   // (streams get it through ctx.on_revision; unary calls may wait for it).
   std::uint32_t revision = 0;

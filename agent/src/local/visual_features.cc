@@ -161,6 +161,13 @@ cv::Mat Open2x2(const cv::Mat& mask) {
   return opened;
 }
 
+/// Where a box in the path can lie: the lower 70 % of the frame, minus a
+/// sixth on each side. It holds every box of plausible size centred in the
+/// path (middle third, lower 55 %), and labelling only it halves the work.
+cv::Rect PathBand(int side) {
+  return {side / 6, side * 3 / 10, side - 2 * (side / 6), side - side * 3 / 10};
+}
+
 struct PathObstacle {
   double area = 0.0;            ///< share of the frame; 0 = none
   bool at_bottom_edge = false;  ///< reaches the frame's bottom row
@@ -182,10 +189,7 @@ struct PathObstacle {
 PathObstacle FindPathObstacle(const cv::Mat& cardboard_mask, const cv::Mat& hsv) {
   const int side = cardboard_mask.cols;
   const double frame_area = static_cast<double>(side) * side;
-  // Only blobs centred in the path count; labelling the band around it (the
-  // lower 70 %, minus a sixth on each side) halves the work and still holds
-  // every box of plausible size centred there.
-  const cv::Rect band(side / 6, side * 3 / 10, side - 2 * (side / 6), side - side * 3 / 10);
+  const cv::Rect band = PathBand(side);
   cv::Mat labels, stats, centroids;
   // Drop isolated pixels (grating glints, JPEG noise) before labelling.
   const cv::Mat opened = Open2x2(cardboard_mask(band));
@@ -267,6 +271,7 @@ VisualFeatures AnalyseFrames(const Frames& frames, int side) {
   // ---- Structure and brightness ----
   const int third = side / 3;
   std::array<PathObstacle, kFrameCount> obstacles{};
+  const cv::Rect band = PathBand(side);
   for (int i = 0; i < kFrameCount; ++i) {
     cv::Mat g32, gx, gy;
     gray[i].convertTo(g32, CV_32F, 1.0 / 255.0);
@@ -298,8 +303,7 @@ VisualFeatures AnalyseFrames(const Frames& frames, int side) {
         const int h = row[c][0], s = row[c][1], v = row[c][2];
         // Brown/tan (OpenCV hue 6-24 of 180), moderately saturated, not dark.
         card[c] = (h >= 6 && h <= 24 && s >= kCardboardMinSaturation && v >= 60) ? 1 : 0;
-        // Counted in the band FindPathObstacle labels.
-        if (r >= side * 3 / 10 && c >= side / 6 && c < side - side / 6) cardboard_pixels += card[c];
+        if (band.contains({c, r})) cardboard_pixels += card[c];  // where FindPathObstacle looks
         const bool is_yellow = h >= 15 && h <= 35 && s >= 110 && v >= 80;
         if (is_yellow) {
           ++yellow;
@@ -330,9 +334,9 @@ VisualFeatures AnalyseFrames(const Frames& frames, int side) {
   f.hazard_any *= k;
   f.warm_saturated *= k;
 
-  // Something that stays at the bottom edge in every frame it is seen moves
-  // with the worker (boots, knees, a carried load); an obstacle ahead is
-  // first seen clear of the bottom edge and reaches it only when close.
+  // Something on the bottom edge in most frames it is seen in moves with the
+  // worker (boots, knees, a carried load); an obstacle ahead is first seen
+  // clear of the bottom edge and reaches it only when close.
   double obstacle_total = 0.0;
   int clear_of_bottom = 0;
   for (const PathObstacle& o : obstacles) {
