@@ -1,6 +1,6 @@
 # Tests of locomem eval (metrics, outputs, report, runner) and the synthetic
 # data generator.
-add_executable(eval_core_test metrics_test.cc output_test.cc synth_test.cc)
+add_executable(eval_core_test metrics_test.cc output_test.cc synth_test.cc folds_test.cc test_records.cc)
 target_link_libraries(eval_core_test PRIVATE locomem_eval_core locomem_synth locomem_test_support GTest::gtest_main)
 locomem_target_defaults(eval_core_test)
 gtest_discover_tests(eval_core_test DISCOVERY_TIMEOUT 60)

@@ -11,6 +11,7 @@
 #include "locomem/eval/json_output.h"
 #include "locomem/eval/report.h"
 #include "locomem/synth/synth.h"
+#include "test_records.h"
 
 namespace locomem::eval {
 namespace {
@@ -18,69 +19,9 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-// Records for a synthetic walk, as a run would produce them: the truth from
-// the dataset, predictions that are right except for every third event
-// (which gets the next mode), one refinement that fixed the answer and one
-// guard override per condition. The fields are chosen so that every figure
-// is non-trivial; the metric values themselves are checked in metrics_test.
-EvalResult MakeResult(const Dataset& ds, const std::vector<std::string>& conditions) {
-  EvalResult r;
-  r.meta.dataset = ds.dir.string();
-  r.meta.dataset_events = static_cast<int>(ds.events.size());
-  r.meta.backend = "local";
-  r.meta.conditions = conditions;
-  r.meta.started_at = "2026-01-01T00:00:00Z";
-  for (std::size_t ci = 0; ci < conditions.size(); ++ci) {
-    std::optional<Mode> prev;
-    for (std::size_t i = 0; i < ds.events.size(); ++i) {
-      const auto& e = ds.events[i];
-      EvalRecord rec;
-      rec.id = e.id;
-      rec.condition = conditions[ci];
-      rec.timestamp = e.start;
-      rec.command = e.command;
-      rec.command_type = e.command_type;
-      rec.true_mode = e.true_mode;
-      rec.previous_true_mode = prev;
-      const bool wrong = (i + ci) % 3 == 0;
-      rec.predicted_mode = wrong ? ModeAt((ModeIndex(e.true_mode) + 1) % kModeCount) : e.true_mode;
-      rec.initial_mode = rec.predicted_mode;
-      rec.confidence = wrong ? 0.4 : 0.8;
-      rec.vagueness = wrong ? 0.6 : 0.2;
-      rec.discrepancy = wrong ? 0.5 : 0.1;
-      if (i == 1) {
-        rec.refined = true;
-        rec.initial_mode = ModeAt((ModeIndex(e.true_mode) + 2) % kModeCount);
-      }
-      if (i == 2) {
-        rec.guard_override = true;
-        rec.guard_original_mode = Mode::kLevelGround;
-      }
-      rec.backend = "local";
-      rec.latency_ms = 5.0 + static_cast<double>(i);
-      rec.stage_ms = {{"perceive", 3.0 + static_cast<double>(i)}, {"total", 4.0 + static_cast<double>(i)}};
-      prev = e.true_mode;
-      r.records.push_back(rec);
-    }
-  }
-  ComputeFigures(
-      r, [](Mode from, Mode to) { return !(from == Mode::kVerticalLadderUp && to == Mode::kLevelGround); });
-  return r;
-}
-
-class EvalOutput : public ::testing::Test {
+class EvalOutput : public SynthWalkTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("locomem-eval-output-" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    ASSERT_TRUE(synth::WriteDataset(dir_ / "data", {.events = 14, .seed = 3}).ok());
-    auto ds = LoadDataset(dir_ / "data");
-    ASSERT_TRUE(ds.ok()) << ds.status().ToString();
-    ds_ = *ds;
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
-  Dataset ds_;
+  EvalOutput() : SynthWalkTest("eval-output", 14, 3) {}
 };
 
 void Flatten(const json& j, const std::string& prefix, std::set<std::string>& out) {
@@ -95,10 +36,26 @@ void Flatten(const json& j, const std::string& prefix, std::set<std::string>& ou
   }
 }
 
+// The outputs of a --folds run: the records of MakeFoldsRun and their figures.
+EvalResult MakeFoldsResult(const Dataset& ds, FoldsMode mode) {
+  const std::vector<std::string> conditions = {"nomem", "stm", "stm+ltm"};
+  auto plan = PlanFolds(ds.events.size(), 3, mode);
+  EXPECT_TRUE(plan.ok()) << plan.status().ToString();
+  EvalResult r;
+  r.meta.dataset = ds.dir.string();
+  r.meta.conditions = conditions;
+  const FoldsRunOutput run = MakeFoldsRun(ds, *plan, conditions);
+  r.folds = SummarizeFolds(ds, *plan, conditions, run, TestTransitionAllowed);
+  r.records = run.records;
+  return r;
+}
+
 TEST_F(EvalOutput, JsonKeySetMatchesTheGoldenSchema) {
   const EvalResult r = MakeResult(ds_, {"nomem", "stm", "stm+ltm"});
   std::set<std::string> keys;
   Flatten(ResultToJson(r), "", keys);
+  // The golden set is the union of a plain run's keys and a --folds run's.
+  Flatten(ResultToJson(MakeFoldsResult(ds_, FoldsMode::kOthers)), "", keys);
   const fs::path golden = fs::path(LOCOMEM_SOURCE_DIR) / "tests/eval/fixtures/json_schema_keys.txt";
   if (std::getenv("LOCOMEM_UPDATE_GOLDEN") != nullptr) {
     std::ofstream out(golden);
@@ -155,6 +112,29 @@ TEST_F(EvalOutput, PredictionsJsonlHasOneObjectPerEventAndCondition) {
     }
   }
   EXPECT_EQ(lines, static_cast<int>(2 * ds_.events.size()));
+}
+
+TEST_F(EvalOutput, FoldRunsPutFoldAndRunOnEveryPredictionLine) {
+  const EvalResult plain = MakeResult(ds_, {"nomem"});
+  EXPECT_FALSE(RecordToJson(plain.records.at(0)).contains("fold"));
+  EXPECT_FALSE(RecordToJson(plain.records.at(0)).contains("run"));
+  const EvalResult folds = MakeFoldsResult(ds_, FoldsMode::kForward);
+  std::set<std::pair<int, std::string>> seen;
+  for (const EvalRecord& rec : folds.records) {
+    const json j = RecordToJson(rec);
+    ASSERT_TRUE(j.contains("fold") && j.contains("run")) << j.dump();
+    seen.insert({j["fold"].get<int>(), j["run"].get<std::string>()});
+  }
+  // Forward chaining: block 1 has nothing before it, so no calibrated run.
+  const std::set<std::pair<int, std::string>> expected = {
+      {1, "cold"}, {2, "cold"}, {2, "calibrated"}, {3, "cold"}, {3, "calibrated"}};
+  EXPECT_EQ(seen, expected);
+  const json j = ResultToJson(folds);
+  EXPECT_TRUE(j["conditions"].empty()) << "a --folds run reports under folds only";
+  EXPECT_EQ(j["folds"]["mode"], "forward");
+  EXPECT_EQ(j["folds"]["aggregate"]["calibrated"]["stm+ltm"]["folds"], json::array({2, 3}));
+  EXPECT_FALSE(j["folds"]["aggregate"]["calibrated"].contains("nomem"));
+  EXPECT_EQ(j["folds"]["calibrated_equals_cold"], json::array({"nomem", "stm"}));
 }
 
 TEST_F(EvalOutput, ReportHasEverySectionAndIsSelfContained) {

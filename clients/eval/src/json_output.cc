@@ -32,6 +32,21 @@ json OptionalMode(const std::optional<Mode>& m) {
 
 }  // namespace
 
+json CommandTypesToJson(const ConditionSummary& s) {
+  json by_type = json::object();
+  for (int i = 0; i < kCommandTypeCount; ++i) {
+    const auto& f = s.by_command_type[static_cast<std::size_t>(i)];
+    // Undefined figures (no events of this type) are null, not 0.
+    by_type[std::string(CommandTypeName(static_cast<CommandType>(i)))] = {
+        {"support", f.support},
+        {"f1", f.weighted ? json(f.weighted->f1) : json(nullptr)},
+        {"precision", f.weighted ? json(f.weighted->precision) : json(nullptr)},
+        {"recall", f.weighted ? json(f.weighted->recall) : json(nullptr)},
+        {"accuracy", f.accuracy ? json(*f.accuracy) : json(nullptr)}};
+  }
+  return by_type;
+}
+
 json SummaryToJson(const ConditionSummary& s) {
   json j;
   j["condition"] = s.condition;
@@ -43,20 +58,12 @@ json SummaryToJson(const ConditionSummary& s) {
   j["macro"] = Averages(s.macro);
   j["brier"] = s.brier;
   j["ece"] = s.ece;
-  json by_type = json::object();
+  j["by_command_type"] = CommandTypesToJson(s);
   json conf_by_type = json::object();
   for (int i = 0; i < kCommandTypeCount; ++i) {
-    const auto& f = s.by_command_type[static_cast<std::size_t>(i)];
-    const std::string name(CommandTypeName(static_cast<CommandType>(i)));
-    // Undefined figures (no events of this type) are null, not 0.
-    by_type[name] = {{"support", f.support},
-                     {"f1", f.weighted ? json(f.weighted->f1) : json(nullptr)},
-                     {"precision", f.weighted ? json(f.weighted->precision) : json(nullptr)},
-                     {"recall", f.weighted ? json(f.weighted->recall) : json(nullptr)},
-                     {"accuracy", f.accuracy ? json(*f.accuracy) : json(nullptr)}};
-    conf_by_type[name] = f.confusion;
+    conf_by_type[std::string(CommandTypeName(static_cast<CommandType>(i)))] =
+        s.by_command_type[static_cast<std::size_t>(i)].confusion;
   }
-  j["by_command_type"] = by_type;
   json per_class = json::object();
   for (Mode m : kAllModes) {
     const auto& c = s.per_class[static_cast<std::size_t>(ModeIndex(m))];
@@ -123,6 +130,7 @@ json ResultToJson(const EvalResult& r) {
                    {"present_by_condition", c.present_by_condition}});
   }
   j["refinement_comparison"] = cmp;
+  if (r.folds) j["folds"] = FoldsToJson(*r.folds);
   return j;
 }
 
@@ -153,6 +161,10 @@ json RecordToJson(const EvalRecord& r) {
             {"degraded", r.degraded},
             {"latency", {{"client_total_ms", r.latency_ms}, {"stages_ms", stages}}},
             {"error", r.error}};
+  if (r.fold > 0) {
+    j["fold"] = r.fold;
+    j["run"] = r.run;
+  }
   if (r.provisional_mode) {
     j["cascade"] = {{"provisional_mode", OptionalMode(r.provisional_mode)},
                     {"llm_revised", r.llm_revised},

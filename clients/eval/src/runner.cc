@@ -24,6 +24,7 @@ Result<RunOutput> RunEval(const Dataset& dataset, EventPredictor& predictor, con
     LOCOMEM_RETURN_IF_ERROR(
         predictor.BeginCondition(condition).WithContext("starting condition " + condition));
     Progress progress;
+    progress.label = options.label;
     progress.condition = condition;
     progress.condition_index = static_cast<int>(ci);
     progress.condition_count = static_cast<int>(options.conditions.size());
@@ -78,9 +79,10 @@ std::string FormatProgress(const Progress& p, int width) {
   std::string bar(static_cast<std::size_t>(filled), '#');
   bar.append(static_cast<std::size_t>(width - filled), '.');
   const int answered = p.done - p.errors;
-  char buf[160];
-  std::snprintf(buf, sizeof buf, "[%s] %d/%d %-8s %4d/%-4d acc %.3f%s", bar.c_str(), p.condition_index + 1,
-                p.condition_count, p.condition.c_str(), p.done, p.total,
+  const std::string label = p.label.empty() ? std::string() : p.label + " ";
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "[%s] %s%d/%d %-8s %4d/%-4d acc %.3f%s", bar.c_str(), label.c_str(),
+                p.condition_index + 1, p.condition_count, p.condition.c_str(), p.done, p.total,
                 answered > 0 ? static_cast<double>(p.correct) / answered : 0.0,
                 p.errors > 0 ? (" errors " + std::to_string(p.errors)).c_str() : "");
   return buf;

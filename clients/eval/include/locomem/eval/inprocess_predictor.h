@@ -42,7 +42,7 @@ class InProcessPredictor final : public EventPredictor {
   [[nodiscard]] std::string Describe() const override;
 
   /// Events imported by the last calibration (0 when none ran).
-  [[nodiscard]] int calibration_events() const { return calibration_events_; }
+  [[nodiscard]] int calibration_events() const override { return calibration_events_; }
   [[nodiscard]] const agent::SafetyGuard& guard() const { return guard_; }
 
  private:

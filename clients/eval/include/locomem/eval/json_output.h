@@ -10,7 +10,11 @@
 //    unsafe_transitions, transitions_checked, score_means:{correct:{...},incorrect:{...}},
 //    confusion:{labels,matrix}, confusion_by_command_type:{<type>:matrix},
 //    latency_ms:{<stage>:{count,mean,p50,p90,p99,max}}}], refinement_comparison:[...]}
-// --predictions FILE: JSONL, one object per event and condition (RecordToJson).
+//   With --folds: conditions and refinement_comparison are empty and
+//   folds:{k, mode, events, blocks[], calibrated_equals_cold, runs[],
+//   aggregate:{cold, calibrated, cold_on_calibrated_folds}} (FoldsToJson).
+// --predictions FILE: JSONL, one object per event and condition (RecordToJson),
+//   plus fold and run with --folds.
 #pragma once
 
 #include <filesystem>
@@ -24,6 +28,10 @@ namespace locomem::eval {
 inline constexpr int kSchemaVersion = 1;
 
 nlohmann::json SummaryToJson(const ConditionSummary& s);
+/// {Clear|Vague|Safety-Critical: {support, f1, precision, recall, accuracy}}, null when no events.
+nlohmann::json CommandTypesToJson(const ConditionSummary& s);
+/// The "folds" object (folds_json.cc; layout in docs/EVALUATION.md).
+nlohmann::json FoldsToJson(const FoldsFigures& f);
 nlohmann::json ResultToJson(const EvalResult& r);
 nlohmann::json RecordToJson(const EvalRecord& r);
 

@@ -28,6 +28,9 @@ class EventPredictor {
   virtual Status EndCondition() = 0;
   /// Human-readable description for the run metadata ("in-process local").
   [[nodiscard]] virtual std::string Describe() const = 0;
+  /// Calibration events stored in LTM by the last BeginCondition (0 when
+  /// none: no calibration configured, or a condition that does not read LTM).
+  [[nodiscard]] virtual int calibration_events() const { return 0; }
 };
 
 }  // namespace locomem::eval

@@ -15,6 +15,11 @@ namespace locomem::eval {
 struct EvalRecord {
   std::string id;
   std::string condition;  ///< "nomem", "stm", "stm+ltm"
+  /// --folds only: the 1-based fold whose held-out block this event is in
+  /// (0 outside a fold run), and which run of that fold ("cold" or
+  /// "calibrated"; empty outside a fold run).
+  int fold = 0;
+  std::string run;
   double timestamp = 0.0;
   std::string command;
   CommandType command_type = CommandType::kClear;

@@ -41,7 +41,7 @@ class RemotePredictor final : public EventPredictor {
   Status Predict(const DatasetEvent& event, const std::string& grid_jpeg, EvalRecord& record) override;
   Status EndCondition() override;
   [[nodiscard]] std::string Describe() const override;
-  [[nodiscard]] int calibration_events() const { return calibration_events_; }
+  [[nodiscard]] int calibration_events() const override { return calibration_events_; }
 
  private:
   RemotePredictor(RemoteConfig cfg, std::unique_ptr<v1::PredictionService::Stub> stub);

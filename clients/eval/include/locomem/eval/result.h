@@ -2,9 +2,11 @@
 // the figures per condition. Plain values, no behaviour.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "locomem/eval/fold_figures.h"
 #include "locomem/eval/record.h"
 #include "locomem/eval/summary.h"
 
@@ -29,6 +31,9 @@ struct EvalResult {
   std::vector<EvalRecord> records;          ///< in run order
   std::vector<ConditionSummary> summaries;  ///< one per condition that ran
   std::vector<RefinementComparison> refinements;
+  /// --folds: the cross-validation figures (summaries and refinements are
+  /// then empty: a condition's records span several runs).
+  std::optional<FoldsFigures> folds;
 };
 
 /// Computes summaries and comparisons from meta.conditions and records.

@@ -18,6 +18,7 @@
 namespace locomem::eval {
 
 struct Progress {
+  std::string label;  ///< RunOptions::label (e.g. "fold 2/4 cold"), may be empty
   std::string condition;
   int condition_index = 0;  ///< 0-based
   int condition_count = 0;
@@ -29,7 +30,8 @@ struct Progress {
 
 struct RunOptions {
   std::vector<std::string> conditions = {"nomem", "stm", "stm+ltm"};
-  const std::atomic<bool>* stop = nullptr;           ///< not owned; may be null
+  std::string label;                        ///< copied into every Progress (names the run being replayed)
+  const std::atomic<bool>* stop = nullptr;  ///< not owned; may be null
   std::function<void(const Progress&)> on_progress;  ///< called after every event
   /// A condition is abandoned (its error returned) when this many events in
   /// a row failed from its start: the predictor does not work at all.
@@ -45,7 +47,8 @@ struct RunOutput {
 /// (record.error) and the run continues; see max_leading_failures.
 Result<RunOutput> RunEval(const Dataset& dataset, EventPredictor& predictor, const RunOptions& options);
 
-/// Draws "[#####.....] stm 12/40 acc 0.83" for a terminal line.
+/// Draws "[#####.....] 2/3 stm 12/40 acc 0.830" for a terminal line, with the
+/// label first when there is one ("[#####.....] fold 2/4 cold 2/3 stm ...").
 std::string FormatProgress(const Progress& p, int width = 30);
 
 }  // namespace locomem::eval
