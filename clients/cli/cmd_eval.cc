@@ -1,45 +1,29 @@
 // `locomem eval`: replay a labelled recording, measure, report.
+#include "cmd_eval.h"
+
 #include <unistd.h>
 
 #include <cctype>
+#include <charconv>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
-#include <filesystem>
 #include <fstream>
-#include <functional>
+#include <optional>
 #include <random>
 #include <sstream>
 
 #include "commands.h"
-#include "locomem/agent/agent_config.h"
+#include "locomem/eval/folds.h"
 #include "locomem/eval/inprocess_predictor.h"
-#include "locomem/eval/interrupt.h"
 #include "locomem/eval/json_output.h"
 #include "locomem/eval/paper.h"
 #include "locomem/eval/remote_predictor.h"
 #include "locomem/eval/report.h"
-#include "locomem/eval/runner.h"
 
 namespace locomem::cli {
 namespace {
-
-struct EvalArgs {
-  std::string data;
-  std::string calibrate;
-  std::string conditions = "nomem,stm,stm+ltm";
-  std::string backend = "local";
-  bool no_guard = false;
-  std::string target;
-  std::string token;
-  std::string config;
-  std::string json;
-  std::string predictions;
-  std::string report;
-  std::string work_dir;
-  bool quiet = false;
-};
 
 Result<std::vector<std::string>> ParseConditions(const std::string& text) {
   std::vector<std::string> out;
@@ -67,13 +51,6 @@ std::string UtcNow() {
   gmtime_r(&t, &tm);
   char buf[32];
   std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
-
-std::string RunId() {
-  std::random_device rd;
-  char buf[16];
-  std::snprintf(buf, sizeof buf, "%08x", rd());
   return buf;
 }
 
@@ -126,22 +103,95 @@ void PrintSummary(const eval::EvalResult& r) {
   }
 }
 
+std::optional<int> ParseWholeNumber(const std::string& text) {
+  int v = 0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, v);
+  if (text.empty() || ec != std::errc() || ptr != end) return std::nullopt;
+  return v;
+}
+
+// Flag values and combinations that cannot work: reported with exit status 2
+// before anything runs (K > events is checked once the dataset is loaded).
+std::optional<std::string> FoldsUsageError(const EvalArgs& a) {
+  if (!a.folds_given) {
+    if (a.folds_mode_given) return "--folds-mode needs --folds K";
+    return std::nullopt;
+  }
+  const std::optional<int> k = ParseWholeNumber(a.folds);
+  if (!k) return "--folds must be a whole number of blocks (got '" + a.folds + "')";
+  if (*k < 2) return "--folds must be at least 2 (got " + a.folds + ")";
+  if (!eval::FoldsModeFromName(a.folds_mode))
+    return "--folds-mode must be 'others' or 'forward' (got '" + a.folds_mode + "')";
+  if (!a.calibrate.empty()) {
+    return "--folds and --calibrate cannot be combined: with --folds the calibration of each fold is the "
+           "recording's other blocks";
+  }
+  if (!a.report.empty()) return "--report is not available with --folds (use --json and --predictions)";
+  return std::nullopt;
+}
+
+int UsageError(const std::string& message) {
+  std::fprintf(stderr, "locomem eval: %s\n", message.c_str());
+  return kUsageError;
+}
+
+int RunSingle(const EvalContext& ctx, eval::EvalResult& result) {
+  const EvalArgs& a = ctx.args;
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::filesystem::path work_dir = EvalWorkDir(a);
+  auto predictor = MakeEvalPredictor(ctx, a.calibrate, RunId(), work_dir);
+  if (!predictor.ok()) return ReportFailure(predictor.status());
+
+  eval::RunOptions ro;
+  ro.conditions = ctx.conditions;
+  ro.stop = &ctx.interrupt.stop();
+  int max_calibration = 0;
+  // The count is read while the run goes: it is reset when the next
+  // condition begins.
+  const eval::EventPredictor* p = predictor->get();
+  ro.on_progress = [&, print = MakeProgressPrinter(a.quiet)](const eval::Progress& progress) {
+    max_calibration = std::max(max_calibration, p->calibration_events());
+    print(progress);
+  };
+  auto run = eval::RunEval(ctx.dataset, **predictor, ro);
+  predictor->reset();  // ends sessions, removes the temp databases
+  RemoveTempWorkDir(a, work_dir);
+  if (!run.ok()) return ReportFailure(run.status());
+  result.records = std::move(run->records);
+  result.meta.interrupted = run->interrupted;
+  result.meta.calibration_events = max_calibration;
+  result.meta.duration_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const agent::SafetyGuard& g = ctx.guard;
+  eval::ComputeFigures(result, [&g](Mode from, Mode to) { return g.Allowed(from, to); });
+
+  const int rc = WriteEvalOutputs(a, result);
+  PrintSummary(result);
+  if (run->interrupted) {
+    std::fprintf(stderr, "locomem eval: interrupted; figures cover the %zu predictions made\n",
+                 result.records.size());
+    return 130;
+  }
+  return rc;
+}
+
 int RunEvalCommand(const EvalArgs& a) {
   // First, before any thread exists, so every thread inherits the mask.
   eval::InterruptWatcher interrupt;
-  auto fail = [](const Status& s) {
-    std::fprintf(stderr, "locomem eval: %s\n", s.ToString().c_str());
-    return 1;
-  };
+  if (const auto usage = FoldsUsageError(a)) return UsageError(*usage);
   auto conditions = ParseConditions(a.conditions);
-  if (!conditions.ok()) return fail(conditions.status());
+  if (!conditions.ok()) return ReportFailure(conditions.status());
   auto dataset = eval::LoadDataset(a.data);
-  if (!dataset.ok()) return fail(dataset.status());
-  if (dataset->events.empty()) return fail(InvalidArgument(a.data + "/data.json holds no events"));
+  if (!dataset.ok()) return ReportFailure(dataset.status());
+  if (dataset->events.empty()) return ReportFailure(InvalidArgument(a.data + "/data.json holds no events"));
+  if (a.folds_given && static_cast<std::size_t>(FoldCount(a)) > dataset->events.size()) {
+    return UsageError("--folds " + a.folds + " is more than the " + std::to_string(dataset->events.size()) +
+                      " events of " + a.data);
+  }
   auto agent_cfg = LoadAgentConfig(a);
-  if (!agent_cfg.ok()) return fail(agent_cfg.status());
+  if (!agent_cfg.ok()) return ReportFailure(agent_cfg.status());
   auto guard = agent::MakeSafetyGuard(*agent_cfg);
-  if (!guard.ok()) return fail(guard.status());
+  if (!guard.ok()) return ReportFailure(guard.status());
 
   eval::EvalResult result;
   result.meta.dataset = a.data;
@@ -152,100 +202,101 @@ int RunEvalCommand(const EvalArgs& a) {
   result.meta.guard_enabled = !a.no_guard;
   result.meta.conditions = *conditions;
   result.meta.started_at = UtcNow();
-  const auto t0 = std::chrono::steady_clock::now();
+  const EvalContext ctx{a, interrupt, *dataset, *agent_cfg, *guard, *conditions};
+  return a.folds_given ? RunEvalFolds(ctx, result) : RunSingle(ctx, result);
+}
 
-  std::unique_ptr<eval::EventPredictor> predictor;
-  std::function<int()> calibration_events;
-  std::filesystem::path work_dir;
+}  // namespace
+
+int FoldCount(const EvalArgs& a) {
+  return a.folds_given ? ParseWholeNumber(a.folds).value_or(0) : 0;
+}
+
+std::filesystem::path EvalWorkDir(const EvalArgs& a) {
+  return a.work_dir.empty() ? std::filesystem::temp_directory_path() / ("locomem-eval-" + RunId())
+                            : std::filesystem::path(a.work_dir);
+}
+
+void RemoveTempWorkDir(const EvalArgs& a, const std::filesystem::path& work_dir) {
+  if (!a.work_dir.empty()) return;  // the user's --work-dir is kept
+  std::error_code ec;
+  std::filesystem::remove_all(work_dir, ec);
+}
+
+int ReportFailure(const Status& s) {
+  std::fprintf(stderr, "locomem eval: %s\n", s.ToString().c_str());
+  return 1;
+}
+
+std::string RunId() {
+  std::random_device rd;
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "%08x", rd());
+  return buf;
+}
+
+Result<std::unique_ptr<eval::EventPredictor>> MakeEvalPredictor(const EvalContext& ctx,
+                                                                const std::string& calibrate_dir,
+                                                                const std::string& run_id,
+                                                                const std::filesystem::path& work_dir) {
+  const EvalArgs& a = ctx.args;
   if (!a.target.empty()) {
     eval::RemoteConfig rc;
     rc.target = a.target;
     rc.backend = a.backend;
     rc.guard_enabled = !a.no_guard;
-    rc.calibrate_dir = a.calibrate;
-    rc.run_id = RunId();
+    rc.calibrate_dir = calibrate_dir;
+    rc.run_id = run_id;
     rc.bearer_token = a.token;
     if (rc.bearer_token.empty()) {
       if (const char* env = std::getenv("LOCOMEM_API_TOKEN")) rc.bearer_token = env;
     }
-    auto remote = eval::RemotePredictor::Create(rc);
-    if (!remote.ok()) return fail(remote.status());
-    auto* raw = remote->get();
-    calibration_events = [raw] { return raw->calibration_events(); };
-    predictor = std::move(remote).value();
-  } else {
-    work_dir = a.work_dir.empty() ? std::filesystem::temp_directory_path() / ("locomem-eval-" + RunId())
-                                  : std::filesystem::path(a.work_dir);
-    eval::InProcessConfig ic;
-    ic.agent = *agent_cfg;
-    ic.guard_enabled = !a.no_guard;
-    ic.calibrate_dir = a.calibrate;
-    ic.work_dir = work_dir;
-    auto local = eval::InProcessPredictor::Create(ic);
-    if (!local.ok()) return fail(local.status());
-    auto* raw = local->get();
-    calibration_events = [raw] { return raw->calibration_events(); };
-    predictor = std::move(local).value();
+    LOCOMEM_ASSIGN_OR_RETURN(auto remote, eval::RemotePredictor::Create(rc));
+    return std::unique_ptr<eval::EventPredictor>(std::move(remote));
   }
+  eval::InProcessConfig ic;
+  ic.agent = ctx.agent;
+  ic.guard_enabled = !a.no_guard;
+  ic.calibrate_dir = calibrate_dir;
+  ic.work_dir = work_dir;
+  LOCOMEM_ASSIGN_OR_RETURN(auto local, eval::InProcessPredictor::Create(ic));
+  return std::unique_ptr<eval::EventPredictor>(std::move(local));
+}
 
+std::function<void(const eval::Progress&)> MakeProgressPrinter(bool quiet) {
+  if (quiet) return [](const eval::Progress&) {};
   const bool tty = isatty(STDERR_FILENO) != 0;
-  eval::RunOptions ro;
-  ro.conditions = *conditions;
-  ro.stop = &interrupt.stop();
-  int last_decile = -1;
-  int max_calibration = 0;
-  ro.on_progress = [&](const eval::Progress& p) {
-    max_calibration = std::max(max_calibration, calibration_events());
-    if (a.quiet) return;
+  return [tty, last_decile = -1](const eval::Progress& p) mutable {
     if (tty) {
       std::fprintf(stderr, "\r%s", eval::FormatProgress(p).c_str());
       if (p.done == p.total) std::fputc('\n', stderr);
-    } else {
-      // Not a terminal (CI logs): one line per 10 %.
-      const int decile = p.total > 0 ? p.done * 10 / p.total : 10;
-      if (decile != last_decile || p.done == p.total) {
-        std::fprintf(stderr, "%s\n", eval::FormatProgress(p).c_str());
-        last_decile = decile;
-      }
+      return;
+    }
+    // Not a terminal (CI logs): one line per 10 %.
+    const int decile = p.total > 0 ? p.done * 10 / p.total : 10;
+    if (decile != last_decile || p.done == p.total) {
+      std::fprintf(stderr, "%s\n", eval::FormatProgress(p).c_str());
+      last_decile = decile;
     }
   };
-  auto run = eval::RunEval(*dataset, *predictor, ro);
-  predictor.reset();  // ends sessions, removes the temp databases
-  if (!work_dir.empty() && a.work_dir.empty()) {
-    std::error_code ec;
-    std::filesystem::remove_all(work_dir, ec);
-  }
-  if (!run.ok()) return fail(run.status());
-  result.records = std::move(run->records);
-  result.meta.interrupted = run->interrupted;
-  result.meta.calibration_events = max_calibration;
-  result.meta.duration_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const agent::SafetyGuard& g = *guard;
-  eval::ComputeFigures(result, [&g](Mode from, Mode to) { return g.Allowed(from, to); });
+}
 
+int WriteEvalOutputs(const EvalArgs& a, const eval::EvalResult& result) {
   int rc = 0;
   if (!a.json.empty()) {
     const Status s = eval::WriteResultJson(a.json, result);
-    if (!s.ok()) rc = fail(s);
+    if (!s.ok()) rc = ReportFailure(s);
   }
   if (!a.predictions.empty()) {
     const Status s = eval::WritePredictionsJsonl(a.predictions, result.records);
-    if (!s.ok()) rc = fail(s);
+    if (!s.ok()) rc = ReportFailure(s);
   }
   if (!a.report.empty()) {
     const Status s = eval::WriteReport(a.report, result);
-    if (!s.ok()) rc = fail(s);
-  }
-  PrintSummary(result);
-  if (run->interrupted) {
-    std::fprintf(stderr, "locomem eval: interrupted; figures cover the %zu predictions made\n",
-                 result.records.size());
-    return 130;
+    if (!s.ok()) rc = ReportFailure(s);
   }
   return rc;
 }
-
-}  // namespace
 
 void AddEvalCommand(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<EvalArgs>();
@@ -266,7 +317,25 @@ void AddEvalCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--work-dir", args->work_dir,
                   "keep the per-condition SQLite files here (default: temp, removed)");
   cmd->add_flag("--quiet", args->quiet, "no progress bar");
-  cmd->callback([args, &exit_code] { exit_code = RunEvalCommand(*args); });
+  CLI::Option* folds = cmd->add_option(
+      "--folds", args->folds,
+      "time-ordered cross-validation: cut the recording into K blocks of consecutive events (K >= 2); "
+      "replay each block cold (fresh memory, every condition) and calibrated (STM+LTM with the other "
+      "blocks in LTM as confirmed events); report per fold, mean ± sd and pooled");
+  folds->type_name("K");
+  CLI::Option* folds_mode = cmd->add_option(
+      "--folds-mode", args->folds_mode,
+      "which blocks calibrate a fold: 'others' (the K-1 others, default) or 'forward' (only the blocks "
+      "before it; block 1 has no calibrated run)");
+  folds_mode->type_name("MODE");
+  cmd->footer(
+      "With --folds, NoMem and STMOnly never read LTM: their calibrated figures equal the cold ones and "
+      "are not re-run. --folds cannot be combined with --calibrate or --report. See docs/EVALUATION.md.");
+  cmd->callback([args, &exit_code, folds, folds_mode] {
+    args->folds_given = folds->count() > 0;
+    args->folds_mode_given = folds_mode->count() > 0;
+    exit_code = RunEvalCommand(*args);
+  });
 }
 
 }  // namespace locomem::cli

@@ -9,55 +9,22 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cli_fixture.h"
 #include "support/process.h"
 
 namespace locomem::eval {
 namespace {
 
 namespace fs = std::filesystem;
+using e2e::Slurp;
 using locomem::testing::BinaryPath;
 using locomem::testing::ChildProcess;
 
 using nlohmann::json;
 
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-class EvalCli : public ::testing::Test {
+class EvalCli : public e2e::CliTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("locomem-eval-cli-" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::optional<int> Run(const std::string& binary, const std::vector<std::string>& args,
-                         const std::string& log, std::chrono::seconds timeout = std::chrono::seconds(240)) {
-    std::string error;
-    auto child = ChildProcess::Start(
-        ChildProcess::Options::Command(BinaryPath(binary), args, (dir_ / log).string()), &error);
-    if (!child) {
-      ADD_FAILURE() << "cannot start " << binary << ": " << error;
-      return std::nullopt;
-    }
-    return child->Wait(timeout);
-  }
-
-  void Synth(const std::string& name, int events, int seed) {
-    ASSERT_EQ(Run("synth/locomem-synth",
-                  {"--out", (dir_ / name).string(), "--events", std::to_string(events), "--seed",
-                   std::to_string(seed)},
-                  "synth.log"),
-              0)
-        << Slurp(dir_ / "synth.log");
-  }
-
-  fs::path dir_;
+  EvalCli() : CliTest("eval-cli") {}
 };
 
 TEST_F(EvalCli, WritesJsonPredictionsAndReport) {

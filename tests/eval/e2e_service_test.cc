@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cli_fixture.h"
 #include "support/ports.h"
 #include "support/process.h"
 
@@ -19,11 +20,30 @@ using locomem::testing::ChildProcess;
 
 using nlohmann::json;
 
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+using e2e::Slurp;
+
+// Starts locomem-prediction on a free loopback port (embedded memory in
+// dir/svc.sqlite); nullptr when it does not become SERVING.
+std::unique_ptr<ChildProcess> StartServer(const std::string& server_bin, const fs::path& dir,
+                                          const std::vector<std::string>& extra, std::string& address) {
+  std::string error;
+  // A free port can be taken by someone else between picking and binding.
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    const int port = locomem::testing::PickFreePort();
+    address = locomem::testing::LoopbackAddress(port);
+    std::vector<std::string> args = {"--listen", address, "--http-listen",
+                                     "off",      "--db",  (dir / "svc.sqlite").string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    auto server = ChildProcess::Start(
+        ChildProcess::Options::Command(server_bin, args, (dir / "server.log").string()), &error);
+    if (!server) {
+      ADD_FAILURE() << error;
+      return nullptr;
+    }
+    if (locomem::testing::WaitForGrpcServing(address, std::chrono::seconds(60))) return server;
+    server->Kill();
+  }
+  return nullptr;
 }
 
 TEST(EvalAgainstService, ReplaysThroughGrpcWithOneSessionPerCondition) {
@@ -46,23 +66,8 @@ TEST(EvalAgainstService, ReplaysThroughGrpcWithOneSessionPerCondition) {
             nullptr);
   ASSERT_EQ(synth->Wait(std::chrono::seconds(60)), 0);
 
-  std::unique_ptr<ChildProcess> server;
   std::string address;
-  // A free port can be taken by someone else between picking and binding.
-  for (int attempt = 0; attempt < 3 && !server; ++attempt) {
-    const int port = locomem::testing::PickFreePort();
-    address = locomem::testing::LoopbackAddress(port);
-    server = ChildProcess::Start(
-        ChildProcess::Options::Command(
-            server_bin, {"--listen", address, "--http-listen", "off", "--db", (dir / "svc.sqlite").string()},
-            (dir / "server.log").string()),
-        &error);
-    ASSERT_NE(server, nullptr) << error;
-    if (!locomem::testing::WaitForGrpcServing(address, std::chrono::seconds(60))) {
-      server->Kill();
-      server.reset();
-    }
-  }
+  std::unique_ptr<ChildProcess> server = StartServer(server_bin, dir, {}, address);
   ASSERT_NE(server, nullptr) << "locomem-prediction did not become SERVING: " << Slurp(dir / "server.log");
 
   auto eval =
@@ -91,6 +96,69 @@ TEST(EvalAgainstService, ReplaysThroughGrpcWithOneSessionPerCondition) {
       EXPECT_FALSE(p["refined"].get<bool>()) << line;
     }
   }
+  server->Terminate();
+  fs::remove_all(dir);
+}
+
+// --folds against a service: every fold run has its own sessions and LTM
+// namespaces there, so the cold figures are exactly those of the in-process
+// folds (with every event refined, a namespace shared with an earlier run
+// would change them). The calibrated runs store the calibration blocks
+// through Predict + SubmitFeedback rather than the in-process import, whose
+// stored scores differ slightly: they agree to 1e-3 and in accuracy.
+TEST(EvalAgainstService, FoldsGiveTheInProcessFigures) {
+  const std::string server_bin = BinaryPath("services/prediction/locomem-prediction");
+  if (!fs::exists(server_bin)) GTEST_SKIP() << "locomem-prediction is not built in this tree";
+  const fs::path dir = fs::temp_directory_path() / ("locomem-eval-svc-folds-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "agent.yaml") << "threshold: {base: 1.0, step: 0.0, max: 1.0}\n";
+  std::ofstream(dir / "service.yaml") << "agent:\n  threshold: {base: 1.0, step: 0.0, max: 1.0}\n";
+  std::string error;
+  auto synth = ChildProcess::Start(
+      ChildProcess::Options::Command(BinaryPath("synth/locomem-synth"),
+                                     {"--out", (dir / "walk").string(), "--events", "14", "--seed", "12"}),
+      &error);
+  ASSERT_NE(synth, nullptr) << error;
+  ASSERT_EQ(synth->Wait(std::chrono::seconds(60)), 0);
+  std::string address;
+  auto server = StartServer(server_bin, dir, {"--config", (dir / "service.yaml").string()}, address);
+  ASSERT_NE(server, nullptr) << "locomem-prediction did not become SERVING: " << Slurp(dir / "server.log");
+
+  const auto eval = [&](std::vector<std::string> extra, const std::string& name) {
+    std::vector<std::string> args = {"eval", "--data", (dir / "walk").string(),           "--folds",
+                                     "2",    "--json", (dir / (name + ".json")).string(), "--quiet"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    auto child = ChildProcess::Start(ChildProcess::Options::Command(BinaryPath("clients/cli/locomem"), args,
+                                                                    (dir / (name + ".log")).string()),
+                                     &error);
+    EXPECT_NE(child, nullptr) << error;
+    return child ? child->Wait(std::chrono::seconds(240)) : std::nullopt;
+  };
+  ASSERT_EQ(eval({"--target", address}, "remote"), 0)
+      << Slurp(dir / "remote.log") << Slurp(dir / "server.log");
+  ASSERT_EQ(eval({"--config", (dir / "agent.yaml").string()}, "local"), 0) << Slurp(dir / "local.log");
+  const json remote = json::parse(Slurp(dir / "remote.json"))["folds"];
+  const json local = json::parse(Slurp(dir / "local.json"))["folds"];
+  ASSERT_EQ(remote["runs"].size(), 4u);  // 2 folds x (cold, calibrated)
+  ASSERT_EQ(remote["runs"].size(), local["runs"].size());
+  for (std::size_t i = 0; i < remote["runs"].size(); ++i) {
+    const json& r = remote["runs"][i];
+    const json& l = local["runs"][i];
+    EXPECT_EQ(r["calibration_events"], l["calibration_events"]) << i;
+    for (auto it = l["figures"].begin(); it != l["figures"].end(); ++it) {
+      const json& rf = r["figures"][it.key()];
+      EXPECT_EQ(rf["errors"], 0) << i << " " << it.key();
+      EXPECT_EQ(rf["evaluated"], it.value()["evaluated"]) << i << " " << it.key();
+      const double tolerance = r["run"] == "cold" ? 1e-9 : 1e-3;
+      EXPECT_EQ(rf["accuracy"], it.value()["accuracy"]) << i << " " << it.key();
+      for (const char* key : {"brier", "ece"}) {
+        EXPECT_NEAR(rf[key].get<double>(), it.value()[key].get<double>(), tolerance)
+            << i << " " << r["run"] << " " << it.key() << " " << key;
+      }
+    }
+  }
+  EXPECT_EQ(remote["runs"][1]["calibration_events"], 7);
   server->Terminate();
   fs::remove_all(dir);
 }
