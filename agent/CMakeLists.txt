@@ -18,13 +18,19 @@ add_custom_command(
   DEPENDS ${LOCOMEM_PROMPT_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/prompts/embed_prompts.cmake
   COMMENT "Embedding agent prompts")
 
+# WordNet (Debian wordnet-dev: wn.h and libwordnet, no pkg-config file) maps
+# the words of a spoken command to the local backend's concept classes.
+find_path(WORDNET_INCLUDE_DIR wn.h REQUIRED)
+find_library(WORDNET_LIBRARY NAMES wordnet REQUIRED)
+
 add_library(locomem_agent STATIC ${LOCOMEM_AGENT_SOURCES} ${LOCOMEM_PROMPTS_CC})
 target_include_directories(locomem_agent
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/../memory_store/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(locomem_agent
   PUBLIC locomem_common ${OpenCV_LIBS} nlohmann_json::nlohmann_json yaml-cpp Eigen3::Eigen
-  PRIVATE CURL::libcurl spdlog::spdlog Threads::Threads)
+  PRIVATE CURL::libcurl spdlog::spdlog Threads::Threads ${WORDNET_LIBRARY})
+target_include_directories(locomem_agent SYSTEM PRIVATE ${WORDNET_INCLUDE_DIR})
 if(TARGET locomem_memory_store)
   target_link_libraries(locomem_agent PUBLIC locomem_memory_store)
 endif()

@@ -19,6 +19,7 @@ runtime_pkgs=(
   libopencv-imgcodecs406 libopencv-video406 libcurl4 libspdlog1.10
   libsqlite3-0 libyaml-cpp0.7 libcpp-httplib0.11 libprometheus-cpp-core1.0
   libprometheus-cpp-pull1.0 libssl3 ca-certificates openssl adduser
+  wordnet wordnet-base
 )
 build_pkgs=(
   build-essential cmake ninja-build pkg-config git
@@ -26,7 +27,7 @@ build_pkgs=(
   libopencv-dev libeigen3-dev libcurl4-openssl-dev nlohmann-json3-dev
   libspdlog-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
   libsqlite3-dev libhnswlib-dev libcpp-httplib-dev libyaml-cpp-dev
-  libcli11-dev prometheus-cpp-dev libssl-dev zlib1g-dev
+  libcli11-dev prometheus-cpp-dev libssl-dev zlib1g-dev wordnet-dev wordnet-base
   python3 python3-grpcio python3-grpc-tools python3-numpy python3-sklearn python3-yaml
   openssl curl sqlite3 file
 )
