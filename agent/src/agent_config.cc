@@ -2,6 +2,8 @@
 #include "locomem/agent/agent_config.h"
 
 #include <cstdlib>
+#include <fstream>
+#include <iterator>
 #include <set>
 
 namespace locomem::agent {
@@ -86,11 +88,12 @@ Status ReadEmbedder(const YAML::Node& n, EmbedderConfig& c) {
 
 Status ReadLocal(const YAML::Node& n, local::LocalBackendConfig& c) {
   const std::string w = "local";
-  LOCOMEM_RETURN_IF_ERROR(CheckKeys(
-      n, w,
-      {"command_weight", "vagueness_discount", "visual_weight", "stm_weight", "ltm_weight",
-       "ltm_place_weight", "ltm_labelled_vote", "ltm_unlabelled_vote", "ltm_min_similarity", "ltm_text_floor",
-       "ltm_image_floor", "temperature", "source_floor", "analysis_side", "use_visual"}));
+  LOCOMEM_RETURN_IF_ERROR(
+      CheckKeys(n, w,
+                {"command_weight", "vagueness_discount", "visual_weight", "stm_weight", "ltm_weight",
+                 "ltm_place_weight", "ltm_labelled_vote", "ltm_unlabelled_vote", "ltm_min_similarity",
+                 "ltm_text_floor", "ltm_image_floor", "temperature", "source_floor", "analysis_side",
+                 "use_visual", "command_phrases_file"}));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "command_weight", w, c.command_weight));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "visual_weight", w, c.visual_weight));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "stm_weight", w, c.stm_weight));
@@ -106,6 +109,15 @@ Status ReadLocal(const YAML::Node& n, local::LocalBackendConfig& c) {
   LOCOMEM_RETURN_IF_ERROR(Read(n, "source_floor", w, c.source_floor));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "analysis_side", w, c.analysis_side));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "use_visual", w, c.use_visual));
+  std::string phrases_file;
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "command_phrases_file", w, phrases_file));
+  if (!phrases_file.empty()) {
+    const std::string where = w + ".command_phrases_file '" + phrases_file + "'";
+    std::ifstream in(phrases_file);
+    if (!in) return InvalidArgument(where + ": cannot be read");
+    c.command_phrases.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    LOCOMEM_RETURN_IF_ERROR(local::CheckCommandPhrases(c.command_phrases).WithContext(where));
+  }
   return Status::Ok();
 }
 

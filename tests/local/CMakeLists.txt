@@ -10,11 +10,16 @@ target_link_libraries(locomem_local_eval PRIVATE locomem_local_eval_support)
 target_include_directories(locomem_local_eval PRIVATE ${CMAKE_SOURCE_DIR}/agent/src/local)
 locomem_target_defaults(locomem_local_eval)
 
+add_executable(locomem_command_timing ${CMAKE_SOURCE_DIR}/tools/local-dev/command_timing.cc)
+target_link_libraries(locomem_command_timing PRIVATE locomem_agent)
+target_include_directories(locomem_command_timing PRIVATE ${CMAKE_SOURCE_DIR}/agent/src/local)
+locomem_target_defaults(locomem_command_timing)
+
 file(GLOB LOCOMEM_LOCAL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 if(LOCOMEM_LOCAL_TEST_SOURCES)
   add_executable(locomem_local_tests ${LOCOMEM_LOCAL_TEST_SOURCES} synthetic_frames.cc)
   target_include_directories(locomem_local_tests PRIVATE ${CMAKE_SOURCE_DIR}/agent/src/local)
-  target_link_libraries(locomem_local_tests PRIVATE locomem_local_eval_support GTest::gtest_main)
+  target_link_libraries(locomem_local_tests PRIVATE locomem_local_eval_support GTest::gtest_main spdlog::spdlog)
   if(TARGET locomem_test_support)
     # Provides LOCOMEM_DEV_DATASET (and the shared helpers).
     target_link_libraries(locomem_local_tests PRIVATE locomem_test_support)

@@ -7,6 +7,16 @@
 namespace locomem::agent::local {
 namespace {
 
+/// One model for the whole test program: its WordNet cache is shared by the
+/// tests, as one backend's is by its events.
+const CommandModel& Model() {
+  static const CommandModel model;
+  return model;
+}
+CommandEvidence UnderstandCommand(std::string_view text) {
+  return Model().Understand(text);
+}
+
 Mode Top(const CommandEvidence& e) {
   return ModeAt(ArgMax(e.probabilities));
 }

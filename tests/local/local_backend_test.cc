@@ -85,7 +85,7 @@ TEST(LocalBackend, ExplanationNamesTheDecidingEvidence) {
   const Perception& p = out->perception;
   EXPECT_EQ(p.mode, Mode::kLowSpace);
   EXPECT_NE(p.chain_of_thought.find("hazard marking"), std::string::npos) << p.chain_of_thought;
-  EXPECT_NE(p.chain_of_thought.find("'down'"), std::string::npos) << p.chain_of_thought;
+  EXPECT_NE(p.chain_of_thought.find("'get down'"), std::string::npos) << p.chain_of_thought;
   EXPECT_GT(p.scores.vagueness, 0.5);
 }
 

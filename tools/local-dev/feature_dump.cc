@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
       "i\tmode\ttype\tvert\thoriz\texpan\trot\tenergy\tchange\ttracked\trung\thshare\tclutter\tupB\tloB\tmean"
       "B\tupDark\thazUp\t"
       "hazAny\twarm\tvague\tcmdtop\tms\tcommand\n");
+  const CommandModel commands;
   int i = 0;
   for (const auto& e : data) {
     const std::string id = e["id"];
@@ -43,7 +44,7 @@ int main(int argc, char** argv) {
     const auto t0 = std::chrono::steady_clock::now();
     const VisualFeatures f = AnalyseFrames(fr, 96);
     const auto t1 = std::chrono::steady_clock::now();
-    const CommandEvidence c = UnderstandCommand(e["command"].get<std::string>());
+    const CommandEvidence c = commands.Understand(e["command"].get<std::string>());
     const std::string mode = e["locomotion_mode"];
     std::printf(
         "%d\t%s\t%s\t%.3f\t%.3f\t%.3f\t%.3f\t%.3f\t%.3f\t%.2f\t%.3f\t%.3f\t%.3f\t%.3f\t%.3f\t%.3f\t%.3f\t%."

@@ -1,16 +1,19 @@
 // Internal: command understanding from general language knowledge.
 //
-// The command is tokenised (lower case, contractions expanded), cues are
-// read from word classes (verbs of walking, climbing, stepping over, bending,
-// sitting, standing; directions; objects; tense; negation; "again"/"back")
-// and combined by rules into a distribution over the 12 modes. No sentence
-// is memorised: the classes hold general synonyms.
+// The command is tokenised (lower case, contractions expanded,
+// command_text.h), its words are mapped to concept classes (verbs of
+// walking, climbing, stepping over, bending, sitting, standing; directions;
+// objects; tense; negation; "again"/"back") by the command lexicon — WordNet
+// for content words, a phrase table for construction idioms
+// (command_lexicon.h) — and rules combine the classes into a distribution
+// over the 12 modes. No sentence is memorised.
 #pragma once
 
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "command_lexicon.h"
 #include "mode_dist.h"
 
 namespace locomem::agent::local {
@@ -33,7 +36,20 @@ struct CommandEvidence {
   bool names_object = false;
 };
 
-/// Pure function of the text; deterministic.
-CommandEvidence UnderstandCommand(std::string_view command);
+/// Reads commands. Owns its lexicon (and so the WordNet word cache); one
+/// instance serves any number of threads. Deterministic: the same text
+/// always gives the same evidence.
+class CommandModel {
+ public:
+  CommandModel();
+  explicit CommandModel(CommandLexicon::Options options);
+
+  [[nodiscard]] CommandEvidence Understand(std::string_view command) const;
+
+  [[nodiscard]] const CommandLexicon& lexicon() const { return lexicon_; }
+
+ private:
+  CommandLexicon lexicon_;
+};
 
 }  // namespace locomem::agent::local

@@ -1,12 +1,15 @@
 // The local perception backend: evidence extraction, fusion and the record.
 #include "locomem/agent/local/local_backend.h"
 
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 
 #include "analysis_cache.h"
 #include "command_model.h"
+#include "construction_phrases.h"
 #include "fusion.h"
 #include "memory_evidence.h"
 #include "record.h"
@@ -41,9 +44,22 @@ LocalBackendConfig Sanitise(LocalBackendConfig c) {
   return c;
 }
 
+CommandLexicon::Options LexiconOptions(const LocalBackendConfig& c) {
+  CommandLexicon::Options o;
+  if (c.command_phrases.empty()) return o;
+  auto phrases = ParsePhrases(c.command_phrases);
+  if (phrases.ok()) {
+    o.site_phrases = std::move(*phrases);
+  } else {
+    spdlog::warn("local backend: site command phrases ignored: {}", phrases.status().message());
+  }
+  return o;
+}
+
 class LocalBackend final : public PerceptionBackend {
  public:
-  explicit LocalBackend(const LocalBackendConfig& cfg) : cfg_(Sanitise(cfg)) {}
+  explicit LocalBackend(const LocalBackendConfig& cfg)
+      : cfg_(Sanitise(cfg)), commands_(LexiconOptions(cfg_)) {}
 
   [[nodiscard]] std::string_view name() const override { return "local"; }
 
@@ -64,7 +80,7 @@ class LocalBackend final : public PerceptionBackend {
     if (ctx.deadline && std::chrono::steady_clock::now() > *ctx.deadline) {
       return DeadlineExceeded("local perception: the request deadline had already passed");
     }
-    const CommandEvidence cmd = UnderstandCommand(event.command);
+    const CommandEvidence cmd = commands_.Understand(event.command);
     VisualFeatures feats;
     if (cfg_.use_visual) {
       feats = analyses_.FindOrAnalyse(event.event_id, event.frames, cfg_.analysis_side,
@@ -94,11 +110,17 @@ class LocalBackend final : public PerceptionBackend {
   }
 
   const LocalBackendConfig cfg_;
+  /// Reads the commands; holds the WordNet word cache.
+  const CommandModel commands_;
   /// Perceive's analysis, reused by Refine of the same event.
   AnalysisCache analyses_;
 };
 
 }  // namespace
+
+Status CheckCommandPhrases(std::string_view text) {
+  return ParsePhrases(text).status();
+}
 
 std::shared_ptr<PerceptionBackend> MakeLocalBackend(const LocalBackendConfig& cfg) {
   return std::make_shared<LocalBackend>(cfg);

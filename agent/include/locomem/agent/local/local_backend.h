@@ -2,8 +2,10 @@
 //
 // It implements PerceptionBackend without any model weights or network:
 //   - command understanding from a lexicon of how workers talk (verbs,
-//     directions, objects, tense, negation, "again"/"back"), giving a
-//     distribution over the 12 modes and a vagueness score;
+//     directions, objects, tense, negation, "again"/"back"; content words
+//     classified through WordNet, construction idioms through a phrase
+//     table a site can extend), giving a distribution over the 12 modes and
+//     a vagueness score;
 //   - visual evidence from the nine frames with OpenCV (camera motion by
 //     optical flow, pitch/brightness of the upper and lower field, repeated
 //     horizontal edges such as rungs or steps, clutter in the lower field);
@@ -21,11 +23,13 @@
 // Determinism: the same event, context and LTM hits give the same output.
 // Thread safety: Perceive and Refine may be called concurrently from many
 // threads. The only state is a small cache of the last frame analyses (so
-// that Refine does not analyse an event's frames again); it never changes an
-// answer.
+// that Refine does not analyse an event's frames again) and a cache of the
+// command words looked up in WordNet; neither ever changes an answer.
 #pragma once
 
 #include <memory>
+#include <string>
+#include <string_view>
 
 #include "locomem/agent/perception_backend.h"
 
@@ -78,12 +82,25 @@ struct LocalBackendConfig {
   int analysis_side = 64;
   /// When false the frames are ignored (command + memory only).
   bool use_visual = true;
+
+  // --- Command language. ---
+  /// A site's own command phrases, added to the built-in construction
+  /// idioms (docs/LOCAL_BACKEND.md, "Site phrases"): one `words = class[,
+  /// class]` per line, '#' comments. The YAML key `command_phrases_file`
+  /// names a file whose text is read into this field (and checked) when the
+  /// config is loaded. Empty: the built-in table only.
+  std::string command_phrases;
 };
+
+/// Checks a site phrase text (the format of LocalBackendConfig::
+/// command_phrases); InvalidArgument names the first bad line.
+Status CheckCommandPhrases(std::string_view text);
 
 /// Creates the local backend. Never fails: an invalid config value is
 /// clamped to its nearest valid value (weights >= 0, temperature > 0,
 /// vagueness_discount in [0,1], analysis_side in [32, 512]); a NaN or
-/// out-of-range LTM floor falls back to its default. The returned backend
+/// out-of-range LTM floor falls back to its default; command phrases that
+/// fail CheckCommandPhrases are ignored with a warning in the log. The returned backend
 /// reports name() "local". The caller shares ownership; the backend holds no
 /// reference to the config.
 std::shared_ptr<PerceptionBackend> MakeLocalBackend(const LocalBackendConfig& cfg = {});
