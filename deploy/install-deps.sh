@@ -16,7 +16,7 @@ export DEBIAN_FRONTEND=noninteractive
 
 runtime_pkgs=(
   libgrpc++1.51 libprotobuf32 libopencv-core406 libopencv-imgproc406
-  libopencv-imgcodecs406 libopencv-video406 libcurl4 libspdlog1.10
+  libopencv-imgcodecs406 libopencv-video406 libopencv-objdetect406 libcurl4 libspdlog1.10
   libsqlite3-0 libyaml-cpp0.7 libcpp-httplib0.11 libprometheus-cpp-core1.0
   libprometheus-cpp-pull1.0 libssl3 ca-certificates openssl adduser
 )

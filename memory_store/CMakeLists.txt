@@ -8,6 +8,7 @@ add_library(locomem_memory_store STATIC
   src/exact_index.cc
   src/hnsw_index.cc
   src/hnsw_persist.cc
+  src/frame_codes.cc
   src/ltm_scoring.cc
   src/sqlite_db.cc
   src/ltm_schema.cc

@@ -86,18 +86,41 @@ Status ReadEmbedder(const YAML::Node& n, EmbedderConfig& c) {
 
 Status ReadLocal(const YAML::Node& n, local::LocalBackendConfig& c) {
   const std::string w = "local";
-  LOCOMEM_RETURN_IF_ERROR(CheckKeys(
-      n, w,
-      {"command_weight", "vagueness_discount", "visual_weight", "stm_weight", "ltm_weight",
-       "ltm_place_weight", "ltm_labelled_vote", "ltm_unlabelled_vote", "ltm_min_similarity", "ltm_text_floor",
-       "ltm_image_floor", "temperature", "source_floor", "analysis_side", "use_visual"}));
+  LOCOMEM_RETURN_IF_ERROR(CheckKeys(n, w,
+                                    {"command_weight",
+                                     "vagueness_discount",
+                                     "visual_weight",
+                                     "stm_weight",
+                                     "ltm_weight",
+                                     "ltm_place_weight",
+                                     "place_mass_half",
+                                     "place_floor",
+                                     "place_span",
+                                     "place_kernel",
+                                     "place_voters",
+                                     "ltm_labelled_vote",
+                                     "ltm_self_labelled_vote",
+                                     "ltm_unlabelled_vote",
+                                     "ltm_min_similarity",
+                                     "ltm_text_floor",
+                                     "ltm_image_floor",
+                                     "temperature",
+                                     "source_floor",
+                                     "analysis_side",
+                                     "use_visual"}));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "command_weight", w, c.command_weight));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "visual_weight", w, c.visual_weight));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "stm_weight", w, c.stm_weight));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "ltm_weight", w, c.ltm_weight));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "ltm_place_weight", w, c.ltm_place_weight));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "ltm_labelled_vote", w, c.ltm_labelled_vote));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "ltm_self_labelled_vote", w, c.ltm_self_labelled_vote));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "ltm_unlabelled_vote", w, c.ltm_unlabelled_vote));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "place_mass_half", w, c.place_mass_half));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "place_floor", w, c.place_floor));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "place_span", w, c.place_span));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "place_kernel", w, c.place_kernel));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "place_voters", w, c.place_voters));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "ltm_min_similarity", w, c.ltm_min_similarity));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "vagueness_discount", w, c.vagueness_discount));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "ltm_text_floor", w, c.ltm_text_floor));
@@ -133,6 +156,25 @@ Status ReadPipeline(const YAML::Node& n, AgentConfig& c) {
   LOCOMEM_RETURN_IF_ERROR(Read(n, "backend", "", c.backend));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "ltm_top_k", "", p.ltm_top_k));
   if (p.ltm_top_k < 1 || p.ltm_top_k > 100) return InvalidArgument("ltm_top_k must be in [1, 100]");
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "place_top_k", "", p.place_top_k));
+  if (p.place_top_k < 0 || p.place_top_k > 100) return InvalidArgument("place_top_k must be in [0, 100]");
+  if (const YAML::Node mc = n["memory_conflict"]) {
+    const std::string w = "memory_conflict";
+    LOCOMEM_RETURN_IF_ERROR(CheckKeys(mc, w, {"min_events", "similarity"}));
+    LOCOMEM_RETURN_IF_ERROR(Read(mc, "min_events", w, p.conflict_min_events));
+    LOCOMEM_RETURN_IF_ERROR(Read(mc, "similarity", w, p.conflict_similarity));
+    if (p.conflict_min_events < 0) return InvalidArgument("memory_conflict.min_events must be >= 0");
+  }
+  if (const YAML::Node sl = n["self_label"]) {
+    const std::string w = "self_label";
+    LOCOMEM_RETURN_IF_ERROR(CheckKeys(sl, w, {"max_vagueness", "max_discrepancy", "min_confidence"}));
+    LOCOMEM_RETURN_IF_ERROR(Read(sl, "max_vagueness", w, p.self_label_max_vagueness));
+    LOCOMEM_RETURN_IF_ERROR(Read(sl, "max_discrepancy", w, p.self_label_max_discrepancy));
+    LOCOMEM_RETURN_IF_ERROR(Read(sl, "min_confidence", w, p.self_label_min_confidence));
+    for (double v : {p.self_label_max_vagueness, p.self_label_max_discrepancy, p.self_label_min_confidence}) {
+      if (!(v >= 0.0 && v <= 1.0)) return InvalidArgument("self_label: thresholds must be in [0, 1]");
+    }
+  }
   if (const YAML::Node g = n["guard"]) {
     LOCOMEM_RETURN_IF_ERROR(CheckKeys(g, "guard", {"enabled", "policy_file"}));
     LOCOMEM_RETURN_IF_ERROR(Read(g, "enabled", "guard", p.guard_enabled));
@@ -159,9 +201,10 @@ Result<AgentConfig> AgentConfigFromYaml(const YAML::Node& node) {
   AgentConfig c;
   if (!node || node.IsNull()) return c;
   try {
-    LOCOMEM_RETURN_IF_ERROR(CheckKeys(node, "",
-                                      {"condition", "namespace", "backend", "guard", "clarity", "threshold",
-                                       "ltm_top_k", "llm", "embedder", "local", "cascade", "fallback"}));
+    LOCOMEM_RETURN_IF_ERROR(CheckKeys(
+        node, "",
+        {"condition", "namespace", "backend", "guard", "clarity", "threshold", "ltm_top_k", "place_top_k",
+         "self_label", "memory_conflict", "llm", "embedder", "local", "cascade", "fallback"}));
     LOCOMEM_RETURN_IF_ERROR(ReadPipeline(node, c));
     if (const YAML::Node l = node["llm"]) LOCOMEM_RETURN_IF_ERROR(ReadLlm(l, c.llm));
     if (const YAML::Node e = node["embedder"]) LOCOMEM_RETURN_IF_ERROR(ReadEmbedder(e, c.embedder));

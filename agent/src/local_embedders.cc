@@ -4,8 +4,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "hashing.h"
-#include "image_descriptor.h"
 #include "locomem/agent/embedders.h"
+#include "locomem/agent/place_descriptor.h"
 #include "text_util.h"
 
 namespace locomem::agent {
@@ -110,7 +110,7 @@ Result<std::vector<float>> ImageDescriptorEmbedder::Embed(const Frames& frames) 
       return InvalidArgument("frame " + std::to_string(i + 1) + " of 9 is missing");
     }
   }
-  const std::vector<float> native = PlaceDescriptor(frames);
+  const std::vector<float> native = PoolFrameSet(DescribeFrameSet(frames));
   std::vector<float> v(static_cast<std::size_t>(dim_), 0.0f);
   if (native.size() <= v.size()) {
     // Fits: copied as is (zero padding changes no cosine).

@@ -2,6 +2,7 @@
 #include "locomem/agent/pipeline.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cstdio>
 #include <functional>
@@ -9,6 +10,7 @@
 #include <random>
 #include <unordered_map>
 
+#include "locomem/agent/place_descriptor.h"
 #include "text_util.h"
 
 namespace locomem::agent {
@@ -98,6 +100,36 @@ Status CheckEventId(const std::string& id) {
       return InvalidArgument("event_id contains a control character");
   }
   return Status::Ok();
+}
+
+/// Whether trusted remembered scenes that look like this one mostly name a
+/// mode other than `perceived` (PipelineConfig::conflict_min_events).
+bool MemoryConflict(const std::vector<LtmHit>& places, Mode perceived, const PipelineConfig& cfg) {
+  if (cfg.conflict_min_events <= 0) return false;
+  std::array<int, kModeCount> votes{};
+  int trusted = 0;
+  for (const LtmHit& h : places) {
+    const bool trusted_mode = h.event.confirmed_mode || h.event.label_source == LabelSource::kSelfLabelled;
+    if (!trusted_mode || h.image_similarity < cfg.conflict_similarity) continue;
+    ++votes[static_cast<std::size_t>(ModeIndex(h.event.effective_mode()))];
+    ++trusted;
+  }
+  if (trusted < cfg.conflict_min_events) return false;
+  const auto top = std::max_element(votes.begin(), votes.end());
+  return 2 * *top > trusted && ModeAt(static_cast<int>(top - votes.begin())) != perceived;
+}
+
+/// How far memory may trust the final answer (see PipelineConfig): a guard
+/// override is never remembered as what the worker did, and only a clear
+/// command that frames and memory agreed with, answered confidently and not
+/// refined, labels its own frames.
+LabelSource LabelSourceOf(const PredictionResult& r, const Perception& final_p, const PipelineConfig& cfg) {
+  if (r.guard.overridden) return LabelSource::kGuardOverride;
+  const Scores& s = r.initial.scores;
+  const bool clear_and_consistent = !r.refined && s.vagueness <= cfg.self_label_max_vagueness &&
+                                    s.discrepancy <= cfg.self_label_max_discrepancy &&
+                                    final_p.scores.confidence >= cfg.self_label_min_confidence;
+  return clear_and_consistent ? LabelSource::kSelfLabelled : LabelSource::kPrediction;
 }
 
 }  // namespace
@@ -227,6 +259,8 @@ Status StoreFinal(memory::MemoryBackend& mem, const DeferredStore& d, const memo
     le.last_reinforced = timestamp;
     le.category = IsSafetyCritical(le.mode) ? LtmCategory::kSafetyCritical : LtmCategory::kRoutine;
     le.session_id = r.session_id;
+    le.frame_set = d.frame_set;
+    le.label_source = r.label_source;
     auto added = mem.AddLtmEvent(le, mopts);
     if (!added.ok()) {
       if (!IsUnreachableStatus(added.status())) return added.status().WithContext("long-term memory store");
@@ -335,10 +369,11 @@ Result<PredictionResult> Pipeline::Predict(Event event, const RequestOptions& op
   }
 
   // Embeddings of the command and the frames (only LTM uses them).
-  std::vector<float> text_emb, image_emb;
+  std::vector<float> text_emb, image_emb, frame_set;
   if (use_ltm && replay) {
     text_emb = replay->text_embedding;
     image_emb = replay->image_embedding;
+    frame_set = replay->frame_set;
   } else if (use_ltm) {
     auto te = im.text_embedder->Embed(event.command);
     auto ie = te.ok() ? im.image_embedder->Embed(event.frames) : Result<std::vector<float>>(te.status());
@@ -351,8 +386,38 @@ Result<PredictionResult> Pipeline::Predict(Event event, const RequestOptions& op
     } else {
       text_emb = std::move(te).value();
       image_emb = std::move(ie).value();
+      frame_set = DescribeFrameSet(event.frames);
     }
     sw.Record("embed");
+  }
+
+  // Place recall: what happened where the frames looked like these. A read
+  // that reinforces nothing (it runs on every event); the refinement query
+  // below is the retrieval that counts.
+  if (use_ltm && replay) {
+    pctx.place_memories = replay->place_memories;
+  } else if (use_ltm && im.cfg.place_top_k > 0 && !frame_set.empty()) {
+    LtmQuery q;
+    q.ns = ns;
+    q.text_embedding = text_emb;
+    q.image_embedding = image_emb;
+    q.frame_set = frame_set;
+    q.discrepancy = 1.0;  // rank by the frames alone
+    q.top_k = im.cfg.place_top_k;
+    q.as_of = event.timestamp;
+    q.reinforce = false;
+    auto hits = im.memory->QueryLtm(q, mopts);
+    if (hits.ok()) {
+      pctx.place_memories = std::move(hits).value();
+      std::stable_sort(
+          pctx.place_memories.begin(), pctx.place_memories.end(),
+          [](const LtmHit& a, const LtmHit& b) { return a.image_similarity > b.image_similarity; });
+    } else if (IsUnreachable(hits.status())) {
+      degrade(hits.status(), "place recall");
+    } else {
+      return hits.status().WithContext("place recall");
+    }
+    sw.Record("place_recall");
   }
 
   sw.Restart();
@@ -368,11 +433,14 @@ Result<PredictionResult> Pipeline::Predict(Event event, const RequestOptions& op
   r.threshold = ClarityThreshold(state.cycles, im.cfg);
   Perception final_p = r.initial;
 
-  if (use_ltm && r.clarity <= r.threshold) {
+  const bool conflict = MemoryConflict(pctx.place_memories, r.initial.mode, im.cfg);
+  if (use_ltm && (r.clarity <= r.threshold || conflict)) {
+    r.refine_reason = r.clarity <= r.threshold ? "clarity" : "memory conflict";
     LtmQuery q;
     q.ns = ns;
     q.text_embedding = text_emb;
     q.image_embedding = image_emb;
+    q.frame_set = frame_set;
     q.discrepancy = r.initial.scores.discrepancy;
     q.top_k = im.cfg.ltm_top_k;
     q.as_of = event.timestamp;
@@ -432,7 +500,9 @@ Result<PredictionResult> Pipeline::Predict(Event event, const RequestOptions& op
     r.guard.original_mode = r.guard.final_mode = final_p.mode;
   }
   sw.Record("guard");
+  r.label_source = LabelSourceOf(r, final_p, im.cfg);
 
+  r.place_memories = std::move(pctx.place_memories);
   // The final event: STM (STMOnly, STM+LTM) and LTM (STM+LTM) with the
   // perception's scores and embeddings (now, or at Commit when deferred).
   r.final = std::move(final_p);
@@ -443,6 +513,8 @@ Result<PredictionResult> Pipeline::Predict(Event event, const RequestOptions& op
   d.store_ltm = use_ltm;
   d.text_embedding = std::move(text_emb);
   d.image_embedding = std::move(image_emb);
+  d.frame_set = std::move(frame_set);
+  d.place_memories = r.place_memories;
   d.previous_mode = previous;
   d.cycles_so_far = state.cycles;
   d.degraded = r.degraded;

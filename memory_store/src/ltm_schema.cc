@@ -30,7 +30,9 @@ CREATE TABLE events (
   importance REAL NOT NULL,               -- current importance as of the last maintenance
   access_count INTEGER NOT NULL,
   text_embedding BLOB NOT NULL,
-  image_embedding BLOB NOT NULL
+  image_embedding BLOB NOT NULL,
+  label_source INTEGER NOT NULL DEFAULT 0,  -- LabelSource: 0 prediction, 1 self-labelled, 2 guard override
+  frame_set BLOB                            -- float32 per-frame descriptors, NULL when absent
 );
 CREATE INDEX events_by_namespace ON events(namespace);
 )sql";
@@ -64,6 +66,8 @@ LtmEvent ReadEventColumns(const sqlite::Statement& s, double* base_importance) {
   e.last_reinforced = s.ColumnDouble(15);
   e.importance = s.ColumnDouble(16);
   e.access_count = s.ColumnInt(17);
+  const auto source = s.ColumnInt(18);
+  e.label_source = source >= 0 && source <= 2 ? static_cast<LabelSource>(source) : LabelSource::kPrediction;
   return e;
 }
 
@@ -87,6 +91,18 @@ Status EnsureLtmSchema(sqlite::Database& db, const std::string& path) {
   LOCOMEM_ASSIGN_OR_RETURN(bool row, stmt.Step());
   if (!row) return FailedPrecondition("'" + path + "' has an empty schema_version table");
   const auto version = stmt.ColumnInt(0);
+  if (version == 1) {
+    // Version 1 had no label source and no frame sets: add both columns.
+    stmt = sqlite::Statement();
+    sqlite::Transaction txn(db);
+    LOCOMEM_RETURN_IF_ERROR(txn.Begin());
+    LOCOMEM_RETURN_IF_ERROR(
+        db.Exec("ALTER TABLE events ADD COLUMN label_source INTEGER NOT NULL DEFAULT 0;"
+                "ALTER TABLE events ADD COLUMN frame_set BLOB;"
+                "UPDATE schema_version SET version = " +
+                std::to_string(kLtmSchemaVersion) + ";"));
+    return txn.Commit();
+  }
   if (version != kLtmSchemaVersion) {
     return FailedPrecondition("LTM database '" + path + "' has schema version " + std::to_string(version) +
                               "; this build of locomem reads version " + std::to_string(kLtmSchemaVersion) +

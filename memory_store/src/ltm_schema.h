@@ -2,6 +2,9 @@
 //
 // Version history:
 //   1: schema_version, namespaces, events (embeddings as float32 BLOBs).
+//   2: events.label_source (INTEGER, LabelSource) and events.frame_set (float32
+//      BLOB or NULL, locomem/frame_set.h). A version-1 file is migrated in
+//      place when opened (both columns added; old events have no frame set).
 #pragma once
 
 #include <string>
@@ -11,22 +14,28 @@
 
 namespace locomem::memory {
 
-inline constexpr int kLtmSchemaVersion = 1;
+inline constexpr int kLtmSchemaVersion = 2;
 
 /// Creates the schema in an empty database, or checks that an existing one
-/// has exactly kLtmSchemaVersion. FAILED_PRECONDITION with a message naming
+/// has kLtmSchemaVersion (migrating an older version in one transaction).
+/// FAILED_PRECONDITION with a message naming
 /// the file and both versions when it does not, or when the file holds
 /// tables but is not a locomem LTM database.
 Status EnsureLtmSchema(sqlite::Database& db, const std::string& path);
 
 /// The event metadata columns, in the order ReadEventColumns expects (column
-/// 0 is the row id); embeddings are not included.
+/// 0 is the row id, the last kFrameSetColumn is the frame set, read by the
+/// caller); the embeddings are not included.
 inline constexpr const char* kEventColumns =
     "row, id, namespace, session_id, mode, confirmed_mode, category, confidence, vagueness, discrepancy, "
     "importance_score, command, summary, timestamp, base_importance, last_reinforced, importance, "
-    "access_count";
+    "access_count, label_source, frame_set";
+inline constexpr int kFrameSetColumn = 19;
+/// First column after kEventColumns (text_embedding when selected next).
+inline constexpr int kAfterEventColumns = 20;
 
-/// Reads the kEventColumns of the current row into an event (no embeddings).
+/// Reads the kEventColumns of the current row into an event (no embeddings,
+/// no frame set).
 LtmEvent ReadEventColumns(const sqlite::Statement& s, double* base_importance);
 
 }  // namespace locomem::memory

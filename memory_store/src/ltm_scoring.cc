@@ -24,6 +24,8 @@ Status ValidateLtmConfig(const LtmConfig& c) {
   if (c.default_top_k < 1) return InvalidArgument("ltm default_top_k must be >= 1");
   if (c.max_top_k < c.default_top_k) return InvalidArgument("ltm max_top_k must be >= default_top_k");
   if (c.candidate_multiplier < 1) return InvalidArgument("ltm candidate_multiplier must be >= 1");
+  if (c.frame_rerank_pool < 1 || c.frame_rerank_pool > 10000)
+    return InvalidArgument("ltm frame_rerank_pool must be in [1, 10000]");
   for (double w : {c.weight_similarity, c.weight_importance, c.weight_confidence, c.penalty_discrepancy,
                    c.penalty_vagueness, c.penalty_safety_factor}) {
     if (!Finite(w)) return InvalidArgument("ltm weights must be finite numbers");

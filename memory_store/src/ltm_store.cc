@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <string_view>
 
+#include "locomem/frame_set.h"
 #include "ltm_schema.h"
 #include "sqlite_db.h"
 
@@ -68,6 +69,10 @@ Status LtmStore::ValidateEvent(const LtmEvent& e, std::size_t index) const {
   }
   LOCOMEM_RETURN_IF_ERROR(CheckNormalizable(e.text_embedding, at + ": text_embedding"));
   LOCOMEM_RETURN_IF_ERROR(CheckNormalizable(e.image_embedding, at + ": image_embedding"));
+  LOCOMEM_RETURN_IF_ERROR(ValidateFrameSet(e.frame_set, at + ": frame_set"));
+  const auto source = static_cast<int>(e.label_source);
+  if (source < 0 || source > 2)
+    return InvalidArgument(at + ": label_source " + std::to_string(source) + " is unknown");
   return Status::Ok();
 }
 
@@ -148,8 +153,9 @@ Result<LtmEvent> LtmStore::Get(const std::string& id) const {
   if (!has) return Internal("event '" + id + "' is indexed but missing from the database");
   double base = 0;
   LtmEvent e = ReadEventColumns(sel, &base);
-  LOCOMEM_ASSIGN_OR_RETURN(e.text_embedding, sel.ColumnFloats(18));
-  LOCOMEM_ASSIGN_OR_RETURN(e.image_embedding, sel.ColumnFloats(19));
+  LOCOMEM_ASSIGN_OR_RETURN(e.frame_set, sel.ColumnFloats(kFrameSetColumn));
+  LOCOMEM_ASSIGN_OR_RETURN(e.text_embedding, sel.ColumnFloats(kAfterEventColumns));
+  LOCOMEM_ASSIGN_OR_RETURN(e.image_embedding, sel.ColumnFloats(kAfterEventColumns + 1));
   return e;
 }
 

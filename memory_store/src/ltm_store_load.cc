@@ -7,6 +7,7 @@
 
 #include "hnsw_index.h"
 #include "hnsw_persist.h"
+#include "locomem/frame_set.h"
 #include "locomem/memory/ltm_store.h"
 #include "ltm_schema.h"
 #include "sqlite_db.h"
@@ -90,6 +91,11 @@ Status LtmStore::LoadAll() {
       const std::int64_t row = stmt.ColumnInt(0);
       Row r;
       r.event = ReadEventColumns(stmt, &r.base_importance);
+      LOCOMEM_ASSIGN_OR_RETURN(const std::vector<float> frame_set, stmt.ColumnFloats(kFrameSetColumn));
+      if (Status s = ValidateFrameSet(frame_set, "frame_set"); !s.ok()) {
+        return DataLoss("LTM database '" + path_ + "': event " + r.event.id + ": " + s.message());
+      }
+      r.frames = FrameCodes(frame_set);
       auto it = namespaces_.find(r.event.ns);
       if (it == namespaces_.end()) {
         return DataLoss("LTM database '" + path_ + "': event " + r.event.id + " names unknown namespace '" +

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <unordered_map>
 
+#include "locomem/frame_set.h"
 #include "locomem/memory/ltm_store.h"
 #include "ltm_write_request.h"
 #include "sqlite_db.h"
@@ -28,6 +29,7 @@ Result<std::vector<LtmHit>> LtmStore::Query(const LtmQuery& query) {
                            std::to_string(query.top_k));
   }
   if (!std::isfinite(query.as_of)) return InvalidArgument("as_of is not a finite number");
+  LOCOMEM_RETURN_IF_ERROR(ValidateFrameSet(query.frame_set, "frame_set"));
   const int k = query.top_k == 0 ? config_.default_top_k : query.top_k;
   const std::string ns_name = query.ns.empty() ? std::string(kDefaultNamespace) : query.ns;
   const auto candidates_per_collection =
@@ -56,8 +58,26 @@ Result<std::vector<LtmHit>> LtmStore::Query(const LtmQuery& query) {
     }
     LOCOMEM_ASSIGN_OR_RETURN(auto text_hits,
                              ns.text->Search(query.text_embedding, candidates_per_collection));
-    LOCOMEM_ASSIGN_OR_RETURN(auto image_hits,
-                             ns.image->Search(query.image_embedding, candidates_per_collection));
+    // With a frame set the image index only proposes candidates (a wider
+    // pool); their set similarity decides which are the image candidates.
+    const bool rerank = !query.frame_set.empty();
+    const std::size_t image_pool =
+        rerank ? std::max(candidates_per_collection, static_cast<std::size_t>(config_.frame_rerank_pool))
+               : candidates_per_collection;
+    LOCOMEM_ASSIGN_OR_RETURN(auto image_hits, ns.image->Search(query.image_embedding, image_pool));
+    if (rerank) {
+      for (auto& h : image_hits) {
+        const Row& r = rows_.at(h.label);
+        if (r.frames.frame_length() * kFrameSetFrames == query.frame_set.size()) {
+          h.similarity = r.frames.SimilarityTo(query.frame_set);
+        }
+      }
+      std::sort(image_hits.begin(), image_hits.end(), [](const auto& a, const auto& b) {
+        if (a.similarity != b.similarity) return a.similarity > b.similarity;
+        return a.label < b.label;
+      });
+      if (image_hits.size() > candidates_per_collection) image_hits.resize(candidates_per_collection);
+    }
     if (as_of == 0.0) as_of = ns.newest.value_or(0.0);
 
     std::unordered_map<std::int64_t, Candidate> union_;
@@ -68,8 +88,13 @@ Result<std::vector<LtmHit>> LtmStore::Query(const LtmQuery& query) {
       c.image = h.similarity;
     }
     hits.reserve(union_.size());
-    for (const auto& [row, c] : union_) {
+    for (auto& [row, c] : union_) {
       const Row& r = rows_.at(row);
+      if (rerank && c.image == 0.0 && r.frames.frame_length() * kFrameSetFrames == query.frame_set.size()) {
+        // A text candidate outside the image candidates: its frames are at
+        // hand, so it gets its real set similarity rather than 0.
+        c.image = r.frames.SimilarityTo(query.frame_set);
+      }
       LtmHit hit;
       hit.text_similarity = c.text;
       hit.image_similarity = c.image;

@@ -56,6 +56,7 @@ Result<std::vector<std::string>> LtmStore::AddBatch(const std::vector<LtmEvent>&
       e.command = in.command;
       e.summary = in.summary;
       e.timestamp = in.timestamp;
+      e.label_source = in.label_source;
       const int tdim = static_cast<int>(in.text_embedding.size());
       const int idim = static_cast<int>(in.image_embedding.size());
       std::pair<int, int> dims{tdim, idim};
@@ -183,6 +184,8 @@ Status InsertRequestRows(sqlite::Database& db, sqlite::Statement& ns_ins, sqlite
     LOCOMEM_RETURN_IF_ERROR(ins.Bind(16, e.importance));
     LOCOMEM_RETURN_IF_ERROR(ins.BindBlob(17, source[i].text_embedding));
     LOCOMEM_RETURN_IF_ERROR(ins.BindBlob(18, source[i].image_embedding));
+    LOCOMEM_RETURN_IF_ERROR(ins.Bind(19, static_cast<std::int64_t>(e.label_source)));
+    LOCOMEM_RETURN_IF_ERROR(ins.BindBlob(20, source[i].frame_set));
     LOCOMEM_RETURN_IF_ERROR(ins.Run());
     rows->push_back(db.LastInsertRowId());
   }
@@ -210,7 +213,7 @@ void LtmStore::WriteGroup(std::vector<WriteRequest*>& group) {
         "INSERT INTO events(id, namespace, session_id, mode, confirmed_mode, category, "
         "confidence, vagueness, discrepancy, importance_score, command, summary, timestamp, "
         "base_importance, last_reinforced, importance, access_count, text_embedding, "
-        "image_embedding) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,0,?,?)");
+        "image_embedding, label_source, frame_set) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,0,?,?,?,?)");
     auto upd = db_->Prepare(
         "UPDATE events SET access_count = ?, base_importance = ?, last_reinforced = ?, importance = ? "
         "WHERE row = ?");
@@ -267,6 +270,7 @@ void LtmStore::MirrorLocked(WriteRequest& request) {
     Row r;
     r.base_importance = e.importance;
     r.event = e;
+    r.frames = FrameCodes(src.frame_set);
     rows_[row] = std::move(r);
   }
   if (!index_status.ok()) {

@@ -44,8 +44,8 @@ Status ApplyStm(const YAML::Node& n, const std::string& where, memory::StmConfig
 Status ApplyLtm(const YAML::Node& n, const std::string& where, memory::LtmConfig* ltm) {
   LOCOMEM_RETURN_IF_ERROR(
       CheckKeys(n,
-                {"index", "sync", "top_k", "max_top_k", "candidate_multiplier", "weights", "penalty",
-                 "reinforce", "decay", "prune_below", "hnsw", "busy_timeout_ms"},
+                {"index", "sync", "top_k", "max_top_k", "candidate_multiplier", "frame_rerank_pool",
+                 "weights", "penalty", "reinforce", "decay", "prune_below", "hnsw", "busy_timeout_ms"},
                 where));
   std::string index(memory::IndexKindName(ltm->index));
   LOCOMEM_RETURN_IF_ERROR(ReadString(n, "index", &index, where));
@@ -56,6 +56,7 @@ Status ApplyLtm(const YAML::Node& n, const std::string& where, memory::LtmConfig
   LOCOMEM_RETURN_IF_ERROR(ReadInt(n, "top_k", &ltm->default_top_k, where));
   LOCOMEM_RETURN_IF_ERROR(ReadInt(n, "max_top_k", &ltm->max_top_k, where));
   LOCOMEM_RETURN_IF_ERROR(ReadInt(n, "candidate_multiplier", &ltm->candidate_multiplier, where));
+  LOCOMEM_RETURN_IF_ERROR(ReadInt(n, "frame_rerank_pool", &ltm->frame_rerank_pool, where));
   LOCOMEM_RETURN_IF_ERROR(ReadDouble(n, "prune_below", &ltm->prune_below, where));
   LOCOMEM_RETURN_IF_ERROR(ReadInt(n, "busy_timeout_ms", &ltm->busy_timeout_ms, where));
   if (n.IsDefined() && n.IsMap()) {

@@ -70,10 +70,11 @@ Status ApplyStm(const YAML::Node& n, const std::string& w, memory::StmConfig* st
 
 // Same keys as locomem-memory's `ltm:` section.
 Status ApplyLtm(const YAML::Node& n, const std::string& w, memory::LtmConfig* ltm) {
-  LOCOMEM_RETURN_IF_ERROR(CheckKeys(n,
-                                    {"index", "sync", "top_k", "max_top_k", "candidate_multiplier", "weights",
-                                     "penalty", "reinforce", "decay", "prune_below", "busy_timeout_ms"},
-                                    w));
+  LOCOMEM_RETURN_IF_ERROR(
+      CheckKeys(n,
+                {"index", "sync", "top_k", "max_top_k", "candidate_multiplier", "frame_rerank_pool",
+                 "weights", "penalty", "reinforce", "decay", "prune_below", "busy_timeout_ms"},
+                w));
   std::string index(memory::IndexKindName(ltm->index));
   LOCOMEM_RETURN_IF_ERROR(ReadString(n, "index", &index, w));
   LOCOMEM_ASSIGN_OR_RETURN(ltm->index, memory::ParseIndexKind(index));
@@ -84,6 +85,7 @@ Status ApplyLtm(const YAML::Node& n, const std::string& w, memory::LtmConfig* lt
   LOCOMEM_RETURN_IF_ERROR(ReadInt(n, "top_k", &ltm->default_top_k, w));
   LOCOMEM_RETURN_IF_ERROR(ReadInt(n, "max_top_k", &ltm->max_top_k, w));
   LOCOMEM_RETURN_IF_ERROR(ReadInt(n, "candidate_multiplier", &ltm->candidate_multiplier, w));
+  LOCOMEM_RETURN_IF_ERROR(ReadInt(n, "frame_rerank_pool", &ltm->frame_rerank_pool, w));
   LOCOMEM_RETURN_IF_ERROR(ReadDouble(n, "prune_below", &ltm->prune_below, w));
   LOCOMEM_RETURN_IF_ERROR(ReadInt(n, "busy_timeout_ms", &ltm->busy_timeout_ms, w));
   // A missing section is an "invalid" yaml-cpp node whose type queries throw:

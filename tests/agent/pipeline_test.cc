@@ -219,8 +219,8 @@ TEST_F(PipelineTest, UnclearEventsAreRefinedWithRetrievedLtmAndStmBeforeTheEvent
   EXPECT_DOUBLE_EQ(stored->scores.discrepancy, 0.8);
   EXPECT_EQ(stored->category, LtmCategory::kSafetyCritical);
   EXPECT_EQ(Stm("w1")[0].mode, Mode::kConstructionLadderDown);
-  EXPECT_EQ(Stages(*r), (std::vector<std::string>{"stm_read", "embed", "perceive", "ltm_query", "refine",
-                                                  "guard", "store", "total"}));
+  EXPECT_EQ(Stages(*r), (std::vector<std::string>{"stm_read", "embed", "place_recall", "perceive",
+                                                  "ltm_query", "refine", "guard", "store", "total"}));
 }
 
 TEST_F(PipelineTest, ThresholdIsPerSessionAndCountsCompletedCycles) {

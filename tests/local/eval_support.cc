@@ -97,12 +97,26 @@ Result<std::vector<EvalRecord>> RunWalk(const std::string& dir, const RunOptions
     LOCOMEM_ASSIGN_OR_RETURN(auto rep, agent::local::ImportLabelledWalk(dir, *mem, *te, *ie, *backend, io));
     first = std::min(walk.size(), rep.imported);
   }
+  std::size_t last = walk.size();
+  if (opts.replay_range) {
+    first = std::min(opts.replay_range->first, walk.size());
+    last = std::min(std::max(opts.replay_range->second, first), walk.size());
+    if (opts.calibrate_all_but || (opts.calibrate_before && first > 0)) {
+      agent::local::ImportOptions io;
+      if (opts.calibrate_before) {
+        io.limit = first;
+      } else {
+        io.skip = std::make_pair(first, last);
+      }
+      LOCOMEM_RETURN_IF_ERROR(agent::local::ImportLabelledWalk(dir, *mem, *te, *ie, *backend, io).status());
+    }
+  }
   agent::PipelineConfig pc;
   pc.condition = opts.condition;
   pc.guard_enabled = opts.guard;
   agent::Pipeline pipeline(pc, backend, te, ie, mem);
   std::vector<EvalRecord> out;
-  for (std::size_t i = first; i < walk.size(); ++i) {
+  for (std::size_t i = first; i < last; ++i) {
     const auto& le = walk[i];
     std::ifstream in(le.image_path, std::ios::binary);
     std::ostringstream ss;
@@ -130,6 +144,7 @@ Result<std::vector<EvalRecord>> RunWalk(const std::string& dir, const RunOptions
     rec.vagueness = r->final.scores.vagueness;
     rec.discrepancy = r->final.scores.discrepancy;
     rec.refined = r->refined;
+    rec.label_source = r->label_source;
     rec.chain_of_thought = r->final.chain_of_thought;
     for (const auto& h : r->retrieved)
       rec.hit_similarities.emplace_back(h.text_similarity, h.image_similarity);

@@ -26,6 +26,7 @@ struct EvalRecord {
   std::string chain_of_thought;
   std::vector<std::pair<double, double>> hit_similarities;  ///< (text, image) of retrieved events
   bool refined = false;
+  LabelSource label_source = LabelSource::kPrediction;
   double predict_ms = 0.0;  ///< whole Pipeline::Predict (embeddings, SQLite, backend)
   double decode_ms = 0.0;   ///< decoding the grid
 };
@@ -48,6 +49,12 @@ struct RunOptions {
   /// Import the first N events as a labelled calibration walk, then replay
   /// the remaining events (nullopt: cold start, replay all).
   std::optional<std::size_t> calibrate_first;
+  /// Replay only the events [first, second) of the walk (a fold's block).
+  std::optional<std::pair<std::size_t, std::size_t>> replay_range;
+  /// With replay_range: first import every event outside it (calibrate_all_but)
+  /// or only those before it (calibrate_before) as a labelled walk.
+  bool calibrate_all_but = false;
+  bool calibrate_before = false;
   bool guard = true;
   agent::local::LocalBackendConfig backend;
   std::string db_path = ":memory:";

@@ -176,7 +176,7 @@ TEST(LocalBackend, RefineWithUnrelatedMemoryChangesLittle) {
   h.event.command = "I'm walking";
   h.event.mode = Mode::kLevelGround;
   h.text_similarity = 0.4;   // below the text information floor (0.55)
-  h.image_similarity = 0.6;  // below the image information floor (0.65)
+  h.image_similarity = 0.4;  // below the image information floor (0.45)
   h.similarity = 0.4;
   h.composite = 0.5;
   auto refined = backend->Refine(e, {}, {h}, initial->perception);
@@ -230,38 +230,63 @@ TEST(LocalBackend, RefineWeighsImageSimilarityByDiscrepancy) {
               P(initial->perception, Mode::kSteppingOverPipe), 1e-6);
 }
 
-// Place memory: past events whose frames look like these are visual evidence
-// learned from the site, whatever the command said; they join the frames'
-// side of the fusion and the explanation names them.
+// Place memory: recalled events whose frames look like these are visual
+// evidence learned from the site, whatever the command said; they join the
+// frames' side of the fusion (in Perceive as in Refine) and the explanation
+// names them.
 TEST(LocalBackend, PlaceMemoryCountsAsVisualEvidenceWhateverWasSaid) {
   const Event e = MakeEvent("I'm moving", LevelFrames());
   LocalBackendConfig off;
   off.ltm_place_weight = 0.0;
   auto with_place = MakeLocalBackend();
   auto without = MakeLocalBackend(off);
-  auto initial = with_place->Perceive(e, {});
-  ASSERT_TRUE(initial.ok());
-  Perception agreeing = initial->perception;
-  agreeing.scores.discrepancy = 0.0;  // no help from the discrepancy blend
-  auto placed = with_place->Refine(e, {}, SamePlaceOtherWords(), agreeing);
-  auto plain = without->Refine(e, {}, SamePlaceOtherWords(), agreeing);
-  ASSERT_TRUE(placed.ok() && plain.ok());
+  PerceptionContext recalled;
+  recalled.place_memories = SamePlaceOtherWords();
+  auto placed = with_place->Perceive(e, recalled);
+  auto plain = without->Perceive(e, recalled);
+  auto nothing = with_place->Perceive(e, {});
+  ASSERT_TRUE(placed.ok() && plain.ok() && nothing.ok());
   EXPECT_GT(P(placed->perception, Mode::kSteppingOverPipe),
             P(plain->perception, Mode::kSteppingOverPipe) + 0.05);
   EXPECT_NE(
       placed->perception.chain_of_thought.find(
-          "Place memory: frames like those of labelled event 'I'm stepping over these pipes' (SoP, image "
-          "similarity 0.95)"),
+          "Place memory: Three earlier events at this spot were Stepping over Pipe (labelled 'I'm stepping "
+          "over these pipes' (SoP, frames 0.95)"),
       std::string::npos)
       << placed->perception.chain_of_thought;
   EXPECT_EQ(plain->perception.chain_of_thought.find("Place memory"), std::string::npos);
-  // Frames that only resemble a past place loosely (below the image floor) teach nothing.
-  std::vector<LtmHit> loose = SamePlaceOtherWords();
-  for (auto& h : loose) h.image_similarity = 0.6;
-  auto unmoved = with_place->Refine(e, {}, loose, agreeing);
+  EXPECT_NEAR(P(plain->perception, Mode::kSteppingOverPipe), P(nothing->perception, Mode::kSteppingOverPipe),
+              1e-9);
+  // Frames that only resemble a past place loosely (below the place floor) teach nothing.
+  PerceptionContext loose;
+  loose.place_memories = SamePlaceOtherWords();
+  for (auto& h : loose.place_memories) h.image_similarity = 0.5;
+  auto unmoved = with_place->Perceive(e, loose);
   ASSERT_TRUE(unmoved.ok());
   EXPECT_NEAR(P(unmoved->perception, Mode::kSteppingOverPipe),
-              P(initial->perception, Mode::kSteppingOverPipe), 1e-6);
+              P(nothing->perception, Mode::kSteppingOverPipe), 1e-9);
+  // A guard override is never trusted as what happened there.
+  PerceptionContext overridden;
+  overridden.place_memories = SamePlaceOtherWords();
+  for (auto& h : overridden.place_memories) {
+    h.event.confirmed_mode.reset();
+    h.event.label_source = LabelSource::kGuardOverride;
+  }
+  auto ignored = with_place->Perceive(e, overridden);
+  ASSERT_TRUE(ignored.ok());
+  EXPECT_NEAR(P(ignored->perception, Mode::kSteppingOverPipe),
+              P(nothing->perception, Mode::kSteppingOverPipe), 1e-9);
+  // Self-labelled memories count, less than confirmed ones.
+  PerceptionContext self;
+  self.place_memories = SamePlaceOtherWords();
+  for (auto& h : self.place_memories) {
+    h.event.confirmed_mode.reset();
+    h.event.label_source = LabelSource::kSelfLabelled;
+  }
+  auto learned = with_place->Perceive(e, self);
+  ASSERT_TRUE(learned.ok());
+  EXPECT_GT(P(learned->perception, Mode::kSteppingOverPipe), P(nothing->perception, Mode::kSteppingOverPipe));
+  EXPECT_LT(P(learned->perception, Mode::kSteppingOverPipe), P(placed->perception, Mode::kSteppingOverPipe));
 }
 
 // Refine reuses Perceive's frame analysis of the same event; the answer must

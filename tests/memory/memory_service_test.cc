@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <httplib.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <optional>
@@ -259,6 +260,75 @@ TEST_F(MemoryServiceTest, LtmRpcs) {
     EXPECT_EQ(stub_->DeleteLtmEvent(&ctx, req, &resp).error_code(), expected);
   }
   EXPECT_EQ(Stats("site").namespaces(0).events(), 2);
+}
+
+/// A frame set of nine 4-value frames, each a unit vector along axis `axis + i`.
+std::vector<float> FrameSet(int axis_offset) {
+  std::vector<float> set(9 * 4, 0.0f);
+  for (int f = 0; f < 9; ++f) set[static_cast<std::size_t>(f * 4 + (f + axis_offset) % 4)] = 1.0f;
+  return set;
+}
+
+TEST_F(MemoryServiceTest, FrameSetsReRankImageCandidatesAndKeepTheirLabelSource) {
+  // Two events with the same image embedding: only their frame sets tell them apart.
+  v1::LtmEvent near = ProtoEvent("site", 8, 0, v1::STEPPING_OVER_BOX, 100.0, "ev-near");
+  for (float x : FrameSet(1)) near.add_frame_set(x);
+  near.set_label_source(v1::LABEL_SOURCE_SELF_LABELLED);
+  v1::LtmEvent far = ProtoEvent("site", 8, 0, v1::LEVEL_GROUND_NAVIGATION, 101.0, "ev-far");
+  std::vector<float> other(9 * 4, 0.0f);
+  for (int f = 0; f < 9; ++f) other[static_cast<std::size_t>(f * 4)] = (f % 2 == 0) ? 1.0f : -1.0f;
+  for (float x : other) far.add_frame_set(x);
+  Add(near);
+  Add(far);
+
+  grpc::ClientContext ctx;
+  SetDeadline(&ctx);
+  v1::QueryLtmRequest q = ProtoQuery("site", 8, 0);
+  q.set_discrepancy(1.0);
+  q.set_no_reinforce(true);
+  // The query's frames are the near event's in another order: set similarity 1.
+  std::vector<float> shuffled = FrameSet(1);
+  std::rotate(shuffled.begin(), shuffled.begin() + 8, shuffled.end());
+  for (float x : shuffled) q.add_frame_set(x);
+  v1::QueryLtmResponse resp;
+  ASSERT_TRUE(stub_->QueryLtm(&ctx, q, &resp).ok());
+  ASSERT_EQ(resp.hits_size(), 2);
+  EXPECT_EQ(resp.hits(0).event().id(), "ev-near");
+  EXPECT_NEAR(resp.hits(0).image_similarity(), 1.0, 0.01);
+  EXPECT_LT(resp.hits(1).image_similarity(), 0.6);
+  EXPECT_EQ(resp.hits(0).event().label_source(), v1::LABEL_SOURCE_SELF_LABELLED);
+  EXPECT_EQ(resp.hits(0).event().frame_set_size(), 0);  // hits carry no vectors
+
+  grpc::ClientContext get_ctx;
+  SetDeadline(&get_ctx);
+  v1::GetLtmEventRequest get;
+  get.set_id("ev-near");
+  v1::GetLtmEventResponse got;
+  ASSERT_TRUE(stub_->GetLtmEvent(&get_ctx, get, &got).ok());
+  EXPECT_EQ(got.event().frame_set_size(), 36);
+  EXPECT_EQ(got.event().label_source(), v1::LABEL_SOURCE_SELF_LABELLED);
+
+  // A frame set that is not nine frames is refused and stores nothing.
+  v1::LtmEvent bad = ProtoEvent("site", 8, 2, v1::LEVEL_GROUND_NAVIGATION, 102.0, "ev-bad");
+  for (int i = 0; i < 10; ++i) bad.add_frame_set(0.5f);
+  grpc::ClientContext add_ctx;
+  SetDeadline(&add_ctx);
+  v1::AddLtmEventRequest add;
+  *add.mutable_event() = bad;
+  v1::AddLtmEventResponse added;
+  const grpc::Status st = stub_->AddLtmEvent(&add_ctx, add, &added);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(st.error_message().find("frame_set"), std::string::npos) << st.error_message();
+
+  // Both survive a restart.
+  Restart();
+  grpc::ClientContext again_ctx;
+  SetDeadline(&again_ctx);
+  v1::QueryLtmResponse again;
+  ASSERT_TRUE(stub_->QueryLtm(&again_ctx, q, &again).ok());
+  ASSERT_EQ(again.hits_size(), 2);
+  EXPECT_EQ(again.hits(0).event().id(), "ev-near");
+  EXPECT_NEAR(again.hits(0).image_similarity(), 1.0, 0.01);
 }
 
 TEST_F(MemoryServiceTest, BadInputIsRejectedAndChangesNothing) {

@@ -1,13 +1,16 @@
 // Dev tool: replays a labelled walk through the real Pipeline with the local
-// backend and prints the quality figures of issue 4 for the three memory
+// backend and prints the quality figures for the three memory
 // conditions (cold start) and the calibrated split. Reads the dataset at run
 // time; nothing derived from it is stored.
 //
-//   locomem_local_eval DATASET_DIR [--split N] [--per-event] [--no-guard]
+//   locomem_local_eval DATASET_DIR [--split N] [--per-event] [--no-guard] [--folds K [--forward]]
+//                      [--place-knn K] [--timing] [--features] [--only LABEL]
 //                      [--set key=value ...]   (LocalBackendConfig fields)
 #include <time.h>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -19,6 +22,8 @@
 
 #include "eval_support.h"
 #include "locomem/agent/local/calibration.h"
+#include "locomem/agent/place_descriptor.h"
+#include "locomem/frame_set.h"
 #include "visual_features.h"
 
 using namespace locomem;
@@ -44,6 +49,18 @@ bool SetField(agent::local::LocalBackendConfig& c, const std::string& kv) {
     c.ltm_labelled_vote = v;
   else if (k == "ltm_unlabelled_vote")
     c.ltm_unlabelled_vote = v;
+  else if (k == "ltm_self_labelled_vote")
+    c.ltm_self_labelled_vote = v;
+  else if (k == "place_mass_half")
+    c.place_mass_half = v;
+  else if (k == "place_floor")
+    c.place_floor = v;
+  else if (k == "place_span")
+    c.place_span = v;
+  else if (k == "place_kernel")
+    c.place_kernel = v;
+  else if (k == "place_voters")
+    c.place_voters = static_cast<int>(v);
   else if (k == "ltm_min_similarity")
     c.ltm_min_similarity = v;
   else if (k == "vagueness_discount")
@@ -71,10 +88,14 @@ std::string g_only;  // run only the conditions whose label contains this
 void PrintEvents(const std::vector<local_eval::EvalRecord>& recs) {
   for (std::size_t i = 0; i < recs.size(); ++i) {
     const auto& r = recs[i];
-    std::printf("%3zu %s %-5s pred=%-5s conf=%.2f v=%.2f d=%.2f %s %-5s %s\n", i,
+    std::printf("%3zu %s %-5s pred=%-5s conf=%.2f v=%.2f d=%.2f %s%s %-5s %s\n", i,
                 r.truth == r.predicted ? "  " : "XX", std::string(ModeAbbreviation(r.truth)).c_str(),
                 std::string(ModeAbbreviation(r.predicted)).c_str(), r.confidence, r.vagueness, r.discrepancy,
-                r.refined ? "R" : " ", r.command_type.substr(0, 5).c_str(), r.command.c_str());
+                r.refined ? "R" : " ",
+                r.label_source == LabelSource::kSelfLabelled    ? "S"
+                : r.label_source == LabelSource::kGuardOverride ? "G"
+                                                                : " ",
+                r.command_type.substr(0, 5).c_str(), r.command.c_str());
     if (g_cot && r.truth != r.predicted) {
       std::printf("%s\n   hits:", r.chain_of_thought.c_str());
       for (const auto& [t, im] : r.hit_similarities) std::printf(" (%.2f,%.2f)", t, im);
@@ -172,6 +193,136 @@ int Timing(const std::string& dir, const agent::local::LocalBackendConfig& cfg) 
   return 0;
 }
 
+/// The place descriptor alone: each event labelled by the k nearest
+/// remembered events (set similarity of the frame sets, votes weighted by
+/// similarity), with the first `split` events as memory for the rest, and in
+/// a 4-fold time-ordered cross-validation (memory = the other blocks). Also
+/// the pooled vector's cosine alone, for comparison.
+int PlaceKnn(const std::string& dir, std::size_t split, int k) {
+  auto walk = agent::local::LoadLabelledWalk(dir);
+  if (!walk.ok()) {
+    std::cerr << walk.status().ToString() << "\n";
+    return 1;
+  }
+  std::vector<std::vector<float>> sets, pooled;
+  for (const auto& le : *walk) {
+    auto frames = agent::DecodeGrid(ReadFileBytes(le.image_path));
+    if (!frames.ok()) return 1;
+    sets.push_back(agent::DescribeFrameSet(*frames));
+    pooled.push_back(agent::PoolFrameSet(sets.back()));
+  }
+  const std::size_t n = sets.size();
+  auto label = [&](std::size_t i, auto in_memory, bool use_set) {
+    std::vector<std::pair<double, std::size_t>> sims;
+    for (std::size_t j = 0; j < n; ++j) {
+      if (j == i || !in_memory(j)) continue;
+      double s = 0.0;
+      if (use_set) {
+        s = FrameSetSimilarity(sets[i], sets[j]);
+      } else {
+        for (std::size_t d = 0; d < pooled[i].size(); ++d) s += pooled[i][d] * pooled[j][d];
+      }
+      sims.emplace_back(s, j);
+    }
+    std::sort(sims.rbegin(), sims.rend());
+    std::array<double, kModeCount> votes{};
+    for (std::size_t r = 0; r < sims.size() && r < static_cast<std::size_t>(k); ++r) {
+      votes[static_cast<std::size_t>(ModeIndex((*walk)[sims[r].second].mode))] += sims[r].first;
+    }
+    return ModeAt(static_cast<int>(std::max_element(votes.begin(), votes.end()) - votes.begin()));
+  };
+  for (bool use_set : {true, false}) {
+    std::size_t right = 0, sc = 0, sc_right = 0;
+    for (std::size_t i = split; i < n; ++i) {
+      const bool ok = label(
+                          i, [&](std::size_t j) { return j < split; }, use_set) == (*walk)[i].mode;
+      right += ok;
+      if ((*walk)[i].command_type == "Safety-Critical") {
+        ++sc;
+        sc_right += ok;
+      }
+    }
+    std::vector<double> fold_acc;
+    for (int f = 0; f < 4; ++f) {
+      const std::size_t a = n * static_cast<std::size_t>(f) / 4, b = n * static_cast<std::size_t>(f + 1) / 4;
+      std::size_t ok = 0;
+      for (std::size_t i = a; i < b; ++i) {
+        ok += label(
+                  i, [&](std::size_t j) { return j < a || j >= b; }, use_set) == (*walk)[i].mode;
+      }
+      fold_acc.push_back(static_cast<double>(ok) / static_cast<double>(b - a));
+    }
+    double mean = 0, sd = 0;
+    for (double v : fold_acc) mean += v / 4.0;
+    for (double v : fold_acc) sd += (v - mean) * (v - mean) / 4.0;
+    std::printf(
+        "%s k=%d: first %zu as memory -> last %zu acc=%.3f, safety-critical %zu/%zu; 4-fold CV acc=%.3f "
+        "sd=%.3f\n",
+        use_set ? "set similarity" : "pooled cosine ", k, split, n - split,
+        static_cast<double>(right) / static_cast<double>(n - split), sc_right, sc, mean, std::sqrt(sd));
+  }
+  return 0;
+}
+
+/// Time-ordered cross-validation: K blocks of consecutive events; each block
+/// replayed cold (a fresh session, empty memory) under each condition, and
+/// under STM+LTM after the other blocks (or, forward, the earlier blocks)
+/// were imported as labelled walks. Prints per-fold figures and the pooled
+/// figure (all held-out predictions together).
+int Folds(const std::string& dir, int k, bool forward, bool guard,
+          const agent::local::LocalBackendConfig& cfg, bool per_event) {
+  auto walk = agent::local::LoadLabelledWalk(dir);
+  if (!walk.ok()) {
+    std::cerr << walk.status().ToString() << "\n";
+    return 1;
+  }
+  const std::size_t n = walk->size();
+  struct Run {
+    const char* label;
+    agent::Condition cond;
+    bool calibrated;
+  };
+  const Run runs[] = {{"cold nomem   ", agent::Condition::kNoMem, false},
+                      {"cold stm     ", agent::Condition::kStmOnly, false},
+                      {"cold stm+ltm ", agent::Condition::kStmLtm, false},
+                      {"calib stm+ltm", agent::Condition::kStmLtm, true}};
+  for (const Run& run : runs) {
+    if (!g_only.empty() && std::string(run.label).find(g_only) == std::string::npos) continue;
+    std::vector<local_eval::EvalRecord> pooled;
+    std::vector<double> f1s;
+    for (int f = 0; f < k; ++f) {
+      const std::size_t a = n * static_cast<std::size_t>(f) / static_cast<std::size_t>(k);
+      const std::size_t b = n * static_cast<std::size_t>(f + 1) / static_cast<std::size_t>(k);
+      if (run.calibrated && forward && f == 0) continue;
+      local_eval::RunOptions o;
+      o.condition = run.cond;
+      o.guard = guard;
+      o.backend = cfg;
+      o.replay_range = std::make_pair(a, b);
+      o.calibrate_all_but = run.calibrated && !forward;
+      o.calibrate_before = run.calibrated && forward;
+      auto recs = local_eval::RunWalk(dir, o);
+      if (!recs.ok()) {
+        std::cerr << run.label << ": " << recs.status().ToString() << "\n";
+        return 1;
+      }
+      if (per_event) PrintEvents(*recs);
+      const auto m = local_eval::ComputeMetrics(*recs);
+      f1s.push_back(m.f1);
+      std::printf("%s fold %d [%zu,%zu) %s\n", run.label, f + 1, a, b, local_eval::FormatMetrics(m).c_str());
+      pooled.insert(pooled.end(), recs->begin(), recs->end());
+    }
+    double mean = 0, sd = 0;
+    for (double v : f1s) mean += v;
+    mean /= static_cast<double>(f1s.size());
+    for (double v : f1s) sd += (v - mean) * (v - mean);
+    sd = std::sqrt(sd / static_cast<double>(f1s.size()));
+    std::printf("%s POOLED fold-F1 mean=%.3f sd=%.3f | %s\n", run.label, mean, sd,
+                local_eval::FormatMetrics(local_eval::ComputeMetrics(pooled)).c_str());
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -182,7 +333,8 @@ int main(int argc, char** argv) {
   }
   const std::string dir = argv[1];
   std::size_t split = 56;
-  bool per_event = false, guard = true;
+  bool per_event = false, guard = true, forward = false;
+  int folds = 0, place_k = 0;
   agent::local::LocalBackendConfig cfg;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
@@ -192,6 +344,12 @@ int main(int argc, char** argv) {
       per_event = true;
     else if (a == "--no-guard")
       guard = false;
+    else if (a == "--folds" && i + 1 < argc)
+      folds = std::atoi(argv[++i]);
+    else if (a == "--place-knn" && i + 1 < argc)
+      place_k = std::atoi(argv[++i]);
+    else if (a == "--forward")
+      forward = true;
     else if (a == "--timing")
       return Timing(dir, cfg);
     else if (a == "--features")
@@ -207,6 +365,8 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  if (place_k >= 1) return PlaceKnn(dir, split, place_k);
+  if (folds >= 2) return Folds(dir, folds, forward, guard, cfg, per_event);
   struct Run {
     const char* label;
     agent::Condition cond;

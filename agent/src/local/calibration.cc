@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "locomem/agent/frames.h"
+#include "locomem/agent/place_descriptor.h"
 
 namespace locomem::agent::local {
 namespace {
@@ -112,6 +113,12 @@ Result<ImportReport> ImportLabelledWalk(const std::string& dir, memory::MemoryBa
                                         const ImportOptions& opts) {
   LOCOMEM_ASSIGN_OR_RETURN(std::vector<LabelledEvent> walk, LoadLabelledWalk(dir));
   if (opts.limit && *opts.limit < walk.size()) walk.resize(*opts.limit);
+  if (opts.skip) {
+    const std::size_t begin = std::min(opts.skip->first, walk.size());
+    const std::size_t end = std::min(std::max(opts.skip->second, begin), walk.size());
+    walk.erase(walk.begin() + static_cast<std::ptrdiff_t>(begin),
+               walk.begin() + static_cast<std::ptrdiff_t>(end));
+  }
   ImportReport report;
   std::vector<LtmEvent> batch;
   auto flush = [&]() -> Status {
@@ -136,6 +143,7 @@ Result<ImportReport> ImportLabelledWalk(const std::string& dir, memory::MemoryBa
     out.ns = opts.ns;
     out.text_embedding = std::move(te).value();
     out.image_embedding = std::move(ie).value();
+    out.frame_set = DescribeFrameSet(ev->frames);
     out.mode = le.mode;
     out.confirmed_mode = le.mode;
     out.scores = p.scores;

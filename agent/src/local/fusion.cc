@@ -23,7 +23,7 @@ ModeDist Softmax(const ModeDist& logits, double temperature) {
 }  // namespace
 
 FusionResult Fuse(const CommandEvidence& cmd, const VisualEvidence& vis, const StmEvidence& stm,
-                  const LtmEvidence* ltm, const LocalBackendConfig& cfg) {
+                  const PlaceEvidence* place, const LtmEvidence* ltm, const LocalBackendConfig& cfg) {
   FusionResult r;
   const double eps = cfg.source_floor;
   const double wv = cfg.use_visual ? cfg.visual_weight : 0.0;
@@ -34,10 +34,12 @@ FusionResult Fuse(const CommandEvidence& cmd, const VisualEvidence& vis, const S
   ctx.fill(0.0);
   AddLog(ctx, vis.probabilities, wv, eps);
   AddLog(ctx, stm.probabilities, ws, eps);
-  if (ltm != nullptr && ltm->place_mass > 0.0) {
-    // Frames like those of past events at this site: learned visual evidence.
-    r.place_influence = cfg.ltm_place_weight * ltm->place_mass / (ltm->place_mass + 0.3);
-    AddLog(ctx, ltm->place_probabilities, r.place_influence, eps);
+  if (place != nullptr && place->mass > 0.0) {
+    // Frames like those of past events at this site: learned visual
+    // evidence, as strong as the match is close and the voters trusted.
+    r.place_influence =
+        cfg.ltm_place_weight * place->strength * place->mass / (place->mass + cfg.place_mass_half);
+    AddLog(ctx, place->probabilities, r.place_influence, eps);
   }
   r.context = Softmax(ctx, 1.0);
   r.context_mode = ModeAt(ArgMax(r.context));

@@ -20,8 +20,8 @@ struct FusionResult {
   double place_influence = 0.0;  ///< effective weight the place-memory vote got
 };
 
-/// `ltm` may be null (Perceive). Deterministic.
+/// `ltm` may be null (Perceive), `place` too (no place recall). Deterministic.
 FusionResult Fuse(const CommandEvidence& cmd, const VisualEvidence& vis, const StmEvidence& stm,
-                  const LtmEvidence* ltm, const LocalBackendConfig& cfg);
+                  const PlaceEvidence* place, const LtmEvidence* ltm, const LocalBackendConfig& cfg);
 
 }  // namespace locomem::agent::local

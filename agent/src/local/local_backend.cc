@@ -28,7 +28,13 @@ LocalBackendConfig Sanitise(LocalBackendConfig c) {
   nonneg(c.ltm_weight);
   nonneg(c.ltm_place_weight);
   nonneg(c.ltm_labelled_vote);
+  nonneg(c.ltm_self_labelled_vote);
   nonneg(c.ltm_unlabelled_vote);
+  if (!(c.place_mass_half > 0.0)) c.place_mass_half = LocalBackendConfig{}.place_mass_half;
+  if (!(c.place_floor >= -1.0 && c.place_floor < 1.0)) c.place_floor = LocalBackendConfig{}.place_floor;
+  if (!(c.place_span > 0.0)) c.place_span = LocalBackendConfig{}.place_span;
+  if (!(c.place_kernel > 0.0)) c.place_kernel = LocalBackendConfig{}.place_kernel;
+  c.place_voters = std::clamp(c.place_voters, 1, 50);
   if (!(c.ltm_min_similarity >= 0.0)) c.ltm_min_similarity = 0.0;
   if (!(c.ltm_text_floor >= 0.0 && c.ltm_text_floor < 1.0))
     c.ltm_text_floor = LocalBackendConfig{}.ltm_text_floor;
@@ -72,11 +78,11 @@ class LocalBackend final : public PerceptionBackend {
     }
     const VisualEvidence vis = InterpretVisual(feats);
     const StmEvidence stm = StmPrior(ctx.stm);
+    const PlaceEvidence place = PlaceVote(ctx.place_memories, PlaceConfig());
     LtmEvidence ltm;
     if (hits != nullptr) {
       LtmVoteConfig vote;
-      vote.labelled_vote = cfg_.ltm_labelled_vote;
-      vote.unlabelled_vote = cfg_.ltm_unlabelled_vote;
+      vote.trust = Trust();
       vote.min_similarity = cfg_.ltm_min_similarity;
       vote.text_floor = cfg_.ltm_text_floor;
       vote.image_floor = cfg_.ltm_image_floor;
@@ -84,13 +90,30 @@ class LocalBackend final : public PerceptionBackend {
       vote.discrepancy = discrepancy;
       ltm = LtmVote(*hits, vote);
     }
-    const FusionResult fused = Fuse(cmd, vis, stm, hits ? &ltm : nullptr, cfg_);
-    EvidenceBundle b{event.command, &cmd, &feats, &vis, &stm, hits ? &ltm : nullptr, &fused};
+    const FusionResult fused = Fuse(cmd, vis, stm, &place, hits ? &ltm : nullptr, cfg_);
+    EvidenceBundle b{event.command, &cmd, &feats, &vis, &stm, &place, hits ? &ltm : nullptr, &fused};
     PerceptionOutput out;
     out.perception = BuildPerception(b);
     LOCOMEM_RETURN_IF_ERROR(
         ValidatePerception(out.perception).WithContext("local backend produced an invalid record"));
     return out;
+  }
+
+  [[nodiscard]] MemoryTrust Trust() const {
+    MemoryTrust t;
+    t.labelled = cfg_.ltm_labelled_vote;
+    t.self_labelled = cfg_.ltm_self_labelled_vote;
+    t.prediction = cfg_.ltm_unlabelled_vote;
+    return t;
+  }
+  [[nodiscard]] PlaceVoteConfig PlaceConfig() const {
+    PlaceVoteConfig c;
+    c.trust = Trust();
+    c.floor = cfg_.place_floor;
+    c.span = cfg_.place_span;
+    c.kernel = cfg_.place_kernel;
+    c.max_voters = cfg_.place_voters;
+    return c;
   }
 
   const LocalBackendConfig cfg_;

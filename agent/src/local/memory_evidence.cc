@@ -1,6 +1,7 @@
 #include "memory_evidence.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 
@@ -120,62 +121,114 @@ StmEvidence StmPrior(const StmContext& stm) {
   return ev;
 }
 
+double MemoryTrust::Of(const LtmEvent& e) const {
+  if (e.confirmed_mode) return labelled;
+  switch (e.label_source) {
+    case LabelSource::kSelfLabelled:
+      return self_labelled;
+    case LabelSource::kGuardOverride:
+      return 0.0;
+    case LabelSource::kPrediction:
+      break;
+  }
+  return prediction;
+}
+
+namespace {
+
+/// Dirichlet-style smoothing: a single weak vote moves little.
+ModeDist Smooth(ModeDist d, double mass) {
+  constexpr double kAlpha = 0.15;
+  if (mass <= 0.0) return Uniform();
+  for (int i = 0; i < kModeCount; ++i) d[i] += kAlpha / kModeCount;
+  Normalise(d);
+  return d;
+}
+
+const char* SourceName(const LtmEvent& e) {
+  if (e.confirmed_mode) return "labelled";
+  return e.label_source == LabelSource::kSelfLabelled ? "self-labelled" : "unconfirmed";
+}
+
+std::string CountWord(int n) {
+  static constexpr std::array<const char*, 11> kWords = {"no",  "one",   "two",   "three", "four", "five",
+                                                         "six", "seven", "eight", "nine",  "ten"};
+  return n >= 0 && n < static_cast<int>(kWords.size()) ? kWords[static_cast<std::size_t>(n)]
+                                                       : std::to_string(n);
+}
+
+}  // namespace
+
 LtmEvidence LtmVote(const std::vector<LtmHit>& hits, const LtmVoteConfig& cfg) {
   LtmEvidence ev;
   ModeDist votes{};
   votes.fill(0.0);
-  ModeDist place{};
-  place.fill(0.0);
   for (const LtmHit& h : hits) {
     if (h.similarity < cfg.min_similarity) continue;
     const bool labelled = h.event.confirmed_mode.has_value();
     // Composite already blends similarity, importance, confidence and the
     // stored event's vagueness/discrepancy; emphasise similarity further so
     // that a near-duplicate counts much more than a loosely related event.
-    // Similarities of the default embedders have a high floor (unrelated
-    // commands share "I'm ..."; site frames share colours), so only the part
-    // above a floor is informative. Blend like retrieval does: by the
-    // current event's discrepancy d.
+    // Similarities of the default embedders have a floor (unrelated commands
+    // share "I'm ..."; scenes of one site share a layout), so only the part
+    // above it is informative. Blend like retrieval does: by the current
+    // event's discrepancy d.
     const double t_info =
         std::pow(std::clamp((h.text_similarity - cfg.text_floor) / (1.0 - cfg.text_floor), 0.0, 1.0), 2.0);
     const double i_info =
         std::pow(std::clamp((h.image_similarity - cfg.image_floor) / (1.0 - cfg.image_floor), 0.0, 1.0), 2.0);
     const double info = (1.0 - cfg.discrepancy) * t_info + cfg.discrepancy * i_info;
-    const double trust = labelled ? cfg.labelled_vote : cfg.unlabelled_vote;
-    const Mode m = h.event.effective_mode();
-    if (const double pw = i_info * trust; pw > 0.0) {
-      place[ModeIndex(m)] += pw;
-      ev.place_mass += pw;
-      ++ev.place_voters;
-      char buf[200];
-      std::snprintf(buf, sizeof buf, "frames like those of %s event '%s' (%s, image similarity %.2f)",
-                    labelled ? "labelled" : "unconfirmed", h.event.command.substr(0, 60).c_str(),
-                    std::string(ModeAbbreviation(m)).c_str(), h.image_similarity);
-      ev.place_reasons.emplace_back(buf);
-    }
-    double w = info * (0.5 + std::max(0.0, h.composite));
-    w *= trust;
+    const double w = info * (0.5 + std::max(0.0, h.composite)) * cfg.trust.Of(h.event);
     if (w <= 0.0) continue;
+    const Mode m = h.event.effective_mode();
     votes[ModeIndex(m)] += w;
     ev.mass += w;
     ++ev.voters;
     if (labelled) ++ev.labelled_voters;
     char buf[240];
     std::snprintf(buf, sizeof buf, "%s past event '%s' (%s, similarity %.2f, composite %.2f)",
-                  labelled ? "labelled" : "unconfirmed", h.event.command.substr(0, 60).c_str(),
+                  SourceName(h.event), h.event.command.substr(0, 60).c_str(),
                   std::string(ModeAbbreviation(m)).c_str(), h.similarity, h.composite);
     ev.reasons.emplace_back(buf);
   }
-  // Dirichlet-style smoothing: a single weak vote moves little.
-  const double alpha = 0.15;
-  auto smooth = [alpha](ModeDist d, double mass) {
-    if (mass <= 0.0) return Uniform();
-    for (int i = 0; i < kModeCount; ++i) d[i] += alpha / kModeCount;
-    Normalise(d);
-    return d;
-  };
-  ev.probabilities = smooth(votes, ev.mass);
-  ev.place_probabilities = smooth(place, ev.place_mass);
+  ev.probabilities = Smooth(votes, ev.mass);
+  return ev;
+}
+
+PlaceEvidence PlaceVote(const std::vector<LtmHit>& hits, const PlaceVoteConfig& cfg) {
+  PlaceEvidence ev;
+  ev.probabilities = Uniform();
+  if (hits.empty() || cfg.span <= 0.0 || cfg.kernel <= 0.0) return ev;
+  double best = -1.0;
+  for (const LtmHit& h : hits) best = std::max(best, h.image_similarity);
+  if (best <= cfg.floor) return ev;
+  ev.strength = std::clamp((best - cfg.floor) / cfg.span, 0.0, cfg.max_strength);
+  ModeDist votes{};
+  votes.fill(0.0);
+  std::array<int, kModeCount> count{};
+  for (const LtmHit& h : hits) {
+    if (static_cast<int>(ev.voters.size()) >= cfg.max_voters) break;
+    if (h.image_similarity <= cfg.floor) continue;
+    // Neighbours vote by how close they come to the best match: the nearest
+    // views of the same spot decide, a loosely similar scene adds little.
+    const double w = cfg.trust.Of(h.event) * std::exp(-(best - h.image_similarity) / cfg.kernel);
+    if (w <= 1e-6) continue;
+    const Mode m = h.event.effective_mode();
+    votes[ModeIndex(m)] += w;
+    ev.mass += w;
+    ++count[static_cast<std::size_t>(ModeIndex(m))];
+    ev.voters.push_back({m, h.image_similarity, w, SourceName(h.event), h.event.command.substr(0, 60)});
+  }
+  if (ev.mass <= 0.0) {
+    ev.strength = 0.0;
+    return ev;
+  }
+  ev.probabilities = Smooth(votes, ev.mass);
+  const int top = ArgMax(votes);
+  const int n = count[static_cast<std::size_t>(top)];
+  ev.headline = CountWord(n) + (n == 1 ? " earlier event" : " earlier events") + " at " +
+                (ev.strength >= 1.0 ? "this spot" : "a place that looks like this") +
+                (n == 1 ? " was " : " were ") + std::string(ModeName(ModeAt(top)));
   return ev;
 }
 

@@ -4,6 +4,9 @@
 //     descent, the ladder type persists, after sitting down comes standing up).
 //   - LTM: a vote of the retrieved similar events, weighted by their
 //     composite score, confirmed (labelled) events counting more.
+//   - Place memory: a vote of the remembered events whose frames look most
+//     like these (place recall, every STM+LTM event), whatever was said
+//     there: visual evidence learned from the site.
 #pragma once
 
 #include <optional>
@@ -33,18 +36,20 @@ struct LtmEvidence {
   int voters = 0;
   int labelled_voters = 0;
   std::vector<std::string> reasons;
-  /// Place memory: the modes of past events whose frames look like these
-  /// (image similarity only, whatever was said). Visual evidence learned
-  /// from the site: it joins the frames' side of the fusion.
-  ModeDist place_probabilities{};
-  double place_mass = 0.0;
-  int place_voters = 0;
-  std::vector<std::string> place_reasons;
+};
+
+/// How much memory trusts a stored event's mode, by where it came from.
+struct MemoryTrust {
+  double labelled = 1.0;       ///< confirmed mode (calibration, feedback)
+  double self_labelled = 0.6;  ///< own answer to a clear, consistent command
+  double prediction = 0.4;     ///< any other own answer
+  /// A guard override is never trusted (0): it is what was assisted, not
+  /// what the worker did.
+  [[nodiscard]] double Of(const LtmEvent& e) const;
 };
 
 struct LtmVoteConfig {
-  double labelled_vote = 1.0;
-  double unlabelled_vote = 0.4;
+  MemoryTrust trust;
   double min_similarity = 0.0;
   double text_floor = 0.55;   ///< text similarity carrying no information
   double image_floor = 0.65;  ///< image similarity carrying no information
@@ -52,5 +57,39 @@ struct LtmVoteConfig {
 };
 
 LtmEvidence LtmVote(const std::vector<LtmHit>& hits, const LtmVoteConfig& cfg);
+
+/// One remembered event that voted in the place memory.
+struct PlaceVoter {
+  Mode mode = Mode::kLevelGround;
+  double similarity = 0.0;  ///< set similarity of the frames
+  double weight = 0.0;      ///< its share of the vote before normalising
+  std::string source;       ///< "labelled", "self-labelled", "unconfirmed"
+  std::string command;      ///< what was said there (truncated)
+};
+
+struct PlaceEvidence {
+  ModeDist probabilities{};  ///< uniform when nothing voted
+  double mass = 0.0;         ///< trust-weighted vote mass
+  /// How close the best match is: 0 at the similarity floor (a scene of the
+  /// site like any other), 1 at floor + span (the same spot), up to
+  /// max_strength for a near-duplicate view.
+  double strength = 0.0;
+  std::vector<PlaceVoter> voters;  ///< best first
+  /// E.g. "three earlier events at this spot were Stepping over Box".
+  std::string headline;
+};
+
+struct PlaceVoteConfig {
+  MemoryTrust trust;
+  double floor = 0.55;  ///< set similarity that carries no information
+  double span = 0.2;    ///< similarity above the floor that means "the same spot"
+  double max_strength = 2.0;
+  double kernel = 0.05;  ///< a voter's weight falls by e per this much below the best
+  int max_voters = 5;
+};
+
+/// Votes of `hits` (best first by image_similarity, as place recall returns
+/// them). Deterministic.
+PlaceEvidence PlaceVote(const std::vector<LtmHit>& hits, const PlaceVoteConfig& cfg);
 
 }  // namespace locomem::agent::local

@@ -1,5 +1,6 @@
 #include "record.h"
 
+#include <cctype>
 #include <cstdio>
 #include <string>
 
@@ -96,9 +97,17 @@ Perception BuildPerception(const EvidenceBundle& b) {
   std::string cot;
   cot += "Frame analysis: " + Join(vis.cues, "; ") + ". Frames alone suggest " +
          DescribeTop(vis.probabilities) + ".";
-  if (b.ltm != nullptr && b.ltm->place_voters > 0 && fu.place_influence > 0.0) {
-    cot += " Place memory: " + Join(b.ltm->place_reasons, "; ") + ": the frames resemble " +
-           DescribeTop(b.ltm->place_probabilities) + ".";
+  if (b.place != nullptr && !b.place->voters.empty() && fu.place_influence > 0.0) {
+    std::vector<std::string> named;
+    for (const PlaceVoter& v : b.place->voters) {
+      named.push_back(v.source + " '" + v.command + "' (" + std::string(ModeAbbreviation(v.mode)) +
+                      ", frames " + Num(v.similarity) + ")");
+    }
+    std::string headline = b.place->headline;
+    if (!headline.empty())
+      headline[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(headline[0])));
+    cot += " Place memory: " + headline + " (" + Join(named, "; ") + "); remembered scenes suggest " +
+           DescribeTop(b.place->probabilities) + ", weight " + Num(fu.place_influence) + ".";
   }
   cot += "\n";
   cot += "Command interpretation: \"" + std::string(b.command.substr(0, 200)) + "\" — ";

@@ -15,7 +15,8 @@ struct EvidenceBundle {
   const VisualFeatures* features = nullptr;
   const VisualEvidence* vis = nullptr;
   const StmEvidence* stm = nullptr;
-  const LtmEvidence* ltm = nullptr;  ///< null in Perceive
+  const PlaceEvidence* place = nullptr;  ///< null or empty without place recall
+  const LtmEvidence* ltm = nullptr;      ///< null in Perceive
   const FusionResult* fused = nullptr;
 };
 

@@ -13,7 +13,7 @@
 //   - an obstacle in the path: a compact, solid, cardboard-coloured object in
 //     the central lower field (where the next steps go), frame by frame.
 // Similarity between events uses the image embedder's place descriptor
-// (agent/src/image_descriptor.h), not these measurements.
+// (locomem/agent/place_descriptor.h), not these measurements.
 #pragma once
 
 #include <vector>

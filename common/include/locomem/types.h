@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "locomem/modes.h"
@@ -66,6 +67,22 @@ struct StmContext {
 
 enum class LtmCategory : int { kRoutine = 1, kSafetyCritical = 2 };
 
+/// Where a stored event's mode came from, which decides how much memory
+/// trusts it when it votes (a confirmed mode, `LtmEvent::confirmed_mode`,
+/// outranks all of these).
+enum class LabelSource : int {
+  /// The system's answer, not known to be right (vague, contradicted by the
+  /// frames or memory, refined, or unconfident).
+  kPrediction = 0,
+  /// The system's answer to a clear command that the frames and memory
+  /// agreed with, given with high confidence: self-labelled memory.
+  kSelfLabelled = 1,
+  /// The safety guard replaced the model's answer: the stored mode is what
+  /// the exoskeleton was told to assist, not what the worker did.
+  kGuardOverride = 2,
+};
+std::string_view LabelSourceName(LabelSource s);  ///< "prediction", "self_labelled", "guard_override"
+
 /// One event in long-term memory.
 struct LtmEvent {
   std::string id;  ///< Assigned by the store when empty on add.
@@ -83,6 +100,11 @@ struct LtmEvent {
   LtmCategory category = LtmCategory::kRoutine;
   std::optional<Mode> confirmed_mode;  ///< Label from a supervisor or a calibration walk.
   std::string session_id;              ///< Session the event came from (informational).
+  /// Per-frame visual descriptors of the nine frames (locomem/frame_set.h);
+  /// empty when the event was stored without them. Compared by set
+  /// similarity at retrieval.
+  std::vector<float> frame_set;
+  LabelSource label_source = LabelSource::kPrediction;
 
   /// The mode that memory should trust: the confirmed one when labelled.
   [[nodiscard]] Mode effective_mode() const { return confirmed_mode.value_or(mode); }
@@ -99,6 +121,10 @@ struct LtmQuery {
   /// Capture time the query happens at (decay of importance, reinforcement time).
   /// 0 = the newest event time in the namespace.
   double as_of = 0.0;
+  /// The current event's frame set (locomem/frame_set.h). When set, the image
+  /// similarity of every candidate stored with a frame set of the same length
+  /// is their set similarity (the image index only proposes candidates).
+  std::vector<float> frame_set;
 };
 
 /// One retrieved event with the parts of its score.

@@ -23,6 +23,9 @@ void ToProto(const LtmEvent& in, v1::LtmEvent* out, bool with_embeddings) {
   out->set_category(ToProto(in.category));
   out->set_confirmed_mode(in.confirmed_mode ? ToProto(*in.confirmed_mode) : v1::LOCOMOTION_MODE_UNSPECIFIED);
   out->set_session_id(in.session_id);
+  out->clear_frame_set();
+  if (with_embeddings) out->mutable_frame_set()->Add(in.frame_set.begin(), in.frame_set.end());
+  out->set_label_source(static_cast<v1::LabelSource>(in.label_source));
 }
 
 Result<LtmEvent> FromProto(const v1::LtmEvent& in) {
@@ -43,6 +46,21 @@ Result<LtmEvent> FromProto(const v1::LtmEvent& in) {
   LOCOMEM_ASSIGN_OR_RETURN(e.confirmed_mode,
                            OptionalModeFromProto(in.confirmed_mode(), "event.confirmed_mode"));
   e.session_id = in.session_id();
+  e.frame_set.assign(in.frame_set().begin(), in.frame_set().end());
+  switch (in.label_source()) {
+    case v1::LABEL_SOURCE_PREDICTION:
+      e.label_source = LabelSource::kPrediction;
+      break;
+    case v1::LABEL_SOURCE_SELF_LABELLED:
+      e.label_source = LabelSource::kSelfLabelled;
+      break;
+    case v1::LABEL_SOURCE_GUARD_OVERRIDE:
+      e.label_source = LabelSource::kGuardOverride;
+      break;
+    default:
+      return InvalidArgument("event.label_source " + std::to_string(static_cast<int>(in.label_source())) +
+                             " is not a known label source");
+  }
   return e;
 }
 
@@ -76,6 +94,8 @@ void ToProto(const LtmQuery& in, v1::QueryLtmRequest* out) {
   out->set_top_k(in.top_k);
   out->set_no_reinforce(!in.reinforce);
   out->set_as_of(in.as_of);
+  out->clear_frame_set();
+  out->mutable_frame_set()->Add(in.frame_set.begin(), in.frame_set.end());
 }
 
 LtmQuery FromProto(const v1::QueryLtmRequest& in) {
@@ -87,6 +107,7 @@ LtmQuery FromProto(const v1::QueryLtmRequest& in) {
   q.top_k = in.top_k();
   q.reinforce = !in.no_reinforce();
   q.as_of = in.as_of();
+  q.frame_set.assign(in.frame_set().begin(), in.frame_set().end());
   return q;
 }
 

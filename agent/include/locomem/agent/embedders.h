@@ -34,12 +34,12 @@ class HashedTextEmbedder final : public TextEmbedder {
   int dim_;
 };
 
-/// OpenCV place descriptor of the nine frames (no weights): per frame a 3x3
-/// grid of gradient-orientation histograms (the layout of rails, rungs,
-/// steps, openings), mean-centred so unrelated scenes score near 0, plus hue
-/// histograms of the upper/middle/lower band weighted by saturation (safety
-/// colours, pipes, boxes). 685 native values, zero-padded to `dim`, or folded
-/// by signed feature hashing when `dim` is smaller. Deterministic.
+/// The pooled place descriptor of the nine frames (no weights): the mean of
+/// the per-frame descriptors of locomem/agent/place_descriptor.h (HOG, colour
+/// and luminance layout), unit length. 372 native values, zero-padded to
+/// `dim`, or folded by signed feature hashing when `dim` is smaller.
+/// Deterministic. The LTM image index searches it to propose candidates; the
+/// frame sets decide among them (set similarity).
 class ImageDescriptorEmbedder final : public ImageEmbedder {
  public:
   explicit ImageDescriptorEmbedder(int dim = kDefaultEmbeddingDim);

@@ -21,6 +21,11 @@ struct PerceptionContext {
   StmContext stm;  ///< empty in NoMem
   std::optional<Deadline> deadline;
   std::string ns;  ///< LTM namespace of the deployment/request
+  /// STM+LTM only: the remembered events whose frames look most like this
+  /// event's (retrieved on every event by set similarity of the frame sets,
+  /// best first by image_similarity; a read that reinforces nothing). Empty in
+  /// NoMem and STMOnly, with an empty memory, or when memory is unreachable.
+  std::vector<LtmHit> place_memories;
 };
 
 /// Token accounting of one call (LLM backends; zero for local).

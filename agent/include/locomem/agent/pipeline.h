@@ -35,6 +35,25 @@ struct PipelineConfig {
   double threshold_step = 0.01;
   double threshold_max = 0.75;
   int ltm_top_k = 5;
+  /// Place recall: on every STM+LTM event, the stored events whose frames
+  /// look most like this one's are retrieved (before perception) and given
+  /// to the backend (PerceptionContext::place_memories). 0 turns it off.
+  int place_top_k = 8;
+  /// Memory conflict: an STM+LTM event is refined whatever its clarity when
+  /// at least `conflict_min_events` recalled places with a trusted mode
+  /// (confirmed or self-labelled) look like this one (set similarity >=
+  /// `conflict_similarity`) and most of them name a mode other than the
+  /// perception's: the words say one thing, remembered scenes another.
+  /// 0 events turns it off.
+  int conflict_min_events = 2;
+  double conflict_similarity = 0.7;
+  /// Self-labelled memory: an event is stored with LabelSource::kSelfLabelled
+  /// when it was not refined or overridden by the guard and its perception
+  /// scores say the command was clear and consistent with frames and memory:
+  /// vagueness <= max, discrepancy <= max, confidence >= min.
+  double self_label_max_vagueness = 0.35;
+  double self_label_max_discrepancy = 0.25;
+  double self_label_min_confidence = 0.8;
 };
 
 struct DeferredStore;
@@ -79,10 +98,12 @@ struct DeferredStore {
   bool store_ltm = false;  ///< STM+LTM, memory and embedders reachable
   std::vector<float> text_embedding;
   std::vector<float> image_embedding;
-  StmContext stm;                     ///< the context the event was predicted with
-  std::optional<Mode> previous_mode;  ///< what the guard compared against
-  std::int64_t cycles_so_far = 0;     ///< the session's cycles before this event
-  bool degraded = false;              ///< memory was unreachable during the run
+  std::vector<float> frame_set;        ///< the event's frame set (place memory)
+  std::vector<LtmHit> place_memories;  ///< what place recall found
+  StmContext stm;                      ///< the context the event was predicted with
+  std::optional<Mode> previous_mode;   ///< what the guard compared against
+  std::int64_t cycles_so_far = 0;      ///< the session's cycles before this event
+  bool degraded = false;               ///< memory was unreachable during the run
 };
 
 struct PredictionResult {
@@ -95,7 +116,16 @@ struct PredictionResult {
   double clarity = 0.0;
   double threshold = 0.0;
   bool refined = false;
+  /// Why refinement ran: "clarity" (at or below the threshold) or
+  /// "memory conflict" (remembered scenes disagree); empty when it did not.
+  std::string refine_reason;
   std::vector<LtmHit> retrieved;
+  /// Place recall (STM+LTM): remembered events whose frames look like this
+  /// event's, best first (PerceptionContext::place_memories).
+  std::vector<LtmHit> place_memories;
+  /// How the final event was stored in LTM (self-labelled, a prediction, or
+  /// a guard override); kPrediction when nothing was stored.
+  LabelSource label_source = LabelSource::kPrediction;
   GuardVerdict guard;
   std::string backend;          ///< backend that produced `final`
   std::string fallback_reason;  ///< set when a fallback backend answered
@@ -132,9 +162,12 @@ class Pipeline {
 
   /// One event (frames already decoded). Steps, exactly method.md:
   ///  1. validate; generate event_id when empty;
-  ///  2. STM+LTM only: embed command and frames ("embed");
-  ///  3. STMOnly/STM+LTM: STM context as of event.timestamp ("stm_read");
-  ///  4. Perceive with that context (empty in NoMem) ("perceive");
+  ///  2. STMOnly/STM+LTM: STM context as of event.timestamp ("stm_read");
+  ///  3. STM+LTM only: embed command and frames, and describe the frame set
+  ///     ("embed"); place recall: the stored events whose frames look most
+  ///     like these, without reinforcement ("place_recall");
+  ///  4. Perceive with that context and the recalled places (both empty in
+  ///     NoMem) ("perceive");
   ///  5. clarity vs the session threshold (cycles completed so far); in
   ///     STM+LTM when clarity <= threshold: LTM query with both embeddings and
   ///     the event's discrepancy ("ltm_query"), then Refine with the same STM
@@ -143,8 +176,10 @@ class Pipeline {
   ///  6. the guard against the previous mode: the newest STM entry, or in
   ///     NoMem/degraded the pipeline's own last final mode ("guard");
   ///  7. append the final event to STM (STMOnly, STM+LTM) and store it in LTM
-  ///     (STM+LTM) with the initial perception's scores and the embeddings;
-  ///     the LTM id is the event id ("store").
+  ///     (STM+LTM) with the initial perception's scores, the embeddings, the
+  ///     frame set and its label source (self-labelled when clear and
+  ///     consistent, a guard override, or a plain prediction); the LTM id is
+  ///     the event id ("store").
   /// Memory UNAVAILABLE/DEADLINE_EXCEEDED never fails the call: the rest runs
   /// as NoMem with degraded=true. Other memory errors (e.g. an out-of-order
   /// timestamp, FAILED_PRECONDITION) and backend errors are returned.

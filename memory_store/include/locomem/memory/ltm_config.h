@@ -26,6 +26,9 @@ struct LtmConfig {
   int default_top_k = 5;
   int max_top_k = 100;           ///< larger requests are INVALID_ARGUMENT
   int candidate_multiplier = 3;  ///< candidates per collection = multiplier * k
+  /// With a query frame set: image-index candidates re-ranked by set
+  /// similarity (the best candidates_per_collection of them are kept).
+  int frame_rerank_pool = 64;
   double weight_similarity = 0.65;
   double weight_importance = 0.2;
   double weight_confidence = 0.15;

@@ -59,6 +59,7 @@
 #include <unordered_set>
 #include <vector>
 
+#include "locomem/memory/frame_codes.h"
 #include "locomem/memory/ltm_config.h"
 #include "locomem/memory/memory_backend.h"
 #include "locomem/memory/vector_index.h"
@@ -150,8 +151,9 @@ class LtmStore {
 
  private:
   struct Row {
-    LtmEvent event;  // without embeddings
+    LtmEvent event;  // without embeddings and frame set
     double base_importance = 0.0;
+    FrameCodes frames;  // the event's frame set, for set-similarity re-ranking
   };
   struct Namespace {
     int text_dim = 0;

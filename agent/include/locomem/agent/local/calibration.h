@@ -15,6 +15,7 @@
 
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "locomem/agent/embedder.h"
@@ -51,6 +52,9 @@ struct ImportOptions {
   std::string ns = "default";  ///< LTM namespace to import into
   /// Import only the first `limit` entries (nullopt = all).
   std::optional<std::size_t> limit;
+  /// Leave out the entries [first, second) of the walk (after `limit`), e.g.
+  /// the block a cross-validation fold evaluates.
+  std::optional<std::pair<std::size_t, std::size_t>> skip;
   /// Session id recorded on the events (informational).
   std::string session_id = "calibration";
   /// Events per AddLtmEvents transaction.

@@ -47,15 +47,34 @@ struct LocalBackendConfig {
   double stm_weight = 1.0;
   /// Weight of the LTM vote in Refine (retrieved events' modes).
   double ltm_weight = 1.0;
-  /// Weight of the place-memory vote in Refine: the modes of retrieved
-  /// events whose frames resemble these (image similarity above
-  /// ltm_image_floor), counted as visual evidence whatever was said.
-  double ltm_place_weight = 1.5;
+  /// Weight of the place-memory vote (Perceive and Refine): the modes of the
+  /// remembered events whose frames look most like these
+  /// (PerceptionContext::place_memories), counted as visual evidence whatever
+  /// was said. Scaled by how close the best match is and how much trusted
+  /// vote there is (place_mass_half).
+  double ltm_place_weight = 0.6;
+  /// Place vote mass at which the place memory gets half its weight.
+  double place_mass_half = 1.0;
+  /// Set similarity of the frames that carries no information (scenes of one
+  /// site score about 0.25-0.55 against each other), and how far above it a
+  /// match counts as the same spot (full strength).
+  double place_floor = 0.55;
+  double place_span = 0.2;
+  /// A place voter's weight falls by a factor e per this much similarity
+  /// below the best match.
+  double place_kernel = 0.05;
+  /// At most this many remembered places vote.
+  int place_voters = 5;
 
-  // --- Long-term memory vote (Refine). ---
-  /// Vote multiplier of an event with a confirmed (labelled) mode.
+  // --- Trust in remembered modes (place memory and LTM vote). ---
+  /// Vote multiplier of an event with a confirmed (labelled) mode
+  /// (calibration walk, SubmitFeedback): memory trusts these most.
   double ltm_labelled_vote = 1.0;
-  /// Vote multiplier of an unconfirmed event (the system's own past answer).
+  /// Vote multiplier of a self-labelled event: the system's own answer to a
+  /// clear command that frames and memory agreed with (LabelSource).
+  double ltm_self_labelled_vote = 0.6;
+  /// Vote multiplier of any other unconfirmed event (the system's own past
+  /// answer). Guard overrides never vote.
   double ltm_unlabelled_vote = 0.4;
   /// Hits whose blended similarity is below this do not vote.
   double ltm_min_similarity = 0.0;
@@ -63,7 +82,7 @@ struct LocalBackendConfig {
   /// default embedders give unrelated events similarities up to about this);
   /// only the part above the floor makes a hit vote.
   double ltm_text_floor = 0.55;
-  double ltm_image_floor = 0.65;
+  double ltm_image_floor = 0.45;
 
   // --- Calibration. ---
   /// Softmax temperature applied to the fused log-scores (>1 flattens).

@@ -1,0 +1,37 @@
+// The nine-frame set of an event as a visual memory key, and the set
+// similarity that compares two of them.
+//
+// An event's frames are described one by one (agent/place_descriptor.h builds
+// the descriptors); the set is stored flat, frame after frame, each frame a
+// unit vector of the same length. Two sets are compared by matching every
+// frame to its best counterpart in the other set, in both directions: the
+// same place seen a few steps earlier or later (frames shifted in time, a
+// glance to the side) still matches, which a frame-by-frame (aligned)
+// comparison misses.
+#pragma once
+
+#include <span>
+#include <string>
+
+#include "locomem/status.h"
+
+namespace locomem {
+
+/// Frames in one event's set.
+inline constexpr int kFrameSetFrames = 9;
+/// Largest accepted length of one frame's descriptor.
+inline constexpr int kMaxFrameDescriptor = 1024;
+
+/// OK when `set` is empty (no frame set) or holds kFrameSetFrames frames of
+/// equal length (1..kMaxFrameDescriptor each) with finite values.
+/// INVALID_ARGUMENT naming `field` otherwise.
+Status ValidateFrameSet(std::span<const float> set, const std::string& field);
+
+/// Symmetric best-match similarity of two frame sets of equal length:
+/// 0.5 * (mean over a's frames of the best cosine in b + the same from b).
+/// Frames are assumed unit length (ValidateFrameSet does not check it; the
+/// descriptor makes them so). Returns 0 when either is empty or the lengths
+/// differ.
+double FrameSetSimilarity(std::span<const float> a, std::span<const float> b);
+
+}  // namespace locomem

@@ -1,0 +1,48 @@
+#include "locomem/frame_set.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+namespace locomem {
+
+Status ValidateFrameSet(std::span<const float> set, const std::string& field) {
+  if (set.empty()) return Status::Ok();
+  if (set.size() % kFrameSetFrames != 0) {
+    return InvalidArgument(field + " has " + std::to_string(set.size()) + " values, not a multiple of the " +
+                           std::to_string(kFrameSetFrames) + " frames");
+  }
+  const std::size_t per_frame = set.size() / kFrameSetFrames;
+  if (per_frame > static_cast<std::size_t>(kMaxFrameDescriptor)) {
+    return InvalidArgument(field + " has " + std::to_string(per_frame) + " values per frame, more than " +
+                           std::to_string(kMaxFrameDescriptor));
+  }
+  for (std::size_t i = 0; i < set.size(); ++i) {
+    if (!std::isfinite(set[i]))
+      return InvalidArgument(field + " value " + std::to_string(i) + " is not finite");
+  }
+  return Status::Ok();
+}
+
+double FrameSetSimilarity(std::span<const float> a, std::span<const float> b) {
+  if (a.empty() || a.size() != b.size() || a.size() % kFrameSetFrames != 0) return 0.0;
+  const std::size_t dim = a.size() / kFrameSetFrames;
+  std::array<double, kFrameSetFrames> best_a{}, best_b{};
+  best_a.fill(-1.0);
+  best_b.fill(-1.0);
+  for (std::size_t i = 0; i < kFrameSetFrames; ++i) {
+    const float* fa = a.data() + i * dim;
+    for (std::size_t j = 0; j < kFrameSetFrames; ++j) {
+      const float* fb = b.data() + j * dim;
+      double dot = 0.0;
+      for (std::size_t k = 0; k < dim; ++k) dot += static_cast<double>(fa[k]) * fb[k];
+      best_a[i] = std::max(best_a[i], dot);
+      best_b[j] = std::max(best_b[j], dot);
+    }
+  }
+  double sum = 0.0;
+  for (std::size_t i = 0; i < kFrameSetFrames; ++i) sum += best_a[i] + best_b[i];
+  return sum / (2.0 * kFrameSetFrames);
+}
+
+}  // namespace locomem

@@ -1,0 +1,49 @@
+#include "locomem/memory/frame_codes.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "locomem/frame_set.h"
+
+namespace locomem::memory {
+
+FrameCodes::FrameCodes(std::span<const float> frame_set) {
+  if (frame_set.empty() || frame_set.size() % kFrameSetFrames != 0) return;
+  frame_length_ = frame_set.size() / kFrameSetFrames;
+  codes_.resize(frame_set.size());
+  scales_.resize(kFrameSetFrames);
+  for (std::size_t f = 0; f < kFrameSetFrames; ++f) {
+    const float* in = frame_set.data() + f * frame_length_;
+    float peak = 0.0f;
+    for (std::size_t k = 0; k < frame_length_; ++k) peak = std::max(peak, std::fabs(in[k]));
+    const float scale = peak > 0.0f ? peak / 127.0f : 1.0f;
+    scales_[f] = scale;
+    for (std::size_t k = 0; k < frame_length_; ++k) {
+      codes_[f * frame_length_ + k] = static_cast<std::int8_t>(std::lround(in[k] / scale));
+    }
+  }
+}
+
+double FrameCodes::SimilarityTo(std::span<const float> frame_set) const {
+  if (empty() || frame_set.size() != codes_.size()) return 0.0;
+  std::array<double, kFrameSetFrames> best_mine{}, best_theirs{};
+  best_mine.fill(-1.0);
+  best_theirs.fill(-1.0);
+  for (std::size_t i = 0; i < kFrameSetFrames; ++i) {
+    const std::int8_t* mine = codes_.data() + i * frame_length_;
+    for (std::size_t j = 0; j < kFrameSetFrames; ++j) {
+      const float* theirs = frame_set.data() + j * frame_length_;
+      float dot = 0.0f;
+      for (std::size_t k = 0; k < frame_length_; ++k) dot += static_cast<float>(mine[k]) * theirs[k];
+      const double cosine = static_cast<double>(dot) * scales_[i];
+      best_mine[i] = std::max(best_mine[i], cosine);
+      best_theirs[j] = std::max(best_theirs[j], cosine);
+    }
+  }
+  double sum = 0.0;
+  for (std::size_t i = 0; i < kFrameSetFrames; ++i) sum += best_mine[i] + best_theirs[i];
+  return sum / (2.0 * kFrameSetFrames);
+}
+
+}  // namespace locomem::memory
