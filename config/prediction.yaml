@@ -60,9 +60,17 @@ agent:                            # parsed by agent/ (AgentConfigFromYaml)
   backend: local                  # local | openai
   condition: stm+ltm              # nomem | stm | stm+ltm
   namespace: default              # LTM namespace
-  guard:
+  guard:                          # docs/SAFETY.md
     enabled: true
     policy_file: ""               # empty = the built-in transition table
+    # window_seconds: 45          # previous modes older than this are not judged against;
+                                  # default: memory.stm.retention_seconds (set it to the memory
+                                  # service's window when memory is remote)
+    uncertain_previous_below: 0.5 # a previous final confidence below this is uncertain
+    clear_max_vagueness: 0.35     # a clear, confident command: vagueness <= this,
+    clear_max_discrepancy: 0.5    #   discrepancy <= this
+    clear_min_confidence: 0.8     #   and confidence >= this; kept against an uncertain previous mode
+    replacement_floor: 0.15       # best allowed replacement below this: conservative mode + needs_confirmation
   clarity:                        # clarity = 0.3(1-v) + 0.5(1-d) + 0.2c
     w_vagueness: 0.3
     w_discrepancy: 0.5

@@ -1,6 +1,7 @@
 // YAML loading of AgentConfig and the backend factory.
 #include "locomem/agent/agent_config.h"
 
+#include <cmath>
 #include <cstdlib>
 #include <set>
 
@@ -134,9 +135,22 @@ Status ReadPipeline(const YAML::Node& n, AgentConfig& c) {
   LOCOMEM_RETURN_IF_ERROR(Read(n, "ltm_top_k", "", p.ltm_top_k));
   if (p.ltm_top_k < 1 || p.ltm_top_k > 100) return InvalidArgument("ltm_top_k must be in [1, 100]");
   if (const YAML::Node g = n["guard"]) {
-    LOCOMEM_RETURN_IF_ERROR(CheckKeys(g, "guard", {"enabled", "policy_file"}));
+    LOCOMEM_RETURN_IF_ERROR(CheckKeys(
+        g, "guard",
+        {"enabled", "policy_file", "window_seconds", "uncertain_previous_below", "clear_max_vagueness",
+         "clear_max_discrepancy", "clear_min_confidence", "replacement_floor"}));
     LOCOMEM_RETURN_IF_ERROR(Read(g, "enabled", "guard", p.guard_enabled));
     LOCOMEM_RETURN_IF_ERROR(Read(g, "policy_file", "guard", c.guard_policy_file));
+    LOCOMEM_RETURN_IF_ERROR(Read(g, "window_seconds", "guard", p.guard_window_seconds));
+    if (!(p.guard_window_seconds > 0.0) || !std::isfinite(p.guard_window_seconds))
+      return InvalidArgument("guard.window_seconds must be a positive number of seconds");
+    GuardThresholds& t = c.guard_thresholds;
+    LOCOMEM_RETURN_IF_ERROR(Read(g, "uncertain_previous_below", "guard", t.uncertain_previous_below));
+    LOCOMEM_RETURN_IF_ERROR(Read(g, "clear_max_vagueness", "guard", t.clear_max_vagueness));
+    LOCOMEM_RETURN_IF_ERROR(Read(g, "clear_max_discrepancy", "guard", t.clear_max_discrepancy));
+    LOCOMEM_RETURN_IF_ERROR(Read(g, "clear_min_confidence", "guard", t.clear_min_confidence));
+    LOCOMEM_RETURN_IF_ERROR(Read(g, "replacement_floor", "guard", t.replacement_floor));
+    LOCOMEM_RETURN_IF_ERROR(ValidateGuardThresholds(t).WithContext("guard"));
   }
   if (const YAML::Node cl = n["clarity"]) {
     LOCOMEM_RETURN_IF_ERROR(CheckKeys(cl, "clarity", {"w_vagueness", "w_discrepancy", "w_confidence"}));
@@ -212,9 +226,12 @@ Result<std::shared_ptr<PerceptionBackend>> MakePerceptionBackend(std::string_vie
 }
 
 Result<SafetyGuard> MakeSafetyGuard(const AgentConfig& cfg) {
-  if (cfg.guard_policy_file.empty()) return SafetyGuard();
-  LOCOMEM_ASSIGN_OR_RETURN(GuardPolicy policy, LoadGuardPolicyFile(cfg.guard_policy_file));
-  return SafetyGuard(std::move(policy));
+  LOCOMEM_RETURN_IF_ERROR(ValidateGuardThresholds(cfg.guard_thresholds).WithContext("guard"));
+  GuardPolicy policy = DefaultGuardPolicy();
+  if (!cfg.guard_policy_file.empty()) {
+    LOCOMEM_ASSIGN_OR_RETURN(policy, LoadGuardPolicyFile(cfg.guard_policy_file));
+  }
+  return SafetyGuard(std::move(policy), cfg.guard_thresholds);
 }
 
 }  // namespace locomem::agent

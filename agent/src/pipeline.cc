@@ -23,7 +23,9 @@ bool IsUnreachable(const Status& s) {
 
 struct SessionState {
   std::int64_t cycles = 0;
-  std::optional<Mode> last_mode;
+  /// The last final mode with its confidence and capture time: the guard's
+  /// previous mode when STM is not used (NoMem, degraded).
+  std::optional<PreviousMode> last;
 };
 
 /// Per-session counters, sharded so that sessions never contend on one lock.
@@ -35,12 +37,12 @@ class SessionTable {
     const auto it = s.map.find(id);
     return it == s.map.end() ? SessionState{} : it->second;
   }
-  void Complete(const std::string& id, Mode final_mode) {
+  void Complete(const std::string& id, const PreviousMode& final_mode) {
     Shard& s = ShardFor(id);
     std::lock_guard lock(s.mu);
     SessionState& st = s.map[id];
     ++st.cycles;
-    st.last_mode = final_mode;
+    st.last = final_mode;
   }
   void Erase(const std::string& id) {
     Shard& s = ShardFor(id);
@@ -98,6 +100,31 @@ Status CheckEventId(const std::string& id) {
       return InvalidArgument("event_id contains a control character");
   }
   return Status::Ok();
+}
+
+/// What the session record remembers of a final result.
+PreviousMode AsPrevious(const PredictionResult& r) {
+  return {r.final.mode, r.final.scores.confidence, r.timestamp};
+}
+
+/// The guard's previous mode for an event at `now`: the newest STM entry, or
+/// (NoMem, degraded) the session record; none when it is older than the window.
+std::optional<PreviousMode> GuardPrevious(bool from_stm, const StmContext& stm,
+                                          const std::optional<PreviousMode>& record, double now,
+                                          double window_seconds) {
+  std::optional<PreviousMode> previous;
+  if (from_stm) {
+    const StmEntry* newest = nullptr;
+    for (const StmEntry& e : stm.entries) {
+      if (!newest || e.timestamp > newest->timestamp) newest = &e;
+    }
+    if (newest) previous = PreviousMode{newest->mode, newest->scores.confidence, newest->timestamp};
+  } else {
+    previous = record;
+  }
+  // Same boundary as STM retention: an entry exactly `window` old still counts.
+  if (previous && now - previous->timestamp > window_seconds) previous.reset();
+  return previous;
 }
 
 }  // namespace
@@ -247,7 +274,7 @@ Status Pipeline::Commit(PredictionResult& result, const RequestOptions& opts) {
     const memory::CallOptions mopts{opts.deadline};
     LOCOMEM_RETURN_IF_ERROR(StoreFinal(*im.memory, d, mopts, result, result.timestamp));
   }
-  im.sessions.Complete(result.session_id, result.final.mode);
+  im.sessions.Complete(result.session_id, AsPrevious(result));
   result.deferred.reset();
   return Status::Ok();
 }
@@ -294,7 +321,7 @@ Result<PredictionResult> Pipeline::Predict(Event event, const RequestOptions& op
   if (replay) {
     // Same inputs as the first run of this event (nothing was stored since).
     state.cycles = replay->cycles_so_far;
-    state.last_mode = replay->previous_mode;
+    state.last = replay->previous_mode;
     use_stm = use_stm && replay->store_stm;
     use_ltm = use_ltm && replay->store_ltm;
     r.degraded = replay->degraded;
@@ -403,32 +430,25 @@ Result<PredictionResult> Pipeline::Predict(Event event, const RequestOptions& op
     }
   }
 
-  // Safety guard against the worker's last mode: the newest STM entry, or the
-  // pipeline's own record when STM is not used (NoMem, degraded).
-  std::optional<Mode> previous;
-  if (replay) {
-    previous = replay->previous_mode;
-  } else if (condition != Condition::kNoMem && !r.degraded) {
-    const StmEntry* newest = nullptr;
-    for (const StmEntry& e : pctx.stm.entries) {
-      if (!newest || e.timestamp > newest->timestamp) newest = &e;
-    }
-    if (newest) previous = newest->mode;
-  } else {
-    previous = state.last_mode;
-  }
+  // Safety guard against the worker's last mode inside the window: the newest
+  // STM entry, or the pipeline's own record when STM is not used (NoMem, degraded).
+  const std::optional<PreviousMode> previous =
+      replay ? replay->previous_mode
+             : GuardPrevious(condition != Condition::kNoMem && !r.degraded, pctx.stm, state.last,
+                             event.timestamp, im.cfg.guard_window_seconds);
   if (guard_on) {
-    r.guard = im.guard.Check(previous, final_p.mode, final_p.mode_probabilities);
+    r.guard = im.guard.Check(previous, final_p);
     if (r.guard.overridden) {
       const std::size_t idx = static_cast<std::size_t>(ModeIndex(r.guard.final_mode));
       final_p.mode = r.guard.final_mode;
+      // The replacement's own probability, not the model's confidence in what it said.
       if (final_p.mode_probabilities.size() == static_cast<std::size_t>(kModeCount)) {
         final_p.scores.confidence = final_p.mode_probabilities[idx];
       }
-      final_p.chain_of_thought += "\n\nSafety guard: " + r.guard.reason;
     }
+    if (!r.guard.reason.empty()) final_p.chain_of_thought += "\n\nSafety guard: " + r.guard.reason;
   } else {
-    r.guard.previous_mode = previous;
+    if (previous) r.guard.previous_mode = previous->mode;
     r.guard.original_mode = r.guard.final_mode = final_p.mode;
   }
   sw.Record("guard");
@@ -452,7 +472,7 @@ Result<PredictionResult> Pipeline::Predict(Event event, const RequestOptions& op
   } else {
     if (use_stm || use_ltm) LOCOMEM_RETURN_IF_ERROR(StoreFinal(*im.memory, d, mopts, r, event.timestamp));
     if (condition != Condition::kNoMem) sw.Record("store");
-    im.sessions.Complete(event.session_id, r.final.mode);
+    im.sessions.Complete(event.session_id, AsPrevious(r));
   }
   r.timings.push_back({"total", std::chrono::duration<double, std::milli>(Clock::now() - start).count()});
   return r;

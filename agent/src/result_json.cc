@@ -84,7 +84,9 @@ json PredictionResultToJson(const PredictionResult& r) {
                 {"originalMode", ModeEnumName(r.guard.original_mode)},
                 {"previousMode", r.guard.previous_mode ? ModeEnumName(*r.guard.previous_mode)
                                                        : std::string("LOCOMOTION_MODE_UNSPECIFIED")},
-                {"reason", r.guard.reason}};
+                {"reason", r.guard.reason},
+                {"needsConfirmation", r.guard.needs_confirmation},
+                {"kept", r.guard.kept}};
   return {{"eventId", r.event_id},
           {"sessionId", r.session_id},
           {"revision", 0},

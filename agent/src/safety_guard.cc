@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "text_util.h"
 
@@ -94,10 +95,32 @@ SafetyGuard::SafetyGuard(TransitionTable table) {
   for (auto& e : policy_.explanation) e = "the configured transition table forbids it";
 }
 
-SafetyGuard::SafetyGuard(GuardPolicy policy) : policy_(std::move(policy)) {
+SafetyGuard::SafetyGuard(GuardPolicy policy, GuardThresholds thresholds)
+    : policy_(std::move(policy)), thresholds_(thresholds) {
   for (auto& e : policy_.explanation) {
     if (e.empty()) e = "the configured transition table forbids it";
   }
+}
+
+Status ValidateGuardThresholds(const GuardThresholds& t) {
+  const std::pair<const char*, double> values[] = {
+      {"uncertain_previous_below", t.uncertain_previous_below},
+      {"clear_max_vagueness", t.clear_max_vagueness},
+      {"clear_max_discrepancy", t.clear_max_discrepancy},
+      {"clear_min_confidence", t.clear_min_confidence},
+      {"replacement_floor", t.replacement_floor},
+  };
+  for (const auto& [key, v] : values) {
+    if (!(v >= 0.0 && v <= 1.0))
+      return InvalidArgument(std::string(key) + " must be in [0, 1], got " + text::FormatNumber(v, 3));
+  }
+  if (t.replacement_floor > t.uncertain_previous_below) {
+    return InvalidArgument("replacement_floor (" + text::FormatNumber(t.replacement_floor, 3) +
+                           ") must not exceed uncertain_previous_below (" +
+                           text::FormatNumber(t.uncertain_previous_below, 3) +
+                           "): a conservative answer must count as an uncertain previous mode");
+  }
+  return Status::Ok();
 }
 
 bool SafetyGuard::Allowed(Mode from, Mode to) const {
@@ -107,13 +130,41 @@ bool SafetyGuard::Allowed(Mode from, Mode to) const {
 
 GuardVerdict SafetyGuard::Check(std::optional<Mode> previous, Mode proposed,
                                 const std::vector<double>& probabilities) const {
+  std::optional<PreviousMode> prev;
+  if (previous) prev = PreviousMode{*previous, 1.0, 0.0};
+  Perception proposal;
+  proposal.mode = proposed;
+  proposal.mode_probabilities = probabilities;
+  return Check(prev, proposal);
+}
+
+GuardVerdict SafetyGuard::Check(const std::optional<PreviousMode>& previous,
+                                const Perception& proposal) const {
+  const Mode proposed = proposal.mode;
   GuardVerdict v;
-  v.previous_mode = previous;
+  if (previous) v.previous_mode = previous->mode;
   v.original_mode = proposed;
   v.final_mode = proposed;
-  if (!previous || !Valid(*previous) || Allowed(*previous, proposed)) return v;
+  if (!previous || !Valid(previous->mode) || Allowed(previous->mode, proposed)) return v;
 
-  const std::size_t from = Idx(*previous);
+  const Mode prev = previous->mode;
+  const std::size_t from = Idx(prev);
+  const std::string forbidden = std::string(ModeName(proposed)) + " is not allowed after " +
+                                std::string(ModeName(prev)) + " (" + policy_.explanation[from] + ")";
+  const Scores& s = proposal.scores;
+  const GuardThresholds& t = thresholds_;
+  if (previous->confidence < t.uncertain_previous_below && s.vagueness <= t.clear_max_vagueness &&
+      s.discrepancy <= t.clear_max_discrepancy && s.confidence >= t.clear_min_confidence) {
+    v.kept = true;
+    v.reason = forbidden + "; kept: the previous mode was uncertain (confidence " +
+               text::FormatNumber(previous->confidence, 3) + " < " +
+               text::FormatNumber(t.uncertain_previous_below, 3) +
+               ") and the command is clear and confident (vagueness " + text::FormatNumber(s.vagueness, 3) +
+               ", discrepancy " + text::FormatNumber(s.discrepancy, 3) + ", confidence " +
+               text::FormatNumber(s.confidence, 3) + ")";
+    return v;
+  }
+
   // Rank of every mode in the tie-break order: preferred list, then SafetyOrder().
   std::array<int, kModeCount> rank{};
   rank.fill(1000);
@@ -124,10 +175,14 @@ GuardVerdict SafetyGuard::Check(std::optional<Mode> previous, Mode proposed,
   for (Mode m : SafetyOrder()) {
     if (rank[Idx(m)] == 1000) rank[Idx(m)] = next++;
   }
+  const std::vector<double>& probabilities = proposal.mode_probabilities;
   const bool use_probs = probabilities.size() == static_cast<std::size_t>(kModeCount);
-  std::optional<Mode> best;
+  // best: most probable allowed mode (ties and no probabilities: by rank);
+  // safest: first allowed mode by rank.
+  std::optional<Mode> best, safest;
   for (Mode m : kAllModes) {
     if (!policy_.allowed[from][Idx(m)]) continue;
+    if (!safest || rank[Idx(m)] < rank[Idx(*safest)]) safest = m;
     if (!best) {
       best = m;
       continue;
@@ -140,16 +195,27 @@ GuardVerdict SafetyGuard::Check(std::optional<Mode> previous, Mode proposed,
   std::string how;
   if (!best) {
     // A configured row that allows nothing: stay in the previous mode.
-    best = *previous;
+    best = prev;
     how = "no transition is allowed from it, so the previous mode is kept";
+  } else if (use_probs && probabilities[Idx(*best)] < t.replacement_floor) {
+    // No allowed mode is probable: answering the "best" of them would assist a
+    // movement the evidence barely supports. The conservative profile is
+    // answered instead, and the worker is asked to confirm.
+    const Mode conservative = Allowed(prev, Mode::kLevelGround) ? Mode::kLevelGround : *safest;
+    how = "the most probable allowed mode, " + std::string(ModeName(*best)) +
+          ", is improbable (p=" + text::FormatNumber(probabilities[Idx(*best)], 3) + " < " +
+          text::FormatNumber(t.replacement_floor, 3) +
+          "), so the conservative mode (p=" + text::FormatNumber(probabilities[Idx(conservative)], 3) +
+          "); needs confirmation";
+    best = conservative;
+    v.needs_confirmation = true;
   } else if (use_probs && probabilities[Idx(*best)] > 0.0) {
     how = "the most probable allowed mode (p=" + text::FormatNumber(probabilities[Idx(*best)], 3) + ")";
   } else {
     how = "the safest allowed mode";
   }
   v.final_mode = *best;
-  v.reason = std::string(ModeName(proposed)) + " is not allowed after " + std::string(ModeName(*previous)) +
-             " (" + policy_.explanation[from] + "); replaced by " + std::string(ModeName(*best)) + ", " + how;
+  v.reason = forbidden + "; replaced by " + std::string(ModeName(*best)) + ", " + how;
   return v;
 }
 

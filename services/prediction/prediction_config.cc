@@ -155,10 +155,16 @@ Status ApplyRoot(const YAML::Node& root, const std::string& where, PredictionCon
   auto security_cfg = security::ParseSecurityConfig(Child(root, "security"));
   if (!security_cfg.ok()) return security_cfg.status().WithContext(where + ": security");
   cfg.security = std::move(*security_cfg);
-  if (const YAML::Node agent_node = Child(root, "agent"); !agent_node.IsNull()) {
+  const YAML::Node agent_node = Child(root, "agent");
+  if (!agent_node.IsNull()) {
     auto agent_cfg = agent::AgentConfigFromYaml(agent_node);
     if (!agent_cfg.ok()) return agent_cfg.status().WithContext(where + ": agent");
     cfg.agent = std::move(agent_cfg).value();
+  }
+  // The guard's window is the STM window unless set on its own, so that
+  // NoMem and degraded events judge against the same history as STM does.
+  if (Child(Child(agent_node, "guard"), "window_seconds").IsNull()) {
+    cfg.agent.pipeline.guard_window_seconds = cfg.memory.embedded.stm.retention_seconds;
   }
   return Status::Ok();
 }

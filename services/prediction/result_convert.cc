@@ -47,6 +47,8 @@ v1::PredictResult PredictResultToProto(const agent::PredictionResult& r) {
   g->set_original_mode(service::ToProto(r.guard.original_mode));
   if (r.guard.previous_mode) g->set_previous_mode(service::ToProto(*r.guard.previous_mode));
   g->set_reason(r.guard.reason);
+  g->set_needs_confirmation(r.guard.needs_confirmation);
+  g->set_kept(r.guard.kept);
   out.set_backend(r.backend);
   out.set_fallback_reason(r.fallback_reason);
   out.set_degraded(r.degraded);

@@ -78,6 +78,40 @@ TEST(AgentConfigTest, RejectsUnknownKeysAndBadValues) {
   EXPECT_FALSE(ParseAgentConfig("guard: {enabled: true, table: x}").ok());
 }
 
+TEST(AgentConfigTest, GuardWindowAndThresholdsAreSettable) {
+  auto d = ParseAgentConfig("");
+  ASSERT_TRUE(d.ok());
+  EXPECT_DOUBLE_EQ(d->pipeline.guard_window_seconds, 45.0);  // the STM window
+  EXPECT_DOUBLE_EQ(d->guard_thresholds.replacement_floor, 0.15);
+  EXPECT_DOUBLE_EQ(d->guard_thresholds.uncertain_previous_below, 0.5);
+  auto c = ParseAgentConfig(R"(
+guard:
+  window_seconds: 30
+  uncertain_previous_below: 0.4
+  clear_max_vagueness: 0.2
+  clear_max_discrepancy: 0.3
+  clear_min_confidence: 0.9
+  replacement_floor: 0.1
+)");
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_DOUBLE_EQ(c->pipeline.guard_window_seconds, 30.0);
+  EXPECT_DOUBLE_EQ(c->guard_thresholds.uncertain_previous_below, 0.4);
+  EXPECT_DOUBLE_EQ(c->guard_thresholds.clear_max_vagueness, 0.2);
+  EXPECT_DOUBLE_EQ(c->guard_thresholds.clear_max_discrepancy, 0.3);
+  EXPECT_DOUBLE_EQ(c->guard_thresholds.clear_min_confidence, 0.9);
+  EXPECT_DOUBLE_EQ(c->guard_thresholds.replacement_floor, 0.1);
+  auto g = MakeSafetyGuard(*c);
+  ASSERT_TRUE(g.ok());
+  EXPECT_DOUBLE_EQ(g->thresholds().replacement_floor, 0.1);
+
+  EXPECT_EQ(ParseAgentConfig("guard: {floor: 0.1}").status().message(), "guard.floor: unknown key");
+  EXPECT_NE(ParseAgentConfig("guard: {window_seconds: 0}").status().message().find("window_seconds"),
+            std::string::npos);
+  EXPECT_NE(ParseAgentConfig("guard: {replacement_floor: 2}").status().message().find("replacement_floor"),
+            std::string::npos);
+  EXPECT_FALSE(ParseAgentConfig("guard: {replacement_floor: 0.6}").ok());  // above uncertain_previous_below
+}
+
 TEST(AgentConfigTest, EnvironmentOverridesBackendAndLlm) {
   auto c = ParseAgentConfig("backend: local");
   ASSERT_TRUE(c.ok());

@@ -129,6 +129,123 @@ TEST_F(PipelineTest, NoMemGuardUsesThePipelinesOwnLastMode) {
   EXPECT_NE(r->final.chain_of_thought.find("Safety guard:"), std::string::npos);
 }
 
+TEST_F(PipelineTest, NoMemGuardIgnoresAPreviousModeOlderThanTheStmWindow) {
+  auto p = Make(Condition::kNoMem);
+  // Sitting down, then walking a minute later: the worker stood up unobserved;
+  // the sitting-down record is stale and must not turn the walk into a stand-up.
+  backend_->Perceives(P(Mode::kSittingDown, 0.9, 0.1, 0.1));
+  backend_->Perceives(P(Mode::kLevelGround, 0.7, 0.4, 0.4));
+  ASSERT_TRUE(p->Predict(Ev("w1", 10, "I'm sitting down.")).ok());
+  auto late = p->Predict(Ev("w1", 70, "I'm walking."));
+  ASSERT_TRUE(late.ok()) << late.status().ToString();
+  EXPECT_FALSE(late->guard.overridden);
+  EXPECT_FALSE(late->guard.previous_mode.has_value());
+  EXPECT_EQ(late->final.mode, Mode::kLevelGround);
+  EXPECT_DOUBLE_EQ(late->final.scores.confidence, 0.7);
+
+  // A ladder ascent, then "I'm standing up" 60 s later: not judged either.
+  backend_->Perceives(P(Mode::kConstructionLadderUp, 0.9, 0.1, 0.1));
+  backend_->Perceives(P(Mode::kStandingUp, 0.7, 0.4, 0.4));
+  ASSERT_TRUE(p->Predict(Ev("w2", 10, "I'm climbing this construction ladder.")).ok());
+  auto up = p->Predict(Ev("w2", 70, "I'm standing up."));
+  ASSERT_TRUE(up.ok()) << up.status().ToString();
+  EXPECT_FALSE(up->guard.overridden);
+  EXPECT_EQ(up->final.mode, Mode::kStandingUp);
+
+  // Within 10 s the sitting-down record is judged against.
+  backend_->Perceives(P(Mode::kSittingDown, 0.9, 0.1, 0.1));
+  backend_->Perceives(P(Mode::kLevelGround, 0.7, 0.4, 0.4));
+  ASSERT_TRUE(p->Predict(Ev("w3", 10, "I'm sitting down.")).ok());
+  auto soon = p->Predict(Ev("w3", 19, "I'm walking."));
+  ASSERT_TRUE(soon.ok()) << soon.status().ToString();
+  EXPECT_TRUE(soon->guard.overridden);
+  ASSERT_TRUE(soon->guard.previous_mode.has_value());
+  EXPECT_EQ(*soon->guard.previous_mode, Mode::kSittingDown);
+  EXPECT_EQ(soon->final.mode, Mode::kStandingUp);
+}
+
+TEST_F(PipelineTest, TheGuardWindowIsAPipelineSetting) {
+  PipelineConfig cfg;
+  cfg.condition = Condition::kNoMem;
+  cfg.guard_window_seconds = 5;
+  Pipeline p(cfg, backend_, nullptr, nullptr, nullptr);
+  backend_->Perceives(P(Mode::kSittingDown, 0.9, 0.1, 0.1));
+  backend_->Perceives(P(Mode::kLevelGround, 0.7, 0.4, 0.4));
+  ASSERT_TRUE(p.Predict(Ev("w1", 10, "I'm sitting down.")).ok());
+  auto at_edge = p.Predict(Ev("w1", 15, "I'm walking."));  // exactly 5 s: inside, as in STM
+  ASSERT_TRUE(at_edge.ok());
+  EXPECT_TRUE(at_edge->guard.overridden);
+  backend_->Perceives(P(Mode::kSittingDown, 0.9, 0.1, 0.1));
+  backend_->Perceives(P(Mode::kLevelGround, 0.7, 0.4, 0.4));
+  ASSERT_TRUE(p.Predict(Ev("w2", 10, "I'm sitting down.")).ok());
+  auto stale = p.Predict(Ev("w2", 15.5, "I'm walking."));
+  ASSERT_TRUE(stale.ok());
+  EXPECT_FALSE(stale->guard.overridden);
+  EXPECT_EQ(stale->final.mode, Mode::kLevelGround);
+}
+
+TEST_F(PipelineTest, AClearConfidentCommandIsKeptAgainstAnUncertainPreviousMode) {
+  for (Condition c : {Condition::kNoMem, Condition::kStmOnly}) {
+    SCOPED_TRACE(std::string(ConditionName(c)));
+    auto p = Make(c);
+    const std::string session = "kept-" + std::string(ConditionName(c) == "nomem" ? "n" : "s");
+    // An ascent the model was unsure of (0.3), then a clear, confident stand-up.
+    backend_->Perceives(P(Mode::kConstructionLadderUp, 0.3, 0.5, 0.5));
+    backend_->Perceives(P(Mode::kStandingUp, 0.95, 0.1, 0.1));
+    ASSERT_TRUE(p->Predict(Ev(session, 10, "I'm climbing up.")).ok());
+    auto r = p->Predict(Ev(session, 20, "I'm standing up."));
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    EXPECT_FALSE(r->guard.overridden);
+    EXPECT_TRUE(r->guard.kept);
+    ASSERT_TRUE(r->guard.previous_mode.has_value());
+    EXPECT_EQ(*r->guard.previous_mode, Mode::kConstructionLadderUp);
+    EXPECT_EQ(r->final.mode, Mode::kStandingUp);
+    EXPECT_DOUBLE_EQ(r->final.scores.confidence, 0.95);
+    EXPECT_NE(r->final.chain_of_thought.find("Safety guard: Standing Up is not allowed after Construction "
+                                             "Ladder Up Climbing"),
+              std::string::npos)
+        << r->final.chain_of_thought;
+    EXPECT_NE(r->final.chain_of_thought.find("kept: the previous mode was uncertain"), std::string::npos);
+  }
+}
+
+TEST_F(PipelineTest, AnImprobableReplacementIsTheConservativeModeAwaitingConfirmation) {
+  auto p = Make(Condition::kStmOnly);
+  // A confident ascent, then a stand-up whose only allowed alternative is 0.06
+  // "keep climbing": the guard answers the descent (level ground is forbidden
+  // on the ladder), with that mode's own probability, and asks to confirm.
+  backend_->Perceives(P(Mode::kConstructionLadderUp, 0.95, 0.1, 0.1));
+  Perception su = P(Mode::kStandingUp, 0.93, 0.5, 0.5);
+  su.mode_probabilities.assign(12, 0.0);
+  su.mode_probabilities[ModeIndex(Mode::kStandingUp)] = 0.92;
+  su.mode_probabilities[ModeIndex(Mode::kConstructionLadderUp)] = 0.06;
+  su.mode_probabilities[ModeIndex(Mode::kConstructionLadderDown)] = 0.02;
+  backend_->Perceives(su);
+  ASSERT_TRUE(p->Predict(Ev("conf", 10, "I'm climbing this construction ladder.")).ok());
+  auto r = p->Predict(Ev("conf", 15, "Standing up."));
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_TRUE(r->guard.overridden);
+  EXPECT_TRUE(r->guard.needs_confirmation);
+  EXPECT_EQ(r->guard.original_mode, Mode::kStandingUp);
+  EXPECT_EQ(r->final.mode, Mode::kConstructionLadderDown);
+  EXPECT_DOUBLE_EQ(r->final.scores.confidence, 0.02);
+  EXPECT_NE(r->final.chain_of_thought.find("Safety guard: "), std::string::npos);
+  EXPECT_NE(r->final.chain_of_thought.find("needs confirmation"), std::string::npos)
+      << r->final.chain_of_thought;
+  ASSERT_FALSE(Stm("conf").empty());
+  EXPECT_EQ(Stm("conf")[0].mode, Mode::kConstructionLadderDown);
+  EXPECT_DOUBLE_EQ(Stm("conf")[0].scores.confidence, 0.02);
+
+  // The answer awaiting confirmation is an uncertain previous mode: the
+  // worker's clear repetition is kept instead of being judged against it.
+  backend_->Perceives(P(Mode::kStandingUp, 0.95, 0.1, 0.1));
+  auto again = p->Predict(Ev("conf", 18, "I'm standing up."));
+  ASSERT_TRUE(again.ok()) << again.status().ToString();
+  EXPECT_TRUE(again->guard.kept);
+  EXPECT_FALSE(again->guard.overridden);
+  EXPECT_EQ(again->final.mode, Mode::kStandingUp);
+}
+
 TEST_F(PipelineTest, StmOnlyPassesTheSessionsContextAndStoresOnlyStm) {
   auto p = Make(Condition::kStmOnly);
   backend_->Perceives(P(Mode::kLevelGround, 0.9, 0.1, 0.1));

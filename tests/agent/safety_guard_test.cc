@@ -106,6 +106,111 @@ TEST(SafetyGuardTest, ProbabilitiesRankTheAllowedReplacements) {
   EXPECT_EQ(g.Check(Mode::kVerticalLadderUp, Mode::kStairAscension).final_mode, Mode::kVerticalLadderDown);
 }
 
+/// A proposal with scores and (optionally) a distribution.
+Perception Proposal(Mode mode, double confidence, double vagueness, double discrepancy,
+                    std::vector<double> probabilities = {}) {
+  Perception p;
+  p.mode = mode;
+  p.scores = {confidence, vagueness, discrepancy, 0.5};
+  p.mode_probabilities = std::move(probabilities);
+  return p;
+}
+
+TEST(SafetyGuardTest, AClearConfidentCommandIsKeptAgainstAnUncertainPreviousMode) {
+  SafetyGuard g;
+  // A ladder ascent answered with confidence 0.12, then a clear "I'm standing up".
+  const PreviousMode uncertain{Mode::kConstructionLadderUp, 0.12, 10.0};
+  const Perception clear = Proposal(Mode::kStandingUp, 0.95, 0.2, 0.3);
+  const GuardVerdict kept = g.Check(uncertain, clear);
+  EXPECT_FALSE(kept.overridden);
+  EXPECT_TRUE(kept.kept);
+  EXPECT_FALSE(kept.needs_confirmation);
+  EXPECT_EQ(kept.final_mode, Mode::kStandingUp);
+  EXPECT_NE(kept.reason.find("kept: the previous mode was uncertain (confidence 0.12 < 0.5)"),
+            std::string::npos)
+      << kept.reason;
+
+  // The same command after a confident ascent is still judged.
+  const GuardVerdict certain = g.Check(PreviousMode{Mode::kConstructionLadderUp, 0.9, 10.0}, clear);
+  EXPECT_TRUE(certain.overridden);
+  EXPECT_FALSE(certain.kept);
+  EXPECT_TRUE(g.Allowed(Mode::kConstructionLadderUp, certain.final_mode));
+  // So is a vague, a contradicted or an unsure command after the uncertain one.
+  for (const Perception& unclear :
+       {Proposal(Mode::kStandingUp, 0.95, 0.6, 0.3), Proposal(Mode::kStandingUp, 0.95, 0.2, 0.7),
+        Proposal(Mode::kStandingUp, 0.6, 0.2, 0.3)}) {
+    const GuardVerdict v = g.Check(uncertain, unclear);
+    EXPECT_TRUE(v.overridden);
+    EXPECT_FALSE(v.kept);
+  }
+  // The paper's case ("I'm walking forward" at the top of the ladder) is
+  // contradicted by the frames, so it is replaced even after an uncertain ascent.
+  EXPECT_EQ(g.Check(uncertain, Proposal(Mode::kLevelGround, 0.9, 0.28, 0.69)).final_mode,
+            Mode::kConstructionLadderDown);
+}
+
+TEST(SafetyGuardTest, AnImprobableReplacementGivesTheConservativeModeAndAsksForConfirmation) {
+  SafetyGuard g;
+  // From a vertical ladder ascent Stair Ascension is forbidden; the allowed
+  // modes (VUp, VDwn, LGN) are all improbable: level ground, confirm.
+  const auto p = Probs({{Mode::kStairAscension, 0.88},
+                        {Mode::kVerticalLadderUp, 0.06},
+                        {Mode::kVerticalLadderDown, 0.04},
+                        {Mode::kLevelGround, 0.02}});
+  const GuardVerdict v = g.Check(PreviousMode{Mode::kVerticalLadderUp, 0.9, 0.0},
+                                 Proposal(Mode::kStairAscension, 0.88, 0.6, 0.5, p));
+  EXPECT_TRUE(v.overridden);
+  EXPECT_TRUE(v.needs_confirmation);
+  EXPECT_EQ(v.final_mode, Mode::kLevelGround);
+  EXPECT_NE(
+      v.reason.find("the most probable allowed mode, Vertical Ladder Up Climbing, is improbable (p=0.06 < "
+                    "0.15), so the conservative mode (p=0.02); needs confirmation"),
+      std::string::npos)
+      << v.reason;
+
+  // Level ground is forbidden after a construction ladder ascent: the safest
+  // allowed mode of the table (the descent), not the 0.06 "keep climbing".
+  const auto su = Probs({{Mode::kStandingUp, 0.93}, {Mode::kConstructionLadderUp, 0.06}});
+  const GuardVerdict c = g.Check(PreviousMode{Mode::kConstructionLadderUp, 0.9, 0.0},
+                                 Proposal(Mode::kStandingUp, 0.93, 0.6, 0.5, su));
+  EXPECT_TRUE(c.needs_confirmation);
+  EXPECT_EQ(c.final_mode, Mode::kConstructionLadderDown);
+  // And after sitting down: standing up.
+  const GuardVerdict sd =
+      g.Check(PreviousMode{Mode::kSittingDown, 0.9, 0.0},
+              Proposal(Mode::kStairAscension, 0.9, 0.6, 0.5, Probs({{Mode::kStairAscension, 1.0}})));
+  EXPECT_TRUE(sd.needs_confirmation);
+  EXPECT_EQ(sd.final_mode, Mode::kStandingUp);
+
+  // A probable replacement is no question.
+  const auto probable = Probs({{Mode::kStairAscension, 0.6}, {Mode::kVerticalLadderUp, 0.3}});
+  const GuardVerdict r = g.Check(PreviousMode{Mode::kVerticalLadderUp, 0.9, 0.0},
+                                 Proposal(Mode::kStairAscension, 0.6, 0.6, 0.5, probable));
+  EXPECT_FALSE(r.needs_confirmation);
+  EXPECT_EQ(r.final_mode, Mode::kVerticalLadderUp);
+}
+
+TEST(SafetyGuardTest, ThresholdsAreConfigurableAndValidated) {
+  GuardThresholds t;
+  EXPECT_TRUE(ValidateGuardThresholds(t).ok());
+  t.replacement_floor = 0.0;  // no floor: the most probable allowed mode, however improbable
+  SafetyGuard no_floor(DefaultGuardPolicy(), t);
+  const auto p = Probs({{Mode::kStairAscension, 0.88}, {Mode::kVerticalLadderUp, 0.06}});
+  const GuardVerdict v = no_floor.Check(PreviousMode{Mode::kVerticalLadderUp, 0.9, 0.0},
+                                        Proposal(Mode::kStairAscension, 0.88, 0.6, 0.5, p));
+  EXPECT_FALSE(v.needs_confirmation);
+  EXPECT_EQ(v.final_mode, Mode::kVerticalLadderUp);
+
+  GuardThresholds bad;
+  bad.clear_min_confidence = 1.5;
+  EXPECT_NE(ValidateGuardThresholds(bad).message().find("clear_min_confidence must be in [0, 1]"),
+            std::string::npos);
+  bad = {};
+  bad.replacement_floor = 0.6;  // above uncertain_previous_below (0.5)
+  EXPECT_NE(ValidateGuardThresholds(bad).message().find("must not exceed uncertain_previous_below"),
+            std::string::npos);
+}
+
 TEST(SafetyGuardTest, ABareTableFallsBackToTheSafetyOrder) {
   TransitionTable t{};
   for (auto& row : t) row.fill(true);

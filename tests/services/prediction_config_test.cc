@@ -37,6 +37,14 @@ TEST(PredictionConfig, DefaultFileLoadsAndEqualsBuiltInDefaults) {
   EXPECT_EQ(p.threshold_step, 0.01);
   EXPECT_EQ(p.threshold_max, 0.75);
   EXPECT_EQ(p.ltm_top_k, 5);
+  EXPECT_EQ(p.guard_window_seconds, 45.0);
+  const agent::GuardThresholds guard_defaults;
+  EXPECT_EQ(fromFile.agent.guard_thresholds.uncertain_previous_below,
+            guard_defaults.uncertain_previous_below);
+  EXPECT_EQ(fromFile.agent.guard_thresholds.clear_max_vagueness, guard_defaults.clear_max_vagueness);
+  EXPECT_EQ(fromFile.agent.guard_thresholds.clear_max_discrepancy, guard_defaults.clear_max_discrepancy);
+  EXPECT_EQ(fromFile.agent.guard_thresholds.clear_min_confidence, guard_defaults.clear_min_confidence);
+  EXPECT_EQ(fromFile.agent.guard_thresholds.replacement_floor, guard_defaults.replacement_floor);
   EXPECT_EQ(fromFile.agent.llm.model, "gpt-4o");
   EXPECT_EQ(fromFile.agent.llm.max_tokens, 600);
   EXPECT_EQ(fromFile.agent.llm.temperature_perceive, 0.7);
@@ -82,6 +90,23 @@ TEST(PredictionConfig, ValuesAndValidation) {
   const Status zero = ValidateConfig(cfg);
   EXPECT_EQ(zero.code(), StatusCode::kInvalidArgument);
   EXPECT_NE(zero.message().find("server.image_threads"), std::string::npos) << zero.ToString();
+}
+
+TEST(PredictionConfig, TheGuardWindowFollowsTheStmWindowUnlessSet) {
+  PredictionConfig def;
+  ASSERT_TRUE(LoadConfigText("server:\n  workers: 2\n", def).ok());
+  EXPECT_DOUBLE_EQ(def.agent.pipeline.guard_window_seconds, 45.0);
+  PredictionConfig follows;
+  ASSERT_TRUE(LoadConfigText("memory:\n  stm:\n    retention_seconds: 30\n", follows).ok());
+  EXPECT_DOUBLE_EQ(follows.agent.pipeline.guard_window_seconds, 30.0);
+  PredictionConfig own;
+  ASSERT_TRUE(
+      LoadConfigText("memory:\n  stm:\n    retention_seconds: 30\nagent:\n  guard:\n    window_seconds: 20\n",
+                     own)
+          .ok());
+  EXPECT_DOUBLE_EQ(own.agent.pipeline.guard_window_seconds, 20.0);
+  PredictionConfig bad;
+  EXPECT_FALSE(LoadConfigText("agent:\n  guard:\n    replacement_floor: 1.5\n", bad).ok());
 }
 
 TEST(PredictionConfig, EnvironmentOverridesTheFile) {

@@ -25,16 +25,19 @@ struct AgentConfig {
   OpenAiConfig llm;
   EmbedderConfig embedder;
   local::LocalBackendConfig local;
-  std::string guard_policy_file;   ///< YAML/JSON policy; empty = the default table
-  cascade::CascadeConfig cascade;  ///< the `cascade` backend (local + llm); see cascade_config.h
-  FallbackConfig fallback;         ///< who answers when `openai` fails; see fallback_backend.h
+  std::string guard_policy_file;     ///< YAML/JSON policy; empty = the default table
+  GuardThresholds guard_thresholds;  ///< agent.guard.* judgement thresholds (docs/SAFETY.md)
+  cascade::CascadeConfig cascade;    ///< the `cascade` backend (local + llm); see cascade_config.h
+  FallbackConfig fallback;           ///< who answers when `openai` fails; see fallback_backend.h
 };
 
 /// Parses the agent mapping (the value under a service's `agent:` key):
 ///   condition: stm+ltm          # nomem | stm | stm+ltm
 ///   namespace: default
 ///   backend: local              # local | openai | cascade
-///   guard: {enabled: true, policy_file: ""}
+///   guard: {enabled: true, policy_file: "", window_seconds: 45, uncertain_previous_below: 0.5,
+///           clear_max_vagueness: 0.35, clear_max_discrepancy: 0.5, clear_min_confidence: 0.8,
+///           replacement_floor: 0.15}
 ///   clarity: {w_vagueness: 0.3, w_discrepancy: 0.5, w_confidence: 0.2}
 ///   threshold: {base: 0.35, step: 0.01, max: 0.75}
 ///   ltm_top_k: 5

@@ -25,6 +25,11 @@ std::optional<Condition> ConditionFromName(std::string_view name);
 struct PipelineConfig {
   Condition condition = Condition::kStmLtm;
   bool guard_enabled = true;
+  /// The guard judges against a previous mode only if it was captured at most
+  /// this many seconds before the event (capture times). Equal to the STM
+  /// retention window (memory::StmConfig::retention_seconds, 45 s) so that
+  /// NoMem and degraded runs judge against the same history as STM does.
+  double guard_window_seconds = 45.0;
   std::string ns = "default";
   // clarity = w_v*(1-vagueness) + w_d*(1-discrepancy) + w_c*confidence
   double clarity_w_vagueness = 0.3;
@@ -79,10 +84,10 @@ struct DeferredStore {
   bool store_ltm = false;  ///< STM+LTM, memory and embedders reachable
   std::vector<float> text_embedding;
   std::vector<float> image_embedding;
-  StmContext stm;                     ///< the context the event was predicted with
-  std::optional<Mode> previous_mode;  ///< what the guard compared against
-  std::int64_t cycles_so_far = 0;     ///< the session's cycles before this event
-  bool degraded = false;              ///< memory was unreachable during the run
+  StmContext stm;                             ///< the context the event was predicted with
+  std::optional<PreviousMode> previous_mode;  ///< what the guard compared against
+  std::int64_t cycles_so_far = 0;             ///< the session's cycles before this event
+  bool degraded = false;                      ///< memory was unreachable during the run
 };
 
 struct PredictionResult {
@@ -140,8 +145,12 @@ class Pipeline {
   ///     the event's discrepancy ("ltm_query"), then Refine with the same STM
   ///     context, the hits and the initial perception ("refine"). A failed
   ///     refinement keeps the initial perception (fallback_reason says why);
-  ///  6. the guard against the previous mode: the newest STM entry, or in
-  ///     NoMem/degraded the pipeline's own last final mode ("guard");
+  ///  6. the guard against the previous mode, if one was captured within
+  ///     guard_window_seconds: the newest STM entry, or in NoMem/degraded the
+  ///     pipeline's own record of the session's last final mode, with its
+  ///     final confidence and capture time ("guard"). A replaced mode's
+  ///     confidence becomes its probability (when the backend gave them);
+  ///     the chain of thought gets a "Safety guard:" paragraph;
   ///  7. append the final event to STM (STMOnly, STM+LTM) and store it in LTM
   ///     (STM+LTM) with the initial perception's scores and the embeddings;
   ///     the LTM id is the event id ("store").
