@@ -158,9 +158,9 @@ components:
     PredictJsonRequest:
       type: object
       additionalProperties: false
-      required: [command]
+      required: [session_id, command]
       properties:
-        session_id: {type: string, description: 'worker session (default "default")', maxLength: 128}
+        session_id: {type: string, description: 'worker session; required (400 when missing or empty)', minLength: 1, maxLength: 128}
         event_id: {type: string, description: generated when absent}
         command: {type: string, description: transcribed spoken command, maxLength: 2000}
         timestamp: {$ref: '#/components/schemas/Timestamp'}
@@ -179,7 +179,7 @@ components:
         true_mode: {type: string, description: ground truth of evaluation replays; never used for prediction}
     PredictFormRequest:
       type: object
-      required: [command]
+      required: [session_id, command]
       properties:
         grid: {type: string, format: binary}
         frames:
@@ -188,7 +188,7 @@ components:
           description: nine repeated parts (or frame1..frame9)
         frame1: {type: string, format: binary}
         command: {type: string}
-        session_id: {type: string}
+        session_id: {type: string, description: 'worker session; required (400 when missing or empty)'}
         event_id: {type: string}
         timestamp: {type: string}
         condition: {type: string}
@@ -243,10 +243,19 @@ components:
         guard:
           type: object
           properties:
-            overridden: {type: boolean}
+            overridden: {type: boolean, description: the final mode is not the model's}
             originalMode: {$ref: '#/components/schemas/LocomotionMode'}
-            previousMode: {$ref: '#/components/schemas/LocomotionMode'}
-            reason: {type: string}
+            previousMode:
+              description: the mode judged against; LOCOMOTION_MODE_UNSPECIFIED when none is within the STM window
+              allOf: [{$ref: '#/components/schemas/LocomotionMode'}]
+            reason: {type: string, description: why the mode was replaced or kept}
+            needsConfirmation:
+              type: boolean
+              description: >-
+                the final mode is the conservative one (level ground, or the safest allowed mode), answered
+                because no allowed mode was probable enough; its confidence is its own probability. Confirm
+                with the worker (docs/SAFETY.md).
+            kept: {type: boolean, description: a forbidden transition kept because the previous mode was uncertain and the command clear and confident}
         backend: {type: string}
         fallbackReason: {type: string}
         degraded: {type: boolean, description: memory unreachable, answered in NoMem}

@@ -9,7 +9,8 @@
 namespace locomem::agent {
 
 Status ValidateSessionId(const std::string& session_id) {
-  if (session_id.empty()) return InvalidArgument("session_id is empty");
+  if (session_id.empty())
+    return InvalidArgument("session_id is required (it is empty): name the worker session");
   if (session_id.size() > kMaxSessionIdBytes) {
     return InvalidArgument("session_id is " + std::to_string(session_id.size()) + " bytes, more than " +
                            std::to_string(kMaxSessionIdBytes));

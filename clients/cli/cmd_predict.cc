@@ -1,5 +1,7 @@
 // `locomem predict`: one event through the agent in-process, with the
 // embedded memory (an in-memory store, or a SQLite file with --db).
+#include <unistd.h>
+
 #include <chrono>
 #include <fstream>
 #include <iostream>
@@ -17,7 +19,7 @@ struct PredictArgs {
   std::string grid;
   std::vector<std::string> frames;
   std::string command;
-  std::string session = "cli";
+  std::string session;      // empty: a new session of this invocation (NewSessionId)
   double timestamp = -1.0;  // < 0: now (Unix time)
   std::string backend;
   std::string condition;
@@ -62,6 +64,15 @@ Result<agent::AgentConfig> LoadConfig(const PredictArgs& a) {
   return cfg;
 }
 
+/// "cli-<unix seconds>-<pid>": each invocation is its own worker session
+/// unless --session names one (the STM of the in-process memory lives only as
+/// long as the invocation anyway), never a shared default.
+std::string NewSessionId() {
+  const auto now =
+      std::chrono::duration_cast<std::chrono::seconds>(std::chrono::system_clock::now().time_since_epoch());
+  return "cli-" + std::to_string(now.count()) + "-" + std::to_string(::getpid());
+}
+
 Result<agent::PredictionResult> Run(const PredictArgs& a) {
   LOCOMEM_ASSIGN_OR_RETURN(agent::AgentConfig cfg, LoadConfig(a));
   const auto t0 = std::chrono::steady_clock::now();
@@ -79,7 +90,7 @@ Result<agent::PredictionResult> Run(const PredictArgs& a) {
   }
   const double decode_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  ev.session_id = a.session;
+  ev.session_id = a.session.empty() ? NewSessionId() : a.session;
   ev.command = a.command;
   ev.timestamp =
       a.timestamp >= 0
@@ -109,7 +120,8 @@ std::string Num(double v) {
 }
 
 void PrintHuman(const agent::PredictionResult& r) {
-  std::cout << "mode:        " << ModeName(r.final.mode) << "\n"
+  std::cout << "session:     " << r.session_id << "\n"
+            << "mode:        " << ModeName(r.final.mode) << "\n"
             << "confidence:  " << Num(r.final.scores.confidence) << "\n"
             << "clarity:     " << Num(r.clarity) << " (threshold " << Num(r.threshold)
             << (r.refined ? ", refined with " + std::to_string(r.retrieved.size()) + " LTM event(s)"
@@ -119,7 +131,9 @@ void PrintHuman(const agent::PredictionResult& r) {
             << Num(r.final.scores.discrepancy) << ", importance " << Num(r.final.scores.importance) << "\n"
             << "backend:     " << r.backend << " (" << agent::ConditionName(r.condition) << ")"
             << (r.degraded ? ", degraded" : "") << "\n";
-  if (r.guard.overridden) std::cout << "guard:       " << r.guard.reason << "\n";
+  if (!r.guard.reason.empty()) std::cout << "guard:       " << r.guard.reason << "\n";
+  if (r.guard.needs_confirmation)
+    std::cout << "confirm:     needs confirmation: the guard answered the conservative mode\n";
   if (!r.fallback_reason.empty()) std::cout << "note:        " << r.fallback_reason << "\n";
   std::cout << "summary:     " << r.final.short_summary << "\n"
             << "reasoning:\n"
@@ -137,7 +151,8 @@ void AddPredictCommand(CLI::App& app, int& exit_code) {
   grid->excludes(frames);
   frames->excludes(grid);
   cmd->add_option("--command", args->command, "the spoken command")->required();
-  cmd->add_option("--session", args->session, "worker session id")->capture_default_str();
+  cmd->add_option("--session", args->session,
+                  "worker session id (default: a new session per invocation, cli-<unix time>-<pid>)");
   cmd->add_option("--timestamp", args->timestamp, "capture time in seconds (default: now)");
   cmd->add_option("--backend", args->backend, "perception backend")
       ->check(CLI::IsMember({"local", "openai"}));

@@ -3,7 +3,11 @@
 // gRPC PredictionService and prints each prediction with its reasoning.
 //
 //   locomem-replay --target 127.0.0.1:50051 --dataset DIR [--stream] [--session ID] [--limit N]
+//
+// Without --session each run is a new worker session (replay-<unix time>-<pid>):
+// a recording replayed twice into one session would go back in time.
 #include <grpcpp/grpcpp.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <chrono>
@@ -47,10 +51,11 @@ void Print(const locomem::v1::PredictResult& r, const Item& item, bool reasoning
     return;
   }
   const auto& p = r.perception();
-  std::printf("[%8.3fs] %-40s -> %-34s conf %.2f clarity %.2f/%.2f%s%s%s\n", item.timestamp,
+  std::printf("[%8.3fs] %-40s -> %-34s conf %.2f clarity %.2f/%.2f%s%s%s%s\n", item.timestamp,
               ("\"" + item.command + "\"").c_str(), p.mode_name().c_str(), p.scores().confidence(),
               r.clarity(), r.threshold(), r.refined() ? " refined" : "",
-              r.guard().overridden() ? " GUARD" : "", r.degraded() ? " degraded" : "");
+              r.guard().overridden() ? " GUARD" : "",
+              r.guard().needs_confirmation() ? " NEEDS-CONFIRMATION" : "", r.degraded() ? " degraded" : "");
   if (!item.true_mode.empty()) std::printf("            truth: %s\n", item.true_mode.c_str());
   if (reasoning) {
     std::istringstream cot(p.chain_of_thought());
@@ -63,13 +68,18 @@ void Print(const locomem::v1::PredictResult& r, const Item& item, bool reasoning
 
 int main(int argc, char** argv) {
   CLI::App app{"locomem-replay: replay a dataset directory through locomem-prediction (gRPC)"};
-  std::string target = "127.0.0.1:50051", dataset, session = "replay";
+  std::string target = "127.0.0.1:50051", dataset,
+              session = "replay-" +
+                        std::to_string(std::chrono::duration_cast<std::chrono::seconds>(
+                                           std::chrono::system_clock::now().time_since_epoch())
+                                           .count()) +
+                        "-" + std::to_string(::getpid());
   bool stream = false, quiet = false;
   int limit = 0;
   double timeout_s = 30;
   app.add_option("--target", target, "gRPC address of locomem-prediction");
   app.add_option("--dataset", dataset, "directory with data.json and images/")->required();
-  app.add_option("--session", session, "worker session id");
+  app.add_option("--session", session, "worker session id (default: a new one per run)");
   app.add_option("--limit", limit, "replay only the first N events (0 = all)");
   app.add_option("--timeout", timeout_s, "per-call deadline, seconds");
   app.add_flag("--stream", stream, "use StreamPredict instead of unary Predict");

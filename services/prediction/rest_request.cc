@@ -59,9 +59,8 @@ struct TextFields {
 };
 
 Status Finish(const TextFields& f, const RestDefaults& defaults, v1::PredictRequest& req) {
-  req.set_session_id(f.session_id.value_or(defaults.session_id));
-  if (f.event_id) req.set_event_id(*f.event_id);
   if (!f.command) return InvalidArgument("missing field 'command'");
+  if (f.event_id) req.set_event_id(*f.event_id);
   req.set_command(*f.command);
   req.set_timestamp(f.timestamp.value_or(defaults.now));
   if (f.condition && !f.condition->empty()) {
@@ -77,6 +76,12 @@ Status Finish(const TextFields& f, const RestDefaults& defaults, v1::PredictRequ
     return InvalidArgument("missing image: give 'grid' (one 3x3 grid image) or 'frames' (nine frames)");
   if (!req.grid().empty() && req.frames_size() > 0)
     return InvalidArgument("give either 'grid' or 'frames', not both");
+  // No shared fallback session: events of different workers must never mix
+  // their memory and guard history. An empty id is refused later by the same
+  // validation as over gRPC (ValidateSessionId).
+  if (!f.session_id)
+    return InvalidArgument("missing field 'session_id': session_id is required (one id per worker session)");
+  req.set_session_id(*f.session_id);
   return Status::Ok();
 }
 

@@ -15,8 +15,7 @@ namespace locomem::prediction {
 
 /// Values the gateway fills in when the body leaves them out.
 struct RestDefaults {
-  std::string session_id = "default";  ///< curl users often omit it
-  double now = 0.0;                    ///< Unix seconds; used when no timestamp is given
+  double now = 0.0;  ///< Unix seconds; used when no timestamp is given
 };
 
 /// POST /v1/predict with `Content-Type: application/json`:
@@ -24,6 +23,8 @@ struct RestDefaults {
 /// seconds or RFC 3339), "grid": base64 | "frames": [nine base64],
 /// optional "event_id", "condition", "backend", "namespace", "disable_guard",
 /// "wait_for_llm", "true_mode"}. camelCase spellings are accepted too.
+/// `session_id` is required (as over gRPC): requests of different workers
+/// must never share a session's memory and guard history.
 /// Unknown fields, wrong types and bad base64 are INVALID_ARGUMENT naming the field.
 Result<v1::PredictRequest> ParsePredictJson(std::string_view body, const RestDefaults& defaults);
 

@@ -66,6 +66,26 @@ TEST_F(CliPredictTest, LocalBackendPrintsTheApiJson) {
   ASSERT_TRUE(j["timings"].is_array());
   EXPECT_EQ(j["timings"][0]["stage"], "decode");
   EXPECT_EQ(j["timings"].back()["stage"], "total");
+  EXPECT_EQ(j["guard"]["needsConfirmation"], false);
+  EXPECT_EQ(j["guard"]["kept"], false);
+}
+
+TEST_F(CliPredictTest, EachInvocationWithoutASessionIsANewSession) {
+  std::string a, b;
+  ASSERT_EQ(Run({"predict", "--grid", grid_, "--command", "I'm walking.", "--timestamp", "5", "--json"}, a),
+            0)
+      << a;
+  ASSERT_EQ(Run({"predict", "--grid", grid_, "--command", "I'm walking.", "--timestamp", "6", "--json"}, b),
+            0)
+      << b;
+  const auto ja = nlohmann::json::parse(a, nullptr, false), jb = nlohmann::json::parse(b, nullptr, false);
+  ASSERT_FALSE(ja.is_discarded() || jb.is_discarded()) << a << b;
+  const std::string sa = ja["sessionId"], sb = jb["sessionId"];
+  EXPECT_EQ(sa.rfind("cli-", 0), 0u) << sa;
+  EXPECT_NE(sa, sb);  // never one shared default session
+  std::string human;
+  ASSERT_EQ(Run({"predict", "--grid", grid_, "--command", "I'm walking.", "--timestamp", "5"}, human), 0);
+  EXPECT_NE(human.find("session:     cli-"), std::string::npos) << human;
 }
 
 TEST_F(CliPredictTest, HumanOutputNamesModeConfidenceClarityAndReasoning) {

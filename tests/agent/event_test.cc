@@ -19,7 +19,7 @@ TEST(EventTest, AcceptsAnOrdinaryEvent) {
 }
 
 TEST(EventTest, RejectsBadSessionIds) {
-  EXPECT_EQ(Msg("", 1, "go"), "session_id is empty");
+  EXPECT_EQ(Msg("", 1, "go"), "session_id is required (it is empty): name the worker session");
   EXPECT_NE(Msg(std::string(129, 'a'), 1, "go").find("more than 128"), std::string::npos);
   EXPECT_NE(Msg("bad id", 1, "go").find("outside [A-Za-z0-9._:@-]"), std::string::npos);
   EXPECT_NE(Msg("bad/id", 1, "go").find("outside"), std::string::npos);

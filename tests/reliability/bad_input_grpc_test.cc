@@ -216,7 +216,7 @@ std::vector<GrpcCase> Cases() {
                     r.set_timestamp(Services::kSeedNewest - 500.0);
                   }),
       // Session and other fields.
-      PredictCase("session_id_empty", C::INVALID_ARGUMENT, "session_id is empty",
+      PredictCase("session_id_empty", C::INVALID_ARGUMENT, "session_id is required",
                   [](auto& r) { r.set_session_id(""); }),
       PredictCase("session_id_oversized", C::INVALID_ARGUMENT, "more than 128",
                   [](auto& r) { r.set_session_id(std::string(300, 's')); }),
@@ -277,7 +277,7 @@ std::vector<GrpcCase> Cases() {
          v1::GetSessionResponse out;
          return s.Prediction()->GetSession(&ctx, r, &out);
        }},
-      {"get_session_empty_id", C::INVALID_ARGUMENT, "session_id is empty",
+      {"get_session_empty_id", C::INVALID_ARGUMENT, "session_id is required",
        [](Services& s) {
          grpc::ClientContext ctx;
          SetDeadline(ctx);
@@ -306,7 +306,7 @@ std::vector<GrpcCase> Cases() {
            return grpc::Status(C::UNKNOWN, "existed = true for an unknown session");
          return st;
        }},
-      {"end_session_empty_id", C::INVALID_ARGUMENT, "session_id is empty",
+      {"end_session_empty_id", C::INVALID_ARGUMENT, "session_id is required",
        [](Services& s) {
          grpc::ClientContext ctx;
          SetDeadline(ctx);

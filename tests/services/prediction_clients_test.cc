@@ -67,7 +67,8 @@ class PredictionClientsTest : public ::testing::Test {
     server_ = PredictionServer::Start({}).release();
     if (server_ == nullptr) return;
     dataset_ = server_->dir() + "/walk";
-    const auto synth = RunCommand(BinaryPath("synth/locomem-synth") + " --out " + dataset_ + " --events 6 --seed 7");
+    const auto synth =
+        RunCommand(BinaryPath("synth/locomem-synth") + " --out " + dataset_ + " --events 6 --seed 7");
     if (synth.exit_code != 0) ADD_FAILURE() << "locomem-synth failed: " << synth.output;
   }
   static void TearDownTestSuite() {
@@ -152,14 +153,14 @@ TEST_F(PredictionClientsTest, PythonClientCallsPredictAndStreamPredict) {
     out << SyntheticGridJpeg(Mode::kStairAscension);
   }
   auto unary = RunCommand(base + " predict --grid " + grid +
-                   " --command \"I'm going up the stairs\" --session py-u --timestamp 3");
+                          " --command \"I'm going up the stairs\" --session py-u --timestamp 3");
   ASSERT_EQ(unary.exit_code, 0) << unary.output;
   const auto u = nlohmann::json::parse(unary.output, nullptr, false);
   ASSERT_FALSE(u.is_discarded()) << unary.output;
   EXPECT_EQ(u["sessionId"], "py-u");
   EXPECT_TRUE(u["perception"]["modeName"].is_string());
 
-  auto stream = RunCommand(base + " stream --dataset " + dataset_ + " --sessions 2");
+  auto stream = RunCommand(base + " stream --dataset " + dataset_ + " --sessions 2 --session-prefix py");
   ASSERT_EQ(stream.exit_code, 0) << stream.output;
   std::istringstream lines(stream.output);
   std::string line;
@@ -175,8 +176,9 @@ TEST_F(PredictionClientsTest, PythonClientCallsPredictAndStreamPredict) {
 }
 
 TEST_F(PredictionClientsTest, CppReplayExampleStreamsASyntheticWalk) {
-  const auto r = RunCommand(BinaryPath("clients/examples/locomem-replay") + " --target " + server_->grpc_address() +
-                     " --dataset " + dataset_ + " --stream --session cpp-replay");
+  const auto r =
+      RunCommand(BinaryPath("clients/examples/locomem-replay") + " --target " + server_->grpc_address() +
+                 " --dataset " + dataset_ + " --stream --session cpp-replay");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("6 events replayed"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("| "), std::string::npos) << "reasoning lines expected:\n" << r.output;

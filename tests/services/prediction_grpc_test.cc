@@ -299,6 +299,77 @@ TEST_F(PredictionGrpcTest, InvalidRequestsAreInvalidArgument) {
   EXPECT_NE(s.error_message().find("no-such-backend"), std::string::npos);
 }
 
+TEST_F(PredictionGrpcTest, ARequestWithoutASessionIdIsRefused) {
+  auto stub = server_->Stub();
+  auto req = MakeRequest("", 1, "I'm walking", Mode::kLevelGround);
+  grpc::ClientContext ctx;
+  ctx.set_deadline(DeadlineIn(30));
+  v1::PredictResult res;
+  const grpc::Status s = stub->Predict(&ctx, req, &res);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("session_id is required"), std::string::npos) << s.error_message();
+
+  // In a stream the event is answered with the error, and the stream goes on.
+  grpc::ClientContext sctx;
+  sctx.set_deadline(DeadlineIn(60));
+  auto stream = stub->StreamPredict(&sctx);
+  req.set_event_id("no-session");
+  auto good = MakeRequest("stream-with-session", 2, "I'm walking", Mode::kLevelGround);
+  good.set_event_id("with-session");
+  ASSERT_TRUE(stream->Write(req));
+  ASSERT_TRUE(stream->Write(good));
+  stream->WritesDone();
+  std::map<std::string, v1::PredictResult> out;
+  v1::PredictResult one;
+  while (stream->Read(&one)) out[one.event_id()] = one;
+  EXPECT_TRUE(stream->Finish().ok());
+  ASSERT_EQ(out.size(), 2u);
+  ASSERT_TRUE(out["no-session"].has_error());
+  EXPECT_EQ(out["no-session"].error().status(), "INVALID_ARGUMENT");
+  EXPECT_NE(out["no-session"].error().message().find("session_id is required"), std::string::npos)
+      << out["no-session"].error().message();
+  EXPECT_FALSE(out["with-session"].has_error());
+}
+
+TEST_F(PredictionGrpcTest, AnImprobableGuardReplacementAsksForConfirmation) {
+  // A confident construction-ladder ascent, then "I'm standing up" 5 s later:
+  // standing up is not allowed on the ladder and the allowed modes (keep
+  // climbing, climb down) are improbable for these frames and this command.
+  auto stub = server_->Stub();
+  auto predict = [&](const v1::PredictRequest& req) {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(DeadlineIn(30));
+    v1::PredictResult res;
+    const grpc::Status s = stub->Predict(&ctx, req, &res);
+    EXPECT_TRUE(s.ok()) << s.error_message();
+    return res;
+  };
+  auto first =
+      MakeRequest("confirm-grpc", 10, "I'm climbing this construction ladder.", Mode::kConstructionLadderUp);
+  first.set_condition(v1::NO_MEM);
+  const auto climb = predict(first);
+  ASSERT_EQ(climb.perception().mode(), v1::CONSTRUCTION_LADDER_UP_CLIMBING)
+      << climb.perception().chain_of_thought();
+  ASSERT_GE(climb.perception().scores().confidence(), 0.5);
+  auto second = MakeRequest("confirm-grpc", 15, "I'm standing up.", Mode::kStandingUp);
+  second.set_condition(v1::NO_MEM);
+  const auto r = predict(second);
+  EXPECT_TRUE(r.guard().overridden());
+  EXPECT_TRUE(r.guard().needs_confirmation());
+  EXPECT_FALSE(r.guard().kept());
+  EXPECT_EQ(r.guard().original_mode(), v1::STANDING_UP);
+  EXPECT_EQ(r.guard().previous_mode(), v1::CONSTRUCTION_LADDER_UP_CLIMBING);
+  // Level ground is forbidden on the ladder: the safest allowed mode, the descent.
+  EXPECT_EQ(r.perception().mode(), v1::CONSTRUCTION_LADDER_DOWN_CLIMBING);
+  // Its confidence is that mode's own probability.
+  const auto& p = r.perception().mode_probabilities();
+  ASSERT_EQ(p.size(), 12);
+  EXPECT_DOUBLE_EQ(r.perception().scores().confidence(), p[ModeIndex(Mode::kConstructionLadderDown)]);
+  EXPECT_LT(r.perception().scores().confidence(), 0.15);
+  EXPECT_NE(r.guard().reason().find("needs confirmation"), std::string::npos) << r.guard().reason();
+  EXPECT_NE(r.perception().chain_of_thought().find("Safety guard: "), std::string::npos);
+}
+
 TEST_F(PredictionGrpcTest, TimestampsGoingBackwardsAreRejected) {
   auto stub = server_->Stub();
   for (double t : {30.0, 20.0}) {

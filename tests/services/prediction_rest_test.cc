@@ -8,8 +8,8 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "locomem/text.h"
 #include "../../services/prediction/rest_values.h"
+#include "locomem/text.h"
 #include "prediction_test_util.h"
 
 namespace locomem::testing {
@@ -99,8 +99,9 @@ TEST_F(PredictionRestTest, MultipartWithAGridFile) {
   EXPECT_EQ(Body(r)["sessionId"], "rest-multipart");
 }
 
-TEST_F(PredictionRestTest, MultipartWithNumberedFramesAndDefaultSession) {
-  httplib::MultipartFormDataItems items = {{"command", "I'm walking", "", ""}};
+TEST_F(PredictionRestTest, MultipartWithNumberedFrames) {
+  httplib::MultipartFormDataItems items = {{"command", "I'm walking", "", ""},
+                                           {"session_id", "rest-numbered", "", ""}};
   const auto frames = SyntheticFramesPng(Mode::kLevelGround);
   for (int i = 0; i < 9; ++i)
     items.push_back(
@@ -108,7 +109,64 @@ TEST_F(PredictionRestTest, MultipartWithNumberedFramesAndDefaultSession) {
   auto r = client_->Post("/v1/predict", items);
   ASSERT_TRUE(r);
   ASSERT_EQ(r->status, 200) << r->body;
-  EXPECT_EQ(Body(r)["sessionId"], "default");
+  EXPECT_EQ(Body(r)["sessionId"], "rest-numbered");
+}
+
+TEST_F(PredictionRestTest, ARequestWithoutASessionIdIsRefused) {
+  // JSON: no shared "default" session any more.
+  json b = PredictBody("unused", 1);
+  b.erase("session_id");
+  EXPECT_NE(ExpectError(client_->Post("/v1/predict", b.dump(), "application/json"), 400, "INVALID_ARGUMENT")
+                .find("session_id is required"),
+            std::string::npos);
+  b["session_id"] = "";
+  EXPECT_NE(ExpectError(client_->Post("/v1/predict", b.dump(), "application/json"), 400, "INVALID_ARGUMENT")
+                .find("session_id is required"),
+            std::string::npos);
+  // Multipart.
+  httplib::MultipartFormDataItems items = {
+      {"grid", SyntheticGridJpeg(Mode::kLevelGround), "frames.jpg", "image/jpeg"},
+      {"command", "I'm walking", "", ""},
+      {"timestamp", "3.5", "", ""}};
+  EXPECT_NE(ExpectError(client_->Post("/v1/predict", items), 400, "INVALID_ARGUMENT")
+                .find("session_id is required"),
+            std::string::npos);
+}
+
+TEST_F(PredictionRestTest, AnImprobableGuardReplacementAsksForConfirmation) {
+  // NoMem: the guard judges against the session's own record.
+  auto post = [this](double t, const std::string& command, Mode frames) {
+    json body = PredictBody("confirm-rest", t);
+    body["command"] = command;
+    body["grid"] = locomem::text::Base64Encode(SyntheticGridJpeg(frames));
+    body["condition"] = "NO_MEM";
+    return client_->Post("/v1/predict", body.dump(), "application/json");
+  };
+  auto c = post(10, "I'm climbing this construction ladder.", Mode::kConstructionLadderUp);
+  ASSERT_TRUE(c);
+  ASSERT_EQ(c->status, 200) << c->body;
+  ASSERT_EQ(Body(c)["perception"]["mode"], "CONSTRUCTION_LADDER_UP_CLIMBING") << c->body;
+  auto r = post(15, "I'm standing up.", Mode::kStandingUp);
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200) << r->body;
+  const json b = Body(r);
+  EXPECT_EQ(b["guard"]["needsConfirmation"], true) << r->body;
+  EXPECT_EQ(b["guard"]["overridden"], true);
+  EXPECT_EQ(b["guard"]["kept"], false);
+  EXPECT_EQ(b["guard"]["originalMode"], "STANDING_UP");
+  EXPECT_EQ(b["guard"]["previousMode"], "CONSTRUCTION_LADDER_UP_CLIMBING");
+  EXPECT_EQ(b["perception"]["mode"], "CONSTRUCTION_LADDER_DOWN_CLIMBING");
+  EXPECT_DOUBLE_EQ(
+      b["perception"]["scores"]["confidence"].get<double>(),
+      b["perception"]["modeProbabilities"][static_cast<std::size_t>(ModeIndex(Mode::kConstructionLadderDown))]
+          .get<double>());
+  EXPECT_NE(b["perception"]["chainOfThought"].get<std::string>().find("needs confirmation"),
+            std::string::npos);
+  // An ordinary result says needsConfirmation false (the field is always present).
+  auto plain = client_->Post("/v1/predict", PredictBody("confirm-rest-plain", 1).dump(), "application/json");
+  ASSERT_TRUE(plain);
+  ASSERT_EQ(plain->status, 200) << plain->body;
+  EXPECT_EQ(Body(plain)["guard"]["needsConfirmation"], false);
 }
 
 TEST_F(PredictionRestTest, ErrorPathsHaveTheirStatusAndShape) {

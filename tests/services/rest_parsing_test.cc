@@ -1,9 +1,9 @@
 // Unit tests of the REST gateway's pure parsers (no network).
 #include <gtest/gtest.h>
 
-#include "locomem/text.h"
 #include "../../services/prediction/rest_request.h"
 #include "../../services/prediction/rest_values.h"
+#include "locomem/text.h"
 
 namespace locomem::prediction {
 namespace {
@@ -51,7 +51,7 @@ TEST(PredictJson, ParsesAllFieldsAndDefaults) {
   auto r = ParsePredictJson(
       R"({"sessionId":"w1","command":"I'm walking","timestamp":"3","grid":"aGk=","condition":"stm","backend":"local",
           "namespace":"site-a","disable_guard":true,"event_id":"e1"})",
-      {.session_id = "default", .now = 99});
+      {.now = 99});
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   EXPECT_EQ(r->session_id(), "w1");
   EXPECT_EQ(r->timestamp(), 3.0);
@@ -60,10 +60,21 @@ TEST(PredictJson, ParsesAllFieldsAndDefaults) {
   EXPECT_EQ(r->namespace_(), "site-a");
   EXPECT_TRUE(r->disable_guard());
   EXPECT_EQ(r->event_id(), "e1");
-  auto d = ParsePredictJson(R"({"command":"x","grid":"aGk="})", {.session_id = "default", .now = 99});
+  auto d = ParsePredictJson(R"({"session_id":"w2","command":"x","grid":"aGk="})", {.now = 99});
   ASSERT_TRUE(d.ok());
-  EXPECT_EQ(d->session_id(), "default");
   EXPECT_EQ(d->timestamp(), 99.0);
+}
+
+TEST(PredictJson, ASessionIdIsRequired) {
+  // No shared fallback session: a body without one is refused.
+  auto r = ParsePredictJson(R"({"command":"x","grid":"aGk="})", {.now = 99});
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(r.status().message().find("session_id is required"), std::string::npos) << r.status().ToString();
+  auto f = ParsePredictForm({{"grid", "JPEG"}, {"command", "go"}}, {});
+  ASSERT_FALSE(f.ok());
+  EXPECT_EQ(f.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(f.status().message().find("session_id is required"), std::string::npos) << f.status().ToString();
 }
 
 TEST(PredictJson, RejectsEveryKindOfBadBody) {
@@ -85,26 +96,29 @@ TEST(PredictJson, RejectsEveryKindOfBadBody) {
 
 TEST(PredictForm, GridOrNumberedOrRepeatedFrames) {
   const RestDefaults def;
-  auto g =
-      ParsePredictForm({{"grid", "JPEG"}, {"command", "go"}, {"timestamp", "2026-03-01T08:15:30Z"}}, def);
+  auto g = ParsePredictForm(
+      {{"grid", "JPEG"}, {"command", "go"}, {"session_id", "w1"}, {"timestamp", "2026-03-01T08:15:30Z"}},
+      def);
   ASSERT_TRUE(g.ok()) << g.status().ToString();
   EXPECT_EQ(g->grid(), "JPEG");
-  std::vector<FormPart> numbered = {{"command", "go"}};
+  std::vector<FormPart> numbered = {{"command", "go"}, {"session_id", "w1"}};
   for (int i = 9; i >= 1; --i) numbered.push_back({"frame" + std::to_string(i), "f" + std::to_string(i)});
   auto n = ParsePredictForm(numbered, def);
   ASSERT_TRUE(n.ok()) << n.status().ToString();
   ASSERT_EQ(n->frames_size(), 9);
   EXPECT_EQ(n->frames(0), "f1");
   EXPECT_EQ(n->frames(8), "f9");
-  std::vector<FormPart> repeated = {{"command", "go"}};
+  std::vector<FormPart> repeated = {{"command", "go"}, {"sessionId", "w1"}};
   for (int i = 0; i < 9; ++i) repeated.push_back({"frames", "r" + std::to_string(i)});
   auto rep = ParsePredictForm(repeated, def);
   ASSERT_TRUE(rep.ok());
   EXPECT_EQ(rep->frames(3), "r3");
-  EXPECT_FALSE(ParsePredictForm({{"command", "go"}, {"frame1", "a"}}, def).ok());  // frames 2..9 missing
-  EXPECT_FALSE(ParsePredictForm({{"grid", "JPEG"}}, def).ok());                    // no command
-  EXPECT_FALSE(ParsePredictForm({{"grid", "JPEG"}, {"command", "go"}, {"size", "3"}}, def).ok());
-  EXPECT_FALSE(ParsePredictForm({{"grid", ""}, {"command", "go"}}, def).ok());
+  const FormPart session{"session_id", "w1"};
+  EXPECT_FALSE(
+      ParsePredictForm({session, {"command", "go"}, {"frame1", "a"}}, def).ok());  // frames 2..9 missing
+  EXPECT_FALSE(ParsePredictForm({session, {"grid", "JPEG"}}, def).ok());           // no command
+  EXPECT_FALSE(ParsePredictForm({session, {"grid", "JPEG"}, {"command", "go"}, {"size", "3"}}, def).ok());
+  EXPECT_FALSE(ParsePredictForm({session, {"grid", ""}, {"command", "go"}}, def).ok());
 }
 
 TEST(FeedbackJson, EnumNamesDisplayNamesAndNumbers) {

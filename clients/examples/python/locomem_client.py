@@ -11,11 +11,18 @@ The gRPC stubs are generated from proto/ at build time into <build>/python
 
 Each result is printed as one JSON line (protobuf JSON mapping, the same
 fields as the REST gateway); --pretty prints a human summary instead.
+
+Every request names its worker session. Without --session (predict) or
+--session-prefix (stream) each invocation is a new session
+(python-<unix time>-<pid>); pass the same --session to continue one.
 """
 import argparse
 import json
 import os
 import sys
+import time
+
+RUN_ID = f"{int(time.time())}-{os.getpid()}"
 
 
 def load_stubs(path):
@@ -43,7 +50,8 @@ def emit(result, pretty):
         else:
             p = result.perception
             print(f"{result.session_id} {result.event_id}: {p.mode_name} (confidence {p.scores.confidence:.2f},"
-                  f" refined={result.refined}, guard={result.guard.overridden})")
+                  f" refined={result.refined}, guard={result.guard.overridden},"
+                  f" needs_confirmation={result.guard.needs_confirmation})")
     else:
         print(json.dumps(json_format.MessageToDict(result)), flush=True)
 
@@ -58,11 +66,13 @@ def main():
     p = sub.add_parser("predict", help="one unary Predict")
     p.add_argument("--grid", required=True, help="3x3 grid image (JPEG/PNG)")
     p.add_argument("--command", required=True)
-    p.add_argument("--session", default="python")
+    p.add_argument("--session", default=f"python-{RUN_ID}", help="worker session (default: a new one)")
     p.add_argument("--timestamp", type=float, default=0.0)
     s = sub.add_parser("stream", help="replay a dataset directory over one StreamPredict")
     s.add_argument("--dataset", required=True, help="directory with data.json and images/")
     s.add_argument("--sessions", type=int, default=1, help="interleave the events over N sessions")
+    s.add_argument("--session-prefix", default=f"py-{RUN_ID}",
+                   help="sessions are PREFIX-0..PREFIX-(N-1) (default: new ones)")
     s.add_argument("--limit", type=int, default=0)
     args = ap.parse_args()
 
@@ -88,7 +98,7 @@ def main():
                     for i, it in enumerate(items):
                         with open(os.path.join(args.dataset, "images", it["id"] + ".jpg"), "rb") as f:
                             grid = f.read()
-                        yield pb.PredictRequest(session_id=f"py-{i % args.sessions}", event_id=it["id"],
+                        yield pb.PredictRequest(session_id=f"{args.session_prefix}-{i % args.sessions}", event_id=it["id"],
                                                 timestamp=parse_clock(it["timestamp_start"]),
                                                 command=it["command"], grid=grid)
 
