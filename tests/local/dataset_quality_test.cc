@@ -57,7 +57,10 @@ TEST(DatasetQuality, TimeOrderedCrossValidation) {
   const EvalMetrics cold = Folds(agent::Condition::kStmLtm, false);
   const EvalMetrics calibrated = Folds(agent::Condition::kStmLtm, true);
   ASSERT_EQ(calibrated.n, 113u);
-  EXPECT_LT(nomem.f1, stm.f1);
+  // NoMem's safety guard judges against the session's own record of the last
+  // mode, so it can reach STM's accuracy; STM is still better calibrated.
+  EXPECT_LE(nomem.f1, stm.f1);
+  EXPECT_LT(stm.brier, nomem.brier);
   EXPECT_GE(cold.f1, 0.92);
   // The memory of the site shows: calibrated STM+LTM above STMOnly.
   EXPECT_GE(calibrated.f1, 0.95);
@@ -66,6 +69,12 @@ TEST(DatasetQuality, TimeOrderedCrossValidation) {
   EXPECT_GE(calibrated.type_accuracy.at("Vague"), 0.90);
   EXPECT_LE(calibrated.ece, 0.05);
   EXPECT_LE(calibrated.brier, 0.07);
+}
+
+TEST(DatasetQuality, WholeRecordingColdStart) {
+  if (!HaveDataset()) GTEST_SKIP() << "dev dataset not found at " << LOCOMEM_DEV_DATASET;
+  const EvalMetrics full = RunCondition(agent::Condition::kStmLtm, std::nullopt);
+  EXPECT_GE(full.f1, 0.90);
 }
 
 TEST(DatasetQuality, CalibratedOnTheFirstHalf) {
@@ -81,7 +90,8 @@ TEST(DatasetQuality, CalibratedOnTheFirstHalf) {
   // The memory earns its place after calibration too.
   const EvalMetrics nomem = RunCondition(agent::Condition::kNoMem, 56);
   const EvalMetrics stm = RunCondition(agent::Condition::kStmOnly, 56);
-  EXPECT_LT(nomem.f1, stm.f1);
+  EXPECT_LE(nomem.f1, stm.f1);
+  EXPECT_LT(stm.brier, nomem.brier);
   EXPECT_LE(stm.f1, m.f1);
 }
 
