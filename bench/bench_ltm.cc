@@ -21,15 +21,18 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <map>
 #include <memory>
+#include <random>
 #include <set>
 #include <sstream>
 #include <thread>
 
 #include "bench_support.h"
+#include "locomem/memory/frame_codes.h"
 #include "locomem/memory/ltm_store.h"
 #include "locomem/memory/vector_index.h"
 
@@ -366,6 +369,43 @@ void BM_StoreQuery(benchmark::State& state, memory::IndexKind kind, long n) {
     }
   }
 }
+
+/// Set-similarity re-ranking of one retrieval: the frame set of the query
+/// against the 64 image candidates' 8-bit frame codes (LtmConfig::
+/// frame_rerank_pool), 9 frames x 372 values each, as Store/Query does on
+/// top of the index search when the query carries a frame set.
+void BM_FrameRerank(benchmark::State& state) {
+  constexpr int kFrames = 9, kLength = 372, kPool = 64;
+  std::mt19937_64 rng(5);
+  std::normal_distribution<float> g(0.0f, 1.0f);
+  auto unit_set = [&] {
+    std::vector<float> set(kFrames * kLength);
+    for (int f = 0; f < kFrames; ++f) {
+      double sq = 0.0;
+      for (int k = 0; k < kLength; ++k) {
+        const float v = g(rng);
+        set[static_cast<std::size_t>(f * kLength + k)] = v;
+        sq += static_cast<double>(v) * v;
+      }
+      for (int k = 0; k < kLength; ++k)
+        set[static_cast<std::size_t>(f * kLength + k)] /= static_cast<float>(std::sqrt(sq));
+    }
+    return set;
+  };
+  std::vector<memory::FrameCodes> pool;
+  for (int i = 0; i < kPool; ++i) pool.emplace_back(unit_set());
+  const std::vector<float> query = unit_set();
+  loadgen::Histogram us;
+  double sink = 0.0;
+  for (auto _ : state) {
+    const auto t = bench::ThreadCpuMicros();
+    for (const auto& c : pool) sink += c.SimilarityTo(query);
+    us.Record(bench::ThreadCpuMicros() - t);
+  }
+  benchmark::DoNotOptimize(sink);
+  bench::SetLatencyCounters(state, us);
+}
+BENCHMARK(BM_FrameRerank)->Name("Store/FrameRerank/64")->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -44,6 +44,7 @@ memory:
     top_k: 5
     max_top_k: 100
     candidate_multiplier: 3       # 3k candidates per collection
+    frame_rerank_pool: 64         # image candidates re-ranked by frame-set similarity
     prune_below: 0.1              # routine events under this importance are deleted
     busy_timeout_ms: 5000
     weights: {similarity: 0.65, importance: 0.2, confidence: 0.15}
@@ -80,6 +81,14 @@ agent:                            # parsed by agent/ (AgentConfigFromYaml)
     step: 0.01
     max: 0.75
   ltm_top_k: 5
+  place_top_k: 8                  # place recall on every STM+LTM event; 0 = off (docs/MEMORY.md)
+  self_label:                     # when an answer labels its own frames (docs/AGENT.md, step 7)
+    max_vagueness: 0.35
+    max_discrepancy: 0.25
+    min_confidence: 0.8
+  memory_conflict:                # trusted remembered scenes that disagree force refinement
+    min_events: 2                 # 0 = off
+    similarity: 0.7
   llm:                            # any OpenAI-compatible chat-completions server
     base_url: https://api.openai.com/v1   # env LOCOMEM_LLM_BASE_URL
     model: gpt-4o                         # env LOCOMEM_LLM_MODEL
@@ -121,12 +130,18 @@ agent:                            # parsed by agent/ (AgentConfigFromYaml)
     visual_weight: 1.0
     stm_weight: 1.0
     ltm_weight: 1.0
-    ltm_place_weight: 1.5         # frames like those of past events count as visual evidence (Refine)
-    ltm_labelled_vote: 1.0
-    ltm_unlabelled_vote: 0.4
+    ltm_place_weight: 0.6         # remembered places whose frames look like these: visual evidence
+    place_mass_half: 1.0
+    place_floor: 0.55             # frame-set similarity of an unrelated scene of the site
+    place_span: 0.2
+    place_kernel: 0.05
+    place_voters: 5
+    ltm_labelled_vote: 1.0        # trust: confirmed modes (calibration, feedback)
+    ltm_self_labelled_vote: 0.6   # the system's answers to clear, consistent commands
+    ltm_unlabelled_vote: 0.4      # its other answers (guard overrides never vote)
     ltm_min_similarity: 0.0
     ltm_text_floor: 0.55
-    ltm_image_floor: 0.65
+    ltm_image_floor: 0.45
     temperature: 0.45
     source_floor: 0.02
     analysis_side: 64

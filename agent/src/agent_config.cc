@@ -161,6 +161,8 @@ Status ReadPipeline(const YAML::Node& n, AgentConfig& c) {
     LOCOMEM_RETURN_IF_ERROR(Read(mc, "min_events", w, p.conflict_min_events));
     LOCOMEM_RETURN_IF_ERROR(Read(mc, "similarity", w, p.conflict_similarity));
     if (p.conflict_min_events < 0) return InvalidArgument("memory_conflict.min_events must be >= 0");
+    if (!(p.conflict_similarity >= -1.0 && p.conflict_similarity <= 1.0))
+      return InvalidArgument("memory_conflict.similarity must be in [-1, 1]");
   }
   if (const YAML::Node sl = n["self_label"]) {
     const std::string w = "self_label";

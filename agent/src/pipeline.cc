@@ -128,10 +128,43 @@ bool MemoryConflict(const std::vector<LtmHit>& places, Mode perceived, const Pip
 LabelSource LabelSourceOf(const PredictionResult& r, const Perception& final_p, const PipelineConfig& cfg) {
   if (r.guard.overridden) return LabelSource::kGuardOverride;
   const Scores& s = r.initial.scores;
-  const bool clear_and_consistent = !r.refined && s.vagueness <= cfg.self_label_max_vagueness &&
+  const bool clear_and_consistent = r.refine_reason.empty() && s.vagueness <= cfg.self_label_max_vagueness &&
                                     s.discrepancy <= cfg.self_label_max_discrepancy &&
                                     final_p.scores.confidence >= cfg.self_label_min_confidence;
   return clear_and_consistent ? LabelSource::kSelfLabelled : LabelSource::kPrediction;
+}
+
+/// Place recall (PipelineConfig::place_top_k): the store ranks by composite
+/// score, so ask for three times as many and keep the best by set
+/// similarity. Memory down degrades the event (as every memory step does);
+/// any other failure of this extra read only loses the place evidence.
+void RecallPlaces(memory::MemoryBackend& mem, const std::string& ns, const std::vector<float>& text_emb,
+                    const std::vector<float>& image_emb, const std::vector<float>& frame_set, double timestamp,
+                    int top_k, const memory::CallOptions& mopts, std::vector<LtmHit>& out, PredictionResult& r) {
+  LtmQuery q;
+  q.ns = ns;
+  q.text_embedding = text_emb;
+  q.image_embedding = image_emb;
+  q.frame_set = frame_set;
+  q.discrepancy = 1.0;  // rank by the frames alone
+  q.top_k = std::min(100, 3 * top_k);
+  q.as_of = timestamp;
+  q.reinforce = false;
+  auto hits = mem.QueryLtm(q, mopts);
+  if (!hits.ok()) {
+    if (IsUnreachable(hits.status())) {
+      r.degraded = true;
+      if (r.fallback_reason.empty())
+        r.fallback_reason = "memory unreachable (place recall): " + hits.status().ToString();
+    } else if (r.fallback_reason.empty()) {
+      r.fallback_reason = "place recall failed, no place memory used: " + hits.status().ToString();
+    }
+    return;
+  }
+  out = std::move(hits).value();
+  std::stable_sort(out.begin(), out.end(),
+                   [](const LtmHit& a, const LtmHit& b) { return a.image_similarity > b.image_similarity; });
+  if (out.size() > static_cast<std::size_t>(top_k)) out.resize(static_cast<std::size_t>(top_k));
 }
 
 /// What the session record remembers of a final result.
@@ -421,29 +454,12 @@ Result<PredictionResult> Pipeline::Predict(Event event, const RequestOptions& op
   // Place recall: what happened where the frames looked like these. A read
   // that reinforces nothing (it runs on every event); the refinement query
   // below is the retrieval that counts.
-  if (use_ltm && replay) {
+  if (replay) {
     pctx.place_memories = replay->place_memories;
   } else if (use_ltm && im.cfg.place_top_k > 0 && !frame_set.empty()) {
-    LtmQuery q;
-    q.ns = ns;
-    q.text_embedding = text_emb;
-    q.image_embedding = image_emb;
-    q.frame_set = frame_set;
-    q.discrepancy = 1.0;  // rank by the frames alone
-    q.top_k = im.cfg.place_top_k;
-    q.as_of = event.timestamp;
-    q.reinforce = false;
-    auto hits = im.memory->QueryLtm(q, mopts);
-    if (hits.ok()) {
-      pctx.place_memories = std::move(hits).value();
-      std::stable_sort(
-          pctx.place_memories.begin(), pctx.place_memories.end(),
-          [](const LtmHit& a, const LtmHit& b) { return a.image_similarity > b.image_similarity; });
-    } else if (IsUnreachable(hits.status())) {
-      degrade(hits.status(), "place recall");
-    } else {
-      return hits.status().WithContext("place recall");
-    }
+    RecallPlaces(*im.memory, ns, text_emb, image_emb, frame_set, event.timestamp, im.cfg.place_top_k, mopts,
+                 pctx.place_memories, r);
+    if (r.degraded) use_stm = use_ltm = false;
     sw.Record("place_recall");
   }
 
@@ -520,7 +536,8 @@ Result<PredictionResult> Pipeline::Predict(Event event, const RequestOptions& op
     r.guard.original_mode = r.guard.final_mode = final_p.mode;
   }
   sw.Record("guard");
-  r.label_source = LabelSourceOf(r, final_p, im.cfg);
+  // Only what goes to LTM has a label source there.
+  r.label_source = use_ltm ? LabelSourceOf(r, final_p, im.cfg) : LabelSource::kPrediction;
 
   r.place_memories = std::move(pctx.place_memories);
   // The final event: STM (STMOnly, STM+LTM) and LTM (STM+LTM) with the

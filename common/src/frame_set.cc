@@ -42,7 +42,7 @@ double FrameSetSimilarity(std::span<const float> a, std::span<const float> b) {
   }
   double sum = 0.0;
   for (std::size_t i = 0; i < kFrameSetFrames; ++i) sum += best_a[i] + best_b[i];
-  return sum / (2.0 * kFrameSetFrames);
+  return std::clamp(sum / (2.0 * kFrameSetFrames), -1.0, 1.0);
 }
 
 }  // namespace locomem

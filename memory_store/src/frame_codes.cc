@@ -34,16 +34,16 @@ double FrameCodes::SimilarityTo(std::span<const float> frame_set) const {
     const std::int8_t* mine = codes_.data() + i * frame_length_;
     for (std::size_t j = 0; j < kFrameSetFrames; ++j) {
       const float* theirs = frame_set.data() + j * frame_length_;
-      float dot = 0.0f;
-      for (std::size_t k = 0; k < frame_length_; ++k) dot += static_cast<float>(mine[k]) * theirs[k];
-      const double cosine = static_cast<double>(dot) * scales_[i];
+      double dot = 0.0;
+      for (std::size_t k = 0; k < frame_length_; ++k) dot += static_cast<double>(mine[k]) * theirs[k];
+      const double cosine = dot * scales_[i];
       best_mine[i] = std::max(best_mine[i], cosine);
       best_theirs[j] = std::max(best_theirs[j], cosine);
     }
   }
   double sum = 0.0;
   for (std::size_t i = 0; i < kFrameSetFrames; ++i) sum += best_mine[i] + best_theirs[i];
-  return sum / (2.0 * kFrameSetFrames);
+  return std::clamp(sum / (2.0 * kFrameSetFrames), -1.0, 1.0);
 }
 
 }  // namespace locomem::memory

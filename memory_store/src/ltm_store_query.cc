@@ -67,10 +67,12 @@ Result<std::vector<LtmHit>> LtmStore::Query(const LtmQuery& query) {
     LOCOMEM_ASSIGN_OR_RETURN(auto image_hits, ns.image->Search(query.image_embedding, image_pool));
     if (rerank) {
       for (auto& h : image_hits) {
+        // A candidate without a comparable frame set scores 0: its pooled
+        // cosine is on another scale and must not outrank set similarities.
         const Row& r = rows_.at(h.label);
-        if (r.frames.frame_length() * kFrameSetFrames == query.frame_set.size()) {
-          h.similarity = r.frames.SimilarityTo(query.frame_set);
-        }
+        h.similarity = r.frames.frame_length() * kFrameSetFrames == query.frame_set.size()
+                           ? r.frames.SimilarityTo(query.frame_set)
+                           : 0.0;
       }
       std::sort(image_hits.begin(), image_hits.end(), [](const auto& a, const auto& b) {
         if (a.similarity != b.similarity) return a.similarity > b.similarity;

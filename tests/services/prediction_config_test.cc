@@ -50,6 +50,34 @@ TEST(PredictionConfig, DefaultFileLoadsAndEqualsBuiltInDefaults) {
   EXPECT_EQ(fromFile.agent.llm.temperature_perceive, 0.7);
   EXPECT_EQ(fromFile.agent.llm.temperature_refine, 0.5);
   EXPECT_EQ(fromFile.agent.backend, "local");
+  // Place memory, self-labels and the local backend's calibration.
+  const agent::PipelineConfig pdef;
+  EXPECT_EQ(p.place_top_k, pdef.place_top_k);
+  EXPECT_EQ(p.self_label_max_vagueness, pdef.self_label_max_vagueness);
+  EXPECT_EQ(p.self_label_max_discrepancy, pdef.self_label_max_discrepancy);
+  EXPECT_EQ(p.self_label_min_confidence, pdef.self_label_min_confidence);
+  EXPECT_EQ(p.conflict_min_events, pdef.conflict_min_events);
+  EXPECT_EQ(p.conflict_similarity, pdef.conflict_similarity);
+  const agent::local::LocalBackendConfig l = fromFile.agent.local, ldef;
+  EXPECT_EQ(l.command_weight, ldef.command_weight);
+  EXPECT_EQ(l.vagueness_discount, ldef.vagueness_discount);
+  EXPECT_EQ(l.visual_weight, ldef.visual_weight);
+  EXPECT_EQ(l.stm_weight, ldef.stm_weight);
+  EXPECT_EQ(l.ltm_weight, ldef.ltm_weight);
+  EXPECT_EQ(l.ltm_place_weight, ldef.ltm_place_weight);
+  EXPECT_EQ(l.place_mass_half, ldef.place_mass_half);
+  EXPECT_EQ(l.place_floor, ldef.place_floor);
+  EXPECT_EQ(l.place_span, ldef.place_span);
+  EXPECT_EQ(l.place_kernel, ldef.place_kernel);
+  EXPECT_EQ(l.place_voters, ldef.place_voters);
+  EXPECT_EQ(l.ltm_labelled_vote, ldef.ltm_labelled_vote);
+  EXPECT_EQ(l.ltm_self_labelled_vote, ldef.ltm_self_labelled_vote);
+  EXPECT_EQ(l.ltm_unlabelled_vote, ldef.ltm_unlabelled_vote);
+  EXPECT_EQ(l.ltm_text_floor, ldef.ltm_text_floor);
+  EXPECT_EQ(l.ltm_image_floor, ldef.ltm_image_floor);
+  EXPECT_EQ(l.temperature, ldef.temperature);
+  EXPECT_EQ(l.source_floor, ldef.source_floor);
+  EXPECT_EQ(l.analysis_side, ldef.analysis_side);
 }
 
 TEST(PredictionConfig, UnknownKeysAreRejectedWithTheirPath) {

@@ -200,7 +200,11 @@ PlaceEvidence PlaceVote(const std::vector<LtmHit>& hits, const PlaceVoteConfig& 
   ev.probabilities = Uniform();
   if (hits.empty() || cfg.span <= 0.0 || cfg.kernel <= 0.0) return ev;
   double best = -1.0;
-  for (const LtmHit& h : hits) best = std::max(best, h.image_similarity);
+  // The best match the place memory trusts at all (a guard override is no
+  // evidence of what happens here).
+  for (const LtmHit& h : hits) {
+    if (cfg.trust.Of(h.event) > 0.0) best = std::max(best, h.image_similarity);
+  }
   if (best <= cfg.floor) return ev;
   ev.strength = std::clamp((best - cfg.floor) / cfg.span, 0.0, cfg.max_strength);
   ModeDist votes{};

@@ -23,7 +23,8 @@ inline constexpr int kFrameSetFrames = 9;
 inline constexpr int kMaxFrameDescriptor = 1024;
 
 /// OK when `set` is empty (no frame set) or holds kFrameSetFrames frames of
-/// equal length (1..kMaxFrameDescriptor each) with finite values.
+/// equal length (1..kMaxFrameDescriptor each) with finite values, each frame
+/// of unit length (within 1e-3) or all zero.
 /// INVALID_ARGUMENT naming `field` otherwise.
 Status ValidateFrameSet(std::span<const float> set, const std::string& field);
 

@@ -1,0 +1,109 @@
+// A version-1 LTM file (no label source, no frame sets) is migrated in place
+// when opened: its events survive, read as predictions without a frame set,
+// and new events with frame sets can be added and retrieved beside them.
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include "locomem/frame_set.h"
+#include "locomem/memory/ltm_store.h"
+#include "test_util.h"
+
+namespace locomem::memory {
+namespace {
+
+using testing::Axis;
+using testing::MakeEvent;
+using testing::TempDir;
+
+void Exec(const std::string& path, const char* sql) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  char* error = nullptr;
+  const int rc = sqlite3_exec(db, sql, nullptr, nullptr, &error);
+  EXPECT_EQ(rc, SQLITE_OK) << (error ? error : "");
+  sqlite3_free(error);
+  sqlite3_close(db);
+}
+
+std::vector<float> UnitFrames(int axis) {
+  std::vector<float> set(kFrameSetFrames * 4, 0.0f);
+  for (int f = 0; f < kFrameSetFrames; ++f) set[static_cast<std::size_t>(f * 4 + axis)] = 1.0f;
+  return set;
+}
+
+TEST(LtmSchemaMigration, AVersionOneFileIsMigratedWhenOpened) {
+  TempDir dir;
+  const std::string path = dir.File("v1.db");
+  {
+    auto store = LtmStore::Open(path);
+    ASSERT_TRUE(store.ok()) << store.status().ToString();
+    LtmEvent old = MakeEvent("site", Axis(8, 0), Axis(8, 1), Mode::kStairDescension, 10.0);
+    old.id = "old";
+    ASSERT_TRUE((*store)->Add(old).ok());
+  }
+  // Turn the file into what version 1 wrote.
+  Exec(path,
+       "ALTER TABLE events DROP COLUMN frame_set; ALTER TABLE events DROP COLUMN label_source;"
+       "UPDATE schema_version SET version = 1;");
+
+  auto store = LtmStore::Open(path);
+  ASSERT_TRUE(store.ok()) << store.status().ToString();
+  auto old = (*store)->Get("old");
+  ASSERT_TRUE(old.ok()) << old.status().ToString();
+  EXPECT_EQ(old->mode, Mode::kStairDescension);
+  EXPECT_EQ(old->label_source, LabelSource::kPrediction);
+  EXPECT_TRUE(old->frame_set.empty());
+
+  LtmEvent fresh = MakeEvent("site", Axis(8, 0), Axis(8, 1), Mode::kSteppingOverBox, 11.0);
+  fresh.id = "fresh";
+  fresh.frame_set = UnitFrames(2);
+  fresh.label_source = LabelSource::kSelfLabelled;
+  ASSERT_TRUE((*store)->Add(fresh).ok());
+  LtmQuery q;
+  q.ns = "site";
+  q.text_embedding = Axis(8, 0);
+  q.image_embedding = Axis(8, 1);
+  q.discrepancy = 1.0;
+  q.frame_set = UnitFrames(2);
+  q.reinforce = false;
+  auto hits = (*store)->Query(q);
+  ASSERT_TRUE(hits.ok()) << hits.status().ToString();
+  ASSERT_EQ(hits->size(), 2u);
+  EXPECT_EQ(hits->front().event.id, "fresh");
+  EXPECT_NEAR(hits->front().image_similarity, 1.0, 0.01);
+  // The old event has no frame set: no set similarity, and its pooled cosine
+  // (another scale) does not count either.
+  EXPECT_EQ((*hits)[1].image_similarity, 0.0);
+
+  // Reopening a migrated file changes nothing.
+  store->reset();
+  auto again = LtmStore::Open(path);
+  ASSERT_TRUE(again.ok()) << again.status().ToString();
+  auto back = (*again)->Get("fresh");
+  ASSERT_TRUE(back.ok());
+  EXPECT_EQ(back->label_source, LabelSource::kSelfLabelled);
+  EXPECT_EQ(back->frame_set, UnitFrames(2));
+}
+
+TEST(LtmSchemaMigration, FrameSetsThatAreNotUnitFramesAreRefused) {
+  TempDir dir;
+  auto store = LtmStore::Open(dir.File("ltm.db"));
+  ASSERT_TRUE(store.ok());
+  LtmEvent e = MakeEvent("site", Axis(8, 0), Axis(8, 1), Mode::kLevelGround, 1.0);
+  e.frame_set = UnitFrames(1);
+  e.frame_set[0] = 1e30f;  // a scaled frame would outrank every honest one
+  auto added = (*store)->Add(e);
+  EXPECT_EQ(added.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(added.status().message().find("unit vector"), std::string::npos) << added.status().message();
+  e.frame_set = UnitFrames(1);
+  e.frame_set[3] = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_EQ((*store)->Add(e).status().code(), StatusCode::kInvalidArgument);
+  e.frame_set.assign(kFrameSetFrames * (kMaxFrameDescriptor + 1), 0.0f);
+  EXPECT_EQ((*store)->Add(e).status().code(), StatusCode::kInvalidArgument);
+  // All-zero frames (a uniform image has no layout) are fine.
+  e.frame_set.assign(kFrameSetFrames * 4, 0.0f);
+  EXPECT_TRUE((*store)->Add(e).ok());
+}
+
+}  // namespace
+}  // namespace locomem::memory
