@@ -370,8 +370,8 @@ void BM_StoreQuery(benchmark::State& state, memory::IndexKind kind, long n) {
   }
 }
 
-/// Set-similarity re-ranking of one retrieval: the frame set of the query
-/// against the 64 image candidates' 8-bit frame codes (LtmConfig::
+/// Set-similarity re-ranking of one retrieval: the (coded) frame set of the
+/// query against the 64 image candidates' 8-bit frame codes (LtmConfig::
 /// frame_rerank_pool), 9 frames x 372 values each, as Store/Query does on
 /// top of the index search when the query carries a frame set.
 void BM_FrameRerank(benchmark::State& state) {
@@ -394,7 +394,7 @@ void BM_FrameRerank(benchmark::State& state) {
   };
   std::vector<memory::FrameCodes> pool;
   for (int i = 0; i < kPool; ++i) pool.emplace_back(unit_set());
-  const std::vector<float> query = unit_set();
+  const memory::FrameCodes query(unit_set());
   loadgen::Histogram us;
   double sink = 0.0;
   for (auto _ : state) {

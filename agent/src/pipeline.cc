@@ -139,8 +139,9 @@ LabelSource LabelSourceOf(const PredictionResult& r, const Perception& final_p, 
 /// similarity. Memory down degrades the event (as every memory step does);
 /// any other failure of this extra read only loses the place evidence.
 void RecallPlaces(memory::MemoryBackend& mem, const std::string& ns, const std::vector<float>& text_emb,
-                    const std::vector<float>& image_emb, const std::vector<float>& frame_set, double timestamp,
-                    int top_k, const memory::CallOptions& mopts, std::vector<LtmHit>& out, PredictionResult& r) {
+                  const std::vector<float>& image_emb, const std::vector<float>& frame_set, double timestamp,
+                  int top_k, const memory::CallOptions& mopts, std::vector<LtmHit>& out,
+                  PredictionResult& r) {
   LtmQuery q;
   q.ns = ns;
   q.text_embedding = text_emb;
@@ -261,6 +262,7 @@ Pipeline::Pipeline(PipelineConfig cfg, std::shared_ptr<PerceptionBackend> backen
   impl_->guard = std::move(guard);
   std::random_device rd;
   impl_->id_prefix = (static_cast<std::uint64_t>(rd()) << 32) ^ rd();
+  WarmUpPlaceDescriptor();
 }
 
 Pipeline::~Pipeline() = default;

@@ -90,6 +90,12 @@ std::vector<float> DescribeFrameSet(const Frames& frames) {
   return set;
 }
 
+void WarmUpPlaceDescriptor() {
+  Frames blank;
+  for (cv::Mat& f : blank.frames) f = cv::Mat(48, 48, CV_8UC3, cv::Scalar(90, 100, 110));
+  (void)DescribeFrameSet(blank);
+}
+
 std::vector<float> PoolFrameSet(std::span<const float> frame_set) {
   if (frame_set.empty() || frame_set.size() % kFrameCount != 0) return {};
   const std::size_t dim = frame_set.size() / kFrameCount;

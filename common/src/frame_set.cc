@@ -21,6 +21,20 @@ Status ValidateFrameSet(std::span<const float> set, const std::string& field) {
     if (!std::isfinite(set[i]))
       return InvalidArgument(field + " value " + std::to_string(i) + " is not finite");
   }
+  // Every frame is a unit vector (or all zero: a uniform frame has no
+  // layout). A scaled frame would outrank every honest one in retrieval.
+  for (std::size_t f = 0; f < kFrameSetFrames; ++f) {
+    double sq = 0.0;
+    for (std::size_t k = 0; k < per_frame; ++k) {
+      const double v = set[f * per_frame + k];
+      sq += v * v;
+    }
+    if (sq != 0.0 && std::fabs(std::sqrt(sq) - 1.0) > 1e-3) {
+      return InvalidArgument(field + " frame " + std::to_string(f + 1) + " has length " +
+                             std::to_string(std::sqrt(sq)) +
+                             "; each frame must be a unit vector (or all zero)");
+    }
+  }
   return Status::Ok();
 }
 

@@ -25,18 +25,18 @@ FrameCodes::FrameCodes(std::span<const float> frame_set) {
   }
 }
 
-double FrameCodes::SimilarityTo(std::span<const float> frame_set) const {
-  if (empty() || frame_set.size() != codes_.size()) return 0.0;
+double FrameCodes::SimilarityTo(const FrameCodes& other) const {
+  if (empty() || other.codes_.size() != codes_.size()) return 0.0;
   std::array<double, kFrameSetFrames> best_mine{}, best_theirs{};
   best_mine.fill(-1.0);
   best_theirs.fill(-1.0);
   for (std::size_t i = 0; i < kFrameSetFrames; ++i) {
     const std::int8_t* mine = codes_.data() + i * frame_length_;
     for (std::size_t j = 0; j < kFrameSetFrames; ++j) {
-      const float* theirs = frame_set.data() + j * frame_length_;
-      double dot = 0.0;
-      for (std::size_t k = 0; k < frame_length_; ++k) dot += static_cast<double>(mine[k]) * theirs[k];
-      const double cosine = dot * scales_[i];
+      const std::int8_t* theirs = other.codes_.data() + j * frame_length_;
+      std::int32_t dot = 0;
+      for (std::size_t k = 0; k < frame_length_; ++k) dot += static_cast<std::int32_t>(mine[k]) * theirs[k];
+      const double cosine = static_cast<double>(dot) * scales_[i] * other.scales_[j];
       best_mine[i] = std::max(best_mine[i], cosine);
       best_theirs[j] = std::max(best_theirs[j], cosine);
     }

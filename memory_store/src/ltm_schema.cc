@@ -31,9 +31,12 @@ CREATE TABLE events (
   access_count INTEGER NOT NULL,
   text_embedding BLOB NOT NULL,
   image_embedding BLOB NOT NULL,
-  label_source INTEGER NOT NULL DEFAULT 0,  -- LabelSource: 0 prediction, 1 self-labelled, 2 guard override
-  frame_set BLOB                            -- float32 per-frame descriptors, NULL when absent
+  label_source INTEGER NOT NULL DEFAULT 0,
+  frame_set BLOB
 );
+-- label_source: LabelSource (0 prediction, 1 self-labelled, 2 guard override);
+-- frame_set: float32 per-frame descriptors, NULL when absent. (No comment
+-- after the last column: SQLite's ALTER TABLE rewrites that text.)
 CREATE INDEX events_by_namespace ON events(namespace);
 )sql";
 

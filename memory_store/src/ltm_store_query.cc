@@ -61,6 +61,7 @@ Result<std::vector<LtmHit>> LtmStore::Query(const LtmQuery& query) {
     // With a frame set the image index only proposes candidates (a wider
     // pool); their set similarity decides which are the image candidates.
     const bool rerank = !query.frame_set.empty();
+    const FrameCodes query_frames(query.frame_set);
     const std::size_t image_pool =
         rerank ? std::max(candidates_per_collection, static_cast<std::size_t>(config_.frame_rerank_pool))
                : candidates_per_collection;
@@ -71,7 +72,7 @@ Result<std::vector<LtmHit>> LtmStore::Query(const LtmQuery& query) {
         // cosine is on another scale and must not outrank set similarities.
         const Row& r = rows_.at(h.label);
         h.similarity = r.frames.frame_length() * kFrameSetFrames == query.frame_set.size()
-                           ? r.frames.SimilarityTo(query.frame_set)
+                           ? r.frames.SimilarityTo(query_frames)
                            : 0.0;
       }
       std::sort(image_hits.begin(), image_hits.end(), [](const auto& a, const auto& b) {
@@ -95,7 +96,7 @@ Result<std::vector<LtmHit>> LtmStore::Query(const LtmQuery& query) {
       if (rerank && c.image == 0.0 && r.frames.frame_length() * kFrameSetFrames == query.frame_set.size()) {
         // A text candidate outside the image candidates: its frames are at
         // hand, so it gets its real set similarity rather than 0.
-        c.image = r.frames.SimilarityTo(query.frame_set);
+        c.image = r.frames.SimilarityTo(query_frames);
       }
       LtmHit hit;
       hit.text_similarity = c.text;

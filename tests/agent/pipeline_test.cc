@@ -292,8 +292,8 @@ TEST_F(PipelineTest, StmLtmStoresClearEventsWithoutRefinement) {
   EXPECT_DOUBLE_EQ(stored->importance, 0.8);
   EXPECT_EQ(stored->category, LtmCategory::kRoutine);
   EXPECT_EQ(Stm("w1").size(), 1u);
-  EXPECT_EQ(Stages(*r),
-            (std::vector<std::string>{"stm_read", "embed", "perceive", "guard", "store", "total"}));
+  EXPECT_EQ(Stages(*r), (std::vector<std::string>{"stm_read", "embed", "place_recall", "perceive", "guard",
+                                                  "store", "total"}));
 }
 
 TEST_F(PipelineTest, UnclearEventsAreRefinedWithRetrievedLtmAndStmBeforeTheEvent) {

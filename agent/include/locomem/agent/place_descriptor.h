@@ -41,6 +41,11 @@ inline constexpr int kPlaceFrameLength = 372;
 /// BGR (or grey) images; any size (they are resized).
 std::vector<float> DescribeFrameSet(const Frames& frames);
 
+/// Runs the descriptor once on blank frames. OpenCV's first image operations
+/// of a process probe for OpenCL (about 150 ms here); the pipeline calls this
+/// when it is built so that no event pays for it inside its deadline.
+void WarmUpPlaceDescriptor();
+
 /// The pooled vector of a frame set: the mean of its frames, unit length
 /// (kPlaceFrameLength values). Empty input gives an empty vector.
 std::vector<float> PoolFrameSet(std::span<const float> frame_set);

@@ -19,10 +19,12 @@ class FrameCodes {
   /// Float values per frame (0 when empty).
   [[nodiscard]] std::size_t frame_length() const { return frame_length_; }
 
-  /// Set similarity (locomem::FrameSetSimilarity) against a float frame set;
+  /// Set similarity (locomem::FrameSetSimilarity) against another coded
+  /// frame set (a query is coded once and compared with every candidate);
   /// 0 when either is empty or the lengths differ. Quantisation changes the
-  /// result by well under 0.01.
-  [[nodiscard]] double SimilarityTo(std::span<const float> frame_set) const;
+  /// result by well under 0.01. Integer dot products: the compiler vectorises
+  /// them (a float sum would have to keep its order).
+  [[nodiscard]] double SimilarityTo(const FrameCodes& other) const;
 
  private:
   std::vector<std::int8_t> codes_;
