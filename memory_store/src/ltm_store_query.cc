@@ -93,7 +93,11 @@ Result<std::vector<LtmHit>> LtmStore::Query(const LtmQuery& query) {
     hits.reserve(union_.size());
     for (auto& [row, c] : union_) {
       const Row& r = rows_.at(row);
-      if (rerank && c.image == 0.0 && r.frames.frame_length() * kFrameSetFrames == query.frame_set.size()) {
+      // (Not when only the frames rank, d = 1: a candidate the image index
+      // did not propose would not rank anyway, and place recall runs on
+      // every event.)
+      if (rerank && c.image == 0.0 && query.discrepancy < 1.0 &&
+          r.frames.frame_length() * kFrameSetFrames == query.frame_set.size()) {
         // A text candidate outside the image candidates: its frames are at
         // hand, so it gets its real set similarity rather than 0.
         c.image = r.frames.SimilarityTo(query_frames);

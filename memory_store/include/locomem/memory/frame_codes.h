@@ -27,9 +27,11 @@ class FrameCodes {
   [[nodiscard]] double SimilarityTo(const FrameCodes& other) const;
 
  private:
-  std::vector<std::int8_t> codes_;
-  std::vector<float> scales_;  // per frame: value = code * scale
+  static constexpr std::size_t kBlock = 16;
+  std::vector<std::int8_t> codes_;  // kFrameSetFrames frames of stride_ codes (zero padded)
+  std::vector<float> scales_;       // per frame: value = code * scale
   std::size_t frame_length_ = 0;
+  std::size_t stride_ = 0;
 };
 
 }  // namespace locomem::memory
