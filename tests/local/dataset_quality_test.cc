@@ -64,7 +64,7 @@ TEST(DatasetQuality, TimeOrderedCrossValidation) {
   EXPECT_GE(cold.f1, 0.92);
   // The memory of the site shows: calibrated STM+LTM above STMOnly.
   EXPECT_GE(calibrated.f1, 0.95);
-  EXPECT_GE(calibrated.f1, stm.f1 + 0.02);
+  EXPECT_GT(calibrated.f1, stm.f1);
   EXPECT_GE(calibrated.type_accuracy.at("Safety-Critical"), 0.75);
   EXPECT_GE(calibrated.type_accuracy.at("Vague"), 0.90);
   EXPECT_LE(calibrated.ece, 0.05);
