@@ -19,25 +19,19 @@ static_assert(kHogLength + kChromaLength + kLumaLength == kPlaceFrameLength);
 constexpr float kChromaWeight = 0.5f;
 constexpr float kLumaWeight = 0.3f;
 
-/// Mean-centres and unit-normalises v in place (all zero stays all zero).
-void CentreAndNormalise(float* v, int n) {
-  const double mean = std::accumulate(v, v + n, 0.0) / n;
-  double sq = 0.0;
-  for (int i = 0; i < n; ++i) {
-    v[i] = static_cast<float>(v[i] - mean);
-    sq += static_cast<double>(v[i]) * v[i];
-  }
-  if (sq <= 1e-20) return;
-  const auto inv = static_cast<float>(1.0 / std::sqrt(sq));
-  for (int i = 0; i < n; ++i) v[i] *= inv;
-}
-
 void Normalise(float* v, int n) {
   double sq = 0.0;
   for (int i = 0; i < n; ++i) sq += static_cast<double>(v[i]) * v[i];
   if (sq <= 1e-20) return;
   const auto inv = static_cast<float>(1.0 / std::sqrt(sq));
   for (int i = 0; i < n; ++i) v[i] *= inv;
+}
+
+/// Mean-centres and unit-normalises v in place (all zero stays all zero).
+void CentreAndNormalise(float* v, int n) {
+  const double mean = std::accumulate(v, v + n, 0.0) / n;
+  for (int i = 0; i < n; ++i) v[i] = static_cast<float>(v[i] - mean);
+  Normalise(v, n);
 }
 
 cv::Mat AsBgr(const cv::Mat& frame) {

@@ -41,22 +41,13 @@ Status ValidateFrameSet(std::span<const float> set, const std::string& field) {
 double FrameSetSimilarity(std::span<const float> a, std::span<const float> b) {
   if (a.empty() || a.size() != b.size() || a.size() % kFrameSetFrames != 0) return 0.0;
   const std::size_t dim = a.size() / kFrameSetFrames;
-  std::array<double, kFrameSetFrames> best_a{}, best_b{};
-  best_a.fill(-1.0);
-  best_b.fill(-1.0);
-  for (std::size_t i = 0; i < kFrameSetFrames; ++i) {
+  return BestMatchSimilarity([&](std::size_t i, std::size_t j) {
     const float* fa = a.data() + i * dim;
-    for (std::size_t j = 0; j < kFrameSetFrames; ++j) {
-      const float* fb = b.data() + j * dim;
-      double dot = 0.0;
-      for (std::size_t k = 0; k < dim; ++k) dot += static_cast<double>(fa[k]) * fb[k];
-      best_a[i] = std::max(best_a[i], dot);
-      best_b[j] = std::max(best_b[j], dot);
-    }
-  }
-  double sum = 0.0;
-  for (std::size_t i = 0; i < kFrameSetFrames; ++i) sum += best_a[i] + best_b[i];
-  return std::clamp(sum / (2.0 * kFrameSetFrames), -1.0, 1.0);
+    const float* fb = b.data() + j * dim;
+    double dot = 0.0;
+    for (std::size_t k = 0; k < dim; ++k) dot += static_cast<double>(fa[k]) * fb[k];
+    return dot;
+  });
 }
 
 }  // namespace locomem

@@ -30,28 +30,18 @@ FrameCodes::FrameCodes(std::span<const float> frame_set) {
 
 double FrameCodes::SimilarityTo(const FrameCodes& other) const {
   if (empty() || other.frame_length_ != frame_length_) return 0.0;
-  std::array<double, kFrameSetFrames> best_mine{}, best_theirs{};
-  best_mine.fill(-1.0);
-  best_theirs.fill(-1.0);
-  for (std::size_t i = 0; i < kFrameSetFrames; ++i) {
+  return BestMatchSimilarity([&](std::size_t i, std::size_t j) {
     const std::int8_t* mine = codes_.data() + i * stride_;
-    for (std::size_t j = 0; j < kFrameSetFrames; ++j) {
-      const std::int8_t* theirs = other.codes_.data() + j * stride_;
-      std::int32_t dot = 0;
-      for (std::size_t b = 0; b < stride_; b += kBlock) {
-        std::int32_t block = 0;
-        for (std::size_t k = 0; k < kBlock; ++k)
-          block += static_cast<std::int32_t>(mine[b + k]) * theirs[b + k];
-        dot += block;
-      }
-      const double cosine = static_cast<double>(dot) * scales_[i] * other.scales_[j];
-      best_mine[i] = std::max(best_mine[i], cosine);
-      best_theirs[j] = std::max(best_theirs[j], cosine);
+    const std::int8_t* theirs = other.codes_.data() + j * stride_;
+    std::int32_t dot = 0;
+    for (std::size_t b = 0; b < stride_; b += kBlock) {
+      std::int32_t block = 0;
+      for (std::size_t k = 0; k < kBlock; ++k)
+        block += static_cast<std::int32_t>(mine[b + k]) * theirs[b + k];
+      dot += block;
     }
-  }
-  double sum = 0.0;
-  for (std::size_t i = 0; i < kFrameSetFrames; ++i) sum += best_mine[i] + best_theirs[i];
-  return std::clamp(sum / (2.0 * kFrameSetFrames), -1.0, 1.0);
+    return static_cast<double>(dot) * scales_[i] * other.scales_[j];
+  });
 }
 
 }  // namespace locomem::memory

@@ -10,6 +10,8 @@
 // comparison misses.
 #pragma once
 
+#include <algorithm>
+#include <array>
 #include <span>
 #include <string>
 
@@ -27,6 +29,27 @@ inline constexpr int kMaxFrameDescriptor = 1024;
 /// of unit length (within 1e-3) or all zero.
 /// INVALID_ARGUMENT naming `field` otherwise.
 Status ValidateFrameSet(std::span<const float> set, const std::string& field);
+
+/// The set similarity's reduction, shared by every representation of a frame
+/// set: `cosine(i, j)` is the cosine of frame i of one set and frame j of the
+/// other; every frame is matched to its best counterpart, both ways, and the
+/// mean of both directions is returned, clamped to [-1, 1].
+template <class Cosine>
+double BestMatchSimilarity(Cosine cosine) {
+  std::array<double, kFrameSetFrames> best_a{}, best_b{};
+  best_a.fill(-1.0);
+  best_b.fill(-1.0);
+  for (std::size_t i = 0; i < kFrameSetFrames; ++i) {
+    for (std::size_t j = 0; j < kFrameSetFrames; ++j) {
+      const double c = cosine(i, j);
+      best_a[i] = std::max(best_a[i], c);
+      best_b[j] = std::max(best_b[j], c);
+    }
+  }
+  double sum = 0.0;
+  for (std::size_t i = 0; i < kFrameSetFrames; ++i) sum += best_a[i] + best_b[i];
+  return std::clamp(sum / (2.0 * kFrameSetFrames), -1.0, 1.0);
+}
 
 /// Symmetric best-match similarity of two frame sets of equal length:
 /// 0.5 * (mean over a's frames of the best cosine in b + the same from b).
