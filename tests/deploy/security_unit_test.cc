@@ -88,7 +88,7 @@ TEST(TokenStore, EnvStringAndCertificateBinding) {
 
   TokenStore bound;
   ASSERT_TRUE(bound.AddToken("gw1", Role::kGateway, "bound-token-abcdefghij", {}, "gateway-01").ok());
-  ASSERT_TRUE(bound.AddIdentity("gateway-02", Role::kGateway, {"site-b-*"}).ok());
+  ASSERT_TRUE(bound.AddIdentity("gateway-02", Role::kGateway, {{"site-b-*"}, {}}).ok());
   EXPECT_EQ(bound.Authenticate("bound-token-abcdefghij", {}).status().code(), StatusCode::kUnauthenticated);
   EXPECT_EQ(bound.Authenticate("bound-token-abcdefghij", {"gateway-01"})->client_identity, "gateway-01");
   auto by_cert = bound.Authenticate("", {"gateway-02", "gw-02.site-b"});
@@ -127,7 +127,7 @@ TEST(AccessPolicy, DefaultTablesAndOverrides) {
   EXPECT_EQ(p.Required("GET /v1/sessions/w1"), Role::kGateway);
   EXPECT_FALSE(p.Override({{"GET /x", "root"}}).ok());
 
-  Principal gw{"gw", Role::kGateway, "", {}};
+  Principal gw{"gw", Role::kGateway, "", {}, {}};
   EXPECT_TRUE(g.Check(gw, "/locomem.v1.PredictionService/Predict").ok());
   auto denied = g.Check(gw, "/locomem.v1.PredictionService/EndSession");
   EXPECT_EQ(denied.code(), StatusCode::kPermissionDenied);

@@ -15,7 +15,7 @@ security::TokenStore TestTokens() {
   security::TokenStore tokens;
   EXPECT_TRUE(tokens.AddToken("gw-a", Role::kGateway, kGatewayToken).ok());
   EXPECT_TRUE(tokens.AddToken("ops", Role::kAdmin, kAdminToken).ok());
-  EXPECT_TRUE(tokens.AddToken("gw-b", Role::kGateway, kSiteBToken, {"site-b-*"}).ok());
+  EXPECT_TRUE(tokens.AddToken("gw-b", Role::kGateway, kSiteBToken, {{"site-b-*"}, {}}).ok());
   return tokens;
 }
 

@@ -32,7 +32,7 @@ httplib::Server::HandlerResponse CheckHttpRequest(const ServerSecurity& security
   Principal principal;
   if (need == Role::kPublic) {
     const auto ids = HttpPeerIdentities(req);
-    principal = Principal{"anonymous", Role::kPublic, ids.empty() ? "" : ids.front(), {}};
+    principal = Principal{"anonymous", Role::kPublic, ids.empty() ? "" : ids.front(), {}, {}};
   } else {
     auto authenticated = HttpPrincipal(security, req);
     if (!authenticated.ok()) {
@@ -81,7 +81,7 @@ void InstallHttpGuard(httplib::Server& server, std::shared_ptr<const ServerSecur
 }
 
 bool AdmitHttpSession(const ServerSecurity& security, const httplib::Request& req, httplib::Response& res,
-                      std::string_view session_id) {
+                      std::string_view session_id, Principal* out) {
   auto principal = HttpPrincipal(security, req);
   if (!principal.ok()) {
     WriteHttpError(res, principal.status());
@@ -99,6 +99,7 @@ bool AdmitHttpSession(const ServerSecurity& security, const httplib::Request& re
         d.retry_after_seconds);
     return false;
   }
+  if (out != nullptr) *out = std::move(*principal);
   return true;
 }
 

@@ -97,7 +97,8 @@ Status ServerSecurity::AddListeningPort(grpc::ServerBuilder& builder, const std:
 Result<Principal> ServerSecurity::Authenticate(std::string_view authorization,
                                                const std::vector<std::string>& cert_identities) const {
   if (!auth_enabled()) {
-    return Principal{"anonymous", Role::kAdmin, cert_identities.empty() ? "" : cert_identities.front(), {}};
+    return Principal{
+        "anonymous", Role::kAdmin, cert_identities.empty() ? "" : cert_identities.front(), {}, {}};
   }
   return tokens_.Authenticate(BearerToken(authorization), cert_identities);
 }
@@ -107,6 +108,14 @@ Status ServerSecurity::CheckSession(const Principal& principal, std::string_view
   std::string allowed;
   for (const auto& p : principal.session_patterns) allowed += (allowed.empty() ? "" : ", ") + p;
   return PermissionDenied("'" + principal.name + "' may not use session '" + std::string(session_id) +
+                          "' (allowed: " + allowed + ")");
+}
+
+Status ServerSecurity::CheckNamespace(const Principal& principal, std::string_view ns) {
+  if (principal.MayNamespace(ns)) return Status::Ok();
+  std::string allowed;
+  for (const auto& p : principal.namespace_patterns) allowed += (allowed.empty() ? "" : ", ") + p;
+  return PermissionDenied("'" + principal.name + "' may not use namespace '" + std::string(ns) +
                           "' (allowed: " + allowed + ")");
 }
 
@@ -140,7 +149,7 @@ grpc::Status ServerSecurity::Admit(grpc::ServerContext* context, std::string_vie
   const std::vector<std::string> ids = auth ? GrpcPeerIdentities(*auth) : std::vector<std::string>{};
   Principal principal;
   if (grpc_policy_.Required(method) == Role::kPublic) {
-    principal = Principal{"anonymous", Role::kPublic, ids.empty() ? "" : ids.front(), {}};
+    principal = Principal{"anonymous", Role::kPublic, ids.empty() ? "" : ids.front(), {}, {}};
   } else {
     std::string authorization;
     const auto& md = context->client_metadata();

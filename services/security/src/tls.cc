@@ -9,6 +9,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "tls_internal.h"
+
 namespace locomem::security {
 namespace {
 
@@ -32,6 +34,10 @@ std::string OpenSslError() {
   ERR_clear_error();
   return buf;
 }
+
+}  // namespace
+
+namespace internal {
 
 // Loads the server certificate, key and client CA into a fresh SSL_CTX.
 bool SetupHttpSslContext(SSL_CTX& ctx, const TlsServerConfig& tls) {
@@ -71,7 +77,7 @@ void IgnoreSigpipeUnlessHandled() {
   }
 }
 
-}  // namespace
+}  // namespace internal
 
 Status ValidateTlsServerConfig(const TlsServerConfig& tls) {
   if (!tls.enabled()) {
@@ -162,9 +168,9 @@ void AddBearerToken(grpc::ClientContext& context, const std::string& token) {
 Result<std::unique_ptr<httplib::Server>> MakeHttpServer(const TlsServerConfig& tls) {
   LOCOMEM_RETURN_IF_ERROR(ValidateTlsServerConfig(tls));
   if (!tls.enabled()) return std::make_unique<httplib::Server>();
-  IgnoreSigpipeUnlessHandled();
-  auto server =
-      std::make_unique<httplib::SSLServer>([tls](SSL_CTX& ctx) { return SetupHttpSslContext(ctx, tls); });
+  internal::IgnoreSigpipeUnlessHandled();
+  auto server = std::make_unique<httplib::SSLServer>(
+      [tls](SSL_CTX& ctx) { return internal::SetupHttpSslContext(ctx, tls); });
   if (!server->is_valid()) return InvalidArgument("tls: cannot set up the HTTPS server: " + OpenSslError());
   return std::unique_ptr<httplib::Server>(std::move(server));
 }
@@ -173,7 +179,7 @@ Result<std::unique_ptr<httplib::Client>> MakeHttpClient(const std::string& host,
                                                         const TlsClientConfig& tls) {
   if (!tls.enabled()) return std::make_unique<httplib::Client>(host, port);
   LOCOMEM_ASSIGN_OR_RETURN(std::string ca, ReadPem(tls.ca_file, "tls CA"));
-  IgnoreSigpipeUnlessHandled();
+  internal::IgnoreSigpipeUnlessHandled();
   const std::string name = tls.server_name.empty() ? host : tls.server_name;
   const std::string url = "https://" + name + ":" + std::to_string(port);
   std::unique_ptr<httplib::Client> client;

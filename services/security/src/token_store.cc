@@ -69,6 +69,13 @@ Result<std::vector<std::string>> StringList(const YAML::Node& node, const std::s
   return out;
 }
 
+Result<Scope> ParseScope(const YAML::Node& entry, const std::string& where) {
+  Scope scope;
+  LOCOMEM_ASSIGN_OR_RETURN(scope.sessions, StringList(entry["sessions"], where + ".sessions"));
+  LOCOMEM_ASSIGN_OR_RETURN(scope.namespaces, StringList(entry["namespaces"], where + ".namespaces"));
+  return scope;
+}
+
 }  // namespace
 
 std::string_view RoleName(Role role) {
@@ -98,23 +105,33 @@ bool MatchesPattern(std::string_view pattern, std::string_view value) {
   return pattern == value;
 }
 
+namespace {
+bool MatchesAny(const std::vector<std::string>& patterns, std::string_view value) {
+  if (patterns.empty()) return true;
+  return std::any_of(patterns.begin(), patterns.end(),
+                     [&](const std::string& p) { return MatchesPattern(p, value); });
+}
+}  // namespace
+
 bool Principal::MaySession(std::string_view session_id) const {
-  if (session_patterns.empty()) return true;
-  return std::any_of(session_patterns.begin(), session_patterns.end(),
-                     [&](const std::string& p) { return MatchesPattern(p, session_id); });
+  return MatchesAny(session_patterns, session_id);
 }
 
-Status TokenStore::AddToken(std::string name, Role role, std::string_view token,
-                            std::vector<std::string> sessions, std::string client_identity) {
+bool Principal::MayNamespace(std::string_view ns) const {
+  return MatchesAny(namespace_patterns, ns);
+}
+
+Status TokenStore::AddToken(std::string name, Role role, std::string_view token, Scope scope,
+                            std::string client_identity) {
   if (token.size() < 16) {
     return InvalidArgument("token for '" + name + "' is shorter than 16 characters; use a random token");
   }
-  return AddTokenDigest(std::move(name), role, Sha256Hex(token), std::move(sessions),
+  return AddTokenDigest(std::move(name), role, Sha256Hex(token), std::move(scope),
                         std::move(client_identity));
 }
 
-Status TokenStore::AddTokenDigest(std::string name, Role role, std::string sha256_hex,
-                                  std::vector<std::string> sessions, std::string client_identity) {
+Status TokenStore::AddTokenDigest(std::string name, Role role, std::string sha256_hex, Scope scope,
+                                  std::string client_identity) {
   if (name.empty()) return InvalidArgument("token entry without a name");
   if (name == "anonymous") return InvalidArgument("token name 'anonymous' is reserved");
   if (role == Role::kPublic) return InvalidArgument("token '" + name + "' cannot have role public");
@@ -125,16 +142,15 @@ Status TokenStore::AddTokenDigest(std::string name, Role role, std::string sha25
     if (e.digest == *raw)
       return InvalidArgument("token '" + name + "' has the same value as '" + e.name + "'");
   }
-  tokens_.push_back(
-      {std::move(name), role, std::move(*raw), std::move(sessions), std::move(client_identity)});
+  tokens_.push_back({std::move(name), role, std::move(*raw), std::move(scope), std::move(client_identity)});
   return Status::Ok();
 }
 
-Status TokenStore::AddIdentity(std::string identity, Role role, std::vector<std::string> sessions) {
+Status TokenStore::AddIdentity(std::string identity, Role role, Scope scope) {
   if (identity.empty()) return InvalidArgument("identity entry without an identity");
   if (role == Role::kPublic) return InvalidArgument("identity '" + identity + "' cannot have role public");
   if (identities_.contains(identity)) return InvalidArgument("duplicate identity '" + identity + "'");
-  IdentityEntry entry{identity, role, std::move(sessions)};
+  IdentityEntry entry{identity, role, std::move(scope)};
   identities_.emplace(std::move(identity), std::move(entry));
   return Status::Ok();
 }
@@ -175,33 +191,34 @@ Result<TokenStore> TokenStore::FromFile(const std::string& path) {
     for (const auto& t : root["tokens"]) {
       const std::string where = path + ": tokens[" + std::to_string(index++) + "]";
       LOCOMEM_RETURN_IF_ERROR(RejectUnknownKeys(
-          t, {"name", "role", "sha256", "token", "token_file", "sessions", "client_identity"}, where));
+          t, {"name", "role", "sha256", "token", "token_file", "sessions", "namespaces", "client_identity"},
+          where));
       if (!t["name"] || !t["role"]) return InvalidArgument(where + " needs 'name' and 'role'");
       LOCOMEM_ASSIGN_OR_RETURN(Role role, ParseRole(t["role"].as<std::string>()));
-      LOCOMEM_ASSIGN_OR_RETURN(auto sessions, StringList(t["sessions"], where + ".sessions"));
+      LOCOMEM_ASSIGN_OR_RETURN(Scope scope, ParseScope(t, where));
       const std::string name = t["name"].as<std::string>();
       const std::string identity = t["client_identity"] ? t["client_identity"].as<std::string>() : "";
       const int sources = (t["sha256"] ? 1 : 0) + (t["token"] ? 1 : 0) + (t["token_file"] ? 1 : 0);
       if (sources != 1) return InvalidArgument(where + " needs exactly one of sha256, token, token_file");
       Status added;
       if (t["sha256"]) {
-        added = store.AddTokenDigest(name, role, t["sha256"].as<std::string>(), sessions, identity);
+        added = store.AddTokenDigest(name, role, t["sha256"].as<std::string>(), scope, identity);
       } else if (t["token"]) {
-        added = store.AddToken(name, role, t["token"].as<std::string>(), sessions, identity);
+        added = store.AddToken(name, role, t["token"].as<std::string>(), scope, identity);
       } else {
         LOCOMEM_ASSIGN_OR_RETURN(std::string token, ReadSecretFile(t["token_file"].as<std::string>()));
-        added = store.AddToken(name, role, token, sessions, identity);
+        added = store.AddToken(name, role, token, scope, identity);
       }
       LOCOMEM_RETURN_IF_ERROR(added.ok() ? added : added.WithContext(where));
     }
     index = 0;
     for (const auto& t : root["identities"]) {
       const std::string where = path + ": identities[" + std::to_string(index++) + "]";
-      LOCOMEM_RETURN_IF_ERROR(RejectUnknownKeys(t, {"identity", "role", "sessions"}, where));
+      LOCOMEM_RETURN_IF_ERROR(RejectUnknownKeys(t, {"identity", "role", "sessions", "namespaces"}, where));
       if (!t["identity"] || !t["role"]) return InvalidArgument(where + " needs 'identity' and 'role'");
       LOCOMEM_ASSIGN_OR_RETURN(Role role, ParseRole(t["role"].as<std::string>()));
-      LOCOMEM_ASSIGN_OR_RETURN(auto sessions, StringList(t["sessions"], where + ".sessions"));
-      LOCOMEM_RETURN_IF_ERROR(store.AddIdentity(t["identity"].as<std::string>(), role, sessions));
+      LOCOMEM_ASSIGN_OR_RETURN(Scope scope, ParseScope(t, where));
+      LOCOMEM_RETURN_IF_ERROR(store.AddIdentity(t["identity"].as<std::string>(), role, scope));
     }
   } catch (const YAML::Exception& e) {
     return InvalidArgument("token file " + path + ": " + RedactSecrets(e.what()));
@@ -252,11 +269,11 @@ Result<Principal> TokenStore::Authenticate(std::string_view bearer_token,
     } else if (!cert_identities.empty()) {
       identity = cert_identities.front();
     }
-    return Principal{match->name, match->role, identity, match->sessions};
+    return Principal{match->name, match->role, identity, match->scope.sessions, match->scope.namespaces};
   }
   for (const auto& id : cert_identities) {
     if (auto it = identities_.find(id); it != identities_.end()) {
-      return Principal{id, it->second.role, id, it->second.sessions};
+      return Principal{id, it->second.role, id, it->second.scope.sessions, it->second.scope.namespaces};
     }
   }
   if (!cert_identities.empty()) {

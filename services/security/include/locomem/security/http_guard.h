@@ -50,9 +50,11 @@ void InstallHttpGuard(httplib::Server& server, std::shared_ptr<const ServerSecur
 
 /// Session checks for a request already admitted by the guard: the session
 /// must match the caller's patterns (403) and its bucket must have a token
-/// (429). Returns false with the response filled when refused.
+/// (429). Returns false with the response filled when refused. On success
+/// and when `principal` is non-null it receives the caller (its namespace
+/// patterns are checked by the handler once it knows the namespace).
 bool AdmitHttpSession(const ServerSecurity& security, const httplib::Request& req, httplib::Response& res,
-                      std::string_view session_id);
+                      std::string_view session_id, Principal* principal = nullptr);
 
 /// Writes the JSON error for `status`: HTTP code and body from the project's
 /// one mapping (locomem/service/status_mapping.h: HttpStatusFor, ErrorJson).

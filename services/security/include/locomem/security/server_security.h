@@ -85,6 +85,9 @@ class ServerSecurity {
                                                const std::vector<std::string>& cert_identities) const;
   /// PERMISSION_DENIED when `session_id` is outside the principal's patterns.
   [[nodiscard]] static Status CheckSession(const Principal& principal, std::string_view session_id);
+  /// PERMISSION_DENIED when the LTM namespace `ns` is outside the principal's
+  /// namespace patterns (handlers call it with the effective namespace).
+  [[nodiscard]] static Status CheckNamespace(const Principal& principal, std::string_view ns);
   /// Per-client bucket; key = principal name, else certificate identity, else peer host.
   [[nodiscard]] RateDecision LimitClient(const Principal& principal, std::string_view peer_host) const;
   /// Per-session bucket (no-op for an empty id).

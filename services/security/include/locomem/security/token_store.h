@@ -10,11 +10,13 @@
 //       # token: plain-text-token      # the token itself (discouraged), or
 //       # token_file: /run/secrets/gw  # a file holding the token
 //       sessions: ["site-a-*"]         # optional: session ids this token may use
+//       namespaces: ["site-a"]         # optional: LTM namespaces this token may use
 //       client_identity: gw-01         # optional: only valid with this mTLS client cert
 //   identities:                        # optional: mTLS client certs that need no token
 //     - identity: gw-02                # certificate CN or a SAN entry
 //       role: gateway
 //       sessions: ["site-b-*"]
+//       namespaces: ["site-b"]
 //
 // The environment adds tokens with LOCOMEM_API_TOKENS="name:role:token,..."
 // (or LOCOMEM_API_TOKENS_FILE naming such a file, one entry per line).
@@ -47,11 +49,23 @@ Result<Role> ParseRole(std::string_view name);
 struct Principal {
   std::string name;  // token/identity name; "anonymous" when auth is disabled
   Role role = Role::kPublic;
-  std::string client_identity;                // mTLS certificate CN/SAN that matched, "" without mTLS
-  std::vector<std::string> session_patterns;  // empty = any session
+  std::string client_identity;                  // mTLS certificate CN/SAN that matched, "" without mTLS
+  std::vector<std::string> session_patterns;    // empty = any session
+  std::vector<std::string> namespace_patterns;  // empty = any LTM namespace
 
   /// True when `session_id` matches one of the patterns ("*" suffix = prefix match).
   [[nodiscard]] bool MaySession(std::string_view session_id) const;
+  /// Same for an LTM namespace (the effective one: the request's, else the server default).
+  [[nodiscard]] bool MayNamespace(std::string_view ns) const;
+  /// True when the principal is limited to some sessions or namespaces (what
+  /// it may read of shared memory is then filtered).
+  [[nodiscard]] bool scoped() const { return !session_patterns.empty() || !namespace_patterns.empty(); }
+};
+
+/// What a token or identity may reach besides its role (empty lists = anything).
+struct Scope {
+  std::vector<std::string> sessions;
+  std::vector<std::string> namespaces;
 };
 
 /// Matches `value` against `pattern`: exact, or prefix when the pattern ends in '*'.
@@ -69,11 +83,11 @@ class TokenStore {
   Status Merge(TokenStore other);
 
   /// Adds one token (its digest is stored, never the token).
-  Status AddToken(std::string name, Role role, std::string_view token, std::vector<std::string> sessions = {},
+  Status AddToken(std::string name, Role role, std::string_view token, Scope scope = {},
                   std::string client_identity = {});
-  Status AddTokenDigest(std::string name, Role role, std::string sha256_hex,
-                        std::vector<std::string> sessions = {}, std::string client_identity = {});
-  Status AddIdentity(std::string identity, Role role, std::vector<std::string> sessions = {});
+  Status AddTokenDigest(std::string name, Role role, std::string sha256_hex, Scope scope = {},
+                        std::string client_identity = {});
+  Status AddIdentity(std::string identity, Role role, Scope scope = {});
 
   /// True when neither tokens nor certificate identities are configured, i.e.
   /// access control is disabled.
@@ -92,13 +106,13 @@ class TokenStore {
     std::string name;
     Role role;
     std::string digest;  // 32 raw bytes
-    std::vector<std::string> sessions;
+    Scope scope;
     std::string client_identity;
   };
   struct IdentityEntry {
     std::string identity;
     Role role;
-    std::vector<std::string> sessions;
+    Scope scope;
   };
   std::vector<Entry> tokens_;
   std::unordered_map<std::string, IdentityEntry> identities_;
