@@ -1,6 +1,7 @@
 // LtmStore retrieval (method.md: candidates, union, composite ranking,
 // reinforcement) and maintenance (decay + prune).
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <unordered_map>
 
@@ -16,6 +17,16 @@ struct Candidate {
   double text = 0.0;   // 0 when not among the text candidates (method.md)
   double image = 0.0;  // 0 when not among the image candidates
 };
+
+// The "now" of a namespace when the caller names no time: its newest event's
+// capture time (a replayed recording keeps its own clock), but never later
+// than the wall clock, so that one event stamped in the future cannot age
+// every other event of the namespace (decay, pruning).
+double NamespaceNow(const std::optional<double>& newest) {
+  const double wall =
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  return std::min(newest.value_or(0.0), wall);
+}
 
 }  // namespace
 
@@ -58,7 +69,7 @@ Result<std::vector<LtmHit>> LtmStore::Query(const LtmQuery& query) {
                              ns.text->Search(query.text_embedding, candidates_per_collection));
     LOCOMEM_ASSIGN_OR_RETURN(auto image_hits,
                              ns.image->Search(query.image_embedding, candidates_per_collection));
-    if (as_of == 0.0) as_of = ns.newest.value_or(0.0);
+    if (as_of == 0.0) as_of = NamespaceNow(ns.newest);
 
     std::unordered_map<std::int64_t, Candidate> union_;
     for (const auto& h : text_hits) union_[h.label] = {h.label, h.similarity, 0.0};
@@ -153,7 +164,7 @@ Result<MaintenanceReport> LtmStore::Maintain(std::optional<double> as_of, const 
   for (const auto& [name, space] : namespaces_) {
     if (!ns.empty() && name != ns) continue;
     if (!space.newest) continue;
-    const double t = as_of.value_or(*space.newest);
+    const double t = as_of ? *as_of : NamespaceNow(space.newest);
     for (std::int64_t row : space.rows) {
       const Row& r = rows_.at(row);
       const double current =

@@ -111,8 +111,9 @@ void MemoryApp::Housekeeping() {
     const auto now = std::chrono::steady_clock::now();
     memory_->stm().EvictIdle();
     if (config_.maintenance_interval.count() > 0 && now >= next_maintenance) {
-      // as_of = each namespace's newest event time: capture times may be a
-      // replay, so the server clock means nothing to decay.
+      // as_of = each namespace's newest event time (capture times may be a
+      // replay's own clock), clamped to the wall clock by the store so that
+      // one event from the future cannot age all the others.
       auto report = memory_->RunMaintenance(std::nullopt, "");
       if (report.ok()) {
         maintenance_runs_->Increment();

@@ -102,9 +102,10 @@ class LtmStore {
   /// restart). An unknown namespace yields no hits.
   Result<std::vector<LtmHit>> Query(const LtmQuery& query);
 
-  /// Decay + prune as of `as_of` (nullopt: each namespace's newest event time)
-  /// for one namespace or all (empty `ns`). `decayed` counts events whose
-  /// persisted importance changed.
+  /// Decay + prune as of `as_of` (nullopt: each namespace's newest event
+  /// time, but never later than the wall clock, so that an event stamped in
+  /// the future cannot age the others) for one namespace or all (empty `ns`).
+  /// `decayed` counts events whose persisted importance changed.
   Result<MaintenanceReport> Maintain(std::optional<double> as_of, const std::string& ns);
 
   /// Per-namespace statistics (one namespace or all, sorted by name).

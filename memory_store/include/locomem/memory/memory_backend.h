@@ -69,7 +69,8 @@ class MemoryBackend {
   virtual Result<std::vector<std::string>> AddLtmEvents(const std::vector<LtmEvent>& events,
                                                         const CallOptions& opts = {}) = 0;
   virtual Result<std::vector<LtmHit>> QueryLtm(const LtmQuery& query, const CallOptions& opts = {}) = 0;
-  /// Decay + prune as of a capture time (nullopt = newest event time); empty ns = all.
+  /// Decay + prune as of a capture time (nullopt = newest event time, at most
+  /// the wall clock); empty ns = all.
   virtual Result<MaintenanceReport> RunMaintenance(std::optional<double> as_of, const std::string& ns,
                                                    const CallOptions& opts = {}) = 0;
   virtual Result<std::vector<NamespaceStats>> GetLtmStats(const std::string& ns,
