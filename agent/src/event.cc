@@ -8,21 +8,30 @@
 
 namespace locomem::agent {
 
-Status ValidateSessionId(const std::string& session_id) {
-  if (session_id.empty()) return InvalidArgument("session_id is empty");
-  if (session_id.size() > kMaxSessionIdBytes) {
-    return InvalidArgument("session_id is " + std::to_string(session_id.size()) + " bytes, more than " +
+Status ValidateIdentifier(std::string_view field, const std::string& value) {
+  const std::string name(field);
+  if (value.empty()) return InvalidArgument(name + " is empty");
+  if (value.size() > kMaxSessionIdBytes) {
+    return InvalidArgument(name + " is " + std::to_string(value.size()) + " bytes, more than " +
                            std::to_string(kMaxSessionIdBytes));
   }
-  for (char ch : session_id) {
+  for (char ch : value) {
     const bool ok = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') ||
                     ch == '-' || ch == '_' || ch == '.' || ch == ':' || ch == '@';
     if (!ok) {
-      return InvalidArgument("session_id contains a character outside [A-Za-z0-9._:@-] (byte " +
+      return InvalidArgument(name + " contains a character outside [A-Za-z0-9._:@-] (byte " +
                              std::to_string(static_cast<int>(static_cast<unsigned char>(ch))) + ")");
     }
   }
   return Status::Ok();
+}
+
+Status ValidateSessionId(const std::string& session_id) {
+  return ValidateIdentifier("session_id", session_id);
+}
+
+Status ValidateNamespace(const std::string& ns) {
+  return ValidateIdentifier("namespace", ns);
 }
 
 Status ValidateEventFields(const std::string& session_id, double timestamp, const std::string& command) {

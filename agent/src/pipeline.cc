@@ -24,28 +24,57 @@ bool IsUnreachable(const Status& s) {
 struct SessionState {
   std::int64_t cycles = 0;
   std::optional<Mode> last_mode;
+  Clock::time_point last_touched{};
 };
 
 /// Per-session counters, sharded so that sessions never contend on one lock.
+/// An entry idle for longer than `idle` (PipelineConfig::session_idle_eviction,
+/// the STM's idle eviction) is gone: a returning session id starts afresh,
+/// as its STM does. Each access sweeps its own shard; EvictIdle() sweeps all.
 class SessionTable {
  public:
+  explicit SessionTable(Clock::duration idle) : idle_(idle) {}
   SessionState Get(const std::string& id) {
     Shard& s = ShardFor(id);
+    const auto now = Clock::now();
     std::lock_guard lock(s.mu);
+    SweepLocked(s, now);
     const auto it = s.map.find(id);
     return it == s.map.end() ? SessionState{} : it->second;
   }
   void Complete(const std::string& id, Mode final_mode) {
     Shard& s = ShardFor(id);
+    const auto now = Clock::now();
     std::lock_guard lock(s.mu);
+    SweepLocked(s, now);
     SessionState& st = s.map[id];
     ++st.cycles;
     st.last_mode = final_mode;
+    st.last_touched = now;
   }
   void Erase(const std::string& id) {
     Shard& s = ShardFor(id);
     std::lock_guard lock(s.mu);
     s.map.erase(id);
+  }
+  std::size_t EvictIdle() {
+    const auto now = Clock::now();
+    std::size_t evicted = 0;
+    for (Shard& s : shards_) {
+      std::lock_guard lock(s.mu);
+      const std::size_t before = s.map.size();
+      SweepLocked(s, now);
+      evicted += before - s.map.size();
+    }
+    return evicted;
+  }
+  std::size_t Size() {
+    std::size_t n = 0;
+    for (Shard& s : shards_) {
+      std::lock_guard lock(s.mu);
+      n += s.map.size();
+    }
+    return n;
   }
 
  private:
@@ -54,7 +83,12 @@ class SessionTable {
     std::mutex mu;
     std::unordered_map<std::string, SessionState> map;
   };
+  void SweepLocked(Shard& s, Clock::time_point now) const {
+    if (idle_ <= Clock::duration::zero()) return;
+    std::erase_if(s.map, [&](const auto& kv) { return now - kv.second.last_touched > idle_; });
+  }
   Shard& ShardFor(const std::string& id) { return shards_[std::hash<std::string>{}(id) % kShards]; }
+  Clock::duration idle_;
   std::array<Shard, kShards> shards_;
 };
 
@@ -100,6 +134,18 @@ Status CheckEventId(const std::string& id) {
   return Status::Ok();
 }
 
+/// Hides what the caller may not read of the retrieved events (see RequestOptions::may_read_memory).
+void RedactUnreadable(std::vector<LtmHit>& hits, const RequestOptions& opts) {
+  if (!opts.may_read_memory) return;
+  for (LtmHit& h : hits) {
+    if (opts.may_read_memory(h.event)) continue;
+    h.event.id.clear();
+    h.event.session_id.clear();
+    h.event.command = kRedactedMemory;
+    h.event.summary = kRedactedMemory;
+  }
+}
+
 }  // namespace
 
 std::string_view ConditionName(Condition c) {
@@ -139,7 +185,7 @@ struct Pipeline::Impl {
   std::shared_ptr<ImageEmbedder> image_embedder;
   std::shared_ptr<memory::MemoryBackend> memory;
   SafetyGuard guard;
-  SessionTable sessions;
+  std::unique_ptr<SessionTable> sessions;
   std::atomic<std::uint64_t> id_counter{0};
   std::uint64_t id_prefix = 0;
 
@@ -162,6 +208,7 @@ Pipeline::Pipeline(PipelineConfig cfg, std::shared_ptr<PerceptionBackend> backen
                    std::shared_ptr<memory::MemoryBackend> memory, SafetyGuard guard)
     : impl_(std::make_unique<Impl>()) {
   impl_->cfg = std::move(cfg);
+  impl_->sessions = std::make_unique<SessionTable>(impl_->cfg.session_idle_eviction);
   impl_->backend = std::move(backend);
   impl_->text_embedder = std::move(text_embedder);
   impl_->image_embedder = std::move(image_embedder);
@@ -181,14 +228,24 @@ const SafetyGuard& Pipeline::guard() const {
 }
 
 void Pipeline::EndSession(const std::string& session_id) {
-  impl_->sessions.Erase(session_id);
+  impl_->sessions->Erase(session_id);
+}
+
+std::size_t Pipeline::EvictIdleSessions() {
+  return impl_->sessions->EvictIdle();
+}
+
+std::size_t Pipeline::SessionCount() const {
+  return impl_->sessions->Size();
 }
 
 namespace {
 
-/// Step 7: the final event into STM (STMOnly, STM+LTM) and LTM (STM+LTM) with
-/// the initial perception's scores and the embeddings. An unreachable memory
-/// marks the result degraded (and skips the rest) instead of failing.
+/// Step 7: the final event into LTM (STM+LTM) and STM (STMOnly, STM+LTM)
+/// with the initial perception's scores and the embeddings. LTM first: it is
+/// the store that can refuse the event (a duplicate id, a foreign embedding
+/// size), and a refused event must leave STM untouched too. An unreachable
+/// memory marks the result degraded (and skips the rest) instead of failing.
 Status StoreFinal(memory::MemoryBackend& mem, const DeferredStore& d, const memory::CallOptions& mopts,
                   PredictionResult& r, double timestamp) {
   auto degrade = [&](const Status& s, const char* what) {
@@ -196,22 +253,6 @@ Status StoreFinal(memory::MemoryBackend& mem, const DeferredStore& d, const memo
     if (r.fallback_reason.empty())
       r.fallback_reason = std::string("memory unreachable (") + what + "): " + s.ToString();
   };
-  if (d.store_stm) {
-    StmEntry e;
-    e.event_id = r.event_id;
-    e.timestamp = timestamp;
-    e.mode = r.final.mode;
-    e.command = d.command;
-    e.environment = r.final.environment;
-    e.primary_object = r.final.primary_object;
-    e.short_summary = r.final.short_summary;
-    e.scores = r.final.scores;
-    if (Status s = mem.AppendStm(r.session_id, e, mopts); !s.ok()) {
-      if (!IsUnreachableStatus(s)) return s.WithContext("short-term memory append");
-      degrade(s, "stm append");
-      return Status::Ok();
-    }
-  }
   if (d.store_ltm) {
     LtmEvent le;
     le.id = r.event_id;
@@ -231,6 +272,22 @@ Status StoreFinal(memory::MemoryBackend& mem, const DeferredStore& d, const memo
     if (!added.ok()) {
       if (!IsUnreachableStatus(added.status())) return added.status().WithContext("long-term memory store");
       degrade(added.status(), "ltm store");
+      return Status::Ok();
+    }
+  }
+  if (d.store_stm) {
+    StmEntry e;
+    e.event_id = r.event_id;
+    e.timestamp = timestamp;
+    e.mode = r.final.mode;
+    e.command = d.command;
+    e.environment = r.final.environment;
+    e.primary_object = r.final.primary_object;
+    e.short_summary = r.final.short_summary;
+    e.scores = r.final.scores;
+    if (Status s = mem.AppendStm(r.session_id, e, mopts); !s.ok()) {
+      if (!IsUnreachableStatus(s)) return s.WithContext("short-term memory append");
+      degrade(s, "stm append");
     }
   }
   return Status::Ok();
@@ -247,7 +304,7 @@ Status Pipeline::Commit(PredictionResult& result, const RequestOptions& opts) {
     const memory::CallOptions mopts{opts.deadline};
     LOCOMEM_RETURN_IF_ERROR(StoreFinal(*im.memory, d, mopts, result, result.timestamp));
   }
-  im.sessions.Complete(result.session_id, result.final.mode);
+  im.sessions->Complete(result.session_id, result.final.mode);
   result.deferred.reset();
   return Status::Ok();
 }
@@ -290,7 +347,7 @@ Result<PredictionResult> Pipeline::Predict(Event event, const RequestOptions& op
   r.condition = condition;
   r.backend = std::string(backend->name());
   const memory::CallOptions mopts{opts.deadline};
-  SessionState state = im.sessions.Get(event.session_id);
+  SessionState state = im.sessions->Get(event.session_id);
   if (replay) {
     // Same inputs as the first run of this event (nothing was stored since).
     state.cycles = replay->cycles_so_far;
@@ -368,6 +425,14 @@ Result<PredictionResult> Pipeline::Predict(Event event, const RequestOptions& op
   r.threshold = ClarityThreshold(state.cycles, im.cfg);
   Perception final_p = r.initial;
 
+  if (use_ltm && r.clarity <= r.threshold && !replay) {
+    // The store refuses an id it holds only at step 7, after this query
+    // reinforced its hits: refuse such an event here, before it changes anything.
+    if (auto held = im.memory->GetLtmEvent(event.event_id, mopts); held.ok()) {
+      return Status(StatusCode::kAlreadyExists,
+                    "long-term memory store: id '" + event.event_id + "' already exists");
+    }
+  }
   if (use_ltm && r.clarity <= r.threshold) {
     LtmQuery q;
     q.ns = ns;
@@ -381,6 +446,7 @@ Result<PredictionResult> Pipeline::Predict(Event event, const RequestOptions& op
     sw.Record("ltm_query");
     if (hits.ok()) {
       r.retrieved = std::move(hits).value();
+      RedactUnreadable(r.retrieved, opts);
       auto refined = backend->Refine(event, pctx, r.retrieved, r.initial);
       if (refined.ok()) {
         if (Status v = ValidatePerception(refined->perception); !v.ok()) {
@@ -452,7 +518,7 @@ Result<PredictionResult> Pipeline::Predict(Event event, const RequestOptions& op
   } else {
     if (use_stm || use_ltm) LOCOMEM_RETURN_IF_ERROR(StoreFinal(*im.memory, d, mopts, r, event.timestamp));
     if (condition != Condition::kNoMem) sw.Record("store");
-    im.sessions.Complete(event.session_id, r.final.mode);
+    im.sessions->Complete(event.session_id, r.final.mode);
   }
   r.timings.push_back({"total", std::chrono::duration<double, std::milli>(Clock::now() - start).count()});
   return r;

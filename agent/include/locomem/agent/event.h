@@ -3,6 +3,7 @@
 
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "locomem/agent/frames.h"
 #include "locomem/status.h"
@@ -20,9 +21,14 @@ struct Event {
   Frames frames;
 };
 
-/// Checks a session id: non-empty, at most kMaxSessionIdBytes, characters in
-/// [A-Za-z0-9._:@-]. INVALID_ARGUMENT naming the problem otherwise.
+/// Checks an identifier that names stored data (a session id, an LTM
+/// namespace): non-empty, at most kMaxSessionIdBytes, characters in
+/// [A-Za-z0-9._:@-]. INVALID_ARGUMENT naming `field` and the problem otherwise.
+Status ValidateIdentifier(std::string_view field, const std::string& value);
+/// ValidateIdentifier("session_id", session_id).
 Status ValidateSessionId(const std::string& session_id);
+/// ValidateIdentifier("namespace", ns): namespaces follow the session id rules.
+Status ValidateNamespace(const std::string& ns);
 
 /// Checks session id (ValidateSessionId), timestamp (finite, >= 0), command (non-empty after
 /// trimming, valid UTF-8, <= kMaxCommandBytes). Frames are checked by decoding.

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <chrono>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -35,9 +36,16 @@ struct PipelineConfig {
   double threshold_step = 0.01;
   double threshold_max = 0.75;
   int ltm_top_k = 5;
+  /// A session's cycle count and last mode are forgotten once it was idle
+  /// this long (set it to the STM's idle eviction, so both forget together);
+  /// zero keeps them until EndSession.
+  std::chrono::steady_clock::duration session_idle_eviction = std::chrono::minutes(30);
 };
 
 struct DeferredStore;
+
+/// What a redacted memory shows instead of its command and summary.
+inline constexpr const char* kRedactedMemory = "(an event of another session)";
 
 /// Per-request overrides (from the API).
 struct RequestOptions {
@@ -45,6 +53,12 @@ struct RequestOptions {
   std::optional<bool> guard_enabled;
   std::optional<std::string> ns;
   std::optional<Deadline> deadline;
+  /// Which retrieved LTM events the caller may read. A hit it may not read
+  /// (another tenant's session) keeps its mode, scores and similarities, so
+  /// it still counts as evidence, but its id, session, command and summary
+  /// are replaced by kRedactedMemory before the backend or the result sees
+  /// them. Null = every hit is readable.
+  std::function<bool(const LtmEvent&)> may_read_memory;
 
   // --- Deferred storing (the cascade backend; see Pipeline::Commit). ---
   /// When true, step 7 (STM append, LTM store) and the session's cycle count
@@ -142,12 +156,15 @@ class Pipeline {
   ///     refinement keeps the initial perception (fallback_reason says why);
   ///  6. the guard against the previous mode: the newest STM entry, or in
   ///     NoMem/degraded the pipeline's own last final mode ("guard");
-  ///  7. append the final event to STM (STMOnly, STM+LTM) and store it in LTM
-  ///     (STM+LTM) with the initial perception's scores and the embeddings;
-  ///     the LTM id is the event id ("store").
+  ///  7. store the final event in LTM (STM+LTM) with the initial perception's
+  ///     scores and the embeddings (the LTM id is the event id), then append
+  ///     it to STM (STMOnly, STM+LTM) ("store").
   /// Memory UNAVAILABLE/DEADLINE_EXCEEDED never fails the call: the rest runs
   /// as NoMem with degraded=true. Other memory errors (e.g. an out-of-order
-  /// timestamp, FAILED_PRECONDITION) and backend errors are returned.
+  /// timestamp, FAILED_PRECONDITION) and backend errors are returned. A
+  /// refused event changes nothing: an id the LTM already holds is
+  /// ALREADY_EXISTS before the refinement's LTM query (which would reinforce
+  /// its hits) and, without refinement, at the LTM store, before STM.
   Result<PredictionResult> Predict(Event event, const RequestOptions& opts = {});
   /// Step 7 for a result of a deferred Predict: appends `result.final` to the
   /// session's STM and stores it in LTM (as Predict would have), counts the
@@ -159,6 +176,10 @@ class Pipeline {
   Status Commit(PredictionResult& result, const RequestOptions& opts = {});
   /// Forgets the per-session cycle counter (the STM is cleared via memory).
   void EndSession(const std::string& session_id);
+  /// Forgets sessions idle past PipelineConfig::session_idle_eviction; returns how many.
+  std::size_t EvictIdleSessions();
+  /// Sessions with a cycle count (idle ones may be counted until evicted).
+  [[nodiscard]] std::size_t SessionCount() const;
 
   [[nodiscard]] const PipelineConfig& config() const;
   [[nodiscard]] const SafetyGuard& guard() const;
