@@ -11,12 +11,20 @@ server:
   http_listen: 127.0.0.1:8080     # REST gateway; "" disables it
   max_receive_bytes: 33554432     # 32 MiB: nine PNG frames fit; larger -> RESOURCE_EXHAUSTED
   http_max_body_bytes: 33554432   # larger REST bodies -> 413
-  http_threads: 64                # REST: one thread per open keep-alive connection; >= concurrent REST clients
+  http_threads: 64                # REST: threads started with the server (one per open connection)
+  http_max_connections: 512       # REST: the pool grows on demand up to this many threads/connections
+  http_max_connections_per_client: 32   # per client address; more -> 503 (health probes still served); 0 = no cap
+  http_header_timeout_ms: 10000   # request line + headers (and TLS handshake) -> else 408
+  http_io_timeout_ms: 5000        # longest silence while a request is read or a response written
+  http_min_body_bytes_per_second: 1024  # average body rate once http_header_timeout_ms passed -> else 408; 0 = none
+  http_keep_alive_timeout_ms: 5000      # idle time between two requests of one connection
   workers: 4                      # prediction worker threads
   image_threads: 1                # OpenCV threads per image operation (1: on the worker; more only spins)
   max_pending: 1024               # queued events before RESOURCE_EXHAUSTED
   default_timeout_ms: 30000       # per event when the client sets no deadline
   drain_timeout_ms: 10000         # graceful shutdown budget
+  max_clock_skew_seconds: 300     # events further ahead of the server clock -> INVALID_ARGUMENT (replays too)
+  max_event_age_seconds: 86400    # live events older -> INVALID_ARGUMENT; 0 = no bound; `replay` (admin) lifts it
 logging:
   format: text                    # text | json
   level: info

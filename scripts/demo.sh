@@ -67,7 +67,7 @@ for e in json.load(open(sys.argv[1] + "/data.json")):
     print("\t".join([e["id"], str(int(h) * 3600 + int(m) * 60 + float(s)), e["command"], e["locomotion_mode"]]))
 PYEOF
   curl -s -F "grid=@$DEMO_DIR/walk/images/$id.jpg" -F "command=$command" -F session_id=demo-rest \
-    -F "timestamp=$ts" -F "event_id=rest-$id" "http://$HTTP/v1/predict" |
+    -F "timestamp=$ts" -F replay=true -F "event_id=rest-$id" "http://$HTTP/v1/predict" |
     "$PY" -c '
 import json, sys
 r = json.load(sys.stdin)

@@ -110,6 +110,7 @@ int main(int argc, char** argv) {
     req->set_session_id(session);
     req->set_event_id(it.id);
     req->set_timestamp(it.timestamp);
+    req->set_replay(true);  // the recording's own clock (needs role admin)
     req->set_command(it.command);
     if (!ReadFile(dataset + "/images/" + it.id + ".jpg", req->mutable_grid())) {
       std::fprintf(stderr, "locomem-replay: missing image for %s\n", it.id.c_str());

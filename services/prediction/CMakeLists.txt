@@ -12,6 +12,7 @@ add_library(locomem_prediction_core STATIC
   prediction_logic.cc
   prediction_metrics.cc
   request_decoding.cc
+  rest_body.cc
   rest_request.cc
   rest_values.cc
   result_convert.cc

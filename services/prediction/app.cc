@@ -8,6 +8,7 @@
 #include "locomem/agent/agent_config.h"
 #include "locomem/agent/embedders.h"
 #include "locomem/agent/image_threads.h"
+#include "locomem/agent/openai_backend.h"
 #include "locomem/memory/embedded_memory.h"
 #include "locomem/service/remote_memory.h"
 #include "locomem/service/remote_memory_config.h"
@@ -45,7 +46,18 @@ Result<BackendSet> App::MakeBackends() {
   LOCOMEM_ASSIGN_OR_RETURN(set.image_embedder, agent::MakeImageEmbedder(cfg_.agent.embedder));
   LOCOMEM_ASSIGN_OR_RETURN(set.guard, agent::MakeSafetyGuard(cfg_.agent));
   fallback_metrics_ = std::make_unique<FallbackMetrics>(*metrics_.registry());
+  // The public endpoint without a key is no LLM at all: requests naming the
+  // backend must fail at once, not try to connect (and time out) per event.
+  const bool llm_configured =
+      !cfg_.agent.llm.api_key.empty() || cfg_.agent.llm.base_url != agent::OpenAiConfig{}.base_url;
   for (const char* name : {"local", "openai"}) {
+    if (std::string_view(name) == "openai" && !llm_configured && cfg_.agent.backend != name) {
+      set.unavailable[name] =
+          "backend 'openai' needs an LLM: set agent.llm.api_key (env LOCOMEM_LLM_API_KEY) for the "
+          "public endpoint, or agent.llm.base_url (env LOCOMEM_LLM_BASE_URL) of a local server";
+      spdlog::info("backend openai not available: no LLM configured");
+      continue;
+    }
     auto backend = agent::MakePerceptionBackend(name, cfg_.agent, fallback_metrics_.get());
     if (backend.ok()) {
       set.perception[name] = std::move(backend).value();
@@ -85,11 +97,15 @@ Status App::Start() {
   LOCOMEM_ASSIGN_OR_RETURN(BackendSet backends, MakeBackends());
   LogicOptions lo;
   lo.pipeline = cfg_.agent.pipeline;
+  // The pipelines forget a session's threshold when its STM does (memory.stm.idle_eviction_seconds).
+  lo.pipeline.session_idle_eviction = cfg_.memory.embedded.stm.idle_eviction;
   lo.default_backend = cfg_.agent.backend;
   lo.frame_limits = cfg_.frames;
   lo.default_timeout = cfg_.server.default_timeout;
   lo.executor.workers = cfg_.server.workers;
   lo.executor.max_pending = cfg_.server.max_pending;
+  lo.clock.max_future_seconds = cfg_.server.max_clock_skew_seconds;
+  lo.clock.max_age_seconds = cfg_.server.max_event_age_seconds;
   logic_ = std::make_unique<PredictionLogic>(std::move(lo), std::move(backends), *memory_, metrics_);
 
   LOCOMEM_RETURN_IF_ERROR(BuildGrpcServer());
@@ -97,7 +113,14 @@ Status App::Start() {
     LOCOMEM_ASSIGN_OR_RETURN(const auto hp, SplitHostPort(cfg_.server.http_listen));
     HttpGateway::Options go;
     go.max_body_bytes = cfg_.server.http_max_body_bytes;
-    go.threads = cfg_.server.http_threads;
+    go.connections.threads = static_cast<std::size_t>(cfg_.server.http_threads);
+    go.connections.max_connections = static_cast<std::size_t>(cfg_.server.http_max_connections);
+    go.connections.max_connections_per_client =
+        static_cast<std::size_t>(cfg_.server.http_max_connections_per_client);
+    go.connections.header_timeout = cfg_.server.http_header_timeout;
+    go.connections.io_timeout = cfg_.server.http_io_timeout;
+    go.connections.min_body_bytes_per_second = cfg_.server.http_min_body_bytes_per_second;
+    go.connections.keep_alive_timeout = cfg_.server.http_keep_alive_timeout;
     go.tls = cfg_.security.tls;
     gateway_ = std::make_unique<HttpGateway>(
         *logic_, metrics_, [this] { return Health(); }, go, security_);

@@ -176,9 +176,13 @@ grpc::Status PredictionGrpcService::Finish(std::string_view rpc, const Status& s
 }
 
 grpc::Status PredictionGrpcService::Admit(grpc::ServerContext* ctx, std::string_view rpc,
-                                          std::string_view session_id, Clock::time_point start) {
-  const grpc::Status admitted =
-      security_->Admit(ctx, std::string("/locomem.v1.PredictionService/") + std::string(rpc), session_id);
+                                          std::string_view session_id, Clock::time_point start,
+                                          CallContext* call) {
+  security::Principal principal;
+  const grpc::Status admitted = security_->Admit(
+      ctx, std::string("/locomem.v1.PredictionService/") + std::string(rpc), session_id, &principal);
+  if (admitted.ok() && call != nullptr)
+    call->principal = std::make_shared<const security::Principal>(std::move(principal));
   if (!admitted.ok()) {
     const auto code = static_cast<StatusCode>(admitted.error_code());
     metrics_.ObserveGrpc(rpc, code, SecondsSince(start));
@@ -196,8 +200,10 @@ grpc::Status PredictionGrpcService::Predict(grpc::ServerContext* ctx, const v1::
 grpc::Status PredictionGrpcService::PredictOwned(grpc::ServerContext* ctx, v1::PredictRequest* request,
                                                  v1::PredictResult* reply) {
   const auto start = Clock::now();
-  if (auto admitted = Admit(ctx, "Predict", request->session_id(), start); !admitted.ok()) return admitted;
-  auto result = logic_.Predict(std::move(*request), ContextOf(ctx));
+  CallContext call = ContextOf(ctx);
+  if (auto admitted = Admit(ctx, "Predict", request->session_id(), start, &call); !admitted.ok())
+    return admitted;
+  auto result = logic_.Predict(std::move(*request), std::move(call));
   if (result.ok()) *reply = std::move(result).value();
   return Finish("Predict", result.status(), start);
 }
@@ -235,7 +241,7 @@ grpc::Status PredictionGrpcService::ServeStream(grpc::ServerContext* ctx, Result
     c.on_revision = [&state, stream](v1::PredictResult r) { state.WriteRevision(stream, std::move(r)); };
     const EventKey key{request.event_id(), request.session_id(), request.timestamp()};
     // Per event: a refused event is answered with its error, the stream stays open.
-    if (auto admitted = Admit(ctx, "StreamPredict", request.session_id(), start); !admitted.ok()) {
+    if (auto admitted = Admit(ctx, "StreamPredict", request.session_id(), start, &c); !admitted.ok()) {
       state.Added();
       state.Write(stream, ErrorResult(key, Status(static_cast<StatusCode>(admitted.error_code()),
                                                   admitted.error_message())));
@@ -287,9 +293,10 @@ grpc::Status PredictionGrpcService::SubmitFeedback(grpc::ServerContext* ctx,
                                                    const v1::FeedbackRequest* request,
                                                    v1::FeedbackResponse* reply) {
   const auto start = Clock::now();
-  if (auto admitted = Admit(ctx, "SubmitFeedback", request->session_id(), start); !admitted.ok())
+  CallContext call = ContextOf(ctx);
+  if (auto admitted = Admit(ctx, "SubmitFeedback", request->session_id(), start, &call); !admitted.ok())
     return admitted;
-  auto r = logic_.SubmitFeedback(*request, ContextOf(ctx));
+  auto r = logic_.SubmitFeedback(*request, call);
   if (r.ok()) *reply = std::move(r).value();
   return Finish("SubmitFeedback", r.status(), start);
 }

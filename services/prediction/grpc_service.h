@@ -55,7 +55,8 @@ class PredictionGrpcService final : public v1::PredictionService::Service {
   /// that takes the decoded request over instead of copying it).
   template <class Request, class Reply>
   void DecodeRequestsHere(std::string_view rpc,
-                          grpc::Status (PredictionGrpcService::*handler)(grpc::ServerContext*, Request*, Reply*));
+                          grpc::Status (PredictionGrpcService::*handler)(grpc::ServerContext*, Request*,
+                                                                         Reply*));
   /// Predict on a decoded request it may move from (the grid is not copied).
   grpc::Status PredictOwned(grpc::ServerContext* ctx, v1::PredictRequest* request, v1::PredictResult* reply);
   /// StreamPredict over requests received as bytes: an event that does not
@@ -65,8 +66,9 @@ class PredictionGrpcService final : public v1::PredictionService::Service {
   CallContext ContextOf(grpc::ServerContext* ctx) const;
   grpc::Status Finish(std::string_view rpc, const Status& status, Clock::time_point start);
   /// security_->Admit(); a refusal is counted like any other failed call.
+  /// When admitted and `call` is non-null, the caller is recorded in it.
   grpc::Status Admit(grpc::ServerContext* ctx, std::string_view rpc, std::string_view session_id,
-                     Clock::time_point start);
+                     Clock::time_point start, CallContext* call = nullptr);
 
   PredictionLogic& logic_;
   PredictionMetrics& metrics_;

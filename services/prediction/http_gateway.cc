@@ -6,10 +6,13 @@
 
 #include <chrono>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <utility>
 
 #include "http_errors.h"
 #include "locomem/security/http_guard.h"
 #include "locomem/service/status_mapping.h"
+#include "rest_body.h"
 #include "rest_request.h"
 
 namespace locomem::prediction {
@@ -69,7 +72,11 @@ HttpGateway::HttpGateway(PredictionLogic& logic, PredictionMetrics& metrics,
       health_(std::move(health)),
       options_(std::move(options)),
       security_(std::move(security)) {
-  auto made = security::MakeHttpServer(options_.tls);
+  // Deadlines, minimum rates, per-address caps and an elastic pool under httplib (docs/SECURITY.md).
+  auto made = security::MakeGuardedHttpServer(
+      options_.tls, options_.connections, [&metrics = metrics_](security::HttpShedReason reason) {
+        metrics.CountShedConnection(security::HttpShedReasonName(reason));
+      });
   if (made.ok()) {
     server_ = std::move(made).value();
   } else {
@@ -79,8 +86,6 @@ HttpGateway::HttpGateway(PredictionLogic& logic, PredictionMetrics& metrics,
   // Pre-routing: tokens, roles and the per-client limit before any body is read.
   if (security_) security::InstallHttpGuard(*server_, security_);
   server_->set_payload_max_length(options_.max_body_bytes);
-  const int threads = std::max(1, options_.threads);
-  server_->new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<std::size_t>(threads)); };
   Routes();
 }
 
@@ -100,7 +105,8 @@ Status HttpGateway::Bind(const std::string& host, int port) {
     }
     port_ = port;
   }
-  return Status::Ok();
+  // A burst of connections must not have its SYNs dropped (1 s retries).
+  return security::WidenListenBacklog(*server_, static_cast<int>(options_.connections.max_connections));
 }
 
 void HttpGateway::Start() {
@@ -125,8 +131,13 @@ void TagRefusal(httplib::Response& res) {
 }  // namespace
 
 bool HttpGateway::AdmitSession(const httplib::Request& req, httplib::Response& res,
-                               const std::string& session_id) const {
-  if (!security_ || security::AdmitHttpSession(*security_, req, res, session_id)) return true;
+                               const std::string& session_id, CallContext* call) const {
+  if (!security_) return true;
+  security::Principal principal;
+  if (security::AdmitHttpSession(*security_, req, res, session_id, &principal)) {
+    if (call != nullptr) call->principal = std::make_shared<const security::Principal>(std::move(principal));
+    return true;
+  }
   TagRefusal(res);  // refused (403/429, JSON body written)
   return false;
 }
@@ -200,29 +211,54 @@ void HttpGateway::Routes() {
     };
   };
 
-  s.Post("/v1/predict", timed("/v1/predict", [this](const httplib::Request& req, httplib::Response& res) {
+  // Bodies are read by the handlers through a ContentReader: at most
+  // max_body_bytes are kept whatever the framing (chunked included).
+  auto timed_body = [this](std::string route, auto handler) {
+    return [this, route = std::move(route), handler](const httplib::Request& req, httplib::Response& res,
+                                                     const httplib::ContentReader& reader) {
+      const auto start = std::chrono::steady_clock::now();
+      handler(req, res, reader);
+      metrics_.ObserveHttp(route, req.method, res.status,
+                           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    };
+  };
+  // The body as `multipart_allowed` permits, or the response (415/413/400) written.
+  auto read_body = [this](const httplib::Request& req, httplib::Response& res,
+                          const httplib::ContentReader& reader,
+                          bool multipart_allowed) -> std::optional<std::pair<BodyKind, RestBody>> {
+    const auto kind = ClassifyContentType(req.get_header_value("Content-Type"), multipart_allowed);
+    // A refused body is still read (and dropped, up to the limit), so that the
+    // client gets the refusal instead of a reset connection.
+    auto body = ReadRestBody(req, res, reader, kind.ok() ? *kind : BodyKind::kJson, options_.max_body_bytes,
+                             kind.ok());
+    // An unsupported type is the answer, unless the body was too large as well.
+    if (!body.ok() && (kind.ok() || body.status().code() == StatusCode::kResourceExhausted)) {
+      // Unread bytes may follow: this connection cannot carry another request.
+      res.set_header("Connection", "close");
+      SendError(res, body.status());
+      return std::nullopt;
+    }
+    if (!kind.ok()) {
+      SendError(res, kind.status(), 415);
+      return std::nullopt;
+    }
+    return std::make_pair(*kind, std::move(body).value());
+  };
+
+  s.Post("/v1/predict",
+         timed_body("/v1/predict", [this, read_body](const httplib::Request& req, httplib::Response& res,
+                                                     const httplib::ContentReader& reader) {
+           auto body = read_body(req, res, reader, /*multipart_allowed=*/true);
+           if (!body) return;
            if (!AdmitBody(req, res)) return;
            RestDefaults defaults;
            defaults.now = UnixNow();
-           Result<v1::PredictRequest> parsed = InvalidArgument("unsupported Content-Type");
-           const std::string type = req.get_header_value("Content-Type");
-           if (req.is_multipart_form_data()) {
-             std::vector<FormPart> parts;
-             parts.reserve(req.files.size());
-             for (const auto& [name, part] : req.files) parts.push_back({name, part.content});
-             parsed = ParsePredictForm(parts, defaults);
-           } else if (type.starts_with(kJson) ||
-                      (type.empty() && !req.body.empty() && req.body.front() == '{')) {
-             parsed = ParsePredictJson(req.body, defaults);
-           } else {
-             return SendError(res,
-                              InvalidArgument("unsupported Content-Type '" + type +
-                                              "': send application/json or multipart/form-data"),
-                              415);
-           }
+           auto parsed = body->first == BodyKind::kMultipart ? ParsePredictForm(body->second.parts, defaults)
+                                                             : ParsePredictJson(body->second.json, defaults);
            if (!parsed.ok()) return SendError(res, parsed.status());
-           if (!AdmitSession(req, res, parsed->session_id())) return;
-           auto result = logic_.Predict(std::move(parsed).value(), HttpContext());
+           CallContext call = HttpContext();
+           if (!AdmitSession(req, res, parsed->session_id(), &call)) return;
+           auto result = logic_.Predict(std::move(parsed).value(), std::move(call));
            if (result.ok()) res.set_header("X-Request-Id", result->request_id());
            SendResult(res, result);
          }));
@@ -242,12 +278,17 @@ void HttpGateway::Routes() {
              SendResult(res, logic_.EndSession(r, HttpContext()));
            }));
 
-  s.Post("/v1/feedback", timed("/v1/feedback", [this](const httplib::Request& req, httplib::Response& res) {
+  s.Post("/v1/feedback",
+         timed_body("/v1/feedback", [this, read_body](const httplib::Request& req, httplib::Response& res,
+                                                      const httplib::ContentReader& reader) {
+           auto body = read_body(req, res, reader, /*multipart_allowed=*/false);
+           if (!body) return;
            if (!AdmitBody(req, res)) return;
-           auto parsed = ParseFeedbackJson(req.body);
+           auto parsed = ParseFeedbackJson(body->second.json);
            if (!parsed.ok()) return SendError(res, parsed.status());
-           if (!AdmitSession(req, res, parsed->session_id())) return;
-           SendResult(res, logic_.SubmitFeedback(*parsed, HttpContext()));
+           CallContext call = HttpContext();
+           if (!AdmitSession(req, res, parsed->session_id(), &call)) return;
+           SendResult(res, logic_.SubmitFeedback(*parsed, call));
          }));
 
   s.Get("/healthz", [](const httplib::Request&, httplib::Response& res) {
@@ -266,6 +307,9 @@ void HttpGateway::Routes() {
     res.set_content(body.dump(), kJson);
   });
   s.Get("/metrics", [this](const httplib::Request&, httplib::Response& res) {
+    // Gauges of state that changes without events (idle queues, evicted sessions): read now.
+    metrics_.SetPendingEvents(static_cast<double>(logic_.pending()));
+    metrics_.SetSessions("pipeline", static_cast<double>(logic_.SessionStateCount()));
     res.set_content(metrics_.Serialize(), "text/plain; version=0.0.4; charset=utf-8");
   });
 }

@@ -14,6 +14,7 @@
 #include <string>
 #include <thread>
 
+#include "locomem/security/http_connection_guard.h"
 #include "locomem/security/server_security.h"
 #include "locomem/security/tls.h"
 #include "locomem/status.h"
@@ -39,9 +40,9 @@ struct HealthView {
 class HttpGateway {
  public:
   struct Options {
-    std::size_t max_body_bytes = 32u << 20;  ///< larger bodies: 413
-    int threads = 8;
-    security::TlsServerConfig tls;  ///< cert set: HTTPS (same files as the gRPC port)
+    std::size_t max_body_bytes = 32u << 20;      ///< larger bodies: 413 (Content-Length or chunked)
+    security::HttpConnectionLimits connections;  ///< threads, timeouts, caps (http_connection_guard.h)
+    security::TlsServerConfig tls;               ///< cert set: HTTPS (same files as the gRPC port)
   };
 
   /// `security` guards every route (401/403/429 before the body is read, then
@@ -65,8 +66,10 @@ class HttpGateway {
  private:
   void Routes();
   /// Session checks once the handler knows the session id; false when refused
-  /// (response written).
-  bool AdmitSession(const httplib::Request& req, httplib::Response& res, const std::string& session_id) const;
+  /// (response written). When admitted and `call` is non-null, the caller is
+  /// recorded in it.
+  bool AdmitSession(const httplib::Request& req, httplib::Response& res, const std::string& session_id,
+                    CallContext* call = nullptr) const;
   /// Token, role and client-rate checks of a request with a body, run by its
   /// handler after the body was read (see security::InstallHttpGuard); false
   /// when refused (response written).

@@ -36,8 +36,21 @@ Status ApplyServer(const YAML::Node& n, const std::string& w, ServerConfig* c) {
   LOCOMEM_RETURN_IF_ERROR(
       CheckKeys(n,
                 {"listen", "http_listen", "max_receive_bytes", "http_max_body_bytes", "http_threads",
-                 "workers", "image_threads", "max_pending", "default_timeout_ms", "drain_timeout_ms"},
+                 "workers", "image_threads", "max_pending", "default_timeout_ms", "drain_timeout_ms",
+                 "max_clock_skew_seconds", "max_event_age_seconds", "http_max_connections",
+                 "http_max_connections_per_client", "http_header_timeout_ms", "http_io_timeout_ms",
+                 "http_min_body_bytes_per_second", "http_keep_alive_timeout_ms"},
                 w));
+  LOCOMEM_RETURN_IF_ERROR(ReadInt(n, "http_max_connections", &c->http_max_connections, w));
+  LOCOMEM_RETURN_IF_ERROR(
+      ReadInt(n, "http_max_connections_per_client", &c->http_max_connections_per_client, w));
+  LOCOMEM_RETURN_IF_ERROR(ReadMs(n, "http_header_timeout_ms", &c->http_header_timeout, w));
+  LOCOMEM_RETURN_IF_ERROR(ReadMs(n, "http_io_timeout_ms", &c->http_io_timeout, w));
+  LOCOMEM_RETURN_IF_ERROR(
+      ReadDouble(n, "http_min_body_bytes_per_second", &c->http_min_body_bytes_per_second, w));
+  LOCOMEM_RETURN_IF_ERROR(ReadMs(n, "http_keep_alive_timeout_ms", &c->http_keep_alive_timeout, w));
+  LOCOMEM_RETURN_IF_ERROR(ReadDouble(n, "max_clock_skew_seconds", &c->max_clock_skew_seconds, w));
+  LOCOMEM_RETURN_IF_ERROR(ReadDouble(n, "max_event_age_seconds", &c->max_event_age_seconds, w));
   LOCOMEM_RETURN_IF_ERROR(ReadString(n, "listen", &c->listen, w));
   LOCOMEM_RETURN_IF_ERROR(ReadString(n, "http_listen", &c->http_listen, w));
   LOCOMEM_RETURN_IF_ERROR(ReadSize(n, "max_receive_bytes", &c->max_receive_bytes, w));
@@ -190,6 +203,8 @@ Status ApplyEnvironment(PredictionConfig& cfg) {
   LOCOMEM_RETURN_IF_ERROR(service::OverrideFromEnv("LOCOMEM_HTTP_LISTEN", &cfg.server.http_listen));
   LOCOMEM_RETURN_IF_ERROR(service::OverrideFromEnv("LOCOMEM_WORKERS", &cfg.server.workers));
   LOCOMEM_RETURN_IF_ERROR(service::OverrideFromEnv("LOCOMEM_IMAGE_THREADS", &cfg.server.image_threads));
+  LOCOMEM_RETURN_IF_ERROR(
+      service::OverrideFromEnv("LOCOMEM_MAX_EVENT_AGE_SECONDS", &cfg.server.max_event_age_seconds));
   LOCOMEM_RETURN_IF_ERROR(service::OverrideFromEnv("LOCOMEM_MEMORY", &cfg.memory.address));
   LOCOMEM_RETURN_IF_ERROR(service::OverrideFromEnv("LOCOMEM_DB", &cfg.memory.embedded.db_path));
   // LOCOMEM_MEMORY_TLS_*; the token (LOCOMEM_MEMORY_TOKEN[_FILE]) is read when connecting.
@@ -225,6 +240,21 @@ Status ValidateConfig(const PredictionConfig& cfg) {
   if (cfg.server.http_threads < 1 || cfg.server.http_threads > 1024)
     return InvalidArgument("server.http_threads: must be in [1, 1024]");
   if (cfg.server.max_pending < 1) return InvalidArgument("server.max_pending: must be >= 1");
+  if (cfg.server.http_max_connections < cfg.server.http_threads || cfg.server.http_max_connections > 65536)
+    return InvalidArgument("server.http_max_connections: must be in [http_threads, 65536]");
+  if (cfg.server.http_max_connections_per_client < 0)
+    return InvalidArgument("server.http_max_connections_per_client: must be >= 0 (0 = no cap)");
+  if (cfg.server.http_header_timeout.count() < 1 || cfg.server.http_io_timeout.count() < 1 ||
+      cfg.server.http_keep_alive_timeout.count() < 1)
+    return InvalidArgument(
+        "server.http_header_timeout_ms, http_io_timeout_ms and http_keep_alive_timeout_ms: must be > 0");
+  if (!std::isfinite(cfg.server.http_min_body_bytes_per_second) ||
+      cfg.server.http_min_body_bytes_per_second < 0)
+    return InvalidArgument("server.http_min_body_bytes_per_second: must be a number >= 0 (0 = none)");
+  if (!std::isfinite(cfg.server.max_clock_skew_seconds) || cfg.server.max_clock_skew_seconds < 0)
+    return InvalidArgument("server.max_clock_skew_seconds: must be a number >= 0");
+  if (!std::isfinite(cfg.server.max_event_age_seconds) || cfg.server.max_event_age_seconds < 0)
+    return InvalidArgument("server.max_event_age_seconds: must be a number >= 0 (0 = no bound)");
   if (cfg.server.max_receive_bytes < (64u << 10) || cfg.server.max_receive_bytes > (1u << 30))
     return InvalidArgument("server.max_receive_bytes: must be in [65536, 1 GiB]");
   if (cfg.server.http_max_body_bytes < (64u << 10))

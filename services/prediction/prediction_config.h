@@ -28,7 +28,16 @@ struct ServerConfig {
   /// connections: with 8 threads and 32 client connections, 24 waited and
   /// timed out (TRANSPORT errors, p99 15 s); with 64, none did (docs/PERFORMANCE.md).
   int http_threads = 64;
-  int workers = 4;                                   ///< prediction worker threads; env LOCOMEM_WORKERS
+  /// REST connections served at once: the pool grows from http_threads up to
+  /// this many threads; more connections wait for one (docs/SECURITY.md,
+  /// REST connection handling).
+  int http_max_connections = 512;
+  int http_max_connections_per_client = 32;              ///< per client address; 0 = no cap
+  std::chrono::milliseconds http_header_timeout{10000};  ///< request line + headers (and TLS handshake)
+  std::chrono::milliseconds http_io_timeout{5000};       ///< longest silence within a request or response
+  double http_min_body_bytes_per_second = 1024;  ///< average body rate after the header timeout; 0 = none
+  std::chrono::milliseconds http_keep_alive_timeout{5000};  ///< idle time between two requests
+  int workers = 4;  ///< prediction worker threads; env LOCOMEM_WORKERS
   /// OpenCV's own threads per image operation (process-wide). 1: each image
   /// operation runs on the event's worker, which is fastest because the
   /// workers already run events in parallel (agent/image_threads.h);
@@ -37,6 +46,14 @@ struct ServerConfig {
   std::size_t max_pending = 1024;                    ///< queued events before RESOURCE_EXHAUSTED
   std::chrono::milliseconds default_timeout{30000};  ///< per event when the client sets no deadline
   std::chrono::milliseconds drain_timeout{10000};    ///< graceful shutdown budget
+  /// Events whose capture time is further ahead of this server's clock are
+  /// refused (INVALID_ARGUMENT), replayed or not: one event from the future
+  /// would otherwise be "now" for its session and namespace.
+  double max_clock_skew_seconds = 300;
+  /// Live events older than this are refused; 0 = no bound. Recordings are
+  /// sent with `replay` (role admin), which lifts this bound only.
+  /// Env LOCOMEM_MAX_EVENT_AGE_SECONDS.
+  double max_event_age_seconds = 86400;
 };
 
 struct LoggingConfig {

@@ -8,6 +8,8 @@
 #include <random>
 
 #include "locomem/agent/event.h"
+#include "locomem/memory/ltm_store.h"
+#include "locomem/security/server_security.h"
 #include "locomem/service/convert.h"
 #include "result_convert.h"
 
@@ -20,6 +22,7 @@ double MsSince(Clock::time_point start) {
 
 Status ValidateShape(const v1::PredictRequest& r) {
   LOCOMEM_RETURN_IF_ERROR(agent::ValidateEventFields(r.session_id(), r.timestamp(), r.command()));
+  if (!r.namespace_().empty()) LOCOMEM_RETURN_IF_ERROR(agent::ValidateNamespace(r.namespace_()));
   if (r.grid().empty() && r.frames_size() == 0)
     return InvalidArgument("no image: set 'grid' (one 3x3 grid) or 'frames' (nine frames)");
   if (!r.grid().empty() && r.frames_size() > 0)
@@ -50,6 +53,12 @@ Result<agent::Frames> DecodeRequestFrames(const v1::PredictRequest& r, const age
   return agent::DecodeFrames(frames, limits);
 }
 
+/// True when `who` may read `event` (its session and namespace are in scope).
+bool MayRead(const security::Principal& who, const LtmEvent& event) {
+  return who.MaySession(event.session_id) &&
+         who.MayNamespace(event.ns.empty() ? memory::kDefaultNamespace : event.ns);
+}
+
 }  // namespace
 
 PredictionLogic::PredictionLogic(LogicOptions options, BackendSet backends, MemoryLink& memory,
@@ -77,6 +86,15 @@ void PredictionLogic::Shutdown() {
   if (backends_.cascade) backends_.cascade->Shutdown();
 }
 
+std::size_t PredictionLogic::SessionStateCount() {
+  std::size_t n = 0;
+  for (auto& [name, p] : pipelines_) {
+    p->EvictIdleSessions();
+    n += p->SessionCount();
+  }
+  return n;
+}
+
 std::string PredictionLogic::NewRequestId() {
   char buf[48];
   std::snprintf(buf, sizeof buf, "%08" PRIx64 "-%06" PRIu64, instance_tag_ & 0xffffffffu,
@@ -90,6 +108,32 @@ Clock::time_point PredictionLogic::EffectiveDeadline(const CallContext& ctx) con
   return *ctx.deadline;
 }
 
+Status PredictionLogic::CheckEventTime(const v1::PredictRequest& r, const CallContext& ctx) const {
+  if (r.replay() && ctx.principal && ctx.principal->role < security::Role::kAdmin)
+    return PermissionDenied("replay: '" + ctx.principal->name +
+                            "' may not replay recordings (a replay needs role admin)");
+  const double now =
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  const ClockPolicy& p = options_.clock;
+  char buf[400];
+  if (r.timestamp() > now + p.max_future_seconds) {
+    std::snprintf(buf, sizeof buf,
+                  "timestamp: %.15g is %.6g s ahead of the server clock (%.15g); events may be at most %g s "
+                  "ahead (server.max_clock_skew_seconds)",
+                  r.timestamp(), r.timestamp() - now, now, p.max_future_seconds);
+    return InvalidArgument(buf);
+  }
+  if (!r.replay() && p.max_age_seconds > 0 && r.timestamp() < now - p.max_age_seconds) {
+    std::snprintf(
+        buf, sizeof buf,
+        "timestamp: %.15g is %.6g s behind the server clock (%.15g); live events may be at most %g s "
+        "old (server.max_event_age_seconds); send a recording with replay = true (role admin)",
+        r.timestamp(), now - r.timestamp(), now, p.max_age_seconds);
+    return InvalidArgument(buf);
+  }
+  return Status::Ok();
+}
+
 Status PredictionLogic::PredictAsync(v1::PredictRequest request, CallContext ctx, Callback done) {
   return Enqueue(std::move(request), std::move(ctx), std::move(done), /*may_run_here=*/false);
 }
@@ -97,14 +141,21 @@ Status PredictionLogic::PredictAsync(v1::PredictRequest request, CallContext ctx
 Status PredictionLogic::Enqueue(v1::PredictRequest request, CallContext ctx, Callback done,
                                 bool may_run_here) {
   LOCOMEM_RETURN_IF_ERROR(ValidateShape(request));
+  LOCOMEM_RETURN_IF_ERROR(CheckEventTime(request, ctx));
   LOCOMEM_RETURN_IF_ERROR(CheckImageSizes(request, options_.frame_limits));
   const std::string backend = request.backend().empty() ? options_.default_backend : request.backend();
+  if (const auto missing = backends_.unavailable.find(backend); missing != backends_.unavailable.end())
+    return FailedPrecondition(missing->second);
   if (!pipelines_.contains(backend) && !(backend == "cascade" && backends_.cascade)) {
     std::string known;
     for (const auto& [name, p] : pipelines_) known += (known.empty() ? "" : ", ") + name;
     if (backends_.cascade) known += ", cascade";
     return InvalidArgument("backend: '" + backend +
                            "' is not configured on this server (available: " + known + ")");
+  }
+  if (ctx.principal) {
+    const std::string& ns = request.namespace_().empty() ? options_.pipeline.ns : request.namespace_();
+    LOCOMEM_RETURN_IF_ERROR(security::ServerSecurity::CheckNamespace(*ctx.principal, ns));
   }
   const auto deadline = EffectiveDeadline(ctx);
   const auto queued_at = Clock::now();
@@ -119,7 +170,6 @@ Status PredictionLogic::Enqueue(v1::PredictRequest request, CallContext ctx, Cal
   const std::string request_id = NewRequestId();
   auto task = [this, req, ctx = std::move(ctx), done = std::move(done), backend, request_id, deadline,
                queued_at] {
-    metrics_.SetPendingEvents(static_cast<double>(executor_.pending()));
     const double queue_ms = MsSince(queued_at);
     Result<v1::PredictResult> result = Cancelled("the caller cancelled the request");
     if (ctx.cancelled && ctx.cancelled()) {
@@ -175,6 +225,9 @@ Result<v1::PredictResult> PredictionLogic::RunPrediction(const v1::PredictReques
   if (request.disable_guard()) opts.guard_enabled = false;
   if (!request.namespace_().empty()) opts.ns = request.namespace_();
   opts.deadline = deadline;
+  if (ctx.principal && ctx.principal->scoped()) {
+    opts.may_read_memory = [who = ctx.principal](const LtmEvent& e) { return MayRead(*who, e); };
+  }
 
   // Known to be down: NoMem without touching the store (the pipeline itself
   // degrades when a memory call fails in the middle of a prediction).
@@ -222,7 +275,15 @@ Result<v1::PredictResult> PredictionLogic::RunPrediction(const v1::PredictReques
   } else {
     r = pipelines_.at(backend)->Predict(std::move(event), opts);
   }
-  if (!r.ok()) return r.status();
+  if (!r.ok()) {
+    // Event ids are unique over the whole store: whoever holds the id, the
+    // caller learns only that it is taken (never whose it is).
+    if (r.status().code() == StatusCode::kAlreadyExists)
+      return Status(StatusCode::kAlreadyExists,
+                    "event_id '" + request.event_id() +
+                        "' is already in use; send another id, or none to have one generated");
+    return r.status();
+  }
   if (memory_down && wanted != agent::Condition::kNoMem) {
     r->degraded = true;
     if (r->fallback_reason.empty())
@@ -304,6 +365,19 @@ Result<v1::FeedbackResponse> PredictionLogic::SubmitFeedback(const v1::FeedbackR
   if (!mode) return InvalidArgument("confirmed_mode is missing");
   memory::CallOptions opts;
   opts.deadline = EffectiveDeadline(ctx);
+  // The event must be one the caller may reach: its own session (the
+  // request's, when it names one) and namespace. Any other event answers
+  // exactly as an id that does not exist, so a caller learns nothing about
+  // other tenants' events.
+  const std::string not_found = "no LTM event with id '" + request.event_id() + "'";
+  auto stored = memory_.memory()->GetLtmEvent(request.event_id(), opts);
+  if (!stored.ok()) {
+    if (stored.status().code() == StatusCode::kNotFound) return NotFound(not_found);
+    return stored.status();
+  }
+  if ((!request.session_id().empty() && stored->session_id != request.session_id()) ||
+      (ctx.principal && !MayRead(*ctx.principal, *stored)))
+    return NotFound(not_found);
   LOCOMEM_ASSIGN_OR_RETURN(const LtmEvent labelled,
                            memory_.memory()->LabelLtmEvent(request.event_id(), *mode, opts));
   spdlog::info("feedback event={} confirmed_mode=\"{}\"", labelled.id, ModeName(*mode));

@@ -27,6 +27,7 @@
 #include "locomem/agent/perception_backend.h"
 #include "locomem/agent/pipeline.h"
 #include "locomem/agent/safety_guard.h"
+#include "locomem/security/token_store.h"
 #include "locomem/status.h"
 #include "locomem/v1/prediction.pb.h"
 #include "memory_link.h"
@@ -45,6 +46,15 @@ struct BackendSet {
   /// Backend "cascade" (docs/CASCADE.md); null when not configured.
   std::shared_ptr<agent::cascade::CascadeCoordinator> cascade;
   agent::SafetyGuard guard;  ///< transition policy of every pipeline
+  /// Backends this server knows but cannot run, with what is missing
+  /// (requests naming one: FAILED_PRECONDITION with that text).
+  std::map<std::string, std::string> unavailable;
+};
+
+/// Which capture times a prediction accepts, relative to the server's wall clock.
+struct ClockPolicy {
+  double max_future_seconds = 300;  ///< server.max_clock_skew_seconds (always applied)
+  double max_age_seconds = 0;       ///< server.max_event_age_seconds; 0 = no bound; not for replays
 };
 
 struct LogicOptions {
@@ -53,6 +63,7 @@ struct LogicOptions {
   agent::FrameLimits frame_limits;
   std::chrono::milliseconds default_timeout{30000};  ///< when the caller sets no deadline
   SessionExecutor::Options executor;
+  ClockPolicy clock;
 };
 
 /// What a transport knows about the call.
@@ -65,6 +76,12 @@ struct CallContext {
   /// before `done` delivered that result (the stream orders them). Null =
   /// unary semantics (PredictRequest.wait_for_llm).
   std::function<void(v1::PredictResult)> on_revision;
+  /// The authenticated caller (null: no access control, e.g. embedding
+  /// tests). Its namespace patterns limit the namespaces a call may use, and
+  /// its session and namespace patterns what it may read of shared memory:
+  /// retrieved events of other sessions are redacted, feedback on them is
+  /// NOT_FOUND (docs/SECURITY.md, authorization model).
+  std::shared_ptr<const security::Principal> principal;
 };
 
 class PredictionLogic {
@@ -98,6 +115,9 @@ class PredictionLogic {
   void Shutdown();
 
   [[nodiscard]] std::size_t pending() const { return executor_.pending(); }
+  /// Sessions with per-session state in the pipelines, after forgetting those
+  /// idle past the STM idle-eviction time (PipelineConfig::session_idle_eviction).
+  std::size_t SessionStateCount();
   [[nodiscard]] const LogicOptions& options() const { return options_; }
 
  private:
@@ -107,6 +127,8 @@ class PredictionLogic {
                                           const std::string& backend, const std::string& request_id,
                                           Clock::time_point deadline);
   [[nodiscard]] Clock::time_point EffectiveDeadline(const CallContext& ctx) const;
+  /// The event's time against ClockPolicy, and `replay` against the caller's role.
+  [[nodiscard]] Status CheckEventTime(const v1::PredictRequest& request, const CallContext& ctx) const;
   std::string NewRequestId();
 
   LogicOptions options_;

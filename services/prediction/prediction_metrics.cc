@@ -69,6 +69,16 @@ PredictionMetrics::PredictionMetrics() : registry_(std::make_shared<prometheus::
                        .Help("StreamPredict streams currently open")
                        .Register(*registry_)
                        .Add({});
+  sessions_ = &prometheus::BuildGauge()
+                   .Name("locomem_sessions")
+                   .Help(
+                       "Worker sessions with per-session state in this process, by table (idle ones are "
+                       "evicted after the STM idle-eviction time)")
+                   .Register(*registry_);
+  http_shed_ = &prometheus::BuildCounter()
+                    .Name("locomem_http_shed_connections_total")
+                    .Help("REST connections closed by the connection guard, by reason")
+                    .Register(*registry_);
 }
 
 void PredictionMetrics::ObserveHttp(std::string_view route, std::string_view method, int http_status,
@@ -105,6 +115,12 @@ void PredictionMetrics::SetMemoryReachable(bool reachable) {
 }
 void PredictionMetrics::SetPendingEvents(double pending) {
   pending_events_->Set(pending);
+}
+void PredictionMetrics::SetSessions(std::string_view table, double sessions) {
+  sessions_->Add({{"table", std::string(table)}}).Set(sessions);
+}
+void PredictionMetrics::CountShedConnection(std::string_view reason) {
+  http_shed_->Add({{"reason", std::string(reason)}}).Increment();
 }
 void PredictionMetrics::StreamOpened() {
   open_streams_->Increment();

@@ -37,6 +37,11 @@ class PredictionMetrics {
   void ObservePrediction(const agent::PredictionResult& result);
   void SetMemoryReachable(bool reachable);
   void SetPendingEvents(double pending);
+  /// Size of a per-session table (`table`: "pipeline").
+  void SetSessions(std::string_view table, double sessions);
+  /// A REST connection the connection guard closed (`reason`: a bounded set,
+  /// see security::HttpShedReason).
+  void CountShedConnection(std::string_view reason);
   void StreamOpened();
   void StreamClosed();
 
@@ -57,6 +62,8 @@ class PredictionMetrics {
   prometheus::Gauge* memory_reachable_;
   prometheus::Gauge* pending_events_;
   prometheus::Gauge* open_streams_;
+  prometheus::Family<prometheus::Gauge>* sessions_;
+  prometheus::Family<prometheus::Counter>* http_shed_;
 };
 
 }  // namespace locomem::prediction

@@ -6,6 +6,8 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
+#include <vector>
 
 #include "locomem/modes.h"
 #include "rest_values.h"
@@ -33,7 +35,8 @@ const std::map<std::string, std::string>& PredictFieldAliases() {
                                                               {"wait_for_llm", "wait_for_llm"},
                                                               {"waitForLlm", "wait_for_llm"},
                                                               {"true_mode", "true_mode"},
-                                                              {"trueMode", "true_mode"}};
+                                                              {"trueMode", "true_mode"},
+                                                              {"replay", "replay"}};
   return kAliases;
 }
 
@@ -56,6 +59,7 @@ struct TextFields {
   std::optional<double> timestamp;
   bool disable_guard = false;
   bool wait_for_llm = false;
+  bool replay = false;
 };
 
 Status Finish(const TextFields& f, const RestDefaults& defaults, v1::PredictRequest& req) {
@@ -73,6 +77,7 @@ Status Finish(const TextFields& f, const RestDefaults& defaults, v1::PredictRequ
   if (f.true_mode) req.set_true_mode(*f.true_mode);
   req.set_disable_guard(f.disable_guard);
   req.set_wait_for_llm(f.wait_for_llm);
+  req.set_replay(f.replay);
   if (req.grid().empty() && req.frames_size() == 0)
     return InvalidArgument("missing image: give 'grid' (one 3x3 grid image) or 'frames' (nine frames)");
   if (!req.grid().empty() && req.frames_size() > 0)
@@ -85,8 +90,26 @@ Status Finish(const TextFields& f, const RestDefaults& defaults, v1::PredictRequ
 // the body. nlohmann's parser is iterative, so deep nesting cannot overflow
 // the stack.
 Result<json> ParseBody(std::string_view body) {
+  // A key given twice in one object would silently take its last value:
+  // refuse it (the parser callback sees every key in order).
+  std::vector<std::set<std::string>> keys;
+  std::optional<std::string> duplicate;
+  const json::parser_callback_t track = [&](int, json::parse_event_t event, json& parsed) {
+    if (event == json::parse_event_t::object_start) {
+      keys.emplace_back();
+    } else if (event == json::parse_event_t::object_end && !keys.empty()) {
+      keys.pop_back();
+    } else if (event == json::parse_event_t::key && !keys.empty() && !duplicate) {
+      const std::string key = parsed.get<std::string>();
+      if (!keys.back().insert(key).second) duplicate = key;
+    }
+    return true;
+  };
   try {
-    return json::parse(body);
+    json doc = json::parse(body, track);
+    if (duplicate)
+      return InvalidArgument("request body gives key '" + duplicate->substr(0, 64) + "' more than once");
+    return doc;
   } catch (const json::exception& e) {
     std::string what = e.what();
     // Drop the "[json.exception.parse_error.101] " prefix: it means nothing to a client.
@@ -120,10 +143,14 @@ Result<v1::PredictRequest> ParsePredictJson(std::string_view body, const RestDef
   if (!doc.is_object()) return InvalidArgument("request body must be a JSON object");
   v1::PredictRequest req;
   TextFields f;
+  std::set<std::string> seen;
   for (const auto& [key, value] : doc.items()) {
     const auto alias = PredictFieldAliases().find(key);
     if (alias == PredictFieldAliases().end()) return InvalidArgument("unknown field '" + key + "'");
     const std::string& name = alias->second;
+    if (!seen.insert(name).second)
+      return InvalidArgument("field '" + name + "' is given more than once (as '" + key +
+                             "' and another spelling)");
     if (value.is_null()) continue;
     if (name == "timestamp") {
       if (value.is_number()) {
@@ -146,9 +173,11 @@ Result<v1::PredictRequest> ParsePredictJson(std::string_view body, const RestDef
         LOCOMEM_ASSIGN_OR_RETURN(const std::string text, RequireString(value[i], field));
         LOCOMEM_ASSIGN_OR_RETURN(*req.add_frames(), DecodeBase64(text, field));
       }
-    } else if (name == "disable_guard" || name == "wait_for_llm") {
+    } else if (name == "disable_guard" || name == "wait_for_llm" || name == "replay") {
       if (!value.is_boolean()) return InvalidArgument(name + ": expected true or false");
-      (name == "disable_guard" ? f.disable_guard : f.wait_for_llm) = value.get<bool>();
+      (name == "disable_guard" ? f.disable_guard
+       : name == "replay"      ? f.replay
+                               : f.wait_for_llm) = value.get<bool>();
     } else {
       LOCOMEM_ASSIGN_OR_RETURN(std::string text, RequireString(value, name));
       if (name == "session_id")
@@ -177,8 +206,13 @@ Result<v1::PredictRequest> ParsePredictForm(const std::vector<FormPart>& parts,
   TextFields f;
   std::array<std::optional<std::string>, 9> numbered;
   std::vector<std::string> repeated;
+  std::set<std::string> seen;  // text fields by canonical name
   for (const auto& part : parts) {
     const std::string& n = part.name;
+    if (const auto alias = PredictFieldAliases().find(n);
+        alias != PredictFieldAliases().end() && alias->second != "grid" && alias->second != "frames" &&
+        !seen.insert(alias->second).second)
+      return InvalidArgument("form field '" + alias->second + "' is given more than once");
     if (n == "grid") {
       if (!req.grid().empty()) return InvalidArgument("grid: given more than once");
       if (part.content.empty()) return InvalidArgument("grid: empty file");
@@ -197,6 +231,8 @@ Result<v1::PredictRequest> ParsePredictForm(const std::vector<FormPart>& parts,
       LOCOMEM_ASSIGN_OR_RETURN(f.disable_guard, ParseBoolText(part.content, n));
     } else if (n == "wait_for_llm") {
       LOCOMEM_ASSIGN_OR_RETURN(f.wait_for_llm, ParseBoolText(part.content, n));
+    } else if (n == "replay") {
+      LOCOMEM_ASSIGN_OR_RETURN(f.replay, ParseBoolText(part.content, n));
     } else {
       const auto alias = PredictFieldAliases().find(n);
       if (alias == PredictFieldAliases().end()) return InvalidArgument("unknown form field '" + n + "'");
@@ -239,7 +275,15 @@ Result<v1::FeedbackRequest> ParseFeedbackJson(std::string_view body) {
   LOCOMEM_ASSIGN_OR_RETURN(const json doc, ParseBody(body));
   if (!doc.is_object()) return InvalidArgument("request body must be a JSON object");
   v1::FeedbackRequest req;
+  std::set<std::string> seen;
   for (const auto& [key, value] : doc.items()) {
+    const std::string canonical = key == "eventId"               ? "event_id"
+                                  : key == "sessionId"           ? "session_id"
+                                  : key.starts_with("confirmed") ? "confirmed_mode"
+                                                                 : key;
+    if (!seen.insert(canonical).second)
+      return InvalidArgument("field '" + canonical + "' is given more than once (as '" + key +
+                             "' and another spelling)");
     if (value.is_null()) continue;
     if (key == "event_id" || key == "eventId") {
       LOCOMEM_ASSIGN_OR_RETURN(*req.mutable_event_id(), RequireString(value, "event_id"));

@@ -23,7 +23,7 @@ struct RestDefaults {
 /// {"session_id", "command", "timestamp" (number of seconds, or a string of
 /// seconds or RFC 3339), "grid": base64 | "frames": [nine base64],
 /// optional "event_id", "condition", "backend", "namespace", "disable_guard",
-/// "wait_for_llm", "true_mode"}. camelCase spellings are accepted too.
+/// "wait_for_llm", "true_mode", "replay"}. camelCase spellings are accepted too.
 /// Unknown fields, wrong types and bad base64 are INVALID_ARGUMENT naming the field.
 Result<v1::PredictRequest> ParsePredictJson(std::string_view body, const RestDefaults& defaults);
 

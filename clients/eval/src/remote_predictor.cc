@@ -98,6 +98,7 @@ Status RemotePredictor::Calibrate() {
     req.set_session_id(session);
     req.set_event_id("cal-" + cfg_.run_id + "-" + e.id);
     req.set_timestamp(e.start);
+    req.set_replay(true);  // the recording's own clock (needs role admin)
     req.set_command(e.command);
     req.set_grid(grid);
     req.set_condition(v1::STM_LTM);
@@ -133,6 +134,7 @@ Status RemotePredictor::Predict(const DatasetEvent& event, const std::string& gr
   // Event ids are unique per run and condition (LTM ids derive from them).
   req.set_event_id(session_id_ + "-" + event.id);
   req.set_timestamp(event.start);
+  req.set_replay(true);  // the recording's own clock (needs role admin)
   req.set_command(event.command);
   req.set_grid(grid_jpeg);
   req.set_condition(condition_);
