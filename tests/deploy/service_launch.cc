@@ -24,8 +24,10 @@ std::unique_ptr<Service> Start(Kind kind, const Launch& launch) {
   svc->dir = MakeTempDir(memory ? "locomem-mem" : "locomem-pred");
   const std::string config = svc->dir + (memory ? "/memory.yaml" : "/prediction.yaml");
   // Short drain: the tests stop the servers with nothing in flight.
-  WriteTextFile(config, (memory ? "shutdown_grace_seconds: 1\n" : "server: {drain_timeout_ms: 1000}\n") +
-                            launch.config_yaml);
+  std::string server_block = "server:\n  drain_timeout_ms: 1000\n";
+  std::istringstream extra(launch.server_yaml);
+  for (std::string line; std::getline(extra, line);) server_block += "  " + line + "\n";
+  WriteTextFile(config, (memory ? "shutdown_grace_seconds: 1\n" : server_block) + launch.config_yaml);
   svc->log_file = svc->dir + "/service.log";
   for (int attempt = 0; attempt < 4; ++attempt) {
     svc->grpc_port = PickFreePort();
@@ -41,6 +43,9 @@ std::unique_ptr<Service> Start(Kind kind, const Launch& launch) {
     }
     o.args.insert(o.args.end(), launch.args.begin(), launch.args.end());
     o.env = launch.env;
+    // The tests' events are recordings timed from 0 s: no bound on their age
+    // unless the launch sets one.
+    if (!memory) o.env.try_emplace("LOCOMEM_MAX_EVENT_AGE_SECONDS", "0");
     o.log_file = svc->log_file;
     std::string error;
     svc->process = ChildProcess::Start(o, &error);
@@ -48,6 +53,13 @@ std::unique_ptr<Service> Start(Kind kind, const Launch& launch) {
       ADD_FAILURE() << "cannot start " << o.path << ": " << error;
       return nullptr;
     }
+    // The port first: a health call before the server listens would put the
+    // channel into reconnect backoff (seconds) although the server is up soon after.
+    WaitUntil(
+        [&] {
+          return !svc->process->Running() || WaitForPortOpen(svc->grpc_port, std::chrono::milliseconds(20));
+        },
+        std::chrono::seconds(90));
     const auto channel = svc->Channel(launch.probe_tls);
     const bool up = channel && WaitUntil([&] { return !svc->process->Running() || HealthServing(channel); },
                                          std::chrono::seconds(90));

@@ -38,7 +38,9 @@ security::TlsClientConfig TestClientTls(bool with_cert = false);
 std::string ServerTlsYaml(bool client_ca = false, bool require_client_cert = false);
 
 struct Launch {
-  std::string config_yaml;                 ///< written to <dir>/<name>.yaml and passed as --config
+  std::string config_yaml;  ///< written to <dir>/<name>.yaml and passed as --config
+  /// prediction only: more keys of the `server:` mapping, one "key: value" per line.
+  std::string server_yaml;
   std::map<std::string, std::string> env;  ///< extra environment (tokens, keys)
   std::vector<std::string> args;           ///< extra flags
   security::TlsClientConfig probe_tls;     ///< how the launcher reaches the health service

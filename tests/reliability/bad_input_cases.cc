@@ -237,6 +237,8 @@ bool Services::StartPrediction() {
               "--http-listen", LoopbackAddress(http_port_),
               "--memory",      memory_address(),
               "--workers",     "2"};
+    // The cases' events are recordings timed from 0 s: no bound on their age.
+    o.env = {{"LOCOMEM_MAX_EVENT_AGE_SECONDS", "0"}};
     o.log_file = dir_ + "/prediction.log";
     std::string error;
     prediction_ = ChildProcess::Start(o, &error);

@@ -21,6 +21,14 @@ TEST(PredictionConfig, DefaultFileLoadsAndEqualsBuiltInDefaults) {
   EXPECT_EQ(fromFile.server.http_listen, def.server.http_listen);
   EXPECT_EQ(fromFile.server.max_receive_bytes, def.server.max_receive_bytes);
   EXPECT_EQ(fromFile.server.workers, def.server.workers);
+  EXPECT_EQ(fromFile.server.max_clock_skew_seconds, def.server.max_clock_skew_seconds);
+  EXPECT_EQ(fromFile.server.max_event_age_seconds, def.server.max_event_age_seconds);
+  EXPECT_EQ(fromFile.server.http_max_connections, def.server.http_max_connections);
+  EXPECT_EQ(fromFile.server.http_max_connections_per_client, def.server.http_max_connections_per_client);
+  EXPECT_EQ(fromFile.server.http_header_timeout, def.server.http_header_timeout);
+  EXPECT_EQ(fromFile.server.http_io_timeout, def.server.http_io_timeout);
+  EXPECT_EQ(fromFile.server.http_min_body_bytes_per_second, def.server.http_min_body_bytes_per_second);
+  EXPECT_EQ(fromFile.server.http_keep_alive_timeout, def.server.http_keep_alive_timeout);
   EXPECT_EQ(fromFile.server.image_threads, 1);
   EXPECT_EQ(def.server.image_threads, 1);
   EXPECT_EQ(fromFile.memory.address, "embedded");
