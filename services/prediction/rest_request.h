@@ -22,7 +22,7 @@ struct RestDefaults {
 /// {"session_id", "command", "timestamp" (number of seconds, or a string of
 /// seconds or RFC 3339), "grid": base64 | "frames": [nine base64],
 /// optional "event_id", "condition", "backend", "namespace", "disable_guard",
-/// "wait_for_llm", "true_mode"}. camelCase spellings are accepted too.
+/// "wait_for_llm", "true_mode", "replay"}. camelCase spellings are accepted too.
 /// `session_id` is required (as over gRPC): requests of different workers
 /// must never share a session's memory and guard history.
 /// Unknown fields, wrong types and bad base64 are INVALID_ARGUMENT naming the field.
