@@ -84,13 +84,13 @@ class OpenAiBackend final : public PerceptionBackend {
   [[nodiscard]] std::string_view name() const override { return "openai"; }
 
   Result<PerceptionOutput> Perceive(const Event& event, const PerceptionContext& ctx) override {
-    return Call(event, ctx, prompts::PerceiveUser(cfg_.prompt_version, event, ctx.stm),
+    return Call(event, ctx, prompts::PerceiveUser(cfg_.prompt_version, event, ctx),
                 cfg_.temperature_perceive);
   }
 
   Result<PerceptionOutput> Refine(const Event& event, const PerceptionContext& ctx,
                                   const std::vector<LtmHit>& ltm, const Perception& initial) override {
-    return Call(event, ctx, prompts::RefineUser(cfg_.prompt_version, event, ctx.stm, ltm, initial),
+    return Call(event, ctx, prompts::RefineUser(cfg_.prompt_version, event, ctx, ltm, initial),
                 cfg_.temperature_refine);
   }
 

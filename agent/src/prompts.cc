@@ -16,11 +16,17 @@ std::string FrameSize(const Event& e) {
   return std::to_string(w) + "x" + std::to_string(h) + " px";
 }
 
-std::vector<std::pair<std::string, std::string>> EventVars(const Event& e, const StmContext& stm) {
+std::vector<std::pair<std::string, std::string>> EventVars(const Event& e, const PerceptionContext& ctx) {
   return {{"command", e.command},
           {"timestamp", text::FormatNumber(e.timestamp, 3)},
           {"frame_size", FrameSize(e)},
-          {"stm_context", StmContextText(stm)}};
+          {"stm_context", StmContextText(ctx.stm)},
+          {"place_context", PlaceContextText(ctx.place_memories)}};
+}
+
+std::string_view HowKnown(const LtmEvent& e) {
+  if (e.confirmed_mode) return "confirmed";
+  return e.label_source == LabelSource::kSelfLabelled ? "self-labelled" : "predicted";
 }
 
 std::string ScoresText(const Scores& s) {
@@ -74,18 +80,33 @@ std::string LtmContextText(const std::vector<LtmHit>& hits) {
   return out;
 }
 
+std::string PlaceContextText(const std::vector<LtmHit>& places) {
+  std::string out;
+  int i = 0;
+  for (const LtmHit& h : places) {
+    const LtmEvent& e = h.event;
+    if (!e.confirmed_mode && e.label_source == LabelSource::kGuardOverride) continue;
+    out += std::to_string(++i) + ". " + std::string(ModeName(e.effective_mode())) + " (" +
+           std::string(HowKnown(e)) + "; frames similarity " + text::FormatNumber(h.image_similarity) +
+           "): " + (e.summary.empty() ? std::string("(no summary)") : e.summary) + "\n";
+  }
+  if (out.empty()) return "(none: no remembered scene looks like this one)";
+  out.pop_back();
+  return out;
+}
+
 std::string InitialText(const Perception& p) {
   return "- mode: " + std::string(ModeName(p.mode)) + "\n- scores: " + ScoresText(p.scores) +
          "\n- summary: " + p.short_summary + "\n- reasoning: " + p.chain_of_thought;
 }
 
-std::string PerceiveUser(std::string_view version, const Event& event, const StmContext& stm) {
-  return text::FillTemplate(Text(version, "perceive_user"), EventVars(event, stm));
+std::string PerceiveUser(std::string_view version, const Event& event, const PerceptionContext& ctx) {
+  return text::FillTemplate(Text(version, "perceive_user"), EventVars(event, ctx));
 }
 
-std::string RefineUser(std::string_view version, const Event& event, const StmContext& stm,
+std::string RefineUser(std::string_view version, const Event& event, const PerceptionContext& ctx,
                        const std::vector<LtmHit>& ltm, const Perception& initial) {
-  auto vars = EventVars(event, stm);
+  auto vars = EventVars(event, ctx);
   vars.emplace_back("ltm_context", LtmContextText(ltm));
   vars.emplace_back("initial", InitialText(initial));
   return text::FillTemplate(Text(version, "refine_user"), vars);

@@ -1,5 +1,6 @@
 // End to end: the pipeline with the openai backend against the fake server
-// and the real EmbeddedMemory; the refinement prompt carries the LTM context.
+// and the real EmbeddedMemory; the perception prompt carries the remembered
+// places and the refinement prompt the LTM context.
 #include <gtest/gtest.h>
 
 #include "locomem/agent/embedders.h"
@@ -64,6 +65,17 @@ TEST(PipelineOpenAiTest, RefinementPromptContainsRetrievedEventsAndStm) {
                      "construction ladder"),
       std::string::npos)
       << perceive2;
+  // Place memory: the first event's frames are the same, so the perception
+  // request recalls it (clear and consistent: self-labelled); the first
+  // request had nothing to recall.
+  EXPECT_NE(perceive2.find("1. Construction Ladder Up Climbing (self-labelled; frames similarity "),
+            std::string::npos)
+      << perceive2;
+  EXPECT_NE(perceive2.find("): Worker climbs the orange construction ladder"), std::string::npos)
+      << perceive2;
+  const std::string perceive1 = reqs[0].json()["messages"][1]["content"][0]["text"];
+  EXPECT_NE(perceive1.find("(none: no remembered scene looks like this one)"), std::string::npos)
+      << perceive1;
   const auto refine = reqs[2].json();
   EXPECT_DOUBLE_EQ(refine["temperature"].get<double>(), 0.5);
   const std::string text = refine["messages"][1]["content"][0]["text"];
