@@ -99,6 +99,12 @@ Status EnsureLtmSchema(sqlite::Database& db, const std::string& path) {
     stmt = sqlite::Statement();
     sqlite::Transaction txn(db);
     LOCOMEM_RETURN_IF_ERROR(txn.Begin());
+    // Another process may have migrated the file between the read above and
+    // this write lock (BEGIN IMMEDIATE): read the version again under it.
+    LOCOMEM_ASSIGN_OR_RETURN(auto again, db.Prepare("SELECT version FROM schema_version"));
+    LOCOMEM_ASSIGN_OR_RETURN(bool still, again.Step());
+    if (still && again.ColumnInt(0) == kLtmSchemaVersion) return txn.Commit();
+    again = sqlite::Statement();
     LOCOMEM_RETURN_IF_ERROR(
         db.Exec("ALTER TABLE events ADD COLUMN label_source INTEGER NOT NULL DEFAULT 0;"
                 "ALTER TABLE events ADD COLUMN frame_set BLOB;"

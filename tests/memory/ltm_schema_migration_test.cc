@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 
+#include <thread>
+#include <vector>
+
 #include "locomem/frame_set.h"
 #include "locomem/memory/ltm_store.h"
 #include "test_util.h"
@@ -83,6 +86,40 @@ TEST(LtmSchemaMigration, AVersionOneFileIsMigratedWhenOpened) {
   ASSERT_TRUE(back.ok());
   EXPECT_EQ(back->label_source, LabelSource::kSelfLabelled);
   EXPECT_EQ(back->frame_set, UnitFrames(2));
+}
+
+// Several openers of one version-1 file (a service and an admin command
+// starting together) race to migrate it: one migrates, the others see
+// version 2 under the write lock instead of adding the columns again.
+TEST(LtmSchemaMigration, ConcurrentOpenersMigrateOnce) {
+  TempDir dir;
+  const std::string path = dir.File("v1-race.db");
+  {
+    auto store = LtmStore::Open(path);
+    ASSERT_TRUE(store.ok()) << store.status().ToString();
+    LtmEvent old = MakeEvent("site", Axis(8, 0), Axis(8, 1), Mode::kStairDescension, 10.0);
+    old.id = "old";
+    ASSERT_TRUE((*store)->Add(old).ok());
+  }
+  Exec(path,
+       "ALTER TABLE events DROP COLUMN frame_set; ALTER TABLE events DROP COLUMN label_source;"
+       "UPDATE schema_version SET version = 1;");
+  constexpr int kOpeners = 4;
+  std::vector<Status> outcomes(kOpeners);
+  std::vector<std::thread> openers;
+  for (int i = 0; i < kOpeners; ++i) {
+    openers.emplace_back([&, i] {
+      auto store = LtmStore::Open(path);
+      outcomes[static_cast<std::size_t>(i)] = store.ok() ? Status::Ok() : store.status();
+    });
+  }
+  for (auto& t : openers) t.join();
+  for (const Status& s : outcomes) EXPECT_TRUE(s.ok()) << s.ToString();
+  auto store = LtmStore::Open(path);
+  ASSERT_TRUE(store.ok()) << store.status().ToString();
+  auto old = (*store)->Get("old");
+  ASSERT_TRUE(old.ok()) << old.status().ToString();
+  EXPECT_EQ(old->mode, Mode::kStairDescension);
 }
 
 TEST(LtmSchemaMigration, FrameSetsThatAreNotUnitFramesAreRefused) {
