@@ -18,6 +18,8 @@
 // builds take minutes, so scripts/bench.sh adds it explicitly. Store
 // fixtures are cached in CacheDir()/ltm-clustered-<N>.db (their HNSW graphs
 // persist beside them, so only the first run builds them).
+// Store/PlaceRecall is the per-event place recall (frame sets re-ranked) on
+// CacheDir()/ltm-places-<N>.db, whose events carry nine-frame sets.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -407,6 +409,146 @@ void BM_FrameRerank(benchmark::State& state) {
 }
 BENCHMARK(BM_FrameRerank)->Name("Store/FrameRerank/64")->Unit(benchmark::kMicrosecond);
 
+// ---------------------------------------------------------------- place recall at scale
+
+constexpr int kPlaceFrames = 9;
+constexpr int kPlaceFrameLength = 372;  // agent::kPlaceFrameLength
+
+/// Frame sets of "places": each cluster is a base set of nine unit frames; an
+/// event seen there is the base plus per-frame noise (renormalised), so
+/// frames of one place resemble each other as the real descriptors do
+/// (same-place set similarity ~0.8, other places ~0.1).
+class PlaceSets {
+ public:
+  PlaceSets(int clusters, std::uint64_t seed) {
+    std::mt19937_64 rng(seed);
+    for (int c = 0; c < clusters; ++c)
+      bases_.push_back(Noisy(std::vector<float>(kSetLength, 0.0f), 1.0, rng));
+  }
+  std::vector<float> Draw(std::size_t cluster, std::mt19937_64& rng) const {
+    return Noisy(bases_[cluster % bases_.size()], 0.5, rng);
+  }
+  std::size_t clusters() const { return bases_.size(); }
+
+  /// The pooled vector the image index searches: the frames' mean, unit,
+  /// zero-padded to the embedding dimension (as ImageDescriptorEmbedder).
+  static std::vector<float> Pooled(const std::vector<float>& set) {
+    std::vector<float> pooled(kDim, 0.0f);
+    for (int f = 0; f < kPlaceFrames; ++f)
+      for (int k = 0; k < kPlaceFrameLength; ++k)
+        pooled[static_cast<std::size_t>(k)] += set[static_cast<std::size_t>(f * kPlaceFrameLength + k)];
+    Normalise(pooled.data(), pooled.size());
+    return pooled;
+  }
+
+ private:
+  static constexpr std::size_t kSetLength = kPlaceFrames * kPlaceFrameLength;
+  static void Normalise(float* v, std::size_t n) {
+    double sq = 0.0;
+    for (std::size_t i = 0; i < n; ++i) sq += static_cast<double>(v[i]) * v[i];
+    const auto inv = static_cast<float>(1.0 / std::sqrt(std::max(sq, 1e-30)));
+    for (std::size_t i = 0; i < n; ++i) v[i] *= inv;
+  }
+  static std::vector<float> Noisy(std::vector<float> set, double sigma_per_value, std::mt19937_64& rng) {
+    // sigma scaled so that a unit frame gets noise of norm ~sigma_per_value.
+    std::normal_distribution<float> g(0.0f,
+                                      static_cast<float>(sigma_per_value / std::sqrt(kPlaceFrameLength)));
+    for (float& v : set) v += g(rng);
+    for (int f = 0; f < kPlaceFrames; ++f) Normalise(set.data() + f * kPlaceFrameLength, kPlaceFrameLength);
+    return set;
+  }
+  std::vector<std::vector<float>> bases_;
+};
+
+// Creates (once) CacheDir()/ltm-places-<n>.db: n events with frame sets
+// (3.3 KB of float32 per event on disk), one place per 50 events.
+Result<std::string> PlaceStoreFixture(long n) {
+  const auto path = bench::CacheDir() / ("ltm-places-" + std::to_string(n) + ".db");
+  const auto done = bench::CacheDir() / ("ltm-places-" + std::to_string(n) + ".done");
+  if (std::filesystem::exists(done)) return path.string();
+  for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path.string() + suffix);
+  std::filesystem::remove_all(path.string() + ".hnsw");
+  memory::LtmConfig cfg;
+  cfg.sync = memory::SyncMode::kNormal;
+  {
+    LOCOMEM_ASSIGN_OR_RETURN(auto store, memory::LtmStore::Open(path.string(), cfg));
+    std::mt19937_64 rng(static_cast<std::uint64_t>(n) * 104729);
+    const bench::ClusteredUnits text(kDim, static_cast<int>(ClustersFor(n)), 303);
+    const PlaceSets places(static_cast<int>(std::max(10L, n / 50)), 404);
+    std::vector<LtmEvent> batch;
+    for (long i = 0; i < n; ++i) {
+      LtmEvent e = bench::RandomLtmEvent(rng, 1, kNs, static_cast<double>(i));
+      e.text_embedding = text.Draw(rng() % text.clusters(), rng);
+      e.frame_set = places.Draw(rng() % places.clusters(), rng);
+      e.image_embedding = PlaceSets::Pooled(e.frame_set);
+      batch.push_back(std::move(e));
+      if (batch.size() == 1000 || i + 1 == n) {
+        LOCOMEM_ASSIGN_OR_RETURN(auto ids, store->AddBatch(batch));
+        batch.clear();
+      }
+    }
+    LOCOMEM_RETURN_IF_ERROR(store->Close());
+  }
+  std::ofstream(done) << n << "\n";
+  return path.string();
+}
+
+/// Place recall as the pipeline issues it on every STM+LTM event: the frame
+/// set and its pooled vector, discrepancy 1 (rank by the frames), 24 hits
+/// (3 x place_top_k), no reinforcement. The image index proposes
+/// LtmConfig::frame_rerank_pool (64) candidates that the set similarity re-ranks.
+void BM_PlaceRecall(benchmark::State& state, memory::IndexKind kind, long n) {
+  static std::map<std::pair<long, int>, std::unique_ptr<memory::LtmStore>> cache;
+  auto& store = cache[{n, static_cast<int>(kind)}];
+  double open_s = 0.0;
+  if (!store) {
+    auto path = PlaceStoreFixture(n);
+    if (!path.ok()) {
+      state.SkipWithError(path.status().ToString().c_str());
+      return;
+    }
+    memory::LtmConfig cfg;
+    cfg.index = kind;
+    const auto t = Clock::now();
+    auto opened = memory::LtmStore::Open(*path, cfg);
+    open_s = std::chrono::duration<double>(Clock::now() - t).count();
+    if (!opened.ok()) {
+      state.SkipWithError(opened.status().ToString().c_str());
+      return;
+    }
+    store = std::move(*opened);
+  }
+  std::mt19937_64 rng(77);
+  const bench::ClusteredUnits text(kDim, static_cast<int>(ClustersFor(n)), 303);
+  const PlaceSets places(static_cast<int>(std::max(10L, n / 50)), 404);
+  std::vector<LtmQuery> queries;
+  for (int i = 0; i < 64; ++i) {
+    LtmQuery q;
+    q.ns = kNs;
+    q.text_embedding = text.Draw(rng() % text.clusters(), rng);
+    q.frame_set = places.Draw(rng() % places.clusters(), rng);
+    q.image_embedding = PlaceSets::Pooled(q.frame_set);
+    q.discrepancy = 1.0;
+    q.top_k = 24;
+    q.reinforce = false;
+    queries.push_back(std::move(q));
+  }
+  loadgen::Histogram us;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto t = bench::ThreadCpuMicros();
+    auto hits = store->Query(queries[i++ % queries.size()]);
+    us.Record(bench::ThreadCpuMicros() - t);
+    if (!hits.ok()) {
+      state.SkipWithError(hits.status().ToString().c_str());
+      return;
+    }
+  }
+  bench::SetLatencyCounters(state, us);
+  state.counters["events"] = static_cast<double>(n);
+  if (open_s > 0.0) state.counters["open_s"] = open_s;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -423,6 +565,9 @@ int main(int argc, char** argv) {
       }
       benchmark::RegisterBenchmark(("Store/Query/" + name + "/" + std::to_string(n)).c_str(), BM_StoreQuery,
                                    kind, n)
+          ->Unit(benchmark::kMicrosecond);
+      benchmark::RegisterBenchmark(("Store/PlaceRecall/" + name + "/" + std::to_string(n)).c_str(),
+                                   BM_PlaceRecall, kind, n)
           ->Unit(benchmark::kMicrosecond);
     }
   }
