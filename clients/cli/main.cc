@@ -3,8 +3,11 @@
 
 #include "commands.h"
 #include "locomem/agent/image_threads.h"
+#include "locomem/logging.h"
 
 int main(int argc, char** argv) {
+  // Logs go to stderr: stdout carries only this program's output.
+  (void)locomem::ConfigureLogging("locomem");
   // Events are decoded and analysed one after another on few tiny images:
   // OpenCV's thread pool would only spin (agent/image_threads.h).
   (void)locomem::agent::SetImageLibraryThreads(1);

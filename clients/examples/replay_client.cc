@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "locomem/logging.h"
 #include "locomem/v1/prediction.grpc.pb.h"
 
 namespace {
@@ -67,6 +68,8 @@ void Print(const locomem::v1::PredictResult& r, const Item& item, bool reasoning
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Logs go to stderr: stdout carries only this program's output.
+  (void)locomem::ConfigureLogging("locomem-replay");
   CLI::App app{"locomem-replay: replay a dataset directory through locomem-prediction (gRPC)"};
   std::string target = "127.0.0.1:50051", dataset,
               session = "replay-" +

@@ -1,4 +1,4 @@
-#include "logging.h"
+#include "locomem/logging.h"
 
 #include <spdlog/pattern_formatter.h>
 #include <spdlog/sinks/stdout_sinks.h>
@@ -6,7 +6,7 @@
 
 #include <memory>
 
-namespace locomem::prediction {
+namespace locomem {
 namespace {
 
 // %j: the message as a JSON string body (quotes, backslashes and control
@@ -37,18 +37,16 @@ class JsonEscapedMessage final : public spdlog::custom_flag_formatter {
 
 }  // namespace
 
-Status ConfigureLogging(const std::string& format, const std::string& level) {
+Status ConfigureLogging(const std::string& program, const std::string& format, const std::string& level) {
   const auto lvl = spdlog::level::from_str(level);
   if (lvl == spdlog::level::off && level != "off")
     return InvalidArgument("log level '" + level +
                            "' is not trace, debug, info, warn, error, critical or off");
-  auto logger = std::make_shared<spdlog::logger>("locomem-prediction",
-                                                 std::make_shared<spdlog::sinks::stderr_sink_mt>());
+  auto logger = std::make_shared<spdlog::logger>(program, std::make_shared<spdlog::sinks::stderr_sink_mt>());
   if (format == "json") {
     auto f = std::make_unique<spdlog::pattern_formatter>(spdlog::pattern_time_type::utc);
     f->add_flag<JsonEscapedMessage>('j');
-    f->set_pattern(
-        R"({"time":"%Y-%m-%dT%H:%M:%S.%eZ","level":"%l","service":"locomem-prediction","msg":"%j"})");
+    f->set_pattern(R"({"time":"%Y-%m-%dT%H:%M:%S.%eZ","level":"%l","service":"%n","msg":"%j"})");
     logger->set_formatter(std::move(f));
   } else if (format == "text") {
     logger->set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ %v");
@@ -61,4 +59,4 @@ Status ConfigureLogging(const std::string& format, const std::string& level) {
   return Status::Ok();
 }
 
-}  // namespace locomem::prediction
+}  // namespace locomem

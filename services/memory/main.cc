@@ -12,12 +12,15 @@
 #include <cstdio>
 #include <exception>
 
+#include "locomem/logging.h"
 #include "locomem/service/shutdown.h"
 #include "memory_app.h"
 
 int main(int argc, char** argv) {
   // First: block SIGTERM/SIGINT before any thread (gRPC, spdlog) starts.
   locomem::service::ShutdownSignal shutdown;
+  // Logs go to stderr: stdout carries only this program's output.
+  (void)locomem::ConfigureLogging("locomem-memory");
 
   CLI::App cli{"locomem-memory: short-term and long-term memory service (gRPC)"};
   std::string config_file, listen, db, metrics_listen, index;

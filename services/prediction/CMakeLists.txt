@@ -25,7 +25,7 @@ target_link_libraries(locomem_prediction_core PUBLIC
   prometheus-cpp::core Threads::Threads)
 locomem_target_defaults(locomem_prediction_core)
 
-add_executable(locomem-prediction main.cc logging.cc)
+add_executable(locomem-prediction main.cc)
 target_include_directories(locomem-prediction PRIVATE ${CLI11_INCLUDE_DIR})
 target_link_libraries(locomem-prediction PRIVATE locomem_prediction_core)
 locomem_target_defaults(locomem-prediction)

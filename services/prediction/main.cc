@@ -6,8 +6,8 @@
 #include <string>
 
 #include "app.h"
+#include "locomem/logging.h"
 #include "locomem/service/shutdown.h"
-#include "logging.h"
 #include "prediction_config.h"
 
 int main(int argc, char** argv) {
@@ -60,7 +60,7 @@ int main(int argc, char** argv) {
   if (!tls_client_ca.empty()) cfg.security.tls.client_ca_file = tls_client_ca;
   if (!tokens_file.empty()) cfg.security.tokens_file = tokens_file;
   if (auto s = locomem::prediction::ValidateConfig(cfg); !s.ok()) return fail(s);
-  if (auto s = locomem::prediction::ConfigureLogging(cfg.logging.format, cfg.logging.level); !s.ok())
+  if (auto s = locomem::ConfigureLogging("locomem-prediction", cfg.logging.format, cfg.logging.level); !s.ok())
     return fail(s);
 
   // Before any other thread exists, so that all of them inherit the blocked mask.

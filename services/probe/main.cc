@@ -5,10 +5,13 @@
 #include <cstdio>
 #include <iostream>
 
+#include "locomem/logging.h"
 #include "locomem/security/secrets.h"
 #include "probe.h"
 
 int main(int argc, char** argv) {
+  // Logs go to stderr: stdout carries only this program's output.
+  (void)locomem::ConfigureLogging("locomem-probe");
   locomem::probe::ProbeOptions o;
   bool tls = false;
   CLI::App app{"locomem-probe: health check of a locomem service (grpc.health.v1 or HTTP readiness URL)"};

@@ -2,9 +2,12 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
+#include "locomem/logging.h"
 #include "locomem/synth/synth.h"
 
 int main(int argc, char** argv) {
+  // Logs go to stderr: stdout carries only this program's output.
+  (void)locomem::ConfigureLogging("locomem-synth");
   CLI::App app{"locomem-synth: render a synthetic construction-site walk (data.json + images/<id>.jpg)"};
   std::string out;
   locomem::synth::WalkOptions options;

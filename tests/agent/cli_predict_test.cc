@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "pipeline_support.h"
@@ -112,6 +113,32 @@ TEST_F(CliPredictTest, OpenAiBackendTalksToTheConfiguredServer) {
   EXPECT_EQ(j["backend"], "openai");
   ASSERT_GE(server.request_count(), 1u);
   EXPECT_EQ(server.requests()[0].json()["model"], "fake-4o");
+}
+
+// A rejected LLM reply makes the fallback answer and logs a warning: the
+// warning goes to stderr, stdout stays one JSON document (`| jq` works).
+TEST_F(CliPredictTest, JsonOutputStaysCleanWhenTheLlmReplyIsRejected) {
+  FakeOpenAiServer server;
+  server.SetDefault(FakeOpenAiServer::Chat("this is not the JSON object you asked for"));
+  ChildProcess::Options o;
+  o.path = binary_;
+  o.args = {"predict",     "--grid", grid_,       "--command", "Going down the stairs.",
+            "--timestamp", "3",      "--backend", "openai",    "--json"};
+  o.env = {{"LOCOMEM_LLM_BASE_URL", server.base_url()}, {"LOCOMEM_LLM_MODEL", "fake-4o"}};
+  o.log_file = dir_.file("stderr.txt");
+  o.stdout_file = dir_.file("stdout.txt");
+  std::string err;
+  auto child = ChildProcess::Start(o, &err);
+  ASSERT_NE(child, nullptr) << err;
+  const auto code = child->Wait(std::chrono::seconds(120));
+  const std::string stderr_text = child->Log();
+  std::ifstream in(o.stdout_file);
+  const std::string stdout_text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_EQ(code.value_or(-1), 0) << stderr_text;
+  const auto j = nlohmann::json::parse(stdout_text, nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << "stdout is not pure JSON:\n" << stdout_text;
+  EXPECT_FALSE(j["fallbackReason"].get<std::string>().empty()) << stdout_text;
+  EXPECT_NE(stderr_text.find("warn"), std::string::npos) << stderr_text;
 }
 
 TEST_F(CliPredictTest, BadFramesExitWithCode2AndNameTheFrame) {

@@ -50,18 +50,29 @@ std::unique_ptr<ChildProcess> ChildProcess::Start(const Options& options, std::s
     if (error) *error = "cannot open log file " + log + ": " + std::strerror(errno);
     return nullptr;
   }
+  int out_fd = -1;
+  if (!options.stdout_file.empty()) {
+    out_fd = ::open(options.stdout_file.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+    if (out_fd < 0) {
+      ::close(fd);
+      if (error) *error = "cannot open stdout file " + options.stdout_file + ": " + std::strerror(errno);
+      return nullptr;
+    }
+  }
   const pid_t pid = ::fork();
   if (pid < 0) {
     ::close(fd);
+    if (out_fd >= 0) ::close(out_fd);
     if (error) *error = std::string("fork failed: ") + std::strerror(errno);
     return nullptr;
   }
   if (pid == 0) {
-    ::dup2(fd, STDOUT_FILENO);
+    ::dup2(out_fd >= 0 ? out_fd : fd, STDOUT_FILENO);
     ::dup2(fd, STDERR_FILENO);
     if (options.max_file_size) {
       ::signal(SIGXFSZ, SIG_IGN);  // kept across execve: write() returns EFBIG instead of killing
-      const rlimit lim{static_cast<rlim_t>(*options.max_file_size), static_cast<rlim_t>(*options.max_file_size)};
+      const rlimit lim{static_cast<rlim_t>(*options.max_file_size),
+                       static_cast<rlim_t>(*options.max_file_size)};
       if (::setrlimit(RLIMIT_FSIZE, &lim) != 0) ::_exit(126);
     }
     if (options.uid && ::setgroups(0, nullptr) != 0) ::_exit(126);
@@ -73,6 +84,7 @@ std::unique_ptr<ChildProcess> ChildProcess::Start(const Options& options, std::s
     ::_exit(127);
   }
   ::close(fd);
+  if (out_fd >= 0) ::close(out_fd);
   return std::unique_ptr<ChildProcess>(new ChildProcess(pid, options.log_file));
 }
 

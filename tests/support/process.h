@@ -28,6 +28,9 @@ class ChildProcess {
     std::vector<std::string> args;           ///< argv[1..]
     std::map<std::string, std::string> env;  ///< added to (overriding) the test's environment
     std::string log_file;                    ///< stdout+stderr go here (appended); empty = /dev/null
+    /// When set, stdout goes here (appended) and only stderr to log_file:
+    /// for checking that machine-readable output is clean.
+    std::string stdout_file;
     /// RLIMIT_FSIZE of the child in bytes (a full disk without root): SIGXFSZ
     /// is ignored in the child, so a write past the limit fails with EFBIG.
     std::optional<std::uint64_t> max_file_size;

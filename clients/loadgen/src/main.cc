@@ -10,6 +10,7 @@
 #include <optional>
 #include <random>
 
+#include "locomem/logging.h"
 #include "locomem/loadgen/driver.h"
 #include "locomem/loadgen/frame_source.h"
 #include "locomem/loadgen/rss.h"
@@ -58,6 +59,8 @@ int Fail(const locomem::Status& s, int code) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Logs go to stderr: stdout carries only this program's output.
+  (void)locomem::ConfigureLogging("locomem-loadgen");
   Args a;
   CLI::App app{"locomem-loadgen: open-loop load generator for locomem-prediction"};
   app.add_option("--target", a.target, "HOST:PORT of the gRPC server (or of the REST gateway with --rest)")

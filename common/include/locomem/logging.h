@@ -1,14 +1,18 @@
-// Process-wide logging setup of locomem-prediction (spdlog default logger):
-// "text" (human) or "json" (one JSON object per line with time, level, msg).
-// Called once from main() before any other thread starts.
+// Process-wide logging setup of every locomem binary (spdlog's default
+// logger): always to stderr, so that a binary's stdout carries only its
+// output (`--json` results, reports) and can be piped to `jq`. Formats:
+// "text" (human) or "json" (one JSON object per line with time, level,
+// program, msg). Called once from main() before any other thread starts.
 #pragma once
 
 #include <string>
 
 #include "locomem/status.h"
 
-namespace locomem::prediction {
+namespace locomem {
 
-Status ConfigureLogging(const std::string& format, const std::string& level);
+/// INVALID_ARGUMENT naming the value for an unknown format or level.
+Status ConfigureLogging(const std::string& program, const std::string& format = "text",
+                        const std::string& level = "info");
 
-}  // namespace locomem::prediction
+}  // namespace locomem

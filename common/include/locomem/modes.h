@@ -1,4 +1,4 @@
-// The 12 locomotion modes of method.md, their exact display strings and
+// The 12 locomotion modes of docs/METHOD.md, their exact display strings and
 // abbreviations, and the safety-critical set used by LTM categories.
 #pragma once
 
@@ -44,7 +44,7 @@ std::string_view ModeName(Mode m);
 std::string_view ModeAbbreviation(Mode m);
 /// Parses the exact display string (case-sensitive, surrounding spaces ignored).
 std::optional<Mode> ModeFromName(std::string_view name);
-/// Safety-critical modes per method.md: CDwn, VDwn, SDsc, LSN.
+/// Safety-critical modes per docs/METHOD.md: CDwn, VDwn, SDsc, LSN.
 bool IsSafetyCritical(Mode m);
 /// True for the four ladder modes.
 bool IsLadder(Mode m);

@@ -3,7 +3,7 @@
 // Times are capture times in seconds (double). For a live session this is
 // Unix time; for a replayed recording it is the offset into the recording.
 // Memory never reads the server's clock, so a replay behaves like the live
-// session (method.md, STM).
+// session (docs/METHOD.md, STM).
 #pragma once
 
 #include <array>
@@ -25,7 +25,7 @@ struct Scores {
   double importance = 0.7;
 };
 
-/// The full perception record of method.md, as produced by any backend.
+/// The full perception record of docs/METHOD.md, as produced by any backend.
 struct Perception {
   Mode mode = Mode::kLevelGround;
   std::string chain_of_thought;
@@ -94,7 +94,7 @@ struct LtmEvent {
   std::string command;
   std::string summary;
   double timestamp = 0.0;        ///< Capture time of the event.
-  double importance = 0.7;       ///< Current importance (decayed lazily, see method.md).
+  double importance = 0.7;       ///< Current importance (decayed lazily, see docs/METHOD.md).
   double last_reinforced = 0.0;  ///< Time the importance was last set; decay runs from here.
   std::int64_t access_count = 0;
   LtmCategory category = LtmCategory::kRoutine;
@@ -110,7 +110,7 @@ struct LtmEvent {
   [[nodiscard]] Mode effective_mode() const { return confirmed_mode.value_or(mode); }
 };
 
-/// A retrieval request (method.md, LTM retrieval).
+/// A retrieval request (docs/METHOD.md, LTM retrieval).
 struct LtmQuery {
   std::string ns;
   std::vector<float> text_embedding;
