@@ -1,4 +1,4 @@
-# locomem_agent: the per-event pipeline of method.md as a plain library
+# locomem_agent: the per-event pipeline of docs/METHOD.md as a plain library
 # (frames, perception contract, backends, embedders, safety guard, pipeline).
 # Sources of the local offline backend (agent/src/local, its own issue) are
 # globbed in so that it compiles into the same library.

@@ -8,8 +8,6 @@ target_include_directories(locomem_bench_support PUBLIC ${CMAKE_CURRENT_SOURCE_D
 target_link_libraries(locomem_bench_support PUBLIC benchmark::benchmark locomem_common
                                             PRIVATE locomem_agent locomem_synth nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 target_include_directories(locomem_bench_support SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-target_compile_definitions(locomem_bench_support PRIVATE
-  LOCOMEM_DEV_DATASET="${CMAKE_SOURCE_DIR}/../shared/datasets/construction-locomotion-dev")
 locomem_target_defaults(locomem_bench_support)
 
 function(locomem_add_bench area)

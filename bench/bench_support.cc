@@ -54,8 +54,9 @@ std::vector<BenchEvent> SyntheticEvents(int count, std::uint64_t seed) {
 }
 
 std::optional<std::string> DatasetGrid() {
-  const char* env = std::getenv("LOCOMEM_DEV_DATASET");
-  const std::filesystem::path dir = env != nullptr ? env : LOCOMEM_DEV_DATASET;
+  const char* env = std::getenv("LOCOMEM_DATASET");
+  if (env == nullptr || *env == '\0') return std::nullopt;
+  const std::filesystem::path dir = env;
   std::ifstream data(dir / "data.json");
   if (!data) return std::nullopt;
   const auto j = nlohmann::json::parse(data, nullptr, false);

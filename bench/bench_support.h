@@ -38,8 +38,8 @@ struct BenchEvent {
   std::string grid;
 };
 std::vector<BenchEvent> SyntheticEvents(int count, std::uint64_t seed = 1);
-/// The first grid of the dev dataset (LOCOMEM_DEV_DATASET env var, else the
-/// compiled-in path) when it exists; nullopt otherwise (benchmarks skip it).
+/// The first grid of the recording LOCOMEM_DATASET names (DIR/data.json and
+/// DIR/images/) when it exists; nullopt otherwise (benchmarks skip it).
 std::optional<std::string> DatasetGrid();
 
 /// `dim` floats drawn from N(0,1) and scaled to unit length.

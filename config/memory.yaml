@@ -1,5 +1,5 @@
 # locomem-memory default configuration. Every key is optional; the values
-# below are the built-in defaults (method.md's table). Unknown keys are
+# below are the built-in defaults (docs/METHOD.md's table). Unknown keys are
 # rejected. Environment variables override the file (LOCOMEM_MEMORY_LISTEN,
 # _DB, _METRICS_LISTEN, _INDEX, _SYNC, _MAINTENANCE_INTERVAL) and command-line
 # flags override both (--listen, --db, --metrics-listen). Installed as
@@ -11,7 +11,7 @@ metrics_listen: ""                 # e.g. 127.0.0.1:9461 for Prometheus; "" = of
 maintenance_interval_seconds: 300  # background decay + prune; 0 = only the RPC
 shutdown_grace_seconds: 10         # in-flight calls may finish this long on SIGTERM
 stm:
-  retention_seconds: 45            # method.md: STM window
+  retention_seconds: 45            # docs/METHOD.md: STM window
 # ltm: (index: exact|hnsw, sync: full|normal, weights, penalty, reinforce,
 # decay, hnsw: see docs/MEMORY.md). Defaults: exact index, synchronous=FULL
 # (acknowledged adds survive a crash), the paper's weights.

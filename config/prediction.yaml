@@ -1,5 +1,5 @@
 # locomem-prediction default configuration. Every key is optional; the values
-# below are the built-in defaults (method.md's table where it has one).
+# below are the built-in defaults (docs/METHOD.md's table where it has one).
 # Unknown keys are rejected. Environment variables override the file
 # (LOCOMEM_LISTEN, LOCOMEM_HTTP_LISTEN, LOCOMEM_MEMORY, LOCOMEM_DB,
 # LOCOMEM_BACKEND, LOCOMEM_WORKERS, LOCOMEM_LOG_FORMAT, LOCOMEM_LOG_LEVEL,
@@ -42,7 +42,7 @@ memory:
     token_file: ""                # file with the API token for the memory service; the token itself
                                   # never goes here (env LOCOMEM_MEMORY_TOKEN or LOCOMEM_MEMORY_TOKEN_FILE)
   stm:
-    retention_seconds: 45         # method.md (paper table)
+    retention_seconds: 45         # docs/METHOD.md (paper table)
     max_entries_per_session: 256
     idle_eviction_seconds: 1800
     shards: 16

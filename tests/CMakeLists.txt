@@ -2,10 +2,8 @@
 # Each area lives in its own subdirectory; shared helpers in support/.
 include(GoogleTest)
 
-# Path of the real dataset; tests that need it skip with a message when absent.
-# Set before support/, which passes it to every test as LOCOMEM_DEV_DATASET.
-set(LOCOMEM_DEV_DATASET "${CMAKE_SOURCE_DIR}/../shared/datasets/construction-locomotion-dev"
-    CACHE PATH "Development dataset (optional)")
+# Tests that evaluate a real recording read it from the LOCOMEM_DATASET
+# environment variable at run time and skip with the reason when it is unset.
 add_subdirectory(support)
 
 foreach(area common memory agent local services eval loadgen deploy reliability cascade adversarial)

@@ -300,8 +300,11 @@ int WriteEvalOutputs(const EvalArgs& a, const eval::EvalResult& result) {
 
 void AddEvalCommand(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<EvalArgs>();
-  CLI::App* cmd = app.add_subcommand("eval", "replay a labelled recording and measure (method.md ablation)");
-  cmd->add_option("--data", args->data, "dataset directory (data.json + images/)")->required();
+  CLI::App* cmd = app.add_subcommand(
+      "eval", "replay a labelled recording and measure (the memory ablation of docs/METHOD.md)");
+  cmd->add_option("--data", args->data,
+                  "recording directory (data.json + images/, or a clone of the reference repository)")
+      ->required();
   cmd->add_option("--calibrate", args->calibrate,
                   "labelled walk imported into LTM as confirmed events first");
   cmd->add_option("--conditions", args->conditions, "comma list of nomem, stm, stm+ltm (default: all three)");

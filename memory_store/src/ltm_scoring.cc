@@ -1,4 +1,4 @@
-// The pure formulas of method.md (LTM); LtmStore only orchestrates them.
+// The pure formulas of docs/METHOD.md (LTM); LtmStore only orchestrates them.
 #include <algorithm>
 #include <cmath>
 #include <string>

@@ -1,4 +1,4 @@
-// LtmStore retrieval (method.md: candidates, union, composite ranking,
+// LtmStore retrieval (docs/METHOD.md: candidates, union, composite ranking,
 // reinforcement) and maintenance (decay + prune).
 #include <algorithm>
 #include <chrono>
@@ -15,7 +15,7 @@ namespace {
 
 struct Candidate {
   std::int64_t row = 0;
-  double text = 0.0;   // 0 when not among the text candidates (method.md)
+  double text = 0.0;   // 0 when not among the text candidates (docs/METHOD.md)
   double image = 0.0;  // 0 when not among the image candidates
 };
 

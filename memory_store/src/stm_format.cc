@@ -1,4 +1,4 @@
-// Rendering of STM context lines (method.md, STM).
+// Rendering of STM context lines (docs/METHOD.md, STM).
 #include <cmath>
 #include <cstdio>
 #include <ctime>

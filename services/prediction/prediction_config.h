@@ -1,6 +1,6 @@
 // Typed configuration of locomem-prediction, loaded once at start.
 //
-// Precedence: built-in defaults (method.md's table) < YAML file (--config;
+// Precedence: built-in defaults (docs/METHOD.md's table) < YAML file (--config;
 // unknown keys are rejected) < environment (LOCOMEM_*) < command-line flags.
 // config/prediction.yaml lists every key with its default.
 #pragma once

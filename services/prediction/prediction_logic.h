@@ -58,7 +58,7 @@ struct ClockPolicy {
 };
 
 struct LogicOptions {
-  agent::PipelineConfig pipeline;  ///< deployment defaults (method.md)
+  agent::PipelineConfig pipeline;  ///< deployment defaults (docs/METHOD.md)
   std::string default_backend = "local";
   agent::FrameLimits frame_limits;
   std::chrono::milliseconds default_timeout{30000};  ///< when the caller sets no deadline

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "locomem/agent/image_threads.h"
+#include "support/recording.h"
 #include "synthetic_frames.h"
 
 namespace locomem::agent {
@@ -249,8 +250,9 @@ TEST(FramesTest, ComposeGridOfMissingFramesIsEmpty) {
 }
 
 TEST(FramesTest, DecodesARealDatasetGridWhenPresent) {
-  const std::filesystem::path root = LOCOMEM_DEV_DATASET;
-  if (!std::filesystem::exists(root / "data.json")) GTEST_SKIP() << "dataset not present at " << root;
+  const auto dataset = locomem::testing::RecordingDir();
+  if (!dataset) GTEST_SKIP() << locomem::testing::NoRecordingReason();
+  const std::filesystem::path root = *dataset;
   std::ifstream in(root / "data.json");
   const auto data = nlohmann::json::parse(in);
   const std::string id = data.at(0).at("id").get<std::string>();

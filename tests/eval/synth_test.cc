@@ -44,6 +44,32 @@ TEST(Synth, WritesTheReferenceFormat) {
   fs::remove_all(dir);
 }
 
+// A clone of the paper's reference repository keeps data.json in data/ and
+// the frames beside it or at the top: both load as they are.
+TEST(Synth, ReadsTheReferenceRepositoryLayout) {
+  for (const bool images_at_top : {true, false}) {
+    const fs::path repo = TempDir(images_at_top ? "repo-top" : "repo-data");
+    ASSERT_TRUE(WriteDataset(repo / "data", {.events = 6, .seed = 3}).ok());
+    if (images_at_top) fs::rename(repo / "data" / "images", repo / "images");
+    auto ds = eval::LoadDataset(repo);
+    ASSERT_TRUE(ds.ok()) << ds.status().ToString();
+    EXPECT_EQ(ds->events.size(), 6u);
+    EXPECT_EQ(ds->index, repo / "data" / "data.json");
+    EXPECT_EQ(ds->events[0].image_path.parent_path(),
+              images_at_top ? repo / "images" : repo / "data" / "images");
+    EXPECT_TRUE(fs::exists(ds->events[0].image_path));
+    fs::remove_all(repo);
+  }
+  const fs::path empty = TempDir("repo-empty");
+  fs::create_directories(empty);
+  auto none = eval::LoadDataset(empty);
+  ASSERT_FALSE(none.ok());
+  EXPECT_EQ(none.status().code(), StatusCode::kNotFound);
+  EXPECT_NE(none.status().message().find("reference repository"), std::string::npos)
+      << none.status().message();
+  fs::remove_all(empty);
+}
+
 TEST(Synth, IsDeterministicFromTheSeed) {
   const fs::path a = TempDir("a"), b = TempDir("b"), c = TempDir("c");
   ASSERT_TRUE(WriteDataset(a, {.events = 8, .seed = 5}).ok());

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "support/ports.h"
+#include "support/recording.h"
 #include "support/process.h"
 
 namespace locomem::loadgen {
@@ -156,10 +157,10 @@ TEST_F(LoadgenAgainstService, RestRunWithCount) {
 }
 
 TEST_F(LoadgenAgainstService, DatasetDirectoryFrames) {
-  const char* dataset = LOCOMEM_DEV_DATASET;
-  if (!fs::exists(fs::path(dataset) / "data.json")) GTEST_SKIP() << "no dev dataset at " << dataset;
+  const auto dataset = testing::RecordingDir();
+  if (!dataset) GTEST_SKIP() << testing::NoRecordingReason();
   const auto j = RunJson(
-      std::string("--sessions 2 --rate 2 --duration 1.5 --deadline-ms 20000 --frames 6 --data ") + dataset,
+      "--sessions 2 --rate 2 --duration 1.5 --deadline-ms 20000 --frames 6 --data " + dataset->string(),
       grpc_port_);
   ExpectCleanRun(j, 6);
 }

@@ -7,21 +7,32 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "eval_support.h"
+#include "support/recording.h"
 
 namespace locomem::local_eval {
 namespace {
 
-bool HaveDataset() {
-  return std::filesystem::exists(std::string(LOCOMEM_DEV_DATASET) + "/data.json");
+std::string Dataset() {
+  const auto dir = testing::RecordingDir();
+  return dir ? dir->string() : std::string();
+}
+
+/// How many events the recording holds (the folds cut it into blocks).
+std::size_t EventCount() {
+  std::ifstream in(std::filesystem::path(Dataset()) / "data.json");
+  const auto doc = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  return doc.is_array() ? doc.size() : 0;
 }
 
 EvalMetrics RunCondition(agent::Condition c, std::optional<std::size_t> calibrate) {
   RunOptions o;
   o.condition = c;
   o.calibrate_first = calibrate;
-  auto recs = RunWalk(LOCOMEM_DEV_DATASET, o);
+  auto recs = RunWalk(Dataset(), o);
   EXPECT_TRUE(recs.ok()) << recs.status().ToString();
   if (!recs.ok()) return {};
   const EvalMetrics m = ComputeMetrics(*recs);
@@ -33,13 +44,14 @@ EvalMetrics RunCondition(agent::Condition c, std::optional<std::size_t> calibrat
 /// Pooled metrics of the held-out blocks of a 4-fold time-ordered CV.
 EvalMetrics Folds(agent::Condition c, bool calibrated) {
   std::vector<EvalRecord> pooled;
-  constexpr std::size_t kEvents = 113, kFolds = 4;
+  constexpr std::size_t kFolds = 4;
+  const std::size_t kEvents = EventCount();
   for (std::size_t f = 0; f < kFolds; ++f) {
     RunOptions o;
     o.condition = c;
     o.replay_range = std::make_pair(kEvents * f / kFolds, kEvents * (f + 1) / kFolds);
     o.calibrate_all_but = calibrated;
-    auto recs = RunWalk(LOCOMEM_DEV_DATASET, o);
+    auto recs = RunWalk(Dataset(), o);
     EXPECT_TRUE(recs.ok()) << recs.status().ToString();
     if (!recs.ok()) return {};
     pooled.insert(pooled.end(), recs->begin(), recs->end());
@@ -51,12 +63,12 @@ EvalMetrics Folds(agent::Condition c, bool calibrated) {
 }
 
 TEST(DatasetQuality, TimeOrderedCrossValidation) {
-  if (!HaveDataset()) GTEST_SKIP() << "dev dataset not found at " << LOCOMEM_DEV_DATASET;
+  if (!testing::RecordingDir()) GTEST_SKIP() << testing::NoRecordingReason();
   const EvalMetrics nomem = Folds(agent::Condition::kNoMem, false);
   const EvalMetrics stm = Folds(agent::Condition::kStmOnly, false);
   const EvalMetrics cold = Folds(agent::Condition::kStmLtm, false);
   const EvalMetrics calibrated = Folds(agent::Condition::kStmLtm, true);
-  ASSERT_EQ(calibrated.n, 113u);
+  ASSERT_EQ(calibrated.n, EventCount());
   // NoMem's safety guard judges against the session's own record of the last
   // mode, so it can reach STM's accuracy; STM is still better calibrated.
   EXPECT_LE(nomem.f1, stm.f1);
@@ -72,13 +84,13 @@ TEST(DatasetQuality, TimeOrderedCrossValidation) {
 }
 
 TEST(DatasetQuality, WholeRecordingColdStart) {
-  if (!HaveDataset()) GTEST_SKIP() << "dev dataset not found at " << LOCOMEM_DEV_DATASET;
+  if (!testing::RecordingDir()) GTEST_SKIP() << testing::NoRecordingReason();
   const EvalMetrics full = RunCondition(agent::Condition::kStmLtm, std::nullopt);
   EXPECT_GE(full.f1, 0.90);
 }
 
 TEST(DatasetQuality, CalibratedOnTheFirstHalf) {
-  if (!HaveDataset()) GTEST_SKIP() << "dev dataset not found at " << LOCOMEM_DEV_DATASET;
+  if (!testing::RecordingDir()) GTEST_SKIP() << testing::NoRecordingReason();
   const EvalMetrics m = RunCondition(agent::Condition::kStmLtm, 56);
   ASSERT_TRUE(m.type_accuracy.count("Vague") && m.type_accuracy.count("Safety-Critical"));
   EXPECT_EQ(m.n, 57u);

@@ -1,6 +1,6 @@
 // Test/dev support: replaying a labelled walk through the real Pipeline
 // (local backend, EmbeddedMemory over SQLite, the default embedders) and the
-// metrics of method.md (weighted P/R/F1, per command type, Brier, ECE).
+// metrics of docs/METHOD.md (weighted P/R/F1, per command type, Brier, ECE).
 #pragma once
 
 #include <map>

@@ -1,4 +1,4 @@
-// method.md's formulas, checked against hand-computed numbers: the pure
+// docs/METHOD.md's formulas, checked against hand-computed numbers: the pure
 // functions and the ranking the store produces with them.
 #include <gtest/gtest.h>
 

@@ -6,5 +6,4 @@ target_include_directories(locomem_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DI
 target_link_libraries(locomem_test_support PUBLIC locomem_common locomem_proto GTest::gtest
   PkgConfig::HTTPLIB nlohmann_json::nlohmann_json ${OpenCV_LIBS} Threads::Threads)
 target_compile_definitions(locomem_test_support PUBLIC
-  LOCOMEM_BINARY_DIR="${CMAKE_BINARY_DIR}" LOCOMEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-  LOCOMEM_DEV_DATASET="${LOCOMEM_DEV_DATASET}")
+  LOCOMEM_BINARY_DIR="${CMAKE_BINARY_DIR}" LOCOMEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -74,15 +74,35 @@ Result<std::string> ReadFileBytes(const std::filesystem::path& path) {
   return ss.str();
 }
 
+/// Where a recording's index and frames are: DIR/data.json with DIR/images/,
+/// or a clone of the paper's public reference repository as it is
+/// (DIR/data/data.json, frames in DIR/data/images/ or DIR/images/).
+struct RecordingLayout {
+  std::filesystem::path json;
+  std::filesystem::path images;
+};
+
+Result<RecordingLayout> LocateRecording(const std::filesystem::path& dir) {
+  namespace fs = std::filesystem;
+  if (fs::exists(dir / "data.json")) return RecordingLayout{dir / "data.json", dir / "images"};
+  if (fs::exists(dir / "data" / "data.json")) {
+    const fs::path beside = dir / "data" / "images";
+    return RecordingLayout{dir / "data" / "data.json", fs::is_directory(beside) ? beside : dir / "images"};
+  }
+  return NotFound("no data.json in " + dir.string() + " (nor in " + (dir / "data").string() +
+                  ", the reference repository's layout)");
+}
+
 Result<Dataset> LoadDataset(const std::filesystem::path& dir) {
-  const auto json_path = dir / "data.json";
-  if (!std::filesystem::exists(json_path)) return NotFound("no data.json in " + dir.string());
+  LOCOMEM_ASSIGN_OR_RETURN(const RecordingLayout layout, LocateRecording(dir));
+  const auto& json_path = layout.json;
   LOCOMEM_ASSIGN_OR_RETURN(std::string text, ReadFileBytes(json_path));
   nlohmann::json doc = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
   if (doc.is_discarded()) return InvalidArgument(json_path.string() + " is not valid JSON");
   if (!doc.is_array()) return InvalidArgument(json_path.string() + " must hold a JSON array of events");
   Dataset ds;
   ds.dir = dir;
+  ds.index = json_path;
   std::set<std::string> ids;
   for (std::size_t i = 0; i < doc.size(); ++i) {
     const auto& o = doc[i];
@@ -117,7 +137,7 @@ Result<Dataset> LoadDataset(const std::filesystem::path& dir) {
                              "'");
     }
     e.true_mode = *mode;
-    e.image_path = dir / "images" / (e.id + ".jpg");
+    e.image_path = layout.images / (e.id + ".jpg");
     if (!std::filesystem::exists(e.image_path))
       return NotFound(here + ": missing image " + e.image_path.string());
     ds.events.push_back(std::move(e));

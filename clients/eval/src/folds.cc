@@ -50,6 +50,7 @@ Result<FoldPlan> PlanFolds(std::size_t events, int k, FoldsMode mode) {
 Dataset SubsetDataset(const Dataset& ds, const std::vector<FoldBlock>& blocks) {
   Dataset out;
   out.dir = ds.dir;
+  out.index = ds.index;
   for (const FoldBlock& b : blocks)
     for (std::size_t i = b.begin; i < b.end && i < ds.events.size(); ++i) out.events.push_back(ds.events[i]);
   return out;
@@ -58,7 +59,7 @@ Dataset SubsetDataset(const Dataset& ds, const std::vector<FoldBlock>& blocks) {
 Status WriteDatasetSubset(const Dataset& ds, const std::vector<FoldBlock>& blocks, const fs::path& dir) {
   // The entries are copied as they are in the source file, so the subset is
   // read exactly as the source would be (same strings, same fields).
-  const fs::path source = ds.dir / "data.json";
+  const fs::path source = ds.index;
   LOCOMEM_ASSIGN_OR_RETURN(std::string text, ReadFileBytes(source));
   const nlohmann::json doc = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
   if (!doc.is_array()) return InvalidArgument(source.string() + " must hold a JSON array of events");

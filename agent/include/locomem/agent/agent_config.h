@@ -1,6 +1,6 @@
 // AgentConfig: everything a service needs to build the agent, loaded once
 // from YAML (unknown keys rejected), with environment overrides for the LLM
-// address and secrets. Defaults equal method.md's table.
+// address and secrets. Defaults equal docs/METHOD.md's table.
 #pragma once
 
 #include <yaml-cpp/yaml.h>

@@ -19,7 +19,7 @@
 
 namespace locomem::agent {
 
-/// Defaults equal method.md's table (gpt-4o, 600 tokens, 0.7 / 0.5).
+/// Defaults equal docs/METHOD.md's table (gpt-4o, 600 tokens, 0.7 / 0.5).
 struct OpenAiConfig {
   std::string base_url = "https://api.openai.com/v1";  ///< env LOCOMEM_LLM_BASE_URL
   std::string model = "gpt-4o";                        ///< env LOCOMEM_LLM_MODEL

@@ -53,7 +53,7 @@ class PerceptionBackend {
   /// "local", "openai", ...
   [[nodiscard]] virtual std::string_view name() const = 0;
 
-  /// Step 1 of method.md. Returns a validated record (see ValidatePerception).
+  /// Step 1 of docs/METHOD.md. Returns a validated record (see ValidatePerception).
   virtual Result<PerceptionOutput> Perceive(const Event& event, const PerceptionContext& ctx) = 0;
 
   /// Refinement: STM as it was before this event, the retrieved LTM events,

@@ -1,4 +1,4 @@
-// The per-event pipeline of method.md: perception, STM update, clarity,
+// The per-event pipeline of docs/METHOD.md: perception, STM update, clarity,
 // refinement with LTM, LTM store, and the safety guard.
 #pragma once
 
@@ -22,7 +22,7 @@ enum class Condition { kNoMem, kStmOnly, kStmLtm };
 std::string_view ConditionName(Condition c);  // "nomem", "stm", "stm+ltm"
 std::optional<Condition> ConditionFromName(std::string_view name);
 
-/// Defaults equal method.md's table.
+/// Defaults equal docs/METHOD.md's table.
 struct PipelineConfig {
   Condition condition = Condition::kStmLtm;
   bool guard_enabled = true;
@@ -155,7 +155,7 @@ struct PredictionResult {
   std::optional<DeferredStore> deferred;
 };
 
-/// clarity of method.md.
+/// clarity of docs/METHOD.md.
 double Clarity(const Scores& s, const PipelineConfig& cfg);
 /// Dynamic threshold for a session that has completed `cycles_so_far` events.
 double ClarityThreshold(std::int64_t cycles_so_far, const PipelineConfig& cfg);
@@ -179,7 +179,7 @@ class Pipeline {
   Pipeline(const Pipeline&) = delete;
   Pipeline& operator=(const Pipeline&) = delete;
 
-  /// One event (frames already decoded). Steps, exactly method.md:
+  /// One event (frames already decoded). Steps, exactly docs/METHOD.md:
   ///  1. validate; generate event_id when empty;
   ///  2. STMOnly/STM+LTM: STM context as of event.timestamp ("stm_read");
   ///  3. STM+LTM only: embed command and frames, and describe the frame set

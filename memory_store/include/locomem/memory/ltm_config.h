@@ -1,4 +1,4 @@
-// Long-term memory configuration and the pure scoring functions of method.md
+// Long-term memory configuration and the pure scoring functions of docs/METHOD.md
 // (retrieval ranking, reinforcement, decay, pruning). Every weight defaults to
 // the paper's value.
 #pragma once
@@ -63,7 +63,7 @@ struct LtmConfig {
 /// Checks ranges (weights finite, rates >= 0, floors in [0,1], k limits >= 1...).
 Status ValidateLtmConfig(const LtmConfig& config);
 
-/// Category of a mode: safety_critical for CDwn, VDwn, SDsc, LSN (method.md).
+/// Category of a mode: safety_critical for CDwn, VDwn, SDsc, LSN (docs/METHOD.md).
 LtmCategory CategoryOf(Mode mode);
 
 /// Penalty of a stored event: (0.3*disc + 0.2*vague) * (0.7 if safety_critical).

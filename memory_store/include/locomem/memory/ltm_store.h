@@ -1,4 +1,4 @@
-// The durable long-term memory (method.md, LTM).
+// The durable long-term memory (docs/METHOD.md, LTM).
 //
 // SQLite (WAL journal) is the system of record: every event with its two
 // embeddings (float32 BLOBs), scores, importance state, access count,
@@ -92,7 +92,7 @@ class LtmStore {
   /// All events in one transaction: either all are stored or none.
   Result<std::vector<std::string>> AddBatch(const std::vector<LtmEvent>& events);
 
-  /// method.md retrieval: 3k candidates from each collection, union (missing
+  /// docs/METHOD.md retrieval: 3k candidates from each collection, union (missing
   /// similarity = 0), blended similarity, composite ranking, top k. Hits carry
   /// the event without embeddings; `event.importance` is the current
   /// (decayed, then reinforced) importance. With query.reinforce the returned

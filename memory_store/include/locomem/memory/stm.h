@@ -1,5 +1,5 @@
 // Short-term memory (STM): one time-ordered list of recent events per worker
-// session (method.md, STM).
+// session (docs/METHOD.md, STM).
 //
 // Times are the events' capture times (seconds), never the server's clock, so
 // a replayed recording behaves like the live session. The retention window

@@ -30,11 +30,12 @@ struct DatasetEvent {
   std::string command;
   CommandType command_type = CommandType::kClear;
   Mode true_mode = Mode::kLevelGround;
-  std::filesystem::path image_path;  ///< DIR/images/<id>.jpg
+  std::filesystem::path image_path;  ///< <images folder>/<id>.jpg
 };
 
 struct Dataset {
-  std::filesystem::path dir;
+  std::filesystem::path dir;    ///< the folder given (a recording, or a clone of the reference repository)
+  std::filesystem::path index;  ///< its data.json (DIR/data.json or DIR/data/data.json)
   std::vector<DatasetEvent> events;  ///< sorted by start time (stable)
 };
 
@@ -42,9 +43,12 @@ struct Dataset {
 /// length) into seconds. INVALID_ARGUMENT quoting the text otherwise.
 Result<double> ParseTimestamp(std::string_view text);
 
-/// Loads and validates DIR/data.json. Every event must have all fields, a
-/// known mode and command type, a unique id and an existing image file;
-/// errors name the event index and id. NOT_FOUND when data.json is missing.
+/// Loads and validates a recording: DIR/data.json with the frames in
+/// DIR/images/, or a clone of the paper's public reference repository as it
+/// is (DIR/data/data.json; frames in DIR/data/images/ or DIR/images/).
+/// Every event must have all fields, a known mode and command type, a unique
+/// id and an existing image file; errors name the event index and id.
+/// NOT_FOUND when there is no data.json in either place.
 Result<Dataset> LoadDataset(const std::filesystem::path& dir);
 
 /// Reads a whole file (the grid JPEG). NOT_FOUND / DATA_LOSS with the path.

@@ -1,5 +1,5 @@
 // The published figures of Ahmadi & Wang (arXiv 2504.15263; gpt-4o, all 226
-// events of the full session), as restated in method.md. Shown beside the
+// events of the full session), as restated in docs/METHOD.md. Shown beside the
 // measured figures in reports; never used to compute anything.
 #pragma once
 

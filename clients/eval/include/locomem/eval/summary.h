@@ -1,4 +1,4 @@
-// Every figure of one condition (method.md, Metrics), computed from records,
+// Every figure of one condition (docs/METHOD.md, Metrics), computed from records,
 // and the comparisons across conditions.
 //
 // Failed predictions (record.error set) are counted in `errors` and left out

@@ -1,7 +1,7 @@
 // Prometheus helpers (prometheus-cpp): a registry with an optional HTTP
 // exposer, and per-RPC request counters + latency histograms.
 //
-// Naming follows debian-build-notes: `locomem_` prefix, base units, counters
+// Naming follows the Prometheus conventions: `locomem_` prefix, base units, counters
 // ending in `_total`, no worker or session ids as label values.
 //
 // Thread safety: prometheus-cpp families and metrics are thread-safe; so are

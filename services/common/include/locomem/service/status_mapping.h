@@ -1,7 +1,7 @@
 // The one mapping from locomem::Status to transports: gRPC status (1:1, the
 // codes are gRPC's canonical codes) and HTTP status + JSON error body.
 //
-// HTTP table (debian-build-notes status conventions):
+// HTTP table (documented in docs/API.md, REST):
 //   OK 200 | INVALID_ARGUMENT 400 | FAILED_PRECONDITION 400 | OUT_OF_RANGE 400
 //   UNAUTHENTICATED 401 | PERMISSION_DENIED 403 | NOT_FOUND 404
 //   ALREADY_EXISTS 409 | ABORTED 409 | RESOURCE_EXHAUSTED 429
