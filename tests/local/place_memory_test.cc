@@ -315,7 +315,9 @@ double SecondHalfAccuracy(PlacePipeline& fixture, const local::LocalBackendConfi
     auto r = p.Predict(PlacePipeline::At(session, session + "-" + std::to_string(id++), t += 60.0, s.clear,
                                          NeutralPlace(s.seed, 10, 10)));
     EXPECT_TRUE(r.ok()) << r.status().ToString();
-    if (r.ok()) EXPECT_EQ(r->final.mode, s.mode) << s.clear << "\n" << r->final.chain_of_thought;
+    if (r.ok()) {
+      EXPECT_EQ(r->final.mode, s.mode) << s.clear << "\n" << r->final.chain_of_thought;
+    }
   }
   int right = 0;
   for (const Spot& s : spots) {
