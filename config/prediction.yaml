@@ -150,7 +150,7 @@ agent:                            # parsed by agent/ (AgentConfigFromYaml)
     ltm_min_similarity: 0.0
     ltm_text_floor: 0.55
     ltm_image_floor: 0.45
-    temperature: 0.45
+    temperature: 0.3
     source_floor: 0.02
     analysis_side: 64
     use_visual: true

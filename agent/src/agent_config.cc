@@ -87,15 +87,44 @@ Status ReadEmbedder(const YAML::Node& n, EmbedderConfig& c) {
   return Status::Ok();
 }
 
+/// `local.rules`: the cue and rule switches by name (LocalRuleSwitches).
+Status ReadLocalRules(const YAML::Node& n, local::LocalRules& rules) {
+  const std::string w = "local.rules";
+  std::set<std::string> names;
+  for (const auto& sw : local::LocalRuleSwitches()) names.emplace(sw.name);
+  LOCOMEM_RETURN_IF_ERROR(CheckKeys(n, w, names));
+  for (const auto& sw : local::LocalRuleSwitches()) {
+    LOCOMEM_RETURN_IF_ERROR(Read(n, std::string(sw.name).c_str(), w, rules.*sw.field));
+  }
+  return Status::Ok();
+}
+
 Status ReadLocal(const YAML::Node& n, local::LocalBackendConfig& c) {
   const std::string w = "local";
-  LOCOMEM_RETURN_IF_ERROR(
-      CheckKeys(n, w,
-                {"command_weight", "vagueness_discount", "visual_weight", "stm_weight", "ltm_weight",
-                 "ltm_place_weight", "place_mass_half", "place_floor", "place_span", "place_kernel",
-                 "place_voters", "ltm_labelled_vote", "ltm_self_labelled_vote", "ltm_unlabelled_vote",
-                 "ltm_min_similarity", "ltm_text_floor", "ltm_image_floor", "temperature", "source_floor",
-                 "analysis_side", "use_visual", "command_phrases_file"}));
+  LOCOMEM_RETURN_IF_ERROR(CheckKeys(n, w,
+                                    {"command_weight",
+                                     "vagueness_discount",
+                                     "visual_weight",
+                                     "stm_weight",
+                                     "ltm_weight",
+                                     "ltm_place_weight",
+                                     "place_mass_half",
+                                     "place_floor",
+                                     "place_span",
+                                     "place_kernel",
+                                     "place_voters",
+                                     "ltm_labelled_vote",
+                                     "ltm_self_labelled_vote",
+                                     "ltm_unlabelled_vote",
+                                     "ltm_min_similarity",
+                                     "ltm_text_floor",
+                                     "ltm_image_floor",
+                                     "temperature",
+                                     "source_floor",
+                                     "analysis_side",
+                                     "use_visual",
+                                     "rules",
+                                     "command_phrases_file"}));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "command_weight", w, c.command_weight));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "visual_weight", w, c.visual_weight));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "stm_weight", w, c.stm_weight));
@@ -117,6 +146,7 @@ Status ReadLocal(const YAML::Node& n, local::LocalBackendConfig& c) {
   LOCOMEM_RETURN_IF_ERROR(Read(n, "source_floor", w, c.source_floor));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "analysis_side", w, c.analysis_side));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "use_visual", w, c.use_visual));
+  if (const YAML::Node rules = n["rules"]) LOCOMEM_RETURN_IF_ERROR(ReadLocalRules(rules, c.rules));
   std::string phrases_file;
   LOCOMEM_RETURN_IF_ERROR(Read(n, "command_phrases_file", w, phrases_file));
   if (!phrases_file.empty()) {

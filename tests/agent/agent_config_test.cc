@@ -65,6 +65,18 @@ local: {command_weight: 1.5, use_visual: false}
   EXPECT_FALSE(c->local.use_visual);
 }
 
+TEST(AgentConfigTest, LocalRuleSwitchesAreReadByName) {
+  auto c = ParseAgentConfig("local: {rules: {path_obstacle: false, negation: false}}");
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_FALSE(c->local.rules.path_obstacle);
+  EXPECT_FALSE(c->local.rules.negation);
+  EXPECT_TRUE(c->local.rules.after_ladder_up);
+  EXPECT_EQ(ParseAgentConfig("local: {rules: {no_such_cue: false}}").status().message(),
+            "local.rules.no_such_cue: unknown key");
+  EXPECT_EQ(ParseAgentConfig("local: {rules: {negation: maybe}}").status().message(),
+            "local.rules.negation: wrong type");
+}
+
 TEST(AgentConfigTest, RejectsUnknownKeysAndBadValues) {
   EXPECT_EQ(ParseAgentConfig("condtion: stm").status().message(), "condtion: unknown key");
   EXPECT_EQ(ParseAgentConfig("llm: {modle: x}").status().message(), "llm.modle: unknown key");

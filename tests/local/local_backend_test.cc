@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include "synthetic_frames.h"
 
 namespace locomem::agent::local {
@@ -126,13 +128,33 @@ TEST(LocalBackend, AfterClimbingUpAConstructionLadderTheWayIsDown) {
   EXPECT_GT(out->perception.scores.importance, 0.6);  // safety-critical descent
 }
 
-TEST(LocalBackend, AfterSittingDownComesStandingUp) {
-  auto backend = MakeLocalBackend();
+// The ablation switches (LocalRules) take a rule out and nothing else.
+TEST(LocalBackend, ASwitchedOffRuleIsNotApplied) {
+  LocalBackendConfig off;
+  off.rules.after_ladder_up = false;
   PerceptionContext ctx;
-  ctx.stm = StmWith(Mode::kSittingDown, 90.0);
-  auto out = backend->Perceive(MakeEvent("I'm moving", LevelFrames()), ctx);
-  ASSERT_TRUE(out.ok());
-  EXPECT_EQ(out->perception.mode, Mode::kStandingUp);
+  ctx.stm = StmWith(Mode::kConstructionLadderUp, 90.0);
+  const Event e = MakeEvent("I'm climbing down", LevelFrames());
+  auto with_rule = MakeLocalBackend()->Perceive(e, ctx);
+  auto without = MakeLocalBackend(off)->Perceive(e, ctx);
+  ASSERT_TRUE(with_rule.ok() && without.ok());
+  EXPECT_GT(P(with_rule->perception, Mode::kConstructionLadderDown),
+            P(without->perception, Mode::kConstructionLadderDown));
+  EXPECT_NE(with_rule->perception.chain_of_thought.find("ladder just climbed"), std::string::npos);
+  EXPECT_EQ(without->perception.chain_of_thought.find("ladder just climbed"), std::string::npos);
+}
+
+TEST(LocalBackend, EachRuleSwitchNamesItsOwnField) {
+  std::set<std::string_view> names;
+  for (const LocalRuleSwitch& sw : LocalRuleSwitches()) {
+    EXPECT_TRUE(names.insert(sw.name).second) << sw.name;
+    LocalRules r;
+    r.*sw.field = false;
+    int off = 0;
+    for (const LocalRuleSwitch& other : LocalRuleSwitches()) off += (r.*other.field) ? 0 : 1;
+    EXPECT_EQ(off, 1) << sw.name;
+  }
+  EXPECT_FALSE(names.empty());
 }
 
 TEST(LocalBackend, RefineUsesLabelledMemory) {

@@ -30,17 +30,6 @@ agent::Frames CropSequence(const cv::Mat& scene, int x0, int y0, int dx, int dy,
   return f;
 }
 
-agent::Frames ForwardSequence(const cv::Mat& scene, int cx, int cy, int w0, int shrink, int dy, int side) {
-  agent::Frames f;
-  for (int i = 0; i < agent::kFrameCount; ++i) {
-    const int w = w0 - i * shrink;
-    const cv::Rect window(cx - w / 2, cy + i * dy - w / 2, w, w);
-    cv::resize(scene(window), f.frames[static_cast<std::size_t>(i)], cv::Size(side, side), 0, 0,
-               cv::INTER_AREA);
-  }
-  return f;
-}
-
 agent::Frames HorizontalRungs(int side, int period) {
   cv::Mat img(side, side, CV_8UC3, cv::Scalar(120, 120, 120));
   for (int y = period / 2; y < side; y += period) {

@@ -15,10 +15,6 @@ cv::Mat TexturedScene(int width, int height, unsigned seed);
 /// (dx, dy) pixels per frame, starting at (x0, y0). side x side each.
 agent::Frames CropSequence(const cv::Mat& scene, int x0, int y0, int dx, int dy, int side);
 
-/// Nine frames of walking forward: a square window centred at (cx, cy + i*dy)
-/// shrinking by `shrink` pixels per frame (the scene grows: expansion),
-/// resized to side x side. dy > 0 moves the view down the scene (tilt down).
-agent::Frames ForwardSequence(const cv::Mat& scene, int cx, int cy, int w0, int shrink, int dy, int side);
 /// Nine identical frames of a ladder/stair-like pattern: regularly repeated
 /// horizontal bars on a mid-grey background.
 agent::Frames HorizontalRungs(int side, int period);

@@ -1,6 +1,5 @@
 // Visual cues on synthetic frames rendered here with OpenCV: camera motion
-// up/down, repeated horizontal rungs, a low ceiling with hazard marking, a
-// box in the walking path.
+// up/down, a low ceiling with hazard marking, a box in the walking path.
 #include <gtest/gtest.h>
 
 #include <opencv2/imgproc.hpp>
@@ -14,7 +13,6 @@ namespace locomem::agent::local {
 namespace {
 
 using local_test::CropSequence;
-using local_test::ForwardSequence;
 using local_test::TexturedScene;
 
 double Sum(const ModeDist& d, std::initializer_list<int> modes) {
@@ -30,36 +28,10 @@ TEST(VisualCues, SceneMovingDownMeansCameraMovingUp) {
   const VisualFeatures feats = AnalyseFrames(f, 96);
   ASSERT_TRUE(feats.valid);
   EXPECT_GT(feats.vertical_motion, 0.3);
+  // A rising view is no evidence of a descent.
   const VisualEvidence ev = InterpretVisual(feats);
-  EXPECT_TRUE(ev.moving_up);
-  EXPECT_GT(Sum(ev.probabilities, {kCUp, kVUp, kSAsc}), Sum(ev.probabilities, {kCDwn, kVDwn, kSDsc}));
-}
-
-// Tilting down while moving forward is watching one's footing (stairs ahead),
-// not descending a ladder: an upward reading then favours the stairs, and
-// the explanation says why.
-TEST(VisualCues, TiltingDownWhileMovingForwardFavoursStairsOverLadders) {
-  const cv::Mat scene = TexturedScene(600, 900, 13);
-  const Frames f = ForwardSequence(scene, 300, 330, 300, 12, 14, 233);
-  const VisualFeatures feats = AnalyseFrames(f, 96);
-  ASSERT_TRUE(feats.valid);
-  EXPECT_LT(feats.vertical_motion, -0.2);
-  EXPECT_GT(feats.expansion, 0.3);
-  const VisualEvidence ev = InterpretVisual(feats);
-  EXPECT_TRUE(ev.moving_down);
-  EXPECT_GT(ev.probabilities[kSAsc], ev.probabilities[kVUp]);
-  bool named = false;
-  for (const auto& c : ev.cues) named |= c.find("watching the footing ahead") != std::string::npos;
-  EXPECT_TRUE(named);
-  // The same tilt without moving forward is a descent: stairs up lose too.
-  const Frames still = CropSequence(scene, 150, 100, 0, 24, 233);
-  const VisualEvidence down = InterpretVisual(AnalyseFrames(still, 96));
-  ASSERT_TRUE(down.moving_down);
-  EXPECT_LT(down.probabilities[kSAsc], ev.probabilities[kSAsc]);
-  auto stairs_vs_ladders = [](const VisualEvidence& e) {
-    return e.probabilities[kSAsc] / (e.probabilities[kCUp] + e.probabilities[kVUp]);
-  };
-  EXPECT_GT(stairs_vs_ladders(ev), 1.3 * stairs_vs_ladders(down));
+  EXPECT_FALSE(ev.moving_down);
+  EXPECT_GE(Sum(ev.probabilities, {kCUp, kVUp, kSAsc}), Sum(ev.probabilities, {kCDwn, kVDwn, kSDsc}));
 }
 
 TEST(VisualCues, SceneMovingUpMeansCameraMovingDown) {
@@ -80,19 +52,7 @@ TEST(VisualCues, StaticSceneHasNoVerticalMotion) {
   const cv::Mat scene = TexturedScene(300, 300, 13);
   const VisualFeatures feats = AnalyseFrames(CropSequence(scene, 30, 30, 0, 0, 233), 96);
   EXPECT_NEAR(feats.vertical_motion, 0.0, 0.05);
-  EXPECT_LT(feats.motion_energy, 0.02);
-}
-
-TEST(VisualCues, HorizontalRungsAreDetected) {
-  const VisualFeatures rungs = AnalyseFrames(local_test::HorizontalRungs(233, 26), 96);
-  const VisualFeatures clutter =
-      AnalyseFrames(CropSequence(TexturedScene(300, 300, 14), 20, 20, 0, 0, 233), 96);
-  EXPECT_GT(rungs.rung_periodicity, 0.3);
-  EXPECT_GT(rungs.rung_periodicity, clutter.rung_periodicity);
-  EXPECT_GT(rungs.horizontal_edge_share, 0.55);
-  const VisualEvidence ev = InterpretVisual(rungs);
-  EXPECT_TRUE(ev.repeated_horizontal);
-  EXPECT_GT(Sum(ev.probabilities, {kCDwn, kCUp, kVDwn, kVUp, kSAsc, kSDsc}), 6.0 / 12.0);
+  EXPECT_FALSE(InterpretVisual(feats).moving_down);
 }
 
 TEST(VisualCues, LowCeilingWithHazardMarkingPointsToLowSpace) {
@@ -113,6 +73,15 @@ TEST(VisualCues, BoxInThePathPointsToSteppingOverIt) {
   EXPECT_TRUE(ev.obstacle_ahead);
   EXPECT_EQ(ArgMax(ev.probabilities), kSoB);
   EXPECT_GT(ev.probabilities[kSoB], 5.0 * ev.probabilities[kLGN]);
+}
+
+TEST(VisualCues, ASwitchedOffCueLeavesTheEvidenceAlone) {
+  const VisualFeatures feats = AnalyseFrames(local_test::BoxAhead(233), 64);
+  LocalRules rules;
+  rules.path_obstacle = false;
+  const VisualEvidence ev = InterpretVisual(feats, rules);
+  EXPECT_FALSE(ev.obstacle_ahead);
+  EXPECT_NEAR(ev.probabilities[kSoB], ev.probabilities[kLGN], 1e-9);
 }
 
 TEST(VisualCues, ObstacleEvidenceGrowsWithTheFramesThatShowIt) {
@@ -169,7 +138,6 @@ TEST(VisualCues, AnalysisIsDeterministic) {
   const VisualFeatures a = AnalyseFrames(f, 96), b = AnalyseFrames(f, 96);
   ASSERT_TRUE(a.valid);
   EXPECT_EQ(a.vertical_motion, b.vertical_motion);
-  EXPECT_EQ(a.rung_periodicity, b.rung_periodicity);
   EXPECT_EQ(a.upper_dark_share, b.upper_dark_share);
   EXPECT_EQ(a.hazard_upper, b.hazard_upper);
 }

@@ -6,7 +6,10 @@
 // later passes (every word cached). Reads the dataset at run time; nothing
 // derived from it is stored.
 //
-//   locomem_command_timing DATASET_DIR [--no-wordnet] [--passes N]
+//   locomem_command_timing DATASET_DIR [--no-wordnet] [--passes N] [--off RULE ...] [--misses]
+//
+// --off switches a reading rule of LocalRules off (ablation); --misses
+// prints the commands whose top mode is not the label.
 #include <time.h>
 
 #include <cstdio>
@@ -39,14 +42,32 @@ struct Item {
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: %s DATASET_DIR [--no-wordnet] [--passes N]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s DATASET_DIR [--no-wordnet] [--passes N] [--off RULE ...] [--misses]\n",
+                 argv[0]);
     return 2;
   }
   CommandLexicon::Options opts;
   int passes = 20;
+  LocalRules rules;
+  bool misses = false;
   for (int a = 2; a < argc; ++a) {
     const std::string s = argv[a];
-    if (s == "--no-wordnet") {
+    if (s == "--off" && a + 1 < argc) {
+      const std::string name = argv[++a];
+      bool found = false;
+      for (const auto& sw : LocalRuleSwitches()) {
+        if (sw.name == name) {
+          rules.*sw.field = false;
+          found = true;
+        }
+      }
+      if (!found) {
+        std::fprintf(stderr, "unknown rule %s\n", name.c_str());
+        return 2;
+      }
+    } else if (s == "--misses") {
+      misses = true;
+    } else if (s == "--no-wordnet") {
       opts.wordnet.use_wordnet = false;
     } else if (s == "--passes" && a + 1 < argc) {
       passes = std::max(2, std::atoi(argv[++a]));
@@ -72,13 +93,19 @@ int main(int argc, char** argv) {
   }
 
   const double t0 = ThreadCpuMs();
-  const CommandModel model(opts);
+  const CommandModel model(opts, rules);
   const double t1 = ThreadCpuMs();
   std::map<std::string, std::pair<int, int>> by_type;  // type -> (right, total)
   for (const Item& it : items) {
     const CommandEvidence ev = model.Understand(it.command);
     auto& [right, total] = by_type[it.type];
-    right += ModeAt(ArgMax(ev.probabilities)) == it.mode ? 1 : 0;
+    const Mode top = ModeAt(ArgMax(ev.probabilities));
+    right += top == it.mode ? 1 : 0;
+    if (misses && top != it.mode) {
+      std::printf("miss %-16s %s -> %s: %s\n", it.type.c_str(),
+                  std::string(ModeAbbreviation(it.mode)).c_str(), std::string(ModeAbbreviation(top)).c_str(),
+                  it.command.c_str());
+    }
     ++total;
   }
   const double t2 = ThreadCpuMs();

@@ -35,6 +35,14 @@ bool SetField(agent::local::LocalBackendConfig& c, const std::string& kv) {
   if (eq == std::string::npos) return false;
   const std::string k = kv.substr(0, eq);
   const double v = std::atof(kv.c_str() + eq + 1);
+  if (k.rfind("rules.", 0) == 0) {
+    for (const auto& sw : agent::local::LocalRuleSwitches()) {
+      if (k.substr(6) != sw.name) continue;
+      c.rules.*sw.field = v != 0.0;
+      return true;
+    }
+    return false;
+  }
   if (k == "command_weight")
     c.command_weight = v;
   else if (k == "visual_weight")
@@ -126,22 +134,16 @@ int Features(const std::string& dir, const agent::local::LocalBackendConfig& cfg
     return 1;
   }
   std::printf(
-      "i,mode,type,vmotion,hmotion,expansion,rotation,energy,change,tracked,rungs,hshare,lower_clutter,"
-      "upper_b,lower_b,mean_b,upper_dark,hazard_up,hazard,warm,obstacle_frames,obstacle_area,command\n");
+      "i,mode,type,vmotion,tracked,upper_dark,hazard_up,hazard,warm,obstacle_frames,obstacle_area,command\n");
   int i = 0;
   for (const auto& le : *walk) {
     auto frames = agent::DecodeGrid(ReadFileBytes(le.image_path));
     if (!frames.ok()) return 1;
     const auto f = agent::local::AnalyseFrames(*frames, cfg.analysis_side);
-    std::printf(
-        "%d,%s,%s,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.2f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.4f,%.4f,%.4f,%d,%."
-        "4f,\"%"
-        "s\"\n",
-        i++, std::string(ModeAbbreviation(le.mode)).c_str(), le.command_type.substr(0, 5).c_str(),
-        f.vertical_motion, f.horizontal_motion, f.expansion, f.rotation, f.motion_energy, f.frame_change,
-        f.tracked_fraction, f.rung_periodicity, f.horizontal_edge_share, f.lower_clutter, f.upper_brightness,
-        f.lower_brightness, f.mean_brightness, f.upper_dark_share, f.hazard_upper, f.hazard_any,
-        f.warm_saturated, f.path_obstacle_frames, f.path_obstacle_area, le.command.c_str());
+    std::printf("%d,%s,%s,%.3f,%.2f,%.3f,%.4f,%.4f,%.4f,%d,%.4f,\"%s\"\n", i++,
+                std::string(ModeAbbreviation(le.mode)).c_str(), le.command_type.substr(0, 5).c_str(),
+                f.vertical_motion, f.tracked_fraction, f.upper_dark_share, f.hazard_upper, f.hazard_any,
+                f.warm_saturated, f.path_obstacle_frames, f.path_obstacle_area, le.command.c_str());
   }
   return 0;
 }

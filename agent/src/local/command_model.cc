@@ -71,16 +71,6 @@ class Reader {
     }
     return -1;
   }
-  [[nodiscard]] bool HasWord(std::string_view w) const {
-    return std::any_of(units_.begin(), units_.end(), [&](const CommandUnit& u) { return u.text == w; });
-  }
-  /// True when "to" + a determiner follows unit `i` ("... to the cabin").
-  [[nodiscard]] bool DestinationAfter(int i) const {
-    for (std::size_t j = static_cast<std::size_t>(i) + 1; j + 1 < units_.size(); ++j) {
-      if (units_[j].text == "to" && units_[j + 1].concepts.Has(C::kDeterminer)) return true;
-    }
-    return false;
-  }
   /// True when unit `i` is where something goes ("to the bench").
   [[nodiscard]] bool IsDestination(int i) const {
     for (int j = std::max(0, i - 2); j < i; ++j) {
@@ -142,10 +132,11 @@ Cues LocateClasses(const Reader& r) {
 }
 
 /// What posture and particle words mean next to a ladder, stairs or a seat.
-void ReadAgainstObjects(Cues& c, const Reader& r) {
+void ReadAgainstObjects(Cues& c, const Reader& r, const LocalRules& rules) {
   // Said of a ladder or stairs, getting (or lowering oneself) down is
   // coming down them, getting up is going up, and off is down.
   if ((c.ladder_named || c.stairs >= 0) && c.climb_verb < 0) {
+    if (!rules.posture_on_objects) return;
     if (c.get_down >= 0 || c.lower >= 0) {
       c.descend = c.get_down >= 0 ? c.get_down : c.lower;
       c.get_down = c.lower = -1;
@@ -154,25 +145,22 @@ void ReadAgainstObjects(Cues& c, const Reader& r) {
       c.stand = -1;
     }
     if (c.down < 0 && c.up < 0 && c.off >= 0) c.down = c.off;
-  } else if (c.seat >= 0 && c.up >= 0 && c.stand < 0 && c.climb_verb < 0) {
+  } else if (rules.up_off_seat && c.seat >= 0 && c.up >= 0 && c.stand < 0 && c.climb_verb < 0) {
     // "up off the bench", "up from the chair": rising from a seat.
     c.stand = c.up;
   }
 }
 
-void FindSteppingOver(Cues& c, const Reader& r) {
+void FindSteppingOver(Cues& c, const Reader& r, const LocalRules& rules) {
   // Stepping over: a leap verb by itself, or a step, walking or movement
   // verb followed by over/across/past; "climbing over the box" too when no
   // ladder or stairs are named.
   c.over = r.FindAfter(ConceptSet{C::kStep, C::kLeap}, C::kOverParticle, 3);
-  if (c.over < 0) {
-    // Walking across a space to a place ("across the yard to the cabin")
-    // is going somewhere, not stepping over.
+  if (rules.walk_over && c.over < 0)
     c.over = r.FindAfter(ConceptSet{C::kWalk, C::kMove}, C::kOverParticle, 2);
-    if (c.over >= 0 && r.DestinationAfter(c.over)) c.over = -1;
-  }
-  const int climb_over =
-      c.ladder_named || c.stairs >= 0 ? -1 : r.FindAfter(ConceptSet{C::kClimb}, C::kOverParticle, 2);
+  const int climb_over = !rules.climb_over || c.ladder_named || c.stairs >= 0
+                             ? -1
+                             : r.FindAfter(ConceptSet{C::kClimb}, C::kOverParticle, 2);
   if (climb_over >= 0) {
     if (c.over < 0) c.over = climb_over;
     c.climb_verb = -1;
@@ -195,10 +183,10 @@ void SetFlags(Cues& c, const Reader& r, CommandEvidence& ev) {
   c.ground_named = c.ground >= 0 && !ev.direction_up && !ev.direction_down;
 }
 
-Cues FindCues(const Reader& r, CommandEvidence& ev) {
+Cues FindCues(const Reader& r, const LocalRules& rules, CommandEvidence& ev) {
   Cues c = LocateClasses(r);
-  ReadAgainstObjects(c, r);
-  FindSteppingOver(c, r);
+  ReadAgainstObjects(c, r, rules);
+  FindSteppingOver(c, r, rules);
   SetFlags(c, r, ev);
   return c;
 }
@@ -229,7 +217,7 @@ Vertical Direction(bool down) {
 }
 
 /// Sitting, standing, bending and lowering: postural changes.
-void PostureRules(const Cues& c, const Reader& r, CommandEvidence& ev, Scores& s) {
+void PostureRules(const Cues& c, const Reader& r, const LocalRules& rules, CommandEvidence& ev, Scores& s) {
   ModeDist& w = s.w;
   if (c.sit >= 0) {
     w[kSD] += 3.0;
@@ -249,7 +237,7 @@ void PostureRules(const Cues& c, const Reader& r, CommandEvidence& ev, Scores& s
     s.generic += 0.5;
     Cue(ev, r, c.upright, "standing up");
   }
-  if (c.bend >= 0 || c.overhead >= 0) {
+  if (c.bend >= 0 || (rules.beneath_low_space && c.overhead >= 0)) {
     w[kLSN] += (c.bend >= 0 ? 3.0 : 1.8);
     Cue(ev, r, c.bend, "bending/crouching under something");
     Cue(ev, r, c.overhead, "low overhead clearance");
@@ -333,7 +321,7 @@ void ClimbRules(const Cues& c, const Reader& r, CommandEvidence& ev, Scores& s) 
 }
 
 /// Stepping over obstacles: what is named decides pipe or box.
-void StepOverRules(const Cues& c, const Reader& r, CommandEvidence& ev, Scores& s) {
+void StepOverRules(const Cues& c, const Reader& r, const LocalRules& rules, CommandEvidence& ev, Scores& s) {
   // A named surface means walking on it, unless something on it is named.
   if (!c.step_over || c.climb || (c.ground_named && c.pipe < 0 && c.box < 0)) return;
   ModeDist& w = s.w;
@@ -348,13 +336,13 @@ void StepOverRules(const Cues& c, const Reader& r, CommandEvidence& ev, Scores& 
     s.specific += 1.5;
   } else if (c.things >= 0 || (c.thing >= 0 && r.Unit(c.thing).plural)) {
     // Several low obstacles in a row are more often pipes than boxes.
-    w[kSoP] += 1.6;
-    w[kSoB] += 1.3;
+    w[kSoP] += rules.unnamed_obstacles ? 1.6 : 1.45;
+    w[kSoB] += rules.unnamed_obstacles ? 1.3 : 1.45;
     Cue(ev, r, c.things >= 0 ? c.things : c.thing, "unnamed obstacles (plural)");
     s.generic += 0.7;
   } else if (c.thing >= 0) {
-    w[kSoB] += 1.6;
-    w[kSoP] += 1.3;
+    w[kSoB] += rules.unnamed_obstacles ? 1.6 : 1.45;
+    w[kSoP] += rules.unnamed_obstacles ? 1.3 : 1.45;
     Cue(ev, r, c.thing, "unnamed obstacle (single)");
     s.generic += 0.7;
   } else {
@@ -369,7 +357,7 @@ void StepOverRules(const Cues& c, const Reader& r, CommandEvidence& ev, Scores& 
 
 /// Going up or down without a climbing verb, or naming stairs or a ladder
 /// without a direction.
-void UpDownRules(const Cues& c, const Reader& r, CommandEvidence& ev, Scores& s) {
+void UpDownRules(const Cues& c, const Reader& r, const LocalRules& rules, CommandEvidence& ev, Scores& s) {
   if (c.climb || c.postural || c.step_over) return;
   ModeDist& w = s.w;
   if (ev.direction_up || ev.direction_down) {
@@ -396,10 +384,10 @@ void UpDownRules(const Cues& c, const Reader& r, CommandEvidence& ev, Scores& s)
       s.specific += 0.7;
     } else {
       // Walking verbs with a direction: stairs first, ladders possible.
-      w[m.stairs] += 1.4;
-      w[m.construction] += 0.7;
-      w[m.vertical] += 0.7;
-      if (!down && r.HasWord("straight")) w[kSU] += 0.6;
+      const double stairs = rules.stairs_first ? 1.4 : 2.8 / 3;
+      w[m.stairs] += stairs;
+      w[m.construction] += (2.8 - stairs) / 2;
+      w[m.vertical] += (2.8 - stairs) / 2;
       s.generic += 1.2;
     }
   } else if (c.stairs >= 0) {
@@ -424,11 +412,13 @@ void UpDownRules(const Cues& c, const Reader& r, CommandEvidence& ev, Scores& s)
 }
 
 /// Walking on level ground: when nothing else is said, or a surface is named.
-void LevelWalkingRules(const Cues& c, const Reader& r, CommandEvidence& ev, Scores& s) {
+void LevelWalkingRules(const Cues& c, const Reader& r, const LocalRules& rules, CommandEvidence& ev,
+                       Scores& s) {
   // Passing beneath something ("going under this low ceiling", "walking
   // underneath the beams") is a low-space passage even without a bending
   // verb: the movement verb then says how, not where.
-  const bool any_mode_cue = c.climb || c.postural || c.step_over || c.overhead >= 0 || ev.direction_up ||
+  const bool beneath = rules.beneath_low_space && c.overhead >= 0;
+  const bool any_mode_cue = c.climb || c.postural || c.step_over || beneath || ev.direction_up ||
                             ev.direction_down || c.stairs >= 0 || c.ladder_named;
   if (any_mode_cue && !c.ground_named) return;
   ModeDist& w = s.w;
@@ -436,8 +426,10 @@ void LevelWalkingRules(const Cues& c, const Reader& r, CommandEvidence& ev, Scor
     w[kLGN] += 3.0;
     // Walking is the gait of the floor: stepping over what lies on it is
     // still "walking" to a worker, climbing or sitting is not.
-    w[kSoB] += 0.15;
-    w[kSoP] += 0.15;
+    if (rules.walking_gait) {
+      w[kSoB] += 0.15;
+      w[kSoP] += 0.15;
+    }
     Cue(ev, r, c.walk, "walking verb");
     s.specific += 1.0;
   } else if (c.move >= 0) {
@@ -484,23 +476,28 @@ void Finish(const Cues& c, Scores& s, CommandEvidence& ev) {
 
 CommandModel::CommandModel() : CommandModel(CommandLexicon::Options{}) {}
 
-CommandModel::CommandModel(CommandLexicon::Options options) : lexicon_(std::move(options)) {}
+CommandModel::CommandModel(CommandLexicon::Options options)
+    : CommandModel(std::move(options), LocalRules{}) {}
+
+CommandModel::CommandModel(CommandLexicon::Options options, const LocalRules& rules)
+    : lexicon_(std::move(options)), rules_(rules) {}
 
 CommandEvidence CommandModel::Understand(std::string_view command) const {
   std::vector<CommandUnit> units = lexicon_.Annotate(TokeniseCommand(command));
-  ReadDirectionsAlongSurfaces(units);
-  const std::vector<bool> negated = NegationScope(units);
+  if (rules_.along_surfaces) ReadDirectionsAlongSurfaces(units);
+  const std::vector<bool> negated =
+      rules_.negation ? NegationScope(units) : std::vector<bool>(units.size(), false);
   const Reader r(units, negated);
   CommandEvidence ev;
-  const Cues cues = FindCues(r, ev);
+  const Cues cues = FindCues(r, rules_, ev);
   Scores s;
   s.w.fill(0.0);
-  PostureRules(cues, r, ev, s);
-  SeatRule(cues, r, ev, s);
+  PostureRules(cues, r, rules_, ev, s);
+  if (rules_.seat_alone) SeatRule(cues, r, ev, s);
   ClimbRules(cues, r, ev, s);
-  StepOverRules(cues, r, ev, s);
-  UpDownRules(cues, r, ev, s);
-  LevelWalkingRules(cues, r, ev, s);
+  StepOverRules(cues, r, rules_, ev, s);
+  UpDownRules(cues, r, rules_, ev, s);
+  LevelWalkingRules(cues, r, rules_, ev, s);
   Cue(ev, r, cues.again, "repetition");
   Finish(cues, s, ev);
   return ev;

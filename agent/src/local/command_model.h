@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "command_lexicon.h"
+#include "locomem/agent/local/local_backend.h"
 #include "mode_dist.h"
 
 namespace locomem::agent::local {
@@ -43,6 +44,8 @@ class CommandModel {
  public:
   CommandModel();
   explicit CommandModel(CommandLexicon::Options options);
+  /// `rules` switches reading rules off (ablation); the default has them all on.
+  CommandModel(CommandLexicon::Options options, const LocalRules& rules);
 
   [[nodiscard]] CommandEvidence Understand(std::string_view command) const;
 
@@ -50,6 +53,7 @@ class CommandModel {
 
  private:
   CommandLexicon lexicon_;
+  LocalRules rules_;
 };
 
 }  // namespace locomem::agent::local

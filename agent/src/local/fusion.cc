@@ -66,12 +66,11 @@ FusionResult Fuse(const CommandEvidence& cmd, const VisualEvidence& vis, const S
   r.scores.vagueness = std::clamp(cmd.vagueness, 0.0, 1.0);
   r.scores.confidence = std::clamp(r.probabilities[top], 0.0, 1.0);
   // Importance: safety criticality of what is (probably) happening.
-  double p_critical = 0.0, p_ladder_up = 0.0;
+  double p_critical = 0.0;
   for (int i = 0; i < kModeCount; ++i) {
     if (IsSafetyCritical(ModeAt(i))) p_critical += r.probabilities[i];
   }
-  p_ladder_up = r.probabilities[kCUp] + r.probabilities[kVUp] + r.probabilities[kSAsc];
-  r.scores.importance = std::clamp(0.35 + 0.55 * p_critical + 0.25 * p_ladder_up, 0.0, 1.0);
+  r.scores.importance = std::clamp(0.35 + 0.55 * p_critical, 0.0, 1.0);
   return r;
 }
 

@@ -65,7 +65,7 @@ CommandLexicon::Options LexiconOptions(const LocalBackendConfig& c) {
 class LocalBackend final : public PerceptionBackend {
  public:
   explicit LocalBackend(const LocalBackendConfig& cfg)
-      : cfg_(Sanitise(cfg)), commands_(LexiconOptions(cfg_)) {}
+      : cfg_(Sanitise(cfg)), commands_(LexiconOptions(cfg_), cfg_.rules) {}
 
   [[nodiscard]] std::string_view name() const override { return "local"; }
 
@@ -92,8 +92,8 @@ class LocalBackend final : public PerceptionBackend {
       feats = analyses_.FindOrAnalyse(event.event_id, event.frames, cfg_.analysis_side,
                                       [&] { return AnalyseFrames(event.frames, cfg_.analysis_side); });
     }
-    const VisualEvidence vis = InterpretVisual(feats);
-    const StmEvidence stm = StmPrior(ctx.stm);
+    const VisualEvidence vis = InterpretVisual(feats, cfg_.rules);
+    const StmEvidence stm = StmPrior(ctx.stm, cfg_.rules);
     const PlaceEvidence place = PlaceVote(ctx.place_memories, PlaceConfig());
     LtmEvidence ltm;
     if (hits != nullptr) {

@@ -10,111 +10,48 @@ namespace {
 
 /// Row of the transition prior P(next | last), from how the modes chain
 /// physically. Unnormalised; normalised by the caller.
-ModeDist TransitionRow(Mode last) {
+ModeDist TransitionRow(Mode last, const LocalRules& rules) {
   // Only physical constraints are strong; otherwise the row is close to flat
   // with a mild preference for resuming level walking (the command, not the
   // habit, should decide what comes next).
   ModeDist d{};
   d.fill(0.07);
   d[kLGN] = 0.16;
-  switch (last) {
-    case Mode::kLevelGround:
-      d[kLGN] = 0.10;              // a new command usually marks a change of activity
-      d[kCDwn] = d[kVDwn] = 0.04;  // descending a ladder needs being on one
-      break;
-    case Mode::kConstructionLadderUp:
-      // An A-frame ladder leads nowhere: the worker comes back down it.
-      d.fill(0.01);
-      d[kCDwn] = 0.80;
-      d[kLGN] = 0.06;
-      d[kCUp] = 0.03;
-      break;
-    case Mode::kVerticalLadderUp:
-      // A fixed ladder leads to a landing: down again, or walk on the landing.
-      d.fill(0.01);
-      d[kVDwn] = 0.60;
-      d[kLGN] = 0.26;
-      d[kLSN] = 0.03;
-      break;
-    case Mode::kConstructionLadderDown:
-    case Mode::kVerticalLadderDown:
-      d[kLGN] = 0.25;
-      d[kCDwn] = d[kVDwn] = 0.03;
-      break;
-    case Mode::kSittingDown:
-      d.fill(0.01);
-      d[kSU] = 0.82;
-      d[kLGN] = 0.04;
-      d[kSD] = 0.03;
-      break;
-    case Mode::kLowSpace:
-    case Mode::kStandingUp:
-    case Mode::kStairAscension:
-    case Mode::kStairDescension:
-    case Mode::kSteppingOverBox:
-    case Mode::kSteppingOverPipe:
-      d[kLGN] = 0.22;
-      d[kCDwn] = d[kVDwn] = 0.04;
-      break;
+  if (rules.after_level_walk && last == Mode::kLevelGround) {
+    d[kLGN] = 0.10;              // a new command usually marks a change of activity
+    d[kCDwn] = d[kVDwn] = 0.04;  // descending a ladder needs being on one
+  } else if (rules.after_ladder_up && last == Mode::kConstructionLadderUp) {
+    // An A-frame ladder leads nowhere: the worker comes back down it.
+    d.fill(0.01);
+    d[kCDwn] = 0.80;
+    d[kLGN] = 0.06;
+    d[kCUp] = 0.03;
+  } else if (rules.after_ladder_up && last == Mode::kVerticalLadderUp) {
+    // A fixed ladder leads to a landing: down again, or walk on the landing.
+    d.fill(0.01);
+    d[kVDwn] = 0.60;
+    d[kLGN] = 0.26;
+    d[kLSN] = 0.03;
   }
   return d;
 }
 
 }  // namespace
 
-StmEvidence StmPrior(const StmContext& stm) {
+StmEvidence StmPrior(const StmContext& stm, const LocalRules& rules) {
   StmEvidence ev;
   ev.probabilities = Uniform();
   if (stm.entries.empty()) return ev;
   ev.available = true;
   const StmEntry& last = stm.entries.front();  // newest first
   ev.last_mode = last.mode;
-  ModeDist d = TransitionRow(last.mode);
+  ModeDist d = TransitionRow(last.mode, rules);
   ev.reasons.push_back("most recent activity: " + std::string(ModeName(last.mode)));
-
-  // State carried by older entries: which ladder the worker is on, whether
-  // they are seated. Walk from newest to oldest; the first ladder/posture
-  // event decides.
-  for (const StmEntry& e : stm.entries) {
-    if (e.mode == Mode::kConstructionLadderDown || e.mode == Mode::kVerticalLadderDown) break;
-    if (e.mode == Mode::kConstructionLadderUp || e.mode == Mode::kVerticalLadderUp) {
-      ev.on_ladder = e.mode;
-      break;
-    }
-  }
-  for (const StmEntry& e : stm.entries) {
-    if (e.mode == Mode::kStandingUp) break;
-    if (e.mode == Mode::kSittingDown) {
-      ev.seated = true;
-      break;
-    }
-  }
-  if (ev.on_ladder && *ev.on_ladder != last.mode) {
-    // Still up there (e.g. walked on the landing): the way down is that ladder.
-    const int down = *ev.on_ladder == Mode::kConstructionLadderUp ? kCDwn : kVDwn;
-    d[down] += 0.3;
-    ev.reasons.push_back(
-        "climbed the " +
-        std::string(*ev.on_ladder == Mode::kConstructionLadderUp ? "construction" : "vertical") +
-        " ladder earlier and has not come down: its descent is expected");
-  } else if (ev.on_ladder) {
-    ev.reasons.push_back(
-        "at the top of the " +
-        std::string(*ev.on_ladder == Mode::kConstructionLadderUp ? "construction" : "vertical") +
-        " ladder just climbed: the next ladder move is down the same ladder");
-  }
-  if (ev.seated && last.mode != Mode::kSittingDown) {
-    d[kSU] += 0.4;
-    ev.reasons.emplace_back("still seated: standing up is expected");
-  }
-  if (!ev.seated) {
-    // Standing up needs a prior sit (or a crouch); mild, since the recorded
-    // modes are themselves predictions and may have missed the sit.
-    d[kSU] *= last.mode == Mode::kLowSpace ? 0.9 : 0.6;
-  }
-  if (ev.on_ladder) {
-    // The ladder type persists: coming down the other kind is implausible.
-    d[*ev.on_ladder == Mode::kConstructionLadderUp ? kVDwn : kCDwn] *= 0.3;
+  if (rules.after_ladder_up &&
+      (last.mode == Mode::kConstructionLadderUp || last.mode == Mode::kVerticalLadderUp)) {
+    ev.reasons.push_back("at the top of the " +
+                         std::string(last.mode == Mode::kConstructionLadderUp ? "construction" : "vertical") +
+                         " ladder just climbed: the next ladder move is down the same ladder");
   }
   Normalise(d);
   ev.probabilities = d;

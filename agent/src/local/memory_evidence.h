@@ -1,7 +1,7 @@
 // Internal: evidence from memory.
-//   - STM: a transition prior from the worker's recent modes (physical
-//     continuity: after climbing up a ladder the next ladder event is its
-//     descent, the ladder type persists, after sitting down comes standing up).
+//   - STM: a transition prior from the worker's most recent mode (physical
+//     continuity: after climbing up a ladder comes its descent; after walking
+//     a ladder descent is unlikely).
 //   - LTM: a vote of the retrieved similar events, weighted by their
 //     composite score, confirmed (labelled) events counting more.
 //   - Place memory: a vote of the remembered events whose frames look most
@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "locomem/agent/local/local_backend.h"
 #include "locomem/types.h"
 #include "mode_dist.h"
 
@@ -22,13 +23,11 @@ struct StmEvidence {
   ModeDist probabilities{};  ///< uniform when there is no STM
   bool available = false;
   std::optional<Mode> last_mode;
-  /// Ladder climbed up and not yet down within the window (type persists).
-  std::optional<Mode> on_ladder;
-  bool seated = false;  ///< sat down and not yet stood up
   std::vector<std::string> reasons;
 };
 
-StmEvidence StmPrior(const StmContext& stm);
+/// `rules` switches transition rules off (ablation); the default has them all on.
+StmEvidence StmPrior(const StmContext& stm, const LocalRules& rules = {});
 
 struct LtmEvidence {
   ModeDist probabilities{};  ///< uniform when nothing voted

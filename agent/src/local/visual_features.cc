@@ -18,7 +18,7 @@ constexpr int kFlowIterations = 10;
 
 struct PairMotion {
   bool ok = false;
-  double dx = 0.0, dy = 0.0, log_scale = 0.0, angle = 0.0;
+  double dy = 0.0;  ///< vertical shift of the scene, pixels
 };
 
 double Median(std::vector<double> v) {
@@ -43,41 +43,13 @@ PairMotion EstimateMotion(const cv::Mat& a, const cv::Mat& b) {
     cv::calcOpticalFlowPyrLK(
         a, b, pts, next, status, err, cv::Size(kFlowWindow, kFlowWindow), kFlowLevels,
         cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, kFlowIterations, 0.05));
-    std::vector<cv::Point2f> p0, p1;
+    // Robust translation by the median (no RANSAC dependency).
+    std::vector<double> dys;
     for (std::size_t i = 0; i < pts.size(); ++i) {
-      if (status[i]) {
-        p0.push_back(pts[i]);
-        p1.push_back(next[i]);
-      }
+      if (status[i]) dys.push_back(next[i].y - pts[i].y);
     }
-    if (p0.size() >= 6) {
-      // Robust similarity fit by medians (no RANSAC dependency): translation
-      // of the point cloud, scale and rotation about its centroid.
-      std::vector<double> dxs, dys;
-      cv::Point2d c0(0, 0), c1(0, 0);
-      for (std::size_t i = 0; i < p0.size(); ++i) {
-        dxs.push_back(p1[i].x - p0[i].x);
-        dys.push_back(p1[i].y - p0[i].y);
-        c0 += cv::Point2d(p0[i]);
-        c1 += cv::Point2d(p1[i]);
-      }
-      c0 *= 1.0 / p0.size();
-      c1 *= 1.0 / p1.size();
-      std::vector<double> scales, angles;
-      for (std::size_t i = 0; i < p0.size(); ++i) {
-        const cv::Point2d a0 = cv::Point2d(p0[i]) - c0, a1 = cv::Point2d(p1[i]) - c1;
-        const double r0 = std::hypot(a0.x, a0.y), r1 = std::hypot(a1.x, a1.y);
-        if (r0 < side / 10.0) continue;
-        scales.push_back(r1 / r0);
-        double da = std::atan2(a1.y, a1.x) - std::atan2(a0.y, a0.x);
-        while (da > M_PI) da -= 2 * M_PI;
-        while (da < -M_PI) da += 2 * M_PI;
-        angles.push_back(da);
-      }
-      m.dx = Median(dxs);
-      m.dy = Median(dys);
-      m.log_scale = scales.size() >= 4 ? std::log(std::max(1e-3, Median(scales))) : 0.0;
-      m.angle = angles.size() >= 4 ? Median(angles) : 0.0;
+    if (dys.size() >= 6) {
+      m.dy = Median(std::move(dys));
       m.ok = true;
       return m;
     }
@@ -89,44 +61,10 @@ PairMotion EstimateMotion(const cv::Mat& a, const cv::Mat& b) {
   double response = 0.0;
   const cv::Point2d shift = cv::phaseCorrelate(fa, fb, cv::noArray(), &response);
   if (response > 0.05) {
-    m.dx = shift.x;
     m.dy = shift.y;
     m.ok = true;
   }
   return m;
-}
-
-/// Strength in [0,1] of a periodic row profile of horizontal edges.
-double RowPeriodicity(const cv::Mat& gy_abs) {
-  const int rows = gy_abs.rows;
-  const int c0 = gy_abs.cols / 5, c1 = gy_abs.cols - gy_abs.cols / 5;
-  std::vector<double> prof(static_cast<std::size_t>(rows), 0.0);
-  for (int r = 0; r < rows; ++r) {
-    const float* row = gy_abs.ptr<float>(r);
-    double s = 0.0;
-    for (int c = c0; c < c1; ++c) s += row[c];
-    prof[static_cast<std::size_t>(r)] = s / (c1 - c0);
-  }
-  double mean = 0.0;
-  for (double v : prof) mean += v;
-  mean /= rows;
-  double var = 0.0;
-  for (double& v : prof) {
-    v -= mean;
-    var += v * v;
-  }
-  if (var <= 1e-9) return 0.0;
-  double best = 0.0;
-  const int min_lag = std::max(3, rows / 24), max_lag = rows / 3;
-  for (int lag = min_lag; lag <= max_lag; ++lag) {
-    double s = 0.0;
-    for (int r = 0; r + lag < rows; ++r)
-      s += prof[static_cast<std::size_t>(r)] * prof[static_cast<std::size_t>(r + lag)];
-    // Normalise for the shrinking overlap.
-    s = s / var * rows / (rows - lag);
-    best = std::max(best, s);
-  }
-  return std::clamp(best, 0.0, 1.0);
 }
 
 constexpr double kMinObstacleArea = 0.006;  ///< share of the frame
@@ -250,43 +188,20 @@ VisualFeatures AnalyseFrames(const Frames& frames, int side) {
 
   // ---- Camera motion ----
   int ok_pairs = 0;
-  double change = 0.0;
   for (int i = 0; i + 1 < kFrameCount; ++i) {
     const PairMotion m = EstimateMotion(gray[i], gray[i + 1]);
-    cv::Mat diff;
-    cv::absdiff(gray[i], gray[i + 1], diff);
-    change += cv::mean(diff)[0] / 255.0;
     if (!m.ok) continue;
     ++ok_pairs;
     f.vertical_motion += m.dy / side;
-    f.horizontal_motion += std::fabs(m.dx) / side;
-    f.expansion += m.log_scale;
-    f.rotation += std::fabs(m.angle);
-    f.motion_energy += std::hypot(m.dx, m.dy) / side;
   }
   f.tracked_fraction = ok_pairs / static_cast<double>(kFrameCount - 1);
-  if (ok_pairs > 0) f.motion_energy /= ok_pairs;
-  f.frame_change = change / (kFrameCount - 1);
 
-  // ---- Structure and brightness ----
+  // ---- Darkness above, colour, obstacles ----
   const int third = side / 3;
   std::array<PathObstacle, kFrameCount> obstacles{};
   const cv::Rect band = PathBand(side);
   for (int i = 0; i < kFrameCount; ++i) {
-    cv::Mat g32, gx, gy;
-    gray[i].convertTo(g32, CV_32F, 1.0 / 255.0);
-    cv::Sobel(g32, gx, CV_32F, 1, 0, 3);
-    cv::Sobel(g32, gy, CV_32F, 0, 1, 3);
-    cv::Mat ax = cv::abs(gx), ay = cv::abs(gy);
-    const double ex = cv::sum(ax)[0], ey = cv::sum(ay)[0];
-    f.horizontal_edge_share += (ex + ey) > 0 ? ey / (ex + ey) : 0.5;
-    f.rung_periodicity += RowPeriodicity(ay);
-    const cv::Rect lower(0, side - third, side, third);
-    f.lower_clutter += std::clamp((cv::mean(ax(lower))[0] + cv::mean(ay(lower))[0]) * 2.0, 0.0, 1.0);
     const cv::Rect upper(0, 0, side, third);
-    f.upper_brightness += cv::mean(gray[i](upper))[0] / 255.0;
-    f.lower_brightness += cv::mean(gray[i](lower))[0] / 255.0;
-    f.mean_brightness += cv::mean(gray[i])[0] / 255.0;
     cv::Mat dark;
     cv::compare(gray[i](upper), 50, dark, cv::CMP_LT);
     f.upper_dark_share += cv::countNonZero(dark) / static_cast<double>(upper.area());
@@ -323,12 +238,6 @@ VisualFeatures AnalyseFrames(const Frames& frames, int side) {
     }
   }
   const double k = 1.0 / kFrameCount;
-  f.horizontal_edge_share *= k;
-  f.rung_periodicity *= k;
-  f.lower_clutter *= k;
-  f.upper_brightness *= k;
-  f.lower_brightness *= k;
-  f.mean_brightness *= k;
   f.upper_dark_share *= k;
   f.hazard_upper *= k;
   f.hazard_any *= k;

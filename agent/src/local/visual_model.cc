@@ -13,10 +13,6 @@ std::string Fmt(const char* text, double v) {
   return buf;
 }
 
-/// Log-scale growth of the scene across the frames above which the worker is
-/// moving forward (the dataset's level walking averages about 0.26).
-constexpr double kForwardExpansion = 0.3;
-
 /// Frames (of nine) that must show an object in the path before it counts as
 /// an obstacle to step over rather than something passed by.
 constexpr int kObstacleFrames = 4;
@@ -30,7 +26,7 @@ void Scale(ModeDist& d, std::initializer_list<int> modes, double factor) {
 
 }  // namespace
 
-VisualEvidence InterpretVisual(const VisualFeatures& f) {
+VisualEvidence InterpretVisual(const VisualFeatures& f, const LocalRules& rules) {
   VisualEvidence ev;
   ev.probabilities = Uniform();
   if (!f.valid) {
@@ -41,7 +37,7 @@ VisualEvidence InterpretVisual(const VisualFeatures& f) {
 
   // Hazard marking (saturated yellow, typically black/yellow stripes) in the
   // upper field marks low clearance: the worker has to duck under it.
-  if (f.hazard_upper > 0.01) {
+  if (rules.hazard_overhead && f.hazard_upper > 0.01) {
     const double k = 1.0 + 5.0 * std::min(1.0, f.hazard_upper / 0.04);
     Scale(d, {kLSN}, k);
     ev.hazard_overhead = true;
@@ -49,13 +45,11 @@ VisualEvidence InterpretVisual(const VisualFeatures& f) {
         Fmt("yellow hazard marking in the upper field (%.0f%% of pixels): low overhead clearance",
             100.0 * f.hazard_upper));
     ev.scene_objects.emplace_back("hazard-striped overhead beam");
-  } else if (f.hazard_upper < 0.003) {
-    Scale(d, {kLSN}, 0.75);
   }
 
-  // Dark, enclosed upper field: under a structure (low space, or seated low).
-  // Bright/open upper field: ladders and stairs are climbed in open space.
-  if (f.upper_dark_share > 0.5) {
+  // Dark, enclosed upper field: under a structure (low space, or seated low);
+  // ladders and stairs are climbed in open space.
+  if (rules.enclosed_above && f.upper_dark_share > 0.5) {
     Scale(d, {kLSN}, 1.6);
     Scale(d, {kSD, kSU}, 1.2);
     Scale(d, {kCDwn, kCUp, kVDwn, kVUp}, 0.55);
@@ -63,67 +57,26 @@ VisualEvidence InterpretVisual(const VisualFeatures& f) {
     ev.enclosed_above = true;
     ev.cues.push_back(
         Fmt("upper field mostly dark (%.0f%%): enclosed or low overhead", 100.0 * f.upper_dark_share));
-  } else if (f.upper_dark_share < 0.2) {
-    Scale(d, {kCDwn, kCUp, kVDwn, kVUp}, 1.5);
-    Scale(d, {kSAsc, kSDsc}, 1.15);
-    Scale(d, {kLSN}, 0.6);
-    Scale(d, {kSD, kSU}, 0.8);
-    ev.open_above = true;
-    ev.cues.push_back(
-        Fmt("upper field open and lit (only %.0f%% dark): open vertical space", 100.0 * f.upper_dark_share));
   }
 
-  // Camera motion across the nine frames. Positive vertical_motion means the
-  // scene slides down the image: the head rises or tilts up.
+  // Camera motion across the nine frames. Negative vertical_motion means the
+  // scene slides up the image: the head lowers or tilts down, as in a descent.
+  // (The opposite reading, the view rising in an ascent, lowered the
+  // cross-validated F1 and is not used: docs/LOCAL_BACKEND.md, "Ablation".)
   const double v = std::clamp(f.vertical_motion, -1.0, 1.0);
-  if (f.tracked_fraction >= 0.5 && std::fabs(v) > 0.2) {
-    const double k = std::exp(0.9 * std::fabs(v));
-    if (v < 0) {
-      Scale(d, {kCDwn, kVDwn, kSDsc}, k);
-      Scale(d, {kLSN, kSD}, std::sqrt(k));
-      ev.moving_down = true;
-      ev.cues.push_back(Fmt("camera moves/tilts down across the frames (%.2f frame heights)", -v));
-      if (f.expansion > kForwardExpansion) {
-        // Tilting down while moving forward is watching one's footing:
-        // climbing stairs looks at the steps ahead, whereas climbing a
-        // ladder faces the rungs and the view rises.
-        Scale(d, {kCUp, kVUp, kSU}, 1.0 / k);
-        Scale(d, {kSAsc}, std::sqrt(k));
-        ev.cues.push_back(
-            Fmt("while moving forward (expansion %.2f): watching the footing ahead", f.expansion));
-      } else {
-        Scale(d, {kCUp, kVUp, kSAsc, kSU}, 1.0 / k);
-      }
-    } else {
-      Scale(d, {kCUp, kVUp, kSAsc, kSU}, k);
-      Scale(d, {kCDwn, kVDwn, kSDsc, kSD}, 1.0 / k);
-      ev.moving_up = true;
-      ev.cues.push_back(Fmt("camera moves/tilts up across the frames (%.2f frame heights)", v));
-    }
+  if (rules.camera_down && f.tracked_fraction >= 0.5 && v < -0.2) {
+    const double k = std::exp(0.9 * -v);
+    Scale(d, {kCDwn, kVDwn, kSDsc}, k);
+    Scale(d, {kLSN, kSD}, std::sqrt(k));
+    Scale(d, {kCUp, kVUp, kSAsc, kSU}, 1.0 / k);
+    ev.moving_down = true;
+    ev.cues.push_back(Fmt("camera moves/tilts down across the frames (%.2f frame heights)", -v));
   }
 
-  // Regularly repeated horizontal edges: rungs or stair nosings.
-  if (f.rung_periodicity > 0.3) {
-    Scale(d, {kCDwn, kCUp, kVDwn, kVUp, kSAsc, kSDsc}, 1.3);
-    ev.repeated_horizontal = true;
-    ev.cues.push_back(
-        Fmt("regularly repeated horizontal edges (periodicity %.2f): rungs or steps", f.rung_periodicity));
-    ev.scene_objects.emplace_back("rungs or steps");
-  }
-
-  // Saturated warm colour (red/orange): fibreglass step ladders are made in
-  // such safety colours, fixed ladders are bare metal.
-  if (f.warm_saturated > 0.015) {
-    const double k = 1.0 + std::min(1.0, f.warm_saturated / 0.04);
-    Scale(d, {kCDwn, kCUp}, k);
-    Scale(d, {kVDwn, kVUp}, 1.0 / k);
-    ev.cues.push_back(
-        Fmt("saturated red/orange surfaces (%.1f%% of pixels): a fibreglass construction ladder",
-            100.0 * f.warm_saturated));
-    ev.scene_objects.emplace_back("red/orange ladder rails");
-  } else if (f.warm_saturated < 0.012) {
-    // Climbing a fibreglass ladder keeps its coloured rails in view; none
-    // are visible, so an upward climb is more likely on a bare metal ladder.
+  // No saturated red/orange in view: climbing a fibreglass (construction)
+  // ladder keeps its coloured rails in view, so an upward climb is more
+  // likely on a bare metal (vertical) ladder.
+  if (rules.bare_rails && f.warm_saturated < 0.012) {
     Scale(d, {kCUp}, 0.6);
     Scale(d, {kVUp}, 1.4);
   }
@@ -131,7 +84,7 @@ VisualEvidence InterpretVisual(const VisualFeatures& f) {
   // A box-like object ahead in the walking path in most frames: the next
   // steps have to clear it, whatever the command says. Walking past a box
   // keeps it to the side or leaves it in only a few frames.
-  if (f.path_obstacle_frames >= kObstacleFrames) {
+  if (rules.path_obstacle && f.path_obstacle_frames >= kObstacleFrames) {
     // The more frames show it, the surer: from a mild hint at kObstacleFrames
     // to strong evidence when it is there throughout.
     const double persistence = (f.path_obstacle_frames - kObstacleFrames + 1) /
@@ -147,14 +100,6 @@ VisualEvidence InterpretVisual(const VisualFeatures& f) {
                   f.path_obstacle_frames, 100.0 * f.path_obstacle_area);
     ev.cues.emplace_back(buf);
     ev.scene_objects.emplace_back("box in the path");
-  }
-
-  // A nearly static view: a posture change in place rather than travel.
-  if (f.tracked_fraction >= 0.5 && f.motion_energy < 0.085 && f.frame_change < 0.09) {
-    Scale(d, {kSD, kSU}, 1.3);
-    Scale(d, {kLGN}, 0.85);
-    ev.cues.push_back(
-        Fmt("little camera motion (%.3f per frame): change of posture in place", f.motion_energy));
   }
 
   Normalise(d);

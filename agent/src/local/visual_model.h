@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "locomem/agent/local/local_backend.h"
 #include "mode_dist.h"
 #include "visual_features.h"
 
@@ -25,13 +26,11 @@ struct VisualEvidence {
   std::vector<std::string> scene_objects;  ///< objects suggested by the cues
   bool hazard_overhead = false;
   bool moving_down = false;
-  bool moving_up = false;
-  bool open_above = false;
   bool enclosed_above = false;
-  bool repeated_horizontal = false;
   bool obstacle_ahead = false;  ///< a box-like object in the walking path
 };
 
-VisualEvidence InterpretVisual(const VisualFeatures& f);
+/// `rules` switches cues off (ablation); the default has them all on.
+VisualEvidence InterpretVisual(const VisualFeatures& f, const LocalRules& rules = {});
 
 }  // namespace locomem::agent::local

@@ -28,12 +28,52 @@
 #pragma once
 
 #include <memory>
+#include <span>
 #include <string>
 #include <string_view>
 
 #include "locomem/agent/perception_backend.h"
 
 namespace locomem::agent::local {
+
+/// Off switches of the backend's hand-written cues and rules, one per cue
+/// (docs/LOCAL_BACKEND.md, "Ablation"). All are on in the shipped backend.
+/// A cue switched off leaves the evidence it would have adjusted as it is
+/// (no factor, the flat transition row, the words read without the rule);
+/// nothing else changes.
+struct LocalRules {
+  // --- Frames (visual_model.cc). ---
+  bool hazard_overhead = true;  ///< yellow hazard marking above: low space
+  bool enclosed_above = true;   ///< dark upper field: low space or seated, not ladders
+  bool camera_down = true;      ///< the view moves down: descents
+  bool bare_rails = true;       ///< no red/orange: an upward climb is on a metal ladder
+  bool path_obstacle = true;    ///< a box-like object in the path: stepping over a box
+  // --- Short-term memory (memory_evidence.cc). ---
+  bool after_level_walk = true;  ///< after walking: ladder descents unlikely
+  bool after_ladder_up = true;   ///< after a ladder climbed up comes its descent
+  // --- Command (command_model.cc). ---
+  bool along_surfaces = true;      ///< "down the corridor" is along, not downward
+  bool negation = true;            ///< a negator covers the next three words
+  bool posture_on_objects = true;  ///< "getting down"/"getting up"/"off" said of a ladder or stairs
+  bool up_off_seat = true;         ///< "up off the bench": standing up
+  bool walk_over = true;           ///< walking/moving over/across/past: stepping over
+  bool climb_over = true;          ///< "climbing over the box" (no ladder): stepping over
+  bool seat_alone = true;          ///< a seat named without a posture verb: sitting down
+  bool unnamed_obstacles = true;   ///< "these" lean to pipes, "this one" to a box
+  bool stairs_first = true;        ///< up/down with no object: stairs before ladders
+  bool walking_gait = true;        ///< a walking verb leaves a little mass on stepping over
+  bool beneath_low_space = true;   ///< passing beneath something: low space without a bending verb
+};
+
+/// One switch of LocalRules by its configuration name.
+struct LocalRuleSwitch {
+  std::string_view name;    ///< e.g. "path_obstacle": YAML `local.rules.path_obstacle`
+  bool LocalRules::*field;  ///< the member it sets
+};
+
+/// Every switch of LocalRules, in declaration order (the YAML keys under
+/// `local.rules`, the dev tool's `--set rules.NAME=0`).
+std::span<const LocalRuleSwitch> LocalRuleSwitches();
 
 /// Tuning of the local backend. Every field has a documented default; a
 /// default-constructed config is the one the product ships with.
@@ -90,7 +130,7 @@ struct LocalBackendConfig {
 
   // --- Calibration. ---
   /// Softmax temperature applied to the fused log-scores (>1 flattens).
-  double temperature = 0.45;
+  double temperature = 0.3;
   /// Floor mixed into every source distribution so no source can veto a
   /// mode completely (epsilon of a uniform mixture).
   double source_floor = 0.02;
@@ -109,6 +149,10 @@ struct LocalBackendConfig {
   /// names a file whose text is read into this field (and checked) when the
   /// config is loaded. Empty: the built-in table only.
   std::string command_phrases;
+
+  // --- Ablation. ---
+  /// The hand-written cues and rules, each of which can be switched off.
+  LocalRules rules;
 };
 
 /// Checks a site phrase text (the format of LocalBackendConfig::
