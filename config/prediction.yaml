@@ -155,6 +155,7 @@ agent:                            # parsed by agent/ (AgentConfigFromYaml)
     analysis_side: 64
     use_visual: true
     command_phrases_file: ""      # a site's extra command phrases (docs/LOCAL_BACKEND.md, "Site phrases")
+    rules: {}                     # cue/rule off switches, e.g. {path_obstacle: false} (docs/LOCAL_BACKEND.md, "Ablation")
 security:                         # TLS, API tokens, rate limits of both ports: docs/SECURITY.md
   tls:
     cert_file: ""                 # PEM server certificate; set = TLS on gRPC and REST (env LOCOMEM_TLS_CERT_FILE)

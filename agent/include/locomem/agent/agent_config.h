@@ -48,7 +48,8 @@ struct AgentConfig {
 ///              openai: {base_url, model, api_key, timeout_ms, max_attempts}}
 ///   local: {command_weight, vagueness_discount, visual_weight, stm_weight, ltm_weight, ltm_place_weight,
 ///           ltm_labelled_vote, ltm_unlabelled_vote, ltm_min_similarity, ltm_text_floor,
-///           ltm_image_floor, temperature, source_floor, analysis_side, use_visual}
+///           ltm_image_floor, temperature, source_floor, analysis_side, use_visual,
+///           rules: {NAME: bool}}   # cue/rule off switches, LocalRuleSwitches()
 ///   cascade: {policy, local_deadline_ms, llm_deadline_ms, commit, max_revision_age_ms,
 ///             max_concurrent_llm, max_queue, daily_token_budget, circuit_failures, circuit_open_ms}
 ///   fallback: {enabled: true, backend: local, circuit_failures: 3, circuit_open_ms: 30000,
