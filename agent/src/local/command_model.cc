@@ -335,7 +335,8 @@ void StepOverRules(const Cues& c, const Reader& r, const LocalRules& rules, Comm
     Cue(ev, r, c.box, "box-like obstacle");
     s.specific += 1.5;
   } else if (c.things >= 0 || (c.thing >= 0 && r.Unit(c.thing).plural)) {
-    // Several low obstacles in a row are more often pipes than boxes.
+    // Several low obstacles in a row are more often pipes than boxes (the
+    // unnamed_obstacles lean; switched off, an even split).
     w[kSoP] += rules.unnamed_obstacles ? 1.6 : 1.45;
     w[kSoB] += rules.unnamed_obstacles ? 1.3 : 1.45;
     Cue(ev, r, c.things >= 0 ? c.things : c.thing, "unnamed obstacles (plural)");
@@ -383,7 +384,8 @@ void UpDownRules(const Cues& c, const Reader& r, const LocalRules& rules, Comman
       Cue(ev, r, c.ladder, "ladder");
       s.specific += 0.7;
     } else {
-      // Walking verbs with a direction: stairs first, ladders possible.
+      // Walking verbs with a direction: stairs first, ladders possible
+      // (stairs_first; switched off, the same mass split evenly).
       const double stairs = rules.stairs_first ? 1.4 : 2.8 / 3;
       w[m.stairs] += stairs;
       w[m.construction] += (2.8 - stairs) / 2;
