@@ -150,11 +150,12 @@ agent:                            # parsed by agent/ (AgentConfigFromYaml)
     ltm_min_similarity: 0.0
     ltm_text_floor: 0.55
     ltm_image_floor: 0.45
-    temperature: 0.45
+    temperature: 0.3
     source_floor: 0.02
     analysis_side: 64
     use_visual: true
     command_phrases_file: ""      # a site's extra command phrases (docs/LOCAL_BACKEND.md, "Site phrases")
+    rules: {}                     # cue/rule off switches, e.g. {path_obstacle: false} (docs/LOCAL_BACKEND.md, "Ablation")
 security:                         # TLS, API tokens, rate limits of both ports: docs/SECURITY.md
   tls:
     cert_file: ""                 # PEM server certificate; set = TLS on gRPC and REST (env LOCOMEM_TLS_CERT_FILE)
