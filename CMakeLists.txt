@@ -43,6 +43,7 @@ add_subdirectory(agent)
 add_subdirectory(synth)
 add_subdirectory(services)
 add_subdirectory(clients)
+add_subdirectory(tools/local-dev)
 
 if(LOCOMEM_BUILD_TESTS)
   enable_testing()

@@ -1,7 +1,7 @@
 # locomem_agent: the per-event pipeline of docs/METHOD.md as a plain library
 # (frames, perception contract, backends, embedders, safety guard, pipeline).
-# Sources of the local offline backend (agent/src/local, its own issue) are
-# globbed in so that it compiles into the same library.
+# The local offline backend (src/local) and the cascade (src/cascade) compile
+# into the same library.
 file(GLOB LOCOMEM_AGENT_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/src/local/*.cc
@@ -28,12 +28,9 @@ target_include_directories(locomem_agent
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/../memory_store/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(locomem_agent
-  PUBLIC locomem_common ${OpenCV_LIBS} nlohmann_json::nlohmann_json yaml-cpp Eigen3::Eigen
+  PUBLIC locomem_common locomem_memory_store ${OpenCV_LIBS} nlohmann_json::nlohmann_json yaml-cpp Eigen3::Eigen
   PRIVATE CURL::libcurl spdlog::spdlog Threads::Threads ${WORDNET_LIBRARY})
 target_include_directories(locomem_agent SYSTEM PRIVATE ${WORDNET_INCLUDE_DIR})
-if(TARGET locomem_memory_store)
-  target_link_libraries(locomem_agent PUBLIC locomem_memory_store)
-endif()
 target_include_directories(locomem_agent SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 set_target_properties(locomem_agent PROPERTIES POSITION_INDEPENDENT_CODE ON)
 locomem_target_defaults(locomem_agent)

@@ -2,10 +2,10 @@
 # scripts/bench.sh). Fixture sizes are set through LOCOMEM_BENCH_* variables.
 # The latency histogram of locomem-loadgen is compiled in directly, so that
 # the in-process benchmarks do not pull in gRPC.
-add_library(locomem_bench_support STATIC bench_support.cc ${CMAKE_SOURCE_DIR}/clients/loadgen/src/histogram.cc)
-target_include_directories(locomem_bench_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
-                                                        ${CMAKE_SOURCE_DIR}/clients/loadgen/include)
-target_link_libraries(locomem_bench_support PUBLIC benchmark::benchmark locomem_common
+add_library(locomem_bench_support STATIC bench_support.cc)
+target_include_directories(locomem_bench_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# The latency histogram is the load generator's (locomem/loadgen/histogram.h).
+target_link_libraries(locomem_bench_support PUBLIC benchmark::benchmark locomem_common locomem_loadgen
                                             PRIVATE locomem_agent locomem_synth nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 target_include_directories(locomem_bench_support SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 locomem_target_defaults(locomem_bench_support)
@@ -22,17 +22,15 @@ locomem_add_bench(pipeline locomem_agent locomem_memory_store)
 locomem_add_bench(stm locomem_memory_store)
 locomem_add_bench(ltm locomem_memory_store)
 
-if(TARGET locomem_prediction_core)
-  # The echo service is compiled into the bench only (test-only proto).
-  locomem_add_bench(service locomem_prediction_core locomem_proto spdlog::spdlog)
-  set(LOCOMEM_BENCH_PROTO_OUT ${CMAKE_CURRENT_BINARY_DIR}/gen)
-  file(MAKE_DIRECTORY ${LOCOMEM_BENCH_PROTO_OUT})
-  target_sources(locomem_bench_service PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/echo.proto)
-  protobuf_generate(TARGET locomem_bench_service LANGUAGE cpp IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
-    PROTOC_OUT_DIR ${LOCOMEM_BENCH_PROTO_OUT})
-  protobuf_generate(TARGET locomem_bench_service LANGUAGE grpc
-    GENERATE_EXTENSIONS .grpc.pb.h .grpc.pb.cc
-    PLUGIN "protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>"
-    IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR} PROTOC_OUT_DIR ${LOCOMEM_BENCH_PROTO_OUT})
-  target_include_directories(locomem_bench_service SYSTEM PRIVATE ${LOCOMEM_BENCH_PROTO_OUT})
-endif()
+# The echo service is compiled into the bench only (test-only proto).
+locomem_add_bench(service locomem_prediction_core locomem_proto spdlog::spdlog)
+set(LOCOMEM_BENCH_PROTO_OUT ${CMAKE_CURRENT_BINARY_DIR}/gen)
+file(MAKE_DIRECTORY ${LOCOMEM_BENCH_PROTO_OUT})
+target_sources(locomem_bench_service PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/echo.proto)
+protobuf_generate(TARGET locomem_bench_service LANGUAGE cpp IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
+  PROTOC_OUT_DIR ${LOCOMEM_BENCH_PROTO_OUT})
+protobuf_generate(TARGET locomem_bench_service LANGUAGE grpc
+  GENERATE_EXTENSIONS .grpc.pb.h .grpc.pb.cc
+  PLUGIN "protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>"
+  IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR} PROTOC_OUT_DIR ${LOCOMEM_BENCH_PROTO_OUT})
+target_include_directories(locomem_bench_service SYSTEM PRIVATE ${LOCOMEM_BENCH_PROTO_OUT})

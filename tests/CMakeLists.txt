@@ -6,8 +6,6 @@ include(GoogleTest)
 # environment variable at run time and skip with the reason when it is unset.
 add_subdirectory(support)
 
-foreach(area common memory agent local services eval loadgen deploy reliability cascade adversarial)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
-    add_subdirectory(${area})
-  endif()
+foreach(area memory agent local services eval loadgen deploy reliability cascade adversarial)
+  add_subdirectory(${area})
 endforeach()

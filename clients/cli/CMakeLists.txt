@@ -1,19 +1,11 @@
 # The `locomem` command-line tool: one binary, one file per subcommand.
-add_executable(locomem main.cc)
-set(LOCOMEM_CLI_COMMANDS predict eval eval_folds memory memory_import)
-foreach(cmd ${LOCOMEM_CLI_COMMANDS})
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_${cmd}.cc)
-    target_sources(locomem PRIVATE cmd_${cmd}.cc)
-    string(TOUPPER ${cmd} CMD_UPPER)
-    target_compile_definitions(locomem PRIVATE LOCOMEM_CLI_HAS_${CMD_UPPER}=1)
-  endif()
-endforeach()
+add_executable(locomem main.cc cmd_predict.cc cmd_eval.cc cmd_eval_folds.cc cmd_memory.cc cmd_memory_import.cc
+  memory_link.cc)
 target_include_directories(locomem PRIVATE ${CLI11_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
-# Each subcommand adds what it needs to locomem_cli_deps (see cli_deps.cmake files).
-file(GLOB LOCOMEM_CLI_DEP_FILES ${CMAKE_CURRENT_SOURCE_DIR}/deps_*.cmake)
-foreach(f ${LOCOMEM_CLI_DEP_FILES})
-  include(${f})
-endforeach()
-target_link_libraries(locomem PRIVATE locomem_common Threads::Threads)
+# predict: the agent in-process with EmbeddedMemory; eval: metrics, report and
+# predictors; memory (and memory import, the site calibration): the memory
+# service over gRPC (memory_link: its TLS and token) or a database file.
+target_link_libraries(locomem PRIVATE locomem_eval locomem_agent locomem_memory_store locomem_service_common
+  locomem_common nlohmann_json::nlohmann_json Threads::Threads)
 locomem_target_defaults(locomem)
 install(TARGETS locomem RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -218,9 +218,7 @@ void AddMemoryCommand(CLI::App& app, int& exit_code) {
     });
   });
 
-#if defined(LOCOMEM_CLI_HAS_MEMORY_IMPORT)
   AddMemoryImportCommand(*memory_app, exit_code);
-#endif
 }
 
 }  // namespace locomem::cli

@@ -14,15 +14,9 @@ int main(int argc, char** argv) {
   CLI::App app{"locomem: locomotion-mode prediction with memory for powered exoskeletons"};
   app.require_subcommand(1);
   int exit_code = 0;
-#if defined(LOCOMEM_CLI_HAS_PREDICT)
   locomem::cli::AddPredictCommand(app, exit_code);
-#endif
-#if defined(LOCOMEM_CLI_HAS_EVAL)
   locomem::cli::AddEvalCommand(app, exit_code);
-#endif
-#if defined(LOCOMEM_CLI_HAS_MEMORY)
   locomem::cli::AddMemoryCommand(app, exit_code);
-#endif
   CLI11_PARSE(app, argc, argv);
   return exit_code;
 }

@@ -11,13 +11,8 @@ target_include_directories(locomem_eval_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/
 target_link_libraries(locomem_eval_core PUBLIC locomem_common nlohmann_json::nlohmann_json Threads::Threads)
 locomem_target_defaults(locomem_eval_core)
 
-if(TARGET locomem_agent)
-  add_library(locomem_eval STATIC src/inprocess_predictor.cc src/remote_predictor.cc)
-  target_include_directories(locomem_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-                                          PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-  target_link_libraries(locomem_eval PUBLIC locomem_eval_core locomem_agent locomem_proto)
-  if(TARGET locomem_memory_store)
-    target_link_libraries(locomem_eval PUBLIC locomem_memory_store)
-  endif()
-  locomem_target_defaults(locomem_eval)
-endif()
+add_library(locomem_eval STATIC src/inprocess_predictor.cc src/remote_predictor.cc)
+target_include_directories(locomem_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                        PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(locomem_eval PUBLIC locomem_eval_core locomem_agent locomem_memory_store locomem_proto)
+locomem_target_defaults(locomem_eval)

@@ -16,12 +16,8 @@ target_include_directories(locomem_loadgen PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/in
                                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(locomem_loadgen
   PUBLIC locomem_common nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE locomem_proto PkgConfig::HTTPLIB ${OpenCV_LIBS})
+  PRIVATE locomem_proto locomem_synth PkgConfig::HTTPLIB ${OpenCV_LIBS})
 target_include_directories(locomem_loadgen SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-if(TARGET locomem_synth)
-  target_link_libraries(locomem_loadgen PRIVATE locomem_synth)
-  target_compile_definitions(locomem_loadgen PRIVATE LOCOMEM_LOADGEN_HAVE_SYNTH=1)
-endif()
 locomem_target_defaults(locomem_loadgen)
 
 add_executable(locomem-loadgen src/main.cc)

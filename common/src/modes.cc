@@ -2,8 +2,12 @@
 
 #include <string>
 
+#include "locomem/text.h"
+
 namespace locomem {
 namespace {
+
+using locomem::text::Trim;
 
 struct ModeInfo {
   std::string_view name;
@@ -24,12 +28,6 @@ constexpr std::array<ModeInfo, kModeCount> kInfo = {{
     {"Stepping over Box", "SoB"},
     {"Stepping over Pipe", "SoP"},
 }};
-
-std::string_view Trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
-  return s;
-}
 
 }  // namespace
 
@@ -54,11 +52,6 @@ std::optional<Mode> ModeFromName(std::string_view name) {
 bool IsSafetyCritical(Mode m) {
   return m == Mode::kConstructionLadderDown || m == Mode::kVerticalLadderDown ||
          m == Mode::kStairDescension || m == Mode::kLowSpace;
-}
-
-bool IsLadder(Mode m) {
-  return m == Mode::kConstructionLadderDown || m == Mode::kConstructionLadderUp ||
-         m == Mode::kVerticalLadderDown || m == Mode::kVerticalLadderUp;
 }
 
 }  // namespace locomem

@@ -157,11 +157,4 @@ Result<std::unique_ptr<HnswIndex>> ReadGraphFiles(const std::string& dir, const 
   return HnswIndex::LoadGraph(graph_path, dimension, params);
 }
 
-void RemoveGraphFiles(const std::string& dir, const std::string& ns, const std::string& collection) {
-  std::error_code ec;
-  const std::string base = Base(dir, ns, collection);
-  fs::remove(base + ".meta", ec);
-  fs::remove(base + ".graph", ec);
-}
-
 }  // namespace locomem::memory

@@ -38,7 +38,4 @@ Result<std::unique_ptr<HnswIndex>> ReadGraphFiles(const std::string& dir, const 
                                                   const std::string& collection, int dimension,
                                                   const HnswParams& params);
 
-/// Removes the files of (ns, collection) if present.
-void RemoveGraphFiles(const std::string& dir, const std::string& ns, const std::string& collection);
-
 }  // namespace locomem::memory

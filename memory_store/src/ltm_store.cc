@@ -183,12 +183,6 @@ Result<std::vector<NamespaceStats>> LtmStore::Stats(const std::string& ns) const
   return out;
 }
 
-std::optional<double> LtmStore::NewestTimestamp(const std::string& ns) const {
-  std::shared_lock lock(state_mu_);
-  auto it = namespaces_.find(ns.empty() ? std::string(kDefaultNamespace) : ns);
-  return it == namespaces_.end() ? std::nullopt : it->second.newest;
-}
-
 std::vector<std::string> LtmStore::Namespaces() const {
   std::shared_lock lock(state_mu_);
   std::vector<std::string> out;

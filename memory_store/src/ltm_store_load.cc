@@ -276,11 +276,6 @@ Status LtmStore::FillIndexes(const std::string& name, Namespace& ns,
   return flush(image, *ns.image, "image", true);
 }
 
-Status LtmStore::SaveGraphs() {
-  std::unique_lock lock(state_mu_);
-  return SaveGraphsLocked();
-}
-
 Status LtmStore::SaveGraphsLocked() {
   if (config_.index != IndexKind::kHnsw || !config_.persist_hnsw || path_ == ":memory:") return Status::Ok();
   const std::string dir = GraphDirectory(path_);

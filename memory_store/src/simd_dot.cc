@@ -123,8 +123,4 @@ float InnerProductDistance(const void* a, const void* b, const void* dim) {
                        *static_cast<const std::size_t*>(dim));
 }
 
-const char* KernelName() {
-  return Selected().name;
-}
-
 }  // namespace locomem::memory::simd

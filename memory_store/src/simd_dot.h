@@ -25,7 +25,4 @@ void DotI8Rows(const std::int8_t* data, std::size_t rows, std::size_t dim, const
 /// a std::size_t holding the dimension (hnswlib's DISTFUNC signature).
 float InnerProductDistance(const void* a, const void* b, const void* dim);
 
-/// Name of the selected kernel set ("avx2" or "generic"), for reports.
-const char* KernelName();
-
 }  // namespace locomem::memory::simd

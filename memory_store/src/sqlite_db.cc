@@ -223,10 +223,6 @@ std::int64_t Database::LastInsertRowId() const {
   return sqlite3_last_insert_rowid(db_);
 }
 
-std::string Database::ErrorMessage() const {
-  return db_ != nullptr ? sqlite3_errmsg(db_) : "closed";
-}
-
 Status Database::Close() {
   if (db_ == nullptr) return Status::Ok();
   const int rc = sqlite3_close(db_);

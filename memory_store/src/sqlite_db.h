@@ -65,8 +65,6 @@ class Database {
   Status Exec(const std::string& sql);
   Result<Statement> Prepare(std::string_view sql);
   std::int64_t LastInsertRowId() const;
-  /// Message of the connection's last error.
-  std::string ErrorMessage() const;
   sqlite3* handle() const { return db_; }
   /// Closes; returns the close error, if any. Idempotent.
   Status Close();

@@ -3,20 +3,13 @@
 #include <algorithm>
 #include <cctype>
 
+#include "locomem/text.h"
+
 namespace locomem::prediction {
 namespace {
 
-std::string Lower(std::string_view s) {
-  std::string out(s);
-  std::transform(out.begin(), out.end(), out.begin(), [](unsigned char c) { return std::tolower(c); });
-  return out;
-}
-
-std::string_view Trim(std::string_view s) {
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
-  return s;
-}
+using locomem::text::AsciiLower;
+using locomem::text::Trim;
 
 Status Unsupported(std::string_view content_type, bool multipart_allowed, std::string_view why) {
   const std::string accepted =
@@ -30,7 +23,7 @@ Status Unsupported(std::string_view content_type, bool multipart_allowed, std::s
 Result<BodyKind> ClassifyContentType(std::string_view content_type, bool multipart_allowed) {
   if (Trim(content_type).empty()) return Unsupported("", multipart_allowed, " (none given)");
   const std::size_t semi = content_type.find(';');
-  const std::string media = Lower(Trim(content_type.substr(0, semi)));
+  const std::string media = AsciiLower(Trim(content_type.substr(0, semi)));
   std::string_view params =
       semi == std::string_view::npos ? std::string_view() : content_type.substr(semi + 1);
   // A missing or wrong boundary is a malformed body (400), found when it is split.
@@ -42,8 +35,8 @@ Result<BodyKind> ClassifyContentType(std::string_view content_type, bool multipa
     params = next == std::string_view::npos ? std::string_view() : params.substr(next + 1);
     if (param.empty()) continue;
     const std::size_t eq = param.find('=');
-    const std::string name = Lower(Trim(param.substr(0, eq)));
-    std::string value = eq == std::string_view::npos ? "" : Lower(Trim(param.substr(eq + 1)));
+    const std::string name = AsciiLower(Trim(param.substr(0, eq)));
+    std::string value = eq == std::string_view::npos ? "" : AsciiLower(Trim(param.substr(eq + 1)));
     if (value.size() >= 2 && value.front() == '"' && value.back() == '"')
       value = value.substr(1, value.size() - 2);
     if (name != "charset")

@@ -10,10 +10,13 @@
 #include <vector>
 
 #include "locomem/modes.h"
+#include "locomem/text.h"
 #include "rest_values.h"
 
 namespace locomem::prediction {
 namespace {
+
+using locomem::text::AsciiLower;
 
 using nlohmann::json;
 
@@ -40,14 +43,8 @@ const std::map<std::string, std::string>& PredictFieldAliases() {
   return kAliases;
 }
 
-std::string Lower(std::string_view s) {
-  std::string out(s);
-  std::transform(out.begin(), out.end(), out.begin(), [](unsigned char c) { return std::tolower(c); });
-  return out;
-}
-
 Result<bool> ParseBoolText(std::string_view text, const std::string& field) {
-  const std::string v = Lower(text);
+  const std::string v = AsciiLower(text);
   if (v == "true" || v == "1" || v == "yes") return true;
   if (v == "false" || v == "0" || v == "no" || v.empty()) return false;
   return InvalidArgument(field + ": expected true or false, got '" + std::string(text.substr(0, 32)) + "'");
@@ -134,7 +131,7 @@ Result<std::string> RequireString(const json& v, const std::string& field) {
 }  // namespace
 
 Result<v1::Condition> ParseConditionName(std::string_view text) {
-  const std::string v = Lower(text);
+  const std::string v = AsciiLower(text);
   if (v == "nomem" || v == "no_mem" || v == "no-mem") return v1::NO_MEM;
   if (v == "stm" || v == "stmonly" || v == "stm_only" || v == "stm-only") return v1::STM_ONLY;
   if (v == "stm+ltm" || v == "stm_ltm" || v == "stmltm" || v == "stm-ltm") return v1::STM_LTM;

@@ -41,18 +41,6 @@ std::string MakeId(std::mt19937_64& rng) {
 
 }  // namespace
 
-std::string_view CommandTypeName(CommandType t) {
-  switch (t) {
-    case CommandType::kClear:
-      return "Clear";
-    case CommandType::kVague:
-      return "Vague";
-    case CommandType::kSafetyCritical:
-      return "Safety-Critical";
-  }
-  return "Clear";
-}
-
 std::string FormatTimestamp(double seconds) {
   const auto total_ms = static_cast<long long>(std::llround(std::max(seconds, 0.0) * 1000.0));
   char buf[32];

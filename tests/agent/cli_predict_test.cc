@@ -22,7 +22,7 @@ class CliPredictTest : public ::testing::Test {
  protected:
   void SetUp() override {
     binary_ = locomem::testing::BinaryPath("clients/cli/locomem");
-    if (!std::filesystem::exists(binary_)) GTEST_SKIP() << "locomem binary not built at " << binary_;
+    if (!std::filesystem::exists(binary_)) GTEST_FAIL() << "locomem binary not built at " << binary_;
     grid_ = dir_.file("grid.jpg");
     std::ofstream(grid_, std::ios::binary) << testing::Encode(testing::SyntheticGrid(233, 3, 1), ".jpg");
   }

@@ -43,7 +43,7 @@ std::optional<int> RunBinary(const std::string& binary, const std::vector<std::s
 
 TEST(CascadeEval, EvalWithTheCascadeReportsAgreementAndRevisions) {
   if (!fs::exists(BinaryPath("clients/cli/locomem")) || !fs::exists(BinaryPath("synth/locomem-synth")))
-    GTEST_SKIP() << "locomem / locomem-synth are not built in this tree";
+    GTEST_FAIL() << "locomem / locomem-synth are not built in this tree";
   const fs::path dir = fs::temp_directory_path() / ("locomem-cascade-eval-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);

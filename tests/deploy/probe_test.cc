@@ -104,7 +104,7 @@ TEST_F(Probe, HttpAndHttps) {
 // The real services: skipped until their binaries exist in this build.
 TEST_F(Probe, RealMemoryService) {
   const std::string bin = BinaryPath("services/memory/locomem-memory");
-  if (!Exists(bin)) GTEST_SKIP() << "locomem-memory is not built (" << bin << ")";
+  if (!Exists(bin)) GTEST_FAIL() << "locomem-memory is not built (" << bin << ")";
   const std::string dir = MakeTempDir("locomem-probe-memory");
   const int port = PickFreePort();
   ChildProcess::Options o;
@@ -125,7 +125,7 @@ TEST_F(Probe, RealMemoryService) {
 
 TEST_F(Probe, RealPredictionService) {
   const std::string bin = BinaryPath("services/prediction/locomem-prediction");
-  if (!Exists(bin)) GTEST_SKIP() << "locomem-prediction is not built (" << bin << ")";
+  if (!Exists(bin)) GTEST_FAIL() << "locomem-prediction is not built (" << bin << ")";
   const std::string dir = MakeTempDir("locomem-probe-prediction");
   const int port = PickFreePort();
   const int http_port = PickFreePort();

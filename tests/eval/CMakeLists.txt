@@ -5,18 +5,12 @@ target_link_libraries(eval_core_test PRIVATE locomem_eval_core locomem_synth loc
 locomem_target_defaults(eval_core_test)
 gtest_discover_tests(eval_core_test DISCOVERY_TIMEOUT 60)
 
-if(TARGET locomem_eval)
-  file(GLOB LOCOMEM_EVAL_E2E_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/e2e_*.cc)
-  if(LOCOMEM_EVAL_E2E_SOURCES)
-    add_executable(eval_e2e_test ${LOCOMEM_EVAL_E2E_SOURCES})
-    target_link_libraries(eval_e2e_test PRIVATE locomem_eval locomem_synth locomem_test_support GTest::gtest_main)
-    locomem_target_defaults(eval_e2e_test)
-    # The CLI tests launch the real binaries.
-    add_dependencies(eval_e2e_test locomem locomem-synth)
-    if(TARGET locomem-prediction)
-      add_dependencies(eval_e2e_test locomem-prediction)
-    endif()
-    # A regression must fail, not hang CI: every e2e test is bounded.
-    gtest_discover_tests(eval_e2e_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 240)
-  endif()
-endif()
+file(GLOB LOCOMEM_EVAL_E2E_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/e2e_*.cc)
+add_executable(eval_e2e_test ${LOCOMEM_EVAL_E2E_SOURCES})
+target_link_libraries(eval_e2e_test PRIVATE locomem_eval locomem_synth locomem_test_support GTest::gtest_main)
+locomem_target_defaults(eval_e2e_test)
+# The CLI tests launch the real binaries.
+add_dependencies(eval_e2e_test locomem locomem-synth)
+add_dependencies(eval_e2e_test locomem-prediction)
+# A regression must fail, not hang CI: every e2e test is bounded.
+gtest_discover_tests(eval_e2e_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 240)

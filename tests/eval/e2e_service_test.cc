@@ -48,7 +48,7 @@ std::unique_ptr<ChildProcess> StartServer(const std::string& server_bin, const f
 
 TEST(EvalAgainstService, ReplaysThroughGrpcWithOneSessionPerCondition) {
   const std::string server_bin = BinaryPath("services/prediction/locomem-prediction");
-  if (!fs::exists(server_bin)) GTEST_SKIP() << "locomem-prediction is not built in this tree";
+  if (!fs::exists(server_bin)) GTEST_FAIL() << "locomem-prediction is not built in this tree";
   const fs::path dir = fs::temp_directory_path() / ("locomem-eval-svc-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
@@ -108,7 +108,7 @@ TEST(EvalAgainstService, ReplaysThroughGrpcWithOneSessionPerCondition) {
 // stored scores differ slightly: they agree to 0.02 in Brier and ECE and exactly in accuracy.
 TEST(EvalAgainstService, FoldsGiveTheInProcessFigures) {
   const std::string server_bin = BinaryPath("services/prediction/locomem-prediction");
-  if (!fs::exists(server_bin)) GTEST_SKIP() << "locomem-prediction is not built in this tree";
+  if (!fs::exists(server_bin)) GTEST_FAIL() << "locomem-prediction is not built in this tree";
   const fs::path dir = fs::temp_directory_path() / ("locomem-eval-svc-folds-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);

@@ -44,7 +44,7 @@ CommandResult RunCommand(const std::string& cmd) {
 }
 
 TEST(LoadgenCli, RefusesNonLoopbackTargets) {
-  if (!fs::exists(kLoadgen)) GTEST_SKIP() << kLoadgen << " is not built";
+  if (!fs::exists(kLoadgen)) GTEST_FAIL() << kLoadgen << " is not built";
   const auto r = RunCommand(kLoadgen + " --target 10.11.12.13:50051 --duration 1 2>&1");
   EXPECT_EQ(r.exit_code, 2) << r.out;
   EXPECT_NE(r.out.find("not a loopback address"), std::string::npos) << r.out;
@@ -52,7 +52,7 @@ TEST(LoadgenCli, RefusesNonLoopbackTargets) {
 }
 
 TEST(LoadgenCli, ReportsUnreachableServers) {
-  if (!fs::exists(kLoadgen)) GTEST_SKIP() << kLoadgen << " is not built";
+  if (!fs::exists(kLoadgen)) GTEST_FAIL() << kLoadgen << " is not built";
   const int port = locomem::testing::PickFreePort();
   const auto r = RunCommand(kLoadgen + " --target 127.0.0.1:" + std::to_string(port) +
                             " --duration 1 --connect-timeout-ms 300 2>&1");
@@ -63,8 +63,8 @@ TEST(LoadgenCli, ReportsUnreachableServers) {
 class LoadgenAgainstService : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!fs::exists(kPrediction)) GTEST_SKIP() << kPrediction << " is not built yet";
-    if (!fs::exists(kLoadgen)) GTEST_SKIP() << kLoadgen << " is not built";
+    if (!fs::exists(kPrediction)) GTEST_FAIL() << kPrediction << " is not built yet";
+    if (!fs::exists(kLoadgen)) GTEST_FAIL() << kLoadgen << " is not built";
     dir_ = fs::temp_directory_path() / ("locomem-loadgen-it-" + std::to_string(getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);

@@ -46,10 +46,6 @@ std::optional<LlmPolicy> LlmPolicyFromName(std::string_view name) {
   return std::nullopt;
 }
 
-std::string_view CommitPolicyName(CommitPolicy p) {
-  return p == CommitPolicy::kMaxRevisionAge ? "max_revision_age" : "before_next_event";
-}
-
 std::optional<CommitPolicy> CommitPolicyFromName(std::string_view name) {
   if (name == "before_next_event") return CommitPolicy::kBeforeNextEvent;
   if (name == "max_revision_age") return CommitPolicy::kMaxRevisionAge;

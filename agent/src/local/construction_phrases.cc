@@ -3,8 +3,12 @@
 #include <cctype>
 #include <sstream>
 
+#include "locomem/text.h"
+
 namespace locomem::agent::local {
 namespace {
+
+using locomem::text::Trim;
 
 using C = Concept;
 
@@ -105,12 +109,6 @@ std::vector<std::string> Words(std::string_view text) {
   std::istringstream in{std::string(text)};
   for (std::string w; in >> w;) out.push_back(std::move(w));
   return out;
-}
-
-std::string_view Trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
-  return s;
 }
 
 }  // namespace

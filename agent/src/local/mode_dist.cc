@@ -46,12 +46,6 @@ double NormalisedEntropy(const ModeDist& d) {
   return std::clamp(h / std::log(static_cast<double>(kModeCount)), 0.0, 1.0);
 }
 
-double TotalVariation(const ModeDist& a, const ModeDist& b) {
-  double s = 0.0;
-  for (int i = 0; i < kModeCount; ++i) s += std::fabs(a[i] - b[i]);
-  return std::clamp(0.5 * s, 0.0, 1.0);
-}
-
 std::string DescribeTop(const ModeDist& d, int n, double min_p) {
   std::vector<int> idx(kModeCount);
   std::iota(idx.begin(), idx.end(), 0);

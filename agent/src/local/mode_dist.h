@@ -22,8 +22,6 @@ ModeDist WithFloor(const ModeDist& d, double eps);
 int ArgMax(const ModeDist& d);
 /// Normalised Shannon entropy in [0, 1].
 double NormalisedEntropy(const ModeDist& d);
-/// Total-variation distance in [0, 1].
-double TotalVariation(const ModeDist& a, const ModeDist& b);
 /// "Stair Ascension 0.62, Vertical Ladder Up Climbing 0.20" (top n above min).
 std::string DescribeTop(const ModeDist& d, int n = 3, double min_p = 0.05);
 

@@ -1,17 +1,13 @@
 #include "locomem/loadgen/frame_source.h"
 
 #include <algorithm>
-#include <array>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <random>
 #include <sstream>
 
-#if defined(LOCOMEM_LOADGEN_HAVE_SYNTH)
 #include "locomem/synth/synth.h"
-#endif
 
 namespace locomem::loadgen {
 namespace {
@@ -30,29 +26,6 @@ std::string EncodeGrid(const cv::Mat& grid) {
   cv::imencode(".jpg", grid, out, {cv::IMWRITE_JPEG_QUALITY, 88});
   return {out.begin(), out.end()};
 }
-
-#if !defined(LOCOMEM_LOADGEN_HAVE_SYNTH)
-// Fallback generator: nine 233x233 frames of a floor in perspective whose
-// horizontal edges move down the view over time (a walk forward).
-cv::Mat RenderSimpleGrid(std::mt19937_64& rng) {
-  constexpr int kSide = 233;
-  cv::Mat grid(700, 700, CV_8UC3, cv::Scalar(0, 0, 0));
-  std::uniform_int_distribution<int> shade(60, 200);
-  const cv::Scalar sky(shade(rng), shade(rng), shade(rng));
-  const cv::Scalar floor(shade(rng) / 2, shade(rng) / 2, shade(rng) / 2);
-  const int horizon = 70 + static_cast<int>(rng() % 60);
-  for (int f = 0; f < 9; ++f) {
-    cv::Mat tile = grid(cv::Rect((f % 3) * kSide, (f / 3) * kSide, kSide, kSide));
-    tile.setTo(sky);
-    cv::rectangle(tile, cv::Rect(0, horizon, kSide, kSide - horizon), floor, cv::FILLED);
-    for (int line = 0; line < 6; ++line) {
-      const int y = horizon + ((line * 27 + f * 5) % (kSide - horizon));
-      cv::line(tile, {0, y}, {kSide - 1, y}, cv::Scalar(230, 230, 230), 2);
-    }
-  }
-  return grid;
-}
-#endif
 
 }  // namespace
 
@@ -83,7 +56,6 @@ std::vector<FrameItem> GenerateFrames(std::size_t count, std::uint64_t seed) {
   count = std::max<std::size_t>(count, 1);
   std::vector<FrameItem> items;
   items.reserve(count);
-#if defined(LOCOMEM_LOADGEN_HAVE_SYNTH)
   synth::WalkOptions opts;
   opts.events = static_cast<int>(std::min<std::size_t>(count, 100000));
   opts.seed = seed;
@@ -92,30 +64,12 @@ std::vector<FrameItem> GenerateFrames(std::size_t count, std::uint64_t seed) {
     for (const synth::SynthEvent& e : *walk) {
       items.push_back({e.command, EncodeGrid(synth::TileGrid(synth::RenderFrames(e.mode, e.render_seed)))});
     }
-    return items;
   }
-#endif
-#if !defined(LOCOMEM_LOADGEN_HAVE_SYNTH)
-  static constexpr std::array<const char*, 6> kCommands = {"I'm walking.",
-                                                           "I'm walking forward.",
-                                                           "I'm going to step over this pipe.",
-                                                           "I'm climbing up the ladder.",
-                                                           "I'm going down the stairs.",
-                                                           "Let me sit down."};
-  std::mt19937_64 rng(seed);
-  for (std::size_t i = 0; i < count; ++i) {
-    items.push_back({kCommands[i % kCommands.size()], EncodeGrid(RenderSimpleGrid(rng))});
-  }
-#endif
   return items;
 }
 
 const char* GeneratorName() {
-#if defined(LOCOMEM_LOADGEN_HAVE_SYNTH)
   return "synth";
-#else
-  return "opencv";
-#endif
 }
 
 }  // namespace locomem::loadgen

@@ -46,7 +46,5 @@ std::string_view ModeAbbreviation(Mode m);
 std::optional<Mode> ModeFromName(std::string_view name);
 /// Safety-critical modes per docs/METHOD.md: CDwn, VDwn, SDsc, LSN.
 bool IsSafetyCritical(Mode m);
-/// True for the four ladder modes.
-bool IsLadder(Mode m);
 
 }  // namespace locomem

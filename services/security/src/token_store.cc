@@ -10,9 +10,13 @@
 #include <set>
 
 #include "locomem/security/secrets.h"
+#include "locomem/text.h"
 
 namespace locomem::security {
 namespace {
+
+using locomem::text::AsciiLower;
+using locomem::text::Trim;
 
 std::string RawSha256(std::string_view data) {
   std::array<unsigned char, EVP_MAX_MD_SIZE> digest{};
@@ -38,18 +42,6 @@ Result<std::string> HexToRaw(std::string_view hex) {
     raw[i] = static_cast<char>((hi << 4) | lo);
   }
   return raw;
-}
-
-std::string Lower(std::string_view s) {
-  std::string out(s);
-  std::transform(out.begin(), out.end(), out.begin(), [](unsigned char c) { return std::tolower(c); });
-  return out;
-}
-
-std::string_view Trim(std::string_view s) {
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
-  return s;
 }
 
 Status RejectUnknownKeys(const YAML::Node& node, const std::set<std::string>& allowed,
@@ -91,7 +83,7 @@ std::string_view RoleName(Role role) {
 }
 
 Result<Role> ParseRole(std::string_view name) {
-  const std::string n = Lower(Trim(name));
+  const std::string n = AsciiLower(Trim(name));
   if (n == "public") return Role::kPublic;
   if (n == "gateway") return Role::kGateway;
   if (n == "admin") return Role::kAdmin;
@@ -286,7 +278,7 @@ Result<Principal> TokenStore::Authenticate(std::string_view bearer_token,
 std::string_view BearerToken(std::string_view authorization) {
   authorization = Trim(authorization);
   if (authorization.size() < 7) return {};
-  if (Lower(authorization.substr(0, 7)) != "bearer ") return {};
+  if (AsciiLower(authorization.substr(0, 7)) != "bearer ") return {};
   return Trim(authorization.substr(7));
 }
 

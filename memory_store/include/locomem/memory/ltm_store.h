@@ -120,8 +120,6 @@ class LtmStore {
   /// The full event including embeddings (read from SQLite).
   Result<LtmEvent> Get(const std::string& id) const;
 
-  /// Newest event time in a namespace (nullopt when it has no events).
-  std::optional<double> NewestTimestamp(const std::string& ns) const;
   /// Names of all namespaces, sorted.
   std::vector<std::string> Namespaces() const;
   IndexKind index_kind() const { return config_.index; }
@@ -140,12 +138,6 @@ class LtmStore {
     double seconds = 0.0;
   };
   const std::vector<GraphLoad>& graph_loads() const { return graph_loads_; }
-
-  /// Writes the HNSW graphs that changed since they were last read or
-  /// written (no-op for the exact index, ":memory:" or persist_hnsw off).
-  /// Close() calls it; callers may call it at quiet times to bound the
-  /// repair work after a crash.
-  Status SaveGraphs();
 
   /// Closes the database (checkpointing the WAL). Further calls fail with UNAVAILABLE.
   Status Close();

@@ -16,15 +16,14 @@
 #include <string>
 #include <vector>
 
+#include "locomem/command_type.h"
 #include "locomem/modes.h"
 #include "locomem/status.h"
 
 namespace locomem::synth {
 
-/// The dataset's three command types.
-enum class CommandType { kClear, kVague, kSafetyCritical };
-/// "Clear", "Vague", "Safety-Critical".
-std::string_view CommandTypeName(CommandType t);
+using ::locomem::CommandType;  // locomem/command_type.h
+using ::locomem::CommandTypeName;
 
 struct WalkOptions {
   int events = 40;              ///< number of events (>= 1, <= 100000)

@@ -39,7 +39,6 @@ enum class CommitPolicy {
   /// until then (so it sees the revised STM).
   kMaxRevisionAge,
 };
-std::string_view CommitPolicyName(CommitPolicy p);  // "before_next_event", "max_revision_age"
 std::optional<CommitPolicy> CommitPolicyFromName(std::string_view name);
 
 struct CascadeConfig {

@@ -12,16 +12,16 @@
 #include <string_view>
 #include <vector>
 
+#include "locomem/command_type.h"
 #include "locomem/modes.h"
 #include "locomem/status.h"
 
 namespace locomem::eval {
 
-enum class CommandType { kClear = 0, kVague = 1, kSafetyCritical = 2 };
-inline constexpr int kCommandTypeCount = 3;
-/// "Clear", "Vague", "Safety-Critical" (the dataset's strings).
-std::string_view CommandTypeName(CommandType t);
-std::optional<CommandType> CommandTypeFromName(std::string_view name);
+using ::locomem::CommandType;  // locomem/command_type.h
+using ::locomem::CommandTypeFromName;
+using ::locomem::CommandTypeName;
+using ::locomem::kCommandTypeCount;
 
 struct DatasetEvent {
   std::string id;
