@@ -26,6 +26,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <memory>
 #include <random>
@@ -263,10 +264,13 @@ struct Embeddings {
         image(kDim, static_cast<int>(ClustersFor(n)), 202) {}
 };
 
-// Creates (once) CacheDir()/ltm-clustered-<n>.db with n clustered events in namespace kNs.
-Result<std::string> StoreFixture(long n) {
-  const auto path = bench::CacheDir() / ("ltm-clustered-" + std::to_string(n) + ".db");
-  const auto done = bench::CacheDir() / ("ltm-clustered-" + std::to_string(n) + ".done");
+/// Creates (once) CacheDir()/<name>-<n>.db holding the n events `make`
+/// draws (in namespace kNs, batches of 1000); its HNSW graphs persist beside
+/// it, so only the first run builds them.
+Result<std::string> CachedStore(const std::string& name, long n, std::uint64_t seed,
+                                const std::function<LtmEvent(std::mt19937_64&, long)>& make) {
+  const auto path = bench::CacheDir() / (name + "-" + std::to_string(n) + ".db");
+  const auto done = bench::CacheDir() / (name + "-" + std::to_string(n) + ".done");
   if (std::filesystem::exists(done)) return path.string();
   for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path.string() + suffix);
   std::filesystem::remove_all(path.string() + ".hnsw");
@@ -274,11 +278,10 @@ Result<std::string> StoreFixture(long n) {
   cfg.sync = memory::SyncMode::kNormal;
   {
     LOCOMEM_ASSIGN_OR_RETURN(auto store, memory::LtmStore::Open(path.string(), cfg));
-    std::mt19937_64 rng(static_cast<std::uint64_t>(n) * 7919);
-    const Embeddings emb(n);
+    std::mt19937_64 rng(seed);
     std::vector<LtmEvent> batch;
     for (long i = 0; i < n; ++i) {
-      batch.push_back(ClusteredEvent(rng, emb.text, emb.image, static_cast<double>(i)));
+      batch.push_back(make(rng, i));
       if (batch.size() == 1000 || i + 1 == n) {
         LOCOMEM_ASSIGN_OR_RETURN(auto ids, store->AddBatch(batch));
         batch.clear();
@@ -288,6 +291,15 @@ Result<std::string> StoreFixture(long n) {
   }
   std::ofstream(done) << n << "\n";
   return path.string();
+}
+
+// CacheDir()/ltm-clustered-<n>.db with n clustered events.
+Result<std::string> StoreFixture(long n) {
+  const Embeddings emb(n);
+  return CachedStore("ltm-clustered", n, static_cast<std::uint64_t>(n) * 7919,
+                     [&](std::mt19937_64& rng, long i) {
+                       return ClusteredEvent(rng, emb.text, emb.image, static_cast<double>(i));
+                     });
 }
 
 struct StoreFixtureOpen {
@@ -327,6 +339,24 @@ LtmQuery QueryFor(std::mt19937_64& rng, const Embeddings& emb) {
   return q;
 }
 
+/// Runs the queries round-robin, one per iteration, and sets the thread-CPU
+/// latency counters. False (the benchmark skipped with the error) when one fails.
+bool MeasureQueries(benchmark::State& state, memory::LtmStore& store, const std::vector<LtmQuery>& queries) {
+  loadgen::Histogram us;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto t = bench::ThreadCpuMicros();
+    auto hits = store.Query(queries[i++ % queries.size()]);
+    us.Record(bench::ThreadCpuMicros() - t);
+    if (!hits.ok()) {
+      state.SkipWithError(hits.status().ToString().c_str());
+      return false;
+    }
+  }
+  bench::SetLatencyCounters(state, us);
+  return true;
+}
+
 void BM_StoreQuery(benchmark::State& state, memory::IndexKind kind, long n) {
   StoreFixtureOpen& f = OpenStore(n, kind);
   if (!f.store) {
@@ -337,18 +367,7 @@ void BM_StoreQuery(benchmark::State& state, memory::IndexKind kind, long n) {
   const Embeddings emb(n);
   std::vector<LtmQuery> queries;
   for (int i = 0; i < 64; ++i) queries.push_back(QueryFor(rng, emb));
-  loadgen::Histogram us;
-  std::size_t i = 0;
-  for (auto _ : state) {
-    const auto t = bench::ThreadCpuMicros();
-    auto hits = f.store->Query(queries[i++ % queries.size()]);
-    us.Record(bench::ThreadCpuMicros() - t);
-    if (!hits.ok()) {
-      state.SkipWithError(hits.status().ToString().c_str());
-      return;
-    }
-  }
-  bench::SetLatencyCounters(state, us);
+  if (!MeasureQueries(state, *f.store, queries)) return;
   state.counters["open_s"] = f.open_s;
   state.counters["events"] = static_cast<double>(n);
   if (kind == memory::IndexKind::kHnsw) {
@@ -460,37 +479,19 @@ class PlaceSets {
   std::vector<std::vector<float>> bases_;
 };
 
-// Creates (once) CacheDir()/ltm-places-<n>.db: n events with frame sets
-// (3.3 KB of float32 per event on disk), one place per 50 events.
+// CacheDir()/ltm-places-<n>.db: n events with frame sets (3.3 KB of float32
+// per event on disk), one place per 50 events.
 Result<std::string> PlaceStoreFixture(long n) {
-  const auto path = bench::CacheDir() / ("ltm-places-" + std::to_string(n) + ".db");
-  const auto done = bench::CacheDir() / ("ltm-places-" + std::to_string(n) + ".done");
-  if (std::filesystem::exists(done)) return path.string();
-  for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path.string() + suffix);
-  std::filesystem::remove_all(path.string() + ".hnsw");
-  memory::LtmConfig cfg;
-  cfg.sync = memory::SyncMode::kNormal;
-  {
-    LOCOMEM_ASSIGN_OR_RETURN(auto store, memory::LtmStore::Open(path.string(), cfg));
-    std::mt19937_64 rng(static_cast<std::uint64_t>(n) * 104729);
-    const bench::ClusteredUnits text(kDim, static_cast<int>(ClustersFor(n)), 303);
-    const PlaceSets places(static_cast<int>(std::max(10L, n / 50)), 404);
-    std::vector<LtmEvent> batch;
-    for (long i = 0; i < n; ++i) {
-      LtmEvent e = bench::RandomLtmEvent(rng, 1, kNs, static_cast<double>(i));
-      e.text_embedding = text.Draw(rng() % text.clusters(), rng);
-      e.frame_set = places.Draw(rng() % places.clusters(), rng);
-      e.image_embedding = PlaceSets::Pooled(e.frame_set);
-      batch.push_back(std::move(e));
-      if (batch.size() == 1000 || i + 1 == n) {
-        LOCOMEM_ASSIGN_OR_RETURN(auto ids, store->AddBatch(batch));
-        batch.clear();
-      }
-    }
-    LOCOMEM_RETURN_IF_ERROR(store->Close());
-  }
-  std::ofstream(done) << n << "\n";
-  return path.string();
+  const bench::ClusteredUnits text(kDim, static_cast<int>(ClustersFor(n)), 303);
+  const PlaceSets places(static_cast<int>(std::max(10L, n / 50)), 404);
+  return CachedStore("ltm-places", n, static_cast<std::uint64_t>(n) * 104729,
+                     [&](std::mt19937_64& rng, long i) {
+                       LtmEvent e = bench::RandomLtmEvent(rng, 1, kNs, static_cast<double>(i));
+                       e.text_embedding = text.Draw(rng() % text.clusters(), rng);
+                       e.frame_set = places.Draw(rng() % places.clusters(), rng);
+                       e.image_embedding = PlaceSets::Pooled(e.frame_set);
+                       return e;
+                     });
 }
 
 /// Place recall as the pipeline issues it on every STM+LTM event: the frame
@@ -533,18 +534,7 @@ void BM_PlaceRecall(benchmark::State& state, memory::IndexKind kind, long n) {
     q.reinforce = false;
     queries.push_back(std::move(q));
   }
-  loadgen::Histogram us;
-  std::size_t i = 0;
-  for (auto _ : state) {
-    const auto t = bench::ThreadCpuMicros();
-    auto hits = store->Query(queries[i++ % queries.size()]);
-    us.Record(bench::ThreadCpuMicros() - t);
-    if (!hits.ok()) {
-      state.SkipWithError(hits.status().ToString().c_str());
-      return;
-    }
-  }
-  bench::SetLatencyCounters(state, us);
+  if (!MeasureQueries(state, *store, queries)) return;
   state.counters["events"] = static_cast<double>(n);
   if (open_s > 0.0) state.counters["open_s"] = open_s;
 }

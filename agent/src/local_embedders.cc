@@ -105,12 +105,21 @@ Result<std::vector<float>> HashedTextEmbedder::Embed(std::string_view input) {
 ImageDescriptorEmbedder::ImageDescriptorEmbedder(int dim) : dim_(ClampDim(dim)) {}
 
 Result<std::vector<float>> ImageDescriptorEmbedder::Embed(const Frames& frames) {
+  return EmbedDescribed(frames, {});
+}
+
+Result<std::vector<float>> ImageDescriptorEmbedder::EmbedDescribed(const Frames& frames,
+                                                                   std::span<const float> frame_set) {
   for (int i = 0; i < kFrameCount; ++i) {
     if (frames.frames[static_cast<std::size_t>(i)].empty()) {
       return InvalidArgument("frame " + std::to_string(i + 1) + " of 9 is missing");
     }
   }
-  const std::vector<float> native = PoolFrameSet(DescribeFrameSet(frames));
+  const bool described = frame_set.size() == static_cast<std::size_t>(kFrameCount * kPlaceFrameLength);
+  return FromPooled(described ? PoolFrameSet(frame_set) : PoolFrameSet(DescribeFrameSet(frames)));
+}
+
+std::vector<float> ImageDescriptorEmbedder::FromPooled(const std::vector<float>& native) const {
   std::vector<float> v(static_cast<std::size_t>(dim_), 0.0f);
   if (native.size() <= v.size()) {
     // Fits: copied as is (zero padding changes no cosine).

@@ -494,18 +494,21 @@ Result<PredictionResult> Pipeline::Predict(Event event, const RequestOptions& op
     image_emb = replay->image_embedding;
     frame_set = replay->frame_set;
   } else if (use_ltm) {
+    // The frame set is described once: the image embedder may pool it.
+    frame_set = DescribeFrameSet(event.frames);
     auto te = im.text_embedder->Embed(event.command);
-    auto ie = te.ok() ? im.image_embedder->Embed(event.frames) : Result<std::vector<float>>(te.status());
+    auto ie = te.ok() ? im.image_embedder->EmbedDescribed(event.frames, frame_set)
+                      : Result<std::vector<float>>(te.status());
     if (!te.ok() || !ie.ok()) {
       const Status s = te.ok() ? ie.status() : te.status();
       if (!IsUnreachable(s)) return s.WithContext("embedding");
       r.degraded = true;
       use_ltm = false;
       r.fallback_reason = "embedder unreachable, long-term memory skipped: " + s.ToString();
+      frame_set.clear();
     } else {
       text_emb = std::move(te).value();
       image_emb = std::move(ie).value();
-      frame_set = DescribeFrameSet(event.frames);
     }
     sw.Record("embed");
   }

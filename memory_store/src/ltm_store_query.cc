@@ -67,8 +67,13 @@ Result<std::vector<LtmHit>> LtmStore::Query(const LtmQuery& query) {
                              std::to_string(query.text_embedding.size()) + "-d and " +
                              std::to_string(query.image_embedding.size()) + "-d");
     }
-    LOCOMEM_ASSIGN_OR_RETURN(auto text_hits,
-                             ns.text->Search(query.text_embedding, candidates_per_collection));
+    // At discrepancy 1 the text similarity has no weight (docs/METHOD.md):
+    // its candidates could only enter with similarity 0, so the text index
+    // is not searched (place recall asks this on every event).
+    std::vector<IndexHit> text_hits;
+    if (query.discrepancy < 1.0) {
+      LOCOMEM_ASSIGN_OR_RETURN(text_hits, ns.text->Search(query.text_embedding, candidates_per_collection));
+    }
     // With a frame set the image index only proposes candidates (a wider
     // pool); their set similarity decides which are the image candidates.
     const bool rerank = !query.frame_set.empty();

@@ -34,9 +34,9 @@ std::vector<float> UnitFrames(int axis) {
   return set;
 }
 
-TEST(LtmSchemaMigration, AVersionOneFileIsMigratedWhenOpened) {
-  TempDir dir;
-  const std::string path = dir.File("v1.db");
+/// A file as version 1 wrote it: one event "old" (Stair Descension), no
+/// label source and no frame-set columns.
+void WriteVersionOneFile(const std::string& path) {
   {
     auto store = LtmStore::Open(path);
     ASSERT_TRUE(store.ok()) << store.status().ToString();
@@ -44,10 +44,15 @@ TEST(LtmSchemaMigration, AVersionOneFileIsMigratedWhenOpened) {
     old.id = "old";
     ASSERT_TRUE((*store)->Add(old).ok());
   }
-  // Turn the file into what version 1 wrote.
   Exec(path,
        "ALTER TABLE events DROP COLUMN frame_set; ALTER TABLE events DROP COLUMN label_source;"
        "UPDATE schema_version SET version = 1;");
+}
+
+TEST(LtmSchemaMigration, AVersionOneFileIsMigratedWhenOpened) {
+  TempDir dir;
+  const std::string path = dir.File("v1.db");
+  WriteVersionOneFile(path);
 
   auto store = LtmStore::Open(path);
   ASSERT_TRUE(store.ok()) << store.status().ToString();
@@ -94,16 +99,7 @@ TEST(LtmSchemaMigration, AVersionOneFileIsMigratedWhenOpened) {
 TEST(LtmSchemaMigration, ConcurrentOpenersMigrateOnce) {
   TempDir dir;
   const std::string path = dir.File("v1-race.db");
-  {
-    auto store = LtmStore::Open(path);
-    ASSERT_TRUE(store.ok()) << store.status().ToString();
-    LtmEvent old = MakeEvent("site", Axis(8, 0), Axis(8, 1), Mode::kStairDescension, 10.0);
-    old.id = "old";
-    ASSERT_TRUE((*store)->Add(old).ok());
-  }
-  Exec(path,
-       "ALTER TABLE events DROP COLUMN frame_set; ALTER TABLE events DROP COLUMN label_source;"
-       "UPDATE schema_version SET version = 1;");
+  WriteVersionOneFile(path);
   constexpr int kOpeners = 4;
   std::vector<Status> outcomes(kOpeners);
   std::vector<std::thread> openers;

@@ -1,6 +1,7 @@
 // Text and image embedders (one interface each). Outputs are L2-normalised.
 #pragma once
 
+#include <span>
 #include <string_view>
 #include <vector>
 
@@ -21,6 +22,14 @@ class ImageEmbedder {
   virtual ~ImageEmbedder() = default;
   [[nodiscard]] virtual int dimension() const = 0;
   virtual Result<std::vector<float>> Embed(const Frames& frames) = 0;
+  /// Embed(frames) when the caller already holds the frames' place
+  /// descriptors (`frame_set`, from DescribeFrameSet): an embedder built on
+  /// them pools these instead of describing the frames a second time. The
+  /// default ignores them.
+  virtual Result<std::vector<float>> EmbedDescribed(const Frames& frames, std::span<const float> frame_set) {
+    (void)frame_set;
+    return Embed(frames);
+  }
 };
 
 }  // namespace locomem::agent

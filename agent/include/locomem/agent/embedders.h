@@ -46,8 +46,13 @@ class ImageDescriptorEmbedder final : public ImageEmbedder {
   [[nodiscard]] int dimension() const override { return dim_; }
   /// INVALID_ARGUMENT when a frame is missing.
   Result<std::vector<float>> Embed(const Frames& frames) override;
+  /// Pools `frame_set` (DescribeFrameSet of `frames`) instead of describing
+  /// the frames again; the same vector as Embed(frames).
+  Result<std::vector<float>> EmbedDescribed(const Frames& frames, std::span<const float> frame_set) override;
 
  private:
+  /// The pooled descriptor laid out in `dim_` values (padded or folded).
+  std::vector<float> FromPooled(const std::vector<float>& native) const;
   int dim_;
 };
 
