@@ -8,6 +8,7 @@
 #pragma once
 
 #include <grpcpp/grpcpp.h>
+#include <gtest/gtest.h>
 #include <httplib.h>
 
 #include <chrono>
@@ -117,5 +118,19 @@ bool SendAll(int fd, const std::string& data);
 std::string ReadFor(int fd, std::chrono::milliseconds timeout);
 /// The HTTP status of a raw response ("HTTP/1.1 413 ..." -> 413), -1 when none.
 int HttpStatusOf(const std::string& raw_response);
+
+/// A deployment whose clarity threshold refines every event: the refinement's
+/// LTM query runs (and would reinforce its hits), and results carry retrieved
+/// memories.
+class EveryEventRefined : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    DeploymentOptions o;
+    o.prediction_yaml = "agent:\n  threshold: {base: 0.99, step: 0, max: 0.99}\n";
+    d_ = Deployment::Start(o);
+    ASSERT_TRUE(d_);
+  }
+  std::unique_ptr<Deployment> d_;
+};
 
 }  // namespace locomem::testing

@@ -10,17 +10,8 @@ namespace {
 
 using grpc::StatusCode;
 
-class Refusals : public ::testing::Test {
- protected:
-  void SetUp() override {
-    DeploymentOptions o;
-    // Every event is refined: the refinement's LTM query would reinforce hits.
-    o.prediction_yaml = "agent:\n  threshold: {base: 0.99, step: 0, max: 0.99}\n";
-    d_ = Deployment::Start(o);
-    ASSERT_TRUE(d_);
-  }
-  std::unique_ptr<Deployment> d_;
-};
+// Every event is refined: the refinement's LTM query would reinforce hits.
+class Refusals : public EveryEventRefined {};
 
 TEST_F(Refusals, ADuplicateEventIdWritesNeitherStmNorLtm) {
   ASSERT_TRUE(d_->Predict(Caller::kSiteA, Deployment::Event("site-a-1", "site-a", "dup-1")).ok());

@@ -30,17 +30,8 @@ v1::FeedbackRequest FeedbackFor(const std::string& event_id, const std::string& 
   return f;
 }
 
-class TenantIsolation : public ::testing::Test {
- protected:
-  void SetUp() override {
-    DeploymentOptions o;
-    // Every event is refined, so that results carry retrieved memories.
-    o.prediction_yaml = "agent:\n  threshold: {base: 0.99, step: 0, max: 0.99}\n";
-    d_ = Deployment::Start(o);
-    ASSERT_TRUE(d_);
-  }
-  std::unique_ptr<Deployment> d_;
-};
+// Every event is refined, so that results carry retrieved memories.
+class TenantIsolation : public EveryEventRefined {};
 
 TEST_F(TenantIsolation, FeedbackOnAnotherSitesEventIsNotFoundAndChangesNothing) {
   ASSERT_TRUE(d_->Predict(Caller::kSiteB, Deployment::Event("site-b-9", "site-b", "evt-b-1")).ok());
