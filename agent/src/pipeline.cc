@@ -225,6 +225,7 @@ std::optional<PreviousMode> GuardPrevious(bool from_stm, const StmContext& stm,
   // Same boundary as STM retention: an entry exactly `window` old still counts.
   if (previous && now - previous->timestamp > window_seconds) previous.reset();
   return previous;
+}
 
 /// Hides what the caller may not read of the retrieved events (see RequestOptions::may_read_memory).
 void RedactUnreadable(std::vector<LtmHit>& hits, const RequestOptions& opts) {
