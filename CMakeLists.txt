@@ -33,6 +33,21 @@ find_package(prometheus-cpp CONFIG REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# Spoken commands: Ogg/Opus decoding and the embedded recogniser (docs/SPEECH.md).
+pkg_check_modules(OPUSFILE REQUIRED IMPORTED_TARGET opusfile)
+# Debian's pocketsphinx.pc names /usr/include/sphinxbase, which the packages
+# do not create (the headers are under the multiarch directory): keep only the
+# include directories that exist.
+pkg_check_modules(POCKETSPHINX REQUIRED pocketsphinx)
+set(POCKETSPHINX_EXISTING_INCLUDE_DIRS "")
+foreach(dir IN LISTS POCKETSPHINX_INCLUDE_DIRS)
+  if(EXISTS ${dir})
+    list(APPEND POCKETSPHINX_EXISTING_INCLUDE_DIRS ${dir})
+  endif()
+endforeach()
+add_library(locomem_pocketsphinx INTERFACE)
+target_include_directories(locomem_pocketsphinx SYSTEM INTERFACE ${POCKETSPHINX_EXISTING_INCLUDE_DIRS})
+target_link_libraries(locomem_pocketsphinx INTERFACE ${POCKETSPHINX_LINK_LIBRARIES})
 find_path(HNSWLIB_INCLUDE_DIR hnswlib/hnswlib.h REQUIRED)
 find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)
 

@@ -5,7 +5,8 @@
 file(GLOB LOCOMEM_AGENT_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/src/local/*.cc
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/cascade/*.cc)
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/cascade/*.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/speech/*.cc)
 
 # Prompts live as versioned text files under prompts/; they are compiled into
 # the library (no runtime file lookup) by a generated source file.
@@ -29,7 +30,8 @@ target_include_directories(locomem_agent
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(locomem_agent
   PUBLIC locomem_common ${OpenCV_LIBS} nlohmann_json::nlohmann_json yaml-cpp Eigen3::Eigen
-  PRIVATE CURL::libcurl spdlog::spdlog Threads::Threads ${WORDNET_LIBRARY})
+  PRIVATE CURL::libcurl spdlog::spdlog Threads::Threads ${WORDNET_LIBRARY} PkgConfig::OPUSFILE
+          locomem_pocketsphinx)
 target_include_directories(locomem_agent SYSTEM PRIVATE ${WORDNET_INCLUDE_DIR})
 if(TARGET locomem_memory_store)
   target_link_libraries(locomem_agent PUBLIC locomem_memory_store)

@@ -20,6 +20,7 @@ runtime_pkgs=(
   libsqlite3-0 libyaml-cpp0.7 libcpp-httplib0.11 libprometheus-cpp-core1.0
   libprometheus-cpp-pull1.0 libssl3 ca-certificates openssl adduser
   wordnet wordnet-base
+  libpocketsphinx3 libsphinxbase3 pocketsphinx-en-us libopusfile0
 )
 build_pkgs=(
   build-essential cmake ninja-build pkg-config git
@@ -30,6 +31,8 @@ build_pkgs=(
   libcli11-dev prometheus-cpp-dev libssl-dev zlib1g-dev wordnet-dev wordnet-base
   python3 python3-grpcio python3-grpc-tools python3-numpy python3-sklearn python3-yaml
   openssl curl sqlite3 file
+  libpocketsphinx-dev libsphinxbase-dev pocketsphinx-en-us libopusfile-dev libopus-dev libogg-dev
+  flite sox sctk
 )
 
 case "$mode" in

@@ -8,7 +8,7 @@ set(LOCOMEM_DEV_DATASET "${CMAKE_SOURCE_DIR}/../shared/datasets/construction-loc
     CACHE PATH "Development dataset (optional)")
 add_subdirectory(support)
 
-foreach(area common memory agent local services eval loadgen deploy reliability cascade adversarial)
+foreach(area common memory agent speech local services eval loadgen deploy reliability cascade adversarial)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()
