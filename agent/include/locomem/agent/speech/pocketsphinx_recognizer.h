@@ -1,0 +1,58 @@
+// The embedded offline recogniser: CMU PocketSphinx (Debian
+// libpocketsphinx3, acoustic model pocketsphinx-en-us) with a domain language
+// model of site commands.
+//
+// The domain model is a trigram model estimated at start-up from the
+// project's own command corpus (agent/src/speech/command_corpus.cc: frames
+// such as "<opener> <verb> <direction> <determiner> <thing>" expanded from
+// word lists, plus the local backend's construction phrases) and a site's
+// sentences. The most frequent words of the generic English model join it as
+// an open vocabulary (unigrams with a small share of the probability), so a
+// word outside the corpus can still be heard while the search stays small. Confidence is the mean posterior
+// probability of the words heard (from the decoder's word lattice).
+//
+// The models are loaded once, when the recogniser is made; a process makes
+// one recogniser and shares it. Decoders are not reentrant: `decoders`
+// instances are kept (each holds its own copy of the models) and a call
+// waits for a free one. Thread-safe.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "locomem/agent/speech/speech_recognizer.h"
+#include "locomem/status.h"
+
+namespace locomem::agent::speech {
+
+struct PocketSphinxConfig {
+  /// Directory of pocketsphinx-en-us: acoustic model `en-us/`, dictionary
+  /// `cmudict-en-us.dict`, generic model `en-us.lm.bin`.
+  std::string model_dir = "/usr/share/pocketsphinx/model/en-us";
+  /// "domain" (site commands + generic English) or "generic" (English only).
+  std::string language_model = "domain";
+  /// Everyday words of the generic English model (its most probable
+  /// unigrams) that the domain model may also hear, and their share of the
+  /// unigram probability.
+  int open_vocabulary_words = 2000;
+  double open_vocabulary_mass = 0.05;
+  /// A site's command sentences, one per line ('#' starts a comment); they
+  /// join the corpus with the weight of a built-in idiom.
+  std::string site_phrases_file;
+  /// Pronunciations of a site's words missing from the CMU dictionary, one
+  /// per line in its format: `word PH ON EMES` (e.g. `hilti HH IH L T IY`).
+  std::string site_dictionary_file;
+  int decoders = 1;  ///< parallel decoders (each loads the models once)
+};
+
+/// INVALID_ARGUMENT for out-of-range settings, a site word missing from the
+/// dictionaries, or an unreadable site file; FAILED_PRECONDITION when the
+/// model files are not installed.
+Status ValidatePocketSphinxConfig(const PocketSphinxConfig& cfg);
+Result<std::shared_ptr<SpeechRecognizer>> MakePocketSphinxRecognizer(const PocketSphinxConfig& cfg);
+
+/// The domain model's ARPA text for a config (what MakePocketSphinxRecognizer
+/// loads; for inspection and tests).
+Result<std::string> DomainLanguageModelArpa(const PocketSphinxConfig& cfg);
+
+}  // namespace locomem::agent::speech

@@ -1,0 +1,338 @@
+// The frames and word lists of site commands (see command_corpus.h).
+#include "command_corpus.h"
+
+#include <cctype>
+
+#include "local/construction_phrases.h"
+
+namespace locomem::agent::speech::internal {
+namespace {
+
+using List = std::vector<std::string_view>;
+
+// Openers that put a verb in its -ing form ("I'm climbing") or base form
+// ("let me climb").
+// "I am" is left out: the recogniser then hears the contraction the way
+// workers write it ("I'm"), and both mean the same.
+const List kIngOpeners = {"",     "i'm",  "we're", "now i'm", "okay i'm", "alright i'm",
+                          "just", "okay", "now",   "right",   "still"};
+const List kBaseOpeners = {"i'm going to", "i'm gonna", "going to",  "gonna",  "i want to",
+                           "i wanna",      "i need to", "i have to", "let me", "let's",
+                           "time to",      "about to",  "i'll",      "we'll",  "we need to"};
+// Words that may close a command.
+const List kClosers = {"", "now", "here", "there", "again", "real quick", "carefully", "slowly"};
+const List kDeterminers = {"the", "this", "that", "a", "my", "another", "the next"};
+
+struct Verb {
+  std::string_view ing;
+  std::string_view base;
+};
+
+// One kind of movement: verbs, the directions they take, and what they act on.
+struct MoveFrame {
+  std::vector<Verb> verbs;
+  List directions;
+  List things;       ///< after a determiner; empty: the frame ends at the direction
+  bool bare = true;  ///< "going up" alone is a command too
+};
+
+const std::vector<MoveFrame>& Frames() {
+  static const std::vector<MoveFrame> kFrames = {
+      // Ladders, stairs and levels: up and down.
+      {{{"climbing", "climb"},
+        {"going", "go"},
+        {"heading", "head"},
+        {"getting", "get"},
+        {"coming", "come"},
+        {"moving", "move"},
+        {"stepping", "step"},
+        {"making my way", "make my way"}},
+       {"up", "down", "up on", "down from", "off", "onto", "up to", "down to", "back up", "back down"},
+       {"ladder",
+        "step ladder",
+        "stepladder",
+        "a-frame ladder",
+        "a-frame",
+        "construction ladder",
+        "folding ladder",
+        "platform ladder",
+        "extension ladder",
+        "vertical ladder",
+        "fixed ladder",
+        "wall ladder",
+        "cat ladder",
+        "caged ladder",
+        "straight ladder",
+        "rungs",
+        "stairs",
+        "staircase",
+        "steps",
+        "stairway",
+        "stairwell",
+        "flight of stairs",
+        "scaffold",
+        "scaffolding",
+        "platform",
+        "roof",
+        "deck",
+        "mezzanine",
+        "next floor",
+        "next level",
+        "upper level",
+        "lower level",
+        "ramp",
+        "ladder again",
+        "hatch",
+        "loading dock",
+        "trench",
+        "pit",
+        "manhole",
+        "ground floor",
+        "basement"}},
+      // Climbing as a verb of its own ("climb the stairs", "descend the ladder").
+      {{{"climbing", "climb"},
+        {"ascending", "ascend"},
+        {"descending", "descend"},
+        {"taking", "take"},
+        {"using", "use"},
+        {"mounting", "mount"}},
+       {""},
+       {"ladder", "step ladder", "construction ladder", "vertical ladder", "fixed ladder", "wall ladder",
+        "stairs", "staircase", "steps", "stairway"}},
+      // Level ground: forward, to a place.
+      {{{"walking", "walk"},
+        {"going", "go"},
+        {"heading", "head"},
+        {"moving", "move"},
+        {"coming", "come"},
+        {"carrying on", "carry on"},
+        {"continuing", "continue"},
+        {"walking over", "walk over"},
+        {"making my way", "make my way"},
+        {"pushing", "push"}},
+       {"forward", "ahead",   "straight", "straight ahead", "on",      "to",      "over to",
+        "toward",  "towards", "across",   "along",          "through", "back to", "into",
+        "down",    "around",  "past",     "out to",         "out of",  "onward"},
+       {"next area", "area",         "other side", "office",    "site",      "room",       "hallway",
+        "corridor",  "door",         "gate",       "truck",     "trailer",   "entrance",   "exit",
+        "work area", "storage area", "yard",       "floor",     "wall",      "corner",     "end",
+        "bay",       "column",       "north side", "front",     "back",      "break room", "lunch area",
+        "car park",  "parking lot",  "shed",       "container", "tool crib", "tools",      "materials",
+        "crane",     "forklift",     "elevator",   "lift"}},
+      // Obstacles on the floor.
+      {{{"stepping", "step"},
+        {"going", "go"},
+        {"climbing", "climb"},
+        {"getting", "get"},
+        {"walking", "walk"},
+        {"crossing", "cross"},
+        {"hopping", "hop"},
+        {"jumping", "jump"},
+        {"moving", "move"}},
+       {"over", "across", "past", "around", "across from", "over top of"},
+       {"box",    "boxes", "crate",  "crates",  "pipe",      "pipes",       "pipework", "beam",
+        "pallet", "cable", "cables", "hose",    "bucket",    "barrier",     "rebar",    "lumber",
+        "plank",  "board", "bundle", "conduit", "duct",      "ductwork",    "debris",   "obstacle",
+        "tray",   "curb",  "kerb",   "rail",    "threshold", "trip hazard", "bag",      "cement bags",
+        "stuff",  "thing", "mess",   "wiring"}},
+      // Low spaces.
+      {{{"ducking", "duck"},
+        {"crouching", "crouch"},
+        {"crawling", "crawl"},
+        {"going", "go"},
+        {"squeezing", "squeeze"},
+        {"bending", "bend"},
+        {"getting", "get"},
+        {"stooping", "stoop"},
+        {"moving", "move"},
+        {"sliding", "slide"}},
+       {"under", "through", "below", "beneath", "into", "past", "down under", "in under", "underneath"},
+       {"beam",        "low beam", "low ceiling", "low space", "ceiling",     "duct",          "ductwork",
+        "pipes",       "pipe",     "opening",     "gap",       "crawl space", "tunnel",        "scaffold",
+        "scaffolding", "platform", "table",       "truss",     "joists",      "low clearance", "overhang",
+        "barrier",     "tape",     "railing",     "conveyor",  "low opening"}},
+      // Sitting and standing.
+      {{{"sitting", "sit"},
+        {"sitting down", "sit down"},
+        {"taking a seat", "take a seat"},
+        {"resting", "rest"},
+        {"getting up", "get up"},
+        {"standing up", "stand up"},
+        {"standing", "stand"}},
+       {"on", "down on", "up from", "off", "at", "in"},
+       {"bench", "chair", "seat", "stool", "bucket", "box", "crate", "ground", "floor", "step", "table",
+        "pallet", "tailgate"}},
+  };
+  return kFrames;
+}
+
+// Whole commands that follow no frame: postures, warnings and vague intents.
+const List kIdioms = {"sitting down",
+                      "sit down",
+                      "taking a seat",
+                      "take a seat",
+                      "have a seat",
+                      "taking a break",
+                      "take a break",
+                      "resting a bit",
+                      "let me rest here",
+                      "standing up",
+                      "stand up",
+                      "getting up",
+                      "get up",
+                      "standing back up",
+                      "back to work",
+                      "break's over",
+                      "okay let's go",
+                      "let's go",
+                      "moving on",
+                      "over there",
+                      "over here",
+                      "continuing",
+                      "up i go",
+                      "up we go",
+                      "down we go",
+                      "here we go",
+                      "heading up",
+                      "heading down",
+                      "heading upstairs",
+                      "heading downstairs",
+                      "going upstairs",
+                      "going downstairs",
+                      "coming down now",
+                      "going up here",
+                      "let me get up there",
+                      "let's get up top",
+                      "going up there",
+                      "time to head back down",
+                      "getting off this thing",
+                      "getting past this",
+                      "getting over this",
+                      "over this thing",
+                      "careful here",
+                      "careful stepping",
+                      "mind the floor",
+                      "watch my head",
+                      "mind my head",
+                      "watch your head",
+                      "watch your step",
+                      "watch my step",
+                      "squeezing past",
+                      "going through here",
+                      "i'm walking",
+                      "walking forward",
+                      "just walking straight",
+                      "walking ahead",
+                      "i'm stepping over",
+                      "i'm climbing",
+                      "i'm ducking",
+                      "i'm crouching",
+                      "on my way",
+                      "on my feet",
+                      "get down",
+                      "getting down",
+                      "low clearance",
+                      "tight space",
+                      "up top",
+                      "go topside",
+                      "hold on",
+                      "one second",
+                      "wait",
+                      "stop",
+                      "okay",
+                      "alright",
+                      "yes",
+                      "no",
+                      "coming through",
+                      "almost there"};
+
+std::string Join(std::initializer_list<std::string_view> parts) {
+  std::string out;
+  for (std::string_view p : parts) {
+    if (p.empty()) continue;
+    if (!out.empty()) out += ' ';
+    out += p;
+  }
+  return out;
+}
+
+void Add(std::vector<CorpusSentence>& out, const std::string& text, double weight) {
+  auto words = SpeechWords(text);
+  if (!words.empty()) out.push_back({std::move(words), weight});
+}
+
+}  // namespace
+
+const std::vector<std::pair<std::string_view, std::string_view>>& CorpusPronunciations() {
+  // Site words of the corpus that the CMU dictionary lacks (CMU phone set).
+  static const std::vector<std::pair<std::string_view, std::string_view>> kWords = {
+      {"break's", "B R EY K S"},     {"cabling", "K EY B L IH NG"}, {"ductwork", "D AH K T W ER K"},
+      {"pipework", "P AY P W ER K"}, {"topside", "T AA P S AY D"},
+  };
+  return kWords;
+}
+
+std::vector<std::string> SpeechWords(std::string_view sentence) {
+  std::vector<std::string> words;
+  std::string cur;
+  for (char ch : sentence) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (std::isalnum(c) || ch == '\'') {
+      cur += static_cast<char>(std::tolower(c));
+    } else if (!cur.empty()) {
+      words.push_back(std::move(cur));
+      cur.clear();
+    }
+  }
+  if (!cur.empty()) words.push_back(std::move(cur));
+  // Quotes around a word are not part of it ("'ladder'").
+  for (auto& w : words) {
+    while (!w.empty() && w.front() == '\'') w.erase(w.begin());
+    while (!w.empty() && w.back() == '\'') w.pop_back();
+  }
+  std::erase_if(words, [](const std::string& w) { return w.empty(); });
+  return words;
+}
+
+std::vector<CorpusSentence> CommandCorpus() {
+  std::vector<CorpusSentence> out;
+  for (const MoveFrame& f : Frames()) {
+    // Each frame gets the same total weight whatever the size of its lists,
+    // so that long lists of places do not drown the ladders.
+    const double per_frame = 1000.0;
+    const std::size_t with_things =
+        f.verbs.size() * f.directions.size() * kDeterminers.size() * f.things.size();
+    const double w = per_frame / static_cast<double>(std::max<std::size_t>(1, with_things));
+    for (const Verb& v : f.verbs) {
+      for (std::string_view dir : f.directions) {
+        for (std::string_view det : kDeterminers) {
+          for (std::string_view thing : f.things) {
+            const std::string core = Join({dir, det, thing});
+            // Openers and closers rotate instead of multiplying the corpus:
+            // every (opener, core) pair still appears across the things.
+            const std::size_t k = out.size();
+            const std::string_view ing = kIngOpeners[k % kIngOpeners.size()];
+            const std::string_view base = kBaseOpeners[k % kBaseOpeners.size()];
+            const std::string_view closer = kClosers[(k / 3) % kClosers.size()];
+            Add(out, Join({ing, v.ing, core, closer}), w);
+            Add(out, Join({base, v.base, core}), w);
+          }
+        }
+        if (f.bare && !dir.empty()) {
+          for (std::string_view opener : kIngOpeners) Add(out, Join({opener, v.ing, dir}), 3.0);
+          for (std::string_view opener : kBaseOpeners) Add(out, Join({opener, v.base, dir}), 3.0);
+          for (std::string_view closer : kClosers) Add(out, Join({v.ing, dir, closer}), 3.0);
+        }
+      }
+    }
+  }
+  for (std::string_view idiom : kIdioms) Add(out, std::string(idiom), 20.0);
+  for (const local::Phrase& p : local::ConstructionPhrases()) {
+    std::string text;
+    for (const auto& w : p.words) text += (text.empty() ? "" : " ") + w;
+    Add(out, text, 5.0);
+  }
+  return out;
+}
+
+}  // namespace locomem::agent::speech::internal

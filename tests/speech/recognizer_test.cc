@@ -1,0 +1,171 @@
+// The embedded recogniser: the domain language model against the generic
+// one on flite renderings of the project's own synthetic commands, the
+// confidence, and a site's own words.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include "locomem/agent/speech/pocketsphinx_recognizer.h"
+#include "locomem/agent/speech/word_errors.h"
+#include "locomem/synth/speech.h"
+#include "locomem/synth/synth.h"
+
+namespace locomem::agent::speech {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Models are loaded once for the whole suite (as a process does).
+class RecognizerTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    if (!fs::exists("/usr/share/pocketsphinx/model/en-us/en-us.lm.bin")) return;
+    PocketSphinxConfig domain;
+    auto d = MakePocketSphinxRecognizer(domain);
+    ASSERT_TRUE(d.ok()) << d.status().ToString();
+    domain_ = new std::shared_ptr<SpeechRecognizer>(*d);
+    PocketSphinxConfig generic;
+    generic.language_model = "generic";
+    auto g = MakePocketSphinxRecognizer(generic);
+    ASSERT_TRUE(g.ok()) << g.status().ToString();
+    generic_ = new std::shared_ptr<SpeechRecognizer>(*g);
+  }
+  static void TearDownTestSuite() {
+    delete domain_;
+    delete generic_;
+    domain_ = generic_ = nullptr;
+  }
+  void SetUp() override {
+    if (domain_ == nullptr) GTEST_SKIP() << "pocketsphinx-en-us is not installed";
+    if (!synth::SpeechToolsAvailable()) GTEST_SKIP() << "flite or sox is not installed: nothing to render";
+  }
+
+  static Audio Render(const std::string& text, const synth::SpeechOptions& o = {}) {
+    auto wav = synth::RenderSpeech(text, o);
+    EXPECT_TRUE(wav.ok()) << wav.status().ToString();
+    auto audio = DecodeAudio(wav.ok() ? *wav : std::string());
+    EXPECT_TRUE(audio.ok()) << audio.status().ToString();
+    return audio.ok() ? *audio : Audio{};
+  }
+
+  static std::shared_ptr<SpeechRecognizer>* domain_;
+  static std::shared_ptr<SpeechRecognizer>* generic_;
+};
+std::shared_ptr<SpeechRecognizer>* RecognizerTest::domain_ = nullptr;
+std::shared_ptr<SpeechRecognizer>* RecognizerTest::generic_ = nullptr;
+
+std::vector<std::string> SyntheticCommands() {
+  synth::WalkOptions walk;
+  walk.events = 200;
+  walk.seed = 7;
+  auto events = synth::PlanWalk(walk);
+  std::set<std::string> unique;
+  for (const auto& e : *events) unique.insert(e.command);
+  return {unique.begin(), unique.end()};
+}
+
+TEST_F(RecognizerTest, DomainModelBeatsTheGenericOneOnRenderedSyntheticCommands) {
+  WordErrors domain, generic;
+  const auto commands = SyntheticCommands();
+  ASSERT_GE(commands.size(), 30u);
+  for (const std::string& c : commands) {
+    const Audio audio = Render(c);
+    auto d = (*domain_)->Transcribe(audio, {});
+    auto g = (*generic_)->Transcribe(audio, {});
+    ASSERT_TRUE(d.ok()) << c << ": " << d.status().ToString();
+    domain += CountWordErrors(c, d->text);
+    if (g.ok()) {
+      generic += CountWordErrors(c, g->text);
+    } else {
+      generic += CountWordErrors(c, "");
+    }
+  }
+  std::printf("%zu commands, %d words: WER domain %.3f, generic %.3f\n", commands.size(),
+              domain.reference_words, domain.rate(), generic.rate());
+  EXPECT_LE(domain.rate(), 0.5 * generic.rate());
+  EXPECT_LE(domain.rate(), 0.08);
+}
+
+TEST_F(RecognizerTest, TranscriptHasTextConfidenceAndTiming) {
+  const auto t = (*domain_)->Transcribe(Render("I'm climbing down the vertical ladder."), {});
+  ASSERT_TRUE(t.ok()) << t.status().ToString();
+  std::printf("heard '%s' (%.2f) in %.1f ms\n", t->text.c_str(), t->confidence, t->decode_ms);
+  EXPECT_LE(CountWordErrors("I'm climbing down the vertical ladder.", t->text).errors(), 1) << t->text;
+  EXPECT_EQ(t->recognizer, "pocketsphinx");
+  EXPECT_GT(t->confidence, 0.5);
+  EXPECT_LE(t->confidence, 1.0);
+  EXPECT_GT(t->decode_ms, 0.0);
+  EXPECT_NEAR(t->audio_seconds, 2.4, 0.6);
+}
+
+TEST_F(RecognizerTest, NoiseLowersTheConfidence) {
+  double clean = 0, noisy = 0;
+  const std::vector<std::string> texts = {"I'm stepping over the pipe.", "Going up the fixed ladder.",
+                                          "I'm sitting down.", "Walking down the staircase."};
+  for (const auto& text : texts) {
+    synth::SpeechOptions o;
+    const auto c = (*domain_)->Transcribe(Render(text, o), {});
+    o.noise = "pink";
+    o.snr_db = 0;
+    const auto n = (*domain_)->Transcribe(Render(text, o), {});
+    ASSERT_TRUE(c.ok()) << c.status().ToString();
+    clean += c->confidence;
+    noisy += n.ok() ? n->confidence : 0.0;
+  }
+  std::printf("mean confidence clean %.3f, pink noise at 0 dB %.3f\n", clean / 4, noisy / 4);
+  EXPECT_LT(noisy, clean);
+}
+
+TEST_F(RecognizerTest, ASiteAddsItsOwnWordsWithPronunciations) {
+  const fs::path dir = fs::temp_directory_path() / "locomem_site_words";
+  fs::create_directories(dir);
+  std::ofstream(dir / "phrases.txt") << "# our site\nclimbing the zorbex tower\ngoing up the zorbex tower\n";
+  PocketSphinxConfig cfg;
+  cfg.site_phrases_file = (dir / "phrases.txt").string();
+  // Without a pronunciation the made-up word cannot be heard: refused, named.
+  auto refused = MakePocketSphinxRecognizer(cfg);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(refused.status().message().find("zorbex"), std::string::npos) << refused.status().message();
+  std::ofstream(dir / "dict.txt") << "zorbex Z AO R B EH K S\n";
+  cfg.site_dictionary_file = (dir / "dict.txt").string();
+  auto site = MakePocketSphinxRecognizer(cfg);
+  ASSERT_TRUE(site.ok()) << site.status().ToString();
+  const auto t = (*site)->Transcribe(Render("Climbing the zorbex tower."), {});
+  ASSERT_TRUE(t.ok()) << t.status().ToString();
+  EXPECT_EQ(t->text, "climbing the zorbex tower");
+  const auto without = (*domain_)->Transcribe(Render("Climbing the zorbex tower."), {});
+  EXPECT_TRUE(!without.ok() || without->text.find("zorbex") == std::string::npos);
+}
+
+TEST(PocketSphinxConfigTest, RefusesBadSettingsAndMissingModels) {
+  PocketSphinxConfig cfg;
+  cfg.language_model = "klingon";
+  EXPECT_EQ(ValidatePocketSphinxConfig(cfg).code(), StatusCode::kInvalidArgument);
+  cfg = {};
+  cfg.open_vocabulary_mass = 1.5;
+  EXPECT_EQ(ValidatePocketSphinxConfig(cfg).code(), StatusCode::kInvalidArgument);
+  cfg = {};
+  cfg.model_dir = "/nonexistent";
+  const Status s = ValidatePocketSphinxConfig(cfg);
+  EXPECT_EQ(s.code(), StatusCode::kFailedPrecondition);
+  EXPECT_NE(s.message().find("pocketsphinx-en-us"), std::string::npos);
+}
+
+TEST(WordErrorsTest, CountsLikeSclite) {
+  const auto e =
+      CountWordErrors("I'm climbing down the vertical ladder.", "i'm climbing down the article letter");
+  EXPECT_EQ(e.substitutions, 2);
+  EXPECT_EQ(e.reference_words, 6);
+  const auto d = CountWordErrors("stepping over the pipe", "stepping the pipe now");
+  EXPECT_EQ(d.deletions, 1);
+  EXPECT_EQ(d.insertions, 1);
+  EXPECT_NEAR(d.rate(), 0.5, 1e-12);
+  EXPECT_EQ(NormalizeSpeechText("Going down the A-frame ladder now."), "going down the a frame ladder now");
+}
+
+}  // namespace
+}  // namespace locomem::agent::speech
