@@ -141,6 +141,35 @@ Status ReadFallback(const YAML::Node& n, FallbackConfig& c) {
   return ValidateFallbackConfig(c);
 }
 
+Status ReadSpeech(const YAML::Node& n, speech::SpeechConfig& c) {
+  const std::string w = "speech";
+  LOCOMEM_RETURN_IF_ERROR(CheckKeys(n, w,
+                                    {"recognizer", "max_audio_seconds", "min_audio_seconds", "max_audio_bytes",
+                                     "silence_dbfs", "preload", "pocketsphinx"}));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "recognizer", w, c.recognizer));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "max_audio_seconds", w, c.limits.max_seconds));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "min_audio_seconds", w, c.limits.min_seconds));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "max_audio_bytes", w, c.limits.max_bytes));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "silence_dbfs", w, c.limits.silence_dbfs));
+  LOCOMEM_RETURN_IF_ERROR(Read(n, "preload", w, c.preload));
+  if (const YAML::Node p = n["pocketsphinx"]) {
+    const std::string wp = "speech.pocketsphinx";
+    speech::PocketSphinxConfig& ps = c.pocketsphinx;
+    LOCOMEM_RETURN_IF_ERROR(CheckKeys(p, wp,
+                                      {"model_dir", "language_model", "open_vocabulary_words",
+                                       "open_vocabulary_mass", "site_phrases_file", "site_dictionary_file",
+                                       "decoders"}));
+    LOCOMEM_RETURN_IF_ERROR(Read(p, "model_dir", wp, ps.model_dir));
+    LOCOMEM_RETURN_IF_ERROR(Read(p, "language_model", wp, ps.language_model));
+    LOCOMEM_RETURN_IF_ERROR(Read(p, "open_vocabulary_words", wp, ps.open_vocabulary_words));
+    LOCOMEM_RETURN_IF_ERROR(Read(p, "open_vocabulary_mass", wp, ps.open_vocabulary_mass));
+    LOCOMEM_RETURN_IF_ERROR(Read(p, "site_phrases_file", wp, ps.site_phrases_file));
+    LOCOMEM_RETURN_IF_ERROR(Read(p, "site_dictionary_file", wp, ps.site_dictionary_file));
+    LOCOMEM_RETURN_IF_ERROR(Read(p, "decoders", wp, ps.decoders));
+  }
+  return speech::ValidateSpeechConfig(c);
+}
+
 Status ReadPipeline(const YAML::Node& n, AgentConfig& c) {
   PipelineConfig& p = c.pipeline;
   if (const YAML::Node v = n["condition"]) {
@@ -216,7 +245,7 @@ Result<AgentConfig> AgentConfigFromYaml(const YAML::Node& node) {
     LOCOMEM_RETURN_IF_ERROR(CheckKeys(
         node, "",
         {"condition", "namespace", "backend", "guard", "clarity", "threshold", "ltm_top_k", "place_top_k",
-         "self_label", "memory_conflict", "llm", "embedder", "local", "cascade", "fallback"}));
+         "self_label", "memory_conflict", "llm", "embedder", "local", "cascade", "fallback", "speech"}));
     LOCOMEM_RETURN_IF_ERROR(ReadPipeline(node, c));
     if (const YAML::Node l = node["llm"]) LOCOMEM_RETURN_IF_ERROR(ReadLlm(l, c.llm));
     if (const YAML::Node e = node["embedder"]) LOCOMEM_RETURN_IF_ERROR(ReadEmbedder(e, c.embedder));
@@ -224,6 +253,7 @@ Result<AgentConfig> AgentConfigFromYaml(const YAML::Node& node) {
     if (const YAML::Node k = node["cascade"])
       LOCOMEM_RETURN_IF_ERROR(cascade::ReadCascadeConfig(k, c.cascade));
     if (const YAML::Node f = node["fallback"]) LOCOMEM_RETURN_IF_ERROR(ReadFallback(f, c.fallback));
+    if (const YAML::Node s = node["speech"]) LOCOMEM_RETURN_IF_ERROR(ReadSpeech(s, c.speech));
   } catch (const YAML::Exception& e) {
     return InvalidArgument(std::string("agent config: ") + e.what());
   }

@@ -1,6 +1,7 @@
 // Validation of an event's scalar fields (frames are validated by decoding).
 #include "locomem/agent/event.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -38,7 +39,8 @@ Status ValidateNamespace(const std::string& ns) {
   return ValidateIdentifier("namespace", ns);
 }
 
-Status ValidateEventFields(const std::string& session_id, double timestamp, const std::string& command) {
+Status ValidateEventFields(const std::string& session_id, double timestamp, const std::string& command,
+                           bool has_audio) {
   LOCOMEM_RETURN_IF_ERROR(ValidateSessionId(session_id));
   if (!std::isfinite(timestamp)) return InvalidArgument("timestamp is not a finite number");
   if (timestamp < 0) return InvalidArgument("timestamp is negative (" + std::to_string(timestamp) + ")");
@@ -56,8 +58,13 @@ Status ValidateEventFields(const std::string& session_id, double timestamp, cons
                              std::to_string(static_cast<int>(u)) + ")");
     }
   }
-  if (text::Trim(command).empty()) return InvalidArgument("command is empty");
+  if (text::Trim(command).empty() && !has_audio) return InvalidArgument("command is empty");
   return Status::Ok();
+}
+
+double HeardVagueness(double vagueness, const std::optional<HeardCommand>& heard) {
+  if (!heard || !heard->is_command) return vagueness;
+  return std::max(vagueness, std::clamp(1.0 - heard->confidence, 0.0, 1.0));
 }
 
 }  // namespace locomem::agent

@@ -11,6 +11,7 @@
 #include <unordered_map>
 
 #include "locomem/agent/place_descriptor.h"
+#include "locomem/agent/speech/hearing.h"
 #include "text_util.h"
 
 namespace locomem::agent {
@@ -439,6 +440,7 @@ Result<PredictionResult> Pipeline::Predict(Event event, const RequestOptions& op
   PredictionResult r;
   r.event_id = event.event_id;
   r.session_id = event.session_id;
+  r.heard = event.heard;
   r.timestamp = event.timestamp;
   r.condition = condition;
   r.backend = std::string(backend->name());
@@ -531,6 +533,8 @@ Result<PredictionResult> Pipeline::Predict(Event event, const RequestOptions& op
   sw.Record("perceive");
   NoteAnswerer(*perceived, backend->name(), r);
   r.initial = perceived->perception;
+  // A poorly heard command is a vague one (before clarity is judged).
+  speech::ApplyHearing(r.initial, event.heard);
   r.llm_tokens += perceived->usage.total();
   r.clarity = Clarity(r.initial.scores, im.cfg);
   r.threshold = ClarityThreshold(state.cycles, im.cfg);
@@ -569,6 +573,7 @@ Result<PredictionResult> Pipeline::Predict(Event event, const RequestOptions& op
               "refinement returned an invalid record, initial perception kept: " + v.ToString();
         } else {
           final_p = refined->perception;
+          speech::ApplyHearing(final_p, event.heard);
           r.refined = true;
           NoteAnswerer(*refined, backend->name(), r);
         }

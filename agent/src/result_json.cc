@@ -87,24 +87,34 @@ json PredictionResultToJson(const PredictionResult& r) {
                 {"reason", r.guard.reason},
                 {"needsConfirmation", r.guard.needs_confirmation},
                 {"kept", r.guard.kept}};
-  return {{"eventId", r.event_id},
-          {"sessionId", r.session_id},
-          {"revision", 0},
-          {"provisional", false},
-          {"perception", PerceptionToApiJson(r.final)},
-          {"initial", PerceptionToApiJson(r.initial)},
-          {"clarity", r.clarity},
-          {"threshold", r.threshold},
-          {"refined", r.refined},
-          {"retrieved", retrieved},
-          {"guard", guard},
-          {"backend", r.backend},
-          {"fallbackReason", r.fallback_reason},
-          {"degraded", r.degraded},
-          {"condition", ConditionEnumName(r.condition)},
-          {"timings", timings},
-          {"llmTokens", std::to_string(r.llm_tokens)},
-          {"timestamp", r.timestamp}};
+  json out = {{"eventId", r.event_id},
+              {"sessionId", r.session_id},
+              {"revision", 0},
+              {"provisional", false},
+              {"perception", PerceptionToApiJson(r.final)},
+              {"initial", PerceptionToApiJson(r.initial)},
+              {"clarity", r.clarity},
+              {"threshold", r.threshold},
+              {"refined", r.refined},
+              {"retrieved", retrieved},
+              {"guard", guard},
+              {"backend", r.backend},
+              {"fallbackReason", r.fallback_reason},
+              {"degraded", r.degraded},
+              {"condition", ConditionEnumName(r.condition)},
+              {"timings", timings},
+              {"llmTokens", std::to_string(r.llm_tokens)},
+              {"timestamp", r.timestamp}};
+  if (r.heard) {
+    out["transcript"] = {{"text", r.heard->transcript},
+                         {"confidence", r.heard->confidence},
+                         {"recognizer", r.heard->recognizer},
+                         {"usedAsCommand", r.heard->is_command},
+                         {"audioSeconds", r.heard->audio_seconds},
+                         {"decodeMs", r.heard->decode_ms},
+                         {"fallbackReason", r.heard->fallback_reason}};
+  }
+  return out;
 }
 
 }  // namespace locomem::agent

@@ -16,7 +16,8 @@ add_library(locomem_prediction_core STATIC
   rest_request.cc
   rest_values.cc
   result_convert.cc
-  session_executor.cc)
+  session_executor.cc
+  speech_metrics.cc)
 target_include_directories(locomem_prediction_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(locomem_prediction_core PUBLIC
   locomem_agent locomem_memory_store locomem_service_common locomem_security locomem_proto locomem_common

@@ -68,6 +68,14 @@ Result<BackendSet> App::MakeBackends() {
       spdlog::info("backend {} not available: {}", name, backend.status().ToString());
     }
   }
+  // Spoken commands: a recogniser that cannot be made (models missing) only
+  // disables audio requests, which then say why.
+  if (auto recognizer = agent::speech::MakeSpeechRecognizer(cfg_.agent.speech); recognizer.ok()) {
+    set.recognizer = std::move(recognizer).value();
+  } else {
+    set.recognizer_missing = "audio: no speech recogniser: " + recognizer.status().message();
+    spdlog::warn("speech recognition not available: {}", recognizer.status().ToString());
+  }
   if (cfg_.agent.backend == "cascade") {
     cascade_metrics_ = std::make_unique<CascadeMetrics>(*metrics_.registry());
     auto cascade =
@@ -101,6 +109,7 @@ Status App::Start() {
   lo.pipeline.session_idle_eviction = cfg_.memory.embedded.stm.idle_eviction;
   lo.default_backend = cfg_.agent.backend;
   lo.frame_limits = cfg_.frames;
+  lo.audio_limits = cfg_.agent.speech.limits;
   lo.default_timeout = cfg_.server.default_timeout;
   lo.executor.workers = cfg_.server.workers;
   lo.executor.max_pending = cfg_.server.max_pending;

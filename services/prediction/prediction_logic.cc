@@ -8,6 +8,7 @@
 #include <random>
 
 #include "locomem/agent/event.h"
+#include "locomem/agent/speech/hearing.h"
 #include "locomem/memory/ltm_store.h"
 #include "locomem/security/server_security.h"
 #include "locomem/service/convert.h"
@@ -21,7 +22,8 @@ double MsSince(Clock::time_point start) {
 }
 
 Status ValidateShape(const v1::PredictRequest& r) {
-  LOCOMEM_RETURN_IF_ERROR(agent::ValidateEventFields(r.session_id(), r.timestamp(), r.command()));
+  LOCOMEM_RETURN_IF_ERROR(agent::ValidateEventFields(r.session_id(), r.timestamp(), r.command(),
+                                                     /*has_audio=*/!r.audio().empty()));
   if (!r.namespace_().empty()) LOCOMEM_RETURN_IF_ERROR(agent::ValidateNamespace(r.namespace_()));
   if (r.grid().empty() && r.frames_size() == 0)
     return InvalidArgument("no image: set 'grid' (one 3x3 grid) or 'frames' (nine frames)");
@@ -143,6 +145,11 @@ Status PredictionLogic::Enqueue(v1::PredictRequest request, CallContext ctx, Cal
   LOCOMEM_RETURN_IF_ERROR(ValidateShape(request));
   LOCOMEM_RETURN_IF_ERROR(CheckEventTime(request, ctx));
   LOCOMEM_RETURN_IF_ERROR(CheckImageSizes(request, options_.frame_limits));
+  if (!request.audio().empty()) {
+    // Refused before queueing: an oversized utterance takes no queue slot.
+    LOCOMEM_RETURN_IF_ERROR(agent::speech::CheckAudioSize(request.audio(), options_.audio_limits));
+    if (!backends_.recognizer) return FailedPrecondition(backends_.recognizer_missing);
+  }
   const std::string backend = request.backend().empty() ? options_.default_backend : request.backend();
   if (const auto missing = backends_.unavailable.find(backend); missing != backends_.unavailable.end())
     return FailedPrecondition(missing->second);
@@ -218,6 +225,17 @@ Result<v1::PredictResult> PredictionLogic::RunPrediction(const v1::PredictReques
   event.timestamp = request.timestamp();
   event.command = request.command();
   event.frames = std::move(frames);
+  double asr_ms = -1;
+  if (!request.audio().empty()) {
+    const auto asr_start = Clock::now();
+    agent::speech::RecognizeOptions ro;
+    ro.deadline = deadline;
+    const Status heard =
+        agent::speech::Hear(event, request.audio(), *backends_.recognizer, options_.audio_limits, ro);
+    metrics_.speech().Observe(heard, event.heard, MsSince(asr_start) / 1000.0);
+    LOCOMEM_RETURN_IF_ERROR(heard);
+    asr_ms = MsSince(asr_start);
+  }
 
   agent::RequestOptions opts;
   if (request.condition() != v1::CONDITION_UNSPECIFIED)
@@ -298,6 +316,11 @@ Result<v1::PredictResult> PredictionLogic::RunPrediction(const v1::PredictReques
   auto* t = out.add_timings();
   t->set_stage("decode");
   t->set_ms(decode_ms);
+  if (asr_ms >= 0) {
+    auto* a = out.add_timings();
+    a->set_stage("asr");
+    a->set_ms(asr_ms);
+  }
   spdlog::info(
       "request_id={} transport={} session={} event={} backend={} mode=\"{}\" confidence={:.3f} "
       "clarity={:.3f} "

@@ -27,6 +27,7 @@
 #include "locomem/agent/perception_backend.h"
 #include "locomem/agent/pipeline.h"
 #include "locomem/agent/safety_guard.h"
+#include "locomem/agent/speech/speech_recognizer.h"
 #include "locomem/security/token_store.h"
 #include "locomem/status.h"
 #include "locomem/v1/prediction.pb.h"
@@ -49,6 +50,10 @@ struct BackendSet {
   /// Backends this server knows but cannot run, with what is missing
   /// (requests naming one: FAILED_PRECONDITION with that text).
   std::map<std::string, std::string> unavailable;
+  /// Recognises the audio of requests that carry it; null when not
+  /// configured (such requests: FAILED_PRECONDITION with `recognizer_missing`).
+  std::shared_ptr<agent::speech::SpeechRecognizer> recognizer;
+  std::string recognizer_missing = "audio: this server has no speech recogniser (speech.recognizer: none)";
 };
 
 /// Which capture times a prediction accepts, relative to the server's wall clock.
@@ -61,6 +66,7 @@ struct LogicOptions {
   agent::PipelineConfig pipeline;  ///< deployment defaults (method.md)
   std::string default_backend = "local";
   agent::FrameLimits frame_limits;
+  agent::speech::AudioLimits audio_limits;           ///< speech.* limits of request audio
   std::chrono::milliseconds default_timeout{30000};  ///< when the caller sets no deadline
   SessionExecutor::Options executor;
   ClockPolicy clock;

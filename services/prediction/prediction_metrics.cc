@@ -20,7 +20,9 @@ std::string S(std::string_view v) {
 
 }  // namespace
 
-PredictionMetrics::PredictionMetrics() : registry_(std::make_shared<prometheus::Registry>()) {
+PredictionMetrics::PredictionMetrics()
+    : registry_(std::make_shared<prometheus::Registry>()),
+      speech_(std::make_unique<SpeechMetrics>(*registry_)) {
   http_latency_ = &prometheus::BuildHistogram()
                        .Name("locomem_http_request_duration_seconds")
                        .Help("REST request latency by route template, method and HTTP status")

@@ -20,6 +20,7 @@
 
 #include "locomem/agent/pipeline.h"
 #include "locomem/status.h"
+#include "speech_metrics.h"
 
 namespace locomem::prediction {
 
@@ -42,6 +43,8 @@ class PredictionMetrics {
   /// A REST connection the connection guard closed (`reason`: a bounded set,
   /// see security::HttpShedReason).
   void CountShedConnection(std::string_view reason);
+  /// Spoken commands (speech_metrics.h).
+  SpeechMetrics& speech() { return *speech_; }
   void StreamOpened();
   void StreamClosed();
 
@@ -64,6 +67,7 @@ class PredictionMetrics {
   prometheus::Gauge* open_streams_;
   prometheus::Family<prometheus::Gauge>* sessions_;
   prometheus::Family<prometheus::Counter>* http_shed_;
+  std::unique_ptr<SpeechMetrics> speech_;
 };
 
 }  // namespace locomem::prediction

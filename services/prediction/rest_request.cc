@@ -36,7 +36,8 @@ const std::map<std::string, std::string>& PredictFieldAliases() {
                                                               {"waitForLlm", "wait_for_llm"},
                                                               {"true_mode", "true_mode"},
                                                               {"trueMode", "true_mode"},
-                                                              {"replay", "replay"}};
+                                                              {"replay", "replay"},
+                                                              {"audio", "audio"}};
   return kAliases;
 }
 
@@ -63,9 +64,11 @@ struct TextFields {
 };
 
 Status Finish(const TextFields& f, const RestDefaults& defaults, v1::PredictRequest& req) {
-  if (!f.command) return InvalidArgument("missing field 'command'");
+  if (!f.command && req.audio().empty())
+    return InvalidArgument(
+        "missing field 'command': send the command as text ('command') or as audio ('audio')");
   if (f.event_id) req.set_event_id(*f.event_id);
-  req.set_command(*f.command);
+  if (f.command) req.set_command(*f.command);
   req.set_timestamp(f.timestamp.value_or(defaults.now));
   if (f.condition && !f.condition->empty()) {
     LOCOMEM_ASSIGN_OR_RETURN(const auto c, ParseConditionName(*f.condition));
@@ -168,9 +171,10 @@ Result<v1::PredictRequest> ParsePredictJson(std::string_view body, const RestDef
         return InvalidArgument("timestamp: expected seconds or an RFC 3339 string, got " +
                                std::string(value.type_name()));
       }
-    } else if (name == "grid") {
-      LOCOMEM_ASSIGN_OR_RETURN(const std::string text, RequireString(value, "grid"));
-      LOCOMEM_ASSIGN_OR_RETURN(*req.mutable_grid(), DecodeBase64(text, "grid"));
+    } else if (name == "grid" || name == "audio") {
+      LOCOMEM_ASSIGN_OR_RETURN(const std::string text, RequireString(value, name));
+      LOCOMEM_ASSIGN_OR_RETURN(*(name == "grid" ? req.mutable_grid() : req.mutable_audio()),
+                               DecodeBase64(text, name));
     } else if (name == "frames") {
       if (!value.is_array()) return InvalidArgument("frames: expected an array of nine base64 strings");
       for (std::size_t i = 0; i < value.size(); ++i) {
@@ -216,12 +220,16 @@ Result<v1::PredictRequest> ParsePredictForm(const std::vector<FormPart>& parts,
     const std::string& n = part.name;
     if (const auto alias = PredictFieldAliases().find(n);
         alias != PredictFieldAliases().end() && alias->second != "grid" && alias->second != "frames" &&
-        !seen.insert(alias->second).second)
+        alias->second != "audio" && !seen.insert(alias->second).second)
       return InvalidArgument("form field '" + alias->second + "' is given more than once");
     if (n == "grid") {
       if (!req.grid().empty()) return InvalidArgument("grid: given more than once");
       if (part.content.empty()) return InvalidArgument("grid: empty file");
       req.set_grid(part.content);
+    } else if (n == "audio") {
+      if (!req.audio().empty()) return InvalidArgument("audio: given more than once");
+      if (part.content.empty()) return InvalidArgument("audio: empty file");
+      req.set_audio(part.content);
     } else if (n == "frames" || n == "frames[]") {
       repeated.push_back(part.content);
     } else if (n.size() >= 6 && n.starts_with("frame") && n.size() <= 6 + 1 &&

@@ -19,8 +19,8 @@ struct RestDefaults {
 };
 
 /// POST /v1/predict with `Content-Type: application/json`:
-/// {"session_id", "command", "timestamp" (number of seconds, or a string of
-/// seconds or RFC 3339), "grid": base64 | "frames": [nine base64],
+/// {"session_id", "command" and/or "audio" (base64 WAV or Ogg/Opus), "timestamp"
+/// (number of seconds, or a string of seconds or RFC 3339), "grid": base64 | "frames": [nine base64],
 /// optional "event_id", "condition", "backend", "namespace", "disable_guard",
 /// "wait_for_llm", "true_mode", "replay"}. camelCase spellings are accepted too.
 /// `session_id` is required (as over gRPC): requests of different workers
@@ -35,8 +35,8 @@ struct FormPart {
 };
 
 /// POST /v1/predict with `multipart/form-data`: a `grid` file, or nine frame
-/// files named frame1..frame9 or nine repeated `frames` parts (in order), plus
-/// the same text fields as the JSON form.
+/// files named frame1..frame9 or nine repeated `frames` parts (in order), an
+/// optional `audio` file (the spoken command), plus the same text fields as the JSON form.
 Result<v1::PredictRequest> ParsePredictForm(const std::vector<FormPart>& parts, const RestDefaults& defaults);
 
 /// POST /v1/feedback: {"event_id", "confirmed_mode" (enum name such as

@@ -59,6 +59,16 @@ v1::PredictResult PredictResultToProto(const agent::PredictionResult& r) {
     pt->set_ms(t.ms);
   }
   out.set_llm_tokens(r.llm_tokens);
+  if (r.heard) {
+    auto* t = out.mutable_transcript();
+    t->set_text(r.heard->transcript);
+    t->set_confidence(r.heard->confidence);
+    t->set_recognizer(r.heard->recognizer);
+    t->set_used_as_command(r.heard->is_command);
+    t->set_audio_seconds(r.heard->audio_seconds);
+    t->set_decode_ms(r.heard->decode_ms);
+    t->set_fallback_reason(r.heard->fallback_reason);
+  }
   return out;
 }
 

@@ -1,7 +1,18 @@
 # Spoken commands: audio decoding, the recognisers, the domain language model.
-add_executable(locomem_speech_tests audio_test.cc recognizer_test.cc)
-target_link_libraries(locomem_speech_tests PRIVATE locomem_agent locomem_synth locomem_test_support GTest::gtest_main
+add_executable(locomem_speech_tests audio_test.cc recognizer_test.cc hearing_test.cc)
+target_link_libraries(locomem_speech_tests PRIVATE locomem_agent locomem_synth locomem_memory_store locomem_test_support GTest::gtest_main
   Threads::Threads)
 target_include_directories(locomem_speech_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 locomem_target_defaults(locomem_speech_tests)
 gtest_discover_tests(locomem_speech_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "speech")
+
+# Audio through the real locomem-prediction binary (gRPC and REST). One ctest
+# test: the suite starts the service once.
+add_executable(locomem_speech_service_tests speech_service_test.cc)
+target_link_libraries(locomem_speech_service_tests PRIVATE locomem_prediction_test_util locomem_agent locomem_synth
+  locomem_test_support PkgConfig::HTTPLIB nlohmann_json::nlohmann_json GTest::gtest_main)
+target_include_directories(locomem_speech_service_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/services)
+locomem_target_defaults(locomem_speech_service_tests)
+add_dependencies(locomem_speech_service_tests locomem-prediction)
+add_test(NAME speech.service COMMAND locomem_speech_service_tests)
+set_tests_properties(speech.service PROPERTIES LABELS "integration;speech" TIMEOUT 600)

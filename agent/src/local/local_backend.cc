@@ -86,7 +86,9 @@ class LocalBackend final : public PerceptionBackend {
     if (ctx.deadline && std::chrono::steady_clock::now() > *ctx.deadline) {
       return DeadlineExceeded("local perception: the request deadline had already passed");
     }
-    const CommandEvidence cmd = commands_.Understand(event.command);
+    CommandEvidence cmd = commands_.Understand(event.command);
+    // A poorly heard command counts less against the frames and memory.
+    cmd.vagueness = HeardVagueness(cmd.vagueness, event.heard);
     VisualFeatures feats;
     if (cfg_.use_visual) {
       feats = analyses_.FindOrAnalyse(event.event_id, event.frames, cfg_.analysis_side,

@@ -16,6 +16,7 @@
 #include "locomem/agent/openai_backend.h"
 #include "locomem/agent/pipeline.h"
 #include "locomem/agent/safety_guard.h"
+#include "locomem/agent/speech/speech_config.h"
 
 namespace locomem::agent {
 
@@ -29,6 +30,7 @@ struct AgentConfig {
   GuardThresholds guard_thresholds;  ///< agent.guard.* judgement thresholds (docs/SAFETY.md)
   cascade::CascadeConfig cascade;    ///< the `cascade` backend (local + llm); see cascade_config.h
   FallbackConfig fallback;           ///< who answers when `openai` fails; see fallback_backend.h
+  speech::SpeechConfig speech;       ///< spoken commands (audio in requests); docs/SPEECH.md
 };
 
 /// Parses the agent mapping (the value under a service's `agent:` key):

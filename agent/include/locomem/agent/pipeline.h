@@ -146,6 +146,9 @@ struct PredictionResult {
   /// a guard override); kPrediction when nothing was stored.
   LabelSource label_source = LabelSource::kPrediction;
   GuardVerdict guard;
+  /// What the recogniser heard when the event came with audio (the
+  /// transcript is reported also when the text command won).
+  std::optional<HeardCommand> heard;
   std::string backend;          ///< backend that produced `final`
   std::string fallback_reason;  ///< set when a fallback backend answered
   bool degraded = false;        ///< memory unreachable: answered as NoMem
