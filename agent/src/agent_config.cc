@@ -145,7 +145,7 @@ Status ReadSpeech(const YAML::Node& n, speech::SpeechConfig& c) {
   const std::string w = "speech";
   LOCOMEM_RETURN_IF_ERROR(CheckKeys(n, w,
                                     {"recognizer", "max_audio_seconds", "min_audio_seconds", "max_audio_bytes",
-                                     "silence_dbfs", "preload", "pocketsphinx"}));
+                                     "silence_dbfs", "preload", "pocketsphinx", "openai", "fallback"}));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "recognizer", w, c.recognizer));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "max_audio_seconds", w, c.limits.max_seconds));
   LOCOMEM_RETURN_IF_ERROR(Read(n, "min_audio_seconds", w, c.limits.min_seconds));
@@ -166,6 +166,33 @@ Status ReadSpeech(const YAML::Node& n, speech::SpeechConfig& c) {
     LOCOMEM_RETURN_IF_ERROR(Read(p, "site_phrases_file", wp, ps.site_phrases_file));
     LOCOMEM_RETURN_IF_ERROR(Read(p, "site_dictionary_file", wp, ps.site_dictionary_file));
     LOCOMEM_RETURN_IF_ERROR(Read(p, "decoders", wp, ps.decoders));
+  }
+  if (const YAML::Node o = n["openai"]) {
+    const std::string wo = "speech.openai";
+    speech::TranscriptionConfig& t = c.openai;
+    LOCOMEM_RETURN_IF_ERROR(CheckKeys(o, wo,
+                                      {"base_url", "model", "api_key", "language", "timeout_ms",
+                                       "connect_timeout_ms", "max_attempts", "initial_backoff_ms",
+                                       "max_backoff_ms", "max_retry_after_ms", "default_confidence"}));
+    LOCOMEM_RETURN_IF_ERROR(Read(o, "base_url", wo, t.base_url));
+    LOCOMEM_RETURN_IF_ERROR(Read(o, "model", wo, t.model));
+    LOCOMEM_RETURN_IF_ERROR(Read(o, "api_key", wo, t.api_key));
+    LOCOMEM_RETURN_IF_ERROR(Read(o, "language", wo, t.language));
+    LOCOMEM_RETURN_IF_ERROR(ReadMs(o, "timeout_ms", wo, t.timeout));
+    LOCOMEM_RETURN_IF_ERROR(ReadMs(o, "connect_timeout_ms", wo, t.connect_timeout));
+    LOCOMEM_RETURN_IF_ERROR(Read(o, "max_attempts", wo, t.max_attempts));
+    LOCOMEM_RETURN_IF_ERROR(ReadMs(o, "initial_backoff_ms", wo, t.initial_backoff));
+    LOCOMEM_RETURN_IF_ERROR(ReadMs(o, "max_backoff_ms", wo, t.max_backoff));
+    LOCOMEM_RETURN_IF_ERROR(ReadMs(o, "max_retry_after_ms", wo, t.max_retry_after));
+    LOCOMEM_RETURN_IF_ERROR(Read(o, "default_confidence", wo, t.default_confidence));
+  }
+  if (const YAML::Node f = n["fallback"]) {
+    const std::string wf = "speech.fallback";
+    LOCOMEM_RETURN_IF_ERROR(CheckKeys(f, wf, {"enabled", "circuit_failures", "circuit_open_ms", "reserve_ms"}));
+    LOCOMEM_RETURN_IF_ERROR(Read(f, "enabled", wf, c.fallback.enabled));
+    LOCOMEM_RETURN_IF_ERROR(Read(f, "circuit_failures", wf, c.fallback.circuit_failures));
+    LOCOMEM_RETURN_IF_ERROR(ReadMs(f, "circuit_open_ms", wf, c.fallback.circuit_open));
+    LOCOMEM_RETURN_IF_ERROR(ReadMs(f, "reserve_ms", wf, c.fallback.reserve));
   }
   return speech::ValidateSpeechConfig(c);
 }
@@ -275,6 +302,7 @@ void ApplyEnvOverrides(AgentConfig& cfg) {
   if (const char* b = std::getenv("LOCOMEM_BACKEND"); b && *b) cfg.backend = b;
   ApplyEnvOverrides(cfg.llm);
   ApplyEnvOverrides(cfg.embedder.openai);
+  speech::ApplyEnvOverrides(cfg.speech.openai);
 }
 
 Result<std::shared_ptr<PerceptionBackend>> MakePerceptionBackend(std::string_view name,

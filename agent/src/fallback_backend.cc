@@ -3,32 +3,11 @@
 
 #include <spdlog/spdlog.h>
 
-#include <cstdio>
-#include <optional>
 #include <utility>
 
+#include "fallback_gate.h"
+
 namespace locomem::agent {
-namespace {
-
-using Clock = std::chrono::steady_clock;
-
-std::string Seconds(Clock::duration d) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.1f s", std::chrono::duration<double>(d).count());
-  return buf;
-}
-
-std::string Millis(Clock::duration d) {
-  return std::to_string(std::chrono::duration_cast<std::chrono::milliseconds>(d).count()) + " ms";
-}
-
-/// Why the primary was not called, or nothing when it may be.
-struct Skip {
-  std::string label;
-  std::string text;
-};
-
-}  // namespace
 
 Status ValidateFallbackConfig(const FallbackConfig& cfg) {
   if (cfg.backend != "local")
@@ -49,57 +28,20 @@ FallbackBackend::FallbackBackend(std::shared_ptr<PerceptionBackend> primary,
       cfg_(std::move(cfg)),
       observer_(observer),
       breaker_(cfg_.circuit_failures, cfg_.circuit_open, std::move(now)) {
-  if (observer_) {
-    const std::string name(primary_->name());
-    breaker_.SetListener([this, name](BreakerState s) {
-      spdlog::warn("{} circuit breaker: {}", name, BreakerStateName(s));
-      observer_->OnBreakerState(name, s);
-    });
-  } else {
-    const std::string name(primary_->name());
-    breaker_.SetListener(
-        [name](BreakerState s) { spdlog::warn("{} circuit breaker: {}", name, BreakerStateName(s)); });
-  }
+  WatchBreaker(breaker_, std::string(primary_->name()), observer_);
 }
 
 template <typename Call>
 Result<PerceptionOutput> FallbackBackend::Run(const PerceptionContext& ctx, const Call& call) {
   const std::string primary_name(primary_->name());
   const std::string fallback_name(fallback_->name());
-  std::optional<Skip> skip;
-  std::string failure;  // the primary's error, when it was called and failed
+  std::string failure;  // why the primary did not answer
   std::string label;
 
-  // Time left for the primary: the deadline minus what the fallback needs.
-  PerceptionContext pctx = ctx;
-  if (ctx.deadline) {
-    const auto now = Clock::now();
-    const Deadline primary_deadline = *ctx.deadline - cfg_.reserve;
-    if (now >= primary_deadline) {
-      skip = Skip{"deadline", primary_name + " skipped: " + Millis(*ctx.deadline - now) +
-                                  " left before the deadline, not more than the " + Millis(cfg_.reserve) +
-                                  " kept for the fallback"};
-    }
-    pctx.deadline = primary_deadline;
-  }
-
-  CircuitBreaker::Permit permit;
-  if (!skip) {
-    permit = breaker_.Acquire();
-    if (!permit.allowed) {
-      if (permit.state == BreakerState::kOpen) {
-        skip = Skip{"circuit_open", primary_name + " skipped: circuit open for another " +
-                                        Seconds(permit.open_until - Clock::now()) + " after " +
-                                        std::to_string(breaker_.consecutive_failures()) +
-                                        " consecutive failure(s)"};
-      } else {
-        skip = Skip{"circuit_half_open",
-                    primary_name + " skipped: circuit half-open, a probe call to it is in flight"};
-      }
-    }
-  }
-
-  if (!skip) {
+  const FallbackGate gate = OpenFallbackGate(breaker_, primary_name, ctx.deadline, cfg_.reserve);
+  if (!gate.skip) {
+    PerceptionContext pctx = ctx;
+    pctx.deadline = gate.primary_deadline;
     auto out = call(*primary_, pctx);
     Status bad = out.ok() ? ValidatePerception(out->perception) : out.status();
     if (bad.ok()) {
@@ -108,11 +50,11 @@ Result<PerceptionOutput> FallbackBackend::Run(const PerceptionContext& ctx, cons
     }
     breaker_.Failure();
     label = std::string(StatusCodeName(bad.code()));
-    failure = primary_name + " failed" + (permit.probe ? " (circuit probe)" : "") + ": " + bad.ToString();
+    failure = primary_name + " failed" + (gate.permit.probe ? " (circuit probe)" : "") + ": " + bad.ToString();
     spdlog::warn("{}; {} answers", failure, fallback_name);
   } else {
-    label = skip->label;
-    failure = skip->text;
+    label = gate.label;
+    failure = gate.text;
   }
 
   auto fb = call(*fallback_, ctx);

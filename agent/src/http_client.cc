@@ -160,6 +160,18 @@ RetryOutcome PostWithRetry(Request req, const RetryPolicy& policy, std::optional
   return out;
 }
 
+Status MapHttpError(const Response& r, int attempts, const std::string& who) {
+  const std::string where = who + " answered HTTP " + std::to_string(r.status);
+  const std::string body = Snippet(r.body);
+  if (r.status == 429 || r.status >= 500) {
+    return Unavailable(where + " after " + std::to_string(attempts) + " attempt(s): " + body);
+  }
+  if (r.status == 401) return Unauthenticated(where + ": the API key was rejected");
+  if (r.status == 403) return PermissionDenied(where + ": access denied");
+  if (r.status == 400 || r.status == 422) return InvalidArgument(where + ": the request was rejected: " + body);
+  return FailedPrecondition(where + " (check base_url and model): " + body);
+}
+
 std::string JoinUrl(const std::string& base, const std::string& path) {
   std::string b = base;
   while (!b.empty() && b.back() == '/') b.pop_back();

@@ -56,6 +56,13 @@ struct RetryOutcome {
 /// wait would pass the deadline.
 RetryOutcome PostWithRetry(Request req, const RetryPolicy& policy, std::optional<Deadline> deadline);
 
+/// The final error of an OpenAI-compatible call that got HTTP `r.status`
+/// (not 200) after `attempts`: UNAVAILABLE (429/5xx), UNAUTHENTICATED (401),
+/// PERMISSION_DENIED (403), INVALID_ARGUMENT (400/422: the request was
+/// rejected), FAILED_PRECONDITION (404 and other 4xx: check base_url and
+/// model). `who` names the server in the message ("LLM server").
+Status MapHttpError(const Response& r, int attempts, const std::string& who);
+
 /// "https://host/v1/" + "chat/completions" without doubled slashes.
 std::string JoinUrl(const std::string& base, const std::string& path);
 

@@ -64,19 +64,6 @@ std::string StripFences(std::string s) {
   return std::string(t);
 }
 
-Status MapHttpError(const http::Response& r, int attempts) {
-  const std::string where = "LLM server answered HTTP " + std::to_string(r.status);
-  const std::string body = http::Snippet(r.body);
-  if (r.status == 429 || r.status >= 500) {
-    return Unavailable(where + " after " + std::to_string(attempts) + " attempt(s): " + body);
-  }
-  if (r.status == 401) return Unauthenticated(where + ": the API key was rejected");
-  if (r.status == 403) return PermissionDenied(where + ": access denied");
-  if (r.status == 400 || r.status == 422)
-    return InvalidArgument(where + ": the request was rejected: " + body);
-  return FailedPrecondition(where + " (check base_url and model): " + body);
-}
-
 class OpenAiBackend final : public PerceptionBackend {
  public:
   explicit OpenAiBackend(OpenAiConfig cfg) : cfg_(std::move(cfg)) {}
@@ -126,7 +113,7 @@ class OpenAiBackend final : public PerceptionBackend {
     const http::RetryOutcome out = http::PostWithRetry(std::move(req), policy, ctx.deadline);
     if (!out.last.ok()) return out.last.status().WithContext("LLM call");
     const http::Response& resp = *out.last;
-    if (resp.status != 200) return MapHttpError(resp, out.attempts);
+    if (resp.status != 200) return http::MapHttpError(resp, out.attempts, "LLM server");
     const json j = json::parse(resp.body, nullptr, false);
     if (j.is_discarded() || !j.is_object()) {
       return Unavailable("LLM server reply is not JSON: " + http::Snippet(resp.body));

@@ -70,7 +70,8 @@ Result<BackendSet> App::MakeBackends() {
   }
   // Spoken commands: a recogniser that cannot be made (models missing) only
   // disables audio requests, which then say why.
-  if (auto recognizer = agent::speech::MakeSpeechRecognizer(cfg_.agent.speech); recognizer.ok()) {
+  if (auto recognizer = agent::speech::MakeSpeechRecognizer(cfg_.agent.speech, &metrics_.speech());
+      recognizer.ok()) {
     set.recognizer = std::move(recognizer).value();
   } else {
     set.recognizer_missing = "audio: no speech recogniser: " + recognizer.status().message();

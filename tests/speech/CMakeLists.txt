@@ -1,5 +1,5 @@
 # Spoken commands: audio decoding, the recognisers, the domain language model.
-add_executable(locomem_speech_tests audio_test.cc recognizer_test.cc hearing_test.cc)
+add_executable(locomem_speech_tests audio_test.cc recognizer_test.cc hearing_test.cc transcriber_test.cc)
 target_link_libraries(locomem_speech_tests PRIVATE locomem_agent locomem_synth locomem_memory_store locomem_test_support GTest::gtest_main
   Threads::Threads)
 target_include_directories(locomem_speech_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

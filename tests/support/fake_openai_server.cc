@@ -36,6 +36,8 @@ FakeOpenAiServer::FakeOpenAiServer() : server_(std::make_unique<httplib::Server>
     rec.path = req.path;
     rec.body = req.body;
     for (const auto& [k, v] : req.headers) rec.headers.emplace(k, v);
+    // httplib splits multipart bodies (transcriptions) into files.
+    for (const auto& [name, file] : req.files) rec.parts.push_back({name, file.filename, file.content});
     {
       std::lock_guard lock(mu_);
       requests_.push_back(rec);
@@ -208,6 +210,17 @@ FakeReply FakeOpenAiServer::Embeddings(const std::vector<std::vector<float>>& ve
                          {"data", data},
                          {"model", "fake-embedding"},
                          {"usage", {{"prompt_tokens", 5}, {"total_tokens", 5}}}};
+  return FakeReply{200, body.dump(), {}, {}, {}};
+}
+
+FakeReply FakeOpenAiServer::Transcription(const std::string& text, std::optional<double> avg_logprob,
+                                          double no_speech_prob) {
+  nlohmann::json body = {{"text", text}, {"language", "english"}};
+  if (avg_logprob) {
+    body["task"] = "transcribe";
+    body["segments"] = nlohmann::json::array(
+        {{{"id", 0}, {"text", text}, {"avg_logprob", *avg_logprob}, {"no_speech_prob", no_speech_prob}}});
+  }
   return FakeReply{200, body.dump(), {}, {}, {}};
 }
 

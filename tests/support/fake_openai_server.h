@@ -3,8 +3,9 @@
 // script: a FIFO of replies per path, then a default. It stands in for the
 // external LLM only; everything else in tests is real.
 //
-// Paths served: POST /v1/chat/completions and POST /v1/embeddings (any other
-// path is recorded and answered with the default too).
+// Paths served: POST /v1/chat/completions, POST /v1/embeddings and POST
+// /v1/audio/transcriptions (multipart; any other path is recorded and
+// answered with the default too).
 // Thread safety: all methods may be called while requests are in flight.
 #pragma once
 
@@ -30,6 +31,7 @@ namespace locomem::testing {
 
 inline constexpr const char* kChatPath = "/v1/chat/completions";
 inline constexpr const char* kEmbeddingsPath = "/v1/embeddings";
+inline constexpr const char* kTranscriptionsPath = "/v1/audio/transcriptions";
 
 struct FakeReply {
   int status = 200;
@@ -43,10 +45,17 @@ struct FakeReply {
   std::optional<std::size_t> truncate_at;
 };
 
+struct RecordedPart {
+  std::string name;
+  std::string filename;
+  std::string content;
+};
+
 struct RecordedRequest {
   std::string method;
   std::string path;
-  std::string body;
+  std::string body;                 ///< empty for a multipart body (see parts)
+  std::vector<RecordedPart> parts;  ///< multipart/form-data parts, in order
   std::multimap<std::string, std::string> headers;
   /// Body parsed as JSON (discarded value when it is not JSON).
   [[nodiscard]] nlohmann::json json() const;
@@ -90,6 +99,10 @@ class FakeOpenAiServer {
   static FakeReply Error(int status, const std::string& message,
                          std::optional<double> retry_after_seconds = {});
   static FakeReply Embeddings(const std::vector<std::vector<float>>& vectors);
+  /// A verbose_json transcription of `text` with one segment of the given
+  /// scores (OpenAI's and whisper.cpp's shape); no segment when avg_logprob is unset.
+  static FakeReply Transcription(const std::string& text, std::optional<double> avg_logprob = -0.1,
+                                 double no_speech_prob = 0.02);
   /// A valid perception record in the wire format with the given mode/scores.
   static nlohmann::json Perception(const std::string& mode = "Level-Ground Navigation",
                                    double confidence = 0.9, double vagueness = 0.1, double discrepancy = 0.1,

@@ -38,8 +38,13 @@ class LazyRecognizer final : public SpeechRecognizer {
 }  // namespace
 
 Status ValidateSpeechConfig(const SpeechConfig& cfg) {
-  if (cfg.recognizer != "pocketsphinx" && cfg.recognizer != "none")
-    return InvalidArgument("speech.recognizer must be pocketsphinx or none, not '" + cfg.recognizer + "'");
+  if (cfg.recognizer != "pocketsphinx" && cfg.recognizer != "openai" && cfg.recognizer != "none")
+    return InvalidArgument("speech.recognizer must be pocketsphinx, openai or none, not '" + cfg.recognizer +
+                           "'");
+  if (cfg.recognizer == "openai") {
+    LOCOMEM_RETURN_IF_ERROR(ValidateTranscriptionConfig(cfg.openai));
+    LOCOMEM_RETURN_IF_ERROR(ValidateFallbackConfig(cfg.fallback).WithContext("speech"));
+  }
   const AudioLimits& l = cfg.limits;
   if (!(l.max_seconds > 0 && l.max_seconds <= 60))
     return InvalidArgument("speech.max_audio_seconds must be in (0, 60]");
@@ -52,13 +57,23 @@ Status ValidateSpeechConfig(const SpeechConfig& cfg) {
   return Status::Ok();
 }
 
-Result<std::shared_ptr<SpeechRecognizer>> MakeSpeechRecognizer(const SpeechConfig& cfg) {
+Result<std::shared_ptr<SpeechRecognizer>> MakeSpeechRecognizer(const SpeechConfig& cfg,
+                                                               FallbackObserver* observer) {
   LOCOMEM_RETURN_IF_ERROR(ValidateSpeechConfig(cfg));
   if (cfg.recognizer == "none") return std::shared_ptr<SpeechRecognizer>();
-  if (cfg.preload) return MakePocketSphinxRecognizer(cfg.pocketsphinx);
-  LOCOMEM_RETURN_IF_ERROR(ValidatePocketSphinxConfig(cfg.pocketsphinx));
-  return std::shared_ptr<SpeechRecognizer>(std::make_shared<LazyRecognizer>(
-      "pocketsphinx", [ps = cfg.pocketsphinx] { return MakePocketSphinxRecognizer(ps); }));
+  std::shared_ptr<SpeechRecognizer> embedded;
+  const bool embedded_needed = cfg.recognizer == "pocketsphinx" || cfg.fallback.enabled;
+  if (embedded_needed && cfg.preload) {
+    LOCOMEM_ASSIGN_OR_RETURN(embedded, MakePocketSphinxRecognizer(cfg.pocketsphinx));
+  } else if (embedded_needed) {
+    LOCOMEM_RETURN_IF_ERROR(ValidatePocketSphinxConfig(cfg.pocketsphinx));
+    embedded = std::make_shared<LazyRecognizer>(
+        "pocketsphinx", [ps = cfg.pocketsphinx] { return MakePocketSphinxRecognizer(ps); });
+  }
+  if (cfg.recognizer == "pocketsphinx") return embedded;
+  LOCOMEM_ASSIGN_OR_RETURN(auto remote, MakeOpenAiTranscriber(cfg.openai));
+  if (!cfg.fallback.enabled) return remote;
+  return MakeFallbackRecognizer(std::move(remote), std::move(embedded), cfg.fallback, observer);
 }
 
 }  // namespace locomem::agent::speech

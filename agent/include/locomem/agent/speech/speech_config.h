@@ -5,7 +5,9 @@
 #include <memory>
 #include <string>
 
+#include "locomem/agent/fallback_backend.h"
 #include "locomem/agent/speech/audio.h"
+#include "locomem/agent/speech/openai_transcriber.h"
 #include "locomem/agent/speech/pocketsphinx_recognizer.h"
 #include "locomem/agent/speech/speech_recognizer.h"
 #include "locomem/status.h"
@@ -13,10 +15,21 @@
 namespace locomem::agent::speech {
 
 struct SpeechConfig {
-  /// "pocketsphinx" (embedded, offline) or "none" (audio requests are
-  /// refused with FAILED_PRECONDITION).
+  /// "pocketsphinx" (embedded, offline), "openai" (a transcription server,
+  /// with PocketSphinx as its fallback when fallback.enabled) or "none"
+  /// (audio requests are refused with FAILED_PRECONDITION).
   std::string recognizer = "pocketsphinx";
   PocketSphinxConfig pocketsphinx;
+  TranscriptionConfig openai;
+  /// The `openai` recogniser's fallback to PocketSphinx: enabled, circuit
+  /// breaker (circuit_failures, circuit_open) and the time kept for the
+  /// fallback before the deadline (reserve; default 300 ms).
+  FallbackConfig fallback = DefaultFallback();
+  static FallbackConfig DefaultFallback() {
+    FallbackConfig f;
+    f.reserve = std::chrono::milliseconds(300);
+    return f;
+  }
   AudioLimits limits;
   /// Load the models when the recogniser is made (a service's start) rather
   /// than on the first utterance; either way they are loaded once.
@@ -29,6 +42,8 @@ Status ValidateSpeechConfig(const SpeechConfig& cfg);
 /// The configured recogniser; null for "none". Loads the models now with
 /// `preload`, else on the first utterance (a failure to load is then that
 /// and every later call's error). Keep and share the result.
-Result<std::shared_ptr<SpeechRecognizer>> MakeSpeechRecognizer(const SpeechConfig& cfg);
+/// `observer` (borrowed, may be null) receives the openai recogniser's fallbacks.
+Result<std::shared_ptr<SpeechRecognizer>> MakeSpeechRecognizer(const SpeechConfig& cfg,
+                                                               FallbackObserver* observer = nullptr);
 
 }  // namespace locomem::agent::speech
