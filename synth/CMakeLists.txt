@@ -11,6 +11,6 @@ locomem_target_defaults(locomem_synth)
 
 add_executable(locomem-synth src/main.cc)
 target_include_directories(locomem-synth PRIVATE ${CLI11_INCLUDE_DIR})
-target_link_libraries(locomem-synth PRIVATE locomem_synth)
+target_link_libraries(locomem-synth PRIVATE locomem_synth nlohmann_json::nlohmann_json)
 locomem_target_defaults(locomem-synth)
 install(TARGETS locomem-synth RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,6 +1,6 @@
 # The `locomem` command-line tool: one binary, one file per subcommand.
 add_executable(locomem main.cc)
-set(LOCOMEM_CLI_COMMANDS predict eval eval_folds memory memory_import)
+set(LOCOMEM_CLI_COMMANDS predict eval eval_folds transcribe memory memory_import)
 foreach(cmd ${LOCOMEM_CLI_COMMANDS})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_${cmd}.cc)
     target_sources(locomem PRIVATE cmd_${cmd}.cc)

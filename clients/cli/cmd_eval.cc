@@ -183,6 +183,9 @@ int RunEvalCommand(const EvalArgs& a) {
   if (!conditions.ok()) return ReportFailure(conditions.status());
   auto dataset = eval::LoadDataset(a.data);
   if (!dataset.ok()) return ReportFailure(dataset.status());
+  if (!a.audio_dir.empty()) {
+    if (const Status s = eval::AttachAudio(*dataset, a.audio_dir); !s.ok()) return ReportFailure(s);
+  }
   if (dataset->events.empty()) return ReportFailure(InvalidArgument(a.data + "/data.json holds no events"));
   if (a.folds_given && static_cast<std::size_t>(FoldCount(a)) > dataset->events.size()) {
     return UsageError("--folds " + a.folds + " is more than the " + std::to_string(dataset->events.size()) +
@@ -304,6 +307,8 @@ void AddEvalCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--data", args->data, "dataset directory (data.json + images/)")->required();
   cmd->add_option("--calibrate", args->calibrate,
                   "labelled walk imported into LTM as confirmed events first");
+  cmd->add_option("--audio-dir", args->audio_dir,
+                  "evaluate from speech: DIR/<event id>.wav|.opus|.ogg replaces each event's command text");
   cmd->add_option("--conditions", args->conditions, "comma list of nomem, stm, stm+ltm (default: all three)");
   cmd->add_option("--backend", args->backend, "local | openai | cascade (default local)");
   cmd->add_flag("--no-guard", args->no_guard, "disable the safety guard (ablation)");

@@ -25,6 +25,7 @@ inline constexpr int kUsageError = 2;
 struct EvalArgs {
   std::string data;
   std::string calibrate;
+  std::string audio_dir;  ///< --audio-dir: utterances named <event id>.wav|.opus|.ogg
   std::string conditions = "nomem,stm,stm+ltm";
   std::string backend = "local";
   bool no_guard = false;

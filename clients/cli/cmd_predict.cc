@@ -10,6 +10,8 @@
 #include "commands.h"
 #include "locomem/agent/agent_config.h"
 #include "locomem/agent/result_json.h"
+#include "locomem/agent/speech/hearing.h"
+#include "locomem/agent/speech/speech_config.h"
 #include "locomem/memory/embedded_memory.h"
 
 namespace locomem::cli {
@@ -19,6 +21,7 @@ struct PredictArgs {
   std::string grid;
   std::vector<std::string> frames;
   std::string command;
+  std::string audio;        // the spoken command (WAV or Ogg/Opus); the text wins when both are given
   std::string session;      // empty: a new session of this invocation (NewSessionId)
   double timestamp = -1.0;  // < 0: now (Unix time)
   std::string backend;
@@ -92,6 +95,7 @@ Result<agent::PredictionResult> Run(const PredictArgs& a) {
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   ev.session_id = a.session.empty() ? NewSessionId() : a.session;
   ev.command = a.command;
+  double asr_ms = -1;
   ev.timestamp =
       a.timestamp >= 0
           ? a.timestamp
@@ -102,6 +106,14 @@ Result<agent::PredictionResult> Run(const PredictArgs& a) {
   auto mem = memory::EmbeddedMemory::Open(mcfg);
   if (!mem.ok()) return mem.status().WithContext("memory");
   std::shared_ptr<memory::MemoryBackend> memory(std::move(mem).value());
+  if (!a.audio.empty()) {
+    LOCOMEM_ASSIGN_OR_RETURN(const std::string bytes, ReadFile(a.audio));
+    LOCOMEM_ASSIGN_OR_RETURN(auto recognizer, agent::speech::MakeSpeechRecognizer(cfg.speech));
+    if (!recognizer) return FailedPrecondition("--audio needs a recogniser (speech.recognizer is none)");
+    const auto asr_start = std::chrono::steady_clock::now();
+    LOCOMEM_RETURN_IF_ERROR(agent::speech::Hear(ev, bytes, *recognizer, cfg.speech.limits, {}));
+    asr_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - asr_start).count();
+  }
   LOCOMEM_ASSIGN_OR_RETURN(auto backend, agent::MakePerceptionBackend(cfg.backend, cfg));
   LOCOMEM_ASSIGN_OR_RETURN(auto text_embedder, agent::MakeTextEmbedder(cfg.embedder));
   LOCOMEM_ASSIGN_OR_RETURN(auto image_embedder, agent::MakeImageEmbedder(cfg.embedder));
@@ -109,6 +121,7 @@ Result<agent::PredictionResult> Run(const PredictArgs& a) {
   agent::Pipeline pipeline(cfg.pipeline, backend, text_embedder, image_embedder, memory, std::move(guard));
   LOCOMEM_ASSIGN_OR_RETURN(agent::PredictionResult r, pipeline.Predict(std::move(ev)));
   r.timings.insert(r.timings.begin(), agent::StageTiming{"decode", decode_ms});
+  if (asr_ms >= 0) r.timings.insert(r.timings.begin() + 1, agent::StageTiming{"asr", asr_ms});
   return r;
 }
 
@@ -120,6 +133,7 @@ std::string Num(double v) {
 }
 
 void PrintHuman(const agent::PredictionResult& r) {
+  if (r.heard) std::cout << "speech:      " << agent::speech::DescribeHearing(*r.heard) << "\n";
   std::cout << "session:     " << r.session_id << "\n"
             << "mode:        " << ModeName(r.final.mode) << "\n"
             << "confidence:  " << Num(r.final.scores.confidence) << "\n"
@@ -150,7 +164,9 @@ void AddPredictCommand(CLI::App& app, int& exit_code) {
       cmd->add_option("--frames", args->frames, "nine frame images (JPEG/PNG), chronological")->expected(9);
   grid->excludes(frames);
   frames->excludes(grid);
-  cmd->add_option("--command", args->command, "the spoken command")->required();
+  auto* command = cmd->add_option("--command", args->command, "the spoken command as text");
+  auto* audio = cmd->add_option("--audio", args->audio, "the spoken command as audio (WAV PCM 16-bit or Ogg/Opus)")
+                    ->check(CLI::ExistingFile);
   cmd->add_option("--session", args->session,
                   "worker session id (default: a new session per invocation, cli-<unix time>-<pid>)");
   cmd->add_option("--timestamp", args->timestamp, "capture time in seconds (default: now)");
@@ -161,9 +177,14 @@ void AddPredictCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--db", args->db, "SQLite file of the long-term memory")->capture_default_str();
   cmd->add_flag("--no-guard", args->no_guard, "disable the safety guard (ablations)");
   cmd->add_flag("--json", args->json, "print the result as the API's JSON");
-  cmd->callback([args, &exit_code, grid, frames] {
+  cmd->callback([args, &exit_code, grid, frames, command, audio] {
     if (grid->count() == 0 && frames->count() == 0) {
       std::cerr << "error: one of --grid or --frames is required\n";
+      exit_code = 2;
+      return;
+    }
+    if (command->count() == 0 && audio->count() == 0) {
+      std::cerr << "error: one of --command or --audio is required\n";
       exit_code = 2;
       return;
     }

@@ -10,6 +10,8 @@ namespace locomem::cli {
 void AddPredictCommand(CLI::App& app, int& exit_code);
 /// `locomem eval`: replay a recording and measure.
 void AddEvalCommand(CLI::App& app, int& exit_code);
+/// `locomem transcribe FILE...`: speech recognition of utterances.
+void AddTranscribeCommand(CLI::App& app, int& exit_code);
 /// `locomem memory ...`: LTM/STM administration and calibration import.
 void AddMemoryCommand(CLI::App& app, int& exit_code);
 /// `locomem memory import`: site calibration import (cmd_memory_import.cc);

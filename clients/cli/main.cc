@@ -17,6 +17,9 @@ int main(int argc, char** argv) {
 #if defined(LOCOMEM_CLI_HAS_EVAL)
   locomem::cli::AddEvalCommand(app, exit_code);
 #endif
+#if defined(LOCOMEM_CLI_HAS_TRANSCRIBE)
+  locomem::cli::AddTranscribeCommand(app, exit_code);
+#endif
 #if defined(LOCOMEM_CLI_HAS_MEMORY)
   locomem::cli::AddMemoryCommand(app, exit_code);
 #endif

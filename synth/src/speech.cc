@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "locomem/agent/speech/audio.h"
+#include "locomem/agent/speech/word_errors.h"
 
 namespace locomem::synth {
 namespace {
@@ -149,6 +150,37 @@ std::vector<std::int16_t> MixAtSnr(const std::vector<std::int16_t>& speech, cons
     out[i] = static_cast<std::int16_t>(std::lround(std::clamp(v, -32768.0, 32767.0)));
   }
   return out;
+}
+
+Result<int> WriteSpeech(const std::string& out_dir, const std::vector<Utterance>& utterances,
+                        const SpeechPlan& plan) {
+  if (plan.voices.empty() || plan.speeds.empty())
+    return InvalidArgument("give at least one voice and one speed");
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (ec) return Internal("cannot create " + out_dir + ": " + ec.message());
+  std::ofstream reference(fs::path(out_dir) / "reference.trn", std::ios::trunc);
+  std::ofstream manifest(fs::path(out_dir) / "manifest.tsv", std::ios::trunc);
+  manifest << "id\tvoice\tspeed\tnoise\tsnr_db\n";
+  int written = 0;
+  for (std::size_t i = 0; i < utterances.size(); ++i) {
+    const Utterance& u = utterances[i];
+    SpeechOptions o;
+    o.voice = plan.voices[i % plan.voices.size()];
+    o.speed = plan.speeds[(i / plan.voices.size()) % plan.speeds.size()];
+    o.noise = plan.noise;
+    o.snr_db = plan.snr_db;
+    o.seed = plan.seed + i;
+    LOCOMEM_ASSIGN_OR_RETURN(const std::string wav, RenderSpeech(u.text, o));
+    const fs::path path = fs::path(out_dir) / (u.id + ".wav");
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << wav;
+    reference << agent::speech::NormalizeSpeechText(u.text) << " (" << u.id << ")\n";
+    manifest << u.id << "\t" << o.voice << "\t" << o.speed << "\t" << o.noise << "\t"
+             << (o.noise == "none" ? std::string("-") : std::to_string(o.snr_db)) << "\n";
+    ++written;
+  }
+  if (!reference || !manifest) return Internal("cannot write the reference or manifest in " + out_dir);
+  return written;
 }
 
 }  // namespace locomem::synth

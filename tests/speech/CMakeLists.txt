@@ -16,3 +16,12 @@ locomem_target_defaults(locomem_speech_service_tests)
 add_dependencies(locomem_speech_service_tests locomem-prediction)
 add_test(NAME speech.service COMMAND locomem_speech_service_tests)
 set_tests_properties(speech.service PROPERTIES LABELS "integration;speech" TIMEOUT 600)
+
+# The speech tools (locomem-synth --audio, locomem transcribe / predict --audio / eval --audio-dir).
+add_executable(locomem_speech_cli_tests speech_cli_test.cc)
+target_link_libraries(locomem_speech_cli_tests PRIVATE locomem_agent locomem_synth locomem_test_support
+  nlohmann_json::nlohmann_json GTest::gtest_main)
+locomem_target_defaults(locomem_speech_cli_tests)
+add_dependencies(locomem_speech_cli_tests locomem locomem-synth)
+add_test(NAME speech.cli COMMAND locomem_speech_cli_tests)
+set_tests_properties(speech.cli PROPERTIES LABELS "integration;speech" TIMEOUT 600)

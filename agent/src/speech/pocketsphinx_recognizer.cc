@@ -3,6 +3,7 @@
 
 #include <pocketsphinx.h>
 #include <spdlog/spdlog.h>
+#include <sphinxbase/err.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -263,6 +264,9 @@ struct NgramDeleter {
 Result<std::vector<std::pair<std::string, double>>> OpenVocabulary(const PocketSphinxConfig& cfg) {
   std::vector<std::pair<std::string, double>> words;
   if (cfg.open_vocabulary_words == 0) return words;
+  // sphinxbase logs to stderr process-wide (ps_init's -logfn redirects it
+  // only once a decoder exists); this read comes first.
+  err_set_logfp(nullptr);
   const std::string path = (fs::path(cfg.model_dir) / "en-us.lm.bin").string();
   std::unique_ptr<logmath_t, LmathDeleter> lmath(logmath_init(1.0001, 0, 0));
   std::unique_ptr<ngram_model_t, NgramDeleter> lm(

@@ -127,4 +127,23 @@ Result<Dataset> LoadDataset(const std::filesystem::path& dir) {
   return ds;
 }
 
+Status AttachAudio(Dataset& dataset, const std::filesystem::path& audio_dir) {
+  if (!std::filesystem::is_directory(audio_dir))
+    return NotFound("audio directory " + audio_dir.string() + " does not exist");
+  for (DatasetEvent& e : dataset.events) {
+    e.audio_path.clear();
+    for (const char* ext : {".wav", ".opus", ".ogg"}) {
+      const auto candidate = audio_dir / (e.id + ext);
+      if (std::filesystem::exists(candidate)) {
+        e.audio_path = candidate;
+        break;
+      }
+    }
+    if (e.audio_path.empty())
+      return NotFound("no utterance for event " + e.id + " in " + audio_dir.string() + " (expected " + e.id +
+                      ".wav, .opus or .ogg)");
+  }
+  return Status::Ok();
+}
+
 }  // namespace locomem::eval

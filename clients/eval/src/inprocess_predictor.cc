@@ -7,6 +7,8 @@
 #include "locomem/agent/local/calibration.h"
 #include "locomem/agent/local/local_backend.h"
 #include "locomem/agent/openai_backend.h"
+#include "locomem/agent/speech/hearing.h"
+#include "locomem/agent/speech/speech_config.h"
 
 namespace locomem::eval {
 
@@ -128,6 +130,16 @@ Status InProcessPredictor::Predict(const DatasetEvent& event, const std::string&
   ev.timestamp = event.start;
   ev.command = event.command;
   ev.frames = std::move(frames).value();
+  if (!event.audio_path.empty()) {
+    if (!recognizer_) {
+      LOCOMEM_ASSIGN_OR_RETURN(recognizer_, agent::speech::MakeSpeechRecognizer(cfg_.agent.speech));
+    }
+    if (!recognizer_) return FailedPrecondition("events with audio need a recogniser (speech.recognizer is none)");
+    LOCOMEM_ASSIGN_OR_RETURN(const std::string audio, ReadFileBytes(event.audio_path));
+    ev.command.clear();  // the utterance gives the command
+    LOCOMEM_RETURN_IF_ERROR(agent::speech::Hear(ev, audio, *recognizer_, cfg_.agent.speech.limits, {})
+                                .WithContext(event.audio_path.string()));
+  }
   if (cascade_) {
     agent::RequestOptions o;
     o.deadline = std::chrono::steady_clock::now() + cfg_.agent.cascade.llm_deadline;

@@ -135,7 +135,11 @@ Status RemotePredictor::Predict(const DatasetEvent& event, const std::string& gr
   req.set_event_id(session_id_ + "-" + event.id);
   req.set_timestamp(event.start);
   req.set_replay(true);  // the recording's own clock (needs role admin)
-  req.set_command(event.command);
+  if (event.audio_path.empty()) {
+    req.set_command(event.command);
+  } else {
+    LOCOMEM_ASSIGN_OR_RETURN(*req.mutable_audio(), ReadFileBytes(event.audio_path));
+  }
   req.set_grid(grid_jpeg);
   req.set_condition(condition_);
   req.set_backend(cfg_.backend);

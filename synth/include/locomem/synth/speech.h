@@ -35,6 +35,28 @@ Status ValidateSpeechOptions(const SpeechOptions& options);
 /// FAILED_PRECONDITION when flite or sox is missing or fails (message says which).
 Result<std::string> RenderSpeech(const std::string& text, const SpeechOptions& options);
 
+/// How a set of commands is spoken: event i gets voices[i % voices] and
+/// speeds[(i / voices) % speeds], so every voice speaks every kind of command.
+struct SpeechPlan {
+  std::vector<std::string> voices = {"slt", "rms", "awb"};
+  std::vector<double> speeds = {1.0};
+  std::string noise = "none";
+  double snr_db = 20.0;
+  std::uint64_t seed = 1;
+};
+
+/// One utterance to render: the file stem (the event id) and its text.
+struct Utterance {
+  std::string id;
+  std::string text;
+};
+
+/// Renders OUT/<id>.wav for each utterance, plus OUT/reference.trn (the
+/// texts as sclite references, "words (id)") and OUT/manifest.tsv (id,
+/// voice, speed, noise, snr). Creates OUT. Returns the number written.
+Result<int> WriteSpeech(const std::string& out_dir, const std::vector<Utterance>& utterances,
+                        const SpeechPlan& plan);
+
 /// Whether `flite` and `sox` can be run (tests skip with a message otherwise).
 bool SpeechToolsAvailable();
 

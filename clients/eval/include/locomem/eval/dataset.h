@@ -31,6 +31,8 @@ struct DatasetEvent {
   CommandType command_type = CommandType::kClear;
   Mode true_mode = Mode::kLevelGround;
   std::filesystem::path image_path;  ///< DIR/images/<id>.jpg
+  /// The spoken command (AttachAudio); empty: the command text is sent.
+  std::filesystem::path audio_path;
 };
 
 struct Dataset {
@@ -46,6 +48,11 @@ Result<double> ParseTimestamp(std::string_view text);
 /// known mode and command type, a unique id and an existing image file;
 /// errors name the event index and id. NOT_FOUND when data.json is missing.
 Result<Dataset> LoadDataset(const std::filesystem::path& dir);
+
+/// Sets every event's audio_path to AUDIO_DIR/<id>.wav (or .opus, .ogg):
+/// the recording is then evaluated from its utterances instead of its
+/// transcribed commands. NOT_FOUND naming the first event without one.
+Status AttachAudio(Dataset& dataset, const std::filesystem::path& audio_dir);
 
 /// Reads a whole file (the grid JPEG). NOT_FOUND / DATA_LOSS with the path.
 Result<std::string> ReadFileBytes(const std::filesystem::path& path);

@@ -18,6 +18,7 @@
 #include "locomem/agent/agent_config.h"
 #include "locomem/agent/cascade/cascade_coordinator.h"
 #include "locomem/agent/pipeline.h"
+#include "locomem/agent/speech/speech_recognizer.h"
 #include "locomem/eval/predictor.h"
 #include "locomem/memory/embedded_memory.h"
 
@@ -52,6 +53,8 @@ class InProcessPredictor final : public EventPredictor {
 
   InProcessConfig cfg_;
   std::shared_ptr<agent::PerceptionBackend> backend_;
+  /// Events with audio (AttachAudio); loads its models on the first one.
+  std::shared_ptr<agent::speech::SpeechRecognizer> recognizer_;
   std::shared_ptr<agent::TextEmbedder> text_;
   std::shared_ptr<agent::ImageEmbedder> image_;
   agent::SafetyGuard guard_;
