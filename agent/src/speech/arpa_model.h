@@ -19,9 +19,9 @@
 namespace locomem::agent::speech::internal {
 
 struct ArpaOptions {
-  double unigram_uniform = 0.05;  ///< share of the unigram mass spread uniformly
-  double bigram_backoff = 0.1;    ///< share of a one-word history's mass left to unigrams
-  double trigram_backoff = 0.2;   ///< share of a two-word history's mass left to bigrams
+  double unigram_uniform = 0.02;  ///< share of the unigram mass spread uniformly
+  double bigram_backoff = 0.03;   ///< share of a one-word history's mass left to unigrams
+  double trigram_backoff = 0.08;  ///< share of a two-word history's mass left to bigrams
   /// Words that may be heard outside the corpus, with their relative
   /// frequencies (any scale): unigrams sharing `open_mass` of the unigram mass.
   std::vector<std::pair<std::string, double>> open_vocabulary;
