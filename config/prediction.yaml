@@ -120,6 +120,37 @@ agent:                            # parsed by agent/ (AgentConfigFromYaml)
     circuit_failures: 3           # consecutive LLM failures that open the breaker; 0 = none
     circuit_open_ms: 30000        # cool-down before one probe call
     reserve_ms: 500               # time kept before the deadline for the fallback
+  speech:                         # spoken commands: audio in requests (docs/SPEECH.md)
+    recognizer: pocketsphinx      # pocketsphinx | openai | none
+    max_audio_seconds: 10
+    min_audio_seconds: 0.1
+    max_audio_bytes: 4194304      # larger: 413 / RESOURCE_EXHAUSTED
+    silence_dbfs: -50             # the loudest 20 ms must reach this level
+    preload: false                # true: load the models at start, not on the first utterance
+    pocketsphinx:
+      model_dir: /usr/share/pocketsphinx/model/en-us
+      language_model: domain      # domain | generic
+      open_vocabulary_words: 2000
+      open_vocabulary_mass: 0.05
+      site_phrases_file: ""       # a site's command sentences, one per line
+      site_dictionary_file: ""    # pronunciations of its new words: word PH ON EMES
+      decoders: 1
+    openai:                       # recognizer openai (env LOCOMEM_ASR_BASE_URL, _MODEL, _API_KEY)
+      base_url: https://api.openai.com/v1
+      model: whisper-1
+      language: en
+      timeout_ms: 5000
+      connect_timeout_ms: 1000
+      max_attempts: 2
+      initial_backoff_ms: 200
+      max_backoff_ms: 2000
+      max_retry_after_ms: 5000
+      default_confidence: 0.8
+    fallback:                     # recognizer openai: PocketSphinx answers when the server cannot
+      enabled: true
+      circuit_failures: 3
+      circuit_open_ms: 30000
+      reserve_ms: 300
   embedder:
     text: hashed                  # hashed | openai
     image: descriptor

@@ -158,11 +158,13 @@ components:
     PredictJsonRequest:
       type: object
       additionalProperties: false
-      required: [session_id, command]
+      required: [session_id]
+      description: the command as text (command), as audio (audio), or both (the text wins; the transcript is reported)
       properties:
         session_id: {type: string, description: 'worker session; required (400 when missing or empty)', minLength: 1, maxLength: 128}
         event_id: {type: string, description: generated when absent}
         command: {type: string, description: transcribed spoken command, maxLength: 2000}
+        audio: {type: string, format: byte, description: 'the spoken command, base64: WAV PCM 16-bit mono/stereo 8-48 kHz or Ogg/Opus, at most speech.max_audio_seconds (10 s) and speech.max_audio_bytes (4 MiB, else 413); docs/SPEECH.md'}
         timestamp: {$ref: '#/components/schemas/Timestamp'}
         grid: {type: string, format: byte, description: one 3x3 grid image, base64 (a data URL is accepted)}
         frames:
@@ -179,9 +181,10 @@ components:
         true_mode: {type: string, description: ground truth of evaluation replays; never used for prediction}
     PredictFormRequest:
       type: object
-      required: [session_id, command]
+      required: [session_id]
       properties:
         grid: {type: string, format: binary}
+        audio: {type: string, format: binary, description: 'the spoken command (WAV or Ogg/Opus), instead of or besides command'}
         frames:
           type: array
           items: {type: string, format: binary}
@@ -258,6 +261,17 @@ components:
             kept: {type: boolean, description: a forbidden transition kept because the previous mode was uncertain and the command clear and confident}
         backend: {type: string}
         fallbackReason: {type: string}
+        transcript:
+          type: object
+          description: requests with audio only; what the recogniser heard
+          properties:
+            text: {type: string}
+            confidence: {type: number, description: 'in [0,1]; a low one raises the vagueness'}
+            recognizer: {type: string, description: pocketsphinx | openai}
+            usedAsCommand: {type: boolean, description: false when the command sent as text won}
+            audioSeconds: {type: number}
+            decodeMs: {type: number}
+            fallbackReason: {type: string, description: why the fallback recogniser answered, when it did}
         degraded: {type: boolean, description: memory unreachable, answered in NoMem}
         condition: {$ref: '#/components/schemas/Condition'}
         timings:

@@ -42,7 +42,7 @@ Status CheckAudioSize(std::string_view bytes, const AudioLimits& limits, std::st
   if (bytes.size() > limits.max_bytes)
     return PayloadTooLarge(std::string(field) + ": " + std::to_string(bytes.size()) +
                            " bytes, larger than the limit of " + std::to_string(limits.max_bytes) +
-                           " bytes (asr.max_audio_bytes)");
+                           " bytes (speech.max_audio_bytes)");
   return Status::Ok();
 }
 

@@ -21,8 +21,8 @@ const List kBaseOpeners = {"i'm going to", "i'm gonna", "going to",  "gonna",  "
                            "time to",      "about to",  "i'll",      "we'll",  "we need to"};
 // Words that may close a command.
 const List kClosers = {"", "now", "here", "there", "again", "real quick", "carefully", "slowly"};
-const List kDeterminers = {"the", "this", "that", "these", "those", "some", "a", "an", "my", "another",
-                           "the next", "the other"};
+const List kDeterminers = {"the", "this", "that", "these",   "those",    "some",
+                           "a",   "an",   "my",   "another", "the next", "the other"};
 
 struct Verb {
   std::string_view ing;

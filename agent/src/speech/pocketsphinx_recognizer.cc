@@ -55,7 +55,8 @@ std::vector<std::string> Lines(const std::string& text) {
 Result<std::vector<CorpusSentence>> SitePhrases(const PocketSphinxConfig& cfg) {
   std::vector<CorpusSentence> out;
   if (cfg.site_phrases_file.empty()) return out;
-  LOCOMEM_ASSIGN_OR_RETURN(const std::string text, ReadFile(cfg.site_phrases_file, "asr.site_phrases_file"));
+  LOCOMEM_ASSIGN_OR_RETURN(const std::string text,
+                           ReadFile(cfg.site_phrases_file, "speech.pocketsphinx.site_phrases_file"));
   for (const std::string& line : Lines(text)) out.push_back({internal::SpeechWords(line), kSitePhraseWeight});
   return out;
 }
@@ -64,7 +65,7 @@ Result<std::vector<SiteWord>> SiteDictionary(const PocketSphinxConfig& cfg) {
   std::vector<SiteWord> out;
   if (cfg.site_dictionary_file.empty()) return out;
   LOCOMEM_ASSIGN_OR_RETURN(const std::string text,
-                           ReadFile(cfg.site_dictionary_file, "asr.site_dictionary_file"));
+                           ReadFile(cfg.site_dictionary_file, "speech.pocketsphinx.site_dictionary_file"));
   int number = 0;
   for (const std::string& line : Lines(text)) {
     ++number;
@@ -74,8 +75,8 @@ Result<std::vector<SiteWord>> SiteDictionary(const PocketSphinxConfig& cfg) {
     std::string phone;
     while (in >> phone) w.phones += (w.phones.empty() ? "" : " ") + phone;
     if (w.phones.empty())
-      return InvalidArgument("asr.site_dictionary_file: entry " + std::to_string(number) + " ('" + w.word +
-                             "') has no phones (format: word PH ON EMES)");
+      return InvalidArgument("speech.pocketsphinx.site_dictionary_file: entry " + std::to_string(number) +
+                             " ('" + w.word + "') has no phones (format: word PH ON EMES)");
     for (char& c : w.word) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     out.push_back(std::move(w));
   }
@@ -230,8 +231,8 @@ Result<Decoder> MakeDecoder(const PocketSphinxConfig& cfg, const std::string* ar
   }
   for (const SiteWord& w : site_words) {
     if (ps_add_word(ps.get(), w.word.c_str(), w.phones.c_str(), FALSE) < 0)
-      return InvalidArgument("asr.site_dictionary_file: '" + w.word + "' has unknown phones '" + w.phones +
-                             "'");
+      return InvalidArgument("speech.pocketsphinx.site_dictionary_file: '" + w.word +
+                             "' has unknown phones '" + w.phones + "'");
   }
   std::string missing;
   for (const std::string& w : required) {
@@ -240,8 +241,8 @@ Result<Decoder> MakeDecoder(const PocketSphinxConfig& cfg, const std::string* ar
     std::free(phones);
   }
   if (!missing.empty())
-    return InvalidArgument("asr.site_phrases_file: no pronunciation for: " + missing +
-                           " (add them to asr.site_dictionary_file)");
+    return InvalidArgument("speech.pocketsphinx.site_phrases_file: no pronunciation for: " + missing +
+                           " (add them to speech.pocketsphinx.site_dictionary_file)");
   if (arpa_path == nullptr) {
     if (ps_set_lm_file(ps.get(), "generic", generic.c_str()) < 0 || ps_set_search(ps.get(), "generic") < 0)
       return FailedPrecondition("speech recognition: cannot load the generic model " + generic);
@@ -292,12 +293,13 @@ Result<std::vector<std::pair<std::string, double>>> OpenVocabulary(const PocketS
 
 Status ValidatePocketSphinxConfig(const PocketSphinxConfig& cfg) {
   if (cfg.language_model != "domain" && cfg.language_model != "generic")
-    return InvalidArgument("asr.language_model must be domain or generic");
+    return InvalidArgument("speech.pocketsphinx.language_model must be domain or generic");
   if (cfg.open_vocabulary_words < 0 || cfg.open_vocabulary_words > 200000)
-    return InvalidArgument("asr.open_vocabulary_words must be in [0, 200000]");
+    return InvalidArgument("speech.pocketsphinx.open_vocabulary_words must be in [0, 200000]");
   if (!(cfg.open_vocabulary_mass > 0.0 && cfg.open_vocabulary_mass < 1.0))
-    return InvalidArgument("asr.open_vocabulary_mass must be in (0, 1)");
-  if (cfg.decoders < 1 || cfg.decoders > 16) return InvalidArgument("asr.decoders must be in [1, 16]");
+    return InvalidArgument("speech.pocketsphinx.open_vocabulary_mass must be in (0, 1)");
+  if (cfg.decoders < 1 || cfg.decoders > 16)
+    return InvalidArgument("speech.pocketsphinx.decoders must be in [1, 16]");
   for (const char* f : {"en-us/mdef", "cmudict-en-us.dict", "en-us.lm.bin"}) {
     if (!fs::exists(fs::path(cfg.model_dir) / f))
       return FailedPrecondition("speech recognition: " + (fs::path(cfg.model_dir) / f).string() +
