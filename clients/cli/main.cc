@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   locomem::cli::AddPredictCommand(app, exit_code);
   locomem::cli::AddEvalCommand(app, exit_code);
+  locomem::cli::AddTranscribeCommand(app, exit_code);
   locomem::cli::AddMemoryCommand(app, exit_code);
   CLI11_PARSE(app, argc, argv);
   return exit_code;
