@@ -160,7 +160,9 @@ RetryOutcome PostWithRetry(Request req, const RetryPolicy& policy, std::optional
   return out;
 }
 
-Status MapHttpError(const Response& r, int attempts, const std::string& who) {
+namespace {
+
+Status HttpErrorStatus(const Response& r, int attempts, const std::string& who) {
   const std::string where = who + " answered HTTP " + std::to_string(r.status);
   const std::string body = Snippet(r.body);
   if (r.status == 429 || r.status >= 500) {
@@ -168,8 +170,21 @@ Status MapHttpError(const Response& r, int attempts, const std::string& who) {
   }
   if (r.status == 401) return Unauthenticated(where + ": the API key was rejected");
   if (r.status == 403) return PermissionDenied(where + ": access denied");
-  if (r.status == 400 || r.status == 422) return InvalidArgument(where + ": the request was rejected: " + body);
+  if (r.status == 400 || r.status == 422)
+    return InvalidArgument(where + ": the request was rejected: " + body);
   return FailedPrecondition(where + " (check base_url and model): " + body);
+}
+
+}  // namespace
+
+Status UpstreamStatus(const RetryOutcome& outcome, const Upstream& upstream) {
+  if (!outcome.last.ok()) return outcome.last.status().WithContext(upstream.call);
+  if (outcome.last->status != 200) return HttpErrorStatus(*outcome.last, outcome.attempts, upstream.server);
+  return Status::Ok();
+}
+
+Status MalformedReply(const Upstream& upstream, std::string_view what, const std::string& body) {
+  return Unavailable(upstream.server + " reply " + std::string(what) + ": " + Snippet(body));
 }
 
 std::string JoinUrl(const std::string& base, const std::string& path) {

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "locomem/status.h"
@@ -56,12 +57,28 @@ struct RetryOutcome {
 /// wait would pass the deadline.
 RetryOutcome PostWithRetry(Request req, const RetryPolicy& policy, std::optional<Deadline> deadline);
 
-/// The final error of an OpenAI-compatible call that got HTTP `r.status`
-/// (not 200) after `attempts`: UNAVAILABLE (429/5xx), UNAUTHENTICATED (401),
-/// PERMISSION_DENIED (403), INVALID_ARGUMENT (400/422: the request was
-/// rejected), FAILED_PRECONDITION (404 and other 4xx: check base_url and
-/// model). `who` names the server in the message ("LLM server").
-Status MapHttpError(const Response& r, int attempts, const std::string& who);
+/// Names of an OpenAI-compatible upstream in error messages.
+struct Upstream {
+  std::string call;    ///< context of a transport failure, e.g. "LLM call"
+  std::string server;  ///< who answered an HTTP error, e.g. "LLM server"
+};
+
+/// The one mapping of an OpenAI-compatible call's outcome to a Status, used by
+/// the LLM backend, the remote embedder and the transcriber alike:
+///   HTTP 200                 OK (the caller parses the reply; MalformedReply if it cannot)
+///   transport failure        its own code, prefixed with `call`: DEADLINE_EXCEEDED
+///                            (timed out), UNAVAILABLE (refused, reset, unresolvable),
+///                            RESOURCE_EXHAUSTED (reply over the size limit)
+///   HTTP 429, 5xx            UNAVAILABLE (after the retries)
+///   HTTP 401                 UNAUTHENTICATED (the API key was rejected)
+///   HTTP 403                 PERMISSION_DENIED
+///   HTTP 400, 422            INVALID_ARGUMENT (the request was rejected)
+///   HTTP 404, other 4xx      FAILED_PRECONDITION (check base_url and model)
+Status UpstreamStatus(const RetryOutcome& outcome, const Upstream& upstream);
+
+/// UNAVAILABLE: a 200 reply that is not what the API promises (not JSON, a
+/// field missing): "<server> reply <what>: <snippet of body>".
+Status MalformedReply(const Upstream& upstream, std::string_view what, const std::string& body);
 
 /// "https://host/v1/" + "chat/completions" without doubled slashes.
 std::string JoinUrl(const std::string& base, const std::string& path);

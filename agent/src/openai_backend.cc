@@ -111,13 +111,11 @@ class OpenAiBackend final : public PerceptionBackend {
     policy.max_backoff = cfg_.max_backoff;
     policy.max_retry_after = cfg_.max_retry_after;
     const http::RetryOutcome out = http::PostWithRetry(std::move(req), policy, ctx.deadline);
-    if (!out.last.ok()) return out.last.status().WithContext("LLM call");
+    const http::Upstream upstream{"LLM call", "LLM server"};
+    LOCOMEM_RETURN_IF_ERROR(http::UpstreamStatus(out, upstream));
     const http::Response& resp = *out.last;
-    if (resp.status != 200) return http::MapHttpError(resp, out.attempts, "LLM server");
     const json j = json::parse(resp.body, nullptr, false);
-    if (j.is_discarded() || !j.is_object()) {
-      return Unavailable("LLM server reply is not JSON: " + http::Snippet(resp.body));
-    }
+    if (j.is_discarded() || !j.is_object()) return http::MalformedReply(upstream, "is not JSON", resp.body);
     if (const auto u = j.find("usage"); u != j.end() && u->is_object()) {
       if (u->contains("prompt_tokens") && (*u)["prompt_tokens"].is_number_integer()) {
         usage.prompt_tokens += (*u)["prompt_tokens"].get<std::int64_t>();
@@ -128,7 +126,7 @@ class OpenAiBackend final : public PerceptionBackend {
     }
     const auto choices = j.find("choices");
     if (choices == j.end() || !choices->is_array() || choices->empty() || !(*choices)[0].is_object()) {
-      return Unavailable("LLM server reply has no choices: " + http::Snippet(resp.body));
+      return http::MalformedReply(upstream, "has no choices", resp.body);
     }
     const json& msg = (*choices)[0].value("message", json::object());
     if (msg.is_object() && msg.contains("refusal") && msg["refusal"].is_string()) {

@@ -46,26 +46,18 @@ Result<std::vector<float>> OpenAiTextEmbedder::Embed(std::string_view input) {
   http::RetryPolicy policy;
   policy.max_attempts = cfg_.max_attempts;
   const http::RetryOutcome out = http::PostWithRetry(std::move(req), policy, std::nullopt);
-  if (!out.last.ok()) return out.last.status().WithContext("embeddings");
+  const http::Upstream upstream{"embeddings", "embeddings server"};
+  LOCOMEM_RETURN_IF_ERROR(http::UpstreamStatus(out, upstream));
   const http::Response& resp = *out.last;
-  if (resp.status == 429 || resp.status >= 500) {
-    return Unavailable("embeddings server answered HTTP " + std::to_string(resp.status) + " after " +
-                       std::to_string(out.attempts) + " attempts: " + http::Snippet(resp.body));
-  }
-  if (resp.status == 401) return Unauthenticated("embeddings server rejected the API key (HTTP 401)");
-  if (resp.status != 200) {
-    return FailedPrecondition("embeddings server answered HTTP " + std::to_string(resp.status) + ": " +
-                              http::Snippet(resp.body));
-  }
   const auto j = nlohmann::json::parse(resp.body, nullptr, false);
   if (j.is_discarded() || !j.is_object() || !j.contains("data") || !j["data"].is_array() ||
       j["data"].empty() || !j["data"][0].is_object() || !j["data"][0].contains("embedding") ||
       !j["data"][0]["embedding"].is_array()) {
-    return Internal("embeddings reply has no data[0].embedding array: " + http::Snippet(resp.body));
+    return http::MalformedReply(upstream, "has no data[0].embedding array", resp.body);
   }
   std::vector<float> v;
   for (const auto& x : j["data"][0]["embedding"]) {
-    if (!x.is_number()) return Internal("embeddings reply contains a non-number");
+    if (!x.is_number()) return http::MalformedReply(upstream, "contains a non-number", resp.body);
     v.push_back(x.get<float>());
   }
   if (static_cast<int>(v.size()) != cfg_.dim) {

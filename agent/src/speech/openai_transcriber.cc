@@ -88,9 +88,8 @@ class OpenAiTranscriber final : public SpeechRecognizer {
     policy.max_backoff = cfg_.max_backoff;
     policy.max_retry_after = cfg_.max_retry_after;
     const http::RetryOutcome out = http::PostWithRetry(std::move(req), policy, options.deadline);
-    if (!out.last.ok()) return out.last.status().WithContext("transcription call");
+    LOCOMEM_RETURN_IF_ERROR(http::UpstreamStatus(out, {"transcription call", "transcription server"}));
     const http::Response& resp = *out.last;
-    if (resp.status != 200) return http::MapHttpError(resp, out.attempts, "transcription server");
     const json j = json::parse(resp.body, nullptr, false);
     if (j.is_discarded() || !j.is_object() || !j.contains("text") || !j["text"].is_string())
       return Unavailable("transcription server reply has no \"text\": " + http::Snippet(resp.body));

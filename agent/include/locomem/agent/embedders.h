@@ -71,9 +71,11 @@ struct OpenAiEmbedderConfig {
 void ApplyEnvOverrides(OpenAiEmbedderConfig& cfg);
 
 /// `POST {base_url}/embeddings {model, input, encoding_format:"float"}`, with
-/// retries on 429/5xx/connection errors. Errors: UNAVAILABLE (server down or
-/// failing), DEADLINE_EXCEEDED (timeout), INVALID_ARGUMENT (empty text),
-/// INTERNAL (malformed reply or wrong dimension).
+/// retries on 429/5xx/connection errors. Errors as the LLM client's:
+/// UNAVAILABLE (unreachable, 429/5xx after the retries, or a reply without an
+/// embedding array), DEADLINE_EXCEEDED (timeout), UNAUTHENTICATED /
+/// PERMISSION_DENIED (401/403), INVALID_ARGUMENT (empty text, or 400/422),
+/// FAILED_PRECONDITION (404 and other 4xx); INTERNAL (a wrong dimension or a zero vector).
 class OpenAiTextEmbedder final : public TextEmbedder {
  public:
   explicit OpenAiTextEmbedder(OpenAiEmbedderConfig cfg);
