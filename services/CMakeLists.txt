@@ -1,3 +1,4 @@
+add_subdirectory(transport_status)
 add_subdirectory(common)
 add_subdirectory(security)
 add_subdirectory(memory)

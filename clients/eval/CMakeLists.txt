@@ -14,5 +14,6 @@ locomem_target_defaults(locomem_eval_core)
 add_library(locomem_eval STATIC src/inprocess_predictor.cc src/remote_predictor.cc)
 target_include_directories(locomem_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                         PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(locomem_eval PUBLIC locomem_eval_core locomem_agent locomem_memory_store locomem_proto)
+target_link_libraries(locomem_eval PUBLIC locomem_eval_core locomem_agent locomem_memory_store locomem_proto
+  PRIVATE locomem_transport_status)
 locomem_target_defaults(locomem_eval)

@@ -5,7 +5,7 @@
 #    from proto/ into the build tree at build time, never committed.
 add_executable(locomem-replay replay_client.cc)
 target_include_directories(locomem-replay PRIVATE ${CLI11_INCLUDE_DIR})
-target_link_libraries(locomem-replay PRIVATE locomem_proto locomem_common nlohmann_json::nlohmann_json
+target_link_libraries(locomem-replay PRIVATE locomem_proto locomem_common locomem_transport_status nlohmann_json::nlohmann_json
                                              gRPC::grpc++ Threads::Threads)
 locomem_target_defaults(locomem-replay)
 install(TARGETS locomem-replay RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

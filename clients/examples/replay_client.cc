@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "locomem/logging.h"
+#include "locomem/transport/grpc_status.h"
 #include "locomem/v1/prediction.grpc.pb.h"
 
 namespace {
@@ -145,8 +146,8 @@ int main(int argc, char** argv) {
       ctx.set_deadline(deadline());
       const grpc::Status s = stub->Predict(&ctx, req, &res);
       if (!s.ok()) {
-        std::fprintf(stderr, "Predict %s failed: %d %s\n", it.id.c_str(), static_cast<int>(s.error_code()),
-                     s.error_message().c_str());
+        std::fprintf(stderr, "Predict %s failed: %s\n", it.id.c_str(),
+                     locomem::transport::FromGrpcStatus(s).ToString().c_str());
         ++failures;
         continue;
       }
@@ -174,8 +175,8 @@ int main(int argc, char** argv) {
     }
     const grpc::Status s = rw->Finish();
     if (!s.ok()) {
-      std::fprintf(stderr, "StreamPredict failed: %d %s\n", static_cast<int>(s.error_code()),
-                   s.error_message().c_str());
+      std::fprintf(stderr, "StreamPredict failed: %s\n",
+                   locomem::transport::FromGrpcStatus(s).ToString().c_str());
       return 1;
     }
   }

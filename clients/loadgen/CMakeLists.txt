@@ -16,7 +16,7 @@ target_include_directories(locomem_loadgen PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/in
                                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(locomem_loadgen
   PUBLIC locomem_common nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE locomem_proto locomem_synth PkgConfig::HTTPLIB ${OpenCV_LIBS})
+  PRIVATE locomem_proto locomem_transport_status locomem_synth PkgConfig::HTTPLIB ${OpenCV_LIBS})
 target_include_directories(locomem_loadgen SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 locomem_target_defaults(locomem_loadgen)
 

@@ -42,6 +42,24 @@ std::string_view StatusCodeName(StatusCode code) {
   return "UNKNOWN";
 }
 
+std::string_view StatusReasonName(StatusReason reason) {
+  switch (reason) {
+    case StatusReason::kNone:
+      return "";
+    case StatusReason::kPayloadTooLarge:
+      return "PAYLOAD_TOO_LARGE";
+    case StatusReason::kUnsupportedMediaType:
+      return "UNSUPPORTED_MEDIA_TYPE";
+    case StatusReason::kUriTooLong:
+      return "URI_TOO_LONG";
+    case StatusReason::kRangeNotSatisfiable:
+      return "RANGE_NOT_SATISFIABLE";
+    case StatusReason::kRequestTimeout:
+      return "REQUEST_TIMEOUT";
+  }
+  return "";
+}
+
 std::string Status::ToString() const {
   if (ok()) return "OK";
   return std::string(StatusCodeName(code_)) + ": " + message_;

@@ -1,6 +1,5 @@
 // LTM handlers.
 #include "locomem/service/convert.h"
-#include "locomem/service/status_mapping.h"
 #include "memory_service.h"
 
 namespace locomem::memory_service {

@@ -2,7 +2,7 @@
 #include <cmath>
 
 #include "locomem/service/convert.h"
-#include "locomem/service/status_mapping.h"
+#include "locomem/transport/grpc_status.h"
 #include "memory_service.h"
 
 namespace locomem::memory_service {
@@ -27,13 +27,13 @@ Status CheckCall(grpc::ServerContext& ctx) {
 
 grpc::Status Finish(service::RpcTimer& timer, const Status& status) {
   timer.set_code(status.code());
-  return service::ToGrpcStatus(status);
+  return transport::ToGrpcStatus(status);
 }
 
 grpc::Status MemoryServiceImpl::Admit(grpc::ServerContext* ctx, std::string_view method,
                                       std::string_view session_id, service::RpcTimer& timer) const {
   grpc::Status admitted = security_.Admit(ctx, method, session_id);
-  if (!admitted.ok()) timer.set_code(static_cast<StatusCode>(admitted.error_code()));
+  if (!admitted.ok()) timer.set_code(transport::FromGrpcStatus(admitted).code());
   return admitted;
 }
 

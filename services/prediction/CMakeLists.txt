@@ -5,7 +5,6 @@ add_library(locomem_prediction_core STATIC
   cascade_metrics.cc
   fallback_metrics.cc
   grpc_service.cc
-  http_errors.cc
   http_gateway.cc
   memory_link.cc
   prediction_config.cc

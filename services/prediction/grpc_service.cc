@@ -8,12 +8,14 @@
 #include <set>
 #include <type_traits>
 
-#include "locomem/service/status_mapping.h"
+#include "locomem/transport/grpc_status.h"
 #include "request_decoding.h"
 
 namespace locomem::prediction {
 namespace {
 
+using transport::FromGrpcStatus;
+using transport::ToGrpcStatus;
 using ResultStream = grpc::ServerReaderWriter<v1::PredictResult, grpc::ByteBuffer>;
 
 double SecondsSince(Clock::time_point start) {
@@ -136,7 +138,7 @@ void PredictionGrpcService::DecodeRequestsHere(
                            const auto start = Clock::now();
                            grpc::ByteBuffer bytes;
                            if (!call->Read(&bytes))
-                             return grpc::Status(grpc::StatusCode::CANCELLED, "the request never arrived");
+                             return ToGrpcStatus(Cancelled("the request never arrived"));
                            std::remove_const_t<Request> request;
                            if (const Status decoded = DecodeRequest(bytes, request); !decoded.ok()) {
                              // Only an authenticated caller learns what is wrong with its bytes.
@@ -149,8 +151,7 @@ void PredictionGrpcService::DecodeRequestsHere(
                            // (one wake-up of the client instead of two). Such a Write only
                            // queues (returns true); a failed send shows in the call's end.
                            if (status.ok() && !call->Write(reply, grpc::WriteOptions().set_last_message()))
-                             status =
-                                 grpc::Status(grpc::StatusCode::CANCELLED, "the reply could not be sent");
+                             status = ToGrpcStatus(Cancelled("the reply could not be sent"));
                            return status;
                          }));
 }
@@ -172,7 +173,7 @@ grpc::Status PredictionGrpcService::Finish(std::string_view rpc, const Status& s
                                            Clock::time_point start) {
   metrics_.ObserveGrpc(rpc, status.code(), SecondsSince(start));
   if (!status.ok()) metrics_.CountError("grpc", status.code());
-  return service::ToGrpcStatus(status);
+  return ToGrpcStatus(status);
 }
 
 grpc::Status PredictionGrpcService::Admit(grpc::ServerContext* ctx, std::string_view rpc,
@@ -184,7 +185,7 @@ grpc::Status PredictionGrpcService::Admit(grpc::ServerContext* ctx, std::string_
   if (admitted.ok() && call != nullptr)
     call->principal = std::make_shared<const security::Principal>(std::move(principal));
   if (!admitted.ok()) {
-    const auto code = static_cast<StatusCode>(admitted.error_code());
+    const StatusCode code = FromGrpcStatus(admitted).code();
     metrics_.ObserveGrpc(rpc, code, SecondsSince(start));
     metrics_.CountError("grpc", code);
   }
@@ -221,9 +222,7 @@ grpc::Status PredictionGrpcService::ServeStream(grpc::ServerContext* ctx, Result
       // Answered in the stream like any refused event; only an authenticated
       // caller learns what is wrong with its bytes.
       auto admitted = Admit(ctx, "StreamPredict", "", start);
-      const Status refusal =
-          admitted.ok() ? decoded
-                        : Status(static_cast<StatusCode>(admitted.error_code()), admitted.error_message());
+      const Status refusal = admitted.ok() ? decoded : FromGrpcStatus(admitted);
       if (admitted.ok()) {
         metrics_.ObserveGrpc("StreamPredict", refusal.code(), SecondsSince(start));
         metrics_.CountError("grpc", refusal.code());
@@ -243,8 +242,7 @@ grpc::Status PredictionGrpcService::ServeStream(grpc::ServerContext* ctx, Result
     // Per event: a refused event is answered with its error, the stream stays open.
     if (auto admitted = Admit(ctx, "StreamPredict", request.session_id(), start, &c); !admitted.ok()) {
       state.Added();
-      state.Write(stream, ErrorResult(key, Status(static_cast<StatusCode>(admitted.error_code()),
-                                                  admitted.error_message())));
+      state.Write(stream, ErrorResult(key, FromGrpcStatus(admitted)));
       state.Done();
       continue;
     }

@@ -9,9 +9,8 @@
 #include <optional>
 #include <utility>
 
-#include "http_errors.h"
 #include "locomem/security/http_guard.h"
-#include "locomem/service/status_mapping.h"
+#include "locomem/transport/http_status.h"
 #include "rest_body.h"
 #include "rest_request.h"
 
@@ -21,8 +20,6 @@ namespace {
 using google::protobuf::Message;
 
 constexpr const char* kJson = "application/json";
-// Carries the canonical code of an error response to the access logger (metrics).
-constexpr const char* kErrorHeader = "X-Locomem-Status";
 
 double UnixNow() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
@@ -33,19 +30,39 @@ std::string ToJson(const Message& m) {
   o.always_print_primitive_fields = true;
   std::string out;
   const auto s = google::protobuf::util::MessageToJsonString(m, &out, o);
-  if (!s.ok()) return service::ErrorJson(Internal("cannot print the result as JSON"));
+  if (!s.ok()) return transport::ErrorJson(Internal("cannot print the result as JSON"));
   return out;
 }
 
-// `http_status` overrides the table of services/common (415, statuses httplib chose itself).
-void SendError(httplib::Response& res, const Status& status, int http_status = 0) {
-  res.set_header(kErrorHeader, std::string(StatusCodeName(status.code())));
-  if (http_status == 0) {
-    res.status = service::HttpStatusFor(status);
-    res.set_content(service::ErrorJson(status), kJson);
-  } else {
-    res.status = http_status;
-    res.set_content(ErrorJsonWithHttpStatus(status, http_status), kJson);
+// Status, body and X-Locomem-Status of the one mapping (locomem/transport/http_status.h).
+void SendError(httplib::Response& res, const Status& status) {
+  security::WriteHttpError(res, status);
+}
+
+/// What httplib refused before any handler ran, by the status it chose
+/// (httplib 0.11 answers 400, 404, 413, 414 and 416 itself). Each is a Status
+/// of its own cause; an unexpected status is an internal error.
+Status HttplibRefusal(const httplib::Request& req, int http_status, std::size_t max_body_bytes) {
+  switch (http_status) {
+    case 400:
+      // httplib refuses a multipart body it cannot split before any handler runs.
+      if (req.is_multipart_form_data()) {
+        return InvalidArgument(
+            "malformed multipart/form-data body: the boundary is missing or does not match, or a part is not "
+            "terminated");
+      }
+      return InvalidArgument("HTTP error 400");
+    case 404:
+      return NotFound("no such route");
+    case 413:
+      return PayloadTooLarge("request body larger than the configured limit of " +
+                             std::to_string(max_body_bytes) + " bytes (server.http_max_body_bytes)");
+    case 414:
+      return {StatusCode::kInvalidArgument, "HTTP error 414", StatusReason::kUriTooLong};
+    case 416:
+      return {StatusCode::kInvalidArgument, "HTTP error 416", StatusReason::kRangeNotSatisfiable};
+    default:
+      return Internal("HTTP error " + std::to_string(http_status));
   }
 }
 
@@ -118,18 +135,6 @@ void HttpGateway::Stop() {
   if (thread_.joinable()) thread_.join();
 }
 
-namespace {
-/// Tags a refusal's code for the access logger's metrics.
-void TagRefusal(httplib::Response& res) {
-  for (int c = 1; c <= 16; ++c) {
-    if (service::HttpStatusFor(static_cast<StatusCode>(c)) == res.status) {
-      res.set_header(kErrorHeader, std::string(StatusCodeName(static_cast<StatusCode>(c))));
-      break;
-    }
-  }
-}
-}  // namespace
-
 bool HttpGateway::AdmitSession(const httplib::Request& req, httplib::Response& res,
                                const std::string& session_id, CallContext* call) const {
   if (!security_) return true;
@@ -138,16 +143,14 @@ bool HttpGateway::AdmitSession(const httplib::Request& req, httplib::Response& r
     if (call != nullptr) call->principal = std::make_shared<const security::Principal>(std::move(principal));
     return true;
   }
-  TagRefusal(res);  // refused (403/429, JSON body written)
-  return false;
+  return false;  // refused (403/429, response written)
 }
 
 bool HttpGateway::AdmitBody(const httplib::Request& req, httplib::Response& res) const {
   if (!security_ ||
       security::CheckHttpRequest(*security_, req, res) == httplib::Server::HandlerResponse::Unhandled)
     return true;
-  TagRefusal(res);  // refused (401/403/429, JSON body written)
-  return false;
+  return false;  // refused (401/403/429, response written)
 }
 
 void HttpGateway::Routes() {
@@ -155,14 +158,8 @@ void HttpGateway::Routes() {
 
   // Errors by canonical code, for every failed request (also those httplib itself answers).
   s.set_logger([this](const httplib::Request& req, const httplib::Response& res) {
-    if (res.status >= 400) {
-      const std::string name = res.get_header_value(kErrorHeader);
-      StatusCode code = StatusCode::kUnknown;
-      for (int c = 1; c <= 16; ++c) {
-        if (StatusCodeName(static_cast<StatusCode>(c)) == name) code = static_cast<StatusCode>(c);
-      }
-      metrics_.CountError("http", code);
-    }
+    // Every error response is written by security::WriteHttpError, which names its code.
+    if (res.status >= 400) metrics_.CountErrorNamed("http", res.get_header_value(transport::kStatusHeader));
     spdlog::debug("http {} {} -> {}", req.method, req.path, res.status);
   });
 
@@ -170,24 +167,7 @@ void HttpGateway::Routes() {
   s.set_error_handler(
       httplib::Server::HandlerWithResponse([this](const httplib::Request& req, httplib::Response& res) {
         if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
-        if (res.status == 400 && req.is_multipart_form_data()) {
-          // httplib refuses a multipart body it cannot split before any handler runs.
-          SendError(res,
-                    InvalidArgument("malformed multipart/form-data body: the boundary is missing or does not "
-                                    "match, or a part is not terminated"),
-                    400);
-        } else if (res.status == 413) {
-          SendError(res, PayloadTooLarge("request body larger than the configured limit of " +
-                                         std::to_string(options_.max_body_bytes) +
-                                         " bytes (server.http_max_body_bytes)"));
-        } else if (res.status == 404) {
-          SendError(res, NotFound("no such route"), 404);
-        } else {
-          SendError(res,
-                    Status(res.status >= 500 ? StatusCode::kInternal : StatusCode::kInvalidArgument,
-                           "HTTP error " + std::to_string(res.status)),
-                    res.status);
-        }
+        SendError(res, HttplibRefusal(req, res.status, options_.max_body_bytes));
         return httplib::Server::HandlerResponse::Handled;
       }));
   s.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr ep) {
@@ -239,7 +219,7 @@ void HttpGateway::Routes() {
       return std::nullopt;
     }
     if (!kind.ok()) {
-      SendError(res, kind.status(), 415);
+      SendError(res, kind.status());  // 415
       return std::nullopt;
     }
     return std::make_pair(*kind, std::move(body).value());

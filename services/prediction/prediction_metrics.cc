@@ -97,7 +97,12 @@ void PredictionMetrics::ObserveGrpc(std::string_view rpc, StatusCode code, doubl
 }
 
 void PredictionMetrics::CountError(std::string_view transport, StatusCode code) {
-  errors_->Add({{"transport", S(transport)}, {"code", S(StatusCodeName(code))}}).Increment();
+  CountErrorNamed(transport, StatusCodeName(code));
+}
+
+void PredictionMetrics::CountErrorNamed(std::string_view transport, std::string_view code_name) {
+  const std::string_view code = code_name.empty() ? StatusCodeName(StatusCode::kUnknown) : code_name;
+  errors_->Add({{"transport", S(transport)}, {"code", S(code)}}).Increment();
 }
 
 void PredictionMetrics::ObservePrediction(const agent::PredictionResult& result) {

@@ -34,6 +34,8 @@ class PredictionMetrics {
   void ObserveGrpc(std::string_view rpc, StatusCode code, double seconds);
   /// A failure of any transport, by canonical code.
   void CountError(std::string_view transport, StatusCode code);
+  /// The same by the code's name (an error response's X-Locomem-Status); "" counts as UNKNOWN.
+  void CountErrorNamed(std::string_view transport, std::string_view code_name);
   /// A successful prediction: stage timings, refinement, guard, degraded.
   void ObservePrediction(const agent::PredictionResult& result);
   void SetMemoryReachable(bool reachable);

@@ -14,8 +14,8 @@ using locomem::text::Trim;
 Status Unsupported(std::string_view content_type, bool multipart_allowed, std::string_view why) {
   const std::string accepted =
       multipart_allowed ? "application/json or multipart/form-data" : "application/json";
-  return InvalidArgument("unsupported Content-Type '" + std::string(content_type.substr(0, 100)) + "'" +
-                         std::string(why) + ": send " + accepted);
+  return UnsupportedMediaType("unsupported Content-Type '" + std::string(content_type.substr(0, 100)) + "'" +
+                              std::string(why) + ": send " + accepted);
 }
 
 }  // namespace

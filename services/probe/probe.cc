@@ -3,6 +3,7 @@
 #include <chrono>
 
 #include "grpc/health/v1/health.grpc.pb.h"
+#include "locomem/transport/grpc_status.h"
 
 namespace locomem::probe {
 namespace {
@@ -75,9 +76,7 @@ ProbeResult ProbeGrpc(const ProbeOptions& options) {
   const std::string what =
       options.addr + (options.service.empty() ? "" : " service '" + options.service + "'");
   if (!status.ok()) {
-    return {false, what + ": health check failed: " +
-                       locomem::StatusCodeName(static_cast<StatusCode>(status.error_code())).data() + ": " +
-                       status.error_message()};
+    return {false, what + ": health check failed: " + transport::FromGrpcStatus(status).ToString()};
   }
   const bool serving = response.status() == grpc::health::v1::HealthCheckResponse::SERVING;
   return {serving, what + " is " + StatusName(response.status())};

@@ -16,7 +16,7 @@ add_library(locomem_security STATIC
   src/http_connection_guard.cc)
 target_include_directories(locomem_security PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(locomem_security
-  PUBLIC locomem_common locomem_status_mapping gRPC::grpc++ PkgConfig::HTTPLIB yaml-cpp
+  PUBLIC locomem_common locomem_transport_status gRPC::grpc++ PkgConfig::HTTPLIB yaml-cpp
   PRIVATE OpenSSL::SSL OpenSSL::Crypto spdlog::spdlog Threads::Threads)
 set_target_properties(locomem_security PROPERTIES POSITION_INDEPENDENT_CODE ON)
 locomem_target_defaults(locomem_security)

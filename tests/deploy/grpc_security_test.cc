@@ -12,6 +12,7 @@
 #include "cert_fixture.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "locomem/security/tls.h"
+#include "locomem/transport/grpc_status.h"
 #include "support/process.h"
 #include "test_servers.h"
 
@@ -194,6 +195,42 @@ TEST_F(GrpcSecurity, PlaintextTokensAreEnforcedByAdmitAndNothingIsStored) {
   Prepare(admin_ctx, kAdminToken);
   EXPECT_TRUE(stub->EndSession(&admin_ctx, end, &end_res).ok());
   EXPECT_EQ(server->prediction->stored(), (std::vector<std::string>{"predict:w1", "end:w1"}));
+}
+
+// A refusal of the security layer reaches the client as the Status that the
+// layer made, through the one mapping: the same code and the same message.
+TEST_F(GrpcSecurity, RejectionsCarryTheMappedCodeAndMessage) {
+  auto server = TestGrpcServer::Start({}, TestTokens());
+  ASSERT_TRUE(server);
+  auto stub = Stub(server->address(), {});
+  const auto expect_mapped = [](const grpc::Status& got, const Status& want) {
+    EXPECT_EQ(got.error_code(), transport::ToGrpcStatus(want).error_code()) << got.error_message();
+    EXPECT_EQ(got.error_message(), want.message());
+    EXPECT_EQ(transport::FromGrpcStatus(got).code(), want.code());
+  };
+  const security::ServerSecurity& sec = *server->security;
+  // UNAUTHENTICATED: a token the store does not know.
+  const auto unknown = sec.Authenticate("Bearer wrong-token-0123456789", {});
+  ASSERT_FALSE(unknown.ok());
+  ASSERT_EQ(unknown.status().code(), StatusCode::kUnauthenticated);
+  expect_mapped(Predict(*stub, "wrong-token-0123456789", "w1"), unknown.status());
+  // PERMISSION_DENIED: a session outside the caller's patterns.
+  const auto site_b = sec.Authenticate(std::string("Bearer ") + kSiteBToken, {});
+  ASSERT_TRUE(site_b.ok()) << site_b.status().ToString();
+  const Status foreign = security::ServerSecurity::CheckSession(*site_b, "site-a-1");
+  ASSERT_EQ(foreign.code(), StatusCode::kPermissionDenied);
+  expect_mapped(Predict(*stub, kSiteBToken, "site-a-1"), foreign);
+  // PERMISSION_DENIED: a role below the method's.
+  const auto gateway = sec.Authenticate(std::string("Bearer ") + kGatewayToken, {});
+  ASSERT_TRUE(gateway.ok()) << gateway.status().ToString();
+  const Status role = sec.grpc_policy().Check(*gateway, "/locomem.v1.PredictionService/EndSession");
+  ASSERT_EQ(role.code(), StatusCode::kPermissionDenied);
+  grpc::ClientContext ctx;
+  Prepare(ctx, kGatewayToken);
+  v1::EndSessionRequest end;
+  end.set_session_id("w1");
+  v1::EndSessionResponse end_res;
+  expect_mapped(stub->EndSession(&ctx, end, &end_res), role);
 }
 
 TEST_F(GrpcSecurity, GatewayOnlyUsesItsSessionsIncludingPerEventOnStreams) {

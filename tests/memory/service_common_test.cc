@@ -1,55 +1,14 @@
-// services/common: status mapping table, proto <-> domain round trips,
+// services/common: proto <-> domain round trips,
 // YAML config helpers (unknown keys, env overrides), the memory service config.
 #include <gtest/gtest.h>
 #include <stdlib.h>
 
 #include "locomem/service/config.h"
 #include "locomem/service/convert.h"
-#include "locomem/service/status_mapping.h"
 #include "test_util.h"
 
 namespace locomem::service {
 namespace {
-
-TEST(StatusMappingTest, GrpcRoundTripAndHttpTable) {
-  for (int c = 0; c <= 16; ++c) {
-    const Status s(static_cast<StatusCode>(c), "msg");
-    const grpc::Status g = ToGrpcStatus(s);
-    EXPECT_EQ(static_cast<int>(g.error_code()), c);
-    const Status back = FromGrpcStatus(g);
-    EXPECT_EQ(back.code(), s.code());
-    if (c != 0) {
-      EXPECT_EQ(back.message(), "msg");
-    }
-  }
-  EXPECT_EQ(HttpStatusFor(StatusCode::kInvalidArgument), 400);
-  EXPECT_EQ(HttpStatusFor(StatusCode::kFailedPrecondition), 400);
-  EXPECT_EQ(HttpStatusFor(StatusCode::kNotFound), 404);
-  EXPECT_EQ(HttpStatusFor(StatusCode::kResourceExhausted), 429);
-  EXPECT_EQ(HttpStatusFor(StatusCode::kUnavailable), 503);
-  EXPECT_EQ(HttpStatusFor(StatusCode::kDeadlineExceeded), 504);
-  EXPECT_EQ(HttpStatusFor(StatusCode::kInternal), 500);
-  EXPECT_EQ(ErrorJson(InvalidArgument("bad \"x\"")),
-            R"({"error":{"code":400,"message":"bad \"x\"","status":"INVALID_ARGUMENT"}})");
-}
-
-// A payload over a size limit is RESOURCE_EXHAUSTED on gRPC but 413 on REST
-// (the client must send less; 429 would tell it to retry the same request).
-TEST(StatusMappingTest, PayloadTooLargeIsResourceExhaustedOverGrpcAnd413OverHttp) {
-  const Status too_large =
-      PayloadTooLarge("grid is 9437184 bytes, more than the per-image limit of 8388608 bytes");
-  EXPECT_EQ(too_large.code(), StatusCode::kResourceExhausted);
-  EXPECT_EQ(too_large.reason(), StatusReason::kPayloadTooLarge);
-  EXPECT_EQ(ToGrpcStatus(too_large).error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
-  EXPECT_EQ(ToGrpcStatus(too_large).error_message(), too_large.message());
-  EXPECT_EQ(HttpStatusFor(too_large), 413);
-  EXPECT_NE(ErrorJson(too_large).find(R"("code":413)"), std::string::npos) << ErrorJson(too_large);
-  EXPECT_NE(ErrorJson(too_large).find(R"("status":"RESOURCE_EXHAUSTED")"), std::string::npos);
-  // Context keeps the reason; a plain RESOURCE_EXHAUSTED (rate/queue limit) stays 429.
-  EXPECT_EQ(HttpStatusFor(too_large.WithContext("request")), 413);
-  EXPECT_EQ(HttpStatusFor(ResourceExhausted("too many events queued")), 429);
-  EXPECT_EQ(HttpStatusFor(InvalidArgument("x")), 400);
-}
 
 TEST(ConvertTest, LtmEventRoundTrip) {
   LtmEvent e = memory::testing::MakeEvent("site", {1, 2, 3}, {4, 5}, Mode::kStairDescension, 12.5);

@@ -23,3 +23,10 @@ if(TARGET locomem_python_stubs)
   add_dependencies(prediction_integration_tests locomem_python_stubs)
 endif()
 gtest_discover_tests(prediction_integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# The one Status <-> gRPC / Status -> HTTP mapping (locomem_transport_status).
+add_executable(transport_status_tests transport_status_test.cc)
+target_link_libraries(transport_status_tests PRIVATE locomem_transport_status nlohmann_json::nlohmann_json
+                                                     GTest::gtest_main)
+locomem_target_defaults(transport_status_tests)
+gtest_discover_tests(transport_status_tests DISCOVERY_TIMEOUT 60)

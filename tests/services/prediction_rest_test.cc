@@ -211,7 +211,9 @@ TEST_F(PredictionRestTest, ErrorPathsHaveTheirStatusAndShape) {
   b["frames"] = json::array({locomem::text::Base64Encode(SyntheticGridJpeg(Mode::kLevelGround))});
   ExpectError(client_->Post("/v1/predict", b.dump(), "application/json"), 400, "INVALID_ARGUMENT");
   // Unsupported media type.
-  ExpectError(client_->Post("/v1/predict", "hello", "text/plain"), 415, "INVALID_ARGUMENT");
+  EXPECT_NE(ExpectError(client_->Post("/v1/predict", "hello", "text/plain"), 415, "INVALID_ARGUMENT")
+                .find("unsupported Content-Type 'text/plain'"),
+            std::string::npos);
   // Unknown session.
   ExpectError(client_->Get("/v1/sessions/never-seen"), 404, "NOT_FOUND");
   // Unknown route.
@@ -231,6 +233,51 @@ TEST_F(PredictionRestTest, OversizedBodyIs413) {
   const std::string big(33u << 20, 'a');  // over the 32 MiB default
   auto r = client_->Post("/v1/predict", big, "application/json");
   ExpectError(r, 413, "RESOURCE_EXHAUSTED");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(Body(r)["error"]["reason"], "PAYLOAD_TOO_LARGE") << r->body;
+  EXPECT_EQ(r->get_header_value("X-Locomem-Status"), "RESOURCE_EXHAUSTED");
+}
+
+// Every error the gateway itself (and httplib under it) answers has the one
+// body: "code" is the HTTP status, "status" the canonical code (also in
+// X-Locomem-Status), and "reason" names why the status is not the code's own
+// (413: OversizedBodyIs413).
+TEST_F(PredictionRestTest, EveryGatewayErrorHasTheOneBodyAndItsReason) {
+  struct Case {
+    const char* name;
+    httplib::Result result;
+    int http;
+    const char* status;
+    const char* reason;  // "" = none
+  };
+  httplib::Headers bad_range = {{"Range", "bytes=zz"}};
+  std::vector<Case> cases;
+  cases.push_back({"malformed json", client_->Post("/v1/predict", "{bad", "application/json"), 400,
+                   "INVALID_ARGUMENT", ""});
+  cases.push_back({"malformed multipart",
+                   client_->Post("/v1/predict", "--x\r\nbroken", "multipart/form-data; boundary=y"), 400,
+                   "INVALID_ARGUMENT", ""});
+  cases.push_back({"no route", client_->Get("/v1/nothing-here"), 404, "NOT_FOUND", ""});
+  cases.push_back({"unknown session", client_->Get("/v1/sessions/never-seen-2"), 404, "NOT_FOUND", ""});
+  cases.push_back({"uri too long", client_->Get("/v1/sessions/" + std::string(9000, 'a')), 414,
+                   "INVALID_ARGUMENT", "URI_TOO_LONG"});
+  cases.push_back({"unsupported media type", client_->Post("/v1/predict", "hello", "text/plain"), 415,
+                   "INVALID_ARGUMENT", "UNSUPPORTED_MEDIA_TYPE"});
+  cases.push_back({"bad range", client_->Get("/v1/sessions/never-seen-3", bad_range), 416, "INVALID_ARGUMENT",
+                   "RANGE_NOT_SATISFIABLE"});
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    ExpectError(c.result, c.http, c.status);
+    if (!c.result) continue;
+    EXPECT_EQ(c.result->get_header_value("X-Locomem-Status"), c.status);
+    const json b = Body(c.result);
+    if (!b.contains("error")) continue;
+    if (*c.reason == '\0') {
+      EXPECT_FALSE(b["error"].contains("reason")) << c.result->body;
+    } else {
+      EXPECT_EQ(b["error"]["reason"], c.reason) << c.result->body;
+    }
+  }
 }
 
 TEST_F(PredictionRestTest, SessionsAndFeedbackRoundTrip) {

@@ -2,11 +2,13 @@
 
 #include <grpcpp/grpcpp.h>
 
+#include "locomem/transport/grpc_status.h"
+
 namespace locomem::eval {
 namespace {
 
 Status FromGrpc(const grpc::Status& s, const std::string& what) {
-  return {static_cast<StatusCode>(s.error_code()), what + ": " + s.error_message()};
+  return transport::FromGrpcStatus(s).WithContext(what);
 }
 
 std::optional<Mode> ModeFromProto(int v) {

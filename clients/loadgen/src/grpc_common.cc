@@ -1,6 +1,7 @@
 #include "grpc_common.h"
 
 #include "locomem/status.h"
+#include "locomem/transport/grpc_status.h"
 
 namespace locomem::loadgen::internal {
 
@@ -59,7 +60,7 @@ Outcome OutcomeOf(const grpc::Status& status) {
     o.ok = true;
     return o;
   }
-  o.error = std::string(StatusCodeName(static_cast<StatusCode>(status.error_code())));
+  o.error = std::string(StatusCodeName(transport::FromGrpcStatus(status).code()));
   o.message = status.error_message();
   return o;
 }

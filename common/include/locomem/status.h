@@ -3,7 +3,7 @@
 // Every fallible function in common/, memory_store/ and agent/ returns a
 // Status or a Result<T>; exceptions never cross a library boundary. The codes
 // are gRPC's canonical codes so that services map them 1:1 (see
-// services/common/status_mapping.h for the gRPC code and HTTP status).
+// locomem/transport/grpc_status.h and http_status.h in services/transport_status).
 #pragma once
 
 #include <string>
@@ -37,13 +37,27 @@ enum class StatusCode : int {
 std::string_view StatusCodeName(StatusCode code);
 
 /// A finer cause under a canonical code, for transports that tell more causes
-/// apart than the codes do. gRPC sends only the code; REST answers
-/// RESOURCE_EXHAUSTED + kPayloadTooLarge with 413 (the client must send less)
-/// and plain RESOURCE_EXHAUSTED with 429 (a rate or queue limit: retry later).
+/// apart than the codes do. gRPC sends only the code; REST answers each reason
+/// with its own HTTP status (locomem/transport/http_status.h) and names it in
+/// the error body's "reason":
+///   RESOURCE_EXHAUSTED + kPayloadTooLarge     413 (the client must send less;
+///                                              plain RESOURCE_EXHAUSTED is 429: retry later)
+///   INVALID_ARGUMENT   + kUnsupportedMediaType 415 (send another Content-Type)
+///   INVALID_ARGUMENT   + kUriTooLong           414 (the request line is over the limit)
+///   INVALID_ARGUMENT   + kRangeNotSatisfiable  416 (a Range header the reply cannot meet)
+///   DEADLINE_EXCEEDED  + kRequestTimeout       408 (the client sent too slowly;
+///                                              plain DEADLINE_EXCEEDED is 504: the server was slow)
 enum class StatusReason : int {
   kNone = 0,
-  kPayloadTooLarge = 1,  ///< a request or a part of it (one image) is over a size limit
+  kPayloadTooLarge = 1,       ///< a request or a part of it (one image) is over a size limit
+  kUnsupportedMediaType = 2,  ///< the body's Content-Type is not one the route accepts
+  kUriTooLong = 3,            ///< the request line is longer than the server reads
+  kRangeNotSatisfiable = 4,   ///< the Range header asks for bytes the reply does not have
+  kRequestTimeout = 5,        ///< the client did not send its request (headers, body) in time
 };
+
+/// Upper-case name of a reason, e.g. "PAYLOAD_TOO_LARGE"; "" for kNone.
+std::string_view StatusReasonName(StatusReason reason);
 
 /// A code, a human-readable message that says what is wrong, and an optional reason.
 class Status {
@@ -95,6 +109,16 @@ inline Status ResourceExhausted(std::string msg) {
 /// limit; the message should name the limit. REST answers it with 413.
 inline Status PayloadTooLarge(std::string msg) {
   return {StatusCode::kResourceExhausted, std::move(msg), StatusReason::kPayloadTooLarge};
+}
+/// INVALID_ARGUMENT because the body's Content-Type is not accepted; the message
+/// should name the accepted types. REST answers it with 415.
+inline Status UnsupportedMediaType(std::string msg) {
+  return {StatusCode::kInvalidArgument, std::move(msg), StatusReason::kUnsupportedMediaType};
+}
+/// DEADLINE_EXCEEDED because the client did not send its request in time (not
+/// the server being slow); the message should name the limit. REST answers it with 408.
+inline Status RequestTimeout(std::string msg) {
+  return {StatusCode::kDeadlineExceeded, std::move(msg), StatusReason::kRequestTimeout};
 }
 inline Status DataLoss(std::string msg) {
   return {StatusCode::kDataLoss, std::move(msg)};

@@ -2,10 +2,12 @@
 
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "locomem/service/convert.h"
-#include "locomem/service/status_mapping.h"
+#include "locomem/transport/grpc_status.h"
 
 namespace locomem::service {
 namespace {
+
+using transport::FromGrpcStatus;
 
 /// Converts a steady-clock deadline to the system clock gRPC expects.
 std::chrono::system_clock::time_point ToSystem(memory::Deadline deadline) {

@@ -2,8 +2,11 @@
 
 #include "locomem/security/server_security.h"
 #include "locomem/security/tls.h"
+#include "locomem/transport/grpc_status.h"
 
 namespace locomem::security {
+
+using transport::ToGrpcStatus;
 
 grpc::Status TokenAuthProcessor::Process(const InputMetadata& auth_metadata, grpc::AuthContext* context,
                                          OutputMetadata* /*consumed*/, OutputMetadata* /*response*/) {
@@ -12,7 +15,7 @@ grpc::Status TokenAuthProcessor::Process(const InputMetadata& auth_metadata, grp
   if (auto it = auth_metadata.find(":path"); it != auth_metadata.end()) {
     method.assign(it->second.data(), it->second.size());
   }
-  if (method.empty()) return {grpc::StatusCode::INTERNAL, "request without :path"};
+  if (method.empty()) return ToGrpcStatus(Internal("request without :path"));
   if (security_->grpc_policy().Required(method) == Role::kPublic) return grpc::Status::OK;
 
   std::string authorization;

@@ -29,6 +29,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "locomem/transport/http_status.h"
 #include "tls_internal.h"
 
 namespace locomem::security {
@@ -77,16 +78,14 @@ std::string SocketAddress(int fd, bool local, int* port) {
   return buf;
 }
 
-/// A canned error response in the project's JSON shape (the messages are
-/// ASCII without quotes, so no escaping is needed).
-std::string CannedResponse(int code, const char* reason, const char* status, const std::string& message,
-                           bool retry_after) {
-  const std::string body = std::string("{\"error\":{\"code\":") + std::to_string(code) + ",\"status\":\"" +
-                           status + "\",\"message\":\"" + message + "\"}}";
-  return "HTTP/1.1 " + std::to_string(code) + " " + reason +
-         "\r\nContent-Type: application/json\r\nConnection: close\r\n" +
-         (retry_after ? "Retry-After: 1\r\n" : "") + "Content-Length: " + std::to_string(body.size()) +
-         "\r\n\r\n" + body;
+/// A canned error response (written on the raw socket, httplib never sees
+/// it) with the status and body of the one mapping.
+std::string CannedResponse(const Status& status, const char* reason_phrase, bool retry_after) {
+  const transport::HttpError e = transport::ToHttpError(status);
+  return "HTTP/1.1 " + std::to_string(e.status) + " " + reason_phrase +
+         "\r\nContent-Type: application/json\r\nConnection: close\r\n" + transport::kStatusHeader + ": " +
+         e.code_name + "\r\n" + (retry_after ? "Retry-After: 1\r\n" : "") +
+         "Content-Length: " + std::to_string(e.body.size()) + "\r\n\r\n" + e.body;
 }
 
 /// State shared by every connection of one server: limits, the per-address counts.
@@ -318,7 +317,7 @@ class GuardedStream final : public httplib::Stream {
         message = "no data for " + std::to_string(l.io_timeout.count()) + " ms (server.http_io_timeout_ms)";
         break;
     }
-    return CannedResponse(408, "Request Timeout", "DEADLINE_EXCEEDED", message, false);
+    return CannedResponse(RequestTimeout(message), "Request Timeout", false);
   }
 
   const int fd_;
@@ -478,11 +477,10 @@ class GuardedServer final : public Base, public ListenerTuning {
       // Over the cap: only a health probe, one request.
       if (!IsHealthProbe(strm.Peek(13, Clock::now() + kProbeWindow))) {
         strm.Refuse(HttpShedReason::kTooManyConnections,
-                    CannedResponse(503, "Service Unavailable", "UNAVAILABLE",
-                                   "too many connections from this address (at most " +
-                                       std::to_string(state_->limits().max_connections_per_client) +
-                                       ", server.http_max_connections_per_client); retry later",
-                                   true));
+                    CannedResponse(Unavailable("too many connections from this address (at most " +
+                                               std::to_string(state_->limits().max_connections_per_client) +
+                                               ", server.http_max_connections_per_client); retry later"),
+                                   "Service Unavailable", true));
         return false;
       }
       count = 1;

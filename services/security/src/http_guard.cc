@@ -4,7 +4,7 @@
 #include <string>
 
 #include "locomem/security/tls.h"
-#include "locomem/service/status_mapping.h"
+#include "locomem/transport/http_status.h"
 
 namespace locomem::security {
 namespace {
@@ -16,13 +16,14 @@ Result<Principal> HttpPrincipal(const ServerSecurity& security, const httplib::R
 }  // namespace
 
 void WriteHttpError(httplib::Response& res, const Status& status, double retry_after_seconds) {
-  // The project's one table and error body (services/common/status_mapping.h).
-  res.status = service::HttpStatusFor(status);
+  const transport::HttpError e = transport::ToHttpError(status);
+  res.status = e.status;
+  res.set_header(transport::kStatusHeader, e.code_name);
   if (status.code() == StatusCode::kUnauthenticated)
     res.set_header("WWW-Authenticate", "Bearer realm=\"locomem\"");
   if (retry_after_seconds > 0)
     res.set_header("Retry-After", std::to_string(RetryAfterSeconds(retry_after_seconds)));
-  res.set_content(service::ErrorJson(status), "application/json");
+  res.set_content(e.body, "application/json");
 }
 
 httplib::Server::HandlerResponse CheckHttpRequest(const ServerSecurity& security, const httplib::Request& req,

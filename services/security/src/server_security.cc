@@ -9,10 +9,12 @@
 #include "grpc_auth_processor.h"
 #include "locomem/security/secrets.h"
 #include "locomem/security/tls.h"
-#include "locomem/service/status_mapping.h"
+#include "locomem/transport/grpc_status.h"
 
 namespace locomem::security {
 namespace {
+
+using transport::ToGrpcStatus;
 
 std::string FormatNumber(double v) {
   char buf[32];
@@ -24,10 +26,6 @@ std::string FormatNumber(double v) {
 
 int RetryAfterSeconds(double seconds) {
   return std::max(1, static_cast<int>(std::ceil(seconds)));
-}
-
-grpc::Status ToGrpcStatus(const Status& status) {
-  return service::ToGrpcStatus(status);
 }
 
 ServerSecurity::ServerSecurity(SecurityConfig config, TokenStore tokens, AccessPolicy grpc, AccessPolicy http)
@@ -164,13 +162,13 @@ grpc::Status ServerSecurity::Admit(grpc::ServerContext* context, std::string_vie
 
   if (RateDecision d = LimitClient(principal, PeerHost(context->peer())); !d.allowed) {
     context->AddTrailingMetadata("retry-after", std::to_string(RetryAfterSeconds(d.retry_after_seconds)));
-    return {grpc::StatusCode::RESOURCE_EXHAUSTED,
-            LimitMessage("client '" + principal.name + "'", config_.client_rate, d.retry_after_seconds)};
+    return ToGrpcStatus(ResourceExhausted(
+        LimitMessage("client '" + principal.name + "'", config_.client_rate, d.retry_after_seconds)));
   }
   if (RateDecision d = LimitSession(session_id); !d.allowed) {
     context->AddTrailingMetadata("retry-after", std::to_string(RetryAfterSeconds(d.retry_after_seconds)));
-    return {grpc::StatusCode::RESOURCE_EXHAUSTED, LimitMessage("session '" + std::string(session_id) + "'",
-                                                               config_.session_rate, d.retry_after_seconds)};
+    return ToGrpcStatus(ResourceExhausted(LimitMessage("session '" + std::string(session_id) + "'",
+                                                       config_.session_rate, d.retry_after_seconds)));
   }
   if (out != nullptr) *out = std::move(principal);
   return grpc::Status::OK;

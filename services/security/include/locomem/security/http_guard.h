@@ -56,8 +56,10 @@ void InstallHttpGuard(httplib::Server& server, std::shared_ptr<const ServerSecur
 bool AdmitHttpSession(const ServerSecurity& security, const httplib::Request& req, httplib::Response& res,
                       std::string_view session_id, Principal* principal = nullptr);
 
-/// Writes the JSON error for `status`: HTTP code and body from the project's
-/// one mapping (locomem/service/status_mapping.h: HttpStatusFor, ErrorJson).
+/// Writes the REST error response for `status`: HTTP code, JSON body and the
+/// X-Locomem-Status header from the one mapping (locomem/transport/http_status.h),
+/// WWW-Authenticate for UNAUTHENTICATED and Retry-After when `retry_after_seconds` > 0.
+/// Every REST error of locomem is written by this function.
 void WriteHttpError(httplib::Response& res, const Status& status, double retry_after_seconds = 0);
 
 }  // namespace locomem::security

@@ -110,8 +110,4 @@ class ServerSecurity {
 /// Whole seconds a client should wait (at least 1), for Retry-After headers.
 int RetryAfterSeconds(double seconds);
 
-/// grpc::Status with the same canonical code and message (service::ToGrpcStatus,
-/// the project's one mapping; kept here for the security adapters' callers).
-grpc::Status ToGrpcStatus(const Status& status);
-
 }  // namespace locomem::security
