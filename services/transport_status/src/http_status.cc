@@ -1,24 +1,11 @@
-#include "locomem/service/status_mapping.h"
+#include "locomem/transport/http_status.h"
 
 #include <nlohmann/json.hpp>
 
-namespace locomem::service {
+namespace locomem::transport {
+namespace {
 
-grpc::Status ToGrpcStatus(const Status& status) {
-  if (status.ok()) return grpc::Status::OK;
-  return {static_cast<grpc::StatusCode>(static_cast<int>(status.code())), status.message()};
-}
-
-Status FromGrpcStatus(const grpc::Status& status) {
-  if (status.ok()) return Status::Ok();
-  const int code = static_cast<int>(status.error_code());
-  if (code < 0 || code > static_cast<int>(StatusCode::kUnauthenticated)) {
-    return {StatusCode::kUnknown, status.error_message()};
-  }
-  return {static_cast<StatusCode>(code), status.error_message()};
-}
-
-int HttpStatusFor(StatusCode code) {
+int HttpStatusForCode(StatusCode code) {
   switch (code) {
     case StatusCode::kOk:
       return 200;
@@ -53,11 +40,30 @@ int HttpStatusFor(StatusCode code) {
   return 500;
 }
 
+}  // namespace
+
 int HttpStatusFor(const Status& status) {
-  if (status.code() == StatusCode::kResourceExhausted && status.reason() == StatusReason::kPayloadTooLarge) {
-    return 413;
+  // A reason refines its own code only: under another code it is ignored.
+  switch (status.reason()) {
+    case StatusReason::kPayloadTooLarge:
+      if (status.code() == StatusCode::kResourceExhausted) return 413;
+      break;
+    case StatusReason::kUnsupportedMediaType:
+      if (status.code() == StatusCode::kInvalidArgument) return 415;
+      break;
+    case StatusReason::kUriTooLong:
+      if (status.code() == StatusCode::kInvalidArgument) return 414;
+      break;
+    case StatusReason::kRangeNotSatisfiable:
+      if (status.code() == StatusCode::kInvalidArgument) return 416;
+      break;
+    case StatusReason::kRequestTimeout:
+      if (status.code() == StatusCode::kDeadlineExceeded) return 408;
+      break;
+    case StatusReason::kNone:
+      break;
   }
-  return HttpStatusFor(status.code());
+  return HttpStatusForCode(status.code());
 }
 
 std::string ErrorJson(const Status& status) {
@@ -65,9 +71,15 @@ std::string ErrorJson(const Status& status) {
   j["error"]["code"] = HttpStatusFor(status);
   j["error"]["status"] = std::string(StatusCodeName(status.code()));
   j["error"]["message"] = status.message();
+  if (status.reason() != StatusReason::kNone)
+    j["error"]["reason"] = std::string(StatusReasonName(status.reason()));
   // Messages may echo client input (a field name, a value): invalid UTF-8 in
   // it must not turn the error response itself into an exception.
   return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
-}  // namespace locomem::service
+HttpError ToHttpError(const Status& status) {
+  return {HttpStatusFor(status), std::string(StatusCodeName(status.code())), ErrorJson(status)};
+}
+
+}  // namespace locomem::transport
