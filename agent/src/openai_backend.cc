@@ -17,11 +17,6 @@ namespace {
 
 using nlohmann::json;
 
-std::string Env(const char* name) {
-  const char* v = std::getenv(name);
-  return v ? std::string(v) : std::string();
-}
-
 /// The grid as a data URL: the caller's grid bytes when one came, otherwise
 /// the nine frames composed and JPEG-encoded.
 Result<std::string> GridDataUrl(const Frames& frames) {
@@ -175,16 +170,6 @@ class OpenAiBackend final : public PerceptionBackend {
 };
 
 }  // namespace
-
-void ApplyEnvOverrides(OpenAiConfig& cfg) {
-  if (auto v = Env("LOCOMEM_LLM_BASE_URL"); !v.empty()) cfg.base_url = v;
-  if (auto v = Env("LOCOMEM_LLM_MODEL"); !v.empty()) cfg.model = v;
-  if (auto v = Env("LOCOMEM_LLM_API_KEY"); !v.empty()) {
-    cfg.api_key = v;
-  } else if (auto k = Env("OPENAI_API_KEY"); !k.empty() && cfg.api_key.empty()) {
-    cfg.api_key = k;
-  }
-}
 
 Status ValidateOpenAiConfig(const OpenAiConfig& cfg) {
   if (cfg.base_url.empty()) return InvalidArgument("llm.base_url is empty");

@@ -9,28 +9,6 @@
 #include "text_util.h"
 
 namespace locomem::agent {
-namespace {
-
-std::string Env(const char* name) {
-  const char* v = std::getenv(name);
-  return v ? std::string(v) : std::string();
-}
-
-}  // namespace
-
-void ApplyEnvOverrides(OpenAiEmbedderConfig& cfg) {
-  if (auto v = Env("LOCOMEM_EMBED_BASE_URL"); !v.empty()) {
-    cfg.base_url = v;
-  } else if (auto b = Env("LOCOMEM_LLM_BASE_URL"); !b.empty()) {
-    cfg.base_url = b;
-  }
-  if (auto v = Env("LOCOMEM_EMBED_MODEL"); !v.empty()) cfg.model = v;
-  if (auto v = Env("LOCOMEM_LLM_API_KEY"); !v.empty()) {
-    cfg.api_key = v;
-  } else if (auto k = Env("OPENAI_API_KEY"); !k.empty() && cfg.api_key.empty()) {
-    cfg.api_key = k;
-  }
-}
 
 OpenAiTextEmbedder::OpenAiTextEmbedder(OpenAiEmbedderConfig cfg) : cfg_(std::move(cfg)) {}
 
@@ -89,7 +67,6 @@ Result<std::shared_ptr<TextEmbedder>> MakeTextEmbedder(const EmbedderConfig& cfg
   if (cfg.text == "openai") {
     OpenAiEmbedderConfig o = cfg.openai;
     o.dim = cfg.text_dim;
-    ApplyEnvOverrides(o);
     return std::shared_ptr<TextEmbedder>(std::make_shared<OpenAiTextEmbedder>(std::move(o)));
   }
   return InvalidArgument("unknown text embedder '" + cfg.text + "' (known: hashed, openai)");

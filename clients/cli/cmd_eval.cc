@@ -7,7 +7,6 @@
 #include <charconv>
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <ctime>
 #include <fstream>
 #include <optional>
@@ -54,7 +53,7 @@ std::string UtcNow() {
   return buf;
 }
 
-Result<agent::AgentConfig> LoadAgentConfig(const EvalArgs& a) {
+Result<agent::AgentConfig> LoadAgentConfig(const EvalArgs& a, const config::Environment& env) {
   agent::AgentConfig cfg;
   if (!a.config.empty()) {
     std::ifstream in(a.config);
@@ -63,7 +62,7 @@ Result<agent::AgentConfig> LoadAgentConfig(const EvalArgs& a) {
     ss << in.rdbuf();
     LOCOMEM_ASSIGN_OR_RETURN(cfg, agent::ParseAgentConfig(ss.str()));
   }
-  agent::ApplyEnvOverrides(cfg);
+  agent::ApplyEnvOverrides(cfg, env);
   cfg.backend = a.backend;
   return cfg;
 }
@@ -175,7 +174,7 @@ int RunSingle(const EvalContext& ctx, eval::EvalResult& result) {
   return rc;
 }
 
-int RunEvalCommand(const EvalArgs& a) {
+int RunEvalCommand(const EvalArgs& a, const config::Environment& env) {
   // First, before any thread exists, so every thread inherits the mask.
   eval::InterruptWatcher interrupt;
   if (const auto usage = FoldsUsageError(a)) return UsageError(*usage);
@@ -191,7 +190,7 @@ int RunEvalCommand(const EvalArgs& a) {
     return UsageError("--folds " + a.folds + " is more than the " + std::to_string(dataset->events.size()) +
                       " events of " + a.data);
   }
-  auto agent_cfg = LoadAgentConfig(a);
+  auto agent_cfg = LoadAgentConfig(a, env);
   if (!agent_cfg.ok()) return ReportFailure(agent_cfg.status());
   auto guard = agent::MakeSafetyGuard(*agent_cfg);
   if (!guard.ok()) return ReportFailure(guard.status());
@@ -250,10 +249,7 @@ Result<std::unique_ptr<eval::EventPredictor>> MakeEvalPredictor(const EvalContex
     rc.guard_enabled = !a.no_guard;
     rc.calibrate_dir = calibrate_dir;
     rc.run_id = run_id;
-    rc.bearer_token = a.token;
-    if (rc.bearer_token.empty()) {
-      if (const char* env = std::getenv("LOCOMEM_API_TOKEN")) rc.bearer_token = env;
-    }
+    rc.bearer_token = a.token;  // --token, else LOCOMEM_API_TOKEN (set by AddEvalCommand)
     LOCOMEM_ASSIGN_OR_RETURN(auto remote, eval::RemotePredictor::Create(rc));
     return std::unique_ptr<eval::EventPredictor>(std::move(remote));
   }
@@ -301,7 +297,7 @@ int WriteEvalOutputs(const EvalArgs& a, const eval::EvalResult& result) {
   return rc;
 }
 
-void AddEvalCommand(CLI::App& app, int& exit_code) {
+void AddEvalCommand(CLI::App& app, int& exit_code, const config::Environment& env) {
   auto args = std::make_shared<EvalArgs>();
   CLI::App* cmd = app.add_subcommand(
       "eval", "replay a labelled recording and measure (the memory ablation of docs/METHOD.md)");
@@ -339,10 +335,11 @@ void AddEvalCommand(CLI::App& app, int& exit_code) {
   cmd->footer(
       "With --folds, NoMem and STMOnly never read LTM: their calibrated figures equal the cold ones and "
       "are not re-run. --folds cannot be combined with --calibrate or --report. See docs/EVALUATION.md.");
-  cmd->callback([args, &exit_code, folds, folds_mode] {
+  cmd->callback([args, &exit_code, &env, folds, folds_mode] {
     args->folds_given = folds->count() > 0;
     args->folds_mode_given = folds_mode->count() > 0;
-    exit_code = RunEvalCommand(*args);
+    if (args->token.empty()) args->token = env.NonEmpty("LOCOMEM_API_TOKEN");
+    exit_code = RunEvalCommand(*args, env);
   });
 }
 

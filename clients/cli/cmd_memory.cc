@@ -103,7 +103,7 @@ void Run(const MemoryCliOptions& o, int& exit_code, F&& body) {
 
 }  // namespace
 
-void AddMemoryCommand(CLI::App& app, int& exit_code) {
+void AddMemoryCommand(CLI::App& app, int& exit_code, const config::Environment& env) {
   auto options = std::make_shared<MemoryCliOptions>();
   CLI::App* memory_app = app.add_subcommand("memory", "Inspect and administer short- and long-term memory");
   memory_app->require_subcommand(1);
@@ -112,7 +112,7 @@ void AddMemoryCommand(CLI::App& app, int& exit_code) {
   memory_app->add_option("--index", options->index, "vector index for --db: exact or hnsw")
       ->check(CLI::IsMember({"exact", "hnsw"}));
   memory_app->add_option("--timeout", options->timeout_seconds, "per-call deadline in seconds for --target");
-  AddMemoryLinkOptions(memory_app, &options->link);
+  AddMemoryLinkOptions(memory_app, &options->link, env);
 
   auto add = [&](const char* name, const char* help) {
     CLI::App* sub = memory_app->add_subcommand(name, help);
@@ -218,7 +218,7 @@ void AddMemoryCommand(CLI::App& app, int& exit_code) {
     });
   });
 
-  AddMemoryImportCommand(*memory_app, exit_code);
+  AddMemoryImportCommand(*memory_app, exit_code, env);
 }
 
 }  // namespace locomem::cli

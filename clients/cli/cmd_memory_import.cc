@@ -7,7 +7,7 @@
 //   locomem memory import --data DIR [--db PATH | --target HOST:PORT] [--namespace NS] [--limit N]
 //
 // Registered by the `memory` subcommand (cmd_memory.cc) through
-// AddMemoryImportCommand(memory_app, exit_code).
+// AddMemoryImportCommand(memory_app, exit_code, env).
 #include <CLI/CLI.hpp>
 #include <iostream>
 #include <memory>
@@ -84,7 +84,7 @@ int RunImport(const ImportArgs& a) {
 
 }  // namespace
 
-void AddMemoryImportCommand(CLI::App& memory_app, int& exit_code) {
+void AddMemoryImportCommand(CLI::App& memory_app, int& exit_code, const config::Environment& env) {
   auto args = std::make_shared<ImportArgs>();
   CLI::App* cmd = memory_app.add_subcommand(
       "import",
@@ -96,7 +96,7 @@ void AddMemoryImportCommand(CLI::App& memory_app, int& exit_code) {
   cmd->add_option("--namespace", args->ns, "LTM namespace (site)")->capture_default_str();
   cmd->add_option("--limit", args->limit, "Import only the first N events (0 = all)");
   cmd->add_option("--timeout-ms", args->timeout_ms, "Per-call timeout with --target")->capture_default_str();
-  AddMemoryLinkOptions(cmd, &args->link);
+  AddMemoryLinkOptions(cmd, &args->link, env);
   cmd->callback([args, &exit_code] { exit_code = RunImport(*args); });
 }
 

@@ -40,23 +40,16 @@ Result<std::string> ReadFile(const std::string& path) {
   return ss.str();
 }
 
-Result<agent::AgentConfig> LoadConfig(const PredictArgs& a) {
+Result<agent::AgentConfig> LoadConfig(const PredictArgs& a, const config::Environment& env) {
   agent::AgentConfig cfg;
   if (!a.config.empty()) {
     LOCOMEM_ASSIGN_OR_RETURN(std::string text, ReadFile(a.config));
-    YAML::Node root;
-    try {
-      root = YAML::Load(text);
-    } catch (const YAML::Exception& e) {
-      return InvalidArgument(a.config + " is not valid YAML: " + e.what());
-    }
+    LOCOMEM_ASSIGN_OR_RETURN(YAML::Node root, config::ParseYaml(text, a.config));
     // Accept a whole service config (agent: ...) or the agent mapping itself.
-    const YAML::Node node = (root.IsMap() && root["agent"]) ? root["agent"] : root;
-    auto parsed = agent::AgentConfigFromYaml(node);
-    if (!parsed.ok()) return parsed.status().WithContext(a.config);
-    cfg = std::move(parsed).value();
+    const auto doc = config::Section::Root(root, a.config);
+    LOCOMEM_RETURN_IF_ERROR(agent::ParseAgentSection(doc.Has("agent") ? doc.Child("agent") : doc, &cfg));
   }
-  agent::ApplyEnvOverrides(cfg);
+  agent::ApplyEnvOverrides(cfg, env);
   if (!a.backend.empty()) cfg.backend = a.backend;
   if (!a.condition.empty()) {
     auto c = agent::ConditionFromName(a.condition);
@@ -76,8 +69,8 @@ std::string NewSessionId() {
   return "cli-" + std::to_string(now.count()) + "-" + std::to_string(::getpid());
 }
 
-Result<agent::PredictionResult> Run(const PredictArgs& a) {
-  LOCOMEM_ASSIGN_OR_RETURN(agent::AgentConfig cfg, LoadConfig(a));
+Result<agent::PredictionResult> Run(const PredictArgs& a, const config::Environment& env) {
+  LOCOMEM_ASSIGN_OR_RETURN(agent::AgentConfig cfg, LoadConfig(a, env));
   const auto t0 = std::chrono::steady_clock::now();
   agent::Event ev;
   if (!a.grid.empty()) {
@@ -156,7 +149,7 @@ void PrintHuman(const agent::PredictionResult& r) {
 
 }  // namespace
 
-void AddPredictCommand(CLI::App& app, int& exit_code) {
+void AddPredictCommand(CLI::App& app, int& exit_code, const config::Environment& env) {
   auto args = std::make_shared<PredictArgs>();
   CLI::App* cmd = app.add_subcommand("predict", "Predict the locomotion mode of one event in-process");
   auto* grid = cmd->add_option("--grid", args->grid, "3x3 grid image (JPEG/PNG)")->check(CLI::ExistingFile);
@@ -165,8 +158,9 @@ void AddPredictCommand(CLI::App& app, int& exit_code) {
   grid->excludes(frames);
   frames->excludes(grid);
   auto* command = cmd->add_option("--command", args->command, "the spoken command as text");
-  auto* audio = cmd->add_option("--audio", args->audio, "the spoken command as audio (WAV PCM 16-bit or Ogg/Opus)")
-                    ->check(CLI::ExistingFile);
+  auto* audio =
+      cmd->add_option("--audio", args->audio, "the spoken command as audio (WAV PCM 16-bit or Ogg/Opus)")
+          ->check(CLI::ExistingFile);
   cmd->add_option("--session", args->session,
                   "worker session id (default: a new session per invocation, cli-<unix time>-<pid>)");
   cmd->add_option("--timestamp", args->timestamp, "capture time in seconds (default: now)");
@@ -177,7 +171,7 @@ void AddPredictCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--db", args->db, "SQLite file of the long-term memory")->capture_default_str();
   cmd->add_flag("--no-guard", args->no_guard, "disable the safety guard (ablations)");
   cmd->add_flag("--json", args->json, "print the result as the API's JSON");
-  cmd->callback([args, &exit_code, grid, frames, command, audio] {
+  cmd->callback([args, &exit_code, &env, grid, frames, command, audio] {
     if (grid->count() == 0 && frames->count() == 0) {
       std::cerr << "error: one of --grid or --frames is required\n";
       exit_code = 2;
@@ -188,7 +182,7 @@ void AddPredictCommand(CLI::App& app, int& exit_code) {
       exit_code = 2;
       return;
     }
-    auto r = Run(*args);
+    auto r = Run(*args, env);
     if (!r.ok()) {
       std::cerr << "error: " << r.status().ToString() << "\n";
       exit_code =

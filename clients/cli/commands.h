@@ -4,18 +4,20 @@
 
 #include <CLI/CLI.hpp>
 
+#include "locomem/config/environment.h"
+
 namespace locomem::cli {
 
 /// `locomem predict`: one event in-process.
-void AddPredictCommand(CLI::App& app, int& exit_code);
+void AddPredictCommand(CLI::App& app, int& exit_code, const config::Environment& env);
 /// `locomem eval`: replay a recording and measure.
-void AddEvalCommand(CLI::App& app, int& exit_code);
+void AddEvalCommand(CLI::App& app, int& exit_code, const config::Environment& env);
 /// `locomem transcribe FILE...`: speech recognition of utterances.
 void AddTranscribeCommand(CLI::App& app, int& exit_code);
 /// `locomem memory ...`: LTM/STM administration and calibration import.
-void AddMemoryCommand(CLI::App& app, int& exit_code);
+void AddMemoryCommand(CLI::App& app, int& exit_code, const config::Environment& env);
 /// `locomem memory import`: site calibration import (cmd_memory_import.cc);
 /// registered by AddMemoryCommand on the `memory` subcommand.
-void AddMemoryImportCommand(CLI::App& memory_app, int& exit_code);
+void AddMemoryImportCommand(CLI::App& memory_app, int& exit_code, const config::Environment& env);
 
 }  // namespace locomem::cli

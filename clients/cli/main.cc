@@ -14,10 +14,12 @@ int main(int argc, char** argv) {
   CLI::App app{"locomem: locomotion-mode prediction with memory for powered exoskeletons"};
   app.require_subcommand(1);
   int exit_code = 0;
-  locomem::cli::AddPredictCommand(app, exit_code);
-  locomem::cli::AddEvalCommand(app, exit_code);
+  // The one place this program reads its environment (docs/DEPLOYMENT.md lists the variables).
+  const auto env = locomem::config::Environment::FromProcess();
+  locomem::cli::AddPredictCommand(app, exit_code, env);
+  locomem::cli::AddEvalCommand(app, exit_code, env);
   locomem::cli::AddTranscribeCommand(app, exit_code);
-  locomem::cli::AddMemoryCommand(app, exit_code);
+  locomem::cli::AddMemoryCommand(app, exit_code, env);
   CLI11_PARSE(app, argc, argv);
   return exit_code;
 }

@@ -4,7 +4,8 @@
 
 namespace locomem::cli {
 
-void AddMemoryLinkOptions(CLI::App* app, MemoryLinkFlags* flags) {
+void AddMemoryLinkOptions(CLI::App* app, MemoryLinkFlags* flags, const config::Environment& env) {
+  flags->env = &env;
   app->add_option("--tls-ca", flags->tls_ca, "CA of the memory server's certificate: connect with TLS");
   app->add_option("--tls-cert", flags->tls_cert,
                   "client certificate for mTLS (needs --tls-key and --tls-ca)");
@@ -19,7 +20,7 @@ Result<std::shared_ptr<service::RemoteMemory>> ConnectMemoryLink(const std::stri
                                                                  std::chrono::milliseconds timeout,
                                                                  const MemoryLinkFlags& flags) {
   service::RemoteMemorySecurity sec;
-  LOCOMEM_RETURN_IF_ERROR(service::ApplyRemoteMemorySecurityEnv(&sec));
+  if (flags.env != nullptr) LOCOMEM_RETURN_IF_ERROR(service::ApplyRemoteMemorySecurityEnv(&sec, *flags.env));
   // Flags given on this command line win over the environment.
   if (!flags.tls_ca.empty()) sec.tls.ca_file = flags.tls_ca;
   if (!flags.tls_cert.empty()) sec.tls.cert_file = flags.tls_cert;

@@ -14,6 +14,7 @@
 #include <memory>
 #include <string>
 
+#include "locomem/config/environment.h"
 #include "locomem/service/remote_memory.h"
 #include "locomem/status.h"
 
@@ -25,10 +26,12 @@ struct MemoryLinkFlags {
   std::string tls_key;
   std::string tls_server_name;
   std::string token_file;
+  /// The process environment (LOCOMEM_MEMORY_TLS_*, LOCOMEM_MEMORY_TOKEN[_FILE]), from main().
+  const config::Environment* env = nullptr;
 };
 
 /// Adds the flags above to `app`, filling `flags`.
-void AddMemoryLinkOptions(CLI::App* app, MemoryLinkFlags* flags);
+void AddMemoryLinkOptions(CLI::App* app, MemoryLinkFlags* flags, const config::Environment& env);
 
 /// A RemoteMemory to `target` with the flags' security; TLS flags win over
 /// the LOCOMEM_MEMORY_TLS_* environment; the token is LOCOMEM_MEMORY_TOKEN,

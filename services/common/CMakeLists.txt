@@ -1,5 +1,5 @@
 # Pieces shared by the services and their clients: the Status <-> gRPC/HTTP
-# mapping, proto <-> domain conversions, RemoteMemory, YAML config helpers,
+# mapping, proto <-> domain conversions, RemoteMemory, the shared stm:/ltm: config sections,
 # shutdown signal handling and Prometheus helpers.
 # The one Status -> gRPC/HTTP table, alone so that locomem_security (which
 # locomem_service_common itself uses for the remote-memory client) links it too.
@@ -14,7 +14,7 @@ add_library(locomem_service_common STATIC
   src/convert_ltm.cc
   src/remote_memory.cc
   src/remote_memory_config.cc
-  src/config.cc
+  src/memory_sections.cc
   src/shutdown.cc
   src/metrics.cc)
 target_include_directories(locomem_service_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

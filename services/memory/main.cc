@@ -3,6 +3,7 @@
 //   locomem-memory [--config FILE] [--listen HOST:PORT] [--db PATH]
 //                  [--metrics-listen HOST:PORT] [--index exact|hnsw]
 //                  [--tls-cert PEM --tls-key PEM [--tls-client-ca PEM]] [--tokens-file FILE]
+//                  [--print-config]
 //
 // Precedence: defaults < --config YAML < LOCOMEM_MEMORY_* env < flags.
 // Exit codes: 0 clean shutdown, 1 runtime failure, 2 bad configuration.
@@ -12,6 +13,7 @@
 #include <cstdio>
 #include <exception>
 
+#include "locomem/config/environment.h"
 #include "locomem/logging.h"
 #include "locomem/service/shutdown.h"
 #include "memory_app.h"
@@ -39,15 +41,22 @@ int main(int argc, char** argv) {
                  "PEM CA of client certificates; enables mTLS (env LOCOMEM_TLS_CLIENT_CA_FILE)");
   cli.add_option("--tokens-file", tokens_file,
                  "API token file; enables access control (env LOCOMEM_TOKENS_FILE, see docs/SECURITY.md)");
+  bool print_config = false;
+  cli.add_flag("--print-config", print_config,
+               "print the effective configuration (file + environment + flags) as YAML, secrets redacted, "
+               "and exit");
   CLI11_PARSE(cli, argc, argv);
 
   locomem::memory_service::MemoryServiceConfig config;
+  locomem::config::Recorder recorder;
   locomem::Status s;
   // Config loading returns Status; the catch is the last line of defence so a
   // malformed file can never abort the process (exit code 2 below).
   try {
-    if (!config_file.empty()) s = locomem::memory_service::ApplyYamlFile(config_file, &config);
-    if (s.ok()) s = locomem::memory_service::ApplyEnv(&config);
+    s = config_file.empty() ? locomem::memory_service::ApplyYaml("", "defaults", &config, &recorder)
+                            : locomem::memory_service::ApplyYamlFile(config_file, &config, &recorder);
+    // The one place this program reads its environment.
+    if (s.ok()) s = locomem::memory_service::ApplyEnv(&config, locomem::config::Environment::FromProcess());
   } catch (const std::exception& e) {
     s = locomem::InvalidArgument(config_file + ": " + e.what());
   }
@@ -65,6 +74,10 @@ int main(int argc, char** argv) {
   if (!s.ok()) {
     std::fprintf(stderr, "locomem-memory: configuration error: %s\n", s.ToString().c_str());
     return 2;
+  }
+  if (print_config) {
+    std::fputs(recorder.Dump().c_str(), stdout);
+    return 0;
   }
 
   locomem::memory_service::MemoryApp app(std::move(config));

@@ -6,6 +6,8 @@
 #include <chrono>
 #include <string>
 
+#include "locomem/config/environment.h"
+#include "locomem/config/section.h"
 #include "locomem/memory/embedded_memory.h"
 #include "locomem/security/security_config.h"
 #include "locomem/status.h"
@@ -27,13 +29,17 @@ struct MemoryServiceConfig {
   security::SecurityConfig security;
 };
 
-/// Applies the YAML document (already parsed from `where`) on top of `config`.
-Status ApplyYaml(const std::string& yaml_text, const std::string& where, MemoryServiceConfig* config);
+/// Applies the YAML document (text read from `source`) on top of `config`;
+/// `recorder` (optional) binds every key for PrintConfig.
+Status ApplyYaml(const std::string& yaml_text, const std::string& source, MemoryServiceConfig* config,
+                 config::Recorder* recorder = nullptr);
 /// Reads the file and applies it (NOT_FOUND when missing).
-Status ApplyYamlFile(const std::string& path, MemoryServiceConfig* config);
+Status ApplyYamlFile(const std::string& path, MemoryServiceConfig* config,
+                     config::Recorder* recorder = nullptr);
 /// LOCOMEM_MEMORY_LISTEN, _DB, _METRICS_LISTEN, _INDEX, _SYNC, _MAINTENANCE_INTERVAL (seconds),
-/// and the security overrides (LOCOMEM_TLS_*, LOCOMEM_TOKENS_FILE; see security_config.h).
-Status ApplyEnv(MemoryServiceConfig* config);
+/// and the security overrides (LOCOMEM_TLS_*, LOCOMEM_TOKENS_FILE, LOCOMEM_API_TOKENS[_FILE];
+/// see security_config.h). Called once by main() with the process environment.
+Status ApplyEnv(MemoryServiceConfig* config, const config::Environment& env);
 /// Range checks across the whole config.
 Status Validate(const MemoryServiceConfig& config);
 

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "app.h"
+#include "locomem/config/environment.h"
 #include "locomem/logging.h"
 #include "locomem/service/shutdown.h"
 #include "prediction_config.h"
@@ -24,7 +25,8 @@ int main(int argc, char** argv) {
   cli.add_option("--memory", memory,
                  "'embedded' (default) or HOST:PORT of locomem-memory (env LOCOMEM_MEMORY)");
   cli.add_option("--db", db, "SQLite file of the embedded store (env LOCOMEM_DB)");
-  cli.add_option("--backend", backend, "default perception backend: local | openai | cascade (env LOCOMEM_BACKEND)");
+  cli.add_option("--backend", backend,
+                 "default perception backend: local | openai | cascade (env LOCOMEM_BACKEND)");
   cli.add_option("--workers", workers, "prediction worker threads (env LOCOMEM_WORKERS)")
       ->check(CLI::Range(1, 1024));
   cli.add_option("--log-format", log_format, "text | json (env LOCOMEM_LOG_FORMAT)");
@@ -36,17 +38,26 @@ int main(int argc, char** argv) {
                  "PEM CA of client certificates; enables mTLS (env LOCOMEM_TLS_CLIENT_CA_FILE)");
   cli.add_option("--tokens-file", tokens_file,
                  "API token file; enables access control (env LOCOMEM_TOKENS_FILE, see docs/SECURITY.md)");
+  bool print_config = false;
+  cli.add_flag("--print-config", print_config,
+               "print the effective configuration (file + environment + flags) as YAML, secrets redacted, "
+               "and exit");
   CLI11_PARSE(cli, argc, argv);
 
   PredictionConfig cfg;
+  locomem::config::Recorder recorder;
   auto fail = [](const locomem::Status& s) {
     std::fprintf(stderr, "locomem-prediction: %s\n", s.ToString().c_str());
     return 2;
   };
-  if (!config_file.empty()) {
-    if (auto s = locomem::prediction::LoadConfigFile(config_file, cfg); !s.ok()) return fail(s);
-  }
-  if (auto s = locomem::prediction::ApplyEnvironment(cfg); !s.ok()) return fail(s);
+  if (auto s = config_file.empty() ? locomem::prediction::LoadConfigText("", cfg, &recorder)
+                                   : locomem::prediction::LoadConfigFile(config_file, cfg, &recorder);
+      !s.ok())
+    return fail(s);
+  // The one place this program reads its environment.
+  if (auto s = locomem::prediction::ApplyEnvironment(cfg, locomem::config::Environment::FromProcess());
+      !s.ok())
+    return fail(s);
   if (!listen.empty()) cfg.server.listen = listen;
   if (!http_listen.empty()) cfg.server.http_listen = http_listen == "off" ? "" : http_listen;
   if (!memory.empty()) cfg.memory.address = memory;
@@ -60,7 +71,12 @@ int main(int argc, char** argv) {
   if (!tls_client_ca.empty()) cfg.security.tls.client_ca_file = tls_client_ca;
   if (!tokens_file.empty()) cfg.security.tokens_file = tokens_file;
   if (auto s = locomem::prediction::ValidateConfig(cfg); !s.ok()) return fail(s);
-  if (auto s = locomem::ConfigureLogging("locomem-prediction", cfg.logging.format, cfg.logging.level); !s.ok())
+  if (print_config) {
+    std::fputs(recorder.Dump().c_str(), stdout);
+    return 0;
+  }
+  if (auto s = locomem::ConfigureLogging("locomem-prediction", cfg.logging.format, cfg.logging.level);
+      !s.ok())
     return fail(s);
 
   // Before any other thread exists, so that all of them inherit the blocked mask.

@@ -2,227 +2,114 @@
 
 #include <cmath>
 
-#include "locomem/service/config.h"
+#include "locomem/service/memory_sections.h"
 
 namespace locomem::prediction {
 namespace {
 
-using service::CheckKeys;
-using service::ReadBool;
-using service::ReadDouble;
-using service::ReadInt;
-using service::ReadSeconds;
-using service::ReadSize;
-using service::ReadString;
+using config::Section;
 
-Status ReadMs(const YAML::Node& n, const char* key, std::chrono::milliseconds* out,
-              const std::string& where) {
-  std::int64_t ms = out->count();
-  LOCOMEM_RETURN_IF_ERROR(ReadInt(n, key, &ms, where));
-  if (ms < 0) return InvalidArgument(where + "." + key + ": must be >= 0");
-  *out = std::chrono::milliseconds(ms);
-  return Status::Ok();
+Status ApplyServer(const Section& s, ServerConfig* c) {
+  LOCOMEM_RETURN_IF_ERROR(
+      s.CheckKeys({"listen", "http_listen", "max_receive_bytes", "http_max_body_bytes", "http_threads",
+                   "workers", "image_threads", "max_pending", "default_timeout_ms", "drain_timeout_ms",
+                   "max_clock_skew_seconds", "max_event_age_seconds", "http_max_connections",
+                   "http_max_connections_per_client", "http_header_timeout_ms", "http_io_timeout_ms",
+                   "http_min_body_bytes_per_second", "http_keep_alive_timeout_ms"}));
+  LOCOMEM_RETURN_IF_ERROR(s.String("listen", &c->listen));
+  LOCOMEM_RETURN_IF_ERROR(s.String("http_listen", &c->http_listen));
+  LOCOMEM_RETURN_IF_ERROR(s.Int("max_receive_bytes", &c->max_receive_bytes));
+  LOCOMEM_RETURN_IF_ERROR(s.Int("http_max_body_bytes", &c->http_max_body_bytes));
+  LOCOMEM_RETURN_IF_ERROR(s.Int("http_threads", &c->http_threads));
+  LOCOMEM_RETURN_IF_ERROR(s.Int("http_max_connections", &c->http_max_connections));
+  LOCOMEM_RETURN_IF_ERROR(s.Int("http_max_connections_per_client", &c->http_max_connections_per_client));
+  LOCOMEM_RETURN_IF_ERROR(s.Millis("http_header_timeout_ms", &c->http_header_timeout));
+  LOCOMEM_RETURN_IF_ERROR(s.Millis("http_io_timeout_ms", &c->http_io_timeout));
+  LOCOMEM_RETURN_IF_ERROR(s.Double("http_min_body_bytes_per_second", &c->http_min_body_bytes_per_second));
+  LOCOMEM_RETURN_IF_ERROR(s.Millis("http_keep_alive_timeout_ms", &c->http_keep_alive_timeout));
+  LOCOMEM_RETURN_IF_ERROR(s.Int("workers", &c->workers));
+  LOCOMEM_RETURN_IF_ERROR(s.Int("image_threads", &c->image_threads));
+  LOCOMEM_RETURN_IF_ERROR(s.Int("max_pending", &c->max_pending));
+  LOCOMEM_RETURN_IF_ERROR(s.Millis("default_timeout_ms", &c->default_timeout));
+  LOCOMEM_RETURN_IF_ERROR(s.Millis("drain_timeout_ms", &c->drain_timeout));
+  LOCOMEM_RETURN_IF_ERROR(s.Double("max_clock_skew_seconds", &c->max_clock_skew_seconds));
+  return s.Double("max_event_age_seconds", &c->max_event_age_seconds);
 }
 
-// The child `key` of mapping `n`, or a null node when absent (never an
-// "invalid" node, whose queries throw).
-YAML::Node Child(const YAML::Node& n, const char* key) {
-  if (!n.IsDefined() || !n.IsMap()) return YAML::Node();
-  const YAML::Node child = n[key];
-  return child.IsDefined() ? child : YAML::Node();
+Status ApplyLogging(const Section& s, LoggingConfig* c) {
+  LOCOMEM_RETURN_IF_ERROR(s.CheckKeys({"format", "level"}));
+  LOCOMEM_RETURN_IF_ERROR(s.String("format", &c->format));
+  return s.String("level", &c->level);
 }
 
-Status ApplyServer(const YAML::Node& n, const std::string& w, ServerConfig* c) {
+Status ApplyMemory(const Section& s, MemoryLinkConfig* c) {
   LOCOMEM_RETURN_IF_ERROR(
-      CheckKeys(n,
-                {"listen", "http_listen", "max_receive_bytes", "http_max_body_bytes", "http_threads",
-                 "workers", "image_threads", "max_pending", "default_timeout_ms", "drain_timeout_ms",
-                 "max_clock_skew_seconds", "max_event_age_seconds", "http_max_connections",
-                 "http_max_connections_per_client", "http_header_timeout_ms", "http_io_timeout_ms",
-                 "http_min_body_bytes_per_second", "http_keep_alive_timeout_ms"},
-                w));
-  LOCOMEM_RETURN_IF_ERROR(ReadInt(n, "http_max_connections", &c->http_max_connections, w));
-  LOCOMEM_RETURN_IF_ERROR(
-      ReadInt(n, "http_max_connections_per_client", &c->http_max_connections_per_client, w));
-  LOCOMEM_RETURN_IF_ERROR(ReadMs(n, "http_header_timeout_ms", &c->http_header_timeout, w));
-  LOCOMEM_RETURN_IF_ERROR(ReadMs(n, "http_io_timeout_ms", &c->http_io_timeout, w));
-  LOCOMEM_RETURN_IF_ERROR(
-      ReadDouble(n, "http_min_body_bytes_per_second", &c->http_min_body_bytes_per_second, w));
-  LOCOMEM_RETURN_IF_ERROR(ReadMs(n, "http_keep_alive_timeout_ms", &c->http_keep_alive_timeout, w));
-  LOCOMEM_RETURN_IF_ERROR(ReadDouble(n, "max_clock_skew_seconds", &c->max_clock_skew_seconds, w));
-  LOCOMEM_RETURN_IF_ERROR(ReadDouble(n, "max_event_age_seconds", &c->max_event_age_seconds, w));
-  LOCOMEM_RETURN_IF_ERROR(ReadString(n, "listen", &c->listen, w));
-  LOCOMEM_RETURN_IF_ERROR(ReadString(n, "http_listen", &c->http_listen, w));
-  LOCOMEM_RETURN_IF_ERROR(ReadSize(n, "max_receive_bytes", &c->max_receive_bytes, w));
-  LOCOMEM_RETURN_IF_ERROR(ReadSize(n, "http_max_body_bytes", &c->http_max_body_bytes, w));
-  LOCOMEM_RETURN_IF_ERROR(ReadInt(n, "http_threads", &c->http_threads, w));
-  LOCOMEM_RETURN_IF_ERROR(ReadInt(n, "workers", &c->workers, w));
-  LOCOMEM_RETURN_IF_ERROR(ReadInt(n, "image_threads", &c->image_threads, w));
-  LOCOMEM_RETURN_IF_ERROR(ReadSize(n, "max_pending", &c->max_pending, w));
-  LOCOMEM_RETURN_IF_ERROR(ReadMs(n, "default_timeout_ms", &c->default_timeout, w));
-  return ReadMs(n, "drain_timeout_ms", &c->drain_timeout, w);
+      s.CheckKeys({"address", "db", "call_timeout_ms", "probe_interval_ms", "remote", "stm", "ltm"}));
+  LOCOMEM_RETURN_IF_ERROR(s.String("address", &c->address));
+  LOCOMEM_RETURN_IF_ERROR(s.String("db", &c->embedded.db_path));
+  LOCOMEM_RETURN_IF_ERROR(s.Millis("call_timeout_ms", &c->call_timeout));
+  LOCOMEM_RETURN_IF_ERROR(s.Millis("probe_interval_ms", &c->probe_interval));
+  LOCOMEM_RETURN_IF_ERROR(service::ParseRemoteMemorySection(s.Child("remote"), &c->remote));
+  // The embedded store takes exactly locomem-memory's stm:/ltm: keys.
+  LOCOMEM_RETURN_IF_ERROR(service::ParseStmSection(s.Child("stm"), &c->embedded.stm));
+  return service::ParseLtmSection(s.Child("ltm"), &c->embedded.ltm);
 }
 
-Status ApplyLogging(const YAML::Node& n, const std::string& w, LoggingConfig* c) {
-  LOCOMEM_RETURN_IF_ERROR(CheckKeys(n, {"format", "level"}, w));
-  LOCOMEM_RETURN_IF_ERROR(ReadString(n, "format", &c->format, w));
-  return ReadString(n, "level", &c->level, w);
+Status ApplyFrames(const Section& s, agent::FrameLimits* c) {
+  LOCOMEM_RETURN_IF_ERROR(
+      s.CheckKeys({"max_encoded_bytes", "min_side", "max_side", "max_pixels", "working_side"}));
+  LOCOMEM_RETURN_IF_ERROR(s.Int("max_encoded_bytes", &c->max_encoded_bytes));
+  LOCOMEM_RETURN_IF_ERROR(s.Int("min_side", &c->min_side));
+  LOCOMEM_RETURN_IF_ERROR(s.Int("max_side", &c->max_side));
+  LOCOMEM_RETURN_IF_ERROR(s.Int("working_side", &c->working_side, 0));  // 0 = full resolution
+  return s.Int("max_pixels", &c->max_pixels);
 }
 
-// Same keys as locomem-memory's `stm:` section (services/memory/memory_config.cc).
-Status ApplyStm(const YAML::Node& n, const std::string& w, memory::StmConfig* stm) {
-  LOCOMEM_RETURN_IF_ERROR(
-      CheckKeys(n, {"retention_seconds", "max_entries_per_session", "idle_eviction_seconds", "shards"}, w));
-  LOCOMEM_RETURN_IF_ERROR(ReadDouble(n, "retention_seconds", &stm->retention_seconds, w));
-  LOCOMEM_RETURN_IF_ERROR(ReadSize(n, "max_entries_per_session", &stm->max_entries_per_session, w));
-  auto idle = std::chrono::duration_cast<std::chrono::milliseconds>(stm->idle_eviction);
-  LOCOMEM_RETURN_IF_ERROR(ReadSeconds(n, "idle_eviction_seconds", &idle, w));
-  stm->idle_eviction = idle;
-  return ReadSize(n, "shards", &stm->shards, w);
-}
-
-// Same keys as locomem-memory's `ltm:` section.
-Status ApplyLtm(const YAML::Node& n, const std::string& w, memory::LtmConfig* ltm) {
-  LOCOMEM_RETURN_IF_ERROR(
-      CheckKeys(n,
-                {"index", "sync", "top_k", "max_top_k", "candidate_multiplier", "frame_rerank_pool",
-                 "weights", "penalty", "reinforce", "decay", "prune_below", "busy_timeout_ms"},
-                w));
-  std::string index(memory::IndexKindName(ltm->index));
-  LOCOMEM_RETURN_IF_ERROR(ReadString(n, "index", &index, w));
-  LOCOMEM_ASSIGN_OR_RETURN(ltm->index, memory::ParseIndexKind(index));
-  std::string sync = ltm->sync == memory::SyncMode::kFull ? "full" : "normal";
-  LOCOMEM_RETURN_IF_ERROR(ReadString(n, "sync", &sync, w));
-  if (sync != "full" && sync != "normal") return InvalidArgument(w + ": sync must be 'full' or 'normal'");
-  ltm->sync = sync == "full" ? memory::SyncMode::kFull : memory::SyncMode::kNormal;
-  LOCOMEM_RETURN_IF_ERROR(ReadInt(n, "top_k", &ltm->default_top_k, w));
-  LOCOMEM_RETURN_IF_ERROR(ReadInt(n, "max_top_k", &ltm->max_top_k, w));
-  LOCOMEM_RETURN_IF_ERROR(ReadInt(n, "candidate_multiplier", &ltm->candidate_multiplier, w));
-  LOCOMEM_RETURN_IF_ERROR(ReadInt(n, "frame_rerank_pool", &ltm->frame_rerank_pool, w));
-  LOCOMEM_RETURN_IF_ERROR(ReadDouble(n, "prune_below", &ltm->prune_below, w));
-  LOCOMEM_RETURN_IF_ERROR(ReadInt(n, "busy_timeout_ms", &ltm->busy_timeout_ms, w));
-  // A missing section is an "invalid" yaml-cpp node whose type queries throw:
-  // IsDefined() first, and Child() for the subsections.
-  if (!n.IsDefined() || !n.IsMap()) return Status::Ok();
-  const YAML::Node weights = Child(n, "weights");
-  const std::string ww = w + ".weights";
-  LOCOMEM_RETURN_IF_ERROR(CheckKeys(weights, {"similarity", "importance", "confidence"}, ww));
-  LOCOMEM_RETURN_IF_ERROR(ReadDouble(weights, "similarity", &ltm->weight_similarity, ww));
-  LOCOMEM_RETURN_IF_ERROR(ReadDouble(weights, "importance", &ltm->weight_importance, ww));
-  LOCOMEM_RETURN_IF_ERROR(ReadDouble(weights, "confidence", &ltm->weight_confidence, ww));
-  const YAML::Node penalty = Child(n, "penalty");
-  const std::string pw = w + ".penalty";
-  LOCOMEM_RETURN_IF_ERROR(CheckKeys(penalty, {"discrepancy", "vagueness", "safety_factor"}, pw));
-  LOCOMEM_RETURN_IF_ERROR(ReadDouble(penalty, "discrepancy", &ltm->penalty_discrepancy, pw));
-  LOCOMEM_RETURN_IF_ERROR(ReadDouble(penalty, "vagueness", &ltm->penalty_vagueness, pw));
-  LOCOMEM_RETURN_IF_ERROR(ReadDouble(penalty, "safety_factor", &ltm->penalty_safety_factor, pw));
-  const YAML::Node reinforce = Child(n, "reinforce");
-  const std::string rw = w + ".reinforce";
-  LOCOMEM_RETURN_IF_ERROR(
-      CheckKeys(reinforce, {"after_accesses", "factor", "safety_factor", "max_importance"}, rw));
-  LOCOMEM_RETURN_IF_ERROR(ReadInt(reinforce, "after_accesses", &ltm->reinforce_after_accesses, rw));
-  LOCOMEM_RETURN_IF_ERROR(ReadDouble(reinforce, "factor", &ltm->reinforce_factor, rw));
-  LOCOMEM_RETURN_IF_ERROR(ReadDouble(reinforce, "safety_factor", &ltm->reinforce_safety_factor, rw));
-  LOCOMEM_RETURN_IF_ERROR(ReadDouble(reinforce, "max_importance", &ltm->max_importance, rw));
-  const YAML::Node decay = Child(n, "decay");
-  const std::string dw = w + ".decay";
-  LOCOMEM_RETURN_IF_ERROR(
-      CheckKeys(decay, {"rate_safety", "rate_routine", "floor_safety", "floor_routine"}, dw));
-  LOCOMEM_RETURN_IF_ERROR(ReadDouble(decay, "rate_safety", &ltm->decay_rate_safety, dw));
-  LOCOMEM_RETURN_IF_ERROR(ReadDouble(decay, "rate_routine", &ltm->decay_rate_routine, dw));
-  LOCOMEM_RETURN_IF_ERROR(ReadDouble(decay, "floor_safety", &ltm->floor_safety, dw));
-  LOCOMEM_RETURN_IF_ERROR(ReadDouble(decay, "floor_routine", &ltm->floor_routine, dw));
-  return Status::Ok();
-}
-
-Status ApplyMemory(const YAML::Node& n, const std::string& w, MemoryLinkConfig* c) {
-  LOCOMEM_RETURN_IF_ERROR(
-      CheckKeys(n, {"address", "db", "call_timeout_ms", "probe_interval_ms", "remote", "stm", "ltm"}, w));
-  LOCOMEM_RETURN_IF_ERROR(ReadString(n, "address", &c->address, w));
-  LOCOMEM_RETURN_IF_ERROR(ReadString(n, "db", &c->embedded.db_path, w));
-  LOCOMEM_RETURN_IF_ERROR(ReadMs(n, "call_timeout_ms", &c->call_timeout, w));
-  LOCOMEM_RETURN_IF_ERROR(ReadMs(n, "probe_interval_ms", &c->probe_interval, w));
-  if (!n.IsDefined() || !n.IsMap()) return Status::Ok();
-  LOCOMEM_RETURN_IF_ERROR(service::ParseRemoteMemorySecurity(Child(n, "remote"), w + ".remote", &c->remote));
-  LOCOMEM_RETURN_IF_ERROR(ApplyStm(Child(n, "stm"), w + ".stm", &c->embedded.stm));
-  return ApplyLtm(Child(n, "ltm"), w + ".ltm", &c->embedded.ltm);
-}
-
-Status ApplyFrames(const YAML::Node& n, const std::string& w, agent::FrameLimits* c) {
-  LOCOMEM_RETURN_IF_ERROR(
-      CheckKeys(n, {"max_encoded_bytes", "min_side", "max_side", "max_pixels", "working_side"}, w));
-  LOCOMEM_RETURN_IF_ERROR(ReadSize(n, "max_encoded_bytes", &c->max_encoded_bytes, w));
-  LOCOMEM_RETURN_IF_ERROR(ReadInt(n, "min_side", &c->min_side, w));
-  LOCOMEM_RETURN_IF_ERROR(ReadInt(n, "max_side", &c->max_side, w));
-  LOCOMEM_RETURN_IF_ERROR(ReadInt(n, "working_side", &c->working_side, w));
-  if (c->working_side < 0) return InvalidArgument(w + ": working_side must be >= 0 (0 = full resolution)");
-  return ReadInt(n, "max_pixels", &c->max_pixels, w);
-}
-
-Status ApplyRoot(const YAML::Node& root, const std::string& where, PredictionConfig& cfg) {
-  LOCOMEM_RETURN_IF_ERROR(
-      CheckKeys(root, {"server", "logging", "memory", "frames", "agent", "security"}, where));
-  if (!root.IsDefined() || !root.IsMap()) return Status::Ok();
-  LOCOMEM_RETURN_IF_ERROR(ApplyServer(Child(root, "server"), where + ": server", &cfg.server));
-  LOCOMEM_RETURN_IF_ERROR(ApplyLogging(Child(root, "logging"), where + ": logging", &cfg.logging));
-  LOCOMEM_RETURN_IF_ERROR(ApplyMemory(Child(root, "memory"), where + ": memory", &cfg.memory));
-  LOCOMEM_RETURN_IF_ERROR(ApplyFrames(Child(root, "frames"), where + ": frames", &cfg.frames));
-  auto security_cfg = security::ParseSecurityConfig(Child(root, "security"));
-  if (!security_cfg.ok()) return security_cfg.status().WithContext(where + ": security");
-  cfg.security = std::move(*security_cfg);
-  const YAML::Node agent_node = Child(root, "agent");
-  if (!agent_node.IsNull()) {
-    auto agent_cfg = agent::AgentConfigFromYaml(agent_node);
-    if (!agent_cfg.ok()) return agent_cfg.status().WithContext(where + ": agent");
-    cfg.agent = std::move(agent_cfg).value();
-  }
+Status ApplyRoot(const Section& root, PredictionConfig& cfg) {
+  LOCOMEM_RETURN_IF_ERROR(root.CheckKeys({"server", "logging", "memory", "frames", "agent", "security"}));
+  LOCOMEM_RETURN_IF_ERROR(ApplyServer(root.Child("server"), &cfg.server));
+  LOCOMEM_RETURN_IF_ERROR(ApplyLogging(root.Child("logging"), &cfg.logging));
+  LOCOMEM_RETURN_IF_ERROR(ApplyMemory(root.Child("memory"), &cfg.memory));
+  LOCOMEM_RETURN_IF_ERROR(ApplyFrames(root.Child("frames"), &cfg.frames));
+  LOCOMEM_RETURN_IF_ERROR(security::ParseSecuritySection(root.Child("security"), &cfg.security));
+  const Section agent = root.Child("agent");
+  LOCOMEM_RETURN_IF_ERROR(agent::ParseAgentSection(agent, &cfg.agent));
   // The guard's window is the STM window unless set on its own, so that
   // NoMem and degraded events judge against the same history as STM does.
-  if (Child(Child(agent_node, "guard"), "window_seconds").IsNull()) {
+  if (!agent.Child("guard").Has("window_seconds")) {
     cfg.agent.pipeline.guard_window_seconds = cfg.memory.embedded.stm.retention_seconds;
   }
   return Status::Ok();
 }
 
-// yaml-cpp throws on misuse of odd documents; a config error must never
-// escape as an exception (the binary reports it and exits with code 2).
-Status ApplyRootNoThrow(const YAML::Node& root, const std::string& where, PredictionConfig& cfg) {
-  try {
-    return ApplyRoot(root, where, cfg);
-  } catch (const YAML::Exception& e) {
-    return InvalidArgument(where + ": " + e.msg);
-  }
-}
-
 }  // namespace
 
-Status LoadConfigText(const std::string& yaml, PredictionConfig& cfg) {
-  LOCOMEM_ASSIGN_OR_RETURN(YAML::Node root, service::ParseYaml(yaml, "configuration"));
-  return ApplyRootNoThrow(root, "configuration", cfg);
+Status LoadConfigText(const std::string& yaml, PredictionConfig& cfg, config::Recorder* recorder) {
+  LOCOMEM_ASSIGN_OR_RETURN(YAML::Node root, config::ParseYaml(yaml, ""));
+  return ApplyRoot(Section::Root(root, "", recorder), cfg);
 }
 
-Status LoadConfigFile(const std::string& path, PredictionConfig& cfg) {
-  LOCOMEM_ASSIGN_OR_RETURN(YAML::Node root, service::LoadYamlFile(path));
-  return ApplyRootNoThrow(root, path, cfg);
+Status LoadConfigFile(const std::string& path, PredictionConfig& cfg, config::Recorder* recorder) {
+  LOCOMEM_ASSIGN_OR_RETURN(YAML::Node root, config::LoadYamlFile(path));
+  return ApplyRoot(Section::Root(root, path, recorder), cfg);
 }
 
-Status ApplyEnvironment(PredictionConfig& cfg) {
-  LOCOMEM_RETURN_IF_ERROR(service::OverrideFromEnv("LOCOMEM_LISTEN", &cfg.server.listen));
-  LOCOMEM_RETURN_IF_ERROR(service::OverrideFromEnv("LOCOMEM_HTTP_LISTEN", &cfg.server.http_listen));
-  LOCOMEM_RETURN_IF_ERROR(service::OverrideFromEnv("LOCOMEM_WORKERS", &cfg.server.workers));
-  LOCOMEM_RETURN_IF_ERROR(service::OverrideFromEnv("LOCOMEM_IMAGE_THREADS", &cfg.server.image_threads));
-  LOCOMEM_RETURN_IF_ERROR(
-      service::OverrideFromEnv("LOCOMEM_MAX_EVENT_AGE_SECONDS", &cfg.server.max_event_age_seconds));
-  LOCOMEM_RETURN_IF_ERROR(service::OverrideFromEnv("LOCOMEM_MEMORY", &cfg.memory.address));
-  LOCOMEM_RETURN_IF_ERROR(service::OverrideFromEnv("LOCOMEM_DB", &cfg.memory.embedded.db_path));
-  // LOCOMEM_MEMORY_TLS_*; the token (LOCOMEM_MEMORY_TOKEN[_FILE]) is read when connecting.
-  LOCOMEM_RETURN_IF_ERROR(service::ApplyRemoteMemorySecurityEnv(&cfg.memory.remote));
-  LOCOMEM_RETURN_IF_ERROR(service::OverrideFromEnv("LOCOMEM_LOG_FORMAT", &cfg.logging.format));
-  LOCOMEM_RETURN_IF_ERROR(service::OverrideFromEnv("LOCOMEM_LOG_LEVEL", &cfg.logging.level));
-  // LOCOMEM_BACKEND, LOCOMEM_LLM_* (base URL, model, key) and the embedder variables.
-  agent::ApplyEnvOverrides(cfg.agent);
-  // LOCOMEM_TLS_*, LOCOMEM_TOKENS_FILE (the tokens themselves are read by ServerSecurity::Create).
-  return security::ApplySecurityEnv(cfg.security);
+Status ApplyEnvironment(PredictionConfig& cfg, const config::Environment& env) {
+  LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_LISTEN", &cfg.server.listen));
+  LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_HTTP_LISTEN", &cfg.server.http_listen));
+  LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_WORKERS", &cfg.server.workers));
+  LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_IMAGE_THREADS", &cfg.server.image_threads));
+  LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_MAX_EVENT_AGE_SECONDS", &cfg.server.max_event_age_seconds));
+  LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_MEMORY", &cfg.memory.address));
+  LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_DB", &cfg.memory.embedded.db_path));
+  // LOCOMEM_MEMORY_TLS_* and the token LOCOMEM_MEMORY_TOKEN[_FILE].
+  LOCOMEM_RETURN_IF_ERROR(service::ApplyRemoteMemorySecurityEnv(&cfg.memory.remote, env));
+  LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_LOG_FORMAT", &cfg.logging.format));
+  LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_LOG_LEVEL", &cfg.logging.level));
+  // LOCOMEM_BACKEND, LOCOMEM_LLM_*, LOCOMEM_EMBED_*, LOCOMEM_ASR_*, OPENAI_API_KEY.
+  agent::ApplyEnvOverrides(cfg.agent, env);
+  // LOCOMEM_TLS_*, LOCOMEM_TOKENS_FILE, LOCOMEM_API_TOKENS[_FILE].
+  return security::ApplySecurityEnv(cfg.security, env);
 }
 
 Result<std::pair<std::string, int>> SplitHostPort(const std::string& address) {
@@ -231,10 +118,10 @@ Result<std::pair<std::string, int>> SplitHostPort(const std::string& address) {
     return InvalidArgument("'" + address + "' is not HOST:PORT");
   std::string host = address.substr(0, colon);
   if (host.size() >= 2 && host.front() == '[' && host.back() == ']') host = host.substr(1, host.size() - 2);
-  LOCOMEM_ASSIGN_OR_RETURN(const std::int64_t port,
-                           service::ParseInt(address.substr(colon + 1), "port of " + address));
-  if (port < 0 || port > 65535) return InvalidArgument("'" + address + "': port out of range");
-  return std::make_pair(host, static_cast<int>(port));
+  const auto port = config::ParseInt(address.substr(colon + 1));
+  if (!port) return InvalidArgument("'" + address + "': port is not a number");
+  if (*port < 0 || *port > 65535) return InvalidArgument("'" + address + "': port out of range");
+  return std::make_pair(host, static_cast<int>(*port));
 }
 
 Status ValidateConfig(const PredictionConfig& cfg) {

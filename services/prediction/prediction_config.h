@@ -11,6 +11,8 @@
 
 #include "locomem/agent/agent_config.h"
 #include "locomem/agent/frames.h"
+#include "locomem/config/environment.h"
+#include "locomem/config/section.h"
 #include "locomem/memory/embedded_memory.h"
 #include "locomem/security/security_config.h"
 #include "locomem/service/remote_memory_config.h"
@@ -92,13 +94,17 @@ struct PredictionConfig {
   security::SecurityConfig security;
 };
 
-/// Reads a YAML file over the defaults. INVALID_ARGUMENT naming the key for
-/// unknown keys, wrong types and out-of-range values; NOT_FOUND for a missing file.
-Status LoadConfigFile(const std::string& path, PredictionConfig& cfg);
-/// Same from YAML text (tests).
-Status LoadConfigText(const std::string& yaml, PredictionConfig& cfg);
-/// Applies LOCOMEM_* environment variables (empty ones are ignored).
-Status ApplyEnvironment(PredictionConfig& cfg);
+/// Reads a YAML file over the defaults. INVALID_ARGUMENT in the config format
+/// (config/section.h) for unknown keys, wrong types and out-of-range values;
+/// NOT_FOUND for a missing file. `recorder` (optional) binds every key for
+/// --print-config.
+Status LoadConfigFile(const std::string& path, PredictionConfig& cfg, config::Recorder* recorder = nullptr);
+/// Same from YAML text (tests; "" = the defaults).
+Status LoadConfigText(const std::string& yaml, PredictionConfig& cfg, config::Recorder* recorder = nullptr);
+/// Applies the LOCOMEM_* environment variables (empty ones are ignored);
+/// called once by main() with the process environment. docs/DEPLOYMENT.md
+/// lists every variable.
+Status ApplyEnvironment(PredictionConfig& cfg, const config::Environment& env);
 /// Cross-field checks after all sources were applied.
 Status ValidateConfig(const PredictionConfig& cfg);
 

@@ -5,8 +5,8 @@
 #include <cstdio>
 #include <iostream>
 
+#include "locomem/config/environment.h"
 #include "locomem/logging.h"
-#include "locomem/security/secrets.h"
 #include "probe.h"
 
 int main(int argc, char** argv) {
@@ -49,7 +49,8 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
-  if (auto token = locomem::security::ResolveSecret("LOCOMEM_PROBE_TOKEN"); token.ok()) o.token = *token;
+  if (auto token = locomem::config::Environment::FromProcess().Secret("LOCOMEM_PROBE_TOKEN"); token.ok())
+    o.token = *token;
   const auto result = o.http_url.empty() ? locomem::probe::ProbeGrpc(o) : locomem::probe::ProbeHttp(o);
   std::cerr << "locomem-probe: " << result.message << "\n";
   return result.serving ? 0 : 1;

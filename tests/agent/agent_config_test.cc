@@ -71,20 +71,41 @@ TEST(AgentConfigTest, LocalRuleSwitchesAreReadByName) {
   EXPECT_FALSE(c->local.rules.path_obstacle);
   EXPECT_FALSE(c->local.rules.negation);
   EXPECT_TRUE(c->local.rules.after_ladder_up);
-  EXPECT_EQ(ParseAgentConfig("local: {rules: {no_such_cue: false}}").status().message(),
-            "local.rules.no_such_cue: unknown key");
-  EXPECT_EQ(ParseAgentConfig("local: {rules: {negation: maybe}}").status().message(),
-            "local.rules.negation: wrong type");
+  EXPECT_EQ(ParseAgentConfig("local: {rules: {no_such_cue: false}}")
+                .status()
+                .message()
+                .rfind("config: unknown key 'local.rules.no_such_cue' (known: ", 0),
+            0u);
+  EXPECT_EQ(ParseAgentConfig("local: {rules: {negation: maybe}}")
+                .status()
+                .message()
+                .rfind("config: 'local.rules.negation' must be true or false, got 'maybe' at line 1:", 0),
+            0u);
 }
 
 TEST(AgentConfigTest, RejectsUnknownKeysAndBadValues) {
-  EXPECT_EQ(ParseAgentConfig("condtion: stm").status().message(), "condtion: unknown key");
-  EXPECT_EQ(ParseAgentConfig("llm: {modle: x}").status().message(), "llm.modle: unknown key");
-  EXPECT_NE(ParseAgentConfig("condition: everything").status().message().find("not nomem, stm or stm+ltm"),
+  EXPECT_EQ(ParseAgentConfig("condtion: stm")
+                .status()
+                .message()
+                .rfind("config: unknown key 'condtion' (known: ", 0),
+            0u);
+  EXPECT_EQ(ParseAgentConfig("llm: {modle: x}")
+                .status()
+                .message()
+                .rfind("config: unknown key 'llm.modle' (known: ", 0),
+            0u);
+  EXPECT_NE(ParseAgentConfig("condition: everything")
+                .status()
+                .message()
+                .find("config: 'condition' must be one of nomem, stm, or stm+ltm, got 'everything'"),
             std::string::npos);
   EXPECT_NE(ParseAgentConfig("backend: magic").status().message().find("not local or openai"),
             std::string::npos);
-  EXPECT_EQ(ParseAgentConfig("llm: {max_tokens: many}").status().message(), "llm.max_tokens: wrong type");
+  EXPECT_EQ(ParseAgentConfig("llm: {max_tokens: many}")
+                .status()
+                .message()
+                .rfind("config: 'llm.max_tokens' must be an integer, got 'many' at line 1:", 0),
+            0u);
   EXPECT_FALSE(ParseAgentConfig("ltm_top_k: 0").ok());
   EXPECT_FALSE(ParseAgentConfig("[1, 2").ok());
   EXPECT_FALSE(ParseAgentConfig("guard: {enabled: true, table: x}").ok());
@@ -116,7 +137,11 @@ guard:
   ASSERT_TRUE(g.ok());
   EXPECT_DOUBLE_EQ(g->thresholds().replacement_floor, 0.1);
 
-  EXPECT_EQ(ParseAgentConfig("guard: {floor: 0.1}").status().message(), "guard.floor: unknown key");
+  EXPECT_EQ(ParseAgentConfig("guard: {floor: 0.1}")
+                .status()
+                .message()
+                .rfind("config: unknown key 'guard.floor' (known: ", 0),
+            0u);
   EXPECT_NE(ParseAgentConfig("guard: {window_seconds: 0}").status().message().find("window_seconds"),
             std::string::npos);
   EXPECT_NE(ParseAgentConfig("guard: {replacement_floor: 2}").status().message().find("replacement_floor"),
@@ -127,11 +152,8 @@ guard:
 TEST(AgentConfigTest, EnvironmentOverridesBackendAndLlm) {
   auto c = ParseAgentConfig("backend: local");
   ASSERT_TRUE(c.ok());
-  ::setenv("LOCOMEM_BACKEND", "openai", 1);
-  ::setenv("LOCOMEM_LLM_MODEL", "qwen2-vl", 1);
-  ApplyEnvOverrides(*c);
-  ::unsetenv("LOCOMEM_BACKEND");
-  ::unsetenv("LOCOMEM_LLM_MODEL");
+  ApplyEnvOverrides(*c,
+                    config::Environment({{"LOCOMEM_BACKEND", "openai"}, {"LOCOMEM_LLM_MODEL", "qwen2-vl"}}));
   EXPECT_EQ(c->backend, "openai");
   EXPECT_EQ(c->llm.model, "qwen2-vl");
 }

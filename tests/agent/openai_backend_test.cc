@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <opencv2/imgcodecs.hpp>
 
+#include "locomem/agent/agent_config.h"
 #include "support/fake_openai_server.h"
 #include "synthetic_frames.h"
 
@@ -346,22 +347,23 @@ TEST_F(OpenAiBackendTest, JsonObjectModeAndNoApiKey) {
 }
 
 TEST(OpenAiConfigTest, EnvironmentOverridesConfig) {
-  OpenAiConfig c;
-  ::setenv("LOCOMEM_LLM_BASE_URL", "http://127.0.0.1:9/v1", 1);
-  ::setenv("LOCOMEM_LLM_MODEL", "llama3", 1);
-  ::unsetenv("LOCOMEM_LLM_API_KEY");
-  ::setenv("OPENAI_API_KEY", "sk-fallback", 1);
-  ApplyEnvOverrides(c);
+  AgentConfig cfg;
+  config::Environment env({{"LOCOMEM_LLM_BASE_URL", "http://127.0.0.1:9/v1"},
+                           {"LOCOMEM_LLM_MODEL", "llama3"},
+                           {"OPENAI_API_KEY", "sk-fallback"}});
+  ApplyEnvOverrides(cfg, env);
+  const OpenAiConfig& c = cfg.llm;
   EXPECT_EQ(c.base_url, "http://127.0.0.1:9/v1");
   EXPECT_EQ(c.model, "llama3");
   EXPECT_EQ(c.api_key, "sk-fallback");
-  ::setenv("LOCOMEM_LLM_API_KEY", "sk-primary", 1);
-  ApplyEnvOverrides(c);
-  EXPECT_EQ(c.api_key, "sk-primary");
-  for (const char* v :
-       {"LOCOMEM_LLM_BASE_URL", "LOCOMEM_LLM_MODEL", "LOCOMEM_LLM_API_KEY", "OPENAI_API_KEY"}) {
-    ::unsetenv(v);
-  }
+  // The embedder follows the LLM's address and key unless given its own.
+  EXPECT_EQ(cfg.embedder.openai.base_url, "http://127.0.0.1:9/v1");
+  EXPECT_EQ(cfg.embedder.openai.api_key, "sk-fallback");
+  EXPECT_EQ(cfg.speech.openai.api_key, "sk-fallback");
+  AgentConfig primary;
+  ApplyEnvOverrides(primary,
+                    config::Environment({{"LOCOMEM_LLM_API_KEY", "sk-primary"}, {"OPENAI_API_KEY", "x"}}));
+  EXPECT_EQ(primary.llm.api_key, "sk-primary");
 }
 
 TEST(OpenAiConfigTest, RejectsBadSettings) {

@@ -114,7 +114,9 @@ TEST_F(RemoteMemorySecurity, TokensAreNotAcceptedInTheConfigText) {
   auto child = ChildProcess::Start(o);
   ASSERT_TRUE(child);
   EXPECT_EQ(child->Wait(std::chrono::seconds(30)), 2);
-  EXPECT_NE(child->Log().find("unknown key 'token'"), std::string::npos) << child->Log();
+  EXPECT_NE(child->Log().find("config: unknown key 'memory.remote.token' (known: tls, token_file)"),
+            std::string::npos)
+      << child->Log();
   EXPECT_EQ(child->Log().find(kLinkToken), std::string::npos);
 }
 

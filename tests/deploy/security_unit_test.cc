@@ -194,17 +194,15 @@ TEST(Secrets, RedactsCredentialsInText) {
 }
 
 TEST(Secrets, ResolvesFromEnvironmentOrFile) {
-  ::unsetenv("LOCOMEM_TEST_SECRET");
-  ::unsetenv("LOCOMEM_TEST_SECRET_FILE");
-  EXPECT_EQ(ResolveSecret("LOCOMEM_TEST_SECRET").status().code(), StatusCode::kNotFound);
-  ::setenv("LOCOMEM_TEST_SECRET_FILE", WriteFile("secret", "from-file\n").c_str(), 1);
-  EXPECT_EQ(*ResolveSecret("LOCOMEM_TEST_SECRET"), "from-file");
-  ::setenv("LOCOMEM_TEST_SECRET", "from-env", 1);
-  EXPECT_EQ(*ResolveSecret("LOCOMEM_TEST_SECRET"), "from-env");
-  ::unsetenv("LOCOMEM_TEST_SECRET");
-  ::setenv("LOCOMEM_TEST_SECRET_FILE", "/nonexistent/secret", 1);
-  EXPECT_FALSE(ResolveSecret("LOCOMEM_TEST_SECRET").ok());
-  ::unsetenv("LOCOMEM_TEST_SECRET_FILE");
+  using config::Environment;
+  EXPECT_EQ(Environment().Secret("LOCOMEM_TEST_SECRET").status().code(), StatusCode::kNotFound);
+  const std::string file = WriteFile("secret", "from-file\n");
+  EXPECT_EQ(*Environment({{"LOCOMEM_TEST_SECRET_FILE", file}}).Secret("LOCOMEM_TEST_SECRET"), "from-file");
+  EXPECT_EQ(*Environment({{"LOCOMEM_TEST_SECRET_FILE", file}, {"LOCOMEM_TEST_SECRET", "from-env"}})
+                 .Secret("LOCOMEM_TEST_SECRET"),
+            "from-env");
+  EXPECT_FALSE(
+      Environment({{"LOCOMEM_TEST_SECRET_FILE", "/nonexistent/secret"}}).Secret("LOCOMEM_TEST_SECRET").ok());
 }
 
 TEST(SecurityConfig, ParsesAndRejectsUnknownKeys) {
@@ -227,15 +225,16 @@ TEST(SecurityConfig, ParsesAndRejectsUnknownKeys) {
             StatusCode::kInvalidArgument);
   EXPECT_TRUE(ParseSecurityConfig(YAML::Node()).ok());
 
-  ::setenv("LOCOMEM_TLS_REQUIRE_CLIENT_CERT", "maybe", 1);
-  EXPECT_FALSE(ApplySecurityEnv(*cfg).ok());
-  ::setenv("LOCOMEM_TLS_REQUIRE_CLIENT_CERT", "false", 1);
-  ::setenv("LOCOMEM_TLS_CERT_FILE", "/env.crt", 1);
-  EXPECT_TRUE(ApplySecurityEnv(*cfg).ok());
+  using config::Environment;
+  EXPECT_FALSE(ApplySecurityEnv(*cfg, Environment({{"LOCOMEM_TLS_REQUIRE_CLIENT_CERT", "maybe"}})).ok());
+  EXPECT_TRUE(ApplySecurityEnv(*cfg, Environment({{"LOCOMEM_TLS_REQUIRE_CLIENT_CERT", "false"},
+                                                  {"LOCOMEM_TLS_CERT_FILE", "/env.crt"},
+                                                  {"LOCOMEM_API_TOKENS", "ops:admin:0123456789abcdefXYZ"}}))
+                  .ok());
   EXPECT_EQ(cfg->tls.cert_file, "/env.crt");
   EXPECT_FALSE(cfg->tls.require_client_cert);
-  ::unsetenv("LOCOMEM_TLS_REQUIRE_CLIENT_CERT");
-  ::unsetenv("LOCOMEM_TLS_CERT_FILE");
+  EXPECT_TRUE(cfg->api_tokens_set);
+  EXPECT_EQ(cfg->api_tokens, "ops:admin:0123456789abcdefXYZ");
 }
 
 TEST(TlsConfig, ValidatesFilesAndKeyMatch) {

@@ -546,7 +546,8 @@ TEST(MemoryServiceConfigTest, MetricsOversizeAndConfigErrors) {
   auto bad = locomem::testing::ChildProcess::Start(po);
   ASSERT_NE(bad, nullptr);
   EXPECT_EQ(bad->Wait(std::chrono::seconds(30)), 2);
-  EXPECT_NE(bad->Log().find("unknown key 'indx'"), std::string::npos) << bad->Log();
+  EXPECT_NE(bad->Log().find("config: unknown key 'ltm.indx' (known: index, sync,"), std::string::npos)
+      << bad->Log();
 
   // --help documents the flags and exits 0.
   po.args = {"--help"};

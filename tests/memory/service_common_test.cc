@@ -1,9 +1,6 @@
-// services/common: status mapping table, proto <-> domain round trips,
-// YAML config helpers (unknown keys, env overrides), the memory service config.
+// services/common: status mapping table, proto <-> domain round trips.
 #include <gtest/gtest.h>
-#include <stdlib.h>
 
-#include "locomem/service/config.h"
 #include "locomem/service/convert.h"
 #include "locomem/service/status_mapping.h"
 #include "test_util.h"
@@ -126,51 +123,6 @@ TEST(ConvertTest, PerceptionAndStmRoundTrip) {
   EXPECT_FALSE(qb.reinforce);
   EXPECT_DOUBLE_EQ(qb.as_of, 9.0);
   EXPECT_EQ(qb.top_k, 5);
-}
-
-TEST(ConfigTest, UnknownKeysAreRejectedWithTheirName) {
-  auto root = ParseYaml("listen: 1.2.3.4:5\nlisen: typo\n", "test.yaml");
-  ASSERT_TRUE(root.ok());
-  Status s = CheckKeys(*root, {"listen", "db"}, "test.yaml");
-  ASSERT_EQ(s.code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(s.message().find("unknown key 'lisen'"), std::string::npos) << s.message();
-  EXPECT_NE(s.message().find("line 2"), std::string::npos) << s.message();
-  EXPECT_EQ(ParseYaml("a: [1, 2", "bad.yaml").status().code(), StatusCode::kInvalidArgument);
-  EXPECT_EQ(LoadYamlFile("/nonexistent/x.yaml").status().code(), StatusCode::kNotFound);
-}
-
-TEST(ConfigTest, TypedReadsAndEnvOverrides) {
-  auto root = ParseYaml("n: 3\nx: 0.5\nflag: yes\nname: abc\nbad: [1]\nsecs: 1.5\n", "t");
-  ASSERT_TRUE(root.ok());
-  int n = 0;
-  double x = 0;
-  bool flag = false;
-  std::string name;
-  std::chrono::milliseconds secs{0};
-  EXPECT_TRUE(ReadInt(*root, "n", &n, "t").ok());
-  EXPECT_TRUE(ReadDouble(*root, "x", &x, "t").ok());
-  EXPECT_TRUE(ReadBool(*root, "flag", &flag, "t").ok());
-  EXPECT_TRUE(ReadString(*root, "name", &name, "t").ok());
-  EXPECT_TRUE(ReadSeconds(*root, "secs", &secs, "t").ok());
-  EXPECT_EQ(n, 3);
-  EXPECT_DOUBLE_EQ(x, 0.5);
-  EXPECT_TRUE(flag);
-  EXPECT_EQ(name, "abc");
-  EXPECT_EQ(secs.count(), 1500);
-  EXPECT_EQ(ReadInt(*root, "name", &n, "t").code(), StatusCode::kInvalidArgument);
-  EXPECT_EQ(ReadString(*root, "bad", &name, "t").code(), StatusCode::kInvalidArgument);
-  EXPECT_TRUE(ReadInt(*root, "absent", &n, "t").ok());
-  EXPECT_EQ(n, 3);
-
-  ::setenv("LOCOMEM_TEST_INT", "42", 1);
-  ::setenv("LOCOMEM_TEST_BAD", "4x2", 1);
-  EXPECT_TRUE(OverrideFromEnv("LOCOMEM_TEST_INT", &n).ok());
-  EXPECT_EQ(n, 42);
-  Status s = OverrideFromEnv("LOCOMEM_TEST_BAD", &n);
-  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(s.message().find("LOCOMEM_TEST_BAD"), std::string::npos);
-  ::unsetenv("LOCOMEM_TEST_INT");
-  ::unsetenv("LOCOMEM_TEST_BAD");
 }
 
 }  // namespace

@@ -148,20 +148,15 @@ TEST(PredictionConfig, TheGuardWindowFollowsTheStmWindowUnlessSet) {
 TEST(PredictionConfig, EnvironmentOverridesTheFile) {
   PredictionConfig cfg;
   ASSERT_TRUE(LoadConfigText("server:\n  workers: 2\n", cfg).ok());
-  ::setenv("LOCOMEM_WORKERS", "5", 1);
-  ::setenv("LOCOMEM_IMAGE_THREADS", "2", 1);
-  ::setenv("LOCOMEM_MEMORY", "127.0.0.1:1", 1);
-  const Status s = ApplyEnvironment(cfg);
-  ::unsetenv("LOCOMEM_WORKERS");
-  ::unsetenv("LOCOMEM_IMAGE_THREADS");
-  ::unsetenv("LOCOMEM_MEMORY");
+  const Status s = ApplyEnvironment(cfg, config::Environment({{"LOCOMEM_WORKERS", "5"},
+                                                              {"LOCOMEM_IMAGE_THREADS", "2"},
+                                                              {"LOCOMEM_MEMORY", "127.0.0.1:1"}}));
   ASSERT_TRUE(s.ok()) << s.ToString();
   EXPECT_EQ(cfg.server.workers, 5);
   EXPECT_EQ(cfg.server.image_threads, 2);
   EXPECT_EQ(cfg.memory.address, "127.0.0.1:1");
-  ::setenv("LOCOMEM_WORKERS", "lots", 1);
-  EXPECT_FALSE(ApplyEnvironment(cfg).ok());
-  ::unsetenv("LOCOMEM_WORKERS");
+  const Status bad = ApplyEnvironment(cfg, config::Environment({{"LOCOMEM_WORKERS", "lots"}}));
+  EXPECT_EQ(bad.message(), "config: environment variable LOCOMEM_WORKERS must be an integer, got 'lots'");
 }
 
 TEST(PredictionConfig, HostPort) {

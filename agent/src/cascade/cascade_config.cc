@@ -1,31 +1,9 @@
 // Names, validation and YAML parsing of CascadeConfig.
 #include "locomem/agent/cascade/cascade_config.h"
 
-#include <set>
+#include <limits>
 
 namespace locomem::agent::cascade {
-namespace {
-
-template <typename T>
-Status Read(const YAML::Node& node, const char* key, T& out) {
-  const YAML::Node v = node[key];
-  if (!v) return Status::Ok();
-  try {
-    out = v.as<T>();
-  } catch (const YAML::Exception&) {
-    return InvalidArgument(std::string("cascade.") + key + ": wrong type");
-  }
-  return Status::Ok();
-}
-
-Status ReadMs(const YAML::Node& node, const char* key, std::chrono::milliseconds& out) {
-  std::int64_t ms = out.count();
-  LOCOMEM_RETURN_IF_ERROR(Read(node, key, ms));
-  out = std::chrono::milliseconds(ms);
-  return Status::Ok();
-}
-
-}  // namespace
 
 std::string_view LlmPolicyName(LlmPolicy p) {
   switch (p) {
@@ -68,42 +46,32 @@ Status ValidateCascadeConfig(const CascadeConfig& c) {
   return Status::Ok();
 }
 
-Status ReadCascadeConfig(const YAML::Node& n, CascadeConfig& c) {
-  if (!n || n.IsNull()) return Status::Ok();
-  if (!n.IsMap()) return InvalidArgument("cascade must be a mapping");
-  static const std::set<std::string> kKeys = {"policy",         "local_deadline_ms",   "llm_deadline_ms",
-                                              "commit",         "max_revision_age_ms", "max_concurrent_llm",
-                                              "max_queue",      "daily_token_budget",  "circuit_failures",
-                                              "circuit_open_ms"};
-  for (const auto& kv : n) {
-    const std::string k = kv.first.as<std::string>();
-    if (!kKeys.count(k)) return InvalidArgument("cascade." + k + ": unknown key");
-  }
-  std::string name;
-  if (n["policy"]) {
-    LOCOMEM_RETURN_IF_ERROR(Read(n, "policy", name));
-    const auto p = LlmPolicyFromName(name);
-    if (!p)
-      return InvalidArgument("cascade.policy: '" + name +
-                             "' is not always, when_unclear or safety_modes_only");
-    c.policy = *p;
-  }
-  if (n["commit"]) {
-    LOCOMEM_RETURN_IF_ERROR(Read(n, "commit", name));
-    const auto p = CommitPolicyFromName(name);
-    if (!p)
-      return InvalidArgument("cascade.commit: '" + name + "' is not before_next_event or max_revision_age");
-    c.commit = *p;
-  }
-  LOCOMEM_RETURN_IF_ERROR(ReadMs(n, "local_deadline_ms", c.local_deadline));
-  LOCOMEM_RETURN_IF_ERROR(ReadMs(n, "llm_deadline_ms", c.llm_deadline));
-  LOCOMEM_RETURN_IF_ERROR(ReadMs(n, "max_revision_age_ms", c.max_revision_age));
-  LOCOMEM_RETURN_IF_ERROR(Read(n, "max_concurrent_llm", c.max_concurrent_llm));
-  LOCOMEM_RETURN_IF_ERROR(Read(n, "max_queue", c.max_queue));
-  LOCOMEM_RETURN_IF_ERROR(Read(n, "daily_token_budget", c.daily_token_budget));
-  LOCOMEM_RETURN_IF_ERROR(Read(n, "circuit_failures", c.circuit_failures));
-  LOCOMEM_RETURN_IF_ERROR(ReadMs(n, "circuit_open_ms", c.circuit_open_for));
-  return ValidateCascadeConfig(c);
+Status ParseCascadeSection(const config::Section& s, CascadeConfig& c) {
+  LOCOMEM_RETURN_IF_ERROR(s.CheckKeys({"policy", "local_deadline_ms", "llm_deadline_ms", "commit",
+                                       "max_revision_age_ms", "max_concurrent_llm", "max_queue",
+                                       "daily_token_budget", "circuit_failures", "circuit_open_ms"}));
+  LOCOMEM_RETURN_IF_ERROR(s.Enum("policy", &c.policy,
+                                 {{"always", LlmPolicy::kAlways},
+                                  {"when_unclear", LlmPolicy::kWhenUnclear},
+                                  {"safety_modes_only", LlmPolicy::kSafetyModesOnly}}));
+  LOCOMEM_RETURN_IF_ERROR(s.Enum("commit", &c.commit,
+                                 {{"before_next_event", CommitPolicy::kBeforeNextEvent},
+                                  {"max_revision_age", CommitPolicy::kMaxRevisionAge}}));
+  // Negative durations reach ValidateCascadeConfig, which names the rule.
+  const auto min = std::numeric_limits<std::int64_t>::min();
+  LOCOMEM_RETURN_IF_ERROR(s.Millis("local_deadline_ms", &c.local_deadline, min));
+  LOCOMEM_RETURN_IF_ERROR(s.Millis("llm_deadline_ms", &c.llm_deadline, min));
+  LOCOMEM_RETURN_IF_ERROR(s.Millis("max_revision_age_ms", &c.max_revision_age, min));
+  LOCOMEM_RETURN_IF_ERROR(s.Int("max_concurrent_llm", &c.max_concurrent_llm));
+  LOCOMEM_RETURN_IF_ERROR(s.Int("max_queue", &c.max_queue));
+  LOCOMEM_RETURN_IF_ERROR(s.Int("daily_token_budget", &c.daily_token_budget));
+  LOCOMEM_RETURN_IF_ERROR(s.Int("circuit_failures", &c.circuit_failures));
+  LOCOMEM_RETURN_IF_ERROR(s.Millis("circuit_open_ms", &c.circuit_open_for, min));
+  return s.present() ? ValidateCascadeConfig(c) : Status::Ok();
+}
+
+Status ReadCascadeConfig(const YAML::Node& node, CascadeConfig& c) {
+  return ParseCascadeSection(config::Section::Root(node, "", nullptr, "cascade"), c);
 }
 
 }  // namespace locomem::agent::cascade

@@ -19,11 +19,6 @@ namespace {
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
-std::string Env(const char* name) {
-  const char* v = std::getenv(name);
-  return v ? std::string(v) : std::string();
-}
-
 std::string Boundary() {
   std::random_device rd;
   char buf[48];
@@ -168,16 +163,6 @@ class FallbackRecognizer final : public SpeechRecognizer {
 };
 
 }  // namespace
-
-void ApplyEnvOverrides(TranscriptionConfig& cfg) {
-  if (auto v = Env("LOCOMEM_ASR_BASE_URL"); !v.empty()) cfg.base_url = v;
-  if (auto v = Env("LOCOMEM_ASR_MODEL"); !v.empty()) cfg.model = v;
-  if (auto v = Env("LOCOMEM_ASR_API_KEY"); !v.empty()) {
-    cfg.api_key = v;
-  } else if (auto k = Env("OPENAI_API_KEY"); !k.empty() && cfg.api_key.empty()) {
-    cfg.api_key = k;
-  }
-}
 
 Status ValidateTranscriptionConfig(const TranscriptionConfig& cfg) {
   if (cfg.base_url.rfind("http://", 0) != 0 && cfg.base_url.rfind("https://", 0) != 0)

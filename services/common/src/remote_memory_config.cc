@@ -1,35 +1,32 @@
 #include "locomem/service/remote_memory_config.h"
 
 #include "locomem/security/secrets.h"
-#include "locomem/service/config.h"
 
 namespace locomem::service {
-namespace {
 
-constexpr const char* kTokenEnv = "LOCOMEM_MEMORY_TOKEN";
-
-}  // namespace
-
-Status ParseRemoteMemorySecurity(const YAML::Node& node, std::string_view where, RemoteMemorySecurity* out) {
-  if (!node.IsDefined() || node.IsNull()) return Status::Ok();
-  const std::string w(where);
-  LOCOMEM_RETURN_IF_ERROR(CheckKeys(node, {"tls", "token_file"}, w));
-  LOCOMEM_RETURN_IF_ERROR(ReadString(node, "token_file", &out->token_file, w));
-  const YAML::Node tls = node["tls"];
-  if (!tls.IsDefined() || tls.IsNull()) return Status::Ok();
-  const std::string tw = w + ".tls";
-  LOCOMEM_RETURN_IF_ERROR(CheckKeys(tls, {"ca_file", "cert_file", "key_file", "server_name"}, tw));
-  LOCOMEM_RETURN_IF_ERROR(ReadString(tls, "ca_file", &out->tls.ca_file, tw));
-  LOCOMEM_RETURN_IF_ERROR(ReadString(tls, "cert_file", &out->tls.cert_file, tw));
-  LOCOMEM_RETURN_IF_ERROR(ReadString(tls, "key_file", &out->tls.key_file, tw));
-  return ReadString(tls, "server_name", &out->tls.server_name, tw);
+Status ParseRemoteMemorySection(const config::Section& s, RemoteMemorySecurity* out) {
+  LOCOMEM_RETURN_IF_ERROR(s.CheckKeys({"tls", "token_file"}));
+  LOCOMEM_RETURN_IF_ERROR(s.String("token_file", &out->token_file));
+  s.Bind("token", [out] { return YAML::Node(out->token.empty() ? "" : "<redacted>"); });
+  const config::Section tls = s.Child("tls");
+  LOCOMEM_RETURN_IF_ERROR(tls.CheckKeys({"ca_file", "cert_file", "key_file", "server_name"}));
+  LOCOMEM_RETURN_IF_ERROR(tls.String("ca_file", &out->tls.ca_file));
+  LOCOMEM_RETURN_IF_ERROR(tls.String("cert_file", &out->tls.cert_file));
+  LOCOMEM_RETURN_IF_ERROR(tls.String("key_file", &out->tls.key_file));
+  return tls.String("server_name", &out->tls.server_name);
 }
 
-Status ApplyRemoteMemorySecurityEnv(RemoteMemorySecurity* cfg) {
-  LOCOMEM_RETURN_IF_ERROR(OverrideFromEnv("LOCOMEM_MEMORY_TLS_CA_FILE", &cfg->tls.ca_file));
-  LOCOMEM_RETURN_IF_ERROR(OverrideFromEnv("LOCOMEM_MEMORY_TLS_CERT_FILE", &cfg->tls.cert_file));
-  LOCOMEM_RETURN_IF_ERROR(OverrideFromEnv("LOCOMEM_MEMORY_TLS_KEY_FILE", &cfg->tls.key_file));
-  return OverrideFromEnv("LOCOMEM_MEMORY_TLS_SERVER_NAME", &cfg->tls.server_name);
+Status ApplyRemoteMemorySecurityEnv(RemoteMemorySecurity* cfg, const config::Environment& env) {
+  LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_MEMORY_TLS_CA_FILE", &cfg->tls.ca_file));
+  LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_MEMORY_TLS_CERT_FILE", &cfg->tls.cert_file));
+  LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_MEMORY_TLS_KEY_FILE", &cfg->tls.key_file));
+  LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_MEMORY_TLS_SERVER_NAME", &cfg->tls.server_name));
+  if (env.NonEmpty("LOCOMEM_MEMORY_TOKEN").empty() && env.NonEmpty("LOCOMEM_MEMORY_TOKEN_FILE").empty())
+    return Status::Ok();
+  auto token = env.Secret("LOCOMEM_MEMORY_TOKEN");
+  if (!token.ok()) return token.status().WithContext("memory client token");
+  cfg->token = std::move(*token);
+  return Status::Ok();
 }
 
 Status ValidateRemoteMemorySecurity(const RemoteMemorySecurity& cfg) {
@@ -45,13 +42,7 @@ Status ValidateRemoteMemorySecurity(const RemoteMemorySecurity& cfg) {
 }
 
 Result<std::string> ResolveRemoteMemoryToken(const RemoteMemorySecurity& cfg) {
-  auto from_env = security::ResolveSecret(kTokenEnv);
-  if (from_env.ok()) return from_env;
-  if (from_env.status().code() != StatusCode::kNotFound ||
-      GetEnv("LOCOMEM_MEMORY_TOKEN_FILE").value_or("") != "") {
-    // The variable is set but its file cannot be used.
-    return from_env.status().WithContext("memory client token");
-  }
+  if (!cfg.token.empty()) return cfg.token;
   if (cfg.token_file.empty()) return std::string();
   auto token = security::ReadSecretFile(cfg.token_file);
   if (!token.ok()) return token.status().WithContext("memory.remote.token_file");

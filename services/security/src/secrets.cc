@@ -3,12 +3,9 @@
 #include <openssl/evp.h>
 
 #include <array>
-#include <cerrno>
-#include <cstdlib>
-#include <cstring>
-#include <fstream>
 #include <regex>
-#include <sstream>
+
+#include "locomem/config/environment.h"
 
 namespace locomem::security {
 
@@ -27,36 +24,7 @@ std::string Sha256Hex(std::string_view data) {
 }
 
 Result<std::string> ReadSecretFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    const int err = errno;
-    const std::string why = err ? std::strerror(err) : "cannot open";
-    if (err == EACCES) return PermissionDenied("secret file " + path + ": " + why);
-    return NotFound("secret file " + path + ": " + why);
-  }
-  std::ostringstream buf;
-  buf << in.rdbuf();
-  std::string value = buf.str();
-  while (!value.empty() &&
-         (value.back() == '\n' || value.back() == '\r' || value.back() == ' ' || value.back() == '\t')) {
-    value.pop_back();
-  }
-  if (value.empty()) return InvalidArgument("secret file " + path + " is empty");
-  return value;
-}
-
-Result<std::string> ResolveSecret(std::string_view name) {
-  const std::string key(name);
-  if (const char* direct = std::getenv(key.c_str()); direct != nullptr && *direct != '\0') {
-    return std::string(direct);
-  }
-  const std::string file_key = key + "_FILE";
-  if (const char* file = std::getenv(file_key.c_str()); file != nullptr && *file != '\0') {
-    auto value = ReadSecretFile(file);
-    if (!value.ok()) return value.status().WithContext(file_key);
-    return value;
-  }
-  return NotFound("neither " + key + " nor " + file_key + " is set");
+  return config::ReadSecretFile(path);
 }
 
 std::string Fingerprint(std::string_view secret) {

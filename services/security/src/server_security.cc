@@ -44,11 +44,9 @@ Result<std::shared_ptr<ServerSecurity>> ServerSecurity::Create(SecurityConfig co
   if (!config.tokens_file.empty()) {
     LOCOMEM_ASSIGN_OR_RETURN(tokens, TokenStore::FromFile(config.tokens_file));
   }
-  const bool env_set =
-      std::getenv("LOCOMEM_API_TOKENS") != nullptr || std::getenv("LOCOMEM_API_TOKENS_FILE") != nullptr;
-  if (env_set) {
-    LOCOMEM_ASSIGN_OR_RETURN(std::string entries, ResolveSecret("LOCOMEM_API_TOKENS"));
-    auto parsed = TokenStore::FromEnvString(entries);
+  // LOCOMEM_API_TOKENS[_FILE], read by the entry point (ApplySecurityEnv).
+  if (config.api_tokens_set) {
+    auto parsed = TokenStore::FromEnvString(config.api_tokens);
     if (!parsed.ok()) return parsed.status().WithContext("LOCOMEM_API_TOKENS");
     LOCOMEM_RETURN_IF_ERROR(tokens.Merge(std::move(*parsed)));
   }

@@ -2,13 +2,12 @@
 
 #include <openssl/crypto.h>
 #include <openssl/evp.h>
-#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <array>
 #include <cctype>
-#include <set>
 
+#include "locomem/config/section.h"
 #include "locomem/security/secrets.h"
 #include "locomem/text.h"
 
@@ -44,28 +43,58 @@ Result<std::string> HexToRaw(std::string_view hex) {
   return raw;
 }
 
-Status RejectUnknownKeys(const YAML::Node& node, const std::set<std::string>& allowed,
-                         const std::string& where) {
-  for (const auto& kv : node) {
-    const auto key = kv.first.as<std::string>();
-    if (!allowed.contains(key)) return InvalidArgument(where + ": unknown key '" + key + "'");
-  }
-  return Status::Ok();
+Result<Role> RoleOf(const config::Section& entry) {
+  std::string name;
+  LOCOMEM_RETURN_IF_ERROR(entry.String("role", &name));
+  auto role = ParseRole(name);
+  if (!role.ok()) return entry.Invalid("role", "public, gateway or admin", name);
+  return role;
 }
 
-Result<std::vector<std::string>> StringList(const YAML::Node& node, const std::string& where) {
-  std::vector<std::string> out;
-  if (!node) return out;
-  if (!node.IsSequence()) return InvalidArgument(where + " must be a list of strings");
-  for (const auto& item : node) out.push_back(item.as<std::string>());
-  return out;
-}
-
-Result<Scope> ParseScope(const YAML::Node& entry, const std::string& where) {
+Result<Scope> ParseScope(const config::Section& entry) {
   Scope scope;
-  LOCOMEM_ASSIGN_OR_RETURN(scope.sessions, StringList(entry["sessions"], where + ".sessions"));
-  LOCOMEM_ASSIGN_OR_RETURN(scope.namespaces, StringList(entry["namespaces"], where + ".namespaces"));
+  LOCOMEM_RETURN_IF_ERROR(entry.StringList("sessions", &scope.sessions));
+  LOCOMEM_RETURN_IF_ERROR(entry.StringList("namespaces", &scope.namespaces));
   return scope;
+}
+
+Status AddTokenEntry(const config::Section& t, TokenStore& store) {
+  LOCOMEM_RETURN_IF_ERROR(t.CheckKeys(
+      {"name", "role", "sha256", "token", "token_file", "sessions", "namespaces", "client_identity"}));
+  if (!t.Has("name") || !t.Has("role"))
+    return InvalidArgument("config: '" + t.path() + "' needs 'name' and 'role'");
+  LOCOMEM_ASSIGN_OR_RETURN(Role role, RoleOf(t));
+  LOCOMEM_ASSIGN_OR_RETURN(Scope scope, ParseScope(t));
+  std::string name, identity, sha256, token, token_file;
+  LOCOMEM_RETURN_IF_ERROR(t.String("name", &name));
+  LOCOMEM_RETURN_IF_ERROR(t.String("client_identity", &identity));
+  LOCOMEM_RETURN_IF_ERROR(t.String("sha256", &sha256));
+  LOCOMEM_RETURN_IF_ERROR(t.String("token", &token));
+  LOCOMEM_RETURN_IF_ERROR(t.String("token_file", &token_file));
+  const int sources = (t.Has("sha256") ? 1 : 0) + (t.Has("token") ? 1 : 0) + (t.Has("token_file") ? 1 : 0);
+  if (sources != 1)
+    return InvalidArgument("config: '" + t.path() + "' needs exactly one of sha256, token, token_file");
+  Status added;
+  if (t.Has("sha256")) {
+    added = store.AddTokenDigest(name, role, sha256, scope, identity);
+  } else if (t.Has("token")) {
+    added = store.AddToken(name, role, token, scope, identity);
+  } else {
+    LOCOMEM_ASSIGN_OR_RETURN(token, ReadSecretFile(token_file));
+    added = store.AddToken(name, role, token, scope, identity);
+  }
+  return added.ok() ? added : added.WithContext(t.path());
+}
+
+Status AddIdentityEntry(const config::Section& t, TokenStore& store) {
+  LOCOMEM_RETURN_IF_ERROR(t.CheckKeys({"identity", "role", "sessions", "namespaces"}));
+  if (!t.Has("identity") || !t.Has("role"))
+    return InvalidArgument("config: '" + t.path() + "' needs 'identity' and 'role'");
+  LOCOMEM_ASSIGN_OR_RETURN(Role role, RoleOf(t));
+  LOCOMEM_ASSIGN_OR_RETURN(Scope scope, ParseScope(t));
+  std::string identity;
+  LOCOMEM_RETURN_IF_ERROR(t.String("identity", &identity));
+  return store.AddIdentity(identity, role, scope);
 }
 
 }  // namespace
@@ -164,57 +193,20 @@ Status TokenStore::Merge(TokenStore other) {
 }
 
 Result<TokenStore> TokenStore::FromFile(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    return NotFound("token file " + path + " cannot be read");
-  } catch (const YAML::Exception& e) {
+  auto root = config::LoadYamlFile(path);
+  if (!root.ok()) {
+    if (root.status().code() == StatusCode::kNotFound)
+      return NotFound("token file " + path + " cannot be read");
     // The parser message may quote a token line: redact before reporting.
-    return InvalidArgument("token file " + path + ": " + RedactSecrets(e.what()));
+    return Status(root.status().code(), RedactSecrets(root.status().message()));
   }
   TokenStore store;
-  if (root.IsNull()) return store;
-  if (!root.IsMap())
-    return InvalidArgument("token file " + path + " must be a mapping with 'tokens'/'identities'");
-  try {
-    LOCOMEM_RETURN_IF_ERROR(RejectUnknownKeys(root, {"tokens", "identities"}, path));
-    int index = 0;
-    for (const auto& t : root["tokens"]) {
-      const std::string where = path + ": tokens[" + std::to_string(index++) + "]";
-      LOCOMEM_RETURN_IF_ERROR(RejectUnknownKeys(
-          t, {"name", "role", "sha256", "token", "token_file", "sessions", "namespaces", "client_identity"},
-          where));
-      if (!t["name"] || !t["role"]) return InvalidArgument(where + " needs 'name' and 'role'");
-      LOCOMEM_ASSIGN_OR_RETURN(Role role, ParseRole(t["role"].as<std::string>()));
-      LOCOMEM_ASSIGN_OR_RETURN(Scope scope, ParseScope(t, where));
-      const std::string name = t["name"].as<std::string>();
-      const std::string identity = t["client_identity"] ? t["client_identity"].as<std::string>() : "";
-      const int sources = (t["sha256"] ? 1 : 0) + (t["token"] ? 1 : 0) + (t["token_file"] ? 1 : 0);
-      if (sources != 1) return InvalidArgument(where + " needs exactly one of sha256, token, token_file");
-      Status added;
-      if (t["sha256"]) {
-        added = store.AddTokenDigest(name, role, t["sha256"].as<std::string>(), scope, identity);
-      } else if (t["token"]) {
-        added = store.AddToken(name, role, t["token"].as<std::string>(), scope, identity);
-      } else {
-        LOCOMEM_ASSIGN_OR_RETURN(std::string token, ReadSecretFile(t["token_file"].as<std::string>()));
-        added = store.AddToken(name, role, token, scope, identity);
-      }
-      LOCOMEM_RETURN_IF_ERROR(added.ok() ? added : added.WithContext(where));
-    }
-    index = 0;
-    for (const auto& t : root["identities"]) {
-      const std::string where = path + ": identities[" + std::to_string(index++) + "]";
-      LOCOMEM_RETURN_IF_ERROR(RejectUnknownKeys(t, {"identity", "role", "sessions", "namespaces"}, where));
-      if (!t["identity"] || !t["role"]) return InvalidArgument(where + " needs 'identity' and 'role'");
-      LOCOMEM_ASSIGN_OR_RETURN(Role role, ParseRole(t["role"].as<std::string>()));
-      LOCOMEM_ASSIGN_OR_RETURN(Scope scope, ParseScope(t, where));
-      LOCOMEM_RETURN_IF_ERROR(store.AddIdentity(t["identity"].as<std::string>(), role, scope));
-    }
-  } catch (const YAML::Exception& e) {
-    return InvalidArgument("token file " + path + ": " + RedactSecrets(e.what()));
-  }
+  const config::Section s = config::Section::Root(*root, path);
+  LOCOMEM_RETURN_IF_ERROR(s.CheckKeys({"tokens", "identities"}));
+  LOCOMEM_ASSIGN_OR_RETURN(auto tokens, s.Items("tokens"));
+  for (const auto& t : tokens) LOCOMEM_RETURN_IF_ERROR(AddTokenEntry(t, store));
+  LOCOMEM_ASSIGN_OR_RETURN(auto identities, s.Items("identities"));
+  for (const auto& t : identities) LOCOMEM_RETURN_IF_ERROR(AddIdentityEntry(t, store));
   return store;
 }
 

@@ -17,6 +17,8 @@
 #include "locomem/agent/pipeline.h"
 #include "locomem/agent/safety_guard.h"
 #include "locomem/agent/speech/speech_config.h"
+#include "locomem/config/environment.h"
+#include "locomem/config/section.h"
 
 namespace locomem::agent {
 
@@ -59,12 +61,24 @@ struct AgentConfig {
 ///       # backend openai only: when the LLM fails after its retries, is skipped by the open
 ///       # circuit breaker, or would leave less than reserve_ms before the deadline, the
 ///       # fallback answers (PredictionResult.backend / fallback_reason say who and why)
-/// A null/absent node gives the defaults. INVALID_ARGUMENT names the key.
+/// An absent section gives the defaults. INVALID_ARGUMENT in the config
+/// format (config/section.h) naming the dotted key.
+Status ParseAgentSection(const config::Section& section, AgentConfig* cfg);
+/// The same for a standalone agent mapping (keys without an `agent.` prefix).
 Result<AgentConfig> AgentConfigFromYaml(const YAML::Node& node);
 /// Same from YAML text.
 Result<AgentConfig> ParseAgentConfig(std::string_view yaml);
-/// LOCOMEM_BACKEND plus the LLM and embedder overrides (see their headers).
-void ApplyEnvOverrides(AgentConfig& cfg);
+/// INVALID_ARGUMENT unless `backend` is local, openai or cascade.
+Status ValidateBackendName(const std::string& backend);
+/// The environment overrides, applied by a binary's entry point:
+///   LOCOMEM_BACKEND -> backend;
+///   LOCOMEM_LLM_BASE_URL, LOCOMEM_LLM_MODEL, LOCOMEM_LLM_API_KEY -> llm.*;
+///   LOCOMEM_EMBED_BASE_URL (else LOCOMEM_LLM_BASE_URL), LOCOMEM_EMBED_MODEL,
+///   LOCOMEM_LLM_API_KEY -> embedder.openai.*;
+///   LOCOMEM_ASR_BASE_URL, LOCOMEM_ASR_MODEL, LOCOMEM_ASR_API_KEY -> speech.openai.*;
+///   OPENAI_API_KEY -> each api_key still empty.
+/// Empty variables are ignored.
+void ApplyEnvOverrides(AgentConfig& cfg, const config::Environment& env);
 
 /// "local" (the local backend's MakeLocalBackend) or "openai"
 /// (MakeOpenAiBackend(cfg.llm), wrapped in a FallbackBackend with the local

@@ -67,9 +67,6 @@ struct OpenAiEmbedderConfig {
   int max_attempts = 3;
 };
 
-/// Environment overrides (see field comments); empty variables are ignored.
-void ApplyEnvOverrides(OpenAiEmbedderConfig& cfg);
-
 /// `POST {base_url}/embeddings {model, input, encoding_format:"float"}`, with
 /// retries on 429/5xx/connection errors. Errors: UNAVAILABLE (server down or
 /// failing), DEADLINE_EXCEEDED (timeout), INVALID_ARGUMENT (empty text),

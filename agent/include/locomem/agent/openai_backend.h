@@ -42,9 +42,6 @@ struct OpenAiConfig {
   std::vector<std::string> extra_headers;
 };
 
-/// Environment overrides; empty variables are ignored.
-void ApplyEnvOverrides(OpenAiConfig& cfg);
-
 /// INVALID_ARGUMENT when a setting is out of range (empty base_url/model,
 /// temperature outside [0,2], max_tokens < 1, unknown prompt version, ...).
 Status ValidateOpenAiConfig(const OpenAiConfig& cfg);

@@ -16,6 +16,7 @@
 #include <string>
 #include <string_view>
 
+#include "locomem/config/section.h"
 #include "locomem/status.h"
 
 namespace locomem::agent::cascade {
@@ -78,7 +79,10 @@ Status ValidateCascadeConfig(const CascadeConfig& cfg);
 ///   daily_token_budget: 0
 ///   circuit_failures: 5
 ///   circuit_open_ms: 30000
-/// A null node leaves `cfg` unchanged. INVALID_ARGUMENT names the key.
+/// An absent section leaves `cfg` unchanged. INVALID_ARGUMENT in the config
+/// format (config/section.h) naming the dotted key.
+Status ParseCascadeSection(const config::Section& section, CascadeConfig& cfg);
+/// The same for a standalone `cascade:` mapping (keys reported as cascade.*).
 Status ReadCascadeConfig(const YAML::Node& node, CascadeConfig& cfg);
 
 }  // namespace locomem::agent::cascade

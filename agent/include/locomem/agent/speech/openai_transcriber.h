@@ -36,8 +36,6 @@ struct TranscriptionConfig {
   double default_confidence = 0.8;
 };
 
-/// Environment overrides; empty variables are ignored.
-void ApplyEnvOverrides(TranscriptionConfig& cfg);
 /// INVALID_ARGUMENT naming the setting (speech.openai.*).
 Status ValidateTranscriptionConfig(const TranscriptionConfig& cfg);
 

@@ -20,7 +20,8 @@
 // LOCOMEM_MEMORY_TLS_CERT_FILE, LOCOMEM_MEMORY_TLS_KEY_FILE,
 // LOCOMEM_MEMORY_TLS_SERVER_NAME.
 //
-// Thread safety: pure functions (they read files and the environment).
+// Thread safety: pure functions (they read files; the environment is read by
+// the entry point and passed in).
 #pragma once
 
 #include <yaml-cpp/yaml.h>
@@ -30,6 +31,8 @@
 #include <string>
 #include <string_view>
 
+#include "locomem/config/environment.h"
+#include "locomem/config/section.h"
 #include "locomem/security/tls.h"
 #include "locomem/service/remote_memory.h"
 #include "locomem/status.h"
@@ -39,21 +42,24 @@ namespace locomem::service {
 struct RemoteMemorySecurity {
   security::TlsClientConfig tls;  ///< ca_file set = TLS; cert_file + key_file = mTLS
   std::string token_file;         ///< file holding the API token ("" = none, unless env)
+  /// The token from LOCOMEM_MEMORY_TOKEN[_FILE] (set by the entry point); wins over token_file.
+  std::string token;
 };
 
-/// Parses the `remote:` mapping (absent/null = defaults: plaintext, no token).
-/// Unknown keys and wrong types are INVALID_ARGUMENT naming `where`.key.
-Status ParseRemoteMemorySecurity(const YAML::Node& node, std::string_view where, RemoteMemorySecurity* out);
+/// Parses the `remote:` section (absent = defaults: plaintext, no token).
+/// Unknown keys and wrong types are INVALID_ARGUMENT in the config format.
+Status ParseRemoteMemorySection(const config::Section& section, RemoteMemorySecurity* out);
 
-/// Applies the LOCOMEM_MEMORY_TLS_* / LOCOMEM_MEMORY_TOKEN_FILE overrides.
-Status ApplyRemoteMemorySecurityEnv(RemoteMemorySecurity* cfg);
+/// Applies the LOCOMEM_MEMORY_TLS_* overrides and reads the token from
+/// LOCOMEM_MEMORY_TOKEN (or the file named by LOCOMEM_MEMORY_TOKEN_FILE).
+Status ApplyRemoteMemorySecurityEnv(RemoteMemorySecurity* cfg, const config::Environment& env);
 
 /// Cross-field checks: a client certificate needs its key and a CA (mTLS
 /// without TLS makes no sense); a key needs a certificate.
 Status ValidateRemoteMemorySecurity(const RemoteMemorySecurity& cfg);
 
-/// The token to send: $LOCOMEM_MEMORY_TOKEN, else the file named by
-/// $LOCOMEM_MEMORY_TOKEN_FILE, else cfg.token_file; "" when none is configured.
+/// The token to send: cfg.token (from the environment), else the content of
+/// cfg.token_file; "" when none is configured.
 /// Errors (unreadable or empty file) name the file, never the content.
 Result<std::string> ResolveRemoteMemoryToken(const RemoteMemorySecurity& cfg);
 

@@ -1,10 +1,10 @@
 // Secrets (API tokens, LLM keys, TLS private keys) come only from files or
 // the environment and never reach a log line in clear text.
 //
-// Integration: services read every secret through ResolveSecret() and log
-// only Fingerprint()/RedactSecrets() output. Thread safety: all functions are
-// pure (ResolveSecret reads the environment, which must not be modified
-// concurrently by the process).
+// Integration: entry points read secrets from the environment with
+// config::Environment::Secret() (NAME, else the file named by NAME_FILE) and
+// hand them to the libraries in config structs; logs show only
+// Fingerprint()/RedactSecrets() output. Thread safety: all functions are pure.
 #pragma once
 
 #include <string>
@@ -21,11 +21,6 @@ std::string Sha256Hex(std::string_view data);
 /// NOT_FOUND / PERMISSION_DENIED / INVALID_ARGUMENT (empty file), naming the path
 /// but never the content.
 Result<std::string> ReadSecretFile(const std::string& path);
-
-/// Resolves the secret `name` from the environment: `$NAME` itself, else the
-/// file named by `$NAME_FILE` (the Docker/Kubernetes secrets convention).
-/// Returns NOT_FOUND when neither is set.
-Result<std::string> ResolveSecret(std::string_view name);
 
 /// A safe stand-in for a secret in logs: "<redacted sha256:1a2b3c4d>" (first 8
 /// hex digits, enough to tell two tokens apart, useless to an attacker for a

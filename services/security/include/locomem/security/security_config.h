@@ -27,6 +27,8 @@
 #include <map>
 #include <string>
 
+#include "locomem/config/environment.h"
+#include "locomem/config/section.h"
 #include "locomem/security/rate_limiter.h"
 #include "locomem/security/tls.h"
 #include "locomem/status.h"
@@ -40,13 +42,20 @@ struct SecurityConfig {
   std::map<std::string, std::string> http_access;  // "METHOD /path" -> role name
   RateLimitConfig client_rate;
   RateLimitConfig session_rate;
+  /// "name:role:token" entries from LOCOMEM_API_TOKENS (or the file named by
+  /// LOCOMEM_API_TOKENS_FILE), merged with tokens_file; set by ApplySecurityEnv.
+  std::string api_tokens;
+  bool api_tokens_set = false;  ///< the variable was set (even to entries that are all comments)
 };
 
-/// Parses the `security:` mapping (null node = defaults). Unknown keys and
-/// wrong types are INVALID_ARGUMENT naming the key.
+/// Parses the `security:` section over `config` (absent = defaults). Unknown
+/// keys and wrong types are INVALID_ARGUMENT in the config format.
+Status ParseSecuritySection(const config::Section& section, SecurityConfig* config);
+/// The same for a standalone `security:` mapping (null node = defaults).
 Result<SecurityConfig> ParseSecurityConfig(const YAML::Node& node);
 
-/// Applies the LOCOMEM_TLS_* / LOCOMEM_TOKENS_FILE environment overrides.
-Status ApplySecurityEnv(SecurityConfig& config);
+/// Applies the LOCOMEM_TLS_* / LOCOMEM_TOKENS_FILE overrides and reads
+/// LOCOMEM_API_TOKENS[_FILE] into api_tokens. Called by the entry point.
+Status ApplySecurityEnv(SecurityConfig& config, const config::Environment& env);
 
 }  // namespace locomem::security

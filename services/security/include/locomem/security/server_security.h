@@ -52,7 +52,7 @@ namespace locomem::security {
 
 class ServerSecurity {
  public:
-  /// Validates TLS files, loads the token file and LOCOMEM_API_TOKENS[_FILE],
+  /// Validates TLS files, loads the token file and config.api_tokens (LOCOMEM_API_TOKENS[_FILE]),
   /// builds the access tables. `service` only names the server in log lines.
   static Result<std::shared_ptr<ServerSecurity>> Create(SecurityConfig config, std::string_view service);
   /// Same, with an explicit token store (tests, embedding).
