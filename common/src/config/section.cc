@@ -23,9 +23,12 @@ std::string Describe(const YAML::Node& n) {
   return n.IsScalar() ? n.Scalar() : "";
 }
 
-std::string IntRange(std::int64_t min, std::int64_t max, std::int64_t type_min, std::int64_t type_max) {
-  if (min == type_min && max == type_max) return "an integer";
-  if (max == type_max) return "an integer >= " + std::to_string(min);
+// The limits of an int field's own type are not worth stating: "an integer".
+std::string IntRange(std::int64_t min, std::int64_t max) {
+  const bool lo = min > std::numeric_limits<int>::min(), hi = max < std::numeric_limits<int>::max();
+  if (!lo && !hi) return "an integer";
+  if (!hi) return "an integer >= " + std::to_string(min);
+  if (!lo) return "an integer <= " + std::to_string(max);
   return "an integer in [" + std::to_string(min) + ", " + std::to_string(max) + "]";
 }
 
@@ -251,8 +254,7 @@ Status Section::Bool(std::string_view key, bool* out) const {
 }
 
 Status Section::IntCore(std::string_view key, std::int64_t* out, std::int64_t min, std::int64_t max) const {
-  const std::string expected =
-      IntRange(min, max, std::numeric_limits<std::int64_t>::min(), std::numeric_limits<std::int64_t>::max());
+  const std::string expected = IntRange(min, max);
   std::string text;
   LOCOMEM_ASSIGN_OR_RETURN(bool given, Scalar(key, expected, &text));
   if (!given) return Status::Ok();
