@@ -1,12 +1,12 @@
 # Pieces shared by the services and their clients: proto <-> domain
-# conversions, RemoteMemory, YAML config helpers, shutdown signal handling and
+# conversions, RemoteMemory, the shared stm:/ltm: config sections and
 # Prometheus helpers. The Status <-> gRPC/HTTP mapping is locomem_transport_status.
 add_library(locomem_service_common STATIC
   src/convert.cc
   src/convert_ltm.cc
   src/remote_memory.cc
   src/remote_memory_config.cc
-  src/config.cc
+  src/memory_sections.cc
   src/shutdown.cc
   src/metrics.cc)
 target_include_directories(locomem_service_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
