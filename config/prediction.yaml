@@ -135,6 +135,7 @@ agent:                            # parsed by agent/ (AgentConfigFromYaml)
       site_phrases_file: ""       # a site's command sentences, one per line
       site_dictionary_file: ""    # pronunciations of its new words: word PH ON EMES
       decoders: 1
+      decoder_options: ""         # PocketSphinx flags over the tuned defaults, e.g. "-beam 1e-60 -lw 8"
     openai:                       # recognizer openai (env LOCOMEM_ASR_BASE_URL, _MODEL, _API_KEY)
       base_url: https://api.openai.com/v1
       model: whisper-1

@@ -185,10 +185,10 @@ Status ReadSpeech(const YAML::Node& n, speech::SpeechConfig& c) {
   if (const YAML::Node p = n["pocketsphinx"]) {
     const std::string wp = "speech.pocketsphinx";
     speech::PocketSphinxConfig& ps = c.pocketsphinx;
-    LOCOMEM_RETURN_IF_ERROR(CheckKeys(p, wp,
-                                      {"model_dir", "language_model", "open_vocabulary_words",
-                                       "open_vocabulary_mass", "site_phrases_file", "site_dictionary_file",
-                                       "decoders"}));
+    LOCOMEM_RETURN_IF_ERROR(
+        CheckKeys(p, wp,
+                  {"model_dir", "language_model", "open_vocabulary_words", "open_vocabulary_mass",
+                   "site_phrases_file", "site_dictionary_file", "decoders", "decoder_options"}));
     LOCOMEM_RETURN_IF_ERROR(Read(p, "model_dir", wp, ps.model_dir));
     LOCOMEM_RETURN_IF_ERROR(Read(p, "language_model", wp, ps.language_model));
     LOCOMEM_RETURN_IF_ERROR(Read(p, "open_vocabulary_words", wp, ps.open_vocabulary_words));
@@ -196,6 +196,7 @@ Status ReadSpeech(const YAML::Node& n, speech::SpeechConfig& c) {
     LOCOMEM_RETURN_IF_ERROR(Read(p, "site_phrases_file", wp, ps.site_phrases_file));
     LOCOMEM_RETURN_IF_ERROR(Read(p, "site_dictionary_file", wp, ps.site_dictionary_file));
     LOCOMEM_RETURN_IF_ERROR(Read(p, "decoders", wp, ps.decoders));
+    LOCOMEM_RETURN_IF_ERROR(Read(p, "decoder_options", wp, ps.decoder_options));
   }
   if (const YAML::Node o = n["openai"]) {
     const std::string wo = "speech.openai";

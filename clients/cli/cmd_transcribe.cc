@@ -19,7 +19,8 @@ namespace {
 struct TranscribeArgs {
   std::vector<std::string> files;
   std::string config;
-  std::string language_model;  // empty: the config's
+  std::string language_model;   // empty: the config's
+  std::string decoder_options;  // empty: the config's
   std::string trn;
   bool json = false;
 };
@@ -39,6 +40,7 @@ Result<agent::speech::SpeechConfig> LoadSpeechConfig(const TranscribeArgs& a) {
     LOCOMEM_ASSIGN_OR_RETURN(cfg, agent::ParseAgentConfig(text));
   }
   if (!a.language_model.empty()) cfg.speech.pocketsphinx.language_model = a.language_model;
+  if (!a.decoder_options.empty()) cfg.speech.pocketsphinx.decoder_options = a.decoder_options;
   cfg.speech.preload = true;  // load time is not recognition time
   return cfg.speech;
 }
@@ -117,6 +119,8 @@ void AddTranscribeCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--language-model", args->language_model,
                   "domain | generic (default: the config's, domain)")
       ->check(CLI::IsMember({"domain", "generic"}));
+  cmd->add_option("--decoder-options", args->decoder_options,
+                  "PocketSphinx flags over the defaults, e.g. \"-beam 1e-60 -lw 8\" (default: the config's)");
   cmd->add_option("--trn", args->trn, "also write an sclite hypothesis file (\"text (id)\" per file)");
   cmd->add_flag("--json", args->json, "one JSON object per file");
   cmd->callback([args, &exit_code] { exit_code = Run(*args); });

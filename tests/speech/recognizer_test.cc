@@ -155,6 +155,39 @@ TEST(PocketSphinxConfigTest, RefusesBadSettingsAndMissingModels) {
   EXPECT_NE(s.message().find("pocketsphinx-en-us"), std::string::npos);
 }
 
+TEST(PocketSphinxConfigTest, RefusesDecoderOptionsThatAreNotFlagValuePairs) {
+  PocketSphinxConfig cfg;
+  for (const char* bad : {"-beam", "beam 1e-60", "-lw 8 -wip"}) {
+    cfg.decoder_options = bad;
+    const Status s = ValidatePocketSphinxConfig(cfg);
+    EXPECT_EQ(s.code(), StatusCode::kInvalidArgument) << bad;
+    EXPECT_NE(s.message().find("decoder_options"), std::string::npos) << s.message();
+  }
+  cfg.decoder_options = "-lw 8 -beam 1e-60";
+  EXPECT_TRUE(ValidatePocketSphinxConfig(cfg).ok());
+}
+
+TEST_F(RecognizerTest, DecoderOptionsReachTheDecoder) {
+  PocketSphinxConfig cfg;
+  cfg.open_vocabulary_words = 0;
+  cfg.decoder_options = "-no_such_flag 1";
+  const auto unknown = MakePocketSphinxRecognizer(cfg);
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_EQ(unknown.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(unknown.status().message().find("-no_such_flag"), std::string::npos);
+  // A beam so narrow that no word survives: the options are applied.
+  cfg.decoder_options = "-beam 1e-1 -wbeam 1e-1 -pbeam 1e-1 -maxhmmpf 1 -fwdflat no -bestpath no";
+  auto narrow = MakePocketSphinxRecognizer(cfg);
+  ASSERT_TRUE(narrow.ok()) << narrow.status().ToString();
+  const std::string text = "I'm climbing down the vertical ladder.";
+  const auto wide = (*domain_)->Transcribe(Render(text), {});
+  ASSERT_TRUE(wide.ok()) << wide.status().ToString();
+  const auto heard = (*narrow)->Transcribe(Render(text), {});
+  EXPECT_TRUE(!heard.ok() ||
+              CountWordErrors(text, heard->text).rate() > CountWordErrors(text, wide->text).rate())
+      << (heard.ok() ? heard->text : heard.status().ToString());
+}
+
 TEST(WordErrorsTest, CountsLikeSclite) {
   const auto e =
       CountWordErrors("I'm climbing down the vertical ladder.", "i'm climbing down the article letter");

@@ -212,14 +212,54 @@ class PocketSphinxRecognizer final : public SpeechRecognizer {
   std::vector<Decoder> idle_;
 };
 
+using Flags = std::vector<std::pair<std::string, std::string>>;
+
+/// "-flag value ..." as pairs; INVALID_ARGUMENT when it is not such a list.
+Result<Flags> ParseDecoderOptions(const std::string& text) {
+  Flags out;
+  std::istringstream in(text);
+  std::string flag;
+  while (in >> flag) {
+    std::string value;
+    if (flag.size() < 2 || flag.front() != '-' || !(in >> value))
+      return InvalidArgument("speech.pocketsphinx.decoder_options: expected '-flag value' pairs, got '" +
+                             text + "'");
+    out.emplace_back(flag, value);
+  }
+  return out;
+}
+
+/// `base` with every flag of `over` set to its value there.
+Flags Overlay(Flags base, const Flags& over) {
+  for (const auto& [flag, value] : over) {
+    const auto it = std::find_if(base.begin(), base.end(), [&](const auto& f) { return f.first == flag; });
+    if (it != base.end()) {
+      it->second = value;
+    } else {
+      base.emplace_back(flag, value);
+    }
+  }
+  return base;
+}
+
 Result<Decoder> MakeDecoder(const PocketSphinxConfig& cfg, const std::string* arpa_path,
                             const std::vector<SiteWord>& site_words, const std::set<std::string>& required) {
   const std::string hmm = (fs::path(cfg.model_dir) / "en-us").string();
   const std::string dict = (fs::path(cfg.model_dir) / "cmudict-en-us.dict").string();
   const std::string generic = (fs::path(cfg.model_dir) / "en-us.lm.bin").string();
-  std::unique_ptr<cmd_ln_t, CmdLnDeleter> config(cmd_ln_init(
-      nullptr, ps_args(), TRUE, "-hmm", hmm.c_str(), "-dict", dict.c_str(), "-logfn", "/dev/null", nullptr));
-  if (!config) return Internal("speech recognition: PocketSphinx rejected its configuration");
+  LOCOMEM_ASSIGN_OR_RETURN(const Flags options, ParseDecoderOptions(cfg.decoder_options));
+  const Flags flags = Overlay(
+      Overlay({{"-hmm", hmm}, {"-dict", dict}, {"-logfn", "/dev/null"}}, DefaultDecoderOptions()), options);
+  std::vector<char*> argv{const_cast<char*>("pocketsphinx")};  // argv[0] is skipped by the parser
+  for (const auto& [flag, value] : flags) {
+    argv.push_back(const_cast<char*>(flag.c_str()));
+    argv.push_back(const_cast<char*>(value.c_str()));
+  }
+  std::unique_ptr<cmd_ln_t, CmdLnDeleter> config(
+      cmd_ln_parse_r(nullptr, ps_args(), static_cast<std::int32_t>(argv.size()), argv.data(), TRUE));
+  if (!config)
+    return InvalidArgument("speech.pocketsphinx.decoder_options: PocketSphinx rejected '" +
+                           cfg.decoder_options + "' (an unknown flag or a bad value)");
   Decoder ps(ps_init(config.get()));
   if (!ps)
     return FailedPrecondition("speech recognition: PocketSphinx could not load the models in " +
@@ -291,6 +331,11 @@ Result<std::vector<std::pair<std::string, double>>> OpenVocabulary(const PocketS
 
 }  // namespace
 
+const std::vector<std::pair<std::string, std::string>>& DefaultDecoderOptions() {
+  static const Flags flags = {};
+  return flags;
+}
+
 Status ValidatePocketSphinxConfig(const PocketSphinxConfig& cfg) {
   if (cfg.language_model != "domain" && cfg.language_model != "generic")
     return InvalidArgument("speech.pocketsphinx.language_model must be domain or generic");
@@ -300,6 +345,7 @@ Status ValidatePocketSphinxConfig(const PocketSphinxConfig& cfg) {
     return InvalidArgument("speech.pocketsphinx.open_vocabulary_mass must be in (0, 1)");
   if (cfg.decoders < 1 || cfg.decoders > 16)
     return InvalidArgument("speech.pocketsphinx.decoders must be in [1, 16]");
+  LOCOMEM_RETURN_IF_ERROR(ParseDecoderOptions(cfg.decoder_options).status());
   for (const char* f : {"en-us/mdef", "cmudict-en-us.dict", "en-us.lm.bin"}) {
     if (!fs::exists(fs::path(cfg.model_dir) / f))
       return FailedPrecondition("speech recognition: " + (fs::path(cfg.model_dir) / f).string() +

@@ -19,6 +19,8 @@
 
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "locomem/agent/speech/speech_recognizer.h"
 #include "locomem/status.h"
@@ -43,7 +45,14 @@ struct PocketSphinxConfig {
   /// per line in its format: `word PH ON EMES` (e.g. `hilti HH IH L T IY`).
   std::string site_dictionary_file;
   int decoders = 1;  ///< parallel decoders (each loads the models once)
+  /// PocketSphinx decoder flags ("-flag value ..."), applied over locomem's
+  /// tuned defaults (DefaultDecoderOptions); e.g. "-beam 1e-60 -lw 8".
+  std::string decoder_options;
 };
+
+/// The decoder flags locomem sets over PocketSphinx's own defaults (search
+/// beams, language weight, front end), as "-flag value" pairs.
+const std::vector<std::pair<std::string, std::string>>& DefaultDecoderOptions();
 
 /// INVALID_ARGUMENT for out-of-range settings, a site word missing from the
 /// dictionaries, or an unreadable site file; FAILED_PRECONDITION when the
