@@ -6,7 +6,9 @@
 // message when flite/sox or the pocketsphinx-en-us models are missing. The
 // p50/p90/p99 counters are thread CPU time per utterance (decoding the WAV
 // and recognising it), robust on a shared machine; wall time is in Google
-// Benchmark's columns.
+// Benchmark's columns. LOCOMEM_BENCH_DECODER_OPTIONS sets
+// speech.pocketsphinx.decoder_options for a comparison.
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -52,6 +54,8 @@ SpeechFixture MakeFixture() {
     return f;
   }
   speech::PocketSphinxConfig cfg;
+  // Decoder flags to compare against the defaults (docs/SPEECH.md).
+  if (const char* o = std::getenv("LOCOMEM_BENCH_DECODER_OPTIONS")) cfg.decoder_options = o;
   if (Status s = speech::ValidatePocketSphinxConfig(cfg); !s.ok()) {
     f.skip = s.ToString();
     return f;

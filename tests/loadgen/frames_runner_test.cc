@@ -66,6 +66,30 @@ TEST(FrameSource, LoadsADatasetDirectoryInOrder) {
   fs::remove_all(dir);
 }
 
+TEST(FrameSource, AttachesUtterancesByEventIdOrInTurn) {
+  const fs::path dir = TempDir("audio");
+  std::ofstream(dir / "b.wav", std::ios::binary) << "RIFF-b";
+  std::ofstream(dir / "x.opus", std::ios::binary) << "OggS-x";
+  std::ofstream(dir / "notes.txt") << "not an utterance";
+  std::vector<FrameItem> items = {{"one", "g1", "b", {}}, {"two", "g2", "", {}}, {"three", "g3", "", {}}};
+  auto n = AttachAudio(items, dir);
+  ASSERT_TRUE(n.ok()) << n.status().ToString();
+  EXPECT_EQ(*n, 2u);
+  EXPECT_EQ(items[0].audio, "RIFF-b");  // named by its id
+  EXPECT_EQ(items[1].audio, "OggS-x");  // in name order, rotating: b.wav, x.opus, b.wav
+  EXPECT_EQ(items[2].audio, "RIFF-b");
+
+  std::vector<FrameItem> one = {{"one", "g1", "", {}}, {"two", "g2", "", {}}};
+  ASSERT_TRUE(AttachAudio(one, dir / "x.opus").ok());
+  EXPECT_EQ(one[1].audio, "OggS-x");  // a single file is every event's
+
+  fs::remove(dir / "b.wav");
+  fs::remove(dir / "x.opus");
+  EXPECT_EQ(AttachAudio(items, dir).status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(AttachAudio(items, dir / "missing.wav").status().code(), StatusCode::kNotFound);
+  fs::remove_all(dir);
+}
+
 // Answers each event after `delay` on a worker thread and checks that a
 // session never has two events in flight.
 class DelayDriver final : public Driver {
@@ -134,7 +158,7 @@ TEST(Runner, EventIdsAndTimestampsFollowTheSchedule) {
   RunOptions opts;
   opts.session_prefix = "run-";
   opts.base_timestamp = 1000.0;
-  const std::vector<FrameItem> items = {{"a", "x"}, {"b", "y"}, {"c", "z"}};
+  const std::vector<FrameItem> items = {{"a", "x", "", ""}, {"b", "y", "", ""}, {"c", "z", "", ""}};
   Slot slot;
   slot.session = 4;
   slot.sequence = 2;

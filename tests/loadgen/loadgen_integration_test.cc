@@ -13,8 +13,8 @@
 #include <string>
 
 #include "support/ports.h"
-#include "support/recording.h"
 #include "support/process.h"
+#include "support/recording.h"
 
 namespace locomem::loadgen {
 namespace {
@@ -163,6 +163,27 @@ TEST_F(LoadgenAgainstService, DatasetDirectoryFrames) {
       "--sessions 2 --rate 2 --duration 1.5 --deadline-ms 20000 --frames 6 --data " + dataset->string(),
       grpc_port_);
   ExpectCleanRun(j, 6);
+}
+
+// Spoken commands: the utterance is sent instead of the text and the
+// service recognises every one of them (its ASR counter says so).
+TEST_F(LoadgenAgainstService, AudioUtterancesInsteadOfText) {
+  if (std::system("command -v flite >/dev/null && command -v curl >/dev/null") != 0)
+    GTEST_SKIP() << "flite or curl is not installed";
+  if (!fs::exists("/usr/share/pocketsphinx/model/en-us/en-us.lm.bin"))
+    GTEST_SKIP() << "pocketsphinx-en-us is not installed";
+  const fs::path wav = dir_ / "cmd.wav";
+  ASSERT_EQ(std::system(("flite -voice slt -t 'climbing down the ladder' -o " + wav.string()).c_str()), 0);
+  for (const std::string mode : {"--unary", "--rest"}) {
+    const auto j = RunJson(
+        mode + " --sessions 2 --rate 2 --count 4 --deadline-ms 20000 --frames 4 --audio " + wav.string(),
+        mode == "--rest" ? http_port_ : grpc_port_);
+    ExpectCleanRun(j, 4);
+    EXPECT_EQ(j["config"]["utterances"], 1) << j.dump(2);
+  }
+  const auto metrics = RunCommand("curl -s http://127.0.0.1:" + std::to_string(http_port_) + "/metrics");
+  EXPECT_NE(metrics.out.find("locomem_asr_requests_total{outcome=\"ok\"} 8"), std::string::npos)
+      << metrics.out;
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
+#include <unordered_map>
 
 #include "locomem/synth/synth.h"
 
@@ -46,7 +47,7 @@ Result<std::vector<FrameItem>> LoadDatasetFrames(const std::filesystem::path& di
     }
     const auto image = dir / "images" / (e["id"].get<std::string>() + ".jpg");
     LOCOMEM_ASSIGN_OR_RETURN(std::string grid, ReadFile(image));
-    items.push_back({e["command"].get<std::string>(), std::move(grid)});
+    items.push_back({e["command"].get<std::string>(), std::move(grid), e["id"].get<std::string>(), {}});
   }
   if (items.empty()) return InvalidArgument((dir / "data.json").string() + " has no events");
   return items;
@@ -62,10 +63,40 @@ std::vector<FrameItem> GenerateFrames(std::size_t count, std::uint64_t seed) {
   auto walk = synth::PlanWalk(opts);
   if (walk.ok()) {
     for (const synth::SynthEvent& e : *walk) {
-      items.push_back({e.command, EncodeGrid(synth::TileGrid(synth::RenderFrames(e.mode, e.render_seed)))});
+      items.push_back(
+          {e.command, EncodeGrid(synth::TileGrid(synth::RenderFrames(e.mode, e.render_seed))), {}, {}});
     }
   }
   return items;
+}
+
+Result<std::size_t> AttachAudio(std::vector<FrameItem>& items, const std::filesystem::path& file_or_dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  std::vector<fs::path> files;
+  if (fs::is_directory(file_or_dir, ec)) {
+    for (const auto& entry : fs::directory_iterator(file_or_dir, ec)) {
+      const std::string ext = entry.path().extension().string();
+      if (entry.is_regular_file() && (ext == ".wav" || ext == ".opus" || ext == ".ogg"))
+        files.push_back(entry.path());
+    }
+    std::sort(files.begin(), files.end());
+  } else if (fs::is_regular_file(file_or_dir, ec)) {
+    files.push_back(file_or_dir);
+  }
+  if (files.empty()) return NotFound("no utterance (.wav, .opus, .ogg) at " + file_or_dir.string());
+  std::vector<std::string> audio;
+  std::unordered_map<std::string, std::size_t> by_stem;
+  for (const fs::path& f : files) {
+    LOCOMEM_ASSIGN_OR_RETURN(std::string bytes, ReadFile(f));
+    by_stem.emplace(f.stem().string(), audio.size());
+    audio.push_back(std::move(bytes));
+  }
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    const auto named = items[i].id.empty() ? by_stem.end() : by_stem.find(items[i].id);
+    items[i].audio = audio[named != by_stem.end() ? named->second : i % audio.size()];
+  }
+  return audio.size();
 }
 
 const char* GeneratorName() {

@@ -29,7 +29,11 @@ void FillRequest(const EventData& event, const DriverOptions& options, v1::Predi
   request.set_session_id(event.session_id);
   request.set_event_id(event.event_id);
   request.set_timestamp(event.timestamp);
-  request.set_command(event.item->command);
+  if (event.item->audio.empty()) {
+    request.set_command(event.item->command);
+  } else {
+    request.set_audio(event.item->audio);
+  }
   request.set_grid(event.item->grid);
   if (!options.ns.empty()) request.set_namespace_(options.ns);
   if (!options.backend.empty()) request.set_backend(options.backend);

@@ -10,12 +10,12 @@
 #include <optional>
 #include <random>
 
-#include "locomem/logging.h"
 #include "locomem/loadgen/driver.h"
 #include "locomem/loadgen/frame_source.h"
 #include "locomem/loadgen/rss.h"
 #include "locomem/loadgen/runner.h"
 #include "locomem/loadgen/target.h"
+#include "locomem/logging.h"
 
 namespace {
 
@@ -31,6 +31,7 @@ struct Args {
   double warmup = 0.0;
   bool unary = false, stream = false, rest = false;
   std::string data;
+  std::string audio;
   std::size_t frames = 64;
   std::uint64_t seed = 1;
   int deadline_ms = 5000;
@@ -77,6 +78,9 @@ int main(int argc, char** argv) {
   unary->excludes(stream)->excludes(rest);
   stream->excludes(rest);
   app.add_option("--data", a.data, "dataset directory (data.json + images/); default: generated frames");
+  app.add_option("--audio", a.audio,
+                 "utterance file, or a directory of them (<event id>.wav matches --data's events; "
+                 "others rotate), sent instead of the command text");
   app.add_option("--frames", a.frames, "distinct events to load or generate")->check(CLI::PositiveNumber);
   app.add_option("--seed", a.seed, "seed of the generated frames");
   app.add_option("--deadline-ms", a.deadline_ms, "per-event deadline")->check(CLI::PositiveNumber);
@@ -128,6 +132,12 @@ int main(int argc, char** argv) {
     items = GenerateFrames(a.frames, a.seed);
   }
   if (items.empty()) return Fail(locomem::Internal("no frames could be generated"), 2);
+  std::size_t utterances = 0;
+  if (!a.audio.empty()) {
+    auto attached = AttachAudio(items, a.audio);
+    if (!attached.ok()) return Fail(attached.status(), 2);
+    utterances = *attached;
+  }
 
   const std::string mode = a.rest ? "rest" : a.stream ? "stream" : "unary";
   DriverOptions d;
@@ -155,7 +165,9 @@ int main(int argc, char** argv) {
                    {"deadline_ms", a.deadline_ms},
                    {"frames", items.size()},
                    {"frame_source", a.data.empty() ? std::string("generated:") + GeneratorName() : a.data},
-                   {"server_pid", a.server_pid}};
+                   {"server_pid", a.server_pid},
+                   {"audio", a.audio.empty() ? nlohmann::json(nullptr) : nlohmann::json(a.audio)},
+                   {"utterances", utterances}};
   if (a.json) {
     std::cout << ToJson(report).dump(2) << "\n";
   } else {

@@ -99,9 +99,13 @@ class RestDriver final : public Driver {
   void Start(const EventData& event, Done done) override {
     nlohmann::json body = {{"session_id", event.session_id},
                            {"event_id", event.event_id},
-                           {"command", event.item->command},
                            {"timestamp", event.timestamp},
                            {"grid", Base64Of(event.item)}};
+    if (event.item->audio.empty()) {
+      body["command"] = event.item->command;
+    } else {
+      body["audio"] = Base64(event.item->audio);
+    }
     if (!options_.ns.empty()) body["namespace"] = options_.ns;
     if (!options_.backend.empty()) body["backend"] = options_.backend;
     if (!options_.condition.empty()) body["condition"] = options_.condition;
