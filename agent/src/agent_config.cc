@@ -153,7 +153,7 @@ Status ReadSpeech(const Section& s, speech::SpeechConfig& c) {
   speech::PocketSphinxConfig& ps = c.pocketsphinx;
   LOCOMEM_RETURN_IF_ERROR(
       p.CheckKeys({"model_dir", "language_model", "open_vocabulary_words", "open_vocabulary_mass",
-                   "site_phrases_file", "site_dictionary_file", "decoders"}));
+                   "site_phrases_file", "site_dictionary_file", "decoders", "decoder_options"}));
   LOCOMEM_RETURN_IF_ERROR(p.String("model_dir", &ps.model_dir));
   LOCOMEM_RETURN_IF_ERROR(p.String("language_model", &ps.language_model));
   LOCOMEM_RETURN_IF_ERROR(p.Int("open_vocabulary_words", &ps.open_vocabulary_words));
@@ -161,6 +161,7 @@ Status ReadSpeech(const Section& s, speech::SpeechConfig& c) {
   LOCOMEM_RETURN_IF_ERROR(p.String("site_phrases_file", &ps.site_phrases_file));
   LOCOMEM_RETURN_IF_ERROR(p.String("site_dictionary_file", &ps.site_dictionary_file));
   LOCOMEM_RETURN_IF_ERROR(p.Int("decoders", &ps.decoders));
+  LOCOMEM_RETURN_IF_ERROR(p.String("decoder_options", &ps.decoder_options));
   const Section o = s.Child("openai");
   speech::TranscriptionConfig& t = c.openai;
   LOCOMEM_RETURN_IF_ERROR(o.CheckKeys({"base_url", "model", "api_key", "language", "timeout_ms",
