@@ -16,6 +16,14 @@ option(LOCOMEM_BUILD_TESTS "Build the tests" ON)
 option(LOCOMEM_BUILD_BENCH "Build the Google Benchmark benchmarks" ON)
 option(LOCOMEM_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 
+# Rebuilds of a fresh checkout reuse earlier compilations when ccache is
+# installed (the launcher can still be chosen with -DCMAKE_CXX_COMPILER_LAUNCHER).
+find_program(LOCOMEM_CCACHE ccache)
+if(LOCOMEM_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${LOCOMEM_CCACHE})
+  set(CMAKE_C_COMPILER_LAUNCHER ${LOCOMEM_CCACHE})
+endif()
+
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(LocomemWarnings)
 include(GNUInstallDirs)

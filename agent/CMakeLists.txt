@@ -26,10 +26,10 @@ find_library(WORDNET_LIBRARY NAMES wordnet REQUIRED)
 
 add_library(locomem_agent STATIC ${LOCOMEM_AGENT_SOURCES} ${LOCOMEM_PROMPTS_CC})
 target_include_directories(locomem_agent
-  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/../memory_store/include
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(locomem_agent
-  PUBLIC locomem_common locomem_memory_store ${OpenCV_LIBS} nlohmann_json::nlohmann_json yaml-cpp Eigen3::Eigen
+  PUBLIC locomem_common locomem_memory_interface ${OpenCV_LIBS} nlohmann_json::nlohmann_json yaml-cpp Eigen3::Eigen
   PRIVATE CURL::libcurl spdlog::spdlog Threads::Threads ${WORDNET_LIBRARY} PkgConfig::OPUSFILE
           locomem_pocketsphinx)
 target_include_directories(locomem_agent SYSTEM PRIVATE ${WORDNET_INCLUDE_DIR})

@@ -1,5 +1,12 @@
 # memory_store: STM per worker session, vector indexes, the durable LTM store
 # (SQLite system of record) and EmbeddedMemory, the in-process MemoryBackend.
+
+# The MemoryBackend interface alone (header-only): what the agent talks to,
+# without linking SQLite, the indexes or the stores behind it.
+add_library(locomem_memory_interface INTERFACE)
+target_include_directories(locomem_memory_interface INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/interface/include)
+target_link_libraries(locomem_memory_interface INTERFACE locomem_common)
+
 add_library(locomem_memory_store STATIC
   src/stm.cc
   src/stm_format.cc
@@ -20,6 +27,6 @@ add_library(locomem_memory_store STATIC
 target_include_directories(locomem_memory_store PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                                 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_include_directories(locomem_memory_store SYSTEM PRIVATE ${HNSWLIB_INCLUDE_DIR})
-target_link_libraries(locomem_memory_store PUBLIC locomem_common Threads::Threads
+target_link_libraries(locomem_memory_store PUBLIC locomem_memory_interface locomem_common Threads::Threads
                                            PRIVATE SQLite::SQLite3 Eigen3::Eigen)
 locomem_target_defaults(locomem_memory_store)

@@ -145,7 +145,7 @@ int RunSingle(const EvalContext& ctx, eval::EvalResult& result) {
 
   eval::RunOptions ro;
   ro.conditions = ctx.conditions;
-  ro.stop = &ctx.interrupt.stop();
+  ro.stop = &ctx.interrupt.requested();
   int max_calibration = 0;
   // The count is read while the run goes: it is reset when the next
   // condition begins.
@@ -175,9 +175,19 @@ int RunSingle(const EvalContext& ctx, eval::EvalResult& result) {
   return rc;
 }
 
+// Ctrl-C during a replay: the first stops after the current event (the
+// figures then cover the predictions made), the second ends at once.
+void OnReplayInterrupt(int /*signo*/, int count) {
+  if (count > 1) {
+    std::fputs("\nlocomem: interrupted twice, exiting now\n", stderr);
+    std::_Exit(130);
+  }
+  std::fputs("\nlocomem: stopping after the current event (Ctrl-C again to quit at once)\n", stderr);
+}
+
 int RunEvalCommand(const EvalArgs& a) {
   // First, before any thread exists, so every thread inherits the mask.
-  eval::InterruptWatcher interrupt;
+  SignalWatcher interrupt(OnReplayInterrupt);
   if (const auto usage = FoldsUsageError(a)) return UsageError(*usage);
   auto conditions = ParseConditions(a.conditions);
   if (!conditions.ok()) return ReportFailure(conditions.status());

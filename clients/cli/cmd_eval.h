@@ -11,10 +11,10 @@
 #include "locomem/agent/agent_config.h"
 #include "locomem/agent/safety_guard.h"
 #include "locomem/eval/dataset.h"
-#include "locomem/eval/interrupt.h"
 #include "locomem/eval/predictor.h"
 #include "locomem/eval/result.h"
 #include "locomem/eval/runner.h"
+#include "locomem/signal_watcher.h"
 
 namespace locomem::cli {
 
@@ -46,7 +46,7 @@ struct EvalArgs {
 /// What a run of `locomem eval` has once its arguments are checked.
 struct EvalContext {
   const EvalArgs& args;
-  const eval::InterruptWatcher& interrupt;
+  const SignalWatcher& interrupt;
   const eval::Dataset& dataset;
   const agent::AgentConfig& agent;
   const agent::SafetyGuard& guard;

@@ -23,7 +23,7 @@ int RunEvalFolds(const EvalContext& ctx, eval::EvalResult& result) {
   fo.conditions = ctx.conditions;
   fo.work_dir = work_dir;
   fo.keep_calibration_dirs = !a.work_dir.empty();
-  fo.stop = &ctx.interrupt.stop();
+  fo.stop = &ctx.interrupt.requested();
   fo.on_progress = MakeProgressPrinter(a.quiet);
   // Every fold run gets its own predictor: its own SQLite files in-process,
   // its own sessions and LTM namespaces on a service.

@@ -4,7 +4,7 @@
 #   locomem_eval       + the predictors (in-process pipeline, gRPC service)
 add_library(locomem_eval_core STATIC
   src/dataset.cc src/metrics.cc src/summary.cc src/result.cc src/json_output.cc
-  src/kde.cc src/svg.cc src/report_charts.cc src/report.cc src/runner.cc src/interrupt.cc
+  src/kde.cc src/svg.cc src/report_charts.cc src/report.cc src/runner.cc
   src/folds.cc src/fold_figures.cc src/folds_json.cc src/folds_table.cc)
 target_include_directories(locomem_eval_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                              PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -1,6 +1,6 @@
 # Pieces shared by the services and their clients: the Status <-> gRPC/HTTP
-# mapping, proto <-> domain conversions, RemoteMemory, YAML config helpers,
-# shutdown signal handling and Prometheus helpers.
+# mapping, proto <-> domain conversions, RemoteMemory, YAML config helpers
+# and Prometheus helpers.
 # The one Status -> gRPC/HTTP table, alone so that locomem_security (which
 # locomem_service_common itself uses for the remote-memory client) links it too.
 add_library(locomem_status_mapping STATIC src/status_mapping.cc)
@@ -15,7 +15,6 @@ add_library(locomem_service_common STATIC
   src/remote_memory.cc
   src/remote_memory_config.cc
   src/config.cc
-  src/shutdown.cc
   src/metrics.cc)
 target_include_directories(locomem_service_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(locomem_service_common

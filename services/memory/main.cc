@@ -13,12 +13,12 @@
 #include <exception>
 
 #include "locomem/logging.h"
-#include "locomem/service/shutdown.h"
+#include "locomem/signal_watcher.h"
 #include "memory_app.h"
 
 int main(int argc, char** argv) {
   // First: block SIGTERM/SIGINT before any thread (gRPC, spdlog) starts.
-  locomem::service::ShutdownSignal shutdown;
+  locomem::SignalWatcher shutdown;
   // Logs go to stderr: stdout carries only this program's output.
   (void)locomem::ConfigureLogging("locomem-memory");
 

@@ -7,7 +7,7 @@
 
 #include "app.h"
 #include "locomem/logging.h"
-#include "locomem/service/shutdown.h"
+#include "locomem/signal_watcher.h"
 #include "prediction_config.h"
 
 int main(int argc, char** argv) {
@@ -64,7 +64,7 @@ int main(int argc, char** argv) {
     return fail(s);
 
   // Before any other thread exists, so that all of them inherit the blocked mask.
-  locomem::service::ShutdownSignal shutdown;
+  locomem::SignalWatcher shutdown;
   locomem::prediction::App app(cfg);
   if (auto s = app.Start(); !s.ok()) {
     spdlog::critical("cannot start: {}", s.ToString());
