@@ -7,7 +7,6 @@ add_library(locomem_service_common STATIC
   src/remote_memory.cc
   src/remote_memory_config.cc
   src/memory_sections.cc
-  src/shutdown.cc
   src/metrics.cc)
 target_include_directories(locomem_service_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(locomem_service_common

@@ -8,7 +8,7 @@
 #include "app.h"
 #include "locomem/config/environment.h"
 #include "locomem/logging.h"
-#include "locomem/service/shutdown.h"
+#include "locomem/signal_watcher.h"
 #include "prediction_config.h"
 
 int main(int argc, char** argv) {
@@ -80,7 +80,7 @@ int main(int argc, char** argv) {
     return fail(s);
 
   // Before any other thread exists, so that all of them inherit the blocked mask.
-  locomem::service::ShutdownSignal shutdown;
+  locomem::SignalWatcher shutdown;
   locomem::prediction::App app(cfg);
   if (auto s = app.Start(); !s.ok()) {
     spdlog::critical("cannot start: {}", s.ToString());
