@@ -9,20 +9,12 @@
 #include "grpc_auth_processor.h"
 #include "locomem/security/secrets.h"
 #include "locomem/security/tls.h"
+#include "locomem/text.h"
 #include "locomem/transport/grpc_status.h"
 
 namespace locomem::security {
-namespace {
 
 using transport::ToGrpcStatus;
-
-std::string FormatNumber(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%g", v);
-  return buf;
-}
-
-}  // namespace
 
 int RetryAfterSeconds(double seconds) {
   return std::max(1, static_cast<int>(std::ceil(seconds)));
@@ -134,8 +126,8 @@ RateDecision ServerSecurity::LimitSession(std::string_view session_id) const {
 
 std::string ServerSecurity::LimitMessage(std::string_view what, const RateLimitConfig& cfg,
                                          double retry_after) const {
-  return "rate limit for " + std::string(what) + " exceeded (" + FormatNumber(cfg.rate_per_second) +
-         " req/s, burst " + FormatNumber(cfg.burst) + "); retry after " +
+  return "rate limit for " + std::string(what) + " exceeded (" + text::FormatNumber(cfg.rate_per_second, 3) +
+         " req/s, burst " + text::FormatNumber(cfg.burst, 3) + "); retry after " +
          std::to_string(RetryAfterSeconds(retry_after)) + " s";
 }
 
