@@ -1,5 +1,5 @@
 add_library(locomem_common STATIC src/status.cc src/modes.cc src/text.cc src/frame_set.cc src/types.cc
-  src/logging.cc src/command_type.cc)
+  src/logging.cc src/command_type.cc src/ids.cc)
 target_include_directories(locomem_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(locomem_common PRIVATE spdlog::spdlog)
 locomem_target_defaults(locomem_common)

@@ -1,4 +1,4 @@
-// YAML loading of AgentConfig and the backend factory.
+// YAML loading of AgentConfig (construction: agent_factory.cc).
 #include "locomem/agent/agent_config.h"
 
 #include <cmath>
@@ -333,34 +333,6 @@ void ApplyEnvOverrides(AgentConfig& cfg) {
   ApplyEnvOverrides(cfg.llm);
   ApplyEnvOverrides(cfg.embedder.openai);
   speech::ApplyEnvOverrides(cfg.speech.openai);
-}
-
-Result<std::shared_ptr<PerceptionBackend>> MakePerceptionBackend(std::string_view name,
-                                                                 const AgentConfig& cfg,
-                                                                 FallbackObserver* observer) {
-  if (name == "local") return local::MakeLocalBackend(cfg.local);
-  if (name == "openai") {
-    LOCOMEM_ASSIGN_OR_RETURN(auto llm, MakeOpenAiBackend(cfg.llm));
-    if (!cfg.fallback.enabled) return llm;
-    // Only "local" passes ValidateFallbackConfig.
-    LOCOMEM_ASSIGN_OR_RETURN(
-        auto fb, MakeFallbackBackend(llm, local::MakeLocalBackend(cfg.local), cfg.fallback, observer));
-    return std::shared_ptr<PerceptionBackend>(std::move(fb));
-  }
-  if (name == "cascade")
-    return InvalidArgument(
-        "the cascade backend combines local and openai behind a CascadeCoordinator; build it with "
-        "cascade::MakeCascadeCoordinator, not as a single perception backend");
-  return InvalidArgument("unknown perception backend '" + std::string(name) + "' (known: local, openai)");
-}
-
-Result<SafetyGuard> MakeSafetyGuard(const AgentConfig& cfg) {
-  LOCOMEM_RETURN_IF_ERROR(ValidateGuardThresholds(cfg.guard_thresholds).WithContext("guard"));
-  GuardPolicy policy = DefaultGuardPolicy();
-  if (!cfg.guard_policy_file.empty()) {
-    LOCOMEM_ASSIGN_OR_RETURN(policy, LoadGuardPolicyFile(cfg.guard_policy_file));
-  }
-  return SafetyGuard(std::move(policy), cfg.guard_thresholds);
 }
 
 }  // namespace locomem::agent

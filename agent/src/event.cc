@@ -62,6 +62,22 @@ Status ValidateEventFields(const std::string& session_id, double timestamp, cons
   return Status::Ok();
 }
 
+Status ValidateEventId(const std::string& id) {
+  if (id.size() > 128)
+    return InvalidArgument("event_id is " + std::to_string(id.size()) + " bytes, more than 128");
+  if (text::FirstInvalidUtf8(id) != std::string::npos) return InvalidArgument("event_id is not valid UTF-8");
+  for (char ch : id) {
+    if (static_cast<unsigned char>(ch) < 0x20)
+      return InvalidArgument("event_id contains a control character");
+  }
+  return Status::Ok();
+}
+
+Status ValidateEvent(const Event& event, bool has_audio) {
+  LOCOMEM_RETURN_IF_ERROR(ValidateEventFields(event.session_id, event.timestamp, event.command, has_audio));
+  return ValidateEventId(event.event_id);
+}
+
 double HeardVagueness(double vagueness, const std::optional<HeardCommand>& heard) {
   if (!heard || !heard->is_command) return vagueness;
   return std::max(vagueness, std::clamp(1.0 - heard->confidence, 0.0, 1.0));

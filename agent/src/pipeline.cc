@@ -3,15 +3,13 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
-#include <cstdio>
 #include <functional>
 #include <mutex>
-#include <random>
 #include <unordered_map>
 
 #include "locomem/agent/place_descriptor.h"
 #include "locomem/agent/speech/hearing.h"
+#include "locomem/ids.h"
 #include "text_util.h"
 
 namespace locomem::agent {
@@ -112,8 +110,14 @@ class Stopwatch {
   Clock::time_point last_ = Clock::now();
 };
 
-bool IsUnreachableStatus(const Status& s) {
-  return IsUnreachable(s);
+/// Marks `r` degraded (memory or embedders unreachable); the first reason is kept.
+void MarkDegraded(PredictionResult& r, const std::string& reason) {
+  r.degraded = true;
+  if (r.fallback_reason.empty()) r.fallback_reason = reason;
+}
+
+std::string UnreachableReason(const char* what, const Status& s) {
+  return std::string("memory unreachable (") + what + "): " + s.ToString();
 }
 
 /// A backend that delegated (FallbackBackend) names the one that answered:
@@ -126,17 +130,6 @@ void NoteAnswerer(const PerceptionOutput& out, std::string_view called, Predicti
   } else if (r.fallback_reason.find(out.fallback_reason) == std::string::npos) {
     r.fallback_reason += "; " + out.fallback_reason;
   }
-}
-
-Status CheckEventId(const std::string& id) {
-  if (id.size() > 128)
-    return InvalidArgument("event_id is " + std::to_string(id.size()) + " bytes, more than 128");
-  if (text::FirstInvalidUtf8(id) != std::string::npos) return InvalidArgument("event_id is not valid UTF-8");
-  for (char ch : id) {
-    if (static_cast<unsigned char>(ch) < 0x20)
-      return InvalidArgument("event_id contains a control character");
-  }
-  return Status::Ok();
 }
 
 /// Whether trusted remembered scenes that look like this one mostly name a
@@ -189,9 +182,7 @@ void RecallPlaces(memory::MemoryBackend& mem, const std::string& ns, const std::
   auto hits = mem.QueryLtm(q, mopts);
   if (!hits.ok()) {
     if (IsUnreachable(hits.status())) {
-      r.degraded = true;
-      if (r.fallback_reason.empty())
-        r.fallback_reason = "memory unreachable (place recall): " + hits.status().ToString();
+      MarkDegraded(r, UnreachableReason("place recall", hits.status()));
     } else if (r.fallback_reason.empty()) {
       r.fallback_reason = "place recall failed, no place memory used: " + hits.status().ToString();
     }
@@ -272,6 +263,40 @@ double ClarityThreshold(std::int64_t cycles_so_far, const PipelineConfig& cfg) {
   return std::min(cfg.threshold_max, cfg.threshold_base + cfg.threshold_step * cycles);
 }
 
+namespace {
+
+/// The working state of one Predict call, handed from step to step. Built in
+/// place (the stopwatch writes into `r`).
+struct EventRun {
+  EventRun(const RequestOptions& o, const Event& e) : opts(o), event(e), sw(r.timings) {}
+  const RequestOptions& opts;
+  const Event& event;
+  const DeferredStore* replay = nullptr;
+  PerceptionBackend* backend = nullptr;
+  Condition condition = Condition::kStmLtm;
+  bool memory_known_down = false;  ///< RequestOptions::memory_unreachable downgraded the event
+  bool guard_on = true;
+  std::string ns;
+  bool use_stm = false;
+  bool use_ltm = false;
+  memory::CallOptions mopts;
+  SessionState state;
+  PerceptionContext pctx;
+  std::vector<float> text_emb, image_emb, frame_set;
+  Perception final_p;
+  std::optional<PreviousMode> previous;
+  PredictionResult r;
+  Stopwatch sw;
+
+  /// Memory went down mid-event: the rest runs as NoMem.
+  void MemoryDown(const Status& s, const char* what) {
+    MarkDegraded(r, UnreachableReason(what, s));
+    use_stm = use_ltm = false;
+  }
+};
+
+}  // namespace
+
 struct Pipeline::Impl {
   PipelineConfig cfg;
   std::shared_ptr<PerceptionBackend> backend;
@@ -280,15 +305,17 @@ struct Pipeline::Impl {
   std::shared_ptr<memory::MemoryBackend> memory;
   SafetyGuard guard;
   std::unique_ptr<SessionTable> sessions;
-  std::atomic<std::uint64_t> id_counter{0};
-  std::uint64_t id_prefix = 0;
+  mutable IdGenerator event_ids{"evt"};  ///< ids of events sent without one
 
-  std::string NewEventId() {
-    char buf[48];
-    std::snprintf(buf, sizeof(buf), "evt-%016llx-%08llx", static_cast<unsigned long long>(id_prefix),
-                  static_cast<unsigned long long>(id_counter.fetch_add(1) + 1));
-    return buf;
-  }
+  // The steps of Predict, in order (see pipeline.h); each reads and extends the run.
+  Status Begin(EventRun& run, Event& event) const;
+  Status ReadStm(EventRun& run) const;
+  Status Embed(EventRun& run) const;
+  void RecallPlaceMemories(EventRun& run) const;
+  Status Perceive(EventRun& run) const;
+  Status RefineWithLtm(EventRun& run) const;
+  void Guard(EventRun& run) const;
+  Status Store(EventRun& run) const;
 };
 
 Pipeline::Pipeline(PipelineConfig cfg, std::shared_ptr<PerceptionBackend> backend,
@@ -308,8 +335,6 @@ Pipeline::Pipeline(PipelineConfig cfg, std::shared_ptr<PerceptionBackend> backen
   impl_->image_embedder = std::move(image_embedder);
   impl_->memory = std::move(memory);
   impl_->guard = std::move(guard);
-  std::random_device rd;
-  impl_->id_prefix = (static_cast<std::uint64_t>(rd()) << 32) ^ rd();
   WarmUpPlaceDescriptor();
 }
 
@@ -343,11 +368,6 @@ namespace {
 /// memory marks the result degraded (and skips the rest) instead of failing.
 Status StoreFinal(memory::MemoryBackend& mem, const DeferredStore& d, const memory::CallOptions& mopts,
                   PredictionResult& r, double timestamp) {
-  auto degrade = [&](const Status& s, const char* what) {
-    r.degraded = true;
-    if (r.fallback_reason.empty())
-      r.fallback_reason = std::string("memory unreachable (") + what + "): " + s.ToString();
-  };
   if (d.store_ltm) {
     LtmEvent le;
     le.id = r.event_id;
@@ -367,8 +387,8 @@ Status StoreFinal(memory::MemoryBackend& mem, const DeferredStore& d, const memo
     le.label_source = r.label_source;
     auto added = mem.AddLtmEvent(le, mopts);
     if (!added.ok()) {
-      if (!IsUnreachableStatus(added.status())) return added.status().WithContext("long-term memory store");
-      degrade(added.status(), "ltm store");
+      if (!IsUnreachable(added.status())) return added.status().WithContext("long-term memory store");
+      MarkDegraded(r, UnreachableReason("ltm store", added.status()));
       return Status::Ok();
     }
   }
@@ -383,8 +403,8 @@ Status StoreFinal(memory::MemoryBackend& mem, const DeferredStore& d, const memo
     e.short_summary = r.final.short_summary;
     e.scores = r.final.scores;
     if (Status s = mem.AppendStm(r.session_id, e, mopts); !s.ok()) {
-      if (!IsUnreachableStatus(s)) return s.WithContext("short-term memory append");
-      degrade(s, "stm append");
+      if (!IsUnreachable(s)) return s.WithContext("short-term memory append");
+      MarkDegraded(r, UnreachableReason("stm append", s));
     }
   }
   return Status::Ok();
@@ -406,200 +426,220 @@ Status Pipeline::Commit(PredictionResult& result, const RequestOptions& opts) {
   return Status::Ok();
 }
 
-Result<PredictionResult> Pipeline::Predict(Event event, const RequestOptions& opts) {
-  Impl& im = *impl_;
-  const auto start = Clock::now();
-  LOCOMEM_RETURN_IF_ERROR(ValidateEventFields(event.session_id, event.timestamp, event.command));
+/// Step 1: validation, the event id, the memory condition (downgraded to
+/// NoMem when the caller knows memory is down), the session's counters.
+Status Pipeline::Impl::Begin(EventRun& run, Event& event) const {
+  const RequestOptions& opts = run.opts;
+  LOCOMEM_RETURN_IF_ERROR(ValidateEvent(event));
   for (int i = 0; i < kFrameCount; ++i) {
     if (event.frames.frames[static_cast<std::size_t>(i)].empty()) {
       return InvalidArgument("frame " + std::to_string(i + 1) + " of 9 is missing (decode the frames first)");
     }
   }
-  const std::shared_ptr<PerceptionBackend>& backend = opts.backend ? opts.backend : im.backend;
-  if (!backend) return FailedPrecondition("pipeline has no perception backend");
-  const DeferredStore* replay = opts.replay;
-  LOCOMEM_RETURN_IF_ERROR(CheckEventId(event.event_id));
-  if (event.event_id.empty()) event.event_id = im.NewEventId();
+  run.backend = opts.backend ? opts.backend.get() : backend.get();
+  if (!run.backend) return FailedPrecondition("pipeline has no perception backend");
+  run.replay = opts.replay;
+  if (event.event_id.empty()) event.event_id = event_ids.Next();
 
-  const Condition condition = opts.condition.value_or(im.cfg.condition);
-  const bool guard_on = opts.guard_enabled.value_or(im.cfg.guard_enabled);
-  const std::string ns = (opts.ns && !opts.ns->empty()) ? *opts.ns : im.cfg.ns;
+  run.condition = opts.condition.value_or(cfg.condition);
+  run.memory_known_down = opts.memory_unreachable && run.condition != Condition::kNoMem;
+  if (run.memory_known_down) run.condition = Condition::kNoMem;
+  run.guard_on = opts.guard_enabled.value_or(cfg.guard_enabled);
+  run.ns = (opts.ns && !opts.ns->empty()) ? *opts.ns : cfg.ns;
   if (opts.deadline && Clock::now() >= *opts.deadline) {
     return DeadlineExceeded("the request deadline expired before the pipeline started");
   }
-  bool use_stm = condition != Condition::kNoMem;
-  bool use_ltm = condition == Condition::kStmLtm;
-  if ((use_stm || use_ltm) && !im.memory) {
+  run.use_stm = run.condition != Condition::kNoMem;
+  run.use_ltm = run.condition == Condition::kStmLtm;
+  if ((run.use_stm || run.use_ltm) && !memory) {
     return FailedPrecondition("pipeline has no memory backend; only the nomem condition is available");
   }
-  if (use_ltm && (!im.text_embedder || !im.image_embedder)) {
+  if (run.use_ltm && (!text_embedder || !image_embedder)) {
     return FailedPrecondition(
         "pipeline has no embedders; the stm+ltm condition needs text and image embedders");
   }
 
-  PredictionResult r;
+  PredictionResult& r = run.r;
   r.event_id = event.event_id;
   r.session_id = event.session_id;
   r.heard = event.heard;
   r.timestamp = event.timestamp;
-  r.condition = condition;
-  r.backend = std::string(backend->name());
-  const memory::CallOptions mopts{opts.deadline};
-  SessionState state = im.sessions->Get(event.session_id);
-  if (replay) {
+  r.condition = run.condition;
+  r.backend = std::string(run.backend->name());
+  run.mopts = memory::CallOptions{opts.deadline};
+  run.state = sessions->Get(event.session_id);
+  if (run.replay) {
     // Same inputs as the first run of this event (nothing was stored since).
-    state.cycles = replay->cycles_so_far;
-    state.last = replay->previous_mode;
-    use_stm = use_stm && replay->store_stm;
-    use_ltm = use_ltm && replay->store_ltm;
-    r.degraded = replay->degraded;
+    run.state.cycles = run.replay->cycles_so_far;
+    run.state.last = run.replay->previous_mode;
+    run.use_stm = run.use_stm && run.replay->store_stm;
+    run.use_ltm = run.use_ltm && run.replay->store_ltm;
+    r.degraded = run.replay->degraded;
   }
-  Stopwatch sw(r.timings);
-  auto degrade = [&](const Status& s, const char* what) {
-    r.degraded = true;
-    use_stm = use_ltm = false;
-    if (r.fallback_reason.empty())
-      r.fallback_reason = std::string("memory unreachable (") + what + "): " + s.ToString();
-  };
+  run.pctx.deadline = opts.deadline;
+  run.pctx.ns = run.ns;
+  run.sw.Restart();
+  return Status::Ok();
+}
 
-  // STM as of this event's capture time (before this event is appended).
-  PerceptionContext pctx;
-  pctx.deadline = opts.deadline;
-  pctx.ns = ns;
-  if (use_stm && replay) {
-    pctx.stm = replay->stm;
-  } else if (use_stm) {
-    auto stm = im.memory->GetStmContext(event.session_id, event.timestamp, mopts);
-    if (stm.ok()) {
-      pctx.stm = std::move(stm).value();
-      // The STM append at the end would refuse an event older than the
-      // session's newest entry, but only after perception and an LTM query
-      // (which reinforces its hits). Refusing it here, before any work,
-      // keeps a rejected event free of side effects.
-      if (pctx.stm.newest_timestamp && event.timestamp < *pctx.stm.newest_timestamp) {
-        return FailedPrecondition("timestamp goes backwards in session '" + event.session_id + "': " +
-                                  std::to_string(event.timestamp) + " is older than its newest event at " +
-                                  std::to_string(*pctx.stm.newest_timestamp));
-      }
-    } else if (IsUnreachable(stm.status())) {
-      degrade(stm.status(), "stm read");
-    } else {
-      return stm.status().WithContext("short-term memory");
+/// Step 2: STM as of this event's capture time (before this event is appended).
+Status Pipeline::Impl::ReadStm(EventRun& run) const {
+  if (!run.use_stm) return Status::Ok();
+  const Event& event = run.event;
+  if (run.replay) {
+    run.pctx.stm = run.replay->stm;
+    return Status::Ok();
+  }
+  auto stm = memory->GetStmContext(event.session_id, event.timestamp, run.mopts);
+  if (stm.ok()) {
+    run.pctx.stm = std::move(stm).value();
+    // The STM append at the end would refuse an event older than the
+    // session's newest entry, but only after perception and an LTM query
+    // (which reinforces its hits). Refusing it here, before any work,
+    // keeps a rejected event free of side effects.
+    if (run.pctx.stm.newest_timestamp && event.timestamp < *run.pctx.stm.newest_timestamp) {
+      return FailedPrecondition("timestamp goes backwards in session '" + event.session_id + "': " +
+                                std::to_string(event.timestamp) + " is older than its newest event at " +
+                                std::to_string(*run.pctx.stm.newest_timestamp));
     }
-    sw.Record("stm_read");
+  } else if (IsUnreachable(stm.status())) {
+    run.MemoryDown(stm.status(), "stm read");
+  } else {
+    return stm.status().WithContext("short-term memory");
   }
+  run.sw.Record("stm_read");
+  return Status::Ok();
+}
 
-  // Embeddings of the command and the frames (only LTM uses them).
-  std::vector<float> text_emb, image_emb, frame_set;
-  if (use_ltm && replay) {
-    text_emb = replay->text_embedding;
-    image_emb = replay->image_embedding;
-    frame_set = replay->frame_set;
-  } else if (use_ltm) {
-    // The frame set is described once: the image embedder may pool it.
-    frame_set = DescribeFrameSet(event.frames);
-    auto te = im.text_embedder->Embed(event.command);
-    auto ie = te.ok() ? im.image_embedder->EmbedDescribed(event.frames, frame_set)
-                      : Result<std::vector<float>>(te.status());
-    if (!te.ok() || !ie.ok()) {
-      const Status s = te.ok() ? ie.status() : te.status();
-      if (!IsUnreachable(s)) return s.WithContext("embedding");
-      r.degraded = true;
-      use_ltm = false;
-      r.fallback_reason = "embedder unreachable, long-term memory skipped: " + s.ToString();
-      frame_set.clear();
-    } else {
-      text_emb = std::move(te).value();
-      image_emb = std::move(ie).value();
-    }
-    sw.Record("embed");
+/// Step 3a: embeddings of the command and the frames (only LTM uses them).
+Status Pipeline::Impl::Embed(EventRun& run) const {
+  if (!run.use_ltm) return Status::Ok();
+  if (run.replay) {
+    run.text_emb = run.replay->text_embedding;
+    run.image_emb = run.replay->image_embedding;
+    run.frame_set = run.replay->frame_set;
+    return Status::Ok();
   }
-
-  // Place recall: what happened where the frames looked like these. A read
-  // that reinforces nothing (it runs on every event); the refinement query
-  // below is the retrieval that counts.
-  if (replay) {
-    pctx.place_memories = replay->place_memories;
-  } else if (use_ltm && im.cfg.place_top_k > 0 && !frame_set.empty()) {
-    RecallPlaces(*im.memory, ns, text_emb, image_emb, frame_set, event.timestamp, im.cfg.place_top_k, mopts,
-                 pctx.place_memories, r);
-    RedactUnreadable(pctx.place_memories, opts);
-    if (r.degraded) use_stm = use_ltm = false;
-    sw.Record("place_recall");
+  const Event& event = run.event;
+  // The frame set is described once: the image embedder may pool it.
+  run.frame_set = DescribeFrameSet(event.frames);
+  auto te = text_embedder->Embed(event.command);
+  auto ie = te.ok() ? image_embedder->EmbedDescribed(event.frames, run.frame_set)
+                    : Result<std::vector<float>>(te.status());
+  if (!te.ok() || !ie.ok()) {
+    const Status s = te.ok() ? ie.status() : te.status();
+    if (!IsUnreachable(s)) return s.WithContext("embedding");
+    MarkDegraded(run.r, "embedder unreachable, long-term memory skipped: " + s.ToString());
+    run.use_ltm = false;
+    run.frame_set.clear();
+  } else {
+    run.text_emb = std::move(te).value();
+    run.image_emb = std::move(ie).value();
   }
+  run.sw.Record("embed");
+  return Status::Ok();
+}
 
-  sw.Restart();
-  auto perceived = backend->Perceive(event, pctx);
+/// Step 3b: place recall, what happened where the frames looked like these.
+/// A read that reinforces nothing (it runs on every event); the refinement
+/// query is the retrieval that counts.
+void Pipeline::Impl::RecallPlaceMemories(EventRun& run) const {
+  if (run.replay) {
+    run.pctx.place_memories = run.replay->place_memories;
+    return;
+  }
+  if (!run.use_ltm || cfg.place_top_k <= 0 || run.frame_set.empty()) return;
+  RecallPlaces(*memory, run.ns, run.text_emb, run.image_emb, run.frame_set, run.event.timestamp,
+               cfg.place_top_k, run.mopts, run.pctx.place_memories, run.r);
+  RedactUnreadable(run.pctx.place_memories, run.opts);
+  if (run.r.degraded) run.use_stm = run.use_ltm = false;
+  run.sw.Record("place_recall");
+}
+
+/// Step 4: perception with the STM context and the recalled places, then
+/// clarity against the session's threshold.
+Status Pipeline::Impl::Perceive(EventRun& run) const {
+  PredictionResult& r = run.r;
+  run.sw.Restart();
+  auto perceived = run.backend->Perceive(run.event, run.pctx);
   if (!perceived.ok()) return perceived.status().WithContext("perception (" + r.backend + ")");
   LOCOMEM_RETURN_IF_ERROR(
       ValidatePerception(perceived->perception).WithContext("perception (" + r.backend + ")"));
-  sw.Record("perceive");
-  NoteAnswerer(*perceived, backend->name(), r);
+  run.sw.Record("perceive");
+  NoteAnswerer(*perceived, run.backend->name(), r);
   r.initial = perceived->perception;
   // A poorly heard command is a vague one (before clarity is judged).
-  speech::ApplyHearing(r.initial, event.heard);
+  speech::ApplyHearing(r.initial, run.event.heard);
   r.llm_tokens += perceived->usage.total();
-  r.clarity = Clarity(r.initial.scores, im.cfg);
-  r.threshold = ClarityThreshold(state.cycles, im.cfg);
-  Perception final_p = r.initial;
+  r.clarity = Clarity(r.initial.scores, cfg);
+  r.threshold = ClarityThreshold(run.state.cycles, cfg);
+  run.final_p = r.initial;
+  return Status::Ok();
+}
 
-  const bool conflict = MemoryConflict(pctx.place_memories, r.initial.mode, im.cfg);
-  const bool refine = use_ltm && (r.clarity <= r.threshold || conflict);
-  if (refine && !replay) {
+/// Step 5: in STM+LTM, when clarity is at or below the threshold or
+/// remembered scenes disagree, LTM query and refinement.
+Status Pipeline::Impl::RefineWithLtm(EventRun& run) const {
+  PredictionResult& r = run.r;
+  const Event& event = run.event;
+  const bool conflict = MemoryConflict(run.pctx.place_memories, r.initial.mode, cfg);
+  if (!run.use_ltm || !(r.clarity <= r.threshold || conflict)) return Status::Ok();
+  if (!run.replay) {
     // The store refuses an id it holds only at step 7, after this query
     // reinforced its hits: refuse such an event here, before it changes anything.
-    if (auto held = im.memory->GetLtmEvent(event.event_id, mopts); held.ok()) {
+    if (auto held = memory->GetLtmEvent(event.event_id, run.mopts); held.ok()) {
       return Status(StatusCode::kAlreadyExists,
                     "long-term memory store: id '" + event.event_id + "' already exists");
     }
   }
-  if (refine) {
-    r.refine_reason = r.clarity <= r.threshold ? "clarity" : "memory conflict";
-    LtmQuery q;
-    q.ns = ns;
-    q.text_embedding = text_emb;
-    q.image_embedding = image_emb;
-    q.frame_set = frame_set;
-    q.discrepancy = r.initial.scores.discrepancy;
-    q.top_k = im.cfg.ltm_top_k;
-    q.as_of = event.timestamp;
-    q.reinforce = opts.reinforce_ltm.value_or(true);
-    auto hits = im.memory->QueryLtm(q, mopts);
-    sw.Record("ltm_query");
-    if (hits.ok()) {
-      r.retrieved = std::move(hits).value();
-      RedactUnreadable(r.retrieved, opts);
-      auto refined = backend->Refine(event, pctx, r.retrieved, r.initial);
-      if (refined.ok()) {
-        if (Status v = ValidatePerception(refined->perception); !v.ok()) {
-          r.fallback_reason =
-              "refinement returned an invalid record, initial perception kept: " + v.ToString();
-        } else {
-          final_p = refined->perception;
-          speech::ApplyHearing(final_p, event.heard);
-          r.refined = true;
-          NoteAnswerer(*refined, backend->name(), r);
-        }
-        r.llm_tokens += refined->usage.total();
-      } else {
-        r.fallback_reason = "refinement failed, initial perception kept: " + refined.status().ToString();
-      }
-      sw.Record("refine");
-    } else if (IsUnreachable(hits.status())) {
-      degrade(hits.status(), "ltm query");
-    } else {
-      return hits.status().WithContext("long-term memory");
-    }
+  r.refine_reason = r.clarity <= r.threshold ? "clarity" : "memory conflict";
+  LtmQuery q;
+  q.ns = run.ns;
+  q.text_embedding = run.text_emb;
+  q.image_embedding = run.image_emb;
+  q.frame_set = run.frame_set;
+  q.discrepancy = r.initial.scores.discrepancy;
+  q.top_k = cfg.ltm_top_k;
+  q.as_of = event.timestamp;
+  q.reinforce = run.opts.reinforce_ltm.value_or(true);
+  auto hits = memory->QueryLtm(q, run.mopts);
+  run.sw.Record("ltm_query");
+  if (!hits.ok()) {
+    if (!IsUnreachable(hits.status())) return hits.status().WithContext("long-term memory");
+    run.MemoryDown(hits.status(), "ltm query");
+    return Status::Ok();
   }
+  r.retrieved = std::move(hits).value();
+  RedactUnreadable(r.retrieved, run.opts);
+  auto refined = run.backend->Refine(event, run.pctx, r.retrieved, r.initial);
+  if (refined.ok()) {
+    if (Status v = ValidatePerception(refined->perception); !v.ok()) {
+      r.fallback_reason = "refinement returned an invalid record, initial perception kept: " + v.ToString();
+    } else {
+      run.final_p = refined->perception;
+      speech::ApplyHearing(run.final_p, event.heard);
+      r.refined = true;
+      NoteAnswerer(*refined, run.backend->name(), r);
+    }
+    r.llm_tokens += refined->usage.total();
+  } else {
+    r.fallback_reason = "refinement failed, initial perception kept: " + refined.status().ToString();
+  }
+  run.sw.Record("refine");
+  return Status::Ok();
+}
 
-  // Safety guard against the worker's last mode inside the window: the newest
-  // STM entry, or the pipeline's own record when STM is not used (NoMem, degraded).
-  const std::optional<PreviousMode> previous =
-      replay ? replay->previous_mode
-             : GuardPrevious(condition != Condition::kNoMem && !r.degraded, pctx.stm, state.last,
-                             event.timestamp, im.cfg.guard_window_seconds);
-  if (guard_on) {
-    r.guard = im.guard.Check(previous, final_p);
+/// Step 6: the safety guard against the worker's last mode inside the
+/// window: the newest STM entry, or the pipeline's own record when STM is not
+/// used (NoMem, degraded). Then the label source of what goes to LTM.
+void Pipeline::Impl::Guard(EventRun& run) const {
+  PredictionResult& r = run.r;
+  Perception& final_p = run.final_p;
+  run.previous = run.replay ? run.replay->previous_mode
+                            : GuardPrevious(run.condition != Condition::kNoMem && !r.degraded, run.pctx.stm,
+                                            run.state.last, run.event.timestamp, cfg.guard_window_seconds);
+  if (run.guard_on) {
+    r.guard = guard.Check(run.previous, final_p);
     if (r.guard.overridden) {
       const std::size_t idx = static_cast<std::size_t>(ModeIndex(r.guard.final_mode));
       final_p.mode = r.guard.final_mode;
@@ -610,39 +650,59 @@ Result<PredictionResult> Pipeline::Predict(Event event, const RequestOptions& op
     }
     if (!r.guard.reason.empty()) final_p.chain_of_thought += "\n\nSafety guard: " + r.guard.reason;
   } else {
-    if (previous) r.guard.previous_mode = previous->mode;
+    if (run.previous) r.guard.previous_mode = run.previous->mode;
     r.guard.original_mode = r.guard.final_mode = final_p.mode;
   }
-  sw.Record("guard");
+  run.sw.Record("guard");
   // Only what goes to LTM has a label source there.
-  r.label_source = use_ltm ? LabelSourceOf(r, final_p, im.cfg) : LabelSource::kPrediction;
+  r.label_source = run.use_ltm ? LabelSourceOf(r, final_p, cfg) : LabelSource::kPrediction;
+}
 
-  r.place_memories = std::move(pctx.place_memories);
-  // The final event: STM (STMOnly, STM+LTM) and LTM (STM+LTM) with the
-  // perception's scores and embeddings (now, or at Commit when deferred).
-  r.final = std::move(final_p);
+/// Step 7: the final event into STM (STMOnly, STM+LTM) and LTM (STM+LTM)
+/// with the perception's scores and embeddings, now or at Commit when deferred.
+Status Pipeline::Impl::Store(EventRun& run) const {
+  PredictionResult& r = run.r;
+  if (run.memory_known_down) MarkDegraded(r, "memory store unreachable: answered without memory (NoMem)");
+  r.place_memories = std::move(run.pctx.place_memories);
+  r.final = std::move(run.final_p);
   DeferredStore d;
-  d.ns = ns;
-  d.command = event.command;
-  d.store_stm = use_stm;
-  d.store_ltm = use_ltm;
-  d.text_embedding = std::move(text_emb);
-  d.image_embedding = std::move(image_emb);
-  d.frame_set = std::move(frame_set);
+  d.ns = run.ns;
+  d.command = run.event.command;
+  d.store_stm = run.use_stm;
+  d.store_ltm = run.use_ltm;
+  d.text_embedding = std::move(run.text_emb);
+  d.image_embedding = std::move(run.image_emb);
+  d.frame_set = std::move(run.frame_set);
   d.place_memories = r.place_memories;
-  d.previous_mode = previous;
-  d.cycles_so_far = state.cycles;
+  d.previous_mode = run.previous;
+  d.cycles_so_far = run.state.cycles;
   d.degraded = r.degraded;
-  if (opts.defer_store) {
-    d.stm = std::move(pctx.stm);
+  if (run.opts.defer_store) {
+    d.stm = std::move(run.pctx.stm);
     r.deferred = std::move(d);
-  } else {
-    if (use_stm || use_ltm) LOCOMEM_RETURN_IF_ERROR(StoreFinal(*im.memory, d, mopts, r, event.timestamp));
-    if (condition != Condition::kNoMem) sw.Record("store");
-    im.sessions->Complete(event.session_id, AsPrevious(r));
+    return Status::Ok();
   }
-  r.timings.push_back({"total", std::chrono::duration<double, std::milli>(Clock::now() - start).count()});
-  return r;
+  if (run.use_stm || run.use_ltm)
+    LOCOMEM_RETURN_IF_ERROR(StoreFinal(*memory, d, run.mopts, r, run.event.timestamp));
+  if (run.condition != Condition::kNoMem) run.sw.Record("store");
+  sessions->Complete(run.event.session_id, AsPrevious(r));
+  return Status::Ok();
+}
+
+Result<PredictionResult> Pipeline::Predict(Event event, const RequestOptions& opts) {
+  const auto start = Clock::now();
+  const Impl& im = *impl_;
+  EventRun run(opts, event);
+  LOCOMEM_RETURN_IF_ERROR(im.Begin(run, event));
+  LOCOMEM_RETURN_IF_ERROR(im.ReadStm(run));
+  LOCOMEM_RETURN_IF_ERROR(im.Embed(run));
+  im.RecallPlaceMemories(run);
+  LOCOMEM_RETURN_IF_ERROR(im.Perceive(run));
+  LOCOMEM_RETURN_IF_ERROR(im.RefineWithLtm(run));
+  im.Guard(run);
+  LOCOMEM_RETURN_IF_ERROR(im.Store(run));
+  run.r.timings.push_back({"total", std::chrono::duration<double, std::milli>(Clock::now() - start).count()});
+  return std::move(run.r);
 }
 
 }  // namespace locomem::agent

@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "commands.h"
+#include "locomem/agent/agent_factory.h"
 #include "locomem/eval/folds.h"
 #include "locomem/eval/inprocess_predictor.h"
 #include "locomem/eval/json_output.h"

@@ -8,10 +8,9 @@
 #include <sstream>
 
 #include "commands.h"
-#include "locomem/agent/agent_config.h"
+#include "locomem/agent/agent.h"
 #include "locomem/agent/result_json.h"
 #include "locomem/agent/speech/hearing.h"
-#include "locomem/agent/speech/speech_config.h"
 #include "locomem/memory/embedded_memory.h"
 
 namespace locomem::cli {
@@ -95,7 +94,6 @@ Result<agent::PredictionResult> Run(const PredictArgs& a) {
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   ev.session_id = a.session.empty() ? NewSessionId() : a.session;
   ev.command = a.command;
-  double asr_ms = -1;
   ev.timestamp =
       a.timestamp >= 0
           ? a.timestamp
@@ -105,24 +103,19 @@ Result<agent::PredictionResult> Run(const PredictArgs& a) {
   mcfg.db_path = a.db;
   auto mem = memory::EmbeddedMemory::Open(mcfg);
   if (!mem.ok()) return mem.status().WithContext("memory");
-  std::shared_ptr<memory::MemoryBackend> memory(std::move(mem).value());
+  agent::AgentOptions ao;
+  ao.memory = std::shared_ptr<memory::MemoryBackend>(std::move(mem).value());
+  LOCOMEM_ASSIGN_OR_RETURN(auto agent, agent::Agent::Create(cfg, std::move(ao)));
+  agent::PredictOptions call;
   if (!a.audio.empty()) {
-    LOCOMEM_ASSIGN_OR_RETURN(const std::string bytes, ReadFile(a.audio));
-    LOCOMEM_ASSIGN_OR_RETURN(auto recognizer, agent::speech::MakeSpeechRecognizer(cfg.speech));
-    if (!recognizer) return FailedPrecondition("--audio needs a recogniser (speech.recognizer is none)");
-    const auto asr_start = std::chrono::steady_clock::now();
-    LOCOMEM_RETURN_IF_ERROR(agent::speech::Hear(ev, bytes, *recognizer, cfg.speech.limits, {}));
-    asr_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - asr_start).count();
+    LOCOMEM_ASSIGN_OR_RETURN(call.audio, ReadFile(a.audio));
   }
-  LOCOMEM_ASSIGN_OR_RETURN(auto backend, agent::MakePerceptionBackend(cfg.backend, cfg));
-  LOCOMEM_ASSIGN_OR_RETURN(auto text_embedder, agent::MakeTextEmbedder(cfg.embedder));
-  LOCOMEM_ASSIGN_OR_RETURN(auto image_embedder, agent::MakeImageEmbedder(cfg.embedder));
-  LOCOMEM_ASSIGN_OR_RETURN(agent::SafetyGuard guard, agent::MakeSafetyGuard(cfg));
-  agent::Pipeline pipeline(cfg.pipeline, backend, text_embedder, image_embedder, memory, std::move(guard));
-  LOCOMEM_ASSIGN_OR_RETURN(agent::PredictionResult r, pipeline.Predict(std::move(ev)));
+  call.wait_for_llm = true;  // the cascade: print its final answer
+  LOCOMEM_ASSIGN_OR_RETURN(agent::AgentAnswer answer, agent->Predict(std::move(ev), call));
+  agent::PredictionResult& r = answer.result;
   r.timings.insert(r.timings.begin(), agent::StageTiming{"decode", decode_ms});
-  if (asr_ms >= 0) r.timings.insert(r.timings.begin() + 1, agent::StageTiming{"asr", asr_ms});
-  return r;
+  if (answer.asr_ms >= 0) r.timings.insert(r.timings.begin() + 1, agent::StageTiming{"asr", answer.asr_ms});
+  return std::move(r);
 }
 
 std::string Num(double v) {
@@ -165,8 +158,9 @@ void AddPredictCommand(CLI::App& app, int& exit_code) {
   grid->excludes(frames);
   frames->excludes(grid);
   auto* command = cmd->add_option("--command", args->command, "the spoken command as text");
-  auto* audio = cmd->add_option("--audio", args->audio, "the spoken command as audio (WAV PCM 16-bit or Ogg/Opus)")
-                    ->check(CLI::ExistingFile);
+  auto* audio =
+      cmd->add_option("--audio", args->audio, "the spoken command as audio (WAV PCM 16-bit or Ogg/Opus)")
+          ->check(CLI::ExistingFile);
   cmd->add_option("--session", args->session,
                   "worker session id (default: a new session per invocation, cli-<unix time>-<pid>)");
   cmd->add_option("--timestamp", args->timestamp, "capture time in seconds (default: now)");

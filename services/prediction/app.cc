@@ -5,10 +5,8 @@
 #include <spdlog/spdlog.h>
 
 #include "grpc_service.h"
-#include "locomem/agent/agent_config.h"
-#include "locomem/agent/embedders.h"
+#include "locomem/agent/agent.h"
 #include "locomem/agent/image_threads.h"
-#include "locomem/agent/openai_backend.h"
 #include "locomem/memory/embedded_memory.h"
 #include "locomem/service/remote_memory.h"
 #include "locomem/service/remote_memory_config.h"
@@ -40,55 +38,22 @@ Result<std::shared_ptr<memory::MemoryBackend>> App::OpenMemory() {
   return std::shared_ptr<memory::MemoryBackend>(std::move(remote));
 }
 
-Result<BackendSet> App::MakeBackends() {
-  BackendSet set;
-  LOCOMEM_ASSIGN_OR_RETURN(set.text_embedder, agent::MakeTextEmbedder(cfg_.agent.embedder));
-  LOCOMEM_ASSIGN_OR_RETURN(set.image_embedder, agent::MakeImageEmbedder(cfg_.agent.embedder));
-  LOCOMEM_ASSIGN_OR_RETURN(set.guard, agent::MakeSafetyGuard(cfg_.agent));
+Result<std::unique_ptr<agent::Agent>> App::MakeAgent() {
+  agent::AgentConfig ac = cfg_.agent;
+  // The pipelines forget a session's threshold when its STM does (memory.stm.idle_eviction_seconds).
+  ac.pipeline.session_idle_eviction = cfg_.memory.embedded.stm.idle_eviction;
   fallback_metrics_ = std::make_unique<FallbackMetrics>(*metrics_.registry());
-  // The public endpoint without a key is no LLM at all: requests naming the
-  // backend must fail at once, not try to connect (and time out) per event.
-  const bool llm_configured =
-      !cfg_.agent.llm.api_key.empty() || cfg_.agent.llm.base_url != agent::OpenAiConfig{}.base_url;
-  for (const char* name : {"local", "openai"}) {
-    if (std::string_view(name) == "openai" && !llm_configured && cfg_.agent.backend != name) {
-      set.unavailable[name] =
-          "backend 'openai' needs an LLM: set agent.llm.api_key (env LOCOMEM_LLM_API_KEY) for the "
-          "public endpoint, or agent.llm.base_url (env LOCOMEM_LLM_BASE_URL) of a local server";
-      spdlog::info("backend openai not available: no LLM configured");
-      continue;
-    }
-    auto backend = agent::MakePerceptionBackend(name, cfg_.agent, fallback_metrics_.get());
-    if (backend.ok()) {
-      set.perception[name] = std::move(backend).value();
-    } else if (cfg_.agent.backend == name) {
-      return backend.status().WithContext(std::string("backend ") + name);
-    } else {
-      // Only the default backend must be usable; requests naming this one get INVALID_ARGUMENT.
-      spdlog::info("backend {} not available: {}", name, backend.status().ToString());
-    }
-  }
-  // Spoken commands: a recogniser that cannot be made (models missing) only
-  // disables audio requests, which then say why.
-  if (auto recognizer = agent::speech::MakeSpeechRecognizer(cfg_.agent.speech, &metrics_.speech());
-      recognizer.ok()) {
-    set.recognizer = std::move(recognizer).value();
-  } else {
-    set.recognizer_missing = "audio: no speech recogniser: " + recognizer.status().message();
-    spdlog::warn("speech recognition not available: {}", recognizer.status().ToString());
-  }
-  if (cfg_.agent.backend == "cascade") {
-    cascade_metrics_ = std::make_unique<CascadeMetrics>(*metrics_.registry());
-    auto cascade =
-        agent::cascade::MakeCascadeCoordinator(cfg_.agent, memory_->memory(), set.text_embedder,
-                                               set.image_embedder, set.guard, cascade_metrics_.get());
-    if (!cascade.ok()) return cascade.status().WithContext("backend cascade");
-    set.cascade = std::move(cascade).value();
-    spdlog::info("cascade: policy {}, local deadline {} ms, LLM {} at {}",
-                 agent::cascade::LlmPolicyName(cfg_.agent.cascade.policy),
-                 cfg_.agent.cascade.local_deadline.count(), cfg_.agent.llm.model, cfg_.agent.llm.base_url);
-  }
-  return set;
+  if (agent::UsesCascade(ac)) cascade_metrics_ = std::make_unique<CascadeMetrics>(*metrics_.registry());
+  agent::AgentOptions ao;
+  ao.memory = memory_->memory();
+  ao.all_backends = true;
+  ao.backend_fallbacks = fallback_metrics_.get();
+  ao.cascade = cascade_metrics_.get();
+  ao.recognizer_fallbacks = &metrics_.speech();
+  ao.on_heard = [&speech = metrics_.speech()](const Status& outcome,
+                                              const std::optional<agent::HeardCommand>& heard,
+                                              double seconds) { speech.Observe(outcome, heard, seconds); };
+  return agent::Agent::Create(ac, std::move(ao));
 }
 
 Status App::Start() {
@@ -103,20 +68,15 @@ Status App::Start() {
   link_opts.probe_interval = cfg_.memory.probe_interval;
   memory_ = std::make_unique<MemoryLink>(std::move(store), link_opts);
 
-  LOCOMEM_ASSIGN_OR_RETURN(BackendSet backends, MakeBackends());
+  LOCOMEM_ASSIGN_OR_RETURN(auto agent, MakeAgent());
   LogicOptions lo;
-  lo.pipeline = cfg_.agent.pipeline;
-  // The pipelines forget a session's threshold when its STM does (memory.stm.idle_eviction_seconds).
-  lo.pipeline.session_idle_eviction = cfg_.memory.embedded.stm.idle_eviction;
-  lo.default_backend = cfg_.agent.backend;
   lo.frame_limits = cfg_.frames;
-  lo.audio_limits = cfg_.agent.speech.limits;
   lo.default_timeout = cfg_.server.default_timeout;
   lo.executor.workers = cfg_.server.workers;
   lo.executor.max_pending = cfg_.server.max_pending;
   lo.clock.max_future_seconds = cfg_.server.max_clock_skew_seconds;
   lo.clock.max_age_seconds = cfg_.server.max_event_age_seconds;
-  logic_ = std::make_unique<PredictionLogic>(std::move(lo), std::move(backends), *memory_, metrics_);
+  logic_ = std::make_unique<PredictionLogic>(std::move(lo), std::move(agent), *memory_, metrics_);
 
   LOCOMEM_RETURN_IF_ERROR(BuildGrpcServer());
   if (!cfg_.server.http_listen.empty()) {

@@ -53,7 +53,8 @@ class App {
 
  private:
   Result<std::shared_ptr<memory::MemoryBackend>> OpenMemory();
-  Result<BackendSet> MakeBackends();
+  /// The agent over memory_, reporting to the service's metrics.
+  Result<std::unique_ptr<agent::Agent>> MakeAgent();
   Status BuildGrpcServer();
   void OnMemoryReachable(bool reachable);
   void SetServing(bool serving);

@@ -8,12 +8,15 @@
 // memory. When the memory store is unreachable, predictions are answered in
 // NoMem with `degraded = true` instead of failing.
 //
-// Ownership: owns the pipelines and the executor; borrows the MemoryLink and
+// The agent (agent::Agent) does the predicting, sessions and feedback; this
+// class converts protobuf, sets deadlines, serialises sessions on the
+// executor and tells the agent when memory is known to be unreachable.
+//
+// Ownership: owns the agent and the executor; borrows the MemoryLink and
 // the metrics, which must outlive it. Thread safety: all methods may be
 // called concurrently.
 #pragma once
 
-#include <atomic>
 #include <chrono>
 #include <functional>
 #include <map>
@@ -21,13 +24,9 @@
 #include <optional>
 #include <string>
 
-#include "locomem/agent/cascade/cascade_coordinator.h"
-#include "locomem/agent/embedder.h"
+#include "locomem/agent/agent.h"
 #include "locomem/agent/frames.h"
-#include "locomem/agent/perception_backend.h"
-#include "locomem/agent/pipeline.h"
-#include "locomem/agent/safety_guard.h"
-#include "locomem/agent/speech/speech_recognizer.h"
+#include "locomem/ids.h"
 #include "locomem/security/token_store.h"
 #include "locomem/status.h"
 #include "locomem/v1/prediction.pb.h"
@@ -39,23 +38,6 @@ namespace locomem::prediction {
 
 using Clock = std::chrono::steady_clock;
 
-/// The perception backends and embedders the service may use.
-struct BackendSet {
-  std::map<std::string, std::shared_ptr<agent::PerceptionBackend>> perception;  ///< by name
-  std::shared_ptr<agent::TextEmbedder> text_embedder;
-  std::shared_ptr<agent::ImageEmbedder> image_embedder;
-  /// Backend "cascade" (docs/CASCADE.md); null when not configured.
-  std::shared_ptr<agent::cascade::CascadeCoordinator> cascade;
-  agent::SafetyGuard guard;  ///< transition policy of every pipeline
-  /// Backends this server knows but cannot run, with what is missing
-  /// (requests naming one: FAILED_PRECONDITION with that text).
-  std::map<std::string, std::string> unavailable;
-  /// Recognises the audio of requests that carry it; null when not
-  /// configured (such requests: FAILED_PRECONDITION with `recognizer_missing`).
-  std::shared_ptr<agent::speech::SpeechRecognizer> recognizer;
-  std::string recognizer_missing = "audio: this server has no speech recogniser (speech.recognizer: none)";
-};
-
 /// Which capture times a prediction accepts, relative to the server's wall clock.
 struct ClockPolicy {
   double max_future_seconds = 300;  ///< server.max_clock_skew_seconds (always applied)
@@ -63,10 +45,7 @@ struct ClockPolicy {
 };
 
 struct LogicOptions {
-  agent::PipelineConfig pipeline;  ///< deployment defaults (docs/METHOD.md)
-  std::string default_backend = "local";
   agent::FrameLimits frame_limits;
-  agent::speech::AudioLimits audio_limits;           ///< speech.* limits of request audio
   std::chrono::milliseconds default_timeout{30000};  ///< when the caller sets no deadline
   SessionExecutor::Options executor;
   ClockPolicy clock;
@@ -94,7 +73,8 @@ class PredictionLogic {
  public:
   using Callback = std::function<void(Result<v1::PredictResult>)>;
 
-  PredictionLogic(LogicOptions options, BackendSet backends, MemoryLink& memory, PredictionMetrics& metrics);
+  PredictionLogic(LogicOptions options, std::unique_ptr<agent::Agent> agent, MemoryLink& memory,
+                  PredictionMetrics& metrics);
   ~PredictionLogic();
   PredictionLogic(const PredictionLogic&) = delete;
   PredictionLogic& operator=(const PredictionLogic&) = delete;
@@ -121,29 +101,27 @@ class PredictionLogic {
   void Shutdown();
 
   [[nodiscard]] std::size_t pending() const { return executor_.pending(); }
-  /// Sessions with per-session state in the pipelines, after forgetting those
-  /// idle past the STM idle-eviction time (PipelineConfig::session_idle_eviction).
-  std::size_t SessionStateCount();
+  /// Sessions with per-session state in the agent's pipelines, after forgetting
+  /// those idle past the STM idle-eviction time (PipelineConfig::session_idle_eviction).
+  std::size_t SessionStateCount() { return agent_->SessionStateCount(); }
   [[nodiscard]] const LogicOptions& options() const { return options_; }
 
  private:
   /// PredictAsync's body; `may_run_here` lets the executor run it inline.
   Status Enqueue(v1::PredictRequest request, CallContext ctx, Callback done, bool may_run_here);
-  Result<v1::PredictResult> RunPrediction(const v1::PredictRequest& request, const CallContext& ctx,
-                                          const std::string& backend, const std::string& request_id,
-                                          Clock::time_point deadline);
+  /// Decodes the frames into `event` and has the agent predict it.
+  Result<v1::PredictResult> RunPrediction(const v1::PredictRequest& request, agent::Event event,
+                                          agent::PredictOptions call, const CallContext& ctx,
+                                          const std::string& request_id);
   [[nodiscard]] Clock::time_point EffectiveDeadline(const CallContext& ctx) const;
   /// The event's time against ClockPolicy, and `replay` against the caller's role.
   [[nodiscard]] Status CheckEventTime(const v1::PredictRequest& request, const CallContext& ctx) const;
-  std::string NewRequestId();
 
   LogicOptions options_;
-  BackendSet backends_;
+  std::unique_ptr<agent::Agent> agent_;
   MemoryLink& memory_;
   PredictionMetrics& metrics_;
-  std::map<std::string, std::unique_ptr<agent::Pipeline>> pipelines_;  // immutable after construction
-  std::atomic<std::uint64_t> request_counter_{0};
-  std::uint64_t instance_tag_;
+  IdGenerator request_ids_{"req"};
   SessionExecutor executor_;  // last: its workers use the members above
 };
 

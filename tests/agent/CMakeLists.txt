@@ -11,7 +11,8 @@ add_executable(locomem_agent_tests
   pipeline_test.cc
   pipeline_openai_test.cc
   agent_config_test.cc
-  cli_predict_test.cc)
+  cli_predict_test.cc
+  agent_test.cc)
 target_link_libraries(locomem_agent_tests PRIVATE locomem_agent locomem_memory_store locomem_test_support
   GTest::gtest_main Threads::Threads)
 target_include_directories(locomem_agent_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -5,6 +5,8 @@
 
 #include <cstdlib>
 
+#include "locomem/agent/agent_factory.h"
+
 namespace locomem::agent {
 namespace {
 

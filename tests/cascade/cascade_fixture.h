@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "locomem/agent/agent_factory.h"
 #include "locomem/agent/cascade/cascade_coordinator.h"
 #include "locomem/agent/embedders.h"
 #include "locomem/agent/local/local_backend.h"

@@ -17,7 +17,7 @@
 #include <tuple>
 
 #include "cli_fixture.h"
-#include "locomem/agent/agent_config.h"
+#include "locomem/agent/agent_factory.h"
 #include "locomem/eval/fold_figures.h"
 #include "locomem/eval/metrics.h"
 #include "support/process.h"

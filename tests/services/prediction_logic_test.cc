@@ -11,8 +11,7 @@
 #include <mutex>
 
 #include "../../services/prediction/memory_link.h"
-#include "locomem/agent/agent_config.h"
-#include "locomem/agent/embedders.h"
+#include "locomem/agent/agent.h"
 #include "locomem/memory/embedded_memory.h"
 #include "prediction_test_util.h"
 
@@ -32,14 +31,13 @@ class PredictionLogicTest : public ::testing::Test {
     link_ = std::make_unique<MemoryLink>(std::shared_ptr<memory::MemoryBackend>(std::move(mem).value()),
                                          MemoryLink::Options{});
     link_->Start();
-    agent::AgentConfig ac;
-    BackendSet set;
-    set.text_embedder = agent::MakeTextEmbedder(ac.embedder).value();
-    set.image_embedder = agent::MakeImageEmbedder(ac.embedder).value();
-    set.perception["local"] = agent::MakePerceptionBackend("local", ac).value();
+    agent::AgentOptions ao;
+    ao.memory = link_->memory();  // only the configured backend, local
+    auto agent = agent::Agent::Create(agent::AgentConfig{}, std::move(ao));
+    ASSERT_TRUE(agent.ok()) << agent.status().ToString();
     LogicOptions lo;
     lo.executor.workers = 3;
-    logic_ = std::make_unique<PredictionLogic>(lo, std::move(set), *link_, metrics_);
+    logic_ = std::make_unique<PredictionLogic>(lo, std::move(agent).value(), *link_, metrics_);
   }
   void TearDown() override {
     logic_.reset();

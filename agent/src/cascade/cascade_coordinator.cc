@@ -21,8 +21,6 @@
 
 #include "cascade/load_control.h"
 #include "cascade/revision_note.h"
-#include "locomem/agent/local/local_backend.h"
-#include "locomem/agent/openai_backend.h"
 
 namespace locomem::agent::cascade {
 namespace {
@@ -542,18 +540,6 @@ CascadeStats CascadeCoordinator::stats() const {
 
 std::int64_t CascadeCoordinator::session_tokens(const std::string& session_id) const {
   return impl_->ledger.Session(session_id);
-}
-
-Result<std::unique_ptr<CascadeCoordinator>> MakeCascadeCoordinator(
-    const AgentConfig& cfg, std::shared_ptr<memory::MemoryBackend> memory,
-    std::shared_ptr<TextEmbedder> text_embedder, std::shared_ptr<ImageEmbedder> image_embedder,
-    SafetyGuard guard, CascadeObserver* observer) {
-  LOCOMEM_RETURN_IF_ERROR(ValidateCascadeConfig(cfg.cascade));
-  LOCOMEM_ASSIGN_OR_RETURN(auto llm, MakeOpenAiBackend(cfg.llm));
-  auto pipeline =
-      std::make_shared<Pipeline>(cfg.pipeline, local::MakeLocalBackend(cfg.local), std::move(text_embedder),
-                                 std::move(image_embedder), std::move(memory), std::move(guard));
-  return std::make_unique<CascadeCoordinator>(cfg.cascade, std::move(pipeline), std::move(llm), observer);
 }
 
 }  // namespace locomem::agent::cascade

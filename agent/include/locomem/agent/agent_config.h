@@ -1,6 +1,7 @@
 // AgentConfig: everything a service needs to build the agent, loaded once
 // from YAML (unknown keys rejected), with environment overrides for the LLM
-// address and secrets. Defaults equal docs/METHOD.md's table.
+// address and secrets. Defaults equal docs/METHOD.md's table. Declares the
+// config and its parsing only; agent_factory.h and agent.h build from it.
 #pragma once
 
 #include <yaml-cpp/yaml.h>
@@ -65,18 +66,5 @@ Result<AgentConfig> AgentConfigFromYaml(const YAML::Node& node);
 Result<AgentConfig> ParseAgentConfig(std::string_view yaml);
 /// LOCOMEM_BACKEND plus the LLM and embedder overrides (see their headers).
 void ApplyEnvOverrides(AgentConfig& cfg);
-
-/// "local" (the local backend's MakeLocalBackend) or "openai"
-/// (MakeOpenAiBackend(cfg.llm), wrapped in a FallbackBackend with the local
-/// backend when cfg.fallback.enabled; `observer`, borrowed, receives its
-/// fallbacks and breaker states); INVALID_ARGUMENT for another name. "cascade"
-/// is not a single backend: it is built with cascade::MakeCascadeCoordinator
-/// (locomem/agent/cascade/cascade_coordinator.h), and asking for it here is
-/// INVALID_ARGUMENT saying so.
-Result<std::shared_ptr<PerceptionBackend>> MakePerceptionBackend(std::string_view name,
-                                                                 const AgentConfig& cfg,
-                                                                 FallbackObserver* observer = nullptr);
-/// The default guard, or the policy file's.
-Result<SafetyGuard> MakeSafetyGuard(const AgentConfig& cfg);
 
 }  // namespace locomem::agent

@@ -55,5 +55,11 @@ Status ValidateNamespace(const std::string& ns);
 /// With `has_audio` an empty command is allowed (the audio will give it).
 Status ValidateEventFields(const std::string& session_id, double timestamp, const std::string& command,
                            bool has_audio = false);
+/// An event id: empty (one is generated) or at most 128 bytes of valid UTF-8
+/// without control characters. INVALID_ARGUMENT naming event_id otherwise.
+Status ValidateEventId(const std::string& event_id);
+/// The one check of an event's fields, before any work is done for it:
+/// ValidateEventFields and ValidateEventId (frames are checked by decoding).
+Status ValidateEvent(const Event& event, bool has_audio = false);
 
 }  // namespace locomem::agent

@@ -83,6 +83,10 @@ struct RequestOptions {
   /// are replaced by kRedactedMemory before the backend or the result sees
   /// them. Null = every hit is readable.
   std::function<bool(const LtmEvent&)> may_read_memory;
+  /// The caller knows the memory store is unreachable (e.g. its health
+  /// probe failed): the event runs as NoMem without touching memory, and the
+  /// result is degraded. The pipeline decides this downgrade, once.
+  bool memory_unreachable = false;
 
   // --- Deferred storing (the cascade backend; see Pipeline::Commit). ---
   /// When true, step 7 (STM append, LTM store) and the session's cycle count

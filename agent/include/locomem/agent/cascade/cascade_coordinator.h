@@ -43,7 +43,6 @@
 #include <string>
 #include <string_view>
 
-#include "locomem/agent/agent_config.h"
 #include "locomem/agent/cascade/cascade_config.h"
 #include "locomem/agent/pipeline.h"
 #include "locomem/memory/memory_backend.h"
@@ -195,14 +194,5 @@ class CascadeCoordinator {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
-
-/// Builds the cascade from an agent config: the local backend
-/// (cfg.local) inside a pipeline over `memory` and the embedders with `guard`,
-/// and the openai backend (cfg.llm). INVALID_ARGUMENT for an invalid
-/// cfg.cascade or cfg.llm.
-Result<std::unique_ptr<CascadeCoordinator>> MakeCascadeCoordinator(
-    const AgentConfig& cfg, std::shared_ptr<memory::MemoryBackend> memory,
-    std::shared_ptr<TextEmbedder> text_embedder, std::shared_ptr<ImageEmbedder> image_embedder,
-    SafetyGuard guard, CascadeObserver* observer = nullptr);
 
 }  // namespace locomem::agent::cascade

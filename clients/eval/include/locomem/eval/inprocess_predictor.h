@@ -1,13 +1,18 @@
-// EventPredictor over the agent's Pipeline in this process, with embedded
+// EventPredictor over an agent::Agent in this process, with embedded
 // memory: every condition gets a fresh SQLite file under `work_dir`
-// (removed when the condition ends), so each starts from a clean memory.
+// (removed when the condition ends) and an agent over it, so each starts
+// from a clean memory.
 //
 // Calibration (--calibrate DIR): before the STM+LTM condition, the labelled
 // walk in DIR is imported into the fresh LTM as confirmed events
-// (agent::local::ImportLabelledWalk, embedded with the pipeline's own
+// (agent::local::ImportLabelledWalk, embedded with the agent's own
 // embedders). NoMem and STMOnly never read LTM, so they are not calibrated.
 //
-// Ownership: owns the backend, embedders, memory and pipeline.
+// Backend "cascade": each event waits for its LLM revision (up to
+// cascade.llm_deadline), so the recorded answer is the final one and memory
+// holds it before the next event.
+//
+// Ownership: owns the memory and the agent.
 // Thread safety: one thread drives it (EventPredictor contract).
 #pragma once
 
@@ -15,10 +20,7 @@
 #include <memory>
 #include <string>
 
-#include "locomem/agent/agent_config.h"
-#include "locomem/agent/cascade/cascade_coordinator.h"
-#include "locomem/agent/pipeline.h"
-#include "locomem/agent/speech/speech_recognizer.h"
+#include "locomem/agent/agent.h"
 #include "locomem/eval/predictor.h"
 #include "locomem/memory/embedded_memory.h"
 
@@ -33,7 +35,7 @@ struct InProcessConfig {
 
 class InProcessPredictor final : public EventPredictor {
  public:
-  /// Builds backend and embedders. INVALID_ARGUMENT for an unknown backend.
+  /// Checks the config by building an agent once. INVALID_ARGUMENT for an unknown backend.
   static Result<std::unique_ptr<InProcessPredictor>> Create(InProcessConfig cfg);
   ~InProcessPredictor() override;
 
@@ -47,23 +49,12 @@ class InProcessPredictor final : public EventPredictor {
   [[nodiscard]] const agent::SafetyGuard& guard() const { return guard_; }
 
  private:
-  InProcessPredictor(InProcessConfig cfg, std::shared_ptr<agent::PerceptionBackend> backend,
-                     std::shared_ptr<agent::TextEmbedder> text, std::shared_ptr<agent::ImageEmbedder> image,
-                     agent::SafetyGuard guard);
+  InProcessPredictor(InProcessConfig cfg, agent::SafetyGuard guard);
 
   InProcessConfig cfg_;
-  std::shared_ptr<agent::PerceptionBackend> backend_;
-  /// Events with audio (AttachAudio); loads its models on the first one.
-  std::shared_ptr<agent::speech::SpeechRecognizer> recognizer_;
-  std::shared_ptr<agent::TextEmbedder> text_;
-  std::shared_ptr<agent::ImageEmbedder> image_;
   agent::SafetyGuard guard_;
   std::shared_ptr<memory::EmbeddedMemory> memory_;
-  std::unique_ptr<agent::Pipeline> pipeline_;
-  /// Backend "cascade": replaces pipeline_. Each event waits for its LLM
-  /// revision (up to cascade.llm_deadline), so the recorded answer is the
-  /// final one and memory holds it before the next event.
-  std::unique_ptr<agent::cascade::CascadeCoordinator> cascade_;
+  std::unique_ptr<agent::Agent> agent_;  ///< over memory_, for the current condition
   std::filesystem::path db_path_;
   std::string condition_;
   std::string session_id_;
@@ -72,7 +63,7 @@ class InProcessPredictor final : public EventPredictor {
 
 /// Copies a pipeline result into the prediction fields of a record.
 void FillRecord(const agent::PredictionResult& result, EvalRecord& record);
-/// FillRecord of the cascade's answer plus the provisional/revision fields.
-void FillCascadeRecord(const agent::cascade::UnaryAnswer& answer, EvalRecord& record);
+/// FillRecord of the agent's answer, plus the provisional/revision fields when the cascade answered.
+void FillAnswerRecord(const agent::AgentAnswer& answer, EvalRecord& record);
 
 }  // namespace locomem::eval

@@ -1,0 +1,173 @@
+// agent::Agent: the whole agent of docs/METHOD.md built from one AgentConfig
+// and a memory backend - the perception backends, embedders, safety guard,
+// pipelines, the cascade and the speech recogniser - behind one Predict.
+//
+// Every caller (the prediction service, `locomem eval` in-process and
+// `locomem predict`) uses it, so the choice between a pipeline and the
+// cascade, the spoken command and the session and feedback rules live here
+// once. Transports keep their own concerns (protocol conversion, deadlines,
+// queueing, memory reachability) and pass the result on.
+//
+// Ownership: owns its parts; shares `memory`; the observers are borrowed and
+// must outlive it. Thread safety: all methods may be called concurrently,
+// except that the events of one session must be submitted one after another
+// (the pipeline's contract).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "locomem/agent/agent_config.h"
+#include "locomem/agent/cascade/cascade_coordinator.h"
+#include "locomem/agent/embedder.h"
+#include "locomem/agent/fallback_backend.h"
+#include "locomem/agent/pipeline.h"
+#include "locomem/agent/speech/speech_recognizer.h"
+#include "locomem/ids.h"
+#include "locomem/memory/memory_backend.h"
+#include "locomem/status.h"
+
+namespace locomem::agent {
+
+/// Whether AgentConfig::backend names the cascade (docs/CASCADE.md) rather
+/// than a single perception backend.
+bool UsesCascade(const AgentConfig& cfg);
+
+/// What an Agent is built with besides its AgentConfig.
+struct AgentOptions {
+  /// The memory store (may be null for an agent that runs NoMem only, e.g.
+  /// one built to check a config).
+  std::shared_ptr<memory::MemoryBackend> memory;
+  /// false: only AgentConfig::backend is built (its errors fail Create).
+  /// true (a service): "local" and "openai" are built as well, so requests
+  /// may name either; one that cannot be built is refused per request, and
+  /// "openai" without an LLM (no api_key, the public base_url) is
+  /// FAILED_PRECONDITION saying what to set.
+  bool all_backends = false;
+  FallbackObserver* backend_fallbacks = nullptr;     ///< the openai backend's fallbacks and breaker
+  cascade::CascadeObserver* cascade = nullptr;       ///< the cascade's answers, skips, tokens, queue
+  FallbackObserver* recognizer_fallbacks = nullptr;  ///< the openai recogniser's fallbacks
+  /// Called after every utterance is heard: its outcome, what was heard, and
+  /// the seconds decoding and recognition took.
+  std::function<void(const Status&, const std::optional<HeardCommand>&, double)> on_heard;
+};
+
+/// One call of Agent::Predict.
+struct PredictOptions {
+  RequestOptions request;  ///< condition, guard, namespace, deadline, memory access
+  std::string backend;     ///< empty = AgentConfig::backend
+  std::string audio;       ///< the spoken command (WAV or Ogg/Opus); empty = none
+  /// Cascade, unary: wait for the LLM's revision until request.deadline
+  /// (cascade.llm_deadline when unset).
+  bool wait_for_llm = false;
+  /// Cascade, unary: answer min(100 ms, a tenth of the time left) before
+  /// request.deadline, so that the caller still receives it in time.
+  bool reply_margin = false;
+};
+
+/// The agent's answer to one event.
+struct AgentAnswer {
+  PredictionResult result;
+  bool from_cascade = false;  ///< the cascade answered (the fields below apply)
+  /// 0 = the local answer, 1 = the LLM's revision (unary, waited for).
+  std::uint32_t revision = 0;
+  /// Streamed (a listener with on_revision): the revision follows through it.
+  bool provisional = false;
+  std::string revision_note;                   ///< what the revision changed, or why there is none
+  Mode provisional_mode = Mode::kLevelGround;  ///< the local answer's final mode
+  std::optional<cascade::SkipReason> skip;     ///< why no LLM answer was scheduled or came
+  std::optional<cascade::Revision> delivered;  ///< unary: the revision, when it came in time
+  double asr_ms = -1.0;                        ///< recognising the audio; < 0 without audio
+};
+
+class Agent {
+ public:
+  /// Builds every part. Errors name the failing part (INVALID_ARGUMENT for
+  /// a bad config).
+  static Result<std::unique_ptr<Agent>> Create(const AgentConfig& cfg, AgentOptions options = {});
+  /// Shutdown().
+  ~Agent();
+  Agent(const Agent&) = delete;
+  Agent& operator=(const Agent&) = delete;
+
+  /// Checks a call before any work is done for it (a service does this
+  /// before queueing): the audio's size and that a recogniser exists
+  /// (FAILED_PRECONDITION saying why not), then the backend
+  /// (FAILED_PRECONDITION when known but not runnable here, INVALID_ARGUMENT
+  /// listing the available ones when unknown).
+  [[nodiscard]] Status CheckCall(const PredictOptions& options) const;
+  /// A fresh event id (for callers that name an event before it runs).
+  std::string NewEventId();
+
+  /// One event with decoded frames: recognises its audio (PredictOptions),
+  /// then runs it through the pipeline of the backend, or the cascade. With
+  /// the cascade, `listener.on_revision` set streams the LLM's revision to it
+  /// (docs/CASCADE.md delivery contract); without it the call is unary.
+  /// Errors are those of CheckCall, the recogniser and the pipeline (an
+  /// invalid event is INVALID_ARGUMENT naming the field).
+  Result<AgentAnswer> Predict(Event event, const PredictOptions& options,
+                              cascade::CascadeListener listener = {});
+
+  /// The session's STM as of its newest entry. NOT_FOUND when it has none;
+  /// INVALID_ARGUMENT for an id no event could have.
+  Result<StmContext> Session(const std::string& session_id, std::optional<Deadline> deadline = {});
+  /// Ends a session: the cascade commits its pending event, the STM is
+  /// cleared and every pipeline forgets the session's counters. Returns
+  /// whether the session had STM.
+  Result<bool> EndSession(const std::string& session_id, std::optional<Deadline> deadline = {});
+
+  /// Feedback on an earlier event: which events the caller may label.
+  struct FeedbackScope {
+    std::string session_id;                                ///< non-empty: the event must be of this session
+    std::function<bool(const LtmEvent&)> may_read_memory;  ///< null: every event
+  };
+  /// Stores `mode` as the confirmed mode of LTM event `event_id`. An event
+  /// outside `scope` answers exactly as one that does not exist (NOT_FOUND),
+  /// so a caller learns nothing about other tenants' events.
+  Result<LtmEvent> Feedback(const std::string& event_id, Mode mode, const FeedbackScope& scope = {},
+                            std::optional<Deadline> deadline = {});
+
+  /// Sessions with per-session state in the pipelines, after forgetting
+  /// those idle past PipelineConfig::session_idle_eviction.
+  std::size_t SessionStateCount();
+  /// Stops the cascade (its queued LLM revisions are resolved). Idempotent.
+  void Shutdown();
+
+  [[nodiscard]] const AgentConfig& config() const { return cfg_; }
+  /// The perception backend of AgentConfig::backend (for the cascade: its
+  /// local fast path), e.g. to import calibration events with.
+  [[nodiscard]] std::shared_ptr<PerceptionBackend> backend() const { return default_backend_; }
+  [[nodiscard]] std::shared_ptr<TextEmbedder> text_embedder() const { return text_; }
+  [[nodiscard]] std::shared_ptr<ImageEmbedder> image_embedder() const { return image_; }
+  /// The cascade (AgentConfig::backend "cascade"); null otherwise.
+  [[nodiscard]] cascade::CascadeCoordinator* cascade() const { return cascade_.get(); }
+
+ private:
+  Agent(AgentConfig cfg, AgentOptions options);
+  Status Build();
+  Status BuildBackends();
+  Status BuildRecognizer();
+  Status Hear(Event& event, const PredictOptions& options, AgentAnswer& answer);
+  Result<AgentAnswer> PredictCascade(Event event, const PredictOptions& options,
+                                     cascade::CascadeListener listener);
+
+  const AgentConfig cfg_;
+  AgentOptions options_;
+  std::shared_ptr<TextEmbedder> text_;
+  std::shared_ptr<ImageEmbedder> image_;
+  std::map<std::string, std::unique_ptr<Pipeline>> pipelines_;  ///< by backend name; immutable once built
+  std::shared_ptr<PerceptionBackend> default_backend_;
+  std::unique_ptr<cascade::CascadeCoordinator> cascade_;
+  /// Backends known but not runnable here, with what is missing.
+  std::map<std::string, std::string> unavailable_;
+  std::shared_ptr<speech::SpeechRecognizer> recognizer_;
+  std::string recognizer_missing_;  ///< why audio is refused when recognizer_ is null
+  IdGenerator event_ids_{"evt"};
+};
+
+}  // namespace locomem::agent
