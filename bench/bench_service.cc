@@ -28,9 +28,9 @@
 #include <map>
 #include <vector>
 
-#include "app.h"
 #include "bench_support.h"
 #include "echo.grpc.pb.h"
+#include "locomem/prediction/app.h"
 #include "locomem/v1/prediction.grpc.pb.h"
 
 namespace {

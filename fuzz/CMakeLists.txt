@@ -23,8 +23,8 @@ endfunction()
 
 # (a) The REST request parsers of locomem-prediction (JSON, multipart fields, base64, timestamps).
 locomem_fuzz_target(fuzz_rest_request
-  SOURCES ${LOCOMEM_ROOT}/services/prediction/rest_request.cc ${LOCOMEM_ROOT}/services/prediction/rest_values.cc
-  INCLUDES ${LOCOMEM_ROOT}/services/prediction
+  SOURCES ${LOCOMEM_ROOT}/services/prediction/src/transport/rest_request.cc ${LOCOMEM_ROOT}/services/prediction/src/transport/rest_values.cc
+  INCLUDES ${LOCOMEM_ROOT}/services/prediction/include
   LIBS locomem_proto locomem_common nlohmann_json::nlohmann_json)
 
 # (b) The LLM reply parser and validator (perception JSON + ValidatePerception).

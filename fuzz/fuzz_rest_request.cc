@@ -9,9 +9,9 @@
 #include <string_view>
 #include <vector>
 
+#include "locomem/prediction/rest_request.h"
+#include "locomem/prediction/rest_values.h"
 #include "locomem/text.h"
-#include "rest_request.h"
-#include "rest_values.h"
 
 namespace {
 

@@ -1,23 +1,27 @@
 # locomem-prediction: gRPC PredictionService + REST gateway around agent/.
 # The logic and adapters are a library so that tests link the same code.
 add_library(locomem_prediction_core STATIC
-  app.cc
-  cascade_metrics.cc
-  fallback_metrics.cc
-  grpc_service.cc
-  http_gateway.cc
-  memory_link.cc
-  prediction_config.cc
-  prediction_logic.cc
-  prediction_metrics.cc
-  request_decoding.cc
-  rest_body.cc
-  rest_request.cc
-  rest_values.cc
-  result_convert.cc
-  session_executor.cc
-  speech_metrics.cc)
-target_include_directories(locomem_prediction_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  # transport
+  src/transport/grpc_service.cc
+  src/transport/http_gateway.cc
+  src/transport/request_decoding.cc
+  src/transport/rest_body.cc
+  src/transport/rest_request.cc
+  src/transport/rest_values.cc
+  src/transport/result_convert.cc
+  # logic
+  src/logic/memory_link.cc
+  src/logic/prediction_logic.cc
+  src/logic/session_executor.cc
+  # wiring
+  src/wiring/app.cc
+  src/wiring/prediction_config.cc
+  # metrics
+  src/metrics/cascade_metrics.cc
+  src/metrics/fallback_metrics.cc
+  src/metrics/prediction_metrics.cc
+  src/metrics/speech_metrics.cc)
+target_include_directories(locomem_prediction_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(locomem_prediction_core PUBLIC
   locomem_agent locomem_memory_store locomem_service_common locomem_security locomem_proto locomem_common
   gRPC::grpc++ gRPC::grpc++_reflection protobuf::libprotobuf

@@ -5,11 +5,11 @@
 #include <cstdio>
 #include <string>
 
-#include "app.h"
 #include "locomem/config/environment.h"
 #include "locomem/logging.h"
+#include "locomem/prediction/app.h"
+#include "locomem/prediction/prediction_config.h"
 #include "locomem/signal_watcher.h"
-#include "prediction_config.h"
 
 int main(int argc, char** argv) {
   using locomem::prediction::PredictionConfig;

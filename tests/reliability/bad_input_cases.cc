@@ -9,8 +9,8 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
-#include "../services/prediction_test_util.h"
 #include "locomem/synth/synth.h"
+#include "prediction_test_util.h"
 #include "support/ports.h"
 
 namespace locomem::testing::bad_input {

@@ -10,8 +10,8 @@
 
 #include "locomem/agent/frames.h"
 #include "locomem/agent/perception_json.h"
-#include "rest_request.h"
-#include "rest_values.h"
+#include "locomem/prediction/rest_request.h"
+#include "locomem/prediction/rest_values.h"
 
 namespace locomem {
 namespace {

@@ -3,6 +3,7 @@
 add_library(locomem_prediction_test_util STATIC prediction_test_util.cc)
 target_link_libraries(locomem_prediction_test_util PUBLIC locomem_test_support locomem_synth locomem_proto
                                                           gRPC::grpc++ ${OpenCV_LIBS})
+target_include_directories(locomem_prediction_test_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 locomem_target_defaults(locomem_prediction_test_util)
 
 add_executable(prediction_unit_tests rest_parsing_test.cc session_executor_test.cc prediction_config_test.cc

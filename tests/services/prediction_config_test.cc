@@ -1,6 +1,6 @@
 // Configuration of locomem-prediction: the committed default file equals the
 // built-in defaults, unknown keys are rejected, environment overrides apply.
-#include "../../services/prediction/prediction_config.h"
+#include "locomem/prediction/prediction_config.h"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // PredictionLogic in-process (no network): the real local backend, the real
 // embedded memory (SQLite in a temp dir) and the real pipeline.
-#include "../../services/prediction/prediction_logic.h"
+#include "locomem/prediction/prediction_logic.h"
 
 #include <gtest/gtest.h>
 
@@ -10,9 +10,9 @@
 #include <map>
 #include <mutex>
 
-#include "../../services/prediction/memory_link.h"
 #include "locomem/agent/agent.h"
 #include "locomem/memory/embedded_memory.h"
+#include "locomem/prediction/memory_link.h"
 #include "prediction_test_util.h"
 
 namespace locomem::prediction {

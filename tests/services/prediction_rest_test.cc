@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "../../services/prediction/rest_values.h"
+#include "locomem/prediction/rest_values.h"
 #include "locomem/text.h"
 #include "prediction_test_util.h"
 

@@ -1,5 +1,5 @@
 // The prediction service's own request parsing: what a malformed request is told.
-#include "../../services/prediction/request_decoding.h"
+#include "locomem/prediction/request_decoding.h"
 
 #include <google/protobuf/descriptor.pb.h>
 #include <gtest/gtest.h>

@@ -1,8 +1,8 @@
 // Unit tests of the REST gateway's pure parsers (no network).
 #include <gtest/gtest.h>
 
-#include "../../services/prediction/rest_request.h"
-#include "../../services/prediction/rest_values.h"
+#include "locomem/prediction/rest_request.h"
+#include "locomem/prediction/rest_values.h"
 #include "locomem/text.h"
 
 namespace locomem::prediction {

@@ -1,6 +1,6 @@
 // SessionExecutor: per-session order, parallel sessions, limits, shutdown,
 // and running a waiting caller's task on its own thread.
-#include "../../services/prediction/session_executor.h"
+#include "locomem/prediction/session_executor.h"
 
 #include <gtest/gtest.h>
 

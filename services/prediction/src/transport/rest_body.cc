@@ -1,4 +1,4 @@
-#include "rest_body.h"
+#include "locomem/prediction/rest_body.h"
 
 #include <algorithm>
 #include <cctype>

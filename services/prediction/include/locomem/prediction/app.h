@@ -19,14 +19,14 @@
 #include <memory>
 #include <mutex>
 
-#include "cascade_metrics.h"
-#include "fallback_metrics.h"
-#include "http_gateway.h"
+#include "locomem/prediction/cascade_metrics.h"
+#include "locomem/prediction/fallback_metrics.h"
+#include "locomem/prediction/http_gateway.h"
+#include "locomem/prediction/memory_link.h"
+#include "locomem/prediction/prediction_config.h"
+#include "locomem/prediction/prediction_logic.h"
+#include "locomem/prediction/prediction_metrics.h"
 #include "locomem/security/server_security.h"
-#include "memory_link.h"
-#include "prediction_config.h"
-#include "prediction_logic.h"
-#include "prediction_metrics.h"
 
 namespace locomem::prediction {
 

@@ -1,4 +1,4 @@
-#include "memory_link.h"
+#include "locomem/prediction/memory_link.h"
 
 #include <spdlog/spdlog.h>
 

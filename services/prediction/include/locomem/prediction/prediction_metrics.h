@@ -19,8 +19,8 @@
 #include <string_view>
 
 #include "locomem/agent/pipeline.h"
+#include "locomem/prediction/speech_metrics.h"
 #include "locomem/status.h"
-#include "speech_metrics.h"
 
 namespace locomem::prediction {
 

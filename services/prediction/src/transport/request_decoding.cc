@@ -1,4 +1,4 @@
-#include "request_decoding.h"
+#include "locomem/prediction/request_decoding.h"
 
 #include <google/protobuf/unknown_field_set.h>
 #include <grpcpp/support/proto_buffer_reader.h>

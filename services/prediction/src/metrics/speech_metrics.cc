@@ -1,4 +1,4 @@
-#include "speech_metrics.h"
+#include "locomem/prediction/speech_metrics.h"
 
 #include <string>
 

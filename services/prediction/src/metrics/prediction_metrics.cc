@@ -1,4 +1,4 @@
-#include "prediction_metrics.h"
+#include "locomem/prediction/prediction_metrics.h"
 
 #include <prometheus/text_serializer.h>
 

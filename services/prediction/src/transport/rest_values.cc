@@ -1,4 +1,4 @@
-#include "rest_values.h"
+#include "locomem/prediction/rest_values.h"
 
 #include <array>
 #include <cctype>

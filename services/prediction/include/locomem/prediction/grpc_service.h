@@ -23,10 +23,10 @@
 #include <memory>
 #include <string_view>
 
+#include "locomem/prediction/prediction_logic.h"
+#include "locomem/prediction/prediction_metrics.h"
 #include "locomem/security/server_security.h"
 #include "locomem/v1/prediction.grpc.pb.h"
-#include "prediction_logic.h"
-#include "prediction_metrics.h"
 
 namespace locomem::prediction {
 

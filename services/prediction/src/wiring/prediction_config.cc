@@ -1,4 +1,4 @@
-#include "prediction_config.h"
+#include "locomem/prediction/prediction_config.h"
 
 #include <cmath>
 

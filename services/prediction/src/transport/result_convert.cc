@@ -1,4 +1,4 @@
-#include "result_convert.h"
+#include "locomem/prediction/result_convert.h"
 
 #include "locomem/service/convert.h"
 

@@ -1,4 +1,4 @@
-#include "grpc_service.h"
+#include "locomem/prediction/grpc_service.h"
 
 #include <spdlog/spdlog.h>
 
@@ -8,8 +8,8 @@
 #include <set>
 #include <type_traits>
 
+#include "locomem/prediction/request_decoding.h"
 #include "locomem/transport/grpc_status.h"
-#include "request_decoding.h"
 
 namespace locomem::prediction {
 namespace {

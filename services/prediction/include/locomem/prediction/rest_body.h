@@ -10,8 +10,8 @@
 #include <string_view>
 #include <vector>
 
+#include "locomem/prediction/rest_request.h"
 #include "locomem/status.h"
-#include "rest_request.h"
 
 namespace locomem::prediction {
 

@@ -27,12 +27,12 @@
 #include "locomem/agent/agent.h"
 #include "locomem/agent/frames.h"
 #include "locomem/ids.h"
+#include "locomem/prediction/memory_link.h"
+#include "locomem/prediction/prediction_metrics.h"
+#include "locomem/prediction/session_executor.h"
 #include "locomem/security/token_store.h"
 #include "locomem/status.h"
 #include "locomem/v1/prediction.pb.h"
-#include "memory_link.h"
-#include "prediction_metrics.h"
-#include "session_executor.h"
 
 namespace locomem::prediction {
 

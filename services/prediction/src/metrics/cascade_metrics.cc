@@ -1,4 +1,4 @@
-#include "cascade_metrics.h"
+#include "locomem/prediction/cascade_metrics.h"
 
 #include <string>
 

@@ -1,4 +1,4 @@
-#include "prediction_logic.h"
+#include "locomem/prediction/prediction_logic.h"
 
 #include <spdlog/spdlog.h>
 
@@ -7,9 +7,9 @@
 
 #include "locomem/agent/event.h"
 #include "locomem/memory/ltm_store.h"
+#include "locomem/prediction/result_convert.h"
 #include "locomem/security/server_security.h"
 #include "locomem/service/convert.h"
-#include "result_convert.h"
 
 namespace locomem::prediction {
 namespace {

@@ -1,4 +1,4 @@
-#include "session_executor.h"
+#include "locomem/prediction/session_executor.h"
 
 #include <algorithm>
 

@@ -14,12 +14,12 @@
 #include <string>
 #include <thread>
 
+#include "locomem/prediction/prediction_logic.h"
+#include "locomem/prediction/prediction_metrics.h"
 #include "locomem/security/http_connection_guard.h"
 #include "locomem/security/server_security.h"
 #include "locomem/security/tls.h"
 #include "locomem/status.h"
-#include "prediction_logic.h"
-#include "prediction_metrics.h"
 
 namespace httplib {
 class Server;

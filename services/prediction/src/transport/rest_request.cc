@@ -1,4 +1,4 @@
-#include "rest_request.h"
+#include "locomem/prediction/rest_request.h"
 
 #include <algorithm>
 #include <cctype>
@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "locomem/modes.h"
+#include "locomem/prediction/rest_values.h"
 #include "locomem/text.h"
-#include "rest_values.h"
 
 namespace locomem::prediction {
 namespace {

@@ -1,13 +1,13 @@
-#include "app.h"
+#include "locomem/prediction/app.h"
 
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/health_check_service_interface.h>
 #include <spdlog/spdlog.h>
 
-#include "grpc_service.h"
 #include "locomem/agent/agent.h"
 #include "locomem/agent/image_threads.h"
 #include "locomem/memory/embedded_memory.h"
+#include "locomem/prediction/grpc_service.h"
 #include "locomem/service/remote_memory.h"
 #include "locomem/service/remote_memory_config.h"
 

@@ -1,4 +1,4 @@
-#include "fallback_metrics.h"
+#include "locomem/prediction/fallback_metrics.h"
 
 #include <string>
 

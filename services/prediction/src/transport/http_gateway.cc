@@ -1,4 +1,4 @@
-#include "http_gateway.h"
+#include "locomem/prediction/http_gateway.h"
 
 #include <google/protobuf/util/json_util.h>
 #include <httplib.h>
@@ -9,10 +9,10 @@
 #include <optional>
 #include <utility>
 
+#include "locomem/prediction/rest_body.h"
+#include "locomem/prediction/rest_request.h"
 #include "locomem/security/http_guard.h"
 #include "locomem/transport/http_status.h"
-#include "rest_body.h"
-#include "rest_request.h"
 
 namespace locomem::prediction {
 namespace {
