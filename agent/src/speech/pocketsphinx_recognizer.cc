@@ -331,8 +331,14 @@ Result<std::vector<std::pair<std::string, double>>> OpenVocabulary(const PocketS
 
 }  // namespace
 
+// Measured on flite renderings of the development commands (docs/SPEECH.md,
+// "Decoder settings"): capping the active HMMs and words per frame, a 10-frame
+// phone-loop lookahead and no second flat-lexicon pass cut recognition time
+// by a third (p99 135 ms against 187 ms) and lower the WER slightly, clean and
+// at 20 dB SNR.
 const std::vector<std::pair<std::string, std::string>>& DefaultDecoderOptions() {
-  static const Flags flags = {};
+  static const Flags flags = {
+      {"-maxwpf", "10"}, {"-maxhmmpf", "10000"}, {"-pl_window", "10"}, {"-fwdflat", "no"}};
   return flags;
 }
 
