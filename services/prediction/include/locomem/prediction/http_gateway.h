@@ -2,8 +2,8 @@
 // predictions, sessions, feedback, health and Prometheus metrics. Every
 // handler translates the HTTP request into the gRPC request message, calls
 // PredictionLogic, and prints the answer with protobuf's JSON mapping, so REST
-// and gRPC return the same fields. Every failure has the JSON error shape of
-// http_errors.h.
+// and gRPC return the same fields. Every failure has the one JSON error shape
+// of locomem/transport/http_status.h.
 //
 // Thread safety: httplib runs handlers on its own thread pool; the gateway
 // only holds references to thread-safe collaborators.
