@@ -15,6 +15,7 @@
 
 #include "locomem/config/environment.h"
 #include "locomem/logging.h"
+#include "locomem/service/security_flags.h"
 #include "locomem/signal_watcher.h"
 #include "memory_app.h"
 
@@ -26,7 +27,7 @@ int main(int argc, char** argv) {
 
   CLI::App cli{"locomem-memory: short-term and long-term memory service (gRPC)"};
   std::string config_file, listen, db, metrics_listen, index;
-  std::string tls_cert, tls_key, tls_client_ca, tokens_file;
+  locomem::service::SecurityFlags security_flags;
   cli.add_option("--config", config_file, "YAML configuration file (see docs/MEMORY.md)")
       ->check(CLI::ExistingFile);
   cli.add_option("--listen", listen, "gRPC listen address HOST:PORT (env LOCOMEM_MEMORY_LISTEN)");
@@ -35,12 +36,7 @@ int main(int argc, char** argv) {
                  "Prometheus /metrics address HOST:PORT, empty = off (env LOCOMEM_MEMORY_METRICS_LISTEN)");
   cli.add_option("--index", index, "vector index: exact or hnsw (env LOCOMEM_MEMORY_INDEX)")
       ->check(CLI::IsMember({"exact", "hnsw"}));
-  cli.add_option("--tls-cert", tls_cert, "PEM server certificate; enables TLS (env LOCOMEM_TLS_CERT_FILE)");
-  cli.add_option("--tls-key", tls_key, "PEM private key of --tls-cert (env LOCOMEM_TLS_KEY_FILE)");
-  cli.add_option("--tls-client-ca", tls_client_ca,
-                 "PEM CA of client certificates; enables mTLS (env LOCOMEM_TLS_CLIENT_CA_FILE)");
-  cli.add_option("--tokens-file", tokens_file,
-                 "API token file; enables access control (env LOCOMEM_TOKENS_FILE, see docs/SECURITY.md)");
+  locomem::service::AddSecurityFlags(cli, security_flags, "the gRPC port");
   bool print_config = false;
   cli.add_flag("--print-config", print_config,
                "print the effective configuration (file + environment + flags) as YAML, secrets redacted, "
@@ -65,10 +61,7 @@ int main(int argc, char** argv) {
     if (!db.empty()) config.db = db;
     if (cli.count("--metrics-listen") > 0) config.metrics_listen = metrics_listen;
     if (!index.empty()) config.ltm.index = *locomem::memory::ParseIndexKind(index);
-    if (!tls_cert.empty()) config.security.tls.cert_file = tls_cert;
-    if (!tls_key.empty()) config.security.tls.key_file = tls_key;
-    if (!tls_client_ca.empty()) config.security.tls.client_ca_file = tls_client_ca;
-    if (!tokens_file.empty()) config.security.tokens_file = tokens_file;
+    locomem::service::ApplySecurityFlags(security_flags, config.security);
     s = locomem::memory_service::Validate(config);
   }
   if (!s.ok()) {

@@ -9,6 +9,7 @@
 #include "locomem/logging.h"
 #include "locomem/prediction/app.h"
 #include "locomem/prediction/prediction_config.h"
+#include "locomem/service/security_flags.h"
 #include "locomem/signal_watcher.h"
 
 int main(int argc, char** argv) {
@@ -16,7 +17,7 @@ int main(int argc, char** argv) {
   CLI::App cli{
       "locomem-prediction: locomotion-mode prediction service (gRPC PredictionService + REST gateway)"};
   std::string config_file, listen, http_listen, memory, db, backend, log_format, log_level;
-  std::string tls_cert, tls_key, tls_client_ca, tokens_file;
+  locomem::service::SecurityFlags security_flags;
   int workers = 0;
   cli.add_option("--config", config_file, "YAML configuration file (unknown keys are rejected)");
   cli.add_option("--listen", listen, "gRPC address HOST:PORT (default 127.0.0.1:50051; env LOCOMEM_LISTEN)");
@@ -31,13 +32,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 1024));
   cli.add_option("--log-format", log_format, "text | json (env LOCOMEM_LOG_FORMAT)");
   cli.add_option("--log-level", log_level, "trace | debug | info | warn | error (env LOCOMEM_LOG_LEVEL)");
-  cli.add_option("--tls-cert", tls_cert,
-                 "PEM server certificate; TLS on the gRPC and REST ports (env LOCOMEM_TLS_CERT_FILE)");
-  cli.add_option("--tls-key", tls_key, "PEM private key of --tls-cert (env LOCOMEM_TLS_KEY_FILE)");
-  cli.add_option("--tls-client-ca", tls_client_ca,
-                 "PEM CA of client certificates; enables mTLS (env LOCOMEM_TLS_CLIENT_CA_FILE)");
-  cli.add_option("--tokens-file", tokens_file,
-                 "API token file; enables access control (env LOCOMEM_TOKENS_FILE, see docs/SECURITY.md)");
+  locomem::service::AddSecurityFlags(cli, security_flags, "the gRPC and REST ports");
   bool print_config = false;
   cli.add_flag("--print-config", print_config,
                "print the effective configuration (file + environment + flags) as YAML, secrets redacted, "
@@ -66,10 +61,7 @@ int main(int argc, char** argv) {
   if (workers > 0) cfg.server.workers = workers;
   if (!log_format.empty()) cfg.logging.format = log_format;
   if (!log_level.empty()) cfg.logging.level = log_level;
-  if (!tls_cert.empty()) cfg.security.tls.cert_file = tls_cert;
-  if (!tls_key.empty()) cfg.security.tls.key_file = tls_key;
-  if (!tls_client_ca.empty()) cfg.security.tls.client_ca_file = tls_client_ca;
-  if (!tokens_file.empty()) cfg.security.tokens_file = tokens_file;
+  locomem::service::ApplySecurityFlags(security_flags, cfg.security);
   if (auto s = locomem::prediction::ValidateConfig(cfg); !s.ok()) return fail(s);
   if (print_config) {
     std::fputs(recorder.Dump().c_str(), stdout);
