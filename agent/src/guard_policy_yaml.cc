@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "locomem/agent/safety_guard.h"
+#include "locomem/config/section.h"
 
 namespace locomem::agent {
 namespace {
@@ -31,11 +32,9 @@ Result<std::vector<Mode>> ParseModeList(const YAML::Node& n, const std::string& 
 Result<GuardPolicy> ParseNode(const YAML::Node& root) {
   if (!root.IsMap()) return InvalidArgument("guard policy must be a mapping with a 'transitions' key");
   GuardPolicy policy = DefaultGuardPolicy();
-  for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
-    if (key != "transitions" && key != "base")
-      return InvalidArgument("guard policy: unknown key '" + key + "'");
-  }
+  // Unknown keys are refused in the one format of every config file.
+  const config::Section doc = config::Section::Root(root, "guard policy");
+  LOCOMEM_RETURN_IF_ERROR(doc.CheckKeys({"transitions", "base"}));
   if (const YAML::Node base = root["base"]) {
     const std::string b = base.as<std::string>();
     if (b == "permissive") {
@@ -54,11 +53,8 @@ Result<GuardPolicy> ParseNode(const YAML::Node& root) {
     const std::string where = "transitions." + from_name;
     const YAML::Node rule = kv.second;
     if (!rule.IsMap()) return InvalidArgument(where + " must be a mapping with 'allowed'");
-    for (const auto& rk : rule) {
-      const std::string k = rk.first.as<std::string>();
-      if (k != "allowed" && k != "prefer" && k != "reason")
-        return InvalidArgument(where + ": unknown key '" + k + "'");
-    }
+    LOCOMEM_RETURN_IF_ERROR(
+        doc.Child("transitions").Child(from_name).CheckKeys({"allowed", "prefer", "reason"}));
     if (!rule["allowed"]) return InvalidArgument(where + ": missing key 'allowed'");
     LOCOMEM_ASSIGN_OR_RETURN(std::vector<Mode> allowed, ParseModeList(rule["allowed"], where + ".allowed"));
     const auto fi = static_cast<std::size_t>(ModeIndex(from));

@@ -250,11 +250,17 @@ TEST(SafetyGuardTest, RejectsBadPolicies) {
                 .message()
                 .find("'Flying' is not a mode"),
             std::string::npos);
-  EXPECT_NE(ParseGuardPolicy("transition: {}").status().message().find("unknown key 'transition'"),
-            std::string::npos);
-  EXPECT_NE(
-      ParseGuardPolicy("transitions: {CUp: {allow: [CUp]}}").status().message().find("unknown key 'allow'"),
-      std::string::npos);
+  // Unknown keys in the one format of every config file, with the key's path.
+  EXPECT_EQ(ParseGuardPolicy("transition: {}")
+                .status()
+                .message()
+                .rfind("config: unknown key 'transition' (known: transitions, base)", 0),
+            0u);
+  EXPECT_EQ(ParseGuardPolicy("transitions: {CUp: {allow: [CUp]}}")
+                .status()
+                .message()
+                .rfind("config: unknown key 'transitions.CUp.allow' (known: allowed, prefer, reason)", 0),
+            0u);
   EXPECT_NE(ParseGuardPolicy("transitions: {CUp: {allowed: [CUp], prefer: [LGN]}}")
                 .status()
                 .message()
