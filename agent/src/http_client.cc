@@ -65,12 +65,18 @@ std::size_t HeaderCb(char* data, std::size_t size, std::size_t n, void* user) {
   return len;
 }
 
+// 408 (the server gave up waiting for the request), 429 and 5xx are the
+// upstream's transient states: worth another attempt, UNAVAILABLE at the end.
+bool RetryableHttpStatus(long status) {
+  return status == 408 || status == 429 || status >= 500;
+}
+
 bool Retryable(const Result<Response>& r, const RetryPolicy& p) {
   if (!r.ok()) {
     return r.status().code() == StatusCode::kUnavailable ||
            (p.retry_on_timeout && r.status().code() == StatusCode::kDeadlineExceeded);
   }
-  return r->status == 429 || r->status >= 500;
+  return RetryableHttpStatus(r->status);
 }
 
 }  // namespace
@@ -165,7 +171,7 @@ namespace {
 Status HttpErrorStatus(const Response& r, int attempts, const std::string& who) {
   const std::string where = who + " answered HTTP " + std::to_string(r.status);
   const std::string body = Snippet(r.body);
-  if (r.status == 429 || r.status >= 500) {
+  if (RetryableHttpStatus(r.status)) {
     return Unavailable(where + " after " + std::to_string(attempts) + " attempt(s): " + body);
   }
   if (r.status == 401) return Unauthenticated(where + ": the API key was rejected");

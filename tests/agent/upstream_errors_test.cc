@@ -36,7 +36,7 @@ std::vector<Failure> Matrix() {
       {"401", FakeOpenAiServer::Error(401, "bad key"), StatusCode::kUnauthenticated},
       {"403", FakeOpenAiServer::Error(403, "forbidden"), StatusCode::kPermissionDenied},
       {"404", FakeOpenAiServer::Error(404, "no such model"), StatusCode::kFailedPrecondition},
-      {"408", FakeOpenAiServer::Error(408, "request timeout"), StatusCode::kFailedPrecondition},
+      {"408", FakeOpenAiServer::Error(408, "request timeout"), StatusCode::kUnavailable},
       {"422", FakeOpenAiServer::Error(422, "unprocessable"), StatusCode::kInvalidArgument},
       {"429", FakeOpenAiServer::Error(429, "slow down"), StatusCode::kUnavailable},
       {"500", FakeOpenAiServer::Error(500, "oops"), StatusCode::kUnavailable},
