@@ -40,6 +40,17 @@ class AgentTest : public ::testing::Test {
     return a.ok() ? std::move(a).value() : nullptr;
   }
 
+  /// A cascade whose LLM (the fake `server`) always answers Stair Ascension and is always asked.
+  static AgentConfig CascadeAskingAlways(FakeOpenAiServer& server) {
+    server.SetDefault(
+        FakeOpenAiServer::ChatJson(FakeOpenAiServer::Perception("Stair Ascension", 0.9, 0.1, 0.1, 0.6)));
+    AgentConfig cfg;
+    cfg.backend = "cascade";
+    cfg.llm.base_url = server.base_url();
+    cfg.cascade.policy = cascade::LlmPolicy::kAlways;
+    return cfg;
+  }
+
   TempDir dir_;
   std::shared_ptr<memory::EmbeddedMemory> memory_;
 };
@@ -75,13 +86,8 @@ TEST_F(AgentTest, GeneratesAnEventIdWhenNoneIsGiven) {
 
 TEST_F(AgentTest, CascadeConfigAnswersLocallyAndTheLlmRevises) {
   FakeOpenAiServer server;
-  server.SetDefault(
-      FakeOpenAiServer::ChatJson(FakeOpenAiServer::Perception("Stair Ascension", 0.9, 0.1, 0.1, 0.6)));
-  AgentConfig cfg;
-  cfg.backend = "cascade";
-  cfg.llm.base_url = server.base_url();
+  AgentConfig cfg = CascadeAskingAlways(server);
   cfg.llm.max_attempts = 1;
-  cfg.cascade.policy = cascade::LlmPolicy::kAlways;
   auto agent = Make(cfg);
   ASSERT_NE(agent, nullptr);
   ASSERT_NE(agent->cascade(), nullptr);
@@ -105,12 +111,7 @@ TEST_F(AgentTest, CascadeConfigAnswersLocallyAndTheLlmRevises) {
 
 TEST_F(AgentTest, CascadeStreamsItsRevisionToTheListener) {
   FakeOpenAiServer server;
-  server.SetDefault(
-      FakeOpenAiServer::ChatJson(FakeOpenAiServer::Perception("Stair Ascension", 0.9, 0.1, 0.1, 0.6)));
-  AgentConfig cfg;
-  cfg.backend = "cascade";
-  cfg.llm.base_url = server.base_url();
-  cfg.cascade.policy = cascade::LlmPolicy::kAlways;
+  const AgentConfig cfg = CascadeAskingAlways(server);
   auto agent = Make(cfg);
   ASSERT_NE(agent, nullptr);
   std::promise<cascade::Revision> revised;
