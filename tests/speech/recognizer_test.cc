@@ -89,6 +89,39 @@ TEST_F(RecognizerTest, DomainModelBeatsTheGenericOneOnRenderedSyntheticCommands)
   EXPECT_LE(domain.rate(), 0.08);
 }
 
+std::vector<std::string> UnseenSiteCommands() {
+  std::ifstream in(std::string(LOCOMEM_SOURCE_DIR) + "/tests/speech/data/unseen_site_commands.txt");
+  std::vector<std::string> out;
+  for (std::string line; std::getline(in, line);) {
+    if (!line.empty() && line.front() != '#') out.push_back(line);
+  }
+  return out;
+}
+
+// Phrasings the corpus was not written from, several with words outside it,
+// in the three voices: the domain model must still hear them clearly better
+// than the generic one (it heard them worse before the corpus had sequencing,
+// statements, purposes and surfaces).
+TEST_F(RecognizerTest, DomainModelBeatsTheGenericOneOnUnseenPhrasingsInThreeVoices) {
+  const auto commands = UnseenSiteCommands();
+  ASSERT_GE(commands.size(), 40u) << "tests/speech/data/unseen_site_commands.txt";
+  WordErrors domain, generic;
+  for (const char* voice : {"slt", "rms", "awb"}) {
+    synth::SpeechOptions o;
+    o.voice = voice;
+    for (const std::string& c : commands) {
+      const Audio audio = Render(c, o);
+      auto d = (*domain_)->Transcribe(audio, {});
+      auto g = (*generic_)->Transcribe(audio, {});
+      domain += CountWordErrors(c, d.ok() ? d->text : "");
+      generic += CountWordErrors(c, g.ok() ? g->text : "");
+    }
+  }
+  std::printf("%zu unseen commands x 3 voices, %d words: WER domain %.3f, generic %.3f\n", commands.size(),
+              domain.reference_words, domain.rate(), generic.rate());
+  EXPECT_LE(domain.rate(), 0.8 * generic.rate());
+}
+
 TEST_F(RecognizerTest, TranscriptHasTextConfidenceAndTiming) {
   const auto t = (*domain_)->Transcribe(Render("I'm climbing down the vertical ladder."), {});
   ASSERT_TRUE(t.ok()) << t.status().ToString();
@@ -189,6 +222,10 @@ TEST(WordErrorsTest, CountsLikeSclite) {
   EXPECT_EQ(d.insertions, 1);
   EXPECT_NEAR(d.rate(), 0.5, 1e-12);
   EXPECT_EQ(NormalizeSpeechText("Going down the A-frame ladder now."), "going down the a frame ladder now");
+  // A dropped g is the same word; a quoted word is not a dropped g.
+  EXPECT_EQ(NormalizeSpeechText("I'm goin' up, walkin' on"), "i'm going up walking on");
+  EXPECT_EQ(CountWordErrors("i'm goin' up", "i'm going up").rate(), 0.0);
+  EXPECT_EQ(NormalizeSpeechText("the 'cabin' door"), "the cabin door");
 }
 
 }  // namespace

@@ -19,7 +19,14 @@ const List kIngOpeners = {"",     "i'm",  "we're", "now i'm", "okay i'm", "alrig
 const List kBaseOpeners = {"i'm going to", "i'm gonna", "going to",  "gonna",  "i want to",
                            "i wanna",      "i need to", "i have to", "let me", "let's",
                            "time to",      "about to",  "i'll",      "we'll",  "we need to"};
-// Words that may close a command.
+// Commands sometimes follow one another ("and I'll walk", "then going up"):
+// a few sentences start with a sequencing word too, rarely enough that a
+// command's first word is not heard as one.
+const List kSequencers = {"and", "and then", "then", "so"};
+constexpr std::size_t kSequencedEvery = 6;  ///< one sentence in this many gets a sequenced copy
+constexpr double kSequencedWeight = 0.25;   ///< of the sentence's weight
+// Words that may close a command. Most commands end without one: the empty
+// closer takes as many turns as all the others together (see CommandCorpus).
 const List kClosers = {"", "now", "here", "there", "again", "real quick", "carefully", "slowly"};
 const List kDeterminers = {"the", "this", "that", "these",   "those",    "some",
                            "a",   "an",   "my",   "another", "the next", "the other"};
@@ -34,7 +41,8 @@ struct MoveFrame {
   std::vector<Verb> verbs;
   List directions;
   List things;       ///< after a determiner; empty: the frame ends at the direction
-  bool bare = true;  ///< "going up" alone is a command too
+  List pronouns;     ///< things without a determiner ("over something", "under here")
+  bool bare = true;  ///< "going up" and "going" alone are commands too
 };
 
 const std::vector<MoveFrame>& Frames() {
@@ -47,7 +55,10 @@ const std::vector<MoveFrame>& Frames() {
         {"coming", "come"},
         {"moving", "move"},
         {"stepping", "step"},
-        {"making my way", "make my way"}},
+        {"making my way", "make my way"},
+        {"lowering myself", "lower myself"},
+        {"lowering", "lower"},
+        {"dropping", "drop"}},
        {"up", "down", "up on", "down from", "off", "onto", "up to", "down to", "back up", "back down"},
        {"ladder",
         "step ladder",
@@ -64,6 +75,13 @@ const std::vector<MoveFrame>& Frames() {
         "cat ladder",
         "caged ladder",
         "straight ladder",
+        "metal ladder",
+        "aluminum ladder",
+        "wooden ladder",
+        "fiberglass ladder",
+        "a-shaped ladder",
+        "tall ladder",
+        "short ladder",
         "rungs",
         "stairs",
         "staircase",
@@ -77,6 +95,9 @@ const std::vector<MoveFrame>& Frames() {
         "roof",
         "deck",
         "mezzanine",
+        "mechanical mezzanine",
+        "landing",
+        "catwalk",
         "next floor",
         "next level",
         "upper level",
@@ -89,7 +110,8 @@ const std::vector<MoveFrame>& Frames() {
         "pit",
         "manhole",
         "ground floor",
-        "basement"}},
+        "basement"},
+       {}},
       // Climbing as a verb of its own ("climb the stairs", "descend the ladder").
       {{{"climbing", "climb"},
         {"ascending", "ascend"},
@@ -99,7 +121,8 @@ const std::vector<MoveFrame>& Frames() {
         {"mounting", "mount"}},
        {""},
        {"ladder", "step ladder", "construction ladder", "vertical ladder", "fixed ladder", "wall ladder",
-        "stairs", "staircase", "steps", "stairway"}},
+        "stairs", "staircase", "steps", "stairway"},
+       {}},
       // Level ground: forward, to a place.
       {{{"walking", "walk"},
         {"going", "go"},
@@ -114,12 +137,71 @@ const std::vector<MoveFrame>& Frames() {
        {"forward", "ahead",   "straight", "straight ahead", "on",      "to",      "over to",
         "toward",  "towards", "across",   "along",          "through", "back to", "into",
         "down",    "around",  "past",     "out to",         "out of",  "onward"},
-       {"next area", "area",         "other side", "office",    "site",      "room",       "hallway",
-        "corridor",  "door",         "gate",       "truck",     "trailer",   "entrance",   "exit",
-        "work area", "storage area", "yard",       "floor",     "wall",      "corner",     "end",
-        "bay",       "column",       "north side", "front",     "back",      "break room", "lunch area",
-        "car park",  "parking lot",  "shed",       "container", "tool crib", "tools",      "materials",
-        "crane",     "forklift",     "elevator",   "lift"}},
+       {"next area",
+        "area",
+        "other side",
+        "office",
+        "site",
+        "room",
+        "hallway",
+        "corridor",
+        "door",
+        "gate",
+        "truck",
+        "trailer",
+        "entrance",
+        "exit",
+        "work area",
+        "storage area",
+        "yard",
+        "floor",
+        "wall",
+        "corner",
+        "end",
+        "bay",
+        "column",
+        "north side",
+        "front",
+        "back",
+        "break room",
+        "lunch area",
+        "car park",
+        "parking lot",
+        "shed",
+        "container",
+        "tool crib",
+        "tools",
+        "materials",
+        "crane",
+        "forklift",
+        "elevator",
+        "lift",
+        "mechanical room",
+        "electrical room",
+        "boiler room",
+        "plant room",
+        "pump room",
+        "mezzanine",
+        "landing",
+        "walkway",
+        "catwalk",
+        "loading bay"},
+       {}},
+      // Walking on a surface.
+      {{{"walking", "walk"},
+        {"stepping", "step"},
+        {"standing", "stand"},
+        {"moving", "move"},
+        {"going", "go"},
+        {"crossing", "cross"},
+        {"working", "work"}},
+       {"on", "onto", "across", "along", "over", "off"},
+       {"grate",     "metal grate",   "grating",  "steel grating", "metal plate", "steel plate", "metal deck",
+        "decking",   "plywood",       "concrete", "slab",          "gravel",      "mud",         "wet floor",
+        "ice",       "uneven ground", "catwalk",  "walkway",       "planks",      "boards",      "roof",
+        "rebar mat", "insulation",    "sheeting", "tiles",         "carpet",      "dirt",        "grass"},
+       {},
+       false},
       // Obstacles on the floor.
       {{{"stepping", "step"},
         {"going", "go"},
@@ -135,7 +217,8 @@ const std::vector<MoveFrame>& Frames() {
         "pallet", "cable", "cables", "hose",    "bucket",    "barrier",     "rebar",    "lumber",
         "plank",  "board", "bundle", "conduit", "duct",      "ductwork",    "debris",   "obstacle",
         "tray",   "curb",  "kerb",   "rail",    "threshold", "trip hazard", "bag",      "cement bags",
-        "stuff",  "thing", "mess",   "wiring"}},
+        "stuff",  "thing", "mess",   "wiring"},
+       {"something", "it", "this", "that", "them", "these", "those", "stuff"}},
       // Low spaces.
       {{{"ducking", "duck"},
         {"crouching", "crouch"},
@@ -148,10 +231,12 @@ const std::vector<MoveFrame>& Frames() {
         {"moving", "move"},
         {"sliding", "slide"}},
        {"under", "through", "below", "beneath", "into", "past", "down under", "in under", "underneath"},
-       {"beam",        "low beam", "low ceiling", "low space", "ceiling",     "duct",          "ductwork",
-        "pipes",       "pipe",     "opening",     "gap",       "crawl space", "tunnel",        "scaffold",
-        "scaffolding", "platform", "table",       "truss",     "joists",      "low clearance", "overhang",
-        "barrier",     "tape",     "railing",     "conveyor",  "low opening"}},
+       {"beam",     "low beam",      "low ceiling",   "low space",     "ceiling",      "duct",
+        "ductwork", "pipes",         "pipe",          "opening",       "gap",          "crawl space",
+        "tunnel",   "scaffold",      "scaffolding",   "platform",      "table",        "truss",
+        "joists",   "low clearance", "overhang",      "barrier",       "tape",         "railing",
+        "conveyor", "low opening",   "overhead beam", "overhead pipe", "overhead duct"},
+       {"something", "it", "this", "that", "here", "there"}},
       // Sitting and standing.
       {{{"sitting", "sit"},
         {"sitting down", "sit down"},
@@ -162,7 +247,8 @@ const std::vector<MoveFrame>& Frames() {
         {"standing", "stand"}},
        {"on", "down on", "up from", "off", "at", "in"},
        {"bench", "chair", "seat", "stool", "bucket", "box", "crate", "ground", "floor", "step", "table",
-        "pallet", "tailgate"}},
+        "pallet", "tailgate"},
+       {}},
   };
   return kFrames;
 }
@@ -262,6 +348,100 @@ void Add(std::vector<CorpusSentence>& out, const std::string& text, double weigh
   if (!words.empty()) out.push_back({std::move(words), weight});
 }
 
+// Where the worker is, and what is in the way: statements that come before,
+// or instead of, a command ("I'm on the mezzanine and I'll walk", "there's a
+// pipe overhead").
+const List kWhereAmI = {"i'm on",   "i'm at",    "i'm in",      "i'm by",
+                        "i'm near", "i'm up on", "i'm down in", "we're on"};
+const List kPlaces = {"roof",
+                      "platform",
+                      "scaffold",
+                      "mezzanine",
+                      "mechanical mezzanine",
+                      "landing",
+                      "deck",
+                      "ladder",
+                      "stairs",
+                      "top",
+                      "bottom",
+                      "ground floor",
+                      "next level",
+                      "upper level",
+                      "lower level",
+                      "mechanical room",
+                      "electrical room",
+                      "boiler room",
+                      "walkway",
+                      "catwalk",
+                      "loading dock",
+                      "site",
+                      "trench",
+                      "basement",
+                      "second floor"};
+const List kThereIs = {"there's", "there is", "there are", "watch out there's", "careful there's", "i see"};
+const List kHazardDeterminers = {"a", "an", "some", "another", "the"};
+const List kHazards = {"pipe",     "beam",     "box",     "crate",       "cable",    "hose",
+                       "step",     "gap",      "hole",    "drop",        "ladder",   "ledge",
+                       "curb",     "rail",     "railing", "duct",        "low beam", "low ceiling",
+                       "overhead", "obstacle", "opening", "trip hazard", "puddle",   "pallet",
+                       "bucket",   "board",    "plank",   "bundle",      "low pipe", "overhead beam"};
+const List kHazardPlaces = {"",         "here",     "ahead",       "in the way", "in front of me",
+                            "overhead", "up ahead", "on the floor"};
+// What follows a statement: "... and I'll walk", "... so I'm going to duck".
+const List kFollowers = {"and i'll", "so i'll", "and i'm going to", "and then i'll", "so i'm gonna", "i'll"};
+const List kFollowUps = {"walk",           "walk on",    "walk over", "walk through", "climb up",
+                         "climb down",     "go up",      "go down",   "step over",    "step over it",
+                         "duck",           "duck under", "bend down", "crouch down",  "crawl under",
+                         "go around",      "sit down",   "stand up",  "keep going",   "take the stairs",
+                         "use the ladder", "go under",   "head down", "head up"};
+
+void AddStatements(std::vector<CorpusSentence>& out, double total_weight) {
+  std::vector<std::string> statements;
+  for (std::string_view where : kWhereAmI) {
+    for (std::string_view place : kPlaces) statements.push_back(Join({where, "the", place}));
+  }
+  for (std::string_view there : kThereIs) {
+    for (std::string_view det : kHazardDeterminers) {
+      for (std::string_view hazard : kHazards) {
+        const std::size_t k = statements.size();
+        statements.push_back(Join({there, det, hazard, kHazardPlaces[k % kHazardPlaces.size()]}));
+      }
+    }
+  }
+  for (std::string_view there : kThereIs) statements.push_back(Join({there, "something", "in the way"}));
+  // Half the weight for the statement alone, half for it followed by a command.
+  const double w = total_weight / (2.0 * static_cast<double>(statements.size()));
+  for (std::size_t k = 0; k < statements.size(); ++k) {
+    Add(out, statements[k], w);
+    Add(out, Join({statements[k], kFollowers[k % kFollowers.size()], kFollowUps[k % kFollowUps.size()]}), w);
+  }
+}
+
+// Why the worker moves: "sitting down to inspect this", "going up to check
+// the valve".
+const List kPurposeLeads = {"sitting down", "kneeling down", "crouching down", "bending down", "stopping",
+                            "going up",     "climbing up",   "heading over",   "going over",   "getting down",
+                            "reaching up",  "stepping in",   "going down",     "climbing down"};
+const List kActivities = {"inspect", "check",  "look at", "fix",     "grab",   "pick up",       "measure",
+                          "install", "clean",  "mark",    "tie off", "secure", "move",          "drill",
+                          "fasten",  "adjust", "reach",   "weld",    "paint",  "take a look at"};
+const List kPurposeObjects = {"this",      "that",      "it",       "something",   "the pipe",  "the beam",
+                              "the valve", "the panel", "the duct", "the cable",   "the work",  "the anchor",
+                              "the bolts", "my tools",  "the wall", "the ceiling", "the floor", "the light"};
+
+void AddPurposes(std::vector<CorpusSentence>& out, double total_weight) {
+  const double w =
+      total_weight / static_cast<double>(kPurposeLeads.size() * kActivities.size() * kPurposeObjects.size());
+  for (std::string_view lead : kPurposeLeads) {
+    for (std::string_view activity : kActivities) {
+      for (std::string_view object : kPurposeObjects) {
+        const std::size_t k = out.size();
+        Add(out, Join({kIngOpeners[k % kIngOpeners.size()], lead, "to", activity, object}), w);
+      }
+    }
+  }
+}
+
 }  // namespace
 
 const std::vector<std::pair<std::string_view, std::string_view>>& CorpusPronunciations() {
@@ -286,8 +466,11 @@ std::vector<std::string> SpeechWords(std::string_view sentence) {
     }
   }
   if (!cur.empty()) words.push_back(std::move(cur));
-  // Quotes around a word are not part of it ("'ladder'").
   for (auto& w : words) {
+    // A dropped g is the same word: "goin'" is "going" (as NIST scoring's
+    // global mapping files treat it). A quoted word ("'cabin'") is left alone.
+    if (w.size() >= 4 && w.front() != '\'' && w.ends_with("in'")) w.back() = 'g';
+    // Quotes around a word are not part of it ("'ladder'").
     while (!w.empty() && w.front() == '\'') w.erase(w.begin());
     while (!w.empty() && w.back() == '\'') w.pop_back();
   }
@@ -297,35 +480,52 @@ std::vector<std::string> SpeechWords(std::string_view sentence) {
 
 std::vector<CorpusSentence> CommandCorpus() {
   std::vector<CorpusSentence> out;
+  // Each frame gets the same total weight whatever the size of its lists,
+  // so that long lists of places do not drown the ladders.
+  constexpr double kPerFrame = 1000.0;
+  // The k-th sentence's closer: the empty one every other turn.
+  auto closer_for = [](std::size_t k) {
+    const std::size_t turn = (k / 3) % (2 * kClosers.size());
+    return turn < kClosers.size() ? kClosers[turn] : std::string_view{};
+  };
   for (const MoveFrame& f : Frames()) {
-    // Each frame gets the same total weight whatever the size of its lists,
-    // so that long lists of places do not drown the ladders.
-    const double per_frame = 1000.0;
     const std::size_t with_things =
-        f.verbs.size() * f.directions.size() * kDeterminers.size() * f.things.size();
-    const double w = per_frame / static_cast<double>(std::max<std::size_t>(1, with_things));
+        f.verbs.size() * f.directions.size() * (kDeterminers.size() * f.things.size() + f.pronouns.size());
+    const double w = kPerFrame / static_cast<double>(std::max<std::size_t>(1, with_things));
     for (const Verb& v : f.verbs) {
       for (std::string_view dir : f.directions) {
+        auto add_core = [&](const std::string& core) {
+          // Openers and closers rotate instead of multiplying the corpus:
+          // every (opener, core) pair still appears across the things.
+          const std::size_t k = out.size();
+          Add(out, Join({kIngOpeners[k % kIngOpeners.size()], v.ing, core, closer_for(k)}), w);
+          Add(out, Join({kBaseOpeners[k % kBaseOpeners.size()], v.base, core}), w);
+        };
         for (std::string_view det : kDeterminers) {
-          for (std::string_view thing : f.things) {
-            const std::string core = Join({dir, det, thing});
-            // Openers and closers rotate instead of multiplying the corpus:
-            // every (opener, core) pair still appears across the things.
-            const std::size_t k = out.size();
-            const std::string_view ing = kIngOpeners[k % kIngOpeners.size()];
-            const std::string_view base = kBaseOpeners[k % kBaseOpeners.size()];
-            const std::string_view closer = kClosers[(k / 3) % kClosers.size()];
-            Add(out, Join({ing, v.ing, core, closer}), w);
-            Add(out, Join({base, v.base, core}), w);
-          }
+          for (std::string_view thing : f.things) add_core(Join({dir, det, thing}));
         }
+        for (std::string_view pronoun : f.pronouns) add_core(Join({dir, pronoun}));
         if (f.bare && !dir.empty()) {
           for (std::string_view opener : kIngOpeners) Add(out, Join({opener, v.ing, dir}), 3.0);
           for (std::string_view opener : kBaseOpeners) Add(out, Join({opener, v.base, dir}), 3.0);
           for (std::string_view closer : kClosers) Add(out, Join({v.ing, dir, closer}), 3.0);
         }
       }
+      if (f.bare) {
+        for (std::string_view opener : kIngOpeners) Add(out, Join({opener, v.ing}), 1.0);
+        for (std::string_view opener : kBaseOpeners) Add(out, Join({opener, v.base}), 1.0);
+      }
     }
+  }
+  AddStatements(out, kPerFrame);
+  AddPurposes(out, kPerFrame);
+  const std::size_t plain = out.size();
+  for (std::size_t k = 0; k < plain; k += kSequencedEvery) {
+    CorpusSentence sequenced = out[k];
+    const auto first = SpeechWords(kSequencers[(k / kSequencedEvery) % kSequencers.size()]);
+    sequenced.words.insert(sequenced.words.begin(), first.begin(), first.end());
+    sequenced.weight *= kSequencedWeight;
+    out.push_back(std::move(sequenced));
   }
   for (std::string_view idiom : kIdioms) Add(out, std::string(idiom), 20.0);
   for (const local::Phrase& p : local::ConstructionPhrases()) {

@@ -31,7 +31,7 @@ std::vector<CorpusSentence> CommandCorpus();
 
 /// Splits a sentence into recogniser words: lower case, letters, digits and
 /// apostrophes kept ("i'm"), hyphens and other punctuation separate words
-/// ("a-frame" -> "a", "frame").
+/// ("a-frame" -> "a", "frame"), a dropped g restored ("goin'" -> "going").
 std::vector<std::string> SpeechWords(std::string_view sentence);
 
 }  // namespace locomem::agent::speech::internal
