@@ -56,6 +56,9 @@ endforeach()
 add_library(locomem_pocketsphinx INTERFACE)
 target_include_directories(locomem_pocketsphinx SYSTEM INTERFACE ${POCKETSPHINX_EXISTING_INCLUDE_DIRS})
 target_link_libraries(locomem_pocketsphinx INTERFACE ${POCKETSPHINX_LINK_LIBRARIES})
+# Noise suppression before the embedded recogniser: WebRTC's audio processing
+# module (Debian libwebrtc-audio-processing-dev, API 0.3).
+pkg_check_modules(WEBRTC_APM REQUIRED IMPORTED_TARGET webrtc-audio-processing)
 find_path(HNSWLIB_INCLUDE_DIR hnswlib/hnswlib.h REQUIRED)
 find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)
 

@@ -31,7 +31,7 @@ target_include_directories(locomem_agent
 target_link_libraries(locomem_agent
   PUBLIC locomem_common locomem_memory_interface ${OpenCV_LIBS} nlohmann_json::nlohmann_json yaml-cpp Eigen3::Eigen
   PRIVATE CURL::libcurl spdlog::spdlog Threads::Threads ${WORDNET_LIBRARY} PkgConfig::OPUSFILE
-          locomem_pocketsphinx)
+          locomem_pocketsphinx PkgConfig::WEBRTC_APM)
 target_include_directories(locomem_agent SYSTEM PRIVATE ${WORDNET_INCLUDE_DIR})
 target_include_directories(locomem_agent SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 set_target_properties(locomem_agent PROPERTIES POSITION_INDEPENDENT_CODE ON)

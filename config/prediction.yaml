@@ -136,6 +136,8 @@ agent:                            # parsed by agent/ (AgentConfigFromYaml)
       site_dictionary_file: ""    # pronunciations of its new words: word PH ON EMES
       decoders: 1
       decoder_options: ""         # PocketSphinx flags over the tuned defaults, e.g. "-beam 1e-60 -lw 8"
+      noise_suppression: high     # off | low | moderate | high | very_high (WebRTC, before recognition)
+      noise_prime_ms: 120         # leading ms that warm the noise estimate
     openai:                       # recognizer openai (env LOCOMEM_ASR_BASE_URL, _MODEL, _API_KEY)
       base_url: https://api.openai.com/v1
       model: whisper-1

@@ -20,7 +20,7 @@ runtime_pkgs=(
   libsqlite3-0 libyaml-cpp0.7 libcpp-httplib0.11 libprometheus-cpp-core1.0
   libprometheus-cpp-pull1.0 libssl3 ca-certificates openssl adduser
   wordnet wordnet-base
-  libpocketsphinx3 libsphinxbase3 pocketsphinx-en-us libopusfile0
+  libpocketsphinx3 libsphinxbase3 pocketsphinx-en-us libopusfile0 libwebrtc-audio-processing1
 )
 build_pkgs=(
   build-essential cmake ninja-build pkg-config git
@@ -32,6 +32,7 @@ build_pkgs=(
   python3 python3-grpcio python3-grpc-tools python3-numpy python3-sklearn python3-yaml
   openssl curl sqlite3 file
   libpocketsphinx-dev libsphinxbase-dev pocketsphinx-en-us libopusfile-dev libopus-dev libogg-dev
+  libwebrtc-audio-processing-dev
   flite sox sctk
 )
 

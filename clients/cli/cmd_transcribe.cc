@@ -19,8 +19,9 @@ namespace {
 struct TranscribeArgs {
   std::vector<std::string> files;
   std::string config;
-  std::string language_model;   // empty: the config's
-  std::string decoder_options;  // empty: the config's
+  std::string language_model;     // empty: the config's
+  std::string decoder_options;    // empty: the config's
+  std::string noise_suppression;  // empty: the config's
   std::string trn;
   bool json = false;
 };
@@ -41,6 +42,7 @@ Result<agent::speech::SpeechConfig> LoadSpeechConfig(const TranscribeArgs& a) {
   }
   if (!a.language_model.empty()) cfg.speech.pocketsphinx.language_model = a.language_model;
   if (!a.decoder_options.empty()) cfg.speech.pocketsphinx.decoder_options = a.decoder_options;
+  if (!a.noise_suppression.empty()) cfg.speech.pocketsphinx.noise_suppression = a.noise_suppression;
   cfg.speech.preload = true;  // load time is not recognition time
   return cfg.speech;
 }
@@ -121,6 +123,9 @@ void AddTranscribeCommand(CLI::App& app, int& exit_code) {
       ->check(CLI::IsMember({"domain", "generic"}));
   cmd->add_option("--decoder-options", args->decoder_options,
                   "PocketSphinx flags over the defaults, e.g. \"-beam 1e-60 -lw 8\" (default: the config's)");
+  cmd->add_option("--noise-suppression", args->noise_suppression,
+                  "off | low | moderate | high | very_high (default: the config's, high)")
+      ->check(CLI::IsMember({"off", "low", "moderate", "high", "very_high"}));
   cmd->add_option("--trn", args->trn, "also write an sclite hypothesis file (\"text (id)\" per file)");
   cmd->add_flag("--json", args->json, "one JSON object per file");
   cmd->callback([args, &exit_code] { exit_code = Run(*args); });

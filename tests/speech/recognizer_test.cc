@@ -152,6 +152,71 @@ TEST_F(RecognizerTest, NoiseLowersTheConfidence) {
   EXPECT_LT(noisy, clean);
 }
 
+// One decoder serves every session: what it heard before (another worker's
+// utterance in loud noise) must not change how it hears the next one.
+TEST_F(RecognizerTest, AnUtteranceIsHeardTheSameWhateverTheDecoderHeardBefore) {
+  synth::SpeechOptions noisy;
+  noisy.voice = "rms";
+  noisy.noise = "pink";
+  noisy.snr_db = 20;
+  const std::vector<std::string> texts = {"Standing up.", "I'm heading down.", "I'm going up the stairs."};
+  std::vector<Transcript> first;
+  for (const auto& text : texts) {
+    auto t = (*domain_)->Transcribe(Render(text, noisy), {});
+    ASSERT_TRUE(t.ok()) << t.status().ToString();
+    first.push_back(*t);
+  }
+  synth::SpeechOptions loud = noisy;
+  loud.snr_db = 0;
+  loud.voice = "awb";
+  for (const char* other : {"Walking over to the truck.", "Ducking under the beam.", "Climbing down."})
+    (void)(*domain_)->Transcribe(Render(other, loud), {});
+  for (std::size_t i = 0; i < texts.size(); ++i) {
+    auto again = (*domain_)->Transcribe(Render(texts[i], noisy), {});
+    ASSERT_TRUE(again.ok()) << again.status().ToString();
+    EXPECT_EQ(again->text, first[i].text) << texts[i];
+    EXPECT_DOUBLE_EQ(again->confidence, first[i].confidence) << texts[i];
+  }
+}
+
+// Site noise is suppressed before recognition: in pink noise at 10 dB SNR the
+// default recogniser hears clearly better than one with suppression off, and
+// on clean audio it hears as well.
+TEST_F(RecognizerTest, NoiseSuppressionHearsNoisyCommandsBetter) {
+  PocketSphinxConfig off;
+  off.noise_suppression = "off";
+  auto unsuppressed = MakePocketSphinxRecognizer(off);
+  ASSERT_TRUE(unsuppressed.ok()) << unsuppressed.status().ToString();
+  const std::vector<std::string> commands = {"I'm climbing down the ladder.",  "Stepping over the pipe.",
+                                             "I'm going up the stairs.",       "Ducking under the beam.",
+                                             "I'm sitting down on the bench.", "Walking over to the truck.",
+                                             "Heading down the staircase.",    "I'm standing up.",
+                                             "Crouching under the duct.",      "Going up the fixed ladder.",
+                                             "Stepping over these boxes.",     "Walking straight ahead."};
+  WordErrors noisy_on, noisy_off, clean_on, clean_off;
+  for (std::size_t i = 0; i < commands.size(); ++i) {
+    synth::SpeechOptions o;
+    o.voice = i % 2 == 0 ? "rms" : "awb";
+    const Audio clean = Render(commands[i], o);
+    o.noise = "pink";
+    o.snr_db = 10;
+    o.seed = 100 + i;
+    const Audio noisy = Render(commands[i], o);
+    auto heard = [&](const std::shared_ptr<SpeechRecognizer>& r, const Audio& a) {
+      auto t = r->Transcribe(a, {});
+      return t.ok() ? t->text : std::string();
+    };
+    noisy_on += CountWordErrors(commands[i], heard(*domain_, noisy));
+    noisy_off += CountWordErrors(commands[i], heard(*unsuppressed, noisy));
+    clean_on += CountWordErrors(commands[i], heard(*domain_, clean));
+    clean_off += CountWordErrors(commands[i], heard(*unsuppressed, clean));
+  }
+  std::printf("pink 10 dB: WER suppressed %.3f, not %.3f; clean: %.3f, %.3f\n", noisy_on.rate(),
+              noisy_off.rate(), clean_on.rate(), clean_off.rate());
+  EXPECT_LE(noisy_on.rate(), 0.75 * noisy_off.rate());
+  EXPECT_LE(clean_on.rate(), clean_off.rate() + 0.05);
+}
+
 TEST_F(RecognizerTest, ASiteAddsItsOwnWordsWithPronunciations) {
   const fs::path dir = fs::temp_directory_path() / "locomem_site_words";
   fs::create_directories(dir);
@@ -180,6 +245,17 @@ TEST(PocketSphinxConfigTest, RefusesBadSettingsAndMissingModels) {
   EXPECT_EQ(ValidatePocketSphinxConfig(cfg).code(), StatusCode::kInvalidArgument);
   cfg = {};
   cfg.open_vocabulary_mass = 1.5;
+  EXPECT_EQ(ValidatePocketSphinxConfig(cfg).code(), StatusCode::kInvalidArgument);
+  cfg = {};
+  cfg.noise_suppression = "maximum";
+  const Status level = ValidatePocketSphinxConfig(cfg);
+  EXPECT_EQ(level.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(
+      level.message().find("noise_suppression: 'maximum' is not one of off, low, moderate, high, very_high"),
+      std::string::npos)
+      << level.message();
+  cfg = {};
+  cfg.noise_prime_ms = -5;
   EXPECT_EQ(ValidatePocketSphinxConfig(cfg).code(), StatusCode::kInvalidArgument);
   cfg = {};
   cfg.model_dir = "/nonexistent";

@@ -19,12 +19,14 @@ const List kIngOpeners = {"",     "i'm",  "we're", "now i'm", "okay i'm", "alrig
 const List kBaseOpeners = {"i'm going to", "i'm gonna", "going to",  "gonna",  "i want to",
                            "i wanna",      "i need to", "i have to", "let me", "let's",
                            "time to",      "about to",  "i'll",      "we'll",  "we need to"};
-// Commands sometimes follow one another ("and I'll walk", "then going up"):
-// a few sentences start with a sequencing word too, rarely enough that a
-// command's first word is not heard as one.
-const List kSequencers = {"and", "and then", "then", "so"};
-constexpr std::size_t kSequencedEvery = 6;  ///< one sentence in this many gets a sequenced copy
-constexpr double kSequencedWeight = 0.25;   ///< of the sentence's weight
+// Commands sometimes follow one another ("then going up", "so I'll duck"): a
+// few sentences start with a sequencing word too, rarely enough that a
+// command's first word is not heard as one. "and" joins commands inside a
+// sentence ("I'm on the landing and I'll go down", AddStatements) but does not
+// open one: a short "I'm" sounds like it, and "I'm" opens far more commands.
+const List kSequencers = {"then", "so"};
+constexpr std::size_t kSequencedEvery = 10;  ///< one sentence in this many gets a sequenced copy
+constexpr double kSequencedWeight = 0.1;     ///< of the sentence's weight
 // Words that may close a command. Most commands end without one: the empty
 // closer takes as many turns as all the others together (see CommandCorpus).
 const List kClosers = {"", "now", "here", "there", "again", "real quick", "carefully", "slowly"};

@@ -18,6 +18,7 @@
 
 #include "arpa_model.h"
 #include "command_corpus.h"
+#include "noise_suppression.h"
 
 namespace locomem::agent::speech {
 namespace {
@@ -142,13 +143,20 @@ std::set<std::string> ArpaWords(const std::string& arpa) {
 
 class PocketSphinxRecognizer final : public SpeechRecognizer {
  public:
-  explicit PocketSphinxRecognizer(std::vector<Decoder> decoders) : idle_(std::move(decoders)) {}
+  PocketSphinxRecognizer(std::vector<Decoder> decoders, internal::NoiseSuppressionLevel noise_suppression,
+                         int noise_prime_ms)
+      : noise_suppression_(noise_suppression), noise_prime_ms_(noise_prime_ms), idle_(std::move(decoders)) {}
 
   [[nodiscard]] std::string_view name() const override { return "pocketsphinx"; }
 
   Result<Transcript> Transcribe(const Audio& audio, const RecognizeOptions& options) override {
     if (audio.sample_rate != kRecognizerRate || audio.samples.empty())
       return InvalidArgument("audio: the recogniser needs 16 kHz samples (decode with DecodeAudio)");
+    const auto start = std::chrono::steady_clock::now();
+    // Suppressed before a decoder is taken: the decoders are the scarce part.
+    Audio heard = audio;
+    LOCOMEM_ASSIGN_OR_RETURN(heard.samples, internal::SuppressNoise(audio.samples, audio.sample_rate,
+                                                                    noise_suppression_, noise_prime_ms_));
     Decoder decoder;
     {
       std::unique_lock lock(mu_);
@@ -162,8 +170,7 @@ class PocketSphinxRecognizer final : public SpeechRecognizer {
       decoder = std::move(idle_.back());
       idle_.pop_back();
     }
-    const auto start = std::chrono::steady_clock::now();
-    auto result = Decode(decoder.get(), audio);
+    auto result = Decode(decoder.get(), heard);
     {
       std::lock_guard lock(mu_);
       idle_.push_back(std::move(decoder));
@@ -179,7 +186,12 @@ class PocketSphinxRecognizer final : public SpeechRecognizer {
 
  private:
   static Result<Transcript> Decode(ps_decoder_t* ps, const Audio& audio) {
-    if (ps_start_utt(ps) < 0) return Internal("speech recognition: the decoder could not start an utterance");
+    // Every utterance is a stream of its own: the front end's noise estimate
+    // is reset instead of carried over from whatever this decoder heard last
+    // (another worker's utterance), so an utterance is heard the same way
+    // whichever decoder takes it and whatever came before.
+    if (ps_start_stream(ps) < 0 || ps_start_utt(ps) < 0)
+      return Internal("speech recognition: the decoder could not start an utterance");
     ps_process_raw(ps, audio.samples.data(), audio.samples.size(), FALSE, TRUE);
     ps_end_utt(ps);
     std::int32_t score = 0;
@@ -207,6 +219,8 @@ class PocketSphinxRecognizer final : public SpeechRecognizer {
     return t;
   }
 
+  const internal::NoiseSuppressionLevel noise_suppression_;
+  const int noise_prime_ms_;
   std::mutex mu_;
   std::condition_variable cv_;
   std::vector<Decoder> idle_;
@@ -352,6 +366,9 @@ Status ValidatePocketSphinxConfig(const PocketSphinxConfig& cfg) {
   if (cfg.decoders < 1 || cfg.decoders > 16)
     return InvalidArgument("speech.pocketsphinx.decoders must be in [1, 16]");
   LOCOMEM_RETURN_IF_ERROR(ParseDecoderOptions(cfg.decoder_options).status());
+  LOCOMEM_RETURN_IF_ERROR(internal::ParseNoiseSuppressionLevel(cfg.noise_suppression).status());
+  if (cfg.noise_prime_ms < 0 || cfg.noise_prime_ms > 2000)
+    return InvalidArgument("speech.pocketsphinx.noise_prime_ms must be in [0, 2000]");
   for (const char* f : {"en-us/mdef", "cmudict-en-us.dict", "en-us.lm.bin"}) {
     if (!fs::exists(fs::path(cfg.model_dir) / f))
       return FailedPrecondition("speech recognition: " + (fs::path(cfg.model_dir) / f).string() +
@@ -401,7 +418,10 @@ Result<std::shared_ptr<SpeechRecognizer>> MakePocketSphinxRecognizer(const Pocke
   }
   spdlog::info("speech recognition: PocketSphinx ready ({} model, {} decoder(s))", cfg.language_model,
                cfg.decoders);
-  return std::shared_ptr<SpeechRecognizer>(std::make_shared<PocketSphinxRecognizer>(std::move(decoders)));
+  LOCOMEM_ASSIGN_OR_RETURN(const internal::NoiseSuppressionLevel level,
+                           internal::ParseNoiseSuppressionLevel(cfg.noise_suppression));
+  return std::shared_ptr<SpeechRecognizer>(
+      std::make_shared<PocketSphinxRecognizer>(std::move(decoders), level, cfg.noise_prime_ms));
 }
 
 }  // namespace locomem::agent::speech

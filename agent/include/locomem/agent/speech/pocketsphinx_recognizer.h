@@ -9,7 +9,9 @@
 // sentences. The most frequent words of the generic English model join it as
 // an open vocabulary (unigrams with a small share of the probability), so a
 // word outside the corpus can still be heard while the search stays small. Confidence is the mean posterior
-// probability of the words heard (from the decoder's word lattice).
+// probability of the words heard (from the decoder's word lattice). Site
+// noise is suppressed before recognition (WebRTC's noise suppressor), and each
+// utterance is heard on its own: nothing of the previous one carries over.
 //
 // The models are loaded once, when the recogniser is made; a process makes
 // one recogniser and shares it. Decoders are not reentrant: `decoders`
@@ -45,6 +47,12 @@ struct PocketSphinxConfig {
   /// per line in its format: `word PH ON EMES` (e.g. `hilti HH IH L T IY`).
   std::string site_dictionary_file;
   int decoders = 1;  ///< parallel decoders (each loads the models once)
+  /// Noise suppression before recognition (WebRTC's suppressor): "off",
+  /// "low", "moderate", "high" or "very_high".
+  std::string noise_suppression = "high";
+  /// Leading milliseconds run through the suppressor once to warm its noise
+  /// estimate before the utterance is processed (0: start cold).
+  int noise_prime_ms = 120;
   /// PocketSphinx decoder flags ("-flag value ..."), applied over locomem's
   /// tuned defaults (DefaultDecoderOptions); e.g. "-beam 1e-60 -lw 8".
   std::string decoder_options;
