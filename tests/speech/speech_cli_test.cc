@@ -114,6 +114,14 @@ TEST_F(SpeechCliTest, SynthSpeaksTranscribeHearsPredictAndEvalUseIt) {
     EXPECT_NEAR(std::stod(m[2]), 100.0 * total.rate(), 0.051) << sum;
   }
 
+  // --noise-suppression picks the level; an unknown one is refused, named.
+  const std::string one = (audio / (reference.begin()->first + ".wav")).string();
+  ASSERT_EQ(Run("clients/cli/locomem", {"transcribe", "--noise-suppression", "off", "--json", one}, out), 0)
+      << out;
+  EXPECT_NE(out.find("\"text\""), std::string::npos) << out;
+  EXPECT_NE(Run("clients/cli/locomem", {"transcribe", "--noise-suppression", "loud", one}, out), 0);
+  EXPECT_NE(out.find("--noise-suppression"), std::string::npos) << out;
+
   // predict --audio: the utterance is the command; the JSON reports it.
   const std::string first = reference.begin()->first;
   ASSERT_EQ(Run("clients/cli/locomem",

@@ -348,11 +348,12 @@ Result<std::vector<std::pair<std::string, double>>> OpenVocabulary(const PocketS
 // Measured on flite renderings of the development commands (docs/SPEECH.md,
 // "Decoder settings"): capping the active HMMs and words per frame, a 10-frame
 // phone-loop lookahead and no second flat-lexicon pass cut recognition time
-// by a third (p99 135 ms against 187 ms) and lower the WER slightly, clean and
-// at 20 dB SNR.
+// by a third and hear as well as the stock search; scoring the acoustic model
+// on every other frame (-ds 2, the search still runs on every frame) cuts
+// another third at no measurable cost in WER at 20 dB SNR.
 const std::vector<std::pair<std::string, std::string>>& DefaultDecoderOptions() {
   static const Flags flags = {
-      {"-maxwpf", "10"}, {"-maxhmmpf", "10000"}, {"-pl_window", "10"}, {"-fwdflat", "no"}};
+      {"-maxwpf", "10"}, {"-maxhmmpf", "10000"}, {"-pl_window", "10"}, {"-fwdflat", "no"}, {"-ds", "2"}};
   return flags;
 }
 
