@@ -137,7 +137,7 @@ agent:                            # parsed by agent/ (AgentConfigFromYaml)
       decoders: 1
       decoder_options: ""         # PocketSphinx flags over the tuned defaults, e.g. "-beam 1e-60 -lw 8"
       noise_suppression: high     # off | low | moderate | high | very_high (WebRTC, before recognition)
-      noise_prime_ms: 120         # leading ms that warm the noise estimate
+      noise_prime_ms: 120         # 0-500: leading ms that warm the noise estimate (at most a quarter of the utterance)
     openai:                       # recognizer openai (env LOCOMEM_ASR_BASE_URL, _MODEL, _API_KEY)
       base_url: https://api.openai.com/v1
       model: whisper-1

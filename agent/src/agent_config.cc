@@ -151,10 +151,9 @@ Status ReadSpeech(const Section& s, speech::SpeechConfig& c) {
   LOCOMEM_RETURN_IF_ERROR(s.Bool("preload", &c.preload));
   const Section p = s.Child("pocketsphinx");
   speech::PocketSphinxConfig& ps = c.pocketsphinx;
-  LOCOMEM_RETURN_IF_ERROR(
-      p.CheckKeys({"model_dir", "language_model", "open_vocabulary_words", "open_vocabulary_mass",
-                   "site_phrases_file", "site_dictionary_file", "decoders", "decoder_options",
-                   "noise_suppression", "noise_prime_ms"}));
+  LOCOMEM_RETURN_IF_ERROR(p.CheckKeys(
+      {"model_dir", "language_model", "open_vocabulary_words", "open_vocabulary_mass", "site_phrases_file",
+       "site_dictionary_file", "decoders", "decoder_options", "noise_suppression", "noise_prime_ms"}));
   LOCOMEM_RETURN_IF_ERROR(p.String("model_dir", &ps.model_dir));
   LOCOMEM_RETURN_IF_ERROR(p.String("language_model", &ps.language_model));
   LOCOMEM_RETURN_IF_ERROR(p.Int("open_vocabulary_words", &ps.open_vocabulary_words));
@@ -163,8 +162,13 @@ Status ReadSpeech(const Section& s, speech::SpeechConfig& c) {
   LOCOMEM_RETURN_IF_ERROR(p.String("site_dictionary_file", &ps.site_dictionary_file));
   LOCOMEM_RETURN_IF_ERROR(p.Int("decoders", &ps.decoders));
   LOCOMEM_RETURN_IF_ERROR(p.String("decoder_options", &ps.decoder_options));
-  LOCOMEM_RETURN_IF_ERROR(p.String("noise_suppression", &ps.noise_suppression));
-  LOCOMEM_RETURN_IF_ERROR(p.Int("noise_prime_ms", &ps.noise_prime_ms));
+  LOCOMEM_RETURN_IF_ERROR(p.Enum<std::string>("noise_suppression", &ps.noise_suppression,
+                                              {{"off", "off"},
+                                               {"low", "low"},
+                                               {"moderate", "moderate"},
+                                               {"high", "high"},
+                                               {"very_high", "very_high"}}));
+  LOCOMEM_RETURN_IF_ERROR(p.Int("noise_prime_ms", &ps.noise_prime_ms, 0, 500));
   const Section o = s.Child("openai");
   speech::TranscriptionConfig& t = c.openai;
   LOCOMEM_RETURN_IF_ERROR(o.CheckKeys({"base_url", "model", "api_key", "language", "timeout_ms",

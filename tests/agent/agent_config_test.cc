@@ -111,6 +111,24 @@ TEST(AgentConfigTest, RejectsUnknownKeysAndBadValues) {
   EXPECT_FALSE(ParseAgentConfig("ltm_top_k: 0").ok());
   EXPECT_FALSE(ParseAgentConfig("[1, 2").ok());
   EXPECT_FALSE(ParseAgentConfig("guard: {enabled: true, table: x}").ok());
+  // Speech front end: named where it is read.
+  EXPECT_NE(
+      ParseAgentConfig("speech: {pocketsphinx: {noise_suppression: loud}}")
+          .status()
+          .message()
+          .find("config: 'speech.pocketsphinx.noise_suppression' must be one of off, low, moderate, high, or "
+                "very_high, got 'loud'"),
+      std::string::npos)
+      << ParseAgentConfig("speech: {pocketsphinx: {noise_suppression: loud}}").status().message();
+  EXPECT_NE(ParseAgentConfig("speech: {pocketsphinx: {noise_prime_ms: 900}}")
+                .status()
+                .message()
+                .find("speech.pocketsphinx.noise_prime_ms"),
+            std::string::npos);
+  auto ns = ParseAgentConfig("speech: {pocketsphinx: {noise_suppression: very_high, noise_prime_ms: 0}}");
+  ASSERT_TRUE(ns.ok()) << ns.status().ToString();
+  EXPECT_EQ(ns->speech.pocketsphinx.noise_suppression, "very_high");
+  EXPECT_EQ(ns->speech.pocketsphinx.noise_prime_ms, 0);
 }
 
 TEST(AgentConfigTest, GuardWindowAndThresholdsAreSettable) {

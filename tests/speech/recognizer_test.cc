@@ -254,9 +254,11 @@ TEST(PocketSphinxConfigTest, RefusesBadSettingsAndMissingModels) {
       level.message().find("noise_suppression: 'maximum' is not one of off, low, moderate, high, very_high"),
       std::string::npos)
       << level.message();
-  cfg = {};
-  cfg.noise_prime_ms = -5;
-  EXPECT_EQ(ValidatePocketSphinxConfig(cfg).code(), StatusCode::kInvalidArgument);
+  for (int prime : {-5, 501}) {
+    cfg = {};
+    cfg.noise_prime_ms = prime;
+    EXPECT_EQ(ValidatePocketSphinxConfig(cfg).code(), StatusCode::kInvalidArgument) << prime;
+  }
   cfg = {};
   cfg.model_dir = "/nonexistent";
   const Status s = ValidatePocketSphinxConfig(cfg);
@@ -302,6 +304,8 @@ TEST(WordErrorsTest, CountsLikeSclite) {
   EXPECT_EQ(NormalizeSpeechText("I'm goin' up, walkin' on"), "i'm going up walking on");
   EXPECT_EQ(CountWordErrors("i'm goin' up", "i'm going up").rate(), 0.0);
   EXPECT_EQ(NormalizeSpeechText("the 'cabin' door"), "the cabin door");
+  EXPECT_EQ(NormalizeSpeechText("the 'main cabin' door, goin' in"), "the main cabin door going in");
+  EXPECT_EQ(NormalizeSpeechText("get 'em movin'"), "get em moving");
 }
 
 }  // namespace

@@ -27,8 +27,9 @@ const List kBaseOpeners = {"i'm going to", "i'm gonna", "going to",  "gonna",  "
 const List kSequencers = {"then", "so"};
 constexpr std::size_t kSequencedEvery = 10;  ///< one sentence in this many gets a sequenced copy
 constexpr double kSequencedWeight = 0.1;     ///< of the sentence's weight
-// Words that may close a command. Most commands end without one: the empty
-// closer takes as many turns as all the others together (see CommandCorpus).
+// Words that may close a command (the first: none). Most commands end
+// without one: a closer word ends only every other -ing sentence of a frame
+// (see CommandCorpus).
 const List kClosers = {"", "now", "here", "there", "again", "real quick", "carefully", "slowly"};
 const List kDeterminers = {"the", "this", "that", "these",   "those",    "some",
                            "a",   "an",   "my",   "another", "the next", "the other"};
@@ -57,10 +58,7 @@ const std::vector<MoveFrame>& Frames() {
         {"coming", "come"},
         {"moving", "move"},
         {"stepping", "step"},
-        {"making my way", "make my way"},
-        {"lowering myself", "lower myself"},
-        {"lowering", "lower"},
-        {"dropping", "drop"}},
+        {"making my way", "make my way"}},
        {"up", "down", "up on", "down from", "off", "onto", "up to", "down to", "back up", "back down"},
        {"ladder",
         "step ladder",
@@ -81,7 +79,6 @@ const std::vector<MoveFrame>& Frames() {
         "aluminum ladder",
         "wooden ladder",
         "fiberglass ladder",
-        "a-shaped ladder",
         "tall ladder",
         "short ladder",
         "rungs",
@@ -113,6 +110,12 @@ const std::vector<MoveFrame>& Frames() {
         "manhole",
         "ground floor",
         "basement"},
+       {}},
+      // Lowering oneself: downwards only.
+      {{{"lowering myself", "lower myself"}, {"lowering", "lower"}, {"dropping", "drop"}},
+       {"down", "down from", "down to", "back down", "off", "onto"},
+       {"ladder", "stepladder", "vertical ladder", "fixed ladder", "stairs", "steps", "platform", "scaffold",
+        "ledge", "trench", "pit", "manhole", "hatch", "lower level"},
        {}},
       // Climbing as a verb of its own ("climb the stairs", "descend the ladder").
       {{{"climbing", "climb"},
@@ -195,7 +198,6 @@ const std::vector<MoveFrame>& Frames() {
         {"standing", "stand"},
         {"moving", "move"},
         {"going", "go"},
-        {"crossing", "cross"},
         {"working", "work"}},
        {"on", "onto", "across", "along", "over", "off"},
        {"grate",     "metal grate",   "grating",  "steel grating", "metal plate", "steel plate", "metal deck",
@@ -210,7 +212,6 @@ const std::vector<MoveFrame>& Frames() {
         {"climbing", "climb"},
         {"getting", "get"},
         {"walking", "walk"},
-        {"crossing", "cross"},
         {"hopping", "hop"},
         {"jumping", "jump"},
         {"moving", "move"}},
@@ -221,6 +222,13 @@ const std::vector<MoveFrame>& Frames() {
         "tray",   "curb",  "kerb",   "rail",    "threshold", "trip hazard", "bag",      "cement bags",
         "stuff",  "thing", "mess",   "wiring"},
        {"something", "it", "this", "that", "them", "these", "those", "stuff"}},
+      // Crossing: the verb carries the direction.
+      {{{"crossing", "cross"}, {"crossing over", "cross over"}},
+       {""},
+       {"grate", "steel plate", "trench plate", "walkway", "catwalk", "pipes", "cables", "hose", "barrier",
+        "rail", "beam", "trench", "road", "yard", "floor", "deck", "ramp", "gap"},
+       {"it", "this", "that", "here"},
+       false},
       // Low spaces.
       {{{"ducking", "duck"},
         {"crouching", "crouch"},
@@ -380,8 +388,9 @@ const List kPlaces = {"roof",
                       "trench",
                       "basement",
                       "second floor"};
-const List kThereIs = {"there's", "there is", "there are", "watch out there's", "careful there's", "i see"};
-const List kHazardDeterminers = {"a", "an", "some", "another", "the"};
+const List kThereIs = {"there's", "there is", "watch out there's", "careful there's", "i see"};
+// "a" or "an" by the noun's first letter (IndefiniteArticle), then these.
+const List kHazardDeterminers = {"", "another", "the"};
 const List kHazards = {"pipe",     "beam",     "box",     "crate",       "cable",    "hose",
                        "step",     "gap",      "hole",    "drop",        "ladder",   "ledge",
                        "curb",     "rail",     "railing", "duct",        "low beam", "low ceiling",
@@ -397,6 +406,10 @@ const List kFollowUps = {"walk",           "walk on",    "walk over", "walk thro
                          "go around",      "sit down",   "stand up",  "keep going",   "take the stairs",
                          "use the ladder", "go under",   "head down", "head up"};
 
+std::string_view IndefiniteArticle(std::string_view noun) {
+  return std::string_view("aeiou").find(noun.front()) != std::string_view::npos ? "an" : "a";
+}
+
 void AddStatements(std::vector<CorpusSentence>& out, double total_weight) {
   std::vector<std::string> statements;
   for (std::string_view where : kWhereAmI) {
@@ -406,7 +419,9 @@ void AddStatements(std::vector<CorpusSentence>& out, double total_weight) {
     for (std::string_view det : kHazardDeterminers) {
       for (std::string_view hazard : kHazards) {
         const std::size_t k = statements.size();
-        statements.push_back(Join({there, det, hazard, kHazardPlaces[k % kHazardPlaces.size()]}));
+        std::string_view place = kHazardPlaces[k % kHazardPlaces.size()];
+        if (hazard.find(place) != std::string_view::npos) place = {};  // no "overhead beam overhead"
+        statements.push_back(Join({there, det.empty() ? IndefiniteArticle(hazard) : det, hazard, place}));
       }
     }
   }
@@ -415,7 +430,11 @@ void AddStatements(std::vector<CorpusSentence>& out, double total_weight) {
   const double w = total_weight / (2.0 * static_cast<double>(statements.size()));
   for (std::size_t k = 0; k < statements.size(); ++k) {
     Add(out, statements[k], w);
-    Add(out, Join({statements[k], kFollowers[k % kFollowers.size()], kFollowUps[k % kFollowUps.size()]}), w);
+    // Followers and follow-ups rotate independently: every pair appears.
+    Add(out,
+        Join({statements[k], kFollowers[k % kFollowers.size()],
+              kFollowUps[(k / kFollowers.size()) % kFollowUps.size()]}),
+        w);
   }
 }
 
@@ -468,10 +487,15 @@ std::vector<std::string> SpeechWords(std::string_view sentence) {
     }
   }
   if (!cur.empty()) words.push_back(std::move(cur));
+  bool quoting = false;  // a quotation opened by an earlier word is still open
   for (auto& w : words) {
     // A dropped g is the same word: "goin'" is "going" (as NIST scoring's
-    // global mapping files treat it). A quoted word ("'cabin'") is left alone.
-    if (w.size() >= 4 && w.front() != '\'' && w.ends_with("in'")) w.back() = 'g';
+    // global mapping files treat it). The quote that closes a quotation
+    // ("'cabin'", "the 'main cabin' door") is not a dropped g.
+    const bool opens = w.front() == '\'' && w != "'em";  // "'em" is "them", not a quotation
+    const bool closes = w.size() >= 2 && w.back() == '\'' && (quoting || opens);
+    if (!closes && w.size() >= 4 && w.ends_with("in'")) w.back() = 'g';
+    quoting = closes ? false : (quoting || opens);
     // Quotes around a word are not part of it ("'ladder'").
     while (!w.empty() && w.front() == '\'') w.erase(w.begin());
     while (!w.empty() && w.back() == '\'') w.pop_back();
@@ -485,10 +509,11 @@ std::vector<CorpusSentence> CommandCorpus() {
   // Each frame gets the same total weight whatever the size of its lists,
   // so that long lists of places do not drown the ladders.
   constexpr double kPerFrame = 1000.0;
-  // The k-th sentence's closer: the empty one every other turn.
+  // The k-th sentence's closer: none every other turn, else one of the
+  // closer words in rotation.
   auto closer_for = [](std::size_t k) {
-    const std::size_t turn = (k / 3) % (2 * kClosers.size());
-    return turn < kClosers.size() ? kClosers[turn] : std::string_view{};
+    const std::size_t turn = k / 3;
+    return turn % 2 == 0 ? std::string_view{} : kClosers[1 + (turn / 2) % (kClosers.size() - 1)];
   };
   for (const MoveFrame& f : Frames()) {
     const std::size_t with_things =
@@ -500,7 +525,10 @@ std::vector<CorpusSentence> CommandCorpus() {
           // Openers and closers rotate instead of multiplying the corpus:
           // every (opener, core) pair still appears across the things.
           const std::size_t k = out.size();
-          Add(out, Join({kIngOpeners[k % kIngOpeners.size()], v.ing, core, closer_for(k)}), w);
+          // "under here" takes no second place word ("under here there").
+          const bool placed = core.ends_with(" here") || core.ends_with(" there");
+          const std::string_view closer = placed ? std::string_view{} : closer_for(k);
+          Add(out, Join({kIngOpeners[k % kIngOpeners.size()], v.ing, core, closer}), w);
           Add(out, Join({kBaseOpeners[k % kBaseOpeners.size()], v.base, core}), w);
         };
         for (std::string_view det : kDeterminers) {
@@ -522,9 +550,12 @@ std::vector<CorpusSentence> CommandCorpus() {
   AddStatements(out, kPerFrame);
   AddPurposes(out, kPerFrame);
   const std::size_t plain = out.size();
-  for (std::size_t k = 0; k < plain; k += kSequencedEvery) {
+  // Sentences come in pairs (-ing and base form, statement alone and
+  // followed): whole pairs are picked, so both forms get sequenced copies.
+  for (std::size_t k = 0; k < plain; ++k) {
+    if ((k / 2) % kSequencedEvery != 0) continue;
     CorpusSentence sequenced = out[k];
-    const auto first = SpeechWords(kSequencers[(k / kSequencedEvery) % kSequencers.size()]);
+    const auto first = SpeechWords(kSequencers[(k / 2 / kSequencedEvery) % kSequencers.size()]);
     sequenced.words.insert(sequenced.words.begin(), first.begin(), first.end());
     sequenced.weight *= kSequencedWeight;
     out.push_back(std::move(sequenced));

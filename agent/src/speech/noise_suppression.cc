@@ -58,9 +58,11 @@ Result<std::vector<std::int16_t>> SuppressNoise(const std::vector<std::int16_t>&
   apm->gain_control()->Enable(false);
   apm->level_estimator()->Enable(false);
   apm->voice_detection()->Enable(false);
-  if (apm->noise_suppression()->Enable(true) != 0 ||
-      apm->noise_suppression()->set_level(WebRtcLevel(level)) != 0)
-    return Internal("noise suppression: WebRTC refused its settings");
+  if (const int err = apm->noise_suppression()->Enable(true); err != 0)
+    return Internal("noise suppression: WebRTC refused to enable its suppressor (error " +
+                    std::to_string(err) + ")");
+  if (const int err = apm->noise_suppression()->set_level(WebRtcLevel(level)); err != 0)
+    return Internal("noise suppression: WebRTC refused the level (error " + std::to_string(err) + ")");
 
   // The suppressor works on 10 ms frames; the last one is padded with zeros.
   const std::size_t frame = static_cast<std::size_t>(sample_rate) / 100;
@@ -77,9 +79,11 @@ Result<std::vector<std::int16_t>> SuppressNoise(const std::vector<std::int16_t>&
     std::memcpy(data, buffer.data_, frame * sizeof(std::int16_t));
     return Status::Ok();
   };
-  const std::size_t primed =
-      std::min(out.size(), static_cast<std::size_t>(std::max(0, prime_ms)) *
-                               static_cast<std::size_t>(sample_rate) / 1000 / frame * frame);
+  // The warm-up takes at most a quarter of the utterance, so that a short
+  // command with little lead-in does not teach the estimate its own speech.
+  const std::size_t wanted =
+      static_cast<std::size_t>(std::max(0, prime_ms)) * static_cast<std::size_t>(sample_rate) / 1000;
+  const std::size_t primed = std::min(wanted, samples.size() / 4) / frame * frame;
   std::vector<std::int16_t> scratch(frame);
   for (std::size_t at = 0; at < primed; at += frame) {
     std::copy_n(out.begin() + static_cast<std::ptrdiff_t>(at), frame, scratch.begin());

@@ -152,11 +152,19 @@ class PocketSphinxRecognizer final : public SpeechRecognizer {
   Result<Transcript> Transcribe(const Audio& audio, const RecognizeOptions& options) override {
     if (audio.sample_rate != kRecognizerRate || audio.samples.empty())
       return InvalidArgument("audio: the recogniser needs 16 kHz samples (decode with DecodeAudio)");
-    const auto start = std::chrono::steady_clock::now();
+    using Clock = std::chrono::steady_clock;
+    if (options.deadline && Clock::now() >= *options.deadline)
+      return DeadlineExceeded("speech recognition: the deadline passed before recognition began");
     // Suppressed before a decoder is taken: the decoders are the scarce part.
-    Audio heard = audio;
-    LOCOMEM_ASSIGN_OR_RETURN(heard.samples, internal::SuppressNoise(audio.samples, audio.sample_rate,
-                                                                    noise_suppression_, noise_prime_ms_));
+    const auto suppress_start = Clock::now();
+    std::vector<std::int16_t> suppressed;
+    const std::vector<std::int16_t>* samples = &audio.samples;
+    if (noise_suppression_ != internal::NoiseSuppressionLevel::kOff) {
+      LOCOMEM_ASSIGN_OR_RETURN(suppressed, internal::SuppressNoise(audio.samples, audio.sample_rate,
+                                                                   noise_suppression_, noise_prime_ms_));
+      samples = &suppressed;
+    }
+    const auto suppress_time = Clock::now() - suppress_start;
     Decoder decoder;
     {
       std::unique_lock lock(mu_);
@@ -170,29 +178,33 @@ class PocketSphinxRecognizer final : public SpeechRecognizer {
       decoder = std::move(idle_.back());
       idle_.pop_back();
     }
-    auto result = Decode(decoder.get(), heard);
+    // Time spent waiting for a decoder is not recognition time.
+    const auto recognise_start = Clock::now();
+    auto result = Decode(decoder.get(), *samples, audio.seconds());
+    const auto recognise_time = Clock::now() - recognise_start;
     {
       std::lock_guard lock(mu_);
       idle_.push_back(std::move(decoder));
     }
     cv_.notify_one();
     if (result.ok()) {
-      result->decode_ms =
-          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+      result->decode_ms = std::chrono::duration<double, std::milli>(suppress_time + recognise_time).count();
       result->audio_seconds = audio.seconds();
     }
     return result;
   }
 
  private:
-  static Result<Transcript> Decode(ps_decoder_t* ps, const Audio& audio) {
+  static Result<Transcript> Decode(ps_decoder_t* ps, const std::vector<std::int16_t>& samples,
+                                   double seconds) {
     // Every utterance is a stream of its own: the front end's noise estimate
     // is reset instead of carried over from whatever this decoder heard last
-    // (another worker's utterance), so an utterance is heard the same way
+    // (another worker's utterance). With the model's batch CMN (feat.params)
+    // nothing else carries over, so an utterance is heard the same way
     // whichever decoder takes it and whatever came before.
-    if (ps_start_stream(ps) < 0 || ps_start_utt(ps) < 0)
-      return Internal("speech recognition: the decoder could not start an utterance");
-    ps_process_raw(ps, audio.samples.data(), audio.samples.size(), FALSE, TRUE);
+    if (ps_start_stream(ps) < 0) return Internal("speech recognition: the decoder could not start a stream");
+    if (ps_start_utt(ps) < 0) return Internal("speech recognition: the decoder could not start an utterance");
+    ps_process_raw(ps, samples.data(), samples.size(), FALSE, TRUE);
     ps_end_utt(ps);
     std::int32_t score = 0;
     const char* hyp = ps_get_hyp(ps, &score);
@@ -200,8 +212,8 @@ class PocketSphinxRecognizer final : public SpeechRecognizer {
     t.recognizer = "pocketsphinx";
     if (hyp != nullptr) t.text = hyp;
     if (t.text.find_first_not_of(' ') == std::string::npos)
-      return InvalidArgument("audio: no words were recognised in " +
-                             std::to_string(audio.seconds()).substr(0, 4) + " s of audio");
+      return InvalidArgument("audio: no words were recognised in " + std::to_string(seconds).substr(0, 4) +
+                             " s of audio");
     // Word posteriors from the lattice (ps_get_prob runs the forward-backward pass).
     ps_get_prob(ps);
     logmath_t* lmath = ps_get_logmath(ps);
@@ -350,7 +362,8 @@ Result<std::vector<std::pair<std::string, double>>> OpenVocabulary(const PocketS
 // phone-loop lookahead and no second flat-lexicon pass cut recognition time
 // by a third and hear as well as the stock search; scoring the acoustic model
 // on every other frame (-ds 2, the search still runs on every frame) cuts
-// another third at no measurable cost in WER at 20 dB SNR.
+// another third; the WER is unchanged at 20 dB SNR and 0.004 higher on clean
+// audio.
 const std::vector<std::pair<std::string, std::string>>& DefaultDecoderOptions() {
   static const Flags flags = {
       {"-maxwpf", "10"}, {"-maxhmmpf", "10000"}, {"-pl_window", "10"}, {"-fwdflat", "no"}, {"-ds", "2"}};
@@ -368,8 +381,8 @@ Status ValidatePocketSphinxConfig(const PocketSphinxConfig& cfg) {
     return InvalidArgument("speech.pocketsphinx.decoders must be in [1, 16]");
   LOCOMEM_RETURN_IF_ERROR(ParseDecoderOptions(cfg.decoder_options).status());
   LOCOMEM_RETURN_IF_ERROR(internal::ParseNoiseSuppressionLevel(cfg.noise_suppression).status());
-  if (cfg.noise_prime_ms < 0 || cfg.noise_prime_ms > 2000)
-    return InvalidArgument("speech.pocketsphinx.noise_prime_ms must be in [0, 2000]");
+  if (cfg.noise_prime_ms < 0 || cfg.noise_prime_ms > 500)
+    return InvalidArgument("speech.pocketsphinx.noise_prime_ms must be in [0, 500]");
   for (const char* f : {"en-us/mdef", "cmudict-en-us.dict", "en-us.lm.bin"}) {
     if (!fs::exists(fs::path(cfg.model_dir) / f))
       return FailedPrecondition("speech recognition: " + (fs::path(cfg.model_dir) / f).string() +

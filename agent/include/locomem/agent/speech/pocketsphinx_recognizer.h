@@ -11,7 +11,7 @@
 // word outside the corpus can still be heard while the search stays small. Confidence is the mean posterior
 // probability of the words heard (from the decoder's word lattice). Site
 // noise is suppressed before recognition (WebRTC's noise suppressor), and each
-// utterance is heard on its own: nothing of the previous one carries over.
+// utterance is heard on its own: the front end's noise estimate starts afresh.
 //
 // The models are loaded once, when the recogniser is made; a process makes
 // one recogniser and shares it. Decoders are not reentrant: `decoders`
@@ -50,7 +50,8 @@ struct PocketSphinxConfig {
   /// Noise suppression before recognition (WebRTC's suppressor): "off",
   /// "low", "moderate", "high" or "very_high".
   std::string noise_suppression = "high";
-  /// Leading milliseconds run through the suppressor once to warm its noise
+  /// Leading milliseconds (0-500, whole 10 ms frames, at most a quarter of
+  /// the utterance) run through the suppressor once to warm its noise
   /// estimate before the utterance is processed (0: start cold).
   int noise_prime_ms = 120;
   /// PocketSphinx decoder flags ("-flag value ..."), applied over locomem's

@@ -18,7 +18,7 @@ struct Transcript {
   double confidence = 0.0;  ///< in [0,1]: how sure the recogniser is of `text`
   std::string recognizer;   ///< who answered: "pocketsphinx", "openai"
   double audio_seconds = 0.0;
-  double decode_ms = 0.0;  ///< recognition time (wall clock)
+  double decode_ms = 0.0;  ///< recognition time, wall clock (a wait for a free decoder excluded)
   /// Set when a fallback recogniser answered: why the first one did not.
   std::string fallback_reason;
 };
