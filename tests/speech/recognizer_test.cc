@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <thread>
 
 #include "locomem/agent/speech/pocketsphinx_recognizer.h"
 #include "locomem/agent/speech/word_errors.h"
@@ -215,6 +216,51 @@ TEST_F(RecognizerTest, NoiseSuppressionHearsNoisyCommandsBetter) {
               noisy_off.rate(), clean_on.rate(), clean_off.rate());
   EXPECT_LE(noisy_on.rate(), 0.75 * noisy_off.rate());
   EXPECT_LE(clean_on.rate(), clean_off.rate() + 0.05);
+}
+
+// Several decoders, used from several threads at once: every one hears the
+// same utterance the same way, and audio shorter than one suppressor frame
+// or than the warm-up is handled (refused or heard, never a crash).
+TEST_F(RecognizerTest, EveryDecoderHearsAnUtteranceAlikeAndTinyAudioIsHandled) {
+  PocketSphinxConfig two;
+  two.decoders = 2;
+  auto made = MakePocketSphinxRecognizer(two);
+  ASSERT_TRUE(made.ok()) << made.status().ToString();
+  const std::shared_ptr<SpeechRecognizer> recognizer = *made;
+  synth::SpeechOptions noisy;
+  noisy.voice = "awb";
+  noisy.noise = "pink";
+  noisy.snr_db = 20;
+  const Audio utterance = Render("I'm heading down the stairs.", noisy);
+  noisy.snr_db = 0;
+  const Audio loud = Render("Walking over to the truck.", noisy);
+  auto reference = recognizer->Transcribe(utterance, {});
+  ASSERT_TRUE(reference.ok()) << reference.status().ToString();
+  std::vector<std::string> texts(4);
+  std::vector<double> confidences(4, -1.0);
+  std::vector<std::thread> threads;
+  for (std::size_t i = 0; i < texts.size(); ++i) {
+    threads.emplace_back([&, i] {
+      (void)recognizer->Transcribe(loud, {});
+      auto t = recognizer->Transcribe(utterance, {});
+      if (t.ok()) {
+        texts[i] = t->text;
+        confidences[i] = t->confidence;
+      }
+    });
+  }
+  for (auto& t : threads) t.join();
+  for (std::size_t i = 0; i < texts.size(); ++i) {
+    EXPECT_EQ(texts[i], reference->text) << i;
+    EXPECT_DOUBLE_EQ(confidences[i], reference->confidence) << i;
+  }
+  for (std::size_t n : {1u, 50u, 160u, 1000u}) {
+    Audio tiny;
+    tiny.samples.assign(utterance.samples.begin() + 8000, utterance.samples.begin() + 8000 + n);
+    auto t = recognizer->Transcribe(tiny, {});
+    EXPECT_TRUE(t.ok() || t.status().code() == StatusCode::kInvalidArgument)
+        << n << ": " << t.status().ToString();
+  }
 }
 
 TEST_F(RecognizerTest, ASiteAddsItsOwnWordsWithPronunciations) {
