@@ -1,21 +1,27 @@
 #include "locomem/prediction/fallback_metrics.h"
 
-#include <string>
-
 namespace locomem::prediction {
 
-FallbackMetrics::FallbackMetrics(prometheus::Registry& registry) {
-  fallbacks_ =
-      &prometheus::BuildCounter()
-           .Name("locomem_llm_fallbacks_total")
-           .Help("Perception calls answered by the fallback backend, by the primary's failure reason")
-           .Register(registry);
+FallbackMetrics::Names FallbackMetrics::Llm() {
+  return {"llm", "Perception calls answered by the fallback backend, by the primary's failure reason",
+          "Circuit breaker of the primary (LLM) backend: 0 closed, 1 open, 2 half-open", "openai"};
+}
+
+FallbackMetrics::Names FallbackMetrics::Asr() {
+  return {"asr", "Utterances answered by the fallback recogniser, by the primary's failure reason",
+          "Circuit breaker of the remote recogniser: 0 closed, 1 open, 2 half-open", ""};
+}
+
+FallbackMetrics::FallbackMetrics(prometheus::Registry& registry, const Names& names) {
+  fallbacks_ = &prometheus::BuildCounter()
+                    .Name("locomem_" + names.subsystem + "_fallbacks_total")
+                    .Help(names.fallbacks_help)
+                    .Register(registry);
   circuit_state_ = &prometheus::BuildGauge()
-                        .Name("locomem_llm_circuit_state")
-                        .Help("Circuit breaker of the primary (LLM) backend: 0 closed, 1 open, 2 half-open")
+                        .Name("locomem_" + names.subsystem + "_circuit_state")
+                        .Help(names.circuit_help)
                         .Register(registry);
-  // The gauge exists (closed) before the first transition.
-  circuit_state_->Add({{"primary", "openai"}}).Set(0);
+  if (!names.primary_at_start.empty()) circuit_state_->Add({{"primary", names.primary_at_start}}).Set(0);
 }
 
 void FallbackMetrics::OnFallback(std::string_view primary, std::string_view fallback,

@@ -6,7 +6,7 @@
 
 namespace locomem::prediction {
 
-SpeechMetrics::SpeechMetrics(prometheus::Registry& registry) {
+SpeechMetrics::SpeechMetrics(prometheus::Registry& registry) : fallbacks_(registry, FallbackMetrics::Asr()) {
   duration_ = &prometheus::BuildHistogram()
                    .Name("locomem_asr_duration_seconds")
                    .Help("Audio decoding and speech recognition per utterance, by recogniser")
@@ -19,14 +19,6 @@ SpeechMetrics::SpeechMetrics(prometheus::Registry& registry) {
                    .Name("locomem_asr_requests_total")
                    .Help("Utterances received, by outcome (ok, invalid_audio, failed)")
                    .Register(registry);
-  fallbacks_ = &prometheus::BuildCounter()
-                    .Name("locomem_asr_fallbacks_total")
-                    .Help("Utterances answered by the fallback recogniser, by the primary's failure reason")
-                    .Register(registry);
-  circuit_state_ = &prometheus::BuildGauge()
-                        .Name("locomem_asr_circuit_state")
-                        .Help("Circuit breaker of the remote recogniser: 0 closed, 1 open, 2 half-open")
-                        .Register(registry);
 }
 
 void SpeechMetrics::Observe(const Status& outcome, const std::optional<agent::HeardCommand>& heard,
@@ -43,21 +35,6 @@ void SpeechMetrics::Observe(const Status& outcome, const std::optional<agent::He
   static const prometheus::Histogram::BucketBoundaries kConfidence = {0.1, 0.2, 0.3, 0.4, 0.5,
                                                                       0.6, 0.7, 0.8, 0.9, 0.95};
   confidence_->Add({{"recognizer", who}}, kConfidence).Observe(heard->confidence);
-}
-
-void SpeechMetrics::OnFallback(std::string_view primary, std::string_view fallback, std::string_view reason) {
-  fallbacks_
-      ->Add({{"primary", std::string(primary)},
-             {"fallback", std::string(fallback)},
-             {"reason", std::string(reason)}})
-      .Increment();
-}
-
-void SpeechMetrics::OnBreakerState(std::string_view primary, agent::BreakerState state) {
-  double v = 0;
-  if (state == agent::BreakerState::kOpen) v = 1;
-  if (state == agent::BreakerState::kHalfOpen) v = 2;
-  circuit_state_->Add({{"primary", std::string(primary)}}).Set(v);
 }
 
 }  // namespace locomem::prediction

@@ -18,26 +18,25 @@
 #include <optional>
 
 #include "locomem/agent/event.h"
-#include "locomem/agent/fallback_backend.h"
+#include "locomem/prediction/fallback_metrics.h"
 #include "locomem/status.h"
 
 namespace locomem::prediction {
 
-class SpeechMetrics final : public agent::FallbackObserver {
+class SpeechMetrics final {
  public:
   explicit SpeechMetrics(prometheus::Registry& registry);
 
   /// One utterance: its outcome, and when heard its recogniser and confidence.
   void Observe(const Status& outcome, const std::optional<agent::HeardCommand>& heard, double seconds);
-  void OnFallback(std::string_view primary, std::string_view fallback, std::string_view reason) override;
-  void OnBreakerState(std::string_view primary, agent::BreakerState state) override;
+  /// The fallback and breaker of the remote recogniser (locomem_asr_fallbacks_total, _circuit_state).
+  agent::FallbackObserver& fallbacks() { return fallbacks_; }
 
  private:
   prometheus::Family<prometheus::Histogram>* duration_;
   prometheus::Family<prometheus::Histogram>* confidence_;
   prometheus::Family<prometheus::Counter>* requests_;
-  prometheus::Family<prometheus::Counter>* fallbacks_;
-  prometheus::Family<prometheus::Gauge>* circuit_state_;
+  FallbackMetrics fallbacks_;
 };
 
 }  // namespace locomem::prediction
