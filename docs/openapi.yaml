@@ -218,6 +218,19 @@ components:
         spatialRelationship: {type: string}
         shortSummary: {type: string}
         modeProbabilities: {type: array, items: {type: number}}
+        needsConfirmation:
+          type: boolean
+          description: the backend is unsure (conflict, a hazard preferred over a more probable routine mode, or p < 0.5); ask the worker
+        confirmationReason: {type: string}
+        conflict: {$ref: '#/components/schemas/ModeConflict'}
+    ModeConflict:
+      type: object
+      description: the command and the scene disagree; both candidates
+      properties:
+        commandMode: {$ref: '#/components/schemas/LocomotionMode'}
+        commandProbability: {type: number}
+        sceneMode: {$ref: '#/components/schemas/LocomotionMode'}
+        sceneProbability: {type: number}
     LtmHit:
       type: object
       properties:

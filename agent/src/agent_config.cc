@@ -66,48 +66,21 @@ Status ReadLocalRules(const Section& s, local::LocalRules& rules) {
 }
 
 Status ReadLocal(const Section& s, local::LocalBackendConfig& c) {
-  LOCOMEM_RETURN_IF_ERROR(s.CheckKeys({"command_weight",
-                                       "vagueness_discount",
-                                       "visual_weight",
-                                       "stm_weight",
-                                       "ltm_weight",
-                                       "ltm_place_weight",
-                                       "place_mass_half",
-                                       "place_floor",
-                                       "place_span",
-                                       "place_kernel",
-                                       "place_voters",
-                                       "ltm_labelled_vote",
-                                       "ltm_self_labelled_vote",
-                                       "ltm_unlabelled_vote",
-                                       "ltm_min_similarity",
-                                       "ltm_text_floor",
-                                       "ltm_image_floor",
-                                       "temperature",
-                                       "source_floor",
-                                       "analysis_side",
-                                       "use_visual",
-                                       "rules",
-                                       "command_phrases_file"}));
+  LOCOMEM_RETURN_IF_ERROR(
+      s.CheckKeys({"place_floor", "place_span", "place_kernel", "place_voters", "ltm_labelled_vote",
+                   "ltm_self_labelled_vote", "ltm_unlabelled_vote", "ltm_min_similarity", "ltm_text_floor",
+                   "ltm_image_floor", "analysis_side", "use_visual", "rules", "command_phrases_file",
+                   "fusion_model_file"}));
   for (auto [key, field] : std::initializer_list<std::pair<const char*, double*>>{
-           {"command_weight", &c.command_weight},
-           {"visual_weight", &c.visual_weight},
-           {"stm_weight", &c.stm_weight},
-           {"ltm_weight", &c.ltm_weight},
-           {"ltm_place_weight", &c.ltm_place_weight},
            {"ltm_labelled_vote", &c.ltm_labelled_vote},
            {"ltm_self_labelled_vote", &c.ltm_self_labelled_vote},
            {"ltm_unlabelled_vote", &c.ltm_unlabelled_vote},
-           {"place_mass_half", &c.place_mass_half},
            {"place_floor", &c.place_floor},
            {"place_span", &c.place_span},
            {"place_kernel", &c.place_kernel},
            {"ltm_min_similarity", &c.ltm_min_similarity},
-           {"vagueness_discount", &c.vagueness_discount},
            {"ltm_text_floor", &c.ltm_text_floor},
-           {"ltm_image_floor", &c.ltm_image_floor},
-           {"temperature", &c.temperature},
-           {"source_floor", &c.source_floor}}) {
+           {"ltm_image_floor", &c.ltm_image_floor}}) {
     LOCOMEM_RETURN_IF_ERROR(s.Double(key, field));
   }
   LOCOMEM_RETURN_IF_ERROR(s.Int("place_voters", &c.place_voters));
@@ -124,6 +97,19 @@ Status ReadLocal(const Section& s, local::LocalBackendConfig& c) {
     if (!in) return InvalidArgument(where + ": cannot be read");
     c.command_phrases.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
     LOCOMEM_RETURN_IF_ERROR(local::CheckCommandPhrases(c.command_phrases).WithContext(where));
+  }
+  std::string model_file;
+  LOCOMEM_RETURN_IF_ERROR(s.String("fusion_model_file", &model_file));
+  s.Bind("fusion_model_file", [model_file] { return YAML::Node(model_file); });
+  if (!model_file.empty()) {
+    const std::string where = s.KeyPath("fusion_model_file") + " '" + model_file + "'";
+    std::ifstream in(model_file);
+    if (!in) return InvalidArgument(where + ": cannot be read");
+    const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    auto model = local::FusionModel::FromJson(text);
+    if (!model.ok()) return model.status().WithContext(where);
+    if (model->id.empty()) model->id = "file:" + model_file;
+    c.fusion_model = std::make_shared<const local::FusionModel>(std::move(model).value());
   }
   return Status::Ok();
 }

@@ -7,6 +7,7 @@
 #include "locomem/agent/place_descriptor.h"
 #include "locomem/agent/speech/hearing.h"
 #include "locomem/ids.h"
+#include "place_recall.h"
 #include "session_table.h"
 #include "text_util.h"
 
@@ -97,15 +98,7 @@ void RecallPlaces(memory::MemoryBackend& mem, const std::string& ns, const std::
                   const std::vector<float>& image_emb, const std::vector<float>& frame_set, double timestamp,
                   int top_k, const memory::CallOptions& mopts, std::vector<LtmHit>& out,
                   PredictionResult& r) {
-  LtmQuery q;
-  q.ns = ns;
-  q.text_embedding = text_emb;
-  q.image_embedding = image_emb;
-  q.frame_set = frame_set;
-  q.discrepancy = 1.0;  // rank by the frames alone
-  q.top_k = std::min(100, 3 * top_k);
-  q.as_of = timestamp;
-  q.reinforce = false;
+  const LtmQuery q = PlaceRecallQuery(ns, text_emb, image_emb, frame_set, timestamp, top_k);
   auto hits = mem.QueryLtm(q, mopts);
   if (!hits.ok()) {
     if (IsUnreachable(hits.status())) {
@@ -116,9 +109,7 @@ void RecallPlaces(memory::MemoryBackend& mem, const std::string& ns, const std::
     return;
   }
   out = std::move(hits).value();
-  std::stable_sort(out.begin(), out.end(),
-                   [](const LtmHit& a, const LtmHit& b) { return a.image_similarity > b.image_similarity; });
-  if (out.size() > static_cast<std::size_t>(top_k)) out.resize(static_cast<std::size_t>(top_k));
+  KeepBestPlaces(out, top_k);
 }
 
 /// What the session record remembers of a final result.

@@ -63,16 +63,25 @@ std::string ConditionEnumName(Condition c) {
 }
 
 json PerceptionToApiJson(const Perception& p) {
-  return {{"mode", ModeEnumName(p.mode)},
-          {"modeName", std::string(ModeName(p.mode))},
-          {"chainOfThought", p.chain_of_thought},
-          {"scores", ScoresJson(p.scores)},
-          {"environment", p.environment},
-          {"primaryObject", p.primary_object},
-          {"secondaryObjects", p.secondary_objects},
-          {"spatialRelationship", p.spatial_relationship},
-          {"shortSummary", p.short_summary},
-          {"modeProbabilities", p.mode_probabilities}};
+  json j = {{"mode", ModeEnumName(p.mode)},
+            {"modeName", std::string(ModeName(p.mode))},
+            {"chainOfThought", p.chain_of_thought},
+            {"scores", ScoresJson(p.scores)},
+            {"environment", p.environment},
+            {"primaryObject", p.primary_object},
+            {"secondaryObjects", p.secondary_objects},
+            {"spatialRelationship", p.spatial_relationship},
+            {"shortSummary", p.short_summary},
+            {"modeProbabilities", p.mode_probabilities},
+            {"needsConfirmation", p.needs_confirmation},
+            {"confirmationReason", p.confirmation_reason}};
+  if (p.conflict) {
+    j["conflict"] = {{"commandMode", ModeEnumName(p.conflict->command_mode)},
+                     {"commandProbability", p.conflict->command_probability},
+                     {"sceneMode", ModeEnumName(p.conflict->scene_mode)},
+                     {"sceneProbability", p.conflict->scene_probability}};
+  }
+  return j;
 }
 
 json PredictionResultToJson(const PredictionResult& r) {

@@ -13,6 +13,7 @@
 #include <random>
 #include <sstream>
 
+#include "agent_config_file.h"
 #include "commands.h"
 #include "locomem/agent/agent_factory.h"
 #include "locomem/eval/folds.h"
@@ -55,15 +56,7 @@ std::string UtcNow() {
 }
 
 Result<agent::AgentConfig> LoadAgentConfig(const EvalArgs& a, const config::Environment& env) {
-  agent::AgentConfig cfg;
-  if (!a.config.empty()) {
-    std::ifstream in(a.config);
-    if (!in) return NotFound("cannot open --config " + a.config);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    LOCOMEM_ASSIGN_OR_RETURN(cfg, agent::ParseAgentConfig(ss.str()));
-  }
-  agent::ApplyEnvOverrides(cfg, env);
+  LOCOMEM_ASSIGN_OR_RETURN(agent::AgentConfig cfg, LoadAgentConfigFile(a.config, env));
   cfg.backend = a.backend;
   return cfg;
 }
@@ -76,6 +69,12 @@ void PrintSummary(const eval::EvalResult& r) {
                 std::string(eval::ConditionDisplayName(s.condition)).c_str(), s.evaluated, s.accuracy,
                 s.weighted.precision, s.weighted.recall, s.weighted.f1, s.brier, s.ece, s.refined.count,
                 s.guard.overrides, s.unsafe_transitions);
+  }
+  for (const auto& s : r.summaries) {
+    const eval::ConfirmationFigures& c = s.confirmation;
+    std::printf("%-8s confirmation: %d answers flagged; of %d wrong, %d flagged and %d given with p >= 0.9\n",
+                std::string(eval::ConditionDisplayName(s.condition)).c_str(), c.flagged, c.wrong,
+                c.wrong_flagged, c.wrong_confident);
   }
   for (const auto& s : r.summaries) {
     const eval::CascadeFigures& c = s.cascade;

@@ -219,6 +219,7 @@ void AddMemoryCommand(CLI::App& app, int& exit_code, const config::Environment& 
   });
 
   AddMemoryImportCommand(*memory_app, exit_code, env);
+  AddMemoryFitCommand(*memory_app, exit_code, env);
 }
 
 }  // namespace locomem::cli

@@ -20,4 +20,8 @@ void AddMemoryCommand(CLI::App& app, int& exit_code, const config::Environment& 
 /// registered by AddMemoryCommand on the `memory` subcommand.
 void AddMemoryImportCommand(CLI::App& memory_app, int& exit_code, const config::Environment& env);
 
+/// `locomem memory fit`: fits the fusion model on a labelled walk
+/// (cmd_memory_fit.cc); registered by AddMemoryCommand.
+void AddMemoryFitCommand(CLI::App& memory_app, int& exit_code, const config::Environment& env);
+
 }  // namespace locomem::cli

@@ -48,7 +48,7 @@ llm:
   max_attempts: 2
   response_format: json_object
 embedder: {text: hashed, text_dim: 256, image_dim: 128}
-local: {command_weight: 1.5, use_visual: false}
+local: {place_voters: 7, use_visual: false}
 )");
   ASSERT_TRUE(c.ok()) << c.status().ToString();
   EXPECT_EQ(c->pipeline.condition, Condition::kStmOnly);
@@ -63,7 +63,7 @@ local: {command_weight: 1.5, use_visual: false}
   EXPECT_EQ(c->llm.max_attempts, 2);
   EXPECT_EQ(c->llm.response_format, "json_object");
   EXPECT_EQ(c->embedder.text_dim, 256);
-  EXPECT_DOUBLE_EQ(c->local.command_weight, 1.5);
+  EXPECT_EQ(c->local.place_voters, 7);
   EXPECT_FALSE(c->local.use_visual);
 }
 

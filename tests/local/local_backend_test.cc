@@ -6,6 +6,7 @@
 
 #include <set>
 
+#include "fusion_models.h"
 #include "synthetic_frames.h"
 
 namespace locomem::agent::local {
@@ -232,7 +233,7 @@ std::vector<LtmHit> SamePlaceOtherWords() {
 // tested below).
 TEST(LocalBackend, RefineWeighsImageSimilarityByDiscrepancy) {
   LocalBackendConfig cfg;
-  cfg.ltm_place_weight = 0.0;
+  cfg.fusion_model = ColdModelWithout({FusionTerm::kWeakPlace, FusionTerm::kStrongPlace});
   auto backend = MakeLocalBackend(cfg);
   const Event e = MakeEvent("I'm moving", LevelFrames());
   auto initial = backend->Perceive(e, {});
@@ -259,7 +260,7 @@ TEST(LocalBackend, RefineWeighsImageSimilarityByDiscrepancy) {
 TEST(LocalBackend, PlaceMemoryCountsAsVisualEvidenceWhateverWasSaid) {
   const Event e = MakeEvent("I'm moving", LevelFrames());
   LocalBackendConfig off;
-  off.ltm_place_weight = 0.0;
+  off.fusion_model = ColdModelWithout({FusionTerm::kWeakPlace, FusionTerm::kStrongPlace});
   auto with_place = MakeLocalBackend();
   auto without = MakeLocalBackend(off);
   PerceptionContext recalled;
@@ -346,8 +347,8 @@ TEST(LocalBackend, ExpiredDeadlineIsReported) {
 
 TEST(LocalBackend, InvalidConfigIsClampedNotFatal) {
   LocalBackendConfig cfg;
-  cfg.temperature = -3.0;
-  cfg.visual_weight = -1.0;
+  cfg.ltm_labelled_vote = -3.0;
+  cfg.place_kernel = -1.0;
   cfg.analysis_side = 100000;
   auto backend = MakeLocalBackend(cfg);
   auto out = backend->Perceive(MakeEvent("I'm walking", LevelFrames()), {});

@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 
+#include "fusion_models.h"
 #include "locomem/agent/embedders.h"
 #include "locomem/agent/local/local_backend.h"
 #include "locomem/agent/pipeline.h"
@@ -266,7 +267,8 @@ TEST_F(PlacePipeline, ARememberedBoxOverrulesAWalkingCommand) {
 
 TEST_F(PlacePipeline, ClearAnswersAreSelfLabelledAndGuardOverridesAreNot) {
   local::LocalBackendConfig follow_the_words;
-  follow_the_words.stm_weight = 0.0;  // so that the guard, not the STM prior, meets the forbidden mode
+  follow_the_words.fusion_model = local::ColdModelWithout(
+      {local::FusionTerm::kStmPrior});  // so that the guard, not the STM prior, meets the forbidden mode
   Pipeline p = MakePipeline(Condition::kStmLtm, follow_the_words);
   auto clear = p.Predict(At("w", "e1", 100.0, "I'm sitting down on this bench.", NeutralPlace(61, 10, 10)));
   ASSERT_TRUE(clear.ok()) << clear.status().ToString();

@@ -67,13 +67,6 @@ TEST(PredictionConfig, DefaultFileLoadsAndEqualsBuiltInDefaults) {
   EXPECT_EQ(p.conflict_min_events, pdef.conflict_min_events);
   EXPECT_EQ(p.conflict_similarity, pdef.conflict_similarity);
   const agent::local::LocalBackendConfig l = fromFile.agent.local, ldef;
-  EXPECT_EQ(l.command_weight, ldef.command_weight);
-  EXPECT_EQ(l.vagueness_discount, ldef.vagueness_discount);
-  EXPECT_EQ(l.visual_weight, ldef.visual_weight);
-  EXPECT_EQ(l.stm_weight, ldef.stm_weight);
-  EXPECT_EQ(l.ltm_weight, ldef.ltm_weight);
-  EXPECT_EQ(l.ltm_place_weight, ldef.ltm_place_weight);
-  EXPECT_EQ(l.place_mass_half, ldef.place_mass_half);
   EXPECT_EQ(l.place_floor, ldef.place_floor);
   EXPECT_EQ(l.place_span, ldef.place_span);
   EXPECT_EQ(l.place_kernel, ldef.place_kernel);
@@ -83,9 +76,8 @@ TEST(PredictionConfig, DefaultFileLoadsAndEqualsBuiltInDefaults) {
   EXPECT_EQ(l.ltm_unlabelled_vote, ldef.ltm_unlabelled_vote);
   EXPECT_EQ(l.ltm_text_floor, ldef.ltm_text_floor);
   EXPECT_EQ(l.ltm_image_floor, ldef.ltm_image_floor);
-  EXPECT_EQ(l.temperature, ldef.temperature);
-  EXPECT_EQ(l.source_floor, ldef.source_floor);
   EXPECT_EQ(l.analysis_side, ldef.analysis_side);
+  EXPECT_EQ(l.fusion_model, nullptr);  // the built-in cold default
 }
 
 TEST(PredictionConfig, UnknownKeysAreRejectedWithTheirPath) {

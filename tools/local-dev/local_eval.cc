@@ -43,24 +43,12 @@ bool SetField(agent::local::LocalBackendConfig& c, const std::string& kv) {
     }
     return false;
   }
-  if (k == "command_weight")
-    c.command_weight = v;
-  else if (k == "visual_weight")
-    c.visual_weight = v;
-  else if (k == "stm_weight")
-    c.stm_weight = v;
-  else if (k == "ltm_weight")
-    c.ltm_weight = v;
-  else if (k == "ltm_place_weight")
-    c.ltm_place_weight = v;
-  else if (k == "ltm_labelled_vote")
+  if (k == "ltm_labelled_vote")
     c.ltm_labelled_vote = v;
   else if (k == "ltm_unlabelled_vote")
     c.ltm_unlabelled_vote = v;
   else if (k == "ltm_self_labelled_vote")
     c.ltm_self_labelled_vote = v;
-  else if (k == "place_mass_half")
-    c.place_mass_half = v;
   else if (k == "place_floor")
     c.place_floor = v;
   else if (k == "place_span")
@@ -71,16 +59,10 @@ bool SetField(agent::local::LocalBackendConfig& c, const std::string& kv) {
     c.place_voters = static_cast<int>(v);
   else if (k == "ltm_min_similarity")
     c.ltm_min_similarity = v;
-  else if (k == "vagueness_discount")
-    c.vagueness_discount = v;
   else if (k == "ltm_text_floor")
     c.ltm_text_floor = v;
   else if (k == "ltm_image_floor")
     c.ltm_image_floor = v;
-  else if (k == "temperature")
-    c.temperature = v;
-  else if (k == "source_floor")
-    c.source_floor = v;
   else if (k == "analysis_side")
     c.analysis_side = static_cast<int>(v);
   else if (k == "use_visual")

@@ -108,6 +108,31 @@ Result<Event> LoadEvent(const LabelledEvent& e, const std::string& session_id) {
   return ev;
 }
 
+LtmEvent LabelledLtmEvent(const LabelledEvent& le, std::vector<float> text_embedding,
+                          std::vector<float> image_embedding, std::vector<float> frame_set,
+                          const Perception& p, const ImportOptions& opts) {
+  LtmEvent out;
+  out.ns = opts.ns;
+  out.text_embedding = std::move(text_embedding);
+  out.image_embedding = std::move(image_embedding);
+  out.frame_set = std::move(frame_set);
+  out.mode = le.mode;
+  out.confirmed_mode = le.mode;
+  out.scores = p.scores;
+  out.scores.confidence = 1.0;  // a label is certain
+  out.command = le.command;
+  out.summary =
+      "Labelled: \"" + le.command.substr(0, 120) + "\" was " + std::string(ModeName(le.mode)) + " (" +
+      (p.mode == le.mode ? "the frames agreed" : "local perception said " + std::string(ModeName(p.mode))) +
+      ")";
+  out.timestamp = le.timestamp;
+  out.importance = std::max(0.7, p.scores.importance);
+  out.last_reinforced = le.timestamp;
+  out.category = IsSafetyCritical(le.mode) ? LtmCategory::kSafetyCritical : LtmCategory::kRoutine;
+  out.session_id = opts.session_id;
+  return out;
+}
+
 Result<ImportReport> ImportLabelledWalk(const std::string& dir, memory::MemoryBackend& memory,
                                         TextEmbedder& text, ImageEmbedder& image, PerceptionBackend& backend,
                                         const ImportOptions& opts) {
@@ -138,26 +163,8 @@ Result<ImportReport> ImportLabelledWalk(const std::string& dir, memory::MemoryBa
     if (!ie.ok()) return ie.status().WithContext("embedding the frames of event " + le.id);
     auto perceived = backend.Perceive(*ev, PerceptionContext{});
     if (!perceived.ok()) return perceived.status().WithContext("perceiving event " + le.id);
-    const Perception& p = perceived->perception;
-    LtmEvent out;
-    out.ns = opts.ns;
-    out.text_embedding = std::move(te).value();
-    out.image_embedding = std::move(ie).value();
-    out.frame_set = DescribeFrameSet(ev->frames);
-    out.mode = le.mode;
-    out.confirmed_mode = le.mode;
-    out.scores = p.scores;
-    out.scores.confidence = 1.0;  // a label is certain
-    out.command = le.command;
-    out.summary =
-        "Labelled: \"" + le.command.substr(0, 120) + "\" was " + std::string(ModeName(le.mode)) + " (" +
-        (p.mode == le.mode ? "the frames agreed" : "local perception said " + std::string(ModeName(p.mode))) +
-        ")";
-    out.timestamp = le.timestamp;
-    out.importance = std::max(0.7, p.scores.importance);
-    out.last_reinforced = le.timestamp;
-    out.category = IsSafetyCritical(le.mode) ? LtmCategory::kSafetyCritical : LtmCategory::kRoutine;
-    out.session_id = opts.session_id;
+    LtmEvent out = LabelledLtmEvent(le, std::move(te).value(), std::move(ie).value(),
+                                    DescribeFrameSet(ev->frames), perceived->perception, opts);
     if (IsSafetyCritical(le.mode)) ++report.safety_critical;
     batch.push_back(std::move(out));
     if (batch.size() >= std::max<std::size_t>(1, opts.batch_size)) LOCOMEM_RETURN_IF_ERROR(flush());

@@ -1,27 +1,88 @@
-// Internal: log-linear fusion of the evidence sources into calibrated
-// probabilities and the four perception scores.
+// Internal: the fitted fusion of the evidence sources (fusion_model.h) into
+// probabilities, the decision of least expected cost, the conflict between
+// the words and the scene, and the four perception scores.
 #pragma once
 
+#include <array>
+#include <string>
+
 #include "command_model.h"
+#include "locomem/agent/local/fusion_model.h"
 #include "locomem/agent/local/local_backend.h"
 #include "memory_evidence.h"
 #include "visual_model.h"
 
 namespace locomem::agent::local {
 
-struct FusionResult {
-  ModeDist probabilities{};
-  Mode mode = Mode::kLevelGround;
-  Scores scores;
-  /// Frames + STM combined (without the command): what the situation says.
-  ModeDist context{};
-  Mode context_mode = Mode::kLevelGround;
-  double ltm_influence = 0.0;    ///< effective weight the LTM vote got
-  double place_influence = 0.0;  ///< effective weight the place-memory vote got
+/// What each evidence source said about one event (uniform where a source
+/// had nothing to say). The fitter builds these out of fold; the backend
+/// builds them from the live evidence.
+struct SourceOutputs {
+  ModeDist command{};
+  double vagueness = 1.0;
+  ModeDist frame_cues{};
+  ModeDist frame_model{};
+  ModeDist stm{};
+  ModeDist place{};
+  double place_similarity = 0.0;  ///< best place match's set similarity, in [0,1]
+  ModeDist retrieved{};
+  /// Command vs scene (FusionResult::scores.discrepancy); Fuse sets it from
+  /// the scene terms before it weighs the command.
+  double discrepancy = 0.0;
 };
 
-/// `ltm` may be null (Perceive), `place` too (no place recall). Deterministic.
-FusionResult Fuse(const CommandEvidence& cmd, const VisualEvidence& vis, const StmEvidence& stm,
-                  const PlaceEvidence* place, const LtmEvidence* ltm, const LocalBackendConfig& cfg);
+/// An all-uniform SourceOutputs.
+SourceOutputs UniformSources();
+
+/// x_t(m) of every term (fusion_model.h), with the model's source floor.
+using TermMatrix = std::array<ModeDist, kFusionTermCount>;
+TermMatrix Terms(const SourceOutputs& s, double source_floor);
+
+/// z(m) = sum_t w_t x_t(m), optionally leaving out the command terms (and
+/// the retrieved vote, which leans on the words): what the scene says.
+ModeDist Logits(const TermMatrix& x, const std::array<double, kFusionTermCount>& w, bool scene_only = false);
+
+/// softmax(z / t).
+ModeDist SoftmaxAt(const ModeDist& z, double t);
+
+struct FusionResult {
+  ModeDist probabilities{};
+  Mode mode = Mode::kLevelGround;  ///< the decision (least expected cost)
+  Mode most_probable = Mode::kLevelGround;
+  Scores scores;
+  /// Frames + STM + place memory combined (without the command).
+  ModeDist context{};
+  Mode context_mode = Mode::kLevelGround;
+  /// Effective weights the sources got on this event.
+  double command_influence = 0.0;
+  double place_influence = 0.0;
+  double temperature = 1.0;
+  bool needs_confirmation = false;
+  std::string confirmation_reason;  ///< why, when needs_confirmation
+  std::optional<ModeConflict> conflict;
+};
+
+/// Discrepancy at or above which a command and the scene are in conflict,
+/// and the highest probability the answer may then carry.
+inline constexpr double kConflictDiscrepancy = 0.5;
+inline constexpr double kConflictMaxProbability = 0.85;
+/// Below this probability the answer is more likely wrong than right: it
+/// asks for confirmation.
+inline constexpr double kConfirmBelowProbability = 0.5;
+
+/// The discrepancy between the command and the scene terms of `model`
+/// (frames, STM prior, place memory); the scene's distribution in `context`.
+double SceneDiscrepancy(const SourceOutputs& s, const FusionModel& model, ModeDist* context = nullptr);
+
+/// Fuses the sources with `model` (sources.discrepancy is recomputed). Deterministic.
+FusionResult Fuse(const SourceOutputs& s, const FusionModel& model);
+
+/// The mode of least expected cost under the model's cost matrix.
+Mode LeastCostMode(const ModeDist& p, double hazard_cost);
+
+/// The source outputs of the live evidence (`ltm` null outside refinement).
+SourceOutputs CollectSources(const CommandEvidence& cmd, const VisualEvidence& vis,
+                             const ModeDist& frame_model, const StmEvidence& stm, const PlaceEvidence& place,
+                             const LtmEvidence* ltm);
 
 }  // namespace locomem::agent::local

@@ -8,32 +8,25 @@
 #include <cmath>
 
 #include "analysis_cache.h"
+#include "backend_parts.h"
 #include "command_model.h"
 #include "construction_phrases.h"
 #include "fusion.h"
+#include "locomem/agent/place_descriptor.h"
 #include "memory_evidence.h"
 #include "record.h"
 #include "visual_features.h"
 #include "visual_model.h"
 
 namespace locomem::agent::local {
-namespace {
 
-LocalBackendConfig Sanitise(LocalBackendConfig c) {
+LocalBackendConfig SanitiseLocalConfig(LocalBackendConfig c) {
   auto nonneg = [](double& v) {
     if (!(v >= 0.0)) v = 0.0;
   };
-  nonneg(c.command_weight);
-  c.vagueness_discount =
-      std::clamp(std::isfinite(c.vagueness_discount) ? c.vagueness_discount : 0.0, 0.0, 1.0);
-  nonneg(c.visual_weight);
-  nonneg(c.stm_weight);
-  nonneg(c.ltm_weight);
-  nonneg(c.ltm_place_weight);
   nonneg(c.ltm_labelled_vote);
   nonneg(c.ltm_self_labelled_vote);
   nonneg(c.ltm_unlabelled_vote);
-  if (!(c.place_mass_half > 0.0)) c.place_mass_half = LocalBackendConfig{}.place_mass_half;
   if (!(c.place_floor >= -1.0 && c.place_floor < 1.0)) c.place_floor = LocalBackendConfig{}.place_floor;
   if (!(c.place_span > 0.0)) c.place_span = LocalBackendConfig{}.place_span;
   if (!(c.place_kernel > 0.0)) c.place_kernel = LocalBackendConfig{}.place_kernel;
@@ -43,14 +36,11 @@ LocalBackendConfig Sanitise(LocalBackendConfig c) {
     c.ltm_text_floor = LocalBackendConfig{}.ltm_text_floor;
   if (!(c.ltm_image_floor >= 0.0 && c.ltm_image_floor < 1.0))
     c.ltm_image_floor = LocalBackendConfig{}.ltm_image_floor;
-  if (!(c.temperature > 0.0)) c.temperature = 1.0;
-  if (!(c.source_floor > 0.0)) c.source_floor = 1e-3;
-  c.source_floor = std::min(c.source_floor, 0.9);
   c.analysis_side = std::clamp(c.analysis_side, 32, 512);
   return c;
 }
 
-CommandLexicon::Options LexiconOptions(const LocalBackendConfig& c) {
+CommandLexicon::Options LexiconOptionsOf(const LocalBackendConfig& c) {
   CommandLexicon::Options o;
   if (c.command_phrases.empty()) return o;
   auto phrases = ParsePhrases(c.command_phrases);
@@ -62,10 +52,14 @@ CommandLexicon::Options LexiconOptions(const LocalBackendConfig& c) {
   return o;
 }
 
+namespace {
+
 class LocalBackend final : public PerceptionBackend {
  public:
   explicit LocalBackend(const LocalBackendConfig& cfg)
-      : cfg_(Sanitise(cfg)), commands_(LexiconOptions(cfg_), cfg_.rules) {}
+      : cfg_(SanitiseLocalConfig(cfg)),
+        cold_model_(cfg_.fusion_model ? *cfg_.fusion_model : ColdDefaultFusionModel()),
+        commands_(LexiconOptionsOf(cfg_), cfg_.rules) {}
 
   [[nodiscard]] std::string_view name() const override { return "local"; }
 
@@ -96,20 +90,20 @@ class LocalBackend final : public PerceptionBackend {
     }
     const VisualEvidence vis = InterpretVisual(feats, cfg_.rules);
     const StmEvidence stm = StmPrior(ctx.stm, cfg_.rules);
-    const PlaceEvidence place = PlaceVote(ctx.place_memories, PlaceConfig());
+    const PlaceEvidence place = PlaceVote(ctx.place_memories, PlaceVoteConfigOf(cfg_));
     LtmEvidence ltm;
-    if (hits != nullptr) {
-      LtmVoteConfig vote;
-      vote.trust = Trust();
-      vote.min_similarity = cfg_.ltm_min_similarity;
-      vote.text_floor = cfg_.ltm_text_floor;
-      vote.image_floor = cfg_.ltm_image_floor;
-      // Blend text and image like retrieval does, by the event's discrepancy.
-      vote.discrepancy = discrepancy;
-      ltm = LtmVote(*hits, vote);
+    // Blend text and image like retrieval does, by the event's discrepancy.
+    if (hits != nullptr) ltm = LtmVote(*hits, LtmVoteConfigOf(cfg_, discrepancy));
+    const FusionModel& model = ctx.fusion_model ? *ctx.fusion_model : cold_model_;
+    ModeDist frame_model = Uniform();
+    if (cfg_.use_visual && !model.frames.empty() && !event.frames.frames[0].empty()) {
+      frame_model = model.frames.Classify(
+          PoolFrameSet(ctx.frame_set.empty() ? DescribeFrameSet(event.frames) : ctx.frame_set));
     }
-    const FusionResult fused = Fuse(cmd, vis, stm, &place, hits ? &ltm : nullptr, cfg_);
-    EvidenceBundle b{event.command, &cmd, &feats, &vis, &stm, &place, hits ? &ltm : nullptr, &fused};
+    const FusionResult fused =
+        Fuse(CollectSources(cmd, vis, frame_model, stm, place, hits ? &ltm : nullptr), model);
+    EvidenceBundle b{event.command,         &cmd,   &feats, &vis, &frame_model, &stm, &place,
+                     hits ? &ltm : nullptr, &fused, &model};
     PerceptionOutput out;
     out.perception = BuildPerception(b);
     LOCOMEM_RETURN_IF_ERROR(
@@ -117,24 +111,9 @@ class LocalBackend final : public PerceptionBackend {
     return out;
   }
 
-  [[nodiscard]] MemoryTrust Trust() const {
-    MemoryTrust t;
-    t.labelled = cfg_.ltm_labelled_vote;
-    t.self_labelled = cfg_.ltm_self_labelled_vote;
-    t.prediction = cfg_.ltm_unlabelled_vote;
-    return t;
-  }
-  [[nodiscard]] PlaceVoteConfig PlaceConfig() const {
-    PlaceVoteConfig c;
-    c.trust = Trust();
-    c.floor = cfg_.place_floor;
-    c.span = cfg_.place_span;
-    c.kernel = cfg_.place_kernel;
-    c.max_voters = cfg_.place_voters;
-    return c;
-  }
-
   const LocalBackendConfig cfg_;
+  /// Where the namespace has no site model: the configured file, else the built-in default.
+  const FusionModel cold_model_;
   /// Reads the commands; holds the WordNet word cache.
   const CommandModel commands_;
   /// Perceive's analysis, reused by Refine of the same event.

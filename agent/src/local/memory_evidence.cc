@@ -173,4 +173,32 @@ PlaceEvidence PlaceVote(const std::vector<LtmHit>& hits, const PlaceVoteConfig& 
   return ev;
 }
 
+MemoryTrust MemoryTrustOf(const LocalBackendConfig& cfg) {
+  MemoryTrust t;
+  t.labelled = cfg.ltm_labelled_vote;
+  t.self_labelled = cfg.ltm_self_labelled_vote;
+  t.prediction = cfg.ltm_unlabelled_vote;
+  return t;
+}
+
+PlaceVoteConfig PlaceVoteConfigOf(const LocalBackendConfig& cfg) {
+  PlaceVoteConfig c;
+  c.trust = MemoryTrustOf(cfg);
+  c.floor = cfg.place_floor;
+  c.span = cfg.place_span;
+  c.kernel = cfg.place_kernel;
+  c.max_voters = cfg.place_voters;
+  return c;
+}
+
+LtmVoteConfig LtmVoteConfigOf(const LocalBackendConfig& cfg, double discrepancy) {
+  LtmVoteConfig v;
+  v.trust = MemoryTrustOf(cfg);
+  v.min_similarity = cfg.ltm_min_similarity;
+  v.text_floor = cfg.ltm_text_floor;
+  v.image_floor = cfg.ltm_image_floor;
+  v.discrepancy = discrepancy;
+  return v;
+}
+
 }  // namespace locomem::agent::local

@@ -91,4 +91,10 @@ struct PlaceVoteConfig {
 /// them). Deterministic.
 PlaceEvidence PlaceVote(const std::vector<LtmHit>& hits, const PlaceVoteConfig& cfg);
 
+/// The trust, floors and voters of the backend's config.
+MemoryTrust MemoryTrustOf(const LocalBackendConfig& cfg);
+PlaceVoteConfig PlaceVoteConfigOf(const LocalBackendConfig& cfg);
+/// `discrepancy`: the event's, blending text and image like retrieval does.
+LtmVoteConfig LtmVoteConfigOf(const LocalBackendConfig& cfg, double discrepancy);
+
 }  // namespace locomem::agent::local

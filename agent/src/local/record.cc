@@ -75,6 +75,20 @@ const char* Spatial(Mode m) {
   return "open floor ahead";
 }
 
+/// The frames' own evidence as the model weighs it: the hand-written cues
+/// and the site's frame classifier.
+ModeDist FramesAlone(const EvidenceBundle& b) {
+  if (b.model == nullptr) return b.vis->probabilities;
+  SourceOutputs s = UniformSources();
+  s.frame_cues = b.vis->probabilities;
+  if (b.frame_model != nullptr) s.frame_model = *b.frame_model;
+  std::array<double, kFusionTermCount> w{};
+  w[static_cast<std::size_t>(FusionTerm::kFrameCues)] =
+      std::max(1e-6, b.model->weight(FusionTerm::kFrameCues));
+  w[static_cast<std::size_t>(FusionTerm::kFrameModel)] = b.model->weight(FusionTerm::kFrameModel);
+  return SoftmaxAt(Logits(Terms(s, b.model->source_floor), w), 1.0);
+}
+
 }  // namespace
 
 Perception BuildPerception(const EvidenceBundle& b) {
@@ -95,8 +109,8 @@ Perception BuildPerception(const EvidenceBundle& b) {
 
   // ---- Chain of thought, in the sections of the LLM prompt ----
   std::string cot;
-  cot += "Frame analysis: " + Join(vis.cues, "; ") + ". Frames alone suggest " +
-         DescribeTop(vis.probabilities) + ".";
+  cot += "Frame analysis: " + Join(vis.cues, "; ") + ". Frames alone suggest " + DescribeTop(FramesAlone(b)) +
+         ".";
   if (b.place != nullptr && !b.place->voters.empty() && fu.place_influence > 0.0) {
     std::vector<std::string> named;
     for (const PlaceVoter& v : b.place->voters) {
@@ -140,7 +154,15 @@ Perception BuildPerception(const EvidenceBundle& b) {
     }
   }
   cot += "Decision: " + std::string(ModeName(fu.mode)) + " with probability " + Num(fu.scores.confidence) +
-         " (candidates: " + DescribeTop(fu.probabilities, 3, 0.03) + ").";
+         " (candidates: " + DescribeTop(fu.probabilities, 3, 0.03) + "; fusion model " +
+         (b.model != nullptr ? b.model->id : std::string("?")) + ").";
+  if (fu.needs_confirmation) cot += " Needs confirmation: " + fu.confirmation_reason + ".";
+  p.needs_confirmation = fu.needs_confirmation;
+  p.confirmation_reason = fu.confirmation_reason;
+  if (fu.conflict) {
+    p.conflict = ModeConflict{fu.conflict->command_mode, fu.conflict->command_probability,
+                              fu.conflict->scene_mode, fu.conflict->scene_probability};
+  }
   p.chain_of_thought = std::move(cot);
   if (p.chain_of_thought.size() > 15000) p.chain_of_thought.resize(15000);
 

@@ -14,10 +14,12 @@ struct EvidenceBundle {
   const CommandEvidence* cmd = nullptr;
   const VisualFeatures* features = nullptr;
   const VisualEvidence* vis = nullptr;
+  const ModeDist* frame_model = nullptr;  ///< the site's frame classifier (uniform without one)
   const StmEvidence* stm = nullptr;
   const PlaceEvidence* place = nullptr;  ///< null or empty without place recall
   const LtmEvidence* ltm = nullptr;      ///< null in Perceive
   const FusionResult* fused = nullptr;
+  const FusionModel* model = nullptr;
 };
 
 Perception BuildPerception(const EvidenceBundle& b);

@@ -21,6 +21,7 @@ void FillRecord(const agent::PredictionResult& result, EvalRecord& record) {
   record.refined = result.refined;
   record.guard_override = result.guard.overridden;
   if (result.guard.overridden) record.guard_original_mode = result.guard.original_mode;
+  record.needs_confirmation = result.final.needs_confirmation || result.guard.needs_confirmation;
   record.backend = result.backend;
   record.fallback_reason = result.fallback_reason;
   record.degraded = result.degraded;

@@ -76,6 +76,10 @@ json SummaryToJson(const ConditionSummary& s) {
                   {"fixed", s.refined.fixed},         {"broken", s.refined.broken}};
   j["guard_overrides"] = s.guard.overrides;
   j["guard"] = {{"overrides", s.guard.overrides}, {"fixed", s.guard.fixed}, {"broken", s.guard.broken}};
+  j["confirmation"] = {{"flagged", s.confirmation.flagged},
+                       {"wrong", s.confirmation.wrong},
+                       {"wrong_flagged", s.confirmation.wrong_flagged},
+                       {"wrong_confident", s.confirmation.wrong_confident}};
   if (s.cascade.events > 0) {
     const CascadeFigures& c = s.cascade;
     j["cascade"] = {{"events", c.events},
@@ -156,6 +160,7 @@ json RecordToJson(const EvalRecord& r) {
             {"refined", r.refined},
             {"guard_override", r.guard_override},
             {"guard_original_mode", OptionalMode(r.guard_original_mode)},
+            {"needs_confirmation", r.needs_confirmation},
             {"backend", r.backend},
             {"fallback_reason", r.fallback_reason},
             {"degraded", r.degraded},

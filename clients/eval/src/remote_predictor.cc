@@ -33,6 +33,7 @@ Status FillRecordFromProto(const v1::PredictResult& r, EvalRecord& record) {
   record.refined = r.refined();
   record.guard_override = r.guard().overridden();
   if (r.guard().overridden()) record.guard_original_mode = ModeFromProto(r.guard().original_mode());
+  record.needs_confirmation = r.perception().needs_confirmation() || r.guard().needs_confirmation();
   record.backend = r.backend();
   record.fallback_reason = r.fallback_reason();
   record.degraded = r.degraded();

@@ -75,6 +75,12 @@ ConditionSummary Summarize(const std::string& condition, const std::vector<EvalR
       if (!initial_right && r.correct()) ++s.refined.fixed;
       if (initial_right && !r.correct()) ++s.refined.broken;
     }
+    if (r.needs_confirmation) ++s.confirmation.flagged;
+    if (!r.correct()) {
+      ++s.confirmation.wrong;
+      if (r.needs_confirmation) ++s.confirmation.wrong_flagged;
+      if (r.confidence >= 0.9) ++s.confirmation.wrong_confident;
+    }
     if (r.guard_override) {
       ++s.guard.overrides;
       const bool model_right = r.guard_original_mode && *r.guard_original_mode == r.true_mode;

@@ -26,6 +26,15 @@ struct Scores {
 };
 
 /// The full perception record of docs/METHOD.md, as produced by any backend.
+/// The words and the scene disagree (a clear command against strong scene
+/// evidence): both candidates, so that a gateway can ask the worker.
+struct ModeConflict {
+  Mode command_mode = Mode::kLevelGround;  ///< what the words say
+  double command_probability = 0.0;        ///< its probability in the answer's distribution
+  Mode scene_mode = Mode::kLevelGround;    ///< what the frames, history and place memory say
+  double scene_probability = 0.0;
+};
+
 struct Perception {
   Mode mode = Mode::kLevelGround;
   std::string chain_of_thought;
@@ -38,6 +47,12 @@ struct Perception {
   /// Optional full distribution over the 12 modes (index ModeIndex(m)).
   /// Backends that only name one mode leave it empty.
   std::vector<double> mode_probabilities;
+  /// The backend is unsure enough that the worker should confirm (a conflict,
+  /// a hazardous mode preferred over a more probable routine one, or an
+  /// answer more likely wrong than right); `confirmation_reason` says why.
+  bool needs_confirmation = false;
+  std::string confirmation_reason;
+  std::optional<ModeConflict> conflict;
 };
 
 /// One event as remembered in a worker session's short-term memory.

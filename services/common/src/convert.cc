@@ -58,6 +58,16 @@ void ToProto(const Perception& in, v1::Perception* out) {
   out->set_short_summary(in.short_summary);
   out->clear_mode_probabilities();
   for (double p : in.mode_probabilities) out->add_mode_probabilities(p);
+  out->set_needs_confirmation(in.needs_confirmation);
+  out->set_confirmation_reason(in.confirmation_reason);
+  out->clear_conflict();
+  if (in.conflict) {
+    v1::ModeConflict* c = out->mutable_conflict();
+    c->set_command_mode(ToProto(in.conflict->command_mode));
+    c->set_command_probability(in.conflict->command_probability);
+    c->set_scene_mode(ToProto(in.conflict->scene_mode));
+    c->set_scene_probability(in.conflict->scene_probability);
+  }
 }
 
 Result<Perception> FromProto(const v1::Perception& in) {
@@ -78,6 +88,18 @@ Result<Perception> FromProto(const v1::Perception& in) {
   p.spatial_relationship = in.spatial_relationship();
   p.short_summary = in.short_summary();
   p.mode_probabilities.assign(in.mode_probabilities().begin(), in.mode_probabilities().end());
+  p.needs_confirmation = in.needs_confirmation();
+  p.confirmation_reason = in.confirmation_reason();
+  if (in.has_conflict()) {
+    ModeConflict c;
+    LOCOMEM_ASSIGN_OR_RETURN(c.command_mode,
+                             ModeFromProto(in.conflict().command_mode(), "perception.conflict.command_mode"));
+    LOCOMEM_ASSIGN_OR_RETURN(c.scene_mode,
+                             ModeFromProto(in.conflict().scene_mode(), "perception.conflict.scene_mode"));
+    c.command_probability = in.conflict().command_probability();
+    c.scene_probability = in.conflict().scene_probability();
+    p.conflict = c;
+  }
   return p;
 }
 

@@ -16,6 +16,10 @@ namespace locomem::agent {
 
 using Deadline = std::chrono::steady_clock::time_point;
 
+namespace local {
+struct FusionModel;
+}  // namespace local
+
 /// What a backend may use besides the event itself.
 struct PerceptionContext {
   StmContext stm;  ///< empty in NoMem
@@ -26,6 +30,13 @@ struct PerceptionContext {
   /// best first by image_similarity; a read that reinforces nothing). Empty in
   /// NoMem and STMOnly, with an empty memory, or when memory is unreachable.
   std::vector<LtmHit> place_memories;
+  /// The event's frame set (DescribeFrameSet), when the pipeline computed
+  /// it; empty otherwise (a backend that needs it describes the frames).
+  std::vector<float> frame_set;
+  /// STM+LTM only: the namespace's fitted fusion model stored in LTM
+  /// (locomem/agent/local/fusion_model.h), used by the local backend instead
+  /// of its cold default. Null: none stored, or not STM+LTM.
+  std::shared_ptr<const local::FusionModel> fusion_model;
 };
 
 /// Token accounting of one call (LLM backends; zero for local).

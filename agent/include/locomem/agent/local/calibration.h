@@ -67,6 +67,13 @@ struct ImportReport {
   std::vector<std::string> ids;
 };
 
+/// The confirmed LTM event that importing `e` stores: mode = confirmed_mode =
+/// the label, confidence 1, the perception's other scores, importance at
+/// least 0.7, category by the label.
+LtmEvent LabelledLtmEvent(const LabelledEvent& e, std::vector<float> text_embedding,
+                          std::vector<float> image_embedding, std::vector<float> frame_set,
+                          const Perception& perceived, const ImportOptions& opts);
+
 /// Imports the walk: for each entry, decodes the frames, embeds the command
 /// and frames, runs `backend` (the local backend; no STM, no LTM) to fill the
 /// scores and summary, and stores a confirmed event (mode = confirmed_mode =

@@ -9,10 +9,14 @@
 //   - visual evidence from the nine frames with OpenCV (camera motion by
 //     optical flow, pitch/brightness of the upper and lower field, repeated
 //     horizontal edges such as rungs or steps, clutter in the lower field);
-//   - fusion with short-term memory (the recent modes, e.g. after climbing up
-//     a ladder the next ladder event is its descent) and, in Refine, with the
-//     retrieved long-term memory events (weighted by the composite score,
-//     confirmed/labelled events counting more).
+//   - short-term memory (the transition prior from the recent modes, e.g.
+//     after climbing up a ladder the next ladder event is its descent), place
+//     memory (the modes of remembered events whose frames look like these)
+//     and, in Refine, the retrieved long-term memory events' vote;
+//   - fusion of these sources by a fitted model (fusion_model.h): the
+//     namespace's site model when one is stored, else the cold default; the
+//     decision of least expected cost, and a visible conflict (needs
+//     confirmation, both candidates) when the words and the scene disagree.
 // The output is a full, validated Perception: calibrated mode probabilities,
 // the four scores, the objects/environment fields, and a chain of thought in
 // the sections the LLM prompt uses (frame analysis, command interpretation,
@@ -32,6 +36,7 @@
 #include <string>
 #include <string_view>
 
+#include "locomem/agent/local/fusion_model.h"
 #include "locomem/agent/perception_backend.h"
 
 namespace locomem::agent::local {
@@ -78,27 +83,16 @@ std::span<const LocalRuleSwitch> LocalRuleSwitches();
 /// Tuning of the local backend. Every field has a documented default; a
 /// default-constructed config is the one the product ships with.
 struct LocalBackendConfig {
-  // --- Evidence weights (log-linear fusion: each source contributes
-  // weight * log(p_source(mode)); the sum is normalised by a softmax). ---
-  /// Weight of the command's distribution.
-  double command_weight = 1.0;
-  /// The command's weight is multiplied by (1 - vagueness_discount *
-  /// vagueness): a vague command counts less against frames and memory.
-  double vagueness_discount = 0.5;
-  /// Weight of the visual (frames) distribution.
-  double visual_weight = 1.0;
-  /// Weight of the transition prior from the most recent STM modes.
-  double stm_weight = 1.0;
-  /// Weight of the LTM vote in Refine (retrieved events' modes).
-  double ltm_weight = 1.0;
-  /// Weight of the place-memory vote (Perceive and Refine): the modes of the
-  /// remembered events whose frames look most like these
-  /// (PerceptionContext::place_memories), counted as visual evidence whatever
-  /// was said. Scaled by how close the best match is and how much trusted
-  /// vote there is (place_mass_half).
-  double ltm_place_weight = 0.6;
-  /// Place vote mass at which the place memory gets half its weight.
-  double place_mass_half = 1.0;
+  // --- Fusion. ---
+  /// The fusion model used where the namespace has no fitted model stored in
+  /// LTM (PerceptionContext::fusion_model): null = the built-in cold default
+  /// (ColdDefaultFusionModel, locomem/agent/local/fusion_model.h). The YAML
+  /// key `fusion_model_file` names a JSON model (`locomem memory fit --out`)
+  /// that is read into this field when the config is loaded.
+  std::shared_ptr<const FusionModel> fusion_model;
+
+  // --- Place memory (the vote of the remembered events whose frames look
+  // most like these, PerceptionContext::place_memories). ---
   /// Set similarity of the frames that carries no information (scenes of one
   /// site score about 0.25-0.55 against each other), and how far above it a
   /// match counts as the same spot (full strength).
@@ -128,13 +122,6 @@ struct LocalBackendConfig {
   double ltm_text_floor = 0.55;
   double ltm_image_floor = 0.45;
 
-  // --- Calibration. ---
-  /// Softmax temperature applied to the fused log-scores (>1 flattens).
-  double temperature = 0.3;
-  /// Floor mixed into every source distribution so no source can veto a
-  /// mode completely (epsilon of a uniform mixture).
-  double source_floor = 0.02;
-
   // --- Visual analysis. ---
   /// Frames are analysed at this side length (pixels, square, grayscale);
   /// smaller is faster. Optical flow runs on these downscaled frames.
@@ -160,8 +147,8 @@ struct LocalBackendConfig {
 Status CheckCommandPhrases(std::string_view text);
 
 /// Creates the local backend. Never fails: an invalid config value is
-/// clamped to its nearest valid value (weights >= 0, temperature > 0,
-/// vagueness_discount in [0,1], analysis_side in [32, 512]); a NaN or
+/// clamped to its nearest valid value (vote multipliers >= 0, analysis_side
+/// in [32, 512]); a NaN or
 /// out-of-range LTM floor falls back to its default; command phrases that
 /// fail CheckCommandPhrases are ignored with a warning in the log. The returned backend
 /// reports name() "local". The caller shares ownership; the backend holds no

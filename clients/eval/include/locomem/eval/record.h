@@ -37,6 +37,9 @@ struct EvalRecord {
   bool refined = false;
   bool guard_override = false;
   std::optional<Mode> guard_original_mode;  ///< what the model said when the guard overrode it
+  /// The answer asked the worker to confirm (the perception's flag or the
+  /// guard's conservative answer).
+  bool needs_confirmation = false;
   std::string backend;
   std::string fallback_reason;
   bool degraded = false;

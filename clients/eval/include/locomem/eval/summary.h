@@ -53,17 +53,25 @@ struct GuardFigures {
   int broken = 0;  ///< model right, guard's substitute wrong
 };
 
+/// Answers that asked for confirmation, and the confident mistakes.
+struct ConfirmationFigures {
+  int flagged = 0;          ///< answers with needs_confirmation
+  int wrong = 0;            ///< wrong answers
+  int wrong_flagged = 0;    ///< of `wrong`: with needs_confirmation
+  int wrong_confident = 0;  ///< of `wrong`: given with p >= 0.9
+};
+
 /// The cascade backend: the provisional (local) answers against the final
 /// ones. Zero everywhere for other backends.
 struct CascadeFigures {
-  int events = 0;              ///< records with a provisional answer
-  int revised = 0;             ///< final answer is an LLM revision
-  int agreed = 0;              ///< of `revised`: the LLM agreed with the local model
-  int changed_mode = 0;        ///< of `revised`: the final mode changed
+  int events = 0;        ///< records with a provisional answer
+  int revised = 0;       ///< final answer is an LLM revision
+  int agreed = 0;        ///< of `revised`: the LLM agreed with the local model
+  int changed_mode = 0;  ///< of `revised`: the final mode changed
   int provisional_correct = 0;
   int final_correct = 0;
-  int fixed = 0;   ///< provisional wrong -> revision right
-  int broken = 0;  ///< provisional right -> revision wrong
+  int fixed = 0;                     ///< provisional wrong -> revision right
+  int broken = 0;                    ///< provisional right -> revision wrong
   std::map<std::string, int> skips;  ///< no revision, by reason
 };
 
@@ -89,6 +97,7 @@ struct ConditionSummary {
   Matrix confusion;
   RefinedFigures refined;
   GuardFigures guard;
+  ConfirmationFigures confirmation;
   int unsafe_transitions = 0;  ///< predicted mode not allowed after the true previous mode
   int transitions_checked = 0;
   ScoreMeans means_correct;
