@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <string>
 
+#include "locomem/agent/local/fusion_model.h"
 #include "locomem/config/environment.h"
 #include "locomem/logging.h"
 #include "locomem/prediction/app.h"
@@ -65,6 +66,11 @@ int main(int argc, char** argv) {
   if (auto s = locomem::prediction::ValidateConfig(cfg); !s.ok()) return fail(s);
   if (print_config) {
     std::fputs(recorder.Dump().c_str(), stdout);
+    // Which fusion model answers: the namespace's model stored in LTM
+    // (`locomem memory import`, `locomem memory model show`), else this one.
+    const auto& cold = cfg.agent.local.fusion_model ? *cfg.agent.local.fusion_model
+                                                    : locomem::agent::local::ColdDefaultFusionModel();
+    std::printf("# fusion model where the namespace has none stored in LTM: %s\n", cold.Describe().c_str());
     return 0;
   }
   if (auto s = locomem::ConfigureLogging("locomem-prediction", cfg.logging.format, cfg.logging.level);

@@ -12,6 +12,7 @@
 #include "fusion_solver.h"
 #include "locomem/agent/embedders.h"
 #include "locomem/agent/local/fusion_fit.h"
+#include "locomem/agent/place_descriptor.h"
 #include "locomem/memory/embedded_memory.h"
 #include "locomem/synth/synth.h"
 
@@ -107,9 +108,9 @@ TEST(FusionModelJson, RoundTripsAndRefusesBadDocuments) {
   EXPECT_EQ(FusionModel::FromJson("{").status().code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(FusionModel::FromJson("{\"format\":\"other\"}").status().code(), StatusCode::kInvalidArgument);
   std::string negative = m.ToJson();
-  const auto at = negative.find("\"stm_prior\":");
+  const auto at = negative.find("\"stm_prior\": ");
   ASSERT_NE(at, std::string::npos);
-  negative.insert(at + 12, "-");
+  negative.insert(at + 13, "-");
   auto refused = FusionModel::FromJson(negative);
   ASSERT_FALSE(refused.ok());
   EXPECT_NE(refused.status().message().find("stm_prior"), std::string::npos) << refused.status().message();

@@ -187,7 +187,9 @@ TEST(LocalBackend, RefineUsesLabelledMemory) {
   for (auto& h : hits) h.event.confirmed_mode.reset(), h.event.mode = Mode::kSittingDown;
   auto weak = backend->Refine(e, {}, hits, initial->perception);
   ASSERT_TRUE(weak.ok());
-  EXPECT_LT(P(weak->perception, Mode::kSittingDown), P(refined->perception, Mode::kSittingDown));
+  // (Both may reach the conflict cap on the answer: compare what is left for
+  // the initial reading.)
+  EXPECT_GT(P(weak->perception, initial->perception.mode), P(refined->perception, initial->perception.mode));
 }
 
 TEST(LocalBackend, RefineWithUnrelatedMemoryChangesLittle) {
@@ -309,7 +311,8 @@ TEST(LocalBackend, PlaceMemoryCountsAsVisualEvidenceWhateverWasSaid) {
   auto learned = with_place->Perceive(e, self);
   ASSERT_TRUE(learned.ok());
   EXPECT_GT(P(learned->perception, Mode::kSteppingOverPipe), P(nothing->perception, Mode::kSteppingOverPipe));
-  EXPECT_LT(P(learned->perception, Mode::kSteppingOverPipe), P(placed->perception, Mode::kSteppingOverPipe));
+  // (Both may reach the conflict cap on the pipe: compare what is left for the words' reading.)
+  EXPECT_GT(P(learned->perception, Mode::kLevelGround), P(placed->perception, Mode::kLevelGround));
 }
 
 // Refine reuses Perceive's frame analysis of the same event; the answer must

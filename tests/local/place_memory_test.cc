@@ -252,10 +252,13 @@ TEST_F(PlacePipeline, ARememberedBoxOverrulesAWalkingCommand) {
   EXPECT_NE(r->final.chain_of_thought.find("Three earlier events at this spot were Stepping over Box"),
             std::string::npos)
       << r->final.chain_of_thought;
-  // Words and remembered scenes disagree: that is a discrepancy, so the event was refined.
-  EXPECT_GT(r->initial.scores.discrepancy, 0.3);
-  EXPECT_TRUE(r->refined);
-  EXPECT_EQ(r->refine_reason, "memory conflict");
+  // Words and remembered scenes disagree: a conflict, shown with both candidates.
+  EXPECT_GT(r->initial.scores.discrepancy, 0.5);
+  EXPECT_TRUE(r->final.needs_confirmation) << r->final.chain_of_thought;
+  ASSERT_TRUE(r->final.conflict.has_value());
+  EXPECT_EQ(r->final.conflict->command_mode, Mode::kLevelGround);
+  EXPECT_EQ(r->final.conflict->scene_mode, Mode::kSteppingOverBox);
+  EXPECT_LT(r->final.scores.confidence, 0.9);
 
   // Without long-term memory the same words and frames are level walking.
   Pipeline nomem = MakePipeline(Condition::kNoMem);

@@ -123,6 +123,7 @@ void CountCues(const VisualEvidence& vis, Mode truth, FusionFitReport& report) {
        vis.moving_down,
        {Mode::kConstructionLadderDown, Mode::kVerticalLadderDown, Mode::kStairDescension}},
       {"path_obstacle", vis.obstacle_ahead, {Mode::kSteppingOverBox, Mode::kSteppingOverPipe}},
+      {"bare_rails", vis.bare_rails, {Mode::kVerticalLadderUp}},
   };
   for (const Cue& c : cues) {
     auto it = std::find_if(report.cues.begin(), report.cues.end(),

@@ -79,6 +79,7 @@ VisualEvidence InterpretVisual(const VisualFeatures& f, const LocalRules& rules)
   if (rules.bare_rails && f.warm_saturated < 0.012) {
     Scale(d, {kCUp}, 0.6);
     Scale(d, {kVUp}, 1.4);
+    ev.bare_rails = true;
   }
 
   // A box-like object ahead in the walking path in most frames: the next
