@@ -14,7 +14,7 @@
 
 namespace locomem::security {
 
-/// Lower-case hex SHA-256 of `data`.
+/// Lower-case hex SHA-256 of `data` (the same as locomem::Sha256Hex, locomem/digest.h).
 std::string Sha256Hex(std::string_view data);
 
 /// Reads a secret file; trailing whitespace/newlines are stripped. Fails with
