@@ -4,6 +4,7 @@
 add_library(locomem_service_common STATIC
   src/convert.cc
   src/convert_ltm.cc
+  src/convert_model.cc
   src/remote_memory.cc
   src/remote_memory_config.cc
   src/memory_sections.cc

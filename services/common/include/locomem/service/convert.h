@@ -12,6 +12,7 @@
 
 #include "locomem/memory/memory_backend.h"
 #include "locomem/status.h"
+#include "locomem/stored_model.h"
 #include "locomem/types.h"
 #include "locomem/v1/memory.pb.h"
 #include "locomem/v1/types.pb.h"
@@ -53,5 +54,14 @@ memory::SessionSummary FromProto(const v1::SessionInfo& in);
 
 void ToProto(const memory::NamespaceStats& in, v1::NamespaceStats* out);
 memory::NamespaceStats FromProto(const v1::NamespaceStats& in);
+
+v1::ModelKind ToProto(ModelKind kind);
+/// INVALID_ARGUMENT for UNSPECIFIED or an unknown value; `field` names it in the message.
+Result<ModelKind> ModelKindFromProto(int kind, const char* field = "kind");
+
+/// `with_body` = false leaves the body out (PutModel's answer).
+void ToProto(const StoredModel& in, v1::StoredModel* out, bool with_body = true);
+/// INVALID_ARGUMENT for an unknown kind (the rest is checked by the store).
+Result<StoredModel> FromProto(const v1::StoredModel& in);
 
 }  // namespace locomem::service
