@@ -91,4 +91,14 @@ Result<LtmEvent> EmbeddedMemory::GetLtmEvent(const std::string& id, const CallOp
   return ltm_->Get(id);
 }
 
+Result<StoredModel> EmbeddedMemory::PutModel(const StoredModel& model, const CallOptions& opts) {
+  LOCOMEM_RETURN_IF_ERROR(CheckDeadline(opts));
+  return ltm_->PutModel(model);
+}
+
+Result<StoredModel> EmbeddedMemory::GetModel(const std::string& ns, ModelKind kind, const CallOptions& opts) {
+  LOCOMEM_RETURN_IF_ERROR(CheckDeadline(opts));
+  return ltm_->GetModel(ns, kind);
+}
+
 }  // namespace locomem::memory

@@ -3,6 +3,22 @@
 namespace locomem::memory {
 namespace {
 
+// Version 3: the fitted models of a namespace, every version kept (the
+// newest is the one in use). Not tied to the namespaces table: a model may be
+// stored before the namespace holds any event.
+constexpr const char* kCreateModels = R"sql(
+CREATE TABLE models (
+  namespace TEXT NOT NULL,
+  kind INTEGER NOT NULL,                  -- ModelKind (1 fusion)
+  version INTEGER NOT NULL,               -- 1, 2, ... per (namespace, kind)
+  id TEXT NOT NULL,                       -- <kind>-v<version>-<12 hex of SHA-256(body)>
+  body BLOB NOT NULL,                     -- the model's own serialisation, opaque
+  description TEXT NOT NULL,
+  created_at REAL NOT NULL,               -- wall-clock seconds
+  PRIMARY KEY (namespace, kind, version)
+);
+)sql";
+
 constexpr const char* kCreateSchema = R"sql(
 CREATE TABLE schema_version (version INTEGER NOT NULL);
 CREATE TABLE namespaces (
@@ -86,6 +102,7 @@ Status EnsureLtmSchema(sqlite::Database& db, const std::string& path) {
     sqlite::Transaction txn(db);
     LOCOMEM_RETURN_IF_ERROR(txn.Begin());
     LOCOMEM_RETURN_IF_ERROR(db.Exec(kCreateSchema));
+    LOCOMEM_RETURN_IF_ERROR(db.Exec(kCreateModels));
     LOCOMEM_RETURN_IF_ERROR(
         db.Exec("INSERT INTO schema_version(version) VALUES (" + std::to_string(kLtmSchemaVersion) + ")"));
     return txn.Commit();
@@ -94,8 +111,7 @@ Status EnsureLtmSchema(sqlite::Database& db, const std::string& path) {
   LOCOMEM_ASSIGN_OR_RETURN(bool row, stmt.Step());
   if (!row) return FailedPrecondition("'" + path + "' has an empty schema_version table");
   const auto version = stmt.ColumnInt(0);
-  if (version == 1) {
-    // Version 1 had no label source and no frame sets: add both columns.
+  if (version == 1 || version == 2) {
     stmt = sqlite::Statement();
     sqlite::Transaction txn(db);
     LOCOMEM_RETURN_IF_ERROR(txn.Begin());
@@ -103,13 +119,23 @@ Status EnsureLtmSchema(sqlite::Database& db, const std::string& path) {
     // this write lock (BEGIN IMMEDIATE): read the version again under it.
     LOCOMEM_ASSIGN_OR_RETURN(auto again, db.Prepare("SELECT version FROM schema_version"));
     LOCOMEM_ASSIGN_OR_RETURN(bool still, again.Step());
-    if (still && again.ColumnInt(0) == kLtmSchemaVersion) return txn.Commit();
+    const auto current = still ? again.ColumnInt(0) : version;
     again = sqlite::Statement();
+    if (current == kLtmSchemaVersion) return txn.Commit();
+    if (current != 1 && current != 2) {
+      return FailedPrecondition("LTM database '" + path + "' changed to schema version " +
+                                std::to_string(current) + " while it was being opened");
+    }
+    if (current == 1) {
+      // Version 1 had no label source and no frame sets: add both columns.
+      LOCOMEM_RETURN_IF_ERROR(
+          db.Exec("ALTER TABLE events ADD COLUMN label_source INTEGER NOT NULL DEFAULT 0;"
+                  "ALTER TABLE events ADD COLUMN frame_set BLOB;"));
+    }
+    // Versions 1 and 2 had no fitted models.
+    LOCOMEM_RETURN_IF_ERROR(db.Exec(kCreateModels));
     LOCOMEM_RETURN_IF_ERROR(
-        db.Exec("ALTER TABLE events ADD COLUMN label_source INTEGER NOT NULL DEFAULT 0;"
-                "ALTER TABLE events ADD COLUMN frame_set BLOB;"
-                "UPDATE schema_version SET version = " +
-                std::to_string(kLtmSchemaVersion) + ";"));
+        db.Exec("UPDATE schema_version SET version = " + std::to_string(kLtmSchemaVersion) + ";"));
     return txn.Commit();
   }
   if (version != kLtmSchemaVersion) {

@@ -5,6 +5,9 @@
 //   2: events.label_source (INTEGER, LabelSource) and events.frame_set (float32
 //      BLOB or NULL, locomem/frame_set.h). A version-1 file is migrated in
 //      place when opened (both columns added; old events have no frame set).
+//   3: models (fitted models per namespace and kind, every version kept,
+//      locomem/stored_model.h). A version-1 or -2 file is migrated in place
+//      when opened (the table is added, empty).
 #pragma once
 
 #include <string>
@@ -14,7 +17,7 @@
 
 namespace locomem::memory {
 
-inline constexpr int kLtmSchemaVersion = 2;
+inline constexpr int kLtmSchemaVersion = 3;
 
 /// Creates the schema in an empty database, or checks that an existing one
 /// has kLtmSchemaVersion (migrating an older version in one transaction).

@@ -127,6 +127,12 @@ Status Statement::BindBlob(int index, std::span<const float> floats) {
   return rc == SQLITE_OK ? Status::Ok() : FromCode(db_, rc, "bind");
 }
 
+Status Statement::BindBytes(int index, std::string_view bytes) {
+  const int rc =
+      sqlite3_bind_blob(stmt_, index, bytes.data(), static_cast<int>(bytes.size()), SQLITE_TRANSIENT);
+  return rc == SQLITE_OK ? Status::Ok() : FromCode(db_, rc, "bind");
+}
+
 Result<bool> Statement::Step() {
   const int rc = sqlite3_step(stmt_);
   if (rc == SQLITE_ROW) return true;
@@ -158,6 +164,12 @@ std::string Statement::ColumnText(int col) const {
   const int n = sqlite3_column_bytes(stmt_, col);
   return p != nullptr ? std::string(reinterpret_cast<const char*>(p), static_cast<std::size_t>(n))
                       : std::string();
+}
+
+std::string Statement::ColumnBytes(int col) const {
+  const void* p = sqlite3_column_blob(stmt_, col);
+  const int n = sqlite3_column_bytes(stmt_, col);
+  return p != nullptr ? std::string(static_cast<const char*>(p), static_cast<std::size_t>(n)) : std::string();
 }
 
 bool Statement::ColumnIsNull(int col) const {

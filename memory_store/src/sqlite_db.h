@@ -31,6 +31,8 @@ class Statement {
   Status Bind(int index, std::string_view text);
   Status BindNull(int index);
   Status BindBlob(int index, std::span<const float> floats);
+  /// Binds `bytes` as a BLOB, byte for byte.
+  Status BindBytes(int index, std::string_view bytes);
 
   /// Advances; returns true while a row is available, false when done.
   Result<bool> Step();
@@ -41,6 +43,8 @@ class Statement {
   std::int64_t ColumnInt(int col) const;
   double ColumnDouble(int col) const;
   std::string ColumnText(int col) const;
+  /// A BLOB (or TEXT) column's bytes as they are stored.
+  std::string ColumnBytes(int col) const;
   bool ColumnIsNull(int col) const;
   /// Reads a BLOB of little-endian float32 values. DATA_LOSS if its size is not a multiple of 4.
   Result<std::vector<float>> ColumnFloats(int col) const;

@@ -53,11 +53,18 @@ class MemoryServiceImpl final : public v1::MemoryService::Service {
   grpc::Status GetLtmEvent(grpc::ServerContext* ctx, const v1::GetLtmEventRequest* req,
                            v1::GetLtmEventResponse* resp) override;
 
+  /// Fitted models: besides the role, the namespace must be in the caller's
+  /// `namespaces:` scope (PERMISSION_DENIED otherwise).
+  grpc::Status PutModel(grpc::ServerContext* ctx, const v1::PutModelRequest* req,
+                        v1::PutModelResponse* resp) override;
+  grpc::Status GetModel(grpc::ServerContext* ctx, const v1::GetModelRequest* req,
+                        v1::GetModelResponse* resp) override;
+
  private:
   /// security_.Admit() for "/locomem.v1.MemoryService/<method>"; records a
-  /// refusal on `timer`.
+  /// refusal on `timer`. `principal` (may be null) receives the caller.
   grpc::Status Admit(grpc::ServerContext* ctx, std::string_view method, std::string_view session_id,
-                     service::RpcTimer& timer) const;
+                     service::RpcTimer& timer, security::Principal* principal = nullptr) const;
 
   memory::EmbeddedMemory& memory_;
   service::RpcMetrics& metrics_;
@@ -79,6 +86,13 @@ grpc::Status Finish(service::RpcTimer& timer, const Status& status);
   do {                                                                            \
     ::grpc::Status locomem_admit_status_ = Admit(ctx, method, session_id, timer); \
     if (!locomem_admit_status_.ok()) return locomem_admit_status_;                \
+  } while (false)
+
+/// Same, storing the admitted caller in `principal`.
+#define LOCOMEM_ADMIT_GRPC_AS(timer, method, session_id, principal)                          \
+  do {                                                                                       \
+    ::grpc::Status locomem_admit_status_ = Admit(ctx, method, session_id, timer, principal); \
+    if (!locomem_admit_status_.ok()) return locomem_admit_status_;                           \
   } while (false)
 
 #define LOCOMEM_RETURN_IF_ERROR_GRPC(timer, expr)                                                          \

@@ -31,8 +31,9 @@ grpc::Status Finish(service::RpcTimer& timer, const Status& status) {
 }
 
 grpc::Status MemoryServiceImpl::Admit(grpc::ServerContext* ctx, std::string_view method,
-                                      std::string_view session_id, service::RpcTimer& timer) const {
-  grpc::Status admitted = security_.Admit(ctx, method, session_id);
+                                      std::string_view session_id, service::RpcTimer& timer,
+                                      security::Principal* principal) const {
+  grpc::Status admitted = security_.Admit(ctx, method, session_id, principal);
   if (!admitted.ok()) timer.set_code(transport::FromGrpcStatus(admitted).code());
   return admitted;
 }

@@ -67,7 +67,8 @@ class ScriptedBackend final : public PerceptionBackend {
 };
 
 /// Delegates to a real MemoryBackend; `stm_down` / `ltm_down` make the
-/// corresponding calls fail with UNAVAILABLE as an unreachable service would.
+/// corresponding calls fail with UNAVAILABLE as an unreachable service would
+/// (`ltm_down` covers the fitted-model calls too).
 class SwitchableMemory final : public memory::MemoryBackend {
  public:
   explicit SwitchableMemory(std::shared_ptr<memory::MemoryBackend> inner) : inner_(std::move(inner)) {}
@@ -117,6 +118,14 @@ class SwitchableMemory final : public memory::MemoryBackend {
   }
   Result<LtmEvent> GetLtmEvent(const std::string& id, const memory::CallOptions& o) override {
     return inner_->GetLtmEvent(id, o);
+  }
+  Result<StoredModel> PutModel(const StoredModel& m, const memory::CallOptions& o) override {
+    if (ltm_down) return Unavailable("memory service unreachable");
+    return inner_->PutModel(m, o);
+  }
+  Result<StoredModel> GetModel(const std::string& ns, ModelKind kind, const memory::CallOptions& o) override {
+    if (ltm_down) return Unavailable("memory service unreachable");
+    return inner_->GetModel(ns, kind, o);
   }
   bool Reachable() override { return !stm_down && !ltm_down; }
 

@@ -35,7 +35,7 @@ std::vector<float> UnitFrames(int axis) {
 }
 
 /// A file as version 1 wrote it: one event "old" (Stair Descension), no
-/// label source and no frame-set columns.
+/// label source and no frame-set columns, no models table.
 void WriteVersionOneFile(const std::string& path) {
   {
     auto store = LtmStore::Open(path);
@@ -46,7 +46,7 @@ void WriteVersionOneFile(const std::string& path) {
   }
   Exec(path,
        "ALTER TABLE events DROP COLUMN frame_set; ALTER TABLE events DROP COLUMN label_source;"
-       "UPDATE schema_version SET version = 1;");
+       "DROP TABLE models; UPDATE schema_version SET version = 1;");
 }
 
 TEST(LtmSchemaMigration, AVersionOneFileIsMigratedWhenOpened) {
@@ -95,7 +95,7 @@ TEST(LtmSchemaMigration, AVersionOneFileIsMigratedWhenOpened) {
 
 // Several openers of one version-1 file (a service and an admin command
 // starting together) race to migrate it: one migrates, the others see
-// version 2 under the write lock instead of adding the columns again.
+// the current version under the write lock instead of adding the columns again.
 TEST(LtmSchemaMigration, ConcurrentOpenersMigrateOnce) {
   TempDir dir;
   const std::string path = dir.File("v1-race.db");

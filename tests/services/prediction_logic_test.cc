@@ -3,6 +3,7 @@
 #include "locomem/prediction/prediction_logic.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <filesystem>
@@ -13,6 +14,7 @@
 #include "locomem/agent/agent.h"
 #include "locomem/memory/embedded_memory.h"
 #include "locomem/prediction/memory_link.h"
+#include "locomem/service/remote_memory.h"
 #include "prediction_test_util.h"
 
 namespace locomem::prediction {
@@ -146,6 +148,47 @@ TEST_F(PredictionLogicTest, EndSessionForgetsTheSession) {
   auto again = logic_->EndSession(e, {});
   ASSERT_TRUE(again.ok());
   EXPECT_FALSE(again->existed());
+}
+
+// The service's monitored memory passes fitted-model calls on: "no model
+// yet" is an answer, not a memory failure; an unreachable remote store is.
+TEST(MemoryLinkModels, ModelCallsPassThroughAndOnlyTransportFailuresMarkTheLinkDown) {
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("locomem-link-models-" + std::to_string(::getpid())))
+          .string();
+  std::filesystem::create_directories(dir);
+  {
+    memory::EmbeddedMemoryConfig mc;
+    mc.db_path = dir + "/ltm.db";
+    auto mem = memory::EmbeddedMemory::Open(mc);
+    ASSERT_TRUE(mem.ok()) << mem.status().ToString();
+    MemoryLink link(std::shared_ptr<memory::MemoryBackend>(std::move(mem).value()), MemoryLink::Options{});
+    link.Start();
+    EXPECT_EQ(link.memory()->GetModel("site-a", ModelKind::kFusion).status().code(), StatusCode::kNotFound);
+    EXPECT_TRUE(link.reachable());
+    StoredModel m;
+    m.ns = "site-a";
+    m.body = R"({"w":1})";
+    auto put = link.memory()->PutModel(m);
+    ASSERT_TRUE(put.ok()) << put.status().ToString();
+    EXPECT_EQ(put->version, 1);
+    EXPECT_EQ(link.memory()->GetModel("site-a", ModelKind::kFusion).value().id, put->id);
+  }
+  {
+    service::RemoteMemoryOptions ro;
+    ro.target = "127.0.0.1:1";  // nothing listens there
+    MemoryLink::Options lo;
+    lo.remote = true;
+    lo.call_timeout = std::chrono::milliseconds(500);
+    lo.probe_interval = std::chrono::seconds(60);
+    MemoryLink link(std::make_shared<service::RemoteMemory>(ro), lo);
+    link.Start();
+    const auto got = link.memory()->GetModel("site-a", ModelKind::kFusion);
+    EXPECT_TRUE(MemoryLink::IsTransportFailure(got.status())) << got.status().ToString();
+    EXPECT_FALSE(link.reachable());
+  }
+  std::error_code ec;
+  std::filesystem::remove_all(dir, ec);
 }
 
 }  // namespace

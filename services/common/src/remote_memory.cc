@@ -189,6 +189,30 @@ Result<LtmEvent> RemoteMemory::GetLtmEvent(const std::string& id, const memory::
   return FromProto(resp.event());
 }
 
+Result<StoredModel> RemoteMemory::PutModel(const StoredModel& model, const memory::CallOptions& opts) {
+  grpc::ClientContext ctx;
+  Prepare(&ctx, opts);
+  v1::PutModelRequest req;
+  ToProto(model, req.mutable_model());
+  v1::PutModelResponse resp;
+  LOCOMEM_RETURN_IF_ERROR(FromGrpcStatus(stub_->PutModel(&ctx, req, &resp)));
+  LOCOMEM_ASSIGN_OR_RETURN(StoredModel stored, FromProto(resp.model()));
+  stored.body = model.body;
+  return stored;
+}
+
+Result<StoredModel> RemoteMemory::GetModel(const std::string& ns, ModelKind kind,
+                                           const memory::CallOptions& opts) {
+  grpc::ClientContext ctx;
+  Prepare(&ctx, opts);
+  v1::GetModelRequest req;
+  req.set_namespace_(ns);
+  req.set_kind(ToProto(kind));
+  v1::GetModelResponse resp;
+  LOCOMEM_RETURN_IF_ERROR(FromGrpcStatus(stub_->GetModel(&ctx, req, &resp)));
+  return FromProto(resp.model());
+}
+
 bool RemoteMemory::Reachable() {
   // A READY channel is not proof: a hung (e.g. SIGSTOP'd) server keeps its
   // TCP connection, so only an answered health check counts.

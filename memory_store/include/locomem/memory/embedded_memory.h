@@ -51,6 +51,8 @@ class EmbeddedMemory final : public MemoryBackend {
   Result<LtmEvent> LabelLtmEvent(const std::string& id, Mode confirmed_mode,
                                  const CallOptions& opts = {}) override;
   Result<LtmEvent> GetLtmEvent(const std::string& id, const CallOptions& opts = {}) override;
+  Result<StoredModel> PutModel(const StoredModel& model, const CallOptions& opts = {}) override;
+  Result<StoredModel> GetModel(const std::string& ns, ModelKind kind, const CallOptions& opts = {}) override;
   bool Reachable() override { return true; }
 
   /// Direct access for the service (metrics, eviction sweeps) and tests.

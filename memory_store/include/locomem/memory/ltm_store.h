@@ -40,6 +40,9 @@
 // or from the confirmed mode once labelled). An empty namespace means
 // "default". An empty id is replaced by a generated one.
 //
+// Fitted models (PutModel/GetModel) live in their own table beside the
+// events, every version kept; they are read from SQLite on each Get.
+//
 // Thread safety: all methods may be called concurrently. Searches share a
 // reader lock; writes take it exclusively; the SQLite connection has its own
 // mutex.
@@ -119,6 +122,14 @@ class LtmStore {
   Result<LtmEvent> Label(const std::string& id, Mode confirmed_mode);
   /// The full event including embeddings (read from SQLite).
   Result<LtmEvent> Get(const std::string& id) const;
+
+  /// Stores the next version of the model's (namespace, kind) in one
+  /// transaction (durable as Add is); returns it with version, id and
+  /// created_at (wall clock) set. Older versions are kept. Errors as
+  /// MemoryBackend::PutModel.
+  Result<StoredModel> PutModel(const StoredModel& model);
+  /// The newest version of (ns, kind); NOT_FOUND when none is stored.
+  Result<StoredModel> GetModel(const std::string& ns, ModelKind kind) const;
 
   /// Names of all namespaces, sorted.
   std::vector<std::string> Namespaces() const;

@@ -52,6 +52,12 @@ class MemoryLink::Monitored final : public memory::MemoryBackend {
   Result<LtmEvent> GetLtmEvent(const std::string& id, const CallOptions& o) override {
     return Watch(inner_->GetLtmEvent(id, Bound(o)));
   }
+  Result<StoredModel> PutModel(const StoredModel& m, const CallOptions& o) override {
+    return Watch(inner_->PutModel(m, Bound(o)));
+  }
+  Result<StoredModel> GetModel(const std::string& ns, ModelKind kind, const CallOptions& o) override {
+    return Watch(inner_->GetModel(ns, kind, Bound(o)));
+  }
   bool Reachable() override { return inner_->Reachable(); }
 
  private:

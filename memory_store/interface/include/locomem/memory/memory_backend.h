@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "locomem/status.h"
+#include "locomem/stored_model.h"
 #include "locomem/types.h"
 
 namespace locomem::memory {
@@ -79,6 +80,18 @@ class MemoryBackend {
   virtual Result<LtmEvent> LabelLtmEvent(const std::string& id, Mode confirmed_mode,
                                          const CallOptions& opts = {}) = 0;
   virtual Result<LtmEvent> GetLtmEvent(const std::string& id, const CallOptions& opts = {}) = 0;
+
+  // --- Fitted models (per LTM namespace and kind, locomem/stored_model.h) ---
+  /// Stores a new version of the namespace's model of that kind, durable when
+  /// OK; returns it with version, id and created_at set (the input's are
+  /// ignored). INVALID_ARGUMENT for an empty namespace, an unknown kind, an
+  /// empty body or one over 1 MiB, a description over 4 KiB.
+  virtual Result<StoredModel> PutModel(const StoredModel& model, const CallOptions& opts = {}) = 0;
+  /// The newest version of the namespace's model of that kind; NOT_FOUND (a
+  /// normal answer: no model fitted yet) when there is none. INVALID_ARGUMENT
+  /// for an empty namespace or an unknown kind.
+  virtual Result<StoredModel> GetModel(const std::string& ns, ModelKind kind,
+                                       const CallOptions& opts = {}) = 0;
 
   /// Cheap reachability check (health). Embedded memory is always reachable once open.
   virtual bool Reachable() = 0;

@@ -61,6 +61,11 @@ class RemoteMemory final : public memory::MemoryBackend {
   Result<LtmEvent> LabelLtmEvent(const std::string& id, Mode confirmed_mode,
                                  const memory::CallOptions& opts = {}) override;
   Result<LtmEvent> GetLtmEvent(const std::string& id, const memory::CallOptions& opts = {}) override;
+  /// The body is sent once: the service's answer does not echo it, the
+  /// returned model carries the caller's.
+  Result<StoredModel> PutModel(const StoredModel& model, const memory::CallOptions& opts = {}) override;
+  Result<StoredModel> GetModel(const std::string& ns, ModelKind kind,
+                               const memory::CallOptions& opts = {}) override;
 
   /// True when the channel is READY, or a health check answers SERVING within 300 ms.
   bool Reachable() override;
