@@ -31,6 +31,7 @@ foreach(t prediction_auth_test memory_rpc_auth_test prediction_tls_test predicti
   gtest_discover_tests(locomem_${t} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "deploy;security" TIMEOUT 300)
   add_dependencies(locomem_${t} locomem-memory locomem locomem-prediction)
 endforeach()
+target_link_libraries(locomem_memory_rpc_auth_test PRIVATE locomem_service_common)  # RemoteMemory
 add_dependencies(locomem_service_security_test locomem-memory)
 add_dependencies(locomem_probe_test locomem-probe)
 

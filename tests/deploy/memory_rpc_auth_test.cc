@@ -2,7 +2,10 @@
 // token file, TLS and plaintext): no token and a wrong token are
 // UNAUTHENTICATED, a gateway token is PERMISSION_DENIED (LTM/STM
 // administration is admin-only), the admin token passes; refused writes
-// change nothing (sessions, LTM stats, labels).
+// change nothing (sessions, LTM stats, labels, fitted models). Fitted models
+// through RemoteMemory: a non-admin token cannot store one, a namespace-scoped
+// token reaches only its namespaces, and PutModel stays admin-only when the
+// MemoryService rule is relaxed.
 #include <gtest/gtest.h>
 
 #include <functional>
@@ -11,6 +14,7 @@
 #include <vector>
 
 #include "cert_fixture.h"
+#include "locomem/service/remote_memory.h"
 #include "service_launch.h"
 #include "test_servers.h"
 
@@ -48,7 +52,7 @@ struct Ids {
   std::string single = "e-single", batch_second = "e-batch-2";
 };
 
-/// One call of each of the 12 RPCs, with requests that would change the store when admitted.
+/// One call of each of the 14 RPCs, with requests that would change the store when admitted.
 std::vector<Rpc> AllRpcs(Ids& ids) {
   return {
       {"AppendStm",
@@ -139,6 +143,23 @@ std::vector<Rpc> AllRpcs(Ids& ids) {
          v1::DeleteLtmEventResponse o;
          return s.DeleteLtmEvent(c, r, &o);
        }},
+      {"PutModel",
+       [](Stub& s, grpc::ClientContext* c) {
+         v1::PutModelRequest r;
+         r.mutable_model()->set_namespace_("default");
+         r.mutable_model()->set_kind(v1::MODEL_KIND_FUSION);
+         r.mutable_model()->set_body(R"({"weights":[1]})");
+         v1::PutModelResponse o;
+         return s.PutModel(c, r, &o);
+       }},
+      {"GetModel",
+       [](Stub& s, grpc::ClientContext* c) {
+         v1::GetModelRequest r;
+         r.set_namespace_("default");
+         r.set_kind(v1::MODEL_KIND_FUSION);
+         v1::GetModelResponse o;
+         return s.GetModel(c, r, &o);
+       }},
       {"RunMaintenance",
        [](Stub& s, grpc::ClientContext* c) {
          v1::RunMaintenanceRequest r;
@@ -152,6 +173,7 @@ std::vector<Rpc> AllRpcs(Ids& ids) {
 struct Snapshot {
   int sessions = 0;
   long long events = 0, labelled = 0;
+  long long model_version = 0;  // of namespace "default"; 0 = none
   bool operator==(const Snapshot&) const = default;
 };
 
@@ -170,6 +192,14 @@ Snapshot Take(Stub& stub) {
     s.events += ns.events();
     s.labelled += ns.labelled();
   }
+  auto c3 = CallContext(kAdminToken);
+  v1::GetModelRequest mr;
+  mr.set_namespace_("default");
+  mr.set_kind(v1::MODEL_KIND_FUSION);
+  v1::GetModelResponse mo;
+  const grpc::Status ms = stub.GetModel(c3.get(), mr, &mo);
+  EXPECT_TRUE(ms.ok() || ms.error_code() == StatusCode::NOT_FOUND) << ms.error_message();
+  s.model_version = ms.ok() ? mo.model().version() : 0;
   return s;
 }
 
@@ -209,11 +239,91 @@ TEST_P(MemoryRpcAuth, EveryRpcIsAdminOnlyAndRefusedCallsChangeNothing) {
   EXPECT_EQ(after.sessions, 0) << "ClearSession ran after AppendStm";
   EXPECT_EQ(after.events, 2) << "three added, one deleted";
   EXPECT_EQ(after.labelled, 1);
+  EXPECT_EQ(after.model_version, 1) << "the admin's PutModel was stored once";
   EXPECT_EQ(memory->process->Terminate(), 0) << memory->Log();
 }
 
 INSTANTIATE_TEST_SUITE_P(Transport, MemoryRpcAuth, ::testing::Values(false, true),
                          [](const auto& p) { return p.param ? "Tls" : "Plaintext"; });
+
+constexpr char kSiteAAdminToken[] = "sitea-admin-token-0123456789abcdef";
+
+StoredModel FusionModel(const std::string& ns) {
+  StoredModel m;
+  m.ns = ns;
+  m.body = R"({"weights":[0.5]})";
+  m.description = "test";
+  return m;
+}
+
+std::unique_ptr<service::RemoteMemory> RemoteAs(const Service& memory, const std::string& token) {
+  service::RemoteMemoryOptions o;
+  o.target = memory.grpc_address();
+  o.default_timeout = std::chrono::seconds(30);
+  o.bearer_token = token;
+  return std::make_unique<service::RemoteMemory>(o);
+}
+
+TEST(MemoryModelAuth, OnlyAdminsStoreModelsAndScopedTokensStayInTheirNamespaces) {
+  const std::string dir = MakeTempDir("locomem-modelauth");
+  Launch l;
+  l.config_yaml = "security:\n  tokens_file: " +
+                  WriteTokenFile(dir, std::string("  - {name: ops-a, role: admin, token: ") +
+                                          kSiteAAdminToken + ", namespaces: [\"site-a\"]}\n") +
+                  "\n";
+  auto memory = StartMemoryService(l);
+  ASSERT_TRUE(memory);
+  auto admin = RemoteAs(*memory, kAdminToken);
+  auto gateway = RemoteAs(*memory, kGatewayToken);
+  auto site_a = RemoteAs(*memory, kSiteAAdminToken);
+
+  auto refused = gateway->PutModel(FusionModel("site-a"));
+  EXPECT_EQ(refused.status().code(), locomem::StatusCode::kPermissionDenied) << refused.status().ToString();
+  EXPECT_EQ(gateway->GetModel("site-a", ModelKind::kFusion).status().code(),
+            locomem::StatusCode::kPermissionDenied);
+  EXPECT_EQ(RemoteAs(*memory, "")->PutModel(FusionModel("site-a")).status().code(),
+            locomem::StatusCode::kUnauthenticated);
+  EXPECT_EQ(admin->GetModel("site-a", ModelKind::kFusion).status().code(), locomem::StatusCode::kNotFound)
+      << "a refused PutModel stored a model";
+
+  auto stored = admin->PutModel(FusionModel("site-a"));
+  ASSERT_TRUE(stored.ok()) << stored.status().ToString();
+  EXPECT_EQ(stored->version, 1);
+  auto read = site_a->GetModel("site-a", ModelKind::kFusion);
+  ASSERT_TRUE(read.ok()) << read.status().ToString();
+  EXPECT_EQ(read->id, stored->id);
+  EXPECT_EQ(site_a->PutModel(FusionModel("site-a")).value().version, 2);
+
+  // Outside its namespaces the scoped admin is refused, naming the namespace.
+  auto foreign = site_a->PutModel(FusionModel("site-b"));
+  EXPECT_EQ(foreign.status().code(), locomem::StatusCode::kPermissionDenied);
+  EXPECT_NE(foreign.status().message().find("site-b"), std::string::npos) << foreign.status().message();
+  EXPECT_EQ(site_a->GetModel("site-b", ModelKind::kFusion).status().code(),
+            locomem::StatusCode::kPermissionDenied);
+  EXPECT_EQ(admin->GetModel("site-b", ModelKind::kFusion).status().code(), locomem::StatusCode::kNotFound);
+  EXPECT_EQ(memory->process->Terminate(), 0) << memory->Log();
+}
+
+TEST(MemoryModelAuth, PutModelStaysAdminOnlyWhenMemoryRulesAreRelaxed) {
+  const std::string dir = MakeTempDir("locomem-modelrule");
+  Launch l;
+  l.config_yaml = "security:\n  tokens_file: " + WriteTokenFile(dir) +
+                  "\n  grpc_access: {\"/locomem.v1.MemoryService/*\": gateway}\n";
+  auto memory = StartMemoryService(l);
+  ASSERT_TRUE(memory);
+  auto admin = RemoteAs(*memory, kAdminToken);
+  auto gateway = RemoteAs(*memory, kGatewayToken);
+  ASSERT_TRUE(admin->PutModel(FusionModel("default")).ok());
+  // Reading follows the relaxed MemoryService rule (as QueryLtm does) ...
+  auto read = gateway->GetModel("default", ModelKind::kFusion);
+  ASSERT_TRUE(read.ok()) << read.status().ToString();
+  EXPECT_EQ(read->version, 1);
+  // ... storing keeps its own admin rule.
+  EXPECT_EQ(gateway->PutModel(FusionModel("default")).status().code(),
+            locomem::StatusCode::kPermissionDenied);
+  EXPECT_EQ(admin->GetModel("default", ModelKind::kFusion).value().version, 1);
+  EXPECT_EQ(memory->process->Terminate(), 0) << memory->Log();
+}
 
 }  // namespace
 }  // namespace locomem::testing

@@ -11,6 +11,9 @@ AccessPolicy AccessPolicy::DefaultGrpc() {
   p.Set("/locomem.v1.PredictionService/GetSession", Role::kAdmin);
   p.Set("/locomem.v1.PredictionService/EndSession", Role::kAdmin);
   p.Set("/locomem.v1.MemoryService/*", Role::kAdmin);
+  // Storing a fitted model stays admin-only even where the memory rules are
+  // relaxed; reading one (GetModel) follows them, like QueryLtm.
+  p.Set("/locomem.v1.MemoryService/PutModel", Role::kAdmin);
   p.Set("/grpc.reflection.*", Role::kAdmin);
   return p;
 }

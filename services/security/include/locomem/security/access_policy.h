@@ -25,7 +25,8 @@ class AccessPolicy {
 
   /// The shipped gRPC table: health public; Predict, StreamPredict,
   /// SubmitFeedback gateway; GetSession, EndSession, every MemoryService method
-  /// and reflection admin.
+  /// (PutModel by its own rule, so that it stays admin when the MemoryService
+  /// prefix rule is overridden) and reflection admin.
   static AccessPolicy DefaultGrpc();
   /// The shipped REST table: GET /healthz, GET /readyz public; POST /v1/predict,
   /// POST /v1/feedback gateway; /v1/sessions/*, /metrics and the rest admin.
