@@ -7,8 +7,11 @@
 //   locomem memory --db memory.db show ev-0123
 //   locomem memory --db memory.db label ev-0123 "Stair Descension"
 //   locomem memory --target ... maintain --as-of 1765674000
+//   locomem memory --db memory.db model show [--ns site-a] [--kind fusion]
 #include <cstdio>
+#include <ctime>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 
@@ -88,6 +91,32 @@ void PrintEvent(const LtmEvent& e) {
   std::printf("summary:         %s\n", e.summary.c_str());
   std::printf("embeddings:      text %zu-d, image %zu-d\n", e.text_embedding.size(),
               e.image_embedding.size());
+}
+
+/// "2026-12-24T20:51:02Z" for Unix seconds.
+std::string UtcTime(double seconds) {
+  const std::time_t t = static_cast<std::time_t>(seconds);
+  std::tm tm{};
+  if (gmtime_r(&t, &tm) == nullptr) return "-";
+  char buf[32];
+  std::strftime(buf, sizeof(buf), "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+void PrintModel(const StoredModel& m) {
+  std::printf("id:              %s\n", m.id.c_str());
+  std::printf("namespace:       %s\n", m.ns.c_str());
+  std::printf("kind:            %s\n", std::string(ModelKindName(m.kind)).c_str());
+  std::printf("version:         %lld\n", static_cast<long long>(m.version));
+  std::printf("created at:      %s (%.3f)\n", UtcTime(m.created_at).c_str(), m.created_at);
+  std::printf("description:     %s\n", m.description.empty() ? "-" : m.description.c_str());
+  // The body is the model's own JSON, shown indented in its own key order.
+  const auto json = nlohmann::ordered_json::parse(m.body, nullptr, /*allow_exceptions=*/false);
+  if (json.is_discarded()) {
+    std::printf("body (%zu bytes, not JSON):\n%s\n", m.body.size(), m.body.c_str());
+  } else {
+    std::printf("body (%zu bytes):\n%s\n", m.body.size(), json.dump(2).c_str());
+  }
 }
 
 /// Runs `body` against the opened backend; stores its exit code.
@@ -214,6 +243,35 @@ void AddMemoryCommand(CLI::App& app, int& exit_code, const config::Environment& 
       auto e = m.GetLtmEvent(*id);
       if (!e.ok()) return Fail(e.status());
       PrintEvent(*e);
+      return 0;
+    });
+  });
+
+  CLI::App* model = add("model", "Fitted models stored with a namespace's LTM");
+  model->require_subcommand(1);
+  auto model_ns = std::make_shared<std::string>(memory::kDefaultNamespace);
+  auto model_kind = std::make_shared<std::string>("fusion");
+  CLI::App* model_show = model->add_subcommand("show", "Print the newest fitted model of a namespace");
+  model_show->fallthrough();
+  model_show->add_option("--ns,--namespace", *model_ns, "LTM namespace")->capture_default_str();
+  model_show->add_option("--kind", *model_kind, "model kind")
+      ->check(CLI::IsMember({"fusion"}))
+      ->capture_default_str();
+  model_show->callback([options, model_ns, model_kind, &exit_code] {
+    const auto kind = ModelKindFromName(*model_kind);
+    if (!kind) {
+      exit_code = Fail(InvalidArgument("unknown model kind '" + *model_kind + "'"));
+      return;
+    }
+    Run(*options, exit_code, [&](memory::MemoryBackend& m) {
+      auto stored = m.GetModel(*model_ns, *kind);
+      if (stored.status().code() == StatusCode::kNotFound) {
+        std::fprintf(stderr, "locomem memory: no %s model is stored for namespace '%s' (none fitted yet)\n",
+                     model_kind->c_str(), model_ns->c_str());
+        return 1;
+      }
+      if (!stored.ok()) return Fail(stored.status());
+      PrintModel(*stored);
       return 0;
     });
   });

@@ -19,9 +19,10 @@ add_executable(memory_service_tests
   memory_server.cc
   memory_service_test.cc
   memory_durability_test.cc
-  remote_memory_test.cc)
+  remote_memory_test.cc
+  memory_models_service_test.cc)
 target_link_libraries(memory_service_tests PRIVATE locomem_service_common locomem_test_support SQLite::SQLite3
                                                    GTest::gtest_main)
 locomem_target_defaults(memory_service_tests)
-add_dependencies(memory_service_tests locomem-memory)
+add_dependencies(memory_service_tests locomem-memory locomem)
 gtest_discover_tests(memory_service_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "integration;memory" TIMEOUT 300)
