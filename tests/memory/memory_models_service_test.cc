@@ -82,7 +82,7 @@ TEST(MemoryModelsService, RoundTripThroughRemoteMemoryAndRestart) {
   auto first = remote->PutModel(Model("site-a", R"({"weights":[1]})"));
   ASSERT_TRUE(first.ok()) << first.status().ToString();
   EXPECT_EQ(first->version, 1);
-  const std::string big(900 * 1024, 'w');  // near the limit: over gRPC's usual 4 MiB? no, but large
+  const std::string big(900 * 1024, 'w');  // a large body, below the 1 MiB limit
   auto second = remote->PutModel(Model("site-a", std::string(kBody), "fitted on 113 labelled events"));
   ASSERT_TRUE(second.ok()) << second.status().ToString();
   EXPECT_EQ(second->version, 2);
