@@ -165,15 +165,11 @@ agent:                            # parsed by agent/ (AgentConfigFromYaml)
       timeout_ms: 10000
       max_attempts: 3
   local:
-    # The shipped calibration of the local backend (docs/LOCAL_BACKEND.md);
-    # these equal the code defaults.
-    command_weight: 1.0
-    vagueness_discount: 0.5
-    visual_weight: 1.0
-    stm_weight: 1.0
-    ltm_weight: 1.0
-    ltm_place_weight: 0.6         # remembered places whose frames look like these: visual evidence
-    place_mass_half: 1.0
+    # The local backend (docs/LOCAL_BACKEND.md); these equal the code defaults.
+    # How the evidence is weighed is a fitted model, not a key here: the
+    # namespace's model stored by `locomem memory import`, else this file's
+    # model, else the built-in cold default ("Fitted fusion").
+    fusion_model_file: ""         # a JSON model from `locomem memory fit --out`
     place_floor: 0.55             # frame-set similarity of an unrelated scene of the site
     place_span: 0.2
     place_kernel: 0.05
@@ -184,8 +180,6 @@ agent:                            # parsed by agent/ (AgentConfigFromYaml)
     ltm_min_similarity: 0.0
     ltm_text_floor: 0.55
     ltm_image_floor: 0.45
-    temperature: 0.3
-    source_floor: 0.02
     analysis_side: 64
     use_visual: true
     command_phrases_file: ""      # a site's extra command phrases (docs/LOCAL_BACKEND.md, "Site phrases")

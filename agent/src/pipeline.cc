@@ -9,6 +9,7 @@
 #include "locomem/ids.h"
 #include "place_recall.h"
 #include "session_table.h"
+#include "site_model_cache.h"
 #include "text_util.h"
 
 namespace locomem::agent {
@@ -224,6 +225,8 @@ struct Pipeline::Impl {
   SafetyGuard guard;
   std::unique_ptr<SessionTable> sessions;
   mutable IdGenerator event_ids{"evt"};  ///< ids of events sent without one
+  /// The namespaces' fitted fusion models stored in LTM (STM+LTM events).
+  mutable SiteModelCache site_models;
 
   // The steps of Predict, in order (see pipeline.h); each reads and extends the run.
   Status Begin(EventRun& run, Event& event) const;
@@ -464,13 +467,21 @@ Status Pipeline::Impl::Embed(EventRun& run) const {
 void Pipeline::Impl::RecallPlaceMemories(EventRun& run) const {
   if (run.replay) {
     run.pctx.place_memories = run.replay->place_memories;
+    run.pctx.fusion_model = run.replay->fusion_model;
+    run.pctx.frame_set = run.replay->frame_set;
     return;
   }
   if (!run.use_ltm || cfg.place_top_k <= 0 || run.frame_set.empty()) return;
   RecallPlaces(*memory, run.ns, run.text_emb, run.image_emb, run.frame_set, run.event.timestamp,
                cfg.place_top_k, run.mopts, run.pctx.place_memories, run.r);
   RedactUnreadable(run.pctx.place_memories, run.opts);
-  if (run.r.degraded) run.use_stm = run.use_ltm = false;
+  if (run.r.degraded) {
+    run.use_stm = run.use_ltm = false;
+  } else {
+    // The site's fitted fusion model, and the frame set its frame classifier reads.
+    run.pctx.fusion_model = site_models.Get(*memory, run.ns, run.mopts);
+    run.pctx.frame_set = run.frame_set;
+  }
   run.sw.Record("place_recall");
 }
 
@@ -592,6 +603,7 @@ Status Pipeline::Impl::Store(EventRun& run) const {
   d.image_embedding = std::move(run.image_emb);
   d.frame_set = std::move(run.frame_set);
   d.place_memories = r.place_memories;
+  d.fusion_model = run.pctx.fusion_model;
   d.previous_mode = run.previous;
   d.cycles_so_far = run.state.cycles;
   d.degraded = r.degraded;

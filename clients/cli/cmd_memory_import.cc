@@ -1,10 +1,14 @@
 // `locomem memory import`: site calibration. Imports a labelled walk
 // (data.json + images/<id>.jpg) into long-term memory as confirmed events,
-// embedded with the same embedders the pipeline uses (the defaults of
-// locomem::agent::EmbedderConfig, i.e. the weight-free local embedders), so a
-// site's LTM starts with knowledge of its own ladders, stairs and obstacles.
+// embedded with the embedders of the agent config (--config; the defaults are
+// the weight-free local embedders the service uses by default), so a site's
+// LTM starts with knowledge of its own ladders, stairs and obstacles; then
+// fits the local backend's fusion model on the walk and stores it in the
+// namespace (every prediction replica uses it), printing its weights and
+// out-of-fold figures.
 //
 //   locomem memory import --data DIR [--db PATH | --target HOST:PORT] [--namespace NS] [--limit N]
+//                         [--config FILE] [--no-fit]
 //
 // Registered by the `memory` subcommand (cmd_memory.cc) through
 // AddMemoryImportCommand(memory_app, exit_code, env).
@@ -14,9 +18,12 @@
 #include <optional>
 #include <string>
 
+#include "agent_config_file.h"
 #include "commands.h"
+#include "fit_support.h"
 #include "locomem/agent/embedders.h"
 #include "locomem/agent/local/calibration.h"
+#include "locomem/agent/local/fusion_fit.h"
 #include "locomem/agent/local/local_backend.h"
 #include "locomem/memory/embedded_memory.h"
 #include "locomem/service/remote_memory.h"
@@ -32,6 +39,8 @@ struct ImportArgs {
   std::string ns = "default";
   std::size_t limit = 0;
   int timeout_ms = 10000;
+  std::string config;
+  bool no_fit = false;
   MemoryLinkFlags link;  ///< TLS / token for --target
 };
 
@@ -48,7 +57,7 @@ Result<std::shared_ptr<memory::MemoryBackend>> OpenMemory(const ImportArgs& a) {
   return std::shared_ptr<memory::MemoryBackend>(std::move(mem));
 }
 
-int RunImport(const ImportArgs& a) {
+int RunImport(const ImportArgs& a, const config::Environment& env) {
   if (a.db.empty() == a.target.empty()) {
     std::cerr << "locomem memory import: give exactly one of --db PATH or --target HOST:PORT\n";
     return 2;
@@ -58,14 +67,18 @@ int RunImport(const ImportArgs& a) {
     std::cerr << "locomem memory import: " << mem.status().ToString() << "\n";
     return 1;
   }
-  const agent::EmbedderConfig ec;
-  auto te = agent::MakeTextEmbedder(ec);
-  auto ie = agent::MakeImageEmbedder(ec);
+  auto cfg = LoadAgentConfigFile(a.config, env);
+  if (!cfg.ok()) {
+    std::cerr << "locomem memory import: " << cfg.status().ToString() << "\n";
+    return 2;
+  }
+  auto te = agent::MakeTextEmbedder(cfg->embedder);
+  auto ie = agent::MakeImageEmbedder(cfg->embedder);
   if (!te.ok() || !ie.ok()) {
     std::cerr << "locomem memory import: " << (te.ok() ? ie.status() : te.status()).ToString() << "\n";
     return 1;
   }
-  auto backend = agent::local::MakeLocalBackend();
+  auto backend = agent::local::MakeLocalBackend(cfg->local);
   agent::local::ImportOptions io;
   io.ns = a.ns;
   if (a.limit > 0) io.limit = a.limit;
@@ -79,6 +92,23 @@ int RunImport(const ImportArgs& a) {
   }
   std::cout << "imported " << report->imported << " labelled events (" << report->safety_critical
             << " safety-critical) into namespace '" << a.ns << "'\n";
+  if (a.no_fit || a.limit > 0) {
+    if (!a.no_fit) std::cout << "no fusion model fitted: --limit imports part of the walk\n";
+    return 0;
+  }
+  agent::local::FusionFitOptions fo;
+  fo.place_top_k = cfg->pipeline.place_top_k;
+  fo.ltm_top_k = cfg->pipeline.ltm_top_k;
+  auto fitted = agent::local::FitAndStoreFusionModel(a.data, **mem, a.ns, InMemoryScratch(), **te, **ie,
+                                                     cfg->local, fo, StderrProgress());
+  if (!fitted.ok()) {
+    std::cerr << "locomem memory import: the events are stored, but the fusion model was not: "
+              << fitted.status().ToString() << "\n";
+    return 1;
+  }
+  std::cout << agent::local::FitReportText(fitted->model);
+  std::cout << "stored fusion model " << fitted->record.id << " (version " << fitted->record.version
+            << ") in namespace '" << a.ns << "'\n";
   return 0;
 }
 
@@ -96,8 +126,11 @@ void AddMemoryImportCommand(CLI::App& memory_app, int& exit_code, const config::
   cmd->add_option("--namespace", args->ns, "LTM namespace (site)")->capture_default_str();
   cmd->add_option("--limit", args->limit, "Import only the first N events (0 = all)");
   cmd->add_option("--timeout-ms", args->timeout_ms, "Per-call timeout with --target")->capture_default_str();
+  cmd->add_option("--config", args->config,
+                  "agent YAML (the mapping under a service's `agent:` key): embedders, local backend");
+  cmd->add_flag("--no-fit", args->no_fit, "Import the events only; do not fit and store the fusion model");
   AddMemoryLinkOptions(cmd, &args->link, env);
-  cmd->callback([args, &exit_code] { exit_code = RunImport(*args); });
+  cmd->callback([args, &exit_code, &env] { exit_code = RunImport(*args, env); });
 }
 
 }  // namespace locomem::cli

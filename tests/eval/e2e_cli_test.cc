@@ -52,15 +52,69 @@ TEST_F(EvalCli, WritesJsonPredictionsAndReport) {
   for (std::string line; std::getline(pred, line);) {
     const json p = json::parse(line);
     EXPECT_TRUE(p["predicted_mode"].is_string()) << line;
+    EXPECT_TRUE(p["needs_confirmation"].is_boolean()) << line;
     ++lines;
   }
   EXPECT_EQ(lines, 48);
+  for (const auto& c : j["conditions"]) {
+    EXPECT_LE(c["confirmation"]["wrong_flagged"], c["confirmation"]["wrong"]);
+    EXPECT_LE(c["confirmation"]["wrong_confident"], c["confirmation"]["wrong"]);
+  }
   const std::string html = Slurp(dir_ / "report" / "report.html");
   EXPECT_NE(html.find("id=\"ablation\""), std::string::npos);
   EXPECT_NE(html.find("<svg"), std::string::npos);
   EXPECT_NE(Slurp(dir_ / "report" / "summary.md").find("## Ablation"), std::string::npos);
   // The progress bar went to stderr with a running accuracy.
   EXPECT_NE(Slurp(dir_ / "eval.log").find("acc "), std::string::npos);
+}
+
+// Site calibration through the binaries: `memory import` stores the walk and
+// the fusion model fitted on it, `memory model show` prints that model,
+// `memory fit --out` writes one without storing, and a calibrated eval fits
+// its own.
+TEST_F(EvalCli, ImportFitsAndStoresTheFusionModel) {
+  Synth("walk", 30, 7);
+  const std::string db = (dir_ / "site.db").string();
+  ASSERT_EQ(Run("clients/cli/locomem", {"memory", "import", "--data", (dir_ / "walk").string(), "--db", db},
+                "import.log"),
+            0)
+      << Slurp(dir_ / "import.log");
+  const std::string imported = Slurp(dir_ / "import.log");
+  EXPECT_NE(imported.find("imported 30 labelled events"), std::string::npos) << imported;
+  EXPECT_NE(imported.find("clear_command"), std::string::npos) << imported;
+  EXPECT_NE(imported.find("out of fold (30 events"), std::string::npos) << imported;
+  EXPECT_NE(imported.find("stored fusion model fusion-v1-"), std::string::npos) << imported;
+
+  ASSERT_EQ(Run("clients/cli/locomem", {"memory", "model", "show", "--db", db}, "show.log"), 0)
+      << Slurp(dir_ / "show.log");
+  EXPECT_NE(Slurp(dir_ / "show.log").find("locomem.fusion.v1"), std::string::npos)
+      << Slurp(dir_ / "show.log");
+
+  ASSERT_EQ(Run("clients/cli/locomem",
+                {"memory", "fit", "--data", (dir_ / "walk").string(), "--cold", "--out",
+                 (dir_ / "m.json").string()},
+                "fit.log"),
+            0)
+      << Slurp(dir_ / "fit.log");
+  const json model = json::parse(Slurp(dir_ / "m.json"));
+  EXPECT_EQ(model["format"], "locomem.fusion.v1");
+  EXPECT_TRUE(model["weights"]["clear_command"].is_number());
+  EXPECT_FALSE(model.contains("frame_classifier"));  // --cold: no image data of the walk
+  EXPECT_EQ(
+      Run("clients/cli/locomem", {"memory", "fit", "--data", (dir_ / "nowhere").string()}, "fit-bad.log"), 2);
+  EXPECT_NE(Slurp(dir_ / "fit-bad.log").find("data.json"), std::string::npos) << Slurp(dir_ / "fit-bad.log");
+
+  Synth("later", 12, 8);
+  ASSERT_EQ(Run("clients/cli/locomem",
+                {"eval", "--data", (dir_ / "later").string(), "--calibrate", (dir_ / "walk").string(),
+                 "--conditions", "stm+ltm", "--predictions", (dir_ / "cal.jsonl").string()},
+                "cal.log"),
+            0)
+      << Slurp(dir_ / "cal.log");
+  std::ifstream pred(dir_ / "cal.jsonl");
+  std::string line;
+  ASSERT_TRUE(std::getline(pred, line));
+  EXPECT_NE(json::parse(line)["id"], nullptr);
 }
 
 TEST_F(EvalCli, SigintStopsCleanlyAndReportsWhatWasDone) {

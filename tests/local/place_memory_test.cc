@@ -268,6 +268,70 @@ TEST_F(PlacePipeline, ARememberedBoxOverrulesAWalkingCommand) {
   EXPECT_TRUE(plain->place_memories.empty());
 }
 
+// The opposite failure: a clear ladder command over frames that memory
+// remembers, at similarity 1, as level walking (the demo's suggested request
+// after its replay). Neither side may win silently: the answer asks for
+// confirmation, carries both candidates and stays below p 0.9.
+TEST_F(PlacePipeline, AClearLadderCommandOverRememberedLevelFramesAsksForConfirmation) {
+  const Frames level = NeutralPlace(71, 10, 10);
+  std::vector<LtmEvent> walked;
+  for (int i = 0; i < 3; ++i) {
+    LtmEvent e = Remembered("walk-" + std::to_string(i), level, Mode::kLevelGround, std::nullopt, 10.0 + i);
+    e.label_source = LabelSource::kSelfLabelled;
+    walked.push_back(std::move(e));
+  }
+  ASSERT_TRUE(memory_->AddLtmEvents(walked).ok());
+  Pipeline full = MakePipeline(Condition::kStmLtm);
+  auto r = full.Predict(At("me", "ladder", 500.0, "I'm climbing down the ladder", level));
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_TRUE(r->final.needs_confirmation) << r->final.chain_of_thought;
+  EXPECT_LT(r->final.scores.confidence, 0.9) << r->final.chain_of_thought;
+  ASSERT_TRUE(r->final.conflict.has_value()) << r->final.chain_of_thought;
+  EXPECT_EQ(r->final.conflict->scene_mode, Mode::kLevelGround);
+  EXPECT_TRUE(r->final.conflict->command_mode == Mode::kConstructionLadderDown ||
+              r->final.conflict->command_mode == Mode::kVerticalLadderDown)
+      << ModeName(r->final.conflict->command_mode);
+  EXPECT_NE(r->final.chain_of_thought.find("Needs confirmation"), std::string::npos);
+}
+
+// A namespace's fusion model stored in LTM answers its STM+LTM events (and
+// only its own); the Decision line names it. A model that ignores the words
+// answers from the frames' classifier.
+TEST_F(PlacePipeline, TheNamespacesStoredFusionModelAnswers) {
+  const Frames low = local_test::LowCeiling(233);
+  local::FusionModel frames_only = local::ColdDefaultFusionModel();
+  frames_only.weights.fill(0.0);
+  frames_only.weight(local::FusionTerm::kFrameModel) = 5.0;
+  for (int m = 0; m < kModeCount; ++m) {
+    frames_only.frames.centroids[static_cast<std::size_t>(m)].assign(kPlaceFrameLength, 0.0F);
+    frames_only.frames.centroids[static_cast<std::size_t>(m)][static_cast<std::size_t>(m)] = 1.0F;
+  }
+  frames_only.frames.centroids[ModeIndex(Mode::kLowSpace)] = PoolFrameSet(DescribeFrameSet(low));
+  StoredModel record;
+  record.ns = "site";
+  record.kind = ModelKind::kFusion;
+  record.body = frames_only.ToJson();
+  auto stored = memory_->PutModel(record);
+  ASSERT_TRUE(stored.ok()) << stored.status().ToString();
+
+  Pipeline site = MakePipeline(Condition::kStmLtm);
+  auto r = site.Predict(At("w", "e1", 100.0, "I'm walking forward", low));
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->initial.mode, Mode::kLowSpace) << r->initial.chain_of_thought;
+  EXPECT_NE(r->initial.chain_of_thought.find("fusion model " + stored->id), std::string::npos)
+      << r->initial.chain_of_thought;
+  // Another namespace, and NoMem, keep the cold default.
+  Pipeline other = MakePipeline(Condition::kStmLtm, {}, "elsewhere");
+  auto o = other.Predict(At("w2", "e2", 100.0, "I'm walking forward", low));
+  ASSERT_TRUE(o.ok());
+  EXPECT_NE(o->initial.chain_of_thought.find("fusion model cold-default"), std::string::npos)
+      << o->initial.chain_of_thought;
+  Pipeline nomem = MakePipeline(Condition::kNoMem);
+  auto n = nomem.Predict(At("w3", "e3", 100.0, "I'm walking forward", low));
+  ASSERT_TRUE(n.ok());
+  EXPECT_NE(n->initial.chain_of_thought.find("fusion model cold-default"), std::string::npos);
+}
+
 TEST_F(PlacePipeline, ClearAnswersAreSelfLabelledAndGuardOverridesAreNot) {
   local::LocalBackendConfig follow_the_words;
   follow_the_words.fusion_model = local::ColdModelWithout(

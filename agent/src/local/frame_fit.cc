@@ -93,10 +93,10 @@ void FrameFigures(std::size_t n, const std::vector<int>& labels,
   std::array<int, kModeCount> seen{}, right{};
   int all_right = 0;
   std::array<double, kFusionTermCount> w{};
-  // Only the frames' own terms; the cues keep a sliver so that a model
-  // without the classifier still ranks by them.
-  w[static_cast<std::size_t>(FusionTerm::kFrameCues)] = std::max(1e-6, model.weight(FusionTerm::kFrameCues));
-  w[static_cast<std::size_t>(FusionTerm::kFrameModel)] = model.weight(FusionTerm::kFrameModel);
+  // The frames' own terms, each with weight 1: what the frames say, whatever
+  // weight the fusion then gives them.
+  w[static_cast<std::size_t>(FusionTerm::kFrameCues)] = 1.0;
+  w[static_cast<std::size_t>(FusionTerm::kFrameModel)] = 1.0;
   for (std::size_t i = 0; i < n; ++i) {
     const ModeDist z = Logits(Terms(frame_sources(i), model.source_floor), w);
     const bool ok = ArgMax(z) == labels[i];
@@ -123,7 +123,6 @@ void CountCues(const VisualEvidence& vis, Mode truth, FusionFitReport& report) {
        vis.moving_down,
        {Mode::kConstructionLadderDown, Mode::kVerticalLadderDown, Mode::kStairDescension}},
       {"path_obstacle", vis.obstacle_ahead, {Mode::kSteppingOverBox, Mode::kSteppingOverPipe}},
-      {"bare_rails", vis.bare_rails, {Mode::kVerticalLadderUp}},
   };
   for (const Cue& c : cues) {
     auto it = std::find_if(report.cues.begin(), report.cues.end(),

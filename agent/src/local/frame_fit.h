@@ -34,7 +34,8 @@ FrameClassifier FitFrameClassifier(const std::vector<std::vector<float>>& pooled
                                    const std::vector<int>& labels, double scale);
 
 /// Fills the report's frames-alone accuracy (overall and per mode) from the
-/// out-of-fold frame sources of each event, weighed as `model` weighs them.
+/// out-of-fold frame sources of each event (cues and classifier, weight 1
+/// each; `model` gives the source floor).
 void FrameFigures(std::size_t n, const std::vector<int>& labels,
                   const std::function<SourceOutputs(std::size_t)>& frame_sources, const FusionModel& model,
                   FusionFitReport& report);

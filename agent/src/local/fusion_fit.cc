@@ -273,4 +273,27 @@ Result<FusionModel> FitFusionModel(const std::string& dir, const ScratchMemoryFa
   return model;
 }
 
+Result<StoredFusionModel> FitAndStoreFusionModel(const std::string& dir, memory::MemoryBackend& memory,
+                                                 const std::string& ns, const ScratchMemoryFactory& scratch,
+                                                 TextEmbedder& text, ImageEmbedder& image,
+                                                 const LocalBackendConfig& backend, FusionFitOptions options,
+                                                 const FitProgress& progress) {
+  if (!options.prior) {
+    options.prior = backend.fusion_model ? backend.fusion_model
+                                         : std::make_shared<const FusionModel>(ColdDefaultFusionModel());
+  }
+  if (options.description.empty()) options.description = "fitted on the labelled walk " + dir;
+  LOCOMEM_ASSIGN_OR_RETURN(FusionModel model,
+                           FitFusionModel(dir, scratch, text, image, backend, options, progress));
+  StoredModel record;
+  record.ns = ns;
+  record.kind = ModelKind::kFusion;
+  record.body = model.ToJson();
+  record.description = options.description;
+  auto stored = memory.PutModel(record);
+  if (!stored.ok()) return stored.status().WithContext("storing the fusion model of namespace '" + ns + "'");
+  model.id = stored->id;
+  return StoredFusionModel{std::move(model), std::move(stored).value()};
+}
+
 }  // namespace locomem::agent::local

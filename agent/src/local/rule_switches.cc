@@ -11,7 +11,6 @@ std::span<const LocalRuleSwitch> LocalRuleSwitches() {
       LocalRuleSwitch{"hazard_overhead", &R::hazard_overhead},
       LocalRuleSwitch{"enclosed_above", &R::enclosed_above},
       LocalRuleSwitch{"camera_down", &R::camera_down},
-      LocalRuleSwitch{"bare_rails", &R::bare_rails},
       LocalRuleSwitch{"path_obstacle", &R::path_obstacle},
       LocalRuleSwitch{"after_level_walk", &R::after_level_walk},
       LocalRuleSwitch{"after_ladder_up", &R::after_ladder_up},

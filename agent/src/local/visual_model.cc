@@ -73,15 +73,6 @@ VisualEvidence InterpretVisual(const VisualFeatures& f, const LocalRules& rules)
     ev.cues.push_back(Fmt("camera moves/tilts down across the frames (%.2f frame heights)", -v));
   }
 
-  // No saturated red/orange in view: climbing a fibreglass (construction)
-  // ladder keeps its coloured rails in view, so an upward climb is more
-  // likely on a bare metal (vertical) ladder.
-  if (rules.bare_rails && f.warm_saturated < 0.012) {
-    Scale(d, {kCUp}, 0.6);
-    Scale(d, {kVUp}, 1.4);
-    ev.bare_rails = true;
-  }
-
   // A box-like object ahead in the walking path in most frames: the next
   // steps have to clear it, whatever the command says. Walking past a box
   // keeps it to the side or leaves it in only a few frames.

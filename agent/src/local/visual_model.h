@@ -28,7 +28,6 @@ struct VisualEvidence {
   bool moving_down = false;
   bool enclosed_above = false;
   bool obstacle_ahead = false;  ///< a box-like object in the walking path
-  bool bare_rails = false;      ///< no red/orange in view (an upward climb is on a metal ladder)
 };
 
 /// `rules` switches cues off (ablation); the default has them all on.

@@ -6,6 +6,7 @@
 #include "locomem/agent/agent_factory.h"
 #include "locomem/agent/frames.h"
 #include "locomem/agent/local/calibration.h"
+#include "locomem/agent/local/fusion_fit.h"
 
 namespace locomem::eval {
 
@@ -92,6 +93,19 @@ Status InProcessPredictor::BeginCondition(const std::string& condition) {
         auto report, agent::local::ImportLabelledWalk(cfg_.calibrate_dir, *memory_, *agent_->text_embedder(),
                                                       *agent_->image_embedder(), *agent_->backend(), io));
     calibration_events_ = static_cast<int>(report.imported);
+    // As `locomem memory import` does: the site's fusion model, fitted on the walk.
+    auto scratch = []() -> Result<std::unique_ptr<memory::MemoryBackend>> {
+      LOCOMEM_ASSIGN_OR_RETURN(auto m, memory::EmbeddedMemory::Open({}));
+      return std::unique_ptr<memory::MemoryBackend>(std::move(m));
+    };
+    agent::local::FusionFitOptions fo;
+    fo.place_top_k = ac.pipeline.place_top_k;
+    fo.ltm_top_k = ac.pipeline.ltm_top_k;
+    LOCOMEM_RETURN_IF_ERROR(agent::local::FitAndStoreFusionModel(cfg_.calibrate_dir, *memory_, ac.pipeline.ns,
+                                                                 scratch, *agent_->text_embedder(),
+                                                                 *agent_->image_embedder(), ac.local, fo)
+                                .status()
+                                .WithContext("fitting the site's fusion model"));
   }
   session_id_ = "eval-" + slug;
   return Status::Ok();

@@ -121,8 +121,10 @@ struct DeferredStore {
   bool store_ltm = false;  ///< STM+LTM, memory and embedders reachable
   std::vector<float> text_embedding;
   std::vector<float> image_embedding;
-  std::vector<float> frame_set;               ///< the event's frame set (place memory)
-  std::vector<LtmHit> place_memories;         ///< what place recall found
+  std::vector<float> frame_set;        ///< the event's frame set (place memory)
+  std::vector<LtmHit> place_memories;  ///< what place recall found
+  /// The namespace's fusion model the run used (null: the backend's cold model).
+  std::shared_ptr<const local::FusionModel> fusion_model;
   StmContext stm;                             ///< the context the event was predicted with
   std::optional<PreviousMode> previous_mode;  ///< what the guard compared against
   std::int64_t cycles_so_far = 0;             ///< the session's cycles before this event

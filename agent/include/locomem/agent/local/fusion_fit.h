@@ -76,6 +76,23 @@ Result<FusionModel> FitFusionModel(const std::string& dir, const ScratchMemoryFa
                                    const LocalBackendConfig& backend, const FusionFitOptions& options = {},
                                    const FitProgress& progress = {});
 
+/// A fitted model and the record memory stored it under.
+struct StoredFusionModel {
+  FusionModel model;  ///< its id is the stored one
+  StoredModel record;
+};
+
+/// Fits the model on the walk in `dir` and stores it as namespace `ns`'s
+/// fusion model in `memory` (a new version; replicas pick it up). The prior
+/// is `options.prior`, else `backend.fusion_model`, else the cold default.
+/// Errors of the fit as FitFusionModel's; of the store as PutModel's.
+Result<StoredFusionModel> FitAndStoreFusionModel(const std::string& dir, memory::MemoryBackend& memory,
+                                                 const std::string& ns, const ScratchMemoryFactory& scratch,
+                                                 TextEmbedder& text, ImageEmbedder& image,
+                                                 const LocalBackendConfig& backend,
+                                                 FusionFitOptions options = {},
+                                                 const FitProgress& progress = {});
+
 /// Human-readable report of a fitted model: the weights, the temperature and
 /// the out-of-fold figures, one item per line.
 std::string FitReportText(const FusionModel& model);

@@ -51,7 +51,6 @@ struct LocalRules {
   bool hazard_overhead = true;  ///< yellow hazard marking above: low space
   bool enclosed_above = true;   ///< dark upper field: low space or seated, not ladders
   bool camera_down = true;      ///< the view moves down: descents
-  bool bare_rails = true;       ///< no red/orange: an upward climb is on a metal ladder
   bool path_obstacle = true;    ///< a box-like object in the path: stepping over a box
   // --- Short-term memory (memory_evidence.cc). ---
   bool after_level_walk = true;  ///< after walking: ladder descents unlikely
