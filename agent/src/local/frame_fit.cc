@@ -99,7 +99,10 @@ void FrameFigures(std::size_t n, const std::vector<int>& labels,
   w[static_cast<std::size_t>(FusionTerm::kFrameModel)] = 1.0;
   for (std::size_t i = 0; i < n; ++i) {
     const ModeDist z = Logits(Terms(frame_sources(i), model.source_floor), w);
-    const bool ok = ArgMax(z) == labels[i];
+    // A tie at the top (no cue fired) names no mode: it is not a right answer.
+    ModeDist sorted = z;
+    std::sort(sorted.begin(), sorted.end(), std::greater<>());
+    const bool ok = sorted[0] > sorted[1] + 1e-12 && ArgMax(z) == labels[i];
     ++seen[static_cast<std::size_t>(labels[i])];
     right[static_cast<std::size_t>(labels[i])] += ok ? 1 : 0;
     all_right += ok ? 1 : 0;

@@ -242,17 +242,20 @@ std::string FusionModel::Describe() const {
 }
 
 const FusionModel& ColdDefaultFusionModel() {
-  // Fitted by FitFusionModel on the development recording (no frame
-  // classifier: that would be its image data), l2 2, 5 folds, prior weights 1:
+  // Fitted by FitFusionModel on the 113 events of the development recording
+  // (no frame classifier: that would be its image data), 5 folds, l2 2,
+  // prior weights 1, 2026-12-24:
   //   locomem memory fit --data $LOCOMEM_DATASET --cold --out cold.json
   // (docs/LOCAL_BACKEND.md, "Fitted fusion", has the figures of the fit).
+  // Order: clear_command, contested_command, vague_command, frame_cues,
+  // frame_model, stm_prior, weak_place, strong_place, retrieved.
   static const FusionModel kModel = [] {
     FusionModel m;
     m.id = "cold-default-1";
     m.description = "fitted on the development recording, without a frame classifier";
-    m.weights = {1.0, 1.0, 0.5, 1.0, 1.0, 1.0, 0.3, 1.0, 1.0};
-    m.temperature = 0.3;
-    m.conflict_slope = 0.0;
+    m.weights = {1.5646, 1.4308, 1.7519, 1.7056, 1.0000, 1.3284, 0.2084, 0.7920, 0.3751};
+    m.temperature = 0.1119;
+    m.conflict_slope = 8.00;
     return m;
   }();
   return kModel;
