@@ -266,6 +266,7 @@ Result<std::unique_ptr<eval::EventPredictor>> MakeEvalPredictor(const EvalContex
   eval::InProcessConfig ic;
   ic.agent = ctx.agent;
   ic.guard_enabled = !a.no_guard;
+  ic.fit_site_model = !a.no_site_model;
   ic.calibrate_dir = calibrate_dir;
   ic.work_dir = work_dir;
   LOCOMEM_ASSIGN_OR_RETURN(auto local, eval::InProcessPredictor::Create(ic));
@@ -321,6 +322,10 @@ void AddEvalCommand(CLI::App& app, int& exit_code, const config::Environment& en
   cmd->add_option("--conditions", args->conditions, "comma list of nomem, stm, stm+ltm (default: all three)");
   cmd->add_option("--backend", args->backend, "local | openai | cascade (default local)");
   cmd->add_flag("--no-guard", args->no_guard, "disable the safety guard (ablation)");
+  cmd->add_flag(
+      "--no-site-model", args->no_site_model,
+      "calibration (--calibrate, the calibrated runs of --folds) imports the walk but fits no fusion "
+      "model, as calibration against a service (--target) does; in-process only");
   cmd->add_option("--target", args->target,
                   "HOST:PORT of a running locomem-prediction (default: in-process)");
   cmd->add_option("--token", args->token, "API token for --target (env LOCOMEM_API_TOKEN)");

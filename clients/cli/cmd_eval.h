@@ -29,6 +29,7 @@ struct EvalArgs {
   std::string conditions = "nomem,stm,stm+ltm";
   std::string backend = "local";
   bool no_guard = false;
+  bool no_site_model = false;  ///< calibration imports the walk only (no fusion model fitted)
   std::string target;
   std::string token;
   std::string config;

@@ -101,6 +101,11 @@ int RunImport(const ImportArgs& a, const config::Environment& env) {
   fo.ltm_top_k = cfg->pipeline.ltm_top_k;
   auto fitted = agent::local::FitAndStoreFusionModel(a.data, **mem, a.ns, InMemoryScratch(), **te, **ie,
                                                      cfg->local, fo, StderrProgress());
+  if (!fitted.ok() && fitted.status().code() == StatusCode::kFailedPrecondition) {
+    std::cout << "no fusion model fitted (" << fitted.status().message()
+              << "); the cold model stays in force for namespace '" << a.ns << "'\n";
+    return 0;
+  }
   if (!fitted.ok()) {
     std::cerr << "locomem memory import: the events are stored, but the fusion model was not: "
               << fitted.status().ToString() << "\n";

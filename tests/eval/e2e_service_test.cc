@@ -137,7 +137,9 @@ TEST(EvalAgainstService, FoldsGiveTheInProcessFigures) {
   };
   ASSERT_EQ(eval({"--target", address}, "remote"), 0)
       << Slurp(dir / "remote.log") << Slurp(dir / "server.log");
-  ASSERT_EQ(eval({"--config", (dir / "agent.yaml").string()}, "local"), 0) << Slurp(dir / "local.log");
+  // Calibration against a service fits no fusion model: neither here.
+  ASSERT_EQ(eval({"--config", (dir / "agent.yaml").string(), "--no-site-model"}, "local"), 0)
+      << Slurp(dir / "local.log");
   const json remote = json::parse(Slurp(dir / "remote.json"))["folds"];
   const json local = json::parse(Slurp(dir / "local.json"))["folds"];
   ASSERT_EQ(remote["runs"].size(), 4u);  // 2 folds x (cold, calibrated)

@@ -218,16 +218,24 @@ TEST_F(FusionFit, FitsOutOfFoldAndReportsWhatItMeasured) {
   EXPECT_TRUE(cold->frames.empty());
 }
 
-TEST_F(FusionFit, RefusesAWalkTooShortForItsFolds) {
+TEST_F(FusionFit, AShortWalkGetsFewerFoldsAndATinyOneNone) {
   auto te = MakeTextEmbedder({});
   auto ie = MakeImageEmbedder({});
   ASSERT_TRUE(te.ok() && ie.ok());
   FusionFitOptions fo;
   fo.folds = 40;
   auto model = FitFusionModel(dir_.string(), Scratch(), **te, **ie, {}, fo);
-  ASSERT_FALSE(model.ok());
-  EXPECT_EQ(model.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(model.status().message().find("at least 80"), std::string::npos) << model.status().message();
+  ASSERT_TRUE(model.ok()) << model.status().ToString();
+  EXPECT_EQ(model->report->folds, 30);  // 60 events: two per block at least
+  const fs::path tiny = dir_.parent_path() / ("locomem_fusion_tiny_" + std::to_string(::getpid()));
+  synth::WalkOptions wo;
+  wo.events = 3;
+  ASSERT_TRUE(synth::WriteDataset(tiny, wo).ok());
+  auto none = FitFusionModel(tiny.string(), Scratch(), **te, **ie, {}, {});
+  fs::remove_all(tiny);
+  ASSERT_FALSE(none.ok());
+  EXPECT_EQ(none.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_NE(none.status().message().find("at least 4"), std::string::npos) << none.status().message();
   auto missing = FitFusionModel((dir_ / "nowhere").string(), Scratch(), **te, **ie, {}, {});
   EXPECT_EQ(missing.status().code(), StatusCode::kNotFound);
 }

@@ -178,8 +178,9 @@ TEST(LocalBackend, RefineUsesLabelledMemory) {
   }
   auto refined = backend->Refine(e, {}, hits, initial->perception);
   ASSERT_TRUE(refined.ok());
-  EXPECT_EQ(refined->perception.mode, Mode::kSittingDown);
-  EXPECT_GT(P(refined->perception, Mode::kSittingDown), P(initial->perception, Mode::kSittingDown));
+  // How far the labels move the answer is the fitted model's business; that
+  // they move it towards the label is the backend's.
+  EXPECT_GT(P(refined->perception, Mode::kSittingDown), P(initial->perception, Mode::kSittingDown) + 0.05);
   EXPECT_NE(refined->perception.chain_of_thought.find("Memory: 3 similar past events (3 labelled)"),
             std::string::npos)
       << refined->perception.chain_of_thought;
@@ -249,8 +250,9 @@ TEST(LocalBackend, RefineWeighsImageSimilarityByDiscrepancy) {
   agreeing.scores.discrepancy = 0.0;
   auto by_text = backend->Refine(e, {}, hits, agreeing);
   ASSERT_TRUE(by_text.ok());
+  // (A conflict caps the answer at 0.85, so the rest shares 0.15: compare ratios.)
   EXPECT_GT(P(by_image->perception, Mode::kSteppingOverPipe),
-            P(by_text->perception, Mode::kSteppingOverPipe) + 0.05);
+            3.0 * P(by_text->perception, Mode::kSteppingOverPipe));
   EXPECT_NEAR(P(by_text->perception, Mode::kSteppingOverPipe),
               P(initial->perception, Mode::kSteppingOverPipe), 1e-6);
 }

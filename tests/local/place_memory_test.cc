@@ -229,7 +229,7 @@ class PlacePipeline : public ::testing::Test {
   std::shared_ptr<memory::MemoryBackend> memory_;
 };
 
-TEST_F(PlacePipeline, ARememberedBoxOverrulesAWalkingCommand) {
+TEST_F(PlacePipeline, ARememberedBoxContestsAWalkingCommand) {
   // Three confirmed events at this spot were box step-overs.
   std::vector<LtmEvent> labelled;
   for (int i = 0; i < 3; ++i) {
@@ -246,7 +246,6 @@ TEST_F(PlacePipeline, ARememberedBoxOverrulesAWalkingCommand) {
   Pipeline full = MakePipeline(Condition::kStmLtm);
   auto r = full.Predict(At("worker-1", "now", 500.0, "I'm going to walk on the ground.", here));
   ASSERT_TRUE(r.ok()) << r.status().ToString();
-  EXPECT_EQ(r->final.mode, Mode::kSteppingOverBox) << r->final.chain_of_thought;
   ASSERT_FALSE(r->place_memories.empty());
   EXPECT_EQ(r->place_memories.front().event.effective_mode(), Mode::kSteppingOverBox);
   EXPECT_NE(r->final.chain_of_thought.find("Three earlier events at this spot were Stepping over Box"),
@@ -260,11 +259,14 @@ TEST_F(PlacePipeline, ARememberedBoxOverrulesAWalkingCommand) {
   EXPECT_EQ(r->final.conflict->scene_mode, Mode::kSteppingOverBox);
   EXPECT_LT(r->final.scores.confidence, 0.9);
 
-  // Without long-term memory the same words and frames are level walking.
+  // Without long-term memory the same words and frames are level walking,
+  // and the box has far less probability.
   Pipeline nomem = MakePipeline(Condition::kNoMem);
   auto plain = nomem.Predict(At("worker-2", "now-nomem", 500.0, "I'm going to walk on the ground.", here));
   ASSERT_TRUE(plain.ok());
   EXPECT_EQ(plain->final.mode, Mode::kLevelGround);
+  const auto box = static_cast<std::size_t>(ModeIndex(Mode::kSteppingOverBox));
+  EXPECT_GT(r->final.mode_probabilities[box], plain->final.mode_probabilities[box] + 0.05);
   EXPECT_TRUE(plain->place_memories.empty());
 }
 

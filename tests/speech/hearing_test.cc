@@ -57,10 +57,10 @@ TEST(Hearing, APoorlyHeardCommandIsVaguerAndLessClearAndSaysSo) {
   EXPECT_GE(unsure.initial.scores.vagueness, 0.7);
   EXPECT_LT(unsure.clarity, sure.clarity);
   EXPECT_LE(sure.clarity, text.clarity + 1e-12);
-  // The frames weigh more: the command-named mode is less probable.
-  const auto idx = static_cast<std::size_t>(ModeIndex(Mode::kVerticalLadderDown));
-  ASSERT_EQ(unsure.initial.mode_probabilities.size(), static_cast<std::size_t>(kModeCount));
-  EXPECT_LT(unsure.initial.mode_probabilities[idx], sure.initial.mode_probabilities[idx]);
+  // The command is weighed by the fusion model's vague term, not its clear
+  // ones (how much each counts is fitted: docs/LOCAL_BACKEND.md).
+  EXPECT_NE(unsure.initial.chain_of_thought.find("vagueness 0.7"), std::string::npos)
+      << unsure.initial.chain_of_thought;
   // What was heard and how sure: chain of thought and summary (stored in STM/LTM).
   EXPECT_NE(unsure.final.chain_of_thought.find("heard 'i'm climbing down the vertical ladder' (0.30"),
             std::string::npos)

@@ -29,24 +29,18 @@ double Discrepancy(const ModeDist& command, const ModeDist& context) {
   return std::clamp(disc, 0.0, 1.0);
 }
 
-/// The smallest temperature >= t at which no mode reaches `cap`.
-double TemperatureForCap(const ModeDist& z, double t, double cap) {
-  auto top = [&z](double temp) {
-    const ModeDist p = SoftmaxAt(z, temp);
-    return *std::max_element(p.begin(), p.end());
-  };
-  if (top(t) <= cap) return t;
-  double lo = t;
-  double hi = t;
-  for (int i = 0; i < 60; ++i) {
-    hi *= 2.0;
-    if (top(hi) <= cap) break;
+/// The top mode brought down to `cap`, its excess shared by the others in
+/// proportion to what they hold (so more evidence for a mode never lowers it).
+void CapTop(ModeDist& p, double cap) {
+  const int top = ArgMax(p);
+  const double max = p[top];
+  if (max <= cap) return;
+  const double rest = 1.0 - max;
+  for (int i = 0; i < kModeCount; ++i) {
+    if (i == top) continue;
+    p[i] = rest > 0.0 ? p[i] * (1.0 - cap) / rest : (1.0 - cap) / (kModeCount - 1);
   }
-  for (int i = 0; i < 50; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (top(mid) <= cap ? hi : lo) = mid;
-  }
-  return hi;
+  p[top] = cap;
 }
 
 }  // namespace
@@ -149,9 +143,9 @@ FusionResult Fuse(const SourceOutputs& sources, const FusionModel& model) {
   r.temperature = model.temperature * (1.0 + model.conflict_slope * r.scores.discrepancy);
   const Mode said = ModeAt(ArgMax(s.command));
   const bool conflict = r.scores.discrepancy >= kConflictDiscrepancy && said != r.context_mode;
-  // A conflict is never hidden behind a confident answer.
-  if (conflict) r.temperature = TemperatureForCap(z, r.temperature, kConflictMaxProbability);
   r.probabilities = SoftmaxAt(z, r.temperature);
+  // A conflict is never hidden behind a confident answer.
+  if (conflict) CapTop(r.probabilities, kConflictMaxProbability);
   r.most_probable = ModeAt(ArgMax(r.probabilities));
   r.mode = LeastCostMode(r.probabilities, model.hazard_cost);
   const double p_answer = r.probabilities[ModeIndex(r.mode)];

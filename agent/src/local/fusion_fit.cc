@@ -163,11 +163,12 @@ Result<FusionModel> FitFusionModel(const std::string& dir, const ScratchMemoryFa
   LOCOMEM_ASSIGN_OR_RETURN(std::vector<WalkItem> walk,
                            PrepareWalk(dir, text, image, cfg, *cold_backend, progress));
   const std::size_t n = walk.size();
-  if (n < static_cast<std::size_t>(2 * opts.folds)) {
-    return InvalidArgument("fusion fit: the walk has " + std::to_string(n) + " events; at least " +
-                           std::to_string(2 * opts.folds) + " are needed for " + std::to_string(opts.folds) +
-                           " folds");
+  if (n < kMinFitEvents) {
+    return FailedPrecondition("fusion fit: the walk has " + std::to_string(n) + " events; at least " +
+                              std::to_string(kMinFitEvents) + " are needed");
   }
+  // A short walk gets fewer blocks: at least two events each.
+  const int folds = std::min(opts.folds, static_cast<int>(n / 2));
   std::vector<int> labels(n);
   std::vector<std::vector<float>> pooled(n);
   std::vector<int> block_of(n);
@@ -175,12 +176,11 @@ Result<FusionModel> FitFusionModel(const std::string& dir, const ScratchMemoryFa
     labels[i] = ModeIndex(walk[i].label.mode);
     pooled[i] = walk[i].pooled;
   }
-  for (int k = 0; k < opts.folds; ++k) {
-    for (std::size_t i = BlockBegin(n, opts.folds, k); i < BlockBegin(n, opts.folds, k + 1); ++i)
-      block_of[i] = k;
+  for (int k = 0; k < folds; ++k) {
+    for (std::size_t i = BlockBegin(n, folds, k); i < BlockBegin(n, folds, k + 1); ++i) block_of[i] = k;
   }
   if (std::count(labels.begin(), labels.end(), labels.front()) == static_cast<long>(n)) {
-    return InvalidArgument("fusion fit: the walk has a single mode; at least two are needed");
+    return FailedPrecondition("fusion fit: the walk has a single mode; at least two are needed");
   }
   // The frame classifier out of fold (its scale chosen on these predictions).
   const FrameFold frames =
@@ -190,9 +190,9 @@ Result<FusionModel> FitFusionModel(const std::string& dir, const ScratchMemoryFa
   ImportOptions io;
   io.ns = "fit";
   io.session_id = "fit";
-  for (int k = 0; k < opts.folds; ++k) {
-    const std::size_t begin = BlockBegin(n, opts.folds, k);
-    const std::size_t end = BlockBegin(n, opts.folds, k + 1);
+  for (int k = 0; k < folds; ++k) {
+    const std::size_t begin = BlockBegin(n, folds, k);
+    const std::size_t end = BlockBegin(n, folds, k + 1);
     LOCOMEM_ASSIGN_OR_RETURN(auto mem, scratch());
     std::vector<LtmEvent> others;
     for (std::size_t i = 0; i < n; ++i) {
@@ -202,7 +202,7 @@ Result<FusionModel> FitFusionModel(const std::string& dir, const ScratchMemoryFa
     }
     LOCOMEM_RETURN_IF_ERROR(mem->AddLtmEvents(others).status().WithContext("fusion fit scratch memory"));
     LOCOMEM_RETURN_IF_ERROR(ScoreBlock(walk, begin, end, *mem, frames, cfg, prior, opts, samples));
-    if (progress) progress(k + 1, opts.folds, "fold");
+    if (progress) progress(k + 1, folds, "fold");
   }
 
   FusionModel model = prior;
@@ -218,8 +218,8 @@ Result<FusionModel> FitFusionModel(const std::string& dir, const ScratchMemoryFa
   std::vector<ModeDist> logits;
   std::vector<int> y;
   std::vector<double> disc;
-  std::vector<Weights> fold_weights(static_cast<std::size_t>(opts.folds));
-  for (int k = 0; k < opts.folds; ++k) {
+  std::vector<Weights> fold_weights(static_cast<std::size_t>(folds));
+  for (int k = 0; k < folds; ++k) {
     std::vector<FitSample> train;
     for (const FitSample& s : samples) {
       if (block_of[s.event] != k) train.push_back(s);
@@ -238,7 +238,7 @@ Result<FusionModel> FitFusionModel(const std::string& dir, const ScratchMemoryFa
 
   FusionFitReport report;
   report.events = static_cast<int>(n);
-  report.folds = opts.folds;
+  report.folds = folds;
   report.l2 = opts.l2;
   std::vector<ModeDist> probs;
   std::vector<int> first_labels;

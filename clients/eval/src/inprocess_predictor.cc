@@ -93,6 +93,8 @@ Status InProcessPredictor::BeginCondition(const std::string& condition) {
         auto report, agent::local::ImportLabelledWalk(cfg_.calibrate_dir, *memory_, *agent_->text_embedder(),
                                                       *agent_->image_embedder(), *agent_->backend(), io));
     calibration_events_ = static_cast<int>(report.imported);
+  }
+  if (*cond == agent::Condition::kStmLtm && !cfg_.calibrate_dir.empty() && cfg_.fit_site_model) {
     // As `locomem memory import` does: the site's fusion model, fitted on the walk.
     auto scratch = []() -> Result<std::unique_ptr<memory::MemoryBackend>> {
       LOCOMEM_ASSIGN_OR_RETURN(auto m, memory::EmbeddedMemory::Open({}));
@@ -101,11 +103,13 @@ Status InProcessPredictor::BeginCondition(const std::string& condition) {
     agent::local::FusionFitOptions fo;
     fo.place_top_k = ac.pipeline.place_top_k;
     fo.ltm_top_k = ac.pipeline.ltm_top_k;
-    LOCOMEM_RETURN_IF_ERROR(agent::local::FitAndStoreFusionModel(cfg_.calibrate_dir, *memory_, ac.pipeline.ns,
-                                                                 scratch, *agent_->text_embedder(),
-                                                                 *agent_->image_embedder(), ac.local, fo)
-                                .status()
-                                .WithContext("fitting the site's fusion model"));
+    auto fitted = agent::local::FitAndStoreFusionModel(cfg_.calibrate_dir, *memory_, ac.pipeline.ns, scratch,
+                                                       *agent_->text_embedder(), *agent_->image_embedder(),
+                                                       ac.local, fo);
+    // A walk too short to fit leaves the cold model in force, as an import would.
+    if (!fitted.ok() && fitted.status().code() != StatusCode::kFailedPrecondition) {
+      return fitted.status().WithContext("fitting the site's fusion model");
+    }
   }
   session_id_ = "eval-" + slug;
   return Status::Ok();

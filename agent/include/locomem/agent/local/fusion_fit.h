@@ -39,8 +39,9 @@
 namespace locomem::agent::local {
 
 struct FusionFitOptions {
-  /// Contiguous blocks of the walk (>= 2). Five keeps four fifths of the
-  /// walk in memory for each block, close to a calibrated site.
+  /// Contiguous blocks of the walk (>= 2; at most half the walk's events).
+  /// Five keeps four fifths of the walk in memory for each block, close to a
+  /// calibrated site.
   int folds = 5;
   /// Strength of the pull towards `prior`'s weights. 2 is about the
   /// curvature two events add: a short walk stays near the prior, a long one
@@ -68,9 +69,15 @@ using ScratchMemoryFactory = std::function<Result<std::unique_ptr<memory::Memory
 /// Progress of a long fit: (step done, steps in all, what).
 using FitProgress = std::function<void(int, int, const std::string&)>;
 
-/// Fits the model on the walk in `dir` (the format of calibration.h).
-/// INVALID_ARGUMENT when the walk has fewer than 2 * folds events or fewer
-/// than two modes; errors of loading, embedding or memory name the event.
+/// Fewest events a walk needs to be fitted on.
+inline constexpr std::size_t kMinFitEvents = 4;
+
+/// Fits the model on the walk in `dir` (the format of calibration.h). A walk
+/// of fewer than 2 * folds events is cut into n / 2 blocks. INVALID_ARGUMENT
+/// for folds < 2 or l2 < 0; FAILED_PRECONDITION when the walk has fewer than
+/// kMinFitEvents events or a single mode (nothing to fit: the cold model
+/// stays); the loader's NOT_FOUND / INVALID_ARGUMENT for a missing or bad
+/// walk; errors of embedding or memory name the event.
 Result<FusionModel> FitFusionModel(const std::string& dir, const ScratchMemoryFactory& scratch,
                                    TextEmbedder& text, ImageEmbedder& image,
                                    const LocalBackendConfig& backend, const FusionFitOptions& options = {},

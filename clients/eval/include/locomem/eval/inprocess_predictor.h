@@ -29,7 +29,10 @@ namespace locomem::eval {
 struct InProcessConfig {
   agent::AgentConfig agent;  ///< backend name, pipeline weights, embedders, guard policy
   bool guard_enabled = true;
-  std::string calibrate_dir;       ///< empty = no calibration
+  std::string calibrate_dir;  ///< empty = no calibration
+  /// Calibration also fits and stores the site's fusion model (as `locomem
+  /// memory import` does). false: the walk only, as against a service.
+  bool fit_site_model = true;
   std::filesystem::path work_dir;  ///< fresh SQLite files go here (must be writable)
 };
 
