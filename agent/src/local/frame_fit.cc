@@ -2,9 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-
-#include "locomem/agent/local/fusion_fit.h"
 
 namespace locomem::agent::local {
 namespace {
@@ -135,47 +132,6 @@ void CountCues(const VisualEvidence& vis, Mode truth, FusionFitReport& report) {
     ++it->fired;
     if (std::find(c.supports.begin(), c.supports.end(), truth) != c.supports.end()) ++it->supported_true;
   }
-}
-
-std::string FitReportText(const FusionModel& m) {
-  std::string out;
-  char buf[200];
-  out += "fusion model " + m.id + (m.description.empty() ? "" : " (" + m.description + ")") + "\n";
-  out += "weights:\n";
-  for (int t = 0; t < kFusionTermCount; ++t) {
-    std::snprintf(buf, sizeof buf, "  %-14s %.3f\n",
-                  std::string(FusionTermName(static_cast<FusionTerm>(t))).c_str(),
-                  m.weights[static_cast<std::size_t>(t)]);
-    out += buf;
-  }
-  std::snprintf(buf, sizeof buf, "temperature %.3f x (1 + %.2f x discrepancy); hazard cost %.1f\n",
-                m.temperature, m.conflict_slope, m.hazard_cost);
-  out += buf;
-  out += m.frames.empty() ? "frame classifier: none\n"
-                          : "frame classifier: centroids of the walk's modes, scale " +
-                                std::to_string(m.frames.scale).substr(0, 6) + "\n";
-  if (!m.report) return out;
-  const FusionFitReport& r = *m.report;
-  std::snprintf(
-      buf, sizeof buf,
-      "out of fold (%d events, %d folds, l2 %.1f): accuracy %.3f, log-loss %.3f, ECE %.3f, Brier %.3f\n",
-      r.events, r.folds, r.l2, r.oof_accuracy, r.oof_log_loss, r.oof_ece, r.oof_brier);
-  out += buf;
-  std::snprintf(buf, sizeof buf, "frames alone, out of fold: accuracy %.3f; per mode:", r.frames_accuracy);
-  out += buf;
-  for (int i = 0; i < kModeCount; ++i) {
-    const double a = r.frames_accuracy_per_mode[static_cast<std::size_t>(i)];
-    if (!std::isfinite(a)) continue;
-    std::snprintf(buf, sizeof buf, " %s %.2f", std::string(ModeAbbreviation(ModeAt(i))).c_str(), a);
-    out += buf;
-  }
-  out += "\nframe cues (fired / the mode it supports was true):";
-  for (const auto& c : r.cues) {
-    std::snprintf(buf, sizeof buf, " %s %d/%d", c.cue.c_str(), c.fired, c.supported_true);
-    out += buf;
-  }
-  out += "\n";
-  return out;
 }
 
 }  // namespace locomem::agent::local

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "backend_parts.h"
 #include "command_model.h"
@@ -294,6 +295,47 @@ Result<StoredFusionModel> FitAndStoreFusionModel(const std::string& dir, memory:
   if (!stored.ok()) return stored.status().WithContext("storing the fusion model of namespace '" + ns + "'");
   model.id = stored->id;
   return StoredFusionModel{std::move(model), std::move(stored).value()};
+}
+
+std::string FitReportText(const FusionModel& m) {
+  std::string out;
+  char buf[200];
+  out += "fusion model " + m.id + (m.description.empty() ? "" : " (" + m.description + ")") + "\n";
+  out += "weights:\n";
+  for (int t = 0; t < kFusionTermCount; ++t) {
+    std::snprintf(buf, sizeof buf, "  %-14s %.3f\n",
+                  std::string(FusionTermName(static_cast<FusionTerm>(t))).c_str(),
+                  m.weights[static_cast<std::size_t>(t)]);
+    out += buf;
+  }
+  std::snprintf(buf, sizeof buf, "temperature %.3f x (1 + %.2f x discrepancy); hazard cost %.1f\n",
+                m.temperature, m.conflict_slope, m.hazard_cost);
+  out += buf;
+  out += m.frames.empty() ? "frame classifier: none\n"
+                          : "frame classifier: centroids of the walk's modes, scale " +
+                                std::to_string(m.frames.scale).substr(0, 6) + "\n";
+  if (!m.report) return out;
+  const FusionFitReport& r = *m.report;
+  std::snprintf(
+      buf, sizeof buf,
+      "out of fold (%d events, %d folds, l2 %.1f): accuracy %.3f, log-loss %.3f, ECE %.3f, Brier %.3f\n",
+      r.events, r.folds, r.l2, r.oof_accuracy, r.oof_log_loss, r.oof_ece, r.oof_brier);
+  out += buf;
+  std::snprintf(buf, sizeof buf, "frames alone, out of fold: accuracy %.3f; per mode:", r.frames_accuracy);
+  out += buf;
+  for (int i = 0; i < kModeCount; ++i) {
+    const double a = r.frames_accuracy_per_mode[static_cast<std::size_t>(i)];
+    if (!std::isfinite(a)) continue;
+    std::snprintf(buf, sizeof buf, " %s %.2f", std::string(ModeAbbreviation(ModeAt(i))).c_str(), a);
+    out += buf;
+  }
+  out += "\nframe cues (fired / the mode it supports was true):";
+  for (const auto& c : r.cues) {
+    std::snprintf(buf, sizeof buf, " %s %d/%d", c.cue.c_str(), c.fired, c.supported_true);
+    out += buf;
+  }
+  out += "\n";
+  return out;
 }
 
 }  // namespace locomem::agent::local
