@@ -106,6 +106,13 @@ TEST(FusionModelJson, RoundTripsAndRefusesBadDocuments) {
             static_cast<std::size_t>(kPlaceFrameLength));
 
   EXPECT_EQ(FusionModel::FromJson("{").status().code(), StatusCode::kInvalidArgument);
+  // Fields of the wrong type are refused, never thrown.
+  EXPECT_EQ(FusionModel::FromJson("{\"format\": 3}").status().code(), StatusCode::kInvalidArgument);
+  std::string wrong_type = m.ToJson();
+  const auto events = wrong_type.find("\"id\": ");
+  ASSERT_NE(events, std::string::npos);
+  wrong_type.replace(events, 6, "\"id\": 7, \"was\":");
+  EXPECT_EQ(FusionModel::FromJson(wrong_type).status().code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(FusionModel::FromJson("{\"format\":\"other\"}").status().code(), StatusCode::kInvalidArgument);
   std::string negative = m.ToJson();
   const auto at = negative.find("\"stm_prior\": ");

@@ -119,6 +119,37 @@ TEST_F(ConfigCli, EverySectionRejectsAnUnknownKeyInTheOneFormat) {
       << r.log;
 }
 
+// --print-config names the fusion model in force where a namespace has none
+// stored: the built-in cold default, or the model file's; a bad model file and
+// a hand-set weight are refused with the key's path.
+TEST_F(ConfigCli, PrintConfigNamesTheFusionModelInForce) {
+  const Outcome cold = Run(kPrediction, {"--print-config"});
+  ASSERT_EQ(cold.code, 0) << cold.log;
+  EXPECT_NE(cold.out.find("# fusion model where the namespace has none stored in LTM: cold-default-"),
+            std::string::npos)
+      << cold.out;
+  const std::string model = Write("model.json", R"({"format": "locomem.fusion.v1", "id": "site-7-offline",
+    "weights": {"clear_command": 1, "contested_command": 1, "vague_command": 1, "frame_cues": 1,
+                "frame_model": 1, "stm_prior": 1, "weak_place": 1, "strong_place": 1, "retrieved": 1},
+    "temperature": 0.5, "conflict_slope": 1, "hazard_cost": 2, "source_floor": 0.02})");
+  const Outcome filed = Run(
+      kPrediction, {"--config", Write("m.yaml", "agent:\n  local:\n    fusion_model_file: " + model + "\n"),
+                    "--print-config"});
+  ASSERT_EQ(filed.code, 0) << filed.log;
+  EXPECT_NE(filed.out.find("none stored in LTM: site-7-offline:"), std::string::npos) << filed.out;
+  const Outcome bad = Run(kPrediction, {"--config",
+                                        Write("b.yaml", "agent:\n  local:\n    fusion_model_file: " +
+                                                            Write("bad.json", "{\"format\": 3}") + "\n"),
+                                        "--print-config"});
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.log.find("agent.local.fusion_model_file"), std::string::npos) << bad.log;
+  const Outcome hand =
+      Run(kPrediction,
+          {"--config", Write("h.yaml", "agent:\n  local:\n    command_weight: 2\n"), "--print-config"});
+  EXPECT_EQ(hand.code, 2);
+  EXPECT_NE(hand.log.find("command_weight"), std::string::npos) << hand.log;
+}
+
 TEST_F(ConfigCli, ThePredictionServiceEmbeddedMemoryTakesTheMemoryServiceLtmKeys) {
   const Outcome pred = Run(kPrediction, {"--config",
                                          Write("p.yaml",

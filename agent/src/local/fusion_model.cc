@@ -167,13 +167,10 @@ std::string FusionModel::ToJson() const {
   return j.dump(1);
 }
 
-Result<FusionModel> FusionModel::FromJson(std::string_view text) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const std::exception& e) {
-    return InvalidArgument(std::string("fusion model is not valid JSON: ") + e.what());
-  }
+namespace {
+
+/// The document's fields (nlohmann may throw on a field of the wrong type).
+Result<FusionModel> ParseModel(const nlohmann::json& j) {
   const std::string where = "fusion model";
   if (!j.is_object() || j.value("format", std::string()) != "locomem.fusion.v1") {
     return InvalidArgument(where + ": not a locomem.fusion.v1 document");
@@ -224,6 +221,23 @@ Result<FusionModel> FusionModel::FromJson(std::string_view text) {
   }
   if (j.contains("fit_report") && j["fit_report"].is_object()) m.report = ReportFromJson(j["fit_report"]);
   return m;
+}
+
+}  // namespace
+
+Result<FusionModel> FusionModel::FromJson(std::string_view text) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const std::exception& e) {
+    return InvalidArgument(std::string("fusion model is not valid JSON: ") + e.what());
+  }
+  // A field of the wrong type anywhere is a bad document, not a crash.
+  try {
+    return ParseModel(j);
+  } catch (const nlohmann::json::exception& e) {
+    return InvalidArgument(std::string("fusion model: a field has the wrong type: ") + e.what());
+  }
 }
 
 std::string FusionModel::Describe() const {
