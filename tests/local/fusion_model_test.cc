@@ -106,6 +106,10 @@ TEST(FusionModelJson, RoundTripsAndRefusesBadDocuments) {
             static_cast<std::size_t>(kPlaceFrameLength));
 
   EXPECT_EQ(FusionModel::FromJson("{").status().code(), StatusCode::kInvalidArgument);
+  // Absurd values that would overflow the logits are refused.
+  FusionModel huge = m;
+  huge.weight(FusionTerm::kStmPrior) = 1e300;
+  EXPECT_EQ(FusionModel::FromJson(huge.ToJson()).status().code(), StatusCode::kInvalidArgument);
   // Fields of the wrong type are refused, never thrown.
   EXPECT_EQ(FusionModel::FromJson("{\"format\": 3}").status().code(), StatusCode::kInvalidArgument);
   std::string wrong_type = m.ToJson();

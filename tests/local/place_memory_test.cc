@@ -334,6 +334,21 @@ TEST_F(PlacePipeline, TheNamespacesStoredFusionModelAnswers) {
   EXPECT_NE(n->initial.chain_of_thought.find("fusion model cold-default"), std::string::npos);
 }
 
+// A stored model the pipeline cannot read (stored by hand, not by a fit) is
+// ignored with a warning: the cold default answers and nothing fails.
+TEST_F(PlacePipeline, AnUnreadableStoredModelLeavesTheColdDefault) {
+  StoredModel record;
+  record.ns = "site";
+  record.kind = ModelKind::kFusion;
+  record.body = "{\"format\": \"locomem.fusion.v1\", \"weights\": 3}";
+  ASSERT_TRUE(memory_->PutModel(record).ok());
+  Pipeline site = MakePipeline(Condition::kStmLtm);
+  auto r = site.Predict(At("w", "e1", 100.0, "I'm walking forward", NeutralPlace(81, 10, 10)));
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_NE(r->final.chain_of_thought.find("fusion model cold-default"), std::string::npos)
+      << r->final.chain_of_thought;
+}
+
 TEST_F(PlacePipeline, ClearAnswersAreSelfLabelledAndGuardOverridesAreNot) {
   local::LocalBackendConfig follow_the_words;
   follow_the_words.fusion_model = local::ColdModelWithout(

@@ -21,6 +21,11 @@ std::optional<Mode> ModeFromAbbreviation(std::string_view abbr) {
   return std::nullopt;
 }
 
+/// Bound on every weight and scale of a document: far above any fit, low
+/// enough that the logits stay finite.
+constexpr double kMaxParameter = 1000.0;
+constexpr const char* kMaxText = "1000";
+
 bool FiniteNonNegative(double v) {
   return std::isfinite(v) && v >= 0.0;
 }
@@ -184,6 +189,7 @@ Result<FusionModel> ParseModel(const nlohmann::json& j) {
     const std::string key(kTermNames[static_cast<std::size_t>(i)]);
     LOCOMEM_ASSIGN_OR_RETURN(const double w, Number(j["weights"], key.c_str(), where + " weights"));
     if (!FiniteNonNegative(w)) return InvalidArgument(where + ": weight '" + key + "' is negative");
+    if (w > kMaxParameter) return InvalidArgument(where + ": weight '" + key + "' is above " + kMaxText);
     m.weights[static_cast<std::size_t>(i)] = w;
   }
   for (const auto& [key, _] : j["weights"].items()) {
@@ -193,15 +199,24 @@ Result<FusionModel> ParseModel(const nlohmann::json& j) {
   LOCOMEM_ASSIGN_OR_RETURN(m.conflict_slope, Number(j, "conflict_slope", where));
   LOCOMEM_ASSIGN_OR_RETURN(m.hazard_cost, Number(j, "hazard_cost", where));
   LOCOMEM_ASSIGN_OR_RETURN(m.source_floor, Number(j, "source_floor", where));
-  if (!(m.temperature > 0.0)) return InvalidArgument(where + ": 'temperature' must be positive");
-  if (m.conflict_slope < 0.0) return InvalidArgument(where + ": 'conflict_slope' must be >= 0");
-  if (m.hazard_cost < 1.0) return InvalidArgument(where + ": 'hazard_cost' must be >= 1");
+  if (!(m.temperature >= 1e-3 && m.temperature <= kMaxParameter)) {
+    return InvalidArgument(where + ": 'temperature' must be in [0.001, " + kMaxText + "]");
+  }
+  if (!(m.conflict_slope >= 0.0 && m.conflict_slope <= kMaxParameter)) {
+    return InvalidArgument(where + ": 'conflict_slope' must be in [0, " + kMaxText + "]");
+  }
+  if (!(m.hazard_cost >= 1.0 && m.hazard_cost <= kMaxParameter)) {
+    return InvalidArgument(where + ": 'hazard_cost' must be in [1, " + kMaxText + "]");
+  }
   if (!(m.source_floor > 0.0 && m.source_floor < 1.0)) {
     return InvalidArgument(where + ": 'source_floor' must be in (0, 1)");
   }
   if (j.contains("frame_classifier")) {
     const auto& fc = j["frame_classifier"];
     LOCOMEM_ASSIGN_OR_RETURN(m.frames.scale, Number(fc, "scale", where + " frame_classifier"));
+    if (!(m.frames.scale >= 0.0 && m.frames.scale <= kMaxParameter)) {
+      return InvalidArgument(where + ": frame_classifier 'scale' must be in [0, " + kMaxText + "]");
+    }
     if (!fc.contains("centroids") || !fc["centroids"].is_object()) {
       return InvalidArgument(where + ": frame_classifier has no 'centroids'");
     }
