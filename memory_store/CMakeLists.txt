@@ -18,6 +18,7 @@ add_library(locomem_memory_store STATIC
   src/frame_codes.cc
   src/ltm_scoring.cc
   src/sqlite_db.cc
+  src/database_lock.cc
   src/ltm_schema.cc
   src/ltm_store.cc
   src/ltm_store_load.cc

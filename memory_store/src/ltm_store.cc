@@ -199,6 +199,7 @@ Status LtmStore::Close() {
   Status graphs = SaveGraphsLocked();
   Status s = db_->Close();
   db_.reset();
+  lock_.Release();  // after SQLite closed the file (database_lock.h)
   return s.ok() ? graphs : s;
 }
 

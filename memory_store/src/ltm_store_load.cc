@@ -33,6 +33,9 @@ std::vector<std::int64_t> Sorted(const std::unordered_set<std::int64_t>& rows) {
 Result<std::unique_ptr<LtmStore>> LtmStore::Open(const std::string& path, LtmConfig config) {
   LOCOMEM_RETURN_IF_ERROR(ValidateLtmConfig(config));
   if (path.empty()) return InvalidArgument("LTM database path is empty");
+  // One process per database: a second one writing the same file would
+  // interleave with this one's group commits and index state.
+  LOCOMEM_ASSIGN_OR_RETURN(DatabaseLock lock, DatabaseLock::Acquire(path));
   LOCOMEM_ASSIGN_OR_RETURN(auto db, sqlite::Database::Open(path));
   auto dbp = std::make_unique<sqlite::Database>(std::move(db));
   LOCOMEM_RETURN_IF_ERROR(dbp->Exec("PRAGMA busy_timeout=" + std::to_string(config.busy_timeout_ms)));
@@ -53,6 +56,7 @@ Result<std::unique_ptr<LtmStore>> LtmStore::Open(const std::string& path, LtmCon
   LOCOMEM_RETURN_IF_ERROR(dbp->Exec("PRAGMA foreign_keys=ON"));
   LOCOMEM_RETURN_IF_ERROR(EnsureLtmSchema(*dbp, path));
   std::unique_ptr<LtmStore> store(new LtmStore(path, std::move(config), std::move(dbp)));
+  store->lock_ = std::move(lock);
   LOCOMEM_RETURN_IF_ERROR(store->LoadAll());
   return store;
 }

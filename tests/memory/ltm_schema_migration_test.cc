@@ -96,7 +96,9 @@ TEST(LtmSchemaMigration, AVersionOneFileIsMigratedWhenOpened) {
 // Several openers of one version-1 file (a service and an admin command
 // starting together) race to migrate it: one migrates, the others see
 // version 2 under the write lock instead of adding the columns again.
-TEST(LtmSchemaMigration, ConcurrentOpenersMigrateOnce) {
+// One store per database file: of openers racing for an old file, those that
+// get it migrate it (once), the others are refused while it is held.
+TEST(LtmSchemaMigration, ConcurrentOpenersMigrateOnceOrAreRefused) {
   TempDir dir;
   const std::string path = dir.File("v1-race.db");
   WriteVersionOneFile(path);
@@ -110,7 +112,16 @@ TEST(LtmSchemaMigration, ConcurrentOpenersMigrateOnce) {
     });
   }
   for (auto& t : openers) t.join();
-  for (const Status& s : outcomes) EXPECT_TRUE(s.ok()) << s.ToString();
+  int opened = 0;
+  for (const Status& s : outcomes) {
+    if (s.ok()) {
+      ++opened;
+    } else {
+      EXPECT_EQ(s.code(), StatusCode::kFailedPrecondition) << s.ToString();
+      EXPECT_NE(s.message().find("is in use by this process"), std::string::npos) << s.ToString();
+    }
+  }
+  EXPECT_GE(opened, 1);
   auto store = LtmStore::Open(path);
   ASSERT_TRUE(store.ok()) << store.status().ToString();
   auto old = (*store)->Get("old");

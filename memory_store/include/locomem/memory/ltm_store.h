@@ -59,6 +59,7 @@
 #include <unordered_set>
 #include <vector>
 
+#include "locomem/memory/database_lock.h"
 #include "locomem/memory/frame_codes.h"
 #include "locomem/memory/ltm_config.h"
 #include "locomem/memory/memory_backend.h"
@@ -79,7 +80,9 @@ class LtmStore {
  public:
   /// Opens or creates the store at `path` (":memory:" for a throwaway store).
   /// FAILED_PRECONDITION for an unknown schema version or a foreign database,
-  /// INVALID_ARGUMENT for an invalid config, DATA_LOSS for a corrupt file.
+  /// INVALID_ARGUMENT for an invalid config, DATA_LOSS for a corrupt file;
+  /// FAILED_PRECONDITION naming the holder when another process (or store)
+  /// has the file open (database_lock.h), until this store's Close().
   static Result<std::unique_ptr<LtmStore>> Open(const std::string& path, LtmConfig config = {});
   ~LtmStore();
   LtmStore(const LtmStore&) = delete;
@@ -178,6 +181,7 @@ class LtmStore {
 
   std::string path_;
   LtmConfig config_;
+  DatabaseLock lock_;                   // the database file, until Close(); before db_ (released after it)
   mutable std::shared_mutex state_mu_;  // rows_, ids_, namespaces_, indexes
   mutable std::mutex db_mu_;            // the SQLite connection; taken after state_mu_
   std::unique_ptr<sqlite::Database> db_;
