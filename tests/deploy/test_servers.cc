@@ -157,10 +157,6 @@ std::unique_ptr<TestHttpServer> TestHttpServer::Start(security::SecurityConfig c
     self->stored.push_back(what);
   };
   t->server->Post("/v1/predict", [self, store](const httplib::Request& req, httplib::Response& res) {
-    // A request with a body is checked here, after the body was read (the
-    // pre-routing guard only checks requests without one; see http_guard.h).
-    if (security::CheckHttpRequest(*self->security, req, res) == httplib::Server::HandlerResponse::Handled)
-      return;
     ++self->handler_calls;
     // The test body is {"session_id":"<id>"}; a real service parses JSON properly.
     const auto key = req.body.find("\"session_id\":\"");

@@ -18,6 +18,9 @@ grpc::Status TokenAuthProcessor::Process(const InputMetadata& auth_metadata, grp
   if (method.empty()) return ToGrpcStatus(Internal("request without :path"));
   if (security_->grpc_policy().Required(method) == Role::kPublic) return grpc::Status::OK;
 
+  if (Status single = ServerSecurity::CheckSingleAuthorization(auth_metadata.count("authorization"));
+      !single.ok())
+    return ToGrpcStatus(single);
   std::string authorization;
   if (auto it = auth_metadata.find("authorization"); it != auth_metadata.end()) {
     authorization.assign(it->second.data(), it->second.size());

@@ -1,7 +1,4 @@
-// The REST connection guard (see http_connection_guard.h): a stream with
-// deadlines under httplib's request parser, per-address connection caps and
-// a pool that grows on demand.
-//
+// The REST connection guard (see http_connection_guard.h).
 // httplib 0.11 lets a subclass replace the per-connection function
 // (process_and_close_socket, virtual) and call the request parser
 // (process_request, protected) with any httplib::Stream; everything else
@@ -11,6 +8,7 @@
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <openssl/ssl.h>
 #include <poll.h>
 #include <sys/socket.h>
@@ -24,6 +22,7 @@
 #include <deque>
 #include <mutex>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <type_traits>
 #include <unordered_map>
@@ -151,6 +150,8 @@ class GuardedStream final : public httplib::Stream {
     WriteAll(response.data(), response.size());
   }
   [[nodiscard]] bool shed() const { return shed_; }
+  /// True once a response announced "Connection: close".
+  [[nodiscard]] bool close_after_response() const { return close_after_response_; }
 
   bool is_readable() const override { return Buffered() > 0 || (ssl_ != nullptr && SSL_pending(ssl_) > 0); }
   bool is_writable() const override {
@@ -194,6 +195,10 @@ class GuardedStream final : public httplib::Stream {
 
   ssize_t write(const char* ptr, size_t size) override {
     if (shed_) return -1;
+    // httplib keeps a connection whose handler answered "Connection: close"; the guard ends it.
+    const std::string_view data(ptr, size);
+    if (data.starts_with("HTTP/1.") && data.find("\r\nConnection: close\r\n") != std::string_view::npos)
+      close_after_response_ = true;
     return WriteAll(ptr, size) ? static_cast<ssize_t>(size) : -1;
   }
 
@@ -331,6 +336,7 @@ class GuardedStream final : public httplib::Stream {
   std::size_t body_bytes_ = 0;
   std::uint64_t window_ = 0;
   bool shed_ = false;
+  bool close_after_response_ = false;
 };
 
 bool IsHealthProbe(std::string_view head) {
@@ -420,27 +426,59 @@ class GuardedServer final : public Base, public ListenerTuning {
       : Base(std::forward<Args>(args)...), state_(std::move(state)) {
     const HttpConnectionLimits& l = state_->limits();
     this->new_task_queue = [l] { return new ElasticPool(l.threads, l.max_connections); };
+    // httplib's default sets SO_REUSEPORT, which lets a second process bind
+    // the same port and take a share of its connections.
+    this->set_socket_options([reuse_port = l.reuse_port](socket_t sock) {
+      const int one = 1;
+      ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
+      if (reuse_port) ::setsockopt(sock, SOL_SOCKET, SO_REUSEPORT, &one, sizeof one);
+    });
   }
 
  private:
   bool process_and_close_socket(socket_t sock) override {
     const int flags = ::fcntl(sock, F_GETFL, 0);
     ::fcntl(sock, F_SETFL, flags | O_NONBLOCK);
+    // No Nagle: a kept request's response waited for the delayed ACK (~40 ms).
+    const int one = 1;
+    ::setsockopt(sock, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
     int port = 0;
     const std::string address = SocketAddress(sock, false, &port);
     const bool within_cap = state_->Open(address);
     SSL* ssl = nullptr;
     bool ok = false;
     if constexpr (std::is_same_v<Base, httplib::SSLServer>) ssl = Handshake(sock);
-    if (std::is_same_v<Base, httplib::Server> || ssl != nullptr) ok = Serve(sock, ssl, within_cap);
+    bool refused_with_body = false;
+    if (std::is_same_v<Base, httplib::Server> || ssl != nullptr)
+      ok = Serve(sock, ssl, within_cap, &refused_with_body);
     if (ssl != nullptr) {
       SSL_shutdown(ssl);
       SSL_free(ssl);
     }
     state_->Close(address);
+    LingeringClose(sock, refused_with_body);
+    return ok;
+  }
+
+  // A close with unread bytes resets the connection and can destroy a refusal
+  // sent before the body: end our side, drop what arrives (bounded) first.
+  static void LingeringClose(socket_t sock, bool body_may_follow) {
+    char probe = 0;
+    if (body_may_follow || ::recv(sock, &probe, 1, MSG_PEEK | MSG_DONTWAIT) > 0) {
+      ::shutdown(sock, SHUT_WR);
+      constexpr auto kLinger = std::chrono::seconds(2);
+      constexpr std::size_t kMaxDrained = 64u << 20;
+      const auto until = Clock::now() + kLinger;
+      std::array<char, 16384> sink{};
+      std::size_t drained = 0;
+      while (drained < kMaxDrained && WaitFd(sock, POLLIN, until) == 1) {
+        const ssize_t n = ::recv(sock, sink.data(), sink.size(), 0);
+        if (n <= 0 && !(n < 0 && (errno == EAGAIN || errno == EINTR))) break;
+        if (n > 0) drained += static_cast<std::size_t>(n);
+      }
+    }
     ::shutdown(sock, SHUT_RDWR);
     ::close(sock);
-    return ok;
   }
 
   // TLS handshake within the header timeout; null when it failed or was too slow.
@@ -469,7 +507,7 @@ class GuardedServer final : public Base, public ListenerTuning {
     }
   }
 
-  bool Serve(socket_t sock, SSL* ssl, bool within_cap) {
+  bool Serve(socket_t sock, SSL* ssl, bool within_cap, bool* closed_by_response) {
     GuardedStream strm(sock, ssl, *state_);
     strm.BeginRequest();
     std::size_t count = this->keep_alive_max_count_;
@@ -498,7 +536,8 @@ class GuardedServer final : public Base, public ListenerTuning {
       first = false;
       bool connection_closed = false;
       ok = this->process_request(strm, count == 1, connection_closed, setup);
-      if (!ok || connection_closed || strm.shed()) break;
+      *closed_by_response = strm.close_after_response();
+      if (!ok || connection_closed || strm.shed() || *closed_by_response) break;
       --count;
     }
     return ok;

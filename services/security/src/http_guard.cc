@@ -10,6 +10,8 @@ namespace locomem::security {
 namespace {
 
 Result<Principal> HttpPrincipal(const ServerSecurity& security, const httplib::Request& req) {
+  LOCOMEM_RETURN_IF_ERROR(
+      ServerSecurity::CheckSingleAuthorization(req.get_header_value_count("Authorization")));
   return security.Authenticate(req.get_header_value("Authorization"), HttpPeerIdentities(req));
 }
 
@@ -65,16 +67,23 @@ bool RequestCarriesBody(const httplib::Request& req) {
 
 void InstallHttpGuard(httplib::Server& server, std::shared_ptr<const ServerSecurity> security,
                       httplib::Server::HandlerWithResponse next) {
+  // A client that announces its body with "Expect: 100-continue" learns of
+  // a refusal instead of being asked for the body.
+  server.set_expect_100_continue_handler([security](const httplib::Request& req, httplib::Response& res) {
+    if (CheckHttpRequest(*security, req, res) == httplib::Server::HandlerResponse::Handled) {
+      res.set_header("Connection", "close");
+      return res.status;
+    }
+    return 100;
+  });
   server.set_pre_routing_handler([security = std::move(security), next = std::move(next)](
                                      const httplib::Request& req, httplib::Response& res) {
-    // A refusal sent before the body was read leaves the body unread in the
-    // socket; httplib then closes the connection and the kernel answers the
-    // unread bytes with a RST, which can destroy the refusal before the client
-    // reads it (seen reliably over TLS). Requests that carry a body are
-    // therefore checked by their handler after the body was read (see
-    // RequestCarriesBody in the header).
-    if (RequestCarriesBody(req)) return next ? next(req, res) : httplib::Server::HandlerResponse::Unhandled;
+    // Only the headers have been read: a refused request's body is never
+    // read. Its bytes may still arrive, so the connection closes after the
+    // refusal (the guarded listeners drain what was sent meanwhile before
+    // they close, so that the refusal is not destroyed by a reset).
     if (CheckHttpRequest(*security, req, res) == httplib::Server::HandlerResponse::Handled) {
+      if (RequestCarriesBody(req)) res.set_header("Connection", "close");
       return httplib::Server::HandlerResponse::Handled;
     }
     return next ? next(req, res) : httplib::Server::HandlerResponse::Unhandled;

@@ -131,23 +131,39 @@ std::string ServerSecurity::LimitMessage(std::string_view what, const RateLimitC
          std::to_string(RetryAfterSeconds(retry_after)) + " s";
 }
 
-grpc::Status ServerSecurity::Admit(grpc::ServerContext* context, std::string_view method,
-                                   std::string_view session_id, Principal* out) const {
+Status ServerSecurity::CheckSingleAuthorization(std::size_t count) {
+  if (count <= 1) return Status::Ok();
+  return Unauthenticated("the request carries " + std::to_string(count) +
+                         " Authorization headers; send exactly one credential");
+}
+
+Result<Principal> ServerSecurity::CallerOf(grpc::ServerContext* context, std::string_view method) const {
   const auto auth = context->auth_context();
   const std::vector<std::string> ids = auth ? GrpcPeerIdentities(*auth) : std::vector<std::string>{};
   Principal principal;
   if (grpc_policy_.Required(method) == Role::kPublic) {
     principal = Principal{"anonymous", Role::kPublic, ids.empty() ? "" : ids.front(), {}, {}};
   } else {
-    std::string authorization;
     const auto& md = context->client_metadata();
+    LOCOMEM_RETURN_IF_ERROR(CheckSingleAuthorization(md.count("authorization")));
+    std::string authorization;
     if (auto it = md.find("authorization"); it != md.end())
       authorization.assign(it->second.data(), it->second.size());
-    auto authenticated = Authenticate(authorization, ids);
-    if (!authenticated.ok()) return ToGrpcStatus(authenticated.status());
-    principal = std::move(*authenticated);
+    LOCOMEM_ASSIGN_OR_RETURN(principal, Authenticate(authorization, ids));
   }
-  if (Status s = grpc_policy_.Check(principal, method); !s.ok()) return ToGrpcStatus(s);
+  LOCOMEM_RETURN_IF_ERROR(grpc_policy_.Check(principal, method));
+  return principal;
+}
+
+grpc::Status ServerSecurity::Precheck(grpc::ServerContext* context, std::string_view method) const {
+  return ToGrpcStatus(CallerOf(context, method).status());
+}
+
+grpc::Status ServerSecurity::Admit(grpc::ServerContext* context, std::string_view method,
+                                   std::string_view session_id, Principal* out) const {
+  auto caller = CallerOf(context, method);
+  if (!caller.ok()) return ToGrpcStatus(caller.status());
+  Principal principal = std::move(caller).value();
   if (Status s = CheckSession(principal, session_id); !s.ok()) return ToGrpcStatus(s);
 
   if (RateDecision d = LimitClient(principal, PeerHost(context->peer())); !d.allowed) {

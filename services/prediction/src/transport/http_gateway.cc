@@ -100,7 +100,7 @@ HttpGateway::HttpGateway(PredictionLogic& logic, PredictionMetrics& metrics,
     init_status_ = made.status().WithContext("REST listener");
     server_ = std::make_unique<httplib::Server>();  // never bound: Bind() reports init_status_
   }
-  // Pre-routing: tokens, roles and the per-client limit before any body is read.
+  // Pre-routing: tokens, roles and the per-client limit from the headers, before any body is read.
   if (security_) security::InstallHttpGuard(*server_, security_);
   server_->set_payload_max_length(options_.max_body_bytes);
   Routes();
@@ -144,13 +144,6 @@ bool HttpGateway::AdmitSession(const httplib::Request& req, httplib::Response& r
     return true;
   }
   return false;  // refused (403/429, response written)
-}
-
-bool HttpGateway::AdmitBody(const httplib::Request& req, httplib::Response& res) const {
-  if (!security_ ||
-      security::CheckHttpRequest(*security_, req, res) == httplib::Server::HandlerResponse::Unhandled)
-    return true;
-  return false;  // refused (401/403/429, response written)
 }
 
 void HttpGateway::Routes() {
@@ -230,7 +223,6 @@ void HttpGateway::Routes() {
                                                      const httplib::ContentReader& reader) {
            auto body = read_body(req, res, reader, /*multipart_allowed=*/true);
            if (!body) return;
-           if (!AdmitBody(req, res)) return;
            RestDefaults defaults;
            defaults.now = UnixNow();
            auto parsed = body->first == BodyKind::kMultipart ? ParsePredictForm(body->second.parts, defaults)
@@ -263,7 +255,6 @@ void HttpGateway::Routes() {
                                                       const httplib::ContentReader& reader) {
            auto body = read_body(req, res, reader, /*multipart_allowed=*/false);
            if (!body) return;
-           if (!AdmitBody(req, res)) return;
            auto parsed = ParseFeedbackJson(body->second.json);
            if (!parsed.ok()) return SendError(res, parsed.status());
            CallContext call = HttpContext();
@@ -276,9 +267,10 @@ void HttpGateway::Routes() {
   });
   s.Get("/readyz", [this](const httplib::Request&, httplib::Response& res) {
     const HealthView h = health_();
-    const bool ready = h.serving && !h.draining;
+    const bool ready = h.serving && !h.draining && !h.overloaded;
     nlohmann::json body = {{"status", h.draining           ? "draining"
                                       : !h.serving         ? "not_serving"
+                                      : h.overloaded       ? "overloaded"
                                       : h.memory_reachable ? "serving"
                                                            : "degraded"},
                            {"memory", h.memory_reachable ? "reachable" : "unreachable"},

@@ -35,6 +35,7 @@ struct HealthView {
   bool memory_reachable = false;
   bool memory_remote = false;
   bool draining = false;
+  bool overloaded = false;  ///< an admitted event waits past its decision budget
 };
 
 class HttpGateway {
@@ -70,11 +71,6 @@ class HttpGateway {
   /// recorded in it.
   bool AdmitSession(const httplib::Request& req, httplib::Response& res, const std::string& session_id,
                     CallContext* call = nullptr) const;
-  /// Token, role and client-rate checks of a request with a body, run by its
-  /// handler after the body was read (see security::InstallHttpGuard); false
-  /// when refused (response written).
-  bool AdmitBody(const httplib::Request& req, httplib::Response& res) const;
-
   PredictionLogic& logic_;
   PredictionMetrics& metrics_;
   std::function<HealthView()> health_;

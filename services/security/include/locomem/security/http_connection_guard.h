@@ -14,7 +14,9 @@
 //    probes, GET /healthz and GET /readyz sent within a second, are served
 //    one request each even over the cap, so that an attacker sharing the
 //    probe's address cannot make the instance look dead),
-// and runs them on a pool that grows on demand from `threads` up to
+// sends responses without delay (TCP_NODELAY), closes a connection with unread
+// bytes by draining them for up to 2 s first (so that an early refusal is not
+// lost to a reset), and runs them on a pool that grows on demand from `threads` up to
 // `max_connections` threads, so that slow connections never queue the others.
 //
 // What a shed client sees: a header or body timeout or a too slow body gets
@@ -60,6 +62,9 @@ struct HttpConnectionLimits {
   double min_body_bytes_per_second = 1024;
   /// Idle time allowed between two requests of a keep-alive connection.
   std::chrono::milliseconds keep_alive_timeout{5000};
+  /// SO_REUSEPORT on the listening socket (another process may then bind the
+  /// same port and share its connections); off by default.
+  bool reuse_port = false;
 };
 
 /// Why the guard closed a connection.

@@ -3,17 +3,15 @@
 // Integration (exact calls):
 //
 //   LOCOMEM_ASSIGN_OR_RETURN(auto http, security::MakeHttpServer(cfg.security.tls));  // TLS-aware factory
-//   security::InstallHttpGuard(*http, sec);            // pre-routing: 401/403/429 for requests without a
-//   body http->Post("/v1/predict", [&](const httplib::Request& req, httplib::Response& res) {
-//     if (security::CheckHttpRequest(*sec, req, res) == Handled) return;  // requests with a body: here
+//   security::InstallHttpGuard(*http, sec);  // pre-routing: 401/403/429 before any body is read
+//   http->Post("/v1/predict", [&](const httplib::Request& req, httplib::Response& res) {
 //     ... parse the body to get session_id ...
 //     if (!security::AdmitHttpSession(*sec, req, res, session_id)) return;  // 403/429 filled in
 //     ...
 //   });
 //
 // An application that needs its own pre-routing handler passes it as `next`
-// to InstallHttpGuard (it runs only for admitted requests), or calls
-// CheckHttpRequest() from its handler. Route keys are "METHOD /path" (see
+// to InstallHttpGuard (it runs only for admitted requests). Route keys are "METHOD /path" (see
 // access_policy.h). Errors use the project's JSON shape
 // {"error":{"code":401,"status":"UNAUTHENTICATED","message":"..."}}; 401 adds
 // "WWW-Authenticate: Bearer", 429 adds "Retry-After: <seconds>".
@@ -38,13 +36,13 @@ httplib::Server::HandlerResponse CheckHttpRequest(const ServerSecurity& security
 /// True when the request has a body (Content-Length > 0 or chunked).
 bool RequestCarriesBody(const httplib::Request& req);
 
-/// Sets the server's pre-routing handler to CheckHttpRequest followed by `next`
-/// for requests WITHOUT a body. A request with a body is passed on unchecked:
-/// refusing it before its body is read makes the connection close with
-/// unread bytes, and the resulting TCP RST can destroy the refusal before the
-/// client reads it. Every route that accepts a body must therefore call
-/// CheckHttpRequest() first in its handler. `security` is kept alive by the
-/// handler.
+/// Sets the server's pre-routing handler to CheckHttpRequest followed by
+/// `next`: every request is authenticated from its headers before its body
+/// is read, and a refused one gets its 401/403/429 at once (with
+/// `Connection: close` when a body was announced: its bytes are never read).
+/// The same check answers "Expect: 100-continue". Handlers then only need
+/// AdmitHttpSession() once they know the session. `security` is kept alive
+/// by the handlers.
 void InstallHttpGuard(httplib::Server& server, std::shared_ptr<const ServerSecurity> security,
                       httplib::Server::HandlerWithResponse next = nullptr);
 

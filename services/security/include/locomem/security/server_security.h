@@ -76,6 +76,14 @@ class ServerSecurity {
   /// when `principal` is non-null it receives the caller.
   grpc::Status Admit(grpc::ServerContext* context, std::string_view method, std::string_view session_id,
                      Principal* principal = nullptr) const;
+  /// The checks of Admit() that need only the call's headers (token, role),
+  /// without the rate limits: handlers run it before they read the request
+  /// message, so that a caller without a valid token holds no thread while
+  /// its message arrives.
+  grpc::Status Precheck(grpc::ServerContext* context, std::string_view method) const;
+  /// UNAUTHENTICATED when a request carries more than one Authorization
+  /// header (`count` of them): which credential counts would be ambiguous.
+  [[nodiscard]] static Status CheckSingleAuthorization(std::size_t count);
 
   // Transport-independent steps (used by the gRPC and REST adapters).
 
@@ -98,6 +106,8 @@ class ServerSecurity {
 
  private:
   ServerSecurity(SecurityConfig config, TokenStore tokens, AccessPolicy grpc, AccessPolicy http);
+  // Token and role of a gRPC call (no session, no rate limit).
+  Result<Principal> CallerOf(grpc::ServerContext* context, std::string_view method) const;
 
   SecurityConfig config_;
   TokenStore tokens_;
