@@ -7,7 +7,7 @@
 # --db /var/lib/locomem/memory.db).
 listen: 127.0.0.1:50061
 db: locomem-memory.db              # SQLite LTM database (relative to the working directory)
-metrics_listen: ""                 # e.g. 127.0.0.1:9461 for Prometheus; "" = off
+metrics_listen: ""                 # e.g. 127.0.0.1:9461 for Prometheus (GET /metrics, role admin); "" = off
 maintenance_interval_seconds: 300  # background decay + prune; 0 = only the RPC
 shutdown_grace_seconds: 10         # in-flight calls may finish this long on SIGTERM
 stm:

@@ -4,6 +4,9 @@
 #include <grpcpp/health_check_service_interface.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <cstdlib>
+
 namespace locomem::memory_service {
 namespace {
 
@@ -27,7 +30,8 @@ Status MemoryApp::Start() {
   LOCOMEM_RETURN_IF_ERROR(Validate(config_));
   // Security first: bad TLS files or token files fail before anything opens.
   LOCOMEM_ASSIGN_OR_RETURN(security_, security::ServerSecurity::Create(config_.security, "locomem-memory"));
-  LOCOMEM_ASSIGN_OR_RETURN(metrics_server_, service::MetricsServer::Start(config_.metrics_listen));
+  // The registry only: /metrics is served below behind the access rules.
+  LOCOMEM_ASSIGN_OR_RETURN(metrics_server_, service::MetricsServer::Start(""));
   auto& registry = metrics_server_->registry();
   rpc_metrics_ = std::make_unique<service::RpcMetrics>(registry, "locomem_memory");
   events_gauge_ = &prometheus::BuildGauge()
@@ -72,6 +76,8 @@ Status MemoryApp::Start() {
   // Clients may ping every 10 s without data (keepalive); refuse faster pings.
   builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS, 10000);
   builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  // No SO_REUSEPORT: a second process on the same port fails to start.
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.RegisterService(service_.get());
   server_ = builder.BuildAndStart();
   if (!server_ || port == 0) {
@@ -84,12 +90,44 @@ Status MemoryApp::Start() {
   health->SetServingStatus(true);
   health->SetServingStatus("locomem.v1.MemoryService", true);
   RefreshGauges();
+  if (Status metrics = ServeMetrics(); !metrics.ok()) {
+    server_->Shutdown();
+    server_.reset();
+    (void)memory_->Close();
+    return metrics;
+  }
   housekeeping_ = std::thread([this] { Housekeeping(); });
   spdlog::info("locomem-memory listening on {} ({}, access control {}, db {}, index {}, metrics {})",
                bound_address_, config_.security.tls.enabled() ? "TLS" : "plaintext",
                security_->auth_enabled() ? "on" : "DISABLED", config_.db,
                memory::IndexKindName(config_.ltm.index),
-               config_.metrics_listen.empty() ? std::string("off") : config_.metrics_listen);
+               metrics_address_.empty() ? std::string("off") : "on " + metrics_address_);
+  return Status::Ok();
+}
+
+Status MemoryApp::ServeMetrics() {
+  if (config_.metrics_listen.empty()) return Status::Ok();
+  const auto colon = config_.metrics_listen.rfind(':');
+  if (colon == std::string::npos)
+    return InvalidArgument("metrics_listen: '" + config_.metrics_listen + "' is not HOST:PORT");
+  const std::string host = config_.metrics_listen.substr(0, colon);
+  const int port = std::atoi(config_.metrics_listen.c_str() + colon + 1);
+  security::HttpConnectionLimits limits;
+  limits.threads = 2;
+  limits.max_connections = 16;
+  LOCOMEM_ASSIGN_OR_RETURN(metrics_http_, security::MakeGuardedHttpServer(config_.security.tls, limits));
+  // The same tokens and roles as the gRPC port (GET /metrics: role admin).
+  security::InstallHttpGuard(*metrics_http_, security_);
+  metrics_http_->Get("/metrics", [this](const httplib::Request&, httplib::Response& res) {
+    res.set_content(metrics_server_->Serialize(), "text/plain; version=0.0.4; charset=utf-8");
+  });
+  const int bound = port == 0 ? metrics_http_->bind_to_any_port(host)
+                              : (metrics_http_->bind_to_port(host, port) ? port : -1);
+  if (bound <= 0)
+    return Unavailable("cannot serve metrics on '" + config_.metrics_listen +
+                       "' (address in use or not local)");
+  metrics_address_ = host + ":" + std::to_string(bound);
+  metrics_thread_ = std::thread([this] { metrics_http_->listen_after_bind(); });
   return Status::Ok();
 }
 
@@ -97,7 +135,19 @@ void MemoryApp::RefreshGauges() {
   sessions_gauge_->Set(static_cast<double>(memory_->stm().SessionCount()));
   auto stats = memory_->ltm().Stats("");
   if (!stats.ok()) return;
-  for (const auto& s : *stats) events_gauge_->Add({{"namespace", s.ns}}).Set(static_cast<double>(s.events));
+  // Label values stay a bounded set: the largest namespaces by name, the rest
+  // summed under "(other)".
+  std::sort(stats->begin(), stats->end(), [](const auto& a, const auto& b) { return a.events > b.events; });
+  double other = 0;
+  for (std::size_t i = 0; i < stats->size(); ++i) {
+    const auto& s = (*stats)[i];
+    if (i < kMaxNamespaceLabels) {
+      events_gauge_->Add({{"namespace", s.ns}}).Set(static_cast<double>(s.events));
+    } else {
+      other += static_cast<double>(s.events);
+    }
+  }
+  if (stats->size() > kMaxNamespaceLabels) events_gauge_->Add({{"namespace", "(other)"}}).Set(other);
 }
 
 void MemoryApp::Housekeeping() {
@@ -150,6 +200,8 @@ Status MemoryApp::Shutdown() {
     server_->Wait();
   }
   if (housekeeping_.joinable()) housekeeping_.join();
+  if (metrics_http_) metrics_http_->stop();
+  if (metrics_thread_.joinable()) metrics_thread_.join();
   Status s;
   if (memory_) s = memory_->Close();
   spdlog::info("locomem-memory stopped{}", s.ok() ? "" : " (close failed: " + s.ToString() + ")");

@@ -1,5 +1,6 @@
 // MemoryApp: the one object that owns everything locomem-memory runs —
-// EmbeddedMemory, the metrics registry/exposer, the gRPC server and the
+// EmbeddedMemory, the metrics registry and its GET /metrics listener (behind
+// the same tokens and roles as the gRPC port), the gRPC server and the
 // housekeeping thread (STM eviction, gauges, periodic LTM maintenance).
 //
 // Lifecycle: Start() -> serving (health SERVING) -> Shutdown(): health
@@ -14,6 +15,8 @@
 #include <thread>
 
 #include "locomem/memory/embedded_memory.h"
+#include "locomem/security/http_connection_guard.h"
+#include "locomem/security/http_guard.h"
 #include "locomem/security/server_security.h"
 #include "locomem/service/metrics.h"
 #include "memory_config.h"
@@ -40,6 +43,10 @@ class MemoryApp {
  private:
   void Housekeeping();
   void RefreshGauges();
+  // GET /metrics on metrics_listen behind the access rules (role admin).
+  Status ServeMetrics();
+
+  static constexpr std::size_t kMaxNamespaceLabels = 64;
 
   MemoryServiceConfig config_;
   std::unique_ptr<service::MetricsServer> metrics_server_;
@@ -54,6 +61,9 @@ class MemoryApp {
   std::unique_ptr<MemoryServiceImpl> service_;
   std::unique_ptr<grpc::Server> server_;
   std::string bound_address_;
+  std::unique_ptr<httplib::Server> metrics_http_;
+  std::string metrics_address_;  // bound, "" when off
+  std::thread metrics_thread_;
 
   std::mutex mu_;
   std::condition_variable cv_;
