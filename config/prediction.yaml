@@ -23,6 +23,12 @@ server:
   max_pending: 1024               # queued events before RESOURCE_EXHAUSTED
   default_timeout_ms: 30000       # per event when the client sets no deadline
   drain_timeout_ms: 10000         # graceful shutdown budget
+  decision_budget_ms: 300         # longest wait for an admitted event's start; longer -> health NOT_SERVING
+  stream_max_queued_results: 256  # results of one stream waiting for its client; one more cancels the stream
+  stream_stall_timeout_ms: 10000  # a stream whose result cannot be written this long is cancelled
+  grpc_max_threads: 256           # gRPC server threads (calls being handled + pollers); more calls -> RESOURCE_EXHAUSTED
+  grpc_max_concurrent_streams: 100  # calls one HTTP/2 connection may have open; more -> refused (REFUSED_STREAM)
+  reuse_port: false               # SO_REUSEPORT on both listeners; false: a second instance cannot bind them
   max_clock_skew_seconds: 300     # events further ahead of the server clock -> INVALID_ARGUMENT (replays too)
   max_event_age_seconds: 86400    # live events older -> INVALID_ARGUMENT; 0 = no bound; `replay` (admin) lifts it
 logging:

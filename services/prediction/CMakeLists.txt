@@ -9,6 +9,7 @@ add_library(locomem_prediction_core STATIC
   src/transport/rest_request.cc
   src/transport/rest_values.cc
   src/transport/result_convert.cc
+  src/transport/stream_writer.cc
   # logic
   src/logic/memory_link.cc
   src/logic/prediction_logic.cc

@@ -119,9 +119,9 @@ std::unique_ptr<Deployment> Deployment::Start(const DeploymentOptions& options) 
   p.env = options.prediction_env;
   // The shipped default bound on a live event's age (service_launch lifts it for other tests).
   p.env.try_emplace("LOCOMEM_MAX_EVENT_AGE_SECONDS", "86400");
-  p.config_yaml = "security:\n  tokens_file: " + dir + "/tokens.yaml\n" + (options.tls ? ServerTlsYaml() : "") +
-                  "memory:\n  remote:\n    token_file: " + dir + "/memory.token\n" +
-                  Indented(options.prediction_memory_yaml) + options.prediction_yaml;
+  p.config_yaml = "security:\n  tokens_file: " + dir + "/tokens.yaml\n" +
+                  (options.tls ? ServerTlsYaml() : "") + "memory:\n  remote:\n    token_file: " + dir +
+                  "/memory.token\n" + Indented(options.prediction_memory_yaml) + options.prediction_yaml;
   d->prediction_ = StartPredictionService(p);
   if (!d->prediction_) return nullptr;
   d->prediction_channel_ = d->prediction_->Channel(d->tls_);

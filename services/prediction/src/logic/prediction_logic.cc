@@ -155,12 +155,16 @@ Status PredictionLogic::Enqueue(v1::PredictRequest request, CallContext ctx, Cal
   }
   call.request.deadline = EffectiveDeadline(ctx);
   const auto queued_at = Clock::now();
+  // The latest start that can still be answered in time: the deadline, capped by the decision budget.
+  const auto start_by = std::min(*call.request.deadline, queued_at + options_.decision_budget);
   if (event.event_id.empty()) event.event_id = agent_->NewEventId();
   const std::string session_id = event.session_id;
   const std::string request_id = request_ids_.Next();
   auto req = std::make_shared<v1::PredictRequest>(std::move(request));
+  const AdmissionLedger::Entry admitted = ledger_.Admit(start_by);
   auto task = [this, req, event = std::move(event), call = std::move(call), ctx = std::move(ctx),
-               done = std::move(done), request_id, queued_at]() mutable {
+               done = std::move(done), request_id, queued_at, admitted]() mutable {
+    ledger_.Started(admitted);
     const double queue_ms = MsSince(queued_at);
     const std::string event_id = event.event_id;
     Result<v1::PredictResult> result = Cancelled("the caller cancelled the request");
@@ -183,17 +187,28 @@ Status PredictionLogic::Enqueue(v1::PredictRequest request, CallContext ctx, Cal
     }
     done(std::move(result));
   };
-  return may_run_here ? executor_.RunHereOrSubmit(session_id, std::move(task))
-                      : executor_.Submit(session_id, std::move(task));
+  const Status queued = may_run_here ? executor_.RunHereOrSubmit(session_id, std::move(task))
+                                     : executor_.Submit(session_id, std::move(task));
+  if (!queued.ok()) ledger_.Started(admitted);  // refused: the task never runs
+  return queued;
 }
 
 Result<v1::PredictResult> PredictionLogic::Predict(v1::PredictRequest request, CallContext ctx) {
+  const auto deadline = EffectiveDeadline(ctx);
   auto promise = std::make_shared<std::promise<Result<v1::PredictResult>>>();
   auto future = promise->get_future();
   LOCOMEM_RETURN_IF_ERROR(Enqueue(
       std::move(request), std::move(ctx),
       [promise](Result<v1::PredictResult> r) { promise->set_value(std::move(r)); }, /*may_run_here=*/true));
+  // The caller waits no longer than its deadline; the event still runs (or
+  // is dropped as expired) on its worker, and its result is discarded.
+  if (future.wait_until(deadline) == std::future_status::timeout)
+    return DeadlineExceeded("no result within the call's deadline: the event was still queued or running");
   return future.get();
+}
+
+bool PredictionLogic::Overloaded() const {
+  return ledger_.Late(Clock::now());
 }
 
 Result<v1::PredictResult> PredictionLogic::RunPrediction(const v1::PredictRequest& request,
@@ -288,9 +303,10 @@ Result<v1::FeedbackResponse> PredictionLogic::SubmitFeedback(const v1::FeedbackR
     mode = static_cast<Mode>(static_cast<int>(request.confirmed_mode()));
   }
   if (!request.confirmed_mode_name().empty()) {
-    const auto named = ModeFromName(request.confirmed_mode_name());
+    const auto named = ModeFromSpelling(request.confirmed_mode_name());
     if (!named)
-      return InvalidArgument("confirmed_mode_name: '" + request.confirmed_mode_name() + "' is not a mode");
+      return InvalidArgument("confirmed_mode_name: '" + request.confirmed_mode_name().substr(0, 64) +
+                             "' is not a mode (e.g. STAIR_ASCENSION or \"Stair Ascension\")");
     if (mode && *mode != *named)
       return InvalidArgument("confirmed_mode and confirmed_mode_name name different modes");
     mode = named;

@@ -81,6 +81,23 @@ PredictionMetrics::PredictionMetrics()
                     .Name("locomem_http_shed_connections_total")
                     .Help("REST connections closed by the connection guard, by reason")
                     .Register(*registry_);
+  streams_cancelled_ = &prometheus::BuildCounter()
+                            .Name("locomem_streams_cancelled_total")
+                            .Help(
+                                "StreamPredict streams the server cancelled because the client did not read "
+                                "its results, by reason (stalled, queue_full)")
+                            .Register(*registry_);
+  events_shed_ = &prometheus::BuildCounter()
+                      .Name("locomem_events_shed_total")
+                      .Help(
+                          "Events refused at admission or before they started because they could not be "
+                          "answered in time or a cap was reached, by reason")
+                      .Register(*registry_);
+  overloaded_ = &prometheus::BuildGauge()
+                     .Name("locomem_overloaded")
+                     .Help("1 while an admitted event waits past its decision budget (health NOT_SERVING)")
+                     .Register(*registry_)
+                     .Add({});
 }
 
 void PredictionMetrics::ObserveHttp(std::string_view route, std::string_view method, int http_status,
@@ -128,6 +145,15 @@ void PredictionMetrics::SetSessions(std::string_view table, double sessions) {
 }
 void PredictionMetrics::CountShedConnection(std::string_view reason) {
   http_shed_->Add({{"reason", std::string(reason)}}).Increment();
+}
+void PredictionMetrics::CountStreamCancelled(std::string_view reason) {
+  streams_cancelled_->Add({{"reason", std::string(reason)}}).Increment();
+}
+void PredictionMetrics::CountShedEvent(std::string_view reason) {
+  events_shed_->Add({{"reason", std::string(reason)}}).Increment();
+}
+void PredictionMetrics::SetOverloaded(bool overloaded) {
+  overloaded_->Set(overloaded ? 1 : 0);
 }
 void PredictionMetrics::StreamOpened() {
   open_streams_->Increment();

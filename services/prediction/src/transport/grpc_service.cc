@@ -2,13 +2,11 @@
 
 #include <spdlog/spdlog.h>
 
-#include <condition_variable>
-#include <map>
-#include <mutex>
-#include <set>
+#include <algorithm>
 #include <type_traits>
 
 #include "locomem/prediction/request_decoding.h"
+#include "locomem/prediction/stream_writer.h"
 #include "locomem/transport/grpc_status.h"
 
 namespace locomem::prediction {
@@ -21,66 +19,6 @@ using ResultStream = grpc::ServerReaderWriter<v1::PredictResult, grpc::ByteBuffe
 double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
-
-// Waits for the stream's outstanding events and serialises writes: the sync
-// API allows one Write at a time.
-class StreamState {
- public:
-  void Added() {
-    std::lock_guard lock(mu_);
-    ++outstanding_;
-  }
-  // Returns false once the stream is broken (the result could not be sent).
-  // A provisional result (cascade) announces its revision: the stream stays
-  // open until that revision was written too, and a revision that came early
-  // is written right after it.
-  bool Write(ResultStream* stream, const v1::PredictResult& r) {
-    std::lock_guard lock(mu_);
-    WriteLocked(stream, r);
-    if (r.provisional()) {
-      const auto early = early_.find(r.event_id());
-      if (early != early_.end()) {
-        WriteLocked(stream, early->second);
-        early_.erase(early);
-      } else {
-        awaited_.insert(r.event_id());
-        ++outstanding_;
-      }
-    }
-    return !broken_;
-  }
-  void WriteRevision(ResultStream* stream, v1::PredictResult r) {
-    std::lock_guard lock(mu_);
-    const auto it = awaited_.find(r.event_id());
-    if (it == awaited_.end()) {
-      early_.emplace(r.event_id(), std::move(r));
-      return;
-    }
-    awaited_.erase(it);
-    WriteLocked(stream, r);
-    if (--outstanding_ == 0) cv_.notify_all();
-  }
-  void Done() {
-    std::lock_guard lock(mu_);
-    if (--outstanding_ == 0) cv_.notify_all();
-  }
-  void WaitAll() {
-    std::unique_lock lock(mu_);
-    cv_.wait(lock, [&] { return outstanding_ == 0; });
-  }
-
- private:
-  std::mutex mu_;
-  std::condition_variable cv_;
-  void WriteLocked(ResultStream* stream, const v1::PredictResult& r) {
-    if (!broken_ && !stream->Write(r)) broken_ = true;
-  }
-
-  int outstanding_ = 0;
-  bool broken_ = false;
-  std::multiset<std::string> awaited_;                   // provisional written, revision not yet
-  std::multimap<std::string, v1::PredictResult> early_;  // revision before its provisional result
-};
 
 // What an error result echoes of its request (not the frames: they can be megabytes).
 struct EventKey {
@@ -108,8 +46,14 @@ int MethodIndex(std::string_view method) {
 }  // namespace
 
 PredictionGrpcService::PredictionGrpcService(PredictionLogic& logic, PredictionMetrics& metrics,
-                                             std::shared_ptr<const security::ServerSecurity> security)
-    : logic_(logic), metrics_(metrics), security_(std::move(security)) {
+                                             std::shared_ptr<const security::ServerSecurity> security,
+                                             StreamWriter::Options streams)
+    : logic_(logic),
+      metrics_(metrics),
+      security_(std::move(security)),
+      streams_(streams),
+      watchdog_(std::clamp(streams.stall_timeout / 4, std::chrono::milliseconds(10),
+                           std::chrono::milliseconds(1000))) {
   DecodeRequestsHere("Predict", &PredictionGrpcService::PredictOwned);
   DecodeRequestsHere("GetSession", &PredictionGrpcService::GetSession);
   DecodeRequestsHere("EndSession", &PredictionGrpcService::EndSession);
@@ -136,6 +80,9 @@ void PredictionGrpcService::DecodeRequestsHere(
                          [this, rpc, handler](grpc::ServerContext* ctx,
                                               grpc::ServerUnaryStreamer<grpc::ByteBuffer, Reply>* call) {
                            const auto start = Clock::now();
+                           // Token and role before the message is read: a caller without
+                           // them holds this thread no longer than its headers took.
+                           if (auto checked = Precheck(ctx, rpc, start); !checked.ok()) return checked;
                            grpc::ByteBuffer bytes;
                            if (!call->Read(&bytes))
                              return ToGrpcStatus(Cancelled("the request never arrived"));
@@ -176,6 +123,18 @@ grpc::Status PredictionGrpcService::Finish(std::string_view rpc, const Status& s
   return ToGrpcStatus(status);
 }
 
+grpc::Status PredictionGrpcService::Precheck(grpc::ServerContext* ctx, std::string_view rpc,
+                                             Clock::time_point start) {
+  const grpc::Status checked =
+      security_->Precheck(ctx, std::string("/locomem.v1.PredictionService/") + std::string(rpc));
+  if (!checked.ok()) {
+    const StatusCode code = FromGrpcStatus(checked).code();
+    metrics_.ObserveGrpc(rpc, code, SecondsSince(start));
+    metrics_.CountError("grpc", code);
+  }
+  return checked;
+}
+
 grpc::Status PredictionGrpcService::Admit(grpc::ServerContext* ctx, std::string_view rpc,
                                           std::string_view session_id, Clock::time_point start,
                                           CallContext* call) {
@@ -210,11 +169,28 @@ grpc::Status PredictionGrpcService::PredictOwned(grpc::ServerContext* ctx, v1::P
 }
 
 grpc::Status PredictionGrpcService::ServeStream(grpc::ServerContext* ctx, ResultStream* stream) {
+  if (auto checked = Precheck(ctx, "StreamPredict", Clock::now()); !checked.ok()) return checked;
   metrics_.StreamOpened();
-  StreamState state;
+  const std::string peer = ctx->peer();
+  // Results are written by the stream's own writer thread: a client that
+  // stops reading stalls that thread only, and is cancelled (stream_writer.h).
+  StreamWriter writer(
+      streams_, [stream](const v1::PredictResult& r) { return stream->Write(r); },
+      [this, ctx, peer](StreamCancelReason reason) {
+        metrics_.CountStreamCancelled(StreamCancelReasonName(reason));
+        spdlog::warn(
+            "StreamPredict from {} cancelled: {}", peer,
+            reason == StreamCancelReason::kStalled
+                ? "a result could not be written for " + std::to_string(streams_.stall_timeout.count()) +
+                      " ms (the client does not read; server.stream_stall_timeout_ms)"
+                : std::to_string(streams_.max_queued) +
+                      " results waited for the client to read them (server.stream_max_queued_results)");
+        ctx->TryCancel();
+      });
+  watchdog_.Watch(&writer);
   grpc::ByteBuffer bytes;
   std::uint64_t events = 0;
-  while (stream->Read(&bytes)) {
+  while (!writer.cancelled() && stream->Read(&bytes)) {
     ++events;
     const auto start = Clock::now();
     v1::PredictRequest request;
@@ -227,45 +203,44 @@ grpc::Status PredictionGrpcService::ServeStream(grpc::ServerContext* ctx, Result
         metrics_.ObserveGrpc("StreamPredict", refusal.code(), SecondsSince(start));
         metrics_.CountError("grpc", refusal.code());
       }
-      state.Added();
-      state.Write(stream, ErrorResult(EventKey{request.event_id(), request.session_id(), request.timestamp()},
-                                      refusal));
-      state.Done();
+      writer.Deliver(
+          ErrorResult(EventKey{request.event_id(), request.session_id(), request.timestamp()}, refusal));
       continue;
     }
     // Each event is bounded by the stream's deadline when the client set one,
     // else by the logic's default timeout.
     CallContext c = ContextOf(ctx);
     c.transport = "grpc-stream";
-    c.on_revision = [&state, stream](v1::PredictResult r) { state.WriteRevision(stream, std::move(r)); };
+    c.on_revision = [&writer](v1::PredictResult r) { writer.DeliverRevision(std::move(r)); };
     const EventKey key{request.event_id(), request.session_id(), request.timestamp()};
     // Per event: a refused event is answered with its error, the stream stays open.
     if (auto admitted = Admit(ctx, "StreamPredict", request.session_id(), start, &c); !admitted.ok()) {
-      state.Added();
-      state.Write(stream, ErrorResult(key, FromGrpcStatus(admitted)));
-      state.Done();
+      writer.Deliver(ErrorResult(key, FromGrpcStatus(admitted)));
       continue;
     }
-    state.Added();
-    const Status queued = logic_.PredictAsync(
-        std::move(request), c, [this, &state, stream, key, start](Result<v1::PredictResult> r) {
+    writer.Added();
+    const Status queued =
+        logic_.PredictAsync(std::move(request), c, [this, &writer, key, start](Result<v1::PredictResult> r) {
           const Status s = r.status();
           metrics_.ObserveGrpc("StreamPredict", s.code(), SecondsSince(start));
           if (!s.ok()) metrics_.CountError("grpc", s.code());
-          state.Write(stream, r.ok() ? r.value() : ErrorResult(key, s));
-          state.Done();
+          writer.Deliver(r.ok() ? std::move(r).value() : ErrorResult(key, s));
+          writer.Done();
         });
     if (!queued.ok()) {
       metrics_.ObserveGrpc("StreamPredict", queued.code(), SecondsSince(start));
       metrics_.CountError("grpc", queued.code());
-      state.Write(stream, ErrorResult(key, queued));
-      state.Done();
+      writer.Deliver(ErrorResult(key, queued));
+      writer.Done();
     }
   }
   // The references captured by queued events must stay valid until they ran.
-  state.WaitAll();
+  writer.WaitAll();
+  writer.Close();
+  watchdog_.Forget(&writer);
   metrics_.StreamClosed();
   spdlog::debug("stream closed after {} events (cancelled={})", events, ctx->IsCancelled());
+  if (writer.cancelled() && !ctx->IsCancelled()) return ToGrpcStatus(Cancelled("the stream broke"));
   return grpc::Status::OK;
 }
 

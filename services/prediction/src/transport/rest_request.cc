@@ -11,6 +11,7 @@
 
 #include "locomem/modes.h"
 #include "locomem/prediction/rest_values.h"
+#include "locomem/prediction/result_convert.h"
 #include "locomem/text.h"
 
 namespace locomem::prediction {
@@ -309,10 +310,7 @@ Result<v1::FeedbackRequest> ParseFeedbackJson(std::string_view body) {
         continue;
       }
       LOCOMEM_ASSIGN_OR_RETURN(const std::string text, RequireString(value, "confirmed_mode"));
-      v1::LocomotionMode m{};
-      if (v1::LocomotionMode_Parse(text, &m) && m != v1::LOCOMOTION_MODE_UNSPECIFIED) {
-        req.set_confirmed_mode(m);
-      } else if (auto mode = ModeFromName(text)) {
+      if (auto mode = ModeFromSpelling(text)) {
         req.set_confirmed_mode(static_cast<v1::LocomotionMode>(static_cast<int>(*mode)));
       } else {
         return InvalidArgument("confirmed_mode: '" + text.substr(0, 64) +

@@ -72,4 +72,11 @@ v1::PredictResult PredictResultToProto(const agent::PredictionResult& r) {
   return out;
 }
 
+std::optional<Mode> ModeFromSpelling(std::string_view text) {
+  v1::LocomotionMode m{};
+  if (v1::LocomotionMode_Parse(std::string(text), &m) && m != v1::LOCOMOTION_MODE_UNSPECIFIED)
+    return static_cast<Mode>(static_cast<int>(m));
+  return ModeFromName(text);
+}
+
 }  // namespace locomem::prediction

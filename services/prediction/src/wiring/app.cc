@@ -2,12 +2,14 @@
 
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/health_check_service_interface.h>
+#include <grpcpp/resource_quota.h>
 #include <spdlog/spdlog.h>
 
 #include "locomem/agent/agent.h"
 #include "locomem/agent/image_threads.h"
 #include "locomem/memory/embedded_memory.h"
 #include "locomem/prediction/grpc_service.h"
+#include "locomem/prediction/stream_writer.h"
 #include "locomem/service/remote_memory.h"
 #include "locomem/service/remote_memory_config.h"
 
@@ -72,6 +74,7 @@ Status App::Start() {
   LogicOptions lo;
   lo.frame_limits = cfg_.frames;
   lo.default_timeout = cfg_.server.default_timeout;
+  lo.decision_budget = cfg_.server.decision_budget;
   lo.executor.workers = cfg_.server.workers;
   lo.executor.max_pending = cfg_.server.max_pending;
   lo.clock.max_future_seconds = cfg_.server.max_clock_skew_seconds;
@@ -91,6 +94,7 @@ Status App::Start() {
     go.connections.io_timeout = cfg_.server.http_io_timeout;
     go.connections.min_body_bytes_per_second = cfg_.server.http_min_body_bytes_per_second;
     go.connections.keep_alive_timeout = cfg_.server.http_keep_alive_timeout;
+    go.connections.reuse_port = cfg_.server.reuse_port;
     go.tls = cfg_.security.tls;
     gateway_ = std::make_unique<HttpGateway>(
         *logic_, metrics_, [this] { return Health(); }, go, security_);
@@ -101,6 +105,7 @@ Status App::Start() {
   memory_->AddListener([this](bool reachable) { OnMemoryReachable(reachable); });
   memory_->Start();
   OnMemoryReachable(memory_->reachable());
+  health_thread_ = std::thread([this] { WatchLoad(); });
   spdlog::info(
       "locomem-prediction: gRPC on port {} ({}, access control {}), REST on {}, memory {}, backend {}, {} "
       "workers, {} image threads",
@@ -114,10 +119,22 @@ Status App::Start() {
 Status App::BuildGrpcServer() {
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
-  service_ = std::make_unique<PredictionGrpcService>(*logic_, metrics_, security_);
+  StreamWriter::Options streams;
+  streams.max_queued = cfg_.server.stream_max_queued_results;
+  streams.stall_timeout = cfg_.server.stream_stall_timeout;
+  service_ = std::make_unique<PredictionGrpcService>(*logic_, metrics_, security_, streams);
   grpc::ServerBuilder builder;
   LOCOMEM_RETURN_IF_ERROR(security_->AddListeningPort(builder, cfg_.server.listen, &grpc_port_));
   builder.RegisterService(service_.get());
+  // Threads of the sync server (handlers and pollers) are capped: past the
+  // cap a new call is refused with RESOURCE_EXHAUSTED instead of taking a
+  // thread, and a connection may hold at most max_concurrent_streams calls.
+  grpc::ResourceQuota quota("locomem-prediction");
+  quota.SetMaxThreads(cfg_.server.grpc_max_threads);
+  builder.SetResourceQuota(quota);
+  builder.AddChannelArgument(GRPC_ARG_MAX_CONCURRENT_STREAMS, cfg_.server.grpc_max_concurrent_streams);
+  // gRPC sets SO_REUSEPORT by default: a second process could bind the same port.
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, cfg_.server.reuse_port ? 1 : 0);
   builder.SetMaxReceiveMessageSize(static_cast<int>(cfg_.server.max_receive_bytes));
   builder.SetMaxSendMessageSize(static_cast<int>(cfg_.server.max_receive_bytes));
   // A unary handler's thread is busy for a whole prediction (it runs the
@@ -149,16 +166,40 @@ void App::OnMemoryReachable(bool reachable) {
 void App::SetServing(bool serving) {
   std::lock_guard lock(health_mu_);
   serving_.store(serving);
+  PublishHealthLocked();
+}
+
+void App::PublishHealthLocked() {
   if (!server_) return;
   auto* health = server_->GetHealthCheckService();
   if (health == nullptr) return;
+  const bool serving = serving_.load() && !overloaded_.load();
   health->SetServingStatus("", serving);
   health->SetServingStatus(kServiceName, serving);
+}
+
+void App::WatchLoad() {
+  // Readiness follows the oldest waiting event: a load balancer stops
+  // sending new calls while this instance cannot start them in time.
+  constexpr auto kPeriod = std::chrono::milliseconds(50);
+  std::unique_lock stop_lock(stop_mu_);
+  while (!stop_cv_.wait_for(stop_lock, kPeriod, [&] { return stop_watching_; })) {
+    const bool overloaded = logic_->Overloaded();
+    if (overloaded == overloaded_.load()) continue;
+    std::lock_guard lock(health_mu_);
+    overloaded_.store(overloaded);
+    metrics_.SetOverloaded(overloaded);
+    spdlog::warn(overloaded
+                     ? "overloaded: an admitted event waits past its decision budget; health NOT_SERVING"
+                     : "no longer overloaded: health follows memory reachability again");
+    PublishHealthLocked();
+  }
 }
 
 HealthView App::Health() const {
   HealthView h;
   h.serving = serving_.load();
+  h.overloaded = overloaded_.load();
   h.draining = draining_.load();
   h.memory_reachable = memory_ && memory_->reachable();
   h.memory_remote = memory_ && memory_->remote();
@@ -171,6 +212,12 @@ void App::Shutdown() {
     spdlog::info("shutting down: draining for up to {} ms", cfg_.server.drain_timeout.count());
     draining_.store(true);
     SetServing(false);
+    {
+      std::lock_guard lock(stop_mu_);
+      stop_watching_ = true;
+    }
+    stop_cv_.notify_all();
+    if (health_thread_.joinable()) health_thread_.join();
     if (gateway_) gateway_->Stop();
     if (server_) {
       server_->Shutdown(std::chrono::system_clock::now() + cfg_.server.drain_timeout);

@@ -10,12 +10,30 @@ namespace {
 using config::Section;
 
 Status ApplyServer(const Section& s, ServerConfig* c) {
-  LOCOMEM_RETURN_IF_ERROR(
-      s.CheckKeys({"listen", "http_listen", "max_receive_bytes", "http_max_body_bytes", "http_threads",
-                   "workers", "image_threads", "max_pending", "default_timeout_ms", "drain_timeout_ms",
-                   "max_clock_skew_seconds", "max_event_age_seconds", "http_max_connections",
-                   "http_max_connections_per_client", "http_header_timeout_ms", "http_io_timeout_ms",
-                   "http_min_body_bytes_per_second", "http_keep_alive_timeout_ms"}));
+  LOCOMEM_RETURN_IF_ERROR(s.CheckKeys({"listen",
+                                       "http_listen",
+                                       "max_receive_bytes",
+                                       "http_max_body_bytes",
+                                       "http_threads",
+                                       "workers",
+                                       "image_threads",
+                                       "max_pending",
+                                       "default_timeout_ms",
+                                       "drain_timeout_ms",
+                                       "max_clock_skew_seconds",
+                                       "max_event_age_seconds",
+                                       "http_max_connections",
+                                       "http_max_connections_per_client",
+                                       "http_header_timeout_ms",
+                                       "http_io_timeout_ms",
+                                       "http_min_body_bytes_per_second",
+                                       "http_keep_alive_timeout_ms",
+                                       "decision_budget_ms",
+                                       "stream_max_queued_results",
+                                       "stream_stall_timeout_ms",
+                                       "grpc_max_threads",
+                                       "grpc_max_concurrent_streams",
+                                       "reuse_port"}));
   LOCOMEM_RETURN_IF_ERROR(s.String("listen", &c->listen));
   LOCOMEM_RETURN_IF_ERROR(s.String("http_listen", &c->http_listen));
   LOCOMEM_RETURN_IF_ERROR(s.Int("max_receive_bytes", &c->max_receive_bytes));
@@ -32,6 +50,12 @@ Status ApplyServer(const Section& s, ServerConfig* c) {
   LOCOMEM_RETURN_IF_ERROR(s.Int("max_pending", &c->max_pending));
   LOCOMEM_RETURN_IF_ERROR(s.Millis("default_timeout_ms", &c->default_timeout));
   LOCOMEM_RETURN_IF_ERROR(s.Millis("drain_timeout_ms", &c->drain_timeout));
+  LOCOMEM_RETURN_IF_ERROR(s.Millis("decision_budget_ms", &c->decision_budget));
+  LOCOMEM_RETURN_IF_ERROR(s.Int("stream_max_queued_results", &c->stream_max_queued_results));
+  LOCOMEM_RETURN_IF_ERROR(s.Millis("stream_stall_timeout_ms", &c->stream_stall_timeout));
+  LOCOMEM_RETURN_IF_ERROR(s.Int("grpc_max_threads", &c->grpc_max_threads, 8, 65536));
+  LOCOMEM_RETURN_IF_ERROR(s.Int("grpc_max_concurrent_streams", &c->grpc_max_concurrent_streams, 1, 1 << 20));
+  LOCOMEM_RETURN_IF_ERROR(s.Bool("reuse_port", &c->reuse_port));
   LOCOMEM_RETURN_IF_ERROR(s.Double("max_clock_skew_seconds", &c->max_clock_skew_seconds));
   return s.Double("max_event_age_seconds", &c->max_event_age_seconds);
 }
@@ -156,6 +180,12 @@ Status ValidateConfig(const PredictionConfig& cfg) {
     return InvalidArgument("server.http_max_body_bytes: must be at least 65536");
   if (cfg.server.default_timeout.count() <= 0)
     return InvalidArgument("server.default_timeout_ms: must be > 0");
+  if (cfg.server.decision_budget.count() <= 0)
+    return InvalidArgument("server.decision_budget_ms: must be > 0");
+  if (cfg.server.stream_max_queued_results < 1)
+    return InvalidArgument("server.stream_max_queued_results: must be >= 1");
+  if (cfg.server.stream_stall_timeout.count() <= 0)
+    return InvalidArgument("server.stream_stall_timeout_ms: must be > 0");
   if (cfg.logging.format != "text" && cfg.logging.format != "json")
     return InvalidArgument("logging.format: '" + cfg.logging.format + "' is not text or json");
   if (cfg.memory.address != "embedded")

@@ -5,7 +5,8 @@
 // (TLS), interceptors and further services are added in one place.
 //
 // States: Start() -> health NOT_SERVING until the memory store is reachable
-// (embedded: once open) -> SERVING; Shutdown() -> NOT_SERVING (draining),
+// (embedded: once open) -> SERVING, and NOT_SERVING again while an admitted
+// event waits past its decision budget (overloaded); Shutdown() -> NOT_SERVING (draining),
 // REST stops, gRPC stops accepting and in-flight calls and streams get
 // `drain_timeout` to finish, queued events run, memory closes.
 //
@@ -16,8 +17,10 @@
 #include <grpcpp/grpcpp.h>
 
 #include <atomic>
+#include <condition_variable>
 #include <memory>
 #include <mutex>
+#include <thread>
 
 #include "locomem/prediction/cascade_metrics.h"
 #include "locomem/prediction/fallback_metrics.h"
@@ -58,6 +61,10 @@ class App {
   Status BuildGrpcServer();
   void OnMemoryReachable(bool reachable);
   void SetServing(bool serving);
+  // Health = serving and not overloaded; the caller holds health_mu_.
+  void PublishHealthLocked();
+  // Follows logic_->Overloaded() until Shutdown (health_thread_).
+  void WatchLoad();
   [[nodiscard]] HealthView Health() const;
 
   PredictionConfig cfg_;
@@ -76,6 +83,11 @@ class App {
   std::mutex health_mu_;  // orders health updates
   std::atomic<bool> serving_{false};
   std::atomic<bool> draining_{false};
+  std::atomic<bool> overloaded_{false};  // an admitted event waits past its budget
+  std::mutex stop_mu_;
+  std::condition_variable stop_cv_;
+  bool stop_watching_ = false;  // guarded by stop_mu_
+  std::thread health_thread_;
   std::once_flag shutdown_once_;
 };
 

@@ -3,8 +3,9 @@
 // Unary calls block their gRPC thread until the logic answers. StreamPredict
 // reads events on its own thread and queues each one on its session's strand;
 // results are written as they complete (in order per session, sessions
-// interleaved). A failed event does not end the stream: its result carries
-// `error`. When the stream breaks, events already queued still run (their
+// interleaved) by the stream's own writer thread, so that no worker waits for
+// a client (stream_writer.h: a stream whose client stops reading is cancelled). A failed event does not end
+// the stream: its result carries `error`. When the stream breaks, events already queued still run (their
 // results are stored in STM/LTM even if they can no longer be sent), and every
 // result that was sent was stored before it was sent.
 //
@@ -25,6 +26,7 @@
 
 #include "locomem/prediction/prediction_logic.h"
 #include "locomem/prediction/prediction_metrics.h"
+#include "locomem/prediction/stream_writer.h"
 #include "locomem/security/server_security.h"
 #include "locomem/v1/prediction.grpc.pb.h"
 
@@ -36,7 +38,8 @@ class PredictionGrpcService final : public v1::PredictionService::Service {
   /// role, session patterns, rate limits; StreamPredict: per event) and reads
   /// or stores nothing when refused. `security` must outlive the service.
   PredictionGrpcService(PredictionLogic& logic, PredictionMetrics& metrics,
-                        std::shared_ptr<const security::ServerSecurity> security);
+                        std::shared_ptr<const security::ServerSecurity> security,
+                        StreamWriter::Options streams = {});
 
   grpc::Status Predict(grpc::ServerContext* ctx, const v1::PredictRequest* request,
                        v1::PredictResult* reply) override;
@@ -65,6 +68,9 @@ class PredictionGrpcService final : public v1::PredictionService::Service {
                            grpc::ServerReaderWriter<v1::PredictResult, grpc::ByteBuffer>* stream);
   CallContext ContextOf(grpc::ServerContext* ctx) const;
   grpc::Status Finish(std::string_view rpc, const Status& status, Clock::time_point start);
+  /// security_->Precheck() (token and role, before a message is read); a
+  /// refusal is counted like any other failed call.
+  grpc::Status Precheck(grpc::ServerContext* ctx, std::string_view rpc, Clock::time_point start);
   /// security_->Admit(); a refusal is counted like any other failed call.
   /// When admitted and `call` is non-null, the caller is recorded in it.
   grpc::Status Admit(grpc::ServerContext* ctx, std::string_view rpc, std::string_view session_id,
@@ -73,6 +79,8 @@ class PredictionGrpcService final : public v1::PredictionService::Service {
   PredictionLogic& logic_;
   PredictionMetrics& metrics_;
   std::shared_ptr<const security::ServerSecurity> security_;
+  const StreamWriter::Options streams_;
+  StreamWatchdog watchdog_;  // cancels the streams whose client stopped reading
 };
 
 }  // namespace locomem::prediction

@@ -48,6 +48,22 @@ struct ServerConfig {
   std::size_t max_pending = 1024;                    ///< queued events before RESOURCE_EXHAUSTED
   std::chrono::milliseconds default_timeout{30000};  ///< per event when the client sets no deadline
   std::chrono::milliseconds drain_timeout{10000};    ///< graceful shutdown budget
+  /// The longest an admitted event may wait for its start (capped by its
+  /// deadline). While an event waits longer, health is NOT_SERVING.
+  std::chrono::milliseconds decision_budget{300};
+  /// Results of one StreamPredict waiting for the client to read them; one
+  /// more cancels the stream.
+  std::size_t stream_max_queued_results = 256;
+  /// A stream whose result could not be written for this long is cancelled.
+  std::chrono::milliseconds stream_stall_timeout{10000};
+  /// Threads of the gRPC server (each call being handled holds one, each
+  /// open stream one); a call beyond the cap is refused (RESOURCE_EXHAUSTED).
+  int grpc_max_threads = 256;
+  /// Calls one HTTP/2 connection may have open at once.
+  int grpc_max_concurrent_streams = 100;
+  /// SO_REUSEPORT on both listeners: lets other processes bind the same
+  /// ports and share the connections. Off: a second instance cannot start.
+  bool reuse_port = false;
   /// Events whose capture time is further ahead of this server's clock are
   /// refused (INVALID_ARGUMENT), replayed or not: one event from the future
   /// would otherwise be "now" for its session and namespace.

@@ -27,6 +27,7 @@
 #include "locomem/agent/agent.h"
 #include "locomem/agent/frames.h"
 #include "locomem/ids.h"
+#include "locomem/prediction/admission_ledger.h"
 #include "locomem/prediction/memory_link.h"
 #include "locomem/prediction/prediction_metrics.h"
 #include "locomem/prediction/session_executor.h"
@@ -47,6 +48,9 @@ struct ClockPolicy {
 struct LogicOptions {
   agent::FrameLimits frame_limits;
   std::chrono::milliseconds default_timeout{30000};  ///< when the caller sets no deadline
+  /// The longest an admitted event may wait for its start (capped by the
+  /// call's deadline); server.decision_budget_ms.
+  std::chrono::milliseconds decision_budget{300};
   SessionExecutor::Options executor;
   ClockPolicy clock;
 };
@@ -84,7 +88,8 @@ class PredictionLogic {
   /// of one session in submission order). On error (invalid request,
   /// overload, shutting down) `done` is never called.
   Status PredictAsync(v1::PredictRequest request, CallContext ctx, Callback done);
-  /// Blocking form of PredictAsync. The event runs on the calling thread
+  /// Blocking form of PredictAsync, bounded by the call's deadline
+  /// (DEADLINE_EXCEEDED when no result came in time). The event runs on the calling thread
   /// when its session has nothing queued, no other session waits and a
   /// worker slot is free (no hand-off to a worker and back), else on a
   /// worker as PredictAsync.
@@ -101,6 +106,9 @@ class PredictionLogic {
   void Shutdown();
 
   [[nodiscard]] std::size_t pending() const { return executor_.pending(); }
+  /// True while an admitted event waits past its latest start (its decision
+  /// budget or deadline): the instance is not answering in time.
+  [[nodiscard]] bool Overloaded() const;
   /// Sessions with per-session state in the agent's pipelines, after forgetting
   /// those idle past the STM idle-eviction time (PipelineConfig::session_idle_eviction).
   std::size_t SessionStateCount() { return agent_->SessionStateCount(); }
@@ -122,6 +130,7 @@ class PredictionLogic {
   MemoryLink& memory_;
   PredictionMetrics& metrics_;
   IdGenerator request_ids_{"req"};
+  AdmissionLedger ledger_;    // events admitted and not yet started
   SessionExecutor executor_;  // last: its workers use the members above
 };
 

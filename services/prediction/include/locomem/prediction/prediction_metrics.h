@@ -49,6 +49,12 @@ class PredictionMetrics {
   SpeechMetrics& speech() { return *speech_; }
   void StreamOpened();
   void StreamClosed();
+  /// A stream the server cancelled (`reason`: StreamCancelReasonName()).
+  void CountStreamCancelled(std::string_view reason);
+  /// An event shed before it ran (`reason`: ShedReasonName()).
+  void CountShedEvent(std::string_view reason);
+  /// Whether an admitted event waits past its budget.
+  void SetOverloaded(bool overloaded);
 
   /// Prometheus text exposition format (version 0.0.4).
   [[nodiscard]] std::string Serialize() const;
@@ -69,6 +75,9 @@ class PredictionMetrics {
   prometheus::Gauge* open_streams_;
   prometheus::Family<prometheus::Gauge>* sessions_;
   prometheus::Family<prometheus::Counter>* http_shed_;
+  prometheus::Family<prometheus::Counter>* streams_cancelled_;
+  prometheus::Family<prometheus::Counter>* events_shed_;
+  prometheus::Gauge* overloaded_;
   std::unique_ptr<SpeechMetrics> speech_;
 };
 
