@@ -23,7 +23,11 @@ server:
   max_pending: 1024               # queued events before RESOURCE_EXHAUSTED
   default_timeout_ms: 30000       # per event when the client sets no deadline
   drain_timeout_ms: 10000         # graceful shutdown budget
-  decision_budget_ms: 300         # longest wait for an admitted event's start; longer -> health NOT_SERVING
+  decision_budget_ms: 300         # longest wait for an admitted event's start (0 = its deadline alone); longer -> health NOT_SERVING
+  overload_action: shed           # shed: an event that cannot start within the budget -> RESOURCE_EXHAUSTED / 429, Retry-After; queue: it waits
+  max_queued_per_session: 256     # events of one session waiting; more -> RESOURCE_EXHAUSTED
+  max_outstanding_per_principal: 768  # events of one token admitted and not finished; more -> RESOURCE_EXHAUSTED
+  stream_max_outstanding_events: 256  # events of one StreamPredict not yet answered; more -> RESOURCE_EXHAUSTED in the stream
   stream_max_queued_results: 256  # results of one stream waiting for its client; one more cancels the stream
   stream_stall_timeout_ms: 10000  # a stream whose result cannot be written this long is cancelled
   grpc_max_threads: 256           # gRPC server threads (calls being handled + pollers); more calls -> RESOURCE_EXHAUSTED

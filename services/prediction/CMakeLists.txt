@@ -11,6 +11,7 @@ add_library(locomem_prediction_core STATIC
   src/transport/result_convert.cc
   src/transport/stream_writer.cc
   # logic
+  src/logic/admission_control.cc
   src/logic/memory_link.cc
   src/logic/prediction_logic.cc
   src/logic/session_executor.cc

@@ -5,7 +5,9 @@
 #include <grpcpp/health_check_service_interface.h>
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <thread>
+#include <vector>
 
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "hostile_fixture.h"
@@ -107,25 +109,52 @@ TEST(Overload, AStreamWhoseResultsPileUpIsCancelledWhenItsQueueIsFull) {
   EXPECT_TRUE(d->Predict(Caller::kSiteB, SmallEvent("site-b-after", "site-b")).ok());
 }
 
-TEST(Overload, ReadinessIsWithdrawnWhileEventsWaitPastTheirBudget) {
-  DeploymentOptions o;
-  o.server_yaml = "workers: 1\ndecision_budget_ms: 20";
-  auto d = Deployment::Start(o);
-  ASSERT_TRUE(d);
-  ASSERT_EQ(ReadyzStatus(*d), 200);
-  auto channel = d->prediction().Channel(d->tls());
-  auto stub = v1::PredictionService::NewStub(channel);
+// Streams `events` events of site A (one session each) and reads every result.
+std::vector<v1::PredictResult> StreamAll(Deployment& d, int events, const std::string& prefix) {
+  auto stub = v1::PredictionService::NewStub(d.prediction().Channel(d.tls()));
   grpc::ClientContext ctx;
   ctx.AddMetadata("authorization", std::string("Bearer ") + kSiteAToken);
   auto stream = stub->StreamPredict(&ctx);
+  // Built before the stream opens: rendering a grid takes tens of milliseconds.
+  const v1::PredictRequest first = Deployment::Event(prefix + "0", "site-a");
+  std::vector<v1::PredictRequest> requests;
+  for (int i = 0; i < events; ++i) {
+    v1::PredictRequest r = first;
+    r.set_session_id(prefix + std::to_string(i));
+    r.set_timestamp(first.timestamp() + i * 1e-3);
+    requests.push_back(std::move(r));
+  }
   std::thread writer([&] {
-    for (int i = 0; i < 200; ++i) {
-      const v1::PredictRequest r = Deployment::Event("site-a-backlog", "site-a", "", i * 1e-3);
+    for (const auto& r : requests) {
       if (!stream->Write(r)) break;
     }
     stream->WritesDone();
   });
-  // The backlog on one worker waits past 50 ms: readiness and gRPC health say so.
+  std::vector<v1::PredictResult> out;
+  v1::PredictResult r;
+  while (stream->Read(&r)) out.push_back(r);
+  writer.join();
+  EXPECT_TRUE(stream->Finish().ok());
+  return out;
+}
+
+double QueueMs(const v1::PredictResult& r) {
+  for (const auto& t : r.timings())
+    if (t.stage() == "queue") return t.ms();
+  return -1;
+}
+
+TEST(Overload, ReadinessIsWithdrawnWhileEventsWaitPastTheirBudget) {
+  DeploymentOptions o;
+  o.server_yaml = "decision_budget_ms: 20\noverload_action: queue";
+  auto d = Deployment::Start(o);
+  ASSERT_TRUE(d);
+  ASSERT_EQ(ReadyzStatus(*d), 200);
+  auto channel = d->prediction().Channel(d->tls());
+  // 200 events of as many sessions in one burst: the backlog waits past 20 ms.
+  std::vector<v1::PredictResult> results;
+  std::thread flood([&] { results = StreamAll(*d, 200, "site-a-backlog-"); });
+  // Readiness and gRPC health say so while it lasts.
   bool withdrawn = false, health_not_serving = false;
   std::string body;
   auto health = grpc::health::v1::Health::NewStub(channel);
@@ -141,12 +170,8 @@ TEST(Overload, ReadinessIsWithdrawnWhileEventsWaitPastTheirBudget) {
       health_not_serving = true;
     std::this_thread::sleep_for(10ms);
   }
-  v1::PredictResult r;
-  int results = 0;
-  while (stream->Read(&r)) ++results;
-  writer.join();
-  EXPECT_TRUE(stream->Finish().ok());
-  EXPECT_EQ(results, 200);
+  flood.join();
+  EXPECT_EQ(results.size(), 200u);
   EXPECT_TRUE(withdrawn) << "/readyz never said overloaded; last body " << body;
   EXPECT_TRUE(health_not_serving) << "gRPC health never said NOT_SERVING";
   // Once the backlog is gone the instance is ready again.
@@ -157,6 +182,67 @@ TEST(Overload, ReadinessIsWithdrawnWhileEventsWaitPastTheirBudget) {
   }
   EXPECT_TRUE(ready);
   EXPECT_TRUE(HealthServing(channel));
+}
+
+TEST(Overload, AnEventThatCannotStartWithinItsBudgetIsShedNotQueued) {
+  DeploymentOptions o;
+  o.server_yaml = "decision_budget_ms: 100";
+  auto d = Deployment::Start(o);
+  ASSERT_TRUE(d);
+  const auto results = StreamAll(*d, 150, "site-a-shed-");
+  ASSERT_EQ(results.size(), 150u);
+  int answered = 0, shed = 0;
+  for (const auto& r : results) {
+    if (!r.has_error()) {
+      ++answered;
+      // Every answered event started within its budget.
+      EXPECT_LE(QueueMs(r), 105) << r.event_id();
+    } else if (r.error().code() == static_cast<int>(StatusCode::kResourceExhausted)) {
+      ++shed;
+      EXPECT_NE(r.error().message().find("decision budget"), std::string::npos) << r.error().message();
+    } else {
+      ADD_FAILURE() << r.error().status() << ": " << r.error().message();
+    }
+  }
+  RecordProperty("answered", answered);
+  RecordProperty("shed", shed);
+  EXPECT_GT(answered, 0);
+  EXPECT_GT(shed, 0) << "a burst 10x the budget was queued instead of shed";
+  const double shed_metric = d->Metric("locomem_events_shed_total{reason=\"would_start_late\"}").value_or(0) +
+                             d->Metric("locomem_events_shed_total{reason=\"started_late\"}").value_or(0);
+  EXPECT_EQ(shed_metric, shed);
+  // Once the burst is over, events are answered again.
+  EXPECT_TRUE(d->Predict(Caller::kSiteA, Deployment::Event("site-a-after", "site-a")).ok());
+}
+
+TEST(Overload, OneStreamOrOnePrincipalCannotTakeTheWholeQueue) {
+  DeploymentOptions o;
+  o.server_yaml = "stream_max_outstanding_events: 8\nmax_outstanding_per_principal: 12";
+  auto d = Deployment::Start(o);
+  ASSERT_TRUE(d);
+  std::atomic<bool> done{false};
+  int other_ok = 0, other_calls = 0;
+  std::thread other([&] {
+    // Another tenant's unary calls on its own sessions while site A floods.
+    while (!done.load()) {
+      ++other_calls;
+      if (d->Predict(Caller::kSiteB, SmallEvent("site-b-calm-" + std::to_string(other_calls), "site-b")).ok())
+        ++other_ok;
+    }
+  });
+  const auto results = StreamAll(*d, 200, "site-a-flood-");
+  done = true;
+  other.join();
+  ASSERT_EQ(results.size(), 200u);
+  int capped = 0;
+  for (const auto& r : results) {
+    if (r.has_error() && r.error().code() == static_cast<int>(StatusCode::kResourceExhausted)) ++capped;
+  }
+  EXPECT_GT(capped, 0);
+  EXPECT_EQ(other_ok, other_calls) << "the other tenant's calls were refused during the flood";
+  EXPECT_GT(d->Metric("locomem_events_shed_total{reason=\"stream_cap\"}").value_or(0) +
+                d->Metric("locomem_events_shed_total{reason=\"principal_cap\"}").value_or(0),
+            0);
 }
 
 }  // namespace

@@ -84,6 +84,12 @@ agent::PredictOptions CallOf(v1::PredictRequest& r, const CallContext& ctx) {
   return call;
 }
 
+AdmissionControl::Options AdmissionOptions(const LogicOptions& o) {
+  AdmissionControl::Options a = o.admission;
+  a.workers = o.executor.workers;
+  return a;
+}
+
 }  // namespace
 
 PredictionLogic::PredictionLogic(LogicOptions options, std::unique_ptr<agent::Agent> agent,
@@ -92,6 +98,7 @@ PredictionLogic::PredictionLogic(LogicOptions options, std::unique_ptr<agent::Ag
       agent_(std::move(agent)),
       memory_(memory),
       metrics_(metrics),
+      admission_(AdmissionOptions(options_)),
       executor_(options_.executor) {}
 
 PredictionLogic::~PredictionLogic() {
@@ -155,26 +162,40 @@ Status PredictionLogic::Enqueue(v1::PredictRequest request, CallContext ctx, Cal
   }
   call.request.deadline = EffectiveDeadline(ctx);
   const auto queued_at = Clock::now();
-  // The latest start that can still be answered in time: the deadline, capped by the decision budget.
-  const auto start_by = std::min(*call.request.deadline, queued_at + options_.decision_budget);
+  AdmissionControl::Queue queue;
+  queue.pending = executor_.pending();
+  queue.session_queued = executor_.QueuedFor(event.session_id);
+  ShedReason shed_reason{};
+  auto admitted = admission_.Admit(*call.request.deadline,
+                                   ctx.principal ? ctx.principal->name : std::string(), queue, &shed_reason);
+  if (!admitted.ok()) {
+    metrics_.CountShedEvent(ShedReasonName(shed_reason));
+    return admitted.status();
+  }
+  auto ticket = std::make_shared<AdmissionControl::Ticket>(std::move(admitted).value());
   if (event.event_id.empty()) event.event_id = agent_->NewEventId();
   const std::string session_id = event.session_id;
   const std::string request_id = request_ids_.Next();
   auto req = std::make_shared<v1::PredictRequest>(std::move(request));
-  const AdmissionLedger::Entry admitted = ledger_.Admit(start_by);
   auto task = [this, req, event = std::move(event), call = std::move(call), ctx = std::move(ctx),
-               done = std::move(done), request_id, queued_at, admitted]() mutable {
-    ledger_.Started(admitted);
+               done = std::move(done), request_id, queued_at, ticket]() mutable {
+    const auto started = Clock::now();
+    const Status in_time = admission_.Start(*ticket, started);
     const double queue_ms = MsSince(queued_at);
     const std::string event_id = event.event_id;
+    bool ran = false;
     Result<v1::PredictResult> result = Cancelled("the caller cancelled the request");
-    if (ctx.cancelled && ctx.cancelled()) {
+    if (!in_time.ok()) {
+      metrics_.CountShedEvent(ShedReasonName(ShedReason::kStartedLate));
+      result = in_time;
+    } else if (ctx.cancelled && ctx.cancelled()) {
       result = Cancelled("the caller cancelled the request before it ran");
     } else if (Clock::now() >= *call.request.deadline) {
       result = DeadlineExceeded("the deadline expired while the event waited behind earlier events (" +
                                 std::to_string(static_cast<int>(queue_ms)) + " ms queued)");
     } else {
       result = RunPrediction(*req, std::move(event), std::move(call), ctx, request_id);
+      ran = true;
       if (result.ok()) {
         auto* t = result->add_timings();
         t->set_stage("queue");
@@ -185,11 +206,12 @@ Status PredictionLogic::Enqueue(v1::PredictRequest request, CallContext ctx, Cal
       spdlog::info("request_id={} transport={} session={} event={} failed: {}", request_id, ctx.transport,
                    req->session_id(), event_id, result.status().ToString());
     }
+    admission_.Finish(*ticket, ran ? std::chrono::duration<double>(Clock::now() - started).count() : -1.0);
     done(std::move(result));
   };
   const Status queued = may_run_here ? executor_.RunHereOrSubmit(session_id, std::move(task))
                                      : executor_.Submit(session_id, std::move(task));
-  if (!queued.ok()) ledger_.Started(admitted);  // refused: the task never runs
+  if (!queued.ok()) admission_.Finish(*ticket, -1.0);  // refused: the task never runs
   return queued;
 }
 
@@ -208,7 +230,7 @@ Result<v1::PredictResult> PredictionLogic::Predict(v1::PredictRequest request, C
 }
 
 bool PredictionLogic::Overloaded() const {
-  return ledger_.Late(Clock::now());
+  return admission_.Late(Clock::now());
 }
 
 Result<v1::PredictResult> PredictionLogic::RunPrediction(const v1::PredictRequest& request,

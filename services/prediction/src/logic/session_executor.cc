@@ -47,6 +47,13 @@ std::shared_ptr<SessionExecutor::Strand>& SessionExecutor::StrandOf(Shard& shard
   return strand;
 }
 
+std::size_t SessionExecutor::QueuedFor(const std::string& session_id) const {
+  const Shard& shard = *shards_[std::hash<std::string>{}(session_id) % shards_.size()];
+  std::lock_guard lock(shard.mu);
+  const auto it = shard.strands.find(session_id);
+  return it == shard.strands.end() ? 0 : it->second->tasks.size();
+}
+
 Status SessionExecutor::Submit(const std::string& session_id, std::function<void()> task) {
   return Schedule(session_id, std::move(task), /*may_run_here=*/false);
 }

@@ -90,7 +90,7 @@ void PredictionGrpcService::DecodeRequestsHere(
                            if (const Status decoded = DecodeRequest(bytes, request); !decoded.ok()) {
                              // Only an authenticated caller learns what is wrong with its bytes.
                              if (auto admitted = Admit(ctx, rpc, "", start); !admitted.ok()) return admitted;
-                             return Finish(rpc, decoded, start);
+                             return Finish(ctx, rpc, decoded, start);
                            }
                            Reply reply;
                            grpc::Status status = (this->*handler)(ctx, &request, &reply);
@@ -116,8 +116,10 @@ CallContext PredictionGrpcService::ContextOf(grpc::ServerContext* ctx) const {
   return c;
 }
 
-grpc::Status PredictionGrpcService::Finish(std::string_view rpc, const Status& status,
-                                           Clock::time_point start) {
+grpc::Status PredictionGrpcService::Finish(grpc::ServerContext* ctx, std::string_view rpc,
+                                           const Status& status, Clock::time_point start) {
+  // A shed or capped call may come back: say when (as the rate limits do).
+  if (status.code() == StatusCode::kResourceExhausted) ctx->AddTrailingMetadata("retry-after", "1");
   metrics_.ObserveGrpc(rpc, status.code(), SecondsSince(start));
   if (!status.ok()) metrics_.CountError("grpc", status.code());
   return ToGrpcStatus(status);
@@ -165,7 +167,7 @@ grpc::Status PredictionGrpcService::PredictOwned(grpc::ServerContext* ctx, v1::P
     return admitted;
   auto result = logic_.Predict(std::move(*request), std::move(call));
   if (result.ok()) *reply = std::move(result).value();
-  return Finish("Predict", result.status(), start);
+  return Finish(ctx, "Predict", result.status(), start);
 }
 
 grpc::Status PredictionGrpcService::ServeStream(grpc::ServerContext* ctx, ResultStream* stream) {
@@ -218,6 +220,17 @@ grpc::Status PredictionGrpcService::ServeStream(grpc::ServerContext* ctx, Result
       writer.Deliver(ErrorResult(key, FromGrpcStatus(admitted)));
       continue;
     }
+    // One stream cannot take the whole queue: past its share, events are shed.
+    if (writer.outstanding() >= streams_.max_outstanding) {
+      metrics_.CountShedEvent(ShedReasonName(ShedReason::kStreamCap));
+      const Status shed =
+          ResourceExhausted("the stream has " + std::to_string(writer.outstanding()) +
+                            " events outstanding (server.stream_max_outstanding_events); retry later");
+      metrics_.ObserveGrpc("StreamPredict", shed.code(), SecondsSince(start));
+      metrics_.CountError("grpc", shed.code());
+      writer.Deliver(ErrorResult(key, shed));
+      continue;
+    }
     writer.Added();
     const Status queued =
         logic_.PredictAsync(std::move(request), c, [this, &writer, key, start](Result<v1::PredictResult> r) {
@@ -250,7 +263,7 @@ grpc::Status PredictionGrpcService::GetSession(grpc::ServerContext* ctx, const v
   if (auto admitted = Admit(ctx, "GetSession", request->session_id(), start); !admitted.ok()) return admitted;
   auto r = logic_.GetSession(*request, ContextOf(ctx));
   if (r.ok()) *reply = std::move(r).value();
-  return Finish("GetSession", r.status(), start);
+  return Finish(ctx, "GetSession", r.status(), start);
 }
 
 grpc::Status PredictionGrpcService::EndSession(grpc::ServerContext* ctx, const v1::EndSessionRequest* request,
@@ -259,7 +272,7 @@ grpc::Status PredictionGrpcService::EndSession(grpc::ServerContext* ctx, const v
   if (auto admitted = Admit(ctx, "EndSession", request->session_id(), start); !admitted.ok()) return admitted;
   auto r = logic_.EndSession(*request, ContextOf(ctx));
   if (r.ok()) *reply = std::move(r).value();
-  return Finish("EndSession", r.status(), start);
+  return Finish(ctx, "EndSession", r.status(), start);
 }
 
 grpc::Status PredictionGrpcService::SubmitFeedback(grpc::ServerContext* ctx,
@@ -271,7 +284,7 @@ grpc::Status PredictionGrpcService::SubmitFeedback(grpc::ServerContext* ctx,
     return admitted;
   auto r = logic_.SubmitFeedback(*request, call);
   if (r.ok()) *reply = std::move(r).value();
-  return Finish("SubmitFeedback", r.status(), start);
+  return Finish(ctx, "SubmitFeedback", r.status(), start);
 }
 
 }  // namespace locomem::prediction

@@ -68,7 +68,10 @@ Status HttplibRefusal(const httplib::Request& req, int http_status, std::size_t 
 
 template <typename T>
 void SendResult(httplib::Response& res, const Result<T>& r) {
-  if (!r.ok()) return SendError(res, r.status());
+  // A shed or capped request may come back: say when (as the rate limits do).
+  if (!r.ok())
+    return security::WriteHttpError(res, r.status(),
+                                    r.status().code() == StatusCode::kResourceExhausted ? 1.0 : 0.0);
   res.status = 200;
   res.set_content(ToJson(*r), kJson);
 }

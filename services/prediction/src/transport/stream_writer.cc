@@ -15,7 +15,7 @@ std::string_view StreamCancelReasonName(StreamCancelReason reason) {
 }
 
 StreamWriter::StreamWriter(Options options, WriteFn write, CancelFn cancel)
-    : options_{std::max<std::size_t>(1, options.max_queued), options.stall_timeout},
+    : options_{std::max<std::size_t>(1, options.max_queued), options.stall_timeout, options.max_outstanding},
       write_(std::move(write)),
       cancel_(std::move(cancel)),
       writer_([this] { WriterLoop(); }) {}
@@ -87,6 +87,11 @@ bool StreamWriter::CheckStall(Clock::time_point now) {
   }
   if (call) cancel_(StreamCancelReason::kStalled);
   return call;
+}
+
+int StreamWriter::outstanding() const {
+  std::lock_guard lock(mu_);
+  return outstanding_;
 }
 
 bool StreamWriter::cancelled() const {

@@ -74,7 +74,10 @@ Status App::Start() {
   LogicOptions lo;
   lo.frame_limits = cfg_.frames;
   lo.default_timeout = cfg_.server.default_timeout;
-  lo.decision_budget = cfg_.server.decision_budget;
+  lo.admission.decision_budget = cfg_.server.decision_budget;
+  lo.admission.overload = *OverloadActionFromName(cfg_.server.overload_action);
+  lo.admission.max_queued_per_session = cfg_.server.max_queued_per_session;
+  lo.admission.max_outstanding_per_principal = cfg_.server.max_outstanding_per_principal;
   lo.executor.workers = cfg_.server.workers;
   lo.executor.max_pending = cfg_.server.max_pending;
   lo.clock.max_future_seconds = cfg_.server.max_clock_skew_seconds;
@@ -122,6 +125,7 @@ Status App::BuildGrpcServer() {
   StreamWriter::Options streams;
   streams.max_queued = cfg_.server.stream_max_queued_results;
   streams.stall_timeout = cfg_.server.stream_stall_timeout;
+  streams.max_outstanding = cfg_.server.stream_max_outstanding_events;
   service_ = std::make_unique<PredictionGrpcService>(*logic_, metrics_, security_, streams);
   grpc::ServerBuilder builder;
   LOCOMEM_RETURN_IF_ERROR(security_->AddListeningPort(builder, cfg_.server.listen, &grpc_port_));

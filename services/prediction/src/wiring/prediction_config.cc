@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "locomem/prediction/admission_control.h"
 #include "locomem/service/memory_sections.h"
 
 namespace locomem::prediction {
@@ -33,7 +34,11 @@ Status ApplyServer(const Section& s, ServerConfig* c) {
                                        "stream_stall_timeout_ms",
                                        "grpc_max_threads",
                                        "grpc_max_concurrent_streams",
-                                       "reuse_port"}));
+                                       "reuse_port",
+                                       "overload_action",
+                                       "max_queued_per_session",
+                                       "max_outstanding_per_principal",
+                                       "stream_max_outstanding_events"}));
   LOCOMEM_RETURN_IF_ERROR(s.String("listen", &c->listen));
   LOCOMEM_RETURN_IF_ERROR(s.String("http_listen", &c->http_listen));
   LOCOMEM_RETURN_IF_ERROR(s.Int("max_receive_bytes", &c->max_receive_bytes));
@@ -56,6 +61,10 @@ Status ApplyServer(const Section& s, ServerConfig* c) {
   LOCOMEM_RETURN_IF_ERROR(s.Int("grpc_max_threads", &c->grpc_max_threads, 8, 65536));
   LOCOMEM_RETURN_IF_ERROR(s.Int("grpc_max_concurrent_streams", &c->grpc_max_concurrent_streams, 1, 1 << 20));
   LOCOMEM_RETURN_IF_ERROR(s.Bool("reuse_port", &c->reuse_port));
+  LOCOMEM_RETURN_IF_ERROR(s.String("overload_action", &c->overload_action));
+  LOCOMEM_RETURN_IF_ERROR(s.Int("max_queued_per_session", &c->max_queued_per_session, 1));
+  LOCOMEM_RETURN_IF_ERROR(s.Int("max_outstanding_per_principal", &c->max_outstanding_per_principal, 1));
+  LOCOMEM_RETURN_IF_ERROR(s.Int("stream_max_outstanding_events", &c->stream_max_outstanding_events, 1));
   LOCOMEM_RETURN_IF_ERROR(s.Double("max_clock_skew_seconds", &c->max_clock_skew_seconds));
   return s.Double("max_event_age_seconds", &c->max_event_age_seconds);
 }
@@ -124,6 +133,9 @@ Status ApplyEnvironment(PredictionConfig& cfg, const config::Environment& env) {
   LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_WORKERS", &cfg.server.workers));
   LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_IMAGE_THREADS", &cfg.server.image_threads));
   LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_MAX_EVENT_AGE_SECONDS", &cfg.server.max_event_age_seconds));
+  int budget_ms = static_cast<int>(cfg.server.decision_budget.count());
+  LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_DECISION_BUDGET_MS", &budget_ms));
+  cfg.server.decision_budget = std::chrono::milliseconds(budget_ms);
   LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_MEMORY", &cfg.memory.address));
   LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_DB", &cfg.memory.embedded.db_path));
   // LOCOMEM_MEMORY_TLS_* and the token LOCOMEM_MEMORY_TOKEN[_FILE].
@@ -180,8 +192,11 @@ Status ValidateConfig(const PredictionConfig& cfg) {
     return InvalidArgument("server.http_max_body_bytes: must be at least 65536");
   if (cfg.server.default_timeout.count() <= 0)
     return InvalidArgument("server.default_timeout_ms: must be > 0");
-  if (cfg.server.decision_budget.count() <= 0)
-    return InvalidArgument("server.decision_budget_ms: must be > 0");
+  if (cfg.server.decision_budget.count() < 0)
+    return InvalidArgument("server.decision_budget_ms: must be >= 0 (0 = the deadline alone)");
+  if (!OverloadActionFromName(cfg.server.overload_action))
+    return InvalidArgument("server.overload_action: '" + cfg.server.overload_action +
+                           "' is not shed or queue");
   if (cfg.server.stream_max_queued_results < 1)
     return InvalidArgument("server.stream_max_queued_results: must be >= 1");
   if (cfg.server.stream_stall_timeout.count() <= 0)

@@ -67,7 +67,8 @@ class PredictionGrpcService final : public v1::PredictionService::Service {
   grpc::Status ServeStream(grpc::ServerContext* ctx,
                            grpc::ServerReaderWriter<v1::PredictResult, grpc::ByteBuffer>* stream);
   CallContext ContextOf(grpc::ServerContext* ctx) const;
-  grpc::Status Finish(std::string_view rpc, const Status& status, Clock::time_point start);
+  grpc::Status Finish(grpc::ServerContext* ctx, std::string_view rpc, const Status& status,
+                      Clock::time_point start);
   /// security_->Precheck() (token and role, before a message is read); a
   /// refusal is counted like any other failed call.
   grpc::Status Precheck(grpc::ServerContext* ctx, std::string_view rpc, Clock::time_point start);

@@ -49,8 +49,18 @@ struct ServerConfig {
   std::chrono::milliseconds default_timeout{30000};  ///< per event when the client sets no deadline
   std::chrono::milliseconds drain_timeout{10000};    ///< graceful shutdown budget
   /// The longest an admitted event may wait for its start (capped by its
-  /// deadline). While an event waits longer, health is NOT_SERVING.
+  /// deadline); 0 = the deadline alone. With overload_action "shed" an event
+  /// that would start later is refused (RESOURCE_EXHAUSTED, Retry-After);
+  /// while one waits longer, health is NOT_SERVING.
   std::chrono::milliseconds decision_budget{300};
+  std::string overload_action = "shed";  ///< "shed" or "queue" (admission_control.h)
+  /// Events of one session waiting; more are refused (RESOURCE_EXHAUSTED).
+  std::size_t max_queued_per_session = 256;
+  /// Events of one principal (token) admitted and not finished; more are refused.
+  std::size_t max_outstanding_per_principal = 768;
+  /// Events of one StreamPredict admitted and not answered; more are answered
+  /// in the stream with RESOURCE_EXHAUSTED.
+  int stream_max_outstanding_events = 256;
   /// Results of one StreamPredict waiting for the client to read them; one
   /// more cancels the stream.
   std::size_t stream_max_queued_results = 256;

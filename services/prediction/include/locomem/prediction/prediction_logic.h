@@ -27,7 +27,7 @@
 #include "locomem/agent/agent.h"
 #include "locomem/agent/frames.h"
 #include "locomem/ids.h"
-#include "locomem/prediction/admission_ledger.h"
+#include "locomem/prediction/admission_control.h"
 #include "locomem/prediction/memory_link.h"
 #include "locomem/prediction/prediction_metrics.h"
 #include "locomem/prediction/session_executor.h"
@@ -48,9 +48,10 @@ struct ClockPolicy {
 struct LogicOptions {
   agent::FrameLimits frame_limits;
   std::chrono::milliseconds default_timeout{30000};  ///< when the caller sets no deadline
-  /// The longest an admitted event may wait for its start (capped by the
-  /// call's deadline); server.decision_budget_ms.
-  std::chrono::milliseconds decision_budget{300};
+  /// Decision budget, overload action and caps (admission_control.h);
+  /// `workers` is taken from `executor`. The default budget is none (the
+  /// deadline alone); the service sets server.decision_budget_ms.
+  AdmissionControl::Options admission;
   SessionExecutor::Options executor;
   ClockPolicy clock;
 };
@@ -130,8 +131,8 @@ class PredictionLogic {
   MemoryLink& memory_;
   PredictionMetrics& metrics_;
   IdGenerator request_ids_{"req"};
-  AdmissionLedger ledger_;    // events admitted and not yet started
-  SessionExecutor executor_;  // last: its workers use the members above
+  AdmissionControl admission_;  // budgets, caps, the events waiting
+  SessionExecutor executor_;    // last: its workers use the members above
 };
 
 }  // namespace locomem::prediction

@@ -69,6 +69,8 @@ class SessionExecutor {
   /// Idempotent.
   void Shutdown();
 
+  /// Tasks of `session_id` queued and not yet started.
+  [[nodiscard]] std::size_t QueuedFor(const std::string& session_id) const;
   /// Tasks accepted and not yet finished.
   [[nodiscard]] std::size_t pending() const { return pending_.load(); }
   [[nodiscard]] int workers() const { return static_cast<int>(threads_.size()); }
@@ -81,7 +83,7 @@ class SessionExecutor {
     bool scheduled = false;                   // in the ready queue or running
   };
   struct Shard {
-    std::mutex mu;
+    mutable std::mutex mu;
     std::unordered_map<std::string, std::shared_ptr<Strand>> strands;
   };
 

@@ -51,6 +51,7 @@ class StreamWriter {
   struct Options {
     std::size_t max_queued = 256;                    ///< results waiting for the writer (>= 1)
     std::chrono::milliseconds stall_timeout{10000};  ///< longest single blocked write
+    int max_outstanding = 256;  ///< events admitted and not answered; more are shed (the caller checks)
   };
   /// Writes one result; false once the stream is broken.
   using WriteFn = std::function<bool(const v1::PredictResult&)>;
@@ -81,6 +82,8 @@ class StreamWriter {
   /// at `now`; true if this call cancelled it.
   bool CheckStall(Clock::time_point now);
   [[nodiscard]] bool cancelled() const;
+  /// Events added and not done (revisions awaited included).
+  [[nodiscard]] int outstanding() const;
 
  private:
   void WriterLoop();

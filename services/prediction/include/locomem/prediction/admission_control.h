@@ -1,0 +1,92 @@
+// Which events the prediction logic takes, and which it sheds.
+//
+// Each admitted event gets a latest start: its deadline, capped by the
+// decision budget after its admission. An event is shed (RESOURCE_EXHAUSTED,
+// "retry later") instead of queued when
+//  * its session already has `max_queued_per_session` events waiting,
+//  * its principal already has `max_outstanding_per_principal` events
+//    admitted and not finished (one tenant cannot fill the queue), or
+//  * with OverloadAction::kShed and a budget: the queue ahead of it, at the
+//    recent average run time, would make it start after its latest start
+//    (answered at once), or it did start after it (answered when its turn
+//    came, without running).
+// With OverloadAction::kQueue such events wait; readiness (Late()) says so.
+//
+// Thread safety: every method may be called concurrently.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstddef>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "locomem/prediction/admission_ledger.h"
+#include "locomem/status.h"
+
+namespace locomem::prediction {
+
+/// What happens to an event that cannot start within its decision budget.
+enum class OverloadAction { kShed, kQueue };
+/// "shed" / "queue" (config values).
+std::string_view OverloadActionName(OverloadAction action);
+/// Parses a config value; nullopt when unknown.
+std::optional<OverloadAction> OverloadActionFromName(std::string_view name);
+
+/// Why an event was shed (metric label values: ShedReasonName).
+enum class ShedReason { kWouldStartLate, kStartedLate, kSessionCap, kPrincipalCap, kStreamCap };
+std::string_view ShedReasonName(ShedReason reason);
+
+class AdmissionControl {
+ public:
+  using Clock = std::chrono::steady_clock;
+  struct Options {
+    std::chrono::milliseconds decision_budget{0};  ///< 0 = the deadline alone
+    OverloadAction overload = OverloadAction::kShed;
+    std::size_t max_queued_per_session = 256;
+    std::size_t max_outstanding_per_principal = 768;
+    int workers = 1;  ///< the executor's, for the wait estimate
+  };
+  /// An admitted event.
+  struct Ticket {
+    AdmissionLedger::Entry entry;
+    Clock::time_point start_by;
+    std::string principal;  ///< "" = not counted
+    bool waiting = true;    ///< still in the ledger
+  };
+  /// What is known about the queue when an event arrives.
+  struct Queue {
+    std::size_t pending = 0;         ///< events admitted and not finished, all sessions
+    std::size_t session_queued = 0;  ///< events of its session waiting
+  };
+
+  explicit AdmissionControl(Options options) : options_(options) {}
+
+  /// Admits an event (deadline `deadline`, caller `principal`, "" = none) or
+  /// sheds it: RESOURCE_EXHAUSTED naming the cap or the budget; `*reason`
+  /// (optional) receives why.
+  Result<Ticket> Admit(Clock::time_point deadline, const std::string& principal, const Queue& queue,
+                       ShedReason* reason = nullptr);
+  /// The event's turn came at `now`: RESOURCE_EXHAUSTED when it is past its
+  /// latest start and late events are shed; it leaves the ledger either way.
+  Status Start(Ticket& ticket, Clock::time_point now);
+  /// The event finished (or was refused after Admit); `run_seconds` >= 0
+  /// feeds the run-time average.
+  void Finish(Ticket& ticket, double run_seconds);
+
+  /// True while an admitted event waits past its latest start.
+  [[nodiscard]] bool Late(Clock::time_point now) const { return ledger_.Late(now); }
+  [[nodiscard]] const Options& options() const { return options_; }
+
+ private:
+  const Options options_;
+  AdmissionLedger ledger_;
+  std::atomic<double> average_run_seconds_{0.0};
+  std::mutex mu_;
+  std::map<std::string, std::size_t, std::less<>> outstanding_;  // per principal; guarded by mu_
+};
+
+}  // namespace locomem::prediction
