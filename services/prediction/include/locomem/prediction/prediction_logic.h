@@ -27,6 +27,7 @@
 #include "locomem/agent/agent.h"
 #include "locomem/agent/frames.h"
 #include "locomem/ids.h"
+#include "locomem/prediction/admission_control.h"
 #include "locomem/prediction/memory_link.h"
 #include "locomem/prediction/prediction_metrics.h"
 #include "locomem/prediction/session_executor.h"
@@ -47,6 +48,10 @@ struct ClockPolicy {
 struct LogicOptions {
   agent::FrameLimits frame_limits;
   std::chrono::milliseconds default_timeout{30000};  ///< when the caller sets no deadline
+  /// Decision budget, overload action and caps (admission_control.h);
+  /// `workers` is taken from `executor`. The default budget is none (the
+  /// deadline alone); the service sets server.decision_budget_ms.
+  AdmissionControl::Options admission;
   SessionExecutor::Options executor;
   ClockPolicy clock;
 };
@@ -84,7 +89,8 @@ class PredictionLogic {
   /// of one session in submission order). On error (invalid request,
   /// overload, shutting down) `done` is never called.
   Status PredictAsync(v1::PredictRequest request, CallContext ctx, Callback done);
-  /// Blocking form of PredictAsync. The event runs on the calling thread
+  /// Blocking form of PredictAsync, bounded by the call's deadline
+  /// (DEADLINE_EXCEEDED when no result came in time). The event runs on the calling thread
   /// when its session has nothing queued, no other session waits and a
   /// worker slot is free (no hand-off to a worker and back), else on a
   /// worker as PredictAsync.
@@ -101,6 +107,9 @@ class PredictionLogic {
   void Shutdown();
 
   [[nodiscard]] std::size_t pending() const { return executor_.pending(); }
+  /// True while an admitted event waits past its latest start (its decision
+  /// budget or deadline): the instance is not answering in time.
+  [[nodiscard]] bool Overloaded() const;
   /// Sessions with per-session state in the agent's pipelines, after forgetting
   /// those idle past the STM idle-eviction time (PipelineConfig::session_idle_eviction).
   std::size_t SessionStateCount() { return agent_->SessionStateCount(); }
@@ -122,7 +131,8 @@ class PredictionLogic {
   MemoryLink& memory_;
   PredictionMetrics& metrics_;
   IdGenerator request_ids_{"req"};
-  SessionExecutor executor_;  // last: its workers use the members above
+  AdmissionControl admission_;  // budgets, caps, the events waiting
+  SessionExecutor executor_;    // last: its workers use the members above
 };
 
 }  // namespace locomem::prediction
