@@ -76,6 +76,8 @@ if "error" in r:
     print("[%8.3fs] %-40s -> ERROR %s" % (ts, "\"%s\"" % cmd, r["error"]["message"])); sys.exit(0)
 p = r["perception"]
 flags = (" refined" if r.get("refined") else "") + (" GUARD" if r["guard"].get("overridden") else "")
+if p.get("needsConfirmation") or r["guard"].get("needsConfirmation"):
+    flags += " CONFIRM: " + (p.get("confirmationReason") or "the guard answered the conservative mode")
 print("[%8.3fs] %-40s -> %-34s conf %.2f%s" % (ts, "\"%s\"" % cmd, p["modeName"], p["scores"]["confidence"], flags))
 print("            truth: %s" % truth)
 for line in p.get("chainOfThought", "").splitlines():
@@ -89,6 +91,8 @@ cat <<MSG
 locomem-prediction is running (pid $(cat "$PIDFILE"), log $DEMO_DIR/prediction.log).
 Try it:
   curl -s -F grid=@$DEMO_DIR/walk/images/$ONE -F command="I'm climbing down the ladder" -F session_id=me http://$HTTP/v1/predict
+    (a ladder command over frames memory knows as level walking: perception.needsConfirmation, and
+     perception.conflict with both candidates, docs/SAFETY.md "Conflict and confirmation")
   curl -s http://$HTTP/v1/sessions/me
   curl -s http://$HTTP/metrics | grep ^locomem_
 Stop it with: kill $(cat "$PIDFILE")
