@@ -473,16 +473,10 @@ Status Pipeline::Impl::RefineWithLtm(EventRun& run) const {
     }
   }
   r.refine_reason = r.clarity <= r.threshold ? "clarity" : "memory conflict";
-  LtmQuery q;
-  q.ns = run.ns;
-  q.text_embedding = run.text_emb;
-  q.image_embedding = run.image_emb;
-  q.frame_set = run.frame_set;
-  q.discrepancy = r.initial.scores.discrepancy;
-  q.top_k = cfg.ltm_top_k;
-  q.as_of = event.timestamp;
-  q.reinforce = run.opts.reinforce_ltm.value_or(true);
-  auto hits = memory->QueryLtm(q, run.mopts);
+  auto hits = memory->QueryLtm(
+      RetrievalQuery(run.ns, run.text_emb, run.image_emb, run.frame_set, r.initial.scores.discrepancy,
+                     cfg.ltm_top_k, event.timestamp, run.opts.reinforce_ltm.value_or(true)),
+      run.mopts);
   run.sw.Record("ltm_query");
   if (!hits.ok()) {
     if (!IsUnreachable(hits.status())) return hits.status().WithContext("long-term memory");

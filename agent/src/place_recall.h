@@ -1,6 +1,7 @@
-// Internal: the place-recall read (what happened where the frames looked
-// like these), shared by the pipeline and the fusion fit so that both recall
-// places the same way.
+// Internal: the two long-term memory reads of an event, place recall (what
+// happened where the frames looked like these) and the refinement's
+// retrieval, shared by the pipeline and the fusion fit so that both read
+// memory the same way.
 #pragma once
 
 #include <algorithm>
@@ -25,6 +26,23 @@ inline LtmQuery PlaceRecallQuery(const std::string& ns, const std::vector<float>
   q.top_k = std::min(100, 3 * top_k);
   q.as_of = timestamp;
   q.reinforce = false;
+  return q;
+}
+
+/// The refinement's retrieval: text and image blended by the event's
+/// discrepancy, the method's top k.
+inline LtmQuery RetrievalQuery(const std::string& ns, const std::vector<float>& text_emb,
+                               const std::vector<float>& image_emb, const std::vector<float>& frame_set,
+                               double discrepancy, int top_k, double timestamp, bool reinforce) {
+  LtmQuery q;
+  q.ns = ns;
+  q.text_embedding = text_emb;
+  q.image_embedding = image_emb;
+  q.frame_set = frame_set;
+  q.discrepancy = discrepancy;
+  q.top_k = top_k;
+  q.as_of = timestamp;
+  q.reinforce = reinforce;
   return q;
 }
 

@@ -44,16 +44,6 @@ Result<std::shared_ptr<const agent::local::FusionModel>> ReadPrior(const std::st
 
 }  // namespace
 
-/// The scratch memory of each fold: an in-memory SQLite store.
-agent::local::ScratchMemoryFactory InMemoryScratch() {
-  return []() -> Result<std::unique_ptr<memory::MemoryBackend>> {
-    memory::EmbeddedMemoryConfig mc;
-    mc.db_path = ":memory:";
-    LOCOMEM_ASSIGN_OR_RETURN(auto mem, memory::EmbeddedMemory::Open(mc));
-    return std::unique_ptr<memory::MemoryBackend>(std::move(mem));
-  };
-}
-
 /// Prints fit progress on stderr, one line per fold.
 agent::local::FitProgress StderrProgress() {
   return [](int done, int total, const std::string& what) {
@@ -89,8 +79,8 @@ int RunFit(const FitArgs& a, const config::Environment& env) {
   fo.ltm_top_k = cfg->pipeline.ltm_top_k;
   fo.id = a.cold ? "cold-fitted" : "fitted";
   fo.description = "fitted on " + a.data + (a.cold ? " without a frame classifier" : "");
-  auto model =
-      agent::local::FitFusionModel(a.data, InMemoryScratch(), **te, **ie, cfg->local, fo, StderrProgress());
+  auto model = agent::local::FitFusionModel(a.data, &memory::EmbeddedMemory::OpenScratch, **te, **ie,
+                                            cfg->local, fo, StderrProgress());
   if (!model.ok()) {
     std::cerr << "locomem memory fit: " << model.status().ToString() << "\n";
     const auto code = model.status().code();

@@ -99,8 +99,9 @@ int RunImport(const ImportArgs& a, const config::Environment& env) {
   agent::local::FusionFitOptions fo;
   fo.place_top_k = cfg->pipeline.place_top_k;
   fo.ltm_top_k = cfg->pipeline.ltm_top_k;
-  auto fitted = agent::local::FitAndStoreFusionModel(a.data, **mem, a.ns, InMemoryScratch(), **te, **ie,
-                                                     cfg->local, fo, StderrProgress());
+  auto fitted =
+      agent::local::FitAndStoreFusionModel(a.data, **mem, a.ns, &memory::EmbeddedMemory::OpenScratch, **te,
+                                           **ie, cfg->local, fo, StderrProgress());
   if (!fitted.ok() && fitted.status().code() == StatusCode::kFailedPrecondition) {
     std::cout << "no fusion model fitted (" << fitted.status().message()
               << "); the cold model stays in force for namespace '" << a.ns << "'\n";

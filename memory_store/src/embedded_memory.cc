@@ -14,6 +14,11 @@ Status CheckDeadline(const CallOptions& opts) {
 
 }  // namespace
 
+Result<std::unique_ptr<MemoryBackend>> EmbeddedMemory::OpenScratch() {
+  LOCOMEM_ASSIGN_OR_RETURN(auto mem, Open({}));
+  return std::unique_ptr<MemoryBackend>(std::move(mem));
+}
+
 Result<std::unique_ptr<EmbeddedMemory>> EmbeddedMemory::Open(EmbeddedMemoryConfig config) {
   LOCOMEM_RETURN_IF_ERROR(ValidateStmConfig(config.stm));
   LOCOMEM_ASSIGN_OR_RETURN(auto ltm, LtmStore::Open(config.db_path, config.ltm));

@@ -181,12 +181,7 @@ class FusionFit : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  static ScratchMemoryFactory Scratch() {
-    return []() -> Result<std::unique_ptr<memory::MemoryBackend>> {
-      LOCOMEM_ASSIGN_OR_RETURN(auto mem, memory::EmbeddedMemory::Open({}));
-      return std::unique_ptr<memory::MemoryBackend>(std::move(mem));
-    };
-  }
+  static ScratchMemoryFactory Scratch() { return &memory::EmbeddedMemory::OpenScratch; }
 
   fs::path dir_;
 };

@@ -89,13 +89,11 @@ void FrameFigures(std::size_t n, const std::vector<int>& labels,
                   FusionFitReport& report) {
   std::array<int, kModeCount> seen{}, right{};
   int all_right = 0;
-  std::array<double, kFusionTermCount> w{};
-  // The frames' own terms, each with weight 1: what the frames say, whatever
-  // weight the fusion then gives them.
-  w[static_cast<std::size_t>(FusionTerm::kFrameCues)] = 1.0;
-  w[static_cast<std::size_t>(FusionTerm::kFrameModel)] = 1.0;
   for (std::size_t i = 0; i < n; ++i) {
-    const ModeDist z = Logits(Terms(frame_sources(i), model.source_floor), w);
+    // The frames' own terms, each with weight 1: what the frames say,
+    // whatever weight the fusion then gives them.
+    const SourceOutputs s = frame_sources(i);
+    const ModeDist z = FramesLogits(s.frame_cues, s.frame_model, 1.0, 1.0, model.source_floor);
     // A tie at the top (no cue fired) names no mode: it is not a right answer.
     ModeDist sorted = z;
     std::sort(sorted.begin(), sorted.end(), std::greater<>());

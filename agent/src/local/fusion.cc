@@ -51,14 +51,18 @@ SourceOutputs UniformSources() {
   return s;
 }
 
-TermMatrix Terms(const SourceOutputs& s, double source_floor) {
+void SetCommandTerms(TermMatrix& x, const SourceOutputs& s, double source_floor) {
   const double v = std::clamp(s.vagueness, 0.0, 1.0);
-  const double a = std::clamp(s.place_similarity, 0.0, 1.0);
   const double d = std::clamp(s.discrepancy, 0.0, 1.0);
-  TermMatrix x;
   x[T(FusionTerm::kClearCommand)] = LogOf(s.command, source_floor, (1.0 - v) * (1.0 - d));
   x[T(FusionTerm::kContestedCommand)] = LogOf(s.command, source_floor, (1.0 - v) * d);
   x[T(FusionTerm::kVagueCommand)] = LogOf(s.command, source_floor, v);
+}
+
+TermMatrix Terms(const SourceOutputs& s, double source_floor) {
+  const double a = std::clamp(s.place_similarity, 0.0, 1.0);
+  TermMatrix x;
+  SetCommandTerms(x, s, source_floor);
   x[T(FusionTerm::kFrameCues)] = LogOf(s.frame_cues, source_floor, 1.0);
   x[T(FusionTerm::kFrameModel)] = LogOf(s.frame_model, source_floor, 1.0);
   x[T(FusionTerm::kStmPrior)] = LogOf(s.stm, source_floor, 1.0);
@@ -81,6 +85,17 @@ ModeDist Logits(const TermMatrix& x, const std::array<double, kFusionTermCount>&
       z[m] += w[static_cast<std::size_t>(t)] * x[static_cast<std::size_t>(t)][m];
   }
   return z;
+}
+
+ModeDist FramesLogits(const ModeDist& cues, const ModeDist& classifier, double cue_weight,
+                      double classifier_weight, double source_floor) {
+  SourceOutputs s = UniformSources();
+  s.frame_cues = cues;
+  s.frame_model = classifier;
+  std::array<double, kFusionTermCount> w{};
+  w[T(FusionTerm::kFrameCues)] = cue_weight;
+  w[T(FusionTerm::kFrameModel)] = classifier_weight;
+  return Logits(Terms(s, source_floor), w);
 }
 
 ModeDist SoftmaxAt(const ModeDist& z, double t) {
@@ -113,37 +128,34 @@ Mode LeastCostMode(const ModeDist& p, double hazard_cost) {
   return ModeAt(best);
 }
 
-double SceneDiscrepancy(const SourceOutputs& s, const FusionModel& model, ModeDist* context) {
+double SceneDiscrepancy(const TermMatrix& x, const ModeDist& command, const FusionModel& model,
+                        ModeDist* context) {
   // The scene terms do not depend on the discrepancy.
-  const ModeDist ctx =
-      SoftmaxAt(Logits(Terms(s, model.source_floor), model.weights, /*scene_only=*/true), 1.0);
+  const ModeDist ctx = SoftmaxAt(Logits(x, model.weights, /*scene_only=*/true), 1.0);
   if (context != nullptr) *context = ctx;
-  return Discrepancy(s.command, ctx);
+  return Discrepancy(command, ctx);
 }
 
 FusionResult Fuse(const SourceOutputs& sources, const FusionModel& model) {
   FusionResult r;
-  // What the situation says without the words, and how far the words are from it.
+  // What the situation says without the words, and how far the words are
+  // from it; then the command terms that discrepancy splits.
   SourceOutputs s = sources;
-  s.discrepancy = SceneDiscrepancy(sources, model, &r.context);
+  TermMatrix x = Terms(s, model.source_floor);
+  s.discrepancy = SceneDiscrepancy(x, s.command, model, &r.context);
+  SetCommandTerms(x, s, model.source_floor);
   r.context_mode = ModeAt(ArgMax(r.context));
   r.scores.discrepancy = s.discrepancy;
-  const TermMatrix x = Terms(s, model.source_floor);
-  const auto& w = model.weights;
-  const double v = std::clamp(s.vagueness, 0.0, 1.0);
+  r.scores.vagueness = std::clamp(s.vagueness, 0.0, 1.0);
   const double a = std::clamp(s.place_similarity, 0.0, 1.0);
-  r.command_influence = (1.0 - v) * ((1.0 - s.discrepancy) * model.weight(FusionTerm::kClearCommand) +
-                                     s.discrepancy * model.weight(FusionTerm::kContestedCommand)) +
-                        v * model.weight(FusionTerm::kVagueCommand);
   r.place_influence =
       (1.0 - a) * model.weight(FusionTerm::kWeakPlace) + a * model.weight(FusionTerm::kStrongPlace);
-  r.scores.vagueness = v;
 
-  const ModeDist z = Logits(x, w);
-  r.temperature = model.temperature * (1.0 + model.conflict_slope * r.scores.discrepancy);
+  const ModeDist z = Logits(x, model.weights);
+  const double temperature = model.temperature * (1.0 + model.conflict_slope * r.scores.discrepancy);
   const Mode said = ModeAt(ArgMax(s.command));
   const bool conflict = r.scores.discrepancy >= kConflictDiscrepancy && said != r.context_mode;
-  r.probabilities = SoftmaxAt(z, r.temperature);
+  r.probabilities = SoftmaxAt(z, temperature);
   // A conflict is never hidden behind a confident answer.
   if (conflict) CapTop(r.probabilities, kConflictMaxProbability);
   r.most_probable = ModeAt(ArgMax(r.probabilities));

@@ -37,26 +37,31 @@ SourceOutputs UniformSources();
 /// x_t(m) of every term (fusion_model.h), with the model's source floor.
 using TermMatrix = std::array<ModeDist, kFusionTermCount>;
 TermMatrix Terms(const SourceOutputs& s, double source_floor);
+/// Recomputes only the three command terms (from s.vagueness and s.discrepancy).
+void SetCommandTerms(TermMatrix& x, const SourceOutputs& s, double source_floor);
 
 /// z(m) = sum_t w_t x_t(m), optionally leaving out the command terms (and
 /// the retrieved vote, which leans on the words): what the scene says.
 ModeDist Logits(const TermMatrix& x, const std::array<double, kFusionTermCount>& w, bool scene_only = false);
+
+/// The logits of the frames' own terms alone (the cues and the site's frame
+/// classifier) with the given weights: what the frames say.
+ModeDist FramesLogits(const ModeDist& cues, const ModeDist& classifier, double cue_weight,
+                      double classifier_weight, double source_floor);
 
 /// softmax(z / t).
 ModeDist SoftmaxAt(const ModeDist& z, double t);
 
 struct FusionResult {
   ModeDist probabilities{};
-  Mode mode = Mode::kLevelGround;  ///< the decision (least expected cost)
-  Mode most_probable = Mode::kLevelGround;
+  Mode mode = Mode::kLevelGround;           ///< the decision (least expected cost)
+  Mode most_probable = Mode::kLevelGround;  ///< the mode of highest probability
   Scores scores;
   /// Frames + STM + place memory combined (without the command).
   ModeDist context{};
   Mode context_mode = Mode::kLevelGround;
-  /// Effective weights the sources got on this event.
-  double command_influence = 0.0;
+  /// Effective weight place memory got on this event (the chain of thought's).
   double place_influence = 0.0;
-  double temperature = 1.0;
   bool needs_confirmation = false;
   std::string confirmation_reason;  ///< why, when needs_confirmation
   std::optional<ModeConflict> conflict;
@@ -70,9 +75,11 @@ inline constexpr double kConflictMaxProbability = 0.85;
 /// asks for confirmation.
 inline constexpr double kConfirmBelowProbability = 0.5;
 
-/// The discrepancy between the command and the scene terms of `model`
-/// (frames, STM prior, place memory); the scene's distribution in `context`.
-double SceneDiscrepancy(const SourceOutputs& s, const FusionModel& model, ModeDist* context = nullptr);
+/// The discrepancy between the command and the scene terms of `x` under
+/// `model`'s weights (frames, STM prior, place memory; they do not depend on
+/// the discrepancy); the scene's distribution in `context`.
+double SceneDiscrepancy(const TermMatrix& x, const ModeDist& command, const FusionModel& model,
+                        ModeDist* context = nullptr);
 
 /// Fuses the sources with `model` (sources.discrepancy is recomputed). Deterministic.
 FusionResult Fuse(const SourceOutputs& s, const FusionModel& model);

@@ -13,6 +13,7 @@
 #include "fusion_solver.h"
 #include "locomem/agent/local/calibration.h"
 #include "locomem/agent/place_descriptor.h"
+#include "locomem/calibration_metrics.h"
 #include "memory_evidence.h"
 #include "place_recall.h"
 #include "visual_features.h"
@@ -20,6 +21,9 @@
 
 namespace locomem::agent::local {
 namespace {
+
+/// Namespace and session of the walk's events in the scratch memories.
+constexpr const char* kFitNamespace = "fit";
 
 /// `r`, its error (if any) prefixed with `what`.
 template <typename T>
@@ -70,7 +74,7 @@ Result<std::vector<WalkItem>> PrepareWalk(const std::string& dir, TextEmbedder& 
   walk.reserve(labels.size());
   for (std::size_t i = 0; i < labels.size(); ++i) {
     const LabelledEvent& le = labels[i];
-    LOCOMEM_ASSIGN_OR_RETURN(Event ev, Within(LoadEvent(le, "fit"), "event " + le.id));
+    LOCOMEM_ASSIGN_OR_RETURN(Event ev, Within(LoadEvent(le, kFitNamespace), "event " + le.id));
     WalkItem w;
     w.label = le;
     LOCOMEM_ASSIGN_OR_RETURN(w.text_emb, Within(text.Embed(le.command), "embedding the command of " + le.id));
@@ -94,9 +98,10 @@ Result<std::vector<WalkItem>> PrepareWalk(const std::string& dir, TextEmbedder& 
 
 /// The sample's discrepancy (and so its command terms) under `model`'s scene weights.
 void SetDiscrepancy(FitSample& f, const FusionModel& model) {
-  f.discrepancy = SceneDiscrepancy(f.sources, model);
-  f.sources.discrepancy = f.discrepancy;
   f.terms = Terms(f.sources, model.source_floor);
+  f.discrepancy = SceneDiscrepancy(f.terms, f.sources.command, model);
+  f.sources.discrepancy = f.discrepancy;
+  SetCommandTerms(f.terms, f.sources, model.source_floor);
 }
 
 /// The two samples of one event (first answer, and refinement with the
@@ -104,12 +109,11 @@ void SetDiscrepancy(FitSample& f, const FusionModel& model) {
 Status ScoreBlock(const std::vector<WalkItem>& walk, std::size_t begin, std::size_t end,
                   memory::MemoryBackend& mem, const FrameFold& frames, const LocalBackendConfig& cfg,
                   const FusionModel& prior, const FusionFitOptions& opts, std::vector<FitSample>& out) {
-  const std::string ns = "fit";
   for (std::size_t i = begin; i < end; ++i) {
     const WalkItem& w = walk[i];
     const double t = w.label.timestamp;
-    auto places =
-        mem.QueryLtm(PlaceRecallQuery(ns, w.text_emb, w.image_emb, w.frame_set, t, opts.place_top_k));
+    auto places = mem.QueryLtm(
+        PlaceRecallQuery(kFitNamespace, w.text_emb, w.image_emb, w.frame_set, t, opts.place_top_k));
     if (!places.ok()) return places.status().WithContext("place recall for " + w.label.id);
     KeepBestPlaces(*places, opts.place_top_k);
     const PlaceEvidence place = PlaceVote(*places, PlaceVoteConfigOf(cfg));
@@ -117,16 +121,9 @@ Status ScoreBlock(const std::vector<WalkItem>& walk, std::size_t begin, std::siz
     SourceOutputs s = CollectSources(w.command, w.visual, frames.Classify(i), stm, place, nullptr);
     const FusionResult first = Fuse(s, prior);
 
-    LtmQuery q;
-    q.ns = ns;
-    q.text_embedding = w.text_emb;
-    q.image_embedding = w.image_emb;
-    q.frame_set = w.frame_set;
-    q.discrepancy = first.scores.discrepancy;
-    q.top_k = opts.ltm_top_k;
-    q.as_of = t;
-    q.reinforce = false;
-    auto hits = mem.QueryLtm(q);
+    auto hits =
+        mem.QueryLtm(RetrievalQuery(kFitNamespace, w.text_emb, w.image_emb, w.frame_set,
+                                    first.scores.discrepancy, opts.ltm_top_k, t, /*reinforce=*/false));
     if (!hits.ok()) return hits.status().WithContext("retrieval for " + w.label.id);
     const LtmEvidence ltm = LtmVote(*hits, LtmVoteConfigOf(cfg, first.scores.discrepancy));
     SourceOutputs refined = s;
@@ -189,8 +186,8 @@ Result<FusionModel> FitFusionModel(const std::string& dir, const ScratchMemoryFa
 
   std::vector<FitSample> samples;
   ImportOptions io;
-  io.ns = "fit";
-  io.session_id = "fit";
+  io.ns = kFitNamespace;
+  io.session_id = kFitNamespace;
   for (int k = 0; k < folds; ++k) {
     const std::size_t begin = BlockBegin(n, folds, k);
     const std::size_t end = BlockBegin(n, folds, k + 1);
@@ -258,7 +255,7 @@ Result<FusionModel> FitFusionModel(const std::string& dir, const ScratchMemoryFa
   report.oof_accuracy = static_cast<double>(std::count(correct.begin(), correct.end(), true)) /
                         static_cast<double>(correct.size());
   report.oof_log_loss = LogLoss(probs, first_labels);
-  report.oof_ece = CalibrationError(conf, correct);
+  report.oof_ece = ExpectedCalibrationError(conf, correct);
   report.oof_brier = BrierScore(conf, correct);
   FrameFigures(
       walk.size(), labels,

@@ -136,31 +136,4 @@ double LogLoss(const std::vector<ModeDist>& probs, const std::vector<int>& label
   return sum / static_cast<double>(probs.size());
 }
 
-double CalibrationError(const std::vector<double>& confidence, const std::vector<bool>& correct) {
-  constexpr int kBins = 10;
-  std::array<double, kBins> conf{}, hits{};
-  std::array<int, kBins> n{};
-  for (std::size_t i = 0; i < confidence.size(); ++i) {
-    const int b = std::clamp(static_cast<int>(confidence[i] * kBins), 0, kBins - 1);
-    conf[static_cast<std::size_t>(b)] += confidence[i];
-    hits[static_cast<std::size_t>(b)] += correct[i] ? 1.0 : 0.0;
-    ++n[static_cast<std::size_t>(b)];
-  }
-  double ece = 0.0;
-  for (std::size_t b = 0; b < kBins; ++b) {
-    if (n[b] > 0) ece += std::abs(conf[b] - hits[b]) / static_cast<double>(confidence.size());
-  }
-  return ece;
-}
-
-double BrierScore(const std::vector<double>& confidence, const std::vector<bool>& correct) {
-  if (confidence.empty()) return 0.0;
-  double sum = 0.0;
-  for (std::size_t i = 0; i < confidence.size(); ++i) {
-    const double d = confidence[i] - (correct[i] ? 1.0 : 0.0);
-    sum += d * d;
-  }
-  return sum / static_cast<double>(confidence.size());
-}
-
 }  // namespace locomem::agent::local

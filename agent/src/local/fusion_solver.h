@@ -1,6 +1,6 @@
 // Internal: the numerical part of fitting the fusion model: the penalised
 // multinomial log-loss minimised by projected Newton, the temperature grid,
-// and the calibration figures (ECE, Brier) of a set of predictions.
+// and the log-loss of a set of predictions.
 #pragma once
 
 #include <array>
@@ -37,10 +37,5 @@ TemperatureFit FitTemperature(const std::vector<ModeDist>& logits, const std::ve
 
 /// Mean -log p[label] (p floored at 1e-12).
 double LogLoss(const std::vector<ModeDist>& probs, const std::vector<int>& labels);
-
-/// Expected calibration error (10 equal-width bins) and Brier score of the
-/// answers' confidences against their correctness.
-double CalibrationError(const std::vector<double>& confidence, const std::vector<bool>& correct);
-double BrierScore(const std::vector<double>& confidence, const std::vector<bool>& correct);
 
 }  // namespace locomem::agent::local

@@ -79,14 +79,11 @@ const char* Spatial(Mode m) {
 /// and the site's frame classifier.
 ModeDist FramesAlone(const EvidenceBundle& b) {
   if (b.model == nullptr) return b.vis->probabilities;
-  SourceOutputs s = UniformSources();
-  s.frame_cues = b.vis->probabilities;
-  if (b.frame_model != nullptr) s.frame_model = *b.frame_model;
-  std::array<double, kFusionTermCount> w{};
-  w[static_cast<std::size_t>(FusionTerm::kFrameCues)] =
-      std::max(1e-6, b.model->weight(FusionTerm::kFrameCues));
-  w[static_cast<std::size_t>(FusionTerm::kFrameModel)] = b.model->weight(FusionTerm::kFrameModel);
-  return SoftmaxAt(Logits(Terms(s, b.model->source_floor), w), 1.0);
+  const ModeDist classifier = b.frame_model != nullptr ? *b.frame_model : Uniform();
+  return SoftmaxAt(
+      FramesLogits(b.vis->probabilities, classifier, std::max(1e-6, b.model->weight(FusionTerm::kFrameCues)),
+                   b.model->weight(FusionTerm::kFrameModel), b.model->source_floor),
+      1.0);
 }
 
 }  // namespace

@@ -96,16 +96,12 @@ Status InProcessPredictor::BeginCondition(const std::string& condition) {
   }
   if (*cond == agent::Condition::kStmLtm && !cfg_.calibrate_dir.empty() && cfg_.fit_site_model) {
     // As `locomem memory import` does: the site's fusion model, fitted on the walk.
-    auto scratch = []() -> Result<std::unique_ptr<memory::MemoryBackend>> {
-      LOCOMEM_ASSIGN_OR_RETURN(auto m, memory::EmbeddedMemory::Open({}));
-      return std::unique_ptr<memory::MemoryBackend>(std::move(m));
-    };
     agent::local::FusionFitOptions fo;
     fo.place_top_k = ac.pipeline.place_top_k;
     fo.ltm_top_k = ac.pipeline.ltm_top_k;
-    auto fitted = agent::local::FitAndStoreFusionModel(cfg_.calibrate_dir, *memory_, ac.pipeline.ns, scratch,
-                                                       *agent_->text_embedder(), *agent_->image_embedder(),
-                                                       ac.local, fo);
+    auto fitted = agent::local::FitAndStoreFusionModel(
+        cfg_.calibrate_dir, *memory_, ac.pipeline.ns, &memory::EmbeddedMemory::OpenScratch,
+        *agent_->text_embedder(), *agent_->image_embedder(), ac.local, fo);
     // A walk too short to fit leaves the cold model in force, as an import would.
     if (!fitted.ok() && fitted.status().code() != StatusCode::kFailedPrecondition) {
       return fitted.status().WithContext("fitting the site's fusion model");

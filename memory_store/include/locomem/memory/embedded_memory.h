@@ -31,6 +31,9 @@ class EmbeddedMemory final : public MemoryBackend {
  public:
   /// Validates the config and opens the LTM store (see LtmStore::Open).
   static Result<std::unique_ptr<EmbeddedMemory>> Open(EmbeddedMemoryConfig config);
+  /// A fresh throwaway memory with the default config (":memory:"), as a
+  /// MemoryBackend: the scratch memory of a fit or a test.
+  static Result<std::unique_ptr<MemoryBackend>> OpenScratch();
 
   Status AppendStm(const std::string& session_id, const StmEntry& entry,
                    const CallOptions& opts = {}) override;

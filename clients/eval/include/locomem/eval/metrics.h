@@ -21,6 +21,8 @@
 #include <map>
 #include <vector>
 
+#include "locomem/calibration_metrics.h"
+
 namespace locomem::eval {
 
 struct ClassScores {
@@ -51,9 +53,9 @@ ClassificationReport Classify(const std::vector<int>& y_true, const std::vector<
 std::vector<std::vector<int>> ConfusionMatrix(const std::vector<int>& y_true, const std::vector<int>& y_pred,
                                               int num_labels);
 
-double BrierScore(const std::vector<double>& confidence, const std::vector<bool>& correct);
-double ExpectedCalibrationError(const std::vector<double>& confidence, const std::vector<bool>& correct,
-                                int bins = 10);
+/// The calibration figures (locomem/calibration_metrics.h), shared with the fusion fit.
+using ::locomem::BrierScore;
+using ::locomem::ExpectedCalibrationError;
 
 /// q in [0, 100]; 0 for an empty input.
 double Percentile(std::vector<double> values, double q);
