@@ -24,7 +24,7 @@ server:
   default_timeout_ms: 30000       # per event when the client sets no deadline
   drain_timeout_ms: 10000         # graceful shutdown budget
   decision_budget_ms: 300         # longest wait for an admitted event's start (0 = its deadline alone); longer -> health NOT_SERVING
-  overload_action: shed           # shed: an event that cannot start within the budget -> RESOURCE_EXHAUSTED / 429, Retry-After; queue: it waits
+  overload_action: shed           # an event that cannot start within the budget: shed -> RESOURCE_EXHAUSTED / REST 503, Retry-After; fast_path -> answered at once without memory (degraded); queue -> it waits
   max_queued_per_session: 256     # events of one session waiting; more -> RESOURCE_EXHAUSTED
   max_outstanding_per_principal: 768  # events of one token admitted and not finished; more -> RESOURCE_EXHAUSTED
   stream_max_outstanding_events: 256  # events of one StreamPredict not yet answered; more -> RESOURCE_EXHAUSTED in the stream
@@ -32,6 +32,12 @@ server:
   stream_stall_timeout_ms: 10000  # a stream whose result cannot be written this long is cancelled
   grpc_max_threads: 256           # gRPC server threads (calls being handled + pollers); more calls -> RESOURCE_EXHAUSTED
   grpc_max_concurrent_streams: 100  # calls one HTTP/2 connection may have open; more -> refused (REFUSED_STREAM)
+  grpc_max_calls_per_principal: 192  # calls of one token handled at once (streams too); more -> RESOURCE_EXHAUSTED; 0 = no cap
+  grpc_first_message_timeout_ms: 10000  # a unary call whose message has not come this long after its headers -> DEADLINE_EXCEEDED
+  speech_workers: 0               # speech recognition threads, before an event takes a worker (0 = one per core)
+  speech_max_queued: 64           # spoken events waiting for or in recognition; more -> RESOURCE_EXHAUSTED / REST 503
+  speech_budget_ms: 1000          # longest wait for a decoder (0 = the deadline alone); longer -> shed (speech_busy)
+  speech_nice: 10                 # nice value of the speech threads: recognition yields the CPU to text events
   reuse_port: false               # SO_REUSEPORT on both listeners; false: a second instance cannot bind them
   max_clock_skew_seconds: 300     # events further ahead of the server clock -> INVALID_ARGUMENT (replays too)
   max_event_age_seconds: 86400    # live events older -> INVALID_ARGUMENT; 0 = no bound; `replay` (admin) lifts it
@@ -144,7 +150,7 @@ agent:                            # parsed by agent/ (AgentConfigFromYaml)
       open_vocabulary_mass: 0.05
       site_phrases_file: ""       # a site's command sentences, one per line
       site_dictionary_file: ""    # pronunciations of its new words: word PH ON EMES
-      decoders: 1
+      decoders: 0                 # parallel decoders; 0 = one per core
       decoder_options: ""         # PocketSphinx flags over the tuned defaults, e.g. "-beam 1e-60 -lw 8"
       noise_suppression: high     # off | low | moderate | high | very_high (WebRTC, before recognition)
       noise_prime_ms: 120         # 0-500: leading ms that warm the noise estimate (at most a quarter of the utterance)

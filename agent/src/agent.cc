@@ -131,6 +131,14 @@ std::string Agent::NewEventId() {
   return event_ids_.Next();
 }
 
+Result<double> Agent::Recognize(Event& event, const PredictOptions& options) {
+  if (options.audio.empty()) return InvalidArgument("audio: the call has no audio to recognise");
+  LOCOMEM_RETURN_IF_ERROR(speech::CheckAudioSize(options.audio, cfg_.speech.limits));
+  AgentAnswer answer;
+  LOCOMEM_RETURN_IF_ERROR(Hear(event, options, answer));
+  return answer.asr_ms;
+}
+
 Status Agent::Hear(Event& event, const PredictOptions& options, AgentAnswer& answer) {
   if (options.audio.empty()) return Status::Ok();
   if (!recognizer_) return FailedPrecondition(recognizer_missing_);

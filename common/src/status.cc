@@ -56,6 +56,8 @@ std::string_view StatusReasonName(StatusReason reason) {
       return "RANGE_NOT_SATISFIABLE";
     case StatusReason::kRequestTimeout:
       return "REQUEST_TIMEOUT";
+    case StatusReason::kOverloaded:
+      return "OVERLOADED";
   }
   return "";
 }

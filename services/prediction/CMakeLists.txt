@@ -10,10 +10,12 @@ add_library(locomem_prediction_core STATIC
   src/transport/rest_values.cc
   src/transport/result_convert.cc
   src/transport/stream_writer.cc
+  src/transport/call_guard.cc
   # logic
   src/logic/admission_control.cc
   src/logic/memory_link.cc
   src/logic/prediction_logic.cc
+  src/logic/prediction_stages.cc
   src/logic/session_executor.cc
   # wiring
   src/wiring/app.cc

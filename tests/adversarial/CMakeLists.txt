@@ -12,7 +12,7 @@ target_link_libraries(locomem_adversarial_support PUBLIC locomem_deploy_test_sup
 locomem_target_defaults(locomem_adversarial_support)
 
 foreach(t tenant_isolation_test timestamp_test refusal_test input_rules_test session_state_test
-          http_transport_test authorization_matrix_test overload_test
+          http_transport_test authorization_matrix_test overload_test pressure_test
           bounds_test)
   add_executable(locomem_${t} ${t}.cc)
   target_link_libraries(locomem_${t} PRIVATE locomem_adversarial_support GTest::gtest_main)

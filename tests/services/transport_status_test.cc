@@ -98,6 +98,7 @@ std::vector<Sent> EverySentStatus() {
       {500, DataLoss("checksum mismatch"), "DATA_LOSS", ""},
       {501, Status(StatusCode::kUnimplemented, "no such method"), "UNIMPLEMENTED", ""},
       {503, Unavailable("too many connections from this address"), "UNAVAILABLE", ""},
+      {503, Overloaded("the event would start past its decision budget"), "RESOURCE_EXHAUSTED", "OVERLOADED"},
       {504, DeadlineExceeded("the prediction took longer than its deadline"), "DEADLINE_EXCEEDED", ""},
   };
 }

@@ -14,6 +14,7 @@
 #include <mutex>
 #include <set>
 #include <sstream>
+#include <thread>
 #include <vector>
 
 #include "arpa_model.h"
@@ -370,6 +371,11 @@ const std::vector<std::pair<std::string, std::string>>& DefaultDecoderOptions() 
   return flags;
 }
 
+int ResolvedDecoderCount(const PocketSphinxConfig& cfg) {
+  if (cfg.decoders > 0) return cfg.decoders;
+  return std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, 16);
+}
+
 Status ValidatePocketSphinxConfig(const PocketSphinxConfig& cfg) {
   if (cfg.language_model != "domain" && cfg.language_model != "generic")
     return InvalidArgument("speech.pocketsphinx.language_model must be domain or generic");
@@ -377,8 +383,8 @@ Status ValidatePocketSphinxConfig(const PocketSphinxConfig& cfg) {
     return InvalidArgument("speech.pocketsphinx.open_vocabulary_words must be in [0, 200000]");
   if (!(cfg.open_vocabulary_mass > 0.0 && cfg.open_vocabulary_mass < 1.0))
     return InvalidArgument("speech.pocketsphinx.open_vocabulary_mass must be in (0, 1)");
-  if (cfg.decoders < 1 || cfg.decoders > 16)
-    return InvalidArgument("speech.pocketsphinx.decoders must be in [1, 16]");
+  if (cfg.decoders < 0 || cfg.decoders > 16)
+    return InvalidArgument("speech.pocketsphinx.decoders must be in [0, 16] (0 = one per core)");
   LOCOMEM_RETURN_IF_ERROR(ParseDecoderOptions(cfg.decoder_options).status());
   LOCOMEM_RETURN_IF_ERROR(internal::ParseNoiseSuppressionLevel(cfg.noise_suppression).status());
   if (cfg.noise_prime_ms < 0 || cfg.noise_prime_ms > 500)
@@ -413,8 +419,9 @@ Result<std::shared_ptr<SpeechRecognizer>> MakePocketSphinxRecognizer(const Pocke
     LOCOMEM_ASSIGN_OR_RETURN(const std::vector<CorpusSentence> site, SitePhrases(cfg));
     for (const CorpusSentence& s : site) required.insert(s.words.begin(), s.words.end());
   }
+  const int decoder_count = ResolvedDecoderCount(cfg);
   std::vector<Decoder> decoders;
-  for (int i = 0; i < cfg.decoders; ++i) {
+  for (int i = 0; i < decoder_count; ++i) {
     LOCOMEM_ASSIGN_OR_RETURN(Decoder d,
                              MakeDecoder(cfg, arpa ? &arpa->path() : nullptr, site_words, required));
     decoders.push_back(std::move(d));
@@ -431,7 +438,7 @@ Result<std::shared_ptr<SpeechRecognizer>> MakePocketSphinxRecognizer(const Pocke
     }
   }
   spdlog::info("speech recognition: PocketSphinx ready ({} model, {} decoder(s))", cfg.language_model,
-               cfg.decoders);
+               decoder_count);
   LOCOMEM_ASSIGN_OR_RETURN(const internal::NoiseSuppressionLevel level,
                            internal::ParseNoiseSuppressionLevel(cfg.noise_suppression));
   return std::shared_ptr<SpeechRecognizer>(

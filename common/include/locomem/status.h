@@ -47,6 +47,8 @@ std::string_view StatusCodeName(StatusCode code);
 ///   INVALID_ARGUMENT   + kRangeNotSatisfiable  416 (a Range header the reply cannot meet)
 ///   DEADLINE_EXCEEDED  + kRequestTimeout       408 (the client sent too slowly;
 ///                                              plain DEADLINE_EXCEEDED is 504: the server was slow)
+///   RESOURCE_EXHAUSTED + kOverloaded           503 (the server shed the request because it could
+///                                              not answer in time; 429 says the caller sent too much)
 enum class StatusReason : int {
   kNone = 0,
   kPayloadTooLarge = 1,       ///< a request or a part of it (one image) is over a size limit
@@ -54,6 +56,7 @@ enum class StatusReason : int {
   kUriTooLong = 3,            ///< the request line is longer than the server reads
   kRangeNotSatisfiable = 4,   ///< the Range header asks for bytes the reply does not have
   kRequestTimeout = 5,        ///< the client did not send its request (headers, body) in time
+  kOverloaded = 6,            ///< shed: the server could not start the request within its budget
 };
 
 /// Upper-case name of a reason, e.g. "PAYLOAD_TOO_LARGE"; "" for kNone.
@@ -109,6 +112,10 @@ inline Status ResourceExhausted(std::string msg) {
 /// limit; the message should name the limit. REST answers it with 413.
 inline Status PayloadTooLarge(std::string msg) {
   return {StatusCode::kResourceExhausted, std::move(msg), StatusReason::kPayloadTooLarge};
+}
+/// Shed because the server could not start the request in time (REST 503 + Retry-After).
+inline Status Overloaded(std::string msg) {
+  return {StatusCode::kResourceExhausted, std::move(msg), StatusReason::kOverloaded};
 }
 /// INVALID_ARGUMENT because the body's Content-Type is not accepted; the message
 /// should name the accepted types. REST answers it with 415.

@@ -155,8 +155,12 @@ Result<Principal> ServerSecurity::CallerOf(grpc::ServerContext* context, std::st
   return principal;
 }
 
-grpc::Status ServerSecurity::Precheck(grpc::ServerContext* context, std::string_view method) const {
-  return ToGrpcStatus(CallerOf(context, method).status());
+grpc::Status ServerSecurity::Precheck(grpc::ServerContext* context, std::string_view method,
+                                      Principal* principal) const {
+  auto caller = CallerOf(context, method);
+  if (!caller.ok()) return ToGrpcStatus(caller.status());
+  if (principal != nullptr) *principal = std::move(caller).value();
+  return grpc::Status::OK;
 }
 
 grpc::Status ServerSecurity::Admit(grpc::ServerContext* context, std::string_view method,

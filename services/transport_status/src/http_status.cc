@@ -60,6 +60,9 @@ int HttpStatusFor(const Status& status) {
     case StatusReason::kRequestTimeout:
       if (status.code() == StatusCode::kDeadlineExceeded) return 408;
       break;
+    case StatusReason::kOverloaded:
+      if (status.code() == StatusCode::kResourceExhausted) return 503;
+      break;
     case StatusReason::kNone:
       break;
   }

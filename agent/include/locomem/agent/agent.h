@@ -113,6 +113,14 @@ class Agent {
   Result<AgentAnswer> Predict(Event event, const PredictOptions& options,
                               cascade::CascadeListener listener = {});
 
+  /// Recognises the call's audio into the event (its command and
+  /// Event::heard), for a caller that recognises before it queues the
+  /// event (a service's speech stage) and then predicts it with
+  /// `options.audio` empty. Returns the milliseconds recognition took.
+  /// Errors: CheckCall's audio errors, and the recogniser's (bounded by
+  /// options.request.deadline).
+  Result<double> Recognize(Event& event, const PredictOptions& options);
+
   /// The session's STM as of its newest entry. NOT_FOUND when it has none;
   /// INVALID_ARGUMENT for an id no event could have.
   Result<StmContext> Session(const std::string& session_id, std::optional<Deadline> deadline = {});

@@ -5,12 +5,20 @@
 namespace locomem::prediction {
 
 std::string_view OverloadActionName(OverloadAction action) {
-  return action == OverloadAction::kShed ? "shed" : "queue";
+  switch (action) {
+    case OverloadAction::kShed:
+      return "shed";
+    case OverloadAction::kFastPath:
+      return "fast_path";
+    case OverloadAction::kQueue:
+      return "queue";
+  }
+  return "shed";
 }
 
 std::optional<OverloadAction> OverloadActionFromName(std::string_view name) {
-  if (name == "shed") return OverloadAction::kShed;
-  if (name == "queue") return OverloadAction::kQueue;
+  for (const OverloadAction a : {OverloadAction::kShed, OverloadAction::kFastPath, OverloadAction::kQueue})
+    if (name == OverloadActionName(a)) return a;
   return std::nullopt;
 }
 
@@ -26,6 +34,10 @@ std::string_view ShedReasonName(ShedReason reason) {
       return "principal_cap";
     case ShedReason::kStreamCap:
       return "stream_cap";
+    case ShedReason::kQueueFull:
+      return "queue_full";
+    case ShedReason::kSpeechBusy:
+      return "speech_busy";
   }
   return "unknown";
 }
@@ -34,9 +46,12 @@ Result<AdmissionControl::Ticket> AdmissionControl::Admit(Clock::time_point deadl
                                                          const std::string& principal, const Queue& queue,
                                                          ShedReason* reason) {
   const auto now = Clock::now();
+  // A cap says the caller sent too much (429 on REST); a missed budget says
+  // the server is behind (503).
   auto shed = [&](ShedReason why, std::string message) {
     if (reason != nullptr) *reason = why;
-    return ResourceExhausted(std::move(message) + "; retry later");
+    message += "; retry later";
+    return why == options_.late_reason ? Overloaded(std::move(message)) : ResourceExhausted(std::move(message));
   };
   if (queue.session_queued >= options_.max_queued_per_session)
     return shed(ShedReason::kSessionCap, "the session has " + std::to_string(queue.session_queued) +
@@ -44,16 +59,17 @@ Result<AdmissionControl::Ticket> AdmissionControl::Admit(Clock::time_point deadl
   Ticket t;
   t.start_by = deadline;
   if (options_.decision_budget.count() > 0) t.start_by = std::min(deadline, now + options_.decision_budget);
-  if (options_.overload == OverloadAction::kShed && options_.decision_budget.count() > 0) {
+  if (options_.overload != OverloadAction::kQueue && options_.decision_budget.count() > 0) {
     // The later of: the queue shared by all workers, the session's own line.
-    const double per_event = average_run_seconds_.load();
+    double per_event = average_run_seconds_.load();
+    if (per_event == 0.0) per_event = std::chrono::duration<double>(options_.initial_run_estimate).count();
     const double ahead = std::max(static_cast<double>(queue.pending) / std::max(1, options_.workers),
                                   static_cast<double>(queue.session_queued));
     const auto wait =
         std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(ahead * per_event));
     if (now + wait > t.start_by)
-      return shed(ShedReason::kWouldStartLate,
-                  "the event would start in about " +
+      return shed(options_.late_reason,
+                  options_.stage + " would start in about " +
                       std::to_string(std::chrono::duration_cast<std::chrono::milliseconds>(wait).count()) +
                       " ms, past its decision budget of " + std::to_string(options_.decision_budget.count()) +
                       " ms (server.decision_budget_ms)");
@@ -80,9 +96,9 @@ Status AdmissionControl::Start(Ticket& ticket, Clock::time_point now) {
     ledger_.Started(ticket.entry);
     ticket.waiting = false;
   }
-  if (options_.overload == OverloadAction::kShed && options_.decision_budget.count() > 0 &&
+  if (options_.overload != OverloadAction::kQueue && options_.decision_budget.count() > 0 &&
       now > ticket.start_by)
-    return ResourceExhausted("the event could not start within its decision budget of " +
+    return Overloaded(options_.stage + " could not start within its decision budget of " +
                              std::to_string(options_.decision_budget.count()) +
                              " ms (server.decision_budget_ms); retry later");
   return Status::Ok();

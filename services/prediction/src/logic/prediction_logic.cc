@@ -90,6 +90,19 @@ AdmissionControl::Options AdmissionOptions(const LogicOptions& o) {
   return a;
 }
 
+// Recognition waits for a decoder no longer than the speech budget; a missed
+// budget is "speech_busy" (no fast path: there is no command to answer yet).
+AdmissionControl::Options SpeechAdmissionOptions(const LogicOptions& o) {
+  AdmissionControl::Options a = o.admission;
+  a.decision_budget = o.speech_budget;
+  a.initial_run_estimate = std::chrono::milliseconds(500);
+  a.workers = o.speech.workers;
+  a.stage = "recognition of the spoken command";
+  a.late_reason = ShedReason::kSpeechBusy;
+  if (a.overload == OverloadAction::kFastPath) a.overload = OverloadAction::kShed;
+  return a;
+}
+
 }  // namespace
 
 PredictionLogic::PredictionLogic(LogicOptions options, std::unique_ptr<agent::Agent> agent,
@@ -99,13 +112,16 @@ PredictionLogic::PredictionLogic(LogicOptions options, std::unique_ptr<agent::Ag
       memory_(memory),
       metrics_(metrics),
       admission_(AdmissionOptions(options_)),
-      executor_(options_.executor) {}
+      speech_admission_(SpeechAdmissionOptions(options_)),
+      executor_(options_.executor),
+      speech_(options_.speech) {}
 
 PredictionLogic::~PredictionLogic() {
   Shutdown();
 }
 
 void PredictionLogic::Shutdown() {
+  speech_.Shutdown();  // its jobs open the gates of events waiting in executor_
   executor_.Shutdown();
   agent_->Shutdown();
 }
@@ -161,58 +177,88 @@ Status PredictionLogic::Enqueue(v1::PredictRequest request, CallContext ctx, Cal
     LOCOMEM_RETURN_IF_ERROR(security::ServerSecurity::CheckNamespace(*ctx.principal, ns));
   }
   call.request.deadline = EffectiveDeadline(ctx);
-  const auto queued_at = Clock::now();
+  if (event.event_id.empty()) event.event_id = agent_->NewEventId();
+  auto p = std::make_shared<PendingEvent>();
+  p->lane = SessionExecutor::Lane{event.session_id, ctx.principal ? ctx.principal->name : std::string()};
+  p->event = std::move(event);
+  p->call = std::move(call);
+  p->ctx = std::move(ctx);
+  p->done = std::move(done);
+  p->request_id = request_ids_.Next();
+  p->queued_at = Clock::now();
+  p->request = std::make_shared<v1::PredictRequest>(std::move(request));
+  if (!p->call.audio.empty()) return EnqueueSpoken(std::move(p));
+
+  ShedReason why{};
+  auto ticket = AdmitToWorkers(*p, &why);
+  if (!ticket.ok()) {
+    if (why == ShedReason::kWouldStartLate && options_.admission.overload == OverloadAction::kFastPath)
+      return FastPathOrShed(*p, ticket.status());
+    return ticket.status();
+  }
+  p->ticket = std::move(ticket).value();
+  auto task = [this, p] { RunTurn(*p); };
+  const SessionExecutor::Lane lane = p->lane;
+  const Status queued = may_run_here ? executor_.RunHereOrSubmit(lane, std::move(task))
+                                     : executor_.Submit(lane, std::move(task));
+  if (!queued.ok()) {
+    admission_.Finish(*p->ticket, -1.0);  // refused: the task never runs
+    metrics_.CountShedEvent(ShedReasonName(ShedReason::kQueueFull));
+  }
+  return queued;
+}
+
+Result<std::shared_ptr<AdmissionControl::Ticket>> PredictionLogic::AdmitToWorkers(const PendingEvent& p,
+                                                                                  ShedReason* why) {
   AdmissionControl::Queue queue;
   queue.pending = executor_.pending();
-  queue.session_queued = executor_.QueuedFor(event.session_id);
-  ShedReason shed_reason{};
-  auto admitted = admission_.Admit(*call.request.deadline,
-                                   ctx.principal ? ctx.principal->name : std::string(), queue, &shed_reason);
+  queue.session_queued = executor_.QueuedFor(p.lane.session_id);
+  auto admitted = admission_.Admit(*p.call.request.deadline, p.lane.tenant, queue, why);
   if (!admitted.ok()) {
-    metrics_.CountShedEvent(ShedReasonName(shed_reason));
+    metrics_.CountShedEvent(ShedReasonName(*why));
     return admitted.status();
   }
-  auto ticket = std::make_shared<AdmissionControl::Ticket>(std::move(admitted).value());
-  if (event.event_id.empty()) event.event_id = agent_->NewEventId();
-  const std::string session_id = event.session_id;
-  const std::string request_id = request_ids_.Next();
-  auto req = std::make_shared<v1::PredictRequest>(std::move(request));
-  auto task = [this, req, event = std::move(event), call = std::move(call), ctx = std::move(ctx),
-               done = std::move(done), request_id, queued_at, ticket]() mutable {
-    const auto started = Clock::now();
-    const Status in_time = admission_.Start(*ticket, started);
-    const double queue_ms = MsSince(queued_at);
-    const std::string event_id = event.event_id;
-    bool ran = false;
-    Result<v1::PredictResult> result = Cancelled("the caller cancelled the request");
-    if (!in_time.ok()) {
-      metrics_.CountShedEvent(ShedReasonName(ShedReason::kStartedLate));
-      result = in_time;
-    } else if (ctx.cancelled && ctx.cancelled()) {
-      result = Cancelled("the caller cancelled the request before it ran");
-    } else if (Clock::now() >= *call.request.deadline) {
-      result = DeadlineExceeded("the deadline expired while the event waited behind earlier events (" +
-                                std::to_string(static_cast<int>(queue_ms)) + " ms queued)");
-    } else {
-      result = RunPrediction(*req, std::move(event), std::move(call), ctx, request_id);
-      ran = true;
-      if (result.ok()) {
-        auto* t = result->add_timings();
-        t->set_stage("queue");
-        t->set_ms(queue_ms);
+  return std::make_shared<AdmissionControl::Ticket>(std::move(admitted).value());
+}
+
+void PredictionLogic::RunTurn(PendingEvent& p) {
+  if (p.abandoned) return;  // Enqueue failed for it: the caller already has its error
+  const auto started = Clock::now();
+  const double queue_ms = MsSince(p.queued_at);
+  const std::string event_id = p.event.event_id;
+  bool ran = false;
+  Result<v1::PredictResult> result = Cancelled("the caller cancelled the request");
+  if (!p.prepared.ok()) {
+    result = p.prepared;  // the speech stage's refusal or failure
+  } else if (const Status in_time = admission_.Start(*p.ticket, started); !in_time.ok()) {
+    metrics_.CountShedEvent(ShedReasonName(ShedReason::kStartedLate));
+    result = in_time;
+  } else if (p.ctx.cancelled && p.ctx.cancelled()) {
+    result = Cancelled("the caller cancelled the request before it ran");
+  } else if (Clock::now() >= *p.call.request.deadline) {
+    result = DeadlineExceeded("the deadline expired while the event waited behind earlier events (" +
+                              std::to_string(static_cast<int>(queue_ms)) + " ms queued)");
+  } else {
+    result = RunPrediction(*p.request, std::move(p.event), std::move(p.call), p.ctx, p.request_id);
+    ran = true;
+    if (result.ok()) {
+      auto* t = result->add_timings();
+      t->set_stage("queue");
+      t->set_ms(queue_ms);
+      if (p.asr_ms >= 0) {
+        auto* a = result->add_timings();
+        a->set_stage("asr");
+        a->set_ms(p.asr_ms);
       }
     }
-    if (!result.ok()) {
-      spdlog::info("request_id={} transport={} session={} event={} failed: {}", request_id, ctx.transport,
-                   req->session_id(), event_id, result.status().ToString());
-    }
-    admission_.Finish(*ticket, ran ? std::chrono::duration<double>(Clock::now() - started).count() : -1.0);
-    done(std::move(result));
-  };
-  const Status queued = may_run_here ? executor_.RunHereOrSubmit(session_id, std::move(task))
-                                     : executor_.Submit(session_id, std::move(task));
-  if (!queued.ok()) admission_.Finish(*ticket, -1.0);  // refused: the task never runs
-  return queued;
+  }
+  if (!result.ok()) {
+    spdlog::info("request_id={} transport={} session={} event={} failed: {}", p.request_id, p.ctx.transport,
+                 p.request->session_id(), event_id, result.status().ToString());
+  }
+  if (p.ticket)
+    admission_.Finish(*p.ticket, ran ? std::chrono::duration<double>(Clock::now() - started).count() : -1.0);
+  p.done(std::move(result));
 }
 
 Result<v1::PredictResult> PredictionLogic::Predict(v1::PredictRequest request, CallContext ctx) {
@@ -230,7 +276,8 @@ Result<v1::PredictResult> PredictionLogic::Predict(v1::PredictRequest request, C
 }
 
 bool PredictionLogic::Overloaded() const {
-  return admission_.Late(Clock::now());
+  const auto now = Clock::now();
+  return admission_.Late(now) || speech_admission_.Late(now);
 }
 
 Result<v1::PredictResult> PredictionLogic::RunPrediction(const v1::PredictRequest& request,

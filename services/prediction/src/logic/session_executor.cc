@@ -1,5 +1,9 @@
 #include "locomem/prediction/session_executor.h"
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include <algorithm>
 
 namespace locomem::prediction {
@@ -27,8 +31,8 @@ Status SessionExecutor::Reserve() {
   if (!accepting_.load()) {
     refused = Unavailable("the prediction service is shutting down");
   } else if (before >= options_.max_pending) {
-    refused = ResourceExhausted("too many events queued (" + std::to_string(options_.max_pending) +
-                                "); retry later");
+    refused = Overloaded("too many events queued (" + std::to_string(options_.max_pending) +
+                         ", server.max_pending); retry later");
   }
   if (refused.ok()) return refused;
   std::lock_guard lock(ready_mu_);
@@ -37,11 +41,12 @@ Status SessionExecutor::Reserve() {
 }
 
 std::shared_ptr<SessionExecutor::Strand>& SessionExecutor::StrandOf(Shard& shard, std::size_t shard_index,
-                                                                    const std::string& session_id) {
-  auto& strand = shard.strands[session_id];
+                                                                    const Lane& lane) {
+  auto& strand = shard.strands[lane.session_id];
   if (!strand) {
     strand = std::make_shared<Strand>();
-    strand->session_id = session_id;
+    strand->session_id = lane.session_id;
+    strand->tenant = lane.tenant;
     strand->shard = shard_index;
   }
   return strand;
@@ -54,31 +59,39 @@ std::size_t SessionExecutor::QueuedFor(const std::string& session_id) const {
   return it == shard.strands.end() ? 0 : it->second->tasks.size();
 }
 
-Status SessionExecutor::Submit(const std::string& session_id, std::function<void()> task) {
-  return Schedule(session_id, std::move(task), /*may_run_here=*/false);
+Status SessionExecutor::Submit(const Lane& lane, std::function<void()> task) {
+  return Schedule(lane, std::move(task), /*may_run_here=*/false);
 }
 
-Status SessionExecutor::RunHereOrSubmit(const std::string& session_id, std::function<void()> task) {
-  return Schedule(session_id, std::move(task), /*may_run_here=*/true);
+Status SessionExecutor::RunHereOrSubmit(const Lane& lane, std::function<void()> task) {
+  return Schedule(lane, std::move(task), /*may_run_here=*/true);
 }
 
-Status SessionExecutor::Schedule(const std::string& session_id, std::function<void()> task,
-                                 bool may_run_here) {
+Result<std::unique_ptr<SessionExecutor::Gate>> SessionExecutor::SubmitGated(const Lane& lane,
+                                                                           std::function<void()> task) {
+  auto state = std::make_shared<GateState>();
+  LOCOMEM_RETURN_IF_ERROR(Schedule(lane, std::move(task), /*may_run_here=*/false, state));
+  return std::unique_ptr<Gate>(new Gate(this, lane.session_id, std::move(state)));
+}
+
+Status SessionExecutor::Schedule(const Lane& lane, std::function<void()> task, bool may_run_here,
+                                 std::shared_ptr<GateState> gate) {
   LOCOMEM_RETURN_IF_ERROR(Reserve());
-  const std::size_t shard_index = std::hash<std::string>{}(session_id) % shards_.size();
+  const std::size_t shard_index = std::hash<std::string>{}(lane.session_id) % shards_.size();
   Shard& shard = *shards_[shard_index];
   std::shared_ptr<Strand> to_post, run_here;
   {
     std::lock_guard lock(shard.mu);
-    auto& strand = StrandOf(shard, shard_index, session_id);
-    if (may_run_here && !strand->scheduled && TryTakeRunSlot()) {
+    auto& strand = StrandOf(shard, shard_index, lane);
+    // A parked strand (closed next task) is not scheduled but not idle either.
+    if (may_run_here && !strand->scheduled && strand->tasks.empty() && TryTakeRunSlot()) {
       // Scheduled without a queued task: later tasks of the session wait
       // in its strand until this one has finished.
       strand->scheduled = true;
       run_here = strand;
     } else {
-      strand->tasks.push_back(std::move(task));
-      if (!strand->scheduled) {
+      strand->tasks.push_back(Task{std::move(task), std::move(gate)});
+      if (!strand->scheduled && strand->FrontReady()) {
         strand->scheduled = true;
         to_post = strand;
       }
@@ -92,32 +105,77 @@ Status SessionExecutor::Schedule(const std::string& session_id, std::function<vo
   return Status::Ok();
 }
 
+void SessionExecutor::OpenGate(const std::string& session_id, const std::shared_ptr<GateState>& gate) {
+  const std::size_t shard_index = std::hash<std::string>{}(session_id) % shards_.size();
+  Shard& shard = *shards_[shard_index];
+  std::shared_ptr<Strand> to_post;
+  {
+    std::lock_guard lock(shard.mu);
+    gate->open = true;
+    // The strand lives while it has tasks, so a gated task keeps it in the map.
+    const auto it = shard.strands.find(session_id);
+    if (it == shard.strands.end()) return;
+    const auto& strand = it->second;
+    if (!strand->scheduled && strand->FrontReady() && strand->tasks.front().gate == gate) {
+      strand->scheduled = true;
+      to_post = strand;
+    }
+  }
+  if (to_post) Post(std::move(to_post));
+}
+
 bool SessionExecutor::TryTakeRunSlot() {
   std::lock_guard lock(ready_mu_);
-  if (stop_workers_ || !ready_.empty() || running_ >= options_.workers) return false;
+  if (stop_workers_ || ready_count_ > 0 || running_ >= options_.workers) return false;
   ++running_;
   return true;
+}
+
+void SessionExecutor::PushReadyLocked(std::shared_ptr<Strand> strand) {
+  auto& line = ready_by_tenant_[strand->tenant];
+  if (line.empty()) tenant_turns_.push_back(strand->tenant);
+  line.push_back(std::move(strand));
+  ++ready_count_;
+}
+
+std::shared_ptr<SessionExecutor::Strand> SessionExecutor::PopReadyLocked() {
+  const std::string tenant = std::move(tenant_turns_.front());
+  tenant_turns_.pop_front();
+  const auto it = ready_by_tenant_.find(tenant);
+  std::shared_ptr<Strand> strand = std::move(it->second.front());
+  it->second.pop_front();
+  // The tenant's next strand waits for the tenant's next turn.
+  if (it->second.empty()) {
+    ready_by_tenant_.erase(it);
+  } else {
+    tenant_turns_.push_back(tenant);
+  }
+  --ready_count_;
+  return strand;
 }
 
 void SessionExecutor::Post(std::shared_ptr<Strand> strand) {
   {
     std::lock_guard lock(ready_mu_);
-    ready_.push_back(std::move(strand));
+    PushReadyLocked(std::move(strand));
   }
   ready_cv_.notify_one();
 }
 
 void SessionExecutor::WorkerLoop() {
+  if (options_.thread_nice > 0) {
+    // Per thread on Linux: the thread id is a PRIO_PROCESS target of its own.
+    (void)setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), options_.thread_nice);
+  }
   for (;;) {
     std::shared_ptr<Strand> strand;
     {
       std::unique_lock lock(ready_mu_);
       ready_cv_.wait(lock, [&] {
-        return (stop_workers_ && ready_.empty()) || (!ready_.empty() && running_ < options_.workers);
+        return (stop_workers_ && ready_count_ == 0) || (ready_count_ > 0 && running_ < options_.workers);
       });
-      if (ready_.empty()) return;  // stop requested and nothing left
-      strand = std::move(ready_.front());
-      ready_.pop_front();
+      if (ready_count_ == 0) return;  // stop requested and nothing left
+      strand = PopReadyLocked();
       ++running_;
     }
     RunOne(strand);
@@ -130,7 +188,7 @@ void SessionExecutor::RunOne(const std::shared_ptr<Strand>& strand) {
   std::function<void()> task;
   {
     std::lock_guard lock(shard.mu);
-    task = std::move(strand->tasks.front());
+    task = std::move(strand->tasks.front().run);
     strand->tasks.pop_front();
   }
   task();
@@ -146,6 +204,8 @@ void SessionExecutor::FinishTurn(const std::shared_ptr<Strand>& strand) {
       // Forget idle sessions so that the map does not grow with every session ever seen.
       auto it = shard.strands.find(strand->session_id);
       if (it != shard.strands.end() && it->second == strand) shard.strands.erase(it);
+    } else if (!strand->FrontReady()) {
+      strand->scheduled = false;  // parked until its gate opens (OpenGate posts it)
     } else {
       repost = true;  // one task per turn keeps busy sessions from starving others
     }
@@ -157,7 +217,7 @@ void SessionExecutor::FinishTurn(const std::shared_ptr<Strand>& strand) {
     // the same lock, so that Shutdown (waiting for 0) cannot return while
     // this thread still touches the executor.
     std::lock_guard lock(ready_mu_);
-    if (repost) ready_.push_back(strand);
+    if (repost) PushReadyLocked(strand);
     --running_;
     ready_cv_.notify_one();  // a worker may have waited for the slot or the strand
     if (pending_.fetch_sub(1) == 1) idle_cv_.notify_all();

@@ -93,6 +93,13 @@ PredictionMetrics::PredictionMetrics()
                           "Events refused at admission or before they started because they could not be "
                           "answered in time or a cap was reached, by reason")
                       .Register(*registry_);
+  fast_path_ = &prometheus::BuildCounter()
+                    .Name("locomem_events_fast_path_total")
+                    .Help(
+                        "Events that could not start within their decision budget and were answered at "
+                        "once without memory (server.overload_action: fast_path)")
+                    .Register(*registry_)
+                    .Add({});
   overloaded_ = &prometheus::BuildGauge()
                      .Name("locomem_overloaded")
                      .Help("1 while an admitted event waits past its decision budget (health NOT_SERVING)")
@@ -151,6 +158,9 @@ void PredictionMetrics::CountStreamCancelled(std::string_view reason) {
 }
 void PredictionMetrics::CountShedEvent(std::string_view reason) {
   events_shed_->Add({{"reason", std::string(reason)}}).Increment();
+}
+void PredictionMetrics::CountFastPath() {
+  fast_path_->Increment();
 }
 void PredictionMetrics::SetOverloaded(bool overloaded) {
   overloaded_->Set(overloaded ? 1 : 0);

@@ -47,13 +47,15 @@ int MethodIndex(std::string_view method) {
 
 PredictionGrpcService::PredictionGrpcService(PredictionLogic& logic, PredictionMetrics& metrics,
                                              std::shared_ptr<const security::ServerSecurity> security,
-                                             StreamWriter::Options streams)
+                                             StreamWriter::Options streams, CallLimits calls)
     : logic_(logic),
       metrics_(metrics),
       security_(std::move(security)),
       streams_(streams),
       watchdog_(std::clamp(streams.stall_timeout / 4, std::chrono::milliseconds(10),
-                           std::chrono::milliseconds(1000))) {
+                           std::chrono::milliseconds(1000))),
+      call_slots_(calls.max_calls_per_principal),
+      first_message_(calls.first_message_timeout) {
   DecodeRequestsHere("Predict", &PredictionGrpcService::PredictOwned);
   DecodeRequestsHere("GetSession", &PredictionGrpcService::GetSession);
   DecodeRequestsHere("EndSession", &PredictionGrpcService::EndSession);
@@ -81,11 +83,22 @@ void PredictionGrpcService::DecodeRequestsHere(
                                               grpc::ServerUnaryStreamer<grpc::ByteBuffer, Reply>* call) {
                            const auto start = Clock::now();
                            // Token and role before the message is read: a caller without
-                           // them holds this thread no longer than its headers took.
-                           if (auto checked = Precheck(ctx, rpc, start); !checked.ok()) return checked;
+                           // them holds this thread no longer than its headers took. One with
+                           // them holds it within its share of the threads, and no longer
+                           // than the first-message timeout.
+                           CallSlots::Slot slot;
+                           if (auto checked = Precheck(ctx, rpc, start, &slot); !checked.ok()) return checked;
                            grpc::ByteBuffer bytes;
-                           if (!call->Read(&bytes))
-                             return ToGrpcStatus(Cancelled("the request never arrived"));
+                           const std::uint64_t timer = first_message_.Arm(ctx);
+                           const bool read = call->Read(&bytes);
+                           if (first_message_.Disarm(timer)) {
+                             metrics_.CountError("grpc", StatusCode::kDeadlineExceeded);
+                             return ToGrpcStatus(RequestTimeout(
+                                 "the request message did not arrive within " +
+                                 std::to_string(first_message_.timeout().count()) +
+                                 " ms of its headers (server.grpc_first_message_timeout_ms)"));
+                           }
+                           if (!read) return ToGrpcStatus(Cancelled("the request never arrived"));
                            std::remove_const_t<Request> request;
                            if (const Status decoded = DecodeRequest(bytes, request); !decoded.ok()) {
                              // Only an authenticated caller learns what is wrong with its bytes.
@@ -126,9 +139,19 @@ grpc::Status PredictionGrpcService::Finish(grpc::ServerContext* ctx, std::string
 }
 
 grpc::Status PredictionGrpcService::Precheck(grpc::ServerContext* ctx, std::string_view rpc,
-                                             Clock::time_point start) {
-  const grpc::Status checked =
-      security_->Precheck(ctx, std::string("/locomem.v1.PredictionService/") + std::string(rpc));
+                                             Clock::time_point start, CallSlots::Slot* slot) {
+  security::Principal principal;
+  grpc::Status checked =
+      security_->Precheck(ctx, std::string("/locomem.v1.PredictionService/") + std::string(rpc), &principal);
+  if (checked.ok()) {
+    auto taken = call_slots_.Take(principal.name);
+    if (taken.ok()) {
+      *slot = std::move(taken).value();
+    } else {
+      ctx->AddTrailingMetadata("retry-after", "1");
+      checked = ToGrpcStatus(taken.status());
+    }
+  }
   if (!checked.ok()) {
     const StatusCode code = FromGrpcStatus(checked).code();
     metrics_.ObserveGrpc(rpc, code, SecondsSince(start));
@@ -171,7 +194,8 @@ grpc::Status PredictionGrpcService::PredictOwned(grpc::ServerContext* ctx, v1::P
 }
 
 grpc::Status PredictionGrpcService::ServeStream(grpc::ServerContext* ctx, ResultStream* stream) {
-  if (auto checked = Precheck(ctx, "StreamPredict", Clock::now()); !checked.ok()) return checked;
+  CallSlots::Slot slot;  // a stream holds its thread (and slot) while it is open
+  if (auto checked = Precheck(ctx, "StreamPredict", Clock::now(), &slot); !checked.ok()) return checked;
   metrics_.StreamOpened();
   const std::string peer = ctx->peer();
   // Results are written by the stream's own writer thread: a client that

@@ -5,6 +5,9 @@
 #include <grpcpp/resource_quota.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <thread>
+
 #include "locomem/agent/agent.h"
 #include "locomem/agent/image_threads.h"
 #include "locomem/memory/embedded_memory.h"
@@ -80,6 +83,12 @@ Status App::Start() {
   lo.admission.max_outstanding_per_principal = cfg_.server.max_outstanding_per_principal;
   lo.executor.workers = cfg_.server.workers;
   lo.executor.max_pending = cfg_.server.max_pending;
+  lo.speech.workers = cfg_.server.speech_workers > 0
+                          ? cfg_.server.speech_workers
+                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  lo.speech.max_pending = cfg_.server.speech_max_queued;
+  lo.speech.thread_nice = cfg_.server.speech_nice;
+  lo.speech_budget = cfg_.server.speech_budget;
   lo.clock.max_future_seconds = cfg_.server.max_clock_skew_seconds;
   lo.clock.max_age_seconds = cfg_.server.max_event_age_seconds;
   logic_ = std::make_unique<PredictionLogic>(std::move(lo), std::move(agent), *memory_, metrics_);
@@ -126,7 +135,10 @@ Status App::BuildGrpcServer() {
   streams.max_queued = cfg_.server.stream_max_queued_results;
   streams.stall_timeout = cfg_.server.stream_stall_timeout;
   streams.max_outstanding = cfg_.server.stream_max_outstanding_events;
-  service_ = std::make_unique<PredictionGrpcService>(*logic_, metrics_, security_, streams);
+  CallLimits calls;
+  calls.max_calls_per_principal = cfg_.server.grpc_max_calls_per_principal;
+  calls.first_message_timeout = cfg_.server.grpc_first_message_timeout;
+  service_ = std::make_unique<PredictionGrpcService>(*logic_, metrics_, security_, streams, calls);
   grpc::ServerBuilder builder;
   LOCOMEM_RETURN_IF_ERROR(security_->AddListeningPort(builder, cfg_.server.listen, &grpc_port_));
   builder.RegisterService(service_.get());

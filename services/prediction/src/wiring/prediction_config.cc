@@ -38,7 +38,13 @@ Status ApplyServer(const Section& s, ServerConfig* c) {
                                        "overload_action",
                                        "max_queued_per_session",
                                        "max_outstanding_per_principal",
-                                       "stream_max_outstanding_events"}));
+                                       "stream_max_outstanding_events",
+                                       "grpc_max_calls_per_principal",
+                                       "grpc_first_message_timeout_ms",
+                                       "speech_workers",
+                                       "speech_max_queued",
+                                       "speech_nice",
+                                       "speech_budget_ms"}));
   LOCOMEM_RETURN_IF_ERROR(s.String("listen", &c->listen));
   LOCOMEM_RETURN_IF_ERROR(s.String("http_listen", &c->http_listen));
   LOCOMEM_RETURN_IF_ERROR(s.Int("max_receive_bytes", &c->max_receive_bytes));
@@ -65,6 +71,12 @@ Status ApplyServer(const Section& s, ServerConfig* c) {
   LOCOMEM_RETURN_IF_ERROR(s.Int("max_queued_per_session", &c->max_queued_per_session, 1));
   LOCOMEM_RETURN_IF_ERROR(s.Int("max_outstanding_per_principal", &c->max_outstanding_per_principal, 1));
   LOCOMEM_RETURN_IF_ERROR(s.Int("stream_max_outstanding_events", &c->stream_max_outstanding_events, 1));
+  LOCOMEM_RETURN_IF_ERROR(s.Int("grpc_max_calls_per_principal", &c->grpc_max_calls_per_principal, 0));
+  LOCOMEM_RETURN_IF_ERROR(s.Millis("grpc_first_message_timeout_ms", &c->grpc_first_message_timeout));
+  LOCOMEM_RETURN_IF_ERROR(s.Int("speech_workers", &c->speech_workers, 0, 64));
+  LOCOMEM_RETURN_IF_ERROR(s.Int("speech_max_queued", &c->speech_max_queued, 1));
+  LOCOMEM_RETURN_IF_ERROR(s.Int("speech_nice", &c->speech_nice, 0, 19));
+  LOCOMEM_RETURN_IF_ERROR(s.Millis("speech_budget_ms", &c->speech_budget));
   LOCOMEM_RETURN_IF_ERROR(s.Double("max_clock_skew_seconds", &c->max_clock_skew_seconds));
   return s.Double("max_event_age_seconds", &c->max_event_age_seconds);
 }
@@ -196,7 +208,11 @@ Status ValidateConfig(const PredictionConfig& cfg) {
     return InvalidArgument("server.decision_budget_ms: must be >= 0 (0 = the deadline alone)");
   if (!OverloadActionFromName(cfg.server.overload_action))
     return InvalidArgument("server.overload_action: '" + cfg.server.overload_action +
-                           "' is not shed or queue");
+                           "' is not shed, fast_path or queue");
+  if (cfg.server.speech_budget.count() < 0)
+    return InvalidArgument("server.speech_budget_ms: must be >= 0 (0 = the deadline alone)");
+  if (cfg.server.grpc_first_message_timeout.count() < 0)
+    return InvalidArgument("server.grpc_first_message_timeout_ms: must be >= 0 (0 = none)");
   if (cfg.server.stream_max_queued_results < 1)
     return InvalidArgument("server.stream_max_queued_results: must be >= 1");
   if (cfg.server.stream_stall_timeout.count() <= 0)

@@ -46,7 +46,8 @@ struct PocketSphinxConfig {
   /// Pronunciations of a site's words missing from the CMU dictionary, one
   /// per line in its format: `word PH ON EMES` (e.g. `hilti HH IH L T IY`).
   std::string site_dictionary_file;
-  int decoders = 1;  ///< parallel decoders (each loads the models once)
+  /// Parallel decoders (each loads the models once); 0 = one per core (at most 16).
+  int decoders = 0;
   /// Noise suppression before recognition (WebRTC's suppressor): "off",
   /// "low", "moderate", "high" or "very_high".
   std::string noise_suppression = "high";
@@ -67,6 +68,8 @@ const std::vector<std::pair<std::string, std::string>>& DefaultDecoderOptions();
 /// dictionaries, or an unreadable site file; FAILED_PRECONDITION when the
 /// model files are not installed.
 Status ValidatePocketSphinxConfig(const PocketSphinxConfig& cfg);
+/// The decoders a recogniser of `cfg` runs: `decoders`, or one per core for 0.
+int ResolvedDecoderCount(const PocketSphinxConfig& cfg);
 Result<std::shared_ptr<SpeechRecognizer>> MakePocketSphinxRecognizer(const PocketSphinxConfig& cfg);
 
 /// The domain model's ARPA text for a config (what MakePocketSphinxRecognizer

@@ -6,11 +6,14 @@
 //  * its session already has `max_queued_per_session` events waiting,
 //  * its principal already has `max_outstanding_per_principal` events
 //    admitted and not finished (one tenant cannot fill the queue), or
-//  * with OverloadAction::kShed and a budget: the queue ahead of it, at the
-//    recent average run time, would make it start after its latest start
-//    (answered at once), or it did start after it (answered when its turn
-//    came, without running).
+//  * with OverloadAction::kShed or kFastPath and a budget: the queue ahead of
+//    it, at the recent average run time, would make it start after its
+//    latest start (answered at once: Overloaded, REST 503), or it did start
+//    after it (answered when its turn came, without running).
+// Caps answer RESOURCE_EXHAUSTED without a reason (REST 429: the caller sent
+// too much); a missed budget is Overloaded (the server is behind).
 // With OverloadAction::kQueue such events wait; readiness (Late()) says so.
+// The speech stage has its own instance (stage "the spoken command").
 //
 // Thread safety: every method may be called concurrently.
 #pragma once
@@ -29,15 +32,27 @@
 
 namespace locomem::prediction {
 
-/// What happens to an event that cannot start within its decision budget.
-enum class OverloadAction { kShed, kQueue };
-/// "shed" / "queue" (config values).
+/// What happens to an event that cannot start within its decision budget:
+/// it is refused at once (kShed), answered at once by the NoMem fast path
+/// when a fast-path slot is free and refused otherwise (kFastPath; the
+/// admission sheds it like kShed and the caller decides), or queued anyway
+/// (kQueue).
+enum class OverloadAction { kShed, kFastPath, kQueue };
+/// "shed" / "fast_path" / "queue" (config values).
 std::string_view OverloadActionName(OverloadAction action);
 /// Parses a config value; nullopt when unknown.
 std::optional<OverloadAction> OverloadActionFromName(std::string_view name);
 
 /// Why an event was shed (metric label values: ShedReasonName).
-enum class ShedReason { kWouldStartLate, kStartedLate, kSessionCap, kPrincipalCap, kStreamCap };
+enum class ShedReason {
+  kWouldStartLate,  ///< the queue ahead would make it start past its budget
+  kStartedLate,     ///< its turn came past its budget
+  kSessionCap,      ///< server.max_queued_per_session
+  kPrincipalCap,    ///< server.max_outstanding_per_principal
+  kStreamCap,       ///< server.stream_max_outstanding_events
+  kQueueFull,       ///< server.max_pending
+  kSpeechBusy,      ///< speech recognition could not start within the budget
+};
 std::string_view ShedReasonName(ShedReason reason);
 
 class AdmissionControl {
@@ -49,6 +64,13 @@ class AdmissionControl {
     std::size_t max_queued_per_session = 256;
     std::size_t max_outstanding_per_principal = 768;
     int workers = 1;  ///< the executor's, for the wait estimate
+    /// The run time assumed until an event has finished (a burst at start
+    /// would otherwise be estimated to wait nothing).
+    std::chrono::microseconds initial_run_estimate{5000};
+    /// What the messages call the waiting work, e.g. "the event".
+    std::string stage = "the event";
+    /// The reason reported when the budget would be (or was) missed.
+    ShedReason late_reason = ShedReason::kWouldStartLate;
   };
   /// An admitted event.
   struct Ticket {

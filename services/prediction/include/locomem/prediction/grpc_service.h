@@ -24,6 +24,7 @@
 #include <memory>
 #include <string_view>
 
+#include "locomem/prediction/call_guard.h"
 #include "locomem/prediction/prediction_logic.h"
 #include "locomem/prediction/prediction_metrics.h"
 #include "locomem/prediction/stream_writer.h"
@@ -32,6 +33,12 @@
 
 namespace locomem::prediction {
 
+/// Bounds on the calls one principal holds open (call_guard.h).
+struct CallLimits {
+  std::size_t max_calls_per_principal = 192;           ///< 0 = no cap
+  std::chrono::milliseconds first_message_timeout{10000};  ///< unary calls; 0 = none
+};
+
 class PredictionGrpcService final : public v1::PredictionService::Service {
  public:
   /// Every handler first passes the call through `security`->Admit() (token,
@@ -39,7 +46,7 @@ class PredictionGrpcService final : public v1::PredictionService::Service {
   /// or stores nothing when refused. `security` must outlive the service.
   PredictionGrpcService(PredictionLogic& logic, PredictionMetrics& metrics,
                         std::shared_ptr<const security::ServerSecurity> security,
-                        StreamWriter::Options streams = {});
+                        StreamWriter::Options streams = {}, CallLimits calls = {});
 
   grpc::Status Predict(grpc::ServerContext* ctx, const v1::PredictRequest* request,
                        v1::PredictResult* reply) override;
@@ -69,9 +76,11 @@ class PredictionGrpcService final : public v1::PredictionService::Service {
   CallContext ContextOf(grpc::ServerContext* ctx) const;
   grpc::Status Finish(grpc::ServerContext* ctx, std::string_view rpc, const Status& status,
                       Clock::time_point start);
-  /// security_->Precheck() (token and role, before a message is read); a
-  /// refusal is counted like any other failed call.
-  grpc::Status Precheck(grpc::ServerContext* ctx, std::string_view rpc, Clock::time_point start);
+  /// security_->Precheck() (token and role, before a message is read), then
+  /// a call slot of the caller into `slot`; a refusal is counted like any
+  /// other failed call.
+  grpc::Status Precheck(grpc::ServerContext* ctx, std::string_view rpc, Clock::time_point start,
+                        CallSlots::Slot* slot);
   /// security_->Admit(); a refusal is counted like any other failed call.
   /// When admitted and `call` is non-null, the caller is recorded in it.
   grpc::Status Admit(grpc::ServerContext* ctx, std::string_view rpc, std::string_view session_id,
@@ -82,6 +91,8 @@ class PredictionGrpcService final : public v1::PredictionService::Service {
   std::shared_ptr<const security::ServerSecurity> security_;
   const StreamWriter::Options streams_;
   StreamWatchdog watchdog_;  // cancels the streams whose client stopped reading
+  CallSlots call_slots_;
+  FirstMessageTimer first_message_;  // cancels unary calls whose message does not come
 };
 
 }  // namespace locomem::prediction

@@ -53,7 +53,9 @@ struct ServerConfig {
   /// that would start later is refused (RESOURCE_EXHAUSTED, Retry-After);
   /// while one waits longer, health is NOT_SERVING.
   std::chrono::milliseconds decision_budget{300};
-  std::string overload_action = "shed";  ///< "shed" or "queue" (admission_control.h)
+  /// "shed", "fast_path" (answered at once without memory, `degraded` set, at
+  /// most `workers` at a time; shed beyond) or "queue" (admission_control.h).
+  std::string overload_action = "shed";
   /// Events of one session waiting; more are refused (RESOURCE_EXHAUSTED).
   std::size_t max_queued_per_session = 256;
   /// Events of one principal (token) admitted and not finished; more are refused.
@@ -71,6 +73,25 @@ struct ServerConfig {
   int grpc_max_threads = 256;
   /// Calls one HTTP/2 connection may have open at once.
   int grpc_max_concurrent_streams = 100;
+  /// Calls of one principal (token) handled at once, streams included; one
+  /// more is refused (RESOURCE_EXHAUSTED): one token holder cannot take
+  /// every thread. 0 = no cap.
+  std::size_t grpc_max_calls_per_principal = 192;
+  /// A unary call whose request message has not arrived this long after its
+  /// headers is refused (DEADLINE_EXCEEDED), which frees its thread. 0 = none.
+  std::chrono::milliseconds grpc_first_message_timeout{10000};
+  /// Speech recognition runs on its own threads before an event takes a
+  /// worker: this many (0 = one per core; match speech.pocketsphinx.decoders).
+  int speech_workers = 0;
+  /// Spoken events waiting for or in recognition; more are shed (503).
+  std::size_t speech_max_queued = 64;
+  /// The longest a spoken event may wait for a decoder (capped by its
+  /// deadline); one that would wait longer is shed (503, "speech_busy").
+  /// 0 = the deadline alone.
+  std::chrono::milliseconds speech_budget{1000};
+  /// Nice value of the speech threads (0-19): recognition yields the CPU to
+  /// text events, so a flood of audio does not delay them.
+  int speech_nice = 10;
   /// SO_REUSEPORT on both listeners: lets other processes bind the same
   /// ports and share the connections. Off: a second instance cannot start.
   bool reuse_port = false;

@@ -3,7 +3,12 @@
 // messages and get the same results, so a behaviour is tested once here.
 //
 // Predictions run on a SessionExecutor: events of one session in arrival
-// order, sessions in parallel on `workers` threads. Each session's STM lives
+// order, sessions in parallel on `workers` threads, principals in turn (one
+// tenant's burst cannot starve another). A spoken event is first recognised
+// on the speech stage (its own executor and admission, niced threads) while
+// its place in its session's line is held; only then does it take a worker.
+// An event that cannot start within its decision budget is shed, or with
+// OverloadAction::kFastPath answered at once without memory. Each session's STM lives
 // in the memory store under its own id, so sessions never see each other's
 // memory. When the memory store is unreachable, predictions are answered in
 // NoMem with `degraded = true` instead of failing.
@@ -17,6 +22,7 @@
 // called concurrently.
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <functional>
 #include <map>
@@ -53,6 +59,11 @@ struct LogicOptions {
   /// deadline alone); the service sets server.decision_budget_ms.
   AdmissionControl::Options admission;
   SessionExecutor::Options executor;
+  /// The speech stage's threads (one per decoder) and queue bound; its
+  /// admission takes the caps and overload action of `admission`, and
+  /// `speech_budget` as its budget (0 = the deadline alone).
+  SessionExecutor::Options speech{.workers = 2, .max_pending = 64, .shard_count = 16, .thread_nice = 10};
+  std::chrono::milliseconds speech_budget{1000};
   ClockPolicy clock;
 };
 
@@ -86,7 +97,9 @@ class PredictionLogic {
 
   /// Checks the request and queues it behind the earlier events of its
   /// session. On OK, `done` is called exactly once on a worker thread (results
-  /// of one session in submission order). On error (invalid request,
+  /// of one session in submission order), or, for a fast-path answer
+  /// (OverloadAction::kFastPath), on the calling thread before this returns
+  /// and possibly ahead of the session's queued events. On error (invalid request,
   /// overload, shutting down) `done` is never called.
   Status PredictAsync(v1::PredictRequest request, CallContext ctx, Callback done);
   /// Blocking form of PredictAsync, bounded by the call's deadline
@@ -118,6 +131,38 @@ class PredictionLogic {
  private:
   /// PredictAsync's body; `may_run_here` lets the executor run it inline.
   Status Enqueue(v1::PredictRequest request, CallContext ctx, Callback done, bool may_run_here);
+
+  /// An accepted event on its way through the stages.
+  struct PendingEvent {
+    std::shared_ptr<v1::PredictRequest> request;
+    agent::Event event;
+    agent::PredictOptions call;
+    CallContext ctx;
+    Callback done;
+    std::string request_id;
+    SessionExecutor::Lane lane;
+    Clock::time_point queued_at;
+    double asr_ms = -1.0;  ///< the speech stage's recognition
+    /// Not OK: the speech stage refused or failed the event; it is answered
+    /// with this in its turn, without running.
+    Status prepared;
+    /// The speech stage could not take it after all: Enqueue failed, `done` must not be called.
+    bool abandoned = false;
+    std::shared_ptr<AdmissionControl::Ticket> ticket;  ///< the worker stage's
+  };
+  /// The worker stage's admission; a shed event is counted.
+  Result<std::shared_ptr<AdmissionControl::Ticket>> AdmitToWorkers(const PendingEvent& p, ShedReason* why);
+  /// The event's turn on a worker: runs it, or answers why it cannot run.
+  void RunTurn(PendingEvent& p);
+  /// A spoken event: recognised on the speech stage, then predicted in its
+  /// session's turn (same contract as Enqueue).
+  Status EnqueueSpoken(std::shared_ptr<PendingEvent> p);
+  /// The speech stage's job for `p`; opens `gate` when done.
+  void RecognizeTurn(PendingEvent& p, AdmissionControl::Ticket& ticket, SessionExecutor::Gate& gate);
+  /// OverloadAction::kFastPath: answers `p` now, without memory and without
+  /// storing it (degraded), when fewer than `workers` fast paths run;
+  /// otherwise returns `shed`.
+  Status FastPathOrShed(PendingEvent& p, const Status& shed);
   /// Decodes the frames into `event` and has the agent predict it.
   Result<v1::PredictResult> RunPrediction(const v1::PredictRequest& request, agent::Event event,
                                           agent::PredictOptions call, const CallContext& ctx,
@@ -131,8 +176,11 @@ class PredictionLogic {
   MemoryLink& memory_;
   PredictionMetrics& metrics_;
   IdGenerator request_ids_{"req"};
-  AdmissionControl admission_;  // budgets, caps, the events waiting
-  SessionExecutor executor_;    // last: its workers use the members above
+  AdmissionControl admission_;         // budgets, caps, the events waiting for a worker
+  AdmissionControl speech_admission_;  // the same for recognition
+  std::atomic<int> fast_paths_{0};     // fast-path answers running now
+  SessionExecutor executor_;           // its workers use the members above
+  SessionExecutor speech_;             // last: shut down first, its jobs open gates of executor_
 };
 
 }  // namespace locomem::prediction

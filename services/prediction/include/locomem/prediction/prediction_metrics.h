@@ -53,6 +53,8 @@ class PredictionMetrics {
   void CountStreamCancelled(std::string_view reason);
   /// An event shed before it ran (`reason`: ShedReasonName()).
   void CountShedEvent(std::string_view reason);
+  /// An event answered by the NoMem fast path instead of being shed.
+  void CountFastPath();
   /// Whether an admitted event waits past its budget.
   void SetOverloaded(bool overloaded);
 
@@ -77,6 +79,7 @@ class PredictionMetrics {
   prometheus::Family<prometheus::Counter>* http_shed_;
   prometheus::Family<prometheus::Counter>* streams_cancelled_;
   prometheus::Family<prometheus::Counter>* events_shed_;
+  prometheus::Counter* fast_path_;
   prometheus::Gauge* overloaded_;
   std::unique_ptr<SpeechMetrics> speech_;
 };

@@ -79,8 +79,10 @@ class ServerSecurity {
   /// The checks of Admit() that need only the call's headers (token, role),
   /// without the rate limits: handlers run it before they read the request
   /// message, so that a caller without a valid token holds no thread while
-  /// its message arrives.
-  grpc::Status Precheck(grpc::ServerContext* context, std::string_view method) const;
+  /// its message arrives. On success and when `principal` is non-null it
+  /// receives the caller.
+  grpc::Status Precheck(grpc::ServerContext* context, std::string_view method,
+                        Principal* principal = nullptr) const;
   /// UNAUTHENTICATED when a request carries more than one Authorization
   /// header (`count` of them): which credential counts would be ambiguous.
   [[nodiscard]] static Status CheckSingleAuthorization(std::size_t count);
