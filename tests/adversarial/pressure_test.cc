@@ -89,7 +89,8 @@ TEST(Pressure, OneSitesFloodGetsTurnsNotTheWholeQueue) {
   std::vector<double> b_queue;
   for (int i = 0; i < 10; ++i) {
     v1::PredictResult r;
-    ASSERT_TRUE(d->Predict(Caller::kSiteB, SmallEvent("site-b-calm-" + std::to_string(i), "site-b"), &r).ok());
+    ASSERT_TRUE(
+        d->Predict(Caller::kSiteB, SmallEvent("site-b-calm-" + std::to_string(i), "site-b"), &r).ok());
     b_queue.push_back(StageMs(r, "queue"));
   }
   a.join();
@@ -122,7 +123,8 @@ TEST(Pressure, SpokenCommandsAreRecognisedBesideTheWorkersNotOnThem) {
   ASSERT_TRUE(clip.ok()) << clip.status().ToString();
   DeploymentOptions o;
   o.server_yaml =
-      "decision_budget_ms: 0\noverload_action: queue\nworkers: 2\nspeech_max_queued: 200\nspeech_budget_ms: 0";
+      "decision_budget_ms: 0\noverload_action: queue\nworkers: 2\nspeech_max_queued: 200\nspeech_budget_ms: "
+      "0";
   auto d = Deployment::Start(o);
   ASSERT_TRUE(d);
   std::vector<std::vector<v1::PredictResult>> spoken(6);
@@ -145,7 +147,8 @@ TEST(Pressure, SpokenCommandsAreRecognisedBesideTheWorkersNotOnThem) {
     const v1::PredictRequest text = SmallEvent("site-b-text-" + std::to_string(i), "site-b");
     const auto sent = std::chrono::steady_clock::now();
     ASSERT_TRUE(d->Predict(Caller::kSiteB, text, &r).ok());
-    text_total.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - sent).count());
+    text_total.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - sent).count());
     text_queue.push_back(StageMs(r, "queue"));
   }
   waiter.join();
@@ -182,7 +185,8 @@ TEST(Pressure, SpokenCommandsAreRecognisedBesideTheWorkersNotOnThem) {
 
 TEST(Pressure, ATokenHoldersHalfOpenCallsAreCappedAndTimedOut) {
   DeploymentOptions o;
-  o.server_yaml = "grpc_max_threads: 128\ngrpc_max_calls_per_principal: 20\ngrpc_first_message_timeout_ms: 1500";
+  o.server_yaml =
+      "grpc_max_threads: 128\ngrpc_max_calls_per_principal: 20\ngrpc_first_message_timeout_ms: 1500";
   auto d = Deployment::Start(o);
   ASSERT_TRUE(d);
   const int pid = d->prediction().process->pid();
@@ -213,7 +217,8 @@ TEST(Pressure, ATokenHoldersHalfOpenCallsAreCappedAndTimedOut) {
   }
   RecordProperty("refused_at_once", refused_at_once);
   EXPECT_EQ(timed_out, 20);
-  EXPECT_GE(d->Metric("locomem_errors_total{code=\"RESOURCE_EXHAUSTED\",transport=\"grpc\"}").value_or(0), 40);
+  EXPECT_GE(d->Metric("locomem_errors_total{code=\"RESOURCE_EXHAUSTED\",transport=\"grpc\"}").value_or(0),
+            40);
   // The token holder's own calls are answered again.
   EXPECT_TRUE(d->Predict(Caller::kSiteA, SmallEvent("site-a-after", "site-a")).ok());
 }

@@ -51,7 +51,8 @@ Result<AdmissionControl::Ticket> AdmissionControl::Admit(Clock::time_point deadl
   auto shed = [&](ShedReason why, std::string message) {
     if (reason != nullptr) *reason = why;
     message += "; retry later";
-    return why == options_.late_reason ? Overloaded(std::move(message)) : ResourceExhausted(std::move(message));
+    return why == options_.late_reason ? Overloaded(std::move(message))
+                                       : ResourceExhausted(std::move(message));
   };
   if (queue.session_queued >= options_.max_queued_per_session)
     return shed(ShedReason::kSessionCap, "the session has " + std::to_string(queue.session_queued) +
@@ -99,8 +100,8 @@ Status AdmissionControl::Start(Ticket& ticket, Clock::time_point now) {
   if (options_.overload != OverloadAction::kQueue && options_.decision_budget.count() > 0 &&
       now > ticket.start_by)
     return Overloaded(options_.stage + " could not start within its decision budget of " +
-                             std::to_string(options_.decision_budget.count()) +
-                             " ms (server.decision_budget_ms); retry later");
+                      std::to_string(options_.decision_budget.count()) +
+                      " ms (server.decision_budget_ms); retry later");
   return Status::Ok();
 }
 

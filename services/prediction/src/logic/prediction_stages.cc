@@ -34,14 +34,16 @@ Status PredictionLogic::EnqueueSpoken(std::shared_ptr<PendingEvent> p) {
     return gate.status();
   }
   std::shared_ptr<SessionExecutor::Gate> held = std::move(gate).value();
-  const Status queued = speech_.Submit(p->lane, [this, p, ticket, held] { RecognizeTurn(*p, *ticket, *held); });
+  const Status queued =
+      speech_.Submit(p->lane, [this, p, ticket, held] { RecognizeTurn(*p, *ticket, *held); });
   if (!queued.ok()) {
     p->abandoned = true;
     held->Open();
     speech_admission_.Finish(*ticket, -1.0);
     metrics_.CountShedEvent(ShedReasonName(ShedReason::kSpeechBusy));
-    return ::locomem::Overloaded("speech recognition is busy (" + std::to_string(speech_.pending()) +
-                      " spoken events waiting, server.speech_max_queued); retry later or send the command as text");
+    return ::locomem::Overloaded(
+        "speech recognition is busy (" + std::to_string(speech_.pending()) +
+        " spoken events waiting, server.speech_max_queued); retry later or send the command as text");
   }
   return Status::Ok();
 }

@@ -68,7 +68,7 @@ Status SessionExecutor::RunHereOrSubmit(const Lane& lane, std::function<void()> 
 }
 
 Result<std::unique_ptr<SessionExecutor::Gate>> SessionExecutor::SubmitGated(const Lane& lane,
-                                                                           std::function<void()> task) {
+                                                                            std::function<void()> task) {
   auto state = std::make_shared<GateState>();
   LOCOMEM_RETURN_IF_ERROR(Schedule(lane, std::move(task), /*may_run_here=*/false, state));
   return std::unique_ptr<Gate>(new Gate(this, lane.session_id, std::move(state)));

@@ -93,10 +93,10 @@ void PredictionGrpcService::DecodeRequestsHere(
                            const bool read = call->Read(&bytes);
                            if (first_message_.Disarm(timer)) {
                              metrics_.CountError("grpc", StatusCode::kDeadlineExceeded);
-                             return ToGrpcStatus(RequestTimeout(
-                                 "the request message did not arrive within " +
-                                 std::to_string(first_message_.timeout().count()) +
-                                 " ms of its headers (server.grpc_first_message_timeout_ms)"));
+                             return ToGrpcStatus(
+                                 RequestTimeout("the request message did not arrive within " +
+                                                std::to_string(first_message_.timeout().count()) +
+                                                " ms of its headers (server.grpc_first_message_timeout_ms)"));
                            }
                            if (!read) return ToGrpcStatus(Cancelled("the request never arrived"));
                            std::remove_const_t<Request> request;

@@ -35,7 +35,7 @@ namespace locomem::prediction {
 
 /// Bounds on the calls one principal holds open (call_guard.h).
 struct CallLimits {
-  std::size_t max_calls_per_principal = 192;           ///< 0 = no cap
+  std::size_t max_calls_per_principal = 192;               ///< 0 = no cap
   std::chrono::milliseconds first_message_timeout{10000};  ///< unary calls; 0 = none
 };
 

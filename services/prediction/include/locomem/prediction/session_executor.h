@@ -165,8 +165,8 @@ class SessionExecutor {
   std::unordered_map<std::string, std::deque<std::shared_ptr<Strand>>> ready_by_tenant_;
   std::deque<std::string> tenant_turns_;
   std::size_t ready_count_ = 0;  // strands in ready_by_tenant_; guarded by ready_mu_
-  int running_ = 0;                            // tasks running now, inline ones too; guarded by ready_mu_
-  bool stop_workers_ = false;                  // guarded by ready_mu_
+  int running_ = 0;              // tasks running now, inline ones too; guarded by ready_mu_
+  bool stop_workers_ = false;    // guarded by ready_mu_
   std::vector<std::thread> threads_;
   std::once_flag shutdown_once_;
 };
