@@ -3,6 +3,12 @@
 function(locomem_target_defaults target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
                                            -Wno-unused-parameter)
+  # GCC 12 at -O3 (Release) reports -Wrestrict for std::string's operator+
+  # inside libstdc++ (GCC bug 105329, fixed in GCC 13): not our code, and it
+  # would stop every Release build with -Werror.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    target_compile_options(${target} PRIVATE -Wno-restrict)
+  endif()
   if(LOCOMEM_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "locomem/frame_set.h"
+#include "simd_dot.h"
 
 namespace locomem::memory {
 
@@ -12,7 +13,7 @@ FrameCodes::FrameCodes(std::span<const float> frame_set) {
   if (frame_set.empty() || frame_set.size() % kFrameSetFrames != 0) return;
   frame_length_ = frame_set.size() / kFrameSetFrames;
   // Each frame padded with zeros to whole blocks of kBlock codes, so that the
-  // dot product is a loop of fixed-size blocks the compiler vectorises.
+  // SIMD dot product runs without a scalar tail.
   stride_ = (frame_length_ + kBlock - 1) / kBlock * kBlock;
   codes_.assign(kFrameSetFrames * stride_, 0);
   scales_.resize(kFrameSetFrames);
@@ -30,17 +31,17 @@ FrameCodes::FrameCodes(std::span<const float> frame_set) {
 
 double FrameCodes::SimilarityTo(const FrameCodes& other) const {
   if (empty() || other.frame_length_ != frame_length_) return 0.0;
+  // The 81 frame-pair dot products first, each of this set's frames against
+  // the other set's nine frames by the run-time chosen int8 kernel (AVX2
+  // where the CPU has it): integer sums, so exactly the values of a scalar
+  // loop, and the reduction below sees the same numbers in the same order.
+  std::array<std::int32_t, kFrameSetFrames * kFrameSetFrames> dots{};
+  for (std::size_t i = 0; i < kFrameSetFrames; ++i) {
+    simd::DotI8Rows(other.codes_.data(), kFrameSetFrames, stride_, codes_.data() + i * stride_,
+                    dots.data() + i * kFrameSetFrames);
+  }
   return BestMatchSimilarity([&](std::size_t i, std::size_t j) {
-    const std::int8_t* mine = codes_.data() + i * stride_;
-    const std::int8_t* theirs = other.codes_.data() + j * stride_;
-    std::int32_t dot = 0;
-    for (std::size_t b = 0; b < stride_; b += kBlock) {
-      std::int32_t block = 0;
-      for (std::size_t k = 0; k < kBlock; ++k)
-        block += static_cast<std::int32_t>(mine[b + k]) * theirs[b + k];
-      dot += block;
-    }
-    return static_cast<double>(dot) * scales_[i] * other.scales_[j];
+    return static_cast<double>(dots[i * kFrameSetFrames + j]) * scales_[i] * other.scales_[j];
   });
 }
 

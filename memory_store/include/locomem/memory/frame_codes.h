@@ -22,12 +22,14 @@ class FrameCodes {
   /// Set similarity (locomem::FrameSetSimilarity) against another coded
   /// frame set (a query is coded once and compared with every candidate);
   /// 0 when either is empty or the lengths differ. Quantisation changes the
-  /// result by well under 0.01. Integer dot products: the compiler vectorises
-  /// them (a float sum would have to keep its order).
+  /// result by well under 0.01. Integer dot products, so the SIMD kernel
+  /// chosen at run time gives exactly the scalar result (a float sum would
+  /// have to keep its order).
   [[nodiscard]] double SimilarityTo(const FrameCodes& other) const;
 
  private:
-  static constexpr std::size_t kBlock = 16;
+  /// Frames are padded to whole blocks of this many codes (the SIMD kernel's width).
+  static constexpr std::size_t kBlock = 32;
   std::vector<std::int8_t> codes_;  // kFrameSetFrames frames of stride_ codes (zero padded)
   std::vector<float> scales_;       // per frame: value = code * scale
   std::size_t frame_length_ = 0;
