@@ -206,38 +206,41 @@ void LtmStore::WriteGroup(std::vector<WriteRequest*>& group) {
     sqlite::Transaction txn(*db_);
     if (Status s = txn.Begin(); !s.ok()) return fail_all(s);
     // A namespace queued by two calls of one group is inserted by whichever
-    // runs first; OR IGNORE lets the other (or a later group) pass.
-    auto ns_ins =
-        db_->Prepare("INSERT OR IGNORE INTO namespaces(name, text_dim, image_dim) VALUES (?, ?, ?)");
-    auto ins = db_->Prepare(
+    // runs first; OR IGNORE lets the other (or a later group) pass. The
+    // statements are the connection's cached ones: every group runs them.
+    auto ns_ins = db_->Cached("INSERT OR IGNORE INTO namespaces(name, text_dim, image_dim) VALUES (?, ?, ?)");
+    auto ins = db_->Cached(
         "INSERT INTO events(id, namespace, session_id, mode, confirmed_mode, category, "
         "confidence, vagueness, discrepancy, importance_score, command, summary, timestamp, "
         "base_importance, last_reinforced, importance, access_count, text_embedding, "
         "image_embedding, label_source, frame_set) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,0,?,?,?,?)");
-    auto upd = db_->Prepare(
+    auto upd = db_->Cached(
         "UPDATE events SET access_count = ?, base_importance = ?, last_reinforced = ?, importance = ? "
         "WHERE row = ?");
     if (!ns_ins.ok()) return fail_all(ns_ins.status());
     if (!ins.ok()) return fail_all(ins.status());
     if (!upd.ok()) return fail_all(upd.status());
+    sqlite::Statement& ns_stmt = **ns_ins;
+    sqlite::Statement& ins_stmt = **ins;
+    sqlite::Statement& upd_stmt = **upd;
     bool any = false;
     for (WriteRequest* r : group) {
-      if (Status s = db_->Exec("SAVEPOINT add_call"); !s.ok()) return fail_all(s);
-      Status s = r->access.empty()
-                     ? InsertRequestRows(*db_, *ns_ins, *ins, r->namespaces, r->events, *r->source, &r->rows)
-                     : WriteAccess(*upd, r->access);
+      if (Status s = db_->ExecCached("SAVEPOINT add_call"); !s.ok()) return fail_all(s);
+      Status s = r->access.empty() ? InsertRequestRows(*db_, ns_stmt, ins_stmt, r->namespaces, r->events,
+                                                       *r->source, &r->rows)
+                                   : WriteAccess(upd_stmt, r->access);
       if (!s.ok()) {
         // Undo just this call; the statements may be mid-step.
-        ns_ins->Reset();
-        ins->Reset();
-        upd->Reset();
+        ns_stmt.Reset();
+        ins_stmt.Reset();
+        upd_stmt.Reset();
         if (Status u = db_->Exec("ROLLBACK TO add_call"); !u.ok()) return fail_all(u);
         r->status = s;
         r->rows.clear();
       } else {
         any = true;
       }
-      if (Status rs = db_->Exec("RELEASE add_call"); !rs.ok()) return fail_all(rs);
+      if (Status rs = db_->ExecCached("RELEASE add_call"); !rs.ok()) return fail_all(rs);
     }
     if (!any) return;  // the transaction rolls back (nothing to keep)
     if (Status s = txn.Commit(); !s.ok()) return fail_all(s);

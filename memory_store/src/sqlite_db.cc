@@ -188,12 +188,14 @@ Result<std::vector<float>> Statement::ColumnFloats(int col) const {
   return out;
 }
 
-Database::Database(Database&& other) noexcept : db_(std::exchange(other.db_, nullptr)) {}
+Database::Database(Database&& other) noexcept
+    : db_(std::exchange(other.db_, nullptr)), cached_(std::move(other.cached_)) {}
 
 Database& Database::operator=(Database&& other) noexcept {
   if (this != &other) {
     (void)Close();
     db_ = std::exchange(other.db_, nullptr);
+    cached_ = std::move(other.cached_);
   }
   return *this;
 }
@@ -231,12 +233,27 @@ Result<Statement> Database::Prepare(std::string_view sql) {
   return Statement(db_, stmt);
 }
 
+Result<Statement*> Database::Cached(std::string_view sql) {
+  auto it = cached_.find(sql);
+  if (it == cached_.end()) {
+    LOCOMEM_ASSIGN_OR_RETURN(Statement stmt, Prepare(sql));
+    it = cached_.emplace(std::string(sql), std::move(stmt)).first;
+  }
+  return &it->second;
+}
+
+Status Database::ExecCached(std::string_view sql) {
+  LOCOMEM_ASSIGN_OR_RETURN(Statement * stmt, Cached(sql));
+  return stmt->Run();
+}
+
 std::int64_t Database::LastInsertRowId() const {
   return sqlite3_last_insert_rowid(db_);
 }
 
 Status Database::Close() {
   if (db_ == nullptr) return Status::Ok();
+  cached_.clear();  // sqlite3_close refuses a connection with live statements
   const int rc = sqlite3_close(db_);
   if (rc != SQLITE_OK) return FromCode(db_, rc, "close");
   db_ = nullptr;
@@ -248,13 +265,13 @@ Transaction::~Transaction() {
 }
 
 Status Transaction::Begin() {
-  LOCOMEM_RETURN_IF_ERROR(db_.Exec("BEGIN IMMEDIATE"));
+  LOCOMEM_RETURN_IF_ERROR(db_.ExecCached("BEGIN IMMEDIATE"));
   open_ = true;
   return Status::Ok();
 }
 
 Status Transaction::Commit() {
-  LOCOMEM_RETURN_IF_ERROR(db_.Exec("COMMIT"));
+  LOCOMEM_RETURN_IF_ERROR(db_.ExecCached("COMMIT"));
   open_ = false;
   return Status::Ok();
 }

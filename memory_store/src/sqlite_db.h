@@ -6,6 +6,8 @@
 #include <sqlite3.h>
 
 #include <cstdint>
+#include <functional>
+#include <map>
 #include <span>
 #include <string>
 #include <string_view>
@@ -68,6 +70,14 @@ class Database {
 
   Status Exec(const std::string& sql);
   Result<Statement> Prepare(std::string_view sql);
+  /// The connection's prepared statement for `sql`, prepared on first use and
+  /// kept until Close(): for the SQL a hot path repeats (every group commit
+  /// runs the same inserts, savepoints and COMMIT), which is then parsed once
+  /// per connection instead of once per call. The caller leaves it reset
+  /// (Statement::Run does); the pointer stays valid until Close().
+  Result<Statement*> Cached(std::string_view sql);
+  /// Exec of one statement that returns no rows, through Cached().
+  Status ExecCached(std::string_view sql);
   std::int64_t LastInsertRowId() const;
   sqlite3* handle() const { return db_; }
   /// Closes; returns the close error, if any. Idempotent.
@@ -76,6 +86,7 @@ class Database {
  private:
   explicit Database(sqlite3* db) : db_(db) {}
   sqlite3* db_ = nullptr;
+  std::map<std::string, Statement, std::less<>> cached_;  // finalised before the connection closes
 };
 
 /// RAII transaction: BEGIN IMMEDIATE on Begin(), ROLLBACK on destruction unless committed.

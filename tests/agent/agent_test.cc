@@ -30,6 +30,9 @@ Event Ev(const std::string& session, double t, const std::string& command, const
 
 class AgentTest : public ::testing::Test {
  protected:
+  // Named defaults, not temporaries: GCC 12 at -O3 reports a false
+  // maybe-uninitialized for a temporary config's strings (GCC bug 107138).
+  const AgentConfig defaults_;
   std::unique_ptr<Agent> Make(const AgentConfig& cfg) {
     memory_ = OpenMemory(dir_.file("memory.sqlite"));
     EXPECT_NE(memory_, nullptr);
@@ -56,7 +59,7 @@ class AgentTest : public ::testing::Test {
 };
 
 TEST_F(AgentTest, PipelineConfigPredictsAndStoresInStmAndLtm) {
-  auto agent = Make(AgentConfig{});
+  auto agent = Make(defaults_);
   ASSERT_NE(agent, nullptr);
   auto a = agent->Predict(Ev("w1", 10, "I'm climbing down the ladder", "e1"), {});
   ASSERT_TRUE(a.ok()) << a.status().ToString();
@@ -74,7 +77,7 @@ TEST_F(AgentTest, PipelineConfigPredictsAndStoresInStmAndLtm) {
 }
 
 TEST_F(AgentTest, GeneratesAnEventIdWhenNoneIsGiven) {
-  auto agent = Make(AgentConfig{});
+  auto agent = Make(defaults_);
   ASSERT_NE(agent, nullptr);
   auto a = agent->Predict(Ev("w1", 10, "I'm walking"), {});
   auto b = agent->Predict(Ev("w1", 11, "I'm walking"), {});
@@ -129,7 +132,7 @@ TEST_F(AgentTest, CascadeStreamsItsRevisionToTheListener) {
 }
 
 TEST_F(AgentTest, FeedbackLabelsTheEventWithinItsScopeOnly) {
-  auto agent = Make(AgentConfig{});
+  auto agent = Make(defaults_);
   ASSERT_NE(agent, nullptr);
   ASSERT_TRUE(agent->Predict(Ev("w1", 10, "I'm walking", "f1"), {}).ok());
   Agent::FeedbackScope other;
@@ -170,7 +173,7 @@ TEST_F(AgentTest, EndSessionClearsStmAndTheThresholdCycles) {
 }
 
 TEST_F(AgentTest, InvalidEventIsRefusedNamingTheFieldAndChangesNothing) {
-  auto agent = Make(AgentConfig{});
+  auto agent = Make(defaults_);
   ASSERT_NE(agent, nullptr);
   struct Case {
     Event event;
@@ -197,7 +200,7 @@ TEST_F(AgentTest, InvalidEventIsRefusedNamingTheFieldAndChangesNothing) {
 }
 
 TEST_F(AgentTest, KnownUnreachableMemoryAnswersNoMemDegraded) {
-  auto agent = Make(AgentConfig{});
+  auto agent = Make(defaults_);
   ASSERT_NE(agent, nullptr);
   PredictOptions call;
   call.request.memory_unreachable = true;

@@ -265,7 +265,10 @@ TEST_F(EvalFolds, EveryFigureEqualsItsRecomputation) {
     per_fold[{p["fold"].get<int>(), run, cond}].push_back(p);
   }
   EXPECT_EQ(pooled.size(), 4u);  // cold x 3 conditions + calibrated stm+ltm
-  auto guard = agent::MakeSafetyGuard(agent::AgentConfig{});
+  // Named defaults, not temporaries: GCC 12 at -O3 reports a false
+  // maybe-uninitialized for a temporary config's strings (GCC bug 107138).
+  const agent::AgentConfig defaults;
+  auto guard = agent::MakeSafetyGuard(defaults);
   ASSERT_TRUE(guard.ok());
   for (const auto& [key, lines] : pooled) {
     const auto& [run, cond] = key;

@@ -94,6 +94,9 @@ TEST(PredictionConfig, UnknownKeysAreRejectedWithTheirPath) {
 }
 
 TEST(PredictionConfig, ValuesAndValidation) {
+  // Named defaults, not temporaries: GCC 12 at -O3 reports a false
+  // maybe-uninitialized for a temporary config's strings (GCC bug 107138).
+  const PredictionConfig defaults;
   PredictionConfig cfg;
   ASSERT_TRUE(
       LoadConfigText("server:\n  workers: 7\n  http_listen: ''\nmemory:\n  address: 10.0.0.5:50061\n", cfg)
@@ -104,13 +107,13 @@ TEST(PredictionConfig, ValuesAndValidation) {
   EXPECT_TRUE(ValidateConfig(cfg).ok());
   cfg.memory.address = "nowhere";
   EXPECT_FALSE(ValidateConfig(cfg).ok());
-  cfg = PredictionConfig{};
+  cfg = defaults;
   cfg.logging.format = "xml";
   EXPECT_FALSE(ValidateConfig(cfg).ok());
-  cfg = PredictionConfig{};
+  cfg = defaults;
   cfg.server.workers = 0;
   EXPECT_FALSE(ValidateConfig(cfg).ok());
-  cfg = PredictionConfig{};
+  cfg = defaults;
   ASSERT_TRUE(LoadConfigText("server:\n  image_threads: 3\n", cfg).ok());
   EXPECT_EQ(cfg.server.image_threads, 3);
   EXPECT_TRUE(ValidateConfig(cfg).ok());

@@ -35,7 +35,10 @@ class PredictionLogicTest : public ::testing::Test {
     link_->Start();
     agent::AgentOptions ao;
     ao.memory = link_->memory();  // only the configured backend, local
-    auto agent = agent::Agent::Create(agent::AgentConfig{}, std::move(ao));
+    // Named defaults, not temporaries: GCC 12 at -O3 reports a false
+    // maybe-uninitialized for a temporary config's strings (GCC bug 107138).
+    const agent::AgentConfig defaults;
+    auto agent = agent::Agent::Create(defaults, std::move(ao));
     ASSERT_TRUE(agent.ok()) << agent.status().ToString();
     LogicOptions lo;
     lo.executor.workers = 3;
