@@ -2,8 +2,11 @@
 // then Pipeline::Predict with the local backend, local embedders and
 // EmbeddedMemory (STM + durable LTM on a temp SQLite file). Counters give the
 // mean milliseconds of every pipeline stage, so the split of the per-event
-// cost is visible next to the total.
+// cost is visible next to the total. Pipeline/FullImdecode decodes the same
+// grids at full size (cv::imdecode), the reference the per-event cost is
+// compared with, in the same process and machine state.
 #include <map>
+#include <opencv2/imgcodecs.hpp>
 
 #include "bench_support.h"
 #include "locomem/agent/embedders.h"
@@ -96,6 +99,20 @@ void Args(benchmark::internal::Benchmark* b) {
   b->MinTime(3.0);
 }
 BENCHMARK(BM_PipelineEvent)->Apply(Args);
+
+/// The reference of the per-event cost: a full cv::imdecode of the grids the
+/// pipeline benchmark decodes, in turn.
+void BM_FullImdecode(benchmark::State& state) {
+  const auto events = bench::SyntheticEvents(32, 5);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const std::string& grid = events[i++ % events.size()].grid;
+    const cv::Mat bytes(1, static_cast<int>(grid.size()), CV_8U, const_cast<char*>(grid.data()));
+    cv::Mat m = cv::imdecode(bytes, cv::IMREAD_COLOR);
+    benchmark::DoNotOptimize(m.data);
+  }
+}
+BENCHMARK(BM_FullImdecode)->Name("Pipeline/FullImdecode")->Unit(benchmark::kMillisecond)->MinTime(1.0);
 
 }  // namespace
 
