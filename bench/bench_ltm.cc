@@ -308,10 +308,16 @@ struct StoreFixtureOpen {
   double graph_built = 0.0;  // 1 when Open built a graph, 0 when it read the persisted one
 };
 
+/// The fixture of `n` events opened with `kind`, kept open for the next
+/// benchmark of that kind. A store locks its database file (one process per
+/// database), so the store of the other kind on the same file is closed first.
 StoreFixtureOpen& OpenStore(long n, memory::IndexKind kind) {
   static std::map<std::pair<long, int>, std::unique_ptr<StoreFixtureOpen>> cache;
   auto& slot = cache[{n, static_cast<int>(kind)}];
   if (slot) return *slot;
+  for (auto& [key, other] : cache) {
+    if (key.first == n && key.second != static_cast<int>(kind)) other.reset();
+  }
   slot = std::make_unique<StoreFixtureOpen>();
   auto path = StoreFixture(n);
   if (!path.ok()) return *slot;
@@ -357,34 +363,50 @@ bool MeasureQueries(benchmark::State& state, memory::LtmStore& store, const std:
   return true;
 }
 
+/// The ids the exact store ranks first for each query (the recall reference
+/// of the HNSW store), computed once per fixture size: the exact store must be
+/// closed before the HNSW store can open the same file.
+const std::vector<std::set<std::string>>& ExactAnswers(long n, const std::vector<LtmQuery>& queries) {
+  static std::map<long, std::vector<std::set<std::string>>> cache;
+  auto [it, fresh] = cache.try_emplace(n);
+  if (!fresh) return it->second;
+  StoreFixtureOpen& exact = OpenStore(n, memory::IndexKind::kExact);
+  if (!exact.store) return it->second;
+  for (const auto& q : queries) {
+    std::set<std::string> ids;
+    if (const auto truth = exact.store->Query(q); truth.ok()) {
+      for (const auto& h : *truth) ids.insert(h.event.id);
+    }
+    it->second.push_back(std::move(ids));
+  }
+  return it->second;
+}
+
 void BM_StoreQuery(benchmark::State& state, memory::IndexKind kind, long n) {
+  std::mt19937_64 rng(99);
+  const Embeddings emb(n);
+  std::vector<LtmQuery> queries;
+  for (int i = 0; i < 64; ++i) queries.push_back(QueryFor(rng, emb));
+  const bool hnsw = kind == memory::IndexKind::kHnsw;
+  const std::vector<std::set<std::string>>* truth = hnsw ? &ExactAnswers(n, queries) : nullptr;
   StoreFixtureOpen& f = OpenStore(n, kind);
   if (!f.store) {
     state.SkipWithError("cannot build or open the LTM fixture");
     return;
   }
-  std::mt19937_64 rng(99);
-  const Embeddings emb(n);
-  std::vector<LtmQuery> queries;
-  for (int i = 0; i < 64; ++i) queries.push_back(QueryFor(rng, emb));
   if (!MeasureQueries(state, *f.store, queries)) return;
   state.counters["open_s"] = f.open_s;
   state.counters["events"] = static_cast<double>(n);
-  if (kind == memory::IndexKind::kHnsw) {
+  if (hnsw) {
     state.counters["graph_built"] = f.graph_built;
     // Recall@5 of the final ranked hits against the exact store on the same file.
-    StoreFixtureOpen& exact = OpenStore(n, memory::IndexKind::kExact);
-    if (exact.store) {
+    if (truth->size() == queries.size()) {
       double found = 0, total = 0;
-      for (const auto& q : queries) {
-        std::set<std::string> want;
-        const auto truth = exact.store->Query(q);  // keep the Result alive for the loop
-        if (!truth.ok()) continue;
-        for (const auto& h : *truth) want.insert(h.event.id);
-        const auto approx = f.store->Query(q);
+      for (std::size_t i = 0; i < queries.size(); ++i) {
+        const auto approx = f.store->Query(queries[i]);
         if (!approx.ok()) continue;
-        for (const auto& h : *approx) found += want.contains(h.event.id) ? 1 : 0;
-        total += static_cast<double>(want.size());
+        for (const auto& h : *approx) found += (*truth)[i].contains(h.event.id) ? 1 : 0;
+        total += static_cast<double>((*truth)[i].size());
       }
       state.counters["recall_at_5"] = total > 0 ? found / total : 0.0;
     }
@@ -503,6 +525,10 @@ void BM_PlaceRecall(benchmark::State& state, memory::IndexKind kind, long n) {
   auto& store = cache[{n, static_cast<int>(kind)}];
   double open_s = 0.0;
   if (!store) {
+    // One process per database: the other kind's store of this file closes first.
+    for (auto& [key, other] : cache) {
+      if (key.first == n && key.second != static_cast<int>(kind)) other.reset();
+    }
     auto path = PlaceStoreFixture(n);
     if (!path.ok()) {
       state.SkipWithError(path.status().ToString().c_str());
