@@ -5,9 +5,9 @@ function(locomem_target_defaults target)
                                            -Wno-unused-parameter)
   # GCC 12 at -O3 (Release) reports -Wrestrict for std::string's operator+
   # inside libstdc++ (GCC bug 105329, fixed in GCC 13): not our code, and it
-  # would stop every Release build with -Werror.
+  # would stop every Release build with -Werror. -O2 builds keep the warning.
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
-    target_compile_options(${target} PRIVATE -Wno-restrict)
+    target_compile_options(${target} PRIVATE $<$<CONFIG:Release>:-Wno-restrict>)
   endif()
   if(LOCOMEM_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
