@@ -25,10 +25,12 @@ std::unique_ptr<Service> Start(Kind kind, const Launch& launch) {
   const std::string config = svc->dir + (memory ? "/memory.yaml" : "/prediction.yaml");
   // Short drain: the tests stop the servers with nothing in flight.
   std::string server_block = "server:\n  drain_timeout_ms: 1000\n";
-  // Functional tests run beside other builds: no decision budget (events
-  // wait up to their deadline) unless the launch sets one.
+  // Functional tests run beside other builds: no decision or speech budget
+  // (events wait up to their deadline) unless the launch sets one.
   if (launch.server_yaml.find("decision_budget_ms") == std::string::npos)
     server_block += "  decision_budget_ms: 0\n";
+  if (launch.server_yaml.find("speech_budget_ms") == std::string::npos)
+    server_block += "  speech_budget_ms: 0\n";
   std::istringstream extra(launch.server_yaml);
   for (std::string line; std::getline(extra, line);) server_block += "  " + line + "\n";
   WriteTextFile(config, (memory ? "shutdown_grace_seconds: 1\n" : server_block) + launch.config_yaml);

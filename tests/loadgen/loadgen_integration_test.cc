@@ -81,6 +81,7 @@ class LoadgenAgainstService : public ::testing::Test {
       o.log_file = (dir_ / "server.log").string();
       // Functional runs beside other builds: events wait up to their deadline.
       o.env["LOCOMEM_DECISION_BUDGET_MS"] = "0";
+      o.env["LOCOMEM_SPEECH_BUDGET_MS"] = "0";
       std::string error;
       auto child = ChildProcess::Start(o, &error);
       ASSERT_TRUE(child) << error;

@@ -152,8 +152,18 @@ TEST_F(PredictionGrpcTest, ManyStreamsAtOnce) {
       }
       stream->WritesDone();
       v1::PredictResult res;
-      while (stream->Read(&res)) (res.has_error() ? errors : results)++;
-      if (!stream->Finish().ok()) ++errors;
+      while (stream->Read(&res)) {
+        if (res.has_error()) {
+          ++errors;
+          ADD_FAILURE() << res.error().status() << ": " << res.error().message();
+        } else {
+          ++results;
+        }
+      }
+      if (const grpc::Status s = stream->Finish(); !s.ok()) {
+        ++errors;
+        ADD_FAILURE() << "stream ended with " << s.error_code() << ": " << s.error_message();
+      }
     });
   }
   for (auto& t : threads) t.join();

@@ -73,7 +73,7 @@ Result<AdmissionControl::Ticket> AdmissionControl::Admit(Clock::time_point deadl
                   options_.stage + " would start in about " +
                       std::to_string(std::chrono::duration_cast<std::chrono::milliseconds>(wait).count()) +
                       " ms, past its decision budget of " + std::to_string(options_.decision_budget.count()) +
-                      " ms (server.decision_budget_ms)");
+                      " ms (" + options_.budget_key + ")");
   }
   if (!principal.empty()) {
     std::lock_guard lock(mu_);
@@ -101,7 +101,7 @@ Status AdmissionControl::Start(Ticket& ticket, Clock::time_point now) {
       now > ticket.start_by)
     return Overloaded(options_.stage + " could not start within its decision budget of " +
                       std::to_string(options_.decision_budget.count()) +
-                      " ms (server.decision_budget_ms); retry later");
+                      " ms (" + options_.budget_key + "); retry later");
   return Status::Ok();
 }
 

@@ -99,6 +99,7 @@ AdmissionControl::Options SpeechAdmissionOptions(const LogicOptions& o) {
   a.workers = o.speech.workers;
   a.stage = "recognition of the spoken command";
   a.late_reason = ShedReason::kSpeechBusy;
+  a.budget_key = "server.speech_budget_ms";
   if (a.overload == OverloadAction::kFastPath) a.overload = OverloadAction::kShed;
   return a;
 }

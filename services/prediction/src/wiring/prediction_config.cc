@@ -148,6 +148,9 @@ Status ApplyEnvironment(PredictionConfig& cfg, const config::Environment& env) {
   int budget_ms = static_cast<int>(cfg.server.decision_budget.count());
   LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_DECISION_BUDGET_MS", &budget_ms));
   cfg.server.decision_budget = std::chrono::milliseconds(budget_ms);
+  int speech_budget_ms = static_cast<int>(cfg.server.speech_budget.count());
+  LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_SPEECH_BUDGET_MS", &speech_budget_ms));
+  cfg.server.speech_budget = std::chrono::milliseconds(speech_budget_ms);
   LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_MEMORY", &cfg.memory.address));
   LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_DB", &cfg.memory.embedded.db_path));
   // LOCOMEM_MEMORY_TLS_* and the token LOCOMEM_MEMORY_TOKEN[_FILE].

@@ -71,6 +71,8 @@ class AdmissionControl {
     std::string stage = "the event";
     /// The reason reported when the budget would be (or was) missed.
     ShedReason late_reason = ShedReason::kWouldStartLate;
+    /// The config key of the budget, for the messages.
+    std::string budget_key = "server.decision_budget_ms";
   };
   /// An admitted event.
   struct Ticket {
