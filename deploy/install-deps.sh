@@ -17,7 +17,7 @@ export DEBIAN_FRONTEND=noninteractive
 runtime_pkgs=(
   libgrpc++1.51 libprotobuf32 libopencv-core406 libopencv-imgproc406
   libopencv-imgcodecs406 libopencv-video406 libopencv-objdetect406 libcurl4 libspdlog1.10
-  libsqlite3-0 libyaml-cpp0.7 libcpp-httplib0.11 libprometheus-cpp-core1.0
+  libsqlite3-0 libpq5 libyaml-cpp0.7 libcpp-httplib0.11 libprometheus-cpp-core1.0
   libprometheus-cpp-pull1.0 libssl3 ca-certificates openssl adduser
   wordnet wordnet-base
   libpocketsphinx3 libsphinxbase3 pocketsphinx-en-us libopusfile0 libwebrtc-audio-processing1
@@ -27,13 +27,14 @@ build_pkgs=(
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler grpc-proto
   libopencv-dev libeigen3-dev libcurl4-openssl-dev nlohmann-json3-dev
   libspdlog-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
-  libsqlite3-dev libhnswlib-dev libcpp-httplib-dev libyaml-cpp-dev
+  libsqlite3-dev libpq-dev libhnswlib-dev libcpp-httplib-dev libyaml-cpp-dev
   libcli11-dev prometheus-cpp-dev libssl-dev zlib1g-dev wordnet-dev wordnet-base
   python3 python3-grpcio python3-grpc-tools python3-numpy python3-sklearn python3-yaml
   openssl curl sqlite3 file
   libpocketsphinx-dev libsphinxbase-dev pocketsphinx-en-us libopusfile-dev libopus-dev libogg-dev
   libwebrtc-audio-processing-dev
   flite sox sctk
+  postgresql postgresql-15
 )
 
 case "$mode" in

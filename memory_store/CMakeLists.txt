@@ -20,6 +20,10 @@ add_library(locomem_memory_store STATIC
   src/sqlite_db.cc
   src/database_lock.cc
   src/ltm_schema.cc
+  src/sqlite_records.cc
+  src/postgres_conn.cc
+  src/postgres_records.cc
+  src/postgres_schema.cc
   src/ltm_store.cc
   src/ltm_store_load.cc
   src/ltm_store_write.cc
@@ -30,5 +34,5 @@ target_include_directories(locomem_memory_store PUBLIC ${CMAKE_CURRENT_SOURCE_DI
                                                 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_include_directories(locomem_memory_store SYSTEM PRIVATE ${HNSWLIB_INCLUDE_DIR})
 target_link_libraries(locomem_memory_store PUBLIC locomem_memory_interface locomem_common Threads::Threads
-                                           PRIVATE SQLite::SQLite3 Eigen3::Eigen)
+                                           PRIVATE SQLite::SQLite3 PkgConfig::LIBPQ Eigen3::Eigen)
 locomem_target_defaults(locomem_memory_store)

@@ -48,7 +48,15 @@ Status ValidateLtmConfig(const LtmConfig& c) {
   }
   if (c.busy_timeout_ms < 0) return InvalidArgument("ltm busy_timeout_ms must be >= 0");
   if (c.build_threads < 0) return InvalidArgument("ltm build_threads must be >= 0");
+  if (c.store == StoreKind::kPostgres && c.postgres.dsn.empty())
+    return InvalidArgument("ltm store is postgres but no DSN is set (ltm.postgres.dsn or LOCOMEM_PG_DSN)");
+  if (c.postgres.connect_timeout_seconds < 1)
+    return InvalidArgument("ltm postgres connect_timeout_seconds must be >= 1");
   return Status::Ok();
+}
+
+const char* StoreKindName(StoreKind kind) {
+  return kind == StoreKind::kPostgres ? "postgres" : "sqlite";
 }
 
 LtmCategory CategoryOf(Mode mode) {

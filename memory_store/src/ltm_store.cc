@@ -7,8 +7,6 @@
 #include <string_view>
 
 #include "locomem/frame_set.h"
-#include "ltm_schema.h"
-#include "sqlite_db.h"
 
 namespace locomem::memory {
 namespace {
@@ -31,10 +29,10 @@ Status CheckScore(double v, const char* name, std::size_t index) {
 
 }  // namespace
 
-LtmStore::LtmStore(std::string path, LtmConfig config, std::unique_ptr<sqlite::Database> db)
-    : path_(std::move(path)),
+LtmStore::LtmStore(LtmConfig config, std::unique_ptr<LtmRecords> records)
+    : path_(records->name()),
       config_(std::move(config)),
-      db_(std::move(db)),
+      records_(std::move(records)),
       id_rng_(std::random_device{}()) {}
 
 LtmStore::~LtmStore() {
@@ -42,7 +40,7 @@ LtmStore::~LtmStore() {
 }
 
 Status LtmStore::CheckOpenLocked() const {
-  if (db_ == nullptr || db_->handle() == nullptr) return Unavailable("LTM store '" + path_ + "' is closed");
+  if (!records_->is_open()) return Unavailable("LTM store '" + path_ + "' is closed");
   return Status::Ok();
 }
 
@@ -106,9 +104,7 @@ Status LtmStore::Delete(const std::string& id) {
   const std::int64_t row = it->second;
   {
     std::lock_guard db_lock(db_mu_);
-    LOCOMEM_ASSIGN_OR_RETURN(auto del, db_->Prepare("DELETE FROM events WHERE row = ?"));
-    LOCOMEM_RETURN_IF_ERROR(del.Bind(1, row));
-    LOCOMEM_RETURN_IF_ERROR(del.Run());
+    LOCOMEM_RETURN_IF_ERROR(records_->ApplyMaintenance({}, {row}));
   }
   RemoveRowLocked(row);
   return Status::Ok();
@@ -127,12 +123,7 @@ Result<LtmEvent> LtmStore::Label(const std::string& id, Mode confirmed_mode) {
   const LtmCategory category = CategoryOf(confirmed_mode);
   {
     std::lock_guard db_lock(db_mu_);
-    LOCOMEM_ASSIGN_OR_RETURN(
-        auto upd, db_->Prepare("UPDATE events SET confirmed_mode = ?, category = ? WHERE row = ?"));
-    LOCOMEM_RETURN_IF_ERROR(upd.Bind(1, static_cast<std::int64_t>(confirmed_mode)));
-    LOCOMEM_RETURN_IF_ERROR(upd.Bind(2, static_cast<std::int64_t>(category)));
-    LOCOMEM_RETURN_IF_ERROR(upd.Bind(3, it->second));
-    LOCOMEM_RETURN_IF_ERROR(upd.Run());
+    LOCOMEM_RETURN_IF_ERROR(records_->SetLabel(it->second, confirmed_mode, category));
   }
   row.event.confirmed_mode = confirmed_mode;
   row.event.category = category;
@@ -145,18 +136,12 @@ Result<LtmEvent> LtmStore::Get(const std::string& id) const {
   auto it = ids_.find(id);
   if (it == ids_.end()) return NotFound("no LTM event with id '" + id + "'");
   std::lock_guard db_lock(db_mu_);
-  LOCOMEM_ASSIGN_OR_RETURN(auto sel,
-                           db_->Prepare(std::string("SELECT ") + kEventColumns +
-                                        ", text_embedding, image_embedding FROM events WHERE row = ?"));
-  LOCOMEM_RETURN_IF_ERROR(sel.Bind(1, it->second));
-  LOCOMEM_ASSIGN_OR_RETURN(bool has, sel.Step());
-  if (!has) return Internal("event '" + id + "' is indexed but missing from the database");
-  double base = 0;
-  LtmEvent e = ReadEventColumns(sel, &base);
-  LOCOMEM_ASSIGN_OR_RETURN(e.frame_set, sel.ColumnFloats(kFrameSetColumn));
-  LOCOMEM_ASSIGN_OR_RETURN(e.text_embedding, sel.ColumnFloats(kAfterEventColumns));
-  LOCOMEM_ASSIGN_OR_RETURN(e.image_embedding, sel.ColumnFloats(kAfterEventColumns + 1));
-  return e;
+  auto row = records_->ReadEvent(it->second);
+  if (!row.ok() && row.status().code() == StatusCode::kNotFound) {
+    return Internal("event '" + id + "' is indexed but missing from the database");
+  }
+  if (!row.ok()) return row.status();
+  return std::move(row->event);
 }
 
 Result<std::vector<NamespaceStats>> LtmStore::Stats(const std::string& ns) const {
@@ -193,13 +178,11 @@ std::vector<std::string> LtmStore::Namespaces() const {
 Status LtmStore::Close() {
   std::unique_lock lock(state_mu_);
   std::lock_guard db_lock(db_mu_);
-  if (db_ == nullptr) return Status::Ok();
+  if (!records_->is_open()) return Status::Ok();
   // Graphs first: they are derived data, a failure to write them must not
   // keep the database open.
   Status graphs = SaveGraphsLocked();
-  Status s = db_->Close();
-  db_.reset();
-  lock_.Release();  // after SQLite closed the file (database_lock.h)
+  Status s = records_->Close();
   return s.ok() ? graphs : s;
 }
 

@@ -1,5 +1,5 @@
-// LtmStore: Open, loading the events and the vector indexes from SQLite, and
-// the persisted HNSW graphs (hnsw_persist.h).
+// LtmStore: Open, loading the events and the vector indexes from the system
+// of record (ltm_records.h), and the persisted HNSW graphs (hnsw_persist.h).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -9,8 +9,7 @@
 #include "hnsw_persist.h"
 #include "locomem/frame_set.h"
 #include "locomem/memory/ltm_store.h"
-#include "ltm_schema.h"
-#include "sqlite_db.h"
+#include "locomem/memory/postgres_records.h"
 
 namespace locomem::memory {
 namespace {
@@ -32,31 +31,19 @@ std::vector<std::int64_t> Sorted(const std::unordered_set<std::int64_t>& rows) {
 
 Result<std::unique_ptr<LtmStore>> LtmStore::Open(const std::string& path, LtmConfig config) {
   LOCOMEM_RETURN_IF_ERROR(ValidateLtmConfig(config));
-  if (path.empty()) return InvalidArgument("LTM database path is empty");
-  // One process per database: a second one writing the same file would
-  // interleave with this one's group commits and index state.
-  LOCOMEM_ASSIGN_OR_RETURN(DatabaseLock lock, DatabaseLock::Acquire(path));
-  LOCOMEM_ASSIGN_OR_RETURN(auto db, sqlite::Database::Open(path));
-  auto dbp = std::make_unique<sqlite::Database>(std::move(db));
-  LOCOMEM_RETURN_IF_ERROR(dbp->Exec("PRAGMA busy_timeout=" + std::to_string(config.busy_timeout_ms)));
-  // WAL: readers never block the writer and a commit is one append to the
-  // log. Checked by querying the mode back (":memory:" reports "memory").
-  {
-    LOCOMEM_ASSIGN_OR_RETURN(auto stmt, dbp->Prepare("PRAGMA journal_mode=WAL"));
-    auto row = stmt.Step();
-    if (!row.ok()) return row.status().WithContext("LTM database '" + path + "'");
-    const std::string mode = *row ? stmt.ColumnText(0) : "";
-    if (mode != "wal" && mode != "memory") {
-      return FailedPrecondition("LTM database '" + path + "' could not switch to WAL (journal_mode=" + mode +
-                                ")");
-    }
+  std::unique_ptr<LtmRecords> records;
+  if (config.store == StoreKind::kPostgres) {
+    LOCOMEM_ASSIGN_OR_RETURN(records, OpenPostgresRecords(config.postgres));
+  } else {
+    LOCOMEM_ASSIGN_OR_RETURN(records, OpenSqliteRecords(path, config));
   }
-  LOCOMEM_RETURN_IF_ERROR(
-      dbp->Exec(config.sync == SyncMode::kFull ? "PRAGMA synchronous=FULL" : "PRAGMA synchronous=NORMAL"));
-  LOCOMEM_RETURN_IF_ERROR(dbp->Exec("PRAGMA foreign_keys=ON"));
-  LOCOMEM_RETURN_IF_ERROR(EnsureLtmSchema(*dbp, path));
-  std::unique_ptr<LtmStore> store(new LtmStore(path, std::move(config), std::move(dbp)));
-  store->lock_ = std::move(lock);
+  return Open(std::move(records), std::move(config));
+}
+
+Result<std::unique_ptr<LtmStore>> LtmStore::Open(std::unique_ptr<LtmRecords> records, LtmConfig config) {
+  LOCOMEM_RETURN_IF_ERROR(ValidateLtmConfig(config));
+  if (records == nullptr) return InvalidArgument("no LTM system of record");
+  std::unique_ptr<LtmStore> store(new LtmStore(std::move(config), std::move(records)));
   LOCOMEM_RETURN_IF_ERROR(store->LoadAll());
   return store;
 }
@@ -76,42 +63,32 @@ Status LtmStore::LoadAll() {
   std::unique_lock lock(state_mu_);
   std::lock_guard db_lock(db_mu_);
   {
-    LOCOMEM_ASSIGN_OR_RETURN(auto stmt, db_->Prepare("SELECT name, text_dim, image_dim FROM namespaces"));
-    while (true) {
-      LOCOMEM_ASSIGN_OR_RETURN(bool row, stmt.Step());
-      if (!row) break;
-      EnsureNamespace(stmt.ColumnText(0), static_cast<int>(stmt.ColumnInt(1)),
-                      static_cast<int>(stmt.ColumnInt(2)));
-    }
+    LOCOMEM_ASSIGN_OR_RETURN(auto names, records_->Namespaces());
+    for (const auto& n : names) EnsureNamespace(n.name, n.text_dim, n.image_dim);
   }
-  {
-    // Metadata first (no embeddings): the vectors are read per index below,
-    // and not at all for an HNSW graph read back from its file.
-    LOCOMEM_ASSIGN_OR_RETURN(
-        auto stmt, db_->Prepare(std::string("SELECT ") + kEventColumns + " FROM events ORDER BY row"));
-    while (true) {
-      LOCOMEM_ASSIGN_OR_RETURN(bool has, stmt.Step());
-      if (!has) break;
-      const std::int64_t row = stmt.ColumnInt(0);
-      Row r;
-      r.event = ReadEventColumns(stmt, &r.base_importance);
-      LOCOMEM_ASSIGN_OR_RETURN(const std::vector<float> frame_set, stmt.ColumnFloats(kFrameSetColumn));
-      if (Status s = ValidateFrameSet(frame_set, "frame_set"); !s.ok()) {
-        return DataLoss("LTM database '" + path_ + "': event " + r.event.id + ": " + s.message());
-      }
-      r.frames = FrameCodes(frame_set);
-      auto it = namespaces_.find(r.event.ns);
-      if (it == namespaces_.end()) {
-        return DataLoss("LTM database '" + path_ + "': event " + r.event.id + " names unknown namespace '" +
-                        r.event.ns + "'");
-      }
-      Namespace& ns = it->second;
-      ns.rows.insert(row);
-      if (!ns.newest || r.event.timestamp > *ns.newest) ns.newest = r.event.timestamp;
-      ids_[r.event.id] = row;
-      rows_[row] = std::move(r);
+  // Metadata first (no embeddings): the vectors are read per index below,
+  // and not at all for an HNSW graph read back from its file.
+  LOCOMEM_RETURN_IF_ERROR(records_->ScanEvents("", false, [&](RecordRow&& rec) -> Status {
+    Row r;
+    r.base_importance = rec.base_importance;
+    if (Status s = ValidateFrameSet(rec.event.frame_set, "frame_set"); !s.ok()) {
+      return DataLoss("LTM database '" + path_ + "': event " + rec.event.id + ": " + s.message());
     }
-  }
+    r.frames = FrameCodes(rec.event.frame_set);
+    rec.event.frame_set.clear();
+    r.event = std::move(rec.event);
+    auto it = namespaces_.find(r.event.ns);
+    if (it == namespaces_.end()) {
+      return DataLoss("LTM database '" + path_ + "': event " + r.event.id + " names unknown namespace '" +
+                      r.event.ns + "'");
+    }
+    Namespace& ns = it->second;
+    ns.rows.insert(rec.row);
+    if (!ns.newest || r.event.timestamp > *ns.newest) ns.newest = r.event.timestamp;
+    ids_[r.event.id] = rec.row;
+    rows_[rec.row] = std::move(r);
+    return Status::Ok();
+  }));
   bool changed_graphs = false;
   for (auto& [name, ns] : namespaces_) {
     if (config_.index != IndexKind::kHnsw) {
@@ -159,10 +136,13 @@ Status LtmStore::LoadGraph(const std::string& name, Namespace& ns, bool text,
     *missing = all;
     ns.graph_dirty = true;
   };
-  const bool persistent = config_.persist_hnsw && path_ != ":memory:";
+  const auto file = records_->file_path();
+  const bool persistent = config_.persist_hnsw && file.has_value();
   if (!persistent) {
-    rebuild(config_.persist_hnsw ? "in-memory database" : "persist_hnsw is off");
-  } else if (auto read = ReadGraphFiles(GraphDirectory(path_), name, rec.collection, dim, config_.hnsw);
+    rebuild(!config_.persist_hnsw                      ? "persist_hnsw is off"
+            : records_->kind() == StoreKind::kPostgres ? "built from PostgreSQL at every open"
+                                                       : "in-memory database");
+  } else if (auto read = ReadGraphFiles(GraphDirectory(*file), name, rec.collection, dim, config_.hnsw);
              !read.ok()) {
     rebuild(read.status().message());
   } else {
@@ -178,24 +158,22 @@ Status LtmStore::LoadGraph(const std::string& name, Namespace& ns, bool text,
     // The graph must hold this database's vectors: compare a spread sample.
     std::string mismatch;
     if (!common.empty()) {
-      LOCOMEM_ASSIGN_OR_RETURN(
-          auto sel, db_->Prepare(std::string("SELECT ") + (text ? "text_embedding" : "image_embedding") +
-                                 " FROM events WHERE row = ?"));
+      std::vector<std::int64_t> samples;
       const std::size_t step = std::max<std::size_t>(1, common.size() / kVerifySamples);
-      for (std::size_t i = 0; i < common.size() && mismatch.empty(); i += step) {
-        LOCOMEM_RETURN_IF_ERROR(sel.Bind(1, common[i]));
-        LOCOMEM_ASSIGN_OR_RETURN(bool has, sel.Step());
-        if (!has) return Internal("event row " + std::to_string(common[i]) + " vanished while loading");
-        LOCOMEM_ASSIGN_OR_RETURN(auto stored, sel.ColumnFloats(0));
-        sel.Reset();
-        auto unit = NormalizeL2(stored, "stored embedding");
-        auto in_graph = graph.StoredVector(common[i]);
-        bool same = unit.ok() && in_graph.ok() && unit->size() == in_graph->size();
-        for (std::size_t j = 0; same && j < unit->size(); ++j)
-          same = std::fabs((*unit)[j] - (*in_graph)[j]) <= kVerifyTolerance;
-        if (!same)
-          mismatch = "graph vectors differ from the database (graph of another or rewritten database)";
-      }
+      for (std::size_t i = 0; i < common.size(); i += step) samples.push_back(common[i]);
+      LOCOMEM_RETURN_IF_ERROR(records_->ScanEmbeddings(
+          name, &samples,
+          [&](std::int64_t row, std::vector<float>&& text_vec, std::vector<float>&& image_vec) -> Status {
+            if (!mismatch.empty()) return Status::Ok();
+            auto unit = NormalizeL2(text ? text_vec : image_vec, "stored embedding");
+            auto in_graph = graph.StoredVector(row);
+            bool same = unit.ok() && in_graph.ok() && unit->size() == in_graph->size();
+            for (std::size_t j = 0; same && j < unit->size(); ++j)
+              same = std::fabs((*unit)[j] - (*in_graph)[j]) <= kVerifyTolerance;
+            if (!same)
+              mismatch = "graph vectors differ from the database (graph of another or rewritten database)";
+            return Status::Ok();
+          }));
     }
     if (!mismatch.empty()) {
       rebuild(mismatch);
@@ -236,16 +214,14 @@ Status LtmStore::FillIndexes(const std::string& name, Namespace& ns,
   };
   std::unordered_set<std::int64_t> want_text(text_rows->begin(), text_rows->end());
   std::unordered_set<std::int64_t> want_image(image_rows->begin(), image_rows->end());
-  auto take = [&](std::int64_t row, const sqlite::Statement& s, int text_col, int image_col) -> Status {
+  auto take = [&](std::int64_t row, std::vector<float>&& text_vec, std::vector<float>&& image_vec) -> Status {
     if (want_text.count(row) != 0) {
-      LOCOMEM_ASSIGN_OR_RETURN(auto v, s.ColumnFloats(text_col));
       text.labels.push_back(row);
-      text.vectors.push_back(std::move(v));
+      text.vectors.push_back(std::move(text_vec));
     }
     if (want_image.count(row) != 0) {
-      LOCOMEM_ASSIGN_OR_RETURN(auto v, s.ColumnFloats(image_col));
       image.labels.push_back(row);
-      image.vectors.push_back(std::move(v));
+      image.vectors.push_back(std::move(image_vec));
     }
     LOCOMEM_RETURN_IF_ERROR(flush(text, *ns.text, "text", false));
     return flush(image, *ns.image, "image", false);
@@ -253,36 +229,22 @@ Status LtmStore::FillIndexes(const std::string& name, Namespace& ns,
   const std::size_t wanted = std::max(want_text.size(), want_image.size());
   if (wanted * 8 >= ns.rows.size()) {
     // Many rows: one pass over the namespace.
-    LOCOMEM_ASSIGN_OR_RETURN(auto stmt,
-                             db_->Prepare("SELECT row, text_embedding, image_embedding FROM events "
-                                          "WHERE namespace = ? ORDER BY row"));
-    LOCOMEM_RETURN_IF_ERROR(stmt.Bind(1, std::string_view(name)));
-    while (true) {
-      LOCOMEM_ASSIGN_OR_RETURN(bool has, stmt.Step());
-      if (!has) break;
-      LOCOMEM_RETURN_IF_ERROR(take(stmt.ColumnInt(0), stmt, 1, 2));
-    }
+    LOCOMEM_RETURN_IF_ERROR(records_->ScanEmbeddings(name, nullptr, take));
   } else {
     // A few rows (a stale graph): read just those.
     std::unordered_set<std::int64_t> rows = want_text;
     rows.insert(want_image.begin(), want_image.end());
-    LOCOMEM_ASSIGN_OR_RETURN(
-        auto stmt, db_->Prepare("SELECT text_embedding, image_embedding FROM events WHERE row = ?"));
-    for (std::int64_t row : Sorted(rows)) {
-      LOCOMEM_RETURN_IF_ERROR(stmt.Bind(1, row));
-      LOCOMEM_ASSIGN_OR_RETURN(bool has, stmt.Step());
-      if (!has) return Internal("event row " + std::to_string(row) + " vanished while loading");
-      LOCOMEM_RETURN_IF_ERROR(take(row, stmt, 0, 1));
-      stmt.Reset();
-    }
+    const auto sorted = Sorted(rows);
+    LOCOMEM_RETURN_IF_ERROR(records_->ScanEmbeddings(name, &sorted, take));
   }
   LOCOMEM_RETURN_IF_ERROR(flush(text, *ns.text, "text", true));
   return flush(image, *ns.image, "image", true);
 }
 
 Status LtmStore::SaveGraphsLocked() {
-  if (config_.index != IndexKind::kHnsw || !config_.persist_hnsw || path_ == ":memory:") return Status::Ok();
-  const std::string dir = GraphDirectory(path_);
+  const auto file = records_->file_path();
+  if (config_.index != IndexKind::kHnsw || !config_.persist_hnsw || !file) return Status::Ok();
+  const std::string dir = GraphDirectory(*file);
   for (auto& [name, ns] : namespaces_) {
     if (!ns.graph_dirty) continue;
     const auto* text = dynamic_cast<const HnswIndex*>(ns.text.get());

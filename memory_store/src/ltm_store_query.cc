@@ -8,7 +8,6 @@
 #include "locomem/frame_set.h"
 #include "locomem/memory/ltm_store.h"
 #include "ltm_write_request.h"
-#include "sqlite_db.h"
 
 namespace locomem::memory {
 namespace {
@@ -216,20 +215,7 @@ Result<MaintenanceReport> LtmStore::Maintain(std::optional<double> as_of, const 
   if (decayed.empty() && pruned.empty()) return report;
   {
     std::lock_guard db_lock(db_mu_);
-    sqlite::Transaction txn(*db_);
-    LOCOMEM_RETURN_IF_ERROR(txn.Begin());
-    LOCOMEM_ASSIGN_OR_RETURN(auto upd, db_->Prepare("UPDATE events SET importance = ? WHERE row = ?"));
-    for (const auto& [row, importance] : decayed) {
-      LOCOMEM_RETURN_IF_ERROR(upd.Bind(1, importance));
-      LOCOMEM_RETURN_IF_ERROR(upd.Bind(2, row));
-      LOCOMEM_RETURN_IF_ERROR(upd.Run());
-    }
-    LOCOMEM_ASSIGN_OR_RETURN(auto del, db_->Prepare("DELETE FROM events WHERE row = ?"));
-    for (std::int64_t row : pruned) {
-      LOCOMEM_RETURN_IF_ERROR(del.Bind(1, row));
-      LOCOMEM_RETURN_IF_ERROR(del.Run());
-    }
-    LOCOMEM_RETURN_IF_ERROR(txn.Commit());
+    LOCOMEM_RETURN_IF_ERROR(records_->ApplyMaintenance(decayed, pruned));
   }
   for (const auto& [row, importance] : decayed) rows_.at(row).event.importance = importance;
   for (std::int64_t row : pruned) RemoveRowLocked(row);

@@ -12,7 +12,6 @@
 
 #include "locomem/memory/ltm_store.h"
 #include "ltm_write_request.h"
-#include "sqlite_db.h"
 
 namespace locomem::memory {
 
@@ -136,117 +135,38 @@ void LtmStore::ReleasePendingLocked(const WriteRequest& request) {
   }
 }
 
-namespace {
-
-Status WriteAccess(sqlite::Statement& upd, const std::vector<AccessWrite>& access) {
-  for (const auto& u : access) {
-    LOCOMEM_RETURN_IF_ERROR(upd.Bind(1, u.access_count));
-    LOCOMEM_RETURN_IF_ERROR(upd.Bind(2, u.base));
-    LOCOMEM_RETURN_IF_ERROR(upd.Bind(3, u.last_reinforced));
-    LOCOMEM_RETURN_IF_ERROR(upd.Bind(4, u.importance));
-    LOCOMEM_RETURN_IF_ERROR(upd.Bind(5, u.row));
-    LOCOMEM_RETURN_IF_ERROR(upd.Run());
-  }
-  return Status::Ok();
-}
-
-Status InsertRequestRows(sqlite::Database& db, sqlite::Statement& ns_ins, sqlite::Statement& ins,
-                         const std::map<std::string, std::pair<int, int>>& namespaces,
-                         const std::vector<LtmEvent>& events, const std::vector<LtmEvent>& source,
-                         std::vector<std::int64_t>* rows) {
-  for (const auto& [name, dims] : namespaces) {
-    LOCOMEM_RETURN_IF_ERROR(ns_ins.Bind(1, std::string_view(name)));
-    LOCOMEM_RETURN_IF_ERROR(ns_ins.Bind(2, static_cast<std::int64_t>(dims.first)));
-    LOCOMEM_RETURN_IF_ERROR(ns_ins.Bind(3, static_cast<std::int64_t>(dims.second)));
-    LOCOMEM_RETURN_IF_ERROR(ns_ins.Run());
-  }
-  for (std::size_t i = 0; i < events.size(); ++i) {
-    const LtmEvent& e = events[i];
-    LOCOMEM_RETURN_IF_ERROR(ins.Bind(1, std::string_view(e.id)));
-    LOCOMEM_RETURN_IF_ERROR(ins.Bind(2, std::string_view(e.ns)));
-    LOCOMEM_RETURN_IF_ERROR(ins.Bind(3, std::string_view(e.session_id)));
-    LOCOMEM_RETURN_IF_ERROR(ins.Bind(4, static_cast<std::int64_t>(e.mode)));
-    if (e.confirmed_mode) {
-      LOCOMEM_RETURN_IF_ERROR(ins.Bind(5, static_cast<std::int64_t>(*e.confirmed_mode)));
-    } else {
-      LOCOMEM_RETURN_IF_ERROR(ins.BindNull(5));
-    }
-    LOCOMEM_RETURN_IF_ERROR(ins.Bind(6, static_cast<std::int64_t>(e.category)));
-    LOCOMEM_RETURN_IF_ERROR(ins.Bind(7, e.scores.confidence));
-    LOCOMEM_RETURN_IF_ERROR(ins.Bind(8, e.scores.vagueness));
-    LOCOMEM_RETURN_IF_ERROR(ins.Bind(9, e.scores.discrepancy));
-    LOCOMEM_RETURN_IF_ERROR(ins.Bind(10, e.scores.importance));
-    LOCOMEM_RETURN_IF_ERROR(ins.Bind(11, std::string_view(e.command)));
-    LOCOMEM_RETURN_IF_ERROR(ins.Bind(12, std::string_view(e.summary)));
-    LOCOMEM_RETURN_IF_ERROR(ins.Bind(13, e.timestamp));
-    LOCOMEM_RETURN_IF_ERROR(ins.Bind(14, e.importance));
-    LOCOMEM_RETURN_IF_ERROR(ins.Bind(15, e.last_reinforced));
-    LOCOMEM_RETURN_IF_ERROR(ins.Bind(16, e.importance));
-    LOCOMEM_RETURN_IF_ERROR(ins.BindBlob(17, source[i].text_embedding));
-    LOCOMEM_RETURN_IF_ERROR(ins.BindBlob(18, source[i].image_embedding));
-    LOCOMEM_RETURN_IF_ERROR(ins.Bind(19, static_cast<std::int64_t>(e.label_source)));
-    LOCOMEM_RETURN_IF_ERROR(ins.BindBlob(20, source[i].frame_set));
-    LOCOMEM_RETURN_IF_ERROR(ins.Run());
-    rows->push_back(db.LastInsertRowId());
-  }
-  return Status::Ok();
-}
-
-}  // namespace
-
 void LtmStore::WriteGroup(std::vector<WriteRequest*>& group) {
-  auto fail_all = [&](const Status& s) {
-    for (WriteRequest* r : group) {
-      if (r->status.ok()) r->status = s;
+  std::vector<RecordWrite> writes(group.size());
+  std::vector<RecordWrite*> pointers;
+  for (std::size_t i = 0; i < group.size(); ++i) {
+    WriteRequest& r = *group[i];
+    RecordWrite& w = writes[i];
+    if (r.access.empty()) {
+      w.namespaces = &r.namespaces;
+      w.events = &r.events;
+      w.source = r.source;
+    } else {
+      w.access = &r.access;
     }
-  };
+    pointers.push_back(&w);
+  }
   {
     std::lock_guard db_lock(db_mu_);
-    if (Status s = CheckOpenLocked(); !s.ok()) return fail_all(s);
-    sqlite::Transaction txn(*db_);
-    if (Status s = txn.Begin(); !s.ok()) return fail_all(s);
-    // A namespace queued by two calls of one group is inserted by whichever
-    // runs first; OR IGNORE lets the other (or a later group) pass.
-    auto ns_ins =
-        db_->Prepare("INSERT OR IGNORE INTO namespaces(name, text_dim, image_dim) VALUES (?, ?, ?)");
-    auto ins = db_->Prepare(
-        "INSERT INTO events(id, namespace, session_id, mode, confirmed_mode, category, "
-        "confidence, vagueness, discrepancy, importance_score, command, summary, timestamp, "
-        "base_importance, last_reinforced, importance, access_count, text_embedding, "
-        "image_embedding, label_source, frame_set) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,0,?,?,?,?)");
-    auto upd = db_->Prepare(
-        "UPDATE events SET access_count = ?, base_importance = ?, last_reinforced = ?, importance = ? "
-        "WHERE row = ?");
-    if (!ns_ins.ok()) return fail_all(ns_ins.status());
-    if (!ins.ok()) return fail_all(ins.status());
-    if (!upd.ok()) return fail_all(upd.status());
-    bool any = false;
-    for (WriteRequest* r : group) {
-      if (Status s = db_->Exec("SAVEPOINT add_call"); !s.ok()) return fail_all(s);
-      Status s = r->access.empty()
-                     ? InsertRequestRows(*db_, *ns_ins, *ins, r->namespaces, r->events, *r->source, &r->rows)
-                     : WriteAccess(*upd, r->access);
-      if (!s.ok()) {
-        // Undo just this call; the statements may be mid-step.
-        ns_ins->Reset();
-        ins->Reset();
-        upd->Reset();
-        if (Status u = db_->Exec("ROLLBACK TO add_call"); !u.ok()) return fail_all(u);
-        r->status = s;
-        r->rows.clear();
-      } else {
-        any = true;
-      }
-      if (Status rs = db_->Exec("RELEASE add_call"); !rs.ok()) return fail_all(rs);
+    if (Status s = CheckOpenLocked(); !s.ok()) {
+      for (WriteRequest* r : group) r->status = s;
+      return;
     }
-    if (!any) return;  // the transaction rolls back (nothing to keep)
-    if (Status s = txn.Commit(); !s.ok()) return fail_all(s);
+    (void)records_->WriteGroup(pointers);  // every write's status is set
+  }
+  for (std::size_t i = 0; i < group.size(); ++i) {
+    group[i]->status = writes[i].status;
+    group[i]->rows = std::move(writes[i].rows);
   }
 
   // Committed: mirror into memory (readers see the events from now on).
   std::unique_lock lock(state_mu_);
   for (WriteRequest* r : group) {
-    if (r->status.ok()) MirrorLocked(*r);
+    if (r->status.ok() && r->access.empty()) MirrorLocked(*r);
   }
 }
 

@@ -13,15 +13,6 @@
 
 namespace locomem::memory {
 
-/// New persisted values of one event after a reinforced retrieval.
-struct AccessWrite {
-  std::int64_t row = 0;
-  std::int64_t access_count = 0;
-  double base = 0.0;
-  double last_reinforced = 0.0;
-  double importance = 0.0;
-};
-
 struct LtmStore::WriteRequest {
   // --- Add/AddBatch: mirrored into memory after the commit.
   const std::vector<LtmEvent>* source = nullptr;          // the caller's events (with embeddings)

@@ -99,7 +99,7 @@ Status MemoryApp::Start() {
   housekeeping_ = std::thread([this] { Housekeeping(); });
   spdlog::info("locomem-memory listening on {} ({}, access control {}, db {}, index {}, metrics {})",
                bound_address_, config_.security.tls.enabled() ? "TLS" : "plaintext",
-               security_->auth_enabled() ? "on" : "DISABLED", config_.db,
+               security_->auth_enabled() ? "on" : "DISABLED", memory_->ltm().database_name(),
                memory::IndexKindName(config_.ltm.index),
                metrics_address_.empty() ? std::string("off") : "on " + metrics_address_);
   return Status::Ok();

@@ -39,6 +39,7 @@ Status ApplyEnv(MemoryServiceConfig* c, const config::Environment& env) {
   LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_MEMORY_METRICS_LISTEN", &c->metrics_listen));
   LOCOMEM_RETURN_IF_ERROR(env.OverrideEnum("LOCOMEM_MEMORY_INDEX", &c->ltm.index, service::IndexKindNames()));
   LOCOMEM_RETURN_IF_ERROR(env.OverrideEnum("LOCOMEM_MEMORY_SYNC", &c->ltm.sync, service::SyncModeNames()));
+  LOCOMEM_RETURN_IF_ERROR(service::ApplyLtmEnv(env, &c->ltm));
   LOCOMEM_RETURN_IF_ERROR(
       env.OverrideSeconds("LOCOMEM_MEMORY_MAINTENANCE_INTERVAL", &c->maintenance_interval));
   return security::ApplySecurityEnv(c->security, env);
@@ -46,7 +47,7 @@ Status ApplyEnv(MemoryServiceConfig* c, const config::Environment& env) {
 
 Status Validate(const MemoryServiceConfig& c) {
   if (c.listen.empty()) return InvalidArgument("listen address is empty");
-  if (c.db.empty()) return InvalidArgument("db path is empty");
+  if (c.db.empty() && c.ltm.store == memory::StoreKind::kSqlite) return InvalidArgument("db path is empty");
   if (c.max_message_bytes < 1024) return InvalidArgument("max_message_bytes must be >= 1024");
   LOCOMEM_RETURN_IF_ERROR(memory::ValidateStmConfig(c.stm));
   return memory::ValidateLtmConfig(c.ltm);

@@ -7,6 +7,7 @@ add_executable(memory_unit_tests
   vector_index_test.cc
   ltm_persistence_test.cc
   ltm_schema_migration_test.cc
+  ltm_sqlite_file_test.cc
   ltm_models_test.cc
   service_common_test.cc
   config_section_test.cc)
@@ -26,3 +27,21 @@ target_link_libraries(memory_service_tests PRIVATE locomem_service_common locome
 locomem_target_defaults(memory_service_tests)
 add_dependencies(memory_service_tests locomem-memory locomem)
 gtest_discover_tests(memory_service_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "integration;memory" TIMEOUT 300)
+
+# The LtmStore behaviour tests again, over a real PostgreSQL started by the
+# test process (support/postgres_server.h), plus the PostgreSQL-only cases.
+# One ctest entry: one server for every case.
+add_executable(ltm_pg_writer ltm_pg_writer.cc)
+target_link_libraries(ltm_pg_writer PRIVATE locomem_memory_store)
+locomem_target_defaults(ltm_pg_writer)
+add_executable(memory_postgres_tests
+  ltm_store_test.cc
+  ltm_lifecycle_test.cc
+  ltm_postgres_test.cc)
+target_compile_definitions(memory_postgres_tests PRIVATE LOCOMEM_LTM_TEST_POSTGRES)
+target_link_libraries(memory_postgres_tests PRIVATE locomem_memory_store locomem_test_support PkgConfig::LIBPQ
+                                                    GTest::gtest_main)
+locomem_target_defaults(memory_postgres_tests)
+add_dependencies(memory_postgres_tests ltm_pg_writer)
+add_test(NAME memory_postgres_tests COMMAND memory_postgres_tests)
+set_tests_properties(memory_postgres_tests PROPERTIES LABELS "integration;memory;postgres" TIMEOUT 600)

@@ -92,6 +92,29 @@ TEST(ConfigSection, TheSharedLtmSectionTakesHnswKeysAndRejectsTyposInTheOneForma
             0u);
 }
 
+TEST(ConfigSection, TheLtmStoreIsSqliteOrPostgresWithADsnFromTheFileOrTheEnvironment) {
+  memory::LtmConfig ltm;
+  EXPECT_EQ(ltm.store, memory::StoreKind::kSqlite);
+  ASSERT_TRUE(
+      service::ParseLtmSection(Doc("ltm:\n  store: postgres\n  postgres:\n    dsn: host=db dbname=ltm\n"
+                                   "    connect_timeout_seconds: 3\n")
+                                   .Child("ltm"),
+                               &ltm)
+          .ok());
+  EXPECT_EQ(ltm.store, memory::StoreKind::kPostgres);
+  EXPECT_EQ(ltm.postgres.dsn, "host=db dbname=ltm");
+  EXPECT_EQ(ltm.postgres.connect_timeout_seconds, 3);
+  ASSERT_TRUE(service::ApplyLtmEnv(Environment({{"LOCOMEM_PG_DSN", "host=other"}}), &ltm).ok());
+  EXPECT_EQ(ltm.postgres.dsn, "host=other");
+  EXPECT_TRUE(memory::ValidateLtmConfig(ltm).ok());
+  ltm.postgres.dsn.clear();
+  EXPECT_EQ(memory::ValidateLtmConfig(ltm).code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(service::ParseLtmSection(Doc("ltm:\n  postgres: {url: x}\n").Child("ltm"), &ltm).message(),
+            "config: unknown key 'ltm.postgres.url' (known: dsn, connect_timeout_seconds) at test.yaml:2:14");
+  EXPECT_EQ(service::ParseLtmSection(Doc("ltm:\n  store: mysql\n").Child("ltm"), &ltm).message(),
+            "config: 'ltm.store' must be one of sqlite or postgres, got 'mysql' at test.yaml:2:10");
+}
+
 TEST(ConfigRecorder, DumpsCurrentValuesAndRedactsSecrets) {
   Recorder recorder;
   const Section doc = Doc("llm:\n  model: gpt\n  api_key: sk-live-0123456789\n", &recorder);

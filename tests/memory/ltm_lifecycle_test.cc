@@ -1,18 +1,21 @@
 // Reinforcement after the 15th access, decay as a pure function of time
 // (idempotent maintenance, floors), pruning that spares safety-critical events.
+// Runs over SQLite and PostgreSQL (store_under_test.h).
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "locomem/memory/ltm_store.h"
-#include "test_util.h"
+#include "store_under_test.h"
 
 namespace locomem::memory {
 namespace {
 
 using testing::Axis;
 using testing::MakeEvent;
-using testing::TempDir;
+using testing::StoreFixture;
+
+class LtmLifecycleTest : public StoreFixture {};
 
 constexpr double kDay = 86400.0;
 
@@ -26,8 +29,8 @@ LtmQuery Q(double as_of, bool reinforce = true) {
   return q;
 }
 
-TEST(LtmLifecycleTest, ReinforcementStartsAfterTheFifteenthAccess) {
-  auto store = LtmStore::Open(":memory:");
+TEST_F(LtmLifecycleTest, ReinforcementStartsAfterTheFifteenthAccess) {
+  auto store = Scratch();
   ASSERT_TRUE(store.ok());
   LtmEvent routine = MakeEvent("n", Axis(4, 0), Axis(4, 0), Mode::kLevelGround, 0.0);
   routine.id = "r";
@@ -57,8 +60,8 @@ TEST(LtmLifecycleTest, ReinforcementStartsAfterTheFifteenthAccess) {
   EXPECT_NEAR((*store)->Get("r")->importance, decayed_r * 1.1 * 1.1, 1e-12);
 }
 
-TEST(LtmLifecycleTest, DecayIsPureAndMaintenanceIsIdempotent) {
-  auto store = LtmStore::Open(":memory:");
+TEST_F(LtmLifecycleTest, DecayIsPureAndMaintenanceIsIdempotent) {
+  auto store = Scratch();
   ASSERT_TRUE(store.ok());
   LtmEvent e = MakeEvent("n", Axis(4, 0), Axis(4, 0), Mode::kLevelGround, 0.0);
   e.id = "r";
@@ -82,8 +85,8 @@ TEST(LtmLifecycleTest, DecayIsPureAndMaintenanceIsIdempotent) {
   EXPECT_EQ((*store)->Maintain(std::nullopt, "elsewhere").status().code(), StatusCode::kNotFound);
 }
 
-TEST(LtmLifecycleTest, FloorsAndPruning) {
-  auto store = LtmStore::Open(":memory:");
+TEST_F(LtmLifecycleTest, FloorsAndPruning) {
+  auto store = Scratch();
   ASSERT_TRUE(store.ok());
   auto add = [&](const std::string& id, Mode mode, double importance) {
     LtmEvent e = MakeEvent("n", Axis(4, 0), Axis(4, 0), mode, 0.0);
@@ -120,11 +123,9 @@ TEST(LtmLifecycleTest, FloorsAndPruning) {
   EXPECT_EQ((*stats)[0].safety_critical, 2);
 }
 
-TEST(LtmLifecycleTest, ImportanceStateSurvivesReopen) {
-  TempDir dir;
-  const std::string path = dir.File("ltm.db");
+TEST_F(LtmLifecycleTest, ImportanceStateSurvivesReopen) {
   {
-    auto store = LtmStore::Open(path);
+    auto store = Reopen();
     ASSERT_TRUE(store.ok());
     LtmEvent e = MakeEvent("n", Axis(4, 0), Axis(4, 0), Mode::kLevelGround, 0.0);
     e.id = "r";
@@ -132,7 +133,7 @@ TEST(LtmLifecycleTest, ImportanceStateSurvivesReopen) {
     for (int i = 0; i < 16; ++i) ASSERT_TRUE((*store)->Query(Q(kDay)).ok());
     ASSERT_TRUE((*store)->Maintain(3 * kDay, "").ok());
   }
-  auto store = LtmStore::Open(path);
+  auto store = Reopen();
   ASSERT_TRUE(store.ok());
   const double base = 0.7 * std::exp(-0.03) * 1.1;  // boosted at day 1
   EXPECT_NEAR((*store)->Get("r")->importance, base * std::exp(-0.06), 1e-12);

@@ -1,32 +1,24 @@
 // LtmStore: validation, namespaces and dimensions, batches, labels,
-// deletion, persistence across reopen, schema versions.
+// deletion, persistence across reopen. Runs over SQLite and PostgreSQL
+// (store_under_test.h).
 #include "locomem/memory/ltm_store.h"
 
 #include <gtest/gtest.h>
-#include <sqlite3.h>
 
-#include <fstream>
-
-#include "test_util.h"
+#include "store_under_test.h"
 
 namespace locomem::memory {
 namespace {
 
 using testing::Axis;
 using testing::MakeEvent;
-using testing::TempDir;
+using testing::QueryAlong;
+using testing::StoreFixture;
 
-LtmQuery QueryFor(const std::string& ns, int dim, int axis) {
-  LtmQuery q;
-  q.ns = ns;
-  q.text_embedding = Axis(dim, axis);
-  q.image_embedding = Axis(dim, axis);
-  q.reinforce = false;
-  return q;
-}
+class LtmStoreTest : public StoreFixture {};
 
-TEST(LtmStoreTest, RejectsInvalidEventsAndStoresNothing) {
-  auto store = LtmStore::Open(":memory:");
+TEST_F(LtmStoreTest, RejectsInvalidEventsAndStoresNothing) {
+  auto store = Scratch();
   ASSERT_TRUE(store.ok());
   LtmEvent bad = MakeEvent("n", Axis(4, 0), Axis(4, 1));
   bad.scores.confidence = 1.5;
@@ -46,14 +38,14 @@ TEST(LtmStoreTest, RejectsInvalidEventsAndStoresNothing) {
   EXPECT_TRUE((*store)->Namespaces().empty());
 }
 
-TEST(LtmStoreTest, DimensionIsFixedByTheFirstEventPerNamespace) {
-  auto store = LtmStore::Open(":memory:");
+TEST_F(LtmStoreTest, DimensionIsFixedByTheFirstEventPerNamespace) {
+  auto store = Scratch();
   ASSERT_TRUE(store.ok());
   ASSERT_TRUE((*store)->Add(MakeEvent("a", Axis(4, 0), Axis(4, 1))).ok());
   auto r = (*store)->Add(MakeEvent("a", Axis(8, 0), Axis(8, 1)));
   ASSERT_EQ(r.status().code(), StatusCode::kInvalidArgument);
   EXPECT_NE(r.status().message().find("namespace 'a'"), std::string::npos) << r.status().message();
-  auto q = (*store)->Query(QueryFor("a", 8, 0));
+  auto q = (*store)->Query(QueryAlong("a", 8, 0));
   EXPECT_EQ(q.status().code(), StatusCode::kInvalidArgument);
   ASSERT_TRUE((*store)->Add(MakeEvent("b", Axis(8, 0), Axis(8, 1))).ok());  // other namespace, other dim
   auto stats = (*store)->Stats("");
@@ -63,27 +55,27 @@ TEST(LtmStoreTest, DimensionIsFixedByTheFirstEventPerNamespace) {
   EXPECT_EQ((*stats)[1].dimension, 8);
 }
 
-TEST(LtmStoreTest, QueriesNeverCrossNamespaces) {
-  auto store = LtmStore::Open(":memory:");
+TEST_F(LtmStoreTest, QueriesNeverCrossNamespaces) {
+  auto store = Scratch();
   ASSERT_TRUE(store.ok());
   ASSERT_TRUE((*store)->Add(MakeEvent("site-a", Axis(4, 0), Axis(4, 0))).ok());
   ASSERT_TRUE((*store)->Add(MakeEvent("site-b", Axis(4, 0), Axis(4, 0))).ok());
   ASSERT_TRUE((*store)->Add(MakeEvent("site-b", Axis(4, 1), Axis(4, 1))).ok());
-  auto a = (*store)->Query(QueryFor("site-a", 4, 0));
+  auto a = (*store)->Query(QueryAlong("site-a", 4, 0));
   ASSERT_TRUE(a.ok());
   ASSERT_EQ(a->size(), 1U);
   EXPECT_EQ((*a)[0].event.ns, "site-a");
-  auto b = (*store)->Query(QueryFor("site-b", 4, 0));
+  auto b = (*store)->Query(QueryAlong("site-b", 4, 0));
   ASSERT_TRUE(b.ok());
   ASSERT_EQ(b->size(), 2U);
   for (const auto& h : *b) EXPECT_EQ(h.event.ns, "site-b");
-  auto none = (*store)->Query(QueryFor("site-c", 4, 0));
+  auto none = (*store)->Query(QueryAlong("site-c", 4, 0));
   ASSERT_TRUE(none.ok());
   EXPECT_TRUE(none->empty());
 }
 
-TEST(LtmStoreTest, BatchIsAllOrNothing) {
-  auto store = LtmStore::Open(":memory:");
+TEST_F(LtmStoreTest, BatchIsAllOrNothing) {
+  auto store = Scratch();
   ASSERT_TRUE(store.ok());
   LtmEvent ok1 = MakeEvent("n", Axis(4, 0), Axis(4, 1));
   ok1.id = "x1";
@@ -101,8 +93,8 @@ TEST(LtmStoreTest, BatchIsAllOrNothing) {
   EXPECT_EQ((*store)->Add(ok1).status().code(), StatusCode::kAlreadyExists);
 }
 
-TEST(LtmStoreTest, LabelDeleteAndGet) {
-  auto store = LtmStore::Open(":memory:");
+TEST_F(LtmStoreTest, LabelDeleteAndGet) {
+  auto store = Scratch();
   ASSERT_TRUE(store.ok());
   auto id = (*store)->Add(MakeEvent("n", Axis(4, 0), Axis(4, 1), Mode::kLevelGround, 5.0));
   ASSERT_TRUE(id.ok());
@@ -127,86 +119,42 @@ TEST(LtmStoreTest, LabelDeleteAndGet) {
   ASSERT_TRUE((*store)->Delete(*id).ok());
   EXPECT_EQ((*store)->Delete(*id).code(), StatusCode::kNotFound);
   EXPECT_EQ((*store)->Get(*id).status().code(), StatusCode::kNotFound);
-  auto hits = (*store)->Query(QueryFor("n", 4, 0));
+  auto hits = (*store)->Query(QueryAlong("n", 4, 0));
   ASSERT_TRUE(hits.ok());
   EXPECT_TRUE(hits->empty());
 }
 
-TEST(LtmStoreTest, EverythingSurvivesReopen) {
-  TempDir dir;
-  const std::string path = dir.File("ltm.db");
+TEST_F(LtmStoreTest, EverythingSurvivesReopen) {
   std::string id;
   for (IndexKind kind : {IndexKind::kExact, IndexKind::kHnsw}) {
     LtmConfig cfg;
     cfg.index = kind;
     {
-      auto store = LtmStore::Open(path, cfg);
+      auto store = Reopen(cfg);
       ASSERT_TRUE(store.ok()) << store.status().ToString();
       if (id.empty()) {
         auto r = (*store)->Add(MakeEvent("n", Axis(4, 0), Axis(4, 1), Mode::kLevelGround, 10.0));
         ASSERT_TRUE(r.ok());
         id = *r;
         ASSERT_TRUE((*store)->Label(id, Mode::kSittingDown).ok());
-        LtmQuery q = QueryFor("n", 4, 0);
+        LtmQuery q = QueryAlong("n", 4, 0);
         q.reinforce = true;
         ASSERT_TRUE((*store)->Query(q).ok());
       }
     }
-    auto store = LtmStore::Open(path, cfg);
+    auto store = Reopen(cfg);
     ASSERT_TRUE(store.ok()) << store.status().ToString();
     auto e = (*store)->Get(id);
     ASSERT_TRUE(e.ok());
     EXPECT_EQ(e->access_count, 1);
     EXPECT_EQ(e->confirmed_mode, Mode::kSittingDown);
     EXPECT_EQ(e->image_embedding, Axis(4, 1));
-    auto hits = (*store)->Query(QueryFor("n", 4, 0));
+    auto hits = (*store)->Query(QueryAlong("n", 4, 0));
     ASSERT_TRUE(hits.ok());
     ASSERT_EQ(hits->size(), 1U);
     EXPECT_EQ((*hits)[0].event.id, id);
     EXPECT_EQ((*store)->index_kind(), kind);
   }
-}
-
-void SetSchemaVersion(const std::string& path, int version) {
-  sqlite3* db = nullptr;
-  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-  const std::string sql = "UPDATE schema_version SET version = " + std::to_string(version);
-  ASSERT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK);
-  sqlite3_close(db);
-}
-
-TEST(LtmStoreTest, UnknownSchemaVersionFailsClearly) {
-  TempDir dir;
-  const std::string path = dir.File("ltm.db");
-  { ASSERT_TRUE(LtmStore::Open(path).ok()); }
-  SetSchemaVersion(path, 99);
-  auto store = LtmStore::Open(path);
-  ASSERT_FALSE(store.ok());
-  EXPECT_EQ(store.status().code(), StatusCode::kFailedPrecondition);
-  EXPECT_NE(store.status().message().find("schema version 99"), std::string::npos)
-      << store.status().message();
-  EXPECT_NE(store.status().message().find(path), std::string::npos);
-}
-
-TEST(LtmStoreTest, ForeignOrCorruptFilesAreRefused) {
-  TempDir dir;
-  const std::string foreign = dir.File("foreign.db");
-  {
-    sqlite3* db = nullptr;
-    ASSERT_EQ(sqlite3_open(foreign.c_str(), &db), SQLITE_OK);
-    ASSERT_EQ(sqlite3_exec(db, "CREATE TABLE t(x)", nullptr, nullptr, nullptr), SQLITE_OK);
-    sqlite3_close(db);
-  }
-  auto r = LtmStore::Open(foreign);
-  ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.status().code(), StatusCode::kFailedPrecondition);
-  EXPECT_NE(r.status().message().find("not a locomem LTM store"), std::string::npos);
-
-  const std::string garbage = dir.File("garbage.db");
-  std::ofstream(garbage) << std::string(8192, 'x');
-  r = LtmStore::Open(garbage);
-  ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.status().code(), StatusCode::kDataLoss) << r.status().ToString();
 }
 
 }  // namespace

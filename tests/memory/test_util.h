@@ -70,6 +70,16 @@ inline LtmEvent MakeEvent(const std::string& ns, std::vector<float> text, std::v
   return e;
 }
 
+/// A query of namespace `ns` along Axis(dim, axis) in both collections, without reinforcement.
+inline LtmQuery QueryAlong(const std::string& ns, int dim, int axis) {
+  LtmQuery q;
+  q.ns = ns;
+  q.text_embedding = Axis(dim, axis);
+  q.image_embedding = Axis(dim, axis);
+  q.reinforce = false;
+  return q;
+}
+
 inline StmEntry MakeEntry(double t, Mode mode = Mode::kLevelGround, const std::string& id = "") {
   StmEntry e;
   e.event_id = id.empty() ? "e" + std::to_string(t) : id;

@@ -6,6 +6,14 @@ std::vector<std::pair<std::string, memory::IndexKind>> IndexKindNames() {
   return {{"exact", memory::IndexKind::kExact}, {"hnsw", memory::IndexKind::kHnsw}};
 }
 
+std::vector<std::pair<std::string, memory::StoreKind>> StoreKindNames() {
+  return {{"sqlite", memory::StoreKind::kSqlite}, {"postgres", memory::StoreKind::kPostgres}};
+}
+
+Status ApplyLtmEnv(const config::Environment& env, memory::LtmConfig* ltm) {
+  return env.Override("LOCOMEM_PG_DSN", &ltm->postgres.dsn);
+}
+
 std::vector<std::pair<std::string, memory::SyncMode>> SyncModeNames() {
   return {{"full", memory::SyncMode::kFull}, {"normal", memory::SyncMode::kNormal}};
 }
@@ -59,12 +67,20 @@ Status ParseHnsw(const config::Section& s, memory::HnswParams* h) {
   return s.Int("initial_capacity", &h->initial_capacity);
 }
 
+Status ParsePostgres(const config::Section& s, memory::PostgresOptions* pg) {
+  LOCOMEM_RETURN_IF_ERROR(s.CheckKeys({"dsn", "connect_timeout_seconds"}));
+  LOCOMEM_RETURN_IF_ERROR(s.Secret("dsn", &pg->dsn));  // may hold a password
+  return s.Int("connect_timeout_seconds", &pg->connect_timeout_seconds, 1, 3600);
+}
+
 }  // namespace
 
 Status ParseLtmSection(const config::Section& s, memory::LtmConfig* ltm) {
-  LOCOMEM_RETURN_IF_ERROR(
-      s.CheckKeys({"index", "sync", "top_k", "max_top_k", "candidate_multiplier", "frame_rerank_pool",
-                   "weights", "penalty", "reinforce", "decay", "prune_below", "hnsw", "busy_timeout_ms"}));
+  LOCOMEM_RETURN_IF_ERROR(s.CheckKeys({"index", "sync", "top_k", "max_top_k", "candidate_multiplier",
+                                       "frame_rerank_pool", "weights", "penalty", "reinforce", "decay",
+                                       "prune_below", "hnsw", "busy_timeout_ms", "store", "postgres"}));
+  LOCOMEM_RETURN_IF_ERROR(s.Enum("store", &ltm->store, StoreKindNames()));
+  LOCOMEM_RETURN_IF_ERROR(ParsePostgres(s.Child("postgres"), &ltm->postgres));
   LOCOMEM_RETURN_IF_ERROR(s.Enum("index", &ltm->index, IndexKindNames()));
   LOCOMEM_RETURN_IF_ERROR(s.Enum("sync", &ltm->sync, SyncModeNames()));
   LOCOMEM_RETURN_IF_ERROR(s.Int("top_k", &ltm->default_top_k));

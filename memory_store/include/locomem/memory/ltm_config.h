@@ -21,6 +21,28 @@ enum class SyncMode {
   kNormal,
 };
 
+/// Which engine is the LTM's system of record (`ltm.store`, ltm_records.h).
+enum class StoreKind {
+  kSqlite,    ///< one SQLite file owned by one process (the default)
+  kPostgres,  ///< a PostgreSQL database, `postgres.dsn` (postgres_records.h)
+};
+
+/// "sqlite" / "postgres".
+const char* StoreKindName(StoreKind kind);
+
+/// Connection to PostgreSQL (`ltm.postgres`).
+struct PostgresOptions {
+  /// A libpq connection string ("host=db port=5432 dbname=locomem user=locomem
+  /// sslmode=verify-full sslrootcert=/etc/locomem/pg-ca.pem
+  /// passfile=/run/secrets/pgpass") or URI ("postgresql://..."). Every libpq
+  /// keyword is accepted, TLS and password file included. Overridden by the
+  /// environment variable LOCOMEM_PG_DSN.
+  std::string dsn;
+  /// Seconds libpq waits for a connection (libpq's connect_timeout) when the
+  /// DSN names none.
+  int connect_timeout_seconds = 10;
+};
+
 struct LtmConfig {
   // --- retrieval ---
   int default_top_k = 5;
@@ -50,6 +72,8 @@ struct LtmConfig {
   double prune_below = 0.1;  ///< routine events under this importance are deleted
 
   // --- storage ---
+  StoreKind store = StoreKind::kSqlite;
+  PostgresOptions postgres;  ///< used when store is kPostgres
   IndexKind index = IndexKind::kExact;
   HnswParams hnsw;
   SyncMode sync = SyncMode::kFull;

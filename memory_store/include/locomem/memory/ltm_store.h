@@ -1,12 +1,14 @@
 // The durable long-term memory (docs/METHOD.md, LTM).
 //
-// SQLite (WAL journal) is the system of record: every event with its two
-// embeddings (float32 BLOBs), scores, importance state, access count,
-// category, label and namespace. The vector indexes (one text and one image
+// A system of record (ltm_records.h) holds every event with its two
+// embeddings, scores, importance state, access count, category, label and
+// namespace: one SQLite file (WAL journal, the default) or a PostgreSQL
+// database (LtmConfig::store). The vector indexes (one text and one image
 // index per namespace, ExactIndex or HnswIndex by LtmConfig::index) and the
-// per-event metadata live in memory and are rebuilt from SQLite at Open().
+// per-event metadata live in memory and are rebuilt from the system of
+// record at Open().
 //
-// HNSW graphs are derived data persisted beside the database (directory
+// HNSW graphs are derived data persisted beside a SQLite database (directory
 // "<path>.hnsw", LtmConfig::persist_hnsw): written at Close() and after an
 // Open() that had to build or repair them, read back at Open() after a
 // checksum and a consistency check against the database (the graph's labels
@@ -15,11 +17,13 @@
 // stale one (events added or deleted after it was written, e.g. after kill
 // -9) is repaired by adding / removing just the difference. The database
 // stays the only system of record: deleting the directory is always safe.
+// Over PostgreSQL the graphs are built at every Open().
 //
 // Durability: Add/AddBatch return only after their transaction committed.
-// With SyncMode::kFull the WAL is fsync'ed at commit (survives kill -9 and
-// power loss); with kNormal the commit is written to the WAL file but fsync'ed
-// only at checkpoints, which still survives kill -9 of the process.
+// SQLite: with SyncMode::kFull the WAL is fsync'ed at commit (survives kill
+// -9 and power loss); with kNormal the commit is written to the WAL file but
+// fsync'ed only at checkpoints, which still survives kill -9 of the process.
+// PostgreSQL: the server's commit (synchronous_commit) decides.
 // Group commit: concurrent Add/AddBatch calls are written together, one
 // transaction (one fsync) for everything that queued while the previous
 // commit was in flight; each call keeps its all-or-nothing semantics (a
@@ -41,11 +45,14 @@
 // "default". An empty id is replaced by a generated one.
 //
 // Fitted models (PutModel/GetModel) live in their own table beside the
-// events, every version kept; they are read from SQLite on each Get.
+// events, every version kept; they are read from the database on each Get.
+//
+// Several stores over one PostgreSQL database each see the events that were
+// committed when they opened, plus their own writes.
 //
 // Thread safety: all methods may be called concurrently. Searches share a
-// reader lock; writes take it exclusively; the SQLite connection has its own
-// mutex.
+// reader lock; writes take it exclusively; the database connection has its
+// own mutex.
 #pragma once
 
 #include <condition_variable>
@@ -62,9 +69,9 @@
 #include <unordered_set>
 #include <vector>
 
-#include "locomem/memory/database_lock.h"
 #include "locomem/memory/frame_codes.h"
 #include "locomem/memory/ltm_config.h"
+#include "locomem/memory/ltm_records.h"
 #include "locomem/memory/memory_backend.h"
 #include "locomem/memory/vector_index.h"
 #include "locomem/status.h"
@@ -72,21 +79,22 @@
 
 namespace locomem::memory {
 
-namespace sqlite {
-class Database;
-}
-
 /// Namespace used when an event or query names none.
 inline constexpr const char* kDefaultNamespace = "default";
 
 class LtmStore {
  public:
-  /// Opens or creates the store at `path` (":memory:" for a throwaway store).
+  /// Opens or creates the store: the SQLite file at `path` (":memory:" for a
+  /// throwaway store), or, when config.store is kPostgres, the PostgreSQL
+  /// database of config.postgres (`path` unused).
   /// FAILED_PRECONDITION for an unknown schema version or a foreign database,
   /// INVALID_ARGUMENT for an invalid config, DATA_LOSS for a corrupt file;
   /// FAILED_PRECONDITION naming the holder when another process (or store)
-  /// has the file open (database_lock.h), until this store's Close().
+  /// has the SQLite file open (database_lock.h), until this store's Close();
+  /// UNAVAILABLE when PostgreSQL cannot be reached.
   static Result<std::unique_ptr<LtmStore>> Open(const std::string& path, LtmConfig config = {});
+  /// The store over an opened system of record (config.store is not consulted).
+  static Result<std::unique_ptr<LtmStore>> Open(std::unique_ptr<LtmRecords> records, LtmConfig config);
   ~LtmStore();
   LtmStore(const LtmStore&) = delete;
   LtmStore& operator=(const LtmStore&) = delete;
@@ -123,7 +131,7 @@ class LtmStore {
   Status Delete(const std::string& id);
   /// Sets the confirmed mode (and the category it implies); returns the event.
   Result<LtmEvent> Label(const std::string& id, Mode confirmed_mode);
-  /// The full event including embeddings (read from SQLite).
+  /// The full event including embeddings (read from the database).
   Result<LtmEvent> Get(const std::string& id) const;
 
   /// Stores the next version of the model's (namespace, kind) in one
@@ -137,6 +145,10 @@ class LtmStore {
   /// Names of all namespaces, sorted.
   std::vector<std::string> Namespaces() const;
   IndexKind index_kind() const { return config_.index; }
+  StoreKind store_kind() const { return records_->kind(); }
+  /// The database in messages and logs: the SQLite path, or "postgres:" and
+  /// the DSN without its password.
+  const std::string& database_name() const { return path_; }
   const LtmConfig& config() const { return config_; }
 
   /// How Open() obtained each HNSW graph (empty for the exact index).
@@ -153,7 +165,7 @@ class LtmStore {
   };
   const std::vector<GraphLoad>& graph_loads() const { return graph_loads_; }
 
-  /// Closes the database (checkpointing the WAL). Further calls fail with UNAVAILABLE.
+  /// Closes the database (checkpointing a SQLite WAL). Further calls fail with UNAVAILABLE.
   Status Close();
 
  private:
@@ -173,7 +185,7 @@ class LtmStore {
   };
   struct WriteRequest;  // one Add/AddBatch call waiting for group commit
 
-  LtmStore(std::string path, LtmConfig config, std::unique_ptr<sqlite::Database> db);
+  LtmStore(LtmConfig config, std::unique_ptr<LtmRecords> records);
   Status LoadAll();
   Status LoadVectors(const std::string& name, Namespace& ns);
   Status LoadGraph(const std::string& name, Namespace& ns, bool text, std::vector<std::int64_t>* missing);
@@ -190,12 +202,11 @@ class LtmStore {
   std::string NewIdLocked();
   Status CheckOpenLocked() const;
 
-  std::string path_;
+  std::string path_;  // the database's name in messages (records_->name())
   LtmConfig config_;
-  DatabaseLock lock_;                   // the database file, until Close(); before db_ (released after it)
   mutable std::shared_mutex state_mu_;  // rows_, ids_, namespaces_, indexes
-  mutable std::mutex db_mu_;            // the SQLite connection; taken after state_mu_
-  std::unique_ptr<sqlite::Database> db_;
+  mutable std::mutex db_mu_;            // records_ (one connection); taken after state_mu_
+  std::unique_ptr<LtmRecords> records_;
   std::unordered_map<std::int64_t, Row> rows_;
   std::unordered_map<std::string, std::int64_t> ids_;
   std::map<std::string, Namespace> namespaces_;

@@ -138,6 +138,7 @@ Status ApplyEnvironment(PredictionConfig& cfg, const config::Environment& env) {
   cfg.server.decision_budget = std::chrono::milliseconds(budget_ms);
   LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_MEMORY", &cfg.memory.address));
   LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_DB", &cfg.memory.embedded.db_path));
+  LOCOMEM_RETURN_IF_ERROR(service::ApplyLtmEnv(env, &cfg.memory.embedded.ltm));
   // LOCOMEM_MEMORY_TLS_* and the token LOCOMEM_MEMORY_TOKEN[_FILE].
   LOCOMEM_RETURN_IF_ERROR(service::ApplyRemoteMemorySecurityEnv(&cfg.memory.remote, env));
   LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_LOG_FORMAT", &cfg.logging.format));

@@ -12,11 +12,16 @@ namespace locomem::service {
 
 /// retention_seconds, max_entries_per_session, idle_eviction_seconds, shards.
 Status ParseStmSection(const config::Section& section, memory::StmConfig* stm);
-/// index, sync, top_k, max_top_k, candidate_multiplier, frame_rerank_pool,
-/// prune_below, busy_timeout_ms and the weights/penalty/reinforce/decay/hnsw subsections.
+/// store, postgres (dsn, connect_timeout_seconds), index, sync, top_k, max_top_k, candidate_multiplier,
+/// frame_rerank_pool, prune_below, busy_timeout_ms and the weights/penalty/reinforce/decay/hnsw subsections.
 Status ParseLtmSection(const config::Section& section, memory::LtmConfig* ltm);
 
-/// The names of ltm.index and ltm.sync values, for sections and environment overrides.
+/// The environment overrides of the `ltm:` section every memory holder
+/// honours: LOCOMEM_PG_DSN (ltm.postgres.dsn).
+Status ApplyLtmEnv(const config::Environment& env, memory::LtmConfig* ltm);
+
+/// The names of ltm.store, ltm.index and ltm.sync values, for sections and environment overrides.
+std::vector<std::pair<std::string, memory::StoreKind>> StoreKindNames();
 std::vector<std::pair<std::string, memory::IndexKind>> IndexKindNames();
 std::vector<std::pair<std::string, memory::SyncMode>> SyncModeNames();
 

@@ -1,0 +1,445 @@
+// LtmRecords over PostgreSQL (postgres_records.h).
+#include "locomem/memory/postgres_records.h"
+
+#include "postgres_conn.h"
+#include "postgres_schema.h"
+
+namespace locomem::memory {
+namespace {
+
+using pg::Param;
+
+// Rows fetched per statement when scanning (keyset pagination on row_id).
+constexpr int kScanPage = 2048;
+
+constexpr const char* kInsertEventSql =
+    "INSERT INTO ltm_events(id, namespace, session_id, mode, confirmed_mode, category, confidence, "
+    "vagueness, "
+    "discrepancy, importance_score, command, summary, captured_at, base_importance, last_reinforced, "
+    "importance, access_count, text_embedding, image_embedding, label_source, frame_set) VALUES "
+    "($1,$2,$3,$4,$5,$6,$7,$8,$9,$10,$11,$12,$13,$14,$15,$16,$17,$18,$19,$20,$21)";
+
+std::vector<Param> EventParams(const LtmEvent& e, double base, const LtmEvent& vectors) {
+  return {Param::Text(e.id),
+          Param::Text(e.ns),
+          Param::Text(e.session_id),
+          Param::Int(static_cast<std::int64_t>(e.mode)),
+          e.confirmed_mode ? Param::Int(static_cast<std::int64_t>(*e.confirmed_mode)) : Param::Null(),
+          Param::Int(static_cast<std::int64_t>(e.category)),
+          Param::Double(e.scores.confidence),
+          Param::Double(e.scores.vagueness),
+          Param::Double(e.scores.discrepancy),
+          Param::Double(e.scores.importance),
+          Param::Text(e.command),
+          Param::Text(e.summary),
+          Param::Double(e.timestamp),
+          Param::Double(base),
+          Param::Double(e.last_reinforced),
+          Param::Double(e.importance),
+          Param::Int(e.access_count),
+          Param::Floats(vectors.text_embedding),
+          Param::Floats(vectors.image_embedding),
+          Param::Int(static_cast<std::int64_t>(e.label_source)),
+          vectors.frame_set.empty() ? Param::Null() : Param::Floats(vectors.frame_set)};
+}
+
+Result<RecordRow> ReadRow(const pg::Rows& r, int i, bool with_embeddings) {
+  RecordRow out;
+  LtmEvent& e = out.event;
+  out.row = r.Int(i, 0);
+  e.id = r.Bytes(i, 1);
+  e.ns = r.Bytes(i, 2);
+  e.session_id = r.Bytes(i, 3);
+  e.mode = static_cast<Mode>(r.Int(i, 4));
+  if (!r.IsNull(i, 5)) e.confirmed_mode = static_cast<Mode>(r.Int(i, 5));
+  e.category = static_cast<LtmCategory>(r.Int(i, 6));
+  e.scores.confidence = r.Double(i, 7);
+  e.scores.vagueness = r.Double(i, 8);
+  e.scores.discrepancy = r.Double(i, 9);
+  e.scores.importance = r.Double(i, 10);
+  e.command = r.Bytes(i, 11);
+  e.summary = r.Bytes(i, 12);
+  e.timestamp = r.Double(i, 13);
+  out.base_importance = r.Double(i, 14);
+  e.last_reinforced = r.Double(i, 15);
+  e.importance = r.Double(i, 16);
+  e.access_count = r.Int(i, 17);
+  const auto source = r.Int(i, 18);
+  e.label_source = source >= 0 && source <= 2 ? static_cast<LabelSource>(source) : LabelSource::kPrediction;
+  LOCOMEM_ASSIGN_OR_RETURN(e.frame_set, r.Floats(i, kPgFrameSetColumn));
+  if (with_embeddings) {
+    LOCOMEM_ASSIGN_OR_RETURN(e.text_embedding, r.Floats(i, kPgAfterEventColumns));
+    LOCOMEM_ASSIGN_OR_RETURN(e.image_embedding, r.Floats(i, kPgAfterEventColumns + 1));
+  }
+  return out;
+}
+
+StoredModel ReadModel(const pg::Rows& r, int i) {
+  StoredModel m;
+  m.ns = r.Bytes(i, 0);
+  m.kind = static_cast<ModelKind>(r.Int(i, 1));
+  m.version = r.Int(i, 2);
+  m.id = r.Bytes(i, 3);
+  m.body = r.Bytes(i, 4);
+  m.description = r.Bytes(i, 5);
+  m.created_at = r.Double(i, 6);
+  return m;
+}
+
+constexpr const char* kModelColumns = "namespace, kind, version, id, body, description, created_at";
+
+class PostgresRecords final : public LtmRecords {
+ public:
+  PostgresRecords(std::string name, std::unique_ptr<pg::Connection> conn)
+      : name_(std::move(name)), conn_(std::move(conn)) {}
+
+  const std::string& name() const override { return name_; }
+  std::optional<std::string> file_path() const override { return std::nullopt; }
+  StoreKind kind() const override { return StoreKind::kPostgres; }
+  bool is_open() const override { return conn_->is_open(); }
+  Status Close() override {
+    conn_->Close();
+    return Status::Ok();
+  }
+
+  Result<std::vector<NamespaceRecord>> Namespaces() override {
+    LOCOMEM_RETURN_IF_ERROR(CheckOpen());
+    LOCOMEM_ASSIGN_OR_RETURN(auto r, conn_->Exec("SELECT name, text_dim, image_dim FROM ltm_namespaces"));
+    std::vector<NamespaceRecord> out;
+    for (int i = 0; i < r.size(); ++i) {
+      out.push_back({r.Bytes(i, 0), static_cast<int>(r.Int(i, 1)), static_cast<int>(r.Int(i, 2))});
+    }
+    return out;
+  }
+
+  Status ScanEvents(const std::string& ns, bool with_embeddings,
+                    const std::function<Status(RecordRow&&)>& fn) override {
+    LOCOMEM_RETURN_IF_ERROR(CheckOpen());
+    std::string sql = std::string("SELECT ") + kPgEventColumns;
+    if (with_embeddings) sql += ", text_embedding, image_embedding";
+    sql += " FROM ltm_events WHERE row_id > $1 AND ($2 = '' OR namespace = $2) ORDER BY row_id LIMIT " +
+           std::to_string(kScanPage);
+    std::int64_t after = 0;
+    while (true) {
+      LOCOMEM_ASSIGN_OR_RETURN(auto r, conn_->Exec(sql, {Param::Int(after), Param::Text(ns)}));
+      for (int i = 0; i < r.size(); ++i) {
+        LOCOMEM_ASSIGN_OR_RETURN(RecordRow row, ReadRow(r, i, with_embeddings));
+        after = row.row;
+        LOCOMEM_RETURN_IF_ERROR(fn(std::move(row)));
+      }
+      if (r.size() < kScanPage) return Status::Ok();
+    }
+  }
+
+  Status ScanEmbeddings(
+      const std::string& ns, const std::vector<std::int64_t>* rows,
+      const std::function<Status(std::int64_t, std::vector<float>&&, std::vector<float>&&)>& fn) override {
+    LOCOMEM_RETURN_IF_ERROR(CheckOpen());
+    auto deliver = [&](const pg::Rows& r, std::int64_t* last) -> Status {
+      for (int i = 0; i < r.size(); ++i) {
+        LOCOMEM_ASSIGN_OR_RETURN(auto text, r.Floats(i, 1));
+        LOCOMEM_ASSIGN_OR_RETURN(auto image, r.Floats(i, 2));
+        *last = r.Int(i, 0);
+        LOCOMEM_RETURN_IF_ERROR(fn(*last, std::move(text), std::move(image)));
+      }
+      return Status::Ok();
+    };
+    std::int64_t last = 0;
+    if (rows == nullptr) {
+      const std::string sql =
+          "SELECT row_id, text_embedding, image_embedding FROM ltm_events WHERE namespace = $1 AND row_id > "
+          "$2 "
+          "ORDER BY row_id LIMIT " +
+          std::to_string(kScanPage);
+      while (true) {
+        LOCOMEM_ASSIGN_OR_RETURN(auto r, conn_->Exec(sql, {Param::Text(ns), Param::Int(last)}));
+        LOCOMEM_RETURN_IF_ERROR(deliver(r, &last));
+        if (r.size() < kScanPage) return Status::Ok();
+      }
+    }
+    for (std::size_t start = 0; start < rows->size(); start += kScanPage) {
+      const std::size_t n = std::min<std::size_t>(kScanPage, rows->size() - start);
+      const std::span<const std::int64_t> page(rows->data() + start, n);
+      LOCOMEM_ASSIGN_OR_RETURN(auto r,
+                               conn_->Exec("SELECT row_id, text_embedding, image_embedding FROM "
+                                           "ltm_events WHERE row_id = ANY($1::bigint[]) ORDER BY row_id",
+                                           {Param::Ints(page)}));
+      if (static_cast<std::size_t>(r.size()) != n) {
+        return Internal("event rows vanished from '" + name_ + "' while loading");
+      }
+      LOCOMEM_RETURN_IF_ERROR(deliver(r, &last));
+    }
+    return Status::Ok();
+  }
+
+  Result<RecordRow> ReadEvent(std::int64_t row) override {
+    LOCOMEM_RETURN_IF_ERROR(CheckOpen());
+    LOCOMEM_ASSIGN_OR_RETURN(auto r, conn_->Exec(std::string("SELECT ") + kPgEventColumns +
+                                                     ", text_embedding, image_embedding FROM ltm_events "
+                                                     "WHERE row_id = $1",
+                                                 {Param::Int(row)}));
+    if (r.size() == 0) return NotFound("no event row " + std::to_string(row) + " in '" + name_ + "'");
+    return ReadRow(r, 0, true);
+  }
+
+  Status WriteGroup(const std::vector<RecordWrite*>& group) override {
+    auto fail_all = [&](const Status& s) {
+      conn_->Rollback();
+      for (RecordWrite* w : group) {
+        if (w->status.ok()) w->status = s;
+        w->rows.clear();
+      }
+      return s;
+    };
+    if (Status s = CheckOpen(); !s.ok()) return fail_all(s);
+    if (Status s = conn_->Begin(); !s.ok()) return fail_all(s);
+    bool any = false;
+    for (RecordWrite* w : group) {
+      if (auto r = conn_->Exec("SAVEPOINT add_call"); !r.ok()) return fail_all(r.status());
+      Status s = w->events != nullptr ? InsertWrite(*w) : WriteAccess(*w->access);
+      if (!s.ok()) {
+        if (auto r = conn_->Exec("ROLLBACK TO SAVEPOINT add_call"); !r.ok()) return fail_all(r.status());
+        w->status = s;
+        w->rows.clear();
+      } else {
+        any = true;
+      }
+      if (auto r = conn_->Exec("RELEASE SAVEPOINT add_call"); !r.ok()) return fail_all(r.status());
+    }
+    if (!any) {
+      conn_->Rollback();
+      return Status::Ok();
+    }
+    if (Status s = conn_->Commit(); !s.ok()) return fail_all(s);
+    return Status::Ok();
+  }
+
+  Status SetLabel(std::int64_t row, Mode confirmed_mode, LtmCategory category) override {
+    LOCOMEM_RETURN_IF_ERROR(CheckOpen());
+    return conn_
+        ->Exec("UPDATE ltm_events SET confirmed_mode = $1, category = $2 WHERE row_id = $3",
+               {Param::Int(static_cast<std::int64_t>(confirmed_mode)),
+                Param::Int(static_cast<std::int64_t>(category)), Param::Int(row)})
+        .status();
+  }
+
+  Status ApplyMaintenance(const std::vector<std::pair<std::int64_t, double>>& decayed,
+                          const std::vector<std::int64_t>& deleted) override {
+    LOCOMEM_RETURN_IF_ERROR(CheckOpen());
+    LOCOMEM_RETURN_IF_ERROR(conn_->Begin());
+    auto fail = [&](const Status& s) {
+      conn_->Rollback();
+      return s;
+    };
+    if (!decayed.empty()) {
+      std::vector<std::int64_t> rows;
+      std::string values = "{";
+      for (const auto& [row, importance] : decayed) {
+        rows.push_back(row);
+        if (values.size() > 1) values += ',';
+        values += *Param::Double(importance).value;
+      }
+      values += '}';
+      auto r = conn_->Exec(
+          "UPDATE ltm_events AS e SET importance = u.importance FROM unnest($1::bigint[], $2::float8[]) AS "
+          "u(row_id, importance) WHERE e.row_id = u.row_id",
+          {Param::Ints(rows), Param::Text(values)});
+      if (!r.ok()) return fail(r.status());
+    }
+    if (!deleted.empty()) {
+      auto r = conn_->Exec("DELETE FROM ltm_events WHERE row_id = ANY($1::bigint[])", {Param::Ints(deleted)});
+      if (!r.ok()) return fail(r.status());
+    }
+    return conn_->Commit();
+  }
+
+  Result<StoredModel> PutModel(const StoredModel& model) override {
+    LOCOMEM_RETURN_IF_ERROR(CheckOpen());
+    StoredModel out = model;
+    LOCOMEM_RETURN_IF_ERROR(conn_->Begin());
+    auto fail = [&](const Status& s) {
+      conn_->Rollback();
+      return s;
+    };
+    // Writers of one (namespace, kind), in any process, take turns: each
+    // reads the newest version under the lock and writes the next.
+    const auto kind = static_cast<std::int64_t>(out.kind);
+    if (auto r = conn_->Exec("SELECT pg_advisory_xact_lock(hashtext($1), $2::integer)",
+                             {Param::Text(out.ns), Param::Int(kind)});
+        !r.ok())
+      return fail(r.status());
+    auto newest = conn_->Exec(
+        "SELECT COALESCE(MAX(version), 0)::bigint FROM ltm_models WHERE namespace = $1 AND kind = $2",
+        {Param::Text(out.ns), Param::Int(kind)});
+    if (!newest.ok()) return fail(newest.status());
+    out.version = newest->Int(0, 0) + 1;
+    out.id = ModelId(out.kind, out.version, out.body);
+    if (auto r = InsertModel(out, false); !r.ok()) return fail(r.status());
+    LOCOMEM_RETURN_IF_ERROR(conn_->Commit());
+    return out;
+  }
+
+  Result<StoredModel> GetModel(const std::string& ns, ModelKind kind) override {
+    LOCOMEM_RETURN_IF_ERROR(CheckOpen());
+    LOCOMEM_ASSIGN_OR_RETURN(auto r,
+                             conn_->Exec(std::string("SELECT ") + kModelColumns +
+                                             " FROM ltm_models WHERE namespace = $1 AND kind = $2 "
+                                             "ORDER BY version DESC LIMIT 1",
+                                         {Param::Text(ns), Param::Int(static_cast<std::int64_t>(kind))}));
+    if (r.size() == 0) {
+      return NotFound("no " + std::string(ModelKindName(kind)) + " model is stored for namespace '" + ns +
+                      "'");
+    }
+    return ReadModel(r, 0);
+  }
+
+  Result<std::vector<StoredModel>> AllModels() override {
+    LOCOMEM_RETURN_IF_ERROR(CheckOpen());
+    LOCOMEM_ASSIGN_OR_RETURN(auto r, conn_->Exec(std::string("SELECT ") + kModelColumns +
+                                                 " FROM ltm_models ORDER BY namespace, kind, version"));
+    std::vector<StoredModel> out;
+    for (int i = 0; i < r.size(); ++i) out.push_back(ReadModel(r, i));
+    return out;
+  }
+
+  Result<std::int64_t> ImportEvents(const std::vector<RecordRow>& events) override {
+    LOCOMEM_RETURN_IF_ERROR(CheckOpen());
+    LOCOMEM_RETURN_IF_ERROR(conn_->Begin());
+    auto fail = [&](const Status& s) {
+      conn_->Rollback();
+      return s;
+    };
+    std::int64_t inserted = 0;
+    for (const RecordRow& row : events) {
+      const LtmEvent& e = row.event;
+      if (Status s = EnsureNamespace(
+              e.ns, {static_cast<int>(e.text_embedding.size()), static_cast<int>(e.image_embedding.size())});
+          !s.ok())
+        return fail(s);
+      auto r =
+          conn_->ExecPrepared("import_event", std::string(kInsertEventSql) + " ON CONFLICT (id) DO NOTHING",
+                              EventParams(e, row.base_importance, e));
+      if (!r.ok()) return fail(r.status());
+      inserted += r->affected();
+    }
+    LOCOMEM_RETURN_IF_ERROR(conn_->Commit());
+    return inserted;
+  }
+
+  Result<bool> ImportModel(const StoredModel& model) override {
+    LOCOMEM_RETURN_IF_ERROR(CheckOpen());
+    LOCOMEM_ASSIGN_OR_RETURN(auto r, InsertModel(model, true));
+    return r.affected() > 0;
+  }
+
+ private:
+  Status CheckOpen() const {
+    if (!conn_->is_open()) return Unavailable("LTM store '" + name_ + "' is closed");
+    return Status::Ok();
+  }
+
+  Result<pg::Rows> InsertModel(const StoredModel& m, bool skip_existing) {
+    return conn_->Exec(
+        std::string("INSERT INTO ltm_models(") + kModelColumns + ") VALUES ($1,$2,$3,$4,$5,$6,$7)" +
+            (skip_existing ? " ON CONFLICT (namespace, kind, version) DO NOTHING" : ""),
+        {Param::Text(m.ns), Param::Int(static_cast<std::int64_t>(m.kind)), Param::Int(m.version),
+         Param::Text(m.id), Param::Bytes(m.body), Param::Text(m.description), Param::Double(m.created_at)});
+  }
+
+  // Creates the namespace unless it exists; INVALID_ARGUMENT when it exists
+  // with other dimensions (another process created it first).
+  Status EnsureNamespace(const std::string& name, std::pair<int, int> dims) {
+    LOCOMEM_RETURN_IF_ERROR(
+        conn_
+            ->ExecPrepared("insert_namespace",
+                           "INSERT INTO ltm_namespaces(name, text_dim, image_dim) VALUES "
+                           "($1, $2, $3) ON CONFLICT (name) DO NOTHING",
+                           {Param::Text(name), Param::Int(dims.first), Param::Int(dims.second)})
+            .status());
+    LOCOMEM_ASSIGN_OR_RETURN(auto r, conn_->ExecPrepared("namespace_dims",
+                                                         "SELECT text_dim, image_dim FROM ltm_namespaces "
+                                                         "WHERE name = $1",
+                                                         {Param::Text(name)}));
+    if (r.size() == 1 && (r.Int(0, 0) != dims.first || r.Int(0, 1) != dims.second)) {
+      return InvalidArgument("namespace '" + name + "' holds " + std::to_string(r.Int(0, 0)) +
+                             "-d text and " + std::to_string(r.Int(0, 1)) + "-d image embeddings, got " +
+                             std::to_string(dims.first) + "-d and " + std::to_string(dims.second) + "-d");
+    }
+    return Status::Ok();
+  }
+
+  Status InsertWrite(RecordWrite& w) {
+    for (const auto& [name, dims] : *w.namespaces) LOCOMEM_RETURN_IF_ERROR(EnsureNamespace(name, dims));
+    for (std::size_t i = 0; i < w.events->size(); ++i) {
+      const LtmEvent& e = (*w.events)[i];
+      LOCOMEM_ASSIGN_OR_RETURN(
+          auto r, conn_->ExecPrepared("insert_event", std::string(kInsertEventSql) + " RETURNING row_id",
+                                      EventParams(e, e.importance, (*w.source)[i])));
+      if (r.size() != 1) return Internal("INSERT returned no row id");
+      w.rows.push_back(r.Int(0, 0));
+    }
+    return Status::Ok();
+  }
+
+  Status WriteAccess(const std::vector<AccessWrite>& access) {
+    for (const auto& u : access) {
+      LOCOMEM_RETURN_IF_ERROR(
+          conn_
+              ->ExecPrepared(
+                  "write_access",
+                  "UPDATE ltm_events SET access_count = $1, base_importance = $2, "
+                  "last_reinforced = $3, importance = $4 WHERE row_id = $5",
+                  {Param::Int(u.access_count), Param::Double(u.base), Param::Double(u.last_reinforced),
+                   Param::Double(u.importance), Param::Int(u.row)})
+              .status());
+    }
+    return Status::Ok();
+  }
+
+  std::string name_;
+  std::unique_ptr<pg::Connection> conn_;
+};
+
+}  // namespace
+
+std::string RedactDsn(const std::string& dsn) {
+  std::string out = dsn;
+  // URI form: scheme://user:password@host...
+  if (const auto scheme = out.find("://"); scheme != std::string::npos) {
+    const auto at = out.find('@', scheme + 3);
+    const auto colon = out.find(':', scheme + 3);
+    if (at != std::string::npos && colon != std::string::npos && colon < at) {
+      out.replace(colon + 1, at - colon - 1, "***");
+    }
+  }
+  // key=value form and URI query parameters: password=...
+  for (std::size_t pos = out.find("password"); pos != std::string::npos;
+       pos = out.find("password", pos + 1)) {
+    std::size_t eq = pos + 8;
+    while (eq < out.size() && out[eq] == ' ') ++eq;
+    if (eq >= out.size() || out[eq] != '=') continue;
+    std::size_t start = eq + 1;
+    while (start < out.size() && out[start] == ' ') ++start;
+    std::size_t end = start;
+    if (end < out.size() && out[end] == '\'') {
+      ++end;
+      while (end < out.size() && out[end] != '\'') end += out[end] == '\\' ? 2 : 1;
+      end = std::min(end + 1, out.size());
+    } else {
+      while (end < out.size() && out[end] != ' ' && out[end] != '&') ++end;
+    }
+    out.replace(start, end - start, "***");
+  }
+  return out;
+}
+
+Result<std::unique_ptr<LtmRecords>> OpenPostgresRecords(const PostgresOptions& options) {
+  if (options.dsn.empty()) return InvalidArgument("no PostgreSQL DSN (ltm.postgres.dsn or LOCOMEM_PG_DSN)");
+  const std::string name = "postgres:" + RedactDsn(options.dsn);
+  auto conn = pg::Connection::Open(options.dsn, options.connect_timeout_seconds);
+  if (!conn.ok()) return conn.status().WithContext("LTM database '" + name + "'");
+  LOCOMEM_RETURN_IF_ERROR(MigratePostgres(**conn, name));
+  return std::unique_ptr<LtmRecords>(new PostgresRecords(name, std::move(*conn)));
+}
+
+}  // namespace locomem::memory

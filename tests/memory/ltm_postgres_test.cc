@@ -1,0 +1,244 @@
+// The LTM store over a real PostgreSQL 15 (support/postgres_server.h): two
+// stores on one database, acknowledged writes surviving a killed client and
+// a server restart, versioned migrations, parameterised statements, models,
+// an unreachable server.
+#include <gtest/gtest.h>
+#include <libpq-fe.h>
+
+#include <csignal>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "locomem/memory/ltm_store.h"
+#include "locomem/memory/postgres_records.h"
+#include "support/postgres_server.h"
+#include "support/process.h"
+#include "test_util.h"
+
+namespace locomem::memory {
+namespace {
+
+using locomem::testing::PostgresTest;
+using testing::Axis;
+using testing::MakeEvent;
+using testing::QueryAlong;
+using testing::TempDir;
+
+class LtmPostgresTest : public PostgresTest {
+ protected:
+  static LtmConfig Config(const std::string& dsn) {
+    LtmConfig c;
+    c.store = StoreKind::kPostgres;
+    c.postgres.dsn = dsn;
+    return c;
+  }
+  static Result<std::unique_ptr<LtmStore>> Open(const std::string& dsn) {
+    return LtmStore::Open("", Config(dsn));
+  }
+
+  /// The first column of the first row of `sql` as text ("" when no row).
+  static std::string Scalar(const std::string& dsn, const std::string& sql) {
+    PGconn* conn = PQconnectdb(dsn.c_str());
+    PGresult* res = PQexec(conn, sql.c_str());
+    std::string out = PQntuples(res) > 0 ? PQgetvalue(res, 0, 0) : "";
+    PQclear(res);
+    PQfinish(conn);
+    return out;
+  }
+};
+
+TEST_F(LtmPostgresTest, AStoreOpenedLaterSeesTheEventsOfAnother) {
+  const std::string dsn = FreshDatabase();
+  auto a = Open(dsn);
+  ASSERT_TRUE(a.ok()) << a.status().ToString();
+  auto b_early = Open(dsn);  // open before A writes: knows nothing of A's events
+  ASSERT_TRUE(b_early.ok()) << b_early.status().ToString();
+  LtmEvent e = MakeEvent("site", Axis(4, 0), Axis(4, 1), Mode::kStairDescension, 7.0);
+  e.id = "from-a";
+  e.frame_set = std::vector<float>(9 * 4, 0.5F);  // nine unit frames
+  auto added = (*a)->Add(e);
+  ASSERT_TRUE(added.ok()) << added.status().ToString();
+  ASSERT_TRUE((*a)->Label("from-a", Mode::kSittingDown).ok());
+
+  auto b = Open(dsn);
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  auto got = (*b)->Get("from-a");
+  ASSERT_TRUE(got.ok()) << got.status().ToString();
+  EXPECT_EQ(got->text_embedding, Axis(4, 0));
+  EXPECT_EQ(got->image_embedding, Axis(4, 1));
+  EXPECT_EQ(got->frame_set, e.frame_set);
+  EXPECT_EQ(got->confirmed_mode, Mode::kSittingDown);
+  EXPECT_DOUBLE_EQ(got->timestamp, 7.0);
+  auto hits = (*b)->Query(QueryAlong("site", 4, 0));
+  ASSERT_TRUE(hits.ok());
+  ASSERT_EQ(hits->size(), 1U);
+  EXPECT_EQ((*hits)[0].event.id, "from-a");
+
+  // The early store does not know the id, but the database refuses it.
+  EXPECT_EQ((*b_early)->Add(e).status().code(), StatusCode::kAlreadyExists);
+  // Nor may it create the namespace again with other dimensions.
+  auto other_dims = (*b_early)->Add(MakeEvent("site", Axis(8, 0), Axis(8, 1)));
+  EXPECT_EQ(other_dims.status().code(), StatusCode::kInvalidArgument) << other_dims.status().ToString();
+  EXPECT_TRUE((*b_early)->Namespaces().empty());
+}
+
+TEST_F(LtmPostgresTest, AcknowledgedWritesSurviveKillingTheClientAndRestartingTheServer) {
+  const std::string dsn = FreshDatabase();
+  TempDir dir;
+  const std::string acked = dir.File("acked.txt");
+  auto options = locomem::testing::ChildProcess::Options::Command(
+      locomem::testing::BinaryPath("tests/memory/ltm_pg_writer"), {dsn}, dir.File("writer.log"));
+  options.stdout_file = acked;
+  auto writer = locomem::testing::ChildProcess::Start(options);
+  ASSERT_NE(writer, nullptr);
+  auto lines = [&] {
+    std::ifstream in(acked);
+    std::vector<std::string> out;
+    std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::size_t start = 0;
+    for (std::size_t nl = all.find('\n'); nl != std::string::npos; nl = all.find('\n', start)) {
+      out.push_back(all.substr(start, nl - start));  // complete lines only
+      start = nl + 1;
+    }
+    return out;
+  };
+  ASSERT_TRUE(locomem::testing::WaitUntil([&] { return lines().size() >= 200; }, std::chrono::seconds(120)))
+      << writer->Log();
+  writer->Kill();  // SIGKILL, mid-write
+  const auto ids = lines();
+
+  std::string error;
+  ASSERT_TRUE(server().Restart(&error)) << error;
+  auto store = Open(dsn);
+  ASSERT_TRUE(store.ok()) << store.status().ToString();
+  for (const auto& id : ids) EXPECT_TRUE((*store)->Get(id).ok()) << "acknowledged event " << id << " lost";
+  auto stats = (*store)->Stats("kill");
+  ASSERT_TRUE(stats.ok());
+  EXPECT_GE((*stats)[0].events, static_cast<std::int64_t>(ids.size()));
+}
+
+TEST_F(LtmPostgresTest, MigrationFromEmptyAndReopenAreIdempotent) {
+  const std::string dsn = FreshDatabase();
+  for (int i = 0; i < 3; ++i) {
+    auto store = Open(dsn);
+    ASSERT_TRUE(store.ok()) << store.status().ToString();
+    if (i == 0) {
+      ASSERT_TRUE((*store)->Add(MakeEvent("n", Axis(4, 0), Axis(4, 1))).ok());
+    }
+  }
+  EXPECT_EQ(Scalar(dsn, "SELECT count(*) FROM schema_migrations"), "1");
+  EXPECT_EQ(Scalar(dsn, "SELECT max(version) FROM schema_migrations"),
+            std::to_string(kPostgresSchemaVersion));
+  EXPECT_EQ(Scalar(dsn, "SELECT count(*) FROM ltm_events"), "1");
+
+  // Two stores opening a fresh database at once migrate it once.
+  const std::string racing = FreshDatabase();
+  std::vector<std::thread> openers;
+  std::vector<Status> outcomes(4);
+  for (int i = 0; i < 4; ++i) {
+    openers.emplace_back([&, i] { outcomes[i] = Open(racing).status(); });
+  }
+  for (auto& t : openers) t.join();
+  for (const auto& s : outcomes) EXPECT_TRUE(s.ok()) << s.ToString();
+  EXPECT_EQ(Scalar(racing, "SELECT count(*) FROM schema_migrations"), "1");
+
+  // A newer schema than this build knows is refused, naming both versions.
+  std::string error;
+  ASSERT_TRUE(locomem::testing::PostgresServer::Execute(
+      dsn, "INSERT INTO schema_migrations(version, description) VALUES (99, 'future')", &error))
+      << error;
+  auto newer = Open(dsn);
+  ASSERT_FALSE(newer.ok());
+  EXPECT_EQ(newer.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_NE(newer.status().message().find("schema version 99"), std::string::npos)
+      << newer.status().message();
+
+  // LTM tables without a migration record are not ours.
+  const std::string foreign = FreshDatabase();
+  ASSERT_TRUE(
+      locomem::testing::PostgresServer::Execute(foreign, "CREATE TABLE ltm_events (x integer)", &error))
+      << error;
+  auto refused = Open(foreign);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), StatusCode::kFailedPrecondition) << refused.status().ToString();
+}
+
+TEST_F(LtmPostgresTest, ValuesWithQuotesAndSqlAreStoredVerbatim) {
+  const std::string dsn = FreshDatabase();
+  const std::string id = "x'); DROP TABLE ltm_events; --";
+  const std::string ns = "site\"'; DELETE FROM ltm_namespaces; --";
+  const std::string command = "it's \"quoted\" \\ back\\slash $1 $$ 'stair' ; -- comment";
+  {
+    auto store = Open(dsn);
+    ASSERT_TRUE(store.ok()) << store.status().ToString();
+    LtmEvent e = MakeEvent(ns, Axis(4, 0), Axis(4, 1));
+    e.id = id;
+    e.command = command;
+    e.summary = "Stufe – Leiter ✓";
+    e.session_id = "s'1";
+    ASSERT_TRUE((*store)->Add(e).ok());
+    ASSERT_TRUE((*store)->Label(id, Mode::kLowSpace).ok());
+  }
+  auto store = Open(dsn);
+  ASSERT_TRUE(store.ok()) << store.status().ToString();
+  auto got = (*store)->Get(id);
+  ASSERT_TRUE(got.ok()) << got.status().ToString();
+  EXPECT_EQ(got->id, id);
+  EXPECT_EQ(got->ns, ns);
+  EXPECT_EQ(got->command, command);
+  EXPECT_EQ(got->summary, "Stufe – Leiter ✓");
+  EXPECT_EQ(got->session_id, "s'1");
+  EXPECT_EQ((*store)->Namespaces(), std::vector<std::string>{ns});
+  EXPECT_EQ(Scalar(dsn, "SELECT count(*) FROM ltm_events"), "1");
+  ASSERT_TRUE((*store)->Delete(id).ok());
+  EXPECT_EQ(Scalar(dsn, "SELECT count(*) FROM ltm_events"), "0");
+  EXPECT_EQ(Scalar(dsn, "SELECT count(*) FROM ltm_namespaces"), "1");
+}
+
+TEST_F(LtmPostgresTest, ModelsAreVersionedAcrossStores) {
+  const std::string dsn = FreshDatabase();
+  auto a = Open(dsn);
+  auto b = Open(dsn);
+  ASSERT_TRUE(a.ok() && b.ok());
+  StoredModel m;
+  m.ns = "site'a";
+  m.kind = ModelKind::kFusion;
+  m.body = std::string("{\"w\":[1]}\0binary", 15);
+  m.description = "first";
+  EXPECT_EQ((*a)->GetModel("site'a", ModelKind::kFusion).status().code(), StatusCode::kNotFound);
+  std::vector<std::thread> writers;
+  std::vector<std::int64_t> versions(8, 0);
+  for (int i = 0; i < 8; ++i) {
+    writers.emplace_back([&, i] {
+      auto put = (i % 2 == 0 ? *a : *b)->PutModel(m);
+      if (put.ok()) versions[i] = put->version;
+    });
+  }
+  for (auto& t : writers) t.join();
+  EXPECT_EQ(std::set<std::int64_t>(versions.begin(), versions.end()),
+            (std::set<std::int64_t>{1, 2, 3, 4, 5, 6, 7, 8}));
+  auto c = Open(dsn);
+  ASSERT_TRUE(c.ok());
+  auto newest = (*c)->GetModel("site'a", ModelKind::kFusion);
+  ASSERT_TRUE(newest.ok()) << newest.status().ToString();
+  EXPECT_EQ(newest->version, 8);
+  EXPECT_EQ(newest->body, m.body);
+  EXPECT_EQ(newest->id, ModelId(ModelKind::kFusion, 8, m.body));
+  EXPECT_EQ(Scalar(dsn, "SELECT count(*) FROM ltm_models"), "8");
+}
+
+TEST_F(LtmPostgresTest, AnUnreachableServerIsUnavailableAndThePasswordIsNotShown) {
+  LtmConfig c = Config("host=127.0.0.1 port=1 dbname=x user=u password=s3cret connect_timeout=2");
+  auto store = LtmStore::Open("", c);
+  ASSERT_FALSE(store.ok());
+  EXPECT_EQ(store.status().code(), StatusCode::kUnavailable) << store.status().ToString();
+  EXPECT_EQ(store.status().message().find("s3cret"), std::string::npos) << store.status().message();
+  EXPECT_EQ(RedactDsn("postgresql://loco:pw@db:5432/ltm?sslmode=verify-full"),
+            "postgresql://loco:***@db:5432/ltm?sslmode=verify-full");
+  EXPECT_EQ(RedactDsn("host=db password='a b' user=x"), "host=db password=*** user=x");
+}
+
+}  // namespace
+}  // namespace locomem::memory
