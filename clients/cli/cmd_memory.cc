@@ -8,6 +8,7 @@
 //   locomem memory --db memory.db label ev-0123 "Stair Descension"
 //   locomem memory --target ... maintain --as-of 1765674000
 //   locomem memory --db memory.db model show [--ns site-a] [--kind fusion]
+//   locomem memory migrate --from sqlite:memory.db --to postgres:DSN (cmd_memory_migrate.cc)
 #include <cstdio>
 #include <ctime>
 #include <memory>
@@ -278,6 +279,7 @@ void AddMemoryCommand(CLI::App& app, int& exit_code, const config::Environment& 
 
   AddMemoryImportCommand(*memory_app, exit_code, env);
   AddMemoryFitCommand(*memory_app, exit_code, env);
+  AddMemoryMigrateCommand(*memory_app, exit_code, env);
 }
 
 }  // namespace locomem::cli

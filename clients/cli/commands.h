@@ -24,4 +24,8 @@ void AddMemoryImportCommand(CLI::App& memory_app, int& exit_code, const config::
 /// (cmd_memory_fit.cc); registered by AddMemoryCommand.
 void AddMemoryFitCommand(CLI::App& memory_app, int& exit_code, const config::Environment& env);
 
+/// `locomem memory migrate`: copies LTM between SQLite and PostgreSQL and
+/// verifies it (cmd_memory_migrate.cc); registered by AddMemoryCommand.
+void AddMemoryMigrateCommand(CLI::App& memory_app, int& exit_code, const config::Environment& env);
+
 }  // namespace locomem::cli
