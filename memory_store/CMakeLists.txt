@@ -29,6 +29,7 @@ add_library(locomem_memory_store STATIC
   src/ltm_store_write.cc
   src/ltm_store_query.cc
   src/ltm_store_models.cc
+  src/ltm_store_follow.cc
   src/ltm_migrate.cc
   src/embedded_memory.cc)
 target_include_directories(locomem_memory_store PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

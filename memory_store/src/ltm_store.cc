@@ -138,6 +138,9 @@ Result<LtmEvent> LtmStore::Get(const std::string& id) const {
   std::lock_guard db_lock(db_mu_);
   auto row = records_->ReadEvent(it->second);
   if (!row.ok() && row.status().code() == StatusCode::kNotFound) {
+    if (records_->logs_changes()) {
+      return NotFound("no LTM event with id '" + id + "' (deleted by another store)");
+    }
     return Internal("event '" + id + "' is indexed but missing from the database");
   }
   if (!row.ok()) return row.status();
@@ -176,6 +179,8 @@ std::vector<std::string> LtmStore::Namespaces() const {
 }
 
 Status LtmStore::Close() {
+  stop_follow_.store(true);
+  if (follower_.joinable()) follower_.join();  // before the locks it takes
   std::unique_lock lock(state_mu_);
   std::lock_guard db_lock(db_mu_);
   if (!records_->is_open()) return Status::Ok();

@@ -45,6 +45,7 @@ Result<std::unique_ptr<LtmStore>> LtmStore::Open(std::unique_ptr<LtmRecords> rec
   if (records == nullptr) return InvalidArgument("no LTM system of record");
   std::unique_ptr<LtmStore> store(new LtmStore(std::move(config), std::move(records)));
   LOCOMEM_RETURN_IF_ERROR(store->LoadAll());
+  if (store->records_->logs_changes()) store->follower_ = std::thread([s = store.get()] { s->Follow(); });
   return store;
 }
 
@@ -62,6 +63,11 @@ LtmStore::Namespace& LtmStore::EnsureNamespace(const std::string& ns, int text_d
 Status LtmStore::LoadAll() {
   std::unique_lock lock(state_mu_);
   std::lock_guard db_lock(db_mu_);
+  // The change log's position before the events are read: changes
+  // committed while they are read are applied again by CatchUp (harmless).
+  if (records_->logs_changes()) {
+    LOCOMEM_ASSIGN_OR_RETURN(applied_seq_, records_->LatestChange());
+  }
   {
     LOCOMEM_ASSIGN_OR_RETURN(auto names, records_->Namespaces());
     for (const auto& n : names) EnsureNamespace(n.name, n.text_dim, n.image_dim);

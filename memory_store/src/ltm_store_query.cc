@@ -177,10 +177,18 @@ Result<std::vector<LtmHit>> LtmStore::Query(const LtmQuery& query) {
       request.access.push_back(u);
     }
     if (request.access.empty()) return hits;
+    for (const auto& u : request.access) ++inflight_access_[u.row];
     std::lock_guard commit(commit_mu_);
     commit_queue_.push_back(&request);
   }
   AwaitCommit(request);
+  {
+    std::unique_lock lock(state_mu_);
+    for (const auto& u : request.access) {
+      auto it = inflight_access_.find(u.row);
+      if (it != inflight_access_.end() && --it->second <= 0) inflight_access_.erase(it);
+    }
+  }
   // A retrieval whose reinforcement cannot be written (disk full, read-only
   // database) still answers: reads go on during a disk fault. The counts stay
   // applied in memory and are lost at restart; the fault itself shows in every

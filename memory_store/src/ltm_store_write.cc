@@ -177,6 +177,7 @@ void LtmStore::MirrorLocked(WriteRequest& request) {
   for (std::size_t i = 0; i < request.events.size(); ++i) {
     const LtmEvent& e = request.events[i];
     const std::int64_t row = request.rows[i];
+    if (rows_.count(row) != 0) continue;  // already applied by CatchUp (shared database)
     const auto nsit = request.namespaces.find(e.ns);
     const auto dims = nsit != request.namespaces.end() ? nsit->second : std::pair<int, int>{0, 0};
     Namespace& ns = EnsureNamespace(e.ns, dims.first, dims.second);

@@ -1,6 +1,7 @@
 #include "postgres_conn.h"
 
 #include <arpa/inet.h>
+#include <poll.h>
 
 #include <cstdio>
 #include <cstring>
@@ -244,6 +245,30 @@ Status Connection::Commit() {
         r.status().message());
   }
   return r.status();
+}
+
+Result<bool> Connection::WaitForNotification(std::chrono::milliseconds timeout) {
+  if (conn_ == nullptr || PQstatus(conn_) != CONNECTION_OK)
+    return Unavailable("the PostgreSQL connection is lost");
+  auto drain = [&] {
+    bool any = false;
+    while (PGnotify* n = PQnotifies(conn_)) {
+      any = true;
+      PQfreemem(n);
+    }
+    return any;
+  };
+  if (PQconsumeInput(conn_) == 0)
+    return Unavailable("PostgreSQL connection lost: " + Trimmed(PQerrorMessage(conn_)));
+  if (drain()) return true;
+  pollfd fd{PQsocket(conn_), POLLIN, 0};
+  if (fd.fd < 0) return Unavailable("the PostgreSQL connection has no socket");
+  const int ready = ::poll(&fd, 1, static_cast<int>(timeout.count()));
+  if (ready <= 0) return false;  // timeout (or EINTR: the caller waits again)
+  if (PQconsumeInput(conn_) == 0 || PQstatus(conn_) != CONNECTION_OK) {
+    return Unavailable("PostgreSQL connection lost: " + Trimmed(PQerrorMessage(conn_)));
+  }
+  return drain();
 }
 
 void Connection::Rollback() {

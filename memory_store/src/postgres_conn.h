@@ -6,6 +6,7 @@
 
 #include <libpq-fe.h>
 
+#include <chrono>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -77,6 +78,10 @@ class Connection {
   Status Commit();
   /// Best effort (the transaction is gone either way once the connection is).
   void Rollback();
+  /// Waits up to `timeout` for a NOTIFY on a channel this connection LISTENs
+  /// to (all pending ones are consumed): true when one arrived.
+  /// UNAVAILABLE when the connection is lost.
+  Result<bool> WaitForNotification(std::chrono::milliseconds timeout);
   bool in_transaction() const { return in_transaction_; }
   bool is_open() const { return conn_ != nullptr; }
   void Close();

@@ -11,6 +11,10 @@ using pg::Param;
 
 // Rows fetched per statement when scanning (keyset pagination on row_id).
 constexpr int kScanPage = 2048;
+// Advisory lock taken by every write before it numbers its changes, so that
+// change sequences follow commit order ("ltmchg" in ASCII).
+constexpr std::int64_t kChangeLock = 0x6c746d636867;
+constexpr const char* kChangeChannel = "ltm_changes";
 
 constexpr const char* kInsertEventSql =
     "INSERT INTO ltm_events(id, namespace, session_id, mode, confirmed_mode, category, confidence, "
@@ -90,8 +94,8 @@ constexpr const char* kModelColumns = "namespace, kind, version, id, body, descr
 
 class PostgresRecords final : public LtmRecords {
  public:
-  PostgresRecords(std::string name, std::unique_ptr<pg::Connection> conn)
-      : name_(std::move(name)), conn_(std::move(conn)) {}
+  PostgresRecords(std::string name, PostgresOptions options, std::unique_ptr<pg::Connection> conn)
+      : name_(std::move(name)), options_(std::move(options)), conn_(std::move(conn)) {}
 
   const std::string& name() const override { return name_; }
   std::optional<std::string> file_path() const override { return std::nullopt; }
@@ -99,6 +103,7 @@ class PostgresRecords final : public LtmRecords {
   bool is_open() const override { return conn_->is_open(); }
   Status Close() override {
     conn_->Close();
+    listen_.reset();
     return Status::Ok();
   }
 
@@ -182,6 +187,63 @@ class PostgresRecords final : public LtmRecords {
     return ReadRow(r, 0, true);
   }
 
+  Status ReadEvents(const std::vector<std::int64_t>& rows,
+                    const std::function<Status(RecordRow&&)>& fn) override {
+    LOCOMEM_RETURN_IF_ERROR(CheckOpen());
+    for (std::size_t start = 0; start < rows.size(); start += kScanPage) {
+      const std::span<const std::int64_t> page(rows.data() + start,
+                                               std::min<std::size_t>(kScanPage, rows.size() - start));
+      LOCOMEM_ASSIGN_OR_RETURN(auto r, conn_->Exec(std::string("SELECT ") + kPgEventColumns +
+                                                       ", text_embedding, image_embedding FROM ltm_events "
+                                                       "WHERE row_id = ANY($1::bigint[]) ORDER BY row_id",
+                                                   {Param::Ints(page)}));
+      for (int i = 0; i < r.size(); ++i) {
+        LOCOMEM_ASSIGN_OR_RETURN(RecordRow row, ReadRow(r, i, true));
+        LOCOMEM_RETURN_IF_ERROR(fn(std::move(row)));
+      }
+    }
+    return Status::Ok();
+  }
+
+  bool logs_changes() const override { return true; }
+
+  Result<std::int64_t> LatestChange() override {
+    LOCOMEM_RETURN_IF_ERROR(CheckOpen());
+    LOCOMEM_ASSIGN_OR_RETURN(auto r, conn_->Exec("SELECT COALESCE(MAX(seq), 0)::bigint FROM ltm_changes"));
+    return r.Int(0, 0);
+  }
+
+  Result<std::vector<RecordChange>> ChangesSince(std::int64_t seq, int limit) override {
+    LOCOMEM_RETURN_IF_ERROR(CheckOpen());
+    LOCOMEM_ASSIGN_OR_RETURN(auto r,
+                             conn_->ExecPrepared("changes_since",
+                                                 "SELECT seq, op, row_id FROM ltm_changes WHERE seq > $1 "
+                                                 "ORDER BY seq LIMIT $2",
+                                                 {Param::Int(seq), Param::Int(limit)}));
+    std::vector<RecordChange> out;
+    for (int i = 0; i < r.size(); ++i) {
+      out.push_back({r.Int(i, 0), r.Int(i, 1) == 2 ? RecordChange::Op::kDelete : RecordChange::Op::kUpsert,
+                     r.Int(i, 2)});
+    }
+    return out;
+  }
+
+  Result<bool> WaitForChanges(std::chrono::milliseconds timeout) override {
+    if (listen_ == nullptr) {
+      // (Re)connect and LISTEN; whatever was committed meanwhile is found by
+      // the caller's catch-up, hence "true".
+      LOCOMEM_ASSIGN_OR_RETURN(listen_, pg::Connection::Open(options_.dsn, options_.connect_timeout_seconds));
+      if (auto r = listen_->Exec(std::string("LISTEN ") + kChangeChannel); !r.ok()) {
+        listen_.reset();
+        return r.status();
+      }
+      return true;
+    }
+    auto notified = listen_->WaitForNotification(timeout);
+    if (!notified.ok()) listen_.reset();
+    return notified;
+  }
+
   Status WriteGroup(const std::vector<RecordWrite*>& group) override {
     auto fail_all = [&](const Status& s) {
       conn_->Rollback();
@@ -210,17 +272,31 @@ class PostgresRecords final : public LtmRecords {
       conn_->Rollback();
       return Status::Ok();
     }
+    std::vector<std::int64_t> changed;
+    for (const RecordWrite* w : group) {
+      if (!w->status.ok()) continue;
+      changed.insert(changed.end(), w->rows.begin(), w->rows.end());
+      if (w->access != nullptr) {
+        for (const auto& u : *w->access) changed.push_back(u.row);
+      }
+    }
+    if (Status s = LogChanges(RecordChange::Op::kUpsert, changed); !s.ok()) return fail_all(s);
     if (Status s = conn_->Commit(); !s.ok()) return fail_all(s);
     return Status::Ok();
   }
 
   Status SetLabel(std::int64_t row, Mode confirmed_mode, LtmCategory category) override {
     LOCOMEM_RETURN_IF_ERROR(CheckOpen());
-    return conn_
-        ->Exec("UPDATE ltm_events SET confirmed_mode = $1, category = $2 WHERE row_id = $3",
-               {Param::Int(static_cast<std::int64_t>(confirmed_mode)),
-                Param::Int(static_cast<std::int64_t>(category)), Param::Int(row)})
-        .status();
+    LOCOMEM_RETURN_IF_ERROR(conn_->Begin());
+    auto r = conn_->Exec("UPDATE ltm_events SET confirmed_mode = $1, category = $2 WHERE row_id = $3",
+                         {Param::Int(static_cast<std::int64_t>(confirmed_mode)),
+                          Param::Int(static_cast<std::int64_t>(category)), Param::Int(row)});
+    Status s = r.ok() ? LogChanges(RecordChange::Op::kUpsert, {row}) : r.status();
+    if (!s.ok()) {
+      conn_->Rollback();
+      return s;
+    }
+    return conn_->Commit();
   }
 
   Status ApplyMaintenance(const std::vector<std::pair<std::int64_t, double>>& decayed,
@@ -250,6 +326,10 @@ class PostgresRecords final : public LtmRecords {
       auto r = conn_->Exec("DELETE FROM ltm_events WHERE row_id = ANY($1::bigint[])", {Param::Ints(deleted)});
       if (!r.ok()) return fail(r.status());
     }
+    std::vector<std::int64_t> updated;
+    for (const auto& [row, importance] : decayed) updated.push_back(row);
+    if (Status s = LogChanges(RecordChange::Op::kUpsert, updated); !s.ok()) return fail(s);
+    if (Status s = LogChanges(RecordChange::Op::kDelete, deleted); !s.ok()) return fail(s);
     return conn_->Commit();
   }
 
@@ -309,21 +389,22 @@ class PostgresRecords final : public LtmRecords {
       conn_->Rollback();
       return s;
     };
-    std::int64_t inserted = 0;
+    std::vector<std::int64_t> inserted;
     for (const RecordRow& row : events) {
       const LtmEvent& e = row.event;
       if (Status s = EnsureNamespace(
               e.ns, {static_cast<int>(e.text_embedding.size()), static_cast<int>(e.image_embedding.size())});
           !s.ok())
         return fail(s);
-      auto r =
-          conn_->ExecPrepared("import_event", std::string(kInsertEventSql) + " ON CONFLICT (id) DO NOTHING",
-                              EventParams(e, row.base_importance, e));
+      auto r = conn_->ExecPrepared(
+          "import_event", std::string(kInsertEventSql) + " ON CONFLICT (id) DO NOTHING RETURNING row_id",
+          EventParams(e, row.base_importance, e));
       if (!r.ok()) return fail(r.status());
-      inserted += r->affected();
+      if (r->size() == 1) inserted.push_back(r->Int(0, 0));
     }
+    if (Status s = LogChanges(RecordChange::Op::kUpsert, inserted); !s.ok()) return fail(s);
     LOCOMEM_RETURN_IF_ERROR(conn_->Commit());
-    return inserted;
+    return static_cast<std::int64_t>(inserted.size());
   }
 
   Result<bool> ImportModel(const StoredModel& model) override {
@@ -333,6 +414,22 @@ class PostgresRecords final : public LtmRecords {
   }
 
  private:
+  // Numbers the changes of the open transaction (under kChangeLock, held
+  // until its commit, so sequences follow commit order) and notifies the
+  // stores that follow this database, at commit.
+  Status LogChanges(RecordChange::Op op, const std::vector<std::int64_t>& rows) {
+    if (rows.empty()) return Status::Ok();
+    LOCOMEM_RETURN_IF_ERROR(
+        conn_->Exec("SELECT pg_advisory_xact_lock($1)", {Param::Int(kChangeLock)}).status());
+    LOCOMEM_RETURN_IF_ERROR(
+        conn_
+            ->ExecPrepared("log_changes",
+                           "INSERT INTO ltm_changes(op, row_id) SELECT $1, unnest($2::bigint[])",
+                           {Param::Int(static_cast<std::int64_t>(op)), Param::Ints(rows)})
+            .status());
+    return conn_->Exec("SELECT pg_notify($1, '')", {Param::Text(kChangeChannel)}).status();
+  }
+
   Status CheckOpen() const {
     if (!conn_->is_open()) return Unavailable("LTM store '" + name_ + "' is closed");
     return Status::Ok();
@@ -397,7 +494,9 @@ class PostgresRecords final : public LtmRecords {
   }
 
   std::string name_;
+  PostgresOptions options_;
   std::unique_ptr<pg::Connection> conn_;
+  std::unique_ptr<pg::Connection> listen_;  // WaitForChanges only (its own thread)
 };
 
 }  // namespace
@@ -439,7 +538,7 @@ Result<std::unique_ptr<LtmRecords>> OpenPostgresRecords(const PostgresOptions& o
   auto conn = pg::Connection::Open(options.dsn, options.connect_timeout_seconds);
   if (!conn.ok()) return conn.status().WithContext("LTM database '" + name + "'");
   LOCOMEM_RETURN_IF_ERROR(MigratePostgres(**conn, name));
-  return std::unique_ptr<LtmRecords>(new PostgresRecords(name, std::move(*conn)));
+  return std::unique_ptr<LtmRecords>(new PostgresRecords(name, options, std::move(*conn)));
 }
 
 }  // namespace locomem::memory

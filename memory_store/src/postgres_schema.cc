@@ -62,6 +62,14 @@ const std::vector<Migration>& Migrations() {
   created_at double precision NOT NULL,  -- wall-clock seconds
   PRIMARY KEY (namespace, kind, version)
 ))sql"}},
+      {2,
+       "change log of events in commit order, for stores following each other's writes",
+       {R"sql(CREATE TABLE ltm_changes (
+  seq bigint GENERATED ALWAYS AS IDENTITY PRIMARY KEY,  -- assigned under an advisory lock: commit order
+  op smallint NOT NULL,                                 -- 1 insert or update, 2 delete
+  row_id bigint NOT NULL,
+  committed_at timestamptz NOT NULL DEFAULT now()
+))sql"}},
   };
   return migrations;
 }

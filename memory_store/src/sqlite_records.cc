@@ -148,6 +148,17 @@ class SqliteRecords final : public LtmRecords {
     return ReadRow(sel, true);
   }
 
+  Status ReadEvents(const std::vector<std::int64_t>& rows,
+                    const std::function<Status(RecordRow&&)>& fn) override {
+    for (std::int64_t row : rows) {
+      auto r = ReadEvent(row);
+      if (r.status().code() == StatusCode::kNotFound) continue;
+      if (!r.ok()) return r.status();
+      LOCOMEM_RETURN_IF_ERROR(fn(std::move(*r)));
+    }
+    return Status::Ok();
+  }
+
   Status WriteGroup(const std::vector<RecordWrite*>& group) override {
     auto fail_all = [&](const Status& s) {
       for (RecordWrite* w : group) {

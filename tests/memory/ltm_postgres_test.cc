@@ -76,12 +76,91 @@ TEST_F(LtmPostgresTest, AStoreOpenedLaterSeesTheEventsOfAnother) {
   ASSERT_EQ(hits->size(), 1U);
   EXPECT_EQ((*hits)[0].event.id, "from-a");
 
-  // The early store does not know the id, but the database refuses it.
+  // Whether or not the early store has caught up yet, the id is taken and
+  // the namespace's dimensions are fixed (the database enforces both).
   EXPECT_EQ((*b_early)->Add(e).status().code(), StatusCode::kAlreadyExists);
-  // Nor may it create the namespace again with other dimensions.
   auto other_dims = (*b_early)->Add(MakeEvent("site", Axis(8, 0), Axis(8, 1)));
   EXPECT_EQ(other_dims.status().code(), StatusCode::kInvalidArgument) << other_dims.status().ToString();
-  EXPECT_TRUE((*b_early)->Namespaces().empty());
+}
+
+TEST_F(LtmPostgresTest, AStoreFollowsTheWritesOfAnother) {
+  const std::string dsn = FreshDatabase();
+  auto a = Open(dsn);
+  auto b = Open(dsn);
+  ASSERT_TRUE(a.ok() && b.ok());
+  auto sees = [&](const std::string& id) { return (*b)->Get(id).ok(); };
+  LtmEvent e = MakeEvent("site", Axis(4, 0), Axis(4, 1), Mode::kLevelGround, 3.0);
+  e.id = "a-1";
+  ASSERT_TRUE((*a)->Add(e).ok());
+  ASSERT_TRUE(locomem::testing::WaitUntil([&] { return sees("a-1"); }, std::chrono::seconds(30)));
+  auto hits = (*b)->Query(QueryAlong("site", 4, 0));
+  ASSERT_TRUE(hits.ok());
+  ASSERT_EQ(hits->size(), 1U);
+  EXPECT_EQ((*hits)[0].event.id, "a-1");
+
+  // A label, a reinforcement and a deletion follow too.
+  ASSERT_TRUE((*a)->Label("a-1", Mode::kStairDescension).ok());
+  LtmQuery reinforce = QueryAlong("site", 4, 0);
+  reinforce.reinforce = true;
+  ASSERT_TRUE((*a)->Query(reinforce).ok());
+  ASSERT_TRUE(locomem::testing::WaitUntil(
+      [&] {
+        auto got = (*b)->Query(QueryAlong("site", 4, 0));
+        return got.ok() && got->size() == 1 && (*got)[0].event.confirmed_mode == Mode::kStairDescension &&
+               (*got)[0].event.access_count == 1;
+      },
+      std::chrono::seconds(30)));
+  ASSERT_TRUE((*a)->Delete("a-1").ok());
+  ASSERT_TRUE(locomem::testing::WaitUntil(
+      [&] {
+        auto got = (*b)->Query(QueryAlong("site", 4, 0));
+        return got.ok() && got->empty();
+      },
+      std::chrono::seconds(30)));
+  EXPECT_EQ((*b)->Get("a-1").status().code(), StatusCode::kNotFound);
+
+  // B's own writes reach A, and neither indexes an event twice.
+  ASSERT_TRUE(
+      (*b)->AddBatch({MakeEvent("site", Axis(4, 2), Axis(4, 2)), MakeEvent("site", Axis(4, 3), Axis(4, 3))})
+          .ok());
+  ASSERT_TRUE(locomem::testing::WaitUntil(
+      [&] { return (*a)->Stats("site").ok() && (*a)->Stats("site")->at(0).events == 2; },
+      std::chrono::seconds(30)));
+  ASSERT_TRUE((*b)->CatchUp().ok());
+  EXPECT_EQ((*b)->Stats("site")->at(0).events, 2);
+  EXPECT_EQ((*a)->applied_sequence(), (*b)->applied_sequence());
+}
+
+TEST_F(LtmPostgresTest, AFollowerCatchesUpAfterTheServerRestarts) {
+  const std::string dsn = FreshDatabase();
+  auto a = Open(dsn);
+  auto b = Open(dsn);
+  ASSERT_TRUE(a.ok() && b.ok());
+  std::string error;
+  ASSERT_TRUE(server().Restart(&error)) << error;
+  // A's connection is re-established by its next call; B's follower
+  // reconnects and catches up by sequence, whatever notifications it missed.
+  std::vector<std::string> ids;
+  for (int i = 0; i < 20; ++i) {
+    LtmEvent e = MakeEvent("site", Axis(4, i % 4), Axis(4, 0));
+    e.id = "after-restart-" + std::to_string(i);
+    auto added = (*a)->Add(e);
+    if (!added.ok()) {
+      // The first call after the restart may see the old connection die.
+      EXPECT_EQ(added.status().code(), StatusCode::kUnavailable) << added.status().ToString();
+      added = (*a)->Add(e);
+    }
+    ASSERT_TRUE(added.ok()) << added.status().ToString();
+    ids.push_back(*added);
+  }
+  ASSERT_TRUE(locomem::testing::WaitUntil(
+      [&] {
+        for (const auto& id : ids)
+          if (!(*b)->Get(id).ok()) return false;
+        return true;
+      },
+      std::chrono::seconds(60)));
+  EXPECT_EQ((*b)->Stats("site")->at(0).events, 20);
 }
 
 TEST_F(LtmPostgresTest, AcknowledgedWritesSurviveKillingTheClientAndRestartingTheServer) {
@@ -128,7 +207,7 @@ TEST_F(LtmPostgresTest, MigrationFromEmptyAndReopenAreIdempotent) {
       ASSERT_TRUE((*store)->Add(MakeEvent("n", Axis(4, 0), Axis(4, 1))).ok());
     }
   }
-  EXPECT_EQ(Scalar(dsn, "SELECT count(*) FROM schema_migrations"), "1");
+  EXPECT_EQ(Scalar(dsn, "SELECT count(*) FROM schema_migrations"), std::to_string(kPostgresSchemaVersion));
   EXPECT_EQ(Scalar(dsn, "SELECT max(version) FROM schema_migrations"),
             std::to_string(kPostgresSchemaVersion));
   EXPECT_EQ(Scalar(dsn, "SELECT count(*) FROM ltm_events"), "1");
@@ -142,7 +221,7 @@ TEST_F(LtmPostgresTest, MigrationFromEmptyAndReopenAreIdempotent) {
   }
   for (auto& t : openers) t.join();
   for (const auto& s : outcomes) EXPECT_TRUE(s.ok()) << s.ToString();
-  EXPECT_EQ(Scalar(racing, "SELECT count(*) FROM schema_migrations"), "1");
+  EXPECT_EQ(Scalar(racing, "SELECT count(*) FROM schema_migrations"), std::to_string(kPostgresSchemaVersion));
 
   // A newer schema than this build knows is refused, naming both versions.
   std::string error;

@@ -14,6 +14,7 @@
 // safety: none; the owner (LtmStore, the migration) serialises calls.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -71,6 +72,14 @@ struct RecordWrite {
   Status status;                   ///< this call's outcome (the others are unaffected)
 };
 
+/// One committed change of an event, in commit order (PostgreSQL's change log).
+struct RecordChange {
+  enum class Op { kUpsert = 1, kDelete = 2 };
+  std::int64_t seq = 0;  ///< strictly increasing in commit order
+  Op op = Op::kUpsert;
+  std::int64_t row = 0;
+};
+
 class LtmRecords {
  public:
   virtual ~LtmRecords() = default;
@@ -98,6 +107,26 @@ class LtmRecords {
       const std::function<Status(std::int64_t, std::vector<float>&&, std::vector<float>&&)>& fn) = 0;
   /// One event with embeddings; NOT_FOUND when the row does not exist.
   virtual Result<RecordRow> ReadEvent(std::int64_t row) = 0;
+  /// The given rows with embeddings, in row order; rows that do not exist are skipped.
+  virtual Status ReadEvents(const std::vector<std::int64_t>& rows,
+                            const std::function<Status(RecordRow&&)>& fn) = 0;
+
+  // --- following the writes of other processes (PostgreSQL; a SQLite file
+  // has one writer and logs nothing)
+  /// Whether writes are logged for ChangesSince.
+  virtual bool logs_changes() const { return false; }
+  /// The newest change's sequence (0 when none).
+  virtual Result<std::int64_t> LatestChange() { return std::int64_t{0}; }
+  /// Up to `limit` changes after `seq`, in sequence order.
+  virtual Result<std::vector<RecordChange>> ChangesSince(std::int64_t seq, int limit) {
+    return std::vector<RecordChange>{};
+  }
+  /// Waits up to `timeout` on a connection of its own for a notification
+  /// that changes were committed: true when notified, or when that connection
+  /// had to be re-established (notifications may have been missed), false
+  /// on timeout. Unlike the other methods it may run concurrently with them
+  /// (from one thread at a time).
+  virtual Result<bool> WaitForChanges(std::chrono::milliseconds timeout) { return false; }
 
   // --- writing (each committed before it returns)
   /// One transaction for the whole group, a savepoint per write: a failing

@@ -47,14 +47,19 @@
 // Fitted models (PutModel/GetModel) live in their own table beside the
 // events, every version kept; they are read from the database on each Get.
 //
-// Several stores over one PostgreSQL database each see the events that were
-// committed when they opened, plus their own writes.
+// Several stores over one PostgreSQL database follow each other's writes:
+// every write is numbered in PostgreSQL's change log (commit order) and
+// NOTIFYs; a follower thread per store waits for notifications on a
+// connection of its own and applies every change after the last one it
+// applied (CatchUp), also after a reconnect and at least every 250 ms, so a
+// missed notification delays a change but cannot lose it.
 //
 // Thread safety: all methods may be called concurrently. Searches share a
 // reader lock; writes take it exclusively; the database connection has its
 // own mutex.
 #pragma once
 
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -65,6 +70,7 @@
 #include <random>
 #include <shared_mutex>
 #include <string>
+#include <thread>
 #include <unordered_map>
 #include <unordered_set>
 #include <vector>
@@ -142,6 +148,13 @@ class LtmStore {
   /// The newest version of (ns, kind); NOT_FOUND when none is stored.
   Result<StoredModel> GetModel(const std::string& ns, ModelKind kind) const;
 
+  /// Applies the changes other stores committed to the database since the
+  /// last catch-up (PostgreSQL; a no-op over SQLite). The follower thread
+  /// calls it on every notification; callers may too.
+  Status CatchUp();
+  /// The change-log sequence applied so far (0 over SQLite).
+  std::int64_t applied_sequence() const;
+
   /// Names of all namespaces, sorted.
   std::vector<std::string> Namespaces() const;
   IndexKind index_kind() const { return config_.index; }
@@ -199,6 +212,8 @@ class LtmStore {
   Status ValidateEvent(const LtmEvent& e, std::size_t index) const;
   Namespace& EnsureNamespace(const std::string& ns, int text_dim, int image_dim);
   void RemoveRowLocked(std::int64_t row);
+  void ApplyRecordLocked(RecordRow&& record);
+  void Follow();
   std::string NewIdLocked();
   Status CheckOpenLocked() const;
 
@@ -211,6 +226,16 @@ class LtmStore {
   std::unordered_map<std::string, std::int64_t> ids_;
   std::map<std::string, Namespace> namespaces_;
   std::vector<GraphLoad> graph_loads_;  // written by Open only
+  std::int64_t applied_seq_ = 0;        // under state_mu_
+  // Rows whose reinforcement is applied in memory but not yet committed
+  // (count of such writes, under state_mu_): CatchUp keeps their access
+  // state rather than the database's older one.
+  std::unordered_map<std::int64_t, int> inflight_access_;
+
+  // Following other stores' writes (PostgreSQL).
+  std::mutex catch_up_mu_;  // one CatchUp at a time; taken before state_mu_
+  std::atomic<bool> stop_follow_{false};
+  std::thread follower_;
 
   // Group commit (taken after state_mu_ when both are held).
   std::mutex commit_mu_;

@@ -2,7 +2,10 @@
 // `ltm.store: postgres`, shared by every process that opens the database.
 //
 // Tables (all prefixed ltm_): ltm_namespaces, ltm_events (embeddings and
-// frame sets as float32 bytea), ltm_models, and schema_migrations, one row
+// frame sets as float32 bytea), ltm_models, ltm_changes (every insert,
+// update and delete of an event, numbered in commit order: each write takes
+// one advisory lock before numbering its changes, and NOTIFYs channel
+// `ltm_changes` at commit), and schema_migrations, one row
 // per applied migration (version, description, applied_at). Open() applies
 // the missing migrations in order, in one transaction under a
 // transaction-level advisory lock, so processes opening one database at the
@@ -32,7 +35,7 @@
 namespace locomem::memory {
 
 /// The newest migration this build applies to a PostgreSQL LTM database.
-inline constexpr int kPostgresSchemaVersion = 1;
+inline constexpr int kPostgresSchemaVersion = 2;
 
 /// Connects, migrates and returns the records. UNAVAILABLE when the server
 /// cannot be reached or refuses the login (libpq's message, without the
