@@ -38,11 +38,13 @@ add_executable(memory_postgres_tests
   ltm_store_test.cc
   ltm_lifecycle_test.cc
   ltm_postgres_test.cc
-  ltm_migrate_test.cc)
+  ltm_migrate_test.cc
+  memory_server.cc
+  memory_postgres_service_test.cc)
 target_compile_definitions(memory_postgres_tests PRIVATE LOCOMEM_LTM_TEST_POSTGRES)
-target_link_libraries(memory_postgres_tests PRIVATE locomem_memory_store locomem_test_support PkgConfig::LIBPQ
-                                                    GTest::gtest_main)
+target_link_libraries(memory_postgres_tests PRIVATE locomem_memory_store locomem_service_common locomem_test_support
+                                                    PkgConfig::LIBPQ GTest::gtest_main)
 locomem_target_defaults(memory_postgres_tests)
-add_dependencies(memory_postgres_tests ltm_pg_writer locomem)
+add_dependencies(memory_postgres_tests ltm_pg_writer locomem locomem-memory)
 add_test(NAME memory_postgres_tests COMMAND memory_postgres_tests)
 set_tests_properties(memory_postgres_tests PROPERTIES LABELS "integration;memory;postgres" TIMEOUT 600)

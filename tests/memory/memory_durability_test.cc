@@ -5,27 +5,11 @@
 // on the same database and checks every acknowledged id is there.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <mutex>
-#include <thread>
-
 #include "memory_server.h"
 #include "test_util.h"
 
 namespace locomem::memory::testing {
 namespace {
-
-v1::LtmEvent Event(std::mt19937& rng, const std::string& id) {
-  v1::LtmEvent e;
-  e.set_id(id);
-  e.set_namespace_("site");
-  for (float x : RandomVector(rng, 64)) e.add_text_embedding(x);
-  for (float x : RandomVector(rng, 64)) e.add_image_embedding(x);
-  e.set_mode(v1::VERTICAL_LADDER_DOWN_CLIMBING);
-  e.mutable_scores()->set_importance(0.7);
-  e.set_timestamp(1.0);
-  return e;
-}
 
 void RunKillTest(const std::vector<std::string>& extra_args, int batch) {
   TempDir dir;
@@ -36,38 +20,12 @@ void RunKillTest(const std::vector<std::string>& extra_args, int batch) {
   auto server = MemoryServer::Start(o, &error);
   ASSERT_NE(server, nullptr) << error;
 
-  std::mutex mu;
-  std::vector<std::string> acked;
-  std::atomic<bool> stop{false};
-  std::atomic<int> failures{0};
-  std::thread writer([&] {
-    auto stub = server->Stub();
-    std::mt19937 rng(1);
-    for (int n = 0; !stop; ++n) {
-      grpc::ClientContext ctx;
-      SetDeadline(&ctx, 5.0);
-      v1::AddLtmEventsRequest req;
-      for (int b = 0; b < batch; ++b)
-        *req.add_events() = Event(rng, "ev-" + std::to_string(n) + "-" + std::to_string(b));
-      v1::AddLtmEventsResponse resp;
-      if (stub->AddLtmEvents(&ctx, req, &resp).ok()) {
-        std::lock_guard lock(mu);
-        for (const auto& id : resp.ids()) acked.push_back(id);
-      } else if (++failures > 3) {
-        return;  // the server is gone
-      }
-    }
-  });
-  const bool enough = locomem::testing::WaitUntil(
-      [&] {
-        std::lock_guard lock(mu);
-        return acked.size() >= 300;
-      },
-      std::chrono::seconds(120));
+  AckedWriters writers(*server, 1, batch, SiteEvent);
+  const bool enough = writers.WaitFor(300);
   server->process().Kill();  // SIGKILL while the writer is still adding
-  stop = true;
-  writer.join();
+  writers.Stop();
   ASSERT_TRUE(enough) << "the writer did not get 300 adds acknowledged";
+  const auto acked = writers.ids();
 
   auto restarted = MemoryServer::Start(o, &error);
   ASSERT_NE(restarted, nullptr) << error;

@@ -1,6 +1,7 @@
 #include "memory_server.h"
 
 #include "support/ports.h"
+#include "test_util.h"
 
 namespace locomem::memory::testing {
 
@@ -45,6 +46,64 @@ std::unique_ptr<MemoryServer> MemoryServer::Start(const Options& options, std::s
 
 std::unique_ptr<v1::MemoryService::Stub> MemoryServer::Stub() const {
   return v1::MemoryService::NewStub(channel_);
+}
+
+v1::LtmEvent SiteEvent(std::mt19937& rng, const std::string& id) {
+  v1::LtmEvent e;
+  e.set_id(id);
+  e.set_namespace_("site");
+  for (float x : RandomVector(rng, 64)) e.add_text_embedding(x);
+  for (float x : RandomVector(rng, 64)) e.add_image_embedding(x);
+  e.set_mode(v1::VERTICAL_LADDER_DOWN_CLIMBING);
+  e.mutable_scores()->set_importance(0.7);
+  e.set_timestamp(1.0);
+  return e;
+}
+
+AckedWriters::AckedWriters(const MemoryServer& server, int threads, int batch, MakeEvent make) {
+  for (int w = 0; w < threads; ++w) {
+    threads_.emplace_back([this, &server, w, batch, make] {
+      auto stub = server.Stub();
+      std::mt19937 rng(static_cast<unsigned>(w + 1));
+      int failures = 0;
+      for (int n = 0; !stop_; ++n) {
+        grpc::ClientContext ctx;
+        SetDeadline(&ctx, 5.0);
+        v1::AddLtmEventsRequest req;
+        for (int b = 0; b < batch; ++b)
+          *req.add_events() =
+              make(rng, "w" + std::to_string(w) + "-" + std::to_string(n) + "-" + std::to_string(b));
+        v1::AddLtmEventsResponse resp;
+        if (stub->AddLtmEvents(&ctx, req, &resp).ok()) {
+          std::lock_guard lock(mu_);
+          for (const auto& id : resp.ids()) acked_.push_back(id);
+        } else if (++failures > 3) {
+          return;
+        }
+      }
+    });
+  }
+}
+
+bool AckedWriters::WaitFor(std::size_t n) {
+  return locomem::testing::WaitUntil(
+      [&] {
+        std::lock_guard lock(mu_);
+        return acked_.size() >= n;
+      },
+      std::chrono::seconds(120));
+}
+
+void AckedWriters::Stop() {
+  stop_ = true;
+  for (auto& t : threads_) {
+    if (t.joinable()) t.join();
+  }
+}
+
+std::vector<std::string> AckedWriters::ids() {
+  std::lock_guard lock(mu_);
+  return acked_;
 }
 
 void SetDeadline(grpc::ClientContext* ctx, double seconds) {

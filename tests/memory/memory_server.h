@@ -3,9 +3,14 @@
 
 #include <grpcpp/grpcpp.h>
 
+#include <atomic>
+#include <functional>
 #include <map>
 #include <memory>
+#include <mutex>
+#include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "locomem/v1/memory.grpc.pb.h"
@@ -35,6 +40,31 @@ class MemoryServer {
   std::string address_;
   std::unique_ptr<locomem::testing::ChildProcess> process_;
   std::shared_ptr<grpc::Channel> channel_;
+};
+
+/// An event of namespace "site" with random 64-d text and image embeddings
+/// (a ladder descent, importance 0.7, timestamp 1).
+v1::LtmEvent SiteEvent(std::mt19937& rng, const std::string& id);
+
+/// Writer threads adding events to a server (AddLtmEvents, `batch` events per
+/// call, `make(rng, id)` builds each) until Stop(), recording every id the
+/// server acknowledged. A writer gives up after 4 failed calls (the server is gone).
+class AckedWriters {
+ public:
+  using MakeEvent = std::function<v1::LtmEvent(std::mt19937&, const std::string&)>;
+  AckedWriters(const MemoryServer& server, int threads, int batch, MakeEvent make);
+  ~AckedWriters() { Stop(); }
+  /// Waits until at least `n` adds were acknowledged (false after 120 s).
+  bool WaitFor(std::size_t n);
+  /// Stops and joins the writers.
+  void Stop();
+  std::vector<std::string> ids();
+
+ private:
+  std::mutex mu_;
+  std::vector<std::string> acked_;
+  std::atomic<bool> stop_{false};
+  std::vector<std::thread> threads_;
 };
 
 /// A ClientContext deadline `seconds` from now.

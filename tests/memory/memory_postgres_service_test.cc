@@ -1,0 +1,72 @@
+// Two locomem-memory processes over one PostgreSQL database (the real
+// binary, `ltm.store: postgres`, DSN from LOCOMEM_PG_DSN): a write on one is
+// served by the other, and kill -9 of one under four concurrent writers
+// loses no acknowledged event while the other keeps serving.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "memory_server.h"
+#include "support/postgres_server.h"
+#include "test_util.h"
+
+namespace locomem::memory::testing {
+namespace {
+
+bool Has(MemoryServer& server, const std::string& id) {
+  auto stub = server.Stub();
+  grpc::ClientContext ctx;
+  SetDeadline(&ctx);
+  v1::GetLtmEventRequest req;
+  req.set_id(id);
+  v1::GetLtmEventResponse resp;
+  return stub->GetLtmEvent(&ctx, req, &resp).ok();
+}
+
+class MemoryReplicas : public locomem::testing::PostgresTest {
+ protected:
+  std::unique_ptr<MemoryServer> StartReplica(const std::string& dsn, const std::string& name) {
+    const std::string config = dir_.File(name + ".yaml");
+    std::ofstream(config) << "ltm:\n  store: postgres\n  index: hnsw\n";
+    MemoryServer::Options o;
+    o.db = dir_.File(name + ".unused.db");
+    o.extra_args = {"--config", config};
+    o.env["LOCOMEM_PG_DSN"] = dsn;
+    std::string error;
+    auto server = MemoryServer::Start(o, &error);
+    EXPECT_NE(server, nullptr) << error;
+    return server;
+  }
+  TempDir dir_;
+};
+
+TEST_F(MemoryReplicas, AWriteOnOneIsServedByTheOtherAndKill9LosesNothingAcknowledged) {
+  const std::string dsn = FreshDatabase();
+  auto a = StartReplica(dsn, "a");
+  auto b = StartReplica(dsn, "b");
+  ASSERT_TRUE(a != nullptr && b != nullptr);
+
+  AckedWriters writers(*a, 4, 1, SiteEvent);
+  const bool enough = writers.WaitFor(200);
+  a->process().Kill();  // SIGKILL while the writers are adding
+  writers.Stop();
+  ASSERT_TRUE(enough) << "the writers did not get 200 adds acknowledged";
+  const auto acked = writers.ids();
+
+  // B keeps serving and, once caught up, has every acknowledged event.
+  auto missing_on = [&](MemoryServer& server) {
+    std::size_t missing = 0;
+    for (const auto& id : acked) missing += Has(server, id) ? 0 : 1;
+    return missing;
+  };
+  EXPECT_TRUE(locomem::testing::WaitUntil([&] { return missing_on(*b) == 0; }, std::chrono::seconds(60)))
+      << missing_on(*b) << " of " << acked.size() << " acknowledged adds missing on B";
+
+  // A restarted replica builds its index from PostgreSQL and serves them too.
+  auto again = StartReplica(dsn, "a2");
+  ASSERT_NE(again, nullptr);
+  EXPECT_EQ(missing_on(*again), 0U);
+}
+
+}  // namespace
+}  // namespace locomem::memory::testing
