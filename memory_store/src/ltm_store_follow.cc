@@ -33,8 +33,24 @@ void LtmStore::Follow() {
   }
 }
 
+std::optional<double> LtmStore::follow_lag_seconds() const {
+  if (!records_->logs_changes()) return std::nullopt;
+  const auto now = std::chrono::steady_clock::now().time_since_epoch();
+  const auto lag = std::chrono::nanoseconds(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(now).count() - caught_up_ns_.load());
+  return std::chrono::duration<double>(lag).count();
+}
+
 Status LtmStore::CatchUp() {
   if (!records_->logs_changes()) return Status::Ok();
+  const auto started = std::chrono::steady_clock::now().time_since_epoch();
+  Status s = CatchUpOnce();
+  // Caught up with everything committed before this call started.
+  if (s.ok()) caught_up_ns_.store(std::chrono::duration_cast<std::chrono::nanoseconds>(started).count());
+  return s;
+}
+
+Status LtmStore::CatchUpOnce() {
   std::lock_guard serial(catch_up_mu_);
   std::int64_t from = 0;
   {

@@ -45,7 +45,12 @@ Result<std::unique_ptr<LtmStore>> LtmStore::Open(std::unique_ptr<LtmRecords> rec
   if (records == nullptr) return InvalidArgument("no LTM system of record");
   std::unique_ptr<LtmStore> store(new LtmStore(std::move(config), std::move(records)));
   LOCOMEM_RETURN_IF_ERROR(store->LoadAll());
-  if (store->records_->logs_changes()) store->follower_ = std::thread([s = store.get()] { s->Follow(); });
+  if (store->records_->logs_changes()) {
+    store->caught_up_ns_.store(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                   std::chrono::steady_clock::now().time_since_epoch())
+                                   .count());
+    store->follower_ = std::thread([s = store.get()] { s->Follow(); });
+  }
   return store;
 }
 

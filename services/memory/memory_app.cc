@@ -150,6 +150,27 @@ void MemoryApp::RefreshGauges() {
   if (stats->size() > kMaxNamespaceLabels) events_gauge_->Add({{"namespace", "(other)"}}).Set(other);
 }
 
+void MemoryApp::UpdateLagHealth() {
+  const double max_lag = config_.ltm.postgres.max_lag_seconds;
+  const auto lag = memory_->ltm().follow_lag_seconds();
+  if (!lag || max_lag <= 0.0) return;
+  const bool behind = *lag > max_lag;
+  std::lock_guard lock(mu_);
+  if (stopping_ || behind == lagging_) return;
+  lagging_ = behind;
+  auto* health = server_->GetHealthCheckService();
+  health->SetServingStatus(!behind);
+  health->SetServingStatus("locomem.v1.MemoryService", !behind);
+  if (behind) {
+    spdlog::warn(
+        "NOT_SERVING: the LTM has not caught up with PostgreSQL for {:.1f} s (ltm.postgres.max_lag_seconds "
+        "{})",
+        *lag, max_lag);
+  } else {
+    spdlog::info("SERVING again: the LTM caught up with PostgreSQL");
+  }
+}
+
 void MemoryApp::Housekeeping() {
   auto next_gauges = std::chrono::steady_clock::now() + kGaugeRefresh;
   auto next_maintenance = std::chrono::steady_clock::now() + config_.maintenance_interval;
@@ -176,6 +197,7 @@ void MemoryApp::Housekeeping() {
       }
       next_maintenance = now + config_.maintenance_interval;
     }
+    UpdateLagHealth();
     if (now >= next_gauges) {
       RefreshGauges();
       next_gauges = now + kGaugeRefresh;

@@ -42,6 +42,8 @@ class MemoryApp {
 
  private:
   void Housekeeping();
+  /// NOT_SERVING while the PostgreSQL store lags more than ltm.postgres.max_lag_seconds.
+  void UpdateLagHealth();
   void RefreshGauges();
   // GET /metrics on metrics_listen behind the access rules (role admin).
   Status ServeMetrics();
@@ -68,6 +70,7 @@ class MemoryApp {
   std::mutex mu_;
   std::condition_variable cv_;
   bool stopping_ = false;
+  bool lagging_ = false;  // under mu_: health is NOT_SERVING for lag
   bool stopped_ = false;
   std::thread housekeeping_;
 };

@@ -109,8 +109,10 @@ TEST(ConfigSection, TheLtmStoreIsSqliteOrPostgresWithADsnFromTheFileOrTheEnviron
   EXPECT_TRUE(memory::ValidateLtmConfig(ltm).ok());
   ltm.postgres.dsn.clear();
   EXPECT_EQ(memory::ValidateLtmConfig(ltm).code(), StatusCode::kInvalidArgument);
-  EXPECT_EQ(service::ParseLtmSection(Doc("ltm:\n  postgres: {url: x}\n").Child("ltm"), &ltm).message(),
-            "config: unknown key 'ltm.postgres.url' (known: dsn, connect_timeout_seconds) at test.yaml:2:14");
+  EXPECT_EQ(
+      service::ParseLtmSection(Doc("ltm:\n  postgres: {url: x}\n").Child("ltm"), &ltm).message(),
+      "config: unknown key 'ltm.postgres.url' (known: dsn, connect_timeout_seconds, max_lag_seconds) at "
+      "test.yaml:2:14");
   EXPECT_EQ(service::ParseLtmSection(Doc("ltm:\n  store: mysql\n").Child("ltm"), &ltm).message(),
             "config: 'ltm.store' must be one of sqlite or postgres, got 'mysql' at test.yaml:2:10");
 }

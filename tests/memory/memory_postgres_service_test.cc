@@ -25,9 +25,11 @@ bool Has(MemoryServer& server, const std::string& id) {
 
 class MemoryReplicas : public locomem::testing::PostgresTest {
  protected:
-  std::unique_ptr<MemoryServer> StartReplica(const std::string& dsn, const std::string& name) {
+  std::unique_ptr<MemoryServer> StartReplica(const std::string& dsn, const std::string& name,
+                                             double max_lag_seconds = 5.0) {
     const std::string config = dir_.File(name + ".yaml");
-    std::ofstream(config) << "ltm:\n  store: postgres\n  index: hnsw\n";
+    std::ofstream(config) << "ltm:\n  store: postgres\n  index: hnsw\n  postgres:\n    max_lag_seconds: "
+                          << max_lag_seconds << "\n";
     MemoryServer::Options o;
     o.db = dir_.File(name + ".unused.db");
     o.extra_args = {"--config", config};
@@ -66,6 +68,24 @@ TEST_F(MemoryReplicas, AWriteOnOneIsServedByTheOtherAndKill9LosesNothingAcknowle
   auto again = StartReplica(dsn, "a2");
   ASSERT_NE(again, nullptr);
   EXPECT_EQ(missing_on(*again), 0U);
+}
+
+TEST_F(MemoryReplicas, AReplicaThatCannotCatchUpIsNotServingUntilItHasCaughtUp) {
+  const std::string dsn = FreshDatabase();
+  auto replica = StartReplica(dsn, "lagging", 1.0);
+  ASSERT_NE(replica, nullptr);
+  std::string error;
+  ASSERT_TRUE(server().Halt(&error)) << error;
+  const bool not_serving = locomem::testing::WaitUntil(
+      [&] {
+        return !locomem::testing::WaitForGrpcServing(replica->address(), std::chrono::milliseconds(200));
+      },
+      std::chrono::seconds(60));
+  ASSERT_TRUE(server().Resume(&error)) << error;
+  EXPECT_TRUE(not_serving) << "still SERVING with PostgreSQL stopped";
+  EXPECT_TRUE(replica->process().Running());
+  EXPECT_TRUE(locomem::testing::WaitForGrpcServing(replica->address(), std::chrono::seconds(60)))
+      << "not SERVING again after PostgreSQL came back";
 }
 
 }  // namespace

@@ -130,10 +130,14 @@ PostgresServer::~PostgresServer() {
   std::filesystem::remove_all(dir_, ec);
 }
 
-bool PostgresServer::Restart(std::string* error) {
+bool PostgresServer::Halt(std::string* error) {
   if (running_ && !RunTool("pg_ctl", {"-D", dir_ + "/data", "-m", "fast", "-w", "stop"}, error)) return false;
   running_ = false;
-  return StartServer(error);
+  return true;
+}
+
+bool PostgresServer::Restart(std::string* error) {
+  return Halt(error) && StartServer(error);
 }
 
 std::string PostgresServer::Dsn(const std::string& db) const {

@@ -39,6 +39,10 @@ class PostgresServer {
   static bool Execute(const std::string& dsn, const std::string& sql, std::string* error);
   /// Stops (fast) and starts the same cluster again on the same port.
   bool Restart(std::string* error);
+  /// Stops the server (fast shutdown) until Resume().
+  bool Halt(std::string* error);
+  /// Starts the halted server again on the same port.
+  bool Resume(std::string* error) { return StartServer(error); }
   /// The server log (for failure messages).
   std::string Log() const;
 

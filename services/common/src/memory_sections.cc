@@ -68,8 +68,9 @@ Status ParseHnsw(const config::Section& s, memory::HnswParams* h) {
 }
 
 Status ParsePostgres(const config::Section& s, memory::PostgresOptions* pg) {
-  LOCOMEM_RETURN_IF_ERROR(s.CheckKeys({"dsn", "connect_timeout_seconds"}));
+  LOCOMEM_RETURN_IF_ERROR(s.CheckKeys({"dsn", "connect_timeout_seconds", "max_lag_seconds"}));
   LOCOMEM_RETURN_IF_ERROR(s.Secret("dsn", &pg->dsn));  // may hold a password
+  LOCOMEM_RETURN_IF_ERROR(s.Double("max_lag_seconds", &pg->max_lag_seconds, 0.0, 86400.0));
   return s.Int("connect_timeout_seconds", &pg->connect_timeout_seconds, 1, 3600);
 }
 

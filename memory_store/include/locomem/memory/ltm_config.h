@@ -41,6 +41,9 @@ struct PostgresOptions {
   /// Seconds libpq waits for a connection (libpq's connect_timeout) when the
   /// DSN names none.
   int connect_timeout_seconds = 10;
+  /// A memory service whose store has not caught up with the database's
+  /// change log for longer than this reports NOT_SERVING (0: never).
+  double max_lag_seconds = 5.0;
 };
 
 struct LtmConfig {

@@ -154,6 +154,10 @@ class LtmStore {
   Status CatchUp();
   /// The change-log sequence applied so far (0 over SQLite).
   std::int64_t applied_sequence() const;
+  /// Seconds since the store last found itself caught up with the change
+  /// log (at open, or at the end of a successful CatchUp); nullopt over
+  /// SQLite. Grows while the database is unreachable.
+  std::optional<double> follow_lag_seconds() const;
 
   /// Names of all namespaces, sorted.
   std::vector<std::string> Namespaces() const;
@@ -214,6 +218,7 @@ class LtmStore {
   void RemoveRowLocked(std::int64_t row);
   void ApplyRecordLocked(RecordRow&& record);
   void Follow();
+  Status CatchUpOnce();
   std::string NewIdLocked();
   Status CheckOpenLocked() const;
 
@@ -235,6 +240,7 @@ class LtmStore {
   // Following other stores' writes (PostgreSQL).
   std::mutex catch_up_mu_;  // one CatchUp at a time; taken before state_mu_
   std::atomic<bool> stop_follow_{false};
+  std::atomic<std::int64_t> caught_up_ns_{0};  // steady_clock, last time caught up
   std::thread follower_;
 
   // Group commit (taken after state_mu_ when both are held).
