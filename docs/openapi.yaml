@@ -140,6 +140,10 @@ components:
             code: {type: integer, description: HTTP status, example: 400}
             status: {type: string, description: canonical gRPC code name, example: INVALID_ARGUMENT}
             message: {type: string, description: what exactly is wrong}
+            reason:
+              type: string
+              description: a finer cause under the code, when there is one (503 OVERLOADED = shed, retry after Retry-After)
+              enum: [PAYLOAD_TOO_LARGE, UNSUPPORTED_MEDIA_TYPE, URI_TOO_LONG, RANGE_NOT_SATISFIABLE, REQUEST_TIMEOUT, OVERLOADED]
     Condition:
       type: string
       description: Memory condition of the ablation (default = deployment's); short names nomem, stm, stm+ltm are accepted too
