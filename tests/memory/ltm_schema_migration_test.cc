@@ -118,7 +118,9 @@ TEST(LtmSchemaMigration, ConcurrentOpenersMigrateOnceOrAreRefused) {
       ++opened;
     } else {
       EXPECT_EQ(s.code(), StatusCode::kFailedPrecondition) << s.ToString();
-      EXPECT_NE(s.message().find("is in use by this process"), std::string::npos) << s.ToString();
+      // "by this process" while the winner holds it; "by another store" when
+      // the winner had closed again before the holder could be looked up.
+      EXPECT_NE(s.message().find("' is in use by "), std::string::npos) << s.ToString();
     }
   }
   EXPECT_GE(opened, 1);
