@@ -11,6 +11,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
+#include <thread>
 
 #include "cert_fixture.h"
 #include "support/process.h"
@@ -293,6 +294,38 @@ std::string ReadFor(int fd, std::chrono::milliseconds timeout) {
 int HttpStatusOf(const std::string& raw) {
   if (raw.rfind("HTTP/1.", 0) != 0 || raw.size() < 12) return -1;
   return std::atoi(raw.substr(9, 3).c_str());
+}
+
+v1::PredictRequest SmallEvent(const std::string& session, const std::string& ns, double offset) {
+  v1::PredictRequest r = Deployment::Event(session, ns, "", offset);
+  static const std::string grid = SmallGridJpeg();  // rendering one takes tens of milliseconds
+  r.set_grid(grid);
+  return r;
+}
+
+std::vector<v1::PredictResult> StreamEvents(Deployment& d, Caller caller,
+                                            const std::vector<v1::PredictRequest>& requests) {
+  auto stub = v1::PredictionService::NewStub(d.prediction().Channel(d.tls()));
+  grpc::ClientContext ctx;
+  ctx.AddMetadata("authorization", std::string("Bearer ") + TokenOf(caller));
+  auto stream = stub->StreamPredict(&ctx);
+  std::thread writer([&] {
+    for (const auto& r : requests)
+      if (!stream->Write(r)) break;
+    stream->WritesDone();
+  });
+  std::vector<v1::PredictResult> out;
+  v1::PredictResult r;
+  while (stream->Read(&r)) out.push_back(r);
+  writer.join();
+  EXPECT_TRUE(stream->Finish().ok());
+  return out;
+}
+
+double StageMs(const v1::PredictResult& result, const std::string& stage) {
+  for (const auto& t : result.timings())
+    if (t.stage() == stage) return t.ms();
+  return -1;
 }
 
 }  // namespace locomem::testing

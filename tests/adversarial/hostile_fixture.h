@@ -102,6 +102,14 @@ class Deployment {
 
 /// A 96x96 JPEG grid (nine 32x32 frames, the smallest accepted) of `mode`.
 std::string SmallGridJpeg(Mode mode = Mode::kLevelGround);
+/// Deployment::Event with SmallGridJpeg() (rendered once per process).
+v1::PredictRequest SmallEvent(const std::string& session, const std::string& ns, double offset = 0.0);
+/// Sends `requests` as `caller` on one StreamPredict (from a writer thread,
+/// so that results are read meanwhile) and returns every result read.
+std::vector<v1::PredictResult> StreamEvents(Deployment& d, Caller caller,
+                                            const std::vector<v1::PredictRequest>& requests);
+/// The result's timing of `stage` in milliseconds; -1 when it has none.
+double StageMs(const v1::PredictResult& result, const std::string& stage);
 
 /// Wall-clock Unix seconds.
 double UnixNow();

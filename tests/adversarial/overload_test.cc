@@ -20,13 +20,6 @@ using namespace std::chrono_literals;
 
 constexpr char kStreamPredict[] = "/locomem.v1.PredictionService/StreamPredict";
 
-v1::PredictRequest SmallEvent(const std::string& session, const std::string& ns, double offset = 0) {
-  v1::PredictRequest r = Deployment::Event(session, ns, "", offset);
-  static const std::string grid = SmallGridJpeg();  // rendering one takes tens of milliseconds
-  r.set_grid(grid);
-  return r;
-}
-
 int ReadyzStatus(Deployment& d, std::string* body = nullptr) {
   auto r = d.Rest(Caller::kAnonymous, "GET", "/readyz");
   if (!r) return -1;
@@ -111,10 +104,6 @@ TEST(Overload, AStreamWhoseResultsPileUpIsCancelledWhenItsQueueIsFull) {
 
 // Streams `events` events of site A (one session each) and reads every result.
 std::vector<v1::PredictResult> StreamAll(Deployment& d, int events, const std::string& prefix) {
-  auto stub = v1::PredictionService::NewStub(d.prediction().Channel(d.tls()));
-  grpc::ClientContext ctx;
-  ctx.AddMetadata("authorization", std::string("Bearer ") + kSiteAToken);
-  auto stream = stub->StreamPredict(&ctx);
   // Built before the stream opens: rendering a grid takes tens of milliseconds.
   const v1::PredictRequest first = Deployment::Event(prefix + "0", "site-a");
   std::vector<v1::PredictRequest> requests;
@@ -124,24 +113,11 @@ std::vector<v1::PredictResult> StreamAll(Deployment& d, int events, const std::s
     r.set_timestamp(first.timestamp() + i * 1e-3);
     requests.push_back(std::move(r));
   }
-  std::thread writer([&] {
-    for (const auto& r : requests) {
-      if (!stream->Write(r)) break;
-    }
-    stream->WritesDone();
-  });
-  std::vector<v1::PredictResult> out;
-  v1::PredictResult r;
-  while (stream->Read(&r)) out.push_back(r);
-  writer.join();
-  EXPECT_TRUE(stream->Finish().ok());
-  return out;
+  return StreamEvents(d, Caller::kSiteA, requests);
 }
 
 double QueueMs(const v1::PredictResult& r) {
-  for (const auto& t : r.timings())
-    if (t.stage() == "queue") return t.ms();
-  return -1;
+  return StageMs(r, "queue");
 }
 
 TEST(Overload, ReadinessIsWithdrawnWhileEventsWaitPastTheirBudget) {

@@ -26,19 +26,6 @@ using namespace std::chrono_literals;
 
 constexpr char kPredict[] = "/locomem.v1.PredictionService/Predict";
 
-v1::PredictRequest SmallEvent(const std::string& session, const std::string& ns, double offset = 0) {
-  v1::PredictRequest r = Deployment::Event(session, ns, "", offset);
-  static const std::string grid = SmallGridJpeg();
-  r.set_grid(grid);
-  return r;
-}
-
-double StageMs(const v1::PredictResult& r, const std::string& stage) {
-  for (const auto& t : r.timings())
-    if (t.stage() == stage) return t.ms();
-  return -1;
-}
-
 double Median(std::vector<double> v) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
@@ -49,10 +36,6 @@ double Median(std::vector<double> v) {
 std::vector<v1::PredictResult> Stream(Deployment& d, Caller caller, const std::string& ns,
                                       const std::string& prefix, int events, int sessions,
                                       const std::string& audio = "") {
-  auto stub = v1::PredictionService::NewStub(d.prediction().Channel(d.tls()));
-  grpc::ClientContext ctx;
-  ctx.AddMetadata("authorization", std::string("Bearer ") + TokenOf(caller));
-  auto stream = stub->StreamPredict(&ctx);
   std::vector<v1::PredictRequest> requests;
   for (int i = 0; i < events; ++i) {
     v1::PredictRequest r = SmallEvent(prefix + std::to_string(i % sessions), ns, i * 1e-3);
@@ -62,17 +45,7 @@ std::vector<v1::PredictResult> Stream(Deployment& d, Caller caller, const std::s
     }
     requests.push_back(std::move(r));
   }
-  std::thread writer([&] {
-    for (const auto& r : requests)
-      if (!stream->Write(r)) break;
-    stream->WritesDone();
-  });
-  std::vector<v1::PredictResult> out;
-  v1::PredictResult r;
-  while (stream->Read(&r)) out.push_back(r);
-  writer.join();
-  EXPECT_TRUE(stream->Finish().ok());
-  return out;
+  return StreamEvents(d, caller, requests);
 }
 
 TEST(Pressure, OneSitesFloodGetsTurnsNotTheWholeQueue) {
