@@ -35,3 +35,9 @@ protobuf_generate(TARGET locomem_bench_service LANGUAGE grpc
   PLUGIN "protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>"
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR} PROTOC_OUT_DIR ${LOCOMEM_BENCH_PROTO_OUT})
 target_include_directories(locomem_bench_service SYSTEM PRIVATE ${LOCOMEM_BENCH_PROTO_OUT})
+
+# Scale-out figures over a PostgreSQL database (LOCOMEM_PG_DSN); a plain
+# program, not a Google Benchmark suite: it reports distributions of lag.
+add_executable(locomem_bench_scaleout bench_scaleout.cc)
+target_link_libraries(locomem_bench_scaleout PRIVATE locomem_bench_support locomem_memory_store Threads::Threads)
+locomem_target_defaults(locomem_bench_scaleout)

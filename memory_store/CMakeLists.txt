@@ -10,6 +10,8 @@ target_link_libraries(locomem_memory_interface INTERFACE locomem_common)
 add_library(locomem_memory_store STATIC
   src/stm.cc
   src/stm_format.cc
+  src/stm_store.cc
+  src/postgres_stm.cc
   src/vector_index.cc
   src/simd_dot.cc
   src/exact_index.cc

@@ -365,6 +365,10 @@ Status Pipeline::Impl::ReadStm(EventRun& run) const {
   auto stm = memory->GetStmContext(event.session_id, event.timestamp, run.mopts);
   if (stm.ok()) {
     run.pctx.stm = std::move(stm).value();
+    // The session's earlier events may have been served by another replica
+    // (a failover, a load balancer): the STM's count of them carries the
+    // clarity threshold's cycle over. Here it never exceeds the own count.
+    run.state.cycles = std::max(run.state.cycles, run.pctx.stm.session_events);
     // The STM append at the end would refuse an event older than the
     // session's newest entry, but only after perception and an LTM query
     // (which reinforces its hits). Refusing it here, before any work,

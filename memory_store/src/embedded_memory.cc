@@ -22,7 +22,7 @@ Result<std::unique_ptr<MemoryBackend>> EmbeddedMemory::OpenScratch() {
 Result<std::unique_ptr<EmbeddedMemory>> EmbeddedMemory::Open(EmbeddedMemoryConfig config) {
   LOCOMEM_RETURN_IF_ERROR(ValidateStmConfig(config.stm));
   LOCOMEM_ASSIGN_OR_RETURN(auto ltm, LtmStore::Open(config.db_path, config.ltm));
-  auto stm = std::make_unique<ShortTermMemory>(config.stm, std::move(config.clock));
+  LOCOMEM_ASSIGN_OR_RETURN(auto stm, OpenStm(config.stm, config.ltm.postgres, std::move(config.clock)));
   return std::unique_ptr<EmbeddedMemory>(new EmbeddedMemory(std::move(stm), std::move(ltm)));
 }
 

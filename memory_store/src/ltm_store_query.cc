@@ -232,4 +232,30 @@ Result<MaintenanceReport> LtmStore::Maintain(std::optional<double> as_of, const 
   return report;
 }
 
+Result<LtmStore::DueMaintenance> LtmStore::MaintainDue(double min_interval_seconds) {
+  DueMaintenance due;
+  for (const std::string& name : Namespaces()) {
+    Result<bool> claimed = false;
+    {
+      std::lock_guard db_lock(db_mu_);
+      claimed = records_->BeginMaintenance(name, min_interval_seconds);
+    }
+    if (!claimed.ok()) return claimed.status().WithContext("claiming the maintenance of '" + name + "'");
+    if (!*claimed) {
+      due.skipped.push_back(name);
+      continue;
+    }
+    auto report = Maintain(std::nullopt, name);
+    {
+      std::lock_guard db_lock(db_mu_);
+      records_->EndMaintenance(name);
+    }
+    if (!report.ok()) return report.status();
+    due.report.decayed += report->decayed;
+    due.report.pruned += report->pruned;
+    due.ran.push_back(name);
+  }
+  return due;
+}
+
 }  // namespace locomem::memory

@@ -3,8 +3,11 @@
 #include <arpa/inet.h>
 #include <poll.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
+
+#include "locomem/memory/postgres_records.h"
 
 namespace locomem::memory::pg {
 namespace {
@@ -278,3 +281,39 @@ void Connection::Rollback() {
 }
 
 }  // namespace locomem::memory::pg
+
+namespace locomem::memory {
+
+// Declared in postgres_records.h (the public face of the PostgreSQL store).
+std::string RedactDsn(const std::string& dsn) {
+  std::string out = dsn;
+  // URI form: scheme://user:password@host...
+  if (const auto scheme = out.find("://"); scheme != std::string::npos) {
+    const auto at = out.find('@', scheme + 3);
+    const auto colon = out.find(':', scheme + 3);
+    if (at != std::string::npos && colon != std::string::npos && colon < at) {
+      out.replace(colon + 1, at - colon - 1, "***");
+    }
+  }
+  // key=value form and URI query parameters: password=...
+  for (std::size_t pos = out.find("password"); pos != std::string::npos;
+       pos = out.find("password", pos + 1)) {
+    std::size_t eq = pos + 8;
+    while (eq < out.size() && out[eq] == ' ') ++eq;
+    if (eq >= out.size() || out[eq] != '=') continue;
+    std::size_t start = eq + 1;
+    while (start < out.size() && out[start] == ' ') ++start;
+    std::size_t end = start;
+    if (end < out.size() && out[end] == '\'') {
+      ++end;
+      while (end < out.size() && out[end] != '\'') end += out[end] == '\\' ? 2 : 1;
+      end = std::min(end + 1, out.size());
+    } else {
+      while (end < out.size() && out[end] != ' ' && out[end] != '&') ++end;
+    }
+    out.replace(start, end - start, "***");
+  }
+  return out;
+}
+
+}  // namespace locomem::memory

@@ -15,6 +15,8 @@ constexpr int kScanPage = 2048;
 // change sequences follow commit order ("ltmchg" in ASCII).
 constexpr std::int64_t kChangeLock = 0x6c746d636867;
 constexpr const char* kChangeChannel = "ltm_changes";
+// Class half of the per-namespace maintenance advisory lock ("lm" in ASCII).
+constexpr std::int64_t kMaintenanceLockClass = 0x6c6d;
 
 constexpr const char* kInsertEventSql =
     "INSERT INTO ltm_events(id, namespace, session_id, mode, confirmed_mode, category, confidence, "
@@ -333,6 +335,33 @@ class PostgresRecords final : public LtmRecords {
     return conn_->Commit();
   }
 
+  // A session-level advisory lock per namespace (class kMaintenanceLockClass,
+  // key hashtext(ns)) makes a pass exclusive while it runs; the ltm_maintenance
+  // row makes it once per interval. Both are taken on the store's one
+  // connection, so a replica that dies releases its lock with its session.
+  Result<bool> BeginMaintenance(const std::string& ns, double min_interval_seconds) override {
+    LOCOMEM_RETURN_IF_ERROR(CheckOpen());
+    auto locked = conn_->Exec("SELECT pg_try_advisory_lock($1::integer, hashtext($2))",
+                              {Param::Int(kMaintenanceLockClass), Param::Text(ns)});
+    if (!locked.ok()) return locked.status();
+    if (locked->Bytes(0, 0) != std::string(1, '\1')) return false;
+    auto claimed = conn_->Exec(
+        "INSERT INTO ltm_maintenance AS m (namespace, last_run) VALUES ($1, now()) ON CONFLICT (namespace) "
+        "DO UPDATE SET last_run = now() WHERE m.last_run < now() - make_interval(secs => $2::float8) "
+        "RETURNING 1",
+        {Param::Text(ns), Param::Double(min_interval_seconds)});
+    if (claimed.ok() && claimed->size() == 1) return true;
+    EndMaintenance(ns);
+    if (!claimed.ok()) return claimed.status();
+    return false;
+  }
+
+  void EndMaintenance(const std::string& ns) override {
+    if (!CheckOpen().ok()) return;
+    (void)conn_->Exec("SELECT pg_advisory_unlock($1::integer, hashtext($2))",
+                      {Param::Int(kMaintenanceLockClass), Param::Text(ns)});
+  }
+
   Result<StoredModel> PutModel(const StoredModel& model) override {
     LOCOMEM_RETURN_IF_ERROR(CheckOpen());
     StoredModel out = model;
@@ -500,37 +529,6 @@ class PostgresRecords final : public LtmRecords {
 };
 
 }  // namespace
-
-std::string RedactDsn(const std::string& dsn) {
-  std::string out = dsn;
-  // URI form: scheme://user:password@host...
-  if (const auto scheme = out.find("://"); scheme != std::string::npos) {
-    const auto at = out.find('@', scheme + 3);
-    const auto colon = out.find(':', scheme + 3);
-    if (at != std::string::npos && colon != std::string::npos && colon < at) {
-      out.replace(colon + 1, at - colon - 1, "***");
-    }
-  }
-  // key=value form and URI query parameters: password=...
-  for (std::size_t pos = out.find("password"); pos != std::string::npos;
-       pos = out.find("password", pos + 1)) {
-    std::size_t eq = pos + 8;
-    while (eq < out.size() && out[eq] == ' ') ++eq;
-    if (eq >= out.size() || out[eq] != '=') continue;
-    std::size_t start = eq + 1;
-    while (start < out.size() && out[start] == ' ') ++start;
-    std::size_t end = start;
-    if (end < out.size() && out[end] == '\'') {
-      ++end;
-      while (end < out.size() && out[end] != '\'') end += out[end] == '\\' ? 2 : 1;
-      end = std::min(end + 1, out.size());
-    } else {
-      while (end < out.size() && out[end] != ' ' && out[end] != '&') ++end;
-    }
-    out.replace(start, end - start, "***");
-  }
-  return out;
-}
 
 Result<std::unique_ptr<LtmRecords>> OpenPostgresRecords(const PostgresOptions& options) {
   if (options.dsn.empty()) return InvalidArgument("no PostgreSQL DSN (ltm.postgres.dsn or LOCOMEM_PG_DSN)");

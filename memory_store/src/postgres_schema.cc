@@ -70,6 +70,35 @@ const std::vector<Migration>& Migrations() {
   row_id bigint NOT NULL,
   committed_at timestamptz NOT NULL DEFAULT now()
 ))sql"}},
+      {3,
+       "short-term memory shared by every replica (UNLOGGED), and the last maintenance run per namespace",
+       {R"sql(CREATE UNLOGGED TABLE stm_sessions (
+  session_id text PRIMARY KEY,
+  appended bigint NOT NULL,                  -- entries ever appended: the session's per-session sequence
+  newest_timestamp double precision NOT NULL, -- capture time of the newest entry; appends never go below it
+  last_touched timestamptz NOT NULL          -- the database's clock, so every replica evicts alike
+))sql",
+        R"sql(CREATE UNLOGGED TABLE stm_entries (
+  session_id text NOT NULL REFERENCES stm_sessions(session_id) ON DELETE CASCADE,
+  seq bigint NOT NULL,                       -- stm_sessions.appended when it was appended
+  captured_at double precision NOT NULL,
+  event_id text NOT NULL,
+  mode integer NOT NULL,
+  command text NOT NULL,
+  environment text NOT NULL,
+  primary_object text NOT NULL,
+  short_summary text NOT NULL,
+  confidence double precision NOT NULL,
+  vagueness double precision NOT NULL,
+  discrepancy double precision NOT NULL,
+  importance_score double precision NOT NULL,
+  PRIMARY KEY (session_id, seq)
+))sql",
+        "CREATE INDEX stm_sessions_by_touch ON stm_sessions(last_touched)",
+        R"sql(CREATE TABLE ltm_maintenance (
+  namespace text PRIMARY KEY,                -- '' = every namespace at once
+  last_run timestamptz NOT NULL
+))sql"}},
   };
   return migrations;
 }

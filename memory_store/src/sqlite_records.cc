@@ -236,6 +236,12 @@ class SqliteRecords final : public LtmRecords {
     return txn.Commit();
   }
 
+  // One process owns the file (database_lock.h): nobody else can maintain it.
+  Result<bool> BeginMaintenance(const std::string& /*ns*/, double /*min_interval_seconds*/) override {
+    return true;
+  }
+  void EndMaintenance(const std::string& /*ns*/) override {}
+
   Result<StoredModel> PutModel(const StoredModel& model) override {
     LOCOMEM_RETURN_IF_ERROR(CheckOpen());
     StoredModel out = model;

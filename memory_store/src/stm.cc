@@ -5,6 +5,10 @@
 
 namespace locomem::memory {
 
+const char* StmStoreKindName(StmStoreKind kind) {
+  return kind == StmStoreKind::kPostgres ? "postgres" : "process";
+}
+
 Status ValidateStmConfig(const StmConfig& config) {
   if (!(config.retention_seconds > 0.0) || !std::isfinite(config.retention_seconds)) {
     return InvalidArgument("stm retention_seconds must be a positive number, got " +
@@ -12,6 +16,7 @@ Status ValidateStmConfig(const StmConfig& config) {
   }
   if (config.max_entries_per_session < 1) return InvalidArgument("stm max_entries_per_session must be >= 1");
   if (config.shards < 1) return InvalidArgument("stm shards must be >= 1");
+  if (config.postgres_connections < 1) return InvalidArgument("stm postgres_connections must be >= 1");
   if (config.idle_eviction.count() < 0) return InvalidArgument("stm idle_eviction must not be negative");
   return Status::Ok();
 }
@@ -69,6 +74,7 @@ Result<int> ShortTermMemory::Append(const std::string& session_id, const StmEntr
   }
   session.last_touched = now;
   session.entries.push_back(entry);
+  ++session.appended;
   PruneOlderThan(session, entry.timestamp - config_.retention_seconds);
   while (session.entries.size() > config_.max_entries_per_session) session.entries.pop_front();
   return static_cast<int>(session.entries.size());
@@ -87,6 +93,7 @@ StmContext ShortTermMemory::Context(const std::string& session_id, std::optional
     return context;
   }
   session.last_touched = now;
+  context.session_events = session.appended;
   if (session.entries.empty()) return context;
   const double newest = session.entries.back().timestamp;
   context.newest_timestamp = newest;

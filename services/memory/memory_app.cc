@@ -12,6 +12,10 @@ namespace {
 
 constexpr auto kGaugeRefresh = std::chrono::seconds(5);
 constexpr auto kTick = std::chrono::milliseconds(250);
+// A namespace counts as due once 90% of the maintenance interval has passed
+// since any replica maintained it, so that replicas whose timers drift a
+// little do not skip a round between them.
+constexpr double kMaintenanceClaimShare = 0.9;
 
 std::string HostOf(const std::string& address) {
   const auto colon = address.rfind(':');
@@ -48,6 +52,11 @@ Status MemoryApp::Start() {
                            .Help("Background LTM maintenance runs")
                            .Register(registry)
                            .Add({});
+  maintenance_skipped_ = &prometheus::BuildCounter()
+                              .Name("locomem_memory_maintenance_skipped_total")
+                              .Help("Namespaces whose due maintenance another replica of the database ran")
+                              .Register(registry)
+                              .Add({});
   pruned_total_ = &prometheus::BuildCounter()
                        .Name("locomem_memory_ltm_pruned_total")
                        .Help("LTM events pruned by background maintenance")
@@ -97,10 +106,10 @@ Status MemoryApp::Start() {
     return metrics;
   }
   housekeeping_ = std::thread([this] { Housekeeping(); });
-  spdlog::info("locomem-memory listening on {} ({}, access control {}, db {}, index {}, metrics {})",
+  spdlog::info("locomem-memory listening on {} ({}, access control {}, db {}, stm {}, index {}, metrics {})",
                bound_address_, config_.security.tls.enabled() ? "TLS" : "plaintext",
                security_->auth_enabled() ? "on" : "DISABLED", memory_->ltm().database_name(),
-               memory::IndexKindName(config_.ltm.index),
+               memory_->stm().Describe(), memory::IndexKindName(config_.ltm.index),
                metrics_address_.empty() ? std::string("off") : "on " + metrics_address_);
   return Status::Ok();
 }
@@ -132,7 +141,9 @@ Status MemoryApp::ServeMetrics() {
 }
 
 void MemoryApp::RefreshGauges() {
-  sessions_gauge_->Set(static_cast<double>(memory_->stm().SessionCount()));
+  if (auto sessions = memory_->stm().SessionCount(); sessions.ok()) {
+    sessions_gauge_->Set(static_cast<double>(*sessions));
+  }
   auto stats = memory_->ltm().Stats("");
   if (!stats.ok()) return;
   // Label values stay a bounded set: the largest namespaces by name, the rest
@@ -180,25 +191,35 @@ void MemoryApp::Housekeeping() {
     if (stopping_) break;
     lock.unlock();
     const auto now = std::chrono::steady_clock::now();
-    memory_->stm().EvictIdle();
     if (config_.maintenance_interval.count() > 0 && now >= next_maintenance) {
       // as_of = each namespace's newest event time (capture times may be a
       // replay's own clock), clamped to the wall clock by the store so that
       // one event from the future cannot age all the others.
-      auto report = memory_->RunMaintenance(std::nullopt, "");
-      if (report.ok()) {
-        maintenance_runs_->Increment();
-        pruned_total_->Increment(static_cast<double>(report->pruned));
-        if (report->decayed > 0 || report->pruned > 0) {
-          spdlog::info("maintenance: {} decayed, {} pruned", report->decayed, report->pruned);
+      // Once per namespace and interval across every replica of a shared
+      // database (LtmStore::MaintainDue); a replica that finds it done
+      // elsewhere counts a skip.
+      const double interval = std::chrono::duration<double>(config_.maintenance_interval).count();
+      auto due = memory_->ltm().MaintainDue(interval * kMaintenanceClaimShare);
+      if (due.ok()) {
+        const memory::MaintenanceReport& report = due->report;
+        if (!due->ran.empty()) maintenance_runs_->Increment();
+        maintenance_skipped_->Increment(static_cast<double>(due->skipped.size()));
+        pruned_total_->Increment(static_cast<double>(report.pruned));
+        if (report.decayed > 0 || report.pruned > 0) {
+          spdlog::info("maintenance: {} decayed, {} pruned ({} namespaces here, {} elsewhere)",
+                       report.decayed, report.pruned, due->ran.size(), due->skipped.size());
         }
       } else {
-        spdlog::warn("maintenance failed: {}", report.status().ToString());
+        spdlog::warn("maintenance failed: {}", due.status().ToString());
       }
       next_maintenance = now + config_.maintenance_interval;
     }
     UpdateLagHealth();
     if (now >= next_gauges) {
+      // Sessions are also evicted when touched; this sweep frees the ones
+      // never touched again. A failed sweep (the STM database unreachable)
+      // is retried next time; the calls that need the database report it.
+      (void)memory_->stm().EvictIdle();
       RefreshGauges();
       next_gauges = now + kGaugeRefresh;
     }

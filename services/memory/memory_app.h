@@ -58,6 +58,7 @@ class MemoryApp {
   prometheus::Family<prometheus::Gauge>* events_gauge_ = nullptr;
   prometheus::Gauge* sessions_gauge_ = nullptr;
   prometheus::Counter* maintenance_runs_ = nullptr;
+  prometheus::Counter* maintenance_skipped_ = nullptr;
   prometheus::Counter* pruned_total_ = nullptr;
   std::unique_ptr<memory::EmbeddedMemory> memory_;
   std::unique_ptr<MemoryServiceImpl> service_;

@@ -352,11 +352,36 @@ TEST_F(PipelineTest, ThresholdIsPerSessionAndCountsCompletedCycles) {
   auto other = p->Predict(Ev("w2", 10, "I'm walking."));
   ASSERT_TRUE(other.ok());
   EXPECT_DOUBLE_EQ(other->threshold, 0.35);
+  // Ending a session clears its STM and the pipeline's counter, as
+  // Agent::EndSession does: the cycle starts again.
+  ASSERT_TRUE(memory_->ClearSession("w1").ok());
   p->EndSession("w1");
   backend_->Perceives(P(Mode::kLevelGround, 0.9, 0.1, 0.1));
   auto again = p->Predict(Ev("w1", 30, "I'm walking."));
   ASSERT_TRUE(again.ok());
   EXPECT_DOUBLE_EQ(again->threshold, 0.35);
+}
+
+TEST_F(PipelineTest, TheCycleOfASessionServedElsewhereComesFromItsStm) {
+  // Another replica answered this session's first three events (its STM has
+  // them); this pipeline has never seen the session.
+  for (int i = 0; i < 3; ++i) {
+    StmEntry e;
+    e.event_id = "elsewhere-" + std::to_string(i);
+    e.timestamp = 10.0 + i;
+    ASSERT_TRUE(memory_->AppendStm("w1", e).ok());
+  }
+  auto p = Make(Condition::kStmLtm);
+  backend_->Perceives(P(Mode::kLevelGround, 0.9, 0.1, 0.1));
+  auto r = p->Predict(Ev("w1", 13.0, "I'm walking."));
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_NEAR(r->threshold, 0.35 + 0.01 * 3, 1e-12);
+  // NoMem reads no STM: its own count only.
+  auto nomem = Make(Condition::kNoMem);
+  backend_->Perceives(P(Mode::kLevelGround, 0.9, 0.1, 0.1));
+  auto n = nomem->Predict(Ev("w1", 14.0, "I'm walking."));
+  ASSERT_TRUE(n.ok());
+  EXPECT_DOUBLE_EQ(n->threshold, 0.35);
 }
 
 TEST_F(PipelineTest, ClarityEqualToTheThresholdIsRefined) {

@@ -1,6 +1,7 @@
 # memory_store unit tests and locomem-memory integration tests.
 add_executable(memory_unit_tests
   stm_test.cc
+  stm_store_test.cc
   ltm_scoring_test.cc
   ltm_store_test.cc
   ltm_lifecycle_test.cc
@@ -38,6 +39,7 @@ add_executable(memory_postgres_tests
   ltm_store_test.cc
   ltm_lifecycle_test.cc
   ltm_postgres_test.cc
+  stm_store_test.cc
   ltm_migrate_test.cc
   memory_server.cc
   memory_postgres_service_test.cc)

@@ -88,7 +88,7 @@ TEST(ConfigSection, TheSharedLtmSectionTakesHnswKeysAndRejectsTyposInTheOneForma
   memory::StmConfig stm;
   EXPECT_EQ(service::ParseStmSection(Doc("stm: {shard: 2}\n").Child("stm"), &stm)
                 .message()
-                .rfind("config: unknown key 'stm.shard' (known: retention_seconds,", 0),
+                .rfind("config: unknown key 'stm.shard' (known: store, postgres_connections, retention_seconds,", 0),
             0u);
 }
 

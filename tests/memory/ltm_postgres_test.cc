@@ -308,6 +308,53 @@ TEST_F(LtmPostgresTest, ModelsAreVersionedAcrossStores) {
   EXPECT_EQ(Scalar(dsn, "SELECT count(*) FROM ltm_models"), "8");
 }
 
+TEST_F(LtmPostgresTest, MaintenanceRunsOncePerNamespaceWhateverTheReplicas) {
+  const std::string dsn = FreshDatabase();
+  auto a = Open(dsn);
+  auto b = Open(dsn);
+  ASSERT_TRUE(a.ok() && b.ok());
+  constexpr double kDay = 86400.0;
+  for (const std::string ns : {"site", "yard"}) {
+    LtmEvent old_event = MakeEvent(ns, Axis(4, 0), Axis(4, 0), Mode::kLevelGround, 0.0);
+    old_event.id = ns + "-old";
+    LtmEvent new_event = MakeEvent(ns, Axis(4, 1), Axis(4, 1), Mode::kLevelGround, 10 * kDay);
+    new_event.id = ns + "-new";
+    ASSERT_TRUE((*a)->AddBatch({old_event, new_event}).ok());
+  }
+  ASSERT_TRUE(
+      locomem::testing::WaitUntil([&] { return (*b)->Namespaces().size() == 2; }, std::chrono::seconds(30)));
+
+  // Another session holds yard's maintenance lock: A maintains site only.
+  PGconn* holder = PQconnectdb(dsn.c_str());
+  PQclear(PQexec(holder, "SELECT pg_advisory_lock(27757, hashtext('yard'))"));  // 27757 = 0x6c6d
+  auto first = (*a)->MaintainDue(3600);
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  EXPECT_EQ(first->ran, std::vector<std::string>{"site"});
+  EXPECT_EQ(first->skipped, std::vector<std::string>{"yard"});
+  EXPECT_EQ(first->report.decayed, 1);  // site-old, 10 days older than the newest
+  PQfinish(holder);                     // its lock goes with its session
+
+  // B finds site done within the interval and takes yard.
+  auto second = (*b)->MaintainDue(3600);
+  ASSERT_TRUE(second.ok()) << second.status().ToString();
+  EXPECT_EQ(second->ran, std::vector<std::string>{"yard"});
+  EXPECT_EQ(second->skipped, std::vector<std::string>{"site"});
+  // Neither is due again for either replica; each learns the other's outcome.
+  auto third = (*a)->MaintainDue(3600);
+  ASSERT_TRUE(third.ok());
+  EXPECT_TRUE(third->ran.empty());
+  for (auto* store : {&*a, &*b}) {
+    ASSERT_TRUE(locomem::testing::WaitUntil(
+        [&] {
+          auto site = (*store)->Get("site-old");
+          auto yard = (*store)->Get("yard-old");
+          return site.ok() && yard.ok() && site->importance < 0.7 && yard->importance < 0.7;
+        },
+        std::chrono::seconds(30)));
+  }
+  EXPECT_EQ(Scalar(dsn, "SELECT count(*) FROM ltm_maintenance"), "2");
+}
+
 TEST_F(LtmPostgresTest, AnUnreachableServerIsUnavailableAndThePasswordIsNotShown) {
   LtmConfig c = Config("host=127.0.0.1 port=1 dbname=x user=u password=s3cret connect_timeout=2");
   auto store = LtmStore::Open("", c);

@@ -4,6 +4,9 @@
 // loses no acknowledged event while the other keeps serving.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
 
 #include "memory_server.h"
@@ -43,31 +46,42 @@ class MemoryReplicas : public locomem::testing::PostgresTest {
 };
 
 TEST_F(MemoryReplicas, AWriteOnOneIsServedByTheOtherAndKill9LosesNothingAcknowledged) {
+  // LOCOMEM_KILL_CYCLES (default 1) repeats the kill: docs/DEPLOYMENT.md
+  // reports 20 cycles measured this way.
+  const char* cycles_env = std::getenv("LOCOMEM_KILL_CYCLES");
+  const int cycles = cycles_env != nullptr ? std::max(1, std::atoi(cycles_env)) : 1;
   const std::string dsn = FreshDatabase();
-  auto a = StartReplica(dsn, "a");
   auto b = StartReplica(dsn, "b");
-  ASSERT_TRUE(a != nullptr && b != nullptr);
-
-  AckedWriters writers(*a, 4, 1, SiteEvent);
-  const bool enough = writers.WaitFor(200);
-  a->process().Kill();  // SIGKILL while the writers are adding
-  writers.Stop();
-  ASSERT_TRUE(enough) << "the writers did not get 200 adds acknowledged";
-  const auto acked = writers.ids();
-
-  // B keeps serving and, once caught up, has every acknowledged event.
-  auto missing_on = [&](MemoryServer& server) {
+  ASSERT_TRUE(b != nullptr);
+  auto missing_on = [&](MemoryServer& server, const std::vector<std::string>& ids) {
     std::size_t missing = 0;
-    for (const auto& id : acked) missing += Has(server, id) ? 0 : 1;
+    for (const auto& id : ids) missing += Has(server, id) ? 0 : 1;
     return missing;
   };
-  EXPECT_TRUE(locomem::testing::WaitUntil([&] { return missing_on(*b) == 0; }, std::chrono::seconds(60)))
-      << missing_on(*b) << " of " << acked.size() << " acknowledged adds missing on B";
+  std::vector<std::string> all_acked;
+  for (int cycle = 0; cycle < cycles; ++cycle) {
+    auto a = StartReplica(dsn, "a" + std::to_string(cycle));
+    ASSERT_TRUE(a != nullptr);
+    AckedWriters writers(*a, 4, 1, SiteEvent, "c" + std::to_string(cycle) + "-");
+    const bool enough = writers.WaitFor(200);
+    a->process().Kill();  // SIGKILL while the writers are adding
+    writers.Stop();
+    ASSERT_TRUE(enough) << "the writers did not get 200 adds acknowledged in cycle " << cycle;
+    const auto acked = writers.ids();
+    all_acked.insert(all_acked.end(), acked.begin(), acked.end());
+    // B keeps serving and, once caught up, has every acknowledged event.
+    EXPECT_TRUE(
+        locomem::testing::WaitUntil([&] { return missing_on(*b, acked) == 0; }, std::chrono::seconds(60)))
+        << missing_on(*b, acked) << " of " << acked.size() << " acknowledged adds missing on B in cycle "
+        << cycle;
+  }
+  std::printf("kill cycles: %d, acknowledged adds: %zu, missing on the surviving replica: %zu\n", cycles,
+              all_acked.size(), missing_on(*b, all_acked));
 
-  // A restarted replica builds its index from PostgreSQL and serves them too.
-  auto again = StartReplica(dsn, "a2");
+  // A replica started afterwards builds its index from PostgreSQL and serves them too.
+  auto again = StartReplica(dsn, "late");
   ASSERT_NE(again, nullptr);
-  EXPECT_EQ(missing_on(*again), 0U);
+  EXPECT_EQ(missing_on(*again, all_acked), 0U);
 }
 
 TEST_F(MemoryReplicas, AReplicaThatCannotCatchUpIsNotServingUntilItHasCaughtUp) {

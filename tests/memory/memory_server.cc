@@ -60,9 +60,10 @@ v1::LtmEvent SiteEvent(std::mt19937& rng, const std::string& id) {
   return e;
 }
 
-AckedWriters::AckedWriters(const MemoryServer& server, int threads, int batch, MakeEvent make) {
+AckedWriters::AckedWriters(const MemoryServer& server, int threads, int batch, MakeEvent make,
+                           std::string id_prefix) {
   for (int w = 0; w < threads; ++w) {
-    threads_.emplace_back([this, &server, w, batch, make] {
+    threads_.emplace_back([this, &server, w, batch, make, id_prefix] {
       auto stub = server.Stub();
       std::mt19937 rng(static_cast<unsigned>(w + 1));
       int failures = 0;
@@ -71,8 +72,8 @@ AckedWriters::AckedWriters(const MemoryServer& server, int threads, int batch, M
         SetDeadline(&ctx, 5.0);
         v1::AddLtmEventsRequest req;
         for (int b = 0; b < batch; ++b)
-          *req.add_events() =
-              make(rng, "w" + std::to_string(w) + "-" + std::to_string(n) + "-" + std::to_string(b));
+          *req.add_events() = make(
+              rng, id_prefix + "w" + std::to_string(w) + "-" + std::to_string(n) + "-" + std::to_string(b));
         v1::AddLtmEventsResponse resp;
         if (stub->AddLtmEvents(&ctx, req, &resp).ok()) {
           std::lock_guard lock(mu_);

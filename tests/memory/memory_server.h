@@ -52,7 +52,9 @@ v1::LtmEvent SiteEvent(std::mt19937& rng, const std::string& id);
 class AckedWriters {
  public:
   using MakeEvent = std::function<v1::LtmEvent(std::mt19937&, const std::string&)>;
-  AckedWriters(const MemoryServer& server, int threads, int batch, MakeEvent make);
+  /// `id_prefix` starts every event id (distinct runs on one database).
+  AckedWriters(const MemoryServer& server, int threads, int batch, MakeEvent make,
+               std::string id_prefix = "");
   ~AckedWriters() { Stop(); }
   /// Waits until at least `n` adds were acknowledged (false after 120 s).
   bool WaitFor(std::size_t n);

@@ -26,6 +26,15 @@ if(TARGET locomem_python_stubs)
 endif()
 gtest_discover_tests(prediction_integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
+# Prediction replicas over shared memory; the PostgreSQL case starts its own
+# server (support/postgres_server.h), so the whole binary carries `postgres`.
+add_executable(prediction_replicas_tests prediction_replicas_test.cc)
+target_link_libraries(prediction_replicas_tests PRIVATE locomem_prediction_test_util GTest::gtest_main)
+locomem_target_defaults(prediction_replicas_tests)
+add_dependencies(prediction_replicas_tests locomem-prediction locomem-memory)
+gtest_discover_tests(prediction_replicas_tests DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS "integration;postgres" TIMEOUT 300)
+
 # The one Status <-> gRPC / Status -> HTTP mapping (locomem_transport_status).
 add_executable(transport_status_tests transport_status_test.cc)
 target_link_libraries(transport_status_tests PRIVATE locomem_transport_status nlohmann_json::nlohmann_json

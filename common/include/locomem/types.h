@@ -78,6 +78,12 @@ struct StmContext {
   /// that would go backwards before doing any work). Empty for a session
   /// with no entries, or from a memory service too old to report it.
   std::optional<double> newest_timestamp;
+  /// Entries ever appended to the session since it began (or was cleared or
+  /// evicted), including those that left the window: the session's cycle
+  /// count as the STM knows it, so that any replica serving the session's
+  /// next event can derive the clarity threshold. 0 from a memory service too
+  /// old to report it.
+  std::int64_t session_events = 0;
 };
 
 enum class LtmCategory : int { kRoutine = 1, kSafetyCritical = 2 };

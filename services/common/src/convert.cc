@@ -134,6 +134,7 @@ void ToProto(const StmContext& in, v1::GetStmContextResponse* out) {
   for (const auto& l : in.lines) out->add_lines(l);
   out->set_has_newest(in.newest_timestamp.has_value());
   out->set_newest_timestamp(in.newest_timestamp.value_or(0.0));
+  out->set_session_events(in.session_events);
 }
 
 Result<StmContext> FromProto(const v1::GetStmContextResponse& in) {
@@ -144,6 +145,7 @@ Result<StmContext> FromProto(const v1::GetStmContextResponse& in) {
   }
   c.lines.assign(in.lines().begin(), in.lines().end());
   if (in.has_newest()) c.newest_timestamp = in.newest_timestamp();
+  c.session_events = in.session_events();
   return c;
 }
 

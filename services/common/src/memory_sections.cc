@@ -18,9 +18,15 @@ std::vector<std::pair<std::string, memory::SyncMode>> SyncModeNames() {
   return {{"full", memory::SyncMode::kFull}, {"normal", memory::SyncMode::kNormal}};
 }
 
+std::vector<std::pair<std::string, memory::StmStoreKind>> StmStoreKindNames() {
+  return {{"process", memory::StmStoreKind::kProcess}, {"postgres", memory::StmStoreKind::kPostgres}};
+}
+
 Status ParseStmSection(const config::Section& s, memory::StmConfig* stm) {
-  LOCOMEM_RETURN_IF_ERROR(
-      s.CheckKeys({"retention_seconds", "max_entries_per_session", "idle_eviction_seconds", "shards"}));
+  LOCOMEM_RETURN_IF_ERROR(s.CheckKeys({"store", "postgres_connections", "retention_seconds",
+                                       "max_entries_per_session", "idle_eviction_seconds", "shards"}));
+  LOCOMEM_RETURN_IF_ERROR(s.Enum("store", &stm->store, StmStoreKindNames()));
+  LOCOMEM_RETURN_IF_ERROR(s.Int("postgres_connections", &stm->postgres_connections, 1, 64));
   LOCOMEM_RETURN_IF_ERROR(s.Double("retention_seconds", &stm->retention_seconds));
   LOCOMEM_RETURN_IF_ERROR(s.Int("max_entries_per_session", &stm->max_entries_per_session));
   LOCOMEM_RETURN_IF_ERROR(s.Seconds("idle_eviction_seconds", &stm->idle_eviction));

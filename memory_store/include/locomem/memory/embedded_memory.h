@@ -2,7 +2,8 @@
 // process, no network). The agent uses it when it runs embedded; the memory
 // service wraps it behind gRPC.
 //
-// Ownership: owns its ShortTermMemory and LtmStore. Thread safety: every
+// Ownership: owns its StmStore (in process, or PostgreSQL with `stm.store:
+// postgres`) and LtmStore. Thread safety: every
 // method may be called concurrently (see ShortTermMemory and LtmStore).
 // Deadlines in CallOptions are checked before work starts: a call whose
 // deadline already passed returns DEADLINE_EXCEEDED and changes nothing.
@@ -15,6 +16,7 @@
 #include "locomem/memory/ltm_store.h"
 #include "locomem/memory/memory_backend.h"
 #include "locomem/memory/stm.h"
+#include "locomem/memory/stm_store.h"
 
 namespace locomem::memory {
 
@@ -59,16 +61,16 @@ class EmbeddedMemory final : public MemoryBackend {
   bool Reachable() override { return true; }
 
   /// Direct access for the service (metrics, eviction sweeps) and tests.
-  ShortTermMemory& stm() { return *stm_; }
+  StmStore& stm() { return *stm_; }
   LtmStore& ltm() { return *ltm_; }
   /// Closes the LTM database; later LTM calls fail with UNAVAILABLE.
   Status Close() { return ltm_->Close(); }
 
  private:
-  EmbeddedMemory(std::unique_ptr<ShortTermMemory> stm, std::unique_ptr<LtmStore> ltm)
+  EmbeddedMemory(std::unique_ptr<StmStore> stm, std::unique_ptr<LtmStore> ltm)
       : stm_(std::move(stm)), ltm_(std::move(ltm)) {}
 
-  std::unique_ptr<ShortTermMemory> stm_;
+  std::unique_ptr<StmStore> stm_;
   std::unique_ptr<LtmStore> ltm_;
 };
 

@@ -137,6 +137,14 @@ class LtmRecords {
   /// Persists decayed importances and deletes pruned rows, in one transaction.
   virtual Status ApplyMaintenance(const std::vector<std::pair<std::int64_t, double>>& decayed,
                                   const std::vector<std::int64_t>& deleted) = 0;
+  /// Claims the maintenance of namespace `ns` for this process: true when it
+  /// may run now (the claim is held until EndMaintenance), false when another
+  /// process holds the claim or ran it less than `min_interval_seconds` ago.
+  /// SQLite (one process): always true.
+  virtual Result<bool> BeginMaintenance(const std::string& ns, double min_interval_seconds) = 0;
+  /// Releases a claim BeginMaintenance granted (best effort: a lost
+  /// connection releases it too).
+  virtual void EndMaintenance(const std::string& ns) = 0;
 
   // --- fitted models
   /// Stores the next version of (ns, kind): version and id are assigned in

@@ -129,6 +129,21 @@ class LtmStore {
   /// `decayed` counts events whose persisted importance changed.
   Result<MaintenanceReport> Maintain(std::optional<double> as_of, const std::string& ns);
 
+  /// What a MaintainDue pass did.
+  struct DueMaintenance {
+    MaintenanceReport report;          ///< summed over the namespaces it ran for
+    std::vector<std::string> ran;      ///< namespaces maintained by this store
+    std::vector<std::string> skipped;  ///< maintained elsewhere: running now, or within the interval
+  };
+  /// The background pass: Maintain(nullopt, ns) for each namespace whose
+  /// maintenance is due, once per namespace however many stores share the
+  /// database. Over PostgreSQL each namespace is claimed first under an
+  /// advisory lock (LtmRecords::BeginMaintenance): a namespace another
+  /// replica is maintaining, or maintained less than `min_interval_seconds`
+  /// ago, is skipped, and the others learn the outcome through the change
+  /// log. Over SQLite (one process) every namespace is due.
+  Result<DueMaintenance> MaintainDue(double min_interval_seconds);
+
   /// Per-namespace statistics (one namespace or all, sorted by name).
   /// NOT_FOUND for a named namespace that does not exist.
   Result<std::vector<NamespaceStats>> Stats(const std::string& ns) const;

@@ -35,7 +35,7 @@
 namespace locomem::memory {
 
 /// The newest migration this build applies to a PostgreSQL LTM database.
-inline constexpr int kPostgresSchemaVersion = 2;
+inline constexpr int kPostgresSchemaVersion = 3;
 
 /// Connects, migrates and returns the records. UNAVAILABLE when the server
 /// cannot be reached or refuses the login (libpq's message, without the

@@ -29,7 +29,20 @@
 
 namespace locomem::memory {
 
+/// Where STM lives (`stm.store`).
+enum class StmStoreKind {
+  kProcess,   ///< in the memory process (ShortTermMemory, the default)
+  kPostgres,  ///< PostgreSQL UNLOGGED tables shared by every replica (postgres_stm.h)
+};
+
+/// "process" / "postgres".
+const char* StmStoreKindName(StmStoreKind kind);
+
 struct StmConfig {
+  StmStoreKind store = StmStoreKind::kProcess;
+  /// Connections to PostgreSQL a kPostgres STM keeps open (>= 1); concurrent
+  /// calls beyond this wait for a free one.
+  std::size_t postgres_connections = 4;
   /// Entries older than this (relative to the time of the read or append) are dropped.
   double retention_seconds = 45.0;
   /// Oldest entries are dropped beyond this many per session (>= 1).
@@ -92,6 +105,7 @@ class ShortTermMemory {
  private:
   struct Session {
     std::deque<StmEntry> entries;  // oldest first
+    std::int64_t appended = 0;     // entries ever appended (StmContext::session_events)
     std::chrono::steady_clock::time_point last_touched;
   };
   struct Shard {

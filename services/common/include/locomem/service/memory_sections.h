@@ -10,7 +10,8 @@
 
 namespace locomem::service {
 
-/// retention_seconds, max_entries_per_session, idle_eviction_seconds, shards.
+/// store (process, postgres), postgres_connections, retention_seconds,
+/// max_entries_per_session, idle_eviction_seconds, shards.
 Status ParseStmSection(const config::Section& section, memory::StmConfig* stm);
 /// store, postgres (dsn, connect_timeout_seconds), index, sync, top_k, max_top_k, candidate_multiplier,
 /// frame_rerank_pool, prune_below, busy_timeout_ms and the weights/penalty/reinforce/decay/hnsw subsections.
@@ -22,6 +23,8 @@ Status ApplyLtmEnv(const config::Environment& env, memory::LtmConfig* ltm);
 
 /// The names of ltm.store, ltm.index and ltm.sync values, for sections and environment overrides.
 std::vector<std::pair<std::string, memory::StoreKind>> StoreKindNames();
+/// The names of stm.store values.
+std::vector<std::pair<std::string, memory::StmStoreKind>> StmStoreKindNames();
 std::vector<std::pair<std::string, memory::IndexKind>> IndexKindNames();
 std::vector<std::pair<std::string, memory::SyncMode>> SyncModeNames();
 
