@@ -63,16 +63,24 @@ void Adds(const std::string& dsn) {
   const long total = bench::EnvLong("LOCOMEM_BENCH_SCALE_ADDS", 20000);
   auto store = OpenStore(dsn, memory::IndexKind::kExact);
   const std::string ns = "adds-" + RunTag();
+  // The events are drawn before the clock starts: the figures are the store's.
+  std::mt19937_64 rng(1);
+  std::vector<LtmEvent> singles;
+  std::vector<std::vector<LtmEvent>> batches;
+  for (long i = 0; i < total; ++i) {
+    singles.push_back(bench::RandomLtmEvent(rng, kDim, ns, static_cast<double>(i)));
+    if (i % 100 == 0) batches.emplace_back();
+    batches.back().push_back(bench::RandomLtmEvent(rng, kDim, ns + "-batch", static_cast<double>(i)));
+  }
   {
     std::atomic<long> next{0};
     std::atomic<long> failed{0};
     const auto start = Clock::now();
     std::vector<std::thread> threads;
     for (int t = 0; t < 8; ++t) {
-      threads.emplace_back([&, t] {
-        std::mt19937_64 rng(static_cast<std::uint64_t>(t) + 1);
+      threads.emplace_back([&] {
         for (long i = next++; i < total; i = next++) {
-          if (!store->Add(bench::RandomLtmEvent(rng, kDim, ns, static_cast<double>(i))).ok()) ++failed;
+          if (!store->Add(singles[static_cast<std::size_t>(i)]).ok()) ++failed;
         }
       });
     }
@@ -82,18 +90,14 @@ void Adds(const std::string& dsn) {
                 static_cast<double>(total) / s, failed.load());
   }
   {
-    std::mt19937_64 rng(99);
     const auto start = Clock::now();
     long done = 0;
-    while (done < total) {
-      std::vector<LtmEvent> batch;
-      for (int i = 0; i < 100; ++i)
-        batch.push_back(bench::RandomLtmEvent(rng, kDim, ns + "-batch", done + i));
+    for (const auto& batch : batches) {
       if (!store->AddBatch(batch).ok()) {
         std::fprintf(stderr, "AddBatch failed\n");
         std::exit(1);
       }
-      done += 100;
+      done += static_cast<long>(batch.size());
     }
     const double s = Ms(Clock::now() - start) / 1000.0;
     std::printf("adds: AddBatch of 100: %ld events in %.2f s = %.0f events/s\n", done, s,

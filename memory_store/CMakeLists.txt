@@ -25,6 +25,7 @@ add_library(locomem_memory_store STATIC
   src/sqlite_records.cc
   src/postgres_conn.cc
   src/postgres_records.cc
+  src/postgres_rows.cc
   src/postgres_schema.cc
   src/ltm_store.cc
   src/ltm_store_load.cc

@@ -1,7 +1,12 @@
 // LtmRecords over PostgreSQL (postgres_records.h).
 #include "locomem/memory/postgres_records.h"
 
+#include <algorithm>
+#include <iterator>
+#include <unordered_map>
+
 #include "postgres_conn.h"
+#include "postgres_rows.h"
 #include "postgres_schema.h"
 
 namespace locomem::memory {
@@ -17,82 +22,6 @@ constexpr std::int64_t kChangeLock = 0x6c746d636867;
 constexpr const char* kChangeChannel = "ltm_changes";
 // Class half of the per-namespace maintenance advisory lock ("lm" in ASCII).
 constexpr std::int64_t kMaintenanceLockClass = 0x6c6d;
-
-constexpr const char* kInsertEventSql =
-    "INSERT INTO ltm_events(id, namespace, session_id, mode, confirmed_mode, category, confidence, "
-    "vagueness, "
-    "discrepancy, importance_score, command, summary, captured_at, base_importance, last_reinforced, "
-    "importance, access_count, text_embedding, image_embedding, label_source, frame_set) VALUES "
-    "($1,$2,$3,$4,$5,$6,$7,$8,$9,$10,$11,$12,$13,$14,$15,$16,$17,$18,$19,$20,$21)";
-
-std::vector<Param> EventParams(const LtmEvent& e, double base, const LtmEvent& vectors) {
-  return {Param::Text(e.id),
-          Param::Text(e.ns),
-          Param::Text(e.session_id),
-          Param::Int(static_cast<std::int64_t>(e.mode)),
-          e.confirmed_mode ? Param::Int(static_cast<std::int64_t>(*e.confirmed_mode)) : Param::Null(),
-          Param::Int(static_cast<std::int64_t>(e.category)),
-          Param::Double(e.scores.confidence),
-          Param::Double(e.scores.vagueness),
-          Param::Double(e.scores.discrepancy),
-          Param::Double(e.scores.importance),
-          Param::Text(e.command),
-          Param::Text(e.summary),
-          Param::Double(e.timestamp),
-          Param::Double(base),
-          Param::Double(e.last_reinforced),
-          Param::Double(e.importance),
-          Param::Int(e.access_count),
-          Param::Floats(vectors.text_embedding),
-          Param::Floats(vectors.image_embedding),
-          Param::Int(static_cast<std::int64_t>(e.label_source)),
-          vectors.frame_set.empty() ? Param::Null() : Param::Floats(vectors.frame_set)};
-}
-
-Result<RecordRow> ReadRow(const pg::Rows& r, int i, bool with_embeddings) {
-  RecordRow out;
-  LtmEvent& e = out.event;
-  out.row = r.Int(i, 0);
-  e.id = r.Bytes(i, 1);
-  e.ns = r.Bytes(i, 2);
-  e.session_id = r.Bytes(i, 3);
-  e.mode = static_cast<Mode>(r.Int(i, 4));
-  if (!r.IsNull(i, 5)) e.confirmed_mode = static_cast<Mode>(r.Int(i, 5));
-  e.category = static_cast<LtmCategory>(r.Int(i, 6));
-  e.scores.confidence = r.Double(i, 7);
-  e.scores.vagueness = r.Double(i, 8);
-  e.scores.discrepancy = r.Double(i, 9);
-  e.scores.importance = r.Double(i, 10);
-  e.command = r.Bytes(i, 11);
-  e.summary = r.Bytes(i, 12);
-  e.timestamp = r.Double(i, 13);
-  out.base_importance = r.Double(i, 14);
-  e.last_reinforced = r.Double(i, 15);
-  e.importance = r.Double(i, 16);
-  e.access_count = r.Int(i, 17);
-  const auto source = r.Int(i, 18);
-  e.label_source = source >= 0 && source <= 2 ? static_cast<LabelSource>(source) : LabelSource::kPrediction;
-  LOCOMEM_ASSIGN_OR_RETURN(e.frame_set, r.Floats(i, kPgFrameSetColumn));
-  if (with_embeddings) {
-    LOCOMEM_ASSIGN_OR_RETURN(e.text_embedding, r.Floats(i, kPgAfterEventColumns));
-    LOCOMEM_ASSIGN_OR_RETURN(e.image_embedding, r.Floats(i, kPgAfterEventColumns + 1));
-  }
-  return out;
-}
-
-StoredModel ReadModel(const pg::Rows& r, int i) {
-  StoredModel m;
-  m.ns = r.Bytes(i, 0);
-  m.kind = static_cast<ModelKind>(r.Int(i, 1));
-  m.version = r.Int(i, 2);
-  m.id = r.Bytes(i, 3);
-  m.body = r.Bytes(i, 4);
-  m.description = r.Bytes(i, 5);
-  m.created_at = r.Double(i, 6);
-  return m;
-}
-
-constexpr const char* kModelColumns = "namespace, kind, version, id, body, description, created_at";
 
 class PostgresRecords final : public LtmRecords {
  public:
@@ -425,9 +354,9 @@ class PostgresRecords final : public LtmRecords {
               e.ns, {static_cast<int>(e.text_embedding.size()), static_cast<int>(e.image_embedding.size())});
           !s.ok())
         return fail(s);
-      auto r = conn_->ExecPrepared(
-          "import_event", std::string(kInsertEventSql) + " ON CONFLICT (id) DO NOTHING RETURNING row_id",
-          EventParams(e, row.base_importance, e));
+      auto r = conn_->ExecPrepared("import_event",
+                                   InsertEventSql() + " ON CONFLICT (id) DO NOTHING RETURNING row_id",
+                                   EventParams(e, row.base_importance, e));
       if (!r.ok()) return fail(r.status());
       if (r->size() == 1) inserted.push_back(r->Int(0, 0));
     }
@@ -496,13 +425,37 @@ class PostgresRecords final : public LtmRecords {
 
   Status InsertWrite(RecordWrite& w) {
     for (const auto& [name, dims] : *w.namespaces) LOCOMEM_RETURN_IF_ERROR(EnsureNamespace(name, dims));
-    for (std::size_t i = 0; i < w.events->size(); ++i) {
-      const LtmEvent& e = (*w.events)[i];
-      LOCOMEM_ASSIGN_OR_RETURN(
-          auto r, conn_->ExecPrepared("insert_event", std::string(kInsertEventSql) + " RETURNING row_id",
-                                      EventParams(e, e.importance, (*w.source)[i])));
+    const std::vector<LtmEvent>& events = *w.events;
+    if (events.size() == 1) {
+      const LtmEvent& e = events[0];
+      LOCOMEM_ASSIGN_OR_RETURN(auto r,
+                               conn_->ExecPrepared("insert_event", InsertEventSql() + " RETURNING row_id",
+                                                   EventParams(e, e.importance, (*w.source)[0])));
       if (r.size() != 1) return Internal("INSERT returned no row id");
       w.rows.push_back(r.Int(0, 0));
+      return Status::Ok();
+    }
+    // A batch goes in chunks of multi-row INSERTs: a round trip per chunk
+    // rather than per event. RETURNING's order is not promised, so rows are
+    // matched to events by id (unique in the table, so within the chunk).
+    for (std::size_t start = 0; start < events.size(); start += kInsertChunk) {
+      const std::size_t n = std::min(kInsertChunk, events.size() - start);
+      std::vector<Param> params;
+      params.reserve(n * kEventParams);
+      for (std::size_t i = start; i < start + n; ++i) {
+        auto one = EventParams(events[i], events[i].importance, (*w.source)[i]);
+        std::move(one.begin(), one.end(), std::back_inserter(params));
+      }
+      LOCOMEM_ASSIGN_OR_RETURN(auto r, conn_->Exec(MultiRowInsertSql(n), params));
+      if (static_cast<std::size_t>(r.size()) != n)
+        return Internal("INSERT returned fewer row ids than events");
+      std::unordered_map<std::string, std::int64_t> row_of;
+      for (int k = 0; k < r.size(); ++k) row_of.emplace(r.Bytes(k, 0), r.Int(k, 1));
+      for (std::size_t i = start; i < start + n; ++i) {
+        const auto it = row_of.find(events[i].id);
+        if (it == row_of.end()) return Internal("INSERT returned no row id for '" + events[i].id + "'");
+        w.rows.push_back(it->second);
+      }
     }
     return Status::Ok();
   }
