@@ -64,7 +64,10 @@ std::vector<std::string> BashBlocks(const std::string& markdown) {
 class PredictionClientsTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    server_ = PredictionServer::Start({}).release();
+    // The shipped defaults: the examples must work as a user runs them.
+    PredictionServer::Options options;
+    options.shipped_clock_policy = true;
+    server_ = PredictionServer::Start(options).release();
     if (server_ == nullptr) return;
     dataset_ = server_->dir() + "/walk";
     const auto synth =
@@ -152,15 +155,21 @@ TEST_F(PredictionClientsTest, PythonClientCallsPredictAndStreamPredict) {
     std::ofstream out(grid, std::ios::binary);
     out << SyntheticGridJpeg(Mode::kStairAscension);
   }
-  auto unary = RunCommand(base + " predict --grid " + grid +
-                          " --command \"I'm going up the stairs\" --session py-u --timestamp 3");
+  auto unary =
+      RunCommand(base + " predict --grid " + grid + " --command \"I'm going up the stairs\" --session py-u");
   ASSERT_EQ(unary.exit_code, 0) << unary.output;
   const auto u = nlohmann::json::parse(unary.output, nullptr, false);
   ASSERT_FALSE(u.is_discarded()) << unary.output;
   EXPECT_EQ(u["sessionId"], "py-u");
   EXPECT_TRUE(u["perception"]["modeName"].is_string());
 
-  auto stream = RunCommand(base + " stream --dataset " + dataset_ + " --sessions 2 --session-prefix py");
+  // A walk of its own: the suite's walk is replayed by the C++ example, and
+  // an event id is stored once.
+  const std::string walk = server_->dir() + "/py-walk";
+  const auto synth =
+      RunCommand(BinaryPath("synth/locomem-synth") + " --out " + walk + " --events 6 --seed 8");
+  ASSERT_EQ(synth.exit_code, 0) << synth.output;
+  auto stream = RunCommand(base + " stream --dataset " + walk + " --sessions 2 --session-prefix py");
   ASSERT_EQ(stream.exit_code, 0) << stream.output;
   std::istringstream lines(stream.output);
   std::string line;

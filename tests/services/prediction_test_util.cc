@@ -79,8 +79,8 @@ std::unique_ptr<PredictionServer> PredictionServer::Start(const Options& options
               "--workers",     "3"};
     o.args.insert(o.args.end(), options.extra_args.begin(), options.extra_args.end());
     o.env = options.env;
-    // The tests' events are recordings timed from 0 s: no bound on their age.
-    o.env.try_emplace("LOCOMEM_MAX_EVENT_AGE_SECONDS", "0");
+    // Most tests' events are recordings timed from 0 s: no bound on their age.
+    if (!options.shipped_clock_policy) o.env.try_emplace("LOCOMEM_MAX_EVENT_AGE_SECONDS", "0");
     o.log_file = server->dir_ + "/prediction.log";
     std::string error;
     server->process_ = ChildProcess::Start(o, &error);

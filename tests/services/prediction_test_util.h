@@ -30,6 +30,10 @@ class PredictionServer {
     std::vector<std::string> extra_args;
     std::map<std::string, std::string> env;
     bool wait_serving = true;
+    /// false: events of any age are accepted (LOCOMEM_MAX_EVENT_AGE_SECONDS=0),
+    /// for tests whose events are recordings timed from 0 s; true: the
+    /// shipped clock policy, as a client meets it.
+    bool shipped_clock_policy = false;
   };
   /// Starts the binary (retrying with new ports when a port is taken) and
   /// waits until gRPC health is SERVING (unless wait_serving is false, then

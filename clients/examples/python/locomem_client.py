@@ -12,6 +12,10 @@ The gRPC stubs are generated from proto/ at build time into <build>/python
 Each result is printed as one JSON line (protobuf JSON mapping, the same
 fields as the REST gateway); --pretty prints a human summary instead.
 
+`predict` stamps the event with the current time unless --timestamp is given.
+`stream` sends a recording's own times with `replay` set, as locomem-replay
+does, so the service checks their order and spacing but not their age.
+
 Every request names its worker session. Without --session (predict) or
 --session-prefix (stream) each invocation is a new session
 (python-<unix time>-<pid>); pass the same --session to continue one.
@@ -67,7 +71,8 @@ def main():
     p.add_argument("--grid", required=True, help="3x3 grid image (JPEG/PNG)")
     p.add_argument("--command", required=True)
     p.add_argument("--session", default=f"python-{RUN_ID}", help="worker session (default: a new one)")
-    p.add_argument("--timestamp", type=float, default=0.0)
+    p.add_argument("--timestamp", type=float, default=None,
+                   help="capture time, Unix seconds (default: now; the service refuses stale times)")
     s = sub.add_parser("stream", help="replay a dataset directory over one StreamPredict")
     s.add_argument("--dataset", required=True, help="directory with data.json and images/")
     s.add_argument("--sessions", type=int, default=1, help="interleave the events over N sessions")
@@ -85,7 +90,8 @@ def main():
             if args.cmd == "predict":
                 with open(args.grid, "rb") as f:
                     grid = f.read()
-                req = pb.PredictRequest(session_id=args.session, timestamp=args.timestamp,
+                timestamp = time.time() if args.timestamp is None else args.timestamp
+                req = pb.PredictRequest(session_id=args.session, timestamp=timestamp,
                                         command=args.command, grid=grid)
                 emit(stub.Predict(req, timeout=args.timeout), args.pretty)
             else:
@@ -100,7 +106,7 @@ def main():
                             grid = f.read()
                         yield pb.PredictRequest(session_id=f"{args.session_prefix}-{i % args.sessions}", event_id=it["id"],
                                                 timestamp=parse_clock(it["timestamp_start"]),
-                                                command=it["command"], grid=grid)
+                                                command=it["command"], grid=grid, replay=True)
 
                 for result in stub.StreamPredict(requests(), timeout=args.timeout * (1 + len(items))):
                     emit(result, args.pretty)
