@@ -25,12 +25,14 @@ double UnixNow() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
-std::string ToJson(const Message& m) {
+/// The message in the protobuf JSON mapping; INTERNAL when it cannot be
+/// printed (e.g. a string field holding invalid UTF-8).
+Result<std::string> ToJson(const Message& m) {
   google::protobuf::util::JsonPrintOptions o;
   o.always_print_primitive_fields = true;
   std::string out;
   const auto s = google::protobuf::util::MessageToJsonString(m, &out, o);
-  if (!s.ok()) return transport::ErrorJson(Internal("cannot print the result as JSON"));
+  if (!s.ok()) return Internal("cannot print the result as JSON: " + std::string(s.message()));
   return out;
 }
 
@@ -72,8 +74,10 @@ void SendResult(httplib::Response& res, const Result<T>& r) {
   if (!r.ok())
     return security::WriteHttpError(res, r.status(),
                                     r.status().code() == StatusCode::kResourceExhausted ? 1.0 : 0.0);
+  auto json = ToJson(*r);
+  if (!json.ok()) return security::WriteHttpError(res, json.status());
   res.status = 200;
-  res.set_content(ToJson(*r), kJson);
+  res.set_content(*json, kJson);
 }
 
 CallContext HttpContext() {
