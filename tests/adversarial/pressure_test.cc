@@ -18,6 +18,7 @@
 #include "hostile_fixture.h"
 #include "locomem/synth/speech.h"
 #include "raw_h2.h"
+#include "support/installed.h"
 
 namespace locomem::testing {
 namespace {
@@ -82,11 +83,8 @@ TEST(Pressure, OneSitesFloodGetsTurnsNotTheWholeQueue) {
 }
 
 TEST(Pressure, SpokenCommandsAreRecognisedBesideTheWorkersNotOnThem) {
-  if (!synth::SpeechToolsAvailable()) {
-    // deploy/install-deps.sh installs them: under CI their absence is a broken install.
-    if (std::getenv("CI") != nullptr) FAIL() << "flite or sox is not installed";
-    GTEST_SKIP() << "flite or sox is not installed: no speech to send";
-  }
+  LOCOMEM_REQUIRE_INSTALLED(synth::SpeechToolsAvailable(),
+                            "flite or sox is not installed: no speech to send");
   synth::SpeechOptions voice;
   voice.noise = "site";
   auto clip = synth::RenderSpeech(

@@ -11,6 +11,7 @@
 #include <random>
 
 #include "locomem/eval/kde.h"
+#include "support/installed.h"
 
 namespace locomem::eval {
 namespace {
@@ -61,11 +62,10 @@ TEST(EvalMetrics, MatchesStoredSklearnFixtures) {
 
 TEST(EvalMetrics, MatchesLiveSklearn) {
   const fs::path python = "/usr/bin/python3";
-  if (!fs::exists(python) ||
-      std::system("/usr/bin/python3 -c 'import sklearn, numpy' >/dev/null 2>&1") != 0) {
-    GTEST_SKIP() << "Debian's /usr/bin/python3 with sklearn and numpy is not installed "
-                    "(apt-get install python3-sklearn); the stored fixtures still cover the metrics";
-  }
+  LOCOMEM_REQUIRE_INSTALLED(
+      fs::exists(python) && std::system("/usr/bin/python3 -c 'import sklearn, numpy' >/dev/null 2>&1") == 0,
+      "Debian's /usr/bin/python3 with sklearn and numpy is not installed "
+      "(apt-get install python3-sklearn); the stored fixtures still cover the metrics");
   // Fresh random vectors, so the live check covers more than the fixtures.
   std::mt19937 rng(7);
   json cases = json::array();

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "support/installed.h"
 #include "support/ports.h"
 #include "support/process.h"
 #include "support/recording.h"
@@ -171,10 +172,10 @@ TEST_F(LoadgenAgainstService, DatasetDirectoryFrames) {
 // Spoken commands: the utterance is sent instead of the text and the
 // service recognises every one of them (its ASR counter says so).
 TEST_F(LoadgenAgainstService, AudioUtterancesInsteadOfText) {
-  if (std::system("command -v flite >/dev/null && command -v curl >/dev/null") != 0)
-    GTEST_SKIP() << "flite or curl is not installed";
-  if (!fs::exists("/usr/share/pocketsphinx/model/en-us/en-us.lm.bin"))
-    GTEST_SKIP() << "pocketsphinx-en-us is not installed";
+  LOCOMEM_REQUIRE_INSTALLED(std::system("command -v flite >/dev/null && command -v curl >/dev/null") == 0,
+                            "flite or curl is not installed");
+  LOCOMEM_REQUIRE_INSTALLED(fs::exists("/usr/share/pocketsphinx/model/en-us/en-us.lm.bin"),
+                            "pocketsphinx-en-us is not installed");
   const fs::path wav = dir_ / "cmd.wav";
   ASSERT_EQ(std::system(("flite -voice slt -t 'climbing down the ladder' -o " + wav.string()).c_str()), 0);
   for (const std::string mode : {"--unary", "--rest"}) {

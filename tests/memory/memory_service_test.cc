@@ -11,6 +11,7 @@
 
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "memory_server.h"
+#include "support/installed.h"
 #include "support/ports.h"
 #include "test_util.h"
 
@@ -474,7 +475,7 @@ TEST_F(MemoryServiceTest, HealthAndReflection) {
   char buf[512];
   while (std::fgets(buf, sizeof(buf), p) != nullptr) out += buf;
   const int rc = ::pclose(p);
-  if (WIFEXITED(rc) && WEXITSTATUS(rc) == 3) GTEST_SKIP() << "python3 grpc_tools not available";
+  LOCOMEM_REQUIRE_INSTALLED(!(WIFEXITED(rc) && WEXITSTATUS(rc) == 3), "python3 grpc_tools not available");
   ASSERT_EQ(rc, 0) << out;
   EXPECT_NE(out.find("locomem.v1.MemoryService"), std::string::npos) << out;
   EXPECT_NE(out.find("grpc.health.v1.Health"), std::string::npos) << out;

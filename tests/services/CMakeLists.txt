@@ -27,13 +27,14 @@ endif()
 gtest_discover_tests(prediction_integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # Prediction replicas over shared memory; the PostgreSQL case starts its own
-# server (support/postgres_server.h), so the whole binary carries `postgres`.
+# server (support/postgres_server.h), so the binary is one ctest entry labelled
+# `postgres` (add_test keeps both labels).
 add_executable(prediction_replicas_tests prediction_replicas_test.cc)
 target_link_libraries(prediction_replicas_tests PRIVATE locomem_prediction_test_util GTest::gtest_main)
 locomem_target_defaults(prediction_replicas_tests)
 add_dependencies(prediction_replicas_tests locomem-prediction locomem-memory)
-gtest_discover_tests(prediction_replicas_tests DISCOVERY_TIMEOUT 60
-                     PROPERTIES LABELS "integration;postgres" TIMEOUT 300)
+add_test(NAME prediction_replicas_tests COMMAND prediction_replicas_tests)
+set_tests_properties(prediction_replicas_tests PROPERTIES LABELS "integration;postgres" TIMEOUT 600)
 
 # The one Status <-> gRPC / Status -> HTTP mapping (locomem_transport_status).
 add_executable(transport_status_tests transport_status_test.cc)

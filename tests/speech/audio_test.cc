@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "support/installed.h"
 #include "support/opus_writer.h"
 
 namespace locomem::agent::speech {
@@ -143,7 +144,8 @@ TEST(AudioDecode, RefusesDamagedOpusAndOggWithoutOpus) {
   std::ofstream(wav_path, std::ios::binary) << EncodeWav(Tone(16000, 1.0, 440), 16000);
   const auto vorbis = dir / "tone.ogg";
   const std::string cmd = "sox " + wav_path.string() + " " + vorbis.string() + " 2>/dev/null";
-  if (std::system(cmd.c_str()) != 0) GTEST_SKIP() << "sox is not installed: the Vorbis case is not run";
+  LOCOMEM_REQUIRE_INSTALLED(std::system(cmd.c_str()) == 0,
+                            "sox is not installed: the Vorbis case is not run");
   std::ifstream in(vorbis, std::ios::binary);
   std::stringstream bytes;
   bytes << in.rdbuf();

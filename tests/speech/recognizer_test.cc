@@ -13,6 +13,7 @@
 #include "locomem/agent/speech/word_errors.h"
 #include "locomem/synth/speech.h"
 #include "locomem/synth/synth.h"
+#include "support/installed.h"
 
 namespace locomem::agent::speech {
 namespace {
@@ -40,8 +41,9 @@ class RecognizerTest : public ::testing::Test {
     domain_ = generic_ = nullptr;
   }
   void SetUp() override {
-    if (domain_ == nullptr) GTEST_SKIP() << "pocketsphinx-en-us is not installed";
-    if (!synth::SpeechToolsAvailable()) GTEST_SKIP() << "flite or sox is not installed: nothing to render";
+    LOCOMEM_REQUIRE_INSTALLED(domain_ != nullptr, "pocketsphinx-en-us is not installed");
+    LOCOMEM_REQUIRE_INSTALLED(synth::SpeechToolsAvailable(),
+                              "flite or sox is not installed: nothing to render");
   }
 
   static Audio Render(const std::string& text, const synth::SpeechOptions& o = {}) {

@@ -14,6 +14,7 @@
 
 #include "locomem/agent/speech/word_errors.h"
 #include "locomem/synth/speech.h"
+#include "support/installed.h"
 #include "support/process.h"
 
 namespace locomem::testing {
@@ -44,9 +45,10 @@ std::map<std::string, std::string> ReadTrn(const fs::path& p) {
 class SpeechCliTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!synth::SpeechToolsAvailable()) GTEST_SKIP() << "flite or sox is not installed: no speech to render";
-    if (!fs::exists("/usr/share/pocketsphinx/model/en-us/en-us.lm.bin"))
-      GTEST_SKIP() << "pocketsphinx-en-us is not installed";
+    LOCOMEM_REQUIRE_INSTALLED(synth::SpeechToolsAvailable(),
+                              "flite or sox is not installed: no speech to render");
+    LOCOMEM_REQUIRE_INSTALLED(fs::exists("/usr/share/pocketsphinx/model/en-us/en-us.lm.bin"),
+                              "pocketsphinx-en-us is not installed");
     dir_ = fs::temp_directory_path() / ("locomem-speech-cli-" + std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);

@@ -14,6 +14,7 @@
 #include "locomem/synth/speech.h"
 #include "locomem/text.h"
 #include "prediction_test_util.h"
+#include "support/installed.h"
 #include "support/opus_writer.h"
 
 namespace locomem::testing {
@@ -185,7 +186,8 @@ TEST_F(SpeechServiceTest, EveryBadAudioIsRefusedOverRestJsonAndMultipart) {
 }
 
 TEST_F(SpeechServiceTest, AudioBecomesTheCommandAndTheTranscriptIsReportedAndRemembered) {
-  if (!synth::SpeechToolsAvailable()) GTEST_SKIP() << "flite or sox is not installed: no speech to send";
+  LOCOMEM_REQUIRE_INSTALLED(synth::SpeechToolsAvailable(),
+                            "flite or sox is not installed: no speech to send");
   auto stub = server_->Stub();
   auto req = MakeRequest("heard-grpc", 10.0, "", Mode::kVerticalLadderDown);
   req.set_audio(Rendered("I'm climbing down the vertical ladder."));

@@ -11,6 +11,7 @@
 #include "locomem/agent/speech/pocketsphinx_recognizer.h"
 #include "locomem/synth/speech.h"
 #include "support/fake_openai_server.h"
+#include "support/installed.h"
 
 namespace locomem::agent::speech {
 namespace {
@@ -173,9 +174,11 @@ class RecordingObserver final : public FallbackObserver {
 };
 
 TEST(FallbackRecognizer, TheEmbeddedRecognizerAnswersWhenTheServerFailsAndTheBreakerOpens) {
-  if (!synth::SpeechToolsAvailable()) GTEST_SKIP() << "flite or sox is not installed: no speech to recognise";
+  LOCOMEM_REQUIRE_INSTALLED(synth::SpeechToolsAvailable(),
+                            "flite or sox is not installed: no speech to recognise");
   auto embedded = MakePocketSphinxRecognizer({});
-  if (!embedded.ok()) GTEST_SKIP() << "pocketsphinx-en-us is not installed: " << embedded.status().ToString();
+  LOCOMEM_REQUIRE_INSTALLED(embedded.ok(),
+                            "pocketsphinx-en-us is not installed: " << embedded.status().ToString());
   const auto wav = synth::RenderSpeech("I'm going up the stairs.", {});
   ASSERT_TRUE(wav.ok()) << wav.status().ToString();
   const Audio audio = *DecodeAudio(*wav);
@@ -208,7 +211,7 @@ TEST(FallbackRecognizer, TheEmbeddedRecognizerAnswersWhenTheServerFailsAndTheBre
 
 TEST(FallbackRecognizer, AudioTheServerRejectsIsNotRetriedElsewhereAndADeadlineSkipsTheServer) {
   auto embedded = MakePocketSphinxRecognizer({});
-  if (!embedded.ok()) GTEST_SKIP() << "pocketsphinx-en-us is not installed";
+  LOCOMEM_REQUIRE_INSTALLED(embedded.ok(), "pocketsphinx-en-us is not installed");
   FakeOpenAiServer server;
   server.Enqueue(FakeOpenAiServer::Error(400, "unsupported file"), kTranscriptionsPath);
   FallbackConfig fb;

@@ -10,6 +10,7 @@
 #include <random>
 #include <sstream>
 
+#include "support/installed.h"
 #include "support/ports.h"
 #include "support/process.h"
 
@@ -170,10 +171,8 @@ std::string PostgresServer::CreateDatabase(std::string* error) {
 std::unique_ptr<PostgresServer> PostgresTest::shared_;
 
 void PostgresTest::SetUp() {
-  if (const std::string missing = PostgresServer::MissingReason(); !missing.empty()) {
-    if (std::getenv("CI") != nullptr) FAIL() << "CI is set: " << missing;
-    GTEST_SKIP() << missing;
-  }
+  const std::string missing = PostgresServer::MissingReason();
+  LOCOMEM_REQUIRE_INSTALLED(missing.empty(), missing);
   if (shared_ == nullptr) {
     std::string error;
     shared_ = PostgresServer::Start(&error);

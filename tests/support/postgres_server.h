@@ -7,7 +7,7 @@
 //
 // Tests using it derive from PostgresTest: one server per test process,
 // started by the first test; a test skips only when the binaries are absent,
-// saying so, and fails instead when the environment variable CI is set.
+// saying so, and fails instead under CI (support/installed.h).
 #pragma once
 
 #include <gtest/gtest.h>
