@@ -45,7 +45,10 @@ logging:
   format: text                    # text | json
   level: info
 memory:
-  address: embedded               # or HOST:PORT of locomem-memory
+  address: embedded               # or HOST:PORT of locomem-memory, or a gRPC target URI of several
+                                  # replicas: dns:///memory:50051, ipv4:10.0.0.1:50051,10.0.0.2:50051
+  load_balancing: ""              # "" = round_robin (health-checked) for a URI, pick_first for HOST:PORT;
+                                  # or round_robin | pick_first (docs/CONFIGURATION.md)
   db: locomem-prediction.db       # SQLite file of the embedded store
   call_timeout_ms: 2000           # cap of one memory call
   probe_interval_ms: 1000         # reachability probe of a remote store

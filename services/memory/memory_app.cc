@@ -53,6 +53,22 @@ Status MemoryApp::Start() {
                        .Help("LTM events pruned by background maintenance")
                        .Register(registry)
                        .Add({});
+  // Replicas over one PostgreSQL LTM (0 over SQLite): what to alert on.
+  follow_lag_ = &prometheus::BuildGauge()
+                     .Name("locomem_memory_ltm_follow_lag_seconds")
+                     .Help("Seconds since the LTM last caught up with the PostgreSQL change log")
+                     .Register(registry)
+                     .Add({});
+  applied_sequence_ = &prometheus::BuildGauge()
+                           .Name("locomem_memory_ltm_applied_sequence")
+                           .Help("PostgreSQL change-log sequence applied to this replica's LTM index")
+                           .Register(registry)
+                           .Add({});
+  lagging_gauge_ = &prometheus::BuildGauge()
+                        .Name("locomem_memory_ltm_lagging")
+                        .Help("1 while health is NOT_SERVING for lag (ltm.postgres.max_lag_seconds)")
+                        .Register(registry)
+                        .Add({});
 
   memory::EmbeddedMemoryConfig mc;
   mc.db_path = config_.db;
@@ -153,11 +169,16 @@ void MemoryApp::RefreshGauges() {
 void MemoryApp::UpdateLagHealth() {
   const double max_lag = config_.ltm.postgres.max_lag_seconds;
   const auto lag = memory_->ltm().follow_lag_seconds();
+  if (lag) {
+    follow_lag_->Set(*lag);
+    applied_sequence_->Set(static_cast<double>(memory_->ltm().applied_sequence()));
+  }
   if (!lag || max_lag <= 0.0) return;
   const bool behind = *lag > max_lag;
   std::lock_guard lock(mu_);
   if (stopping_ || behind == lagging_) return;
   lagging_ = behind;
+  lagging_gauge_->Set(behind ? 1.0 : 0.0);
   auto* health = server_->GetHealthCheckService();
   health->SetServingStatus(!behind);
   health->SetServingStatus("locomem.v1.MemoryService", !behind);

@@ -59,6 +59,10 @@ class MemoryApp {
   prometheus::Gauge* sessions_gauge_ = nullptr;
   prometheus::Counter* maintenance_runs_ = nullptr;
   prometheus::Counter* pruned_total_ = nullptr;
+  // PostgreSQL LTM: how far this replica's index trails the shared database.
+  prometheus::Gauge* follow_lag_ = nullptr;
+  prometheus::Gauge* applied_sequence_ = nullptr;
+  prometheus::Gauge* lagging_gauge_ = nullptr;
   std::unique_ptr<memory::EmbeddedMemory> memory_;
   std::unique_ptr<MemoryServiceImpl> service_;
   std::unique_ptr<grpc::Server> server_;

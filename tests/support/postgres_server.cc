@@ -171,7 +171,8 @@ std::unique_ptr<PostgresServer> PostgresTest::shared_;
 
 void PostgresTest::SetUp() {
   if (const std::string missing = PostgresServer::MissingReason(); !missing.empty()) {
-    if (std::getenv("CI") != nullptr) FAIL() << "CI is set: " << missing;
+    if (std::getenv("CI") != nullptr || std::getenv("LOCOMEM_CI") != nullptr)
+      FAIL() << "CI (or LOCOMEM_CI) is set: " << missing;
     GTEST_SKIP() << missing;
   }
   if (shared_ == nullptr) {

@@ -18,21 +18,64 @@ std::chrono::system_clock::time_point ToSystem(memory::Deadline deadline) {
 
 }  // namespace
 
-std::shared_ptr<grpc::Channel> MakeMemoryChannel(const std::string& target, int max_message_bytes,
-                                                 std::shared_ptr<grpc::ChannelCredentials> credentials,
-                                                 const std::string& ssl_target_name) {
+bool IsGrpcTargetUri(const std::string& target) {
+  // The schemes of the resolvers built into gRPC 1.51 (dns is the default
+  // one gRPC puts before a plain "host:port"). "localhost:50051" is not a URI:
+  // its "scheme" is no resolver's.
+  for (const char* scheme : {"dns:", "ipv4:", "ipv6:", "unix:", "unix-abstract:"})
+    if (target.rfind(scheme, 0) == 0) return true;
+  return false;
+}
+
+Status ValidateMemoryTarget(const std::string& target, const std::string& load_balancing) {
+  if (!load_balancing.empty() && load_balancing != "round_robin" && load_balancing != "pick_first")
+    return InvalidArgument("load_balancing: '" + load_balancing + "' is not round_robin or pick_first");
+  if (IsGrpcTargetUri(target)) {
+    const auto colon = target.find(':');
+    if (target.find_first_not_of('/', colon + 1) == std::string::npos)
+      return InvalidArgument("'" + target + "': nothing after the scheme");
+    return Status::Ok();
+  }
+  const auto colon = target.rfind(':');
+  if (colon == std::string::npos || colon == 0 || colon + 1 == target.size())
+    return InvalidArgument("'" + target +
+                           "' is not HOST:PORT nor a gRPC target URI (dns:///HOST:PORT, ipv4:...)");
+  const std::string port = target.substr(colon + 1);
+  if (port.find_first_not_of("0123456789") != std::string::npos || port.size() > 5 || std::stoi(port) < 1 ||
+      std::stoi(port) > 65535)
+    return InvalidArgument("'" + target + "': port is not a number in [1, 65535]");
+  return Status::Ok();
+}
+
+std::string MemoryChannelServiceConfig(const std::string& target, const std::string& load_balancing) {
+  const std::string policy =
+      !load_balancing.empty() ? load_balancing : (IsGrpcTargetUri(target) ? "round_robin" : "");
+  if (policy == "pick_first") return R"({"loadBalancingConfig":[{"pick_first":{}}]})";
+  if (policy != "round_robin") return {};
+  // Client-side health checking (grpc.health.v1 Watch on each subchannel):
+  // round_robin only picks replicas that report the memory service SERVING.
+  return R"({"loadBalancingConfig":[{"round_robin":{}}],)"
+         R"("healthCheckConfig":{"serviceName":"locomem.v1.MemoryService"}})";
+}
+
+std::shared_ptr<grpc::Channel> MakeMemoryChannel(const RemoteMemoryOptions& options) {
   grpc::ChannelArguments args;
-  args.SetMaxReceiveMessageSize(max_message_bytes);
-  args.SetMaxSendMessageSize(max_message_bytes);
-  if (!ssl_target_name.empty()) args.SetSslTargetNameOverride(ssl_target_name);
-  if (!credentials) credentials = grpc::InsecureChannelCredentials();
-  return grpc::CreateCustomChannel(target, credentials, args);
+  args.SetMaxReceiveMessageSize(options.max_message_bytes);
+  args.SetMaxSendMessageSize(options.max_message_bytes);
+  if (!options.ssl_target_name.empty()) args.SetSslTargetNameOverride(options.ssl_target_name);
+  const std::string service_config = MemoryChannelServiceConfig(options.target, options.load_balancing);
+  if (!service_config.empty()) {
+    args.SetServiceConfigJSON(service_config);
+    // The resolver returns no service config of its own (no DNS TXT lookups):
+    // the one above is the channel's.
+    args.SetInt(GRPC_ARG_SERVICE_CONFIG_DISABLE_RESOLUTION, 1);
+  }
+  auto credentials = options.credentials ? options.credentials : grpc::InsecureChannelCredentials();
+  return grpc::CreateCustomChannel(options.target, credentials, args);
 }
 
 RemoteMemory::RemoteMemory(const RemoteMemoryOptions& options)
-    : RemoteMemory(MakeMemoryChannel(options.target, options.max_message_bytes, options.credentials,
-                                     options.ssl_target_name),
-                   options.default_timeout, options.bearer_token) {}
+    : RemoteMemory(MakeMemoryChannel(options), options.default_timeout, options.bearer_token) {}
 
 RemoteMemory::RemoteMemory(std::shared_ptr<grpc::Channel> channel, std::chrono::milliseconds default_timeout,
                            std::string bearer_token)

@@ -53,13 +53,21 @@ Result<std::shared_ptr<RemoteMemory>> ConnectRemoteMemory(const std::string& tar
                                                           std::chrono::milliseconds default_timeout,
                                                           const RemoteMemorySecurity& cfg,
                                                           std::string* description) {
-  LOCOMEM_RETURN_IF_ERROR(ValidateRemoteMemorySecurity(cfg).WithContext("memory.remote"));
-  LOCOMEM_ASSIGN_OR_RETURN(std::string token, ResolveRemoteMemoryToken(cfg));
-  if (description != nullptr) *description = DescribeRemoteMemorySecurity(cfg, token);
   RemoteMemoryOptions o;
   o.target = target;
   o.default_timeout = default_timeout;
+  return ConnectRemoteMemory(std::move(o), cfg, description);
+}
+
+Result<std::shared_ptr<RemoteMemory>> ConnectRemoteMemory(RemoteMemoryOptions o,
+                                                          const RemoteMemorySecurity& cfg,
+                                                          std::string* description) {
+  LOCOMEM_RETURN_IF_ERROR(ValidateRemoteMemorySecurity(cfg).WithContext("memory.remote"));
+  LOCOMEM_ASSIGN_OR_RETURN(std::string token, ResolveRemoteMemoryToken(cfg));
+  if (description != nullptr) *description = DescribeRemoteMemorySecurity(cfg, token);
   o.bearer_token = std::move(token);
+  o.credentials = nullptr;
+  o.ssl_target_name.clear();
   if (cfg.tls.enabled()) {
     auto creds = security::MakeGrpcChannelCredentials(cfg.tls);
     if (!creds.ok()) return creds.status().WithContext("memory.remote.tls");

@@ -36,10 +36,15 @@ Result<std::shared_ptr<memory::MemoryBackend>> App::OpenMemory() {
   }
   // TLS/mTLS and the API token of memory.remote (the token is never logged).
   std::string how;
-  LOCOMEM_ASSIGN_OR_RETURN(
-      auto remote,
-      service::ConnectRemoteMemory(cfg_.memory.address, cfg_.memory.call_timeout, cfg_.memory.remote, &how));
-  spdlog::info("remote memory service at {} ({})", cfg_.memory.address, how);
+  service::RemoteMemoryOptions o;
+  o.target = cfg_.memory.address;
+  o.default_timeout = cfg_.memory.call_timeout;
+  o.load_balancing = cfg_.memory.load_balancing;
+  LOCOMEM_ASSIGN_OR_RETURN(auto remote, service::ConnectRemoteMemory(std::move(o), cfg_.memory.remote, &how));
+  const std::string service_config =
+      service::MemoryChannelServiceConfig(cfg_.memory.address, cfg_.memory.load_balancing);
+  spdlog::info("remote memory service at {} ({}, load balancing {})", cfg_.memory.address, how,
+               service_config.empty() ? std::string("gRPC default") : service_config);
   return std::shared_ptr<memory::MemoryBackend>(std::move(remote));
 }
 

@@ -88,9 +88,10 @@ Status ApplyLogging(const Section& s, LoggingConfig* c) {
 }
 
 Status ApplyMemory(const Section& s, MemoryLinkConfig* c) {
-  LOCOMEM_RETURN_IF_ERROR(
-      s.CheckKeys({"address", "db", "call_timeout_ms", "probe_interval_ms", "remote", "stm", "ltm"}));
+  LOCOMEM_RETURN_IF_ERROR(s.CheckKeys(
+      {"address", "load_balancing", "db", "call_timeout_ms", "probe_interval_ms", "remote", "stm", "ltm"}));
   LOCOMEM_RETURN_IF_ERROR(s.String("address", &c->address));
+  LOCOMEM_RETURN_IF_ERROR(s.String("load_balancing", &c->load_balancing));
   LOCOMEM_RETURN_IF_ERROR(s.String("db", &c->embedded.db_path));
   LOCOMEM_RETURN_IF_ERROR(s.Millis("call_timeout_ms", &c->call_timeout));
   LOCOMEM_RETURN_IF_ERROR(s.Millis("probe_interval_ms", &c->probe_interval));
@@ -224,7 +225,8 @@ Status ValidateConfig(const PredictionConfig& cfg) {
   if (cfg.logging.format != "text" && cfg.logging.format != "json")
     return InvalidArgument("logging.format: '" + cfg.logging.format + "' is not text or json");
   if (cfg.memory.address != "embedded")
-    LOCOMEM_RETURN_IF_ERROR(SplitHostPort(cfg.memory.address).status().WithContext("memory.address"));
+    LOCOMEM_RETURN_IF_ERROR(service::ValidateMemoryTarget(cfg.memory.address, cfg.memory.load_balancing)
+                                .WithContext("memory.address"));
   if (cfg.memory.call_timeout.count() <= 0) return InvalidArgument("memory.call_timeout_ms: must be > 0");
   if (cfg.memory.probe_interval.count() <= 0) return InvalidArgument("memory.probe_interval_ms: must be > 0");
   LOCOMEM_RETURN_IF_ERROR(

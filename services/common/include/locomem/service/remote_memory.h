@@ -9,6 +9,16 @@
 // docs/SECURITY.md); TLS comes with the credentials. ConnectRemoteMemory()
 // (remote_memory_config.h) builds both from the prediction config.
 //
+// Several memory replicas: `target` is any gRPC target. A plain "host:port"
+// connects as gRPC does by default (pick_first over what the name resolves
+// to). A target URI -- "dns:///memory:50051" (every A/AAAA record),
+// "ipv4:10.0.0.1:50051,10.0.0.2:50051", "ipv6:[::1]:50051", "unix:/path" --
+// gets gRPC's round_robin policy through the channel's service config, with
+// client-side health checking of locomem.v1.MemoryService: a replica whose
+// health says NOT_SERVING (e.g. LTM behind PostgreSQL past
+// ltm.postgres.max_lag_seconds) or whose connection fails gets no calls until
+// it is SERVING again. `load_balancing` overrides the policy for either form.
+//
 // Thread safety: all methods may be called concurrently (gRPC stubs are).
 #pragma once
 
@@ -24,7 +34,10 @@
 namespace locomem::service {
 
 struct RemoteMemoryOptions {
-  std::string target;  ///< "host:port"
+  std::string target;  ///< "host:port" or a gRPC target URI (see above)
+  /// "round_robin", "pick_first", or "" = round_robin for a target URI,
+  /// gRPC's default (pick_first, no service config) for "host:port".
+  std::string load_balancing;
   std::chrono::milliseconds default_timeout{2000};
   int max_message_bytes = 64 * 1024 * 1024;
   /// Credentials for the channel; null = insecure (loopback / trusted network).
@@ -81,10 +94,22 @@ class RemoteMemory final : public memory::MemoryBackend {
   std::string bearer_token_;
 };
 
-/// A channel to `target` with raised message limits (and the given credentials, or insecure;
-/// `ssl_target_name` overrides the name verified in a TLS server certificate).
-std::shared_ptr<grpc::Channel> MakeMemoryChannel(
-    const std::string& target, int max_message_bytes,
-    std::shared_ptr<grpc::ChannelCredentials> credentials = nullptr, const std::string& ssl_target_name = {});
+/// A channel to options.target with raised message limits, the credentials
+/// (null = insecure), the TLS name override and the load-balancing service
+/// config of MemoryChannelServiceConfig().
+std::shared_ptr<grpc::Channel> MakeMemoryChannel(const RemoteMemoryOptions& options);
+
+/// True when `target` starts with a gRPC resolver scheme this build knows
+/// (dns:, ipv4:, ipv6:, unix:, unix-abstract:), i.e. it is not "host:port".
+bool IsGrpcTargetUri(const std::string& target);
+
+/// Checks `load_balancing` ("", "round_robin", "pick_first") and the shape of
+/// `target`: a target URI needs something after its scheme, anything else
+/// must be HOST:PORT with a port in [1, 65535]. INVALID_ARGUMENT otherwise.
+Status ValidateMemoryTarget(const std::string& target, const std::string& load_balancing);
+
+/// The service config JSON for the channel ("" = none: gRPC's defaults):
+/// round_robin with health checking of locomem.v1.MemoryService, or pick_first.
+std::string MemoryChannelServiceConfig(const std::string& target, const std::string& load_balancing);
 
 }  // namespace locomem::service

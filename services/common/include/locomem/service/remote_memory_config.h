@@ -71,6 +71,11 @@ Result<std::shared_ptr<RemoteMemory>> ConnectRemoteMemory(const std::string& tar
                                                           std::chrono::milliseconds default_timeout,
                                                           const RemoteMemorySecurity& cfg,
                                                           std::string* description = nullptr);
+/// The same with the target, timeout and load-balancing policy of `base`
+/// (its credentials, TLS name and token are replaced by those of `cfg`).
+Result<std::shared_ptr<RemoteMemory>> ConnectRemoteMemory(RemoteMemoryOptions base,
+                                                          const RemoteMemorySecurity& cfg,
+                                                          std::string* description = nullptr);
 
 /// One log-safe line: "TLS (CA ..., client certificate ...), API token <redacted sha256:...>".
 std::string DescribeRemoteMemorySecurity(const RemoteMemorySecurity& cfg, const std::string& token);

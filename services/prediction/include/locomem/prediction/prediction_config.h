@@ -111,7 +111,11 @@ struct LoggingConfig {
 };
 
 struct MemoryLinkConfig {
-  std::string address = "embedded";  ///< "embedded" or HOST:PORT of locomem-memory; env LOCOMEM_MEMORY
+  /// "embedded", HOST:PORT of locomem-memory, or a gRPC target URI of several
+  /// replicas (dns:///HOST:PORT, ipv4:IP:PORT,IP:PORT; remote_memory.h); env LOCOMEM_MEMORY
+  std::string address = "embedded";
+  /// "" (round_robin for a target URI, pick_first for HOST:PORT), round_robin or pick_first.
+  std::string load_balancing;
   std::chrono::milliseconds call_timeout{2000};
   std::chrono::milliseconds probe_interval{1000};
   /// `memory.remote`: TLS/mTLS and the API token of the link to a remote
