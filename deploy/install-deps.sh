@@ -35,6 +35,7 @@ build_pkgs=(
   libwebrtc-audio-processing-dev
   flite sox sctk
   postgresql postgresql-15
+  haproxy
 )
 
 case "$mode" in

@@ -1,0 +1,205 @@
+// The shipped haproxy config (deploy/haproxy/haproxy.cfg) in front of two
+// real locomem-prediction replicas on loopback: `haproxy -c` accepts the
+// file; gRPC Predict (HTTP/2 end to end) and REST predict through haproxy
+// reach both replicas; after kill -9 of one, haproxy's /readyz checks take it
+// out and every call is answered by the survivor.
+//
+// The config is the shipped file itself: its addresses and ports come from
+// the environment (LOCOMEM_PRED*_*, LOCOMEM_LB_*), which the test points at
+// free loopback ports. haproxy is installed by deploy/install-deps.sh: the
+// tests skip without it, and fail instead under CI (CI or LOCOMEM_CI set).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include "cert_fixture.h"
+#include "locomem/v1/prediction.grpc.pb.h"
+#include "service_launch.h"
+#include "support/ports.h"
+
+namespace locomem::testing {
+namespace {
+
+const std::string kShippedConfig = std::string(LOCOMEM_SOURCE_DIR) + "/deploy/haproxy/haproxy.cfg";
+
+std::string HaproxyPath() {
+  for (const char* p : {"/usr/sbin/haproxy", "/usr/bin/haproxy", "/usr/local/sbin/haproxy"})
+    if (access(p, X_OK) == 0) return p;
+  return {};
+}
+
+bool UnderCi() {
+  return std::getenv("CI") != nullptr || std::getenv("LOCOMEM_CI") != nullptr;
+}
+
+#define REQUIRE_HAPROXY()                                                                       \
+  do {                                                                                          \
+    if (HaproxyPath().empty()) {                                                                \
+      if (UnderCi()) FAIL() << "haproxy is not installed (deploy/install-deps.sh installs it)"; \
+      GTEST_SKIP() << "haproxy is not installed (deploy/install-deps.sh installs it)";          \
+    }                                                                                           \
+  } while (false)
+
+TEST(LoadBalancerConfig, HaproxyAcceptsTheShippedFile) {
+  REQUIRE_HAPROXY();
+  const std::string dir = MakeTempDir("locomem-haproxy-check");
+  auto check = ChildProcess::Start(
+      ChildProcess::Options::Command(HaproxyPath(), {"-c", "-f", kShippedConfig}, dir + "/check.log"));
+  ASSERT_NE(check, nullptr);
+  const auto code = check->Wait(std::chrono::seconds(60));
+  EXPECT_EQ(code, 0) << check->Log();
+  EXPECT_NE(check->Log().find("Configuration file is valid"), std::string::npos) << check->Log();
+}
+
+// haproxy's view of one server: the status column of the stats CSV ("UP", "DOWN", ...).
+std::map<std::string, std::string> ServerStates(int stats_port) {
+  httplib::Client c("127.0.0.1", stats_port);
+  c.set_connection_timeout(std::chrono::seconds(2));
+  c.set_read_timeout(std::chrono::seconds(5));
+  c.set_url_encode(false);  // ";csv" as it is, not %3B
+  std::map<std::string, std::string> out;
+  auto res = c.Get("/stats;csv");
+  if (!res || res->status != 200) return out;
+  std::istringstream lines(res->body);
+  for (std::string line; std::getline(lines, line);) {
+    std::vector<std::string> cols;
+    std::istringstream fields(line);
+    for (std::string f; std::getline(fields, f, ',');) cols.push_back(f);
+    // pxname,svname,...: column 17 is status.
+    if (cols.size() > 17 && cols[0].rfind("prediction_", 0) == 0 && cols[1].rfind("pred", 0) == 0)
+      out[cols[0] + "/" + cols[1]] = cols[17];
+  }
+  return out;
+}
+
+// Sum of locomem_predictions_total over its labels, read from a replica's /metrics.
+double Predictions(const Service& replica) {
+  auto http = replica.Http({});
+  auto res = http->Get("/metrics");
+  if (!res || res->status != 200) return -1;
+  double sum = 0;
+  std::istringstream lines(res->body);
+  for (std::string line; std::getline(lines, line);)
+    if (line.rfind("locomem_predictions_total{", 0) == 0) sum += std::stod(line.substr(line.rfind(' ') + 1));
+  return sum;
+}
+
+class LoadBalancer : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    REQUIRE_HAPROXY();
+    for (auto* r : {&r1_, &r2_}) {
+      *r = StartPredictionService(Launch{});
+      ASSERT_TRUE(*r);
+    }
+    dir_ = MakeTempDir("locomem-haproxy");
+    for (int attempt = 0; attempt < 4 && !haproxy_; ++attempt) {
+      grpc_port_ = PickFreePort();
+      http_port_ = PickFreePort();
+      stats_port_ = PickFreePort();
+      ChildProcess::Options o =
+          ChildProcess::Options::Command(HaproxyPath(), {"-db", "-f", kShippedConfig}, dir_ + "/haproxy.log");
+      o.env = {{"LOCOMEM_LB_GRPC_BIND", LoopbackAddress(grpc_port_)},
+               {"LOCOMEM_LB_HTTP_BIND", LoopbackAddress(http_port_)},
+               {"LOCOMEM_LB_STATS_BIND", LoopbackAddress(stats_port_)},
+               {"LOCOMEM_PRED1_HOST", "127.0.0.1"},
+               {"LOCOMEM_PRED2_HOST", "127.0.0.1"},
+               {"LOCOMEM_PRED1_GRPC_PORT", std::to_string(r1_->grpc_port)},
+               {"LOCOMEM_PRED1_HTTP_PORT", std::to_string(r1_->http_port)},
+               {"LOCOMEM_PRED2_GRPC_PORT", std::to_string(r2_->grpc_port)},
+               {"LOCOMEM_PRED2_HTTP_PORT", std::to_string(r2_->http_port)}};
+      std::string error;
+      haproxy_ = ChildProcess::Start(o, &error);
+      ASSERT_NE(haproxy_, nullptr) << error;
+      if (WaitUntil([&] { return !haproxy_->Running() || AllServers("UP"); }, std::chrono::seconds(30)) &&
+          haproxy_->Running())
+        break;
+      const bool port_race = haproxy_->Log().find("cannot bind") != std::string::npos;
+      std::string states;
+      for (const auto& [server, state] : ServerStates(stats_port_)) states += " " + server + "=" + state;
+      ASSERT_TRUE(port_race) << "haproxy did not see both replicas UP (" << states << "):\n" << haproxy_->Log();
+      haproxy_.reset();
+    }
+    ASSERT_NE(haproxy_, nullptr) << "no free ports for haproxy";
+    grpc::ChannelArguments args;
+    args.SetMaxSendMessageSize(64 << 20);
+    args.SetMaxReceiveMessageSize(64 << 20);
+    stub_ = v1::PredictionService::NewStub(
+        grpc::CreateCustomChannel(LoopbackAddress(grpc_port_), grpc::InsecureChannelCredentials(), args));
+  }
+
+  void TearDown() override {
+    if (haproxy_ && haproxy_->Running()) haproxy_->Terminate(std::chrono::seconds(10));
+  }
+
+  bool AllServers(const std::string& state, const std::string& name = "") const {
+    const auto states = ServerStates(stats_port_);
+    int matching = 0;
+    for (const auto& [server, s] : states)
+      if (name.empty() || (server.size() > name.size() && server.substr(server.size() - name.size()) == name))
+        matching += s == state ? 1 : -100;
+    return matching == (name.empty() ? 4 : 2);
+  }
+
+  grpc::Status GrpcPredict(const std::string& session) {
+    auto ctx = CallContext("");
+    v1::PredictResult r;
+    return stub_->Predict(ctx.get(), PredictRequestFor(session, ++ts_, Mode::kLevelGround), &r);
+  }
+  int RestPredict(const std::string& session) {
+    httplib::Client c("127.0.0.1", http_port_);
+    c.set_read_timeout(std::chrono::seconds(30));
+    auto res = c.Post("/v1/predict", PredictJsonFor(session, ++ts_, Mode::kLevelGround), "application/json");
+    return res ? res->status : -1;
+  }
+
+  std::unique_ptr<Service> r1_;
+  std::unique_ptr<Service> r2_;
+  std::string dir_;
+  std::unique_ptr<ChildProcess> haproxy_;
+  std::unique_ptr<v1::PredictionService::Stub> stub_;
+  int grpc_port_ = 0;
+  int http_port_ = 0;
+  int stats_port_ = 0;
+  double ts_ = 0;
+};
+
+TEST_F(LoadBalancer, GrpcAndRestReachBothReplicasAndTheSurvivorTakesAllAfterKill9) {
+  // gRPC: one client channel, calls balanced one by one over HTTP/2.
+  for (int i = 0; i < 6; ++i) {
+    const grpc::Status s = GrpcPredict("lb-grpc");
+    ASSERT_TRUE(s.ok()) << s.error_message() << "\n" << haproxy_->Log();
+  }
+  const double g1 = Predictions(*r1_);
+  const double g2 = Predictions(*r2_);
+  EXPECT_GT(g1, 0) << "no gRPC call reached replica 1";
+  EXPECT_GT(g2, 0) << "no gRPC call reached replica 2";
+  EXPECT_EQ(g1 + g2, 6);
+  // REST.
+  for (int i = 0; i < 6; ++i) ASSERT_EQ(RestPredict("lb-rest"), 200) << haproxy_->Log();
+  EXPECT_GT(Predictions(*r1_), g1) << "no REST call reached replica 1";
+  EXPECT_GT(Predictions(*r2_), g2) << "no REST call reached replica 2";
+  EXPECT_EQ(Predictions(*r1_) + Predictions(*r2_), 12);
+
+  r1_->process->Kill();  // SIGKILL
+  // Bounded wait for the health checks (1 s apart, 2 failures) to mark it DOWN.
+  ASSERT_TRUE(WaitUntil([&] { return AllServers("DOWN", "/pred1"); }, std::chrono::seconds(30)))
+      << haproxy_->Log();
+  EXPECT_TRUE(AllServers("UP", "/pred2"));
+  const double before = Predictions(*r2_);
+  for (int i = 0; i < 5; ++i) {
+    const grpc::Status s = GrpcPredict("lb-after");
+    EXPECT_TRUE(s.ok()) << s.error_message();
+    EXPECT_EQ(RestPredict("lb-after"), 200);
+  }
+  EXPECT_EQ(Predictions(*r2_), before + 10);
+  EXPECT_TRUE(haproxy_->Running()) << haproxy_->Log();
+}
+
+}  // namespace
+}  // namespace locomem::testing
