@@ -8,7 +8,9 @@
   CI runs (.ci/run -> scripts/test.sh -> deploy/install-deps.sh), its runtime
   stage with `install-deps.sh --runtime` and nothing else, runs as a non-root
   user, uses exec-form ENTRYPOINT/CMD and a locomem-probe HEALTHCHECK;
-- compose and the Kubernetes manifests have the required shape;
+- compose and the Kubernetes manifests have the required shape, the compose
+  profile `scaled` and the Kubernetes overlay deploy/k8s/scaled included
+  (scaled_files.py);
 - the systemd units carry the hardening options and pass systemd-analyze verify;
 - the flags used in the units/Dockerfile/compose/manifests are accepted by the
   built binaries (`--help`), when those are built;
@@ -275,21 +277,32 @@ class FlagsMatchBinaries(unittest.TestCase):
                     probe = json.loads(r[r.index("CMD") + 3:].strip())
                     uses.append(("locomem-probe", probe[1:], f"Dockerfile:{name} HEALTHCHECK"))
         compose = yaml.safe_load(read("deploy/compose.yaml"))
-        for svc, binary in (("memory", "locomem-memory"), ("prediction", "locomem-prediction")):
-            uses.append((binary, compose["services"][svc]["command"], f"compose {svc}"))
-            uses.append(("locomem-probe", compose["services"][svc]["healthcheck"]["test"][2:], f"compose {svc}"))
-        for path in glob.glob(os.path.join(DEPLOY, "k8s", "*.yaml")):
+        for svc, spec in compose["services"].items():
+            image = spec.get("image", "")
+            if not image.startswith("locomem-"):
+                continue  # postgres, haproxy
+            binary = image.split(":")[0]
+            uses.append((binary, spec["command"], f"compose {svc}"))
+            uses.append(("locomem-probe", spec["healthcheck"]["test"][2:], f"compose {svc}"))
+        manifests = glob.glob(os.path.join(DEPLOY, "k8s", "*.yaml"))
+        manifests += glob.glob(os.path.join(DEPLOY, "k8s", "scaled", "*.yaml"))
+        for path in manifests:
             with open(path, encoding="utf-8") as f:
                 docs = list(yaml.safe_load_all(f))
             for doc in docs:
                 if doc and doc.get("kind") in ("StatefulSet", "Deployment"):
                     for c in doc["spec"]["template"]["spec"]["containers"]:
+                        if not c["image"].startswith("locomem-"):
+                            continue  # the example PostgreSQL
                         binary = "locomem-" + c["image"].split(":")[0].split("locomem-")[-1]
                         uses.append((binary, c["args"], path))
                         for probe in ("livenessProbe", "readinessProbe", "startupProbe"):
                             cmd = c.get(probe, {}).get("exec", {}).get("command")
                             if cmd:
                                 uses.append((os.path.basename(cmd[0]), cmd[1:], f"{path} {probe}"))
+                if doc and doc.get("kind") == "CronJob":
+                    for c in doc["spec"]["jobTemplate"]["spec"]["template"]["spec"]["containers"]:
+                        uses.append((os.path.basename(c["command"][0]), c["command"][1:], path))
         return uses
 
     def test_flags_are_accepted(self):
@@ -297,15 +310,22 @@ class FlagsMatchBinaries(unittest.TestCase):
             self.skipTest("no build directory given")
         paths = {"locomem-memory": "services/memory/locomem-memory",
                  "locomem-prediction": "services/prediction/locomem-prediction",
-                 "locomem-probe": "services/probe/locomem-probe"}
+                 "locomem-probe": "services/probe/locomem-probe",
+                 "locomem": "clients/cli/locomem"}
         missing = []
         for binary, argv, where in self.flag_uses():
             exe = os.path.join(BUILD, paths[binary])
             if not os.access(exe, os.X_OK):
                 missing.append(binary)
                 continue
-            help_text = subprocess.run([exe, "--help"], capture_output=True, text=True, timeout=30)
-            text = help_text.stdout + help_text.stderr
+            cmds = [[exe]]
+            if binary == "locomem":  # `locomem memory ... maintain`: every level's own flags
+                sub = [a for a in argv if a in ("memory", "maintain")]
+                cmds = [[exe] + sub[:i] for i in range(len(sub) + 1)]
+            text = ""
+            for cmd in cmds:
+                help_text = subprocess.run(cmd + ["--help"], capture_output=True, text=True, timeout=30)
+                text += help_text.stdout + help_text.stderr
             for flag in [a.split("=")[0] for a in argv if a.startswith("--")]:
                 self.assertRegex(text, r"(^|[\s,])" + re.escape(flag) + r"\b", f"{where}: {binary} has no {flag}")
         if missing:
@@ -322,6 +342,8 @@ class DebianPackage(unittest.TestCase):
         self.assertIsNotNone(m)
         self.assertEqual([p.strip() for p in m.group(1).split(",")], runtime_packages())
 
+
+from scaled_files import ComposeScaled, KubernetesScaled, ScaledMemoryConfig  # noqa: E402,F401
 
 if __name__ == "__main__":
     unittest.main(argv=[sys.argv[0], "-v"])

@@ -1,0 +1,18 @@
+# locomem-memory as one of several replicas over one PostgreSQL LTM (the same
+# file as deploy/scaled/memory.yaml). The DSN comes from LOCOMEM_PG_DSN.
+apiVersion: v1
+kind: ConfigMap
+metadata:
+  name: locomem-memory-scaled
+  labels: {app.kubernetes.io/part-of: locomem}
+data:
+  memory.yaml: |
+    listen: 0.0.0.0:50051
+    metrics_listen: 0.0.0.0:9461
+    maintenance_interval_seconds: 0   # the CronJob locomem-memory-maintenance runs it, once
+    shutdown_grace_seconds: 10
+    ltm:
+      store: postgres
+      index: hnsw
+      postgres:
+        max_lag_seconds: 5
