@@ -79,9 +79,10 @@ struct Replica {
   ~Replica() { server->Shutdown(std::chrono::system_clock::now()); }
 };
 
-std::unique_ptr<RemoteMemory> Connect(const std::string& target) {
+std::unique_ptr<RemoteMemory> Connect(const std::string& target, const std::string& load_balancing = "") {
   RemoteMemoryOptions o;
   o.target = target;
+  o.load_balancing = load_balancing;
   o.default_timeout = std::chrono::seconds(10);
   return std::make_unique<RemoteMemory>(o);
 }
@@ -160,6 +161,21 @@ TEST(MemoryBalancing, AStoppedReplicaLeavesTheRotationAndThePlainAddressStillWor
   EXPECT_TRUE(plain->ListSessions().ok());
   EXPECT_TRUE(plain->Reachable());
   EXPECT_EQ(b.service.calls(), b_calls + 11);
+}
+
+TEST(MemoryBalancing, PickFirstKeepsEveryCallOnOneReplicaAndFailsOverToTheNext) {
+  auto a = std::make_unique<Replica>();
+  Replica b;
+  auto remote = Connect("ipv4:" + a->address() + "," + b.address(), "pick_first");
+  for (int i = 0; i < 10; ++i) ASSERT_TRUE(remote->ListSessions().ok());
+  EXPECT_EQ(a->service.calls(), 10);
+  EXPECT_EQ(b.service.calls(), 0);
+  a.reset();
+  ASSERT_TRUE(
+      locomem::testing::WaitUntil([&] { return remote->ListSessions().ok(); }, std::chrono::seconds(10)));
+  const int b_calls = b.service.calls();
+  for (int i = 0; i < 5; ++i) EXPECT_TRUE(remote->ListSessions().ok());
+  EXPECT_EQ(b.service.calls(), b_calls + 5);
 }
 
 }  // namespace
