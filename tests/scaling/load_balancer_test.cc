@@ -2,7 +2,8 @@
 // real locomem-prediction replicas on loopback: `haproxy -c` accepts the
 // file; gRPC Predict (HTTP/2 end to end) and REST predict through haproxy
 // reach both replicas; after kill -9 of one, haproxy's /readyz checks take it
-// out and every call is answered by the survivor.
+// out and every call is answered by the survivor; an overloaded replica
+// (/readyz 503) is taken out until it has caught up.
 //
 // The config is the shipped file itself: its addresses and ports come from
 // the environment (LOCOMEM_PRED*_*, LOCOMEM_LB_*), which the test points at
@@ -11,11 +12,15 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cstdlib>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <sstream>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "cert_fixture.h"
 #include "locomem/v1/prediction.grpc.pb.h"
@@ -54,6 +59,8 @@ TEST(LoadBalancerConfig, HaproxyAcceptsTheShippedFile) {
   const auto code = check->Wait(std::chrono::seconds(60));
   EXPECT_EQ(code, 0) << check->Log();
   EXPECT_NE(check->Log().find("Configuration file is valid"), std::string::npos) << check->Log();
+  std::error_code ec;
+  std::filesystem::remove_all(dir, ec);
 }
 
 // haproxy's view of one server: the status column of the stats CSV ("UP", "DOWN", ...).
@@ -91,12 +98,15 @@ double Predictions(const Service& replica) {
 
 class LoadBalancer : public ::testing::Test {
  protected:
+  /// How replica 1 is started (replica 2 always with the defaults).
+  virtual Launch FirstReplica() const { return Launch{}; }
+
   void SetUp() override {
     REQUIRE_HAPROXY();
-    for (auto* r : {&r1_, &r2_}) {
-      *r = StartPredictionService(Launch{});
-      ASSERT_TRUE(*r);
-    }
+    r1_ = StartPredictionService(FirstReplica());
+    ASSERT_TRUE(r1_);
+    r2_ = StartPredictionService(Launch{});
+    ASSERT_TRUE(r2_);
     dir_ = MakeTempDir("locomem-haproxy");
     for (int attempt = 0; attempt < 4 && !haproxy_; ++attempt) {
       grpc_port_ = PickFreePort();
@@ -122,7 +132,8 @@ class LoadBalancer : public ::testing::Test {
       const bool port_race = haproxy_->Log().find("cannot bind") != std::string::npos;
       std::string states;
       for (const auto& [server, state] : ServerStates(stats_port_)) states += " " + server + "=" + state;
-      ASSERT_TRUE(port_race) << "haproxy did not see both replicas UP (" << states << "):\n" << haproxy_->Log();
+      ASSERT_TRUE(port_race) << "haproxy did not see both replicas UP (" << states << "):\n"
+                             << haproxy_->Log();
       haproxy_.reset();
     }
     ASSERT_NE(haproxy_, nullptr) << "no free ports for haproxy";
@@ -135,6 +146,8 @@ class LoadBalancer : public ::testing::Test {
 
   void TearDown() override {
     if (haproxy_ && haproxy_->Running()) haproxy_->Terminate(std::chrono::seconds(10));
+    std::error_code ec;
+    if (!dir_.empty()) std::filesystem::remove_all(dir_, ec);
   }
 
   bool AllServers(const std::string& state, const std::string& name = "") const {
@@ -199,6 +212,53 @@ TEST_F(LoadBalancer, GrpcAndRestReachBothReplicasAndTheSurvivorTakesAllAfterKill
   }
   EXPECT_EQ(Predictions(*r2_), before + 10);
   EXPECT_TRUE(haproxy_->Running()) << haproxy_->Log();
+}
+
+// Replica 1 queues what it cannot start within 20 ms (overload_action
+// queue): a backlog makes it overloaded, /readyz 503, without shedding.
+class OverloadedReplica : public LoadBalancer {
+ protected:
+  Launch FirstReplica() const override {
+    Launch l;
+    l.server_yaml = "decision_budget_ms: 20\noverload_action: queue\nmax_pending: 4096";
+    return l;
+  }
+};
+
+TEST_F(OverloadedReplica, IsTakenOutWhileOverloadedAndComesBackAfter) {
+  // Callers straight to replica 1 (not through haproxy), many at once, until
+  // haproxy has taken it out: its events wait past their decision budget.
+  std::atomic<bool> stop{false};
+  std::vector<std::thread> callers;
+  for (int t = 0; t < 48; ++t) {
+    callers.emplace_back([&, t] {
+      auto stub = v1::PredictionService::NewStub(r1_->Channel({}));
+      const auto request = PredictRequestFor("load-" + std::to_string(t), 1.0, Mode::kLevelGround);
+      for (double ts = 1.0; !stop.load(); ts += 1.0) {
+        auto req = request;
+        req.set_timestamp(ts);
+        auto ctx = CallContext("");
+        v1::PredictResult r;
+        (void)stub->Predict(ctx.get(), req, &r);
+      }
+    });
+  }
+  const bool out = WaitUntil([&] { return AllServers("DOWN", "/pred1"); }, std::chrono::seconds(60));
+  // Meanwhile haproxy's callers are answered by replica 2.
+  const grpc::Status during = GrpcPredict("lb-during");
+  const int rest_during = RestPredict("lb-during");
+  stop.store(true);
+  for (auto& c : callers) c.join();
+  ASSERT_TRUE(out) << "haproxy never took the overloaded replica out\n" << r1_->Log();
+  EXPECT_TRUE(during.ok()) << during.error_message();
+  EXPECT_EQ(rest_during, 200);
+  EXPECT_NE(r1_->Log().find("overloaded"), std::string::npos) << r1_->Log();
+  // Out for its answer (/readyz 503 "overloaded"), not for a dead process.
+  EXPECT_NE(haproxy_->Log().find("pred1 is DOWN, reason: Layer7 wrong status, code: 503"), std::string::npos)
+      << haproxy_->Log();
+  // The backlog gone, /readyz is 200 again: back in rotation (rise 2).
+  EXPECT_TRUE(WaitUntil([&] { return AllServers("UP"); }, std::chrono::seconds(60))) << haproxy_->Log();
+  EXPECT_TRUE(r1_->process->Running());
 }
 
 }  // namespace
