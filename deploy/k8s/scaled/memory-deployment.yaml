@@ -100,7 +100,8 @@ spec:
             - name: maintain
               image: locomem-memory:0.1.0
               imagePullPolicy: IfNotPresent
-              command: ["/usr/bin/locomem", "memory", "--target", "dns:///locomem-memory:50051", "maintain"]
+              command: ["/usr/bin/locomem", "memory", "--target", "dns:///locomem-memory:50051",
+                        "--timeout", "600", "maintain"]
               securityContext:
                 allowPrivilegeEscalation: false
                 readOnlyRootFilesystem: true
