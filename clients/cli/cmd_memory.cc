@@ -137,7 +137,9 @@ void AddMemoryCommand(CLI::App& app, int& exit_code, const config::Environment& 
   auto options = std::make_shared<MemoryCliOptions>();
   CLI::App* memory_app = app.add_subcommand("memory", "Inspect and administer short- and long-term memory");
   memory_app->require_subcommand(1);
-  memory_app->add_option("--target", options->target, "memory service address HOST:PORT");
+  memory_app->add_option(
+      "--target", options->target,
+      "memory service address HOST:PORT, or a gRPC target URI (dns:///HOST:PORT, ipv4:...)");
   memory_app->add_option("--db", options->db, "LTM database file (opened in this process)");
   memory_app->add_option("--index", options->index, "vector index for --db: exact or hnsw")
       ->check(CLI::IsMember({"exact", "hnsw"}));

@@ -25,7 +25,9 @@ int main(int argc, char** argv) {
   cli.add_option("--http-listen", http_listen,
                  "REST address HOST:PORT, or 'off' (default 127.0.0.1:8080; env LOCOMEM_HTTP_LISTEN)");
   cli.add_option("--memory", memory,
-                 "'embedded' (default) or HOST:PORT of locomem-memory (env LOCOMEM_MEMORY)");
+                 "'embedded' (default), HOST:PORT of locomem-memory, or a gRPC target URI of several "
+                 "replicas, e.g. dns:///memory:50051 or ipv4:10.0.0.5:50051,10.0.0.6:50051 (round_robin; "
+                 "env LOCOMEM_MEMORY)");
   cli.add_option("--db", db, "SQLite file of the embedded store (env LOCOMEM_DB)");
   cli.add_option("--backend", backend,
                  "default perception backend: local | openai | cascade (env LOCOMEM_BACKEND)");
