@@ -32,8 +32,8 @@ class PredictionOverMemoryReplicas : public PostgresTest {
     return StartMemoryService(l);
   }
 
-  // The MemoryService calls a replica served: locomem_memory_requests_total summed over its labels.
-  static double Served(int metrics_port) {
+  // A metric of a replica's /metrics summed over its labels (`name{...} v` or `name v`).
+  static double Metric(int metrics_port, const std::string& name) {
     httplib::Client c("127.0.0.1", metrics_port);
     c.set_read_timeout(std::chrono::seconds(10));
     auto res = c.Get("/metrics");
@@ -42,10 +42,12 @@ class PredictionOverMemoryReplicas : public PostgresTest {
     double sum = 0;
     std::istringstream lines(res->body);
     for (std::string line; std::getline(lines, line);)
-      if (line.rfind("locomem_memory_requests_total{", 0) == 0)
+      if (line.rfind(name + "{", 0) == 0 || line.rfind(name + " ", 0) == 0)
         sum += std::stod(line.substr(line.rfind(' ') + 1));
     return sum;
   }
+  // The MemoryService calls a replica served.
+  static double Served(int metrics_port) { return Metric(metrics_port, "locomem_memory_requests_total"); }
 
   // The STM sessions a replica holds (each replica has its own STM).
   static int Sessions(const Service& replica) {
@@ -89,6 +91,17 @@ TEST_F(PredictionOverMemoryReplicas, CallsSpreadOverBothAndKill9OfOneKeepsPredic
   EXPECT_GT(Served(a_metrics), a0) << "no memory call reached replica A";
   EXPECT_GT(Served(b_metrics), b0) << "no memory call reached replica B";
   const int on_b = Sessions(*b);
+  // Both follow the shared LTM: the same change-log sequence once caught up, not lagging.
+  EXPECT_TRUE(WaitUntil(
+      [&] {
+        const double sa = Metric(a_metrics, "locomem_memory_ltm_applied_sequence");
+        return sa > 0 && sa == Metric(b_metrics, "locomem_memory_ltm_applied_sequence");
+      },
+      std::chrono::seconds(30)))
+      << Metric(a_metrics, "locomem_memory_ltm_applied_sequence") << " vs "
+      << Metric(b_metrics, "locomem_memory_ltm_applied_sequence");
+  EXPECT_EQ(Metric(a_metrics, "locomem_memory_ltm_lagging"), 0);
+  EXPECT_LT(Metric(b_metrics, "locomem_memory_ltm_follow_lag_seconds"), 5);
 
   a->process->Kill();  // SIGKILL: no goodbye to the channel
   // Every prediction is answered (degraded ones too) while the channel drops
