@@ -149,9 +149,6 @@ services:
 
   memory-2:
     <<: *memory-replica
-    environment:
-      <<: *memory-env
-      LOCOMEM_MEMORY_MAINTENANCE_INTERVAL: "0"  # memory-1 runs maintenance
     networks:
       default:
         aliases: [memory-pool]

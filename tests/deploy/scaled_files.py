@@ -5,8 +5,9 @@
   prediction replicas using both memory replicas, haproxy in front, health
   checks and start ordering; the single-node services keep no profile;
 - the Kubernetes overlay deploy/k8s/scaled: memory as a Deployment of N
-  replicas over the DSN Secret instead of the base StatefulSet, maintenance
-  from one CronJob, prediction replicas over dns:///locomem-memory:50051, an
+  replicas over the DSN Secret instead of the base StatefulSet, STM in
+  PostgreSQL and maintenance in every replica (claimed once per namespace),
+  prediction replicas over dns:///locomem-memory:50051, an
   example PostgreSQL StatefulSet;
 - the memory configs of both load in the real binary (--print-config).
 """
@@ -60,8 +61,12 @@ class ComposeScaled(unittest.TestCase):
             self.assertEqual(mem["healthcheck"]["test"][:2], ["CMD", "/usr/bin/locomem-probe"])
             self.assertIn("./scaled/memory.yaml:/etc/locomem/memory.yaml:ro", mem["volumes"])
             self.assertEqual(mem["networks"]["default"]["aliases"], ["memory-pool"])
-        self.assertEqual(self.services["memory-2"]["environment"]["LOCOMEM_MEMORY_MAINTENANCE_INTERVAL"], "0")
-        self.assertNotIn("LOCOMEM_MEMORY_MAINTENANCE_INTERVAL", self.services["memory-1"]["environment"])
+        for name in ("memory-1", "memory-2"):
+            # Maintenance is claimed per namespace in PostgreSQL: every replica runs its pass.
+            self.assertNotIn("LOCOMEM_MEMORY_MAINTENANCE_INTERVAL", self.services[name].get("environment", {}))
+        scaled = yaml.safe_load(open(os.path.join(DEPLOY, "scaled", "memory.yaml"), encoding="utf-8"))
+        self.assertEqual(scaled["stm"]["store"], "postgres", "replicas share each session's STM")
+        self.assertGreater(scaled["maintenance_interval_seconds"], 0)
         text = open(os.path.join(DEPLOY, "compose.yaml"), encoding="utf-8").read()
         self.assertFalse(re.search(r"password=(?!\$\{)", text), "no literal password in compose.yaml")
 
@@ -127,12 +132,11 @@ class KubernetesScaled(unittest.TestCase):
         self.assertEqual(base_svc["spec"]["clusterIP"], "None")
         labels = dep["spec"]["template"]["metadata"]["labels"]
         self.assertTrue(base_svc["spec"]["selector"].items() <= labels.items())
-        cron = self.by_kind["CronJob"][0]
-        cmd = cron["spec"]["jobTemplate"]["spec"]["template"]["spec"]["containers"][0]["command"]
-        self.assertEqual(cmd[-1], "maintain")
+        self.assertNotIn("CronJob", self.by_kind, "maintenance is claimed by the replicas themselves")
         cfg = yaml.safe_load(self.by_kind["ConfigMap"][0]["data"]["memory.yaml"])
         self.assertEqual(cfg["ltm"]["store"], "postgres")
-        self.assertEqual(cfg["maintenance_interval_seconds"], 0, "the CronJob maintains, not each replica")
+        self.assertEqual(cfg["stm"]["store"], "postgres")
+        self.assertGreater(cfg["maintenance_interval_seconds"], 0)
 
     def test_prediction_replicas_over_every_memory_replica(self):
         patch = [p for p in self.kust["patches"] if p["target"]["kind"] == "Deployment"][0]

@@ -2,8 +2,9 @@
 # `kubectl apply -k deploy/k8s`. On top of the single-node base:
 #  - locomem-memory is a Deployment of N replicas over one PostgreSQL LTM
 #    (memory.yaml here) instead of the StatefulSet owning a SQLite file, the
-#    DSN from the Secret locomem-postgres (postgres-secret.yaml), maintenance
-#    from one CronJob instead of every replica;
+#    DSN from the Secret locomem-postgres (postgres-secret.yaml), STM shared
+#    in PostgreSQL, and maintenance claimed once per namespace by whichever
+#    replica's pass comes first;
 #  - the headless Service locomem-memory (base) resolves to every ready memory
 #    pod, and each prediction pod round-robins over them with gRPC's own
 #    balancer (--memory dns:///locomem-memory:50051, health-checked);
@@ -11,8 +12,8 @@
 #  - postgres.yaml: a single PostgreSQL 15 StatefulSet for trials. In
 #    production point the DSN at a managed or replicated PostgreSQL instead
 #    and drop it from `resources`.
-# Back to one node: apply deploy/k8s again (delete the Deployment, CronJob
-# and PostgreSQL objects of this overlay first).
+# Back to one node: apply deploy/k8s again (delete the Deployment and
+# PostgreSQL objects of this overlay first).
 apiVersion: kustomize.config.k8s.io/v1beta1
 kind: Kustomization
 namespace: locomem

@@ -9,8 +9,10 @@ data:
   memory.yaml: |
     listen: 0.0.0.0:50051
     metrics_listen: 0.0.0.0:9461
-    maintenance_interval_seconds: 0   # the CronJob locomem-memory-maintenance runs it, once
+    maintenance_interval_seconds: 300  # every replica; each namespace is claimed once per interval
     shutdown_grace_seconds: 10
+    stm:
+      store: postgres                  # every replica shares each session's STM
     ltm:
       store: postgres
       index: hnsw
