@@ -27,6 +27,9 @@ add_library(locomem_memory_store STATIC
   src/ltm_store.cc
   src/ltm_store_load.cc
   src/ltm_store_write.cc
+  src/ltm_store_decisions.cc
+  src/decision_codec.cc
+  src/decision_sqlite.cc
   src/ltm_store_query.cc
   src/ltm_store_models.cc
   src/ltm_store_follow.cc
@@ -36,5 +39,5 @@ target_include_directories(locomem_memory_store PUBLIC ${CMAKE_CURRENT_SOURCE_DI
                                                 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_include_directories(locomem_memory_store SYSTEM PRIVATE ${HNSWLIB_INCLUDE_DIR})
 target_link_libraries(locomem_memory_store PUBLIC locomem_memory_interface locomem_common Threads::Threads
-                                           PRIVATE SQLite::SQLite3 PkgConfig::LIBPQ Eigen3::Eigen)
+                                           PRIVATE SQLite::SQLite3 PkgConfig::LIBPQ Eigen3::Eigen nlohmann_json::nlohmann_json)
 locomem_target_defaults(locomem_memory_store)

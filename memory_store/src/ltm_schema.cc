@@ -1,5 +1,7 @@
 #include "ltm_schema.h"
 
+#include "decision_sqlite.h"
+
 namespace locomem::memory {
 namespace {
 
@@ -103,6 +105,7 @@ Status EnsureLtmSchema(sqlite::Database& db, const std::string& path) {
     LOCOMEM_RETURN_IF_ERROR(txn.Begin());
     LOCOMEM_RETURN_IF_ERROR(db.Exec(kCreateSchema));
     LOCOMEM_RETURN_IF_ERROR(db.Exec(kCreateModels));
+    LOCOMEM_RETURN_IF_ERROR(db.Exec(kCreateDecisions));
     LOCOMEM_RETURN_IF_ERROR(
         db.Exec("INSERT INTO schema_version(version) VALUES (" + std::to_string(kLtmSchemaVersion) + ")"));
     return txn.Commit();
@@ -111,7 +114,7 @@ Status EnsureLtmSchema(sqlite::Database& db, const std::string& path) {
   LOCOMEM_ASSIGN_OR_RETURN(bool row, stmt.Step());
   if (!row) return FailedPrecondition("'" + path + "' has an empty schema_version table");
   const auto version = stmt.ColumnInt(0);
-  if (version == 1 || version == 2) {
+  if (version >= 1 && version < kLtmSchemaVersion) {
     stmt = sqlite::Statement();
     sqlite::Transaction txn(db);
     LOCOMEM_RETURN_IF_ERROR(txn.Begin());
@@ -122,7 +125,7 @@ Status EnsureLtmSchema(sqlite::Database& db, const std::string& path) {
     const auto current = still ? again.ColumnInt(0) : version;
     again = sqlite::Statement();
     if (current == kLtmSchemaVersion) return txn.Commit();
-    if (current != 1 && current != 2) {
+    if (current < 1 || current > kLtmSchemaVersion) {
       return FailedPrecondition("LTM database '" + path + "' changed to schema version " +
                                 std::to_string(current) + " while it was being opened");
     }
@@ -132,8 +135,9 @@ Status EnsureLtmSchema(sqlite::Database& db, const std::string& path) {
           db.Exec("ALTER TABLE events ADD COLUMN label_source INTEGER NOT NULL DEFAULT 0;"
                   "ALTER TABLE events ADD COLUMN frame_set BLOB;"));
     }
-    // Versions 1 and 2 had no fitted models.
-    LOCOMEM_RETURN_IF_ERROR(db.Exec(kCreateModels));
+    // Versions 1 and 2 had no fitted models, versions 1 to 3 no decision records.
+    if (current < 3) LOCOMEM_RETURN_IF_ERROR(db.Exec(kCreateModels));
+    LOCOMEM_RETURN_IF_ERROR(db.Exec(kCreateDecisions));
     LOCOMEM_RETURN_IF_ERROR(
         db.Exec("UPDATE schema_version SET version = " + std::to_string(kLtmSchemaVersion) + ";"));
     return txn.Commit();

@@ -8,6 +8,8 @@
 //   3: models (fitted models per namespace and kind, every version kept,
 //      locomem/stored_model.h). A version-1 or -2 file is migrated in place
 //      when opened (the table is added, empty).
+//   4: decisions (the decision records, docs/DECISIONS.md; decision_sqlite.h).
+//      Older files are migrated in place when opened (the table is added, empty).
 #pragma once
 
 #include <string>
@@ -17,7 +19,7 @@
 
 namespace locomem::memory {
 
-inline constexpr int kLtmSchemaVersion = 3;
+inline constexpr int kLtmSchemaVersion = 4;
 
 /// Creates the schema in an empty database, or checks that an existing one
 /// has kLtmSchemaVersion (migrating an older version in one transaction).

@@ -31,10 +31,16 @@ Result<std::string> LtmStore::Add(const LtmEvent& event) {
 
 Result<std::vector<std::string>> LtmStore::AddBatch(const std::vector<LtmEvent>& events) {
   if (events.empty()) return InvalidArgument("no events to add");
+  return Enqueue(events, nullptr);
+}
+
+Result<std::vector<std::string>> LtmStore::Enqueue(const std::vector<LtmEvent>& events,
+                                                   DecisionRecord* decision) {
   for (std::size_t i = 0; i < events.size(); ++i) LOCOMEM_RETURN_IF_ERROR(ValidateEvent(events[i], i));
 
   WriteRequest request;
   request.source = &events;
+  request.decision = decision;
   request.events.reserve(events.size());
   {
     std::shared_lock state(state_mu_);
@@ -89,6 +95,8 @@ Result<std::vector<std::string>> LtmStore::AddBatch(const std::vector<LtmEvent>&
       e.access_count = 0;
       request.events.push_back(std::move(e));
     }
+    // The record belongs to the event's namespace (the default one when it named none).
+    if (decision != nullptr && !request.events.empty()) decision->ns = request.events.front().ns;
     pending_ids_.insert(batch_ids.begin(), batch_ids.end());
     for (const auto& [name, dims] : request.namespaces) {
       auto& slot = pending_namespaces_[name];
@@ -145,6 +153,7 @@ void LtmStore::WriteGroup(std::vector<WriteRequest*>& group) {
       w.namespaces = &r.namespaces;
       w.events = &r.events;
       w.source = r.source;
+      w.decision = r.decision;
     } else {
       w.access = &r.access;
     }

@@ -19,6 +19,7 @@ struct LtmStore::WriteRequest {
   std::vector<LtmEvent> events;                           // prepared copies, without embeddings
   std::map<std::string, std::pair<int, int>> namespaces;  // namespaces the call may create
   std::vector<std::int64_t> rows;
+  DecisionRecord* decision = nullptr;  // the caller's record, written with the events
   // --- Query reinforcement: already applied in memory (in queue order).
   std::vector<AccessWrite> access;
 

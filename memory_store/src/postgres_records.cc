@@ -259,6 +259,10 @@ class PostgresRecords final : public LtmRecords {
     for (RecordWrite* w : group) {
       if (auto r = conn_->Exec("SAVEPOINT add_call"); !r.ok()) return fail_all(r.status());
       Status s = w->events != nullptr ? InsertWrite(*w) : WriteAccess(*w->access);
+      // The decision records have a SQLite table only (docs/DECISIONS.md).
+      if (s.ok() && w->decision != nullptr) {
+        s = Status(StatusCode::kUnimplemented, "decision records are stored in SQLite LTM databases only");
+      }
       if (!s.ok()) {
         if (auto r = conn_->Exec("ROLLBACK TO SAVEPOINT add_call"); !r.ok()) return fail_all(r.status());
         w->status = s;

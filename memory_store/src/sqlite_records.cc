@@ -2,6 +2,7 @@
 // system of record. Schema and migrations in ltm_schema.cc.
 #include <string_view>
 
+#include "decision_sqlite.h"
 #include "locomem/memory/database_lock.h"
 #include "locomem/memory/ltm_records.h"
 #include "ltm_schema.h"
@@ -370,6 +371,7 @@ class SqliteRecords final : public LtmRecords {
       LOCOMEM_RETURN_IF_ERROR(ins.Run());
       w.rows.push_back(db_.LastInsertRowId());
     }
+    if (w.decision != nullptr) LOCOMEM_RETURN_IF_ERROR(InsertDecision(db_, *w.decision));
     return Status::Ok();
   }
 

@@ -46,7 +46,7 @@ void WriteVersionOneFile(const std::string& path) {
   }
   Exec(path,
        "ALTER TABLE events DROP COLUMN frame_set; ALTER TABLE events DROP COLUMN label_source;"
-       "DROP TABLE models; UPDATE schema_version SET version = 1;");
+       "DROP TABLE models; DROP TABLE decisions; UPDATE schema_version SET version = 1;");
 }
 
 TEST(LtmSchemaMigration, AVersionOneFileIsMigratedWhenOpened) {

@@ -24,6 +24,7 @@
 #include <utility>
 #include <vector>
 
+#include "locomem/memory/decision.h"
 #include "locomem/memory/ltm_config.h"
 #include "locomem/status.h"
 #include "locomem/stored_model.h"
@@ -66,6 +67,10 @@ struct RecordWrite {
   const std::vector<LtmEvent>* source = nullptr;
   /// Access updates (a reinforcing query); used when `events` is null.
   const std::vector<AccessWrite>* access = nullptr;
+  /// The decision record written with `events` (which may be empty), in the
+  /// same savepoint: both are stored or neither. The store sets its chain
+  /// fields (seq, prev_sha256, record_sha256). Null: none.
+  DecisionRecord* decision = nullptr;
 
   // --- filled by WriteGroup
   std::vector<std::int64_t> rows;  ///< the row of each event, once committed

@@ -112,6 +112,17 @@ class LtmStore {
   /// All events in one transaction: either all are stored or none.
   Result<std::vector<std::string>> AddBatch(const std::vector<LtmEvent>& events);
 
+  /// Add with the event's decision record (locomem/memory/decision.h) in
+  /// the same transaction: both are stored or neither. The record's
+  /// namespace becomes the event's, its event_id must be the event's id; its
+  /// chain fields are set once committed. FAILED_PRECONDITION when the ids
+  /// differ; UNIMPLEMENTED over PostgreSQL.
+  Result<std::string> AddWithDecision(const LtmEvent& event, DecisionRecord& record);
+  /// A decision record alone (an event that writes nothing to LTM), through
+  /// the same group commit. INVALID_ARGUMENT without an event id or with an
+  /// invalid namespace (the default one when empty).
+  Status AddDecision(DecisionRecord& record);
+
   /// docs/METHOD.md retrieval: 3k candidates from each collection, union (missing
   /// similarity = 0), blended similarity, composite ranking, top k. Hits carry
   /// the event without embeddings; `event.importance` is the current
@@ -209,6 +220,7 @@ class LtmStore {
   Status FillIndexes(const std::string& name, Namespace& ns, const std::vector<std::int64_t>* text_rows,
                      const std::vector<std::int64_t>* image_rows);
   Status SaveGraphsLocked();
+  Result<std::vector<std::string>> Enqueue(const std::vector<LtmEvent>& events, DecisionRecord* decision);
   void AwaitCommit(WriteRequest& request);
   void WriteGroup(std::vector<WriteRequest*>& group);
   void MirrorLocked(WriteRequest& request);
