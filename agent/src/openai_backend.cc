@@ -144,6 +144,7 @@ class OpenAiBackend final : public PerceptionBackend {
                       {"content", json::array({{{"type", "text"}, {"text", user_prompt}},
                                                {{"type", "image_url"}, {"image_url", image}}})}}});
     PerceptionOutput out;
+    out.model_id = cfg_.model + " (prompts " + cfg_.prompt_version + ")";
     Status last_error;
     for (int round = 0; round <= cfg_.repair_attempts; ++round) {
       LOCOMEM_ASSIGN_OR_RETURN(std::string content, Complete(messages, temperature, ctx, out.usage));

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <functional>
 
+#include "decision_builder.h"
 #include "locomem/agent/place_descriptor.h"
 #include "locomem/agent/speech/hearing.h"
 #include "locomem/ids.h"
@@ -52,8 +53,12 @@ std::string UnreachableReason(const char* what, const Status& s) {
 
 /// A backend that delegated (FallbackBackend) names the one that answered:
 /// it becomes the result's backend (the one that produced `final`), and its reason is added to the result's.
+/// The output's evidence and model ids become the result's too.
 void NoteAnswerer(const PerceptionOutput& out, std::string_view called, PredictionResult& r) {
   r.backend = out.answered_by.empty() ? std::string(called) : out.answered_by;
+  r.evidence = out.evidence;
+  r.model_id = out.model_id;
+  r.calibration_model_id = out.calibration_model_id;
   if (out.fallback_reason.empty()) return;
   if (r.fallback_reason.empty()) {
     r.fallback_reason = out.fallback_reason;
@@ -238,8 +243,10 @@ namespace {
 /// the store that can refuse the event (a duplicate id, a foreign embedding
 /// size), and a refused event must leave STM untouched too. An unreachable
 /// memory marks the result degraded (and skips the rest) instead of failing.
-Status StoreFinal(memory::MemoryBackend& mem, const DeferredStore& d, const memory::CallOptions& mopts,
-                  PredictionResult& r, double timestamp) {
+Status StoreFinal(memory::MemoryBackend* mem, const DeferredStore& d, const memory::CallOptions& mopts,
+                  PredictionResult& r, double timestamp, const RequestOptions& opts) {
+  std::optional<memory::DecisionRecord> record;
+  if (opts.decisions) record = BuildDecisionRecord(r, d, opts);
   if (d.store_ltm) {
     LtmEvent le;
     le.id = r.event_id;
@@ -257,13 +264,15 @@ Status StoreFinal(memory::MemoryBackend& mem, const DeferredStore& d, const memo
     le.session_id = r.session_id;
     le.frame_set = d.frame_set;
     le.label_source = r.label_source;
-    auto added = mem.AddLtmEvent(le, mopts);
+    auto added = record ? opts.decisions->AddLtmEventWithDecision(le, *record) : mem->AddLtmEvent(le, mopts);
+    if (added.ok() && record) r.decision_sha256 = record->record_sha256;
     if (!added.ok()) {
       if (!IsUnreachable(added.status())) return added.status().WithContext("long-term memory store");
       MarkDegraded(r, UnreachableReason("ltm store", added.status()));
       return Status::Ok();
     }
   }
+  if (record && !d.store_ltm) RecordAlone(*opts.decisions, *record, r);
   if (d.store_stm) {
     StmEntry e;
     e.event_id = r.event_id;
@@ -274,7 +283,7 @@ Status StoreFinal(memory::MemoryBackend& mem, const DeferredStore& d, const memo
     e.primary_object = r.final.primary_object;
     e.short_summary = r.final.short_summary;
     e.scores = r.final.scores;
-    if (Status s = mem.AppendStm(r.session_id, e, mopts); !s.ok()) {
+    if (Status s = mem->AppendStm(r.session_id, e, mopts); !s.ok()) {
       if (!IsUnreachable(s)) return s.WithContext("short-term memory append");
       MarkDegraded(r, UnreachableReason("stm append", s));
     }
@@ -289,9 +298,9 @@ Status Pipeline::Commit(PredictionResult& result, const RequestOptions& opts) {
   if (!result.deferred) return FailedPrecondition("event " + result.event_id + " has nothing left to commit");
   const DeferredStore& d = *result.deferred;
   if ((d.store_stm || d.store_ltm) && !im.memory) return FailedPrecondition("pipeline has no memory backend");
-  if (d.store_stm || d.store_ltm) {
+  if (d.store_stm || d.store_ltm || opts.decisions) {
     const memory::CallOptions mopts{opts.deadline};
-    LOCOMEM_RETURN_IF_ERROR(StoreFinal(*im.memory, d, mopts, result, result.timestamp));
+    LOCOMEM_RETURN_IF_ERROR(StoreFinal(im.memory.get(), d, mopts, result, result.timestamp, opts));
   }
   im.sessions->Complete(result.session_id, AsPrevious(result));
   result.deferred.reset();
@@ -539,6 +548,7 @@ Status Pipeline::Impl::Store(EventRun& run) const {
   if (run.memory_known_down) MarkDegraded(r, "memory store unreachable: answered without memory (NoMem)");
   r.place_memories = std::move(run.pctx.place_memories);
   r.final = std::move(run.final_p);
+  r.decided_at = WallSeconds();
   DeferredStore d;
   d.ns = run.ns;
   d.command = run.event.command;
@@ -557,8 +567,8 @@ Status Pipeline::Impl::Store(EventRun& run) const {
     r.deferred = std::move(d);
     return Status::Ok();
   }
-  if (run.use_stm || run.use_ltm)
-    LOCOMEM_RETURN_IF_ERROR(StoreFinal(*memory, d, run.mopts, r, run.event.timestamp));
+  if (run.use_stm || run.use_ltm || run.opts.decisions)
+    LOCOMEM_RETURN_IF_ERROR(StoreFinal(memory.get(), d, run.mopts, r, run.event.timestamp, run.opts));
   if (run.condition != Condition::kNoMem) run.sw.Record("store");
   sessions->Complete(run.event.session_id, AsPrevious(r));
   return Status::Ok();

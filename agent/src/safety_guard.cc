@@ -145,6 +145,7 @@ GuardVerdict SafetyGuard::Check(const std::optional<PreviousMode>& previous,
   if (previous) v.previous_mode = previous->mode;
   v.original_mode = proposed;
   v.final_mode = proposed;
+  v.checked = previous.has_value() && Valid(previous->mode);
   if (!previous || !Valid(previous->mode) || Allowed(previous->mode, proposed)) return v;
 
   const Mode prev = previous->mode;

@@ -3,6 +3,7 @@
 // nlohmann::json keeps object keys sorted and prints doubles as the shortest
 // string that reads back to the same value, so one record has one body. The
 // stored body is what is hashed: verification never re-serialises.
+#include <algorithm>
 #include <nlohmann/json.hpp>
 
 #include "locomem/digest.h"
@@ -120,6 +121,9 @@ Result<DecisionRecord> ParseDecisionBody(std::string_view body) {
         d.p[static_cast<std::size_t>(i)] = p.at(static_cast<std::size_t>(i));
       r.evidence.push_back(d);
     }
+    // The body keys them by name; the record lists them in source order.
+    std::sort(r.evidence.begin(), r.evidence.end(),
+              [](const SourceDistribution& a, const SourceDistribution& b) { return a.source < b.source; });
     const json& out = j.at("outcome");
     LOCOMEM_ASSIGN_OR_RETURN(r.guard,
                              EnumOf<GuardAction>(out.at("guard"), "outcome.guard", &GuardActionFromName));

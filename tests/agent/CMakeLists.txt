@@ -10,6 +10,7 @@ add_executable(locomem_agent_tests
   openai_backend_test.cc
   pipeline_test.cc
   pipeline_openai_test.cc
+  pipeline_decisions_test.cc
   agent_config_test.cc
   cli_predict_test.cc
   upstream_errors_test.cc

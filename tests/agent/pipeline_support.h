@@ -40,7 +40,9 @@ class ScriptedBackend final : public PerceptionBackend {
     std::lock_guard l(mu_);
     calls_.push_back({"perceive", event.command, ctx.stm, {}, {}});
     if (perceive_.empty()) return Internal("scripted backend: no perception scripted");
-    PerceptionOutput out{perceive_.front(), Usage{10, 5}, {}, {}};
+    PerceptionOutput out;
+    out.perception = perceive_.front();
+    out.usage = Usage{10, 5};
     perceive_.pop_front();
     return out;
   }
@@ -52,7 +54,10 @@ class ScriptedBackend final : public PerceptionBackend {
     Result<Perception> r = refine_.front();
     refine_.pop_front();
     if (!r.ok()) return r.status();
-    return PerceptionOutput{*r, Usage{20, 7}, {}, {}};
+    PerceptionOutput out;
+    out.perception = *r;
+    out.usage = Usage{20, 7};
+    return out;
   }
   std::vector<BackendCall> calls() {
     std::lock_guard l(mu_);

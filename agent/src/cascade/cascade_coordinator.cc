@@ -152,6 +152,10 @@ struct CascadeCoordinator::Impl {
     PredictionResult& rec = use_revision ? *slot.revision : slot.provisional;
     RequestOptions o;
     o.deadline = Clock::now() + kCommitTimeout;
+    // The record's outcome is the answer given first; a remembered revision is its revision.
+    o.decisions = slot.opts.decisions;
+    o.decision_context = slot.opts.decision_context;
+    if (use_revision) o.decision_answered = &slot.provisional;
     const Status s = pipeline->Commit(rec, o);
     if (!s.ok()) {
       {

@@ -5,10 +5,12 @@
 
 #include <array>
 #include <string>
+#include <vector>
 
 #include "command_model.h"
 #include "locomem/agent/local/fusion_model.h"
 #include "locomem/agent/local/local_backend.h"
+#include "locomem/memory/decision.h"
 #include "memory_evidence.h"
 #include "visual_model.h"
 
@@ -91,5 +93,10 @@ Mode LeastCostMode(const ModeDist& p, double hazard_cost);
 SourceOutputs CollectSources(const CommandEvidence& cmd, const VisualEvidence& vis,
                              const ModeDist& frame_model, const StmEvidence& stm, const PlaceEvidence& place,
                              const LtmEvidence* ltm);
+
+/// The decision record's evidence (PerceptionOutput::evidence): each
+/// source's distribution (`refined`: with the retrieved vote) and the fused one.
+std::vector<memory::SourceDistribution> EvidenceOf(const SourceOutputs& s, const FusionResult& fused,
+                                                   bool refined);
 
 }  // namespace locomem::agent::local

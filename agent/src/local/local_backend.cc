@@ -100,12 +100,15 @@ class LocalBackend final : public PerceptionBackend {
       frame_model = model.frames.Classify(
           PoolFrameSet(ctx.frame_set.empty() ? DescribeFrameSet(event.frames) : ctx.frame_set));
     }
-    const FusionResult fused =
-        Fuse(CollectSources(cmd, vis, frame_model, stm, place, hits ? &ltm : nullptr), model);
+    const SourceOutputs sources = CollectSources(cmd, vis, frame_model, stm, place, hits ? &ltm : nullptr);
+    const FusionResult fused = Fuse(sources, model);
     EvidenceBundle b{event.command,         &cmd,   &feats, &vis, &frame_model, &stm, &place,
                      hits ? &ltm : nullptr, &fused, &model};
     PerceptionOutput out;
     out.perception = BuildPerception(b);
+    out.evidence = EvidenceOf(sources, fused, hits != nullptr);
+    out.model_id = "local";
+    out.calibration_model_id = model.id;
     LOCOMEM_RETURN_IF_ERROR(
         ValidatePerception(out.perception).WithContext("local backend produced an invalid record"));
     return out;
@@ -121,6 +124,20 @@ class LocalBackend final : public PerceptionBackend {
 };
 
 }  // namespace
+
+std::vector<memory::SourceDistribution> EvidenceOf(const SourceOutputs& s, const FusionResult& fused,
+                                                   bool refined) {
+  using memory::EvidenceSource;
+  std::vector<memory::SourceDistribution> out{{EvidenceSource::kCommand, s.command},
+                                              {EvidenceSource::kFrameCues, s.frame_cues},
+                                              {EvidenceSource::kFrameModel, s.frame_model},
+                                              {EvidenceSource::kStmPrior, s.stm},
+                                              {EvidenceSource::kPlaceMemory, s.place}};
+  // The retrieved vote exists only in a refinement.
+  if (refined) out.push_back({EvidenceSource::kRetrieved, s.retrieved});
+  out.push_back({EvidenceSource::kFused, fused.probabilities});
+  return out;
+}
 
 Status CheckCommandPhrases(std::string_view text) {
   return ParsePhrases(text).status();

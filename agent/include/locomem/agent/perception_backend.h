@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "locomem/agent/event.h"
+#include "locomem/memory/decision.h"
 #include "locomem/status.h"
 #include "locomem/types.h"
 
@@ -56,6 +57,13 @@ struct PerceptionOutput {
   /// Why another backend answered (e.g. "openai failed: UNAVAILABLE: ...;
   /// local answered"); empty when the called backend answered itself.
   std::string fallback_reason;
+  /// What each evidence source said and the fused distribution (the local
+  /// backend's fusion terms); empty for a backend that names one mode.
+  std::vector<memory::SourceDistribution> evidence;
+  /// The model behind the answer ("local", an LLM model name) and the fitted
+  /// model that calibrated it (the fusion model's id); for decision records.
+  std::string model_id;
+  std::string calibration_model_id;
 };
 
 class PerceptionBackend {

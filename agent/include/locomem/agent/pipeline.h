@@ -13,6 +13,7 @@
 #include "locomem/agent/event.h"
 #include "locomem/agent/perception_backend.h"
 #include "locomem/agent/safety_guard.h"
+#include "locomem/memory/decision.h"
 #include "locomem/memory/memory_backend.h"
 #include "locomem/status.h"
 
@@ -67,6 +68,7 @@ struct PipelineConfig {
 };
 
 struct DeferredStore;
+struct PredictionResult;
 
 /// What a redacted memory shows instead of its command and summary.
 inline constexpr const char* kRedactedMemory = "(an event of another session)";
@@ -105,6 +107,17 @@ struct RequestOptions {
   /// condition instead of reading memory again, so the second answer is
   /// computed from exactly the same inputs (borrowed; must outlive Predict).
   const DeferredStore* replay = nullptr;
+
+  // --- Decision records (docs/DECISIONS.md) ---
+  /// Where the event's decision record goes: written at step 7 (or Commit)
+  /// in the same transaction as the LTM write, or alone when the event writes
+  /// nothing to LTM. Null: no record.
+  std::shared_ptr<memory::DecisionRecorder> decisions;
+  /// What the caller knows of the request (principal, receive time, input digests, config).
+  memory::DecisionContext decision_context;
+  /// Commit of a cascade revision: the answer given first (the record's
+  /// outcome), whose revision the committed result is (borrowed).
+  const PredictionResult* decision_answered = nullptr;
 };
 
 struct StageTiming {
@@ -160,6 +173,16 @@ struct PredictionResult {
   bool degraded = false;        ///< memory unreachable: answered as NoMem
   std::int64_t llm_tokens = 0;
   std::vector<StageTiming> timings;
+  /// The evidence sources' and the fused distributions behind `final`
+  /// (PerceptionOutput::evidence); empty when the backend gives none.
+  std::vector<memory::SourceDistribution> evidence;
+  std::string model_id;              ///< PerceptionOutput::model_id of `final`
+  std::string calibration_model_id;  ///< PerceptionOutput::calibration_model_id of `final`
+  /// Wall-clock seconds when the answer was decided (after the guard).
+  double decided_at = 0.0;
+  /// The decision record's SHA-256 once it was written; empty otherwise
+  /// (none asked for, deferred, or its write failed: fallback_reason says why).
+  std::string decision_sha256;
   /// Set only by a deferred Predict until Commit() wrote it.
   std::optional<DeferredStore> deferred;
 };

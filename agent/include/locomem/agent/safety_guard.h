@@ -56,6 +56,8 @@ struct GuardThresholds {
 Status ValidateGuardThresholds(const GuardThresholds& t);
 
 struct GuardVerdict {
+  /// The guard judged a transition (it was on and had a previous mode).
+  bool checked = false;
   /// The final mode is not the model's (replaced or conservative).
   bool overridden = false;
   /// The final mode is the conservative mode chosen because no allowed
