@@ -212,3 +212,6 @@ security:                         # TLS, API tokens, rate limits of both ports: 
     client: {rate_per_second: 0, burst: 1}    # per principal; 0 = off
     session: {rate_per_second: 0, burst: 1}   # per worker session; 0 = off
     max_keys: 100000
+decisions:                        # the decision record of every answer: docs/DECISIONS.md
+  enabled: true                   # kept in the embedded memory's database (none with a remote memory store)
+  config_version: ""              # your label of this configuration, copied into every record

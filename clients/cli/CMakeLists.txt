@@ -1,6 +1,7 @@
 # The `locomem` command-line tool: one binary, one file per subcommand.
 add_executable(locomem main.cc cmd_predict.cc cmd_eval.cc cmd_eval_folds.cc cmd_transcribe.cc cmd_memory.cc
-  cmd_memory_import.cc cmd_memory_fit.cc cmd_memory_migrate.cc agent_config_file.cc memory_link.cc)
+  cmd_memory_import.cc cmd_memory_fit.cc cmd_memory_migrate.cc cmd_decisions.cc mode_arg.cc agent_config_file.cc
+  memory_link.cc)
 target_include_directories(locomem PRIVATE ${CLI11_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
 # predict: the agent in-process with EmbeddedMemory; eval: metrics, report and
 # predictors; memory (and memory import, the site calibration): the memory

@@ -53,22 +53,6 @@ Result<std::shared_ptr<memory::MemoryBackend>> OpenBackend(const MemoryCliOption
   return std::shared_ptr<memory::MemoryBackend>(std::move(embedded));
 }
 
-/// Display name ("Stair Descension"), abbreviation ("SDsc") or number (1-12).
-Result<Mode> ParseModeArg(const std::string& text) {
-  if (auto m = ModeFromName(text)) return *m;
-  for (Mode m : kAllModes) {
-    if (ModeAbbreviation(m) == text) return m;
-  }
-  try {
-    std::size_t used = 0;
-    const int n = std::stoi(text, &used);
-    if (used == text.size() && n >= 1 && n <= kModeCount) return ModeAt(n - 1);
-  } catch (const std::exception&) {
-  }
-  return InvalidArgument("'" + text +
-                         "' is not a locomotion mode (use its name, abbreviation or number 1-12)");
-}
-
 int Fail(const Status& s) {
   std::fprintf(stderr, "locomem memory: %s\n", s.ToString().c_str());
   return 1;

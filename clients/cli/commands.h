@@ -3,8 +3,11 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <string>
 
 #include "locomem/config/environment.h"
+#include "locomem/modes.h"
+#include "locomem/status.h"
 
 namespace locomem::cli {
 
@@ -23,6 +26,14 @@ void AddMemoryImportCommand(CLI::App& memory_app, int& exit_code, const config::
 /// `locomem memory fit`: fits the fusion model on a labelled walk
 /// (cmd_memory_fit.cc); registered by AddMemoryCommand.
 void AddMemoryFitCommand(CLI::App& memory_app, int& exit_code, const config::Environment& env);
+
+/// `locomem decisions ...`: the decision records of a database file
+/// (cmd_decisions.cc): list, show, export, verify.
+void AddDecisionsCommand(CLI::App& app, int& exit_code);
+
+/// A mode argument: display name ("Stair Descension"), abbreviation ("SDsc")
+/// or number (1-12); INVALID_ARGUMENT otherwise (mode_arg.cc).
+Result<Mode> ParseModeArg(const std::string& text);
 
 /// `locomem memory migrate`: copies LTM between SQLite and PostgreSQL and
 /// verifies it (cmd_memory_migrate.cc); registered by AddMemoryCommand.

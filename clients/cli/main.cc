@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   locomem::cli::AddEvalCommand(app, exit_code, env);
   locomem::cli::AddTranscribeCommand(app, exit_code);
   locomem::cli::AddMemoryCommand(app, exit_code, env);
+  locomem::cli::AddDecisionsCommand(app, exit_code);
   CLI11_PARSE(app, argc, argv);
   return exit_code;
 }

@@ -153,7 +153,10 @@ class SqliteDecisionLog final : public DecisionLog {
     };
     while (true) {
       LOCOMEM_ASSIGN_OR_RETURN(bool row, s.Step());
-      if (!row) return Status::Ok();
+      if (!row) {
+        if (expected > 1) report.heads.push_back({ns, expected - 1, prev});
+        return Status::Ok();
+      }
       const std::int64_t seq = s.ColumnInt(1);
       const std::string body = s.ColumnText(7);
       const std::string stored_prev = s.ColumnText(8);

@@ -7,6 +7,7 @@
 
 #include "locomem/agent/local/fusion_model.h"
 #include "locomem/config/environment.h"
+#include "locomem/digest.h"
 #include "locomem/logging.h"
 #include "locomem/prediction/app.h"
 #include "locomem/prediction/prediction_config.h"
@@ -64,6 +65,8 @@ int main(int argc, char** argv) {
   if (!log_level.empty()) cfg.logging.level = log_level;
   locomem::service::ApplySecurityFlags(security_flags, cfg.security);
   if (auto s = locomem::prediction::ValidateConfig(cfg); !s.ok()) return fail(s);
+  // Every decision record names the configuration it was answered under.
+  cfg.decisions.config_hash = locomem::Sha256Hex(recorder.Dump());
   if (print_config) {
     std::fputs(recorder.Dump().c_str(), stdout);
     // Which fusion model answers: the namespace's model stored in LTM

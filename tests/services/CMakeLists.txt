@@ -15,12 +15,12 @@ gtest_discover_tests(prediction_unit_tests DISCOVERY_TIMEOUT 60)
 # Integration: need the binaries built first.
 add_executable(prediction_integration_tests prediction_grpc_test.cc prediction_rest_test.cc
                                             prediction_degraded_test.cc prediction_clients_test.cc
-                                            print_config_test.cc)
+                                            print_config_test.cc decisions_service_test.cc)
 target_link_libraries(prediction_integration_tests PRIVATE locomem_prediction_test_util locomem_prediction_core
                                                            PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
-                                                           yaml-cpp GTest::gtest_main)
+                                                           yaml-cpp SQLite::SQLite3 GTest::gtest_main)
 locomem_target_defaults(prediction_integration_tests)
-add_dependencies(prediction_integration_tests locomem-prediction locomem-memory locomem-synth locomem-replay)
+add_dependencies(prediction_integration_tests locomem-prediction locomem-memory locomem-synth locomem-replay locomem)
 if(TARGET locomem_python_stubs)
   add_dependencies(prediction_integration_tests locomem_python_stubs)
 endif()

@@ -6,6 +6,7 @@
 #include <future>
 
 #include "locomem/agent/event.h"
+#include "locomem/digest.h"
 #include "locomem/memory/ltm_store.h"
 #include "locomem/prediction/result_convert.h"
 #include "locomem/security/server_security.h"
@@ -159,6 +160,25 @@ Status PredictionLogic::CheckEventTime(const v1::PredictRequest& r, const CallCo
   return Status::Ok();
 }
 
+void PredictionLogic::SetDecisionContext(const v1::PredictRequest& request, const CallContext& ctx,
+                                         agent::PredictOptions& call) const {
+  memory::DecisionContext& d = call.request.decision_context;
+  call.request.decisions = options_.decisions;
+  d.principal = ctx.principal ? ctx.principal->name : std::string();
+  d.received_at = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  // The grid as received: one image, or the frames' bytes one after another.
+  if (!request.grid().empty()) {
+    d.grid_sha256 = Sha256Hex(request.grid());
+  } else if (request.frames_size() > 0) {
+    std::string all;
+    for (const auto& f : request.frames()) all += f;
+    d.grid_sha256 = Sha256Hex(all);
+  }
+  if (!call.audio.empty()) d.audio_sha256 = Sha256Hex(call.audio);
+  d.config_hash = options_.config_hash;
+  d.config_version = options_.config_version;
+}
+
 Status PredictionLogic::PredictAsync(v1::PredictRequest request, CallContext ctx, Callback done) {
   return Enqueue(std::move(request), std::move(ctx), std::move(done), /*may_run_here=*/false);
 }
@@ -178,6 +198,7 @@ Status PredictionLogic::Enqueue(v1::PredictRequest request, CallContext ctx, Cal
     LOCOMEM_RETURN_IF_ERROR(security::ServerSecurity::CheckNamespace(*ctx.principal, ns));
   }
   call.request.deadline = EffectiveDeadline(ctx);
+  if (options_.decisions) SetDecisionContext(request, ctx, call);
   if (event.event_id.empty()) event.event_id = agent_->NewEventId();
   auto p = std::make_shared<PendingEvent>();
   p->lane = SessionExecutor::Lane{event.session_id, ctx.principal ? ctx.principal->name : std::string()};

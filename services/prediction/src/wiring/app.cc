@@ -10,6 +10,7 @@
 
 #include "locomem/agent/agent.h"
 #include "locomem/agent/image_threads.h"
+#include "locomem/memory/decision_log.h"
 #include "locomem/memory/embedded_memory.h"
 #include "locomem/prediction/grpc_service.h"
 #include "locomem/prediction/stream_writer.h"
@@ -43,6 +44,23 @@ Result<std::shared_ptr<memory::MemoryBackend>> App::OpenMemory() {
   return std::shared_ptr<memory::MemoryBackend>(std::move(remote));
 }
 
+std::shared_ptr<memory::DecisionRecorder> App::DecisionRecorderOf(
+    const std::shared_ptr<memory::MemoryBackend>& store) const {
+  if (!cfg_.decisions.enabled) return nullptr;
+  auto embedded = std::dynamic_pointer_cast<memory::EmbeddedMemory>(store);
+  if (!embedded) {
+    spdlog::warn("decision records are kept in the embedded memory's database only: memory {} keeps none",
+                 cfg_.memory.address);
+    return nullptr;
+  }
+  // The recorder borrows the store's LTM: it shares the memory's ownership.
+  auto recorder = memory::MakeLtmDecisionRecorder(embedded->ltm());
+  auto owner = std::make_shared<
+      std::pair<std::shared_ptr<memory::EmbeddedMemory>, std::shared_ptr<memory::DecisionRecorder>>>(
+      embedded, recorder);
+  return std::shared_ptr<memory::DecisionRecorder>(owner, recorder.get());
+}
+
 Result<std::unique_ptr<agent::Agent>> App::MakeAgent() {
   agent::AgentConfig ac = cfg_.agent;
   // The pipelines forget a session's threshold when its STM does (memory.stm.idle_eviction_seconds).
@@ -71,6 +89,7 @@ Status App::Start() {
   link_opts.remote = cfg_.memory.address != "embedded";
   link_opts.call_timeout = cfg_.memory.call_timeout;
   link_opts.probe_interval = cfg_.memory.probe_interval;
+  std::shared_ptr<memory::DecisionRecorder> decisions = DecisionRecorderOf(store);
   memory_ = std::make_unique<MemoryLink>(std::move(store), link_opts);
 
   LOCOMEM_ASSIGN_OR_RETURN(auto agent, MakeAgent());
@@ -91,6 +110,9 @@ Status App::Start() {
   lo.speech_budget = cfg_.server.speech_budget;
   lo.clock.max_future_seconds = cfg_.server.max_clock_skew_seconds;
   lo.clock.max_age_seconds = cfg_.server.max_event_age_seconds;
+  lo.decisions = std::move(decisions);
+  lo.config_hash = cfg_.decisions.config_hash;
+  lo.config_version = cfg_.decisions.config_version;
   logic_ = std::make_unique<PredictionLogic>(std::move(lo), std::move(agent), *memory_, metrics_);
 
   LOCOMEM_RETURN_IF_ERROR(BuildGrpcServer());

@@ -110,8 +110,16 @@ Status ApplyFrames(const Section& s, agent::FrameLimits* c) {
   return s.Int("max_pixels", &c->max_pixels);
 }
 
+Status ApplyDecisions(const Section& s, DecisionsConfig* c) {
+  LOCOMEM_RETURN_IF_ERROR(s.CheckKeys({"enabled", "config_version"}));
+  LOCOMEM_RETURN_IF_ERROR(s.Bool("enabled", &c->enabled));
+  return s.String("config_version", &c->config_version);
+}
+
 Status ApplyRoot(const Section& root, PredictionConfig& cfg) {
-  LOCOMEM_RETURN_IF_ERROR(root.CheckKeys({"server", "logging", "memory", "frames", "agent", "security"}));
+  LOCOMEM_RETURN_IF_ERROR(
+      root.CheckKeys({"server", "logging", "memory", "frames", "agent", "security", "decisions"}));
+  LOCOMEM_RETURN_IF_ERROR(ApplyDecisions(root.Child("decisions"), &cfg.decisions));
   LOCOMEM_RETURN_IF_ERROR(ApplyServer(root.Child("server"), &cfg.server));
   LOCOMEM_RETURN_IF_ERROR(ApplyLogging(root.Child("logging"), &cfg.logging));
   LOCOMEM_RETURN_IF_ERROR(ApplyMemory(root.Child("memory"), &cfg.memory));

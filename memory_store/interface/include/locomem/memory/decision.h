@@ -220,10 +220,20 @@ struct ChainBreak {
   std::string reason;
 };
 
+/// The newest record of a namespace's intact chain. A deleted tail leaves an
+/// intact shorter chain: only a head kept elsewhere (an earlier verify's
+/// output) shows it.
+struct ChainHead {
+  std::string ns;
+  std::int64_t seq = 0;
+  std::string record_sha256;
+};
+
 struct ChainReport {
   std::int64_t records = 0;
   std::int64_t namespaces = 0;
   std::optional<ChainBreak> first_break;
+  std::vector<ChainHead> heads;  ///< of the namespaces verified intact
 };
 
 /// Writes the records where the agent's LTM writes go (the pipeline's store

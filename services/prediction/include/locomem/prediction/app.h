@@ -58,6 +58,9 @@ class App {
   Result<std::shared_ptr<memory::MemoryBackend>> OpenMemory();
   /// The agent over memory_, reporting to the service's metrics.
   Result<std::unique_ptr<agent::Agent>> MakeAgent();
+  /// Where answers are recorded (decisions.enabled, embedded memory); null: nowhere.
+  std::shared_ptr<memory::DecisionRecorder> DecisionRecorderOf(
+      const std::shared_ptr<memory::MemoryBackend>& store) const;
   Status BuildGrpcServer();
   void OnMemoryReachable(bool reachable);
   void SetServing(bool serving);

@@ -128,6 +128,18 @@ struct MemoryLinkConfig {
   }
 };
 
+/// `decisions:`: the decision record of every answer (docs/DECISIONS.md).
+struct DecisionsConfig {
+  /// Record every answer in the embedded LTM database. With a remote memory
+  /// store no records are kept (a warning says so at start).
+  bool enabled = true;
+  /// The operator's label of this configuration, copied into every record.
+  std::string config_version;
+  /// SHA-256 of the effective configuration as --print-config prints it
+  /// (secrets redacted); set by main(), not a key.
+  std::string config_hash;
+};
+
 struct PredictionConfig {
   ServerConfig server;
   LoggingConfig logging;
@@ -139,6 +151,7 @@ struct PredictionConfig {
   /// TLS (gRPC and REST ports), API tokens, rate limits: docs/SECURITY.md.
   /// Env LOCOMEM_TLS_*, LOCOMEM_TOKENS_FILE, LOCOMEM_API_TOKENS[_FILE].
   security::SecurityConfig security;
+  DecisionsConfig decisions;
 };
 
 /// Reads a YAML file over the defaults. INVALID_ARGUMENT in the config format

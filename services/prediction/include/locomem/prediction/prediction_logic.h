@@ -65,6 +65,10 @@ struct LogicOptions {
   SessionExecutor::Options speech{.workers = 2, .max_pending = 64, .shard_count = 16, .thread_nice = 10};
   std::chrono::milliseconds speech_budget{1000};
   ClockPolicy clock;
+  /// Where every answer's decision record goes (docs/DECISIONS.md); null: none kept.
+  std::shared_ptr<memory::DecisionRecorder> decisions;
+  std::string config_hash;     ///< copied into every record
+  std::string config_version;  ///< copied into every record
 };
 
 /// What a transport knows about the call.
@@ -168,6 +172,9 @@ class PredictionLogic {
                                           agent::PredictOptions call, const CallContext& ctx,
                                           const std::string& request_id);
   [[nodiscard]] Clock::time_point EffectiveDeadline(const CallContext& ctx) const;
+  /// Where the request's decision record goes and what the service knows of it.
+  void SetDecisionContext(const v1::PredictRequest& request, const CallContext& ctx,
+                          agent::PredictOptions& call) const;
   /// The event's time against ClockPolicy, and `replay` against the caller's role.
   [[nodiscard]] Status CheckEventTime(const v1::PredictRequest& request, const CallContext& ctx) const;
 

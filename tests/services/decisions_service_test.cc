@@ -1,0 +1,148 @@
+// Decision records end to end: the real locomem-prediction on loopback
+// records every answer in its embedded database (with the caller's token
+// name); the real `locomem decisions` reads that file while the service runs,
+// lists, shows, exports and verifies it, and names the record edited in the
+// file behind its back.
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "prediction_test_util.h"
+#include "support/process.h"
+
+namespace locomem::testing {
+namespace {
+
+constexpr char kGatewayToken[] = "decisions-gateway-token-0123456789";
+
+struct CliRun {
+  int code = -1;
+  std::string out;
+};
+
+class DecisionsServiceTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    PredictionServer::Options o;
+    o.env["LOCOMEM_API_TOKENS"] = std::string("gw-a:gateway:") + kGatewayToken;
+    server_ = PredictionServer::Start(o);
+    ASSERT_NE(server_, nullptr);
+    db_ = server_->dir() + "/prediction.db";
+  }
+
+  /// One prediction over gRPC as the gateway; returns its event id.
+  std::string Predict(const std::string& session, double t, const std::string& command, Mode mode) {
+    auto stub = server_->Stub();
+    grpc::ClientContext ctx;
+    ctx.set_deadline(DeadlineIn(30));
+    ctx.AddMetadata("authorization", std::string("Bearer ") + kGatewayToken);
+    v1::PredictRequest req = MakeRequest(session, t, command, mode);
+    v1::PredictResult res;
+    const grpc::Status s = stub->Predict(&ctx, req, &res);
+    EXPECT_TRUE(s.ok()) << s.error_message();
+    return res.event_id();
+  }
+
+  CliRun Cli(const std::vector<std::string>& args) {
+    ChildProcess::Options o;
+    o.path = BinaryPath("clients/cli/locomem");
+    o.args = {"decisions", "--db", db_};
+    o.args.insert(o.args.end(), args.begin(), args.end());
+    const std::string out_file = server_->dir() + "/cli" + std::to_string(runs_) + ".out";
+    o.stdout_file = out_file;
+    o.log_file = server_->dir() + "/cli" + std::to_string(runs_++) + ".err";
+    std::string err;
+    auto child = ChildProcess::Start(o, &err);
+    CliRun run;
+    if (!child) {
+      ADD_FAILURE() << err;
+      return run;
+    }
+    run.code = child->Wait(std::chrono::seconds(60)).value_or(-1);
+    std::ifstream in(out_file);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    run.out = ss.str();
+    if (run.code != 0) run.out += child->Log();
+    return run;
+  }
+
+  std::unique_ptr<PredictionServer> server_;
+  std::string db_;
+  int runs_ = 0;
+};
+
+TEST_F(DecisionsServiceTest, EveryAnswerIsRecordedAndTheToolsReadAndVerifyIt) {
+  const double t0 =
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count() - 60;
+  const std::string a = Predict("worker-1", t0, "I'm walking forward", Mode::kLevelGround);
+  const std::string b =
+      Predict("worker-1", t0 + 2, "climbing down the ladder", Mode::kConstructionLadderDown);
+  const std::string c = Predict("worker-2", t0 + 3, "going up the stairs", Mode::kStairAscension);
+  ASSERT_FALSE(a.empty());
+
+  // Read while the service runs (the tool takes no lock).
+  CliRun verify = Cli({"verify"});
+  EXPECT_EQ(verify.code, 0) << verify.out;
+  EXPECT_NE(verify.out.find("OK: 3 records in 1 namespaces"), std::string::npos) << verify.out;
+  EXPECT_NE(verify.out.find("head default seq 3 "), std::string::npos) << verify.out;
+
+  CliRun list = Cli({"list", "--session", "worker-1"});
+  EXPECT_EQ(list.code, 0) << list.out;
+  EXPECT_NE(list.out.find(a), std::string::npos) << list.out;
+  EXPECT_NE(list.out.find(b), std::string::npos) << list.out;
+  EXPECT_EQ(list.out.find(c), std::string::npos) << list.out;
+
+  CliRun show = Cli({"show", b});
+  EXPECT_EQ(show.code, 0) << show.out;
+  EXPECT_NE(show.out.find("principal:          gw-a"), std::string::npos) << show.out;
+  EXPECT_NE(show.out.find("session:            worker-1"), std::string::npos) << show.out;
+  EXPECT_NE(show.out.find("fused"), std::string::npos) << show.out;
+  EXPECT_NE(show.out.find("grid sha256:        "), std::string::npos) << show.out;
+  EXPECT_EQ(show.out.find("grid sha256:        -"), std::string::npos) << show.out;
+
+  CliRun jsonl = Cli({"export", "--format", "jsonl"});
+  EXPECT_EQ(jsonl.code, 0) << jsonl.out;
+  EXPECT_EQ(std::count(jsonl.out.begin(), jsonl.out.end(), '\n'), 3);
+  EXPECT_NE(jsonl.out.find("\"record_sha256\":"), std::string::npos);
+  EXPECT_NE(jsonl.out.find("\"config_hash\":\""), std::string::npos);
+
+  CliRun csv = Cli({"export", "--format", "csv", "--session", "worker-2"});
+  EXPECT_EQ(csv.code, 0) << csv.out;
+  EXPECT_EQ(csv.out.rfind("namespace,seq,event_id,", 0), 0u) << csv.out;
+  EXPECT_EQ(std::count(csv.out.begin(), csv.out.end(), '\n'), 2) << csv.out;
+  EXPECT_NE(csv.out.find(c), std::string::npos);
+
+  CliRun unknown = Cli({"show", "no-such-event"});
+  EXPECT_EQ(unknown.code, 1);
+  EXPECT_NE(unknown.out.find("NOT_FOUND"), std::string::npos) << unknown.out;
+
+  // Edited behind the service's back: verify names the record.
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(db_.c_str(), &db), SQLITE_OK);
+  sqlite3_busy_timeout(db, 5000);
+  ASSERT_EQ(
+      sqlite3_exec(db, "UPDATE decisions SET body = replace(body, 'worker-1', 'worker-9') WHERE seq = 2",
+                   nullptr, nullptr, nullptr),
+      SQLITE_OK);
+  sqlite3_close(db);
+  CliRun broken = Cli({"verify"});
+  EXPECT_EQ(broken.code, 3) << broken.out;
+  EXPECT_NE(broken.out.find("record seq 2 (event " + b + ")"), std::string::npos) << broken.out;
+}
+
+TEST_F(DecisionsServiceTest, HelpNamesEverySubcommand) {
+  CliRun help = Cli({"--help"});
+  EXPECT_EQ(help.code, 0) << help.out;
+  for (const char* sub : {"list", "show", "export", "verify"}) {
+    EXPECT_NE(help.out.find(sub), std::string::npos) << sub << " in " << help.out;
+  }
+}
+
+}  // namespace
+}  // namespace locomem::testing
