@@ -3,7 +3,8 @@
 add_executable(locomem_cascade_tests
   ${CMAKE_CURRENT_SOURCE_DIR}/../agent/synthetic_frames.cc
   cascade_stream_test.cc
-  cascade_load_test.cc)
+  cascade_load_test.cc
+  cascade_decisions_test.cc)
 target_link_libraries(locomem_cascade_tests PRIVATE locomem_agent locomem_memory_store locomem_test_support
   GTest::gtest_main Threads::Threads)
 target_include_directories(locomem_cascade_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
