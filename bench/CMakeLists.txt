@@ -21,6 +21,7 @@ locomem_add_bench(perception locomem_agent)
 locomem_add_bench(pipeline locomem_agent locomem_memory_store)
 locomem_add_bench(stm locomem_memory_store)
 locomem_add_bench(ltm locomem_memory_store)
+locomem_add_bench(decisions locomem_memory_store SQLite::SQLite3)
 locomem_add_bench(speech locomem_agent locomem_synth)
 
 # The echo service is compiled into the bench only (test-only proto).

@@ -4,7 +4,10 @@
 // mean milliseconds of every pipeline stage, so the split of the per-event
 // cost is visible next to the total. Pipeline/FullImdecode decodes the same
 // grids at full size (cv::imdecode), the reference the per-event cost is
-// compared with, in the same process and machine state.
+// compared with, in the same process and machine state. With record=1 every
+// event also writes its decision record (docs/DECISIONS.md) the way the
+// service does: the grid's SHA-256, then the record in the event's LTM
+// transaction (or alone for NoMem/STMOnly).
 #include <map>
 #include <opencv2/imgcodecs.hpp>
 
@@ -12,6 +15,8 @@
 #include "locomem/agent/embedders.h"
 #include "locomem/agent/local/local_backend.h"
 #include "locomem/agent/pipeline.h"
+#include "locomem/digest.h"
+#include "locomem/memory/decision_log.h"
 #include "locomem/memory/embedded_memory.h"
 
 namespace {
@@ -42,7 +47,11 @@ void BM_PipelineEvent(benchmark::State& state) {
     state.SkipWithError(mem.status().ToString().c_str());
     return;
   }
-  std::shared_ptr<memory::MemoryBackend> memory = std::move(*mem);
+  std::shared_ptr<memory::EmbeddedMemory> embedded = std::move(*mem);
+  std::shared_ptr<memory::MemoryBackend> memory = embedded;
+  const bool record = state.range(3) != 0;
+  agent::RequestOptions opts;
+  if (record) opts.decisions = memory::MakeLtmDecisionRecorder(embedded->ltm());
   agent::PipelineConfig pcfg;
   pcfg.condition = condition;
   agent::Pipeline pipeline(pcfg, agent::local::MakeLocalBackend(),
@@ -72,7 +81,11 @@ void BM_PipelineEvent(benchmark::State& state) {
     } else {
       ev.frames = decoded[i];
     }
-    auto r = pipeline.Predict(std::move(ev));
+    if (record) {
+      opts.decision_context.received_at = 1.7e9 + static_cast<double>(n);
+      opts.decision_context.grid_sha256 = Sha256Hex(events[i].grid);
+    }
+    auto r = pipeline.Predict(std::move(ev), opts);
     if (!r.ok()) {
       state.SkipWithError(r.status().ToString().c_str());
       break;
@@ -87,14 +100,17 @@ void BM_PipelineEvent(benchmark::State& state) {
     state.counters["refined_frac"] = static_cast<double>(refined) / static_cast<double>(n);
   }
 }
-// Args: condition (agent::Condition value), decode the grid per event (0/1), HNSW LTM index (0/1).
+// Args: condition (agent::Condition value), decode the grid per event (0/1),
+// HNSW LTM index (0/1), decision record per event (0/1).
 void Args(benchmark::internal::Benchmark* b) {
-  b->ArgNames({"cond", "decode", "hnsw"});
-  b->Args({static_cast<int>(agent::Condition::kStmLtm), 1, 0});
-  b->Args({static_cast<int>(agent::Condition::kStmLtm), 0, 0});
-  b->Args({static_cast<int>(agent::Condition::kStmLtm), 1, 1});
-  b->Args({static_cast<int>(agent::Condition::kStmOnly), 1, 0});
-  b->Args({static_cast<int>(agent::Condition::kNoMem), 1, 0});
+  b->ArgNames({"cond", "decode", "hnsw", "record"});
+  b->Args({static_cast<int>(agent::Condition::kStmLtm), 1, 0, 0});
+  b->Args({static_cast<int>(agent::Condition::kStmLtm), 1, 0, 1});
+  b->Args({static_cast<int>(agent::Condition::kStmLtm), 0, 0, 0});
+  b->Args({static_cast<int>(agent::Condition::kStmLtm), 1, 1, 0});
+  b->Args({static_cast<int>(agent::Condition::kStmOnly), 1, 0, 0});
+  b->Args({static_cast<int>(agent::Condition::kNoMem), 1, 0, 0});
+  b->Args({static_cast<int>(agent::Condition::kNoMem), 1, 0, 1});
   b->Unit(benchmark::kMillisecond);
   b->MinTime(3.0);
 }

@@ -78,8 +78,12 @@ class SqliteDecisionLog final : public DecisionLog {
   }
 
   Result<DecisionPage> List(const DecisionQuery& q) override {
-    std::string sql =
-        std::string("SELECT ") + kDecisionColumns + " FROM decisions WHERE namespace = ?1 AND seq > ?2";
+    // With a session, its index bounds the rows read (a session's records
+    // in the capture window), which are then sorted by seq; left to itself
+    // the planner walks the primary key in seq order over the whole namespace.
+    std::string sql = std::string("SELECT ") + kDecisionColumns + " FROM decisions" +
+                      (q.session_id ? " INDEXED BY decisions_by_session" : "") +
+                      " WHERE namespace = ?1 AND seq > ?2";
     if (q.session_id) sql += " AND session_id = ?3";
     if (q.from) sql += " AND capture_time >= ?4";
     if (q.to) sql += " AND capture_time < ?5";
