@@ -12,6 +12,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "locomem/digest.h"
 #include "prediction_test_util.h"
 #include "support/process.h"
 
@@ -42,6 +43,7 @@ class DecisionsServiceTest : public ::testing::Test {
     ctx.set_deadline(DeadlineIn(30));
     ctx.AddMetadata("authorization", std::string("Bearer ") + kGatewayToken);
     v1::PredictRequest req = MakeRequest(session, t, command, mode);
+    last_grid_sha256_ = Sha256Hex(req.grid());
     v1::PredictResult res;
     const grpc::Status s = stub->Predict(&ctx, req, &res);
     EXPECT_TRUE(s.ok()) << s.error_message();
@@ -74,6 +76,7 @@ class DecisionsServiceTest : public ::testing::Test {
 
   std::unique_ptr<PredictionServer> server_;
   std::string db_;
+  std::string last_grid_sha256_;  ///< of the grid bytes the last Predict sent
   int runs_ = 0;
 };
 
@@ -84,6 +87,7 @@ TEST_F(DecisionsServiceTest, EveryAnswerIsRecordedAndTheToolsReadAndVerifyIt) {
   const std::string b =
       Predict("worker-1", t0 + 2, "climbing down the ladder", Mode::kConstructionLadderDown);
   const std::string c = Predict("worker-2", t0 + 3, "going up the stairs", Mode::kStairAscension);
+  const std::string c_grid = last_grid_sha256_;
   ASSERT_FALSE(a.empty());
 
   // Read while the service runs (the tool takes no lock).
@@ -117,6 +121,8 @@ TEST_F(DecisionsServiceTest, EveryAnswerIsRecordedAndTheToolsReadAndVerifyIt) {
   EXPECT_EQ(csv.out.rfind("namespace,seq,event_id,", 0), 0u) << csv.out;
   EXPECT_EQ(std::count(csv.out.begin(), csv.out.end(), '\n'), 2) << csv.out;
   EXPECT_NE(csv.out.find(c), std::string::npos);
+  // The record names the grid by the SHA-256 of the bytes the caller sent.
+  EXPECT_NE(csv.out.find(c_grid), std::string::npos) << c_grid << " in " << csv.out;
 
   CliRun unknown = Cli({"show", "no-such-event"});
   EXPECT_EQ(unknown.code, 1);
