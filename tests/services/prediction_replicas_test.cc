@@ -183,5 +183,27 @@ TEST_F(PredictionReplicasOverPostgres, TwoMemoryReplicasShareEachSessionsStm) {
   ExpectCaptureOrder(StmTimes(*b, "across-sites"), 7);
 }
 
+TEST_F(PredictionReplicasOverPostgres, AnEmbeddedMemoryOverPostgresAnswersAndCarriesTheCycle) {
+  // Decision records live in SQLite LTM files only: over PostgreSQL the
+  // service keeps none and must still answer every event.
+  const std::string dsn = FreshDatabase();
+  const std::string dir = MakeTempDir("locomem-embedded-pg");
+  const std::string config = dir + "/prediction.yaml";
+  std::ofstream(config) << "memory:\n  stm:\n    store: postgres\n  ltm:\n    store: postgres\n";
+  PredictionServer::Options o;
+  o.extra_args = {"--config", config};
+  o.env["LOCOMEM_PG_DSN"] = dsn;
+  auto server = PredictionServer::Start(o);
+  ASSERT_NE(server, nullptr);
+  for (int i = 0; i < 3; ++i) {
+    auto [status, res] = Predict(*server, "embedded-pg", 50.0 + i);
+    ASSERT_TRUE(status.ok()) << status.error_message() << "\n" << server->process().Log();
+    EXPECT_FALSE(res.degraded());
+    EXPECT_NEAR(res.threshold(), ThresholdOfEvent(i), 1e-9);
+  }
+  EXPECT_NE(server->process().Log().find("decision records are kept in SQLite LTM databases only"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace locomem::testing
