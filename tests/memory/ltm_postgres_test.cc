@@ -4,8 +4,10 @@
 // an unreachable server.
 #include <gtest/gtest.h>
 #include <libpq-fe.h>
+#include <sys/stat.h>
 
 #include <csignal>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -13,6 +15,7 @@
 
 #include "locomem/memory/ltm_store.h"
 #include "locomem/memory/postgres_records.h"
+#include "support/installed.h"
 #include "support/postgres_server.h"
 #include "support/process.h"
 #include "test_util.h"
@@ -353,6 +356,65 @@ TEST_F(LtmPostgresTest, MaintenanceRunsOncePerNamespaceWhateverTheReplicas) {
         std::chrono::seconds(30)));
   }
   EXPECT_EQ(Scalar(dsn, "SELECT count(*) FROM ltm_maintenance"), "2");
+}
+
+/// A self-signed certificate for localhost / 127.0.0.1 (openssl CLI) in `dir`.
+bool SelfSigned(const std::string& dir, const std::string& name) {
+  const std::string cmd =
+      "openssl req -x509 -newkey rsa:2048 -nodes -days 2 -subj /CN=localhost"
+      " -addext subjectAltName=DNS:localhost,IP:127.0.0.1 -keyout " +
+      dir + "/" + name + ".key -out " + dir + "/" + name + ".crt >/dev/null 2>&1";
+  return std::system(cmd.c_str()) == 0;
+}
+
+TEST(LtmPostgresTls, TheStoreConnectsOverVerifiedTlsWithAPasswordFileAndOnlySo) {
+  LOCOMEM_REQUIRE_INSTALLED(locomem::testing::PostgresServer::MissingReason().empty(),
+                            locomem::testing::PostgresServer::MissingReason());
+  TempDir dir;
+  const std::string where = std::filesystem::path(dir.File("x")).parent_path().string();
+  ASSERT_TRUE(SelfSigned(where, "server") && SelfSigned(where, "rogue")) << "openssl failed";
+  auto config = [](const std::string& dsn) {
+    LtmConfig c;
+    c.store = StoreKind::kPostgres;
+    c.postgres.dsn = dsn;
+    c.postgres.connect_timeout_seconds = 5;
+    return c;
+  };
+  std::string error;
+  auto server = locomem::testing::PostgresServer::Start(&error);
+  ASSERT_NE(server, nullptr) << error;
+  ASSERT_TRUE(server->EnableTls(dir.File("server.crt"), dir.File("server.key"), "site", "s3cret-pw",
+                                "ltm_tls", &error))
+      << error << server->Log();
+  const std::string passfile = dir.File("pgpass");
+  std::ofstream(passfile) << "localhost:" << server->port() << ":ltm_tls:site:s3cret-pw\n";
+  ASSERT_EQ(::chmod(passfile.c_str(), 0600), 0);  // libpq ignores a readable password file
+  const std::string base = server->DsnFor("localhost", "site", "ltm_tls");
+  const std::string verified =
+      base + " sslmode=verify-full sslrootcert=" + dir.File("server.crt") + " passfile=" + passfile;
+
+  auto store = LtmStore::Open("", config(verified));
+  ASSERT_TRUE(store.ok()) << store.status().ToString() << "\n" << server->Log();
+  LtmEvent e = MakeEvent("site", Axis(4, 0), Axis(4, 1), Mode::kLevelGround, 1.0);
+  e.id = "over-tls";
+  ASSERT_TRUE((*store)->Add(e).ok());
+  EXPECT_TRUE((*store)->Get("over-tls").ok());
+  PGconn* conn = PQconnectdb(verified.c_str());
+  EXPECT_EQ(PQstatus(conn), CONNECTION_OK) << PQerrorMessage(conn);
+  EXPECT_EQ(PQsslInUse(conn), 1);
+  PQfinish(conn);
+
+  // Without TLS, with a certificate from another CA, or with a wrong password: refused.
+  const std::vector<std::string> refused{
+      base + " sslmode=disable passfile=" + passfile,
+      base + " sslmode=verify-full sslrootcert=" + dir.File("rogue.crt") + " passfile=" + passfile,
+      base + " sslmode=verify-full sslrootcert=" + dir.File("server.crt") + " password=wrong-pw"};
+  for (const std::string& dsn : refused) {
+    auto r = LtmStore::Open("", config(dsn));
+    ASSERT_FALSE(r.ok()) << dsn;
+    EXPECT_EQ(r.status().code(), StatusCode::kUnavailable) << r.status().ToString();
+    EXPECT_EQ(r.status().message().find("wrong-pw"), std::string::npos) << "the password leaked";
+  }
 }
 
 TEST_F(LtmPostgresTest, AnUnreachableServerIsUnavailableAndThePasswordIsNotShown) {

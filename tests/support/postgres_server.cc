@@ -2,6 +2,7 @@
 
 #include <libpq-fe.h>
 #include <pwd.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -112,7 +113,7 @@ bool PostgresServer::RunTool(const std::string& tool, const std::vector<std::str
 
 bool PostgresServer::StartServer(std::string* error) {
   const std::string options = "-p " + std::to_string(port_) + " -c listen_addresses=127.0.0.1 -k " + dir_ +
-                              " -c fsync=on -c max_connections=50";
+                              " -c fsync=on -c max_connections=50" + extra_options_;
   if (!RunTool("pg_ctl",
                {"-D", dir_ + "/data", "-l", dir_ + "/server.log", "-w", "-t", "60", "-o", options, "start"},
                error)) {
@@ -143,6 +144,50 @@ bool PostgresServer::Restart(std::string* error) {
 
 std::string PostgresServer::Dsn(const std::string& db) const {
   return "host=127.0.0.1 port=" + std::to_string(port_) + " user=" + user_ + " dbname=" + db;
+}
+
+bool PostgresServer::EnableTls(const std::string& cert_file, const std::string& key_file,
+                               const std::string& role, const std::string& password,
+                               const std::string& database, std::string* error) {
+  const std::string data = dir_ + "/data";
+  std::error_code ec;
+  std::filesystem::copy_file(cert_file, data + "/server.crt",
+                             std::filesystem::copy_options::overwrite_existing, ec);
+  if (!ec) {
+    std::filesystem::copy_file(key_file, data + "/server.key",
+                               std::filesystem::copy_options::overwrite_existing, ec);
+  }
+  if (ec) {
+    *error = "cannot copy the TLS files: " + ec.message();
+    return false;
+  }
+  // The server refuses a key readable by others or owned by another user.
+  for (const char* f : {"/server.crt", "/server.key"}) {
+    const std::string path = data + f;
+    if (::chmod(path.c_str(), 0600) != 0 ||
+        (uid_ >= 0 && ::chown(path.c_str(), static_cast<uid_t>(uid_), static_cast<gid_t>(gid_)) != 0)) {
+      *error = "cannot hand " + path + " to the server's user";
+      return false;
+    }
+  }
+  // First match wins: the role over TLS with its password only; the test
+  // superuser trusted as before.
+  std::ofstream(data + "/pg_hba.conf", std::ios::trunc)
+      << "local all all trust\n"
+      << "hostssl all " << role << " 127.0.0.1/32 scram-sha-256\n"
+      << "host all " << role << " 127.0.0.1/32 reject\n"
+      << "host all all 127.0.0.1/32 trust\n";
+  if (!Execute(Dsn(), "CREATE ROLE " + role + " LOGIN PASSWORD '" + password + "'", error) ||
+      !Execute(Dsn(), "CREATE DATABASE " + database + " OWNER " + role, error)) {
+    return false;
+  }
+  extra_options_ = " -c ssl=on";
+  return Restart(error);
+}
+
+std::string PostgresServer::DsnFor(const std::string& host, const std::string& role,
+                                   const std::string& database) const {
+  return "host=" + host + " port=" + std::to_string(port_) + " user=" + role + " dbname=" + database;
 }
 
 std::string PostgresServer::Log() const {

@@ -45,6 +45,16 @@ class PostgresServer {
   bool Resume(std::string* error) { return StartServer(error); }
   /// The server log (for failure messages).
   std::string Log() const;
+  /// Turns TLS on with `cert_file`/`key_file` (PEM, copied into the data
+  /// directory) and creates the login role `role` with `password`, which may
+  /// connect over TLS with the password only (hostssl + scram-sha-256; a
+  /// non-TLS connection of that role is rejected), owning a fresh database
+  /// `database`. The test superuser keeps its trusted access. Restarts the
+  /// server; false with *error on failure.
+  bool EnableTls(const std::string& cert_file, const std::string& key_file, const std::string& role,
+                 const std::string& password, const std::string& database, std::string* error);
+  /// DSN of `database` as `role` on host name `host` (TLS keywords are the caller's).
+  std::string DsnFor(const std::string& host, const std::string& role, const std::string& database) const;
 
  private:
   PostgresServer() = default;
@@ -58,6 +68,7 @@ class PostgresServer {
   int gid_ = -1;
   int databases_ = 0;
   bool running_ = false;
+  std::string extra_options_;  // more `-c` settings for the server (EnableTls)
 };
 
 /// Base fixture: server() is the process's shared PostgreSQL, started on first use.
