@@ -136,7 +136,18 @@ void AddMemoryImportCommand(CLI::App& memory_app, int& exit_code, const config::
                   "agent YAML (the mapping under a service's `agent:` key): embedders, local backend");
   cmd->add_flag("--no-fit", args->no_fit, "Import the events only; do not fit and store the fusion model");
   AddMemoryLinkOptions(cmd, &args->link, env);
-  cmd->callback([args, &exit_code, &env] { exit_code = RunImport(*args, env); });
+  // `locomem memory --db PATH import ...` and `locomem memory --target HOST:PORT
+  // import ...`: the command's own --db / --target count here too, as they
+  // do for every other subcommand of `locomem memory`.
+  CLI::App* parent = &memory_app;
+  cmd->callback([args, parent, &exit_code, &env] {
+    ImportArgs a = *args;
+    for (const auto& [name, field] : {std::pair{"--db", &a.db}, std::pair{"--target", &a.target}}) {
+      const CLI::Option* given = parent->get_option_no_throw(name);
+      if (field->empty() && given != nullptr && given->count() > 0) *field = given->as<std::string>();
+    }
+    exit_code = RunImport(a, env);
+  });
 }
 
 }  // namespace locomem::cli

@@ -85,6 +85,17 @@ TEST_F(EvalCli, ImportFitsAndStoresTheFusionModel) {
   EXPECT_NE(imported.find("out of fold (30 events"), std::string::npos) << imported;
   EXPECT_NE(imported.find("stored fusion model fusion-v1-"), std::string::npos) << imported;
 
+  // The command's own --db (before the subcommand) is the import's too.
+  Synth("small", 6, 9);
+  ASSERT_EQ(Run("clients/cli/locomem",
+                {"memory", "--db", (dir_ / "other.db").string(), "import", "--data",
+                 (dir_ / "small").string(), "--no-fit"},
+                "import-parent.log"),
+            0)
+      << Slurp(dir_ / "import-parent.log");
+  EXPECT_NE(Slurp(dir_ / "import-parent.log").find("imported 6 labelled events"), std::string::npos)
+      << Slurp(dir_ / "import-parent.log");
+
   ASSERT_EQ(Run("clients/cli/locomem", {"memory", "model", "show", "--db", db}, "show.log"), 0)
       << Slurp(dir_ / "show.log");
   EXPECT_NE(Slurp(dir_ / "show.log").find("locomem.fusion.v1"), std::string::npos)
