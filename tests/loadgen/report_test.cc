@@ -53,6 +53,8 @@ TEST(Recorder, CountsOutcomesAndMeasuresOnlyAfterWarmup) {
   EXPECT_EQ(r.latency.count, 2);
   EXPECT_NEAR(r.latency.max_ms, 20.0, 1e-9);
   EXPECT_NEAR(r.latency.min_ms, 10.0, 1e-9);
+  EXPECT_EQ(r.error_latency.count, 2);  // the two UNAVAILABLE answers, 1 ms each
+  EXPECT_NEAR(r.error_latency.max_ms, 1.0, 1e-9);
 }
 
 TEST(ReportJson, HasTheDocumentedShape) {
@@ -78,6 +80,8 @@ TEST(ReportJson, HasTheDocumentedShape) {
   for (const char* key : {"count", "min", "mean", "p50", "p90", "p99", "p99_9", "max"}) {
     ASSERT_TRUE(j["latency_ms"].contains(key)) << key;
     EXPECT_TRUE(j["latency_ms"][key].is_number()) << key;
+    ASSERT_TRUE(j["error_latency_ms"].contains(key)) << key;
+    EXPECT_TRUE(j["error_latency_ms"][key].is_number()) << key;
   }
   EXPECT_EQ(j["errors"]["DEADLINE_EXCEEDED"], 1);
   EXPECT_EQ(j["config"]["sessions"], 3);

@@ -9,6 +9,11 @@ namespace {
 double Ms(std::int64_t us) {
   return static_cast<double>(us) / 1000.0;
 }
+
+nlohmann::json LatencyJson(const LatencySummary& l) {
+  return {{"count", l.count}, {"min", l.min_ms}, {"mean", l.mean_ms},  {"p50", l.p50_ms},
+          {"p90", l.p90_ms},  {"p99", l.p99_ms}, {"p99_9", l.p999_ms}, {"max", l.max_ms}};
+}
 }  // namespace
 
 LatencySummary Summarize(const Histogram& h) {
@@ -45,9 +50,8 @@ nlohmann::json ToJson(const Report& r) {
                    {"window_s", r.measured_window_s},
                    {"throughput_eps", r.throughput_eps},
                    {"offered_rate_eps", r.offered_rate_eps}};
-  const LatencySummary& l = r.latency;
-  j["latency_ms"] = {{"count", l.count}, {"min", l.min_ms}, {"mean", l.mean_ms},  {"p50", l.p50_ms},
-                     {"p90", l.p90_ms},  {"p99", l.p99_ms}, {"p99_9", l.p999_ms}, {"max", l.max_ms}};
+  j["latency_ms"] = LatencyJson(r.latency);
+  j["error_latency_ms"] = LatencyJson(r.error_latency);
   j["max_send_lag_ms"] = r.max_send_lag_ms;
   j["elapsed_s"] = r.elapsed_s;
   if (r.rss) {
@@ -83,6 +87,11 @@ std::string ToText(const Report& r) {
       l.p50_ms, l.p90_ms, l.p99_ms, l.p999_ms, l.max_ms, l.mean_ms, l.min_ms,
       static_cast<long long>(l.count));
   o << buf;
+  if (const LatencySummary& e = r.error_latency; e.count > 0) {
+    std::snprintf(buf, sizeof buf, "error answers ms: p50 %.2f  p99 %.2f  max %.2f  (n=%lld)\n", e.p50_ms,
+                  e.p99_ms, e.max_ms, static_cast<long long>(e.count));
+    o << buf;
+  }
   std::snprintf(buf, sizeof buf, "degraded %lld, refined %lld, revisions %lld, worst send lag %.2f ms\n",
                 static_cast<long long>(r.degraded), static_cast<long long>(r.refined),
                 static_cast<long long>(r.revisions), r.max_send_lag_ms);
@@ -135,6 +144,7 @@ void Recorder::OnDone(const Slot& slot, const Outcome& outcome, std::int64_t lat
     measured_.Record(latency_us);
   } else {
     ++measured_errors_;
+    measured_errors_latency_.Record(latency_us);
   }
 }
 
@@ -164,6 +174,7 @@ void Recorder::Fill(Report& r, double warmup_s) const {
   r.throughput_eps = r.measured_window_s > 0 ? static_cast<double>(measured_ok_) / r.measured_window_s : 0.0;
   r.max_send_lag_ms = max_lag_ms_;
   r.latency = Summarize(measured_);
+  r.error_latency = Summarize(measured_errors_latency_);
 }
 
 }  // namespace locomem::loadgen

@@ -70,8 +70,10 @@ struct Report {
   double offered_rate_eps = 0.0;   ///< the schedule's total rate
   double max_send_lag_ms = 0.0;    ///< worst lateness of the client's own dispatcher
   LatencySummary latency;          ///< measured OK events
-  std::optional<RssReport> rss;    ///< when --server-pid was given
-  double elapsed_s = 0.0;          ///< wall time of the whole run
+  /// Measured events answered with an error (shed, refused): how fast the "no" came.
+  LatencySummary error_latency;
+  std::optional<RssReport> rss;  ///< when --server-pid was given
+  double elapsed_s = 0.0;        ///< wall time of the whole run
 };
 
 /// Milliseconds summary of a histogram of microseconds.
@@ -81,7 +83,8 @@ LatencySummary Summarize(const Histogram& micros);
 /// sent, completed, ok, unfinished, errors {name: count}, error_examples,
 /// degraded, refined, revisions, measured {ok, errors, window_s,
 /// throughput_eps, offered_rate_eps}, latency_ms {count, min, mean, p50, p90,
-/// p99, p99_9, max}, max_send_lag_ms, elapsed_s, and rss_kb {start,
+/// p99, p99_9, max}, error_latency_ms {the same keys, for measured events
+/// answered with an error}, max_send_lag_ms, elapsed_s, and rss_kb {start,
 /// after_warmup, end, max, samples [[t_s, kb], ...]} when RSS was sampled.
 nlohmann::json ToJson(const Report& r);
 /// A human-readable multi-line summary.
@@ -103,6 +106,7 @@ class Recorder {
  private:
   mutable std::mutex mu_;
   Histogram measured_;
+  Histogram measured_errors_latency_;
   std::int64_t sent_ = 0, completed_ = 0, ok_ = 0, degraded_ = 0, refined_ = 0, revisions_ = 0;
   std::int64_t measured_ok_ = 0, measured_errors_ = 0;
   double last_measured_answer_s_ = 0.0;
