@@ -109,12 +109,17 @@ std::string Fixture(long n) {
   return path.string();
 }
 
+/// The decision log of the `n`-record fixture (built on first use).
+Result<std::unique_ptr<memory::DecisionLog>> OpenFixture(long n) {
+  const std::string path = Fixture(n);
+  if (path.empty()) return Internal("the decision fixture could not be built");
+  return memory::OpenSqliteDecisionLog(path);
+}
+
 /// `list --session S --from T --to T+60`: one worker's minute (30 records), random session and time.
 void BM_ListSessionWindow(benchmark::State& state) {
   const long n = bench::EnvLong("LOCOMEM_BENCH_DECISIONS", 1000000);
-  const std::string path = Fixture(n);
-  auto log = path.empty() ? Result<std::unique_ptr<memory::DecisionLog>>(Internal("fixture failed"))
-                          : memory::OpenSqliteDecisionLog(path);
+  auto log = OpenFixture(n);
   if (!log.ok()) {
     state.SkipWithError(log.status().ToString().c_str());
     return;
@@ -157,9 +162,7 @@ BENCHMARK(BM_ListSessionWindow)
 /// `verify` of the whole file: every record parsed and hashed.
 void BM_VerifyChain(benchmark::State& state) {
   const long n = bench::EnvLong("LOCOMEM_BENCH_DECISIONS", 1000000);
-  const std::string path = Fixture(n);
-  auto log = path.empty() ? Result<std::unique_ptr<memory::DecisionLog>>(Internal("fixture failed"))
-                          : memory::OpenSqliteDecisionLog(path);
+  auto log = OpenFixture(n);
   if (!log.ok()) {
     state.SkipWithError(log.status().ToString().c_str());
     return;

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "bench_support.h"
+#include "locomem/loadgen/histogram.h"
 #include "locomem/memory/ltm_store.h"
 
 namespace {
@@ -34,12 +35,13 @@ constexpr int kDim = 768;
 double Ms(Clock::duration d) {
   return std::chrono::duration<double, std::milli>(d).count();
 }
+std::int64_t Micros(Clock::duration d) {
+  return std::chrono::duration_cast<std::chrono::microseconds>(d).count();
+}
 
-double Percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const auto idx = static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5);
-  return v[std::min(idx, v.size() - 1)];
+/// A percentile of a histogram of microseconds, in milliseconds.
+double PercentileMs(const loadgen::Histogram& us, double percentile) {
+  return static_cast<double>(us.ValueAtPercentile(percentile)) / 1000.0;
 }
 
 std::unique_ptr<memory::LtmStore> OpenStore(const std::string& dsn, memory::IndexKind index) {
@@ -112,7 +114,7 @@ void Lag(const std::string& dsn) {
   constexpr int kEvents = 2000;  // 20 s at 100 events/s
   std::vector<Clock::time_point> acked(kEvents);
   std::atomic<int> acked_count{0};
-  std::vector<double> lags;
+  loadgen::Histogram lags;  // microseconds
   std::thread watcher([&] {
     int seen = 0;
     while (seen < kEvents) {
@@ -120,7 +122,7 @@ void Lag(const std::string& dsn) {
       const int visible = stats.ok() && !stats->empty() ? static_cast<int>(stats->at(0).events) : 0;
       const int ready = std::min(visible, acked_count.load());
       const auto now = Clock::now();
-      for (; seen < ready; ++seen) lags.push_back(Ms(now - acked[static_cast<std::size_t>(seen)]));
+      for (; seen < ready; ++seen) lags.Record(Micros(now - acked[static_cast<std::size_t>(seen)]));
       std::this_thread::sleep_for(std::chrono::microseconds(500));
     }
   });
@@ -137,7 +139,7 @@ void Lag(const std::string& dsn) {
   }
   watcher.join();
   std::printf("lag: %d events at 100/s, ack on A -> queryable on B: p50 %.1f ms, p99 %.1f ms, max %.1f ms\n",
-              kEvents, Percentile(lags, 0.5), Percentile(lags, 0.99), Percentile(lags, 1.0));
+              kEvents, PercentileMs(lags, 50), PercentileMs(lags, 99), PercentileMs(lags, 100));
 }
 
 void Query(const std::string& dsn) {
@@ -171,7 +173,7 @@ void Query(const std::string& dsn) {
   auto replica = OpenStore(dsn, memory::IndexKind::kHnsw);
   const double open_s = Ms(Clock::now() - open_start) / 1000.0;
   std::mt19937_64 rng(3);
-  std::vector<double> wall;
+  loadgen::Histogram wall;  // microseconds
   for (int i = 0; i < 2000; ++i) {
     LtmQuery q;
     q.ns = ns;
@@ -183,11 +185,11 @@ void Query(const std::string& dsn) {
       std::fprintf(stderr, "query failed\n");
       std::exit(1);
     }
-    wall.push_back(Ms(Clock::now() - t0));
+    wall.Record(Micros(Clock::now() - t0));
   }
   std::printf(
       "query: replica opened on %ld events (HNSW built) in %.1f s; 2000 queries: p50 %.2f ms, p99 %.2f ms\n",
-      events, open_s, Percentile(wall, 0.5), Percentile(wall, 0.99));
+      events, open_s, PercentileMs(wall, 50), PercentileMs(wall, 99));
 }
 
 }  // namespace

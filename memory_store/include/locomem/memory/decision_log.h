@@ -34,7 +34,9 @@ std::string ChainSha256(std::string_view prev_sha256, std::string_view body);
 class LtmStore;
 
 /// Records decisions through `store`'s group commit (LtmStore::AddWithDecision,
-/// AddDecision). `store` must outlive the recorder.
+/// AddDecision). `store` must outlive the recorder. Null when the store's
+/// system of record keeps no decision records (only SQLite LTM files do): a
+/// record it refused would fail the event it describes.
 std::shared_ptr<DecisionRecorder> MakeLtmDecisionRecorder(LtmStore& store);
 
 /// Opens the decision records of the LTM database at `path` for reading

@@ -58,15 +58,13 @@ std::shared_ptr<memory::DecisionRecorder> App::DecisionRecorderOf(
                  cfg_.memory.address);
     return nullptr;
   }
-  if (embedded->ltm().store_kind() != memory::StoreKind::kSqlite) {
-    // The record table exists in SQLite LTM files only (docs/DECISIONS.md);
-    // a record the store refused would fail the event it describes.
+  // The recorder borrows the store's LTM: it shares the memory's ownership.
+  auto recorder = memory::MakeLtmDecisionRecorder(embedded->ltm());
+  if (!recorder) {
     spdlog::warn("decision records are kept in SQLite LTM databases only: ltm.store {} keeps none",
                  memory::StoreKindName(embedded->ltm().store_kind()));
     return nullptr;
   }
-  // The recorder borrows the store's LTM: it shares the memory's ownership.
-  auto recorder = memory::MakeLtmDecisionRecorder(embedded->ltm());
   auto owner = std::make_shared<
       std::pair<std::shared_ptr<memory::EmbeddedMemory>, std::shared_ptr<memory::DecisionRecorder>>>(
       embedded, recorder);
