@@ -19,11 +19,13 @@ server:
   http_min_body_bytes_per_second: 1024  # average body rate once http_header_timeout_ms passed -> else 408; 0 = none
   http_keep_alive_timeout_ms: 5000      # idle time between two requests of one connection
   workers: 4                      # prediction worker threads
+  worker_nice: 0                  # nice value of the workers (0-19): above 0, admission and shedding run ahead of them
   image_threads: 1                # OpenCV threads per image operation (1: on the worker; more only spins)
   max_pending: 1024               # queued events before RESOURCE_EXHAUSTED
   default_timeout_ms: 30000       # per event when the client sets no deadline
   drain_timeout_ms: 10000         # graceful shutdown budget
-  decision_budget_ms: 300         # longest wait for an admitted event's start (0 = its deadline alone); longer -> health NOT_SERVING
+  decision_budget_ms: 300         # capture to answer: late arrival + wait + run (0 = its deadline alone); an event past its latest start -> health NOT_SERVING
+  decision_budget_from_capture: true  # a live event arriving later than its session's recent ones has that much less budget
   overload_action: shed           # an event that cannot start within the budget: shed -> RESOURCE_EXHAUSTED / REST 503, Retry-After; fast_path -> answered at once without memory (degraded); queue -> it waits
   max_queued_per_session: 256     # events of one session waiting; more -> RESOURCE_EXHAUSTED
   max_outstanding_per_principal: 768  # events of one token admitted and not finished; more -> RESOURCE_EXHAUSTED

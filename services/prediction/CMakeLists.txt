@@ -13,6 +13,8 @@ add_library(locomem_prediction_core STATIC
   src/transport/call_guard.cc
   # logic
   src/logic/admission_control.cc
+  src/logic/arrival_lateness.cc
+  src/logic/deadline_timer.cc
   src/logic/memory_link.cc
   src/logic/prediction_logic.cc
   src/logic/prediction_stages.cc

@@ -13,7 +13,7 @@ locomem_target_defaults(locomem_adversarial_support)
 
 foreach(t tenant_isolation_test timestamp_test refusal_test input_rules_test session_state_test
           http_transport_test authorization_matrix_test overload_test pressure_test
-          bounds_test)
+          bounds_test budget_test)
   add_executable(locomem_${t} ${t}.cc)
   target_link_libraries(locomem_${t} PRIVATE locomem_adversarial_support GTest::gtest_main)
   locomem_target_defaults(locomem_${t})

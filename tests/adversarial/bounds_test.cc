@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cstdlib>
 #include <thread>
 
 #include "cert_fixture.h"
@@ -28,6 +29,13 @@ long Threads(int pid) {
   return ProcStatusKb(pid, "Threads");
 }
 
+// LOCOMEM_HALF_OPEN_CONNECTIONS=N opens N connections of 100 half-open calls
+// each (default 20: 2,000 calls; 300 is the 30,000 of docs/RELIABILITY.md).
+int HalfOpenConnections() {
+  const char* v = std::getenv("LOCOMEM_HALF_OPEN_CONNECTIONS");
+  return v != nullptr && std::atoi(v) > 0 ? std::atoi(v) : 20;
+}
+
 TEST(Bounds, HalfOpenCallsWithoutATokenHoldNoThread) {
   DeploymentOptions o;
   o.server_yaml = "grpc_max_threads: 128";
@@ -35,18 +43,24 @@ TEST(Bounds, HalfOpenCallsWithoutATokenHoldNoThread) {
   ASSERT_TRUE(d);
   const int pid = d->prediction().process->pid();
   const long before = Threads(pid);
-  // 20 connections x 100 calls: HEADERS and no message, no token.
+  const long rss_before = d->PredictionRssKb();
+  const int connections = HalfOpenConnections();
+  // N connections x 100 calls: HEADERS and no message, no token.
   std::vector<std::unique_ptr<RawH2Connection>> conns;
-  std::vector<std::vector<std::uint32_t>> ids(20);
-  for (int c = 0; c < 20; ++c) {
+  std::vector<std::vector<std::uint32_t>> ids(static_cast<std::size_t>(connections));
+  long peak = 0, rss_peak = 0;
+  for (int c = 0; c < connections; ++c) {
     conns.push_back(RawH2Connection::Open(d->prediction().grpc_port, 65535));
-    ASSERT_TRUE(conns.back());
+    ASSERT_TRUE(conns.back()) << "connection " << c;
     for (int i = 0; i < 100; ++i)
       ids[static_cast<std::size_t>(c)].push_back(conns.back()->StartCall(kPredict, ""));
+    if (c % 20 == 19) {
+      peak = std::max(peak, Threads(pid));
+      rss_peak = std::max(rss_peak, d->PredictionRssKb());
+    }
   }
-  long peak = 0;
   int ended = 0;
-  for (int c = 0; c < 20; ++c) {
+  for (int c = 0; c < connections; ++c) {
     conns[static_cast<std::size_t>(c)]->Pump(50ms);
     peak = std::max(peak, Threads(pid));
     for (std::uint32_t id : ids[static_cast<std::size_t>(c)]) {
@@ -54,12 +68,16 @@ TEST(Bounds, HalfOpenCallsWithoutATokenHoldNoThread) {
     }
   }
   peak = std::max(peak, Threads(pid));
+  rss_peak = std::max(rss_peak, d->PredictionRssKb());
+  RecordProperty("calls", connections * 100);
   RecordProperty("threads_before", static_cast<int>(before));
   RecordProperty("threads_peak", static_cast<int>(peak));
-  EXPECT_EQ(ended, 2000) << "half-open calls without a token must be refused at once";
+  RecordProperty("rss_growth_kb", static_cast<int>(rss_peak - rss_before));
+  EXPECT_EQ(ended, connections * 100) << "half-open calls without a token must be refused at once";
   // The REST pool and the workers are there before; gRPC adds at most its
   // cap, plus the few threads of its own core.
   EXPECT_LE(peak, before + 128 + 50) << "threads before " << before;
+  EXPECT_LT(rss_peak - rss_before, 100 * 1024) << "RSS grew by " << rss_peak - rss_before << " KiB";
   // A token-holding client is still answered while the connections stay open.
   EXPECT_TRUE(d->Predict(Caller::kSiteA, Deployment::Event("site-a-ok", "site-a")).ok());
   EXPECT_TRUE(HealthServing(d->prediction().Channel(d->tls())));

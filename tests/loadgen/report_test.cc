@@ -28,11 +28,11 @@ TEST(Recorder, CountsOutcomesAndMeasuresOnlyAfterWarmup) {
   unavailable.message = "memory down";
   for (int i = 0; i < 4; ++i) rec.OnSent(0.5);
   rec.OnSent(3.0);
-  rec.OnDone(MeasuredSlot(0, false), ok, 99'000, 0.5);  // warm-up: counted, not measured
-  rec.OnDone(MeasuredSlot(1), refined, 10'000, 2.0);
-  rec.OnDone(MeasuredSlot(2), degraded, 20'000, 2.5);
-  rec.OnDone(MeasuredSlot(3), unavailable, 1'000, 3.0);
-  rec.OnDone(MeasuredSlot(4), unavailable, 1'000, 3.0);
+  rec.OnDone(MeasuredSlot(0, false), ok, 99'000, 99'000, 0.5);  // warm-up: counted, not measured
+  rec.OnDone(MeasuredSlot(1), refined, 10'000, 10'000, 2.0);
+  rec.OnDone(MeasuredSlot(2), degraded, 20'000, 5'000, 2.5);
+  rec.OnDone(MeasuredSlot(3), unavailable, 1'000, 1'000, 3.0);
+  rec.OnDone(MeasuredSlot(4), unavailable, 9'000, 500, 3.0);  // waited 8.5 ms for its session
   rec.OnLateRevision();
 
   Report r;
@@ -53,8 +53,11 @@ TEST(Recorder, CountsOutcomesAndMeasuresOnlyAfterWarmup) {
   EXPECT_EQ(r.latency.count, 2);
   EXPECT_NEAR(r.latency.max_ms, 20.0, 1e-9);
   EXPECT_NEAR(r.latency.min_ms, 10.0, 1e-9);
-  EXPECT_EQ(r.error_latency.count, 2);  // the two UNAVAILABLE answers, 1 ms each
-  EXPECT_NEAR(r.error_latency.max_ms, 1.0, 1e-9);
+  EXPECT_EQ(r.error_latency.count, 2);  // the two UNAVAILABLE answers, from their due times
+  EXPECT_NEAR(r.error_latency.max_ms, 9.0, 1e-9);
+  EXPECT_EQ(r.error_call_latency.count, 2);  // and from their calls
+  EXPECT_NEAR(r.error_call_latency.max_ms, 1.0, 1e-9);
+  EXPECT_NEAR(r.error_call_latency.min_ms, 0.5, 1e-9);
 }
 
 TEST(ReportJson, HasTheDocumentedShape) {
@@ -80,8 +83,10 @@ TEST(ReportJson, HasTheDocumentedShape) {
   for (const char* key : {"count", "min", "mean", "p50", "p90", "p99", "p99_9", "max"}) {
     ASSERT_TRUE(j["latency_ms"].contains(key)) << key;
     EXPECT_TRUE(j["latency_ms"][key].is_number()) << key;
-    ASSERT_TRUE(j["error_latency_ms"].contains(key)) << key;
-    EXPECT_TRUE(j["error_latency_ms"][key].is_number()) << key;
+    for (const char* summary : {"error_latency_ms", "error_call_latency_ms"}) {
+      ASSERT_TRUE(j[summary].contains(key)) << summary << "." << key;
+      EXPECT_TRUE(j[summary][key].is_number()) << summary << "." << key;
+    }
   }
   EXPECT_EQ(j["errors"]["DEADLINE_EXCEEDED"], 1);
   EXPECT_EQ(j["config"]["sessions"], 3);

@@ -6,7 +6,7 @@ target_link_libraries(locomem_prediction_test_util PUBLIC locomem_test_support l
 target_include_directories(locomem_prediction_test_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 locomem_target_defaults(locomem_prediction_test_util)
 
-add_executable(prediction_unit_tests rest_parsing_test.cc session_executor_test.cc session_executor_fairness_test.cc prediction_config_test.cc
+add_executable(prediction_unit_tests admission_budget_test.cc rest_parsing_test.cc session_executor_test.cc session_executor_fairness_test.cc prediction_config_test.cc
                                      prediction_logic_test.cc request_decoding_test.cc)
 target_link_libraries(prediction_unit_tests PRIVATE locomem_prediction_core locomem_prediction_test_util GTest::gtest_main)
 locomem_target_defaults(prediction_unit_tests)

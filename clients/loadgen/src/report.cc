@@ -52,6 +52,7 @@ nlohmann::json ToJson(const Report& r) {
                    {"offered_rate_eps", r.offered_rate_eps}};
   j["latency_ms"] = LatencyJson(r.latency);
   j["error_latency_ms"] = LatencyJson(r.error_latency);
+  j["error_call_latency_ms"] = LatencyJson(r.error_call_latency);
   j["max_send_lag_ms"] = r.max_send_lag_ms;
   j["elapsed_s"] = r.elapsed_s;
   if (r.rss) {
@@ -91,6 +92,10 @@ std::string ToText(const Report& r) {
     std::snprintf(buf, sizeof buf, "error answers ms: p50 %.2f  p99 %.2f  max %.2f  (n=%lld)\n", e.p50_ms,
                   e.p99_ms, e.max_ms, static_cast<long long>(e.count));
     o << buf;
+    const LatencySummary& c = r.error_call_latency;
+    std::snprintf(buf, sizeof buf, "error answers from the call ms: p50 %.2f  p99 %.2f  max %.2f\n", c.p50_ms,
+                  c.p99_ms, c.max_ms);
+    o << buf;
   }
   std::snprintf(buf, sizeof buf, "degraded %lld, refined %lld, revisions %lld, worst send lag %.2f ms\n",
                 static_cast<long long>(r.degraded), static_cast<long long>(r.refined),
@@ -122,7 +127,7 @@ void Recorder::OnSent(double lag_ms) {
   max_lag_ms_ = std::max(max_lag_ms_, lag_ms);
 }
 
-void Recorder::OnDone(const Slot& slot, const Outcome& outcome, std::int64_t latency_us,
+void Recorder::OnDone(const Slot& slot, const Outcome& outcome, std::int64_t latency_us, std::int64_t call_us,
                       double answered_at_s) {
   std::lock_guard lock(mu_);
   ++completed_;
@@ -145,6 +150,7 @@ void Recorder::OnDone(const Slot& slot, const Outcome& outcome, std::int64_t lat
   } else {
     ++measured_errors_;
     measured_errors_latency_.Record(latency_us);
+    measured_errors_call_latency_.Record(call_us);
   }
 }
 
@@ -175,6 +181,7 @@ void Recorder::Fill(Report& r, double warmup_s) const {
   r.max_send_lag_ms = max_lag_ms_;
   r.latency = Summarize(measured_);
   r.error_latency = Summarize(measured_errors_latency_);
+  r.error_call_latency = Summarize(measured_errors_call_latency_);
 }
 
 }  // namespace locomem::loadgen

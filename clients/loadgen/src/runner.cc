@@ -96,14 +96,16 @@ class Run {
     const auto due = DueTime(slot);
     recorder_.OnSent(from_dispatcher ? std::chrono::duration<double, std::milli>(Clock::now() - due).count()
                                      : 0.0);
-    driver_.Start(EventFor(slot, options_, items_), [this, slot, due](Outcome outcome) {
+    const auto called = Clock::now();
+    driver_.Start(EventFor(slot, options_, items_), [this, slot, due, called](Outcome outcome) {
       const auto now = Clock::now();
       const auto latency_us = std::chrono::duration_cast<std::chrono::microseconds>(now - due).count();
+      const auto call_us = std::chrono::duration_cast<std::chrono::microseconds>(now - called).count();
       {
         // Under mu_ so that an answer is either counted or unfinished, never both.
         std::lock_guard lock(mu_);
         if (stopped_) return;
-        recorder_.OnDone(slot, outcome, latency_us, Seconds(now));
+        recorder_.OnDone(slot, outcome, latency_us, call_us, Seconds(now));
         finished_.fetch_add(1);
       }
       Next(slot.session);

@@ -101,6 +101,7 @@ AdmissionControl::Options SpeechAdmissionOptions(const LogicOptions& o) {
   a.stage = "recognition of the spoken command";
   a.late_reason = ShedReason::kSpeechBusy;
   a.budget_key = "server.speech_budget_ms";
+  a.budget_includes_run = false;  // the longest wait for a decoder
   if (a.overload == OverloadAction::kFastPath) a.overload = OverloadAction::kShed;
   return a;
 }
@@ -160,12 +161,17 @@ Status PredictionLogic::CheckEventTime(const v1::PredictRequest& r, const CallCo
   return Status::Ok();
 }
 
-void PredictionLogic::SetDecisionContext(const v1::PredictRequest& request, const CallContext& ctx,
-                                         agent::PredictOptions& call) const {
+void PredictionLogic::SetDecisionContext(const CallContext& ctx, agent::PredictOptions& call) const {
   memory::DecisionContext& d = call.request.decision_context;
   call.request.decisions = options_.decisions;
   d.principal = ctx.principal ? ctx.principal->name : std::string();
   d.received_at = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  d.config_hash = options_.config_hash;
+  d.config_version = options_.config_version;
+}
+
+void PredictionLogic::HashInputs(const v1::PredictRequest& request, agent::PredictOptions& call) const {
+  memory::DecisionContext& d = call.request.decision_context;
   // The grid as received: one image, or the frames' bytes one after another.
   if (!request.grid().empty()) {
     d.grid_sha256 = Sha256Hex(request.grid());
@@ -175,8 +181,6 @@ void PredictionLogic::SetDecisionContext(const v1::PredictRequest& request, cons
     d.grid_sha256 = Sha256Hex(all);
   }
   if (!call.audio.empty()) d.audio_sha256 = Sha256Hex(call.audio);
-  d.config_hash = options_.config_hash;
-  d.config_version = options_.config_version;
 }
 
 Status PredictionLogic::PredictAsync(v1::PredictRequest request, CallContext ctx, Callback done) {
@@ -198,7 +202,7 @@ Status PredictionLogic::Enqueue(v1::PredictRequest request, CallContext ctx, Cal
     LOCOMEM_RETURN_IF_ERROR(security::ServerSecurity::CheckNamespace(*ctx.principal, ns));
   }
   call.request.deadline = EffectiveDeadline(ctx);
-  if (options_.decisions) SetDecisionContext(request, ctx, call);
+  if (options_.decisions) SetDecisionContext(ctx, call);
   if (event.event_id.empty()) event.event_id = agent_->NewEventId();
   auto p = std::make_shared<PendingEvent>();
   p->lane = SessionExecutor::Lane{event.session_id, ctx.principal ? ctx.principal->name : std::string()};
@@ -208,6 +212,15 @@ Status PredictionLogic::Enqueue(v1::PredictRequest request, CallContext ctx, Cal
   p->done = std::move(done);
   p->request_id = request_ids_.Next();
   p->queued_at = Clock::now();
+  // Only capture times on a wall clock say how long an event took to come:
+  // not a replay's, and not when the service does not check them against its clock.
+  if (options_.budget_from_capture && !request.replay() && options_.clock.max_age_seconds > 0) {
+    const double age_s =
+        std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count() -
+        request.timestamp();
+    p->late = arrival_.Observe(p->lane.session_id,
+                               std::chrono::microseconds(static_cast<std::int64_t>(age_s * 1e6)));
+  }
   p->request = std::make_shared<v1::PredictRequest>(std::move(request));
   if (!p->call.audio.empty()) return EnqueueSpoken(std::move(p));
 
@@ -219,11 +232,20 @@ Status PredictionLogic::Enqueue(v1::PredictRequest request, CallContext ctx, Cal
     return ticket.status();
   }
   p->ticket = std::move(ticket).value();
+  // Hashed once admitted: a shed event costs no more than its checks.
+  if (options_.decisions) HashInputs(*p->request, p->call);
+  // A blocking caller (unary, REST) hears "no" when its event's latest start
+  // passes, not when its turn finally comes. Streams keep each session's
+  // results in order, so theirs are answered in turn.
+  if (may_run_here && options_.admission.overload != OverloadAction::kQueue &&
+      options_.admission.decision_budget.count() > 0 && p->ticket->start_by < *p->call.request.deadline)
+    late_answers_.At(p->ticket->start_by,
+                     [this, weak = std::weak_ptr<PendingEvent>(p)] { AnswerLate(weak); });
   auto task = [this, p] { RunTurn(*p); };
   const SessionExecutor::Lane lane = p->lane;
   const Status queued = may_run_here ? executor_.RunHereOrSubmit(lane, std::move(task))
                                      : executor_.Submit(lane, std::move(task));
-  if (!queued.ok()) {
+  if (!queued.ok() && !p->claimed.exchange(true)) {
     admission_.Finish(*p->ticket, -1.0);  // refused: the task never runs
     metrics_.CountShedEvent(ShedReasonName(ShedReason::kQueueFull));
   }
@@ -235,7 +257,7 @@ Result<std::shared_ptr<AdmissionControl::Ticket>> PredictionLogic::AdmitToWorker
   AdmissionControl::Queue queue;
   queue.pending = executor_.pending();
   queue.session_queued = executor_.QueuedFor(p.lane.session_id);
-  auto admitted = admission_.Admit(*p.call.request.deadline, p.lane.tenant, queue, why);
+  auto admitted = admission_.Admit(*p.call.request.deadline, p.lane.tenant, queue, why, p.late);
   if (!admitted.ok()) {
     metrics_.CountShedEvent(ShedReasonName(*why));
     return admitted.status();
@@ -243,8 +265,20 @@ Result<std::shared_ptr<AdmissionControl::Ticket>> PredictionLogic::AdmitToWorker
   return std::make_shared<AdmissionControl::Ticket>(std::move(admitted).value());
 }
 
+void PredictionLogic::AnswerLate(const std::weak_ptr<PendingEvent>& weak) {
+  const auto p = weak.lock();
+  if (!p || p->claimed.exchange(true)) return;               // it started, or was answered, meanwhile
+  Status late = admission_.Start(*p->ticket, Clock::now());  // leaves the ledger
+  if (late.ok())
+    late = ::locomem::Overloaded("the event could not start within its decision budget; retry later");
+  admission_.Finish(*p->ticket, -1.0);
+  metrics_.CountShedEvent(ShedReasonName(ShedReason::kStartedLate));
+  p->done(std::move(late));
+}
+
 void PredictionLogic::RunTurn(PendingEvent& p) {
-  if (p.abandoned) return;  // Enqueue failed for it: the caller already has its error
+  if (p.abandoned) return;               // Enqueue failed for it: the caller already has its error
+  if (p.claimed.exchange(true)) return;  // the late-start timer answered it
   const auto started = Clock::now();
   const double queue_ms = MsSince(p.queued_at);
   const std::string event_id = p.event.event_id;
@@ -379,6 +413,7 @@ Result<v1::EndSessionResponse> PredictionLogic::EndSession(const v1::EndSessionR
                                                            const CallContext& ctx) {
   LOCOMEM_ASSIGN_OR_RETURN(const bool existed,
                            agent_->EndSession(request.session_id(), EffectiveDeadline(ctx)));
+  arrival_.Forget(request.session_id());
   v1::EndSessionResponse out;
   out.set_existed(existed);
   return out;

@@ -26,6 +26,7 @@ Status PredictionLogic::EnqueueSpoken(std::shared_ptr<PendingEvent> p) {
     return admitted.status();
   }
   auto ticket = std::make_shared<AdmissionControl::Ticket>(std::move(admitted).value());
+  if (options_.decisions) HashInputs(*p->request, p->call);
   // The event's place in its session's line, held (without a worker) while it is recognised.
   auto gate = executor_.SubmitGated(p->lane, [this, p] { RunTurn(*p); });
   if (!gate.ok()) {
@@ -71,7 +72,8 @@ void PredictionLogic::RecognizeTurn(PendingEvent& p, AdmissionControl::Ticket& t
   }
   speech_admission_.Finish(ticket, ran ? SecondsSince(started) : -1.0);
   if (p.prepared.ok()) {
-    // The wait for a worker starts now: recognition time is not waiting time.
+    // The wait for a worker starts now: recognition time is not waiting
+    // time (a late arrival still counts, as for a text event).
     ShedReason why{};
     auto worker_ticket = AdmitToWorkers(p, &why);
     if (worker_ticket.ok()) {
@@ -90,6 +92,7 @@ Status PredictionLogic::FastPathOrShed(PendingEvent& p, const Status& shed) {
   }
   // No memory is read or written and the session's counters stay as they
   // are, so the answer may run beside the session's queued events.
+  if (options_.decisions) HashInputs(*p.request, p.call);
   agent::PredictOptions call = std::move(p.call);
   call.backend = kFastPathBackend;
   call.wait_for_llm = false;

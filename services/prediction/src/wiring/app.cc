@@ -107,10 +107,12 @@ Status App::Start() {
   lo.frame_limits = cfg_.frames;
   lo.default_timeout = cfg_.server.default_timeout;
   lo.admission.decision_budget = cfg_.server.decision_budget;
+  lo.budget_from_capture = cfg_.server.decision_budget_from_capture;
   lo.admission.overload = *OverloadActionFromName(cfg_.server.overload_action);
   lo.admission.max_queued_per_session = cfg_.server.max_queued_per_session;
   lo.admission.max_outstanding_per_principal = cfg_.server.max_outstanding_per_principal;
   lo.executor.workers = cfg_.server.workers;
+  lo.executor.thread_nice = cfg_.server.worker_nice;
   lo.executor.max_pending = cfg_.server.max_pending;
   lo.speech.workers = cfg_.server.speech_workers > 0
                           ? cfg_.server.speech_workers
@@ -230,17 +232,33 @@ void App::WatchLoad() {
   // Readiness follows the oldest waiting event: a load balancer stops
   // sending new calls while this instance cannot start them in time.
   constexpr auto kPeriod = std::chrono::milliseconds(50);
+  // Under sustained overload readiness changes every few periods: the log
+  // says the state at most every 10 s, with the changes since, and always
+  // ends on the state in force.
+  constexpr auto kLogEvery = std::chrono::seconds(10);
+  bool logged = false;  // the state the log last stated
+  int changes = 0;      // since then
+  auto last_log = std::chrono::steady_clock::now() - kLogEvery;
   std::unique_lock stop_lock(stop_mu_);
   while (!stop_cv_.wait_for(stop_lock, kPeriod, [&] { return stop_watching_; })) {
     const bool overloaded = logic_->Overloaded();
-    if (overloaded == overloaded_.load()) continue;
-    std::lock_guard lock(health_mu_);
-    overloaded_.store(overloaded);
-    metrics_.SetOverloaded(overloaded);
-    spdlog::warn(overloaded
+    if (overloaded != overloaded_.load()) {
+      std::lock_guard lock(health_mu_);
+      overloaded_.store(overloaded);
+      metrics_.SetOverloaded(overloaded);
+      PublishHealthLocked();
+      ++changes;
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (overloaded == logged || now - last_log < kLogEvery) continue;
+    spdlog::warn("{} ({} readiness changes since the last such line)",
+                 overloaded
                      ? "overloaded: an admitted event waits past its decision budget; health NOT_SERVING"
-                     : "no longer overloaded: health follows memory reachability again");
-    PublishHealthLocked();
+                     : "no longer overloaded: health follows memory reachability again",
+                 changes);
+    logged = overloaded;
+    changes = 0;
+    last_log = now;
   }
 }
 

@@ -17,6 +17,7 @@ Status ApplyServer(const Section& s, ServerConfig* c) {
                                        "http_max_body_bytes",
                                        "http_threads",
                                        "workers",
+                                       "worker_nice",
                                        "image_threads",
                                        "max_pending",
                                        "default_timeout_ms",
@@ -30,6 +31,7 @@ Status ApplyServer(const Section& s, ServerConfig* c) {
                                        "http_min_body_bytes_per_second",
                                        "http_keep_alive_timeout_ms",
                                        "decision_budget_ms",
+                                       "decision_budget_from_capture",
                                        "stream_max_queued_results",
                                        "stream_stall_timeout_ms",
                                        "grpc_max_threads",
@@ -57,11 +59,13 @@ Status ApplyServer(const Section& s, ServerConfig* c) {
   LOCOMEM_RETURN_IF_ERROR(s.Double("http_min_body_bytes_per_second", &c->http_min_body_bytes_per_second));
   LOCOMEM_RETURN_IF_ERROR(s.Millis("http_keep_alive_timeout_ms", &c->http_keep_alive_timeout));
   LOCOMEM_RETURN_IF_ERROR(s.Int("workers", &c->workers));
+  LOCOMEM_RETURN_IF_ERROR(s.Int("worker_nice", &c->worker_nice, 0, 19));
   LOCOMEM_RETURN_IF_ERROR(s.Int("image_threads", &c->image_threads));
   LOCOMEM_RETURN_IF_ERROR(s.Int("max_pending", &c->max_pending));
   LOCOMEM_RETURN_IF_ERROR(s.Millis("default_timeout_ms", &c->default_timeout));
   LOCOMEM_RETURN_IF_ERROR(s.Millis("drain_timeout_ms", &c->drain_timeout));
   LOCOMEM_RETURN_IF_ERROR(s.Millis("decision_budget_ms", &c->decision_budget));
+  LOCOMEM_RETURN_IF_ERROR(s.Bool("decision_budget_from_capture", &c->decision_budget_from_capture));
   LOCOMEM_RETURN_IF_ERROR(s.Int("stream_max_queued_results", &c->stream_max_queued_results));
   LOCOMEM_RETURN_IF_ERROR(s.Millis("stream_stall_timeout_ms", &c->stream_stall_timeout));
   LOCOMEM_RETURN_IF_ERROR(s.Int("grpc_max_threads", &c->grpc_max_threads, 8, 65536));
@@ -152,6 +156,7 @@ Status ApplyEnvironment(PredictionConfig& cfg, const config::Environment& env) {
   LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_LISTEN", &cfg.server.listen));
   LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_HTTP_LISTEN", &cfg.server.http_listen));
   LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_WORKERS", &cfg.server.workers));
+  LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_WORKER_NICE", &cfg.server.worker_nice));
   LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_IMAGE_THREADS", &cfg.server.image_threads));
   LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_MAX_EVENT_AGE_SECONDS", &cfg.server.max_event_age_seconds));
   int budget_ms = static_cast<int>(cfg.server.decision_budget.count());
@@ -191,6 +196,8 @@ Status ValidateConfig(const PredictionConfig& cfg) {
     LOCOMEM_RETURN_IF_ERROR(SplitHostPort(cfg.server.http_listen).status().WithContext("server.http_listen"));
   if (cfg.server.workers < 1 || cfg.server.workers > 1024)
     return InvalidArgument("server.workers: must be in [1, 1024]");
+  if (cfg.server.worker_nice < 0 || cfg.server.worker_nice > 19)
+    return InvalidArgument("server.worker_nice: must be in [0, 19]");
   if (cfg.server.image_threads < 1 || cfg.server.image_threads > 256)
     return InvalidArgument("server.image_threads: must be in [1, 256]");
   if (cfg.server.http_threads < 1 || cfg.server.http_threads > 1024)

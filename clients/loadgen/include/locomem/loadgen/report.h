@@ -72,6 +72,10 @@ struct Report {
   LatencySummary latency;          ///< measured OK events
   /// Measured events answered with an error (shed, refused): how fast the "no" came.
   LatencySummary error_latency;
+  /// The same errors, timed from the moment the call was made rather than
+  /// from the event's due time: the server's "no" without the time the event
+  /// waited in this client for its session's previous answer.
+  LatencySummary error_call_latency;
   std::optional<RssReport> rss;  ///< when --server-pid was given
   double elapsed_s = 0.0;        ///< wall time of the whole run
 };
@@ -84,7 +88,8 @@ LatencySummary Summarize(const Histogram& micros);
 /// degraded, refined, revisions, measured {ok, errors, window_s,
 /// throughput_eps, offered_rate_eps}, latency_ms {count, min, mean, p50, p90,
 /// p99, p99_9, max}, error_latency_ms {the same keys, for measured events
-/// answered with an error}, max_send_lag_ms, elapsed_s, and rss_kb {start,
+/// answered with an error}, error_call_latency_ms {the same, timed from the
+/// call}, max_send_lag_ms, elapsed_s, and rss_kb {start,
 /// after_warmup, end, max, samples [[t_s, kb], ...]} when RSS was sampled.
 nlohmann::json ToJson(const Report& r);
 /// A human-readable multi-line summary.
@@ -94,8 +99,10 @@ class Recorder {
  public:
   /// Called by the dispatcher when an event is handed to the driver.
   void OnSent(double lag_ms);
-  /// Called once per event with its outcome and latency (microseconds from due time).
-  void OnDone(const Slot& slot, const Outcome& outcome, std::int64_t latency_us, double answered_at_s);
+  /// Called once per event with its outcome and latency (microseconds from
+  /// due time), and `call_us` (microseconds from the call).
+  void OnDone(const Slot& slot, const Outcome& outcome, std::int64_t latency_us, std::int64_t call_us,
+              double answered_at_s);
   /// Called for additional revisions that arrive after an event completed.
   void OnLateRevision();
 
@@ -107,6 +114,7 @@ class Recorder {
   mutable std::mutex mu_;
   Histogram measured_;
   Histogram measured_errors_latency_;
+  Histogram measured_errors_call_latency_;
   std::int64_t sent_ = 0, completed_ = 0, ok_ = 0, degraded_ = 0, refined_ = 0, revisions_ = 0;
   std::int64_t measured_ok_ = 0, measured_errors_ = 0;
   double last_measured_answer_s_ = 0.0;

@@ -73,13 +73,18 @@ class AdmissionControl {
     ShedReason late_reason = ShedReason::kWouldStartLate;
     /// The config key of the budget, for the messages.
     std::string budget_key = "server.decision_budget_ms";
+    /// The budget covers the run too (the latest start leaves room for it);
+    /// false: the budget is the longest wait for the start (the speech stage's).
+    bool budget_includes_run = true;
   };
   /// An admitted event.
   struct Ticket {
     AdmissionLedger::Entry entry;
     Clock::time_point start_by;
-    std::string principal;  ///< "" = not counted
-    bool waiting = true;    ///< still in the ledger
+    Clock::time_point admitted_at;
+    Clock::duration estimated_wait{0};  ///< the raw estimate, before the correction
+    std::string principal;              ///< "" = not counted
+    bool waiting = true;                ///< still in the ledger
   };
   /// What is known about the queue when an event arrives.
   struct Queue {
@@ -91,9 +96,13 @@ class AdmissionControl {
 
   /// Admits an event (deadline `deadline`, caller `principal`, "" = none) or
   /// sheds it: RESOURCE_EXHAUSTED naming the cap or the budget; `*reason`
-  /// (optional) receives why.
+  /// (optional) receives why. `spent` is the part of the budget the event
+  /// used before it arrived (arrival_lateness.h). With a budget, the latest
+  /// start leaves room for the event's run at the recent average, so that
+  /// arrival, wait and run together fit in the budget.
   Result<Ticket> Admit(Clock::time_point deadline, const std::string& principal, const Queue& queue,
-                       ShedReason* reason = nullptr);
+                       ShedReason* reason = nullptr,
+                       std::chrono::microseconds spent = std::chrono::microseconds(0));
   /// The event's turn came at `now`: RESOURCE_EXHAUSTED when it is past its
   /// latest start and late events are shed; it leaves the ledger either way.
   Status Start(Ticket& ticket, Clock::time_point now);
@@ -106,9 +115,18 @@ class AdmissionControl {
   [[nodiscard]] const Options& options() const { return options_; }
 
  private:
+  /// The factor applied to the raw wait estimate: the recent mean of
+  /// actual / estimated waits plus three mean deviations, so that an event
+  /// admitted at the edge of its budget still starts in time.
+  [[nodiscard]] double WaitCorrection() const;
+  void LearnWait(const Ticket& ticket, Clock::time_point started);
+
   const Options options_;
   AdmissionLedger ledger_;
   std::atomic<double> average_run_seconds_{0.0};
+  mutable std::mutex wait_mu_;
+  double wait_ratio_ = 1.0;      // guarded by wait_mu_
+  double wait_deviation_ = 0.0;  // guarded by wait_mu_
   std::mutex mu_;
   std::map<std::string, std::size_t, std::less<>> outstanding_;  // per principal; guarded by mu_
 };

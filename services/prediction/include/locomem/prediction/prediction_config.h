@@ -40,6 +40,11 @@ struct ServerConfig {
   double http_min_body_bytes_per_second = 1024;  ///< average body rate after the header timeout; 0 = none
   std::chrono::milliseconds http_keep_alive_timeout{5000};  ///< idle time between two requests
   int workers = 4;  ///< prediction worker threads; env LOCOMEM_WORKERS
+  /// Nice value of the worker threads (0-19). Above 0, the threads that
+  /// receive calls and admit or shed them run ahead of the workers when the
+  /// CPU is saturated, so a flood is refused at once instead of queueing
+  /// unread in the transport; env LOCOMEM_WORKER_NICE.
+  int worker_nice = 0;
   /// OpenCV's own threads per image operation (process-wide). 1: each image
   /// operation runs on the event's worker, which is fastest because the
   /// workers already run events in parallel (agent/image_threads.h);
@@ -53,6 +58,13 @@ struct ServerConfig {
   /// that would start later is refused (RESOURCE_EXHAUSTED, Retry-After);
   /// while one waits longer, health is NOT_SERVING.
   std::chrono::milliseconds decision_budget{300};
+  /// The budget counts from the event's capture: a live event that arrives
+  /// later than its session's recent events (a client-side queue, a slow
+  /// link) has that much less of it. Measured per session, so a glasses
+  /// clock that is off by a constant does not count (arrival_lateness.h).
+  /// Replays never count, nor does anything while max_event_age_seconds is 0
+  /// (capture times are then not taken to be on a wall clock).
+  bool decision_budget_from_capture = true;
   /// "shed", "fast_path" (answered at once without memory, `degraded` set, at
   /// most `workers` at a time; shed beyond) or "queue" (admission_control.h).
   std::string overload_action = "shed";

@@ -34,6 +34,8 @@
 #include "locomem/agent/frames.h"
 #include "locomem/ids.h"
 #include "locomem/prediction/admission_control.h"
+#include "locomem/prediction/arrival_lateness.h"
+#include "locomem/prediction/deadline_timer.h"
 #include "locomem/prediction/memory_link.h"
 #include "locomem/prediction/prediction_metrics.h"
 #include "locomem/prediction/session_executor.h"
@@ -58,6 +60,10 @@ struct LogicOptions {
   /// `workers` is taken from `executor`. The default budget is none (the
   /// deadline alone); the service sets server.decision_budget_ms.
   AdmissionControl::Options admission;
+  /// The budget counts from the event's capture: time a live event spent
+  /// before it arrived, beyond its session's usual (arrival_lateness.h),
+  /// is taken off its budget. Replays are never counted.
+  bool budget_from_capture = true;
   SessionExecutor::Options executor;
   /// The speech stage's threads (one per decoder) and queue bound; its
   /// admission takes the caps and overload action of `admission`, and
@@ -146,6 +152,11 @@ class PredictionLogic {
     std::string request_id;
     SessionExecutor::Lane lane;
     Clock::time_point queued_at;
+    /// How much later than its session's recent events it arrived (budget spent before arrival).
+    std::chrono::microseconds late{0};
+    /// Whoever sets it first answers the event: its turn, or the late-start
+    /// timer (a blocking caller is told "no" when its latest start passes).
+    std::atomic<bool> claimed{false};
     double asr_ms = -1.0;  ///< the speech stage's recognition
     /// Not OK: the speech stage refused or failed the event; it is answered
     /// with this in its turn, without running.
@@ -158,6 +169,8 @@ class PredictionLogic {
   Result<std::shared_ptr<AdmissionControl::Ticket>> AdmitToWorkers(const PendingEvent& p, ShedReason* why);
   /// The event's turn on a worker: runs it, or answers why it cannot run.
   void RunTurn(PendingEvent& p);
+  /// The late-start timer of a blocking caller's event: sheds it now unless its turn came.
+  void AnswerLate(const std::weak_ptr<PendingEvent>& weak);
   /// A spoken event: recognised on the speech stage, then predicted in its
   /// session's turn (same contract as Enqueue).
   Status EnqueueSpoken(std::shared_ptr<PendingEvent> p);
@@ -173,8 +186,9 @@ class PredictionLogic {
                                           const std::string& request_id);
   [[nodiscard]] Clock::time_point EffectiveDeadline(const CallContext& ctx) const;
   /// Where the request's decision record goes and what the service knows of it.
-  void SetDecisionContext(const v1::PredictRequest& request, const CallContext& ctx,
-                          agent::PredictOptions& call) const;
+  void SetDecisionContext(const CallContext& ctx, agent::PredictOptions& call) const;
+  /// The SHA-256 of the grid and audio, for the decision record.
+  void HashInputs(const v1::PredictRequest& request, agent::PredictOptions& call) const;
   /// The event's time against ClockPolicy, and `replay` against the caller's role.
   [[nodiscard]] Status CheckEventTime(const v1::PredictRequest& request, const CallContext& ctx) const;
 
@@ -185,9 +199,11 @@ class PredictionLogic {
   IdGenerator request_ids_{"req"};
   AdmissionControl admission_;         // budgets, caps, the events waiting for a worker
   AdmissionControl speech_admission_;  // the same for recognition
+  ArrivalLateness arrival_;            // each live session's arrival baseline
   std::atomic<int> fast_paths_{0};     // fast-path answers running now
   SessionExecutor executor_;           // its workers use the members above
-  SessionExecutor speech_;             // last: shut down first, its jobs open gates of executor_
+  SessionExecutor speech_;             // shut down first, its jobs open gates of executor_
+  DeadlineTimer late_answers_;         // last: destroyed first, its callbacks use the members above
 };
 
 }  // namespace locomem::prediction
