@@ -220,3 +220,7 @@ security:                         # TLS, API tokens, rate limits of both ports: 
 decisions:                        # the decision record of every answer: docs/DECISIONS.md
   enabled: true                   # kept in the embedded memory's database (none with a remote memory store)
   config_version: ""              # your label of this configuration, copied into every record
+  keep_inputs: none               # keep grid/audio bytes beside the record: none | safety_critical | all
+  retention_days: 30              # kept inputs older than this are pruned (0 = no age limit)
+  inputs_max_mb: 1024             # and the oldest beyond this size (0 = no size limit)
+  prune_interval_s: 3600          # how often the service prunes them

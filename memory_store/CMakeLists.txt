@@ -33,6 +33,7 @@ add_library(locomem_memory_store STATIC
   src/ltm_store_decisions.cc
   src/decision_codec.cc
   src/decision_sqlite.cc
+  src/decision_inputs_sqlite.cc
   src/ltm_store_query.cc
   src/ltm_store_models.cc
   src/ltm_store_follow.cc

@@ -5,6 +5,8 @@
 
 #include <chrono>
 
+#include "locomem/memory/decision_inputs.h"
+
 namespace locomem::agent {
 namespace {
 
@@ -85,6 +87,7 @@ memory::DecisionRecord BuildDecisionRecord(const PredictionResult& committed, co
   rec.backend = a.backend;
   rec.model_id = a.model_id;
   rec.calibration_model_id = a.calibration_model_id;
+  if (ctx.inputs != nullptr && KeepsInputs(ctx.keep_inputs, rec)) rec.inputs = ctx.inputs;
   return rec;
 }
 

@@ -8,15 +8,23 @@
 //   locomem decisions --db ltm.db show EVENT_ID [--namespace NS]
 //   locomem decisions --db ltm.db export --format jsonl|csv [--namespace NS] [--session S] ...
 //   locomem decisions --db ltm.db verify [--namespace NS]
+//   locomem decisions --db ltm.db inputs EVENT_ID --out DIR [--namespace NS]
+//   locomem decisions --db ltm.db prune-inputs [--retention-days D] [--max-mb M]
 //
 // Exit codes: 0 done; 1 an error (its code name and message on stderr);
-// 3 `verify` found a broken chain (the first broken link on stdout).
+// 3 `verify` found a broken chain (the first broken link on stdout), or
+// `inputs` found kept bytes that do not match their record's hashes.
+#include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <optional>
 #include <string>
 
 #include "commands.h"
+#include "locomem/digest.h"
+#include "locomem/memory/decision_inputs.h"
 #include "locomem/memory/decision_log.h"
 
 namespace locomem::cli {
@@ -37,6 +45,13 @@ struct FilterFlags {
   std::optional<std::string> mode;
   std::optional<bool> needs_confirmation;
 };
+
+Status WriteBytes(const std::string& path, const std::string& bytes) {
+  std::ofstream f(path, std::ios::binary | std::ios::trunc);
+  f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  if (!f) return Unavailable("cannot write '" + path + "'");
+  return Status::Ok();
+}
 
 int Fail(const Status& s) {
   std::fprintf(stderr, "locomem decisions: %s\n", s.ToString().c_str());
@@ -200,6 +215,81 @@ void Run(const DecisionsCliOptions& o, int& exit_code, F&& body) {
   exit_code = body(**log);
 }
 
+// `inputs` and `prune-inputs`: the grid and audio bytes kept beside records.
+void AddInputsCommands(CLI::App& root, const std::shared_ptr<DecisionsCliOptions>& options, int& exit_code) {
+  auto event_id = std::make_shared<std::string>();
+  auto out_dir = std::make_shared<std::string>();
+  CLI::App* inputs = root.add_subcommand(
+      "inputs",
+      "Write the grid and audio kept beside an event's record to a directory, checked against its hashes");
+  inputs->add_option("event_id", *event_id, "event id")->required();
+  inputs->add_option("--out", *out_dir, "directory to write grid.jpg (or frames.bin) and audio.bin into")
+      ->required();
+  inputs->callback([options, event_id, out_dir, &exit_code] {
+    Run(*options, exit_code, [&](memory::DecisionLog& log) {
+      const std::string ns = options->ns.empty() ? "default" : options->ns;
+      auto record = log.Get(ns, *event_id);
+      if (!record.ok()) return Fail(record.status());
+      auto kept = log.Inputs(ns, *event_id);
+      if (!kept.ok()) return Fail(kept.status());
+      // Bytes that no longer match the chained record's hashes were altered.
+      auto altered = [](const std::string& bytes, const std::string& sha) {
+        return !(bytes.empty() && sha.empty()) && Sha256Hex(bytes) != sha;
+      };
+      if (altered(kept->grid, record->grid_sha256) || altered(kept->audio, record->audio_sha256)) {
+        std::printf("ALTERED: the kept inputs of event %s do not match the SHA-256 in its record\n",
+                    event_id->c_str());
+        return kBrokenChain;
+      }
+      std::error_code ec;
+      std::filesystem::create_directories(*out_dir, ec);
+      if (ec) return Fail(InvalidArgument("--out: cannot create '" + *out_dir + "': " + ec.message()));
+      // One grid image is a JPEG; nine frames are kept one after another.
+      const bool jpeg = kept->grid.size() > 2 && kept->grid[0] == '\xff' && kept->grid[1] == '\xd8';
+      const std::string grid_path = *out_dir + (jpeg ? "/grid.jpg" : "/frames.bin");
+      if (Status w = WriteBytes(grid_path, kept->grid); !w.ok()) return Fail(w);
+      std::printf("%s %zu bytes, sha256 %s\n", grid_path.c_str(), kept->grid.size(),
+                  record->grid_sha256.c_str());
+      if (!kept->audio.empty()) {
+        const std::string audio_path = *out_dir + "/audio.bin";
+        if (Status w = WriteBytes(audio_path, kept->audio); !w.ok()) return Fail(w);
+        std::printf("%s %zu bytes, sha256 %s\n", audio_path.c_str(), kept->audio.size(),
+                    record->audio_sha256.c_str());
+      }
+      return 0;
+    });
+  });
+
+  auto retention = std::make_shared<memory::InputRetention>();
+  auto max_mb = std::make_shared<std::int64_t>(1024);
+  CLI::App* prune = root.add_subcommand(
+      "prune-inputs",
+      "Delete kept inputs past the retention, then the oldest beyond the size cap (records stay)");
+  prune
+      ->add_option("--retention-days", retention->retention_days,
+                   "keep inputs this many days (0: no age limit)")
+      ->check(CLI::NonNegativeNumber);
+  prune->add_option("--max-mb", *max_mb, "keep at most this many MiB in all (0: no size limit)")
+      ->check(CLI::NonNegativeNumber);
+  prune->callback([options, retention, max_mb, &exit_code] {
+    Run(*options, exit_code, [&](memory::DecisionLog& log) {
+      memory::InputRetention r = *retention;
+      r.max_bytes = *max_mb << 20;
+      const double now =
+          std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+      auto pruned = log.PruneInputs(r, now);
+      if (!pruned.ok()) return Fail(pruned.status());
+      std::printf(
+          "pruned %lld past the retention and %lld beyond the size cap (%lld bytes); %lld kept (%lld "
+          "bytes)\n",
+          static_cast<long long>(pruned->by_age), static_cast<long long>(pruned->by_size),
+          static_cast<long long>(pruned->bytes), static_cast<long long>(pruned->kept),
+          static_cast<long long>(pruned->kept_bytes));
+      return 0;
+    });
+  });
+}
+
 }  // namespace
 
 void AddDecisionsCommand(CLI::App& app, int& exit_code) {
@@ -302,6 +392,8 @@ void AddDecisionsCommand(CLI::App& app, int& exit_code) {
       return 0;
     });
   });
+
+  AddInputsCommands(*root, options, exit_code);
 }
 
 }  // namespace locomem::cli

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 
+#include "decision_inputs_sqlite.h"
 #include "locomem/memory/decision_log.h"
 
 namespace locomem::memory {
@@ -128,6 +129,14 @@ class SqliteDecisionLog final : public DecisionLog {
     return out;
   }
 
+  Result<DecisionInputs> Inputs(const std::string& ns, const std::string& event_id) override {
+    return ReadDecisionInputs(db_, ns, event_id);
+  }
+
+  Result<InputsPruned> PruneInputs(const InputRetention& retention, double now) override {
+    return PruneDecisionInputs(db_, retention, now);
+  }
+
   Result<ChainReport> Verify(const std::string& ns) override {
     std::vector<std::string> names;
     if (ns.empty()) {
@@ -221,8 +230,11 @@ Status InsertDecision(sqlite::Database& db, DecisionRecord& r) {
   LOCOMEM_RETURN_IF_ERROR(ins->Bind(9, std::string_view(r.prev_sha256)));
   LOCOMEM_RETURN_IF_ERROR(ins->Bind(10, std::string_view(r.record_sha256)));
   Status s = ins->Run();
-  if (!s.ok()) ins->Reset();
-  return s;
+  if (!s.ok()) {
+    ins->Reset();
+    return s;
+  }
+  return InsertDecisionInputs(db, r);
 }
 
 Result<std::unique_ptr<DecisionLog>> OpenSqliteDecisionLog(const std::string& path) {

@@ -1,5 +1,6 @@
 #include "ltm_schema.h"
 
+#include "decision_inputs_sqlite.h"
 #include "decision_sqlite.h"
 
 namespace locomem::memory {
@@ -106,6 +107,7 @@ Status EnsureLtmSchema(sqlite::Database& db, const std::string& path) {
     LOCOMEM_RETURN_IF_ERROR(db.Exec(kCreateSchema));
     LOCOMEM_RETURN_IF_ERROR(db.Exec(kCreateModels));
     LOCOMEM_RETURN_IF_ERROR(db.Exec(kCreateDecisions));
+    LOCOMEM_RETURN_IF_ERROR(db.Exec(kCreateDecisionInputs));
     LOCOMEM_RETURN_IF_ERROR(
         db.Exec("INSERT INTO schema_version(version) VALUES (" + std::to_string(kLtmSchemaVersion) + ")"));
     return txn.Commit();
@@ -135,9 +137,11 @@ Status EnsureLtmSchema(sqlite::Database& db, const std::string& path) {
           db.Exec("ALTER TABLE events ADD COLUMN label_source INTEGER NOT NULL DEFAULT 0;"
                   "ALTER TABLE events ADD COLUMN frame_set BLOB;"));
     }
-    // Versions 1 and 2 had no fitted models, versions 1 to 3 no decision records.
+    // Versions 1 and 2 had no fitted models, versions 1 to 3 no decision
+    // records, versions 1 to 4 no kept inputs.
     if (current < 3) LOCOMEM_RETURN_IF_ERROR(db.Exec(kCreateModels));
-    LOCOMEM_RETURN_IF_ERROR(db.Exec(kCreateDecisions));
+    if (current < 4) LOCOMEM_RETURN_IF_ERROR(db.Exec(kCreateDecisions));
+    LOCOMEM_RETURN_IF_ERROR(db.Exec(kCreateDecisionInputs));
     LOCOMEM_RETURN_IF_ERROR(
         db.Exec("UPDATE schema_version SET version = " + std::to_string(kLtmSchemaVersion) + ";"));
     return txn.Commit();

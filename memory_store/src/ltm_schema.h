@@ -19,7 +19,7 @@
 
 namespace locomem::memory {
 
-inline constexpr int kLtmSchemaVersion = 4;
+inline constexpr int kLtmSchemaVersion = 5;
 
 /// Creates the schema in an empty database, or checks that an existing one
 /// has kLtmSchemaVersion (migrating an older version in one transaction).

@@ -22,6 +22,7 @@ add_library(locomem_prediction_core STATIC
   # wiring
   src/wiring/app.cc
   src/wiring/prediction_config.cc
+  src/wiring/inputs_pruner.cc
   # metrics
   src/metrics/cascade_metrics.cc
   src/metrics/fallback_metrics.cc

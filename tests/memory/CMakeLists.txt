@@ -11,6 +11,7 @@ add_executable(memory_unit_tests
   ltm_sqlite_file_test.cc
   ltm_models_test.cc
   decision_store_test.cc
+  decision_inputs_test.cc
   service_common_test.cc
   config_section_test.cc)
 target_link_libraries(memory_unit_tests PRIVATE locomem_memory_store locomem_service_common locomem_test_support

@@ -312,7 +312,7 @@ TEST(DecisionStore, AVersionThreeFileGainsTheTableWhenOpened) {
     e.id = "old";
     ASSERT_TRUE((*store)->Add(e).ok());
   }
-  Exec(path, "DROP TABLE decisions; UPDATE schema_version SET version = 3;");
+  Exec(path, "DROP TABLE decision_inputs; DROP TABLE decisions; UPDATE schema_version SET version = 3;");
   EXPECT_EQ(OpenSqliteDecisionLog(path).status().code(), StatusCode::kFailedPrecondition);
   {
     auto store = LtmStore::Open(path);

@@ -176,12 +176,14 @@ TEST(LtmModels, AVersionTwoFileIsUpgradedInPlace) {
     ASSERT_TRUE((*store)->Add(old).ok());
   }
   // As version 2 wrote it: no models table.
-  Exec(path, "DROP TABLE models; DROP TABLE decisions; UPDATE schema_version SET version = 2;");
+  Exec(path,
+       "DROP TABLE models; DROP TABLE decision_inputs; DROP TABLE decisions; UPDATE schema_version SET "
+       "version = 2;");
   ASSERT_EQ(QueryInt(path, "SELECT count(*) FROM sqlite_master WHERE name = 'models'"), 0);
 
   auto store = LtmStore::Open(path);
   ASSERT_TRUE(store.ok()) << store.status().ToString();
-  EXPECT_EQ(QueryInt(path, "SELECT version FROM schema_version"), 4);
+  EXPECT_EQ(QueryInt(path, "SELECT version FROM schema_version"), 5);
   auto old = (*store)->Get("old");
   ASSERT_TRUE(old.ok()) << old.status().ToString();
   EXPECT_EQ(old->mode, Mode::kStairAscension);
@@ -205,10 +207,11 @@ TEST(LtmModels, AVersionOneFileIsUpgradedInPlace) {
   }
   Exec(path,
        "ALTER TABLE events DROP COLUMN frame_set; ALTER TABLE events DROP COLUMN label_source;"
-       "DROP TABLE models; DROP TABLE decisions; UPDATE schema_version SET version = 1;");
+       "DROP TABLE models; DROP TABLE decision_inputs; DROP TABLE decisions; UPDATE schema_version SET "
+       "version = 1;");
   auto store = LtmStore::Open(path);
   ASSERT_TRUE(store.ok()) << store.status().ToString();
-  EXPECT_EQ(QueryInt(path, "SELECT version FROM schema_version"), 4);
+  EXPECT_EQ(QueryInt(path, "SELECT version FROM schema_version"), 5);
   EXPECT_EQ((*store)->Stats("site-a").value().front().events, 1);
   ASSERT_TRUE((*store)->PutModel(Model("site-a", kBody2)).ok());
   EXPECT_EQ((*store)->GetModel("site-a", ModelKind::kFusion).value().id, "fusion-v1-30acb34ad156");

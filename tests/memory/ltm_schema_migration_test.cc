@@ -46,7 +46,8 @@ void WriteVersionOneFile(const std::string& path) {
   }
   Exec(path,
        "ALTER TABLE events DROP COLUMN frame_set; ALTER TABLE events DROP COLUMN label_source;"
-       "DROP TABLE models; DROP TABLE decisions; UPDATE schema_version SET version = 1;");
+       "DROP TABLE models; DROP TABLE decision_inputs; DROP TABLE decisions; UPDATE schema_version SET "
+       "version = 1;");
 }
 
 TEST(LtmSchemaMigration, AVersionOneFileIsMigratedWhenOpened) {

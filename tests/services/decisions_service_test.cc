@@ -28,9 +28,18 @@ struct CliRun {
 
 class DecisionsServiceTest : public ::testing::Test {
  protected:
-  void SetUp() override {
+  void SetUp() override { StartServer(""); }
+
+  /// The service, with `decisions_yaml` (the `decisions:` section) when not empty.
+  void StartServer(const std::string& decisions_yaml) {
     PredictionServer::Options o;
     o.env["LOCOMEM_API_TOKENS"] = std::string("gw-a:gateway:") + kGatewayToken;
+    if (!decisions_yaml.empty()) {
+      config_dir_ = MakeTempDir("locomem-decisions-config");
+      const std::string config = config_dir_ + "/prediction.yaml";
+      std::ofstream(config) << "decisions:\n" << decisions_yaml;
+      o.extra_args = {"--config", config};
+    }
     server_ = PredictionServer::Start(o);
     ASSERT_NE(server_, nullptr);
     db_ = server_->dir() + "/prediction.db";
@@ -44,6 +53,7 @@ class DecisionsServiceTest : public ::testing::Test {
     ctx.AddMetadata("authorization", std::string("Bearer ") + kGatewayToken);
     v1::PredictRequest req = MakeRequest(session, t, command, mode);
     last_grid_sha256_ = Sha256Hex(req.grid());
+    last_grid_ = req.grid();
     v1::PredictResult res;
     const grpc::Status s = stub->Predict(&ctx, req, &res);
     EXPECT_TRUE(s.ok()) << s.error_message();
@@ -77,6 +87,8 @@ class DecisionsServiceTest : public ::testing::Test {
   std::unique_ptr<PredictionServer> server_;
   std::string db_;
   std::string last_grid_sha256_;  ///< of the grid bytes the last Predict sent
+  std::string last_grid_;         ///< those bytes
+  std::string config_dir_;
   int runs_ = 0;
 };
 
@@ -145,9 +157,56 @@ TEST_F(DecisionsServiceTest, EveryAnswerIsRecordedAndTheToolsReadAndVerifyIt) {
 TEST_F(DecisionsServiceTest, HelpNamesEverySubcommand) {
   CliRun help = Cli({"--help"});
   EXPECT_EQ(help.code, 0) << help.out;
-  for (const char* sub : {"list", "show", "export", "verify"}) {
+  for (const char* sub : {"list", "show", "export", "verify", "inputs", "prune-inputs"}) {
     EXPECT_NE(help.out.find(sub), std::string::npos) << sub << " in " << help.out;
   }
+}
+
+class DecisionInputsServiceTest : public DecisionsServiceTest {
+ protected:
+  void SetUp() override { StartServer("  keep_inputs: safety_critical\n"); }
+};
+
+TEST_F(DecisionInputsServiceTest, SafetyCriticalAnswersKeepTheirGridAndTheToolWritesItBack) {
+  const double t0 =
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count() - 60;
+  const std::string walk = Predict("worker-1", t0, "I'm walking forward", Mode::kLevelGround);
+  const std::string ladder =
+      Predict("worker-1", t0 + 2, "climbing down the ladder", Mode::kConstructionLadderDown);
+  const std::string ladder_grid = last_grid_;
+  ASSERT_FALSE(ladder.empty());
+
+  const std::string out = server_->dir() + "/inputs-ladder";
+  CliRun kept = Cli({"inputs", ladder, "--out", out});
+  ASSERT_EQ(kept.code, 0) << kept.out;
+  std::ifstream in(out + "/grid.jpg", std::ios::binary);
+  std::stringstream bytes;
+  bytes << in.rdbuf();
+  EXPECT_EQ(bytes.str(), ladder_grid) << "the kept grid is not the one sent";
+  EXPECT_NE(kept.out.find(Sha256Hex(ladder_grid)), std::string::npos) << kept.out;
+
+  // A routine answer keeps only the hashes.
+  CliRun routine = Cli({"inputs", walk, "--out", server_->dir() + "/inputs-walk"});
+  EXPECT_EQ(routine.code, 1) << routine.out;
+  EXPECT_NE(routine.out.find("no inputs kept"), std::string::npos) << routine.out;
+
+  // Kept bytes edited behind the service's back no longer match their record.
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(db_.c_str(), &db), SQLITE_OK);
+  sqlite3_busy_timeout(db, 5000);
+  ASSERT_EQ(sqlite3_exec(db, "UPDATE decision_inputs SET grid = X'FFD8FF00'", nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(db);
+  CliRun altered = Cli({"inputs", ladder, "--out", out});
+  EXPECT_EQ(altered.code, 3) << altered.out;
+  EXPECT_NE(altered.out.find("ALTERED"), std::string::npos) << altered.out;
+
+  // A 30-day retention and no size cap: nothing to prune yet.
+  CliRun prune = Cli({"prune-inputs", "--retention-days", "30", "--max-mb", "0"});
+  EXPECT_EQ(prune.code, 0) << prune.out;
+  EXPECT_NE(prune.out.find("pruned 0 past the retention and 0 beyond the size cap"), std::string::npos)
+      << prune.out;
+  EXPECT_NE(prune.out.find("1 kept"), std::string::npos) << prune.out;
 }
 
 }  // namespace

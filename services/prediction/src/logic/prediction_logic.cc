@@ -173,14 +173,20 @@ void PredictionLogic::SetDecisionContext(const CallContext& ctx, agent::PredictO
 void PredictionLogic::HashInputs(const v1::PredictRequest& request, agent::PredictOptions& call) const {
   memory::DecisionContext& d = call.request.decision_context;
   // The grid as received: one image, or the frames' bytes one after another.
-  if (!request.grid().empty()) {
-    d.grid_sha256 = Sha256Hex(request.grid());
-  } else if (request.frames_size() > 0) {
-    std::string all;
-    for (const auto& f : request.frames()) all += f;
-    d.grid_sha256 = Sha256Hex(all);
-  }
+  std::string frames;
+  if (request.grid().empty())
+    for (const auto& f : request.frames()) frames += f;
+  const std::string& grid = request.grid().empty() ? frames : request.grid();
+  if (!grid.empty()) d.grid_sha256 = Sha256Hex(grid);
   if (!call.audio.empty()) d.audio_sha256 = Sha256Hex(call.audio);
+  d.keep_inputs = options_.keep_inputs;
+  if (options_.keep_inputs != memory::KeepInputs::kNone) {
+    // The record takes them if its outcome falls under the policy.
+    auto kept = std::make_shared<memory::DecisionInputs>();
+    kept->grid = grid;
+    kept->audio = call.audio;
+    d.inputs = std::move(kept);
+  }
 }
 
 Status PredictionLogic::PredictAsync(v1::PredictRequest request, CallContext ctx, Callback done) {

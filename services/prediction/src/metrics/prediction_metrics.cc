@@ -93,6 +93,13 @@ PredictionMetrics::PredictionMetrics()
                           "Events refused at admission or before they started because they could not be "
                           "answered in time or a cap was reached, by reason")
                       .Register(*registry_);
+  inputs_pruned_ =
+      &prometheus::BuildCounter()
+           .Name("locomem_decision_inputs_pruned_total")
+           .Help(
+               "Decision inputs (grid and audio bytes kept beside their records) pruned, by "
+               "reason (age: past decisions.retention_days, size: beyond decisions.inputs_max_mb)")
+           .Register(*registry_);
   fast_path_ = &prometheus::BuildCounter()
                     .Name("locomem_events_fast_path_total")
                     .Help(
@@ -158,6 +165,9 @@ void PredictionMetrics::CountStreamCancelled(std::string_view reason) {
 }
 void PredictionMetrics::CountShedEvent(std::string_view reason) {
   events_shed_->Add({{"reason", std::string(reason)}}).Increment();
+}
+void PredictionMetrics::CountInputsPruned(std::string_view reason, std::int64_t n) {
+  if (n > 0) inputs_pruned_->Add({{"reason", std::string(reason)}}).Increment(static_cast<double>(n));
 }
 void PredictionMetrics::CountFastPath() {
   fast_path_->Increment();

@@ -100,6 +100,14 @@ Status App::Start() {
   link_opts.call_timeout = cfg_.memory.call_timeout;
   link_opts.probe_interval = cfg_.memory.probe_interval;
   std::shared_ptr<memory::DecisionRecorder> decisions = DecisionRecorderOf(store);
+  if (decisions) {
+    // Inputs kept under an earlier policy are pruned too, whatever keep_inputs says now.
+    memory::InputRetention retention;
+    retention.retention_days = cfg_.decisions.retention_days;
+    retention.max_bytes = cfg_.decisions.inputs_max_mb << 20;
+    pruner_ = std::make_unique<InputsPruner>(cfg_.memory.embedded.db_path, retention,
+                                             cfg_.decisions.prune_interval, metrics_);
+  }
   memory_ = std::make_unique<MemoryLink>(std::move(store), link_opts);
 
   LOCOMEM_ASSIGN_OR_RETURN(auto agent, MakeAgent());
@@ -125,6 +133,7 @@ Status App::Start() {
   lo.decisions = std::move(decisions);
   lo.config_hash = cfg_.decisions.config_hash;
   lo.config_version = cfg_.decisions.config_version;
+  lo.keep_inputs = *memory::KeepInputsFromName(cfg_.decisions.keep_inputs);
   logic_ = std::make_unique<PredictionLogic>(std::move(lo), std::move(agent), *memory_, metrics_);
 
   LOCOMEM_RETURN_IF_ERROR(BuildGrpcServer());

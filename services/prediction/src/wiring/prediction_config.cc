@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "locomem/memory/decision_inputs.h"
 #include "locomem/prediction/admission_control.h"
 #include "locomem/service/memory_sections.h"
 
@@ -116,8 +117,15 @@ Status ApplyFrames(const Section& s, agent::FrameLimits* c) {
 }
 
 Status ApplyDecisions(const Section& s, DecisionsConfig* c) {
-  LOCOMEM_RETURN_IF_ERROR(s.CheckKeys({"enabled", "config_version"}));
+  LOCOMEM_RETURN_IF_ERROR(s.CheckKeys(
+      {"enabled", "config_version", "keep_inputs", "retention_days", "inputs_max_mb", "prune_interval_s"}));
   LOCOMEM_RETURN_IF_ERROR(s.Bool("enabled", &c->enabled));
+  LOCOMEM_RETURN_IF_ERROR(s.String("keep_inputs", &c->keep_inputs));
+  LOCOMEM_RETURN_IF_ERROR(s.Double("retention_days", &c->retention_days));
+  LOCOMEM_RETURN_IF_ERROR(s.Int("inputs_max_mb", &c->inputs_max_mb, 0));
+  int prune_s = static_cast<int>(c->prune_interval.count());
+  LOCOMEM_RETURN_IF_ERROR(s.Int("prune_interval_s", &prune_s, 1));
+  c->prune_interval = std::chrono::seconds(prune_s);
   return s.String("config_version", &c->config_version);
 }
 
@@ -196,6 +204,11 @@ Status ValidateConfig(const PredictionConfig& cfg) {
     LOCOMEM_RETURN_IF_ERROR(SplitHostPort(cfg.server.http_listen).status().WithContext("server.http_listen"));
   if (cfg.server.workers < 1 || cfg.server.workers > 1024)
     return InvalidArgument("server.workers: must be in [1, 1024]");
+  if (!memory::KeepInputsFromName(cfg.decisions.keep_inputs))
+    return InvalidArgument("decisions.keep_inputs: '" + cfg.decisions.keep_inputs +
+                           "' is not one of none, safety_critical, all");
+  if (cfg.decisions.retention_days < 0)
+    return InvalidArgument("decisions.retention_days: must be >= 0 (0 = no age limit)");
   if (cfg.server.worker_nice < 0 || cfg.server.worker_nice > 19)
     return InvalidArgument("server.worker_nice: must be in [0, 19]");
   if (cfg.server.image_threads < 1 || cfg.server.image_threads > 256)

@@ -13,6 +13,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -23,6 +24,18 @@
 #include "locomem/types.h"
 
 namespace locomem::memory {
+
+// decision_inputs.h: the bytes kept beside a record, and their retention.
+struct DecisionInputs;
+struct InputRetention;
+struct InputsPruned;
+
+/// Which answers keep their input bytes beside their record (decision_inputs.h).
+enum class KeepInputs {
+  kNone,            ///< none (the default): the record keeps the hashes only
+  kSafetyCritical,  ///< answers whose final or original mode is safety-critical, or that the guard changed
+  kAll,             ///< every answer
+};
 
 /// How the command reached the agent.
 enum class CommandInput { kText = 1, kSpeech = 2, kTextWithSpeech = 3 };
@@ -181,6 +194,8 @@ struct DecisionRecord {
   std::int64_t seq = 0;       ///< 1, 2, ... per namespace
   std::string prev_sha256;    ///< of the previous record of the namespace; 64 zeros for the first
   std::string record_sha256;  ///< SHA-256 of prev_sha256 and the canonical body
+  // --- kept beside the record, not in its body (its hashes above bind them)
+  std::shared_ptr<const DecisionInputs> inputs;  ///< null: not kept (decisions.keep_inputs)
 };
 
 /// What the service knows of a request that the pipeline does not: passed
@@ -192,6 +207,10 @@ struct DecisionContext {
   std::string audio_sha256;
   std::string config_hash;
   std::string config_version;
+  /// The bytes as received, when `keep_inputs` may keep them; the record
+  /// takes them if its outcome falls under the policy (KeepsInputs).
+  std::shared_ptr<const DecisionInputs> inputs;
+  KeepInputs keep_inputs = KeepInputs::kNone;
 };
 
 /// A filter over one namespace's records, newest capture time last.
@@ -259,6 +278,12 @@ class DecisionLog {
   virtual Result<std::vector<std::string>> Namespaces() = 0;
   /// Walks the chain of `ns` (every namespace when empty) in sequence order.
   virtual Result<ChainReport> Verify(const std::string& ns) = 0;
+  /// The inputs kept beside an event's record; NOT_FOUND when it has no
+  /// record or none were kept (or they were pruned).
+  virtual Result<DecisionInputs> Inputs(const std::string& ns, const std::string& event_id) = 0;
+  /// Prunes kept inputs past the retention (against `now`, wall-clock
+  /// seconds), then the oldest beyond the size cap. The records stay.
+  virtual Result<InputsPruned> PruneInputs(const InputRetention& retention, double now) = 0;
 };
 
 }  // namespace locomem::memory

@@ -25,6 +25,7 @@
 #include "locomem/prediction/cascade_metrics.h"
 #include "locomem/prediction/fallback_metrics.h"
 #include "locomem/prediction/http_gateway.h"
+#include "locomem/prediction/inputs_pruner.h"
 #include "locomem/prediction/memory_link.h"
 #include "locomem/prediction/prediction_config.h"
 #include "locomem/prediction/prediction_logic.h"
@@ -75,6 +76,7 @@ class App {
   std::unique_ptr<CascadeMetrics> cascade_metrics_;    // backend "cascade"; outlives logic_
   std::unique_ptr<FallbackMetrics> fallback_metrics_;  // the openai backend's fallback; outlives logic_
   std::unique_ptr<MemoryLink> memory_;
+  std::unique_ptr<InputsPruner> pruner_;  // with decision records; uses metrics_
   std::unique_ptr<PredictionLogic> logic_;
   // TLS, tokens, rate limits of both listeners; used by service_ and gateway_.
   std::shared_ptr<security::ServerSecurity> security_;

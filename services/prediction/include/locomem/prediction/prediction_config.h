@@ -151,6 +151,15 @@ struct DecisionsConfig {
   bool enabled = true;
   /// The operator's label of this configuration, copied into every record.
   std::string config_version;
+  /// Which answers keep their grid and audio bytes beside the record:
+  /// "none", "safety_critical" or "all" (memory::KeepInputs).
+  std::string keep_inputs = "none";
+  /// Kept inputs older than this are pruned (0 = no age limit) ...
+  double retention_days = 30;
+  /// ... and the oldest beyond this many MiB in all (0 = no size limit).
+  std::int64_t inputs_max_mb = 1024;
+  /// How often the pruning runs (it also runs at start).
+  std::chrono::seconds prune_interval{3600};
   /// SHA-256 of the effective configuration as --print-config prints it
   /// (secrets redacted); set by main(), not a key.
   std::string config_hash;

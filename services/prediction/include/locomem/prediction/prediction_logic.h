@@ -33,6 +33,7 @@
 #include "locomem/agent/agent.h"
 #include "locomem/agent/frames.h"
 #include "locomem/ids.h"
+#include "locomem/memory/decision_inputs.h"
 #include "locomem/prediction/admission_control.h"
 #include "locomem/prediction/arrival_lateness.h"
 #include "locomem/prediction/deadline_timer.h"
@@ -75,6 +76,8 @@ struct LogicOptions {
   std::shared_ptr<memory::DecisionRecorder> decisions;
   std::string config_hash;     ///< copied into every record
   std::string config_version;  ///< copied into every record
+  /// Which answers keep their grid and audio bytes beside the record.
+  memory::KeepInputs keep_inputs = memory::KeepInputs::kNone;
 };
 
 /// What a transport knows about the call.

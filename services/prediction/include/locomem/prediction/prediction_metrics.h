@@ -14,6 +14,7 @@
 #include <prometheus/histogram.h>
 #include <prometheus/registry.h>
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -55,6 +56,8 @@ class PredictionMetrics {
   void CountShedEvent(std::string_view reason);
   /// An event answered by the NoMem fast path instead of being shed.
   void CountFastPath();
+  /// `n` kept decision inputs pruned (`reason`: "age" or "size").
+  void CountInputsPruned(std::string_view reason, std::int64_t n);
   /// Whether an admitted event waits past its budget.
   void SetOverloaded(bool overloaded);
 
@@ -80,6 +83,7 @@ class PredictionMetrics {
   prometheus::Family<prometheus::Counter>* streams_cancelled_;
   prometheus::Family<prometheus::Counter>* events_shed_;
   prometheus::Counter* fast_path_;
+  prometheus::Family<prometheus::Counter>* inputs_pruned_;
   prometheus::Gauge* overloaded_;
   std::unique_ptr<SpeechMetrics> speech_;
 };
