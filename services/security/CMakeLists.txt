@@ -5,6 +5,7 @@ find_package(OpenSSL REQUIRED)
 add_library(locomem_security STATIC
   src/secrets.cc
   src/token_store.cc
+  src/capability.cc
   src/access_policy.cc
   src/rate_limiter.cc
   src/tls.cc

@@ -7,6 +7,7 @@
 
 #include "cert_fixture.h"
 #include "locomem/security/access_policy.h"
+#include "locomem/security/capability.h"
 #include "locomem/security/rate_limiter.h"
 #include "locomem/security/secrets.h"
 #include "locomem/security/security_config.h"
@@ -108,30 +109,110 @@ TEST(BearerToken, ParsesSchemeCaseInsensitively) {
 
 TEST(AccessPolicy, DefaultTablesAndOverrides) {
   const auto g = AccessPolicy::DefaultGrpc();
-  EXPECT_EQ(g.Required("/grpc.health.v1.Health/Check"), Role::kPublic);
-  EXPECT_EQ(g.Required("/locomem.v1.PredictionService/Predict"), Role::kGateway);
-  EXPECT_EQ(g.Required("/locomem.v1.PredictionService/StreamPredict"), Role::kGateway);
-  EXPECT_EQ(g.Required("/locomem.v1.PredictionService/SubmitFeedback"), Role::kGateway);
-  EXPECT_EQ(g.Required("/locomem.v1.PredictionService/GetSession"), Role::kAdmin);
-  EXPECT_EQ(g.Required("/locomem.v1.MemoryService/QueryLtm"), Role::kAdmin);
-  EXPECT_EQ(g.Required("/some.Unknown/Method"), Role::kAdmin);
+  EXPECT_EQ(g.Required("/grpc.health.v1.Health/Check"), Capability::kPublic);
+  EXPECT_EQ(g.Required("/locomem.v1.PredictionService/Predict"), Capability::kPredict);
+  EXPECT_EQ(g.Required("/locomem.v1.PredictionService/StreamPredict"), Capability::kPredict);
+  EXPECT_EQ(g.Required("/locomem.v1.PredictionService/SubmitFeedback"), Capability::kPredict);
+  EXPECT_EQ(g.Required("/locomem.v1.PredictionService/GetSession"), Capability::kAdminister);
+  EXPECT_EQ(g.Required("/locomem.v1.DecisionService/GetDecision"), Capability::kReadOwnDecisions);
+  EXPECT_EQ(g.Required("/locomem.v1.DecisionService/ListDecisions"), Capability::kReadOwnDecisions);
+  EXPECT_EQ(g.Required("/locomem.v1.MemoryService/QueryLtm"), Capability::kAdminister);
+  EXPECT_EQ(g.Required("/some.Unknown/Method"), Capability::kAdminister);
   const auto h = AccessPolicy::DefaultHttp();
-  EXPECT_EQ(h.Required("GET /readyz"), Role::kPublic);
-  EXPECT_EQ(h.Required("POST /v1/predict"), Role::kGateway);
-  EXPECT_EQ(h.Required("DELETE /v1/sessions/w1"), Role::kAdmin);
-  EXPECT_EQ(h.Required("GET /metrics"), Role::kAdmin);
+  EXPECT_EQ(h.Required("GET /readyz"), Capability::kPublic);
+  EXPECT_EQ(h.Required("POST /v1/predict"), Capability::kPredict);
+  EXPECT_EQ(h.Required("GET /v1/decisions"), Capability::kReadOwnDecisions);
+  EXPECT_EQ(h.Required("GET /v1/decisions/ev-1"), Capability::kReadOwnDecisions);
+  EXPECT_EQ(h.Required("DELETE /v1/sessions/w1"), Capability::kAdminister);
+  EXPECT_EQ(h.Required("GET /metrics"), Capability::kAdminister);
 
+  // Role names keep the meaning they had for ordered roles; capability names work too.
   auto p = AccessPolicy::DefaultHttp();
-  ASSERT_TRUE(p.Override({{"GET /metrics", "public"}, {"GET /v1/sessions/*", "gateway"}}).ok());
-  EXPECT_EQ(p.Required("GET /metrics"), Role::kPublic);
-  EXPECT_EQ(p.Required("GET /v1/sessions/w1"), Role::kGateway);
+  ASSERT_TRUE(p.Override({{"GET /metrics", "public"},
+                          {"GET /v1/sessions/*", "gateway"},
+                          {"GET /x", "auditor"},
+                          {"GET /y", "read_own_decisions"}})
+                  .ok());
+  EXPECT_EQ(p.Required("GET /metrics"), Capability::kPublic);
+  EXPECT_EQ(p.Required("GET /v1/sessions/w1"), Capability::kPredict);
+  EXPECT_EQ(p.Required("GET /x"), Capability::kReadAllDecisions);
+  EXPECT_EQ(p.Required("GET /y"), Capability::kReadOwnDecisions);
   EXPECT_FALSE(p.Override({{"GET /x", "root"}}).ok());
 
   Principal gw{"gw", Role::kGateway, "", {}, {}};
   EXPECT_TRUE(g.Check(gw, "/locomem.v1.PredictionService/Predict").ok());
   auto denied = g.Check(gw, "/locomem.v1.PredictionService/EndSession");
   EXPECT_EQ(denied.code(), StatusCode::kPermissionDenied);
-  EXPECT_NE(denied.message().find("requires role admin"), std::string::npos);
+  EXPECT_NE(denied.message().find("requires role admin"), std::string::npos) << denied.message();
+
+  // An auditor reads decisions and nothing else.
+  Principal auditor{"review", Role::kAuditor, "", {}, {}};
+  EXPECT_TRUE(g.Check(auditor, "/locomem.v1.DecisionService/ListDecisions").ok());
+  EXPECT_TRUE(h.Check(auditor, "GET /v1/decisions/ev-1").ok());
+  for (const char* key :
+       {"/locomem.v1.PredictionService/Predict", "/locomem.v1.PredictionService/StreamPredict",
+        "/locomem.v1.PredictionService/SubmitFeedback", "/locomem.v1.PredictionService/EndSession",
+        "/locomem.v1.MemoryService/DeleteLtmEvent",
+        "/grpc.reflection.v1alpha.ServerReflection/ServerReflectionInfo"}) {
+    const Status s = g.Check(auditor, key);
+    EXPECT_EQ(s.code(), StatusCode::kPermissionDenied) << key;
+  }
+  const Status predict = h.Check(auditor, "POST /v1/predict");
+  EXPECT_EQ(predict.code(), StatusCode::kPermissionDenied);
+  EXPECT_NE(predict.message().find("has role auditor; POST /v1/predict requires role gateway or admin"),
+            std::string::npos)
+      << predict.message();
+  EXPECT_EQ(h.Check(auditor, "DELETE /v1/sessions/w1").code(), StatusCode::kPermissionDenied);
+  EXPECT_EQ(h.Check(auditor, "GET /metrics").code(), StatusCode::kPermissionDenied);
+}
+
+// The capability table of capability.h, row by row: any change to it must be deliberate.
+TEST(Capability, TableOfEveryRole) {
+  struct Row {
+    Capability capability;
+    bool public_, gateway, auditor, admin;
+  };
+  const Row rows[] = {
+      {Capability::kPublic, true, true, true, true},
+      {Capability::kPredict, false, true, false, true},
+      {Capability::kReadOwnDecisions, false, true, true, true},
+      {Capability::kReadAllDecisions, false, false, true, true},
+      {Capability::kAdminister, false, false, false, true},
+  };
+  for (const Row& r : rows) {
+    SCOPED_TRACE(std::string(CapabilityName(r.capability)));
+    EXPECT_EQ(Allows(Role::kPublic, r.capability), r.public_);
+    EXPECT_EQ(Allows(Role::kGateway, r.capability), r.gateway);
+    EXPECT_EQ(Allows(Role::kAuditor, r.capability), r.auditor);
+    EXPECT_EQ(Allows(Role::kAdmin, r.capability), r.admin);
+  }
+  EXPECT_EQ(RolesAllowed(Capability::kPredict), "gateway or admin");
+  EXPECT_EQ(RolesAllowed(Capability::kReadAllDecisions), "auditor or admin");
+  EXPECT_EQ(RolesAllowed(Capability::kAdminister), "admin");
+}
+
+TEST(Capability, RoleAndRuleNames) {
+  EXPECT_EQ(*ParseRole("auditor"), Role::kAuditor);
+  EXPECT_EQ(*ParseRole(" Auditor "), Role::kAuditor);
+  EXPECT_EQ(RoleName(Role::kAuditor), "auditor");
+  EXPECT_EQ(ParseRole("root").status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(ParseRole("root").status().message().find("auditor"), std::string::npos);
+  EXPECT_EQ(*ParseRuleCapability("admin"), Capability::kAdminister);
+  EXPECT_EQ(*ParseRuleCapability("gateway"), Capability::kPredict);
+  EXPECT_EQ(*ParseRuleCapability("public"), Capability::kPublic);
+  EXPECT_EQ(*ParseRuleCapability("auditor"), Capability::kReadAllDecisions);
+  EXPECT_EQ(*ParseRuleCapability("administer"), Capability::kAdminister);
+  EXPECT_EQ(ParseRuleCapability("everything").status().code(), StatusCode::kInvalidArgument);
+  // A token file and LOCOMEM_API_TOKENS accept the role.
+  auto env = TokenStore::FromEnvString("review:auditor:auditor-token-abcdefghij");
+  ASSERT_TRUE(env.ok()) << env.status().ToString();
+  EXPECT_EQ(env->Authenticate("auditor-token-abcdefghij", {})->role, Role::kAuditor);
+  const std::string path = WriteFile("auditor.yaml",
+                                     "tokens:\n  - {name: review, role: auditor, token: "
+                                     "auditor-file-token-abcdefg}\n");
+  auto file = TokenStore::FromFile(path);
+  ASSERT_TRUE(file.ok()) << file.status().ToString();
+  EXPECT_EQ(file->Authenticate("auditor-file-token-abcdefg", {})->role, Role::kAuditor);
 }
 
 struct ManualClock {

@@ -3,65 +3,70 @@
 namespace locomem::security {
 
 AccessPolicy AccessPolicy::DefaultGrpc() {
-  AccessPolicy p(Role::kAdmin);
-  p.Set("/grpc.health.v1.Health/*", Role::kPublic);
-  p.Set("/locomem.v1.PredictionService/Predict", Role::kGateway);
-  p.Set("/locomem.v1.PredictionService/StreamPredict", Role::kGateway);
-  p.Set("/locomem.v1.PredictionService/SubmitFeedback", Role::kGateway);
-  p.Set("/locomem.v1.PredictionService/GetSession", Role::kAdmin);
-  p.Set("/locomem.v1.PredictionService/EndSession", Role::kAdmin);
-  p.Set("/locomem.v1.MemoryService/*", Role::kAdmin);
+  AccessPolicy p(Capability::kAdminister);
+  p.Set("/grpc.health.v1.Health/*", Capability::kPublic);
+  p.Set("/locomem.v1.PredictionService/Predict", Capability::kPredict);
+  p.Set("/locomem.v1.PredictionService/StreamPredict", Capability::kPredict);
+  p.Set("/locomem.v1.PredictionService/SubmitFeedback", Capability::kPredict);
+  p.Set("/locomem.v1.PredictionService/GetSession", Capability::kAdminister);
+  p.Set("/locomem.v1.PredictionService/EndSession", Capability::kAdminister);
+  // Every reader gets in; a gateway's handlers then show it its own records only.
+  p.Set("/locomem.v1.DecisionService/*", Capability::kReadOwnDecisions);
+  p.Set("/locomem.v1.MemoryService/*", Capability::kAdminister);
   // Storing a fitted model stays admin-only even where the memory rules are
   // relaxed; reading one (GetModel) follows them, like QueryLtm.
-  p.Set("/locomem.v1.MemoryService/PutModel", Role::kAdmin);
-  p.Set("/grpc.reflection.*", Role::kAdmin);
+  p.Set("/locomem.v1.MemoryService/PutModel", Capability::kAdminister);
+  p.Set("/grpc.reflection.*", Capability::kAdminister);
   return p;
 }
 
 AccessPolicy AccessPolicy::DefaultHttp() {
-  AccessPolicy p(Role::kAdmin);
-  p.Set("GET /healthz", Role::kPublic);
-  p.Set("GET /readyz", Role::kPublic);
-  p.Set("POST /v1/predict", Role::kGateway);
-  p.Set("POST /v1/feedback", Role::kGateway);
-  p.Set("GET /v1/sessions/*", Role::kAdmin);
-  p.Set("DELETE /v1/sessions/*", Role::kAdmin);
-  p.Set("GET /metrics", Role::kAdmin);
+  AccessPolicy p(Capability::kAdminister);
+  p.Set("GET /healthz", Capability::kPublic);
+  p.Set("GET /readyz", Capability::kPublic);
+  p.Set("POST /v1/predict", Capability::kPredict);
+  p.Set("POST /v1/feedback", Capability::kPredict);
+  p.Set("GET /v1/decisions", Capability::kReadOwnDecisions);
+  p.Set("GET /v1/decisions/*", Capability::kReadOwnDecisions);
+  p.Set("GET /v1/sessions/*", Capability::kAdminister);
+  p.Set("DELETE /v1/sessions/*", Capability::kAdminister);
+  p.Set("GET /metrics", Capability::kAdminister);
   return p;
 }
 
-void AccessPolicy::Set(std::string key, Role role) {
-  rules_[std::move(key)] = role;
+void AccessPolicy::Set(std::string key, Capability capability) {
+  rules_[std::move(key)] = capability;
 }
 
 Status AccessPolicy::Override(const std::map<std::string, std::string>& rules) {
-  for (const auto& [key, role_name] : rules) {
-    auto role = ParseRole(role_name);
-    if (!role.ok()) return role.status().WithContext("access rule '" + key + "'");
-    Set(key, *role);
+  for (const auto& [key, name] : rules) {
+    auto capability = ParseRuleCapability(name);
+    if (!capability.ok()) return capability.status().WithContext("access rule '" + key + "'");
+    Set(key, *capability);
   }
   return Status::Ok();
 }
 
-Role AccessPolicy::Required(std::string_view key) const {
+Capability AccessPolicy::Required(std::string_view key) const {
   if (auto it = rules_.find(key); it != rules_.end()) return it->second;
   size_t best = 0;
-  Role role = default_role_;
-  for (const auto& [pattern, r] : rules_) {
+  Capability capability = default_;
+  for (const auto& [pattern, c] : rules_) {
     if (pattern.empty() || pattern.back() != '*') continue;
     if (pattern.size() > best && MatchesPattern(pattern, key)) {
       best = pattern.size();
-      role = r;
+      capability = c;
     }
   }
-  return role;
+  return capability;
 }
 
 Status AccessPolicy::Check(const Principal& principal, std::string_view key) const {
-  const Role need = Required(key);
-  if (static_cast<int>(principal.role) >= static_cast<int>(need)) return Status::Ok();
+  const Capability need = Required(key);
+  if (Allows(principal.role, need)) return Status::Ok();
   return PermissionDenied("'" + principal.name + "' has role " + std::string(RoleName(principal.role)) +
-                          "; " + std::string(key) + " requires role " + std::string(RoleName(need)));
+                          "; " + std::string(key) + " requires role " + RolesAllowed(need) + " (capability " +
+                          std::string(CapabilityName(need)) + ")");
 }
 
 }  // namespace locomem::security

@@ -16,7 +16,7 @@ grpc::Status TokenAuthProcessor::Process(const InputMetadata& auth_metadata, grp
     method.assign(it->second.data(), it->second.size());
   }
   if (method.empty()) return ToGrpcStatus(Internal("request without :path"));
-  if (security_->grpc_policy().Required(method) == Role::kPublic) return grpc::Status::OK;
+  if (security_->grpc_policy().Required(method) == Capability::kPublic) return grpc::Status::OK;
 
   if (Status single = ServerSecurity::CheckSingleAuthorization(auth_metadata.count("authorization"));
       !single.ok())

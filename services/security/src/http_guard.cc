@@ -31,9 +31,9 @@ void WriteHttpError(httplib::Response& res, const Status& status, double retry_a
 httplib::Server::HandlerResponse CheckHttpRequest(const ServerSecurity& security, const httplib::Request& req,
                                                   httplib::Response& res) {
   const std::string route = req.method + " " + req.path;
-  const Role need = security.http_policy().Required(route);
+  const Capability need = security.http_policy().Required(route);
   Principal principal;
-  if (need == Role::kPublic) {
+  if (need == Capability::kPublic) {
     const auto ids = HttpPeerIdentities(req);
     principal = Principal{"anonymous", Role::kPublic, ids.empty() ? "" : ids.front(), {}, {}};
   } else {

@@ -1,6 +1,6 @@
 #include "locomem/security/security_config.h"
 
-#include "locomem/security/token_store.h"
+#include "locomem/security/capability.h"
 
 namespace locomem::security {
 namespace {
@@ -13,8 +13,9 @@ Status ParseRate(const config::Section& s, RateLimitConfig& out) {
 
 Status ParseRules(const config::Section& s, std::string_view key, std::map<std::string, std::string>* out) {
   LOCOMEM_RETURN_IF_ERROR(s.StringMap(key, out));
-  for (const auto& [path, role] : *out) {
-    if (!ParseRole(role).ok()) return s.Invalid(key, "a mapping to public, gateway or admin", role);
+  for (const auto& [path, rule] : *out) {
+    if (!ParseRuleCapability(rule).ok())
+      return s.Invalid(key, "a mapping to a role (public, gateway, auditor, admin) or a capability", rule);
   }
   return Status::Ok();
 }

@@ -141,7 +141,7 @@ Result<Principal> ServerSecurity::CallerOf(grpc::ServerContext* context, std::st
   const auto auth = context->auth_context();
   const std::vector<std::string> ids = auth ? GrpcPeerIdentities(*auth) : std::vector<std::string>{};
   Principal principal;
-  if (grpc_policy_.Required(method) == Role::kPublic) {
+  if (grpc_policy_.Required(method) == Capability::kPublic) {
     principal = Principal{"anonymous", Role::kPublic, ids.empty() ? "" : ids.front(), {}, {}};
   } else {
     const auto& md = context->client_metadata();

@@ -47,7 +47,7 @@ Result<Role> RoleOf(const config::Section& entry) {
   std::string name;
   LOCOMEM_RETURN_IF_ERROR(entry.String("role", &name));
   auto role = ParseRole(name);
-  if (!role.ok()) return entry.Invalid("role", "public, gateway or admin", name);
+  if (!role.ok()) return entry.Invalid("role", "public, gateway, auditor or admin", name);
   return role;
 }
 
@@ -107,6 +107,8 @@ std::string_view RoleName(Role role) {
       return "gateway";
     case Role::kAdmin:
       return "admin";
+    case Role::kAuditor:
+      return "auditor";
   }
   return "unknown";
 }
@@ -116,7 +118,9 @@ Result<Role> ParseRole(std::string_view name) {
   if (n == "public") return Role::kPublic;
   if (n == "gateway") return Role::kGateway;
   if (n == "admin") return Role::kAdmin;
-  return InvalidArgument("unknown role '" + std::string(name) + "' (expected public, gateway or admin)");
+  if (n == "auditor") return Role::kAuditor;
+  return InvalidArgument("unknown role '" + std::string(name) +
+                         "' (expected public, gateway, auditor or admin)");
 }
 
 bool MatchesPattern(std::string_view pattern, std::string_view value) {

@@ -135,7 +135,8 @@ Clock::time_point PredictionLogic::EffectiveDeadline(const CallContext& ctx) con
 }
 
 Status PredictionLogic::CheckEventTime(const v1::PredictRequest& r, const CallContext& ctx) const {
-  if (r.replay() && ctx.principal && ctx.principal->role < security::Role::kAdmin)
+  if (r.replay() && ctx.principal &&
+      !security::Allows(ctx.principal->role, security::Capability::kAdminister))
     return PermissionDenied("replay: '" + ctx.principal->name +
                             "' may not replay recordings (a replay needs role admin)");
   const double now =

@@ -38,8 +38,9 @@ namespace locomem::security {
 struct SecurityConfig {
   TlsServerConfig tls;
   std::string tokens_file;
-  std::map<std::string, std::string> grpc_access;  // method path -> role name
-  std::map<std::string, std::string> http_access;  // "METHOD /path" -> role name
+  // method path -> role or capability name (ParseRuleCapability, capability.h)
+  std::map<std::string, std::string> grpc_access;
+  std::map<std::string, std::string> http_access;  // "METHOD /path" -> role or capability name
   RateLimitConfig client_rate;
   RateLimitConfig session_rate;
   /// "name:role:token" entries from LOCOMEM_API_TOKENS (or the file named by

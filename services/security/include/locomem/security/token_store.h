@@ -5,7 +5,7 @@
 //
 //   tokens:
 //     - name: gateway-site-a          # principal name, shown in logs
-//       role: gateway                  # gateway | admin
+//       role: gateway                  # gateway | auditor | admin
 //       sha256: 3f5a...                # hex digest of the token (preferred), or
 //       # token: plain-text-token      # the token itself (discouraged), or
 //       # token_file: /run/secrets/gw  # a file holding the token
@@ -34,15 +34,18 @@
 
 namespace locomem::security {
 
-/// Roles are ordered: every role may do what the roles below it may.
+/// Who a caller is. Roles are not ordered (an auditor may read what a gateway
+/// may not, and may not predict): what each may do is the capability table
+/// of locomem/security/capability.h, asked through Allows().
 enum class Role : int {
   kPublic = 0,   // no authentication needed (health checks)
-  kGateway = 1,  // wearable gateway: predict, stream, feedback for its sessions
-  kAdmin = 2,    // operator: also read/clear sessions, administer LTM, memory RPCs
+  kGateway = 1,  // wearable gateway: predict, stream, feedback for its sessions; its own decision records
+  kAdmin = 2,    // operator: everything, including sessions, LTM administration, memory RPCs
+  kAuditor = 3,  // safety review, read-only: every decision record, nothing else
 };
 
 std::string_view RoleName(Role role);
-/// "public", "gateway", "admin" (case-insensitive).
+/// "public", "gateway", "auditor", "admin" (case-insensitive).
 Result<Role> ParseRole(std::string_view name);
 
 /// Who is calling, as established by a token and/or a client certificate.
