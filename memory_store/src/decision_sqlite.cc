@@ -39,7 +39,9 @@ constexpr const char* kDecisionColumns =
 // Reads one row of kDecisionColumns: the record from its body, the chain
 // fields from their columns.
 Result<DecisionRecord> ReadDecision(const sqlite::Statement& s) {
-  LOCOMEM_ASSIGN_OR_RETURN(DecisionRecord r, ParseDecisionBody(s.ColumnText(7)));
+  std::string body = s.ColumnText(7);
+  LOCOMEM_ASSIGN_OR_RETURN(DecisionRecord r, ParseDecisionBody(body));
+  r.stored_body = std::move(body);
   r.prev_sha256 = s.ColumnText(8);
   r.record_sha256 = s.ColumnText(9);
   return r;
@@ -89,6 +91,9 @@ class SqliteDecisionLog final : public DecisionLog {
     if (q.to) sql += " AND capture_time < ?5";
     if (q.mode) sql += " AND final_mode = ?6";
     if (q.needs_confirmation) sql += " AND needs_confirmation = ?7";
+    // The principal is in the body only: the rows the other terms (and the
+    // session index) leave are read for it (SQLite's built-in JSON functions).
+    if (q.principal) sql += " AND json_extract(body, '$.principal') = ?9";
     sql += " ORDER BY seq LIMIT ?8";
     LOCOMEM_ASSIGN_OR_RETURN(auto s, db_.Prepare(sql));
     LOCOMEM_RETURN_IF_ERROR(s.Bind(1, std::string_view(q.ns)));
@@ -98,6 +103,7 @@ class SqliteDecisionLog final : public DecisionLog {
     if (q.to) LOCOMEM_RETURN_IF_ERROR(s.Bind(5, *q.to));
     if (q.mode) LOCOMEM_RETURN_IF_ERROR(s.Bind(6, static_cast<std::int64_t>(*q.mode)));
     if (q.needs_confirmation) LOCOMEM_RETURN_IF_ERROR(s.Bind(7, std::int64_t{*q.needs_confirmation ? 1 : 0}));
+    if (q.principal) LOCOMEM_RETURN_IF_ERROR(s.Bind(9, std::string_view(*q.principal)));
     const int limit = q.limit > 0 ? q.limit : 100;
     // One more than asked: whether a next page exists.
     LOCOMEM_RETURN_IF_ERROR(s.Bind(8, static_cast<std::int64_t>(limit) + 1));

@@ -152,6 +152,55 @@ TEST(DecisionStore, RecordsChainPerNamespaceAndReadBack) {
   EXPECT_FALSE(report.first_break.has_value());
 }
 
+// A gateway's list: only its principal's records, paged within them; each
+// record read carries its body as stored, which its hash covers.
+TEST(DecisionStore, ListsOnePrincipalsRecordsWithTheirStoredBodies) {
+  TempDir dir;
+  const std::string path = dir.File("ltm.db");
+  {
+    auto store = LtmStore::Open(path);
+    ASSERT_TRUE(store.ok()) << store.status().ToString();
+    for (int i = 1; i <= 6; ++i) {
+      DecisionRecord r = Record("e" + std::to_string(i), i <= 3 ? "w1" : "w2", i);
+      r.principal = i % 2 == 0 ? "gateway-b" : "gateway-a";
+      ASSERT_TRUE((*store)->AddDecision(r).ok());
+    }
+    ASSERT_TRUE((*store)->Close().ok());
+  }
+  auto log = OpenSqliteDecisionLog(path);
+  ASSERT_TRUE(log.ok()) << log.status().ToString();
+  DecisionQuery q;
+  q.ns = "default";
+  q.principal = "gateway-b";
+  q.limit = 2;
+  auto first = (*log)->List(q);
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  ASSERT_EQ(first->records.size(), 2u);
+  EXPECT_EQ(first->records[0].event_id, "e2");
+  EXPECT_EQ(first->records[1].event_id, "e4");
+  ASSERT_GT(first->next_seq, 0);
+  q.after_seq = first->next_seq;
+  auto rest = (*log)->List(q);
+  ASSERT_TRUE(rest.ok());
+  ASSERT_EQ(rest->records.size(), 1u);
+  EXPECT_EQ(rest->records[0].event_id, "e6");
+  EXPECT_EQ(rest->next_seq, 0);
+  // With the session index too.
+  q.after_seq = 0;
+  q.session_id = "w1";
+  auto w1 = (*log)->List(q);
+  ASSERT_TRUE(w1.ok());
+  ASSERT_EQ(w1->records.size(), 1u);
+  EXPECT_EQ(w1->records[0].event_id, "e2");
+  for (const auto& r : first->records) {
+    EXPECT_EQ(r.stored_body, CanonicalDecisionBody(r));
+    EXPECT_EQ(ChainSha256(r.prev_sha256, r.stored_body), r.record_sha256);
+  }
+  auto got = (*log)->Get("default", "e3");
+  ASSERT_TRUE(got.ok());
+  EXPECT_EQ(ChainSha256(got->prev_sha256, got->stored_body), got->record_sha256);
+}
+
 TEST(DecisionStore, RefusedEventLeavesNoRecord) {
   TempDir dir;
   const std::string path = dir.File("ltm.db");

@@ -181,6 +181,9 @@ struct DecisionRecord {
   std::int64_t seq = 0;       ///< 1, 2, ... per namespace
   std::string prev_sha256;    ///< of the previous record of the namespace; 64 zeros for the first
   std::string record_sha256;  ///< SHA-256 of prev_sha256 and the canonical body
+  /// The body as stored, byte for byte (set by DecisionLog reads; empty
+  /// otherwise): what record_sha256 hashes, so a reader can check it.
+  std::string stored_body;
 };
 
 /// What the service knows of a request that the pipeline does not: passed
@@ -202,6 +205,8 @@ struct DecisionQuery {
   std::optional<double> to;    ///< capture time, exclusive
   std::optional<Mode> mode;    ///< final mode
   std::optional<bool> needs_confirmation;
+  /// Only the records answered to this principal (a gateway reading its own).
+  std::optional<std::string> principal;
   int limit = 100;
   /// Resume after this sequence number (DecisionPage::next_page_token).
   std::int64_t after_seq = 0;
