@@ -2,7 +2,8 @@
 set(LOCOMEM_PROTOS
   ${CMAKE_CURRENT_SOURCE_DIR}/locomem/v1/types.proto
   ${CMAKE_CURRENT_SOURCE_DIR}/locomem/v1/memory.proto
-  ${CMAKE_CURRENT_SOURCE_DIR}/locomem/v1/prediction.proto)
+  ${CMAKE_CURRENT_SOURCE_DIR}/locomem/v1/prediction.proto
+  ${CMAKE_CURRENT_SOURCE_DIR}/locomem/v1/decisions.proto)
 
 add_library(locomem_proto STATIC)
 target_link_libraries(locomem_proto PUBLIC protobuf::libprotobuf gRPC::grpc++ gRPC::grpc++_reflection)

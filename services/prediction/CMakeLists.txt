@@ -11,8 +11,13 @@ add_library(locomem_prediction_core STATIC
   src/transport/result_convert.cc
   src/transport/stream_writer.cc
   src/transport/call_guard.cc
+  src/transport/decision_grpc_service.cc
+  src/transport/http_decision_routes.cc
+  src/transport/rest_decisions.cc
   # logic
   src/logic/admission_control.cc
+  src/logic/decision_access.cc
+  src/logic/decision_page_token.cc
   src/logic/memory_link.cc
   src/logic/prediction_logic.cc
   src/logic/prediction_stages.cc

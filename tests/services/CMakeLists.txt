@@ -7,7 +7,7 @@ target_include_directories(locomem_prediction_test_util PUBLIC ${CMAKE_CURRENT_S
 locomem_target_defaults(locomem_prediction_test_util)
 
 add_executable(prediction_unit_tests rest_parsing_test.cc session_executor_test.cc session_executor_fairness_test.cc prediction_config_test.cc
-                                     prediction_logic_test.cc request_decoding_test.cc)
+                                     prediction_logic_test.cc request_decoding_test.cc decision_query_test.cc)
 target_link_libraries(prediction_unit_tests PRIVATE locomem_prediction_core locomem_prediction_test_util GTest::gtest_main)
 locomem_target_defaults(prediction_unit_tests)
 gtest_discover_tests(prediction_unit_tests DISCOVERY_TIMEOUT 60)
@@ -15,7 +15,8 @@ gtest_discover_tests(prediction_unit_tests DISCOVERY_TIMEOUT 60)
 # Integration: need the binaries built first.
 add_executable(prediction_integration_tests prediction_grpc_test.cc prediction_rest_test.cc
                                             prediction_degraded_test.cc prediction_clients_test.cc
-                                            print_config_test.cc decisions_service_test.cc)
+                                            print_config_test.cc decisions_service_test.cc
+                                            decisions_access_test.cc)
 target_link_libraries(prediction_integration_tests PRIVATE locomem_prediction_test_util locomem_prediction_core
                                                            PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
                                                            yaml-cpp SQLite::SQLite3 GTest::gtest_main)

@@ -269,6 +269,8 @@ void HttpGateway::Routes() {
            SendResult(res, logic_.SubmitFeedback(*parsed, call));
          }));
 
+  DecisionRoutes();
+
   s.Get("/healthz", [](const httplib::Request&, httplib::Response& res) {
     res.set_content(R"({"status":"ok"})", kJson);
   });

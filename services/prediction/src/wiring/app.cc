@@ -12,6 +12,7 @@
 #include "locomem/agent/image_threads.h"
 #include "locomem/memory/decision_log.h"
 #include "locomem/memory/embedded_memory.h"
+#include "locomem/prediction/decision_grpc_service.h"
 #include "locomem/prediction/grpc_service.h"
 #include "locomem/prediction/stream_writer.h"
 #include "locomem/service/remote_memory.h"
@@ -50,12 +51,17 @@ Result<std::shared_ptr<memory::MemoryBackend>> App::OpenMemory() {
 }
 
 std::shared_ptr<memory::DecisionRecorder> App::DecisionRecorderOf(
-    const std::shared_ptr<memory::MemoryBackend>& store) const {
-  if (!cfg_.decisions.enabled) return nullptr;
+    const std::shared_ptr<memory::MemoryBackend>& store, std::string* why_none) const {
+  if (!cfg_.decisions.enabled) {
+    *why_none = "decisions.enabled is false";
+    return nullptr;
+  }
   auto embedded = std::dynamic_pointer_cast<memory::EmbeddedMemory>(store);
   if (!embedded) {
     spdlog::warn("decision records are kept in the embedded memory's database only: memory {} keeps none",
                  cfg_.memory.address);
+    *why_none = "records are kept in the embedded memory's database only, and memory is the remote " +
+                cfg_.memory.address;
     return nullptr;
   }
   // The recorder borrows the store's LTM: it shares the memory's ownership.
@@ -63,12 +69,25 @@ std::shared_ptr<memory::DecisionRecorder> App::DecisionRecorderOf(
   if (!recorder) {
     spdlog::warn("decision records are kept in SQLite LTM databases only: ltm.store {} keeps none",
                  memory::StoreKindName(embedded->ltm().store_kind()));
+    *why_none = "records are kept in SQLite LTM databases only, and ltm.store is " +
+                std::string(memory::StoreKindName(embedded->ltm().store_kind()));
     return nullptr;
   }
   auto owner = std::make_shared<
       std::pair<std::shared_ptr<memory::EmbeddedMemory>, std::shared_ptr<memory::DecisionRecorder>>>(
       embedded, recorder);
   return std::shared_ptr<memory::DecisionRecorder>(owner, recorder.get());
+}
+
+std::shared_ptr<DecisionAccess> App::DecisionAccessOf(bool recording, const std::string& why_none) const {
+  if (!recording) return DecisionAccess::Unavailable(why_none);
+  const std::string& path = cfg_.memory.embedded.db_path;
+  // Another connection cannot see an in-memory database.
+  if (path.empty() || path == ":memory:" || path.starts_with("file::memory:"))
+    return DecisionAccess::Unavailable(
+        "the embedded memory's database is in memory (memory.embedded.db_path '" + path +
+        "'), where no other connection can read it");
+  return DecisionAccess::Open(path, cfg_.agent.pipeline.ns);
 }
 
 Result<std::unique_ptr<agent::Agent>> App::MakeAgent() {
@@ -99,7 +118,9 @@ Status App::Start() {
   link_opts.remote = cfg_.memory.address != "embedded";
   link_opts.call_timeout = cfg_.memory.call_timeout;
   link_opts.probe_interval = cfg_.memory.probe_interval;
-  std::shared_ptr<memory::DecisionRecorder> decisions = DecisionRecorderOf(store);
+  std::string no_records;
+  std::shared_ptr<memory::DecisionRecorder> decisions = DecisionRecorderOf(store, &no_records);
+  decision_access_ = DecisionAccessOf(decisions != nullptr, no_records);
   memory_ = std::make_unique<MemoryLink>(std::move(store), link_opts);
 
   LOCOMEM_ASSIGN_OR_RETURN(auto agent, MakeAgent());
@@ -140,6 +161,7 @@ Status App::Start() {
     go.connections.keep_alive_timeout = cfg_.server.http_keep_alive_timeout;
     go.connections.reuse_port = cfg_.server.reuse_port;
     go.tls = cfg_.security.tls;
+    go.decisions = decision_access_;
     gateway_ = std::make_unique<HttpGateway>(
         *logic_, metrics_, [this] { return Health(); }, go, security_);
     LOCOMEM_RETURN_IF_ERROR(gateway_->Bind(hp.first, hp.second));
@@ -174,6 +196,8 @@ Status App::BuildGrpcServer() {
   grpc::ServerBuilder builder;
   LOCOMEM_RETURN_IF_ERROR(security_->AddListeningPort(builder, cfg_.server.listen, &grpc_port_));
   builder.RegisterService(service_.get());
+  decision_service_ = std::make_unique<DecisionGrpcService>(decision_access_, metrics_, security_);
+  builder.RegisterService(decision_service_.get());
   // Threads of the sync server (handlers and pollers) are capped: past the
   // cap a new call is refused with RESOURCE_EXHAUSTED instead of taking a
   // thread, and a connection may hold at most max_concurrent_streams calls.
@@ -276,6 +300,8 @@ void App::Shutdown() {
     gateway_.reset();
     server_.reset();
     service_.reset();
+    decision_service_.reset();
+    decision_access_.reset();
     security_.reset();
     logic_.reset();
     memory_.reset();

@@ -34,6 +34,7 @@
 namespace locomem::prediction {
 
 class PredictionGrpcService;
+class DecisionGrpcService;
 
 class App {
  public:
@@ -58,9 +59,12 @@ class App {
   Result<std::shared_ptr<memory::MemoryBackend>> OpenMemory();
   /// The agent over memory_, reporting to the service's metrics.
   Result<std::unique_ptr<agent::Agent>> MakeAgent();
-  /// Where answers are recorded (decisions.enabled, embedded memory); null: nowhere.
+  /// Where answers are recorded (decisions.enabled, embedded memory); null:
+  /// nowhere, and `why_none` says why.
   std::shared_ptr<memory::DecisionRecorder> DecisionRecorderOf(
-      const std::shared_ptr<memory::MemoryBackend>& store) const;
+      const std::shared_ptr<memory::MemoryBackend>& store, std::string* why_none) const;
+  /// What the decision routes and RPCs read: the records `recorder` writes, or none and why.
+  std::shared_ptr<DecisionAccess> DecisionAccessOf(bool recording, const std::string& why_none) const;
   Status BuildGrpcServer();
   void OnMemoryReachable(bool reachable);
   void SetServing(bool serving);
@@ -79,6 +83,8 @@ class App {
   // TLS, tokens, rate limits of both listeners; used by service_ and gateway_.
   std::shared_ptr<security::ServerSecurity> security_;
   std::unique_ptr<PredictionGrpcService> service_;
+  std::shared_ptr<DecisionAccess> decision_access_;  // read by decision_service_ and gateway_
+  std::unique_ptr<DecisionGrpcService> decision_service_;
   std::unique_ptr<grpc::Server> server_;
   std::unique_ptr<HttpGateway> gateway_;
   int grpc_port_ = 0;

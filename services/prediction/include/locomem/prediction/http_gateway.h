@@ -14,6 +14,7 @@
 #include <string>
 #include <thread>
 
+#include "locomem/prediction/decision_access.h"
 #include "locomem/prediction/prediction_logic.h"
 #include "locomem/prediction/prediction_metrics.h"
 #include "locomem/security/http_connection_guard.h"
@@ -44,6 +45,8 @@ class HttpGateway {
     std::size_t max_body_bytes = 32u << 20;      ///< larger bodies: 413 (Content-Length or chunked)
     security::HttpConnectionLimits connections;  ///< threads, timeouts, caps (http_connection_guard.h)
     security::TlsServerConfig tls;               ///< cert set: HTTPS (same files as the gRPC port)
+    /// What GET /v1/decisions[/{event_id}] read; null: they answer UNIMPLEMENTED.
+    std::shared_ptr<DecisionAccess> decisions;
   };
 
   /// `security` guards every route (401/403/429 before the body is read, then
@@ -66,6 +69,8 @@ class HttpGateway {
 
  private:
   void Routes();
+  /// GET /v1/decisions and GET /v1/decisions/{event_id} (http_decision_routes.cc).
+  void DecisionRoutes();
   /// Session checks once the handler knows the session id; false when refused
   /// (response written). When admitted and `call` is non-null, the caller is
   /// recorded in it.
