@@ -210,11 +210,13 @@ security:                         # TLS, API tokens, rate limits of both ports: 
     client_ca_file: ""            # CA of client certificates: mTLS (env LOCOMEM_TLS_CLIENT_CA_FILE)
     require_client_cert: false    # refuse clients without one (env LOCOMEM_TLS_REQUIRE_CLIENT_CERT)
   tokens_file: ""                 # token file: access control on (env LOCOMEM_TOKENS_FILE; tokens also
-                                  # from LOCOMEM_API_TOKENS / LOCOMEM_API_TOKENS_FILE, never from this file)
+                                  # from LOCOMEM_API_TOKENS / LOCOMEM_API_TOKENS_FILE, never from this file);
+                                  # roles gateway, auditor, admin: config/tokens.example.yaml
   rate_limit:
     client: {rate_per_second: 0, burst: 1}    # per principal; 0 = off
     session: {rate_per_second: 0, burst: 1}   # per worker session; 0 = off
     max_keys: 100000
 decisions:                        # the decision record of every answer: docs/DECISIONS.md
-  enabled: true                   # kept in the embedded memory's database (none with a remote memory store)
+  enabled: true                   # kept in the embedded memory's database (none with a remote memory store);
+                                  # read with GET /v1/decisions or DecisionService (auditor/admin/own gateway)
   config_version: ""              # your label of this configuration, copied into every record

@@ -6,8 +6,10 @@ info:
     Locomotion-mode prediction for exoskeleton wearers from a spoken command and
     nine field-of-view frames, with per-session short-term memory and long-term
     vector memory. The same service is available over gRPC
-    (locomem.v1.PredictionService, proto/locomem/v1/prediction.proto); REST
-    answers use protobuf's JSON mapping of the same messages. See docs/API.md.
+    (locomem.v1.PredictionService, proto/locomem/v1/prediction.proto; the
+    decision records as locomem.v1.DecisionService, decisions.proto); REST
+    answers use protobuf's JSON mapping of the same messages, except the
+    decision records, which are their canonical JSON bodies. See docs/API.md.
 servers:
   - url: http://127.0.0.1:8080
 paths:
@@ -86,6 +88,50 @@ paths:
         '400': {$ref: '#/components/responses/Error'}
         '404': {$ref: '#/components/responses/Error'}
         '503': {$ref: '#/components/responses/Error'}
+  /v1/decisions:
+    get:
+      summary: A page of decision records, in commit order (seq ascending)
+      description: |
+        The tamper-evident records of the service's answers (docs/DECISIONS.md,
+        "Access"). An admin or auditor token sees every record of the namespaces
+        it may use; a gateway token only the records of its own answers. 501 when
+        the service keeps no records (remote memory, decisions.enabled false).
+      parameters:
+        - {name: namespace, in: query, schema: {type: string}, description: 'LTM namespace; default: the deployment default'}
+        - {name: session_id, in: query, schema: {type: string}, description: only this worker session}
+        - {name: from, in: query, schema: {$ref: '#/components/schemas/Timestamp'}, description: 'capture time, seconds (or RFC 3339), inclusive'}
+        - {name: to, in: query, schema: {$ref: '#/components/schemas/Timestamp'}, description: 'capture time, seconds (or RFC 3339), exclusive'}
+        - {name: mode, in: query, schema: {type: string}, description: 'final mode: display name, abbreviation or number 1-12'}
+        - {name: needs_confirmation, in: query, schema: {type: boolean}}
+        - {name: page_token, in: query, schema: {type: string}, description: the next_page_token of the previous page, with the same filters}
+        - {name: page_size, in: query, schema: {type: integer, minimum: 1, maximum: 500, default: 50}}
+      responses:
+        '200':
+          description: The records and the token of the next page
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/DecisionPage'}
+        '400': {$ref: '#/components/responses/Error'}
+        '401': {$ref: '#/components/responses/Error'}
+        '403': {$ref: '#/components/responses/Error'}
+        '501': {$ref: '#/components/responses/Error'}
+  /v1/decisions/{event_id}:
+    parameters:
+      - {name: event_id, in: path, required: true, schema: {type: string}}
+      - {name: namespace, in: query, schema: {type: string}, description: 'LTM namespace; default: the deployment default'}
+    get:
+      summary: The decision record of one event (the newest, for an event id answered twice)
+      responses:
+        '200':
+          description: The record
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/DecisionRecord'}
+        '400': {$ref: '#/components/responses/Error'}
+        '401': {$ref: '#/components/responses/Error'}
+        '403': {$ref: '#/components/responses/Error'}
+        '404': {$ref: '#/components/responses/Error'}
+        '501': {$ref: '#/components/responses/Error'}
   /healthz:
     get:
       summary: Liveness (the process answers)
@@ -331,6 +377,36 @@ components:
             - {type: string}
             - {type: integer, minimum: 1, maximum: 12}
         session_id: {type: string}
+    DecisionRecord:
+      type: object
+      description: |
+        Every field of the record's canonical body (docs/DECISIONS.md, "What a
+        record holds"), with prev_sha256 and record_sha256: a line of
+        `locomem decisions export --format jsonl`. Field names are the body's
+        (snake_case), not protobuf's JSON mapping.
+      additionalProperties: true
+      properties:
+        seq: {type: integer}
+        event_id: {type: string}
+        session_id: {type: string}
+        namespace: {type: string}
+        principal: {type: string}
+        capture_time: {type: number}
+        received_at: {type: number}
+        answered_at: {type: number}
+        input: {type: object}
+        condition: {type: string, enum: [nomem, stm, stm+ltm]}
+        evidence: {type: object}
+        outcome: {type: object}
+        timings: {type: array, items: {type: object}}
+        versions: {type: object}
+        prev_sha256: {type: string}
+        record_sha256: {type: string}
+    DecisionPage:
+      type: object
+      properties:
+        decisions: {type: array, items: {$ref: '#/components/schemas/DecisionRecord'}}
+        next_page_token: {type: string, description: empty on the last page}
     Readiness:
       type: object
       properties:

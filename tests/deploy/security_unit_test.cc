@@ -191,6 +191,15 @@ TEST(Capability, TableOfEveryRole) {
   EXPECT_EQ(RolesAllowed(Capability::kAdminister), "admin");
 }
 
+// config/tokens.example.yaml loads, with one token of each role.
+TEST(TokenStore, ShippedExampleFileLoads) {
+  auto store = TokenStore::FromFile(std::string(LOCOMEM_SOURCE_DIR) + "/config/tokens.example.yaml");
+  ASSERT_TRUE(store.ok()) << store.status().ToString();
+  EXPECT_EQ(store->Authenticate("example-gateway-token-change-me", {})->role, Role::kGateway);
+  EXPECT_EQ(store->Authenticate("example-auditor-token-change-me", {})->role, Role::kAuditor);
+  EXPECT_EQ(store->Authenticate("example-admin-token-change-me", {})->role, Role::kAdmin);
+}
+
 TEST(Capability, RoleAndRuleNames) {
   EXPECT_EQ(*ParseRole("auditor"), Role::kAuditor);
   EXPECT_EQ(*ParseRole(" Auditor "), Role::kAuditor);

@@ -136,8 +136,8 @@ TEST_F(PredictionClientsTest, OpenApiDocumentParsesAndCoversTheRoutes) {
   EXPECT_EQ(doc["openapi"].as<std::string>().substr(0, 2), "3.");
   const YAML::Node paths = doc["paths"];
   ASSERT_TRUE(paths.IsMap());
-  for (const char* p :
-       {"/v1/predict", "/v1/sessions/{id}", "/v1/feedback", "/healthz", "/readyz", "/metrics"})
+  for (const char* p : {"/v1/predict", "/v1/sessions/{id}", "/v1/feedback", "/v1/decisions",
+                        "/v1/decisions/{event_id}", "/healthz", "/readyz", "/metrics"})
     EXPECT_TRUE(paths[p].IsDefined()) << p;
   EXPECT_TRUE(paths["/v1/predict"]["post"]["requestBody"]["content"]["multipart/form-data"].IsDefined());
   EXPECT_TRUE(doc["components"]["schemas"]["Error"].IsDefined());
