@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -29,6 +30,7 @@ constexpr char kGatewayA[] = "access-gateway-a-token-0123456789";
 constexpr char kGatewayB[] = "access-gateway-b-token-0123456789";
 constexpr char kAuditor[] = "access-auditor-token-0123456789";
 constexpr char kAdmin[] = "access-admin-token-0123456789ab";
+constexpr char kAuditorSiteB[] = "access-auditor-b-token-0123456789";  // namespaces: ["site-b"]
 
 // Percent-encodes everything but unreserved characters (a mode's display name has spaces).
 std::string UrlEncode(const std::string& v) {
@@ -56,6 +58,12 @@ class DecisionsAccessTest : public ::testing::Test {
     PredictionServer::Options o;
     o.env["LOCOMEM_API_TOKENS"] = std::string("gw-a:gateway:") + kGatewayA + ",gw-b:gateway:" + kGatewayB +
                                   ",review:auditor:" + kAuditor + ",ops:admin:" + kAdmin;
+    // A scoped token needs the token file (the environment's tokens have no scope).
+    tokens_dir_ = MakeTempDir("locomem-decisions-tokens");
+    std::ofstream(tokens_dir_ + "/tokens.yaml")
+        << "tokens:\n  - {name: review-b, role: auditor, token: " << kAuditorSiteB
+        << ", namespaces: [site-b]}\n";
+    o.env["LOCOMEM_TOKENS_FILE"] = tokens_dir_ + "/tokens.yaml";
     server_ = PredictionServer::Start(o).release();
     if (server_ == nullptr) return;
     // Whole seconds: the time filters below print them exactly.
@@ -94,6 +102,8 @@ class DecisionsAccessTest : public ::testing::Test {
     delete server_;
     server_ = nullptr;
     predicted_.clear();
+    std::error_code ec;
+    std::filesystem::remove_all(tokens_dir_, ec);
   }
   void SetUp() override {
     ASSERT_NE(server_, nullptr);
@@ -163,10 +173,12 @@ class DecisionsAccessTest : public ::testing::Test {
   }
 
   static PredictionServer* server_;
+  static std::string tokens_dir_;
   static double t0_;
   static std::vector<Predicted> predicted_;
 };
 PredictionServer* DecisionsAccessTest::server_ = nullptr;
+std::string DecisionsAccessTest::tokens_dir_;
 double DecisionsAccessTest::t0_ = 0;
 std::vector<Predicted> DecisionsAccessTest::predicted_;
 
@@ -282,6 +294,20 @@ TEST_F(DecisionsAccessTest, AuditorReadsEverythingButMayNotPredictOrAdminister) 
   EXPECT_EQ(s.error_code(), grpc::StatusCode::PERMISSION_DENIED) << s.error_message();
   // Nothing was answered, so nothing was recorded.
   EXPECT_EQ(GetJson("/v1/decisions", kAdmin)["decisions"].size(), 5u);
+}
+
+TEST_F(DecisionsAccessTest, AnAuditorReadsOnlyTheNamespacesOfItsToken) {
+  const std::string denied = ErrorOf("/v1/decisions", kAuditorSiteB, 403, "PERMISSION_DENIED");
+  EXPECT_NE(denied.find("'review-b' may not use namespace 'default'"), std::string::npos) << denied;
+  ErrorOf("/v1/decisions/" + predicted_[0].event_id, kAuditorSiteB, 403, "PERMISSION_DENIED");
+  EXPECT_TRUE(GetJson("/v1/decisions?namespace=site-b", kAuditorSiteB)["decisions"].empty());
+
+  grpc::ClientContext ctx;
+  Authorize(ctx, kAuditorSiteB);
+  v1::ListDecisionsResponse res;
+  const grpc::Status s = DecisionStub()->ListDecisions(&ctx, v1::ListDecisionsRequest(), &res);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::PERMISSION_DENIED) << s.error_message();
+  EXPECT_EQ(res.decisions_size(), 0);
 }
 
 TEST_F(DecisionsAccessTest, BadParametersAndForgedTokensAreRefusedNamingThem) {
