@@ -332,6 +332,11 @@ TEST_F(DecisionsAccessTest, BadParametersAndForgedTokensAreRefusedNamingThem) {
     EXPECT_EQ(message.rfind(c.names + ":", 0), 0u) << c.query << " -> " << message;
   }
   EXPECT_EQ(ErrorOf("/v1/decisions/x?colour=red", kAdmin, 400, "INVALID_ARGUMENT").rfind("colour:", 0), 0u);
+  // Identifiers follow the rules of the stored data.
+  EXPECT_EQ(
+      ErrorOf("/v1/decisions?session_id=a%20b", kAdmin, 400, "INVALID_ARGUMENT").rfind("session_id ", 0), 0u);
+  EXPECT_EQ(ErrorOf("/v1/decisions?namespace=a%3Bb", kAdmin, 400, "INVALID_ARGUMENT").rfind("namespace ", 0),
+            0u);
 
   // A real token, used with other filters or by another caller, is refused too.
   const json first = GetJson("/v1/decisions?page_size=2", kAdmin);

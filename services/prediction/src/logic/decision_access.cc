@@ -3,6 +3,7 @@
 #include <cmath>
 #include <utility>
 
+#include "locomem/agent/event.h"
 #include "locomem/memory/decision_log.h"
 #include "locomem/prediction/decision_page_token.h"
 #include "locomem/security/capability.h"
@@ -52,8 +53,11 @@ Result<std::optional<std::string>> DecisionAccess::ReaderScope(const security::P
 Result<memory::DecisionRecord> DecisionAccess::Get(const security::Principal* caller,
                                                    const std::string& ns_in, const std::string& event_id) {
   const std::string ns = ns_in.empty() ? default_ns_ : ns_in;
-  LOCOMEM_ASSIGN_OR_RETURN(const std::optional<std::string> only, ReaderScope(caller, ns));
+  // The identifier rules of the stored data (agent/event.h): a malformed one names no record.
+  if (!ns_in.empty()) LOCOMEM_RETURN_IF_ERROR(agent::ValidateNamespace(ns_in));
   if (event_id.empty()) return InvalidArgument("event_id: empty (name the event whose record to read)");
+  LOCOMEM_RETURN_IF_ERROR(agent::ValidateEventId(event_id));
+  LOCOMEM_ASSIGN_OR_RETURN(const std::optional<std::string> only, ReaderScope(caller, ns));
   LOCOMEM_ASSIGN_OR_RETURN(auto log, Acquire());
   auto record = log->Get(ns, event_id);
   Release(std::move(log));
@@ -67,6 +71,8 @@ Result<DecisionListPage> DecisionAccess::List(const security::Principal* caller,
                                               const DecisionListRequest& r) {
   memory::DecisionQuery q;
   q.ns = r.ns.empty() ? default_ns_ : r.ns;
+  if (!r.ns.empty()) LOCOMEM_RETURN_IF_ERROR(agent::ValidateNamespace(r.ns));
+  if (r.session_id) LOCOMEM_RETURN_IF_ERROR(agent::ValidateSessionId(*r.session_id));
   LOCOMEM_ASSIGN_OR_RETURN(q.principal, ReaderScope(caller, q.ns));
   if (r.page_size < 0 || r.page_size > kMaxPageSize)
     return InvalidArgument("page_size: " + std::to_string(r.page_size) + " is not between 1 and " +
@@ -78,7 +84,6 @@ Result<DecisionListPage> DecisionAccess::List(const security::Principal* caller,
   }
   if (r.from && r.to && !(*r.from < *r.to))
     return InvalidArgument("from: must be before to (from is inclusive, to exclusive)");
-  if (r.session_id && r.session_id->empty()) return InvalidArgument("session_id: empty");
   q.session_id = r.session_id;
   q.from = r.from;
   q.to = r.to;
