@@ -12,6 +12,7 @@
 
 #include "locomem/memory/decision_log.h"
 #include "locomem/memory/ltm_store.h"
+#include "sqlite_edit.h"
 #include "test_util.h"
 
 namespace locomem::memory {
@@ -19,6 +20,7 @@ namespace {
 
 using testing::Axis;
 using testing::MakeEvent;
+using testing::ExecSql;
 using testing::TempDir;
 
 double Now() {
@@ -41,14 +43,6 @@ DecisionRecord Answer(const std::string& event_id, double t, Mode mode = Mode::k
   return r;
 }
 
-void Exec(const std::string& path, const std::string& sql) {
-  sqlite3* db = nullptr;
-  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-  char* error = nullptr;
-  EXPECT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &error), SQLITE_OK) << (error ? error : "");
-  sqlite3_free(error);
-  sqlite3_close(db);
-}
 
 TEST(KeepInputsPolicy, SafetyCriticalKeepsHazardsAndWhatTheGuardChanged) {
   DecisionRecord walk = Answer("a", 1.0);
@@ -111,7 +105,7 @@ TEST(DecisionInputs, ArePrunedByAgeThenBySizeOldestFirstAndTheRecordsStay) {
     }
   }
   // e1 was stored 40 days ago; the others in the order written.
-  Exec(path, "UPDATE decision_inputs SET stored_at = stored_at - 40 * 86400 WHERE event_id = 'e1'");
+  ExecSql(path, "UPDATE decision_inputs SET stored_at = stored_at - 40 * 86400 WHERE event_id = 'e1'");
   auto log = OpenSqliteDecisionLog(path);
   ASSERT_TRUE(log.ok());
   InputRetention retention;
@@ -146,7 +140,7 @@ TEST(DecisionInputs, AVersionFourFileGainsTheTableWhenOpened) {
     r.inputs = nullptr;
     ASSERT_TRUE((*store)->AddDecision(r).ok());
   }
-  Exec(path, "DROP TABLE decision_inputs; UPDATE schema_version SET version = 4;");
+  ExecSql(path, "DROP TABLE decision_inputs; UPDATE schema_version SET version = 4;");
   {
     auto store = LtmStore::Open(path);
     ASSERT_TRUE(store.ok()) << store.status().ToString();

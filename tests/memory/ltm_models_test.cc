@@ -11,6 +11,7 @@
 
 #include "locomem/memory/embedded_memory.h"
 #include "locomem/memory/ltm_store.h"
+#include "sqlite_edit.h"
 #include "test_util.h"
 
 namespace locomem::memory {
@@ -18,6 +19,7 @@ namespace {
 
 using testing::Axis;
 using testing::MakeEvent;
+using testing::ExecSql;
 using testing::TempDir;
 
 constexpr char kBody1[] = R"({"weights":[0.5,0.25],"bias":-1})";  // SHA-256 6ca9fbd80414...
@@ -49,14 +51,6 @@ std::int64_t QueryInt(const std::string& path, const std::string& sql) {
   return out;
 }
 
-void Exec(const std::string& path, const char* sql) {
-  sqlite3* db = nullptr;
-  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-  char* error = nullptr;
-  EXPECT_EQ(sqlite3_exec(db, sql, nullptr, nullptr, &error), SQLITE_OK) << (error ? error : "");
-  sqlite3_free(error);
-  sqlite3_close(db);
-}
 
 TEST(StoredModelNames, KindsAreNamedBothWays) {
   EXPECT_EQ(ModelKindName(ModelKind::kFusion), "fusion");
@@ -176,7 +170,7 @@ TEST(LtmModels, AVersionTwoFileIsUpgradedInPlace) {
     ASSERT_TRUE((*store)->Add(old).ok());
   }
   // As version 2 wrote it: no models table.
-  Exec(path,
+  ExecSql(path,
        "DROP TABLE models; DROP TABLE decision_inputs; DROP TABLE decisions; UPDATE schema_version SET "
        "version = 2;");
   ASSERT_EQ(QueryInt(path, "SELECT count(*) FROM sqlite_master WHERE name = 'models'"), 0);
@@ -205,7 +199,7 @@ TEST(LtmModels, AVersionOneFileIsUpgradedInPlace) {
     ASSERT_TRUE(store.ok());
     ASSERT_TRUE((*store)->Add(MakeEvent("site-a", Axis(8, 0), Axis(8, 1))).ok());
   }
-  Exec(path,
+  ExecSql(path,
        "ALTER TABLE events DROP COLUMN frame_set; ALTER TABLE events DROP COLUMN label_source;"
        "DROP TABLE models; DROP TABLE decision_inputs; DROP TABLE decisions; UPDATE schema_version SET "
        "version = 1;");

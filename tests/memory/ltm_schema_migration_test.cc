@@ -9,6 +9,7 @@
 
 #include "locomem/frame_set.h"
 #include "locomem/memory/ltm_store.h"
+#include "sqlite_edit.h"
 #include "test_util.h"
 
 namespace locomem::memory {
@@ -16,17 +17,9 @@ namespace {
 
 using testing::Axis;
 using testing::MakeEvent;
+using testing::ExecSql;
 using testing::TempDir;
 
-void Exec(const std::string& path, const char* sql) {
-  sqlite3* db = nullptr;
-  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-  char* error = nullptr;
-  const int rc = sqlite3_exec(db, sql, nullptr, nullptr, &error);
-  EXPECT_EQ(rc, SQLITE_OK) << (error ? error : "");
-  sqlite3_free(error);
-  sqlite3_close(db);
-}
 
 std::vector<float> UnitFrames(int axis) {
   std::vector<float> set(kFrameSetFrames * 4, 0.0f);
@@ -44,7 +37,7 @@ void WriteVersionOneFile(const std::string& path) {
     old.id = "old";
     ASSERT_TRUE((*store)->Add(old).ok());
   }
-  Exec(path,
+  ExecSql(path,
        "ALTER TABLE events DROP COLUMN frame_set; ALTER TABLE events DROP COLUMN label_source;"
        "DROP TABLE models; DROP TABLE decision_inputs; DROP TABLE decisions; UPDATE schema_version SET "
        "version = 1;");
