@@ -24,6 +24,7 @@
 
 #include "commands.h"
 #include "locomem/digest.h"
+#include "locomem/memory/decision_feedback.h"
 #include "locomem/memory/decision_inputs.h"
 #include "locomem/memory/decision_log.h"
 
@@ -335,9 +336,18 @@ void AddDecisionsCommand(CLI::App& app, int& exit_code) {
   show->add_option("event_id", *event_id, "event id")->required();
   show->callback([options, event_id, &exit_code] {
     Run(*options, exit_code, [&](memory::DecisionLog& log) {
-      auto r = log.Get(options->ns.empty() ? "default" : options->ns, *event_id);
+      const std::string ns = options->ns.empty() ? "default" : options->ns;
+      auto r = log.Get(ns, *event_id);
       if (!r.ok()) return Fail(r.status());
       PrintRecord(*r);
+      auto feedback = log.FeedbackOf(ns, *event_id);
+      if (!feedback.ok()) return Fail(feedback.status());
+      for (const auto& f : *feedback) {
+        std::printf("feedback:           %s, by %s at %.3f, on record seq %lld\n",
+                    std::string(ModeName(f.confirmed_mode)).c_str(),
+                    f.principal.empty() ? "-" : f.principal.c_str(), f.at,
+                    static_cast<long long>(f.decision_seq));
+      }
       return 0;
     });
   });

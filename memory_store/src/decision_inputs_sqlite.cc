@@ -22,6 +22,16 @@ CREATE TABLE decision_inputs (
   PRIMARY KEY (namespace, seq)
 );
 CREATE INDEX decision_inputs_by_age ON decision_inputs(stored_at);
+CREATE TABLE decision_feedback (
+  namespace TEXT NOT NULL,
+  event_id TEXT NOT NULL,
+  decision_seq INTEGER NOT NULL,
+  decision_sha256 TEXT NOT NULL,
+  confirmed_mode INTEGER NOT NULL,
+  principal TEXT NOT NULL,
+  at REAL NOT NULL
+);
+CREATE INDEX decision_feedback_by_event ON decision_feedback(namespace, event_id);
 )sql";
 
 Status InsertDecisionInputs(sqlite::Database& db, const DecisionRecord& r) {
@@ -114,6 +124,57 @@ Result<InputsPruned> PruneDecisionInputs(sqlite::Database& db, const InputRetent
     out.kept -= out.by_size;
   }
   LOCOMEM_RETURN_IF_ERROR(txn.Commit());
+  return out;
+}
+
+Status InsertDecisionFeedback(sqlite::Database& db, DecisionFeedback& f) {
+  LOCOMEM_ASSIGN_OR_RETURN(auto head,
+                           db.Prepare("SELECT seq, record_sha256 FROM decisions WHERE namespace = ? "
+                                      "AND event_id = ? ORDER BY seq DESC LIMIT 1"));
+  LOCOMEM_RETURN_IF_ERROR(head.Bind(1, std::string_view(f.ns)));
+  LOCOMEM_RETURN_IF_ERROR(head.Bind(2, std::string_view(f.event_id)));
+  LOCOMEM_ASSIGN_OR_RETURN(bool row, head.Step());
+  if (!row) return NotFound("no decision record of event '" + f.event_id + "' in namespace '" + f.ns + "'");
+  f.decision_seq = head.ColumnInt(0);
+  f.decision_sha256 = head.ColumnText(1);
+  head = sqlite::Statement();
+  LOCOMEM_ASSIGN_OR_RETURN(auto ins,
+                           db.Prepare("INSERT INTO decision_feedback(namespace, event_id, decision_seq, "
+                                      "decision_sha256, confirmed_mode, principal, at) "
+                                      "VALUES (?,?,?,?,?,?,?)"));
+  LOCOMEM_RETURN_IF_ERROR(ins.Bind(1, std::string_view(f.ns)));
+  LOCOMEM_RETURN_IF_ERROR(ins.Bind(2, std::string_view(f.event_id)));
+  LOCOMEM_RETURN_IF_ERROR(ins.Bind(3, f.decision_seq));
+  LOCOMEM_RETURN_IF_ERROR(ins.Bind(4, std::string_view(f.decision_sha256)));
+  LOCOMEM_RETURN_IF_ERROR(ins.Bind(5, static_cast<std::int64_t>(f.confirmed_mode)));
+  LOCOMEM_RETURN_IF_ERROR(ins.Bind(6, std::string_view(f.principal)));
+  LOCOMEM_RETURN_IF_ERROR(ins.Bind(7, f.at));
+  return ins.Run();
+}
+
+Result<std::vector<DecisionFeedback>> ReadDecisionFeedback(sqlite::Database& db, const std::string& ns,
+                                                           const std::string& event_id) {
+  LOCOMEM_ASSIGN_OR_RETURN(auto s,
+                           db.Prepare("SELECT decision_seq, decision_sha256, confirmed_mode, principal, at "
+                                      "FROM decision_feedback WHERE namespace = ? AND event_id = ? "
+                                      "ORDER BY at, rowid"));
+  LOCOMEM_RETURN_IF_ERROR(s.Bind(1, std::string_view(ns)));
+  LOCOMEM_RETURN_IF_ERROR(s.Bind(2, std::string_view(event_id)));
+  std::vector<DecisionFeedback> out;
+  while (true) {
+    LOCOMEM_ASSIGN_OR_RETURN(bool row, s.Step());
+    if (!row) break;
+    DecisionFeedback f;
+    f.ns = ns;
+    f.event_id = event_id;
+    f.decision_seq = s.ColumnInt(0);
+    f.decision_sha256 = s.ColumnText(1);
+    const auto mode = s.ColumnInt(2);
+    f.confirmed_mode = mode >= 1 && mode <= kModeCount ? static_cast<Mode>(mode) : Mode::kLevelGround;
+    f.principal = s.ColumnText(3);
+    f.at = s.ColumnDouble(4);
+    out.push_back(std::move(f));
+  }
   return out;
 }
 

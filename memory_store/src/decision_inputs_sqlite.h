@@ -1,13 +1,18 @@
-// The inputs kept beside decision records in the LTM SQLite file
-// (locomem/memory/decision_inputs.h; schema version 5).
+// What is kept beside decision records in the LTM SQLite file (schema
+// version 5): their inputs (locomem/memory/decision_inputs.h) and the
+// feedback linked to them (decision_feedback.h).
 #pragma once
 
+#include <vector>
+
+#include "locomem/memory/decision_feedback.h"
 #include "locomem/memory/decision_inputs.h"
 #include "sqlite_db.h"
 
 namespace locomem::memory {
 
-/// Schema version 5: one row per record that kept its inputs, keyed like the record.
+/// Schema version 5: one row per record that kept its inputs, keyed like
+/// the record, and one per feedback naming the record it corrects.
 extern const char* const kCreateDecisionInputs;
 
 /// Stores `record.inputs` (when set) beside the record just inserted, in the
@@ -19,5 +24,11 @@ Result<DecisionInputs> ReadDecisionInputs(sqlite::Database& db, const std::strin
 /// Deletes inputs stored before `now - retention_days`, then the oldest
 /// beyond `max_bytes`, in one transaction.
 Result<InputsPruned> PruneDecisionInputs(sqlite::Database& db, const InputRetention& retention, double now);
+
+/// Links `feedback` to its event's newest record and stores it.
+Status InsertDecisionFeedback(sqlite::Database& db, DecisionFeedback& feedback);
+/// An event's feedback, oldest first.
+Result<std::vector<DecisionFeedback>> ReadDecisionFeedback(sqlite::Database& db, const std::string& ns,
+                                                           const std::string& event_id);
 
 }  // namespace locomem::memory

@@ -143,6 +143,13 @@ class SqliteDecisionLog final : public DecisionLog {
     return PruneDecisionInputs(db_, retention, now);
   }
 
+  Status AddFeedback(DecisionFeedback& feedback) override { return InsertDecisionFeedback(db_, feedback); }
+
+  Result<std::vector<DecisionFeedback>> FeedbackOf(const std::string& ns,
+                                                   const std::string& event_id) override {
+    return ReadDecisionFeedback(db_, ns, event_id);
+  }
+
   Result<ChainReport> Verify(const std::string& ns) override {
     std::vector<std::string> names;
     if (ns.empty()) {

@@ -5,7 +5,11 @@
 #include <grpcpp/health_check_service_interface.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -88,6 +92,75 @@ TEST(Overload, AStreamThatIsNotReadStopsNoOtherCallAndIsCancelled) {
   EXPECT_EQ(stalled.conn->stream(stalled.id).data_bytes, 0u);
   EXPECT_EQ(d->Metric("locomem_streams_cancelled_total{reason=\"stalled\"}").value_or(0), 1);
   EXPECT_EQ(ReadyzStatus(*d), 200);
+}
+
+// Other sessions' unary latencies (ms) over `seconds`: 4 callers of site B,
+// one call each every 50 ms.
+std::vector<double> OtherSessionsLatencies(Deployment& d, int seconds, const std::string& prefix) {
+  std::mutex mu;
+  std::vector<double> ms;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(seconds);
+  std::vector<std::thread> callers;
+  for (int c = 0; c < 4; ++c) {
+    callers.emplace_back([&, c] {
+      auto stub = v1::PredictionService::NewStub(d.prediction().Channel(d.tls()));
+      for (int i = 0; std::chrono::steady_clock::now() < until; ++i) {
+        grpc::ClientContext ctx;
+        ctx.AddMetadata("authorization", std::string("Bearer ") + kSiteBGatewayToken);
+        ctx.set_deadline(std::chrono::system_clock::now() + 5s);
+        v1::PredictResult out;
+        const auto start = std::chrono::steady_clock::now();
+        const grpc::Status st = stub->Predict(
+            &ctx, SmallEvent("site-b-" + prefix + std::to_string(c) + "-" + std::to_string(i), "site-b"),
+            &out);
+        const double took =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        {
+          std::lock_guard lock(mu);
+          ms.push_back(st.ok() ? took : 1e9);  // a failed call counts as the worst
+        }
+        std::this_thread::sleep_for(50ms);
+      }
+    });
+  }
+  for (auto& t : callers) t.join();
+  return ms;
+}
+
+double P99(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, v.size() * 99 / 100)];
+}
+
+// A measurement, not a check (timings are not asserted): other sessions'
+// unary p99 without, then beside, a zero-window stream held open for
+// LOCOMEM_ZERO_WINDOW_SECONDS (docs/RELIABILITY.md, Overload).
+TEST(Overload, MeasureOtherSessionsBesideAZeroWindowStream) {
+  const char* env = std::getenv("LOCOMEM_ZERO_WINDOW_SECONDS");
+  if (env == nullptr || std::atoi(env) <= 0) GTEST_SKIP() << "a measurement: set LOCOMEM_ZERO_WINDOW_SECONDS";
+  const int seconds = std::atoi(env);
+  DeploymentOptions o;
+  o.server_yaml = "stream_stall_timeout_ms: " + std::to_string((seconds + 30) * 1000) +
+                  "\nstream_max_queued_results: 4096";
+  auto d = Deployment::Start(o);
+  ASSERT_TRUE(d);
+  ASSERT_TRUE(d->Predict(Caller::kSiteB, SmallEvent("site-b-warm", "site-b")).ok());
+  const double alone = P99(OtherSessionsLatencies(*d, seconds, "alone-"));
+  StalledStream stalled = OpenStalledStream(*d, 400, 8);
+  ASSERT_TRUE(stalled.conn);
+  const std::vector<double> beside_ms = OtherSessionsLatencies(*d, seconds, "beside-");
+  const double beside = P99(beside_ms);
+  stalled.conn->Pump(10ms);
+  const bool still_open = !Closed(*stalled.conn, stalled.id);
+  RecordProperty("p99_alone_ms", std::to_string(alone));
+  RecordProperty("p99_beside_ms", std::to_string(beside));
+  RecordProperty("calls_beside", static_cast<int>(beside_ms.size()));
+  std::printf(
+      "other sessions' unary p99: %.2f ms alone, %.2f ms beside the stream held %d s (%zu calls); "
+      "stream still open: %s\n",
+      alone, beside, seconds, beside_ms.size(), still_open ? "yes" : "no");
+  EXPECT_TRUE(still_open) << "the stream was cancelled before its stall timeout";
 }
 
 TEST(Overload, AStreamWhoseResultsPileUpIsCancelledWhenItsQueueIsFull) {

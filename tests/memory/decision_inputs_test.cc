@@ -10,6 +10,7 @@
 #include <memory>
 #include <string>
 
+#include "locomem/memory/decision_feedback.h"
 #include "locomem/memory/decision_log.h"
 #include "locomem/memory/ltm_store.h"
 #include "sqlite_edit.h"
@@ -19,8 +20,8 @@ namespace locomem::memory {
 namespace {
 
 using testing::Axis;
-using testing::MakeEvent;
 using testing::ExecSql;
+using testing::MakeEvent;
 using testing::TempDir;
 
 double Now() {
@@ -42,7 +43,6 @@ DecisionRecord Answer(const std::string& event_id, double t, Mode mode = Mode::k
   r.inputs = std::move(kept);
   return r;
 }
-
 
 TEST(KeepInputsPolicy, SafetyCriticalKeepsHazardsAndWhatTheGuardChanged) {
   DecisionRecord walk = Answer("a", 1.0);
@@ -130,6 +130,45 @@ TEST(DecisionInputs, ArePrunedByAgeThenBySizeOldestFirstAndTheRecordsStay) {
   EXPECT_EQ((*log)->PruneInputs(retention, Now())->by_size, 0);
 }
 
+TEST(DecisionFeedback, IsLinkedToTheEventsNewestRecordAndReadBackInOrder) {
+  TempDir dir;
+  const std::string path = dir.File("ltm.db");
+  {
+    auto store = LtmStore::Open(path);
+    ASSERT_TRUE(store.ok());
+    for (const char* id : {"e1", "e2", "e2"}) {  // e2 answered twice: its newest record is seq 3
+      DecisionRecord r = Answer(id, 1.0);
+      ASSERT_TRUE((*store)->AddDecision(r).ok());
+    }
+  }
+  auto log = OpenSqliteDecisionLog(path);
+  ASSERT_TRUE(log.ok());
+  for (const Mode m : {Mode::kStairDescension, Mode::kLowSpace}) {
+    DecisionFeedback f;
+    f.ns = "site";
+    f.event_id = "e2";
+    f.confirmed_mode = m;
+    f.principal = "supervisor";
+    f.at = m == Mode::kStairDescension ? 10.0 : 20.0;
+    ASSERT_TRUE((*log)->AddFeedback(f).ok());
+    EXPECT_EQ(f.decision_seq, 3);
+    EXPECT_EQ(f.decision_sha256.size(), 64u);
+  }
+  DecisionFeedback orphan;
+  orphan.ns = "site";
+  orphan.event_id = "never-answered";
+  EXPECT_EQ((*log)->AddFeedback(orphan).code(), StatusCode::kNotFound);
+  auto feedback = (*log)->FeedbackOf("site", "e2");
+  ASSERT_TRUE(feedback.ok());
+  ASSERT_EQ(feedback->size(), 2u);
+  EXPECT_EQ((*feedback)[0].confirmed_mode, Mode::kStairDescension);
+  EXPECT_EQ((*feedback)[1].confirmed_mode, Mode::kLowSpace);
+  EXPECT_EQ((*feedback)[1].principal, "supervisor");
+  EXPECT_TRUE((*log)->FeedbackOf("site", "e1")->empty());
+  // Feedback is beside the chain, not in it.
+  EXPECT_FALSE((*log)->Verify("site")->first_break.has_value());
+}
+
 TEST(DecisionInputs, AVersionFourFileGainsTheTableWhenOpened) {
   TempDir dir;
   const std::string path = dir.File("v4.db");
@@ -140,7 +179,8 @@ TEST(DecisionInputs, AVersionFourFileGainsTheTableWhenOpened) {
     r.inputs = nullptr;
     ASSERT_TRUE((*store)->AddDecision(r).ok());
   }
-  ExecSql(path, "DROP TABLE decision_inputs; UPDATE schema_version SET version = 4;");
+  ExecSql(path,
+          "DROP TABLE decision_inputs; DROP TABLE decision_feedback; UPDATE schema_version SET version = 4;");
   {
     auto store = LtmStore::Open(path);
     ASSERT_TRUE(store.ok()) << store.status().ToString();

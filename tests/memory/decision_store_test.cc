@@ -16,8 +16,8 @@ namespace locomem::memory {
 namespace {
 
 using testing::Axis;
-using testing::MakeEvent;
 using testing::ExecSql;
+using testing::MakeEvent;
 using testing::TempDir;
 
 DecisionRecord Record(const std::string& event_id, const std::string& session, double t,
@@ -47,7 +47,6 @@ DecisionRecord Record(const std::string& event_id, const std::string& session, d
   r.calibration_model_id = "fusion-cold";
   return r;
 }
-
 
 /// A closed file holding five chained records of namespace "site" (events e1..e5).
 void WriteFive(const std::string& path) {
@@ -282,8 +281,8 @@ TEST(DecisionChain, NamesAnEditedRecord) {
   ASSERT_FALSE(VerifyFile(path).first_break.has_value());
   // The final mode changed in the body (and its column), hashes untouched.
   ExecSql(path,
-       "UPDATE decisions SET body = replace(body, '\"final_mode\":\"Level-Ground Navigation\"', "
-       "'\"final_mode\":\"Sitting Down\"'), final_mode = 7 WHERE seq = 3");
+          "UPDATE decisions SET body = replace(body, '\"final_mode\":\"Level-Ground Navigation\"', "
+          "'\"final_mode\":\"Sitting Down\"'), final_mode = 7 WHERE seq = 3");
   const ChainReport report = VerifyFile(path);
   ASSERT_TRUE(report.first_break.has_value());
   EXPECT_EQ(report.first_break->seq, 3);
@@ -321,8 +320,8 @@ TEST(DecisionChain, NamesReorderedRecords) {
   WriteFive(path);
   // Swap the positions of records 2 and 4.
   ExecSql(path,
-       "UPDATE decisions SET seq = -2 WHERE seq = 2; UPDATE decisions SET seq = 2 WHERE seq = 4; "
-       "UPDATE decisions SET seq = 4 WHERE seq = -2;");
+          "UPDATE decisions SET seq = -2 WHERE seq = 2; UPDATE decisions SET seq = 2 WHERE seq = 4; "
+          "UPDATE decisions SET seq = 4 WHERE seq = -2;");
   const ChainReport report = VerifyFile(path);
   ASSERT_TRUE(report.first_break.has_value());
   EXPECT_EQ(report.first_break->seq, 2);
@@ -336,9 +335,9 @@ TEST(DecisionChain, NamesReorderedRecordsWithRewrittenSequenceNumbers) {
   WriteFive(path);
   // A careful forger also rewrites the seq inside the bodies: the hashes no longer match.
   ExecSql(path,
-       "UPDATE decisions SET seq = -2, body = replace(body, '\"seq\":2', '\"seq\":4') WHERE seq = 2;"
-       "UPDATE decisions SET seq = 2, body = replace(body, '\"seq\":4', '\"seq\":2') WHERE seq = 4;"
-       "UPDATE decisions SET seq = 4 WHERE seq = -2;");
+          "UPDATE decisions SET seq = -2, body = replace(body, '\"seq\":2', '\"seq\":4') WHERE seq = 2;"
+          "UPDATE decisions SET seq = 2, body = replace(body, '\"seq\":4', '\"seq\":2') WHERE seq = 4;"
+          "UPDATE decisions SET seq = 4 WHERE seq = -2;");
   const ChainReport report = VerifyFile(path);
   ASSERT_TRUE(report.first_break.has_value());
   EXPECT_EQ(report.first_break->seq, 2);
@@ -355,7 +354,9 @@ TEST(DecisionStore, AVersionThreeFileGainsTheTableWhenOpened) {
     e.id = "old";
     ASSERT_TRUE((*store)->Add(e).ok());
   }
-  ExecSql(path, "DROP TABLE decision_inputs; DROP TABLE decisions; UPDATE schema_version SET version = 3;");
+  ExecSql(path,
+          "DROP TABLE decision_inputs; DROP TABLE decision_feedback; DROP TABLE decisions; UPDATE "
+          "schema_version SET version = 3;");
   EXPECT_EQ(OpenSqliteDecisionLog(path).status().code(), StatusCode::kFailedPrecondition);
   {
     auto store = LtmStore::Open(path);

@@ -18,8 +18,8 @@ namespace locomem::memory {
 namespace {
 
 using testing::Axis;
-using testing::MakeEvent;
 using testing::ExecSql;
+using testing::MakeEvent;
 using testing::TempDir;
 
 constexpr char kBody1[] = R"({"weights":[0.5,0.25],"bias":-1})";  // SHA-256 6ca9fbd80414...
@@ -50,7 +50,6 @@ std::int64_t QueryInt(const std::string& path, const std::string& sql) {
   sqlite3_close(db);
   return out;
 }
-
 
 TEST(StoredModelNames, KindsAreNamedBothWays) {
   EXPECT_EQ(ModelKindName(ModelKind::kFusion), "fusion");
@@ -171,8 +170,9 @@ TEST(LtmModels, AVersionTwoFileIsUpgradedInPlace) {
   }
   // As version 2 wrote it: no models table.
   ExecSql(path,
-       "DROP TABLE models; DROP TABLE decision_inputs; DROP TABLE decisions; UPDATE schema_version SET "
-       "version = 2;");
+          "DROP TABLE models; DROP TABLE decision_inputs; DROP TABLE decision_feedback; DROP TABLE "
+          "decisions; UPDATE schema_version SET "
+          "version = 2;");
   ASSERT_EQ(QueryInt(path, "SELECT count(*) FROM sqlite_master WHERE name = 'models'"), 0);
 
   auto store = LtmStore::Open(path);
@@ -200,9 +200,10 @@ TEST(LtmModels, AVersionOneFileIsUpgradedInPlace) {
     ASSERT_TRUE((*store)->Add(MakeEvent("site-a", Axis(8, 0), Axis(8, 1))).ok());
   }
   ExecSql(path,
-       "ALTER TABLE events DROP COLUMN frame_set; ALTER TABLE events DROP COLUMN label_source;"
-       "DROP TABLE models; DROP TABLE decision_inputs; DROP TABLE decisions; UPDATE schema_version SET "
-       "version = 1;");
+          "ALTER TABLE events DROP COLUMN frame_set; ALTER TABLE events DROP COLUMN label_source;"
+          "DROP TABLE models; DROP TABLE decision_inputs; DROP TABLE decision_feedback; DROP TABLE "
+          "decisions; UPDATE schema_version SET "
+          "version = 1;");
   auto store = LtmStore::Open(path);
   ASSERT_TRUE(store.ok()) << store.status().ToString();
   EXPECT_EQ(QueryInt(path, "SELECT version FROM schema_version"), 5);

@@ -16,10 +16,9 @@ namespace locomem::memory {
 namespace {
 
 using testing::Axis;
-using testing::MakeEvent;
 using testing::ExecSql;
+using testing::MakeEvent;
 using testing::TempDir;
-
 
 std::vector<float> UnitFrames(int axis) {
   std::vector<float> set(kFrameSetFrames * 4, 0.0f);
@@ -38,9 +37,10 @@ void WriteVersionOneFile(const std::string& path) {
     ASSERT_TRUE((*store)->Add(old).ok());
   }
   ExecSql(path,
-       "ALTER TABLE events DROP COLUMN frame_set; ALTER TABLE events DROP COLUMN label_source;"
-       "DROP TABLE models; DROP TABLE decision_inputs; DROP TABLE decisions; UPDATE schema_version SET "
-       "version = 1;");
+          "ALTER TABLE events DROP COLUMN frame_set; ALTER TABLE events DROP COLUMN label_source;"
+          "DROP TABLE models; DROP TABLE decision_inputs; DROP TABLE decision_feedback; DROP TABLE "
+          "decisions; UPDATE schema_version SET "
+          "version = 1;");
 }
 
 TEST(LtmSchemaMigration, AVersionOneFileIsMigratedWhenOpened) {

@@ -136,6 +136,26 @@ TEST_F(DecisionsServiceTest, EveryAnswerIsRecordedAndTheToolsReadAndVerifyIt) {
   // The record names the grid by the SHA-256 of the bytes the caller sent.
   EXPECT_NE(csv.out.find(c_grid), std::string::npos) << c_grid << " in " << csv.out;
 
+  // Feedback on b is linked to its record, and `show` prints both.
+  {
+    auto stub = server_->Stub();
+    grpc::ClientContext ctx;
+    ctx.set_deadline(DeadlineIn(30));
+    ctx.AddMetadata("authorization", std::string("Bearer ") + kGatewayToken);
+    v1::FeedbackRequest fb;
+    fb.set_event_id(b);
+    fb.set_session_id("worker-1");
+    fb.set_confirmed_mode(v1::STAIR_DESCENSION);
+    v1::FeedbackResponse out;
+    const grpc::Status s = stub->SubmitFeedback(&ctx, fb, &out);
+    ASSERT_TRUE(s.ok()) << s.error_message();
+  }
+  CliRun corrected = Cli({"show", b});
+  EXPECT_EQ(corrected.code, 0) << corrected.out;
+  EXPECT_NE(corrected.out.find("feedback:           Stair Descension, by gw-a at "), std::string::npos)
+      << corrected.out;
+  EXPECT_NE(corrected.out.find("on record seq 2"), std::string::npos) << corrected.out;
+
   CliRun unknown = Cli({"show", "no-such-event"});
   EXPECT_EQ(unknown.code, 1);
   EXPECT_NE(unknown.out.find("NOT_FOUND"), std::string::npos) << unknown.out;

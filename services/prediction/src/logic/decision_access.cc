@@ -1,5 +1,6 @@
 #include "locomem/prediction/decision_access.h"
 
+#include <chrono>
 #include <cmath>
 #include <utility>
 
@@ -101,6 +102,36 @@ Result<DecisionListPage> DecisionAccess::List(const security::Principal* caller,
   out.records = std::move(page->records);
   if (page->next_seq > 0) out.next_page_token = EncodeDecisionPageToken(page->next_seq, q);
   return out;
+}
+
+Result<memory::DecisionFeedback> DecisionAccess::LinkFeedback(const std::string& ns,
+                                                              const std::string& event_id, Mode confirmed,
+                                                              const std::string& principal) {
+  if (!unavailable_.empty())
+    return Status(StatusCode::kUnimplemented,
+                  "this locomem-prediction keeps no decision records: " + unavailable_);
+  memory::DecisionFeedback f;
+  f.ns = ns.empty() ? default_ns_ : ns;
+  f.event_id = event_id;
+  f.confirmed_mode = confirmed;
+  f.principal = principal;
+  f.at = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  LOCOMEM_ASSIGN_OR_RETURN(auto log, Acquire());
+  const Status linked = log->AddFeedback(f);
+  Release(std::move(log));
+  if (!linked.ok()) return linked;
+  return f;
+}
+
+Result<std::vector<memory::DecisionFeedback>> DecisionAccess::FeedbackOf(const std::string& ns,
+                                                                         const std::string& event_id) {
+  if (!unavailable_.empty())
+    return Status(StatusCode::kUnimplemented,
+                  "this locomem-prediction keeps no decision records: " + unavailable_);
+  LOCOMEM_ASSIGN_OR_RETURN(auto log, Acquire());
+  auto feedback = log->FeedbackOf(ns.empty() ? default_ns_ : ns, event_id);
+  Release(std::move(log));
+  return feedback;
 }
 
 Result<std::unique_ptr<memory::DecisionLog>> DecisionAccess::Acquire() {

@@ -454,6 +454,15 @@ Result<v1::FeedbackResponse> PredictionLogic::SubmitFeedback(const v1::FeedbackR
   LOCOMEM_ASSIGN_OR_RETURN(const LtmEvent labelled,
                            agent_->Feedback(request.event_id(), *mode, scope, EffectiveDeadline(ctx)));
   spdlog::info("feedback event={} confirmed_mode=\"{}\"", labelled.id, ModeName(*mode));
+  if (options_.decision_access) {
+    // The label is what the memory learns from; the link is what a review
+    // reads. A link that fails leaves the label in place.
+    auto linked = options_.decision_access->LinkFeedback(labelled.ns, labelled.id, *mode,
+                                                         ctx.principal ? ctx.principal->name : std::string());
+    if (!linked.ok() && linked.status().code() != StatusCode::kUnimplemented)
+      spdlog::warn("feedback on event {} not linked to its decision record: {}", labelled.id,
+                   linked.status().ToString());
+  }
   v1::FeedbackResponse out;
   out.set_event_id(labelled.id);
   out.set_confirmed_mode(static_cast<v1::LocomotionMode>(static_cast<int>(*mode)));

@@ -121,7 +121,7 @@ Status App::Start() {
   std::string no_records;
   std::shared_ptr<memory::DecisionRecorder> decisions = DecisionRecorderOf(store, &no_records);
   decision_access_ = DecisionAccessOf(decisions != nullptr, no_records);
-  if (decisions) {
+  if (decisions && decision_access_->available()) {
     // Inputs kept under an earlier policy are pruned too, whatever keep_inputs says now.
     memory::InputRetention retention;
     retention.retention_days = cfg_.decisions.retention_days;
@@ -155,6 +155,7 @@ Status App::Start() {
   lo.config_hash = cfg_.decisions.config_hash;
   lo.config_version = cfg_.decisions.config_version;
   lo.keep_inputs = *memory::KeepInputsFromName(cfg_.decisions.keep_inputs);
+  lo.decision_access = decision_access_;
   logic_ = std::make_unique<PredictionLogic>(std::move(lo), std::move(agent), *memory_, metrics_);
 
   LOCOMEM_RETURN_IF_ERROR(BuildGrpcServer());

@@ -29,6 +29,7 @@ namespace locomem::memory {
 struct DecisionInputs;
 struct InputRetention;
 struct InputsPruned;
+struct DecisionFeedback;  // decision_feedback.h
 
 /// Which answers keep their input bytes beside their record (decision_inputs.h).
 enum class KeepInputs {
@@ -289,6 +290,12 @@ class DecisionLog {
   /// Prunes kept inputs past the retention (against `now`, wall-clock
   /// seconds), then the oldest beyond the size cap. The records stay.
   virtual Result<InputsPruned> PruneInputs(const InputRetention& retention, double now) = 0;
+  /// Links feedback to the newest record of its event (fills decision_seq
+  /// and decision_sha256); NOT_FOUND when the event has no record.
+  virtual Status AddFeedback(DecisionFeedback& feedback) = 0;
+  /// The feedback linked to the records of an event, oldest first.
+  virtual Result<std::vector<DecisionFeedback>> FeedbackOf(const std::string& ns,
+                                                           const std::string& event_id) = 0;
 };
 
 }  // namespace locomem::memory

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "locomem/memory/decision.h"
+#include "locomem/memory/decision_feedback.h"
 #include "locomem/modes.h"
 #include "locomem/security/token_store.h"
 #include "locomem/status.h"
@@ -60,6 +61,8 @@ class DecisionAccess {
                                               std::size_t max_idle_readers = 4);
   /// A service that keeps no records: every call is UNIMPLEMENTED with `why`.
   static std::shared_ptr<DecisionAccess> Unavailable(std::string why);
+  /// False for Unavailable().
+  [[nodiscard]] bool available() const { return unavailable_.empty(); }
 
   /// The record of `event_id` (the newest when it was answered twice).
   /// `caller` null = no access control (every record). INVALID_ARGUMENT for an
@@ -71,6 +74,14 @@ class DecisionAccess {
   /// INVALID_ARGUMENT naming the parameter (page_size out of 0-500, from not
   /// before to, a page token of other filters), PERMISSION_DENIED as Get.
   Result<DecisionListPage> List(const security::Principal* caller, const DecisionListRequest& request);
+  /// Links feedback already applied to the LTM event to the event's newest
+  /// record (memory/decision_feedback.h); NOT_FOUND when it has none,
+  /// UNIMPLEMENTED when the service keeps no records.
+  Result<memory::DecisionFeedback> LinkFeedback(const std::string& ns, const std::string& event_id,
+                                                Mode confirmed, const std::string& principal);
+  /// The feedback linked to an event's records, oldest first.
+  Result<std::vector<memory::DecisionFeedback>> FeedbackOf(const std::string& ns,
+                                                           const std::string& event_id);
 
  private:
   DecisionAccess(std::string db_path, std::string default_ns, std::size_t max_idle, std::string unavailable);

@@ -37,6 +37,7 @@
 #include "locomem/prediction/admission_control.h"
 #include "locomem/prediction/arrival_lateness.h"
 #include "locomem/prediction/deadline_timer.h"
+#include "locomem/prediction/decision_access.h"
 #include "locomem/prediction/memory_link.h"
 #include "locomem/prediction/prediction_metrics.h"
 #include "locomem/prediction/session_executor.h"
@@ -78,6 +79,8 @@ struct LogicOptions {
   std::string config_version;  ///< copied into every record
   /// Which answers keep their grid and audio bytes beside the record.
   memory::KeepInputs keep_inputs = memory::KeepInputs::kNone;
+  /// Where feedback is linked to the decision it corrects; null: nowhere.
+  std::shared_ptr<DecisionAccess> decision_access;
 };
 
 /// What a transport knows about the call.
