@@ -9,6 +9,7 @@ add_executable(locomem_agent_tests
   embedders_test.cc
   openai_backend_test.cc
   pipeline_test.cc
+  clarity_test.cc
   pipeline_openai_test.cc
   pipeline_decisions_test.cc
   agent_config_test.cc

@@ -1,6 +1,6 @@
 // The per-event pipeline with a scripted backend and the real EmbeddedMemory
-// on a temp SQLite file: clarity, threshold, the three ablation paths,
-// refinement from LTM, the guard, degradation and bad input.
+// on a temp SQLite file: the three ablation paths, refinement from LTM, the
+// guard, degradation and bad input (the clarity formula: clarity_test.cc).
 #include "locomem/agent/pipeline.h"
 
 #include <gtest/gtest.h>
@@ -18,30 +18,6 @@ namespace {
 
 using testing::P;
 using testing::ScriptedBackend;
-
-TEST(ClarityTest, FollowsTheMethodFormula) {
-  PipelineConfig cfg;
-  Scores s{0.8, 0.2, 0.4, 0.5};  // confidence, vagueness, discrepancy, importance
-  EXPECT_NEAR(Clarity(s, cfg), 0.3 * 0.8 + 0.5 * 0.6 + 0.2 * 0.8, 1e-12);
-  EXPECT_NEAR(Clarity({1, 0, 0, 0}, cfg), 1.0, 1e-12);
-  EXPECT_NEAR(Clarity({0, 1, 1, 0}, cfg), 0.0, 1e-12);
-}
-
-TEST(ClarityTest, ThresholdRampsByOnePercentPerCycleUpTo075) {
-  PipelineConfig cfg;
-  EXPECT_DOUBLE_EQ(ClarityThreshold(0, cfg), 0.35);
-  EXPECT_NEAR(ClarityThreshold(10, cfg), 0.45, 1e-12);
-  EXPECT_NEAR(ClarityThreshold(39, cfg), 0.74, 1e-12);
-  EXPECT_DOUBLE_EQ(ClarityThreshold(40, cfg), 0.75);
-  EXPECT_DOUBLE_EQ(ClarityThreshold(1000, cfg), 0.75);
-}
-
-TEST(ConditionTest, NamesRoundTrip) {
-  for (Condition c : {Condition::kNoMem, Condition::kStmOnly, Condition::kStmLtm}) {
-    EXPECT_EQ(ConditionFromName(ConditionName(c)), c);
-  }
-  EXPECT_FALSE(ConditionFromName("ltm").has_value());
-}
 
 class PipelineTest : public ::testing::Test {
  protected:
