@@ -17,19 +17,6 @@ std::string_view LlmPolicyName(LlmPolicy p) {
   return "when_unclear";
 }
 
-std::optional<LlmPolicy> LlmPolicyFromName(std::string_view name) {
-  if (name == "always") return LlmPolicy::kAlways;
-  if (name == "when_unclear") return LlmPolicy::kWhenUnclear;
-  if (name == "safety_modes_only") return LlmPolicy::kSafetyModesOnly;
-  return std::nullopt;
-}
-
-std::optional<CommitPolicy> CommitPolicyFromName(std::string_view name) {
-  if (name == "before_next_event") return CommitPolicy::kBeforeNextEvent;
-  if (name == "max_revision_age") return CommitPolicy::kMaxRevisionAge;
-  return std::nullopt;
-}
-
 Status ValidateCascadeConfig(const CascadeConfig& c) {
   if (c.local_deadline.count() < 1) return InvalidArgument("cascade.local_deadline_ms must be at least 1");
   if (c.llm_deadline.count() < 1) return InvalidArgument("cascade.llm_deadline_ms must be at least 1");

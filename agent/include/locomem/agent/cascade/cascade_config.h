@@ -28,7 +28,6 @@ enum class LlmPolicy {
   kSafetyModesOnly,  ///< the local answer (or what the guard replaced) is a safety-critical mode
 };
 std::string_view LlmPolicyName(LlmPolicy p);  // "always", "when_unclear", "safety_modes_only"
-std::optional<LlmPolicy> LlmPolicyFromName(std::string_view name);
 
 /// Which record memory keeps for an event (always exactly one).
 enum class CommitPolicy {
@@ -40,7 +39,6 @@ enum class CommitPolicy {
   /// until then (so it sees the revised STM).
   kMaxRevisionAge,
 };
-std::optional<CommitPolicy> CommitPolicyFromName(std::string_view name);
 
 struct CascadeConfig {
   LlmPolicy policy = LlmPolicy::kWhenUnclear;
