@@ -8,6 +8,8 @@
 //   locomem decisions --db ltm.db show EVENT_ID [--namespace NS]
 //   locomem decisions --db ltm.db export --format jsonl|csv [--namespace NS] [--session S] ...
 //   locomem decisions --db ltm.db verify [--namespace NS]
+//   locomem decisions --db ltm.db report --session S [--from T] [--to T] --out DIR
+//                                        (cmd_decisions_report.cc)
 //
 // Exit codes: 0 done; 1 an error (its code name and message on stderr);
 // 3 `verify` found a broken chain (the first broken link on stdout).
@@ -23,11 +25,6 @@ namespace locomem::cli {
 namespace {
 
 constexpr int kBrokenChain = 3;
-
-struct DecisionsCliOptions {
-  std::string db;
-  std::string ns;  ///< empty: "default" for list/show/export, every namespace for verify
-};
 
 /// The filters of list and export.
 struct FilterFlags {
@@ -51,7 +48,7 @@ void AddFilters(CLI::App* sub, FilterFlags& f) {
   sub->add_option("--needs-confirmation", f.needs_confirmation, "true: only answers awaiting confirmation");
 }
 
-Result<memory::DecisionQuery> QueryOf(const DecisionsCliOptions& o, const FilterFlags& f) {
+Result<memory::DecisionQuery> QueryOf(const DecisionsOptions& o, const FilterFlags& f) {
   memory::DecisionQuery q;
   q.ns = o.ns.empty() ? "default" : o.ns;
   q.session_id = f.session;
@@ -187,7 +184,7 @@ std::string CsvRow(const memory::DecisionRecord& r) {
 }
 
 template <typename F>
-void Run(const DecisionsCliOptions& o, int& exit_code, F&& body) {
+void Run(const DecisionsOptions& o, int& exit_code, F&& body) {
   if (o.db.empty()) {
     exit_code = Fail(InvalidArgument("--db PATH (the LTM database file) is required"));
     return;
@@ -203,7 +200,7 @@ void Run(const DecisionsCliOptions& o, int& exit_code, F&& body) {
 }  // namespace
 
 void AddDecisionsCommand(CLI::App& app, int& exit_code) {
-  auto options = std::make_shared<DecisionsCliOptions>();
+  auto options = std::make_shared<DecisionsOptions>();
   CLI::App* root =
       app.add_subcommand("decisions", "Review, export and verify the decision record of every answer");
   root->require_subcommand(1);
@@ -302,6 +299,8 @@ void AddDecisionsCommand(CLI::App& app, int& exit_code) {
       return 0;
     });
   });
+
+  AddDecisionsReportCommand(*root, options, exit_code);
 }
 
 }  // namespace locomem::cli

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <memory>
 #include <string>
 
 #include "locomem/config/environment.h"
@@ -30,6 +31,17 @@ void AddMemoryFitCommand(CLI::App& memory_app, int& exit_code, const config::Env
 /// `locomem decisions ...`: the decision records of a database file
 /// (cmd_decisions.cc): list, show, export, verify.
 void AddDecisionsCommand(CLI::App& app, int& exit_code);
+
+/// The options of `locomem decisions` that its subcommands share.
+struct DecisionsOptions {
+  std::string db;  ///< the LTM database file
+  std::string ns;  ///< empty: "default" for list/show/export/report, every namespace for verify
+};
+
+/// `locomem decisions report`: a session's incident timeline as one HTML page
+/// (cmd_decisions_report.cc); registered by AddDecisionsCommand.
+void AddDecisionsReportCommand(CLI::App& decisions_app, std::shared_ptr<const DecisionsOptions> options,
+                               int& exit_code);
 
 /// A mode argument: display name ("Stair Descension"), abbreviation ("SDsc")
 /// or number (1-12); INVALID_ARGUMENT otherwise (mode_arg.cc).
