@@ -1,0 +1,251 @@
+// `locomem decisions report` end to end: decision records written by the real
+// SQLite LTM store (with their events, and alone), the real `locomem` binary
+// writing the page, and headless Chromium loading it: the DOM holds one row
+// per decision, the page's script ran, no console error, hostile text stayed
+// text. Also the usage and output errors.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "locomem/memory/ltm_store.h"
+#include "report_records.h"
+#include "support/installed.h"
+#include "support/process.h"
+#include "test_util.h"
+
+namespace locomem::testing {
+namespace {
+
+namespace fs = std::filesystem;
+using memory::testing::TempDir;
+
+constexpr char kChromium[] = "/usr/bin/chromium";
+constexpr double kT0 = 1766644587.0;  // 2025-12-25T06:36:27Z
+constexpr int kShiftRecords = 40;
+
+struct ToolRun {
+  int code = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::size_t Count(const std::string& haystack, const std::string& needle) {
+  std::size_t n = 0;
+  for (auto at = haystack.find(needle); at != std::string::npos; at = haystack.find(needle, at + 1)) ++n;
+  return n;
+}
+
+class DecisionReportBrowserTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    db_ = dir_.File("ltm.db");
+    WriteRecords();
+  }
+
+  /// Session shift-7 of namespace site-a: kShiftRecords answers one second
+  /// apart, among them every kind the page flags; session other: 5 answers.
+  void WriteRecords() {
+    auto store = memory::LtmStore::Open(db_);
+    ASSERT_TRUE(store.ok()) << store.status().ToString();
+    for (int i = 0; i < kShiftRecords; ++i) {
+      const double t = kT0 + i;
+      const Mode mode = i < 15 ? Mode::kLevelGround : (i < 25 ? Mode::kStairDescension : Mode::kLevelGround);
+      memory::DecisionRecord r = ReportRecord("ev-" + std::to_string(i), "shift-7", t, mode, 0.5 + 0.01 * i);
+      if (i == 15) r = Replaced(r, Mode::kVerticalLadderDown, Mode::kStairDescension);
+      if (i == 26) r = Conservative(r, Mode::kConstructionLadderDown);
+      if (i == 30) r.degraded = true;
+      if (i == 33) r.revisions.push_back({Mode::kStairAscension, 0.91, t + 2.5, "openai"});
+      if (i == 36) {
+        r.command = kHostileCommand;
+        r.input = memory::CommandInput::kSpeech;
+        r.transcript = kHostileCommand;
+        r.audio_sha256 = std::string(64, 'c');
+      }
+      if (i % 2 == 0) {
+        // With its LTM event, in one transaction.
+        LtmEvent e = memory::testing::MakeEvent("site-a", memory::testing::Axis(4, i),
+                                                memory::testing::Axis(4, i), mode, t);
+        e.id = r.event_id;
+        e.session_id = r.session_id;
+        auto added = (*store)->AddWithDecision(e, r);
+        ASSERT_TRUE(added.ok()) << added.status().ToString();
+      } else {
+        r.ns = "site-a";
+        r.condition = memory::DecisionCondition::kNoMem;
+        ASSERT_TRUE((*store)->AddDecision(r).ok());
+      }
+    }
+    for (int i = 0; i < 5; ++i) {
+      memory::DecisionRecord r = ReportRecord("other-" + std::to_string(i), "other", kT0 + i);
+      r.ns = "site-a";
+      ASSERT_TRUE((*store)->AddDecision(r).ok());
+    }
+    ASSERT_TRUE((*store)->Close().ok());
+  }
+
+  ToolRun Locomem(const std::vector<std::string>& args) {
+    ChildProcess::Options o;
+    o.path = BinaryPath("clients/cli/locomem");
+    o.args = {"decisions", "--db", db_, "--namespace", "site-a"};
+    o.args.insert(o.args.end(), args.begin(), args.end());
+    return Start(o, std::chrono::seconds(60));
+  }
+
+  /// Chromium headless on `page`; `flags` before the URL.
+  ToolRun Chromium(const std::vector<std::string>& flags, const std::string& page) {
+    ChildProcess::Options o;
+    o.path = kChromium;
+    o.args = {"--headless=new", "--no-sandbox",
+              "--disable-gpu",  "--enable-logging=stderr",
+              "--v=0",          "--user-data-dir=" + dir_.File("chromium-profile-" + std::to_string(runs_))};
+    o.args.insert(o.args.end(), flags.begin(), flags.end());
+    o.args.push_back("file://" + page);
+    return Start(o, std::chrono::seconds(120));
+  }
+
+  ToolRun Start(const ChildProcess::Options& options, std::chrono::seconds timeout) {
+    ChildProcess::Options o = options;
+    const std::string base = dir_.File("run" + std::to_string(runs_++));
+    o.stdout_file = base + ".out";
+    o.log_file = base + ".err";
+    std::string error;
+    auto child = ChildProcess::Start(o, &error);
+    ToolRun run;
+    if (!child) {
+      ADD_FAILURE() << error;
+      return run;
+    }
+    run.code = child->Wait(timeout).value_or(-1);
+    run.out = ReadFile(o.stdout_file);
+    run.err = ReadFile(o.log_file);
+    return run;
+  }
+
+  /// Asserts Chromium's log holds no console message and no uncaught error.
+  static void ExpectNoConsoleErrors(const ToolRun& run) {
+    EXPECT_EQ(run.err.find("CONSOLE"), std::string::npos) << run.err;
+    EXPECT_EQ(run.err.find("Uncaught"), std::string::npos) << run.err;
+    EXPECT_EQ(run.err.find("Refused to"), std::string::npos) << run.err;  // a CSP violation
+  }
+
+  TempDir dir_;
+  std::string db_;
+  int runs_ = 0;
+};
+
+TEST_F(DecisionReportBrowserTest, ChromiumRendersOneRowPerDecisionAndRunsTheScript) {
+  LOCOMEM_REQUIRE_INSTALLED(fs::exists(kChromium), "chromium is not installed (apt-get install chromium)");
+  const std::string out = dir_.File("report");
+  ToolRun report = Locomem({"report", "--session", "shift-7", "--out", out});
+  ASSERT_EQ(report.code, 0) << report.out << report.err;
+  EXPECT_NE(report.out.find("40 decisions; hash chain intact"), std::string::npos) << report.out;
+  const std::string page = out + "/index.html";
+  ASSERT_TRUE(fs::exists(page));
+  EXPECT_FALSE(fs::exists(page + ".tmp"));
+
+  ToolRun dom = Chromium({"--dump-dom"}, page);
+  ASSERT_EQ(dom.code, 0) << dom.err;
+  EXPECT_EQ(Count(dom.out, "data-event-id="), static_cast<std::size_t>(kShiftRecords)) << dom.out;
+  EXPECT_NE(dom.out.find("data-rendered=\"40\""), std::string::npos) << dom.out.substr(0, 2000);
+  EXPECT_EQ(Count(dom.out, "data-guard=\"replaced\""), 1u);
+  EXPECT_EQ(Count(dom.out, "data-needs-confirmation=\"true\""), 1u);
+  EXPECT_EQ(dom.out.find("other-"), std::string::npos);
+  // The hostile command stayed text: neither its script nor its handler ran.
+  EXPECT_EQ(dom.out.find("data-pwned=\""), std::string::npos);
+  EXPECT_EQ(Count(dom.out, "<img"), 0u);
+  EXPECT_NE(dom.out.find("&lt;script&gt;document.body.setAttribute"), std::string::npos);
+  EXPECT_NE(dom.out.find(">intact</span>"), std::string::npos);
+  ExpectNoConsoleErrors(dom);
+
+  const std::string png = dir_.File("report.png");
+  ToolRun shot = Chromium({"--screenshot=" + png, "--window-size=1400,1000", "--hide-scrollbars"}, page);
+  ASSERT_EQ(shot.code, 0) << shot.err;
+  ASSERT_TRUE(fs::exists(png));
+  EXPECT_GT(fs::file_size(png), 20000u);  // a blank page is a few kB
+  ExpectNoConsoleErrors(shot);
+}
+
+TEST_F(DecisionReportBrowserTest, ARangeWithoutDecisionsIsAPageSayingSo) {
+  LOCOMEM_REQUIRE_INSTALLED(fs::exists(kChromium), "chromium is not installed (apt-get install chromium)");
+  const std::string out = dir_.File("empty");
+  ToolRun report =
+      Locomem({"report", "--session", "shift-7", "--from", std::to_string(kT0 + 1000), "--out", out});
+  ASSERT_EQ(report.code, 0) << report.out << report.err;
+  EXPECT_NE(report.out.find("0 decisions (the page says no decisions)"), std::string::npos) << report.out;
+  ToolRun dom = Chromium({"--dump-dom"}, out + "/index.html");
+  ASSERT_EQ(dom.code, 0) << dom.err;
+  EXPECT_EQ(Count(dom.out, "data-event-id="), 0u);
+  EXPECT_NE(dom.out.find("id=\"no-decisions\""), std::string::npos) << dom.out;
+  EXPECT_NE(dom.out.find("data-rendered=\"0\""), std::string::npos);
+  ExpectNoConsoleErrors(dom);
+}
+
+TEST_F(DecisionReportBrowserTest, TheRangeSelectsTheRows) {
+  const std::string out = dir_.File("range");
+  ToolRun report = Locomem({"report", "--session", "shift-7", "--from", std::to_string(kT0 + 10), "--to",
+                            std::to_string(kT0 + 20), "--out", out});
+  ASSERT_EQ(report.code, 0) << report.out << report.err;
+  const std::string html = ReadFile(out + "/index.html");
+  EXPECT_EQ(Count(html, "<tr data-event-id="), 10u);
+  EXPECT_NE(html.find("data-event-id='ev-10'"), std::string::npos);
+  EXPECT_EQ(html.find("data-event-id='ev-20'"), std::string::npos);
+}
+
+TEST_F(DecisionReportBrowserTest, UsageAndOutputErrors) {
+  ToolRun no_session = Locomem({"report", "--out", dir_.File("x")});
+  EXPECT_EQ(no_session.code, 2);
+  EXPECT_NE(no_session.err.find("--session S is required"), std::string::npos) << no_session.err;
+  ToolRun no_out = Locomem({"report", "--session", "shift-7"});
+  EXPECT_EQ(no_out.code, 2);
+  EXPECT_NE(no_out.err.find("--out DIR is required"), std::string::npos) << no_out.err;
+
+  const std::string file = dir_.File("a-file");
+  std::ofstream(file) << "not a directory";
+  ToolRun onto_file = Locomem({"report", "--session", "shift-7", "--out", file});
+  EXPECT_EQ(onto_file.code, 1);
+  EXPECT_NE(onto_file.err.find("FAILED_PRECONDITION"), std::string::npos) << onto_file.err;
+  EXPECT_NE(onto_file.err.find("is not a directory"), std::string::npos) << onto_file.err;
+
+  ToolRun under_file = Locomem({"report", "--session", "shift-7", "--out", file + "/sub"});
+  EXPECT_EQ(under_file.code, 1);
+  EXPECT_NE(under_file.err.find("cannot create --out directory"), std::string::npos) << under_file.err;
+
+  // A directory the tool may not write into (/proc refuses even root).
+  ToolRun unwritable = Locomem({"report", "--session", "shift-7", "--out", "/proc/self"});
+  EXPECT_EQ(unwritable.code, 1);
+  EXPECT_NE(unwritable.err.find("cannot write /proc/self/index.html.tmp"), std::string::npos)
+      << unwritable.err;
+}
+
+TEST_F(DecisionReportBrowserTest, ABrokenChainIsOnThePageAndExitsThree) {
+  {
+    // Edit a stored body behind the store's back, as in tests/memory/decision_store_test.cc.
+    ToolRun sql = Start(ChildProcess::Options::Command(
+                            "/usr/bin/sqlite3",
+                            {db_,
+                             "UPDATE decisions SET body = replace(body, 'cold-default-1', 'cold-default-2') "
+                             "WHERE seq = 3"}),
+                        std::chrono::seconds(30));
+    LOCOMEM_REQUIRE_INSTALLED(sql.code == 0, "the sqlite3 shell is not installed: " + sql.err);
+  }
+  const std::string out = dir_.File("broken");
+  ToolRun report = Locomem({"report", "--session", "shift-7", "--out", out});
+  EXPECT_EQ(report.code, 3) << report.out << report.err;
+  const std::string html = ReadFile(out + "/index.html");
+  EXPECT_NE(html.find("id='chain'>BROKEN</span>: record seq 3"), std::string::npos);
+  EXPECT_EQ(Count(html, "<tr data-event-id="), static_cast<std::size_t>(kShiftRecords));
+}
+
+}  // namespace
+}  // namespace locomem::testing
