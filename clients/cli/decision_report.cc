@@ -24,7 +24,7 @@ dl.meta dt{font-weight:600;color:#444}dl.meta dd{margin:0}
 svg{width:100%;height:auto;max-width:1400px;display:block}
 svg .grid{stroke:#e3e3e3;stroke-width:1}svg .axis{stroke:#777;stroke-width:1}
 svg .tick{font-size:11px;fill:#333}svg .caption{font-size:12px;fill:#333}
-svg .mode{font-size:12px;fill:#222}svg .mode.critical{font-weight:700;fill:#8b0000}
+svg .mode{font-size:12px;fill:#222}svg .mode.critical,svg .critical-key{font-weight:700;fill:#8b0000}
 svg .path{fill:none;stroke:#9bb5e0;stroke-width:1}svg .pline{fill:none;stroke:#1f5fbf;stroke-width:1.2}
 svg .veto{stroke:#c62828;stroke-width:1.5;stroke-dasharray:3 2}
 svg .revision{stroke:#7b1fa2;stroke-width:1.5;stroke-dasharray:2 2}
@@ -37,6 +37,7 @@ tr.replaced td{background:#fdecea}tr.conservative td{background:#fff4e0}
 .b-replaced{background:#c62828;color:#fff}.b-conservative{background:#e67e00;color:#fff}
 .b-confirm{background:#000;color:#fff}.b-degraded{background:#616161;color:#fff}
 .b-revised{background:#7b1fa2;color:#fff}
+.nw{white-space:nowrap}
 code{font:11px ui-monospace,Menlo,Consolas,monospace}
 .cmd{max-width:320px;overflow-wrap:anywhere}
 #pager{margin:8px 0}#pager button{margin-right:6px}
@@ -75,9 +76,17 @@ std::string Short(const std::string& sha) {
   return sha.size() > 12 ? sha.substr(0, 12) : sha;
 }
 
-/// "2026-12-25T06:36:27.125Z (1766644587.125)"
+/// "2025-12-25T06:36:27.125Z" over "1766644587.125".
 std::string TimeCell(double t) {
-  return Esc(UtcIso8601(t)) + Format("<br><code>%.3f</code>", t);
+  return "<span class='nw'>" + Esc(UtcIso8601(t)) + "</span>" + Format("<br><code>%.3f</code>", t);
+}
+
+/// The time of day ("06:36:27.135Z"), the whole time in its tooltip: the
+/// capture cell names the date.
+std::string ClockCell(double t) {
+  const std::string iso = UtcIso8601(t);
+  return "<span class='nw' title='" + Esc(iso) + "'>" + Esc(iso.size() > 11 ? iso.substr(11) : iso) +
+         "</span>";
 }
 
 std::string ModeCell(Mode m) {
@@ -169,7 +178,7 @@ std::string Row(const DecisionRecord& r) {
        Esc(Short(r.record_sha256)) + "</code>");
   cell(Esc(r.event_id));
   cell(TimeCell(r.capture_time));
-  cell("recv " + Esc(UtcIso8601(r.received_at)) + "<br>ans " + Esc(UtcIso8601(r.answered_at)) +
+  cell("recv " + ClockCell(r.received_at) + "<br>ans " + ClockCell(r.answered_at) +
        Format("<br><b>%.1f ms</b>", (r.answered_at - r.received_at) * 1000.0));
   cell(InputCell(r));
   cell(ModeCell(r.final_mode) + Format("<br>p %.3f", r.final_probability));
@@ -186,7 +195,8 @@ std::string Row(const DecisionRecord& r) {
        (r.calibration_model_id.empty() ? "" : "<br><code>" + Esc(r.calibration_model_id) + "</code>"));
   std::string stages;
   for (const auto& t : r.timings) {
-    stages += (stages.empty() ? "" : "<br>") + Esc(t.stage) + Format(" %.2f", t.ms);
+    stages += (stages.empty() ? "" : ", ") + std::string("<span class='nw'>") + Esc(t.stage) +
+              Format(" %.2f</span>", t.ms);
   }
   cell(stages.empty() ? "-" : stages);
   std::string revisions;

@@ -62,7 +62,7 @@ std::string RenderDecisionReport(const ReportInput& input);
 std::string HtmlEscape(std::string_view text);
 
 /// Seconds since the epoch as UTC ISO-8601 with milliseconds
-/// ("2026-12-25T06:36:27.125Z").
+/// ("2025-12-25T06:36:27.125Z").
 std::string UtcIso8601(double seconds);
 
 }  // namespace locomem::cli

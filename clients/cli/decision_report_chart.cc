@@ -17,8 +17,8 @@ using memory::DecisionRecord;
 // Geometry in SVG user units; the SVG scales to the page width (viewBox).
 constexpr double kWidth = 1200;
 constexpr double kLeft = 250;  // room for "Construction Ladder Down Climbing"
-constexpr double kRight = 24;
-constexpr double kTop = 44;  // the legend
+constexpr double kRight = 50;  // room for the last tick's label
+constexpr double kTop = 64;    // the legend's two rows
 constexpr double kBand = 24;
 constexpr double kAxis = 44;
 constexpr int kTicks = 6;
@@ -115,19 +115,23 @@ std::string Legend() {
   };
   const Item items[] = {
       {Dot(8, 0, 0.9), "final mode (size, opacity: probability)"},
-      {Diamond(8, 0, 6, kRed), "guard replaced the model's mode"},
-      {Triangle(8, 0, 6, kOrange), "guard: conservative mode"},
+      {Diamond(8, 0, 6, kRed), "guard replaced the model's mode (dashed: from it)"},
+      {Triangle(8, 0, 6, kOrange), "guard answered the conservative mode"},
       {Ring(8, 0, 7, "#000"), "needs confirmation"},
       {Cross(8, 0, 5, kGrey), "degraded answer"},
       {Square(8, 0, 4, kPurple), "cascade revision (its mode)"},
   };
+  // Two rows of three, so the legend fits the chart's width.
   std::string out;
-  double x = kLeft;
-  for (const auto& it : items) {
-    out += Format("<g transform='translate(%.1f 16)'>%s<text x='20' y='4' class='tick'>%s</text></g>", x,
-                  it.mark.c_str(), it.text);
-    x += 22 + 6.2 * std::string_view(it.text).size();
+  for (std::size_t i = 0; i < std::size(items); ++i) {
+    out += Format("<g transform='translate(%.1f %.1f)'>%s<text x='20' y='4' class='tick'>%s</text></g>",
+                  kLeft + static_cast<double>(i % 3) * 320, 14.0 + static_cast<double>(i / 3) * 22,
+                  items[i].mark.c_str(), items[i].text);
   }
+  out += Format(
+      "<text x='%.1f' y='18' class='tick'><tspan class='critical-key'>bold red</tspan>: "
+      "safety-critical mode</text>",
+      kLeft - 240);
   return out;
 }
 

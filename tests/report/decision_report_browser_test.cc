@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -174,6 +175,12 @@ TEST_F(DecisionReportBrowserTest, ChromiumRendersOneRowPerDecisionAndRunsTheScri
   ASSERT_TRUE(fs::exists(png));
   EXPECT_GT(fs::file_size(png), 20000u);  // a blank page is a few kB
   ExpectNoConsoleErrors(shot);
+  // To look at the page and its screenshot: LOCOMEM_REPORT_KEEP=DIR keeps both there.
+  if (const char* keep = std::getenv("LOCOMEM_REPORT_KEEP"); keep != nullptr && *keep != '\0') {
+    fs::create_directories(keep);
+    fs::copy_file(page, fs::path(keep) / "index.html", fs::copy_options::overwrite_existing);
+    fs::copy_file(png, fs::path(keep) / "report.png", fs::copy_options::overwrite_existing);
+  }
 }
 
 TEST_F(DecisionReportBrowserTest, ARangeWithoutDecisionsIsAPageSayingSo) {
