@@ -36,6 +36,7 @@ build_pkgs=(
   flite sox sctk
   postgresql postgresql-15
   haproxy
+  chromium
 )
 
 case "$mode" in
