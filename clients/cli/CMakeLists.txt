@@ -3,7 +3,7 @@
 # tests link it without the rest of the tool.
 add_library(locomem_decision_report STATIC decision_report.cc decision_report_chart.cc)
 target_include_directories(locomem_decision_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(locomem_decision_report PUBLIC locomem_memory_store locomem_common)
+target_link_libraries(locomem_decision_report PUBLIC locomem_memory_store locomem_eval_core locomem_common)
 locomem_target_defaults(locomem_decision_report)
 
 add_executable(locomem main.cc cmd_predict.cc cmd_eval.cc cmd_eval_folds.cc cmd_transcribe.cc cmd_memory.cc

@@ -5,6 +5,7 @@
 #include <ctime>
 
 #include "decision_report_chart.h"
+#include "locomem/eval/svg.h"
 #include "locomem/modes.h"
 
 namespace locomem::cli {
@@ -217,30 +218,7 @@ constexpr const char* kTableHead =
 }  // namespace
 
 std::string HtmlEscape(std::string_view text) {
-  std::string out;
-  out.reserve(text.size());
-  for (char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&#39;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
+  return eval::svg::Escape(std::string(text));
 }
 
 std::string UtcIso8601(double seconds) {

@@ -58,7 +58,7 @@ struct ReportInput {
 std::string RenderDecisionReport(const ReportInput& input);
 
 /// `text` with & < > " ' replaced by entities: safe in element content and in
-/// quoted attribute values.
+/// quoted attribute values (the evaluation report's eval::svg::Escape).
 std::string HtmlEscape(std::string_view text);
 
 /// Seconds since the epoch as UTC ISO-8601 with milliseconds

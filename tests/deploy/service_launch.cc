@@ -93,13 +93,6 @@ void WriteTextFile(const std::string& path, const std::string& text) {
   out << text;
 }
 
-std::string ReadTextFile(const std::string& path) {
-  std::ifstream in(path);
-  std::ostringstream buf;
-  buf << in.rdbuf();
-  return buf.str();
-}
-
 std::string WriteTokenFile(const std::string& dir, const std::string& extra) {
   const std::string path = dir + "/tokens.yaml";
   WriteTextFile(path, std::string("tokens:\n") +                                               //

@@ -24,7 +24,7 @@
 namespace locomem::testing {
 
 void WriteTextFile(const std::string& path, const std::string& text);
-std::string ReadTextFile(const std::string& path);
+// ReadTextFile: support/process.h.
 
 /// <dir>/tokens.yaml: gw-a (gateway, any session), ops (admin), gw-b (gateway,
 /// sessions "site-b-*"), tokens of test_servers.h; `extra` is appended (e.g.

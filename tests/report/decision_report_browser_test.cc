@@ -10,7 +10,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 
 #include "locomem/memory/ltm_store.h"
 #include "report_records.h"
@@ -27,19 +26,6 @@ using memory::testing::TempDir;
 constexpr char kChromium[] = "/usr/bin/chromium";
 constexpr double kT0 = 1766644587.0;  // 2025-12-25T06:36:27Z
 constexpr int kShiftRecords = 40;
-
-struct ToolRun {
-  int code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 std::size_t Count(const std::string& haystack, const std::string& needle) {
   std::size_t n = 0;
@@ -95,7 +81,7 @@ class DecisionReportBrowserTest : public ::testing::Test {
     ASSERT_TRUE((*store)->Close().ok());
   }
 
-  ToolRun Locomem(const std::vector<std::string>& args) {
+  ChildRun Locomem(const std::vector<std::string>& args) {
     ChildProcess::Options o;
     o.path = BinaryPath("clients/cli/locomem");
     o.args = {"decisions", "--db", db_, "--namespace", "site-a"};
@@ -104,7 +90,7 @@ class DecisionReportBrowserTest : public ::testing::Test {
   }
 
   /// Chromium headless on `page`; `flags` before the URL.
-  ToolRun Chromium(const std::vector<std::string>& flags, const std::string& page) {
+  ChildRun Chromium(const std::vector<std::string>& flags, const std::string& page) {
     ChildProcess::Options o;
     o.path = kChromium;
     o.args = {"--headless=new", "--no-sandbox",
@@ -115,26 +101,12 @@ class DecisionReportBrowserTest : public ::testing::Test {
     return Start(o, std::chrono::seconds(120));
   }
 
-  ToolRun Start(const ChildProcess::Options& options, std::chrono::seconds timeout) {
-    ChildProcess::Options o = options;
-    const std::string base = dir_.File("run" + std::to_string(runs_++));
-    o.stdout_file = base + ".out";
-    o.log_file = base + ".err";
-    std::string error;
-    auto child = ChildProcess::Start(o, &error);
-    ToolRun run;
-    if (!child) {
-      ADD_FAILURE() << error;
-      return run;
-    }
-    run.code = child->Wait(timeout).value_or(-1);
-    run.out = ReadFile(o.stdout_file);
-    run.err = ReadFile(o.log_file);
-    return run;
+  ChildRun Start(const ChildProcess::Options& options, std::chrono::seconds timeout) {
+    return RunToExit(options, dir_.File("run" + std::to_string(runs_++)), timeout);
   }
 
   /// Asserts Chromium's log holds no console message and no uncaught error.
-  static void ExpectNoConsoleErrors(const ToolRun& run) {
+  static void ExpectNoConsoleErrors(const ChildRun& run) {
     EXPECT_EQ(run.err.find("CONSOLE"), std::string::npos) << run.err;
     EXPECT_EQ(run.err.find("Uncaught"), std::string::npos) << run.err;
     EXPECT_EQ(run.err.find("Refused to"), std::string::npos) << run.err;  // a CSP violation
@@ -148,14 +120,14 @@ class DecisionReportBrowserTest : public ::testing::Test {
 TEST_F(DecisionReportBrowserTest, ChromiumRendersOneRowPerDecisionAndRunsTheScript) {
   LOCOMEM_REQUIRE_INSTALLED(fs::exists(kChromium), "chromium is not installed (apt-get install chromium)");
   const std::string out = dir_.File("report");
-  ToolRun report = Locomem({"report", "--session", "shift-7", "--out", out});
+  ChildRun report = Locomem({"report", "--session", "shift-7", "--out", out});
   ASSERT_EQ(report.code, 0) << report.out << report.err;
   EXPECT_NE(report.out.find("40 decisions; hash chain intact"), std::string::npos) << report.out;
   const std::string page = out + "/index.html";
   ASSERT_TRUE(fs::exists(page));
   EXPECT_FALSE(fs::exists(page + ".tmp"));
 
-  ToolRun dom = Chromium({"--dump-dom"}, page);
+  ChildRun dom = Chromium({"--dump-dom"}, page);
   ASSERT_EQ(dom.code, 0) << dom.err;
   EXPECT_EQ(Count(dom.out, "data-event-id="), static_cast<std::size_t>(kShiftRecords)) << dom.out;
   EXPECT_NE(dom.out.find("data-rendered=\"40\""), std::string::npos) << dom.out.substr(0, 2000);
@@ -170,7 +142,7 @@ TEST_F(DecisionReportBrowserTest, ChromiumRendersOneRowPerDecisionAndRunsTheScri
   ExpectNoConsoleErrors(dom);
 
   const std::string png = dir_.File("report.png");
-  ToolRun shot = Chromium({"--screenshot=" + png, "--window-size=1400,1000", "--hide-scrollbars"}, page);
+  ChildRun shot = Chromium({"--screenshot=" + png, "--window-size=1400,1000", "--hide-scrollbars"}, page);
   ASSERT_EQ(shot.code, 0) << shot.err;
   ASSERT_TRUE(fs::exists(png));
   EXPECT_GT(fs::file_size(png), 20000u);  // a blank page is a few kB
@@ -186,11 +158,11 @@ TEST_F(DecisionReportBrowserTest, ChromiumRendersOneRowPerDecisionAndRunsTheScri
 TEST_F(DecisionReportBrowserTest, ARangeWithoutDecisionsIsAPageSayingSo) {
   LOCOMEM_REQUIRE_INSTALLED(fs::exists(kChromium), "chromium is not installed (apt-get install chromium)");
   const std::string out = dir_.File("empty");
-  ToolRun report =
+  ChildRun report =
       Locomem({"report", "--session", "shift-7", "--from", std::to_string(kT0 + 1000), "--out", out});
   ASSERT_EQ(report.code, 0) << report.out << report.err;
   EXPECT_NE(report.out.find("0 decisions (the page says no decisions)"), std::string::npos) << report.out;
-  ToolRun dom = Chromium({"--dump-dom"}, out + "/index.html");
+  ChildRun dom = Chromium({"--dump-dom"}, out + "/index.html");
   ASSERT_EQ(dom.code, 0) << dom.err;
   EXPECT_EQ(Count(dom.out, "data-event-id="), 0u);
   EXPECT_NE(dom.out.find("id=\"no-decisions\""), std::string::npos) << dom.out;
@@ -200,36 +172,36 @@ TEST_F(DecisionReportBrowserTest, ARangeWithoutDecisionsIsAPageSayingSo) {
 
 TEST_F(DecisionReportBrowserTest, TheRangeSelectsTheRows) {
   const std::string out = dir_.File("range");
-  ToolRun report = Locomem({"report", "--session", "shift-7", "--from", std::to_string(kT0 + 10), "--to",
-                            std::to_string(kT0 + 20), "--out", out});
+  ChildRun report = Locomem({"report", "--session", "shift-7", "--from", std::to_string(kT0 + 10), "--to",
+                             std::to_string(kT0 + 20), "--out", out});
   ASSERT_EQ(report.code, 0) << report.out << report.err;
-  const std::string html = ReadFile(out + "/index.html");
+  const std::string html = ReadTextFile(out + "/index.html");
   EXPECT_EQ(Count(html, "<tr data-event-id="), 10u);
   EXPECT_NE(html.find("data-event-id='ev-10'"), std::string::npos);
   EXPECT_EQ(html.find("data-event-id='ev-20'"), std::string::npos);
 }
 
 TEST_F(DecisionReportBrowserTest, UsageAndOutputErrors) {
-  ToolRun no_session = Locomem({"report", "--out", dir_.File("x")});
+  ChildRun no_session = Locomem({"report", "--out", dir_.File("x")});
   EXPECT_EQ(no_session.code, 2);
   EXPECT_NE(no_session.err.find("--session S is required"), std::string::npos) << no_session.err;
-  ToolRun no_out = Locomem({"report", "--session", "shift-7"});
+  ChildRun no_out = Locomem({"report", "--session", "shift-7"});
   EXPECT_EQ(no_out.code, 2);
   EXPECT_NE(no_out.err.find("--out DIR is required"), std::string::npos) << no_out.err;
 
   const std::string file = dir_.File("a-file");
   std::ofstream(file) << "not a directory";
-  ToolRun onto_file = Locomem({"report", "--session", "shift-7", "--out", file});
+  ChildRun onto_file = Locomem({"report", "--session", "shift-7", "--out", file});
   EXPECT_EQ(onto_file.code, 1);
   EXPECT_NE(onto_file.err.find("FAILED_PRECONDITION"), std::string::npos) << onto_file.err;
   EXPECT_NE(onto_file.err.find("is not a directory"), std::string::npos) << onto_file.err;
 
-  ToolRun under_file = Locomem({"report", "--session", "shift-7", "--out", file + "/sub"});
+  ChildRun under_file = Locomem({"report", "--session", "shift-7", "--out", file + "/sub"});
   EXPECT_EQ(under_file.code, 1);
   EXPECT_NE(under_file.err.find("cannot create --out directory"), std::string::npos) << under_file.err;
 
   // A directory the tool may not write into (/proc refuses even root).
-  ToolRun unwritable = Locomem({"report", "--session", "shift-7", "--out", "/proc/self"});
+  ChildRun unwritable = Locomem({"report", "--session", "shift-7", "--out", "/proc/self"});
   EXPECT_EQ(unwritable.code, 1);
   EXPECT_NE(unwritable.err.find("cannot write /proc/self/index.html.tmp"), std::string::npos)
       << unwritable.err;
@@ -238,18 +210,18 @@ TEST_F(DecisionReportBrowserTest, UsageAndOutputErrors) {
 TEST_F(DecisionReportBrowserTest, ABrokenChainIsOnThePageAndExitsThree) {
   {
     // Edit a stored body behind the store's back, as in tests/memory/decision_store_test.cc.
-    ToolRun sql = Start(ChildProcess::Options::Command(
-                            "/usr/bin/sqlite3",
-                            {db_,
-                             "UPDATE decisions SET body = replace(body, 'cold-default-1', 'cold-default-2') "
-                             "WHERE seq = 3"}),
-                        std::chrono::seconds(30));
+    ChildRun sql = Start(ChildProcess::Options::Command(
+                             "/usr/bin/sqlite3",
+                             {db_,
+                              "UPDATE decisions SET body = replace(body, 'cold-default-1', 'cold-default-2') "
+                              "WHERE seq = 3"}),
+                         std::chrono::seconds(30));
     LOCOMEM_REQUIRE_INSTALLED(sql.code == 0, "the sqlite3 shell is not installed: " + sql.err);
   }
   const std::string out = dir_.File("broken");
-  ToolRun report = Locomem({"report", "--session", "shift-7", "--out", out});
+  ChildRun report = Locomem({"report", "--session", "shift-7", "--out", out});
   EXPECT_EQ(report.code, 3) << report.out << report.err;
-  const std::string html = ReadFile(out + "/index.html");
+  const std::string html = ReadTextFile(out + "/index.html");
   EXPECT_NE(html.find("id='chain'>BROKEN</span>: record seq 3"), std::string::npos);
   EXPECT_EQ(Count(html, "<tr data-event-id="), static_cast<std::size_t>(kShiftRecords));
 }

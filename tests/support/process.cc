@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <grp.h>
 #include <grpcpp/grpcpp.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -156,6 +157,30 @@ bool WaitForGrpcServing(const std::string& address, std::chrono::milliseconds ti
         return s.ok() && resp.status() == grpc::health::v1::HealthCheckResponse::SERVING;
       },
       timeout);
+}
+
+std::string ReadTextFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+ChildRun RunToExit(ChildProcess::Options options, const std::string& base,
+                   std::chrono::milliseconds timeout) {
+  options.stdout_file = base + ".out";
+  options.log_file = base + ".err";
+  std::string error;
+  auto child = ChildProcess::Start(options, &error);
+  ChildRun run;
+  if (!child) {
+    ADD_FAILURE() << error;
+    return run;
+  }
+  run.code = child->Wait(timeout).value_or(-1);
+  run.out = ReadTextFile(options.stdout_file);
+  run.err = ReadTextFile(options.log_file);
+  return run;
 }
 
 }  // namespace locomem::testing

@@ -77,6 +77,21 @@ class ChildProcess {
   std::optional<int> exit_status_;
 };
 
+/// What a finished child printed (RunToExit).
+struct ChildRun {
+  int code = -1;    ///< exit code (128 + signal), -1 when it did not start or timed out
+  std::string out;  ///< its stdout
+  std::string err;  ///< its stderr
+};
+
+/// Runs `options` (its stdout_file and log_file are set to `base` + ".out" /
+/// ".err") and waits up to `timeout` for it to exit; a start failure is an
+/// ADD_FAILURE of the current test.
+ChildRun RunToExit(ChildProcess::Options options, const std::string& base, std::chrono::milliseconds timeout);
+
+/// The whole contents of a file ("" when it cannot be read).
+std::string ReadTextFile(const std::string& path);
+
 /// Polls a grpc.health.v1 Check on `address` (service "" = overall) until it
 /// answers SERVING or `timeout` passes.
 bool WaitForGrpcServing(const std::string& address, std::chrono::milliseconds timeout,
