@@ -1,4 +1,5 @@
-// `locomem decisions --db ltm.db report --session S [--namespace NS] [--from T] [--to T] --out DIR`:
+// `locomem decisions --db ltm.db report --session S [--namespace NS] [--from T] [--to T] --out DIR`
+// (--namespace also before `report`):
 // writes DIR/index.html, the session's incident timeline (decision_report.h),
 // read without taking the store's lock.
 //
@@ -31,6 +32,7 @@ constexpr int kPageSize = 1000;
 
 struct ReportFlags {
   std::string session;
+  std::string ns;  ///< after `report`; empty: the one given to `decisions`, else "default"
   std::optional<double> from;
   std::optional<double> to;
   std::string out;
@@ -130,7 +132,7 @@ int RunReport(const DecisionsOptions& o, const ReportFlags& f) {
   if (!log.ok()) return Fail(log.status());
 
   ReportInput in;
-  in.ns = o.ns.empty() ? "default" : o.ns;
+  in.ns = !f.ns.empty() ? f.ns : (o.ns.empty() ? "default" : o.ns);
   in.session = f.session;
   in.from = f.from;
   in.to = f.to;
@@ -156,6 +158,8 @@ void AddDecisionsReportCommand(CLI::App& decisions_app, std::shared_ptr<const De
   CLI::App* report = decisions_app.add_subcommand(
       "report", "A session's incident timeline as one self-contained HTML page (DIR/index.html)");
   report->add_option("--session", flags->session, "the worker session (required)");
+  report->add_option("--namespace", flags->ns,
+                     "LTM namespace (default: that of `decisions`, else \"default\")");
   report->add_option("--from", flags->from, "capture time (seconds), inclusive");
   report->add_option("--to", flags->to, "capture time (seconds), exclusive");
   report->add_option("--out", flags->out,

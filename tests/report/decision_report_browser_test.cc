@@ -81,10 +81,13 @@ class DecisionReportBrowserTest : public ::testing::Test {
     ASSERT_TRUE((*store)->Close().ok());
   }
 
-  ChildRun Locomem(const std::vector<std::string>& args) {
+  /// `locomem decisions --db FILE --namespace site-a ARGS...` (without the
+  /// namespace when `root_namespace` is false).
+  ChildRun Locomem(const std::vector<std::string>& args, bool root_namespace = true) {
     ChildProcess::Options o;
     o.path = BinaryPath("clients/cli/locomem");
-    o.args = {"decisions", "--db", db_, "--namespace", "site-a"};
+    o.args = {"decisions", "--db", db_};
+    if (root_namespace) o.args.insert(o.args.end(), {"--namespace", "site-a"});
     o.args.insert(o.args.end(), args.begin(), args.end());
     return Start(o, std::chrono::seconds(60));
   }
@@ -172,8 +175,10 @@ TEST_F(DecisionReportBrowserTest, ARangeWithoutDecisionsIsAPageSayingSo) {
 
 TEST_F(DecisionReportBrowserTest, TheRangeSelectsTheRows) {
   const std::string out = dir_.File("range");
-  ChildRun report = Locomem({"report", "--session", "shift-7", "--from", std::to_string(kT0 + 10), "--to",
-                             std::to_string(kT0 + 20), "--out", out});
+  // --namespace after `report` (the file's "default" namespace holds nothing).
+  ChildRun report = Locomem({"report", "--namespace", "site-a", "--session", "shift-7", "--from",
+                             std::to_string(kT0 + 10), "--to", std::to_string(kT0 + 20), "--out", out},
+                            /*root_namespace=*/false);
   ASSERT_EQ(report.code, 0) << report.out << report.err;
   const std::string html = ReadTextFile(out + "/index.html");
   EXPECT_EQ(Count(html, "<tr data-event-id="), 10u);
