@@ -158,6 +158,34 @@ TEST_F(DecisionReportBrowserTest, ChromiumRendersOneRowPerDecisionAndRunsTheScri
   }
 }
 
+TEST_F(DecisionReportBrowserTest, ALongSessionIsPagedAndItsChartSampled) {
+  LOCOMEM_REQUIRE_INSTALLED(fs::exists(kChromium), "chromium is not installed (apt-get install chromium)");
+  constexpr int kLong = 2100;  // past kReportMaxChartPoints (2000)
+  {
+    auto store = memory::LtmStore::Open(db_);
+    ASSERT_TRUE(store.ok()) << store.status().ToString();
+    for (int i = 0; i < kLong; ++i) {
+      memory::DecisionRecord r = ReportRecord("long-" + std::to_string(i), "long", kT0 + 0.1 * i);
+      r.ns = "site-a";
+      ASSERT_TRUE((*store)->AddDecision(r).ok());
+    }
+    ASSERT_TRUE((*store)->Close().ok());
+  }
+  const std::string out = dir_.File("long");
+  ChildRun report = Locomem({"report", "--session", "long", "--out", out});
+  ASSERT_EQ(report.code, 0) << report.out << report.err;
+  ChildRun dom = Chromium({"--dump-dom"}, out + "/index.html");
+  ASSERT_EQ(dom.code, 0) << dom.err;
+  EXPECT_EQ(Count(dom.out, "data-event-id="), static_cast<std::size_t>(kLong));
+  EXPECT_NE(dom.out.find("data-rendered=\"2100\""), std::string::npos);
+  // The script shows the first 200 rows: the others are hidden, the pager is not.
+  EXPECT_EQ(Count(dom.out, "data-needs-confirmation=\"false\" hidden=\"\""),
+            static_cast<std::size_t>(kLong - 200));
+  EXPECT_NE(dom.out.find("page 1 of 11 (200 rows per page)"), std::string::npos);
+  EXPECT_NE(dom.out.find("The charts show 2000 of the 2100 listed decisions"), std::string::npos);
+  ExpectNoConsoleErrors(dom);
+}
+
 TEST_F(DecisionReportBrowserTest, ARangeWithoutDecisionsIsAPageSayingSo) {
   LOCOMEM_REQUIRE_INSTALLED(fs::exists(kChromium), "chromium is not installed (apt-get install chromium)");
   const std::string out = dir_.File("empty");
