@@ -9,6 +9,7 @@
 
 #include "locomem/memory/decision_log.h"
 #include "locomem/memory/ltm_store.h"
+#include "sqlite_edit.h"
 #include "test_util.h"
 
 namespace locomem::memory {
@@ -16,6 +17,7 @@ namespace {
 
 using testing::Axis;
 using testing::MakeEvent;
+using testing::ExecSql;
 using testing::TempDir;
 
 DecisionRecord Record(const std::string& event_id, const std::string& session, double t,
@@ -46,14 +48,6 @@ DecisionRecord Record(const std::string& event_id, const std::string& session, d
   return r;
 }
 
-void Exec(const std::string& path, const std::string& sql) {
-  sqlite3* db = nullptr;
-  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-  char* error = nullptr;
-  EXPECT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &error), SQLITE_OK) << (error ? error : "");
-  sqlite3_free(error);
-  sqlite3_close(db);
-}
 
 /// A closed file holding five chained records of namespace "site" (events e1..e5).
 void WriteFive(const std::string& path) {
@@ -152,6 +146,55 @@ TEST(DecisionStore, RecordsChainPerNamespaceAndReadBack) {
   EXPECT_FALSE(report.first_break.has_value());
 }
 
+// A gateway's list: only its principal's records, paged within them; each
+// record read carries its body as stored, which its hash covers.
+TEST(DecisionStore, ListsOnePrincipalsRecordsWithTheirStoredBodies) {
+  TempDir dir;
+  const std::string path = dir.File("ltm.db");
+  {
+    auto store = LtmStore::Open(path);
+    ASSERT_TRUE(store.ok()) << store.status().ToString();
+    for (int i = 1; i <= 6; ++i) {
+      DecisionRecord r = Record("e" + std::to_string(i), i <= 3 ? "w1" : "w2", i);
+      r.principal = i % 2 == 0 ? "gateway-b" : "gateway-a";
+      ASSERT_TRUE((*store)->AddDecision(r).ok());
+    }
+    ASSERT_TRUE((*store)->Close().ok());
+  }
+  auto log = OpenSqliteDecisionLog(path);
+  ASSERT_TRUE(log.ok()) << log.status().ToString();
+  DecisionQuery q;
+  q.ns = "default";
+  q.principal = "gateway-b";
+  q.limit = 2;
+  auto first = (*log)->List(q);
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  ASSERT_EQ(first->records.size(), 2u);
+  EXPECT_EQ(first->records[0].event_id, "e2");
+  EXPECT_EQ(first->records[1].event_id, "e4");
+  ASSERT_GT(first->next_seq, 0);
+  q.after_seq = first->next_seq;
+  auto rest = (*log)->List(q);
+  ASSERT_TRUE(rest.ok());
+  ASSERT_EQ(rest->records.size(), 1u);
+  EXPECT_EQ(rest->records[0].event_id, "e6");
+  EXPECT_EQ(rest->next_seq, 0);
+  // With the session index too.
+  q.after_seq = 0;
+  q.session_id = "w1";
+  auto w1 = (*log)->List(q);
+  ASSERT_TRUE(w1.ok());
+  ASSERT_EQ(w1->records.size(), 1u);
+  EXPECT_EQ(w1->records[0].event_id, "e2");
+  for (const auto& r : first->records) {
+    EXPECT_EQ(r.stored_body, CanonicalDecisionBody(r));
+    EXPECT_EQ(ChainSha256(r.prev_sha256, r.stored_body), r.record_sha256);
+  }
+  auto got = (*log)->Get("default", "e3");
+  ASSERT_TRUE(got.ok());
+  EXPECT_EQ(ChainSha256(got->prev_sha256, got->stored_body), got->record_sha256);
+}
+
 TEST(DecisionStore, RefusedEventLeavesNoRecord) {
   TempDir dir;
   const std::string path = dir.File("ltm.db");
@@ -238,7 +281,7 @@ TEST(DecisionChain, NamesAnEditedRecord) {
   WriteFive(path);
   ASSERT_FALSE(VerifyFile(path).first_break.has_value());
   // The final mode changed in the body (and its column), hashes untouched.
-  Exec(path,
+  ExecSql(path,
        "UPDATE decisions SET body = replace(body, '\"final_mode\":\"Level-Ground Navigation\"', "
        "'\"final_mode\":\"Sitting Down\"'), final_mode = 7 WHERE seq = 3");
   const ChainReport report = VerifyFile(path);
@@ -253,7 +296,7 @@ TEST(DecisionChain, NamesAnEditedColumn) {
   TempDir dir;
   const std::string path = dir.File("ltm.db");
   WriteFive(path);
-  Exec(path, "UPDATE decisions SET needs_confirmation = 1 WHERE seq = 2");
+  ExecSql(path, "UPDATE decisions SET needs_confirmation = 1 WHERE seq = 2");
   const ChainReport report = VerifyFile(path);
   ASSERT_TRUE(report.first_break.has_value());
   EXPECT_EQ(report.first_break->seq, 2);
@@ -264,7 +307,7 @@ TEST(DecisionChain, NamesTheLinkAfterADeletedRecord) {
   TempDir dir;
   const std::string path = dir.File("ltm.db");
   WriteFive(path);
-  Exec(path, "DELETE FROM decisions WHERE seq = 2");
+  ExecSql(path, "DELETE FROM decisions WHERE seq = 2");
   const ChainReport report = VerifyFile(path);
   ASSERT_TRUE(report.first_break.has_value());
   EXPECT_EQ(report.first_break->seq, 3);
@@ -277,7 +320,7 @@ TEST(DecisionChain, NamesReorderedRecords) {
   const std::string path = dir.File("ltm.db");
   WriteFive(path);
   // Swap the positions of records 2 and 4.
-  Exec(path,
+  ExecSql(path,
        "UPDATE decisions SET seq = -2 WHERE seq = 2; UPDATE decisions SET seq = 2 WHERE seq = 4; "
        "UPDATE decisions SET seq = 4 WHERE seq = -2;");
   const ChainReport report = VerifyFile(path);
@@ -292,7 +335,7 @@ TEST(DecisionChain, NamesReorderedRecordsWithRewrittenSequenceNumbers) {
   const std::string path = dir.File("ltm.db");
   WriteFive(path);
   // A careful forger also rewrites the seq inside the bodies: the hashes no longer match.
-  Exec(path,
+  ExecSql(path,
        "UPDATE decisions SET seq = -2, body = replace(body, '\"seq\":2', '\"seq\":4') WHERE seq = 2;"
        "UPDATE decisions SET seq = 2, body = replace(body, '\"seq\":4', '\"seq\":2') WHERE seq = 4;"
        "UPDATE decisions SET seq = 4 WHERE seq = -2;");
@@ -312,7 +355,7 @@ TEST(DecisionStore, AVersionThreeFileGainsTheTableWhenOpened) {
     e.id = "old";
     ASSERT_TRUE((*store)->Add(e).ok());
   }
-  Exec(path, "DROP TABLE decisions; UPDATE schema_version SET version = 3;");
+  ExecSql(path, "DROP TABLE decision_inputs; DROP TABLE decisions; UPDATE schema_version SET version = 3;");
   EXPECT_EQ(OpenSqliteDecisionLog(path).status().code(), StatusCode::kFailedPrecondition);
   {
     auto store = LtmStore::Open(path);
@@ -329,7 +372,7 @@ TEST(DecisionStore, AVersionThreeFileGainsTheTableWhenOpened) {
 TEST(DecisionLogOpen, RefusesMissingFilesAndFilesWithoutRecords) {
   TempDir dir;
   EXPECT_EQ(OpenSqliteDecisionLog(dir.File("missing.db")).status().code(), StatusCode::kNotFound);
-  Exec(dir.File("plain.db"), "CREATE TABLE t(x)");
+  ExecSql(dir.File("plain.db"), "CREATE TABLE t(x)");
   EXPECT_EQ(OpenSqliteDecisionLog(dir.File("plain.db")).status().code(), StatusCode::kFailedPrecondition);
 }
 

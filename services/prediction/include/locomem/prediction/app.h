@@ -25,6 +25,7 @@
 #include "locomem/prediction/cascade_metrics.h"
 #include "locomem/prediction/fallback_metrics.h"
 #include "locomem/prediction/http_gateway.h"
+#include "locomem/prediction/inputs_pruner.h"
 #include "locomem/prediction/memory_link.h"
 #include "locomem/prediction/prediction_config.h"
 #include "locomem/prediction/prediction_logic.h"
@@ -34,6 +35,7 @@
 namespace locomem::prediction {
 
 class PredictionGrpcService;
+class DecisionGrpcService;
 
 class App {
  public:
@@ -58,9 +60,12 @@ class App {
   Result<std::shared_ptr<memory::MemoryBackend>> OpenMemory();
   /// The agent over memory_, reporting to the service's metrics.
   Result<std::unique_ptr<agent::Agent>> MakeAgent();
-  /// Where answers are recorded (decisions.enabled, embedded memory); null: nowhere.
+  /// Where answers are recorded (decisions.enabled, embedded memory); null:
+  /// nowhere, and `why_none` says why.
   std::shared_ptr<memory::DecisionRecorder> DecisionRecorderOf(
-      const std::shared_ptr<memory::MemoryBackend>& store) const;
+      const std::shared_ptr<memory::MemoryBackend>& store, std::string* why_none) const;
+  /// What the decision routes and RPCs read: the records `recorder` writes, or none and why.
+  std::shared_ptr<DecisionAccess> DecisionAccessOf(bool recording, const std::string& why_none) const;
   Status BuildGrpcServer();
   void OnMemoryReachable(bool reachable);
   void SetServing(bool serving);
@@ -75,10 +80,13 @@ class App {
   std::unique_ptr<CascadeMetrics> cascade_metrics_;    // backend "cascade"; outlives logic_
   std::unique_ptr<FallbackMetrics> fallback_metrics_;  // the openai backend's fallback; outlives logic_
   std::unique_ptr<MemoryLink> memory_;
+  std::unique_ptr<InputsPruner> pruner_;  // with decision records; uses metrics_
   std::unique_ptr<PredictionLogic> logic_;
   // TLS, tokens, rate limits of both listeners; used by service_ and gateway_.
   std::shared_ptr<security::ServerSecurity> security_;
   std::unique_ptr<PredictionGrpcService> service_;
+  std::shared_ptr<DecisionAccess> decision_access_;  // read by decision_service_ and gateway_
+  std::unique_ptr<DecisionGrpcService> decision_service_;
   std::unique_ptr<grpc::Server> server_;
   std::unique_ptr<HttpGateway> gateway_;
   int grpc_port_ = 0;
