@@ -8,7 +8,7 @@ gtest_discover_tests(decision_report_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES 
 
 add_executable(decision_report_browser_tests decision_report_browser_test.cc)
 target_link_libraries(decision_report_browser_tests PRIVATE locomem_memory_store locomem_test_support
-                                                            GTest::gtest_main)
+                                                            SQLite::SQLite3 GTest::gtest_main)
 target_include_directories(decision_report_browser_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../memory)
 locomem_target_defaults(decision_report_browser_tests)
 add_dependencies(decision_report_browser_tests locomem)

@@ -13,6 +13,7 @@
 
 #include "locomem/memory/ltm_store.h"
 #include "report_records.h"
+#include "sqlite_edit.h"
 #include "support/installed.h"
 #include "support/process.h"
 #include "test_util.h"
@@ -241,16 +242,10 @@ TEST_F(DecisionReportBrowserTest, UsageAndOutputErrors) {
 }
 
 TEST_F(DecisionReportBrowserTest, ABrokenChainIsOnThePageAndExitsThree) {
-  {
-    // Edit a stored body behind the store's back, as in tests/memory/decision_store_test.cc.
-    ChildRun sql = Start(ChildProcess::Options::Command(
-                             "/usr/bin/sqlite3",
-                             {db_,
-                              "UPDATE decisions SET body = replace(body, 'cold-default-1', 'cold-default-2') "
-                              "WHERE seq = 3"}),
-                         std::chrono::seconds(30));
-    LOCOMEM_REQUIRE_INSTALLED(sql.code == 0, "the sqlite3 shell is not installed: " + sql.err);
-  }
+  // Edit a stored body behind the store's back.
+  memory::testing::ExecSql(db_,
+                           "UPDATE decisions SET body = replace(body, 'cold-default-1', 'cold-default-2') "
+                           "WHERE seq = 3");
   const std::string out = dir_.File("broken");
   ChildRun report = Locomem({"report", "--session", "shift-7", "--out", out});
   EXPECT_EQ(report.code, 3) << report.out << report.err;
