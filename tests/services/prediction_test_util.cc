@@ -81,6 +81,9 @@ std::unique_ptr<PredictionServer> PredictionServer::Start(const Options& options
     o.env = options.env;
     // Most tests' events are recordings timed from 0 s: no bound on their age.
     if (!options.shipped_clock_policy) o.env.try_emplace("LOCOMEM_MAX_EVENT_AGE_SECONDS", "0");
+    // Functional tests run beside other builds: no decision budget (events
+    // wait up to their deadline) unless the test sets one.
+    o.env.try_emplace("LOCOMEM_DECISION_BUDGET_MS", "0");
     o.log_file = server->dir_ + "/prediction.log";
     std::string error;
     server->process_ = ChildProcess::Start(o, &error);
