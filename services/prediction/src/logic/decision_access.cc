@@ -36,11 +36,15 @@ std::shared_ptr<DecisionAccess> DecisionAccess::Unavailable(std::string why) {
   return std::shared_ptr<DecisionAccess>(new DecisionAccess("", "", 0, std::move(why)));
 }
 
+Status DecisionAccess::CheckAvailable() const {
+  if (unavailable_.empty()) return Status::Ok();
+  return Status(StatusCode::kUnimplemented,
+                "this locomem-prediction keeps no decision records: " + unavailable_);
+}
+
 Result<std::optional<std::string>> DecisionAccess::ReaderScope(const security::Principal* caller,
                                                                const std::string& ns) const {
-  if (!unavailable_.empty())
-    return Status(StatusCode::kUnimplemented,
-                  "this locomem-prediction keeps no decision records: " + unavailable_);
+  LOCOMEM_RETURN_IF_ERROR(CheckAvailable());
   if (caller == nullptr) return std::optional<std::string>();
   LOCOMEM_RETURN_IF_ERROR(security::ServerSecurity::CheckNamespace(*caller, ns));
   if (security::Allows(caller->role, security::Capability::kReadAllDecisions))
@@ -107,9 +111,7 @@ Result<DecisionListPage> DecisionAccess::List(const security::Principal* caller,
 Result<memory::DecisionFeedback> DecisionAccess::LinkFeedback(const std::string& ns,
                                                               const std::string& event_id, Mode confirmed,
                                                               const std::string& principal) {
-  if (!unavailable_.empty())
-    return Status(StatusCode::kUnimplemented,
-                  "this locomem-prediction keeps no decision records: " + unavailable_);
+  LOCOMEM_RETURN_IF_ERROR(CheckAvailable());
   memory::DecisionFeedback f;
   f.ns = ns.empty() ? default_ns_ : ns;
   f.event_id = event_id;
@@ -125,9 +127,7 @@ Result<memory::DecisionFeedback> DecisionAccess::LinkFeedback(const std::string&
 
 Result<std::vector<memory::DecisionFeedback>> DecisionAccess::FeedbackOf(const std::string& ns,
                                                                          const std::string& event_id) {
-  if (!unavailable_.empty())
-    return Status(StatusCode::kUnimplemented,
-                  "this locomem-prediction keeps no decision records: " + unavailable_);
+  LOCOMEM_RETURN_IF_ERROR(CheckAvailable());
   LOCOMEM_ASSIGN_OR_RETURN(auto log, Acquire());
   auto feedback = log->FeedbackOf(ns.empty() ? default_ns_ : ns, event_id);
   Release(std::move(log));

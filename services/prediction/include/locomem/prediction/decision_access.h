@@ -89,6 +89,8 @@ class DecisionAccess {
   /// What `caller` may read in `ns`: the principal to limit lists to (nullopt = all).
   Result<std::optional<std::string>> ReaderScope(const security::Principal* caller,
                                                  const std::string& ns) const;
+  /// UNIMPLEMENTED (saying why) when the service keeps no records.
+  [[nodiscard]] Status CheckAvailable() const;
   Result<std::unique_ptr<memory::DecisionLog>> Acquire();
   void Release(std::unique_ptr<memory::DecisionLog> log);
 
