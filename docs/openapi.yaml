@@ -402,6 +402,19 @@ components:
         versions: {type: object}
         prev_sha256: {type: string}
         record_sha256: {type: string}
+        feedback:
+          type: array
+          description: |
+            GET /v1/decisions/{event_id} only: the confirmed modes sent for the
+            event (SubmitFeedback), oldest first. Not part of the hashed body.
+          items:
+            type: object
+            properties:
+              confirmed_mode: {type: string, description: the mode's exact name}
+              principal: {type: string}
+              at: {type: number, description: wall-clock seconds}
+              decision_seq: {type: integer, description: the record corrected}
+              decision_sha256: {type: string, description: that record's record_sha256}
     DecisionPage:
       type: object
       properties:

@@ -36,7 +36,12 @@ Status ReadLlm(const Section& s, OpenAiConfig& c) {
   LOCOMEM_RETURN_IF_ERROR(s.String("prompt_version", &c.prompt_version));
   // Headers may carry credentials ("Authorization: ..."): never printed.
   LOCOMEM_RETURN_IF_ERROR(s.StringList("extra_headers", &c.extra_headers));
-  s.Bind("extra_headers", [&c] { return YAML::Node(c.extra_headers.empty() ? "" : "<redacted>"); });
+  // A list either way, so the printed configuration reads back.
+  s.Bind("extra_headers", [&c] {
+    YAML::Node list(YAML::NodeType::Sequence);
+    for (std::size_t i = 0; i < c.extra_headers.size(); ++i) list.push_back("<redacted>");
+    return list;
+  });
   return Status::Ok();
 }
 

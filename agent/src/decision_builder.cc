@@ -5,7 +5,9 @@
 
 #include <chrono>
 
+#include "locomem/digest.h"
 #include "locomem/memory/decision_inputs.h"
+#include "replay_context.h"
 
 namespace locomem::agent {
 namespace {
@@ -87,7 +89,13 @@ memory::DecisionRecord BuildDecisionRecord(const PredictionResult& committed, co
   rec.backend = a.backend;
   rec.model_id = a.model_id;
   rec.calibration_model_id = a.calibration_model_id;
-  if (ctx.inputs != nullptr && KeepsInputs(ctx.keep_inputs, rec)) rec.inputs = ctx.inputs;
+  if (ctx.inputs != nullptr && KeepsInputs(ctx.keep_inputs, rec)) {
+    // The bytes alone do not replay an answer: what memory said goes with them.
+    auto kept = std::make_shared<memory::DecisionInputs>(*ctx.inputs);
+    kept->context = EncodeReplayContext(d, a, ctx);
+    rec.memory_sha256 = Sha256Hex(kept->context);
+    rec.inputs = std::move(kept);
+  }
   return rec;
 }
 

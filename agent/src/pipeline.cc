@@ -332,7 +332,8 @@ Status Pipeline::Impl::Begin(EventRun& run, Event& event) const {
   }
   run.use_stm = run.condition != Condition::kNoMem;
   run.use_ltm = run.condition == Condition::kStmLtm;
-  if ((run.use_stm || run.use_ltm) && !memory) {
+  const bool recorded = opts.replay != nullptr && opts.replay->recorded;
+  if ((run.use_stm || run.use_ltm) && !memory && !recorded) {
     return FailedPrecondition("pipeline has no memory backend; only the nomem condition is available");
   }
   if (run.use_ltm && (!text_embedder || !image_embedder)) {
@@ -486,10 +487,20 @@ Status Pipeline::Impl::RefineWithLtm(EventRun& run) const {
     }
   }
   r.refine_reason = r.clarity <= r.threshold ? "clarity" : "memory conflict";
-  auto hits = memory->QueryLtm(
-      RetrievalQuery(run.ns, run.text_emb, run.image_emb, run.frame_set, r.initial.scores.discrepancy,
-                     cfg.ltm_top_k, event.timestamp, run.opts.reinforce_ltm.value_or(true)),
-      run.mopts);
+  Result<std::vector<LtmHit>> hits = std::vector<LtmHit>{};
+  if (run.replay && run.replay->recorded) {
+    // A decision replay answers with what LTM answered then.
+    if (!run.replay->retrieved) {
+      r.fallback_reason = "replay: the recorded run did not query long-term memory here";
+      return Status::Ok();
+    }
+    hits = *run.replay->retrieved;
+  } else {
+    hits = memory->QueryLtm(
+        RetrievalQuery(run.ns, run.text_emb, run.image_emb, run.frame_set, r.initial.scores.discrepancy,
+                       cfg.ltm_top_k, event.timestamp, run.opts.reinforce_ltm.value_or(true)),
+        run.mopts);
+  }
   run.sw.Record("ltm_query");
   if (!hits.ok()) {
     if (!IsUnreachable(hits.status())) return hits.status().WithContext("long-term memory");
@@ -566,6 +577,8 @@ Status Pipeline::Impl::Store(EventRun& run) const {
   d.previous_mode = run.previous;
   d.cycles_so_far = run.state.cycles;
   d.degraded = r.degraded;
+  if (run.opts.decision_context.keep_inputs != memory::KeepInputs::kNone && !run.opts.defer_store)
+    d.stm = run.pctx.stm;  // the replay context of a record that keeps its inputs
   if (run.opts.defer_store) {
     d.stm = std::move(run.pctx.stm);
     r.deferred = std::move(d);

@@ -1,6 +1,7 @@
 // The agent configuration a `locomem` subcommand runs with: the YAML file
-// named by --config (the mapping under a service's `agent:` key; none = the
-// defaults), then the environment's overrides (docs/CONFIGURATION.md).
+// named by --config, either a service configuration (its `agent:` section)
+// or the agent mapping itself (none = the defaults), then the environment's
+// overrides (docs/CONFIGURATION.md). Every subcommand reads it this one way.
 #pragma once
 
 #include <string>
@@ -12,7 +13,11 @@
 namespace locomem::cli {
 
 /// NOT_FOUND when `path` cannot be opened; the parser's INVALID_ARGUMENT
-/// (with the key's path) when it is not a valid agent config.
+/// (with the key's path and the file's line) when it is not a valid config.
 Result<agent::AgentConfig> LoadAgentConfigFile(const std::string& path, const config::Environment& env);
+
+/// The same from a configuration's text, without the environment (e.g. a
+/// stored effective configuration); `source` names it in errors.
+Result<agent::AgentConfig> LoadAgentConfigText(const std::string& text, const std::string& source);
 
 }  // namespace locomem::cli

@@ -12,6 +12,8 @@
 //   locomem decisions --db ltm.db prune-inputs [--retention-days D] [--max-mb M]
 //   locomem decisions --db ltm.db report --session S [--from T] [--to T] --out DIR
 //                                        (cmd_decisions_report.cc)
+//   locomem decisions --db ltm.db replay [EVENT_ID] [--session S] [--config FILE] ...
+//                                        (cmd_decisions_replay.cc)
 //
 // Exit codes: 0 done; 1 an error (its code name and message on stderr);
 // 3 `verify` found a broken chain (the first broken link on stdout), or
@@ -402,6 +404,7 @@ void AddDecisionsCommand(CLI::App& app, int& exit_code) {
 
   AddInputsCommands(*root, options, exit_code);
   AddDecisionsReportCommand(*root, options, exit_code);
+  AddDecisionsReplayCommand(*root, options, exit_code);
 }
 
 }  // namespace locomem::cli

@@ -18,6 +18,7 @@
 #include "commands.h"
 #include "decision_report.h"
 #include "locomem/memory/decision_log.h"
+#include "report_thumbnails.h"
 
 #ifndef LOCOMEM_TOOL_VERSION
 #define LOCOMEM_TOOL_VERSION "unknown"
@@ -141,6 +142,7 @@ int RunReport(const DecisionsOptions& o, const ReportFlags& f) {
   if (!chain.ok()) return Fail(chain.status());
   in.chain = *chain;
   if (Status s = ReadRecords(**log, f, in); !s.ok()) return Fail(s);
+  if (Status s = ReadThumbnails(**log, in); !s.ok()) return Fail(s);
 
   auto path = WritePage(f.out, RenderDecisionReport(in));
   if (!path.ok()) return Fail(path.status());

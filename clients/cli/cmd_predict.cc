@@ -7,6 +7,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "agent_config_file.h"
 #include "commands.h"
 #include "locomem/agent/agent.h"
 #include "locomem/agent/result_json.h"
@@ -40,15 +41,7 @@ Result<std::string> ReadFile(const std::string& path) {
 }
 
 Result<agent::AgentConfig> LoadConfig(const PredictArgs& a, const config::Environment& env) {
-  agent::AgentConfig cfg;
-  if (!a.config.empty()) {
-    LOCOMEM_ASSIGN_OR_RETURN(std::string text, ReadFile(a.config));
-    LOCOMEM_ASSIGN_OR_RETURN(YAML::Node root, config::ParseYaml(text, a.config));
-    // Accept a whole service config (agent: ...) or the agent mapping itself.
-    const auto doc = config::Section::Root(root, a.config);
-    LOCOMEM_RETURN_IF_ERROR(agent::ParseAgentSection(doc.Has("agent") ? doc.Child("agent") : doc, &cfg));
-  }
-  agent::ApplyEnvOverrides(cfg, env);
+  LOCOMEM_ASSIGN_OR_RETURN(agent::AgentConfig cfg, LoadAgentConfigFile(a.config, env));
   if (!a.backend.empty()) cfg.backend = a.backend;
   if (!a.condition.empty()) {
     auto c = agent::ConditionFromName(a.condition);

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "agent_config_file.h"
 #include "commands.h"
 #include "locomem/agent/agent_config.h"
 #include "locomem/agent/speech/speech_config.h"
@@ -35,11 +36,9 @@ Result<std::string> Slurp(const std::string& path) {
 }
 
 Result<agent::speech::SpeechConfig> LoadSpeechConfig(const TranscribeArgs& a) {
-  agent::AgentConfig cfg;
-  if (!a.config.empty()) {
-    LOCOMEM_ASSIGN_OR_RETURN(const std::string text, Slurp(a.config));
-    LOCOMEM_ASSIGN_OR_RETURN(cfg, agent::ParseAgentConfig(text));
-  }
+  // As every subcommand: the file, then the environment (LOCOMEM_ASR_API_KEY, ...).
+  LOCOMEM_ASSIGN_OR_RETURN(agent::AgentConfig cfg,
+                           LoadAgentConfigFile(a.config, config::Environment::FromProcess()));
   if (!a.language_model.empty()) cfg.speech.pocketsphinx.language_model = a.language_model;
   if (!a.decoder_options.empty()) cfg.speech.pocketsphinx.decoder_options = a.decoder_options;
   if (!a.noise_suppression.empty()) cfg.speech.pocketsphinx.noise_suppression = a.noise_suppression;

@@ -43,6 +43,11 @@ struct DecisionsOptions {
 void AddDecisionsReportCommand(CLI::App& decisions_app, std::shared_ptr<const DecisionsOptions> options,
                                int& exit_code);
 
+/// `locomem decisions replay`: stored decisions run again from their kept
+/// inputs (cmd_decisions_replay.cc); registered by AddDecisionsCommand.
+void AddDecisionsReplayCommand(CLI::App& decisions_app, std::shared_ptr<const DecisionsOptions> options,
+                               int& exit_code);
+
 /// A mode argument: display name ("Stair Descension"), abbreviation ("SDsc")
 /// or number (1-12); INVALID_ARGUMENT otherwise (mode_arg.cc).
 Result<Mode> ParseModeArg(const std::string& text);

@@ -7,6 +7,7 @@
 #include "decision_report_chart.h"
 #include "locomem/eval/svg.h"
 #include "locomem/modes.h"
+#include "locomem/text.h"
 
 namespace locomem::cli {
 namespace {
@@ -22,6 +23,7 @@ dl.meta{display:grid;grid-template-columns:max-content 1fr;gap:2px 14px;margin:0
 dl.meta dt{font-weight:600;color:#444}dl.meta dd{margin:0}
 .ok{color:#1b5e20;font-weight:600}.broken{color:#b71c1c;font-weight:600}
 .note{color:#555;font-style:italic}
+img.thumb{display:block;width:120px;height:auto;margin:3px 0;border:1px solid #ccc}
 svg{width:100%;height:auto;max-width:1400px;display:block}
 svg .grid{stroke:#e3e3e3;stroke-width:1}svg .axis{stroke:#777;stroke-width:1}
 svg .tick{font-size:11px;fill:#333}svg .caption{font-size:12px;fill:#333}
@@ -150,24 +152,30 @@ std::string Header(const ReportInput& in, const std::vector<const DecisionRecord
   return out + "</dl>";
 }
 
-std::string InputCell(const DecisionRecord& r) {
+std::string InputCell(const DecisionRecord& r, const ReportThumbnail* kept) {
   std::string out = "<code>" + Esc(memory::CommandInputName(r.input)) + "</code> <span class='cmd'>" +
                     Esc(r.command) + "</span>";
   if (!r.transcript.empty()) {
     out += "<br>heard: <span class='cmd'>" + Esc(r.transcript) + "</span>" +
            Format(" (%.2f, ", r.asr_confidence) + Esc(r.recognizer) + ")";
   }
-  // Only the inputs' SHA-256 are recorded today; thumbnails go here once inputs are kept.
+  if (kept != nullptr && kept->altered) {
+    out += "<br><span class='badge b-replaced'>kept inputs ALTERED</span>";
+  } else if (kept != nullptr && !kept->jpeg.empty()) {
+    out += "<br><img class='thumb' src='data:image/jpeg;base64," + text::Base64Encode(kept->jpeg) + "' alt='" +
+           Esc(kept->caption) + " of " + Esc(r.event_id) + "' title='" + Esc(kept->caption) + "'>";
+  }
   if (!r.grid_sha256.empty()) {
     out += "<br>grid <code title='" + Esc(r.grid_sha256) + "'>" + Esc(Short(r.grid_sha256)) + "</code>";
   }
   if (!r.audio_sha256.empty()) {
     out += "<br>audio <code title='" + Esc(r.audio_sha256) + "'>" + Esc(Short(r.audio_sha256)) + "</code>";
   }
-  return out + "<br><span class='note'>inputs not kept</span>";
+  if (kept == nullptr) return out + "<br><span class='note'>inputs not kept</span>";
+  return out + "<br><span class='note'>inputs kept (<code>locomem decisions inputs</code>)</span>";
 }
 
-std::string Row(const DecisionRecord& r) {
+std::string Row(const DecisionRecord& r, const ReportThumbnail* kept) {
   const auto f = report_detail::FlagsOf(r);
   const std::string guard(memory::GuardActionName(r.guard));
   std::string cls = f.replaced ? "replaced" : (f.conservative ? "conservative" : "");
@@ -181,7 +189,7 @@ std::string Row(const DecisionRecord& r) {
   cell(TimeCell(r.capture_time));
   cell("recv " + ClockCell(r.received_at) + "<br>ans " + ClockCell(r.answered_at) +
        Format("<br><b>%.1f ms</b>", (r.answered_at - r.received_at) * 1000.0));
-  cell(InputCell(r));
+  cell(InputCell(r, kept));
   cell(ModeCell(r.final_mode) + Format("<br>p %.3f", r.final_probability));
   cell(ModeCell(r.original_mode) +
        (r.previous_mode ? "<br>prev " + Esc(ModeAbbreviation(*r.previous_mode)) : std::string()));
@@ -280,7 +288,16 @@ std::string RenderDecisionReport(const ReportInput& in) {
         "<div id='pager' hidden><button id='prev' type='button'>previous</button><button id='next' "
         "type='button'>next</button><span id='page-label'></span></div>";
     out += "<table><thead>" + std::string(kTableHead) + "</thead><tbody>\n";
-    for (const auto* r : sorted) out += Row(*r);
+    if (in.thumbnails_left_out > 0) {
+      out += Format(
+          "<p class='note' id='thumbnails-left-out'>%lld more decisions kept their inputs; the page shows "
+          "thumbnails for %zu (the flagged ones first).</p>",
+          static_cast<long long>(in.thumbnails_left_out), in.thumbnails.size());
+    }
+    for (const auto* r : sorted) {
+      const auto kept = in.thumbnails.find(r->event_id);
+      out += Row(*r, kept == in.thumbnails.end() ? nullptr : &kept->second);
+    }
     out += "</tbody></table>";
   }
   out += "<script>" + std::string(kScript) + "</script>\n</body></html>\n";

@@ -11,6 +11,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -38,6 +39,18 @@ struct ReportChain {
   std::optional<memory::ChainBreak> first_break;
 };
 
+/// At most this many decisions show a thumbnail of their kept frames (each
+/// is a few KB in the page): the flagged ones first, then in capture order.
+inline constexpr std::size_t kReportMaxThumbnails = 300;
+
+/// What a row shows of the inputs kept beside its record.
+struct ReportThumbnail {
+  std::string jpeg;     ///< a small JPEG of the kept frames; empty when none could be made
+  std::string caption;  ///< what it shows ("the 3x3 grid", "frame 1 of 9")
+  /// The kept bytes do not match the record's SHA-256 (altered after the answer).
+  bool altered = false;
+};
+
 /// Everything the page shows.
 struct ReportInput {
   std::string ns;
@@ -51,6 +64,10 @@ struct ReportInput {
   std::vector<memory::DecisionRecord> records;
   /// Matching records not in `records` (beyond kReportMaxRows).
   std::int64_t records_left_out = 0;
+  /// By event id: the decisions whose inputs were kept (decisions.keep_inputs).
+  std::map<std::string, ReportThumbnail> thumbnails;
+  /// Decisions with kept inputs beyond kReportMaxThumbnails (no thumbnail).
+  std::int64_t thumbnails_left_out = 0;
 };
 
 /// The page: a complete HTML document. Every text that comes from a record or

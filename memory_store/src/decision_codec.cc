@@ -82,6 +82,9 @@ std::string CanonicalDecisionBody(const DecisionRecord& r) {
         {"model_id", r.model_id},
         {"calibration_model_id", r.calibration_model_id}}},
   };
+  // Added with the replay context: absent from records kept without one, so
+  // their stored bodies stay what they were.
+  if (!r.memory_sha256.empty()) j["input"]["memory_sha256"] = r.memory_sha256;
   return j.dump();
 }
 
@@ -107,6 +110,7 @@ Result<DecisionRecord> ParseDecisionBody(std::string_view body) {
     r.recognizer = in.at("recognizer").get<std::string>();
     r.grid_sha256 = in.at("grid_sha256").get<std::string>();
     r.audio_sha256 = in.at("audio_sha256").get<std::string>();
+    r.memory_sha256 = in.value("memory_sha256", std::string());
     LOCOMEM_ASSIGN_OR_RETURN(
         r.condition, EnumOf<DecisionCondition>(j.at("condition"), "condition", &DecisionConditionFromName));
     for (const auto& [name, p] : j.at("evidence").items()) {

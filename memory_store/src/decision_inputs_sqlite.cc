@@ -8,8 +8,9 @@
 
 namespace locomem::memory {
 
-// stored_at orders pruning (oldest first); bytes is the grid and audio
-// together, so the size cap is one SUM over the table.
+// stored_at orders pruning (oldest first); bytes is the grid, audio and
+// context together, so the size cap is one SUM over the table; context is
+// the replay context (schema version 6).
 const char* const kCreateDecisionInputs = R"sql(
 CREATE TABLE decision_inputs (
   namespace TEXT NOT NULL,
@@ -19,6 +20,7 @@ CREATE TABLE decision_inputs (
   audio BLOB NOT NULL,
   bytes INTEGER NOT NULL,
   stored_at REAL NOT NULL,
+  context BLOB NOT NULL DEFAULT x'',
   PRIMARY KEY (namespace, seq)
 );
 CREATE INDEX decision_inputs_by_age ON decision_inputs(stored_at);
@@ -34,12 +36,47 @@ CREATE TABLE decision_feedback (
 CREATE INDEX decision_feedback_by_event ON decision_feedback(namespace, event_id);
 )sql";
 
+const char* const kAddReplayContext = R"sql(
+ALTER TABLE decision_inputs ADD COLUMN context BLOB NOT NULL DEFAULT x'';
+)sql";
+
+// The effective configurations records were answered under, by the SHA-256
+// their records name (DecisionRecord::config_hash).
+const char* const kCreateDecisionConfigs = R"sql(
+CREATE TABLE decision_configs (
+  sha256 TEXT PRIMARY KEY,
+  body TEXT NOT NULL,
+  first_used REAL NOT NULL
+);
+)sql";
+
+Status InsertDecisionConfig(sqlite::Database& db, const std::string& sha256, const std::string& text) {
+  const double now =
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  LOCOMEM_ASSIGN_OR_RETURN(
+      auto ins,
+      db.Prepare("INSERT OR IGNORE INTO decision_configs(sha256, body, first_used) VALUES (?,?,?)"));
+  LOCOMEM_RETURN_IF_ERROR(ins.Bind(1, std::string_view(sha256)));
+  LOCOMEM_RETURN_IF_ERROR(ins.Bind(2, std::string_view(text)));
+  LOCOMEM_RETURN_IF_ERROR(ins.Bind(3, now));
+  return ins.Run();
+}
+
+Result<std::string> ReadDecisionConfig(sqlite::Database& db, const std::string& sha256) {
+  LOCOMEM_ASSIGN_OR_RETURN(auto s, db.Prepare("SELECT body FROM decision_configs WHERE sha256 = ?"));
+  LOCOMEM_RETURN_IF_ERROR(s.Bind(1, std::string_view(sha256)));
+  LOCOMEM_ASSIGN_OR_RETURN(bool row, s.Step());
+  if (!row) return NotFound("no configuration with SHA-256 " + sha256 + " is stored");
+  return s.ColumnText(0);
+}
+
 Status InsertDecisionInputs(sqlite::Database& db, const DecisionRecord& r) {
   if (r.inputs == nullptr) return Status::Ok();
   const double now =
       std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
   LOCOMEM_ASSIGN_OR_RETURN(auto* ins, db.Cached("INSERT INTO decision_inputs(namespace, seq, event_id, grid, "
-                                                "audio, bytes, stored_at) VALUES (?,?,?,?,?,?,?)"));
+                                                "audio, bytes, stored_at, context) "
+                                                "VALUES (?,?,?,?,?,?,?,?)"));
   LOCOMEM_RETURN_IF_ERROR(ins->Bind(1, std::string_view(r.ns)));
   LOCOMEM_RETURN_IF_ERROR(ins->Bind(2, r.seq));
   LOCOMEM_RETURN_IF_ERROR(ins->Bind(3, std::string_view(r.event_id)));
@@ -47,6 +84,7 @@ Status InsertDecisionInputs(sqlite::Database& db, const DecisionRecord& r) {
   LOCOMEM_RETURN_IF_ERROR(ins->BindBytes(5, r.inputs->audio));
   LOCOMEM_RETURN_IF_ERROR(ins->Bind(6, r.inputs->bytes()));
   LOCOMEM_RETURN_IF_ERROR(ins->Bind(7, now));
+  LOCOMEM_RETURN_IF_ERROR(ins->BindBytes(8, r.inputs->context));
   Status s = ins->Run();
   if (!s.ok()) ins->Reset();
   return s;
@@ -55,11 +93,11 @@ Status InsertDecisionInputs(sqlite::Database& db, const DecisionRecord& r) {
 Result<DecisionInputs> ReadDecisionInputs(sqlite::Database& db, const std::string& ns,
                                           const std::string& event_id) {
   // The newest record of the event, as DecisionLog::Get answers.
-  LOCOMEM_ASSIGN_OR_RETURN(auto s,
-                           db.Prepare("SELECT i.grid, i.audio FROM decisions d JOIN decision_inputs i "
-                                      "ON i.namespace = d.namespace AND i.seq = d.seq "
-                                      "WHERE d.namespace = ? AND d.event_id = ? "
-                                      "ORDER BY d.seq DESC LIMIT 1"));
+  LOCOMEM_ASSIGN_OR_RETURN(auto s, db.Prepare("SELECT i.grid, i.audio, i.context FROM decisions d "
+                                              "JOIN decision_inputs i "
+                                              "ON i.namespace = d.namespace AND i.seq = d.seq "
+                                              "WHERE d.namespace = ? AND d.event_id = ? "
+                                              "ORDER BY d.seq DESC LIMIT 1"));
   LOCOMEM_RETURN_IF_ERROR(s.Bind(1, std::string_view(ns)));
   LOCOMEM_RETURN_IF_ERROR(s.Bind(2, std::string_view(event_id)));
   LOCOMEM_ASSIGN_OR_RETURN(bool row, s.Step());
@@ -69,6 +107,7 @@ Result<DecisionInputs> ReadDecisionInputs(sqlite::Database& db, const std::strin
   DecisionInputs in;
   in.grid = s.ColumnBytes(0);
   in.audio = s.ColumnBytes(1);
+  in.context = s.ColumnBytes(2);
   return in;
 }
 

@@ -1,5 +1,5 @@
 // What is kept beside decision records in the LTM SQLite file (schema
-// version 5): their inputs (locomem/memory/decision_inputs.h) and the
+// versions 5 and 6): their inputs (locomem/memory/decision_inputs.h) and the
 // feedback linked to them (decision_feedback.h).
 #pragma once
 
@@ -14,6 +14,15 @@ namespace locomem::memory {
 /// Schema version 5: one row per record that kept its inputs, keyed like
 /// the record, and one per feedback naming the record it corrects.
 extern const char* const kCreateDecisionInputs;
+/// Schema version 6: the replay context beside the inputs, and the
+/// configurations the records name.
+extern const char* const kAddReplayContext;
+extern const char* const kCreateDecisionConfigs;
+
+/// Stores an effective configuration under its SHA-256 (kept once).
+Status InsertDecisionConfig(sqlite::Database& db, const std::string& sha256, const std::string& text);
+/// NOT_FOUND when no configuration of that hash is stored.
+Result<std::string> ReadDecisionConfig(sqlite::Database& db, const std::string& sha256);
 
 /// Stores `record.inputs` (when set) beside the record just inserted, in the
 /// caller's open transaction.

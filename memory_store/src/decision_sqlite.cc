@@ -139,6 +139,30 @@ class SqliteDecisionLog final : public DecisionLog {
     return ReadDecisionInputs(db_, ns, event_id);
   }
 
+  Result<StoredModel> Model(const std::string& ns, const std::string& model_id) override {
+    LOCOMEM_ASSIGN_OR_RETURN(auto s, db_.Prepare("SELECT kind, version, body, description, created_at "
+                                                 "FROM models WHERE namespace = ? AND id = ?"));
+    LOCOMEM_RETURN_IF_ERROR(s.Bind(1, std::string_view(ns)));
+    LOCOMEM_RETURN_IF_ERROR(s.Bind(2, std::string_view(model_id)));
+    LOCOMEM_ASSIGN_OR_RETURN(bool row, s.Step());
+    if (!row) return NotFound("no model '" + model_id + "' is stored for namespace '" + ns + "'");
+    StoredModel m;
+    m.ns = ns;
+    m.kind = static_cast<ModelKind>(s.ColumnInt(0));
+    m.version = s.ColumnInt(1);
+    m.id = model_id;
+    m.body = s.ColumnBytes(2);
+    m.description = s.ColumnText(3);
+    m.created_at = s.ColumnDouble(4);
+    return m;
+  }
+
+  Status PutConfig(const std::string& sha256, const std::string& text) override {
+    return InsertDecisionConfig(db_, sha256, text);
+  }
+
+  Result<std::string> Config(const std::string& sha256) override { return ReadDecisionConfig(db_, sha256); }
+
   Result<InputsPruned> PruneInputs(const InputRetention& retention, double now) override {
     return PruneDecisionInputs(db_, retention, now);
   }

@@ -10,6 +10,10 @@
 //      when opened (the table is added, empty).
 //   4: decisions (the decision records, docs/DECISIONS.md; decision_sqlite.h).
 //      Older files are migrated in place when opened (the table is added, empty).
+//   5: decision_inputs and decision_feedback (decision_inputs_sqlite.h).
+//   6: decision_inputs.context (the replay context) and decision_configs (the
+//      configurations records name). A version-5 file gets the column (empty
+//      for the inputs kept before) and the table.
 #pragma once
 
 #include <string>
@@ -19,7 +23,7 @@
 
 namespace locomem::memory {
 
-inline constexpr int kLtmSchemaVersion = 5;
+inline constexpr int kLtmSchemaVersion = 6;
 
 /// Creates the schema in an empty database, or checks that an existing one
 /// has kLtmSchemaVersion (migrating an older version in one transaction).

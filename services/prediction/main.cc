@@ -68,7 +68,8 @@ int main(int argc, char** argv) {
   locomem::service::ApplySecurityFlags(security_flags, cfg.security);
   if (auto s = locomem::prediction::ValidateConfig(cfg); !s.ok()) return fail(s);
   // Every decision record names the configuration it was answered under.
-  cfg.decisions.config_hash = locomem::Sha256Hex(recorder.Dump());
+  cfg.decisions.config_text = recorder.Dump();
+  cfg.decisions.config_hash = locomem::Sha256Hex(cfg.decisions.config_text);
   if (print_config) {
     std::fputs(recorder.Dump().c_str(), stdout);
     // Which fusion model answers: the namespace's model stored in LTM

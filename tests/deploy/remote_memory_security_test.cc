@@ -114,7 +114,8 @@ TEST_F(RemoteMemorySecurity, TokensAreNotAcceptedInTheConfigText) {
   auto child = ChildProcess::Start(o);
   ASSERT_TRUE(child);
   EXPECT_EQ(child->Wait(std::chrono::seconds(30)), 2);
-  EXPECT_NE(child->Log().find("config: unknown key 'memory.remote.token' (known: tls, token_file)"),
+  EXPECT_NE(child->Log().find("config: 'memory.remote.token' is a secret, not read from the configuration "
+                              "file: set LOCOMEM_MEMORY_TOKEN or memory.remote.token_file instead at "),
             std::string::npos)
       << child->Log();
   EXPECT_EQ(child->Log().find(kLinkToken), std::string::npos);

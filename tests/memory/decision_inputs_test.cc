@@ -13,7 +13,8 @@
 #include "locomem/memory/decision_feedback.h"
 #include "locomem/memory/decision_log.h"
 #include "locomem/memory/ltm_store.h"
-#include "sqlite_edit.h"
+#include "locomem/stored_model.h"
+#include "support/sqlite_edit.h"
 #include "test_util.h"
 
 namespace locomem::memory {
@@ -180,7 +181,8 @@ TEST(DecisionInputs, AVersionFourFileGainsTheTableWhenOpened) {
     ASSERT_TRUE((*store)->AddDecision(r).ok());
   }
   ExecSql(path,
-          "DROP TABLE decision_inputs; DROP TABLE decision_feedback; UPDATE schema_version SET version = 4;");
+          "DROP TABLE decision_inputs; DROP TABLE decision_feedback; DROP TABLE decision_configs; "
+          "UPDATE schema_version SET version = 4;");
   {
     auto store = LtmStore::Open(path);
     ASSERT_TRUE(store.ok()) << store.status().ToString();
@@ -190,6 +192,75 @@ TEST(DecisionInputs, AVersionFourFileGainsTheTableWhenOpened) {
   auto log = OpenSqliteDecisionLog(path);
   ASSERT_TRUE(log.ok());
   EXPECT_TRUE((*log)->Inputs("site", "new").ok());
+  EXPECT_EQ((*log)->Verify("site")->records, 2);
+}
+
+TEST(DecisionInputs, KeepTheirReplayContextAndTheStoreKeepsConfigsAndModelsByTheirIds) {
+  TempDir dir;
+  const std::string path = dir.File("ltm.db");
+  std::string first_model_id;
+  {
+    auto store = LtmStore::Open(path);
+    ASSERT_TRUE(store.ok()) << store.status().ToString();
+    DecisionRecord r = Answer("with-context", 1.0);
+    auto kept = std::make_shared<DecisionInputs>(*r.inputs);
+    kept->context = R"({"version":1})";
+    r.inputs = kept;
+    ASSERT_TRUE((*store)->AddDecision(r).ok());
+    StoredModel m;
+    m.ns = "site";
+    m.body = "model one";
+    auto one = (*store)->PutModel(m);
+    ASSERT_TRUE(one.ok()) << one.status().ToString();
+    first_model_id = one->id;
+    m.body = "model two";
+    ASSERT_TRUE((*store)->PutModel(m).ok());
+  }
+  auto log = OpenSqliteDecisionLog(path);
+  ASSERT_TRUE(log.ok()) << log.status().ToString();
+  auto kept = (*log)->Inputs("site", "with-context");
+  ASSERT_TRUE(kept.ok()) << kept.status().ToString();
+  EXPECT_EQ(kept->context, R"({"version":1})");
+  EXPECT_EQ(kept->bytes(), static_cast<std::int64_t>(1000 + kept->context.size()));
+  // Every model version stays readable by the id a record names.
+  auto model = (*log)->Model("site", first_model_id);
+  ASSERT_TRUE(model.ok()) << model.status().ToString();
+  EXPECT_EQ(model->body, "model one");
+  EXPECT_EQ(model->version, 1);
+  EXPECT_EQ((*log)->Model("other", first_model_id).status().code(), StatusCode::kNotFound);
+  // A configuration is kept once under its hash.
+  ASSERT_TRUE((*log)->PutConfig("abc", "agent:\n  backend: local\n").ok());
+  ASSERT_TRUE((*log)->PutConfig("abc", "something else").ok());
+  EXPECT_EQ((*log)->Config("abc").value(), "agent:\n  backend: local\n");
+  EXPECT_EQ((*log)->Config("def").status().code(), StatusCode::kNotFound);
+}
+
+TEST(DecisionInputs, AVersionFiveFileGainsTheReplayContextWhenOpened) {
+  TempDir dir;
+  const std::string path = dir.File("v5.db");
+  {
+    auto store = LtmStore::Open(path);
+    ASSERT_TRUE(store.ok());
+    DecisionRecord r = Answer("old", 1.0);
+    ASSERT_TRUE((*store)->AddDecision(r).ok());
+  }
+  ExecSql(path,
+          "ALTER TABLE decision_inputs DROP COLUMN context; DROP TABLE decision_configs; "
+          "UPDATE schema_version SET version = 5;");
+  {
+    auto store = LtmStore::Open(path);
+    ASSERT_TRUE(store.ok()) << store.status().ToString();
+    DecisionRecord r = Answer("new", 2.0);
+    auto kept = std::make_shared<DecisionInputs>(*r.inputs);
+    kept->context = "ctx";
+    r.inputs = kept;
+    ASSERT_TRUE((*store)->AddDecision(r).ok());
+  }
+  auto log = OpenSqliteDecisionLog(path);
+  ASSERT_TRUE(log.ok());
+  EXPECT_EQ((*log)->Inputs("site", "old")->context, "") << "inputs kept before have no context";
+  EXPECT_EQ((*log)->Inputs("site", "new")->context, "ctx");
+  EXPECT_TRUE((*log)->PutConfig("h", "text").ok());
   EXPECT_EQ((*log)->Verify("site")->records, 2);
 }
 

@@ -9,7 +9,7 @@
 
 #include "locomem/memory/decision_log.h"
 #include "locomem/memory/ltm_store.h"
-#include "sqlite_edit.h"
+#include "support/sqlite_edit.h"
 #include "test_util.h"
 
 namespace locomem::memory {
@@ -355,7 +355,8 @@ TEST(DecisionStore, AVersionThreeFileGainsTheTableWhenOpened) {
     ASSERT_TRUE((*store)->Add(e).ok());
   }
   ExecSql(path,
-          "DROP TABLE decision_inputs; DROP TABLE decision_feedback; DROP TABLE decisions; UPDATE "
+          "DROP TABLE decision_inputs; DROP TABLE decision_feedback; DROP TABLE decision_configs; DROP TABLE "
+          "decisions; UPDATE "
           "schema_version SET version = 3;");
   EXPECT_EQ(OpenSqliteDecisionLog(path).status().code(), StatusCode::kFailedPrecondition);
   {

@@ -11,7 +11,7 @@
 
 #include "locomem/memory/embedded_memory.h"
 #include "locomem/memory/ltm_store.h"
-#include "sqlite_edit.h"
+#include "support/sqlite_edit.h"
 #include "test_util.h"
 
 namespace locomem::memory {
@@ -170,14 +170,14 @@ TEST(LtmModels, AVersionTwoFileIsUpgradedInPlace) {
   }
   // As version 2 wrote it: no models table.
   ExecSql(path,
-          "DROP TABLE models; DROP TABLE decision_inputs; DROP TABLE decision_feedback; DROP TABLE "
-          "decisions; UPDATE schema_version SET "
+          "DROP TABLE models; DROP TABLE decision_inputs; DROP TABLE decision_feedback; "
+          "DROP TABLE decision_configs; DROP TABLE decisions; UPDATE schema_version SET "
           "version = 2;");
   ASSERT_EQ(QueryInt(path, "SELECT count(*) FROM sqlite_master WHERE name = 'models'"), 0);
 
   auto store = LtmStore::Open(path);
   ASSERT_TRUE(store.ok()) << store.status().ToString();
-  EXPECT_EQ(QueryInt(path, "SELECT version FROM schema_version"), 5);
+  EXPECT_EQ(QueryInt(path, "SELECT version FROM schema_version"), 6);
   auto old = (*store)->Get("old");
   ASSERT_TRUE(old.ok()) << old.status().ToString();
   EXPECT_EQ(old->mode, Mode::kStairAscension);
@@ -201,12 +201,12 @@ TEST(LtmModels, AVersionOneFileIsUpgradedInPlace) {
   }
   ExecSql(path,
           "ALTER TABLE events DROP COLUMN frame_set; ALTER TABLE events DROP COLUMN label_source;"
-          "DROP TABLE models; DROP TABLE decision_inputs; DROP TABLE decision_feedback; DROP TABLE "
-          "decisions; UPDATE schema_version SET "
+          "DROP TABLE models; DROP TABLE decision_inputs; DROP TABLE decision_feedback; "
+          "DROP TABLE decision_configs; DROP TABLE decisions; UPDATE schema_version SET "
           "version = 1;");
   auto store = LtmStore::Open(path);
   ASSERT_TRUE(store.ok()) << store.status().ToString();
-  EXPECT_EQ(QueryInt(path, "SELECT version FROM schema_version"), 5);
+  EXPECT_EQ(QueryInt(path, "SELECT version FROM schema_version"), 6);
   EXPECT_EQ((*store)->Stats("site-a").value().front().events, 1);
   ASSERT_TRUE((*store)->PutModel(Model("site-a", kBody2)).ok());
   EXPECT_EQ((*store)->GetModel("site-a", ModelKind::kFusion).value().id, "fusion-v1-30acb34ad156");

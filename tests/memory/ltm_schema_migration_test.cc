@@ -9,7 +9,7 @@
 
 #include "locomem/frame_set.h"
 #include "locomem/memory/ltm_store.h"
-#include "sqlite_edit.h"
+#include "support/sqlite_edit.h"
 #include "test_util.h"
 
 namespace locomem::memory {
@@ -38,8 +38,8 @@ void WriteVersionOneFile(const std::string& path) {
   }
   ExecSql(path,
           "ALTER TABLE events DROP COLUMN frame_set; ALTER TABLE events DROP COLUMN label_source;"
-          "DROP TABLE models; DROP TABLE decision_inputs; DROP TABLE decision_feedback; DROP TABLE "
-          "decisions; UPDATE schema_version SET "
+          "DROP TABLE models; DROP TABLE decision_inputs; DROP TABLE decision_feedback; "
+          "DROP TABLE decision_configs; DROP TABLE decisions; UPDATE schema_version SET "
           "version = 1;");
 }
 

@@ -2,13 +2,15 @@
 # page written by the real binary from a real LTM file, loaded in headless
 # Chromium (label `chromium`: ctest -L chromium).
 add_executable(decision_report_unit_tests decision_report_test.cc)
-target_link_libraries(decision_report_unit_tests PRIVATE locomem_decision_report GTest::gtest_main)
+target_link_libraries(decision_report_unit_tests PRIVATE locomem_decision_report ${OpenCV_LIBS} GTest::gtest_main)
+target_include_directories(decision_report_unit_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 locomem_target_defaults(decision_report_unit_tests)
 gtest_discover_tests(decision_report_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 add_executable(decision_report_browser_tests decision_report_browser_test.cc)
 target_link_libraries(decision_report_browser_tests PRIVATE locomem_memory_store locomem_test_support
-                                                            SQLite::SQLite3 GTest::gtest_main)
+                                                            SQLite::SQLite3 ${OpenCV_LIBS} GTest::gtest_main)
+target_include_directories(decision_report_browser_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_include_directories(decision_report_browser_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../memory)
 locomem_target_defaults(decision_report_browser_tests)
 add_dependencies(decision_report_browser_tests locomem)

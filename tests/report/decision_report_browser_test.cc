@@ -10,10 +10,16 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <memory>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <vector>
 
+#include "locomem/digest.h"
+#include "locomem/memory/decision_inputs.h"
 #include "locomem/memory/ltm_store.h"
 #include "report_records.h"
-#include "sqlite_edit.h"
+#include "support/sqlite_edit.h"
 #include "support/installed.h"
 #include "support/process.h"
 #include "test_util.h"
@@ -27,6 +33,15 @@ using memory::testing::TempDir;
 constexpr char kChromium[] = "/usr/bin/chromium";
 constexpr double kT0 = 1766644587.0;  // 2025-12-25T06:36:27Z
 constexpr int kShiftRecords = 40;
+
+/// A 3x3 grid image as the glasses send it.
+std::string GridJpeg() {
+  cv::Mat grid(288, 384, CV_8UC3, cv::Scalar(30, 140, 90));
+  cv::rectangle(grid, cv::Rect(128, 96, 128, 96), cv::Scalar(20, 20, 200), cv::FILLED);
+  std::vector<uchar> bytes;
+  cv::imencode(".jpg", grid, bytes);
+  return std::string(bytes.begin(), bytes.end());
+}
 
 std::size_t Count(const std::string& haystack, const std::string& needle) {
   std::size_t n = 0;
@@ -52,6 +67,13 @@ class DecisionReportBrowserTest : public ::testing::Test {
       memory::DecisionRecord r = ReportRecord("ev-" + std::to_string(i), "shift-7", t, mode, 0.5 + 0.01 * i);
       if (i == 15) r = Replaced(r, Mode::kVerticalLadderDown, Mode::kStairDescension);
       if (i == 26) r = Conservative(r, Mode::kConstructionLadderDown);
+      // Two answers kept their grid; the second's bytes were altered after it.
+      if (i == 15 || i == 26) {
+        auto kept = std::make_shared<memory::DecisionInputs>();
+        kept->grid = GridJpeg();
+        r.grid_sha256 = Sha256Hex(i == 15 ? kept->grid : std::string("other bytes"));
+        r.inputs = std::move(kept);
+      }
       if (i == 30) r.degraded = true;
       if (i == 33) r.revisions.push_back({Mode::kStairAscension, 0.91, t + 2.5, "openai"});
       if (i == 36) {
@@ -140,7 +162,10 @@ TEST_F(DecisionReportBrowserTest, ChromiumRendersOneRowPerDecisionAndRunsTheScri
   EXPECT_EQ(dom.out.find("other-"), std::string::npos);
   // The hostile command stayed text: neither its script nor its handler ran.
   EXPECT_EQ(dom.out.find("data-pwned=\""), std::string::npos);
-  EXPECT_EQ(Count(dom.out, "<img"), 0u);
+  // The kept grid as a thumbnail (the page's CSP allows data: images only).
+  EXPECT_EQ(Count(dom.out, "<img class=\"thumb\" src=\"data:image/jpeg;base64,"), 1u) << dom.out;
+  EXPECT_EQ(Count(dom.out, "<img"), 1u);
+  EXPECT_EQ(Count(dom.out, "kept inputs ALTERED"), 1u);
   EXPECT_NE(dom.out.find("&lt;script&gt;document.body.setAttribute"), std::string::npos);
   EXPECT_NE(dom.out.find(">intact</span>"), std::string::npos);
   ExpectNoConsoleErrors(dom);

@@ -5,10 +5,13 @@
 
 #include <gtest/gtest.h>
 
+#include <opencv2/imgcodecs.hpp>
 #include <string>
+#include <vector>
 
 #include "decision_report_chart.h"
 #include "report_records.h"
+#include "report_thumbnails.h"
 
 namespace locomem::cli {
 namespace {
@@ -176,6 +179,42 @@ TEST(DecisionReport, ChartSampleKeepsEveryFlaggedDecisionInOrder) {
   }
   EXPECT_EQ(flagged, 10u);
   EXPECT_EQ(report_detail::ChartSample(sorted, 1000).size(), 500u);
+}
+
+TEST(DecisionReport, KeptInputsShowAThumbnailAndAlteredOnesSaySo) {
+  std::vector<memory::DecisionRecord> records;
+  for (int i = 0; i < 3; ++i)
+    records.push_back(ReportRecord("ev-" + std::to_string(i), "shift-7", 100.0 + i));
+  records[1].event_id = "ev-<1>";
+  ReportInput in = Input(records);
+  in.thumbnails["ev-<1>"] = ReportThumbnail{"\xff\xd8jpeg", "frame 1 of 9", false};
+  in.thumbnails["ev-2"] = ReportThumbnail{"", "", true};
+  in.thumbnails_left_out = 4;
+  const std::string page = RenderDecisionReport(in);
+  EXPECT_EQ(Count(page, "<img class='thumb' src='data:image/jpeg;base64,/9hqcGVn'"), 1u) << page;
+  EXPECT_NE(page.find("alt='frame 1 of 9 of ev-&lt;1&gt;'"), std::string::npos);
+  EXPECT_EQ(Count(page, "kept inputs ALTERED"), 1u);
+  EXPECT_EQ(Count(page, "inputs not kept"), 1u);
+  EXPECT_NE(page.find("id='thumbnails-left-out'>4 more decisions"), std::string::npos);
+}
+
+TEST(ReportThumbnails, AreSmallJpegsOfTheGridOrOfTheFirstFrame) {
+  cv::Mat grid(288, 384, CV_8UC3, cv::Scalar(40, 120, 200));
+  std::vector<uchar> encoded;
+  ASSERT_TRUE(cv::imencode(".jpg", grid, encoded));
+  const std::string jpeg(encoded.begin(), encoded.end());
+  auto t = MakeThumbnail(jpeg);
+  ASSERT_TRUE(t.ok()) << t.status().ToString();
+  EXPECT_EQ(t->caption, "the 3x3 grid");
+  const cv::Mat back = cv::imdecode(std::vector<uchar>(t->jpeg.begin(), t->jpeg.end()), cv::IMREAD_COLOR);
+  ASSERT_FALSE(back.empty());
+  EXPECT_EQ(back.cols, 240);
+  EXPECT_EQ(back.rows, 180);
+  // Nine frames sent one by one: the first of them.
+  std::string frames;
+  for (int i = 0; i < 9; ++i) frames += jpeg;
+  EXPECT_EQ(MakeThumbnail(frames)->caption, "frame 1 of 9");
+  EXPECT_EQ(MakeThumbnail("not an image").status().code(), StatusCode::kInvalidArgument);
 }
 
 TEST(DecisionReport, UtcIso8601) {

@@ -4,93 +4,21 @@
 // lists, shows, exports and verifies it, and names the record edited in the
 // file behind its back.
 #include <gtest/gtest.h>
+#include <httplib.h>
 #include <sqlite3.h>
 
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "locomem/digest.h"
-#include "prediction_test_util.h"
-#include "support/process.h"
+#include "decisions_fixture.h"
+#include "locomem/v1/decisions.grpc.pb.h"
 
 namespace locomem::testing {
 namespace {
-
-constexpr char kGatewayToken[] = "decisions-gateway-token-0123456789";
-
-struct CliRun {
-  int code = -1;
-  std::string out;
-};
-
-class DecisionsServiceTest : public ::testing::Test {
- protected:
-  void SetUp() override { StartServer(""); }
-
-  /// The service, with `decisions_yaml` (the `decisions:` section) when not empty.
-  void StartServer(const std::string& decisions_yaml) {
-    PredictionServer::Options o;
-    o.env["LOCOMEM_API_TOKENS"] = std::string("gw-a:gateway:") + kGatewayToken;
-    if (!decisions_yaml.empty()) {
-      config_dir_ = MakeTempDir("locomem-decisions-config");
-      const std::string config = config_dir_ + "/prediction.yaml";
-      std::ofstream(config) << "decisions:\n" << decisions_yaml;
-      o.extra_args = {"--config", config};
-    }
-    server_ = PredictionServer::Start(o);
-    ASSERT_NE(server_, nullptr);
-    db_ = server_->dir() + "/prediction.db";
-  }
-
-  /// One prediction over gRPC as the gateway; returns its event id.
-  std::string Predict(const std::string& session, double t, const std::string& command, Mode mode) {
-    auto stub = server_->Stub();
-    grpc::ClientContext ctx;
-    ctx.set_deadline(DeadlineIn(30));
-    ctx.AddMetadata("authorization", std::string("Bearer ") + kGatewayToken);
-    v1::PredictRequest req = MakeRequest(session, t, command, mode);
-    last_grid_sha256_ = Sha256Hex(req.grid());
-    last_grid_ = req.grid();
-    v1::PredictResult res;
-    const grpc::Status s = stub->Predict(&ctx, req, &res);
-    EXPECT_TRUE(s.ok()) << s.error_message();
-    return res.event_id();
-  }
-
-  CliRun Cli(const std::vector<std::string>& args) {
-    ChildProcess::Options o;
-    o.path = BinaryPath("clients/cli/locomem");
-    o.args = {"decisions", "--db", db_};
-    o.args.insert(o.args.end(), args.begin(), args.end());
-    const std::string out_file = server_->dir() + "/cli" + std::to_string(runs_) + ".out";
-    o.stdout_file = out_file;
-    o.log_file = server_->dir() + "/cli" + std::to_string(runs_++) + ".err";
-    std::string err;
-    auto child = ChildProcess::Start(o, &err);
-    CliRun run;
-    if (!child) {
-      ADD_FAILURE() << err;
-      return run;
-    }
-    run.code = child->Wait(std::chrono::seconds(60)).value_or(-1);
-    std::ifstream in(out_file);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    run.out = ss.str();
-    if (run.code != 0) run.out += child->Log();
-    return run;
-  }
-
-  std::unique_ptr<PredictionServer> server_;
-  std::string db_;
-  std::string last_grid_sha256_;  ///< of the grid bytes the last Predict sent
-  std::string last_grid_;         ///< those bytes
-  std::string config_dir_;
-  int runs_ = 0;
-};
 
 TEST_F(DecisionsServiceTest, EveryAnswerIsRecordedAndTheToolsReadAndVerifyIt) {
   const double t0 =
@@ -155,6 +83,38 @@ TEST_F(DecisionsServiceTest, EveryAnswerIsRecordedAndTheToolsReadAndVerifyIt) {
   EXPECT_NE(corrected.out.find("feedback:           Stair Descension, by gw-a at "), std::string::npos)
       << corrected.out;
   EXPECT_NE(corrected.out.find("on record seq 2"), std::string::npos) << corrected.out;
+  // The API's reads of the record carry its feedback too.
+  {
+    auto stub = v1::DecisionService::NewStub(server_->Channel());
+    grpc::ClientContext ctx;
+    ctx.set_deadline(DeadlineIn(30));
+    ctx.AddMetadata("authorization", std::string("Bearer ") + kGatewayToken);
+    v1::GetDecisionRequest get;
+    get.set_event_id(b);
+    v1::DecisionRecord record;
+    const grpc::Status s = stub->GetDecision(&ctx, get, &record);
+    ASSERT_TRUE(s.ok()) << s.error_message();
+    ASSERT_EQ(record.feedback_size(), 1);
+    EXPECT_EQ(record.feedback(0).confirmed_mode(), v1::STAIR_DESCENSION);
+    EXPECT_EQ(record.feedback(0).principal(), "gw-a");
+    EXPECT_EQ(record.feedback(0).decision_seq(), 2);
+    EXPECT_EQ(record.feedback(0).decision_sha256(), record.record_sha256());
+  }
+  {
+    httplib::Client http("127.0.0.1", server_->http_port());
+    auto r = http.Get(("/v1/decisions/" + b).c_str(),
+                      httplib::Headers{{"Authorization", std::string("Bearer ") + kGatewayToken}});
+    ASSERT_TRUE(r);
+    ASSERT_EQ(r->status, 200) << r->body;
+    const auto j = nlohmann::json::parse(r->body);
+    ASSERT_EQ(j["feedback"].size(), 1u) << r->body;
+    EXPECT_EQ(j["feedback"][0]["confirmed_mode"], "Stair Descension");
+    EXPECT_EQ(j["feedback"][0]["decision_sha256"], j["record_sha256"]);
+    auto a_read = http.Get(("/v1/decisions/" + a).c_str(),
+                           httplib::Headers{{"Authorization", std::string("Bearer ") + kGatewayToken}});
+    ASSERT_TRUE(a_read);
+    EXPECT_EQ(nlohmann::json::parse(a_read->body)["feedback"].size(), 0u) << a_read->body;
+  }
 
   CliRun unknown = Cli({"show", "no-such-event"});
   EXPECT_EQ(unknown.code, 1);
@@ -177,7 +137,7 @@ TEST_F(DecisionsServiceTest, EveryAnswerIsRecordedAndTheToolsReadAndVerifyIt) {
 TEST_F(DecisionsServiceTest, HelpNamesEverySubcommand) {
   CliRun help = Cli({"--help"});
   EXPECT_EQ(help.code, 0) << help.out;
-  for (const char* sub : {"list", "show", "export", "verify", "inputs", "prune-inputs"}) {
+  for (const char* sub : {"list", "show", "export", "verify", "inputs", "prune-inputs", "report", "replay"}) {
     EXPECT_NE(help.out.find(sub), std::string::npos) << sub << " in " << help.out;
   }
 }

@@ -96,7 +96,8 @@ TEST_F(ConfigCli, EverySectionRejectsAnUnknownKeyInTheOneFormat) {
       {kPrediction, "security:\n  tls: {certfile: x}\n",
        "config: unknown key 'security.tls.certfile' (known: cert_file,"},
       {kMemory, "lisen: x\n", "config: unknown key 'lisen' (known: listen, db,"},
-      {kMemory, "stm:\n  shard: 2\n", "config: unknown key 'stm.shard' (known: store, postgres_connections, retention_seconds,"},
+      {kMemory, "stm:\n  shard: 2\n",
+       "config: unknown key 'stm.shard' (known: store, postgres_connections, retention_seconds,"},
       {kMemory, "ltm:\n  hnsw: {mm: 3}\n",
        "config: unknown key 'ltm.hnsw.mm' (known: m, ef_construction, ef_search, initial_capacity)"},
       {kMemory, "security:\n  rate_limit: {clients: {}}\n",
@@ -226,6 +227,45 @@ TEST_F(ConfigCli, MemoryPrintConfigShowsOverridesAndRedactsSecrets) {
                    "'sometimes'"),
       std::string::npos)
       << bad.log;
+}
+
+// What --print-config prints is a configuration file that reads back as the
+// same configuration (the decision records store it for replays), secrets
+// redacted included; a real secret in the file is refused.
+TEST_F(ConfigCli, ThePrintedConfigurationReadsBackAsTheSame) {
+  const std::map<std::string, std::string> env = {
+      {"LOCOMEM_MEMORY_TOKEN", kMemoryToken}, {"LOCOMEM_API_TOKENS", std::string("ops:admin:") + kApiToken}};
+  const std::string file = Write("p.yaml",
+                                 "decisions:\n  prune_interval_s: 120\nagent:\n  llm:\n    extra_headers: "
+                                 "[\"X-Site: a\"]\n");
+  for (const char* binary : {kPrediction, kMemory}) {
+    const bool prediction = std::string(binary) == kPrediction;
+    const Outcome first = Run(binary,
+                              prediction ? std::vector<std::string>{"--config", file, "--print-config"}
+                                         : std::vector<std::string>{"--print-config"},
+                              env);
+    ASSERT_EQ(first.code, 0) << binary << first.log;
+    // The trailing comment line names the fusion model; the rest is the file.
+    const std::string printed = first.out.substr(0, first.out.find("\n#") + 1);
+    const Outcome again = Run(binary, {"--config", Write("printed.yaml", printed), "--print-config"}, env);
+    ASSERT_EQ(again.code, 0) << binary << again.log << "\n" << printed;
+    EXPECT_EQ(again.out, first.out) << binary;
+    if (prediction) {
+      const YAML::Node c = YAML::Load(printed);
+      EXPECT_EQ(c["decisions"]["prune_interval_s"].as<int>(), 120);
+      ASSERT_TRUE(c["agent"]["llm"]["extra_headers"].IsSequence());
+      EXPECT_EQ(c["agent"]["llm"]["extra_headers"][0].as<std::string>(), "<redacted>");
+    }
+  }
+  const Outcome token =
+      Run(kPrediction,
+          {"--config", Write("t.yaml", std::string("memory:\n  remote:\n    token: ") + kMemoryToken + "\n"),
+           "--print-config"});
+  EXPECT_EQ(token.code, 2);
+  EXPECT_NE(token.log.find("config: 'memory.remote.token' is a secret, not read from the configuration file: "
+                           "set LOCOMEM_MEMORY_TOKEN"),
+            std::string::npos)
+      << token.log;
 }
 
 TEST_F(ConfigCli, TheShippedConfigFilesLoad) {

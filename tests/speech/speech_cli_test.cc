@@ -4,6 +4,8 @@
 // `locomem predict --audio` and `locomem eval --audio-dir` use it.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +16,7 @@
 
 #include "locomem/agent/speech/word_errors.h"
 #include "locomem/synth/speech.h"
+#include "support/fake_openai_server.h"
 #include "support/installed.h"
 #include "support/process.h"
 
@@ -160,6 +163,50 @@ TEST_F(SpeechCliTest, SynthSpeaksTranscribeHearsPredictAndEvalUseIt) {
                 out),
             0);
   EXPECT_NE(out.find("no utterance for event " + first), std::string::npos) << out;
+}
+
+/// One second of a 440 Hz tone, 16 kHz mono 16-bit PCM WAV.
+std::string ToneWav() {
+  const int rate = 16000, n = rate;
+  std::string pcm;
+  for (int i = 0; i < n; ++i) {
+    const auto v = static_cast<std::int16_t>(8000 * std::sin(2 * M_PI * 440.0 * i / rate));
+    pcm.push_back(static_cast<char>(v & 0xff));
+    pcm.push_back(static_cast<char>((v >> 8) & 0xff));
+  }
+  auto u32 = [](std::uint32_t v) { return std::string{char(v), char(v >> 8), char(v >> 16), char(v >> 24)}; };
+  auto u16 = [](std::uint16_t v) { return std::string{char(v), char(v >> 8)}; };
+  return "RIFF" + u32(36 + static_cast<std::uint32_t>(pcm.size())) + "WAVEfmt " + u32(16) + u16(1) + u16(1) +
+         u32(rate) + u32(rate * 2) + u16(2) + u16(16) + "data" + u32(static_cast<std::uint32_t>(pcm.size())) +
+         pcm;
+}
+
+// `locomem transcribe` reads its configuration as every subcommand does: the
+// file, then the environment (here the recogniser's API key).
+TEST(TranscribeCli, TakesTheRecognisersKeyFromTheEnvironment) {
+  FakeOpenAiServer fake;
+  fake.SetDefault(FakeOpenAiServer::Transcription("climbing down the ladder"), kTranscriptionsPath);
+  const fs::path dir = fs::temp_directory_path() / ("locomem-transcribe-env-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "clip.wav", std::ios::binary) << ToneWav();
+  std::ofstream(dir / "agent.yaml") << "speech:\n  recognizer: openai\n  fallback:\n    enabled: false\n"
+                                    << "  openai:\n    base_url: " << fake.base_url() << "\n";
+  ChildProcess::Options o;
+  o.path = BinaryPath("clients/cli/locomem");
+  o.args = {"transcribe", "--config", (dir / "agent.yaml").string(), (dir / "clip.wav").string()};
+  o.env = {{"LOCOMEM_ASR_API_KEY", "sk-from-the-environment-0123"}, {"OPENAI_API_KEY", ""}};
+  o.log_file = (dir / "log.txt").string();
+  std::string err;
+  auto child = ChildProcess::Start(o, &err);
+  ASSERT_NE(child, nullptr) << err;
+  const auto code = child->Wait(std::chrono::seconds(60));
+  const std::string log = child->Log();
+  EXPECT_EQ(code.value_or(-1), 0) << log;
+  EXPECT_NE(log.find("climbing down the ladder"), std::string::npos) << log;
+  const auto requests = fake.requests();
+  ASSERT_FALSE(requests.empty()) << log;
+  EXPECT_EQ(requests.front().header("Authorization"), "Bearer sk-from-the-environment-0123");
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -212,6 +212,18 @@ Status Section::CheckKeys(const std::vector<std::string>& known) const {
   return Status::Ok();
 }
 
+Status Section::SecretShown(std::string_view key, const std::string* value, std::string_view source) const {
+  std::string shown;
+  LOCOMEM_RETURN_IF_ERROR(String(key, &shown));
+  // The message never repeats the value: it is a secret.
+  if (!shown.empty() && shown != "<redacted>")
+    return InvalidArgument("config: '" + KeyPath(key) +
+                           "' is a secret, not read from the configuration file: set " + std::string(source) +
+                           " instead" + Where(Get(key)));
+  Bind(key, [value] { return YAML::Node(value->empty() ? "" : "<redacted>"); });
+  return Status::Ok();
+}
+
 void Section::Bind(std::string_view key, Recorder::Render render) const {
   if (context_->recorder != nullptr) context_->recorder->Bind(KeyPath(key), std::move(render));
 }

@@ -5,9 +5,11 @@
 namespace locomem::service {
 
 Status ParseRemoteMemorySection(const config::Section& s, RemoteMemorySecurity* out) {
-  LOCOMEM_RETURN_IF_ERROR(s.CheckKeys({"tls", "token_file"}));
+  LOCOMEM_RETURN_IF_ERROR(s.CheckKeys({"tls", "token_file", "token"}));
   LOCOMEM_RETURN_IF_ERROR(s.String("token_file", &out->token_file));
-  s.Bind("token", [out] { return YAML::Node(out->token.empty() ? "" : "<redacted>"); });
+  // The token itself comes from the environment or token_file.
+  LOCOMEM_RETURN_IF_ERROR(
+      s.SecretShown("token", &out->token, "LOCOMEM_MEMORY_TOKEN or " + s.KeyPath("token_file")));
   const config::Section tls = s.Child("tls");
   LOCOMEM_RETURN_IF_ERROR(tls.CheckKeys({"ca_file", "cert_file", "key_file", "server_name"}));
   LOCOMEM_RETURN_IF_ERROR(tls.String("ca_file", &out->tls.ca_file));

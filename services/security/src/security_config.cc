@@ -23,7 +23,8 @@ Status ParseRules(const config::Section& s, std::string_view key, std::map<std::
 }  // namespace
 
 Status ParseSecuritySection(const config::Section& s, SecurityConfig* cfg) {
-  LOCOMEM_RETURN_IF_ERROR(s.CheckKeys({"tls", "tokens_file", "grpc_access", "http_access", "rate_limit"}));
+  LOCOMEM_RETURN_IF_ERROR(
+      s.CheckKeys({"tls", "tokens_file", "grpc_access", "http_access", "rate_limit", "api_tokens"}));
   const config::Section tls = s.Child("tls");
   LOCOMEM_RETURN_IF_ERROR(tls.CheckKeys({"cert_file", "key_file", "client_ca_file", "require_client_cert"}));
   LOCOMEM_RETURN_IF_ERROR(tls.String("cert_file", &cfg->tls.cert_file));
@@ -41,7 +42,8 @@ Status ParseSecuritySection(const config::Section& s, SecurityConfig* cfg) {
   LOCOMEM_RETURN_IF_ERROR(rl.Int("max_keys", &max_keys, 1));
   cfg->client_rate.max_keys = cfg->session_rate.max_keys = max_keys;
   rl.Bind("max_keys", [cfg] { return YAML::Node(cfg->client_rate.max_keys); });
-  s.Bind("api_tokens", [cfg] { return YAML::Node(cfg->api_tokens.empty() ? "" : "<redacted>"); });
+  LOCOMEM_RETURN_IF_ERROR(
+      s.SecretShown("api_tokens", &cfg->api_tokens, "LOCOMEM_API_TOKENS or " + s.KeyPath("tokens_file")));
   return Status::Ok();
 }
 

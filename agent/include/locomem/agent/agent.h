@@ -21,6 +21,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "locomem/agent/agent_config.h"
 #include "locomem/agent/cascade/cascade_coordinator.h"
@@ -29,6 +30,8 @@
 #include "locomem/agent/pipeline.h"
 #include "locomem/agent/speech/speech_recognizer.h"
 #include "locomem/ids.h"
+#include "locomem/memory/decision.h"
+#include "locomem/memory/decision_inputs.h"
 #include "locomem/memory/memory_backend.h"
 #include "locomem/status.h"
 
@@ -85,6 +88,22 @@ struct AgentAnswer {
   double asr_ms = -1.0;                        ///< recognising the audio; < 0 without audio
 };
 
+/// Agent::Replay's options.
+struct ReplayOptions {
+  /// The largest difference of any probability still counted as the same.
+  double tolerance = 1e-6;
+  /// The site's fusion model the record names (DecisionLog::Model); null:
+  /// the configured cold model (a record whose namespace had none stored).
+  std::shared_ptr<const local::FusionModel> site_model;
+};
+
+/// A stored decision run again (docs/DECISIONS.md, Replay).
+struct ReplayOutcome {
+  memory::DecisionRecord replayed;          ///< the record the replay would write (no chain fields)
+  std::vector<std::string> differences;     ///< what differs from the stored record; empty: the same answer
+  double max_probability_difference = 0.0;  ///< over every source's distribution and the final probability
+};
+
 class Agent {
  public:
   /// Builds every part. Errors name the failing part (INVALID_ARGUMENT for
@@ -139,6 +158,17 @@ class Agent {
   /// so a caller learns nothing about other tenants' events.
   Result<LtmEvent> Feedback(const std::string& event_id, Mode mode, const FeedbackScope& scope = {},
                             std::optional<Deadline> deadline = {});
+
+  /// Runs a stored decision again with its kept inputs: the same frames and
+  /// words, and what memory answered then (the replay context), through the
+  /// pipeline of the record's backend under this agent's config. Reads and
+  /// writes no memory. Compares every evidence source, the fused and final
+  /// answer, the guard's action and the confirmation flag.
+  /// FAILED_PRECONDITION: inputs kept without a replay context, or an LLM's
+  /// answer (not reproducible bit for bit); DATA_LOSS: the inputs do not
+  /// match the record's hashes; otherwise the pipeline's errors.
+  Result<ReplayOutcome> Replay(const memory::DecisionRecord& record, const memory::DecisionInputs& inputs,
+                               const ReplayOptions& options = {});
 
   /// Sessions with per-session state in the pipelines, after forgetting
   /// those idle past PipelineConfig::session_idle_eviction.

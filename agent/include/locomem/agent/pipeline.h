@@ -142,6 +142,11 @@ struct DeferredStore {
   std::optional<PreviousMode> previous_mode;  ///< what the guard compared against
   std::int64_t cycles_so_far = 0;             ///< the session's cycles before this event
   bool degraded = false;                      ///< memory was unreachable during the run
+  /// A decision replay (Agent::Replay): every memory answer of the run is
+  /// here and memory is not read; `retrieved` is the refinement's LTM answer
+  /// (unset: the run did not query LTM).
+  bool recorded = false;
+  std::optional<std::vector<LtmHit>> retrieved;
 };
 
 struct PredictionResult {

@@ -142,6 +142,13 @@ class Section {
     return Invalid(key, OneOf(labels), text);
   }
 
+  /// A secret that is never read from the file (it comes from `source`, an
+  /// environment variable or a file key): `key` may hold only what
+  /// --print-config shows for it ("" or "<redacted>"), so that the printed
+  /// configuration reads back; a real value is INVALID_ARGUMENT naming
+  /// `source`. Prints `*value` redacted. The caller lists `key` in CheckKeys.
+  Status SecretShown(std::string_view key, const std::string* value, std::string_view source) const;
+
   /// Binds `key` to a custom render (values parsed by hand).
   void Bind(std::string_view key, Recorder::Render render) const;
   /// INVALID_ARGUMENT in the one format for `key` (checks done by the caller).

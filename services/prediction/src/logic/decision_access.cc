@@ -125,6 +125,14 @@ Result<memory::DecisionFeedback> DecisionAccess::LinkFeedback(const std::string&
   return f;
 }
 
+Status DecisionAccess::RecordConfig(const std::string& sha256, const std::string& text) {
+  LOCOMEM_RETURN_IF_ERROR(CheckAvailable());
+  LOCOMEM_ASSIGN_OR_RETURN(auto log, Acquire());
+  const Status put = log->PutConfig(sha256, text);
+  Release(std::move(log));
+  return put;
+}
+
 Result<std::vector<memory::DecisionFeedback>> DecisionAccess::FeedbackOf(const std::string& ns,
                                                                          const std::string& event_id) {
   LOCOMEM_RETURN_IF_ERROR(CheckAvailable());

@@ -187,6 +187,9 @@ void PredictionLogic::HashInputs(const v1::PredictRequest& request, agent::Predi
     kept->grid = grid;
     kept->audio = call.audio;
     d.inputs = std::move(kept);
+    if (request.grid().empty())
+      for (const auto& f : request.frames()) d.frame_sizes.push_back(static_cast<std::int64_t>(f.size()));
+    d.frame_working_side = options_.frame_limits.working_side;
   }
 }
 

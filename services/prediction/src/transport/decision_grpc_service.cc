@@ -72,8 +72,23 @@ grpc::Status DecisionGrpcService::GetDecision(grpc::ServerContext* ctx, const v1
     status = caller.status();
   } else {
     auto record = access_->Get(caller->get(), request->namespace_(), request->event_id());
-    if (record.ok()) ToProto(*record, reply);
     status = record.status();
+    if (record.ok()) {
+      ToProto(*record, reply);
+      // Who may see the record may see what was said about it.
+      auto feedback = access_->FeedbackOf(record->ns, record->event_id);
+      status = feedback.status();
+      if (feedback.ok()) {
+        for (const auto& f : *feedback) {
+          v1::DecisionFeedback* out = reply->add_feedback();
+          out->set_confirmed_mode(service::ToProto(f.confirmed_mode));
+          out->set_principal(f.principal);
+          out->set_at(f.at);
+          out->set_decision_seq(f.decision_seq);
+          out->set_decision_sha256(f.decision_sha256);
+        }
+      }
+    }
   }
   return Finish("GetDecision", status, start);
 }

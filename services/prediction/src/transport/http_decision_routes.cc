@@ -51,7 +51,10 @@ void HttpGateway::DecisionRoutes() {
                        LOCOMEM_ASSIGN_OR_RETURN(const std::string ns, ParseDecisionGetQuery(req.params));
                        LOCOMEM_ASSIGN_OR_RETURN(const memory::DecisionRecord record,
                                                 decisions.Get(caller, ns, req.matches[1]));
-                       return DecisionRecordJson(record);
+                       // Who may see the record may see what was said about it.
+                       LOCOMEM_ASSIGN_OR_RETURN(const auto feedback,
+                                                decisions.FeedbackOf(record.ns, record.event_id));
+                       return DecisionRecordJson(record, &feedback);
                      }));
 }
 

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <string_view>
 
+#include "locomem/memory/decision_feedback.h"
 #include "locomem/memory/decision_log.h"
 #include "locomem/mode_text.h"
 #include "locomem/prediction/rest_values.h"
@@ -73,8 +74,22 @@ Result<std::string> ParseDecisionGetQuery(const QueryParams& params) {
   return Value(params, "namespace").value_or("");
 }
 
-std::string DecisionRecordJson(const memory::DecisionRecord& record) {
-  return memory::DecisionJsonLine(record);
+std::string DecisionRecordJson(const memory::DecisionRecord& record,
+                               const std::vector<memory::DecisionFeedback>* feedback) {
+  std::string line = memory::DecisionJsonLine(record);
+  if (feedback == nullptr) return line;
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& f : *feedback) {
+    list.push_back({{"confirmed_mode", std::string(ModeName(f.confirmed_mode))},
+                    {"principal", f.principal},
+                    {"at", f.at},
+                    {"decision_seq", f.decision_seq},
+                    {"decision_sha256", f.decision_sha256}});
+  }
+  // Beside the body's keys, like the chain's two hashes: not part of what is hashed.
+  nlohmann::json j = nlohmann::json::parse(line);
+  j["feedback"] = std::move(list);
+  return j.dump();
 }
 
 std::string DecisionPageJson(const DecisionListPage& page) {

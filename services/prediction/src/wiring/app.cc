@@ -121,6 +121,13 @@ Status App::Start() {
   std::string no_records;
   std::shared_ptr<memory::DecisionRecorder> decisions = DecisionRecorderOf(store, &no_records);
   decision_access_ = DecisionAccessOf(decisions != nullptr, no_records);
+  if (decisions && decision_access_->available() && !cfg_.decisions.config_hash.empty()) {
+    // A replay runs under the configuration its record names.
+    if (Status s = decision_access_->RecordConfig(cfg_.decisions.config_hash, cfg_.decisions.config_text);
+        !s.ok())
+      spdlog::warn("decision records: the configuration was not stored (replays need --config): {}",
+                   s.ToString());
+  }
   if (decisions && decision_access_->available()) {
     // Inputs kept under an earlier policy are pruned too, whatever keep_inputs says now.
     memory::InputRetention retention;

@@ -126,6 +126,8 @@ Status ApplyDecisions(const Section& s, DecisionsConfig* c) {
   int prune_s = static_cast<int>(c->prune_interval.count());
   LOCOMEM_RETURN_IF_ERROR(s.Int("prune_interval_s", &prune_s, 1));
   c->prune_interval = std::chrono::seconds(prune_s);
+  // prune_s is a local: print the kept value.
+  s.Bind("prune_interval_s", [c] { return YAML::Node(c->prune_interval.count()); });
   return s.String("config_version", &c->config_version);
 }
 

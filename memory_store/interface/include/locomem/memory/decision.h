@@ -21,6 +21,7 @@
 
 #include "locomem/modes.h"
 #include "locomem/status.h"
+#include "locomem/stored_model.h"
 #include "locomem/types.h"
 
 namespace locomem::memory {
@@ -171,6 +172,9 @@ struct DecisionRecord {
   std::string recognizer;
   std::string grid_sha256;   ///< of the encoded grid bytes as received; empty when none
   std::string audio_sha256;  ///< of the audio bytes; empty without audio
+  /// Of the replay context kept with the inputs (DecisionInputs::context);
+  /// empty when no inputs were kept.
+  std::string memory_sha256;
   // --- evidence
   DecisionCondition condition = DecisionCondition::kStmLtm;
   std::vector<SourceDistribution> evidence;  ///< empty when the backend gives no distributions
@@ -215,6 +219,11 @@ struct DecisionContext {
   /// takes them if its outcome falls under the policy (KeepsInputs).
   std::shared_ptr<const DecisionInputs> inputs;
   KeepInputs keep_inputs = KeepInputs::kNone;
+  /// How `inputs` decode, for a replay: each frame's byte length when the
+  /// grid is nine frames one after another (empty: one grid image), and the
+  /// decoder's working side (agent::FrameLimits::working_side).
+  std::vector<std::int64_t> frame_sizes;
+  int frame_working_side = 0;
 };
 
 /// A filter over one namespace's records, newest capture time last.
@@ -287,6 +296,15 @@ class DecisionLog {
   /// The inputs kept beside an event's record; NOT_FOUND when it has no
   /// record or none were kept (or they were pruned).
   virtual Result<DecisionInputs> Inputs(const std::string& ns, const std::string& event_id) = 0;
+  /// The fitted model a record names (DecisionRecord::calibration_model_id):
+  /// every stored version is kept. NOT_FOUND when the namespace has no model
+  /// of that id (a cold default model is not stored).
+  virtual Result<StoredModel> Model(const std::string& ns, const std::string& model_id) = 0;
+  /// Stores the effective configuration records name by `sha256`
+  /// (DecisionRecord::config_hash); a second call with the same hash keeps the first.
+  virtual Status PutConfig(const std::string& sha256, const std::string& text) = 0;
+  /// The configuration of that hash; NOT_FOUND when none is stored.
+  virtual Result<std::string> Config(const std::string& sha256) = 0;
   /// Prunes kept inputs past the retention (against `now`, wall-clock
   /// seconds), then the oldest beyond the size cap. The records stay.
   virtual Result<InputsPruned> PruneInputs(const InputRetention& retention, double now) = 0;

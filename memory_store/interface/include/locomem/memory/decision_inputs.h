@@ -41,7 +41,14 @@ inline std::optional<KeepInputs> KeepInputsFromName(std::string_view name) {
 struct DecisionInputs {
   std::string grid;   ///< the grid image, or the nine frames' bytes one after another; may be empty
   std::string audio;  ///< the audio as received; empty without audio
-  [[nodiscard]] std::int64_t bytes() const { return static_cast<std::int64_t>(grid.size() + audio.size()); }
+  /// What a replay needs besides the bytes: how the frames were decoded and
+  /// what memory answered the run (the agent's replay context; opaque here).
+  /// Its SHA-256 is the record's memory_sha256. Empty for inputs kept
+  /// without one.
+  std::string context;
+  [[nodiscard]] std::int64_t bytes() const {
+    return static_cast<std::int64_t>(grid.size() + audio.size() + context.size());
+  }
 };
 
 /// True when `record`'s outcome falls under `policy`.

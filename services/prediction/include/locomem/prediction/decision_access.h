@@ -79,6 +79,9 @@ class DecisionAccess {
   /// UNIMPLEMENTED when the service keeps no records.
   Result<memory::DecisionFeedback> LinkFeedback(const std::string& ns, const std::string& event_id,
                                                 Mode confirmed, const std::string& principal);
+  /// Stores the effective configuration the service's records name, so a
+  /// replay can run under it (memory::DecisionLog::PutConfig).
+  Status RecordConfig(const std::string& sha256, const std::string& text);
   /// The feedback linked to an event's records, oldest first.
   Result<std::vector<memory::DecisionFeedback>> FeedbackOf(const std::string& ns,
                                                            const std::string& event_id);

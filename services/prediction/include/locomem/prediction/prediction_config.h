@@ -163,6 +163,9 @@ struct DecisionsConfig {
   /// SHA-256 of the effective configuration as --print-config prints it
   /// (secrets redacted); set by main(), not a key.
   std::string config_hash;
+  /// That configuration's text, stored under its hash so that a replay can
+  /// run under it (`locomem decisions replay`); set by main(), not a key.
+  std::string config_text;
 };
 
 struct PredictionConfig {

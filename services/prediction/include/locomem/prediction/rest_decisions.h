@@ -7,8 +7,10 @@
 
 #include <map>
 #include <string>
+#include <vector>
 
 #include "locomem/memory/decision.h"
+#include "locomem/memory/decision_feedback.h"
 #include "locomem/prediction/decision_access.h"
 #include "locomem/status.h"
 
@@ -28,8 +30,11 @@ Result<DecisionListRequest> ParseDecisionListQuery(const QueryParams& params);
 Result<std::string> ParseDecisionGetQuery(const QueryParams& params);
 
 /// One record as JSON: every field of its body, with prev_sha256 and
-/// record_sha256 (a line of `locomem decisions export --format jsonl`).
-std::string DecisionRecordJson(const memory::DecisionRecord& record);
+/// record_sha256 (a line of `locomem decisions export --format jsonl`), and
+/// with `feedback` (not null) a "feedback" list beside them: the confirmed
+/// modes linked to the event's records, oldest first.
+std::string DecisionRecordJson(const memory::DecisionRecord& record,
+                               const std::vector<memory::DecisionFeedback>* feedback = nullptr);
 
 /// {"decisions": [records as DecisionRecordJson], "next_page_token": "..."}.
 std::string DecisionPageJson(const DecisionListPage& page);
