@@ -192,7 +192,7 @@ components:
               enum: [PAYLOAD_TOO_LARGE, UNSUPPORTED_MEDIA_TYPE, URI_TOO_LONG, RANGE_NOT_SATISFIABLE, REQUEST_TIMEOUT, OVERLOADED]
     Condition:
       type: string
-      description: Memory condition of the ablation (default = deployment's); short names nomem, stm, stm+ltm are accepted too
+      description: Memory condition of the ablation (CONDITION_UNSPECIFIED = the deployment's); any case, and the names nomem, stm, stm+ltm, no_mem, stm_only, stm_ltm, stmonly are accepted too (docs/METHOD.md)
       enum: [CONDITION_UNSPECIFIED, NO_MEM, STM_ONLY, STM_LTM]
     LocomotionMode:
       type: string

@@ -180,11 +180,17 @@ Status ReadSpeech(const Section& s, speech::SpeechConfig& c) {
   return s.present() ? speech::ValidateSpeechConfig(c) : Status::Ok();
 }
 
-std::vector<std::pair<std::string, Condition>> ConditionNames() {
-  std::vector<std::pair<std::string, Condition>> out;
-  for (Condition c : {Condition::kNoMem, Condition::kStmOnly, Condition::kStmLtm})
-    out.emplace_back(std::string(ConditionName(c)), c);
-  return out;
+// Read through the one name table (locomem/condition.h), not Section::Enum,
+// so that a config accepts exactly the spellings a REST body or the CLI does.
+Status ReadCondition(const Section& s, PipelineConfig& p) {
+  std::string text(ConditionName(p.condition));
+  LOCOMEM_RETURN_IF_ERROR(s.String("condition", &text));
+  Condition* out = &p.condition;
+  s.Bind("condition", [out] { return YAML::Node(std::string(ConditionName(*out))); });
+  const auto c = ConditionFromName(text);
+  if (!c) return s.Invalid("condition", "one of " + AcceptedConditionNames(), text);
+  p.condition = *c;
+  return Status::Ok();
 }
 
 Status ReadGuard(const Section& g, AgentConfig& c) {
@@ -209,7 +215,7 @@ Status ReadGuard(const Section& g, AgentConfig& c) {
 
 Status ReadPipeline(const Section& s, AgentConfig& c) {
   PipelineConfig& p = c.pipeline;
-  LOCOMEM_RETURN_IF_ERROR(s.Enum("condition", &p.condition, ConditionNames()));
+  LOCOMEM_RETURN_IF_ERROR(ReadCondition(s, p));
   LOCOMEM_RETURN_IF_ERROR(s.String("namespace", &p.ns));
   LOCOMEM_RETURN_IF_ERROR(s.String("backend", &c.backend));
   LOCOMEM_RETURN_IF_ERROR(s.Int("ltm_top_k", &p.ltm_top_k, 1, 100));

@@ -108,26 +108,6 @@ void RedactUnreadable(std::vector<LtmHit>& hits, const RequestOptions& opts) {
 
 }  // namespace
 
-std::string_view ConditionName(Condition c) {
-  switch (c) {
-    case Condition::kNoMem:
-      return "nomem";
-    case Condition::kStmOnly:
-      return "stm";
-    case Condition::kStmLtm:
-      return "stm+ltm";
-  }
-  return "stm+ltm";
-}
-
-std::optional<Condition> ConditionFromName(std::string_view name) {
-  const std::string n = text::AsciiLower(text::Trim(name));
-  if (n == "nomem" || n == "no_mem" || n == "none") return Condition::kNoMem;
-  if (n == "stm" || n == "stmonly" || n == "stm_only") return Condition::kStmOnly;
-  if (n == "stm+ltm" || n == "stm_ltm" || n == "stmltm" || n == "full") return Condition::kStmLtm;
-  return std::nullopt;
-}
-
 double Clarity(const Scores& s, const PipelineConfig& cfg) {
   return cfg.clarity_w_vagueness * (1.0 - s.vagueness) + cfg.clarity_w_discrepancy * (1.0 - s.discrepancy) +
          cfg.clarity_w_confidence * s.confidence;

@@ -3,7 +3,6 @@
 
 #include <unistd.h>
 
-#include <cctype>
 #include <charconv>
 #include <chrono>
 #include <cstdio>
@@ -16,6 +15,7 @@
 #include "agent_config_file.h"
 #include "commands.h"
 #include "locomem/agent/agent_factory.h"
+#include "locomem/condition.h"
 #include "locomem/eval/folds.h"
 #include "locomem/eval/inprocess_predictor.h"
 #include "locomem/eval/json_output.h"
@@ -26,21 +26,18 @@
 namespace locomem::cli {
 namespace {
 
+// The comma list of --conditions, each read by the one condition name table
+// (locomem/condition.h) and kept under its canonical name, which the
+// predictors, reports and JSON output use.
 Result<std::vector<std::string>> ParseConditions(const std::string& text) {
   std::vector<std::string> out;
   std::stringstream ss(text);
   for (std::string item; std::getline(ss, item, ',');) {
-    std::string c;
-    for (char ch : item)
-      if (ch != ' ') c += static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-    if (c == "stmonly" || c == "stm_only") c = "stm";
-    if (c == "stm_ltm" || c == "stmltm") c = "stm+ltm";
-    if (c != "nomem" && c != "stm" && c != "stm+ltm") {
-      return InvalidArgument("unknown condition '" + item + "' (use nomem, stm, stm+ltm)");
-    }
+    LOCOMEM_ASSIGN_OR_RETURN(const Condition c, ParseCondition(item, "--conditions"));
+    const std::string name(ConditionName(c));
     for (const auto& seen : out)
-      if (seen == c) return InvalidArgument("condition '" + c + "' given twice");
-    out.push_back(c);
+      if (seen == name) return InvalidArgument("condition '" + name + "' given twice");
+    out.push_back(name);
   }
   if (out.empty()) return InvalidArgument("--conditions is empty");
   return out;
@@ -319,7 +316,8 @@ void AddEvalCommand(CLI::App& app, int& exit_code, const config::Environment& en
                   "labelled walk imported into LTM as confirmed events first");
   cmd->add_option("--audio-dir", args->audio_dir,
                   "evaluate from speech: DIR/<event id>.wav|.opus|.ogg replaces each event's command text");
-  cmd->add_option("--conditions", args->conditions, "comma list of nomem, stm, stm+ltm (default: all three)");
+  cmd->add_option("--conditions", args->conditions,
+                  "comma list of " + AcceptedConditionNames() + " (default: all three)");
   cmd->add_option("--backend", args->backend, "local | openai | cascade (default local)");
   cmd->add_flag("--no-guard", args->no_guard, "disable the safety guard (ablation)");
   cmd->add_flag(

@@ -17,41 +17,12 @@
 #include <string>
 
 #include "commands.h"
-#include "locomem/memory/embedded_memory.h"
+#include "locomem/memory/ltm_store.h"
 #include "locomem/modes.h"
-#include "locomem/service/remote_memory.h"
 #include "memory_link.h"
 
 namespace locomem::cli {
 namespace {
-
-struct MemoryCliOptions {
-  std::string target;
-  std::string db;
-  std::string index = "exact";
-  double timeout_seconds = 10.0;
-  MemoryLinkFlags link;  ///< TLS / token for --target
-};
-
-Result<std::shared_ptr<memory::MemoryBackend>> OpenBackend(const MemoryCliOptions& o) {
-  if (o.target.empty() == o.db.empty()) {
-    return InvalidArgument(
-        "give exactly one of --target HOST:PORT (memory service) or --db PATH (database file)");
-  }
-  if (!o.target.empty()) {
-    LOCOMEM_ASSIGN_OR_RETURN(
-        auto remote,
-        ConnectMemoryLink(o.target,
-                          std::chrono::milliseconds(static_cast<std::int64_t>(o.timeout_seconds * 1000)),
-                          o.link));
-    return std::shared_ptr<memory::MemoryBackend>(std::move(remote));
-  }
-  memory::EmbeddedMemoryConfig config;
-  config.db_path = o.db;
-  LOCOMEM_ASSIGN_OR_RETURN(config.ltm.index, memory::ParseIndexKind(o.index));
-  LOCOMEM_ASSIGN_OR_RETURN(auto embedded, memory::EmbeddedMemory::Open(std::move(config)));
-  return std::shared_ptr<memory::MemoryBackend>(std::move(embedded));
-}
 
 int Fail(const Status& s) {
   std::fprintf(stderr, "locomem memory: %s\n", s.ToString().c_str());
@@ -106,8 +77,8 @@ void PrintModel(const StoredModel& m) {
 
 /// Runs `body` against the opened backend; stores its exit code.
 template <typename F>
-void Run(const MemoryCliOptions& o, int& exit_code, F&& body) {
-  auto backend = OpenBackend(o);
+void Run(const MemoryOptions& o, int& exit_code, F&& body) {
+  auto backend = OpenMemory(o);
   if (!backend.ok()) {
     exit_code = Fail(backend.status());
     return;
@@ -118,17 +89,10 @@ void Run(const MemoryCliOptions& o, int& exit_code, F&& body) {
 }  // namespace
 
 void AddMemoryCommand(CLI::App& app, int& exit_code, const config::Environment& env) {
-  auto options = std::make_shared<MemoryCliOptions>();
+  auto options = std::make_shared<MemoryOptions>();
   CLI::App* memory_app = app.add_subcommand("memory", "Inspect and administer short- and long-term memory");
   memory_app->require_subcommand(1);
-  memory_app->add_option(
-      "--target", options->target,
-      "memory service address HOST:PORT, or a gRPC target URI (dns:///HOST:PORT, ipv4:...)");
-  memory_app->add_option("--db", options->db, "LTM database file (opened in this process)");
-  memory_app->add_option("--index", options->index, "vector index for --db: exact or hnsw")
-      ->check(CLI::IsMember({"exact", "hnsw"}));
-  memory_app->add_option("--timeout", options->timeout_seconds, "per-call deadline in seconds for --target");
-  AddMemoryLinkOptions(memory_app, &options->link, env);
+  AddMemoryOptions(memory_app, options.get(), env);
 
   auto add = [&](const char* name, const char* help) {
     CLI::App* sub = memory_app->add_subcommand(name, help);
@@ -263,7 +227,7 @@ void AddMemoryCommand(CLI::App& app, int& exit_code, const config::Environment& 
     });
   });
 
-  AddMemoryImportCommand(*memory_app, exit_code, env);
+  AddMemoryImportCommand(*memory_app, options, exit_code, env);
   AddMemoryFitCommand(*memory_app, exit_code, env);
   AddMemoryMigrateCommand(*memory_app, exit_code, env);
 }

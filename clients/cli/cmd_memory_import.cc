@@ -7,11 +7,13 @@
 // namespace (every prediction replica uses it), printing its weights and
 // out-of-fold figures.
 //
-//   locomem memory import --data DIR [--db PATH | --target HOST:PORT] [--namespace NS] [--limit N]
-//                         [--config FILE] [--no-fit]
+//   locomem memory [--db PATH | --target HOST:PORT] import --data DIR [--namespace NS] [--limit N]
+//                  [--config FILE] [--no-fit]
 //
-// Registered by the `memory` subcommand (cmd_memory.cc) through
-// AddMemoryImportCommand(memory_app, exit_code, env).
+// The memory is the group's (--db / --target and the link flags of `locomem
+// memory`, memory_link.h), given before or after `import`, as for every other
+// subcommand. Registered by the `memory` subcommand (cmd_memory.cc) through
+// AddMemoryImportCommand(memory_app, options, exit_code, env).
 #include <CLI/CLI.hpp>
 #include <iostream>
 #include <memory>
@@ -26,7 +28,6 @@
 #include "locomem/agent/local/fusion_fit.h"
 #include "locomem/agent/local/local_backend.h"
 #include "locomem/memory/embedded_memory.h"
-#include "locomem/service/remote_memory.h"
 #include "memory_link.h"
 
 namespace locomem::cli {
@@ -34,38 +35,27 @@ namespace {
 
 struct ImportArgs {
   std::string data;
-  std::string db;
-  std::string target;
   std::string ns = "default";
   std::size_t limit = 0;
-  int timeout_ms = 10000;
+  std::optional<int> timeout_ms;  ///< --timeout-ms: the deadline for --target in ms, over --timeout
   std::string config;
   bool no_fit = false;
-  MemoryLinkFlags link;  ///< TLS / token for --target
 };
 
-Result<std::shared_ptr<memory::MemoryBackend>> OpenMemory(const ImportArgs& a) {
-  if (!a.target.empty()) {
-    LOCOMEM_ASSIGN_OR_RETURN(auto remote,
-                             ConnectMemoryLink(a.target, std::chrono::milliseconds(a.timeout_ms), a.link));
-    if (!remote->Reachable()) return Unavailable("memory service at " + a.target + " is not reachable");
-    return std::shared_ptr<memory::MemoryBackend>(remote);
-  }
-  memory::EmbeddedMemoryConfig mc;
-  mc.db_path = a.db;
-  LOCOMEM_ASSIGN_OR_RETURN(auto mem, memory::EmbeddedMemory::Open(mc));
-  return std::shared_ptr<memory::MemoryBackend>(std::move(mem));
+// The import writes many events: a service that cannot be reached is reported
+// before any work instead of failing on the first write.
+Result<std::shared_ptr<memory::MemoryBackend>> OpenImportMemory(const MemoryOptions& o) {
+  LOCOMEM_ASSIGN_OR_RETURN(auto mem, OpenMemory(o));
+  if (!o.target.empty() && !mem->Reachable())
+    return Unavailable("memory service at " + o.target + " is not reachable");
+  return mem;
 }
 
-int RunImport(const ImportArgs& a, const config::Environment& env) {
-  if (a.db.empty() == a.target.empty()) {
-    std::cerr << "locomem memory import: give exactly one of --db PATH or --target HOST:PORT\n";
-    return 2;
-  }
-  auto mem = OpenMemory(a);
+int RunImport(const ImportArgs& a, const MemoryOptions& memory_options, const config::Environment& env) {
+  auto mem = OpenImportMemory(memory_options);
   if (!mem.ok()) {
     std::cerr << "locomem memory import: " << mem.status().ToString() << "\n";
-    return 1;
+    return mem.status().code() == StatusCode::kInvalidArgument ? 2 : 1;
   }
   auto cfg = LoadAgentConfigFile(a.config, env);
   if (!cfg.ok()) {
@@ -120,33 +110,27 @@ int RunImport(const ImportArgs& a, const config::Environment& env) {
 
 }  // namespace
 
-void AddMemoryImportCommand(CLI::App& memory_app, int& exit_code, const config::Environment& env) {
+void AddMemoryImportCommand(CLI::App& memory_app, std::shared_ptr<const MemoryOptions> options,
+                            int& exit_code, const config::Environment& env) {
   auto args = std::make_shared<ImportArgs>();
   CLI::App* cmd = memory_app.add_subcommand(
       "import",
-      "Import a labelled walk (data.json + images/) into LTM as confirmed events (site calibration)");
+      "Import a labelled walk (data.json + images/) into LTM as confirmed events (site calibration); "
+      "the memory is `locomem memory`'s --db PATH or --target HOST:PORT, before or after `import`");
+  // --db, --target, --index, --timeout and the link flags are the group's.
+  cmd->fallthrough();
   cmd->add_option("--data", args->data, "Directory with data.json and images/<id>.jpg")->required();
-  auto* db = cmd->add_option("--db", args->db, "SQLite LTM file of an embedded deployment");
-  auto* target = cmd->add_option("--target", args->target, "host:port of a running locomem-memory service");
-  db->excludes(target);
   cmd->add_option("--namespace", args->ns, "LTM namespace (site)")->capture_default_str();
   cmd->add_option("--limit", args->limit, "Import only the first N events (0 = all)");
-  cmd->add_option("--timeout-ms", args->timeout_ms, "Per-call timeout with --target")->capture_default_str();
+  cmd->add_option("--timeout-ms", args->timeout_ms,
+                  "Per-call timeout with --target in ms (default: --timeout)");
   cmd->add_option("--config", args->config,
                   "agent YAML (the mapping under a service's `agent:` key): embedders, local backend");
   cmd->add_flag("--no-fit", args->no_fit, "Import the events only; do not fit and store the fusion model");
-  AddMemoryLinkOptions(cmd, &args->link, env);
-  // `locomem memory --db PATH import ...` and `locomem memory --target HOST:PORT
-  // import ...`: the command's own --db / --target count here too, as they
-  // do for every other subcommand of `locomem memory`.
-  CLI::App* parent = &memory_app;
-  cmd->callback([args, parent, &exit_code, &env] {
-    ImportArgs a = *args;
-    for (const auto& [name, field] : {std::pair{"--db", &a.db}, std::pair{"--target", &a.target}}) {
-      const CLI::Option* given = parent->get_option_no_throw(name);
-      if (field->empty() && given != nullptr && given->count() > 0) *field = given->as<std::string>();
-    }
-    exit_code = RunImport(a, env);
+  cmd->callback([args, options, &exit_code, &env] {
+    MemoryOptions memory_options = *options;
+    if (args->timeout_ms) memory_options.timeout_seconds = *args->timeout_ms / 1000.0;
+    exit_code = RunImport(*args, memory_options, env);
   });
 }
 

@@ -11,6 +11,7 @@
 #include "locomem/agent/agent.h"
 #include "locomem/agent/result_json.h"
 #include "locomem/agent/speech/hearing.h"
+#include "locomem/condition.h"
 #include "locomem/memory/embedded_memory.h"
 
 namespace locomem::cli {
@@ -51,9 +52,7 @@ Result<agent::AgentConfig> LoadConfig(const PredictArgs& a, const config::Enviro
   agent::ApplyEnvOverrides(cfg, env);
   if (!a.backend.empty()) cfg.backend = a.backend;
   if (!a.condition.empty()) {
-    auto c = agent::ConditionFromName(a.condition);
-    if (!c) return InvalidArgument("--condition must be nomem, stm or stm+ltm");
-    cfg.pipeline.condition = *c;
+    LOCOMEM_ASSIGN_OR_RETURN(cfg.pipeline.condition, ParseCondition(a.condition, "--condition"));
   }
   if (a.no_guard) cfg.pipeline.guard_enabled = false;
   return cfg;
@@ -159,7 +158,8 @@ void AddPredictCommand(CLI::App& app, int& exit_code, const config::Environment&
   cmd->add_option("--timestamp", args->timestamp, "capture time in seconds (default: now)");
   cmd->add_option("--backend", args->backend, "perception backend")
       ->check(CLI::IsMember({"local", "openai"}));
-  cmd->add_option("--condition", args->condition, "nomem | stm | stm+ltm (default from config: stm+ltm)");
+  cmd->add_option("--condition", args->condition,
+                  AcceptedConditionNames() + " (default from config: stm+ltm)");
   cmd->add_option("--config", args->config, "YAML config (an `agent:` mapping)")->check(CLI::ExistingFile);
   cmd->add_option("--db", args->db, "SQLite file of the long-term memory")->capture_default_str();
   cmd->add_flag("--no-guard", args->no_guard, "disable the safety guard (ablations)");

@@ -20,9 +20,13 @@ void AddEvalCommand(CLI::App& app, int& exit_code, const config::Environment& en
 void AddTranscribeCommand(CLI::App& app, int& exit_code);
 /// `locomem memory ...`: LTM/STM administration and calibration import.
 void AddMemoryCommand(CLI::App& app, int& exit_code, const config::Environment& env);
+struct MemoryOptions;  // memory_link.h
+
 /// `locomem memory import`: site calibration import (cmd_memory_import.cc);
-/// registered by AddMemoryCommand on the `memory` subcommand.
-void AddMemoryImportCommand(CLI::App& memory_app, int& exit_code, const config::Environment& env);
+/// registered by AddMemoryCommand on the `memory` subcommand. It reads the
+/// memory from the group's `options` (--db / --target), as every subcommand does.
+void AddMemoryImportCommand(CLI::App& memory_app, std::shared_ptr<const MemoryOptions> options,
+                            int& exit_code, const config::Environment& env);
 
 /// `locomem memory fit`: fits the fusion model on a labelled walk
 /// (cmd_memory_fit.cc); registered by AddMemoryCommand.

@@ -1,5 +1,6 @@
 #include "memory_link.h"
 
+#include "locomem/memory/embedded_memory.h"
 #include "locomem/service/remote_memory_config.h"
 
 namespace locomem::cli {
@@ -29,6 +30,37 @@ Result<std::shared_ptr<service::RemoteMemory>> ConnectMemoryLink(const std::stri
   if (!flags.token_file.empty()) sec.token_file = flags.token_file;
   LOCOMEM_RETURN_IF_ERROR(service::ValidateRemoteMemorySecurity(sec));
   return service::ConnectRemoteMemory(target, timeout, sec);
+}
+
+void AddMemoryOptions(CLI::App* memory_app, MemoryOptions* options, const config::Environment& env) {
+  memory_app->add_option(
+      "--target", options->target,
+      "memory service address HOST:PORT, or a gRPC target URI (dns:///HOST:PORT, ipv4:...)");
+  memory_app->add_option("--db", options->db, "LTM database file (opened in this process)");
+  memory_app->add_option("--index", options->index, "vector index for --db: exact or hnsw")
+      ->check(CLI::IsMember({"exact", "hnsw"}));
+  memory_app->add_option("--timeout", options->timeout_seconds, "per-call deadline in seconds for --target");
+  AddMemoryLinkOptions(memory_app, &options->link, env);
+}
+
+Result<std::shared_ptr<memory::MemoryBackend>> OpenMemory(const MemoryOptions& o) {
+  if (o.target.empty() == o.db.empty()) {
+    return InvalidArgument(
+        "give exactly one of --target HOST:PORT (memory service) or --db PATH (database file)");
+  }
+  if (!o.target.empty()) {
+    LOCOMEM_ASSIGN_OR_RETURN(
+        auto remote,
+        ConnectMemoryLink(o.target,
+                          std::chrono::milliseconds(static_cast<std::int64_t>(o.timeout_seconds * 1000)),
+                          o.link));
+    return std::shared_ptr<memory::MemoryBackend>(std::move(remote));
+  }
+  memory::EmbeddedMemoryConfig config;
+  config.db_path = o.db;
+  LOCOMEM_ASSIGN_OR_RETURN(config.ltm.index, memory::ParseIndexKind(o.index));
+  LOCOMEM_ASSIGN_OR_RETURN(auto embedded, memory::EmbeddedMemory::Open(std::move(config)));
+  return std::shared_ptr<memory::MemoryBackend>(std::move(embedded));
 }
 
 }  // namespace locomem::cli

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <cstdlib>
 
 #include "locomem/agent/agent_factory.h"
@@ -28,6 +29,26 @@ TEST(AgentConfigTest, DefaultsEqualTheMethodTable) {
   EXPECT_EQ(c->embedder.text_dim, 768);
   EXPECT_EQ(c->embedder.image_dim, 768);
   EXPECT_EQ(c->backend, "local");
+}
+
+// The config's `condition:` is read by the one name table (locomem/condition.h),
+// as REST bodies and the CLI are: every spelling, in any case.
+TEST(AgentConfigTest, ConditionTakesEverySpellingOfTheOneTable) {
+  for (const ConditionSpelling& sp : kConditionSpellings) {
+    std::string upper(sp.name);
+    for (char& ch : upper) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+    for (const std::string& given : {std::string(sp.name), upper}) {
+      auto c = ParseAgentConfig("condition: \"" + given + "\"\n");
+      ASSERT_TRUE(c.ok()) << given << ": " << c.status().ToString();
+      EXPECT_EQ(c->pipeline.condition, sp.value) << given;
+    }
+  }
+  for (const char* bad : {"none", "full", "stm-ltm"}) {
+    auto c = ParseAgentConfig(std::string("condition: ") + bad + "\n");
+    ASSERT_FALSE(c.ok()) << bad;
+    EXPECT_EQ(c.status().code(), StatusCode::kInvalidArgument);
+    EXPECT_NE(c.status().message().find(AcceptedConditionNames()), std::string::npos) << c.status().message();
+  }
 }
 
 TEST(AgentConfigTest, ParsesEverySection) {
@@ -96,11 +117,12 @@ TEST(AgentConfigTest, RejectsUnknownKeysAndBadValues) {
                 .message()
                 .rfind("config: unknown key 'llm.modle' (known: ", 0),
             0u);
-  EXPECT_NE(ParseAgentConfig("condition: everything")
-                .status()
-                .message()
-                .find("config: 'condition' must be one of nomem, stm, or stm+ltm, got 'everything'"),
-            std::string::npos);
+  EXPECT_NE(
+      ParseAgentConfig("condition: everything")
+          .status()
+          .message()
+          .find("config: 'condition' must be one of " + AcceptedConditionNames() + ", got 'everything'"),
+      std::string::npos);
   EXPECT_NE(ParseAgentConfig("backend: magic").status().message().find("not local or openai"),
             std::string::npos);
   EXPECT_EQ(ParseAgentConfig("llm: {max_tokens: many}")

@@ -1,5 +1,5 @@
-# Tests of the common helpers every layer uses.
-add_executable(locomem_common_tests signal_watcher_test.cc)
+# Tests of the common helpers every layer uses (signal watcher, condition names).
+add_executable(locomem_common_tests signal_watcher_test.cc condition_test.cc)
 target_link_libraries(locomem_common_tests PRIVATE locomem_common GTest::gtest_main)
 locomem_target_defaults(locomem_common_tests)
 gtest_discover_tests(locomem_common_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "cli_fixture.h"
+#include "locomem/condition.h"
 #include "support/process.h"
 
 namespace locomem::eval {
@@ -161,10 +162,35 @@ TEST_F(EvalCli, BadArgumentsFailWithAMessage) {
   EXPECT_EQ(Run("clients/cli/locomem",
                 {"eval", "--data", (dir_ / "walk").string(), "--conditions", "nomem,foo"}, "bad1.log"),
             1);
-  EXPECT_NE(Slurp(dir_ / "bad1.log").find("unknown condition 'foo'"), std::string::npos)
+  // The message lists the accepted names from the one table (locomem/condition.h).
+  EXPECT_NE(Slurp(dir_ / "bad1.log")
+                .find("--conditions: unknown value 'foo'; accepted: " + AcceptedConditionNames()),
+            std::string::npos)
       << Slurp(dir_ / "bad1.log");
+  EXPECT_EQ(Run("clients/cli/locomem",
+                {"eval", "--data", (dir_ / "walk").string(), "--conditions", "nomem,NO_MEM"}, "bad3.log"),
+            1);
+  EXPECT_NE(Slurp(dir_ / "bad3.log").find("condition 'nomem' given twice"), std::string::npos)
+      << Slurp(dir_ / "bad3.log");
   EXPECT_EQ(Run("clients/cli/locomem", {"eval", "--data", (dir_ / "nowhere").string()}, "bad2.log"), 1);
   EXPECT_NE(Slurp(dir_ / "bad2.log").find("NOT_FOUND"), std::string::npos) << Slurp(dir_ / "bad2.log");
+}
+
+// --conditions takes the aliases of the one condition table (the proto enum
+// names and report display names) and reports under the canonical names.
+TEST_F(EvalCli, ConditionsTakeTheAliasesOfTheOneTable) {
+  Synth("walk", 3, 1);
+  ASSERT_EQ(Run("clients/cli/locomem",
+                {"eval", "--data", (dir_ / "walk").string(), "--conditions", "NO_MEM, STMOnly,stm_ltm",
+                 "--json", (dir_ / "out.json").string(), "--quiet"},
+                "aliases.log"),
+            0)
+      << Slurp(dir_ / "aliases.log");
+  const json j = json::parse(Slurp(dir_ / "out.json"));
+  ASSERT_EQ(j["conditions"].size(), 3u);
+  EXPECT_EQ(j["conditions"][0]["condition"], "nomem");
+  EXPECT_EQ(j["conditions"][1]["condition"], "stm");
+  EXPECT_EQ(j["conditions"][2]["condition"], "stm+ltm");
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "locomem/condition.h"
 #include "support/installed.h"
 #include "support/ports.h"
 #include "support/process.h"
@@ -59,6 +60,25 @@ TEST(LoadgenCli, ReportsUnreachableServers) {
                             " --duration 1 --connect-timeout-ms 300 2>&1");
   EXPECT_EQ(r.exit_code, 1) << r.out;
   EXPECT_NE(r.out.find("UNAVAILABLE"), std::string::npos) << r.out;
+}
+
+// --condition is read by the one condition name table (locomem/condition.h):
+// an alias passes (the run then fails only for want of a server), an unknown
+// name is a usage error listing the accepted names.
+TEST(LoadgenCli, ConditionTakesTheNamesOfTheOneTable) {
+  if (!fs::exists(kLoadgen)) GTEST_FAIL() << kLoadgen << " is not built";
+  const auto bad = RunCommand(kLoadgen + " --target 127.0.0.1:1 --duration 1 --condition full 2>&1");
+  EXPECT_EQ(bad.exit_code, 2) << bad.out;
+  EXPECT_NE(bad.out.find("--condition: unknown value 'full'; accepted: " + AcceptedConditionNames()),
+            std::string::npos)
+      << bad.out;
+  const int port = locomem::testing::PickFreePort();
+  for (const char* alias : {"STM_LTM", "StmOnly", "no_mem"}) {
+    const auto r = RunCommand(kLoadgen + " --target 127.0.0.1:" + std::to_string(port) +
+                              " --duration 1 --connect-timeout-ms 300 --condition " + alias + " 2>&1");
+    EXPECT_EQ(r.exit_code, 1) << alias << ": " << r.out;
+    EXPECT_NE(r.out.find("UNAVAILABLE"), std::string::npos) << alias << ": " << r.out;
+  }
 }
 
 class LoadgenAgainstService : public ::testing::Test {

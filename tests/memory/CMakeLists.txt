@@ -24,11 +24,12 @@ add_executable(memory_service_tests
   memory_service_test.cc
   memory_durability_test.cc
   remote_memory_test.cc
-  memory_models_service_test.cc)
+  memory_models_service_test.cc
+  memory_cli_test.cc)
 target_link_libraries(memory_service_tests PRIVATE locomem_service_common locomem_test_support SQLite::SQLite3
                                                    GTest::gtest_main)
 locomem_target_defaults(memory_service_tests)
-add_dependencies(memory_service_tests locomem-memory locomem)
+add_dependencies(memory_service_tests locomem-memory locomem locomem-synth)
 gtest_discover_tests(memory_service_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "integration;memory" TIMEOUT 300)
 
 # The LtmStore behaviour tests again, over a real PostgreSQL started by the

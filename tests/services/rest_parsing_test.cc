@@ -1,8 +1,12 @@
 // Unit tests of the REST gateway's pure parsers (no network).
 #include <gtest/gtest.h>
 
+#include <cctype>
+
+#include "locomem/condition.h"
 #include "locomem/prediction/rest_request.h"
 #include "locomem/prediction/rest_values.h"
+#include "locomem/prediction/result_convert.h"
 #include "locomem/text.h"
 
 namespace locomem::prediction {
@@ -92,6 +96,54 @@ TEST(PredictJson, RejectsEveryKindOfBadBody) {
       EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument) << body;
     }
   }
+}
+
+// The REST parser reads conditions with the one table (locomem/condition.h):
+// it accepts every spelling the agent does, in any case, and nothing else but
+// the wire's CONDITION_UNSPECIFIED.
+TEST(RestCondition, AcceptsEverySpellingOfTheOneTable) {
+  for (const ConditionSpelling& sp : kConditionSpellings) {
+    std::string upper(sp.name);
+    for (char& c : upper) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    for (const std::string& given : {std::string(sp.name), upper}) {
+      auto rest = ParseConditionName(given);
+      ASSERT_TRUE(rest.ok()) << given << ": " << rest.status().ToString();
+      EXPECT_EQ(*rest, ConditionToProto(sp.value)) << given;
+      EXPECT_EQ(agent::ConditionFromName(given), sp.value) << given;
+    }
+  }
+  auto unspecified = ParseConditionName("CONDITION_UNSPECIFIED");
+  ASSERT_TRUE(unspecified.ok());
+  EXPECT_EQ(*unspecified, v1::CONDITION_UNSPECIFIED);
+}
+
+TEST(RestCondition, UnknownNameIsInvalidArgumentNamingTheAcceptedOnes) {
+  for (const char* bad : {"sometimes", "none", "full", "stm-ltm", "default", ""}) {
+    auto rest = ParseConditionName(bad);
+    ASSERT_FALSE(rest.ok()) << bad;
+    EXPECT_EQ(rest.status().code(), StatusCode::kInvalidArgument) << bad;
+    EXPECT_NE(rest.status().message().find("accepted: " + AcceptedConditionNames()), std::string::npos)
+        << rest.status().message();
+    EXPECT_FALSE(agent::ConditionFromName(bad).has_value()) << bad;
+  }
+  auto body = ParsePredictJson(R"({"session_id":"w1","command":"x","grid":"aGk=","condition":"full"})",
+                               RestDefaults{});
+  ASSERT_FALSE(body.ok());
+  EXPECT_EQ(body.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(body.status().message().find("condition: unknown value 'full'; accepted: nomem, stm, stm+ltm"),
+            std::string::npos)
+      << body.status().message();
+}
+
+TEST(RestCondition, PredictBodyTakesAnAliasAsTheProtoCondition) {
+  auto r = ParsePredictJson(R"({"session_id":"w1","command":"x","grid":"aGk=","condition":"StmOnly"})",
+                            RestDefaults{});
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->condition(), v1::STM_ONLY);
+  auto e = ParsePredictJson(R"({"session_id":"w1","command":"x","grid":"aGk=","condition":"STM_LTM"})",
+                            RestDefaults{});
+  ASSERT_TRUE(e.ok()) << e.status().ToString();
+  EXPECT_EQ(e->condition(), v1::STM_LTM);
 }
 
 TEST(PredictForm, GridOrNumberedOrRepeatedFrames) {

@@ -65,10 +65,9 @@ InProcessPredictor::~InProcessPredictor() {
 
 Status InProcessPredictor::BeginCondition(const std::string& condition) {
   LOCOMEM_RETURN_IF_ERROR(EndCondition());
-  const auto cond = agent::ConditionFromName(condition);
-  if (!cond) return InvalidArgument("unknown condition '" + condition + "' (nomem, stm, stm+ltm)");
-  condition_ = condition;
-  std::string slug = condition;
+  LOCOMEM_ASSIGN_OR_RETURN(const agent::Condition cond, ParseCondition(condition));
+  condition_ = std::string(ConditionName(cond));
+  std::string slug = condition_;
   for (char& c : slug)
     if (c == '+') c = '_';
   db_path_ = cfg_.work_dir / ("eval-" + slug + ".sqlite");
@@ -80,12 +79,12 @@ Status InProcessPredictor::BeginCondition(const std::string& condition) {
   memory_ = std::shared_ptr<memory::EmbeddedMemory>(std::move(mem));
   calibration_events_ = 0;
   agent::AgentConfig ac = cfg_.agent;
-  ac.pipeline.condition = *cond;
+  ac.pipeline.condition = cond;
   ac.pipeline.guard_enabled = cfg_.guard_enabled;
   agent::AgentOptions ao;
   ao.memory = memory_;
   LOCOMEM_ASSIGN_OR_RETURN(agent_, agent::Agent::Create(ac, std::move(ao)));
-  if (*cond == agent::Condition::kStmLtm && !cfg_.calibrate_dir.empty()) {
+  if (cond == agent::Condition::kStmLtm && !cfg_.calibrate_dir.empty()) {
     agent::local::ImportOptions io;
     io.ns = ac.pipeline.ns;
     io.session_id = "calibration";
@@ -94,7 +93,7 @@ Status InProcessPredictor::BeginCondition(const std::string& condition) {
                                                       *agent_->image_embedder(), *agent_->backend(), io));
     calibration_events_ = static_cast<int>(report.imported);
   }
-  if (*cond == agent::Condition::kStmLtm && !cfg_.calibrate_dir.empty() && cfg_.fit_site_model) {
+  if (cond == agent::Condition::kStmLtm && !cfg_.calibrate_dir.empty() && cfg_.fit_site_model) {
     // As `locomem memory import` does: the site's fusion model, fitted on the walk.
     agent::local::FusionFitOptions fo;
     fo.place_top_k = ac.pipeline.place_top_k;

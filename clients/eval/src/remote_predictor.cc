@@ -2,6 +2,7 @@
 
 #include <grpcpp/grpcpp.h>
 
+#include "locomem/condition.h"
 #include "locomem/transport/grpc_status.h"
 
 namespace locomem::eval {
@@ -9,6 +10,18 @@ namespace {
 
 Status FromGrpc(const grpc::Status& s, const std::string& what) {
   return transport::FromGrpcStatus(s).WithContext(what);
+}
+
+v1::Condition ConditionToProto(Condition c) {
+  switch (c) {
+    case Condition::kNoMem:
+      return v1::NO_MEM;
+    case Condition::kStmOnly:
+      return v1::STM_ONLY;
+    case Condition::kStmLtm:
+      return v1::STM_LTM;
+  }
+  return v1::CONDITION_UNSPECIFIED;
 }
 
 std::optional<Mode> ModeFromProto(int v) {
@@ -72,17 +85,10 @@ Result<v1::PredictResult> RemotePredictor::Call(const v1::PredictRequest& req) {
 }
 
 Status RemotePredictor::BeginCondition(const std::string& condition) {
-  if (condition == "nomem") {
-    condition_ = v1::NO_MEM;
-  } else if (condition == "stm") {
-    condition_ = v1::STM_ONLY;
-  } else if (condition == "stm+ltm") {
-    condition_ = v1::STM_LTM;
-  } else {
-    return InvalidArgument("unknown condition '" + condition + "' (nomem, stm, stm+ltm)");
-  }
-  condition_name_ = condition;
-  std::string slug = condition;
+  LOCOMEM_ASSIGN_OR_RETURN(const Condition parsed, ParseCondition(condition));
+  condition_ = ConditionToProto(parsed);
+  condition_name_ = std::string(ConditionName(parsed));
+  std::string slug = condition_name_;
   for (char& c : slug)
     if (c == '+') c = '-';
   session_id_ = "eval-" + cfg_.run_id + "-" + slug;

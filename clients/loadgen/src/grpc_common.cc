@@ -38,9 +38,19 @@ void FillRequest(const EventData& event, const DriverOptions& options, v1::Predi
   request.set_grid(event.item->grid);
   if (!options.ns.empty()) request.set_namespace_(options.ns);
   if (!options.backend.empty()) request.set_backend(options.backend);
-  if (options.condition == "nomem") request.set_condition(v1::NO_MEM);
-  if (options.condition == "stm") request.set_condition(v1::STM_ONLY);
-  if (options.condition == "stm+ltm") request.set_condition(v1::STM_LTM);
+  if (options.condition) {
+    switch (*options.condition) {
+      case Condition::kNoMem:
+        request.set_condition(v1::NO_MEM);
+        break;
+      case Condition::kStmOnly:
+        request.set_condition(v1::STM_ONLY);
+        break;
+      case Condition::kStmLtm:
+        request.set_condition(v1::STM_LTM);
+        break;
+    }
+  }
 }
 
 Outcome OutcomeOf(const v1::PredictResult& result) {

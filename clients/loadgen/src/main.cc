@@ -10,6 +10,7 @@
 #include <optional>
 #include <random>
 
+#include "locomem/condition.h"
 #include "locomem/loadgen/driver.h"
 #include "locomem/loadgen/frame_source.h"
 #include "locomem/loadgen/rss.h"
@@ -92,12 +93,19 @@ int main(int argc, char** argv) {
   app.add_option("--server-pid", a.server_pid, "sample this process's VmRSS every second");
   app.add_option("--namespace", a.ns, "LTM namespace sent with every event");
   app.add_option("--backend", a.backend, "perception backend sent with every event");
-  app.add_option("--condition", a.condition, "nomem | stm | stm+ltm")
-      ->check(CLI::IsMember({"", "nomem", "stm", "stm+ltm"}));
+  app.add_option("--condition", a.condition, locomem::AcceptedConditionNames() + " (default: the server's)");
   app.add_flag("--json", a.json, "print the report as JSON");
   app.add_flag("--allow-remote", a.allow_remote, "allow a target that is not a loopback address");
   app.add_flag("--fail-on-error", a.fail_on_error, "exit 1 when any event failed or stayed unanswered");
   CLI11_PARSE(app, argc, argv);
+
+  // Read by the one condition name table, so the names are those the service accepts.
+  std::optional<locomem::Condition> condition;
+  if (!a.condition.empty()) {
+    auto c = locomem::ParseCondition(a.condition, "--condition");
+    if (!c.ok()) return Fail(c.status(), 2);
+    condition = *c;
+  }
 
   auto target = ParseTarget(a.target);
   if (!target.ok()) return Fail(target.status(), 2);
@@ -146,7 +154,7 @@ int main(int argc, char** argv) {
   d.deadline = std::chrono::milliseconds(a.deadline_ms);
   d.ns = a.ns;
   d.backend = a.backend;
-  d.condition = a.condition;
+  d.condition = condition;
   std::unique_ptr<Driver> driver = a.rest     ? MakeRestDriver(d)
                                    : a.stream ? MakeStreamDriver(d)
                                               : MakeUnaryDriver(d);

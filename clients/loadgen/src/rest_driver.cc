@@ -108,7 +108,7 @@ class RestDriver final : public Driver {
     }
     if (!options_.ns.empty()) body["namespace"] = options_.ns;
     if (!options_.backend.empty()) body["backend"] = options_.backend;
-    if (!options_.condition.empty()) body["condition"] = options_.condition;
+    if (options_.condition) body["condition"] = std::string(ConditionName(*options_.condition));
     Worker& w = *workers_[std::hash<std::string>{}(event.session_id) % workers_.size()];
     {
       std::lock_guard lock(w.mu);

@@ -13,15 +13,18 @@
 #include "locomem/agent/event.h"
 #include "locomem/agent/perception_backend.h"
 #include "locomem/agent/safety_guard.h"
+#include "locomem/condition.h"
 #include "locomem/memory/decision.h"
 #include "locomem/memory/memory_backend.h"
 #include "locomem/status.h"
 
 namespace locomem::agent {
 
-enum class Condition { kNoMem, kStmOnly, kStmLtm };
-std::string_view ConditionName(Condition c);  // "nomem", "stm", "stm+ltm"
-std::optional<Condition> ConditionFromName(std::string_view name);
+/// The memory condition and its one name table (locomem/condition.h, in
+/// locomem_common so that clients without the agent parse the same names).
+using locomem::Condition;
+using locomem::ConditionFromName;
+using locomem::ConditionName;
 
 /// Defaults equal docs/METHOD.md's table.
 struct PipelineConfig {

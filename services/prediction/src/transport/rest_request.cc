@@ -135,13 +135,11 @@ Result<std::string> RequireString(const json& v, const std::string& field) {
 }  // namespace
 
 Result<v1::Condition> ParseConditionName(std::string_view text) {
-  const std::string v = AsciiLower(text);
-  if (v == "nomem" || v == "no_mem" || v == "no-mem") return v1::NO_MEM;
-  if (v == "stm" || v == "stmonly" || v == "stm_only" || v == "stm-only") return v1::STM_ONLY;
-  if (v == "stm+ltm" || v == "stm_ltm" || v == "stmltm" || v == "stm-ltm") return v1::STM_LTM;
-  if (v == "condition_unspecified" || v == "default") return v1::CONDITION_UNSPECIFIED;
-  return InvalidArgument("condition: unknown value '" + std::string(text.substr(0, 32)) +
-                         "' (use NO_MEM, STM_ONLY or STM_LTM)");
+  // CONDITION_UNSPECIFIED is the wire's "not given" (the deployment's
+  // condition), not a condition, so it is not in the condition name table.
+  if (AsciiLower(text::Trim(text)) == "condition_unspecified") return v1::CONDITION_UNSPECIFIED;
+  LOCOMEM_ASSIGN_OR_RETURN(const Condition c, ParseCondition(text));
+  return ConditionToProto(c);
 }
 
 Result<v1::PredictRequest> ParsePredictJson(std::string_view body, const RestDefaults& defaults) {

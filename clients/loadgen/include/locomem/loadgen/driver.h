@@ -15,8 +15,10 @@
 #include <chrono>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
+#include "locomem/condition.h"
 #include "locomem/loadgen/frame_source.h"
 #include "locomem/loadgen/report.h"
 #include "locomem/loadgen/target.h"
@@ -36,9 +38,9 @@ struct DriverOptions {
   Target target;
   int connections = 4;  ///< gRPC channels, gRPC streams, or HTTP keep-alive connections
   std::chrono::milliseconds deadline{5000};
-  std::string ns;         ///< LTM namespace sent with every event ("" = server default)
-  std::string backend;    ///< perception backend ("" = server default)
-  std::string condition;  ///< "" (server default), "nomem", "stm" or "stm+ltm"
+  std::string ns;                      ///< LTM namespace sent with every event ("" = server default)
+  std::string backend;                 ///< perception backend ("" = server default)
+  std::optional<Condition> condition;  ///< nullopt = server default
 };
 
 class Driver {

@@ -43,8 +43,10 @@ Result<v1::PredictRequest> ParsePredictForm(const std::vector<FormPart>& parts, 
 /// "STAIR_ASCENSION" or display name such as "Stair Ascension"), optional "session_id"}.
 Result<v1::FeedbackRequest> ParseFeedbackJson(std::string_view body);
 
-/// Parses a condition given as enum name ("STM_LTM") or short name
-/// ("nomem", "stm", "stm+ltm").
+/// Parses a condition name with the one name table (locomem/condition.h:
+/// "nomem", "stm", "stm+ltm" and aliases such as the enum names "STM_LTM"),
+/// plus "CONDITION_UNSPECIFIED" (the deployment's condition). An unknown name
+/// is INVALID_ARGUMENT listing the accepted names.
 Result<v1::Condition> ParseConditionName(std::string_view text);
 
 }  // namespace locomem::prediction
