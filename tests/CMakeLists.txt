@@ -6,6 +6,7 @@ include(GoogleTest)
 # environment variable at run time and skip with the reason when it is unset.
 add_subdirectory(support)
 
-foreach(area common memory agent speech local services eval loadgen deploy scaling reliability cascade adversarial report)
+foreach(area common memory agent speech local services eval loadgen deploy security scaling reliability cascade
+             adversarial report)
   add_subdirectory(${area})
 endforeach()

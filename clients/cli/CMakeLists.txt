@@ -19,6 +19,6 @@ target_compile_definitions(locomem PRIVATE LOCOMEM_TOOL_VERSION="${PROJECT_VERSI
 # predictors; memory (and memory import, the site calibration): the memory
 # service over gRPC (memory_link: its TLS and token) or a database file.
 target_link_libraries(locomem PRIVATE locomem_decision_report locomem_eval locomem_agent locomem_memory_store
-  locomem_service_common locomem_common nlohmann_json::nlohmann_json Threads::Threads)
+  locomem_service_common locomem_result_convert locomem_common nlohmann_json::nlohmann_json Threads::Threads)
 locomem_target_defaults(locomem)
 install(TARGETS locomem RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -5,15 +5,16 @@
 #include <chrono>
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "agent_config_file.h"
 #include "commands.h"
 #include "locomem/agent/agent.h"
-#include "locomem/agent/result_json.h"
 #include "locomem/agent/speech/hearing.h"
 #include "locomem/condition.h"
 #include "locomem/memory/embedded_memory.h"
+#include "locomem/service/result_convert.h"
 
 namespace locomem::cli {
 namespace {
@@ -177,9 +178,14 @@ void AddPredictCommand(CLI::App& app, int& exit_code, const config::Environment&
       return;
     }
     if (args->json) {
-      std::cout << agent::PredictionResultToJson(*r).dump(2, ' ', false,
-                                                          nlohmann::json::error_handler_t::replace)
-                << "\n";
+      // The API's JSON, as REST answers it (the protobuf JSON mapping), indented.
+      auto json = service::ApiJson(service::PredictResultToProto(*r));
+      if (!json.ok()) {
+        std::cerr << "error: " << json.status().ToString() << "\n";
+        exit_code = 1;
+        return;
+      }
+      std::cout << nlohmann::json::parse(*json).dump(2) << "\n";
     } else {
       PrintHuman(*r);
     }

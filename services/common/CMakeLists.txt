@@ -15,3 +15,11 @@ target_link_libraries(locomem_service_common
          prometheus-cpp::core prometheus-cpp::pull Threads::Threads
   PRIVATE nlohmann_json::nlohmann_json)
 locomem_target_defaults(locomem_service_common)
+
+# The agent's answer in the API's terms (locomem/service/result_convert.h):
+# the one piece that knows both the agent and the API, shared by the
+# prediction service and `locomem predict`.
+add_library(locomem_result_convert STATIC src/result_convert.cc)
+target_include_directories(locomem_result_convert PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(locomem_result_convert PUBLIC locomem_service_common locomem_agent locomem_proto)
+locomem_target_defaults(locomem_result_convert)

@@ -33,9 +33,13 @@ grpc::Status Finish(service::RpcTimer& timer, const Status& status) {
 grpc::Status MemoryServiceImpl::Admit(grpc::ServerContext* ctx, std::string_view method,
                                       std::string_view session_id, service::RpcTimer& timer,
                                       security::Principal* principal) const {
-  grpc::Status admitted = security_.Admit(ctx, method, session_id, principal);
-  if (!admitted.ok()) timer.set_code(transport::FromGrpcStatus(admitted).code());
-  return admitted;
+  auto caller = security_.Admit(ctx, method, session_id);
+  if (!caller.ok()) {
+    timer.set_code(caller.status().code());
+    return transport::ToGrpcStatus(caller.status());
+  }
+  if (principal != nullptr) *principal = std::move(caller).value();
+  return grpc::Status::OK;
 }
 
 grpc::Status MemoryServiceImpl::AppendStm(grpc::ServerContext* ctx, const v1::AppendStmRequest* req,

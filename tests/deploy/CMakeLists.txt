@@ -1,13 +1,15 @@
-# Deployment and security tests: locomem_security unit + end-to-end (TLS, mTLS,
-# tokens, rate limits) on real gRPC/HTTP servers, the locomem-probe binary,
-# the deployment files (YAML, Dockerfile, systemd) and the .deb install test.
+# Deployment tests: the services with security wired in (TLS, mTLS, tokens,
+# rate limits) end to end, the locomem-probe binary, the deployment files
+# (YAML, Dockerfile, systemd) and the .deb install test. The security
+# library's own tests are in tests/security (they share the certificates and
+# test servers of locomem_deploy_test_support).
 add_library(locomem_deploy_test_support STATIC cert_fixture.cc test_servers.cc service_launch.cc)
 target_include_directories(locomem_deploy_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(locomem_deploy_test_support PUBLIC locomem_security locomem_proto locomem_test_support
   locomem_synth ${OpenCV_LIBS} GTest::gtest)
 locomem_target_defaults(locomem_deploy_test_support)
 
-foreach(t security_unit_test grpc_security_test http_security_test probe_test)
+foreach(t probe_test)
   add_executable(locomem_${t} ${t}.cc)
   target_link_libraries(locomem_${t} PRIVATE locomem_deploy_test_support GTest::gtest_main)
   locomem_target_defaults(locomem_${t})

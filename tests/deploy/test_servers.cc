@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "locomem/security/http_guard.h"
+#include "locomem/transport/grpc_status.h"
 #include "support/ports.h"
 
 namespace locomem::testing {
@@ -32,11 +33,9 @@ std::vector<std::string> GuardedPrediction::stored() const {
 grpc::Status GuardedPrediction::Predict(grpc::ServerContext* ctx, const v1::PredictRequest* req,
                                         v1::PredictResult* out) {
   ++handler_calls_;
-  security::Principal who;
-  if (auto s = security_->Admit(ctx, "/locomem.v1.PredictionService/Predict", req->session_id(), &who);
-      !s.ok()) {
-    return s;
-  }
+  auto caller = security_->Admit(ctx, "/locomem.v1.PredictionService/Predict", req->session_id());
+  if (!caller.ok()) return transport::ToGrpcStatus(caller.status());
+  const security::Principal& who = *caller;
   Store("predict:" + req->session_id());
   out->set_session_id(req->session_id());
   out->set_event_id(who.name + "|" + who.client_identity);  // echo the caller for the tests
@@ -53,7 +52,7 @@ grpc::Status GuardedPrediction::StreamPredict(
     out.set_session_id(req.session_id());
     if (!s.ok()) {
       // Per-event refusal: the event is answered with the reason, the stream stays open.
-      out.set_fallback_reason(std::string(StatusCodeName(static_cast<StatusCode>(s.error_code()))));
+      out.set_fallback_reason(std::string(StatusCodeName(s.status().code())));
     } else {
       Store("stream:" + req.session_id());
     }
@@ -66,7 +65,7 @@ grpc::Status GuardedPrediction::GetSession(grpc::ServerContext* ctx, const v1::G
                                            v1::GetSessionResponse* out) {
   ++handler_calls_;
   if (auto s = security_->Admit(ctx, "/locomem.v1.PredictionService/GetSession", req->session_id()); !s.ok())
-    return s;
+    return transport::ToGrpcStatus(s.status());
   out->set_session_id(req->session_id());
   return grpc::Status::OK;
 }
@@ -75,7 +74,7 @@ grpc::Status GuardedPrediction::EndSession(grpc::ServerContext* ctx, const v1::E
                                            v1::EndSessionResponse* out) {
   ++handler_calls_;
   if (auto s = security_->Admit(ctx, "/locomem.v1.PredictionService/EndSession", req->session_id()); !s.ok())
-    return s;
+    return transport::ToGrpcStatus(s.status());
   Store("end:" + req->session_id());
   out->set_existed(true);
   return grpc::Status::OK;
@@ -86,7 +85,7 @@ grpc::Status GuardedPrediction::SubmitFeedback(grpc::ServerContext* ctx, const v
   ++handler_calls_;
   if (auto s = security_->Admit(ctx, "/locomem.v1.PredictionService/SubmitFeedback", req->session_id());
       !s.ok()) {
-    return s;
+    return transport::ToGrpcStatus(s.status());
   }
   Store("feedback:" + req->session_id());
   out->set_event_id(req->event_id());

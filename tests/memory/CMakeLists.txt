@@ -12,8 +12,7 @@ add_executable(memory_unit_tests
   ltm_models_test.cc
   decision_store_test.cc
   decision_inputs_test.cc
-  service_common_test.cc
-  config_section_test.cc)
+  service_common_test.cc)
 target_link_libraries(memory_unit_tests PRIVATE locomem_memory_store locomem_service_common locomem_test_support
                                                 SQLite::SQLite3 GTest::gtest_main)
 locomem_target_defaults(memory_unit_tests)

@@ -6,7 +6,7 @@
 #include "locomem/condition.h"
 #include "locomem/prediction/rest_request.h"
 #include "locomem/prediction/rest_values.h"
-#include "locomem/prediction/result_convert.h"
+#include "locomem/service/result_convert.h"
 #include "locomem/text.h"
 
 namespace locomem::prediction {
@@ -108,7 +108,7 @@ TEST(RestCondition, AcceptsEverySpellingOfTheOneTable) {
     for (const std::string& given : {std::string(sp.name), upper}) {
       auto rest = ParseConditionName(given);
       ASSERT_TRUE(rest.ok()) << given << ": " << rest.status().ToString();
-      EXPECT_EQ(*rest, ConditionToProto(sp.value)) << given;
+      EXPECT_EQ(*rest, service::ConditionToProto(sp.value)) << given;
       EXPECT_EQ(agent::ConditionFromName(given), sp.value) << given;
     }
   }

@@ -10,11 +10,8 @@
 #include "locomem/security/secrets.h"
 #include "locomem/security/tls.h"
 #include "locomem/text.h"
-#include "locomem/transport/grpc_status.h"
 
 namespace locomem::security {
-
-using transport::ToGrpcStatus;
 
 int RetryAfterSeconds(double seconds) {
   return std::max(1, static_cast<int>(std::ceil(seconds)));
@@ -155,33 +152,25 @@ Result<Principal> ServerSecurity::CallerOf(grpc::ServerContext* context, std::st
   return principal;
 }
 
-grpc::Status ServerSecurity::Precheck(grpc::ServerContext* context, std::string_view method,
-                                      Principal* principal) const {
-  auto caller = CallerOf(context, method);
-  if (!caller.ok()) return ToGrpcStatus(caller.status());
-  if (principal != nullptr) *principal = std::move(caller).value();
-  return grpc::Status::OK;
+Result<Principal> ServerSecurity::Precheck(grpc::ServerContext* context, std::string_view method) const {
+  return CallerOf(context, method);
 }
 
-grpc::Status ServerSecurity::Admit(grpc::ServerContext* context, std::string_view method,
-                                   std::string_view session_id, Principal* out) const {
-  auto caller = CallerOf(context, method);
-  if (!caller.ok()) return ToGrpcStatus(caller.status());
-  Principal principal = std::move(caller).value();
-  if (Status s = CheckSession(principal, session_id); !s.ok()) return ToGrpcStatus(s);
-
+Result<Principal> ServerSecurity::Admit(grpc::ServerContext* context, std::string_view method,
+                                        std::string_view session_id) const {
+  LOCOMEM_ASSIGN_OR_RETURN(Principal principal, CallerOf(context, method));
+  LOCOMEM_RETURN_IF_ERROR(CheckSession(principal, session_id));
   if (RateDecision d = LimitClient(principal, PeerHost(context->peer())); !d.allowed) {
     context->AddTrailingMetadata("retry-after", std::to_string(RetryAfterSeconds(d.retry_after_seconds)));
-    return ToGrpcStatus(ResourceExhausted(
-        LimitMessage("client '" + principal.name + "'", config_.client_rate, d.retry_after_seconds)));
+    return ResourceExhausted(
+        LimitMessage("client '" + principal.name + "'", config_.client_rate, d.retry_after_seconds));
   }
   if (RateDecision d = LimitSession(session_id); !d.allowed) {
     context->AddTrailingMetadata("retry-after", std::to_string(RetryAfterSeconds(d.retry_after_seconds)));
-    return ToGrpcStatus(ResourceExhausted(LimitMessage("session '" + std::string(session_id) + "'",
-                                                       config_.session_rate, d.retry_after_seconds)));
+    return ResourceExhausted(LimitMessage("session '" + std::string(session_id) + "'", config_.session_rate,
+                                          d.retry_after_seconds));
   }
-  if (out != nullptr) *out = std::move(principal);
-  return grpc::Status::OK;
+  return principal;
 }
 
 }  // namespace locomem::security

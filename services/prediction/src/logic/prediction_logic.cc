@@ -8,9 +8,9 @@
 #include "locomem/agent/event.h"
 #include "locomem/digest.h"
 #include "locomem/memory/ltm_store.h"
-#include "locomem/prediction/result_convert.h"
 #include "locomem/security/server_security.h"
 #include "locomem/service/convert.h"
+#include "locomem/service/result_convert.h"
 
 namespace locomem::prediction {
 namespace {
@@ -76,7 +76,7 @@ agent::PredictOptions CallOf(v1::PredictRequest& r, const CallContext& ctx) {
   call.wait_for_llm = r.wait_for_llm();
   call.reply_margin = true;
   agent::RequestOptions& opts = call.request;
-  if (r.condition() != v1::CONDITION_UNSPECIFIED) opts.condition = ConditionFromProto(r.condition());
+  if (r.condition() != v1::CONDITION_UNSPECIFIED) opts.condition = service::ConditionFromProto(r.condition());
   if (r.disable_guard()) opts.guard_enabled = false;
   if (!r.namespace_().empty()) opts.ns = r.namespace_();
   if (ctx.principal && ctx.principal->scoped()) {
@@ -360,7 +360,7 @@ Result<v1::PredictResult> PredictionLogic::RunPrediction(const v1::PredictReques
   agent::cascade::CascadeListener listener;
   if (ctx.on_revision) {
     listener.on_revision = [sink = ctx.on_revision, request_id](const agent::cascade::Revision& rv) {
-      v1::PredictResult o = PredictResultToProto(rv.result);
+      v1::PredictResult o = service::PredictResultToProto(rv.result);
       o.set_request_id(request_id);
       o.set_revision(rv.revision);
       o.set_provisional(false);
@@ -381,7 +381,7 @@ Result<v1::PredictResult> PredictionLogic::RunPrediction(const v1::PredictReques
   }
   const agent::PredictionResult& r = answer->result;
   metrics_.ObservePrediction(r);
-  v1::PredictResult out = PredictResultToProto(r);
+  v1::PredictResult out = service::PredictResultToProto(r);
   out.set_request_id(request_id);
   out.set_revision(answer->revision);
   out.set_provisional(answer->provisional);
@@ -439,7 +439,7 @@ Result<v1::FeedbackResponse> PredictionLogic::SubmitFeedback(const v1::FeedbackR
     mode = static_cast<Mode>(static_cast<int>(request.confirmed_mode()));
   }
   if (!request.confirmed_mode_name().empty()) {
-    const auto named = ModeFromSpelling(request.confirmed_mode_name());
+    const auto named = service::ModeFromSpelling(request.confirmed_mode_name());
     if (!named)
       return InvalidArgument("confirmed_mode_name: '" + request.confirmed_mode_name().substr(0, 64) +
                              "' is not a mode (e.g. STAIR_ASCENSION or \"Stair Ascension\")");

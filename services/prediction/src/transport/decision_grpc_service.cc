@@ -49,10 +49,8 @@ DecisionGrpcService::DecisionGrpcService(std::shared_ptr<DecisionAccess> access,
 Result<std::shared_ptr<const security::Principal>> DecisionGrpcService::Admit(grpc::ServerContext* ctx,
                                                                               std::string_view rpc) {
   if (!security_) return std::shared_ptr<const security::Principal>();
-  security::Principal principal;
-  const grpc::Status admitted =
-      security_->Admit(ctx, std::string(kService) + std::string(rpc), "", &principal);
-  if (!admitted.ok()) return FromGrpcStatus(admitted);
+  LOCOMEM_ASSIGN_OR_RETURN(security::Principal principal,
+                           security_->Admit(ctx, std::string(kService) + std::string(rpc), ""));
   return std::make_shared<const security::Principal>(std::move(principal));
 }
 

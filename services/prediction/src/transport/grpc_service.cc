@@ -140,11 +140,10 @@ grpc::Status PredictionGrpcService::Finish(grpc::ServerContext* ctx, std::string
 
 grpc::Status PredictionGrpcService::Precheck(grpc::ServerContext* ctx, std::string_view rpc,
                                              Clock::time_point start, CallSlots::Slot* slot) {
-  security::Principal principal;
-  grpc::Status checked =
-      security_->Precheck(ctx, std::string("/locomem.v1.PredictionService/") + std::string(rpc), &principal);
-  if (checked.ok()) {
-    auto taken = call_slots_.Take(principal.name);
+  auto caller = security_->Precheck(ctx, std::string("/locomem.v1.PredictionService/") + std::string(rpc));
+  grpc::Status checked = caller.ok() ? grpc::Status::OK : ToGrpcStatus(caller.status());
+  if (caller.ok()) {
+    auto taken = call_slots_.Take(caller->name);
     if (taken.ok()) {
       *slot = std::move(taken).value();
     } else {
@@ -163,17 +162,17 @@ grpc::Status PredictionGrpcService::Precheck(grpc::ServerContext* ctx, std::stri
 grpc::Status PredictionGrpcService::Admit(grpc::ServerContext* ctx, std::string_view rpc,
                                           std::string_view session_id, Clock::time_point start,
                                           CallContext* call) {
-  security::Principal principal;
-  const grpc::Status admitted = security_->Admit(
-      ctx, std::string("/locomem.v1.PredictionService/") + std::string(rpc), session_id, &principal);
-  if (admitted.ok() && call != nullptr)
-    call->principal = std::make_shared<const security::Principal>(std::move(principal));
-  if (!admitted.ok()) {
-    const StatusCode code = FromGrpcStatus(admitted).code();
+  auto caller =
+      security_->Admit(ctx, std::string("/locomem.v1.PredictionService/") + std::string(rpc), session_id);
+  if (!caller.ok()) {
+    const StatusCode code = caller.status().code();
     metrics_.ObserveGrpc(rpc, code, SecondsSince(start));
     metrics_.CountError("grpc", code);
+    return ToGrpcStatus(caller.status());
   }
-  return admitted;
+  if (call != nullptr)
+    call->principal = std::make_shared<const security::Principal>(std::move(caller).value());
+  return grpc::Status::OK;
 }
 
 grpc::Status PredictionGrpcService::Predict(grpc::ServerContext* ctx, const v1::PredictRequest* request,

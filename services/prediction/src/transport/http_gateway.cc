@@ -1,6 +1,5 @@
 #include "locomem/prediction/http_gateway.h"
 
-#include <google/protobuf/util/json_util.h>
 #include <httplib.h>
 #include <spdlog/spdlog.h>
 
@@ -12,6 +11,7 @@
 #include "locomem/prediction/rest_body.h"
 #include "locomem/prediction/rest_request.h"
 #include "locomem/security/http_guard.h"
+#include "locomem/service/result_convert.h"
 #include "locomem/transport/http_status.h"
 
 namespace locomem::prediction {
@@ -23,17 +23,6 @@ constexpr const char* kJson = "application/json";
 
 double UnixNow() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
-
-/// The message in the protobuf JSON mapping; INTERNAL when it cannot be
-/// printed (e.g. a string field holding invalid UTF-8).
-Result<std::string> ToJson(const Message& m) {
-  google::protobuf::util::JsonPrintOptions o;
-  o.always_print_primitive_fields = true;
-  std::string out;
-  const auto s = google::protobuf::util::MessageToJsonString(m, &out, o);
-  if (!s.ok()) return Internal("cannot print the result as JSON: " + std::string(s.message()));
-  return out;
 }
 
 // Status, body and X-Locomem-Status of the one mapping (locomem/transport/http_status.h).
@@ -74,7 +63,7 @@ void SendResult(httplib::Response& res, const Result<T>& r) {
   if (!r.ok())
     return security::WriteHttpError(res, r.status(),
                                     r.status().code() == StatusCode::kResourceExhausted ? 1.0 : 0.0);
-  auto json = ToJson(*r);
+  auto json = service::ApiJson(*r);
   if (!json.ok()) return security::WriteHttpError(res, json.status());
   res.status = 200;
   res.set_content(*json, kJson);

@@ -11,7 +11,7 @@
 
 #include "locomem/modes.h"
 #include "locomem/prediction/rest_values.h"
-#include "locomem/prediction/result_convert.h"
+#include "locomem/service/result_convert.h"
 #include "locomem/text.h"
 
 namespace locomem::prediction {
@@ -139,7 +139,7 @@ Result<v1::Condition> ParseConditionName(std::string_view text) {
   // condition), not a condition, so it is not in the condition name table.
   if (AsciiLower(text::Trim(text)) == "condition_unspecified") return v1::CONDITION_UNSPECIFIED;
   LOCOMEM_ASSIGN_OR_RETURN(const Condition c, ParseCondition(text));
-  return ConditionToProto(c);
+  return service::ConditionToProto(c);
 }
 
 Result<v1::PredictRequest> ParsePredictJson(std::string_view body, const RestDefaults& defaults) {
@@ -308,7 +308,7 @@ Result<v1::FeedbackRequest> ParseFeedbackJson(std::string_view body) {
         continue;
       }
       LOCOMEM_ASSIGN_OR_RETURN(const std::string text, RequireString(value, "confirmed_mode"));
-      if (auto mode = ModeFromSpelling(text)) {
+      if (auto mode = service::ModeFromSpelling(text)) {
         req.set_confirmed_mode(static_cast<v1::LocomotionMode>(static_cast<int>(*mode)));
       } else {
         return InvalidArgument("confirmed_mode: '" + text.substr(0, 64) +

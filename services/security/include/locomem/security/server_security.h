@@ -11,8 +11,8 @@
 //
 //   // first statement of every handler (before anything is read or stored):
 //   grpc::Status Predict(grpc::ServerContext* ctx, const PredictRequest* req, PredictResult* out) override {
-//     auto admitted = sec_->Admit(ctx, "/locomem.v1.PredictionService/Predict", req->session_id());
-//     if (!admitted.ok()) return admitted;
+//     auto caller = sec_->Admit(ctx, "/locomem.v1.PredictionService/Predict", req->session_id());
+//     if (!caller.ok()) return transport::ToGrpcStatus(caller.status());
 //     ...
 //   }
 //   // StreamPredict: call Admit per received message with that message's session_id
@@ -72,17 +72,16 @@ class ServerSecurity {
                           int* selected_port = nullptr) const;
 
   /// The per-handler check described above. `method` is the full method path;
-  /// `session_id` may be empty for calls without a session. On success and
-  /// when `principal` is non-null it receives the caller.
-  grpc::Status Admit(grpc::ServerContext* context, std::string_view method, std::string_view session_id,
-                     Principal* principal = nullptr) const;
+  /// `session_id` may be empty for calls without a session. Returns the
+  /// caller, or the refusal as a Status (UNAUTHENTICATED, PERMISSION_DENIED,
+  /// RESOURCE_EXHAUSTED) for the transport to map (transport/grpc_status.h).
+  Result<Principal> Admit(grpc::ServerContext* context, std::string_view method,
+                          std::string_view session_id) const;
   /// The checks of Admit() that need only the call's headers (token, role),
   /// without the rate limits: handlers run it before they read the request
   /// message, so that a caller without a valid token holds no thread while
-  /// its message arrives. On success and when `principal` is non-null it
-  /// receives the caller.
-  grpc::Status Precheck(grpc::ServerContext* context, std::string_view method,
-                        Principal* principal = nullptr) const;
+  /// its message arrives.
+  Result<Principal> Precheck(grpc::ServerContext* context, std::string_view method) const;
   /// UNAUTHENTICATED when a request carries more than one Authorization
   /// header (`count` of them): which credential counts would be ambiguous.
   [[nodiscard]] static Status CheckSingleAuthorization(std::size_t count);

@@ -86,10 +86,12 @@ TEST(ConfigSection, TheSharedLtmSectionTakesHnswKeysAndRejectsTyposInTheOneForma
             "config: unknown key 'ltm.hnsw.mm' (known: m, ef_construction, ef_search, initial_capacity) at "
             "test.yaml:2:10");
   memory::StmConfig stm;
-  EXPECT_EQ(service::ParseStmSection(Doc("stm: {shard: 2}\n").Child("stm"), &stm)
-                .message()
-                .rfind("config: unknown key 'stm.shard' (known: store, postgres_connections, retention_seconds,", 0),
-            0u);
+  EXPECT_EQ(
+      service::ParseStmSection(Doc("stm: {shard: 2}\n").Child("stm"), &stm)
+          .message()
+          .rfind("config: unknown key 'stm.shard' (known: store, postgres_connections, retention_seconds,",
+                 0),
+      0u);
 }
 
 TEST(ConfigSection, TheLtmStoreIsSqliteOrPostgresWithADsnFromTheFileOrTheEnvironment) {

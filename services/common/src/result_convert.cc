@@ -1,8 +1,10 @@
-#include "locomem/prediction/result_convert.h"
+#include "locomem/service/result_convert.h"
+
+#include <google/protobuf/util/json_util.h>
 
 #include "locomem/service/convert.h"
 
-namespace locomem::prediction {
+namespace locomem::service {
 
 std::optional<agent::Condition> ConditionFromProto(v1::Condition c) {
   switch (c) {
@@ -36,16 +38,16 @@ v1::PredictResult PredictResultToProto(const agent::PredictionResult& r) {
   out.set_timestamp(r.timestamp);
   out.set_revision(0);
   out.set_provisional(false);
-  service::ToProto(r.final, out.mutable_perception());
-  service::ToProto(r.initial, out.mutable_initial());
+  ToProto(r.final, out.mutable_perception());
+  ToProto(r.initial, out.mutable_initial());
   out.set_clarity(r.clarity);
   out.set_threshold(r.threshold);
   out.set_refined(r.refined);
-  for (const auto& h : r.retrieved) service::ToProto(h, out.add_retrieved(), /*with_embeddings=*/false);
+  for (const auto& h : r.retrieved) ToProto(h, out.add_retrieved(), /*with_embeddings=*/false);
   auto* g = out.mutable_guard();
   g->set_overridden(r.guard.overridden);
-  g->set_original_mode(service::ToProto(r.guard.original_mode));
-  if (r.guard.previous_mode) g->set_previous_mode(service::ToProto(*r.guard.previous_mode));
+  g->set_original_mode(ToProto(r.guard.original_mode));
+  if (r.guard.previous_mode) g->set_previous_mode(ToProto(*r.guard.previous_mode));
   g->set_reason(r.guard.reason);
   g->set_needs_confirmation(r.guard.needs_confirmation);
   g->set_kept(r.guard.kept);
@@ -79,4 +81,13 @@ std::optional<Mode> ModeFromSpelling(std::string_view text) {
   return ModeFromName(text);
 }
 
-}  // namespace locomem::prediction
+Result<std::string> ApiJson(const google::protobuf::Message& message) {
+  google::protobuf::util::JsonPrintOptions o;
+  o.always_print_primitive_fields = true;
+  std::string out;
+  const auto s = google::protobuf::util::MessageToJsonString(message, &out, o);
+  if (!s.ok()) return Internal("cannot print the result as JSON: " + std::string(s.message()));
+  return out;
+}
+
+}  // namespace locomem::service
