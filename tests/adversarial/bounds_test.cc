@@ -160,9 +160,9 @@ TEST(Bounds, AGrpcMessageWithoutATokenIsNotRead) {
   const long growth = d->PredictionHwmKb() - hwm_before;
   RecordProperty("hwm_growth_kb", static_cast<int>(growth));
   EXPECT_EQ(unauthenticated.load(), 20);
-  // Reading the messages would take 20 x 31.5 MiB; what gRPC buffers before
-  // the refusal stays far below one message.
-  EXPECT_LT(growth, 32 * 1024) << "peak RSS grew by " << growth << " KiB";
+  // Reading the messages would take 20 x 31.5 MiB; with flow-control windows
+  // of 64 KiB (server.grpc_bdp_probe: false) gRPC buffers about 1 MiB of them.
+  EXPECT_LT(growth, 10 * 1024) << "peak RSS grew by " << growth << " KiB";
 }
 
 TEST(Bounds, TwoAuthorizationHeadersAreRefusedOnBothTransports) {

@@ -51,7 +51,10 @@ StalledStream OpenStalledStream(Deployment& d, int events, int sessions) {
     const v1::PredictRequest r =
         SmallEvent("site-a-stall-" + std::to_string(i % sessions), "site-a", i * 1e-3);
     if (!s.conn->SendMessage(s.id, r.SerializeAsString(), /*end_stream=*/false)) {
-      ADD_FAILURE() << "the server took no more events after " << i;
+      // The server may cancel the stream before it takes them all (its result
+      // queue is full); it grants no window beyond what it reads, so a stream
+      // it has not closed must take them.
+      if (!Closed(*s.conn, s.id)) ADD_FAILURE() << "the server took no more events after " << i;
       break;
     }
   }

@@ -224,6 +224,9 @@ Status App::BuildGrpcServer() {
   quota.SetMaxThreads(cfg_.server.grpc_max_threads);
   builder.SetResourceQuota(quota);
   builder.AddChannelArgument(GRPC_ARG_MAX_CONCURRENT_STREAMS, cfg_.server.grpc_max_concurrent_streams);
+  // Without the probe the windows stay at HTTP/2's 64 KiB: 20 tokenless 31 MB
+  // calls grew the server by 11-16 MiB with it, under 1 MiB without.
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_BDP_PROBE, cfg_.server.grpc_bdp_probe ? 1 : 0);
   // gRPC sets SO_REUSEPORT by default: a second process could bind the same port.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, cfg_.server.reuse_port ? 1 : 0);
   builder.SetMaxReceiveMessageSize(static_cast<int>(cfg_.server.max_receive_bytes));

@@ -36,7 +36,7 @@ Status ApplyServer(const Section& s, ServerConfig* c) {
                                        "stream_max_queued_results",
                                        "stream_stall_timeout_ms",
                                        "grpc_max_threads",
-                                       "grpc_max_concurrent_streams",
+                                       "grpc_max_concurrent_streams", "grpc_bdp_probe",
                                        "reuse_port",
                                        "overload_action",
                                        "max_queued_per_session",
@@ -71,6 +71,7 @@ Status ApplyServer(const Section& s, ServerConfig* c) {
   LOCOMEM_RETURN_IF_ERROR(s.Millis("stream_stall_timeout_ms", &c->stream_stall_timeout));
   LOCOMEM_RETURN_IF_ERROR(s.Int("grpc_max_threads", &c->grpc_max_threads, 8, 65536));
   LOCOMEM_RETURN_IF_ERROR(s.Int("grpc_max_concurrent_streams", &c->grpc_max_concurrent_streams, 1, 1 << 20));
+  LOCOMEM_RETURN_IF_ERROR(s.Bool("grpc_bdp_probe", &c->grpc_bdp_probe));
   LOCOMEM_RETURN_IF_ERROR(s.Bool("reuse_port", &c->reuse_port));
   LOCOMEM_RETURN_IF_ERROR(s.String("overload_action", &c->overload_action));
   LOCOMEM_RETURN_IF_ERROR(s.Int("max_queued_per_session", &c->max_queued_per_session, 1));

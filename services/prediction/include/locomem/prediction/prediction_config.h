@@ -85,6 +85,11 @@ struct ServerConfig {
   int grpc_max_threads = 256;
   /// Calls one HTTP/2 connection may have open at once.
   int grpc_max_concurrent_streams = 100;
+  /// gRPC's bandwidth-delay probing, which grows a connection's flow-control
+  /// windows to megabytes: off, every call's window stays 64 KiB, so a caller
+  /// refused before its message is read (no token) cannot make the server
+  /// buffer its body. On for long fat links with large messages.
+  bool grpc_bdp_probe = false;
   /// Calls of one principal (token) handled at once, streams included; one
   /// more is refused (RESOURCE_EXHAUSTED): one token holder cannot take
   /// every thread. 0 = no cap.
