@@ -134,7 +134,10 @@ Status ReadSpeech(const Section& s, speech::SpeechConfig& c) {
   LOCOMEM_RETURN_IF_ERROR(
       s.CheckKeys({"recognizer", "max_audio_seconds", "min_audio_seconds", "max_audio_bytes", "silence_dbfs",
                    "preload", "pocketsphinx", "openai", "fallback"}));
-  LOCOMEM_RETURN_IF_ERROR(s.String("recognizer", &c.recognizer));
+  LOCOMEM_RETURN_IF_ERROR(s.Enum("recognizer", &c.recognizer,
+                                 {{"pocketsphinx", speech::RecognizerKind::kPocketSphinx},
+                                  {"openai", speech::RecognizerKind::kOpenAi},
+                                  {"none", speech::RecognizerKind::kNone}}));
   LOCOMEM_RETURN_IF_ERROR(s.Double("max_audio_seconds", &c.limits.max_seconds));
   LOCOMEM_RETURN_IF_ERROR(s.Double("min_audio_seconds", &c.limits.min_seconds));
   LOCOMEM_RETURN_IF_ERROR(s.Int("max_audio_bytes", &c.limits.max_bytes));

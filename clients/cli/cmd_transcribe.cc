@@ -52,7 +52,7 @@ int Run(const TranscribeArgs& a) {
     std::cerr << "error: " << cfg.status().ToString() << "\n";
     return 2;
   }
-  if (cfg->recognizer == "none") {
+  if (cfg->recognizer == agent::speech::RecognizerKind::kNone) {
     std::cerr << "error: speech.recognizer is none in " << a.config << "\n";
     return 2;
   }

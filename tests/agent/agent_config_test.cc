@@ -151,6 +151,22 @@ TEST(AgentConfigTest, RejectsUnknownKeysAndBadValues) {
   ASSERT_TRUE(ns.ok()) << ns.status().ToString();
   EXPECT_EQ(ns->speech.pocketsphinx.noise_suppression, "very_high");
   EXPECT_EQ(ns->speech.pocketsphinx.noise_prime_ms, 0);
+  // The recogniser is a typed kind with the one message format.
+  for (const auto kind : {speech::RecognizerKind::kPocketSphinx, speech::RecognizerKind::kOpenAi,
+                          speech::RecognizerKind::kNone}) {
+    auto parsed =
+        ParseAgentConfig("speech: {recognizer: " + std::string(speech::RecognizerKindName(kind)) + "}");
+    ASSERT_TRUE(parsed.ok()) << parsed.status().ToString();
+    EXPECT_EQ(parsed->speech.recognizer, kind);
+  }
+  EXPECT_EQ(ParseAgentConfig("").value().speech.recognizer, speech::RecognizerKind::kPocketSphinx);
+  EXPECT_NE(
+      ParseAgentConfig("speech: {recognizer: whisper}")
+          .status()
+          .message()
+          .find("config: 'speech.recognizer' must be one of pocketsphinx, openai, or none, got 'whisper'"),
+      std::string::npos)
+      << ParseAgentConfig("speech: {recognizer: whisper}").status().message();
 }
 
 TEST(AgentConfigTest, GuardWindowAndThresholdsAreSettable) {

@@ -143,7 +143,7 @@ TEST_F(PredictionClientsTest, OpenApiDocumentParsesAndCoversTheRoutes) {
   EXPECT_TRUE(doc["components"]["schemas"]["Error"].IsDefined());
 }
 
-TEST_F(PredictionClientsTest, PythonClientCallsPredictAndStreamPredict) {
+TEST_F(PredictionClientsTest, PythonClientCallsPredictStreamPredictAndGetDecision) {
   const std::string client = std::string(LOCOMEM_SOURCE_DIR) + "/clients/examples/python/locomem_client.py";
   const std::string stubs = std::string(LOCOMEM_BINARY_DIR) + "/python";
   if (!std::filesystem::exists(stubs + "/locomem/v1/prediction_pb2_grpc.py"))
@@ -162,6 +162,18 @@ TEST_F(PredictionClientsTest, PythonClientCallsPredictAndStreamPredict) {
   ASSERT_FALSE(u.is_discarded()) << unary.output;
   EXPECT_EQ(u["sessionId"], "py-u");
   EXPECT_TRUE(u["perception"]["modeName"].is_string());
+  // Its decision record over DecisionService.
+  auto decision = RunCommand(base + " decision " + u["eventId"].get<std::string>());
+  ASSERT_EQ(decision.exit_code, 0) << decision.output;
+  const auto d = nlohmann::json::parse(decision.output, nullptr, false);
+  ASSERT_FALSE(d.is_discarded()) << decision.output;
+  EXPECT_EQ(d["eventId"], u["eventId"]);
+  EXPECT_EQ(d["recordSha256"].get<std::string>().size(), 64u) << decision.output;
+  EXPECT_NE(d["body"].get<std::string>().find("\"session_id\":\"py-u\""), std::string::npos)
+      << decision.output;
+  auto unknown = RunCommand(base + " decision no-such-event");
+  EXPECT_EQ(unknown.exit_code, 1) << unknown.output;
+  EXPECT_NE(unknown.output.find("NOT_FOUND"), std::string::npos) << unknown.output;
 
   // A walk of its own: the suite's walk is replayed by the C++ example, and
   // an event id is stored once.

@@ -257,6 +257,15 @@ TEST_F(ConfigCli, ThePrintedConfigurationReadsBackAsTheSame) {
       EXPECT_EQ(c["agent"]["llm"]["extra_headers"][0].as<std::string>(), "<redacted>");
     }
   }
+  // A key printed redacted is not read back as the key "<redacted>".
+  const Outcome keyed = Run(kPrediction, {"--print-config"}, {{"LOCOMEM_LLM_API_KEY", kLlmKey}});
+  ASSERT_EQ(keyed.code, 0) << keyed.log;
+  ASSERT_EQ(YAML::Load(keyed.out)["agent"]["llm"]["api_key"].as<std::string>(), "<redacted>");
+  const std::string keyed_file = Write("keyed.yaml", keyed.out.substr(0, keyed.out.find("\n#") + 1));
+  const Outcome unkeyed = Run(kPrediction, {"--config", keyed_file, "--print-config"},
+                              {{"LOCOMEM_LLM_API_KEY", ""}, {"OPENAI_API_KEY", ""}});
+  ASSERT_EQ(unkeyed.code, 0) << unkeyed.log;
+  EXPECT_EQ(YAML::Load(unkeyed.out)["agent"]["llm"]["api_key"].as<std::string>(), "");
   const Outcome token =
       Run(kPrediction,
           {"--config", Write("t.yaml", std::string("memory:\n  remote:\n    token: ") + kMemoryToken + "\n"),

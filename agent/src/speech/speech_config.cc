@@ -37,11 +37,20 @@ class LazyRecognizer final : public SpeechRecognizer {
 
 }  // namespace
 
+std::string_view RecognizerKindName(RecognizerKind kind) {
+  switch (kind) {
+    case RecognizerKind::kPocketSphinx:
+      return "pocketsphinx";
+    case RecognizerKind::kOpenAi:
+      return "openai";
+    case RecognizerKind::kNone:
+      break;
+  }
+  return "none";
+}
+
 Status ValidateSpeechConfig(const SpeechConfig& cfg) {
-  if (cfg.recognizer != "pocketsphinx" && cfg.recognizer != "openai" && cfg.recognizer != "none")
-    return InvalidArgument("speech.recognizer must be pocketsphinx, openai or none, not '" + cfg.recognizer +
-                           "'");
-  if (cfg.recognizer == "openai") {
+  if (cfg.recognizer == RecognizerKind::kOpenAi) {
     LOCOMEM_RETURN_IF_ERROR(ValidateTranscriptionConfig(cfg.openai));
     LOCOMEM_RETURN_IF_ERROR(ValidateFallbackConfig(cfg.fallback).WithContext("speech"));
   }
@@ -60,9 +69,9 @@ Status ValidateSpeechConfig(const SpeechConfig& cfg) {
 Result<std::shared_ptr<SpeechRecognizer>> MakeSpeechRecognizer(const SpeechConfig& cfg,
                                                                FallbackObserver* observer) {
   LOCOMEM_RETURN_IF_ERROR(ValidateSpeechConfig(cfg));
-  if (cfg.recognizer == "none") return std::shared_ptr<SpeechRecognizer>();
+  if (cfg.recognizer == RecognizerKind::kNone) return std::shared_ptr<SpeechRecognizer>();
   std::shared_ptr<SpeechRecognizer> embedded;
-  const bool embedded_needed = cfg.recognizer == "pocketsphinx" || cfg.fallback.enabled;
+  const bool embedded_needed = cfg.recognizer == RecognizerKind::kPocketSphinx || cfg.fallback.enabled;
   if (embedded_needed && cfg.preload) {
     LOCOMEM_ASSIGN_OR_RETURN(embedded, MakePocketSphinxRecognizer(cfg.pocketsphinx));
   } else if (embedded_needed) {
@@ -70,7 +79,7 @@ Result<std::shared_ptr<SpeechRecognizer>> MakeSpeechRecognizer(const SpeechConfi
     embedded = std::make_shared<LazyRecognizer>(
         "pocketsphinx", [ps = cfg.pocketsphinx] { return MakePocketSphinxRecognizer(ps); });
   }
-  if (cfg.recognizer == "pocketsphinx") return embedded;
+  if (cfg.recognizer == RecognizerKind::kPocketSphinx) return embedded;
   LOCOMEM_ASSIGN_OR_RETURN(auto remote, MakeOpenAiTranscriber(cfg.openai));
   if (!cfg.fallback.enabled) return remote;
   return MakeFallbackRecognizer(std::move(remote), std::move(embedded), cfg.fallback, observer);

@@ -8,6 +8,10 @@ The gRPC stubs are generated from proto/ at build time into <build>/python
       --grid frames.jpg --command "I'm walking" [--session S] [--timestamp T]
   locomem_client.py --target 127.0.0.1:50051 --stubs build/python stream \
       --dataset DIR [--sessions 2] [--limit N]
+  locomem_client.py --target 127.0.0.1:50051 --stubs build/python decision EVENT_ID
+
+`decision` prints an answer's decision record (DecisionService.GetDecision):
+its indexed fields, the hashed body and the feedback linked to it.
 
 Each result is printed as one JSON line (protobuf JSON mapping, the same
 fields as the REST gateway); --pretty prints a human summary instead.
@@ -34,10 +38,10 @@ def load_stubs(path):
         sys.path.insert(0, path)
     try:
         from google.protobuf import json_format  # noqa: F401
-        from locomem.v1 import prediction_pb2, prediction_pb2_grpc  # noqa: F401
+        from locomem.v1 import decisions_pb2, decisions_pb2_grpc, prediction_pb2, prediction_pb2_grpc  # noqa: F401
     except ImportError as e:
         sys.exit(f"locomem_client: cannot import the generated stubs from {path!r}: {e}")
-    return prediction_pb2, prediction_pb2_grpc
+    return prediction_pb2, prediction_pb2_grpc, decisions_pb2, decisions_pb2_grpc
 
 
 def parse_clock(text):
@@ -79,15 +83,23 @@ def main():
     s.add_argument("--session-prefix", default=f"py-{RUN_ID}",
                    help="sessions are PREFIX-0..PREFIX-(N-1) (default: new ones)")
     s.add_argument("--limit", type=int, default=0)
+    d = sub.add_parser("decision", help="an answer's decision record (DecisionService.GetDecision)")
+    d.add_argument("event_id")
+    d.add_argument("--namespace", default="", help="LTM namespace (default: the deployment's)")
     args = ap.parse_args()
 
-    pb, pb_grpc = load_stubs(args.stubs)
+    pb, pb_grpc, dpb, dpb_grpc = load_stubs(args.stubs)
     import grpc
     options = [("grpc.max_receive_message_length", 64 << 20), ("grpc.max_send_message_length", 64 << 20)]
     with grpc.insecure_channel(args.target, options=options) as channel:
         stub = pb_grpc.PredictionServiceStub(channel)
         try:
-            if args.cmd == "predict":
+            if args.cmd == "decision":
+                from google.protobuf import json_format
+                record = dpb_grpc.DecisionServiceStub(channel).GetDecision(
+                    dpb.GetDecisionRequest(event_id=args.event_id, namespace=args.namespace), timeout=args.timeout)
+                print(json.dumps(json_format.MessageToDict(record)), flush=True)
+            elif args.cmd == "predict":
                 with open(args.grid, "rb") as f:
                     grid = f.read()
                 timestamp = time.time() if args.timestamp is None else args.timestamp

@@ -249,7 +249,11 @@ Status Section::String(std::string_view key, std::string* out) const {
 }
 
 Status Section::Secret(std::string_view key, std::string* out) const {
-  LOCOMEM_RETURN_IF_ERROR(String(key, out));
+  std::string given = *out;
+  LOCOMEM_RETURN_IF_ERROR(String(key, &given));
+  // What --print-config printed for a secret is not one: reading the printed
+  // file back leaves the value to the environment (or the default).
+  if (given != "<redacted>") *out = std::move(given);
   Bind(key, [out] { return YAML::Node(out->empty() ? "" : "<redacted>"); });
   return Status::Ok();
 }

@@ -99,6 +99,7 @@ class Section {
 
   Status String(std::string_view key, std::string* out) const;
   /// A string printed as "<redacted>" by the recorder (API keys, tokens).
+  /// "<redacted>" read back (a printed configuration) is not a value: `*out` stays.
   Status Secret(std::string_view key, std::string* out) const;
   Status Bool(std::string_view key, bool* out) const;
   Status Int(std::string_view key, int* out, std::int64_t min = std::numeric_limits<int>::min(),

@@ -4,6 +4,7 @@
 
 #include <memory>
 #include <string>
+#include <string_view>
 
 #include "locomem/agent/fallback_backend.h"
 #include "locomem/agent/speech/audio.h"
@@ -14,11 +15,18 @@
 
 namespace locomem::agent::speech {
 
+/// Which recogniser hears spoken commands (`speech.recognizer`).
+enum class RecognizerKind {
+  kPocketSphinx,  ///< "pocketsphinx": embedded, offline
+  kOpenAi,        ///< "openai": a transcription server, PocketSphinx its fallback when fallback.enabled
+  kNone,          ///< "none": audio requests are refused with FAILED_PRECONDITION
+};
+
+/// The config spelling of a kind ("pocketsphinx", "openai", "none").
+std::string_view RecognizerKindName(RecognizerKind kind);
+
 struct SpeechConfig {
-  /// "pocketsphinx" (embedded, offline), "openai" (a transcription server,
-  /// with PocketSphinx as its fallback when fallback.enabled) or "none"
-  /// (audio requests are refused with FAILED_PRECONDITION).
-  std::string recognizer = "pocketsphinx";
+  RecognizerKind recognizer = RecognizerKind::kPocketSphinx;
   PocketSphinxConfig pocketsphinx;
   TranscriptionConfig openai;
   /// The `openai` recogniser's fallback to PocketSphinx: enabled, circuit
