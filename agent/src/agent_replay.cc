@@ -13,18 +13,6 @@
 namespace locomem::agent {
 namespace {
 
-Condition ConditionOf(memory::DecisionCondition c) {
-  switch (c) {
-    case memory::DecisionCondition::kNoMem:
-      return Condition::kNoMem;
-    case memory::DecisionCondition::kStmOnly:
-      return Condition::kStmOnly;
-    case memory::DecisionCondition::kStmLtm:
-      break;
-  }
-  return Condition::kStmLtm;
-}
-
 /// The kept bytes must be the ones the record names.
 Status CheckHashes(const memory::DecisionRecord& r, const memory::DecisionInputs& in) {
   auto check = [&](const std::string& bytes, const std::string& expected, const char* what) -> Status {
@@ -147,7 +135,7 @@ Result<ReplayOutcome> Agent::Replay(const memory::DecisionRecord& record,
   LOCOMEM_ASSIGN_OR_RETURN(event.frames, DecodeKept(inputs.grid, ctx));
 
   RequestOptions request;
-  request.condition = ConditionOf(record.condition);
+  request.condition = ConditionOfRecord(record.condition);
   // "not run" with a previous mode at hand: the guard was off for the event.
   request.guard_enabled = !(record.guard == memory::GuardAction::kNotRun && record.previous_mode);
   request.ns = ctx.memory.ns;

@@ -12,18 +12,6 @@
 namespace locomem::agent {
 namespace {
 
-memory::DecisionCondition ConditionOf(Condition c) {
-  switch (c) {
-    case Condition::kNoMem:
-      return memory::DecisionCondition::kNoMem;
-    case Condition::kStmOnly:
-      return memory::DecisionCondition::kStmOnly;
-    case Condition::kStmLtm:
-      break;
-  }
-  return memory::DecisionCondition::kStmLtm;
-}
-
 memory::GuardAction ActionOf(const GuardVerdict& v) {
   if (!v.checked) return memory::GuardAction::kNotRun;
   if (v.overridden)
@@ -42,6 +30,30 @@ double ProbabilityOf(const Perception& p) {
 }
 
 }  // namespace
+
+memory::DecisionCondition RecordedCondition(Condition c) {
+  switch (c) {
+    case Condition::kNoMem:
+      return memory::DecisionCondition::kNoMem;
+    case Condition::kStmOnly:
+      return memory::DecisionCondition::kStmOnly;
+    case Condition::kStmLtm:
+      break;
+  }
+  return memory::DecisionCondition::kStmLtm;
+}
+
+Condition ConditionOfRecord(memory::DecisionCondition c) {
+  switch (c) {
+    case memory::DecisionCondition::kNoMem:
+      return Condition::kNoMem;
+    case memory::DecisionCondition::kStmOnly:
+      return Condition::kStmOnly;
+    case memory::DecisionCondition::kStmLtm:
+      break;
+  }
+  return Condition::kStmLtm;
+}
 
 double WallSeconds() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
@@ -68,7 +80,7 @@ memory::DecisionRecord BuildDecisionRecord(const PredictionResult& committed, co
   }
   rec.grid_sha256 = ctx.grid_sha256;
   rec.audio_sha256 = ctx.audio_sha256;
-  rec.condition = ConditionOf(a.condition);
+  rec.condition = RecordedCondition(a.condition);
   rec.evidence = a.evidence;
   rec.guard = ActionOf(a.guard);
   rec.original_mode = a.guard.original_mode;

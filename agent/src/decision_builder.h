@@ -8,6 +8,10 @@
 
 namespace locomem::agent {
 
+/// The memory condition as the record names it, and back (Agent::Replay).
+memory::DecisionCondition RecordedCondition(Condition c);
+Condition ConditionOfRecord(memory::DecisionCondition c);
+
 /// Wall-clock seconds (the record's server times).
 double WallSeconds();
 

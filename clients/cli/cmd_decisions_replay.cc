@@ -48,10 +48,10 @@ class Replayer {
  public:
   Replayer(memory::DecisionLog& log, const ReplayFlags& flags) : log_(log), flags_(flags) {}
 
-  /// Replays one record; prints one line (and its differences). Returns
-  /// whether it gave the same answer; errors say why it could not run.
-  Result<bool> Replay(const memory::DecisionRecord& record) {
-    LOCOMEM_ASSIGN_OR_RETURN(memory::DecisionInputs inputs, log_.Inputs(record.ns, record.event_id));
+  /// Replays one record with its kept inputs; prints one line (and its
+  /// differences). Returns whether it gave the same answer; errors say why
+  /// it could not run.
+  Result<bool> Replay(const memory::DecisionRecord& record, const memory::DecisionInputs& inputs) {
     LOCOMEM_ASSIGN_OR_RETURN(agent::Agent * a, AgentFor(record));
     agent::ReplayOptions options;
     options.tolerance = flags_.tolerance;
@@ -127,7 +127,8 @@ int RunReplay(memory::DecisionLog& log, const DecisionsOptions& o, const ReplayF
   if (!flags.event_id.empty()) {
     auto record = log.Get(ns, flags.event_id);
     if (!record.ok()) return Fail(record.status());
-    auto same = replayer.Replay(*record);
+    auto inputs = log.Inputs(record->ns, record->event_id);
+    auto same = inputs.ok() ? replayer.Replay(*record, *inputs) : Result<bool>(inputs.status());
     if (!same.ok()) {
       std::printf("NOT REPLAYED %s: %s\n", flags.event_id.c_str(), same.status().ToString().c_str());
       return kDiffers;
@@ -145,12 +146,14 @@ int RunReplay(memory::DecisionLog& log, const DecisionsOptions& o, const ReplayF
     auto page = log.List(q);
     if (!page.ok()) return Fail(page.status());
     for (const auto& r : page->records) {
-      auto result = replayer.Replay(r);
+      auto inputs = log.Inputs(r.ns, r.event_id);
+      if (!inputs.ok() && inputs.status().code() == StatusCode::kNotFound) {
+        ++no_inputs;  // decisions.keep_inputs left them out, or they were pruned
+        continue;
+      }
+      auto result = inputs.ok() ? replayer.Replay(r, *inputs) : Result<bool>(inputs.status());
       if (result.ok()) {
         ++(*result ? same : differ);
-      } else if (result.status().code() == StatusCode::kNotFound &&
-                 result.status().message().find("no inputs kept") != std::string::npos) {
-        ++no_inputs;  // decisions.keep_inputs left them out, or they were pruned
       } else {
         ++not_replayed;
         std::printf("NOT REPLAYED %s: %s\n", r.event_id.c_str(), result.status().ToString().c_str());

@@ -12,7 +12,6 @@
 namespace locomem::prediction {
 namespace {
 
-using transport::FromGrpcStatus;
 using transport::ToGrpcStatus;
 using ResultStream = grpc::ServerReaderWriter<v1::PredictResult, grpc::ByteBuffer>;
 
@@ -102,7 +101,8 @@ void PredictionGrpcService::DecodeRequestsHere(
                            std::remove_const_t<Request> request;
                            if (const Status decoded = DecodeRequest(bytes, request); !decoded.ok()) {
                              // Only an authenticated caller learns what is wrong with its bytes.
-                             if (auto admitted = Admit(ctx, rpc, "", start); !admitted.ok()) return admitted;
+                             if (auto admitted = Admit(ctx, rpc, "", start); !admitted.ok())
+                               return ToGrpcStatus(admitted);
                              return Finish(ctx, rpc, decoded, start);
                            }
                            Reply reply;
@@ -141,38 +141,35 @@ grpc::Status PredictionGrpcService::Finish(grpc::ServerContext* ctx, std::string
 grpc::Status PredictionGrpcService::Precheck(grpc::ServerContext* ctx, std::string_view rpc,
                                              Clock::time_point start, CallSlots::Slot* slot) {
   auto caller = security_->Precheck(ctx, std::string("/locomem.v1.PredictionService/") + std::string(rpc));
-  grpc::Status checked = caller.ok() ? grpc::Status::OK : ToGrpcStatus(caller.status());
+  Status checked = caller.status();
   if (caller.ok()) {
     auto taken = call_slots_.Take(caller->name);
     if (taken.ok()) {
       *slot = std::move(taken).value();
     } else {
       ctx->AddTrailingMetadata("retry-after", "1");
-      checked = ToGrpcStatus(taken.status());
+      checked = taken.status();
     }
   }
   if (!checked.ok()) {
-    const StatusCode code = FromGrpcStatus(checked).code();
-    metrics_.ObserveGrpc(rpc, code, SecondsSince(start));
-    metrics_.CountError("grpc", code);
+    metrics_.ObserveGrpc(rpc, checked.code(), SecondsSince(start));
+    metrics_.CountError("grpc", checked.code());
   }
-  return checked;
+  return ToGrpcStatus(checked);
 }
 
-grpc::Status PredictionGrpcService::Admit(grpc::ServerContext* ctx, std::string_view rpc,
-                                          std::string_view session_id, Clock::time_point start,
-                                          CallContext* call) {
+Status PredictionGrpcService::Admit(grpc::ServerContext* ctx, std::string_view rpc,
+                                    std::string_view session_id, Clock::time_point start, CallContext* call) {
   auto caller =
       security_->Admit(ctx, std::string("/locomem.v1.PredictionService/") + std::string(rpc), session_id);
   if (!caller.ok()) {
-    const StatusCode code = caller.status().code();
-    metrics_.ObserveGrpc(rpc, code, SecondsSince(start));
-    metrics_.CountError("grpc", code);
-    return ToGrpcStatus(caller.status());
+    metrics_.ObserveGrpc(rpc, caller.status().code(), SecondsSince(start));
+    metrics_.CountError("grpc", caller.status().code());
+    return caller.status();
   }
   if (call != nullptr)
     call->principal = std::make_shared<const security::Principal>(std::move(caller).value());
-  return grpc::Status::OK;
+  return Status::Ok();
 }
 
 grpc::Status PredictionGrpcService::Predict(grpc::ServerContext* ctx, const v1::PredictRequest* request,
@@ -186,7 +183,7 @@ grpc::Status PredictionGrpcService::PredictOwned(grpc::ServerContext* ctx, v1::P
   const auto start = Clock::now();
   CallContext call = ContextOf(ctx);
   if (auto admitted = Admit(ctx, "Predict", request->session_id(), start, &call); !admitted.ok())
-    return admitted;
+    return ToGrpcStatus(admitted);
   auto result = logic_.Predict(std::move(*request), std::move(call));
   if (result.ok()) *reply = std::move(result).value();
   return Finish(ctx, "Predict", result.status(), start);
@@ -223,7 +220,7 @@ grpc::Status PredictionGrpcService::ServeStream(grpc::ServerContext* ctx, Result
       // Answered in the stream like any refused event; only an authenticated
       // caller learns what is wrong with its bytes.
       auto admitted = Admit(ctx, "StreamPredict", "", start);
-      const Status refusal = admitted.ok() ? decoded : FromGrpcStatus(admitted);
+      const Status refusal = admitted.ok() ? decoded : admitted;
       if (admitted.ok()) {
         metrics_.ObserveGrpc("StreamPredict", refusal.code(), SecondsSince(start));
         metrics_.CountError("grpc", refusal.code());
@@ -240,7 +237,7 @@ grpc::Status PredictionGrpcService::ServeStream(grpc::ServerContext* ctx, Result
     const EventKey key{request.event_id(), request.session_id(), request.timestamp()};
     // Per event: a refused event is answered with its error, the stream stays open.
     if (auto admitted = Admit(ctx, "StreamPredict", request.session_id(), start, &c); !admitted.ok()) {
-      writer.Deliver(ErrorResult(key, FromGrpcStatus(admitted)));
+      writer.Deliver(ErrorResult(key, admitted));
       continue;
     }
     // One stream cannot take the whole queue: past its share, events are shed.
@@ -283,7 +280,8 @@ grpc::Status PredictionGrpcService::ServeStream(grpc::ServerContext* ctx, Result
 grpc::Status PredictionGrpcService::GetSession(grpc::ServerContext* ctx, const v1::GetSessionRequest* request,
                                                v1::GetSessionResponse* reply) {
   const auto start = Clock::now();
-  if (auto admitted = Admit(ctx, "GetSession", request->session_id(), start); !admitted.ok()) return admitted;
+  if (auto admitted = Admit(ctx, "GetSession", request->session_id(), start); !admitted.ok())
+    return ToGrpcStatus(admitted);
   auto r = logic_.GetSession(*request, ContextOf(ctx));
   if (r.ok()) *reply = std::move(r).value();
   return Finish(ctx, "GetSession", r.status(), start);
@@ -292,7 +290,8 @@ grpc::Status PredictionGrpcService::GetSession(grpc::ServerContext* ctx, const v
 grpc::Status PredictionGrpcService::EndSession(grpc::ServerContext* ctx, const v1::EndSessionRequest* request,
                                                v1::EndSessionResponse* reply) {
   const auto start = Clock::now();
-  if (auto admitted = Admit(ctx, "EndSession", request->session_id(), start); !admitted.ok()) return admitted;
+  if (auto admitted = Admit(ctx, "EndSession", request->session_id(), start); !admitted.ok())
+    return ToGrpcStatus(admitted);
   auto r = logic_.EndSession(*request, ContextOf(ctx));
   if (r.ok()) *reply = std::move(r).value();
   return Finish(ctx, "EndSession", r.status(), start);
@@ -304,7 +303,7 @@ grpc::Status PredictionGrpcService::SubmitFeedback(grpc::ServerContext* ctx,
   const auto start = Clock::now();
   CallContext call = ContextOf(ctx);
   if (auto admitted = Admit(ctx, "SubmitFeedback", request->session_id(), start, &call); !admitted.ok())
-    return admitted;
+    return ToGrpcStatus(admitted);
   auto r = logic_.SubmitFeedback(*request, call);
   if (r.ok()) *reply = std::move(r).value();
   return Finish(ctx, "SubmitFeedback", r.status(), start);

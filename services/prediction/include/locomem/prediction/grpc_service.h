@@ -83,8 +83,10 @@ class PredictionGrpcService final : public v1::PredictionService::Service {
                         CallSlots::Slot* slot);
   /// security_->Admit(); a refusal is counted like any other failed call.
   /// When admitted and `call` is non-null, the caller is recorded in it.
-  grpc::Status Admit(grpc::ServerContext* ctx, std::string_view rpc, std::string_view session_id,
-                     Clock::time_point start, CallContext* call = nullptr);
+  /// Returns the refusal as a Status: unary handlers map it, streams answer
+  /// the event with it.
+  Status Admit(grpc::ServerContext* ctx, std::string_view rpc, std::string_view session_id,
+               Clock::time_point start, CallContext* call = nullptr);
 
   PredictionLogic& logic_;
   PredictionMetrics& metrics_;
