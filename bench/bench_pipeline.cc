@@ -1,6 +1,10 @@
 // The whole in-process pipeline per event, on one thread: decode the grid,
-// then Pipeline::Predict with the local backend, local embedders and
-// EmbeddedMemory (STM + durable LTM on a temp SQLite file). Counters give the
+// then agent::Agent::Predict (the facade the service calls) with the default
+// agent config - the local backend and embedders - over EmbeddedMemory
+// (STM + durable LTM on a temp SQLite file). Before timing, every distinct
+// event runs once in its own session, so that the caches a running service
+// has filled (the WordNet lookups of the command words, the descriptor's
+// first allocation) are filled here too. Counters give the
 // mean milliseconds of every pipeline stage, so the split of the per-event
 // cost is visible next to the total. Pipeline/FullImdecode decodes the same
 // grids at full size (cv::imdecode), the reference the per-event cost is
@@ -12,9 +16,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "bench_support.h"
-#include "locomem/agent/embedders.h"
-#include "locomem/agent/local/local_backend.h"
-#include "locomem/agent/pipeline.h"
+#include "locomem/agent/agent.h"
 #include "locomem/digest.h"
 #include "locomem/memory/decision_log.h"
 #include "locomem/memory/embedded_memory.h"
@@ -50,16 +52,32 @@ void BM_PipelineEvent(benchmark::State& state) {
   std::shared_ptr<memory::EmbeddedMemory> embedded = std::move(*mem);
   std::shared_ptr<memory::MemoryBackend> memory = embedded;
   const bool record = state.range(3) != 0;
-  agent::RequestOptions opts;
-  if (record) opts.decisions = memory::MakeLtmDecisionRecorder(embedded->ltm());
-  agent::PipelineConfig pcfg;
-  pcfg.condition = condition;
-  agent::Pipeline pipeline(pcfg, agent::local::MakeLocalBackend(),
-                           std::make_shared<agent::HashedTextEmbedder>(),
-                           std::make_shared<agent::ImageDescriptorEmbedder>(), memory);
+  agent::PredictOptions opts;
+  opts.request.condition = condition;
+  if (record) opts.request.decisions = memory::MakeLtmDecisionRecorder(embedded->ltm());
+  const agent::AgentConfig agent_config;
+  agent::AgentOptions agent_options;
+  agent_options.memory = memory;
+  auto built = agent::Agent::Create(agent_config, std::move(agent_options));
+  if (!built.ok()) {
+    state.SkipWithError(built.status().ToString().c_str());
+    return;
+  }
+  agent::Agent& agent = **built;
   const auto events = bench::SyntheticEvents(32, 5);
   std::vector<agent::Frames> decoded;
   for (const auto& e : events) decoded.push_back(*agent::DecodeGrid(e.grid));
+  for (std::size_t i = 0; i < events.size(); ++i) {
+    agent::Event warm;
+    warm.session_id = "warm-up-" + std::to_string(i);
+    warm.timestamp = 1.0;
+    warm.command = events[i].command;
+    warm.frames = decoded[i];
+    if (auto r = agent.Predict(std::move(warm), opts); !r.ok()) {
+      state.SkipWithError(r.status().ToString().c_str());
+      return;
+    }
+  }
 
   constexpr int kSessions = 8;
   std::map<std::string, double> stage_ms;
@@ -82,16 +100,16 @@ void BM_PipelineEvent(benchmark::State& state) {
       ev.frames = decoded[i];
     }
     if (record) {
-      opts.decision_context.received_at = 1.7e9 + static_cast<double>(n);
-      opts.decision_context.grid_sha256 = Sha256Hex(events[i].grid);
+      opts.request.decision_context.received_at = 1.7e9 + static_cast<double>(n);
+      opts.request.decision_context.grid_sha256 = Sha256Hex(events[i].grid);
     }
-    auto r = pipeline.Predict(std::move(ev), opts);
-    if (!r.ok()) {
-      state.SkipWithError(r.status().ToString().c_str());
+    auto answer = agent.Predict(std::move(ev), opts);
+    if (!answer.ok()) {
+      state.SkipWithError(answer.status().ToString().c_str());
       break;
     }
-    for (const auto& t : r->timings) stage_ms[t.stage] += t.ms;
-    refined += r->refined ? 1 : 0;
+    for (const auto& t : answer->result.timings) stage_ms[t.stage] += t.ms;
+    refined += answer->result.refined ? 1 : 0;
     ++n;
   }
   state.counters["events_per_s"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsRate);

@@ -3,6 +3,7 @@
 add_library(locomem_prediction_core STATIC
   # transport
   src/transport/grpc_service.cc
+  src/transport/blocking_pool.cc
   src/transport/http_gateway.cc
   src/transport/request_decoding.cc
   src/transport/rest_body.cc

@@ -42,6 +42,9 @@ TEST(Bounds, HalfOpenCallsWithoutATokenHoldNoThread) {
   auto d = Deployment::Start(o);
   ASSERT_TRUE(d);
   const int pid = d->prediction().process->pid();
+  // The baseline is a server that has answered: what its first prediction
+  // allocates (models, caches, pools) is not the half-open calls' doing.
+  ASSERT_TRUE(d->Predict(Caller::kSiteA, Deployment::Event("site-a-first", "site-a")).ok());
   const long before = Threads(pid);
   const long rss_before = d->PredictionRssKb();
   const int connections = HalfOpenConnections();
@@ -72,11 +75,13 @@ TEST(Bounds, HalfOpenCallsWithoutATokenHoldNoThread) {
   RecordProperty("calls", connections * 100);
   RecordProperty("threads_before", static_cast<int>(before));
   RecordProperty("threads_peak", static_cast<int>(peak));
+  RecordProperty("rss_before_kb", static_cast<int>(rss_before));
   RecordProperty("rss_growth_kb", static_cast<int>(rss_peak - rss_before));
   EXPECT_EQ(ended, connections * 100) << "half-open calls without a token must be refused at once";
-  // The REST pool and the workers are there before; gRPC adds at most its
-  // cap, plus the few threads of its own core.
-  EXPECT_LE(peak, before + 128 + 50) << "threads before " << before;
+  // The REST pool and the workers are there before. The calls are refused on
+  // gRPC's callback API, which takes no thread per call: gRPC adds at most
+  // the few threads of its own core (the target allows its cap of 128 + 50).
+  EXPECT_LE(peak, before + 16) << "threads before " << before;
   EXPECT_LT(rss_peak - rss_before, 100 * 1024) << "RSS grew by " << rss_peak - rss_before << " KiB";
   // A token-holding client is still answered while the connections stay open.
   EXPECT_TRUE(d->Predict(Caller::kSiteA, Deployment::Event("site-a-ok", "site-a")).ok());

@@ -167,12 +167,13 @@ TEST(Pressure, ATokenHoldersHalfOpenCallsAreCappedAndTimedOut) {
   std::vector<std::uint32_t> ids;
   for (int i = 0; i < 60; ++i) ids.push_back(conn->StartCall(kPredict, kSiteAToken));
   conn->Pump(300ms);
-  // Past its share the token holder is refused at once; its held calls keep their threads.
+  // Past its share the token holder is refused at once; the calls it holds
+  // wait for their message on gRPC's callback API, holding no thread.
   int refused_at_once = 0;
   for (std::uint32_t id : ids)
     if (conn->stream(id).ended || conn->stream(id).reset) ++refused_at_once;
   EXPECT_GE(refused_at_once, 40);
-  EXPECT_LE(ProcStatusKb(pid, "Threads"), before + 20 + 50);
+  EXPECT_LE(ProcStatusKb(pid, "Threads"), before + 8);
   // Another principal still gets threads and answers meanwhile.
   EXPECT_TRUE(d->Predict(Caller::kSiteB, SmallEvent("site-b-meanwhile", "site-b")).ok());
   // The held calls end at their first-message timeout.

@@ -126,7 +126,8 @@ bool RawH2Connection::SendMessage(std::uint32_t stream, const std::string& messa
     const std::int64_t window = std::min(conn_window_, send_windows_[stream]);
     if (window <= 0) {
       // A stream the server has ended or reset will never get more window.
-      if (const auto it = streams_.find(stream); it != streams_.end() && (it->second.ended || it->second.reset))
+      if (const auto it = streams_.find(stream);
+          it != streams_.end() && (it->second.ended || it->second.reset))
         return false;
       if (Clock::now() >= until || fd_ < 0) return false;
       ReadFrame(std::min(until, Clock::now() + std::chrono::milliseconds(100)));

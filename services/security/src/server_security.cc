@@ -134,7 +134,7 @@ Status ServerSecurity::CheckSingleAuthorization(std::size_t count) {
                          " Authorization headers; send exactly one credential");
 }
 
-Result<Principal> ServerSecurity::CallerOf(grpc::ServerContext* context, std::string_view method) const {
+Result<Principal> ServerSecurity::CallerOf(grpc::ServerContextBase* context, std::string_view method) const {
   const auto auth = context->auth_context();
   const std::vector<std::string> ids = auth ? GrpcPeerIdentities(*auth) : std::vector<std::string>{};
   Principal principal;
@@ -152,11 +152,11 @@ Result<Principal> ServerSecurity::CallerOf(grpc::ServerContext* context, std::st
   return principal;
 }
 
-Result<Principal> ServerSecurity::Precheck(grpc::ServerContext* context, std::string_view method) const {
+Result<Principal> ServerSecurity::Precheck(grpc::ServerContextBase* context, std::string_view method) const {
   return CallerOf(context, method);
 }
 
-Result<Principal> ServerSecurity::Admit(grpc::ServerContext* context, std::string_view method,
+Result<Principal> ServerSecurity::Admit(grpc::ServerContextBase* context, std::string_view method,
                                         std::string_view session_id) const {
   LOCOMEM_ASSIGN_OR_RETURN(Principal principal, CallerOf(context, method));
   LOCOMEM_RETURN_IF_ERROR(CheckSession(principal, session_id));

@@ -42,7 +42,7 @@ FirstMessageTimer::~FirstMessageTimer() {
   if (thread_.joinable()) thread_.join();
 }
 
-std::uint64_t FirstMessageTimer::Arm(grpc::ServerContext* ctx) {
+std::uint64_t FirstMessageTimer::Arm(grpc::ServerContextBase* ctx) {
   if (timeout_.count() <= 0) return 0;
   std::lock_guard lock(mu_);
   const std::uint64_t ticket = next_ticket_++;

@@ -3,7 +3,6 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
-#include <type_traits>
 
 #include "locomem/prediction/request_decoding.h"
 #include "locomem/prediction/stream_writer.h"
@@ -54,13 +53,18 @@ PredictionGrpcService::PredictionGrpcService(PredictionLogic& logic, PredictionM
       watchdog_(std::clamp(streams.stall_timeout / 4, std::chrono::milliseconds(10),
                            std::chrono::milliseconds(1000))),
       call_slots_(calls.max_calls_per_principal),
-      first_message_(calls.first_message_timeout) {
-  DecodeRequestsHere("Predict", &PredictionGrpcService::PredictOwned);
-  DecodeRequestsHere("GetSession", &PredictionGrpcService::GetSession);
-  DecodeRequestsHere("EndSession", &PredictionGrpcService::EndSession);
-  DecodeRequestsHere("SubmitFeedback", &PredictionGrpcService::SubmitFeedback);
-  // Same for the stream; the handler's type is the generated code's own
-  // (grpc::internal, as in the generated WithStreamedUnaryMethod_* classes).
+      first_message_(calls.first_message_timeout),
+      blocking_(calls.session_call_threads) {
+  ServeOnCallbacks<v1::PredictRequest, v1::PredictResult>("Predict", &PredictionGrpcService::StartPredict);
+  ServeOnCallbacks<v1::GetSessionRequest, v1::GetSessionResponse>("GetSession",
+                                                                  &PredictionGrpcService::StartGetSession);
+  ServeOnCallbacks<v1::EndSessionRequest, v1::EndSessionResponse>("EndSession",
+                                                                  &PredictionGrpcService::StartEndSession);
+  ServeOnCallbacks<v1::FeedbackRequest, v1::FeedbackResponse>("SubmitFeedback",
+                                                              &PredictionGrpcService::StartFeedback);
+  // The stream reads requests as bytes too; the handler's type is the
+  // generated code's own (grpc::internal, as in the generated
+  // WithStreamedUnaryMethod_* classes).
   MarkMethodStreamed(
       MethodIndex("StreamPredict"),
       new grpc::internal::BidiStreamingHandler<PredictionGrpcService, grpc::ByteBuffer, v1::PredictResult>(
@@ -71,52 +75,48 @@ PredictionGrpcService::PredictionGrpcService(PredictionLogic& logic, PredictionM
 }
 
 template <class Request, class Reply>
-void PredictionGrpcService::DecodeRequestsHere(
-    std::string_view rpc,
-    grpc::Status (PredictionGrpcService::*handler)(grpc::ServerContext*, Request*, Reply*)) {
-  // A "streamed unary" handler reads the one request as bytes; the wire
-  // protocol stays unary for clients.
-  MarkMethodStreamed(MethodIndex(rpc),
+void PredictionGrpcService::ServeOnCallbacks(std::string_view rpc, Body<Request, Reply> body) {
+  using Reactor = internal::UnaryReactor<Reply>;
+  const int index = MethodIndex(rpc);
+  // Registered as a stream first: that method type makes gRPC hand the call
+  // over when its headers arrive, before the message is read. The wire
+  // protocol stays unary for clients. The sync handler is then replaced.
+  MarkMethodStreamed(index,
                      new grpc::internal::StreamedUnaryHandler<grpc::ByteBuffer, Reply>(
-                         [this, rpc, handler](grpc::ServerContext* ctx,
-                                              grpc::ServerUnaryStreamer<grpc::ByteBuffer, Reply>* call) {
-                           const auto start = Clock::now();
-                           // Token and role before the message is read: a caller without
-                           // them holds this thread no longer than its headers took. One with
-                           // them holds it within its share of the threads, and no longer
-                           // than the first-message timeout.
-                           CallSlots::Slot slot;
-                           if (auto checked = Precheck(ctx, rpc, start, &slot); !checked.ok()) return checked;
-                           grpc::ByteBuffer bytes;
-                           const std::uint64_t timer = first_message_.Arm(ctx);
-                           const bool read = call->Read(&bytes);
-                           if (first_message_.Disarm(timer)) {
-                             metrics_.CountError("grpc", StatusCode::kDeadlineExceeded);
-                             return ToGrpcStatus(
-                                 RequestTimeout("the request message did not arrive within " +
-                                                std::to_string(first_message_.timeout().count()) +
-                                                " ms of its headers (server.grpc_first_message_timeout_ms)"));
-                           }
-                           if (!read) return ToGrpcStatus(Cancelled("the request never arrived"));
-                           std::remove_const_t<Request> request;
-                           if (const Status decoded = DecodeRequest(bytes, request); !decoded.ok()) {
-                             // Only an authenticated caller learns what is wrong with its bytes.
-                             if (auto admitted = Admit(ctx, rpc, "", start); !admitted.ok())
-                               return ToGrpcStatus(admitted);
-                             return Finish(ctx, rpc, decoded, start);
-                           }
-                           Reply reply;
-                           grpc::Status status = (this->*handler)(ctx, &request, &reply);
-                           // The last message: gRPC sends it with the status in one batch
-                           // (one wake-up of the client instead of two). Such a Write only
-                           // queues (returns true); a failed send shows in the call's end.
-                           if (status.ok() && !call->Write(reply, grpc::WriteOptions().set_last_message()))
-                             status = ToGrpcStatus(Cancelled("the reply could not be sent"));
-                           return status;
+                         [](grpc::ServerContext*, grpc::ServerUnaryStreamer<grpc::ByteBuffer, Reply>*) {
+                           return grpc::Status(grpc::StatusCode::INTERNAL, "not served here");
                          }));
+  MarkMethodCallback(
+      index, new grpc::internal::CallbackBidiHandler<grpc::ByteBuffer, Reply>(
+                 [this, rpc, body](
+                     grpc::CallbackServerContext* ctx) -> grpc::ServerBidiReactor<grpc::ByteBuffer, Reply>* {
+                   const auto start = Clock::now();
+                   return new Reactor(
+                       ctx, first_message_,
+                       // Token and role before the message is read: a caller without
+                       // them costs no thread and no read. One with them holds a call
+                       // slot (its share of the calls) while the call lasts.
+                       [this, rpc, start](grpc::ServerContextBase* c, CallSlots::Slot* slot) {
+                         return Precheck(c, rpc, start, slot);
+                       },
+                       [this, rpc, start](grpc::ServerContextBase* c, const Status& status) {
+                         return Finish(c, rpc, status, start);
+                       },
+                       [this, rpc, body, start](grpc::ByteBuffer& bytes, const internal::UnaryCall& unary,
+                                                internal::Responder<Reply> respond) {
+                         Request request;
+                         if (const Status decoded = DecodeRequest(bytes, request); !decoded.ok()) {
+                           // Only an authenticated caller learns what is wrong with its bytes.
+                           const Status admitted = Admit(unary.ctx, rpc, "", start);
+                           respond(admitted.ok() ? decoded : admitted);
+                           return;
+                         }
+                         (this->*body)(std::move(request), unary, start, std::move(respond));
+                       });
+                 }));
 }
 
-CallContext PredictionGrpcService::ContextOf(grpc::ServerContext* ctx) const {
+CallContext PredictionGrpcService::ContextOf(grpc::ServerContextBase* ctx) const {
   CallContext c;
   c.transport = "grpc";
   const auto system_deadline = ctx->deadline();
@@ -129,7 +129,15 @@ CallContext PredictionGrpcService::ContextOf(grpc::ServerContext* ctx) const {
   return c;
 }
 
-grpc::Status PredictionGrpcService::Finish(grpc::ServerContext* ctx, std::string_view rpc,
+CallContext PredictionGrpcService::ContextOf(const internal::UnaryCall& unary) const {
+  CallContext c = ContextOf(unary.ctx);
+  // A worker may look after the call has ended: it asks the call's flag,
+  // which outlives the call, not its context.
+  c.cancelled = [gone = unary.gone] { return gone->load(); };
+  return c;
+}
+
+grpc::Status PredictionGrpcService::Finish(grpc::ServerContextBase* ctx, std::string_view rpc,
                                            const Status& status, Clock::time_point start) {
   // A shed or capped call may come back: say when (as the rate limits do).
   if (status.code() == StatusCode::kResourceExhausted) ctx->AddTrailingMetadata("retry-after", "1");
@@ -138,8 +146,8 @@ grpc::Status PredictionGrpcService::Finish(grpc::ServerContext* ctx, std::string
   return ToGrpcStatus(status);
 }
 
-grpc::Status PredictionGrpcService::Precheck(grpc::ServerContext* ctx, std::string_view rpc,
-                                             Clock::time_point start, CallSlots::Slot* slot) {
+Status PredictionGrpcService::Precheck(grpc::ServerContextBase* ctx, std::string_view rpc,
+                                       Clock::time_point start, CallSlots::Slot* slot) {
   auto caller = security_->Precheck(ctx, std::string("/locomem.v1.PredictionService/") + std::string(rpc));
   Status checked = caller.status();
   if (caller.ok()) {
@@ -155,10 +163,10 @@ grpc::Status PredictionGrpcService::Precheck(grpc::ServerContext* ctx, std::stri
     metrics_.ObserveGrpc(rpc, checked.code(), SecondsSince(start));
     metrics_.CountError("grpc", checked.code());
   }
-  return ToGrpcStatus(checked);
+  return checked;
 }
 
-Status PredictionGrpcService::Admit(grpc::ServerContext* ctx, std::string_view rpc,
+Status PredictionGrpcService::Admit(grpc::ServerContextBase* ctx, std::string_view rpc,
                                     std::string_view session_id, Clock::time_point start, CallContext* call) {
   auto caller =
       security_->Admit(ctx, std::string("/locomem.v1.PredictionService/") + std::string(rpc), session_id);
@@ -172,26 +180,31 @@ Status PredictionGrpcService::Admit(grpc::ServerContext* ctx, std::string_view r
   return Status::Ok();
 }
 
-grpc::Status PredictionGrpcService::Predict(grpc::ServerContext* ctx, const v1::PredictRequest* request,
-                                            v1::PredictResult* reply) {
-  v1::PredictRequest copy = *request;
-  return PredictOwned(ctx, &copy, reply);
-}
-
-grpc::Status PredictionGrpcService::PredictOwned(grpc::ServerContext* ctx, v1::PredictRequest* request,
-                                                 v1::PredictResult* reply) {
-  const auto start = Clock::now();
-  CallContext call = ContextOf(ctx);
-  if (auto admitted = Admit(ctx, "Predict", request->session_id(), start, &call); !admitted.ok())
-    return ToGrpcStatus(admitted);
-  auto result = logic_.Predict(std::move(*request), std::move(call));
-  if (result.ok()) *reply = std::move(result).value();
-  return Finish(ctx, "Predict", result.status(), start);
+void PredictionGrpcService::StartPredict(v1::PredictRequest request, const internal::UnaryCall& unary,
+                                         Clock::time_point start,
+                                         internal::Responder<v1::PredictResult> respond) {
+  CallContext call = ContextOf(unary);
+  if (const Status admitted = Admit(unary.ctx, "Predict", request.session_id(), start, &call);
+      !admitted.ok()) {
+    respond(admitted);
+    return;
+  }
+  // Answered from the worker that ran the event (or its latest-start
+  // timer); the call holds no thread meanwhile.
+  const Status queued =
+      logic_.PredictAsync(std::move(request), std::move(call), [respond](Result<v1::PredictResult> result) {
+        if (result.ok())
+          respond(Status::Ok(), std::move(result).value());
+        else
+          respond(result.status());
+      });
+  if (!queued.ok()) respond(queued);
 }
 
 grpc::Status PredictionGrpcService::ServeStream(grpc::ServerContext* ctx, ResultStream* stream) {
   CallSlots::Slot slot;  // a stream holds its thread (and slot) while it is open
-  if (auto checked = Precheck(ctx, "StreamPredict", Clock::now(), &slot); !checked.ok()) return checked;
+  if (auto checked = Precheck(ctx, "StreamPredict", Clock::now(), &slot); !checked.ok())
+    return ToGrpcStatus(checked);
   metrics_.StreamOpened();
   const std::string peer = ctx->peer();
   // Results are written by the stream's own writer thread: a client that
@@ -277,36 +290,54 @@ grpc::Status PredictionGrpcService::ServeStream(grpc::ServerContext* ctx, Result
   return grpc::Status::OK;
 }
 
-grpc::Status PredictionGrpcService::GetSession(grpc::ServerContext* ctx, const v1::GetSessionRequest* request,
-                                               v1::GetSessionResponse* reply) {
-  const auto start = Clock::now();
-  if (auto admitted = Admit(ctx, "GetSession", request->session_id(), start); !admitted.ok())
-    return ToGrpcStatus(admitted);
-  auto r = logic_.GetSession(*request, ContextOf(ctx));
-  if (r.ok()) *reply = std::move(r).value();
-  return Finish(ctx, "GetSession", r.status(), start);
+template <class Reply>
+void PredictionGrpcService::RunBlocking(std::function<Result<Reply>()> work,
+                                        internal::Responder<Reply> respond) {
+  blocking_.Submit([work = std::move(work), respond = std::move(respond)] {
+    Result<Reply> r = work();
+    if (r.ok())
+      respond(Status::Ok(), std::move(r).value());
+    else
+      respond(r.status());
+  });
 }
 
-grpc::Status PredictionGrpcService::EndSession(grpc::ServerContext* ctx, const v1::EndSessionRequest* request,
-                                               v1::EndSessionResponse* reply) {
-  const auto start = Clock::now();
-  if (auto admitted = Admit(ctx, "EndSession", request->session_id(), start); !admitted.ok())
-    return ToGrpcStatus(admitted);
-  auto r = logic_.EndSession(*request, ContextOf(ctx));
-  if (r.ok()) *reply = std::move(r).value();
-  return Finish(ctx, "EndSession", r.status(), start);
+void PredictionGrpcService::StartGetSession(v1::GetSessionRequest request, const internal::UnaryCall& unary,
+                                            Clock::time_point start,
+                                            internal::Responder<v1::GetSessionResponse> respond) {
+  if (const Status admitted = Admit(unary.ctx, "GetSession", request.session_id(), start); !admitted.ok()) {
+    respond(admitted);
+    return;
+  }
+  RunBlocking<v1::GetSessionResponse>([this, request = std::move(request),
+                                       ctx = ContextOf(unary)] { return logic_.GetSession(request, ctx); },
+                                      std::move(respond));
 }
 
-grpc::Status PredictionGrpcService::SubmitFeedback(grpc::ServerContext* ctx,
-                                                   const v1::FeedbackRequest* request,
-                                                   v1::FeedbackResponse* reply) {
-  const auto start = Clock::now();
-  CallContext call = ContextOf(ctx);
-  if (auto admitted = Admit(ctx, "SubmitFeedback", request->session_id(), start, &call); !admitted.ok())
-    return ToGrpcStatus(admitted);
-  auto r = logic_.SubmitFeedback(*request, call);
-  if (r.ok()) *reply = std::move(r).value();
-  return Finish(ctx, "SubmitFeedback", r.status(), start);
+void PredictionGrpcService::StartEndSession(v1::EndSessionRequest request, const internal::UnaryCall& unary,
+                                            Clock::time_point start,
+                                            internal::Responder<v1::EndSessionResponse> respond) {
+  if (const Status admitted = Admit(unary.ctx, "EndSession", request.session_id(), start); !admitted.ok()) {
+    respond(admitted);
+    return;
+  }
+  RunBlocking<v1::EndSessionResponse>([this, request = std::move(request),
+                                       ctx = ContextOf(unary)] { return logic_.EndSession(request, ctx); },
+                                      std::move(respond));
+}
+
+void PredictionGrpcService::StartFeedback(v1::FeedbackRequest request, const internal::UnaryCall& unary,
+                                          Clock::time_point start,
+                                          internal::Responder<v1::FeedbackResponse> respond) {
+  CallContext call = ContextOf(unary);
+  if (const Status admitted = Admit(unary.ctx, "SubmitFeedback", request.session_id(), start, &call);
+      !admitted.ok()) {
+    respond(admitted);
+    return;
+  }
+  RunBlocking<v1::FeedbackResponse>([this, request = std::move(request),
+                                     call = std::move(call)] { return logic_.SubmitFeedback(request, call); },
+                                    std::move(respond));
 }
 
 }  // namespace locomem::prediction

@@ -211,6 +211,7 @@ Status App::BuildGrpcServer() {
   CallLimits calls;
   calls.max_calls_per_principal = cfg_.server.grpc_max_calls_per_principal;
   calls.first_message_timeout = cfg_.server.grpc_first_message_timeout;
+  calls.session_call_threads = std::max(4, cfg_.server.workers);
   service_ = std::make_unique<PredictionGrpcService>(*logic_, metrics_, security_, streams, calls);
   grpc::ServerBuilder builder;
   LOCOMEM_RETURN_IF_ERROR(security_->AddListeningPort(builder, cfg_.server.listen, &grpc_port_));

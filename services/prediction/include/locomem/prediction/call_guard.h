@@ -23,7 +23,7 @@
 #include "locomem/status.h"
 
 namespace grpc {
-class ServerContext;
+class ServerContextBase;
 }
 
 namespace locomem::prediction {
@@ -85,7 +85,7 @@ class FirstMessageTimer {
 
   /// Cancels `ctx` (TryCancel) unless Disarm is called with the returned
   /// ticket within the timeout.
-  std::uint64_t Arm(grpc::ServerContext* ctx);
+  std::uint64_t Arm(grpc::ServerContextBase* ctx);
   /// After this returns the timer no longer touches the call; true when it
   /// had already cancelled it.
   bool Disarm(std::uint64_t ticket);
@@ -98,7 +98,7 @@ class FirstMessageTimer {
   std::mutex mu_;
   std::condition_variable cv_;
   struct Armed {
-    grpc::ServerContext* ctx = nullptr;
+    grpc::ServerContextBase* ctx = nullptr;
     Clock::time_point due;
   };
   std::map<std::uint64_t, Armed> armed_;  // by ticket (= arming order, so due times ascend); guarded by mu_

@@ -1,6 +1,8 @@
 // gRPC adapter: locomem.v1.PredictionService on top of PredictionLogic.
 //
-// Unary calls block their gRPC thread until the logic answers. StreamPredict
+// Unary calls hold no thread: they are served on gRPC's callback API
+// (unary_reactor.h), a prediction is answered by the worker that ran it, and
+// the session calls' memory work runs on a small pool. StreamPredict
 // reads events on its own thread and queues each one on its session's strand;
 // results are written as they complete (in order per session, sessions
 // interleaved) by the stream's own writer thread, so that no worker waits for
@@ -24,10 +26,12 @@
 #include <memory>
 #include <string_view>
 
+#include "locomem/prediction/blocking_pool.h"
 #include "locomem/prediction/call_guard.h"
 #include "locomem/prediction/prediction_logic.h"
 #include "locomem/prediction/prediction_metrics.h"
 #include "locomem/prediction/stream_writer.h"
+#include "locomem/prediction/unary_reactor.h"
 #include "locomem/security/server_security.h"
 #include "locomem/v1/prediction.grpc.pb.h"
 
@@ -37,6 +41,9 @@ namespace locomem::prediction {
 struct CallLimits {
   std::size_t max_calls_per_principal = 192;               ///< 0 = no cap
   std::chrono::milliseconds first_message_timeout{10000};  ///< unary calls; 0 = none
+  /// Threads for the blocking part of GetSession, EndSession and
+  /// SubmitFeedback (predictions run on the logic's workers).
+  int session_call_threads = 4;
 };
 
 class PredictionGrpcService final : public v1::PredictionService::Service {
@@ -48,44 +55,53 @@ class PredictionGrpcService final : public v1::PredictionService::Service {
                         std::shared_ptr<const security::ServerSecurity> security,
                         StreamWriter::Options streams = {}, CallLimits calls = {});
 
-  grpc::Status Predict(grpc::ServerContext* ctx, const v1::PredictRequest* request,
-                       v1::PredictResult* reply) override;
-  grpc::Status GetSession(grpc::ServerContext* ctx, const v1::GetSessionRequest* request,
-                          v1::GetSessionResponse* reply) override;
-  grpc::Status EndSession(grpc::ServerContext* ctx, const v1::EndSessionRequest* request,
-                          v1::EndSessionResponse* reply) override;
-  grpc::Status SubmitFeedback(grpc::ServerContext* ctx, const v1::FeedbackRequest* request,
-                              v1::FeedbackResponse* reply) override;
-
  private:
-  /// Replaces the generated handler of unary `rpc` by one that reads the
-  /// request as bytes, decodes it (a failure is the call's status) and then
-  /// calls `handler` as the generated one would.
-  /// `Request` may be const (the generated signatures) or not (a handler
-  /// that takes the decoded request over instead of copying it).
+  /// What a unary method does once its request is decoded: admit the
+  /// caller, then answer through `respond`, now or later from any thread.
   template <class Request, class Reply>
-  void DecodeRequestsHere(std::string_view rpc,
-                          grpc::Status (PredictionGrpcService::*handler)(grpc::ServerContext*, Request*,
-                                                                         Reply*));
-  /// Predict on a decoded request it may move from (the grid is not copied).
-  grpc::Status PredictOwned(grpc::ServerContext* ctx, v1::PredictRequest* request, v1::PredictResult* reply);
+  using Body = void (PredictionGrpcService::*)(Request, const internal::UnaryCall&, Clock::time_point,
+                                               internal::Responder<Reply>);
+  /// Serves unary `rpc` on gRPC's callback API (unary_reactor.h): the token
+  /// is checked when the headers arrive, the request is read as bytes and
+  /// decoded here (a failure is the call's status, told only to an
+  /// authenticated caller), then `body` runs. No thread is held while a
+  /// call waits for its message or its answer.
+  template <class Request, class Reply>
+  void ServeOnCallbacks(std::string_view rpc, Body<Request, Reply> body);
+  void StartPredict(v1::PredictRequest request, const internal::UnaryCall& unary, Clock::time_point start,
+                    internal::Responder<v1::PredictResult> respond);
+  void StartGetSession(v1::GetSessionRequest request, const internal::UnaryCall& unary,
+                       Clock::time_point start, internal::Responder<v1::GetSessionResponse> respond);
+  void StartEndSession(v1::EndSessionRequest request, const internal::UnaryCall& unary,
+                       Clock::time_point start, internal::Responder<v1::EndSessionResponse> respond);
+  void StartFeedback(v1::FeedbackRequest request, const internal::UnaryCall& unary, Clock::time_point start,
+                     internal::Responder<v1::FeedbackResponse> respond);
+  /// Runs `work` (a short memory operation) on the blocking pool, never on
+  /// gRPC's threads, and answers with its result.
+  template <class Reply>
+  void RunBlocking(std::function<Result<Reply>()> work, internal::Responder<Reply> respond);
   /// StreamPredict over requests received as bytes: an event that does not
   /// decode is answered in the stream with its error.
   grpc::Status ServeStream(grpc::ServerContext* ctx,
                            grpc::ServerReaderWriter<v1::PredictResult, grpc::ByteBuffer>* stream);
-  CallContext ContextOf(grpc::ServerContext* ctx) const;
-  grpc::Status Finish(grpc::ServerContext* ctx, std::string_view rpc, const Status& status,
+  /// Predict on gRPC's callback API (unary_reactor.h): no thread is held
+  /// while a call waits for its message or its answer.
+  void ServePredictOnCallbacks();
+  CallContext ContextOf(grpc::ServerContextBase* ctx) const;
+  /// ContextOf(unary.ctx), cancelled as the call's `gone` flag says.
+  CallContext ContextOf(const internal::UnaryCall& unary) const;
+  grpc::Status Finish(grpc::ServerContextBase* ctx, std::string_view rpc, const Status& status,
                       Clock::time_point start);
   /// security_->Precheck() (token and role, before a message is read), then
   /// a call slot of the caller into `slot`; a refusal is counted like any
   /// other failed call.
-  grpc::Status Precheck(grpc::ServerContext* ctx, std::string_view rpc, Clock::time_point start,
-                        CallSlots::Slot* slot);
+  Status Precheck(grpc::ServerContextBase* ctx, std::string_view rpc, Clock::time_point start,
+                  CallSlots::Slot* slot);
   /// security_->Admit(); a refusal is counted like any other failed call.
   /// When admitted and `call` is non-null, the caller is recorded in it.
   /// Returns the refusal as a Status: unary handlers map it, streams answer
   /// the event with it.
-  Status Admit(grpc::ServerContext* ctx, std::string_view rpc, std::string_view session_id,
+  Status Admit(grpc::ServerContextBase* ctx, std::string_view rpc, std::string_view session_id,
                Clock::time_point start, CallContext* call = nullptr);
 
   PredictionLogic& logic_;
@@ -95,6 +111,7 @@ class PredictionGrpcService final : public v1::PredictionService::Service {
   StreamWatchdog watchdog_;  // cancels the streams whose client stopped reading
   CallSlots call_slots_;
   FirstMessageTimer first_message_;  // cancels unary calls whose message does not come
+  internal::BlockingPool blocking_;  // GetSession, EndSession, SubmitFeedback
 };
 
 }  // namespace locomem::prediction

@@ -75,13 +75,13 @@ class ServerSecurity {
   /// `session_id` may be empty for calls without a session. Returns the
   /// caller, or the refusal as a Status (UNAUTHENTICATED, PERMISSION_DENIED,
   /// RESOURCE_EXHAUSTED) for the transport to map (transport/grpc_status.h).
-  Result<Principal> Admit(grpc::ServerContext* context, std::string_view method,
+  Result<Principal> Admit(grpc::ServerContextBase* context, std::string_view method,
                           std::string_view session_id) const;
   /// The checks of Admit() that need only the call's headers (token, role),
   /// without the rate limits: handlers run it before they read the request
   /// message, so that a caller without a valid token holds no thread while
   /// its message arrives.
-  Result<Principal> Precheck(grpc::ServerContext* context, std::string_view method) const;
+  Result<Principal> Precheck(grpc::ServerContextBase* context, std::string_view method) const;
   /// UNAUTHENTICATED when a request carries more than one Authorization
   /// header (`count` of them): which credential counts would be ambiguous.
   [[nodiscard]] static Status CheckSingleAuthorization(std::size_t count);
@@ -108,7 +108,7 @@ class ServerSecurity {
  private:
   ServerSecurity(SecurityConfig config, TokenStore tokens, AccessPolicy grpc, AccessPolicy http);
   // Token and role of a gRPC call (no session, no rate limit).
-  Result<Principal> CallerOf(grpc::ServerContext* context, std::string_view method) const;
+  Result<Principal> CallerOf(grpc::ServerContextBase* context, std::string_view method) const;
 
   SecurityConfig config_;
   TokenStore tokens_;
