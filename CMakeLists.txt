@@ -14,7 +14,7 @@ option(LOCOMEM_TSAN "Build with ThreadSanitizer" OFF)
 option(LOCOMEM_WERROR "Treat warnings as errors" OFF)
 option(LOCOMEM_BUILD_TESTS "Build the tests" ON)
 option(LOCOMEM_BUILD_BENCH "Build the Google Benchmark benchmarks" ON)
-option(LOCOMEM_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(LOCOMEM_FUZZ "Build the fuzz targets as libFuzzer binaries (needs clang); otherwise they replay their seeds under ctest" OFF)
 
 # Rebuilds of a fresh checkout reuse earlier compilations when ccache is
 # installed (the launcher can still be chosen with -DCMAKE_CXX_COMPILER_LAUNCHER).
@@ -82,8 +82,7 @@ if(LOCOMEM_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()
-if(LOCOMEM_FUZZ)
-  add_subdirectory(fuzz)
-endif()
+# Always: libFuzzer binaries with LOCOMEM_FUZZ, seed-replay tests otherwise.
+add_subdirectory(fuzz)
 
 include(LocomemPackaging OPTIONAL)

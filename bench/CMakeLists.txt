@@ -10,10 +10,17 @@ target_link_libraries(locomem_bench_support PUBLIC benchmark::benchmark locomem_
 target_include_directories(locomem_bench_support SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 locomem_target_defaults(locomem_bench_support)
 
+# Every suite is built with the tests too (scripts/test.sh, CI), and ctest
+# checks that it starts and registers its benchmarks (label bench); running
+# them is scripts/bench.sh's job.
 function(locomem_add_bench area)
   add_executable(locomem_bench_${area} bench_${area}.cc)
   target_link_libraries(locomem_bench_${area} PRIVATE locomem_bench_support ${ARGN})
   locomem_target_defaults(locomem_bench_${area})
+  if(LOCOMEM_BUILD_TESTS)
+    add_test(NAME Bench.${area}ListsItsBenchmarks COMMAND locomem_bench_${area} --benchmark_list_tests)
+    set_tests_properties(Bench.${area}ListsItsBenchmarks PROPERTIES LABELS bench)
+  endif()
 endfunction()
 
 locomem_add_bench(frames locomem_agent)

@@ -32,10 +32,17 @@ bool LlmConfigured(const AgentConfig& cfg) {
   return !cfg.llm.api_key.empty() || cfg.llm.base_url != OpenAiConfig{}.base_url;
 }
 
-}  // namespace
-
+/// Whether AgentConfig::backend names the cascade (docs/CASCADE.md) rather
+/// than a single perception backend.
 bool UsesCascade(const AgentConfig& cfg) {
   return cfg.backend == kCascade;
+}
+
+}  // namespace
+
+std::string Agent::Describe() const {
+  if (UsesCascade(cfg_)) return "cascade (local + " + cfg_.llm.model + ")";
+  return cfg_.backend;
 }
 
 Agent::Agent(AgentConfig cfg, AgentOptions options) : cfg_(std::move(cfg)), options_(std::move(options)) {}
@@ -86,7 +93,8 @@ Status Agent::BuildBackends() {
                                                         image_, options_.memory, guard));
   }
   if (!cascade) return Status::Ok();
-  auto made = cascade::MakeCascadeCoordinator(cfg_, options_.memory, text_, image_, guard, options_.cascade);
+  cascade::CascadeObserver* observer = options_.cascade_observer ? options_.cascade_observer() : nullptr;
+  auto made = cascade::MakeCascadeCoordinator(cfg_, options_.memory, text_, image_, guard, observer);
   if (!made.ok()) return made.status().WithContext("backend cascade");
   cascade_ = std::move(made).value();
   // The cascade's fast path (its own pipeline has another instance of it).

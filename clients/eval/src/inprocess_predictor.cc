@@ -126,10 +126,8 @@ Status InProcessPredictor::Predict(const DatasetEvent& event, const std::string&
     LOCOMEM_ASSIGN_OR_RETURN(call.audio, ReadFileBytes(event.audio_path));
     ev.command.clear();  // the utterance gives the command
   }
-  if (agent::UsesCascade(cfg_.agent)) {
-    call.request.deadline = std::chrono::steady_clock::now() + cfg_.agent.cascade.llm_deadline;
-    call.wait_for_llm = true;
-  }
+  // The cascade waits for the LLM's revision until cascade.llm_deadline; other backends ignore it.
+  call.wait_for_llm = true;
   auto answer = agent_->Predict(std::move(ev), call);
   if (!answer.ok()) {
     return event.audio_path.empty() ? answer.status()
@@ -164,8 +162,7 @@ Status InProcessPredictor::EndCondition() {
 }
 
 std::string InProcessPredictor::Describe() const {
-  if (agent::UsesCascade(cfg_.agent)) return "in-process cascade (local + " + cfg_.agent.llm.model + ")";
-  return "in-process " + cfg_.agent.backend;
+  return agent_ ? "in-process " + agent_->Describe() : "in-process " + cfg_.agent.backend;
 }
 
 }  // namespace locomem::eval

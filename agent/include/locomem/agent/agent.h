@@ -37,10 +37,6 @@
 
 namespace locomem::agent {
 
-/// Whether AgentConfig::backend names the cascade (docs/CASCADE.md) rather
-/// than a single perception backend.
-bool UsesCascade(const AgentConfig& cfg);
-
 /// What an Agent is built with besides its AgentConfig.
 struct AgentOptions {
   /// The memory store (may be null for an agent that runs NoMem only, e.g.
@@ -52,8 +48,11 @@ struct AgentOptions {
   /// "openai" without an LLM (no api_key, the public base_url) is
   /// FAILED_PRECONDITION saying what to set.
   bool all_backends = false;
-  FallbackObserver* backend_fallbacks = nullptr;     ///< the openai backend's fallbacks and breaker
-  cascade::CascadeObserver* cascade = nullptr;       ///< the cascade's answers, skips, tokens, queue
+  FallbackObserver* backend_fallbacks = nullptr;  ///< the openai backend's fallbacks and breaker
+  /// Called once, only when the agent builds the cascade: the observer of
+  /// its answers, skips, tokens and queue (owned by the caller, which
+  /// creates it only then). Null: none.
+  std::function<cascade::CascadeObserver*()> cascade_observer;
   FallbackObserver* recognizer_fallbacks = nullptr;  ///< the openai recogniser's fallbacks
   /// Called after every utterance is heard: its outcome, what was heard, and
   /// the seconds decoding and recognition took.
@@ -177,6 +176,9 @@ class Agent {
   void Shutdown();
 
   [[nodiscard]] const AgentConfig& config() const { return cfg_; }
+  /// What answers, for logs and reports: "local", "openai", or
+  /// "cascade (local + MODEL)".
+  [[nodiscard]] std::string Describe() const;
   /// The perception backend of AgentConfig::backend (for the cascade: its
   /// local fast path), e.g. to import calibration events with.
   [[nodiscard]] std::shared_ptr<PerceptionBackend> backend() const { return default_backend_; }

@@ -95,12 +95,14 @@ Result<std::unique_ptr<agent::Agent>> App::MakeAgent() {
   // The pipelines forget a session's threshold when its STM does (memory.stm.idle_eviction_seconds).
   ac.pipeline.session_idle_eviction = cfg_.memory.embedded.stm.idle_eviction;
   fallback_metrics_ = std::make_unique<FallbackMetrics>(*metrics_.registry(), FallbackMetrics::Llm());
-  if (agent::UsesCascade(ac)) cascade_metrics_ = std::make_unique<CascadeMetrics>(*metrics_.registry());
   agent::AgentOptions ao;
   ao.memory = memory_->memory();
   ao.all_backends = true;
   ao.backend_fallbacks = fallback_metrics_.get();
-  ao.cascade = cascade_metrics_.get();
+  ao.cascade_observer = [this]() -> agent::cascade::CascadeObserver* {
+    cascade_metrics_ = std::make_unique<CascadeMetrics>(*metrics_.registry());
+    return cascade_metrics_.get();
+  };
   ao.recognizer_fallbacks = &metrics_.speech().fallbacks();
   ao.on_heard = [&speech = metrics_.speech()](const Status& outcome,
                                               const std::optional<agent::HeardCommand>& heard,
