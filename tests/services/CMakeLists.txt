@@ -16,7 +16,8 @@ gtest_discover_tests(prediction_unit_tests DISCOVERY_TIMEOUT 60)
 add_executable(prediction_integration_tests prediction_grpc_test.cc prediction_rest_test.cc
                                             prediction_degraded_test.cc prediction_clients_test.cc
                                             print_config_test.cc decisions_service_test.cc
-                                            decisions_access_test.cc decisions_replay_test.cc)
+                                            decisions_access_test.cc decisions_replay_test.cc
+                                            doc_examples_test.cc)
 target_link_libraries(prediction_integration_tests PRIVATE locomem_prediction_test_util locomem_prediction_core
                                                            PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
                                                            yaml-cpp SQLite::SQLite3 GTest::gtest_main)

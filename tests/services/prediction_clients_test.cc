@@ -1,9 +1,9 @@
 // Clients of the real locomem-prediction: the curl examples of docs/API.md
-// (extracted and run as written), the OpenAPI document, the cross-language
+// and docs/SPEECH.md (extracted and run as written; the other docs' examples
+// are in doc_examples_test.cc), the OpenAPI document, the cross-language
 // Python client (Debian's python3-grpcio with stubs generated from proto/)
 // and the C++ replay example, on synthetic data from locomem-synth.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <yaml-cpp/yaml.h>
 
 #include <cstdio>
@@ -12,54 +12,13 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "doc_examples.h"
+#include "locomem/synth/speech.h"
 #include "prediction_test_util.h"
+#include "support/installed.h"
 
 namespace locomem::testing {
 namespace {
-
-struct CommandResult {
-  int exit_code = -1;
-  std::string output;
-};
-
-CommandResult RunCommand(const std::string& command) {
-  CommandResult r;
-  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return r;
-  char buf[4096];
-  std::size_t n = 0;
-  while ((n = std::fread(buf, 1, sizeof buf, pipe)) > 0) r.output.append(buf, n);
-  const int status = ::pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128;
-  return r;
-}
-
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-// ```bash blocks of a markdown file.
-std::vector<std::string> BashBlocks(const std::string& markdown) {
-  std::vector<std::string> blocks;
-  std::istringstream in(markdown);
-  std::string line, current;
-  bool inside = false;
-  while (std::getline(in, line)) {
-    if (!inside && line.rfind("```bash", 0) == 0) {
-      inside = true;
-      current.clear();
-    } else if (inside && line.rfind("```", 0) == 0) {
-      inside = false;
-      blocks.push_back(current);
-    } else if (inside) {
-      current += line + "\n";
-    }
-  }
-  return blocks;
-}
 
 class PredictionClientsTest : public ::testing::Test {
  protected:
@@ -128,6 +87,30 @@ TEST_F(PredictionClientsTest, ApiDocCurlExamplesRunAsWritten) {
       EXPECT_EQ(json.contains("error"), expects_error) << block << "\n" << r.output;
     }
   }
+}
+
+TEST_F(PredictionClientsTest, SpeechDocCurlExampleRunsAsWritten) {
+  std::string example;
+  for (const CodeBlock& b : CodeBlocks(ReadAll(std::string(LOCOMEM_SOURCE_DIR) + "/docs/SPEECH.md")))
+    if (b.text.rfind("curl", 0) == 0) example = b.text;
+  ASSERT_FALSE(example.empty()) << "docs/SPEECH.md lost its curl example";
+  // ./frames.jpg and ./cmd.wav, the spoken command.
+  const std::string work = server_->dir() + "/speech";
+  std::filesystem::create_directories(work);
+  std::ofstream(work + "/frames.jpg", std::ios::binary) << SyntheticGridJpeg(Mode::kLevelGround);
+  LOCOMEM_REQUIRE_INSTALLED(synth::SpeechToolsAvailable(), "flite (speaks cmd.wav) is not installed");
+  auto wav = synth::RenderSpeech("I'm walking forward", {});
+  ASSERT_TRUE(wav.ok()) << wav.status().ToString();
+  std::ofstream(work + "/cmd.wav", std::ios::binary) << *wav;
+  const auto r = RunBash(work, "export LOCOMEM=" + server_->http_base(), example, work + "/example.sh");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output, nullptr, false);
+  ASSERT_TRUE(j.is_object()) << r.output;
+  EXPECT_FALSE(j.contains("error")) << r.output;
+  EXPECT_EQ(j.value("sessionId", ""), "worker-7") << r.output;
+  ASSERT_TRUE(j.contains("transcript")) << r.output;
+  EXPECT_EQ(j["transcript"].value("recognizer", ""), "pocketsphinx") << r.output;
+  EXPECT_FALSE(j["transcript"].value("text", "").empty()) << r.output;
 }
 
 TEST_F(PredictionClientsTest, OpenApiDocumentParsesAndCoversTheRoutes) {
