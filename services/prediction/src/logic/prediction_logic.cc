@@ -194,11 +194,14 @@ void PredictionLogic::HashInputs(const v1::PredictRequest& request, agent::Predi
 }
 
 Status PredictionLogic::PredictAsync(v1::PredictRequest request, CallContext ctx, Callback done) {
-  return Enqueue(std::move(request), std::move(ctx), std::move(done), /*may_run_here=*/false);
+  return Enqueue(std::move(request), std::move(ctx), std::move(done), Waiting::kInTurn);
 }
 
-Status PredictionLogic::Enqueue(v1::PredictRequest request, CallContext ctx, Callback done,
-                                bool may_run_here) {
+Status PredictionLogic::PredictUnaryAsync(v1::PredictRequest request, CallContext ctx, Callback done) {
+  return Enqueue(std::move(request), std::move(ctx), std::move(done), Waiting::kAsync);
+}
+
+Status PredictionLogic::Enqueue(v1::PredictRequest request, CallContext ctx, Callback done, Waiting waiting) {
   agent::Event event = EventOf(request);
   LOCOMEM_RETURN_IF_ERROR(ValidateShape(request, event));
   LOCOMEM_RETURN_IF_ERROR(CheckEventTime(request, ctx));
@@ -244,17 +247,17 @@ Status PredictionLogic::Enqueue(v1::PredictRequest request, CallContext ctx, Cal
   p->ticket = std::move(ticket).value();
   // Hashed once admitted: a shed event costs no more than its checks.
   if (options_.decisions) HashInputs(*p->request, p->call);
-  // A blocking caller (unary, REST) hears "no" when its event's latest start
-  // passes, not when its turn finally comes. Streams keep each session's
-  // results in order, so theirs are answered in turn.
-  if (may_run_here && options_.admission.overload != OverloadAction::kQueue &&
+  // A caller of one answer (unary, REST) hears "no" when its event's latest
+  // start passes, not when its turn finally comes. Streams keep each
+  // session's results in order, so theirs are answered in turn.
+  if (waiting != Waiting::kInTurn && options_.admission.overload != OverloadAction::kQueue &&
       options_.admission.decision_budget.count() > 0 && p->ticket->start_by < *p->call.request.deadline)
     late_answers_.At(p->ticket->start_by,
                      [this, weak = std::weak_ptr<PendingEvent>(p)] { AnswerLate(weak); });
   auto task = [this, p] { RunTurn(*p); };
   const SessionExecutor::Lane lane = p->lane;
-  const Status queued = may_run_here ? executor_.RunHereOrSubmit(lane, std::move(task))
-                                     : executor_.Submit(lane, std::move(task));
+  const Status queued = waiting == Waiting::kThisThread ? executor_.RunHereOrSubmit(lane, std::move(task))
+                                                        : executor_.Submit(lane, std::move(task));
   if (!queued.ok() && !p->claimed.exchange(true)) {
     admission_.Finish(*p->ticket, -1.0);  // refused: the task never runs
     metrics_.CountShedEvent(ShedReasonName(ShedReason::kQueueFull));
@@ -333,7 +336,7 @@ Result<v1::PredictResult> PredictionLogic::Predict(v1::PredictRequest request, C
   auto future = promise->get_future();
   LOCOMEM_RETURN_IF_ERROR(Enqueue(
       std::move(request), std::move(ctx),
-      [promise](Result<v1::PredictResult> r) { promise->set_value(std::move(r)); }, /*may_run_here=*/true));
+      [promise](Result<v1::PredictResult> r) { promise->set_value(std::move(r)); }, Waiting::kThisThread));
   // The caller waits no longer than its deadline; the event still runs (or
   // is dropped as expired) on its worker, and its result is discarded.
   if (future.wait_until(deadline) == std::future_status::timeout)

@@ -191,13 +191,13 @@ void PredictionGrpcService::StartPredict(v1::PredictRequest request, const inter
   }
   // Answered from the worker that ran the event (or its latest-start
   // timer); the call holds no thread meanwhile.
-  const Status queued =
-      logic_.PredictAsync(std::move(request), std::move(call), [respond](Result<v1::PredictResult> result) {
-        if (result.ok())
-          respond(Status::Ok(), std::move(result).value());
-        else
-          respond(result.status());
-      });
+  const Status queued = logic_.PredictUnaryAsync(std::move(request), std::move(call),
+                                                 [respond](Result<v1::PredictResult> result) {
+                                                   if (result.ok())
+                                                     respond(Status::Ok(), std::move(result).value());
+                                                   else
+                                                     respond(result.status());
+                                                 });
   if (!queued.ok()) respond(queued);
 }
 

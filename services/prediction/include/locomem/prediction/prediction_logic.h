@@ -118,6 +118,10 @@ class PredictionLogic {
   /// and possibly ahead of the session's queued events. On error (invalid request,
   /// overload, shutting down) `done` is never called.
   Status PredictAsync(v1::PredictRequest request, CallContext ctx, Callback done);
+  /// PredictAsync for a caller that waits for this one answer (a unary gRPC
+  /// call): an event admitted but not started by its latest start is
+  /// answered then (RESOURCE_EXHAUSTED), not when its turn comes.
+  Status PredictUnaryAsync(v1::PredictRequest request, CallContext ctx, Callback done);
   /// Blocking form of PredictAsync, bounded by the call's deadline
   /// (DEADLINE_EXCEEDED when no result came in time). The event runs on the calling thread
   /// when its session has nothing queued, no other session waits and a
@@ -145,8 +149,14 @@ class PredictionLogic {
   [[nodiscard]] const LogicOptions& options() const { return options_; }
 
  private:
-  /// PredictAsync's body; `may_run_here` lets the executor run it inline.
-  Status Enqueue(v1::PredictRequest request, CallContext ctx, Callback done, bool may_run_here);
+  /// How a caller waits for its answer.
+  enum class Waiting {
+    kInTurn,      ///< a stream: results in each session's order, answered in turn
+    kAsync,       ///< one answer, by callback: "no" at the latest start
+    kThisThread,  ///< one answer, blocking: "no" at the latest start; may run on the caller's thread
+  };
+  /// The body of PredictAsync, PredictUnaryAsync and Predict.
+  Status Enqueue(v1::PredictRequest request, CallContext ctx, Callback done, Waiting waiting);
 
   /// An accepted event on its way through the stages.
   struct PendingEvent {
