@@ -1,6 +1,6 @@
 // `locomem memory import`: site calibration. Imports a labelled walk
 // (data.json + images/<id>.jpg) into long-term memory as confirmed events,
-// embedded with the embedders of the agent config (--config; the defaults are
+// embedded by agent::Agent built from the agent config (--config; the defaults are
 // the weight-free local embedders the service uses by default), so a site's
 // LTM starts with knowledge of its own ladders, stairs and obstacles; then
 // fits the local backend's fusion model on the walk and stores it in the
@@ -23,10 +23,9 @@
 #include "agent_config_file.h"
 #include "commands.h"
 #include "fit_support.h"
-#include "locomem/agent/embedders.h"
+#include "locomem/agent/agent.h"
 #include "locomem/agent/local/calibration.h"
 #include "locomem/agent/local/fusion_fit.h"
-#include "locomem/agent/local/local_backend.h"
 #include "locomem/memory/embedded_memory.h"
 #include "memory_link.h"
 
@@ -62,17 +61,24 @@ int RunImport(const ImportArgs& a, const MemoryOptions& memory_options, const co
     std::cerr << "locomem memory import: " << cfg.status().ToString() << "\n";
     return 2;
   }
-  auto te = agent::MakeTextEmbedder(cfg->embedder);
-  auto ie = agent::MakeImageEmbedder(cfg->embedder);
-  if (!te.ok() || !ie.ok()) {
-    std::cerr << "locomem memory import: " << (te.ok() ? ie.status() : te.status()).ToString() << "\n";
-    return 1;
+  // The agent the service would build from this config, so that the stored
+  // embeddings are the ones its queries compare with. Importing runs the
+  // local backend whatever the config answers with.
+  agent::AgentConfig agent_config = *cfg;
+  agent_config.backend = "local";
+  agent::AgentOptions agent_options;
+  agent_options.memory = *mem;
+  auto built = agent::Agent::Create(agent_config, std::move(agent_options));
+  if (!built.ok()) {
+    std::cerr << "locomem memory import: " << built.status().ToString() << "\n";
+    return built.status().code() == StatusCode::kInvalidArgument ? 2 : 1;
   }
-  auto backend = agent::local::MakeLocalBackend(cfg->local);
+  const agent::Agent& agent = **built;
   agent::local::ImportOptions io;
   io.ns = a.ns;
   if (a.limit > 0) io.limit = a.limit;
-  auto report = agent::local::ImportLabelledWalk(a.data, **mem, **te, **ie, *backend, io);
+  auto report = agent::local::ImportLabelledWalk(a.data, **mem, *agent.text_embedder(),
+                                                 *agent.image_embedder(), *agent.backend(), io);
   if (!report.ok()) {
     std::cerr << "locomem memory import: " << report.status().ToString() << "\n";
     return report.status().code() == StatusCode::kInvalidArgument ||
@@ -89,9 +95,9 @@ int RunImport(const ImportArgs& a, const MemoryOptions& memory_options, const co
   agent::local::FusionFitOptions fo;
   fo.place_top_k = cfg->pipeline.place_top_k;
   fo.ltm_top_k = cfg->pipeline.ltm_top_k;
-  auto fitted =
-      agent::local::FitAndStoreFusionModel(a.data, **mem, a.ns, &memory::EmbeddedMemory::OpenScratch, **te,
-                                           **ie, cfg->local, fo, StderrProgress());
+  auto fitted = agent::local::FitAndStoreFusionModel(
+      a.data, **mem, a.ns, &memory::EmbeddedMemory::OpenScratch, *agent.text_embedder(),
+      *agent.image_embedder(), cfg->local, fo, StderrProgress());
   if (!fitted.ok() && fitted.status().code() == StatusCode::kFailedPrecondition) {
     std::cout << "no fusion model fitted (" << fitted.status().message()
               << "); the cold model stays in force for namespace '" << a.ns << "'\n";
