@@ -7,7 +7,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "locomem/agent/embedders.h"
+#include "locomem/agent/agent.h"
 #include "locomem/agent/local/calibration.h"
 #include "locomem/memory/embedded_memory.h"
 
@@ -86,15 +86,23 @@ Result<std::vector<EvalRecord>> RunWalk(const std::string& dir, const RunOptions
   mc.db_path = opts.db_path;
   LOCOMEM_ASSIGN_OR_RETURN(auto mem_unique, memory::EmbeddedMemory::Open(mc));
   std::shared_ptr<memory::MemoryBackend> mem(std::move(mem_unique));
-  const agent::EmbedderConfig ec;
-  LOCOMEM_ASSIGN_OR_RETURN(auto te, agent::MakeTextEmbedder(ec));
-  LOCOMEM_ASSIGN_OR_RETURN(auto ie, agent::MakeImageEmbedder(ec));
-  auto backend = agent::local::MakeLocalBackend(opts.backend);
+  // Built as the service builds it: the default agent config with this
+  // run's local backend, condition and guard.
+  agent::AgentConfig ac;
+  ac.local = opts.backend;
+  ac.pipeline.condition = opts.condition;
+  ac.pipeline.guard_enabled = opts.guard;
+  agent::AgentOptions ao;
+  ao.memory = mem;
+  LOCOMEM_ASSIGN_OR_RETURN(auto agent, agent::Agent::Create(ac, std::move(ao)));
+  auto& te = *agent->text_embedder();
+  auto& ie = *agent->image_embedder();
+  auto& backend = *agent->backend();
   std::size_t first = 0;
   if (opts.calibrate_first) {
     agent::local::ImportOptions io;
     io.limit = *opts.calibrate_first;
-    LOCOMEM_ASSIGN_OR_RETURN(auto rep, agent::local::ImportLabelledWalk(dir, *mem, *te, *ie, *backend, io));
+    LOCOMEM_ASSIGN_OR_RETURN(auto rep, agent::local::ImportLabelledWalk(dir, *mem, te, ie, backend, io));
     first = std::min(walk.size(), rep.imported);
   }
   std::size_t last = walk.size();
@@ -108,13 +116,9 @@ Result<std::vector<EvalRecord>> RunWalk(const std::string& dir, const RunOptions
       } else {
         io.skip = std::make_pair(first, last);
       }
-      LOCOMEM_RETURN_IF_ERROR(agent::local::ImportLabelledWalk(dir, *mem, *te, *ie, *backend, io).status());
+      LOCOMEM_RETURN_IF_ERROR(agent::local::ImportLabelledWalk(dir, *mem, te, ie, backend, io).status());
     }
   }
-  agent::PipelineConfig pc;
-  pc.condition = opts.condition;
-  pc.guard_enabled = opts.guard;
-  agent::Pipeline pipeline(pc, backend, te, ie, mem);
   std::vector<EvalRecord> out;
   for (std::size_t i = first; i < last; ++i) {
     const auto& le = walk[i];
@@ -132,9 +136,10 @@ Result<std::vector<EvalRecord>> RunWalk(const std::string& dir, const RunOptions
     ev.timestamp = le.timestamp;
     ev.command = le.command;
     ev.frames = std::move(frames).value();
-    auto r = pipeline.Predict(std::move(ev));
+    auto answer = agent->Predict(std::move(ev), {});
     const auto t2 = std::chrono::steady_clock::now();
-    if (!r.ok()) return r.status().WithContext("event " + le.id);
+    if (!answer.ok()) return answer.status().WithContext("event " + le.id);
+    const agent::PredictionResult* r = &answer->result;
     EvalRecord rec;
     rec.command = le.command;
     rec.command_type = le.command_type;
