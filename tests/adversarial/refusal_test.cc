@@ -3,6 +3,9 @@
 // they were, and /metrics says nothing is pending once the service is idle.
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <thread>
+
 #include "hostile_fixture.h"
 
 namespace locomem::testing {
@@ -52,7 +55,14 @@ TEST_F(Refusals, ADuplicateEventIdWritesNeitherStmNorLtm) {
 TEST_F(Refusals, PendingEventsReadZeroWhenIdle) {
   for (int i = 0; i < 4; ++i)
     ASSERT_TRUE(d_->Predict(Caller::kSiteA, Deployment::Event("site-a-p", "site-a", "", i)).ok());
-  EXPECT_EQ(d_->Metric("locomem_pending_events"), std::optional<double>(0.0));
+  // The worker that answered the last event leaves the queue just after the
+  // answer is sent; idle is once it has.
+  std::optional<double> pending = d_->Metric("locomem_pending_events");
+  for (int i = 0; i < 100 && pending != std::optional<double>(0.0); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    pending = d_->Metric("locomem_pending_events");
+  }
+  EXPECT_EQ(pending, std::optional<double>(0.0));
 }
 
 }  // namespace
