@@ -87,33 +87,42 @@ void PredictionGrpcService::ServeOnCallbacks(std::string_view rpc, Body<Request,
                            return grpc::Status(grpc::StatusCode::INTERNAL, "not served here");
                          }));
   MarkMethodCallback(
-      index, new grpc::internal::CallbackBidiHandler<grpc::ByteBuffer, Reply>(
-                 [this, rpc, body](
-                     grpc::CallbackServerContext* ctx) -> grpc::ServerBidiReactor<grpc::ByteBuffer, Reply>* {
-                   const auto start = Clock::now();
-                   return new Reactor(
-                       ctx, first_message_,
-                       // Token and role before the message is read: a caller without
-                       // them costs no thread and no read. One with them holds a call
-                       // slot (its share of the calls) while the call lasts.
-                       [this, rpc, start](grpc::ServerContextBase* c, CallSlots::Slot* slot) {
-                         return Precheck(c, rpc, start, slot);
-                       },
-                       [this, rpc, start](grpc::ServerContextBase* c, const Status& status) {
-                         return Finish(c, rpc, status, start);
-                       },
-                       [this, rpc, body, start](grpc::ByteBuffer& bytes, const internal::UnaryCall& unary,
-                                                internal::Responder<Reply> respond) {
-                         Request request;
-                         if (const Status decoded = DecodeRequest(bytes, request); !decoded.ok()) {
-                           // Only an authenticated caller learns what is wrong with its bytes.
-                           const Status admitted = Admit(unary.ctx, rpc, "", start);
-                           respond(admitted.ok() ? decoded : admitted);
-                           return;
-                         }
-                         (this->*body)(std::move(request), unary, start, std::move(respond));
-                       });
-                 }));
+      index,
+      new grpc::internal::CallbackBidiHandler<grpc::ByteBuffer, Reply>(
+          [this, rpc,
+           body](grpc::CallbackServerContext* ctx) -> grpc::ServerBidiReactor<grpc::ByteBuffer, Reply>* {
+            const auto start = Clock::now();
+            return new Reactor(
+                ctx, first_message_,
+                // Token and role before the message is read: a caller without
+                // them costs no thread and no read. One with them holds a call
+                // slot (its share of the calls) while the call lasts.
+                [this, rpc, start](grpc::ServerContextBase* c, CallSlots::Slot* slot) {
+                  return Precheck(c, rpc, start, slot);
+                },
+                [this, rpc, start](grpc::ServerContextBase* c, const Status& status) {
+                  return Finish(c, rpc, status, start);
+                },
+                [this, rpc, body, start](grpc::ByteBuffer& bytes, const internal::UnaryCall& unary,
+                                         internal::Responder<Reply> respond) {
+                  Request request;
+                  if (const Status decoded = DecodeRequest(bytes, request); !decoded.ok()) {
+                    // Only an authenticated caller learns what is wrong with its bytes.
+                    const Status admitted = Admit(unary.ctx, rpc, "", start);
+                    respond(admitted.ok() ? decoded : admitted);
+                    return;
+                  }
+                  // The token was checked with the headers; the session and the
+                  // rate limits need the request.
+                  CallContext call = ContextOf(unary);
+                  if (const Status admitted = Admit(unary.ctx, rpc, request.session_id(), start, &call);
+                      !admitted.ok()) {
+                    respond(admitted);
+                    return;
+                  }
+                  (this->*body)(std::move(request), std::move(call), std::move(respond));
+                });
+          }));
 }
 
 CallContext PredictionGrpcService::ContextOf(grpc::ServerContextBase* ctx) const {
@@ -180,24 +189,13 @@ Status PredictionGrpcService::Admit(grpc::ServerContextBase* ctx, std::string_vi
   return Status::Ok();
 }
 
-void PredictionGrpcService::StartPredict(v1::PredictRequest request, const internal::UnaryCall& unary,
-                                         Clock::time_point start,
+void PredictionGrpcService::StartPredict(v1::PredictRequest request, CallContext call,
                                          internal::Responder<v1::PredictResult> respond) {
-  CallContext call = ContextOf(unary);
-  if (const Status admitted = Admit(unary.ctx, "Predict", request.session_id(), start, &call);
-      !admitted.ok()) {
-    respond(admitted);
-    return;
-  }
   // Answered from the worker that ran the event (or its latest-start
   // timer); the call holds no thread meanwhile.
-  const Status queued = logic_.PredictUnaryAsync(std::move(request), std::move(call),
-                                                 [respond](Result<v1::PredictResult> result) {
-                                                   if (result.ok())
-                                                     respond(Status::Ok(), std::move(result).value());
-                                                   else
-                                                     respond(result.status());
-                                                 });
+  const Status queued = logic_.PredictUnaryAsync(
+      std::move(request), std::move(call),
+      [respond](Result<v1::PredictResult> result) { respond.Answer(std::move(result)); });
   if (!queued.ok()) respond(queued);
 }
 
@@ -293,48 +291,25 @@ grpc::Status PredictionGrpcService::ServeStream(grpc::ServerContext* ctx, Result
 template <class Reply>
 void PredictionGrpcService::RunBlocking(std::function<Result<Reply>()> work,
                                         internal::Responder<Reply> respond) {
-  blocking_.Submit([work = std::move(work), respond = std::move(respond)] {
-    Result<Reply> r = work();
-    if (r.ok())
-      respond(Status::Ok(), std::move(r).value());
-    else
-      respond(r.status());
-  });
+  blocking_.Submit([work = std::move(work), respond = std::move(respond)] { respond.Answer(work()); });
 }
 
-void PredictionGrpcService::StartGetSession(v1::GetSessionRequest request, const internal::UnaryCall& unary,
-                                            Clock::time_point start,
+void PredictionGrpcService::StartGetSession(v1::GetSessionRequest request, CallContext call,
                                             internal::Responder<v1::GetSessionResponse> respond) {
-  if (const Status admitted = Admit(unary.ctx, "GetSession", request.session_id(), start); !admitted.ok()) {
-    respond(admitted);
-    return;
-  }
   RunBlocking<v1::GetSessionResponse>([this, request = std::move(request),
-                                       ctx = ContextOf(unary)] { return logic_.GetSession(request, ctx); },
+                                       call = std::move(call)] { return logic_.GetSession(request, call); },
                                       std::move(respond));
 }
 
-void PredictionGrpcService::StartEndSession(v1::EndSessionRequest request, const internal::UnaryCall& unary,
-                                            Clock::time_point start,
+void PredictionGrpcService::StartEndSession(v1::EndSessionRequest request, CallContext call,
                                             internal::Responder<v1::EndSessionResponse> respond) {
-  if (const Status admitted = Admit(unary.ctx, "EndSession", request.session_id(), start); !admitted.ok()) {
-    respond(admitted);
-    return;
-  }
   RunBlocking<v1::EndSessionResponse>([this, request = std::move(request),
-                                       ctx = ContextOf(unary)] { return logic_.EndSession(request, ctx); },
+                                       call = std::move(call)] { return logic_.EndSession(request, call); },
                                       std::move(respond));
 }
 
-void PredictionGrpcService::StartFeedback(v1::FeedbackRequest request, const internal::UnaryCall& unary,
-                                          Clock::time_point start,
+void PredictionGrpcService::StartFeedback(v1::FeedbackRequest request, CallContext call,
                                           internal::Responder<v1::FeedbackResponse> respond) {
-  CallContext call = ContextOf(unary);
-  if (const Status admitted = Admit(unary.ctx, "SubmitFeedback", request.session_id(), start, &call);
-      !admitted.ok()) {
-    respond(admitted);
-    return;
-  }
   RunBlocking<v1::FeedbackResponse>([this, request = std::move(request),
                                      call = std::move(call)] { return logic_.SubmitFeedback(request, call); },
                                     std::move(respond));

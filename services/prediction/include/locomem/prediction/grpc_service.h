@@ -56,25 +56,26 @@ class PredictionGrpcService final : public v1::PredictionService::Service {
                         StreamWriter::Options streams = {}, CallLimits calls = {});
 
  private:
-  /// What a unary method does once its request is decoded: admit the
-  /// caller, then answer through `respond`, now or later from any thread.
+  /// What a unary method does once its request is decoded and its caller
+  /// admitted (`call` carries the principal): answer through `respond`, now
+  /// or later from any thread.
   template <class Request, class Reply>
-  using Body = void (PredictionGrpcService::*)(Request, const internal::UnaryCall&, Clock::time_point,
-                                               internal::Responder<Reply>);
+  using Body = void (PredictionGrpcService::*)(Request, CallContext, internal::Responder<Reply>);
   /// Serves unary `rpc` on gRPC's callback API (unary_reactor.h): the token
   /// is checked when the headers arrive, the request is read as bytes and
   /// decoded here (a failure is the call's status, told only to an
-  /// authenticated caller), then `body` runs. No thread is held while a
-  /// call waits for its message or its answer.
+  /// authenticated caller), the session and rate limits are checked
+  /// (Admit), then `body` runs. No thread is held while a call waits for its
+  /// message or its answer.
   template <class Request, class Reply>
   void ServeOnCallbacks(std::string_view rpc, Body<Request, Reply> body);
-  void StartPredict(v1::PredictRequest request, const internal::UnaryCall& unary, Clock::time_point start,
+  void StartPredict(v1::PredictRequest request, CallContext call,
                     internal::Responder<v1::PredictResult> respond);
-  void StartGetSession(v1::GetSessionRequest request, const internal::UnaryCall& unary,
-                       Clock::time_point start, internal::Responder<v1::GetSessionResponse> respond);
-  void StartEndSession(v1::EndSessionRequest request, const internal::UnaryCall& unary,
-                       Clock::time_point start, internal::Responder<v1::EndSessionResponse> respond);
-  void StartFeedback(v1::FeedbackRequest request, const internal::UnaryCall& unary, Clock::time_point start,
+  void StartGetSession(v1::GetSessionRequest request, CallContext call,
+                       internal::Responder<v1::GetSessionResponse> respond);
+  void StartEndSession(v1::EndSessionRequest request, CallContext call,
+                       internal::Responder<v1::EndSessionResponse> respond);
+  void StartFeedback(v1::FeedbackRequest request, CallContext call,
                      internal::Responder<v1::FeedbackResponse> respond);
   /// Runs `work` (a short memory operation) on the blocking pool, never on
   /// gRPC's threads, and answers with its result.

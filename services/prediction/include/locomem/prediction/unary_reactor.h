@@ -48,6 +48,13 @@ class Responder {
   explicit Responder(std::shared_ptr<Shared> shared) : shared_(std::move(shared)) {}
   /// Sends `reply` when `status` is OK, the status otherwise.
   void operator()(const Status& status, Reply reply = {}) const { shared_->Answer(status, std::move(reply)); }
+  /// Sends the result's value, or its error.
+  void Answer(Result<Reply> result) const {
+    if (result.ok())
+      (*this)(Status::Ok(), std::move(result).value());
+    else
+      (*this)(result.status());
+  }
 
  private:
   std::shared_ptr<Shared> shared_;
