@@ -28,6 +28,9 @@ locomem_add_bench(perception locomem_agent)
 locomem_add_bench(pipeline locomem_agent locomem_memory_store)
 locomem_add_bench(stm locomem_memory_store)
 locomem_add_bench(ltm locomem_memory_store)
+locomem_add_bench(kernels locomem_memory_store)
+# The kernels are the store's internals (memory_store/src/simd_dot.h).
+target_include_directories(locomem_bench_kernels PRIVATE ${CMAKE_SOURCE_DIR}/memory_store/src)
 locomem_add_bench(decisions locomem_memory_store SQLite::SQLite3)
 locomem_add_bench(speech locomem_agent locomem_synth)
 

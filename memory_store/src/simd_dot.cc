@@ -2,6 +2,8 @@
 
 #include <immintrin.h>
 
+#include <initializer_list>
+
 namespace locomem::memory::simd {
 namespace {
 
@@ -90,19 +92,109 @@ __attribute__((target("avx2"))) void DotI8RowsAvx2(const std::int8_t* data, std:
   }
 }
 
+// ---------------------------------------------------------------- AVX-512 VNNI
+
+__attribute__((target("avx512f,avx2"))) std::int32_t HorizontalSumI32x16(__m512i v) {
+  // Masked extracts, not _mm512_reduce_add_epi32 or a cast: GCC 12's unmasked ones
+  // read an "undefined" register and trip -Werror=uninitialized.
+  const __m256i lo = _mm512_maskz_extracti64x4_epi64(0xFF, v, 0);
+  const __m256i hi = _mm512_maskz_extracti64x4_epi64(0xFF, v, 1);
+  return HorizontalSumI32(_mm256_add_epi32(lo, hi));
+}
+
+__attribute__((target("avx512f,avx512bw,avx512vnni"))) void DotI8RowsVnni(const std::int8_t* data,
+                                                                          std::size_t rows, std::size_t dim,
+                                                                          const std::int8_t* query,
+                                                                          std::int32_t* out) {
+  // vpdpbusd multiplies unsigned by signed bytes, 64 products per
+  // instruction. The row's bytes are made unsigned by adding 128 (xor 0x80):
+  // sum (x + 128) q = sum x q + 128 sum q, so 128 sum q is taken back off.
+  // The int32 lanes wrap, but the true result fits int32 (simd_dot.h), so the
+  // wrapped arithmetic below gives it exactly.
+  const std::size_t body = dim - dim % 64;
+  const std::size_t tail = dim % 64;
+  const __mmask64 tail_mask = tail == 0 ? 0 : (~std::uint64_t{0} >> (64 - tail));
+  const __m512i flip = _mm512_set1_epi8(static_cast<char>(0x80));
+  const __m512i ones = _mm512_set1_epi8(1);
+  __m512i qsum_acc = _mm512_setzero_si512();
+  for (std::size_t i = 0; i < body; i += 64)
+    qsum_acc = _mm512_dpbusd_epi32(qsum_acc, ones, _mm512_loadu_si512(query + i));
+  // Masked-off bytes load as zero: the query's are 0, so whatever the row's
+  // tail becomes, its products are 0.
+  const __m512i q_tail = _mm512_maskz_loadu_epi8(tail_mask, query + body);
+  if (tail != 0) qsum_acc = _mm512_dpbusd_epi32(qsum_acc, ones, q_tail);
+  const auto offset = static_cast<std::uint32_t>(HorizontalSumI32x16(qsum_acc)) * 128U;
+  for (std::size_t r = 0; r < rows; ++r) {
+    const std::int8_t* row = data + r * dim;
+    __m512i acc0 = _mm512_setzero_si512();
+    __m512i acc1 = _mm512_setzero_si512();
+    std::size_t i = 0;
+    for (; i + 128 <= body; i += 128) {
+      acc0 = _mm512_dpbusd_epi32(acc0, _mm512_xor_si512(_mm512_loadu_si512(row + i), flip),
+                                 _mm512_loadu_si512(query + i));
+      acc1 = _mm512_dpbusd_epi32(acc1, _mm512_xor_si512(_mm512_loadu_si512(row + i + 64), flip),
+                                 _mm512_loadu_si512(query + i + 64));
+    }
+    if (i < body) {
+      acc0 = _mm512_dpbusd_epi32(acc0, _mm512_xor_si512(_mm512_loadu_si512(row + i), flip),
+                                 _mm512_loadu_si512(query + i));
+    }
+    if (tail != 0) {
+      acc1 = _mm512_dpbusd_epi32(acc1, _mm512_xor_si512(_mm512_maskz_loadu_epi8(tail_mask, row + body), flip),
+                                 q_tail);
+    }
+    const auto biased = static_cast<std::uint32_t>(HorizontalSumI32x16(_mm512_add_epi32(acc0, acc1)));
+    out[r] = static_cast<std::int32_t>(biased - offset);
+  }
+}
+
+using I8RowsFn = void (*)(const std::int8_t*, std::size_t, std::size_t, const std::int8_t*, std::int32_t*);
+
+I8RowsFn I8Function(I8Kernel kernel) {
+  switch (kernel) {
+    case I8Kernel::kAvx512Vnni:
+      return DotI8RowsVnni;
+    case I8Kernel::kAvx2:
+      return DotI8RowsAvx2;
+    case I8Kernel::kGeneric:
+      break;
+  }
+  return DotI8RowsGeneric;
+}
+
 struct Kernels {
   float (*dot_f32)(const float*, const float*, std::size_t);
-  void (*dot_i8_rows)(const std::int8_t*, std::size_t, std::size_t, const std::int8_t*, std::int32_t*);
-  const char* name;
+  I8Kernel i8;
+  I8RowsFn dot_i8_rows;
 };
+
+bool CpuSupports(I8Kernel kernel) {
+  __builtin_cpu_init();
+  switch (kernel) {
+    case I8Kernel::kAvx512Vnni:
+      return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+             __builtin_cpu_supports("avx512vnni");
+    case I8Kernel::kAvx2:
+      return __builtin_cpu_supports("avx2");
+    case I8Kernel::kGeneric:
+      break;
+  }
+  return true;
+}
 
 const Kernels& Selected() {
   // Initialised once (thread-safe static); read-only afterwards.
   static const Kernels kernels = [] {
     __builtin_cpu_init();
-    if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"))
-      return Kernels{DotF32Avx2, DotI8RowsAvx2, "avx2"};
-    return Kernels{DotF32Generic, DotI8RowsGeneric, "generic"};
+    // The float kernel stays AVX2 even where AVX-512 runs: a wider kernel
+    // sums in another order, and the float scores must not depend on the CPU
+    // generation more than they do.
+    const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+    const auto dot_f32 = avx2 ? DotF32Avx2 : DotF32Generic;
+    for (I8Kernel k : {I8Kernel::kAvx512Vnni, I8Kernel::kAvx2}) {
+      if (CpuSupports(k)) return Kernels{dot_f32, k, I8Function(k)};
+    }
+    return Kernels{dot_f32, I8Kernel::kGeneric, DotI8RowsGeneric};
   }();
   return kernels;
 }
@@ -116,6 +208,19 @@ float DotF32(const float* a, const float* b, std::size_t n) {
 void DotI8Rows(const std::int8_t* data, std::size_t rows, std::size_t dim, const std::int8_t* query,
                std::int32_t* out) {
   Selected().dot_i8_rows(data, rows, dim, query, out);
+}
+
+bool Supports(I8Kernel kernel) {
+  return CpuSupports(kernel);
+}
+
+I8Kernel SelectedI8Kernel() {
+  return Selected().i8;
+}
+
+void DotI8RowsWith(I8Kernel kernel, const std::int8_t* data, std::size_t rows, std::size_t dim,
+                   const std::int8_t* query, std::int32_t* out) {
+  I8Function(Supports(kernel) ? kernel : I8Kernel::kGeneric)(data, rows, dim, query, out);
 }
 
 float InnerProductDistance(const void* a, const void* b, const void* dim) {

@@ -12,10 +12,13 @@ add_executable(memory_unit_tests
   ltm_models_test.cc
   decision_store_test.cc
   decision_inputs_test.cc
+  simd_dot_test.cc
   service_common_test.cc)
 target_link_libraries(memory_unit_tests PRIVATE locomem_memory_store locomem_service_common locomem_test_support
                                                 SQLite::SQLite3 GTest::gtest_main)
 locomem_target_defaults(memory_unit_tests)
+# simd_dot_test.cc checks the store's internal kernels (memory_store/src/simd_dot.h).
+target_include_directories(memory_unit_tests PRIVATE ${CMAKE_SOURCE_DIR}/memory_store/src)
 gtest_discover_tests(memory_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit;memory")
 
 add_executable(memory_service_tests
