@@ -24,13 +24,16 @@ add_custom_command(
 find_path(WORDNET_INCLUDE_DIR wn.h REQUIRED)
 find_library(WORDNET_LIBRARY NAMES wordnet REQUIRED)
 
+# libjpeg(-turbo) decodes the frames directly (src/jpeg_decoder.h).
+find_package(JPEG REQUIRED)
+
 add_library(locomem_agent STATIC ${LOCOMEM_AGENT_SOURCES} ${LOCOMEM_PROMPTS_CC})
 target_include_directories(locomem_agent
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(locomem_agent
   PUBLIC locomem_common locomem_memory_interface ${OpenCV_LIBS} nlohmann_json::nlohmann_json yaml-cpp Eigen3::Eigen
-  PRIVATE CURL::libcurl spdlog::spdlog Threads::Threads ${WORDNET_LIBRARY} PkgConfig::OPUSFILE
+  PRIVATE CURL::libcurl JPEG::JPEG spdlog::spdlog Threads::Threads ${WORDNET_LIBRARY} PkgConfig::OPUSFILE
           locomem_pocketsphinx PkgConfig::WEBRTC_APM)
 target_include_directories(locomem_agent SYSTEM PRIVATE ${WORDNET_INCLUDE_DIR})
 target_include_directories(locomem_agent SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

@@ -6,6 +6,8 @@
 #include <opencv2/imgproc.hpp>
 #include <string>
 
+#include "jpeg_decoder.h"
+
 namespace locomem::agent {
 namespace {
 
@@ -160,11 +162,19 @@ Result<Decoded> DecodeOne(std::string_view bytes, const FrameLimits& limits, con
   }
   const int reduction = ReductionFor(*info, std::min(info->width, info->height) / tiles, limits.working_side);
   cv::Mat decoded;
-  try {
-    const cv::Mat raw(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data()));
-    decoded = cv::imdecode(raw, ReadFlags(reduction));
-  } catch (const cv::Exception& e) {
-    return InvalidArgument(what + " is not a decodable JPEG/PNG image (" + e.what() + ")");
+  if (info->format == "jpeg") {
+    auto jpeg = DecodeJpegBgr(bytes, reduction);
+    if (!jpeg.ok())
+      return InvalidArgument(what + " is not a decodable JPEG/PNG image (" + jpeg.status().message() + ")");
+    if (jpeg->has_value()) decoded = std::move(**jpeg);
+  }
+  if (decoded.empty()) {
+    try {
+      const cv::Mat raw(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data()));
+      decoded = cv::imdecode(raw, ReadFlags(reduction));
+    } catch (const cv::Exception& e) {
+      return InvalidArgument(what + " is not a decodable JPEG/PNG image (" + e.what() + ")");
+    }
   }
   if (decoded.empty()) return InvalidArgument(what + " is not a decodable JPEG/PNG image");
   // libjpeg's scaled output is ceil(side / reduction).

@@ -3,6 +3,7 @@
 add_executable(locomem_agent_tests
   synthetic_frames.cc
   frames_test.cc
+  jpeg_decoder_test.cc
   event_test.cc
   perception_json_test.cc
   safety_guard_test.cc
@@ -18,6 +19,8 @@ add_executable(locomem_agent_tests
   agent_test.cc)
 target_link_libraries(locomem_agent_tests PRIVATE locomem_agent locomem_memory_store locomem_test_support
   GTest::gtest_main Threads::Threads)
-target_include_directories(locomem_agent_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(locomem_agent_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+  # jpeg_decoder_test.cc checks the agent's internal decoder (agent/src/jpeg_decoder.h).
+  ${CMAKE_SOURCE_DIR}/agent/src)
 locomem_target_defaults(locomem_agent_tests)
 gtest_discover_tests(locomem_agent_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "agent")
