@@ -21,6 +21,7 @@ runtime_pkgs=(
   libprometheus-cpp-pull1.0 libssl3 ca-certificates openssl adduser
   wordnet wordnet-base
   libpocketsphinx3 libsphinxbase3 pocketsphinx-en-us libopusfile0 libwebrtc-audio-processing1
+  libjpeg62-turbo
 )
 build_pkgs=(
   build-essential cmake ninja-build pkg-config git
@@ -32,7 +33,7 @@ build_pkgs=(
   python3 python3-grpcio python3-grpc-tools python3-numpy python3-sklearn python3-yaml
   openssl curl sqlite3 file
   libpocketsphinx-dev libsphinxbase-dev pocketsphinx-en-us libopusfile-dev libopus-dev libogg-dev
-  libwebrtc-audio-processing-dev
+  libwebrtc-audio-processing-dev libjpeg62-turbo-dev
   flite sox sctk
   postgresql postgresql-15
   haproxy
