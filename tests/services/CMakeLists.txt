@@ -17,6 +17,7 @@ add_executable(prediction_integration_tests prediction_grpc_test.cc prediction_r
                                             prediction_degraded_test.cc prediction_clients_test.cc
                                             print_config_test.cc decisions_service_test.cc
                                             decisions_access_test.cc decisions_replay_test.cc
+                                            decisions_site_model_test.cc
                                             doc_examples_test.cc)
 target_link_libraries(prediction_integration_tests PRIVATE locomem_prediction_test_util locomem_prediction_core
                                                            PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
