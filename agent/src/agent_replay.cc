@@ -7,6 +7,7 @@
 #include "decision_builder.h"
 #include "locomem/agent/agent.h"
 #include "locomem/agent/frames.h"
+#include "locomem/agent/speech/hearing.h"
 #include "locomem/digest.h"
 #include "replay_context.h"
 
@@ -101,6 +102,28 @@ void Compare(const memory::DecisionRecord& stored, const memory::DecisionRecord&
            (replayed.refined ? "true" : "false"));
 }
 
+/// Whether the kept audio is heard again: the record's words came from
+/// PocketSphinx, which hears the same audio the same way every time, and
+/// this agent recognises with it. An LLM recogniser's transcript is not
+/// reproducible bit for bit, so such a record replays with the words it
+/// recorded (as one without kept audio does).
+bool HearsAgain(const memory::DecisionRecord& record, const memory::DecisionInputs& inputs,
+                const speech::SpeechConfig& speech, const speech::SpeechRecognizer* recognizer) {
+  const std::string_view pocketsphinx = speech::RecognizerKindName(speech::RecognizerKind::kPocketSphinx);
+  return !inputs.audio.empty() && record.input != memory::CommandInput::kText && recognizer != nullptr &&
+         speech.recognizer == speech::RecognizerKind::kPocketSphinx && record.recognizer == pocketsphinx;
+}
+
+/// What hearing the kept audio again changed in the words.
+void CompareHearing(const memory::DecisionRecord& stored, const HeardCommand& heard, double tolerance,
+                    ReplayOutcome& out) {
+  if (heard.transcript != stored.transcript)
+    out.differences.push_back("transcript: '" + stored.transcript + "' -> '" + heard.transcript + "'");
+  if (std::fabs(heard.confidence - stored.asr_confidence) > tolerance)
+    out.differences.push_back("asr confidence: " + Num(stored.asr_confidence) + " -> " +
+                              Num(heard.confidence));
+}
+
 }  // namespace
 
 Result<ReplayOutcome> Agent::Replay(const memory::DecisionRecord& record,
@@ -124,7 +147,16 @@ Result<ReplayOutcome> Agent::Replay(const memory::DecisionRecord& record,
   event.session_id = record.session_id;
   event.timestamp = record.capture_time;
   event.command = record.command;
-  if (record.input != memory::CommandInput::kText) {
+  ReplayOutcome out;
+  if (HearsAgain(record, inputs, cfg_.speech, recognizer_.get())) {
+    // As the service heard it: a spoken command, or audio beside a text
+    // command (the text wins, the hearing is noted).
+    if (record.input == memory::CommandInput::kSpeech) event.command.clear();
+    LOCOMEM_RETURN_IF_ERROR(
+        speech::Hear(event, inputs.audio, *recognizer_, cfg_.speech.limits, {})
+            .WithContext("event '" + record.event_id + "': hearing the kept audio again"));
+    CompareHearing(record, *event.heard, options.tolerance, out);
+  } else if (record.input != memory::CommandInput::kText) {
     HeardCommand heard;
     heard.transcript = record.transcript;
     heard.confidence = record.asr_confidence;
@@ -143,7 +175,6 @@ Result<ReplayOutcome> Agent::Replay(const memory::DecisionRecord& record,
   request.defer_store = true;  // a replay stores nothing
   LOCOMEM_ASSIGN_OR_RETURN(PredictionResult result, pipeline->second->Predict(std::move(event), request));
 
-  ReplayOutcome out;
   out.replayed = BuildDecisionRecord(result, *result.deferred, request);
   out.replayed.principal = record.principal;
   out.replayed.received_at = record.received_at;

@@ -17,6 +17,16 @@ add_dependencies(locomem_speech_service_tests locomem-prediction)
 add_test(NAME speech.service COMMAND locomem_speech_service_tests)
 set_tests_properties(speech.service PROPERTIES LABELS "integration;speech" TIMEOUT 600)
 
+# Spoken decisions replayed from their kept audio (the real service and `locomem decisions`).
+add_executable(locomem_speech_replay_tests speech_replay_test.cc)
+target_link_libraries(locomem_speech_replay_tests PRIVATE locomem_prediction_test_util locomem_synth
+  locomem_test_support GTest::gtest_main)
+target_include_directories(locomem_speech_replay_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/services)
+locomem_target_defaults(locomem_speech_replay_tests)
+add_dependencies(locomem_speech_replay_tests locomem-prediction locomem)
+add_test(NAME speech.replay COMMAND locomem_speech_replay_tests)
+set_tests_properties(speech.replay PROPERTIES LABELS "integration;speech" TIMEOUT 600)
+
 # The speech tools (locomem-synth --audio, locomem transcribe / predict --audio / eval --audio-dir).
 add_executable(locomem_speech_cli_tests speech_cli_test.cc)
 target_link_libraries(locomem_speech_cli_tests PRIVATE locomem_agent locomem_synth locomem_test_support
