@@ -32,6 +32,8 @@ find_package(Threads REQUIRED)
 find_package(Protobuf REQUIRED)
 find_package(gRPC CONFIG REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs video objdetect)
+# libjpeg(-turbo): the frames' JPEG decode (agent/src/jpeg_decoder.h).
+find_package(JPEG REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(CURL REQUIRED)
 find_package(nlohmann_json REQUIRED)

@@ -24,9 +24,6 @@ add_custom_command(
 find_path(WORDNET_INCLUDE_DIR wn.h REQUIRED)
 find_library(WORDNET_LIBRARY NAMES wordnet REQUIRED)
 
-# libjpeg(-turbo) decodes the frames directly (src/jpeg_decoder.h).
-find_package(JPEG REQUIRED)
-
 add_library(locomem_agent STATIC ${LOCOMEM_AGENT_SOURCES} ${LOCOMEM_PROMPTS_CC})
 target_include_directories(locomem_agent
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

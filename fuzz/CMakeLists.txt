@@ -49,11 +49,11 @@ locomem_fuzz_target(fuzz_perception_reply CORPUS perception_reply
   LIBS locomem_common locomem_memory_interface nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 target_include_directories(fuzz_perception_reply SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
-# (c) The frame decoder (header probe, limits, 3x3 split).
+# (c) The frame decoder (header probe, limits, libjpeg decode, 3x3 split).
 locomem_fuzz_target(fuzz_frames CORPUS frames
-  SOURCES ${LOCOMEM_ROOT}/agent/src/frames.cc
+  SOURCES ${LOCOMEM_ROOT}/agent/src/frames.cc ${LOCOMEM_ROOT}/agent/src/jpeg_decoder.cc
   INCLUDES ${LOCOMEM_ROOT}/agent/include
-  LIBS locomem_common locomem_memory_interface ${OpenCV_LIBS})
+  LIBS locomem_common locomem_memory_interface JPEG::JPEG ${OpenCV_LIBS})
 target_include_directories(fuzz_frames SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 # Writes the synthetic seed corpora (no dataset content): locomem_fuzz_seeds <out dir>.
