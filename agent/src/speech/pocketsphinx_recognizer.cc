@@ -258,12 +258,14 @@ Result<Flags> ParseDecoderOptions(const std::string& text) {
 
 /// `base` with every flag of `over` set to its value there.
 Flags Overlay(Flags base, const Flags& over) {
-  for (const auto& [flag, value] : over) {
-    const auto it = std::find_if(base.begin(), base.end(), [&](const auto& f) { return f.first == flag; });
+  // Not a structured binding: clang 14 (the fuzz build) cannot capture one in a lambda.
+  for (const auto& entry : over) {
+    const auto it =
+        std::find_if(base.begin(), base.end(), [&](const auto& f) { return f.first == entry.first; });
     if (it != base.end()) {
-      it->second = value;
+      it->second = entry.second;
     } else {
-      base.emplace_back(flag, value);
+      base.push_back(entry);
     }
   }
   return base;

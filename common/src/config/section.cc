@@ -97,16 +97,19 @@ void Recorder::Bind(const std::string& path, Render render) {
 
 namespace {
 
-// The dotted paths as a tree, children in binding order.
+// The dotted paths as a tree, children in binding order. Names and subtrees
+// are two parallel vectors: a vector may hold the incomplete Tree, a pair may
+// not (clang with libstdc++ refuses std::pair<std::string, Tree> here).
 struct Tree {
-  std::vector<std::pair<std::string, Tree>> children;
+  std::vector<std::string> names;
+  std::vector<Tree> children;
   const Recorder::Render* render = nullptr;
 
   Tree& At(const std::string& name) {
-    for (auto& [n, t] : children)
-      if (n == name) return t;
-    children.emplace_back(name, Tree{});
-    return children.back().second;
+    for (std::size_t i = 0; i < names.size(); ++i)
+      if (names[i] == name) return children[i];
+    names.push_back(name);
+    return children.emplace_back();
   }
 
   void Emit(YAML::Emitter& out) const {
@@ -115,9 +118,9 @@ struct Tree {
       return;
     }
     out << YAML::BeginMap;
-    for (const auto& [name, child] : children) {
-      out << YAML::Key << name << YAML::Value;
-      child.Emit(out);
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      out << YAML::Key << names[i] << YAML::Value;
+      children[i].Emit(out);
     }
     out << YAML::EndMap;
   }
