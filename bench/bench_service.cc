@@ -88,7 +88,7 @@ struct PredictionServer {
     cfg.server.http_listen = "";
     cfg.memory.address = "embedded";
     cfg.memory.embedded.db_path = (dir / "ltm.db").string();
-    cfg.agent.backend = "local";
+    cfg.agent.backend = locomem::agent::BackendKind::kLocal;
     cfg.logging.level = "warn";
     // The level locomem-prediction's main would set from cfg.logging: the App
     // does not touch the process-wide logger, and at the default level every

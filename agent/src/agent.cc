@@ -19,9 +19,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-/// The one backend name that is not a single perception backend.
-constexpr std::string_view kCascade = "cascade";
-
 double MsSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
@@ -35,14 +32,14 @@ bool LlmConfigured(const AgentConfig& cfg) {
 /// Whether AgentConfig::backend names the cascade (docs/CASCADE.md) rather
 /// than a single perception backend.
 bool UsesCascade(const AgentConfig& cfg) {
-  return cfg.backend == kCascade;
+  return cfg.backend == BackendKind::kCascade;
 }
 
 }  // namespace
 
 std::string Agent::Describe() const {
   if (UsesCascade(cfg_)) return "cascade (local + " + cfg_.llm.model + ")";
-  return cfg_.backend;
+  return std::string(BackendKindName(cfg_.backend));
 }
 
 Agent::Agent(AgentConfig cfg, AgentOptions options) : cfg_(std::move(cfg)), options_(std::move(options)) {}
@@ -67,29 +64,31 @@ Status Agent::Build() {
 Status Agent::BuildBackends() {
   LOCOMEM_ASSIGN_OR_RETURN(const SafetyGuard guard, MakeSafetyGuard(cfg_));
   const bool cascade = UsesCascade(cfg_);
-  std::vector<std::string> names;
+  std::vector<BackendKind> kinds;
   if (options_.all_backends) {
-    names = {"local", "openai"};
+    kinds = {BackendKind::kLocal, BackendKind::kOpenAi};
   } else if (!cascade) {
-    names = {cfg_.backend};
+    kinds = {cfg_.backend};
   }
-  for (const std::string& name : names) {
-    if (options_.all_backends && name == "openai" && !LlmConfigured(cfg_) && cfg_.backend != name) {
-      unavailable_[name] =
+  for (const BackendKind kind : kinds) {
+    const std::string name(BackendKindName(kind));
+    if (options_.all_backends && kind == BackendKind::kOpenAi && !LlmConfigured(cfg_) &&
+        cfg_.backend != kind) {
+      unavailable_[kind] =
           "backend 'openai' needs an LLM: set agent.llm.api_key (env LOCOMEM_LLM_API_KEY) for the "
           "public endpoint, or agent.llm.base_url (env LOCOMEM_LLM_BASE_URL) of a local server";
       spdlog::info("backend openai not available: no LLM configured");
       continue;
     }
-    auto backend = MakePerceptionBackend(name, cfg_, options_.backend_fallbacks);
+    auto backend = MakePerceptionBackend(kind, cfg_, options_.backend_fallbacks);
     if (!backend.ok()) {
-      if (cfg_.backend == name) return backend.status().WithContext("backend " + name);
+      if (cfg_.backend == kind) return backend.status().WithContext("backend " + name);
       // Only the default backend must be usable; requests naming this one get INVALID_ARGUMENT.
       spdlog::info("backend {} not available: {}", name, backend.status().ToString());
       continue;
     }
-    if (cfg_.backend == name) default_backend_ = *backend;
-    pipelines_.emplace(name, std::make_unique<Pipeline>(cfg_.pipeline, std::move(backend).value(), text_,
+    if (cfg_.backend == kind) default_backend_ = *backend;
+    pipelines_.emplace(kind, std::make_unique<Pipeline>(cfg_.pipeline, std::move(backend).value(), text_,
                                                         image_, options_.memory, guard));
   }
   if (!cascade) return Status::Ok();
@@ -119,20 +118,32 @@ Status Agent::BuildRecognizer() {
   return Status::Ok();
 }
 
+Status Agent::CheckAudio(const PredictOptions& options) const {
+  if (options.audio.empty()) return Status::Ok();
+  LOCOMEM_RETURN_IF_ERROR(speech::CheckAudioSize(options.audio, cfg_.speech.limits));
+  if (!recognizer_) return FailedPrecondition(recognizer_missing_);
+  return Status::Ok();
+}
+
 Status Agent::CheckCall(const PredictOptions& options) const {
-  if (!options.audio.empty()) {
-    LOCOMEM_RETURN_IF_ERROR(speech::CheckAudioSize(options.audio, cfg_.speech.limits));
-    if (!recognizer_) return FailedPrecondition(recognizer_missing_);
+  LOCOMEM_RETURN_IF_ERROR(CheckAudio(options));
+  return BackendOf(options).status();
+}
+
+Result<BackendKind> Agent::BackendOf(const PredictOptions& options) const {
+  const std::optional<BackendKind> kind = options.backend.empty() ? std::optional<BackendKind>(cfg_.backend)
+                                                                  : BackendKindFromName(options.backend);
+  if (kind) {
+    if (const auto missing = unavailable_.find(*kind); missing != unavailable_.end())
+      return FailedPrecondition(missing->second);
+    if (pipelines_.contains(*kind) || (*kind == BackendKind::kCascade && cascade_)) return *kind;
   }
-  const std::string& backend = options.backend.empty() ? cfg_.backend : options.backend;
-  if (const auto missing = unavailable_.find(backend); missing != unavailable_.end())
-    return FailedPrecondition(missing->second);
-  if (pipelines_.contains(backend) || (backend == kCascade && cascade_)) return Status::Ok();
   std::string known;
-  for (const auto& [name, p] : pipelines_) known += (known.empty() ? "" : ", ") + name;
-  if (cascade_) known += (known.empty() ? "" : ", ") + std::string(kCascade);
-  return InvalidArgument("backend: '" + backend + "' is not configured on this server (available: " + known +
-                         ")");
+  for (const auto& [k, p] : pipelines_)
+    known += (known.empty() ? "" : ", ") + std::string(BackendKindName(k));
+  if (cascade_) known += (known.empty() ? "" : ", ") + std::string(BackendKindName(BackendKind::kCascade));
+  return InvalidArgument("backend: '" + options.backend +
+                         "' is not configured on this server (available: " + known + ")");
 }
 
 std::string Agent::NewEventId() {
@@ -162,12 +173,12 @@ Status Agent::Hear(Event& event, const PredictOptions& options, AgentAnswer& ans
 
 Result<AgentAnswer> Agent::Predict(Event event, const PredictOptions& options,
                                    cascade::CascadeListener listener) {
-  LOCOMEM_RETURN_IF_ERROR(CheckCall(options));
+  LOCOMEM_RETURN_IF_ERROR(CheckAudio(options));
+  LOCOMEM_ASSIGN_OR_RETURN(const BackendKind backend, BackendOf(options));
   if (event.event_id.empty()) event.event_id = NewEventId();
   AgentAnswer answer;
   LOCOMEM_RETURN_IF_ERROR(Hear(event, options, answer));
-  const std::string& backend = options.backend.empty() ? cfg_.backend : options.backend;
-  if (backend == kCascade) {
+  if (backend == BackendKind::kCascade) {
     LOCOMEM_ASSIGN_OR_RETURN(AgentAnswer a, PredictCascade(std::move(event), options, std::move(listener)));
     a.asr_ms = answer.asr_ms;
     return a;
@@ -230,7 +241,7 @@ Result<bool> Agent::EndSession(const std::string& session_id, std::optional<Dead
   if (cascade_) cascade_->EndSession(session_id);
   LOCOMEM_ASSIGN_OR_RETURN(const bool existed,
                            options_.memory->ClearSession(session_id, memory::CallOptions{deadline}));
-  for (auto& [name, p] : pipelines_) p->EndSession(session_id);
+  for (auto& [kind, p] : pipelines_) p->EndSession(session_id);
   return existed;
 }
 
@@ -253,7 +264,7 @@ Result<LtmEvent> Agent::Feedback(const std::string& event_id, Mode mode, const F
 
 std::size_t Agent::SessionStateCount() {
   std::size_t n = 0;
-  for (auto& [name, p] : pipelines_) {
+  for (auto& [kind, p] : pipelines_) {
     p->EvictIdleSessions();
     n += p->SessionCount();
   }

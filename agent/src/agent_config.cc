@@ -123,7 +123,8 @@ Status ReadFallback(const Section& s, FallbackConfig& c) {
   LOCOMEM_RETURN_IF_ERROR(
       s.CheckKeys({"enabled", "backend", "circuit_failures", "circuit_open_ms", "reserve_ms"}));
   LOCOMEM_RETURN_IF_ERROR(s.Bool("enabled", &c.enabled));
-  LOCOMEM_RETURN_IF_ERROR(s.String("backend", &c.backend));
+  // The only fallback there is: the offline backend.
+  LOCOMEM_RETURN_IF_ERROR(s.Enum("backend", &c.backend, {{"local", BackendKind::kLocal}}));
   LOCOMEM_RETURN_IF_ERROR(s.Int("circuit_failures", &c.circuit_failures));
   LOCOMEM_RETURN_IF_ERROR(s.Millis("circuit_open_ms", &c.circuit_open));
   LOCOMEM_RETURN_IF_ERROR(s.Millis("reserve_ms", &c.reserve));
@@ -134,10 +135,7 @@ Status ReadSpeech(const Section& s, speech::SpeechConfig& c) {
   LOCOMEM_RETURN_IF_ERROR(
       s.CheckKeys({"recognizer", "max_audio_seconds", "min_audio_seconds", "max_audio_bytes", "silence_dbfs",
                    "preload", "pocketsphinx", "openai", "fallback"}));
-  LOCOMEM_RETURN_IF_ERROR(s.Enum("recognizer", &c.recognizer,
-                                 {{"pocketsphinx", speech::RecognizerKind::kPocketSphinx},
-                                  {"openai", speech::RecognizerKind::kOpenAi},
-                                  {"none", speech::RecognizerKind::kNone}}));
+  LOCOMEM_RETURN_IF_ERROR(s.Enum("recognizer", &c.recognizer, speech::RecognizerKindNames()));
   LOCOMEM_RETURN_IF_ERROR(s.Double("max_audio_seconds", &c.limits.max_seconds));
   LOCOMEM_RETURN_IF_ERROR(s.Double("min_audio_seconds", &c.limits.min_seconds));
   LOCOMEM_RETURN_IF_ERROR(s.Int("max_audio_bytes", &c.limits.max_bytes));
@@ -225,7 +223,7 @@ Status ReadPipeline(const Section& s, AgentConfig& c) {
   PipelineConfig& p = c.pipeline;
   LOCOMEM_RETURN_IF_ERROR(ReadCondition(s, p));
   LOCOMEM_RETURN_IF_ERROR(s.String("namespace", &p.ns));
-  LOCOMEM_RETURN_IF_ERROR(s.String("backend", &c.backend));
+  LOCOMEM_RETURN_IF_ERROR(s.Enum("backend", &c.backend, BackendKindNames()));
   LOCOMEM_RETURN_IF_ERROR(s.Int("ltm_top_k", &p.ltm_top_k, 1, 100));
   LOCOMEM_RETURN_IF_ERROR(s.Int("place_top_k", &p.place_top_k, 0, 100));
   const Section mc = s.Child("memory_conflict");
@@ -262,15 +260,7 @@ Status ParseAgentSection(const config::Section& s, AgentConfig* c) {
   LOCOMEM_RETURN_IF_ERROR(ReadLocal(s.Child("local"), c->local));
   LOCOMEM_RETURN_IF_ERROR(cascade::ParseCascadeSection(s.Child("cascade"), c->cascade));
   LOCOMEM_RETURN_IF_ERROR(ReadFallback(s.Child("fallback"), c->fallback));
-  LOCOMEM_RETURN_IF_ERROR(ReadSpeech(s.Child("speech"), c->speech));
-  return ValidateBackendName(c->backend);
-}
-
-Status ValidateBackendName(const std::string& backend) {
-  if (backend != "local" && backend != "openai" && backend != "cascade") {
-    return InvalidArgument("backend: '" + backend + "' is not local or openai or cascade");
-  }
-  return Status::Ok();
+  return ReadSpeech(s.Child("speech"), c->speech);
 }
 
 Result<AgentConfig> AgentConfigFromYaml(const YAML::Node& node) {
@@ -284,8 +274,8 @@ Result<AgentConfig> ParseAgentConfig(std::string_view yaml) {
   return AgentConfigFromYaml(root);
 }
 
-void ApplyEnvOverrides(AgentConfig& cfg, const config::Environment& env) {
-  (void)env.Override("LOCOMEM_BACKEND", &cfg.backend);
+Status ApplyEnvOverrides(AgentConfig& cfg, const config::Environment& env) {
+  LOCOMEM_RETURN_IF_ERROR(env.OverrideEnum("LOCOMEM_BACKEND", &cfg.backend, BackendKindNames()));
   // One OpenAI-compatible key serves every client that has none of its own.
   const std::string shared_key = env.NonEmpty("OPENAI_API_KEY");
   const auto key = [&](std::string_view own, std::string* out) {
@@ -310,6 +300,7 @@ void ApplyEnvOverrides(AgentConfig& cfg, const config::Environment& env) {
   (void)env.Override("LOCOMEM_ASR_BASE_URL", &t.base_url);
   (void)env.Override("LOCOMEM_ASR_MODEL", &t.model);
   key("LOCOMEM_ASR_API_KEY", &t.api_key);
+  return Status::Ok();
 }
 
 }  // namespace locomem::agent

@@ -6,23 +6,25 @@
 
 namespace locomem::agent {
 
-Result<std::shared_ptr<PerceptionBackend>> MakePerceptionBackend(std::string_view name,
-                                                                 const AgentConfig& cfg,
+Result<std::shared_ptr<PerceptionBackend>> MakePerceptionBackend(BackendKind kind, const AgentConfig& cfg,
                                                                  FallbackObserver* observer) {
-  if (name == "local") return local::MakeLocalBackend(cfg.local);
-  if (name == "openai") {
-    LOCOMEM_ASSIGN_OR_RETURN(auto llm, MakeOpenAiBackend(cfg.llm));
-    if (!cfg.fallback.enabled) return llm;
-    // Only "local" passes ValidateFallbackConfig.
-    LOCOMEM_ASSIGN_OR_RETURN(
-        auto fb, MakeFallbackBackend(llm, local::MakeLocalBackend(cfg.local), cfg.fallback, observer));
-    return std::shared_ptr<PerceptionBackend>(std::move(fb));
+  switch (kind) {
+    case BackendKind::kLocal:
+      return local::MakeLocalBackend(cfg.local);
+    case BackendKind::kOpenAi: {
+      LOCOMEM_ASSIGN_OR_RETURN(auto llm, MakeOpenAiBackend(cfg.llm));
+      if (!cfg.fallback.enabled) return llm;
+      // Only the local backend passes ValidateFallbackConfig.
+      LOCOMEM_ASSIGN_OR_RETURN(
+          auto fb, MakeFallbackBackend(llm, local::MakeLocalBackend(cfg.local), cfg.fallback, observer));
+      return std::shared_ptr<PerceptionBackend>(std::move(fb));
+    }
+    case BackendKind::kCascade:
+      break;
   }
-  if (name == "cascade")
-    return InvalidArgument(
-        "the cascade backend combines local and openai behind a CascadeCoordinator; build it with "
-        "cascade::MakeCascadeCoordinator, not as a single perception backend");
-  return InvalidArgument("unknown perception backend '" + std::string(name) + "' (known: local, openai)");
+  return InvalidArgument(
+      "the cascade backend combines local and openai behind a CascadeCoordinator; build it with "
+      "cascade::MakeCascadeCoordinator, not as a single perception backend");
 }
 
 Result<SafetyGuard> MakeSafetyGuard(const AgentConfig& cfg) {

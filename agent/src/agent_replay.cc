@@ -111,8 +111,9 @@ Result<ReplayOutcome> Agent::Replay(const memory::DecisionRecord& record,
                               "': its inputs were kept without a replay context (an older store); it "
                               "cannot be replayed");
   // An LLM does not answer the same twice: only the local backend's decisions replay.
-  const auto pipeline = pipelines_.find(record.backend);
-  if (record.backend != "local" || pipeline == pipelines_.end())
+  // The record keeps the answering backend's name (PerceptionBackend::name()).
+  const auto pipeline = pipelines_.find(BackendKind::kLocal);
+  if (BackendKindFromName(record.backend) != BackendKind::kLocal || pipeline == pipelines_.end())
     return FailedPrecondition("event '" + record.event_id + "' was answered by the '" + record.backend +
                               "' backend; only the local backend's answers replay (an LLM's answer is not "
                               "reproducible bit for bit)");

@@ -10,8 +10,8 @@
 namespace locomem::agent {
 
 Status ValidateFallbackConfig(const FallbackConfig& cfg) {
-  if (cfg.backend != "local")
-    return InvalidArgument("fallback.backend: '" + cfg.backend +
+  if (cfg.backend != BackendKind::kLocal)
+    return InvalidArgument("fallback.backend: '" + std::string(BackendKindName(cfg.backend)) +
                            "' is not a fallback backend (known: local)");
   if (cfg.circuit_failures < 0) return InvalidArgument("fallback.circuit_failures must not be negative");
   if (cfg.circuit_failures > 0 && cfg.circuit_open.count() <= 0)
@@ -50,7 +50,8 @@ Result<PerceptionOutput> FallbackBackend::Run(const PerceptionContext& ctx, cons
     }
     breaker_.Failure();
     label = std::string(StatusCodeName(bad.code()));
-    failure = primary_name + " failed" + (gate.permit.probe ? " (circuit probe)" : "") + ": " + bad.ToString();
+    failure =
+        primary_name + " failed" + (gate.permit.probe ? " (circuit probe)" : "") + ": " + bad.ToString();
     spdlog::warn("{}; {} answers", failure, fallback_name);
   } else {
     label = gate.label;

@@ -46,36 +46,4 @@ Result<std::vector<float>> OpenAiTextEmbedder::Embed(std::string_view input) {
   return v;
 }
 
-Result<std::shared_ptr<TextEmbedder>> MakeTextEmbedder(const EmbedderConfig& cfg,
-                                                       const EmbedderRegistry* extra) {
-  if (cfg.text_dim < 8 || cfg.text_dim > 8192) {
-    return InvalidArgument("embedder.text_dim is " + std::to_string(cfg.text_dim) + ", outside [8, 8192]");
-  }
-  if (extra) {
-    if (const auto it = extra->text.find(cfg.text); it != extra->text.end()) return it->second(cfg);
-  }
-  if (cfg.text == "hashed")
-    return std::shared_ptr<TextEmbedder>(std::make_shared<HashedTextEmbedder>(cfg.text_dim));
-  if (cfg.text == "openai") {
-    OpenAiEmbedderConfig o = cfg.openai;
-    o.dim = cfg.text_dim;
-    return std::shared_ptr<TextEmbedder>(std::make_shared<OpenAiTextEmbedder>(std::move(o)));
-  }
-  return InvalidArgument("unknown text embedder '" + cfg.text + "' (known: hashed, openai)");
-}
-
-Result<std::shared_ptr<ImageEmbedder>> MakeImageEmbedder(const EmbedderConfig& cfg,
-                                                         const EmbedderRegistry* extra) {
-  if (cfg.image_dim < 8 || cfg.image_dim > 8192) {
-    return InvalidArgument("embedder.image_dim is " + std::to_string(cfg.image_dim) + ", outside [8, 8192]");
-  }
-  if (extra) {
-    if (const auto it = extra->image.find(cfg.image); it != extra->image.end()) return it->second(cfg);
-  }
-  if (cfg.image == "descriptor") {
-    return std::shared_ptr<ImageEmbedder>(std::make_shared<ImageDescriptorEmbedder>(cfg.image_dim));
-  }
-  return InvalidArgument("unknown image embedder '" + cfg.image + "' (known: descriptor)");
-}
-
 }  // namespace locomem::agent

@@ -26,7 +26,7 @@ Result<agent::AgentConfig> LoadAgentConfigFile(const std::string& path, const co
     ss << in.rdbuf();
     LOCOMEM_ASSIGN_OR_RETURN(cfg, LoadAgentConfigText(ss.str(), path));
   }
-  agent::ApplyEnvOverrides(cfg, env);
+  LOCOMEM_RETURN_IF_ERROR(agent::ApplyEnvOverrides(cfg, env));
   return cfg;
 }
 

@@ -82,7 +82,7 @@ class Replayer {
       LOCOMEM_ASSIGN_OR_RETURN(cfg, LoadAgentConfigFile(flags_.config, config::Environment::FromProcess()));
     }
     // Only the pipeline of the record's backend runs; nothing reads memory.
-    cfg.backend = "local";
+    cfg.backend = agent::BackendKind::kLocal;
     LOCOMEM_ASSIGN_OR_RETURN(auto built, agent::Agent::Create(cfg));
     agent::Agent* raw = built.get();
     agents_.emplace(key, std::move(built));

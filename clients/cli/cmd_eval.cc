@@ -15,6 +15,7 @@
 #include "agent_config_file.h"
 #include "commands.h"
 #include "locomem/agent/agent_factory.h"
+#include "locomem/agent/backend_kind.h"
 #include "locomem/condition.h"
 #include "locomem/eval/folds.h"
 #include "locomem/eval/inprocess_predictor.h"
@@ -54,7 +55,7 @@ std::string UtcNow() {
 
 Result<agent::AgentConfig> LoadAgentConfig(const EvalArgs& a, const config::Environment& env) {
   LOCOMEM_ASSIGN_OR_RETURN(agent::AgentConfig cfg, LoadAgentConfigFile(a.config, env));
-  cfg.backend = a.backend;
+  LOCOMEM_ASSIGN_OR_RETURN(cfg.backend, agent::ParseBackendKind(a.backend, "--backend"));
   return cfg;
 }
 

@@ -16,6 +16,7 @@
 #include "agent_config_file.h"
 #include "commands.h"
 #include "fit_support.h"
+#include "locomem/agent/embedders.h"
 #include "locomem/agent/local/fusion_fit.h"
 #include "locomem/memory/embedded_memory.h"
 

@@ -65,7 +65,7 @@ int RunImport(const ImportArgs& a, const MemoryOptions& memory_options, const co
   // embeddings are the ones its queries compare with. Importing runs the
   // local backend whatever the config answers with.
   agent::AgentConfig agent_config = *cfg;
-  agent_config.backend = "local";
+  agent_config.backend = agent::BackendKind::kLocal;
   agent::AgentOptions agent_options;
   agent_options.memory = *mem;
   auto built = agent::Agent::Create(agent_config, std::move(agent_options));

@@ -11,8 +11,10 @@
 #include "agent_config_file.h"
 #include "commands.h"
 #include "locomem/agent/agent.h"
+#include "locomem/agent/backend_kind.h"
 #include "locomem/agent/speech/hearing.h"
 #include "locomem/condition.h"
+#include "locomem/config/section.h"
 #include "locomem/memory/embedded_memory.h"
 #include "locomem/service/result_convert.h"
 
@@ -44,7 +46,12 @@ Result<std::string> ReadFile(const std::string& path) {
 
 Result<agent::AgentConfig> LoadConfig(const PredictArgs& a, const config::Environment& env) {
   LOCOMEM_ASSIGN_OR_RETURN(agent::AgentConfig cfg, LoadAgentConfigFile(a.config, env));
-  if (!a.backend.empty()) cfg.backend = a.backend;
+  if (!a.backend.empty()) {
+    LOCOMEM_ASSIGN_OR_RETURN(cfg.backend, agent::ParseBackendKind(a.backend, "--backend"));
+    // One event and exit: the cascade's revision would come after the answer is printed.
+    if (cfg.backend == agent::BackendKind::kCascade)
+      return config::InvalidValue("--backend", "one of local or openai", a.backend);
+  }
   if (!a.condition.empty()) {
     LOCOMEM_ASSIGN_OR_RETURN(cfg.pipeline.condition, ParseCondition(a.condition, "--condition"));
   }
@@ -150,8 +157,7 @@ void AddPredictCommand(CLI::App& app, int& exit_code, const config::Environment&
   cmd->add_option("--session", args->session,
                   "worker session id (default: a new session per invocation, cli-<unix time>-<pid>)");
   cmd->add_option("--timestamp", args->timestamp, "capture time in seconds (default: now)");
-  cmd->add_option("--backend", args->backend, "perception backend")
-      ->check(CLI::IsMember({"local", "openai"}));
+  cmd->add_option("--backend", args->backend, "perception backend: local or openai");
   cmd->add_option("--condition", args->condition,
                   AcceptedConditionNames() + " (default from config: stm+ltm)");
   cmd->add_option("--config", args->config, "YAML config (an `agent:` mapping)")->check(CLI::ExistingFile);

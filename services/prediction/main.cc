@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <string>
 
+#include "locomem/agent/backend_kind.h"
 #include "locomem/agent/local/fusion_model.h"
 #include "locomem/config/environment.h"
 #include "locomem/digest.h"
@@ -59,9 +60,13 @@ int main(int argc, char** argv) {
     return fail(s);
   if (!listen.empty()) cfg.server.listen = listen;
   if (!http_listen.empty()) cfg.server.http_listen = http_listen == "off" ? "" : http_listen;
-  if (!memory.empty()) cfg.memory.address = memory;
+  if (!memory.empty()) cfg.memory.address = locomem::prediction::MemoryAddress::FromText(memory);
   if (!db.empty()) cfg.memory.embedded.db_path = db;
-  if (!backend.empty()) cfg.agent.backend = backend;
+  if (!backend.empty()) {
+    auto kind = locomem::agent::ParseBackendKind(backend, "--backend");
+    if (!kind.ok()) return fail(kind.status());
+    cfg.agent.backend = *kind;
+  }
   if (workers > 0) cfg.server.workers = workers;
   if (!log_format.empty()) cfg.logging.format = log_format;
   if (!log_level.empty()) cfg.logging.level = log_level;

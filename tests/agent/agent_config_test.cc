@@ -28,7 +28,7 @@ TEST(AgentConfigTest, DefaultsEqualTheMethodTable) {
   EXPECT_DOUBLE_EQ(c->llm.temperature_refine, 0.5);
   EXPECT_EQ(c->embedder.text_dim, 768);
   EXPECT_EQ(c->embedder.image_dim, 768);
-  EXPECT_EQ(c->backend, "local");
+  EXPECT_EQ(c->backend, BackendKind::kLocal);
 }
 
 // The config's `condition:` is read by the one name table (locomem/condition.h),
@@ -74,7 +74,7 @@ local: {place_voters: 7, use_visual: false}
   ASSERT_TRUE(c.ok()) << c.status().ToString();
   EXPECT_EQ(c->pipeline.condition, Condition::kStmOnly);
   EXPECT_EQ(c->pipeline.ns, "site-7");
-  EXPECT_EQ(c->backend, "openai");
+  EXPECT_EQ(c->backend, BackendKind::kOpenAi);
   EXPECT_FALSE(c->pipeline.guard_enabled);
   EXPECT_DOUBLE_EQ(c->pipeline.clarity_w_confidence, 0.25);
   EXPECT_DOUBLE_EQ(c->pipeline.threshold_max, 0.8);
@@ -123,8 +123,8 @@ TEST(AgentConfigTest, RejectsUnknownKeysAndBadValues) {
           .message()
           .find("config: 'condition' must be one of " + AcceptedConditionNames() + ", got 'everything'"),
       std::string::npos);
-  EXPECT_NE(ParseAgentConfig("backend: magic").status().message().find("not local or openai"),
-            std::string::npos);
+  EXPECT_EQ(ParseAgentConfig("backend: magic").status().message(),
+            "config: 'backend' must be one of local, openai, or cascade, got 'magic' at line 1:10");
   EXPECT_EQ(ParseAgentConfig("llm: {max_tokens: many}")
                 .status()
                 .message()
@@ -207,26 +207,72 @@ guard:
   EXPECT_FALSE(ParseAgentConfig("guard: {replacement_floor: 0.6}").ok());  // above uncertain_previous_below
 }
 
+/// `text` read as the `agent:` mapping of the file `prediction.yaml`.
+Status ParseAgentFile(const std::string& text) {
+  auto root = config::ParseYaml(text, "prediction.yaml");
+  if (!root.ok()) return root.status();
+  AgentConfig cfg;
+  return ParseAgentSection(config::Section::Root(*root, "prediction.yaml").Child("agent"), &cfg);
+}
+
+TEST(AgentConfigTest, KindsAreReadOnceFromTheirOneTable) {
+  for (const auto& [name, kind] : BackendKindNames()) {
+    auto c = ParseAgentConfig("backend: " + name);
+    ASSERT_TRUE(c.ok()) << name << ": " << c.status().ToString();
+    EXPECT_EQ(c->backend, kind);
+    EXPECT_EQ(BackendKindName(kind), name);
+    EXPECT_EQ(BackendKindFromName(name), kind);
+  }
+  EXPECT_EQ(BackendKindFromName("Local"), std::nullopt);
+  for (const auto& [name, kind] : speech::RecognizerKindNames()) {
+    auto c = ParseAgentConfig("speech: {recognizer: " + name + "}");
+    ASSERT_TRUE(c.ok()) << name << ": " << c.status().ToString();
+    EXPECT_EQ(c->speech.recognizer, kind);
+  }
+}
+
+TEST(AgentConfigTest, BadKindSpellingsNameTheFileAndLine) {
+  EXPECT_EQ(
+      ParseAgentFile("agent:\n  backend: gpt\n").message(),
+      "config: 'agent.backend' must be one of local, openai, or cascade, got 'gpt' at prediction.yaml:2:12");
+  EXPECT_EQ(ParseAgentFile("agent:\n  fallback: {backend: openai}\n").message(),
+            "config: 'agent.fallback.backend' must be one of local, got 'openai' at prediction.yaml:2:23");
+  EXPECT_EQ(
+      ParseAgentFile("agent:\n  speech:\n    recognizer: whisper\n").message(),
+      "config: 'agent.speech.recognizer' must be one of pocketsphinx, openai, or none, got 'whisper' at "
+      "prediction.yaml:3:17");
+  // Outside a file: the variable or the flag is named instead.
+  AgentConfig c;
+  EXPECT_EQ(
+      ApplyEnvOverrides(c, config::Environment({{"LOCOMEM_BACKEND", "gpu"}})).message(),
+      "config: environment variable LOCOMEM_BACKEND must be one of local, openai, or cascade, got 'gpu'");
+  EXPECT_EQ(c.backend, BackendKind::kLocal);
+  EXPECT_EQ(ParseBackendKind("gpu", "--backend").status().message(),
+            "config: '--backend' must be one of local, openai, or cascade, got 'gpu'");
+  EXPECT_EQ(ParseBackendKind("cascade", "--backend").value(), BackendKind::kCascade);
+}
+
 TEST(AgentConfigTest, EnvironmentOverridesBackendAndLlm) {
   auto c = ParseAgentConfig("backend: local");
   ASSERT_TRUE(c.ok());
-  ApplyEnvOverrides(*c,
-                    config::Environment({{"LOCOMEM_BACKEND", "openai"}, {"LOCOMEM_LLM_MODEL", "qwen2-vl"}}));
-  EXPECT_EQ(c->backend, "openai");
+  ASSERT_TRUE(ApplyEnvOverrides(
+                  *c, config::Environment({{"LOCOMEM_BACKEND", "openai"}, {"LOCOMEM_LLM_MODEL", "qwen2-vl"}}))
+                  .ok());
+  EXPECT_EQ(c->backend, BackendKind::kOpenAi);
   EXPECT_EQ(c->llm.model, "qwen2-vl");
 }
 
 TEST(AgentConfigTest, BackendFactoryBuildsLocalAndOpenAi) {
   AgentConfig c;
-  auto local = MakePerceptionBackend("local", c);
+  auto local = MakePerceptionBackend(BackendKind::kLocal, c);
   ASSERT_TRUE(local.ok()) << local.status().ToString();
   EXPECT_EQ((*local)->name(), "local");
-  auto openai = MakePerceptionBackend("openai", c);
+  auto openai = MakePerceptionBackend(BackendKind::kOpenAi, c);
   ASSERT_TRUE(openai.ok()) << openai.status().ToString();
   EXPECT_EQ((*openai)->name(), "openai");
-  EXPECT_EQ(MakePerceptionBackend("cascade", c).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(MakePerceptionBackend(BackendKind::kCascade, c).status().code(), StatusCode::kInvalidArgument);
   c.llm.max_tokens = 0;
-  EXPECT_FALSE(MakePerceptionBackend("openai", c).ok());
+  EXPECT_FALSE(MakePerceptionBackend(BackendKind::kOpenAi, c).ok());
 }
 
 TEST(AgentConfigTest, GuardFactoryLoadsThePolicyFile) {

@@ -48,7 +48,7 @@ class AgentTest : public ::testing::Test {
     server.SetDefault(
         FakeOpenAiServer::ChatJson(FakeOpenAiServer::Perception("Stair Ascension", 0.9, 0.1, 0.1, 0.6)));
     AgentConfig cfg;
-    cfg.backend = "cascade";
+    cfg.backend = BackendKind::kCascade;
     cfg.llm.base_url = server.base_url();
     cfg.cascade.policy = cascade::LlmPolicy::kAlways;
     return cfg;

@@ -351,7 +351,7 @@ TEST(OpenAiConfigTest, EnvironmentOverridesConfig) {
   config::Environment env({{"LOCOMEM_LLM_BASE_URL", "http://127.0.0.1:9/v1"},
                            {"LOCOMEM_LLM_MODEL", "llama3"},
                            {"OPENAI_API_KEY", "sk-fallback"}});
-  ApplyEnvOverrides(cfg, env);
+  ASSERT_TRUE(ApplyEnvOverrides(cfg, env).ok());
   const OpenAiConfig& c = cfg.llm;
   EXPECT_EQ(c.base_url, "http://127.0.0.1:9/v1");
   EXPECT_EQ(c.model, "llama3");
@@ -361,8 +361,9 @@ TEST(OpenAiConfigTest, EnvironmentOverridesConfig) {
   EXPECT_EQ(cfg.embedder.openai.api_key, "sk-fallback");
   EXPECT_EQ(cfg.speech.openai.api_key, "sk-fallback");
   AgentConfig primary;
-  ApplyEnvOverrides(primary,
-                    config::Environment({{"LOCOMEM_LLM_API_KEY", "sk-primary"}, {"OPENAI_API_KEY", "x"}}));
+  ASSERT_TRUE(ApplyEnvOverrides(primary, config::Environment({{"LOCOMEM_LLM_API_KEY", "sk-primary"},
+                                                              {"OPENAI_API_KEY", "x"}}))
+                  .ok());
   EXPECT_EQ(primary.llm.api_key, "sk-primary");
 }
 

@@ -192,9 +192,10 @@ TEST(CascadeConfigTest, ParsesAndRejectsUnknownKeys) {
   EXPECT_FALSE(ReadCascadeConfig(YAML::Load("{max_concurrent_llm: 0}"), c).ok());
   auto agent = ParseAgentConfig("backend: cascade\ncascade: {policy: always}\n");
   ASSERT_TRUE(agent.ok()) << agent.status().ToString();
-  EXPECT_EQ(agent->backend, "cascade");
+  EXPECT_EQ(agent->backend, BackendKind::kCascade);
   EXPECT_EQ(agent->cascade.policy, LlmPolicy::kAlways);
-  EXPECT_EQ(MakePerceptionBackend("cascade", *agent).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(MakePerceptionBackend(BackendKind::kCascade, *agent).status().code(),
+            StatusCode::kInvalidArgument);
 }
 
 }  // namespace

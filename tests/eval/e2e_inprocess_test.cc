@@ -33,7 +33,7 @@ class InProcessEval : public ::testing::Test {
 
   std::unique_ptr<InProcessPredictor> MakePredictor(const std::string& calibrate = "") {
     InProcessConfig cfg;
-    cfg.agent.backend = "local";
+    cfg.agent.backend = agent::BackendKind::kLocal;
     cfg.calibrate_dir = calibrate;
     cfg.work_dir = dir_ / "work";
     auto p = InProcessPredictor::Create(cfg);
@@ -132,9 +132,10 @@ TEST_F(InProcessEval, StopFlagEndsTheRunCleanly) {
   EXPECT_EQ(run->records.size(), ds_.events.size() + 5);
 }
 
-TEST_F(InProcessEval, UnknownBackendIsRejected) {
+TEST_F(InProcessEval, UnbuildableBackendIsRejected) {
   InProcessConfig cfg;
-  cfg.agent.backend = "no-such-backend";
+  cfg.agent.backend = agent::BackendKind::kOpenAi;
+  cfg.agent.llm.max_tokens = 0;
   cfg.work_dir = dir_ / "work";
   auto p = InProcessPredictor::Create(cfg);
   ASSERT_FALSE(p.ok());

@@ -31,7 +31,8 @@ TEST(PredictionConfig, DefaultFileLoadsAndEqualsBuiltInDefaults) {
   EXPECT_EQ(fromFile.server.http_keep_alive_timeout, def.server.http_keep_alive_timeout);
   EXPECT_EQ(fromFile.server.image_threads, 1);
   EXPECT_EQ(def.server.image_threads, 1);
-  EXPECT_EQ(fromFile.memory.address, "embedded");
+  EXPECT_TRUE(fromFile.memory.address.embedded());
+  EXPECT_EQ(fromFile.memory.address.ToString(), "embedded");
   EXPECT_EQ(fromFile.memory.embedded.stm.retention_seconds, 45.0);
   EXPECT_EQ(fromFile.memory.embedded.ltm.default_top_k, 5);
   EXPECT_EQ(fromFile.memory.embedded.ltm.weight_similarity, 0.65);
@@ -57,7 +58,7 @@ TEST(PredictionConfig, DefaultFileLoadsAndEqualsBuiltInDefaults) {
   EXPECT_EQ(fromFile.agent.llm.max_tokens, 600);
   EXPECT_EQ(fromFile.agent.llm.temperature_perceive, 0.7);
   EXPECT_EQ(fromFile.agent.llm.temperature_refine, 0.5);
-  EXPECT_EQ(fromFile.agent.backend, "local");
+  EXPECT_EQ(fromFile.agent.backend, agent::BackendKind::kLocal);
   // Place memory, self-labels and the local backend's calibration.
   const agent::PipelineConfig pdef;
   EXPECT_EQ(p.place_top_k, pdef.place_top_k);
@@ -103,9 +104,9 @@ TEST(PredictionConfig, ValuesAndValidation) {
           .ok());
   EXPECT_EQ(cfg.server.workers, 7);
   EXPECT_TRUE(cfg.server.http_listen.empty());
-  EXPECT_EQ(cfg.memory.address, "10.0.0.5:50061");
+  EXPECT_EQ(cfg.memory.address.remote_target(), "10.0.0.5:50061");
   EXPECT_TRUE(ValidateConfig(cfg).ok());
-  cfg.memory.address = "nowhere";
+  cfg.memory.address = MemoryAddress::FromText("nowhere");
   EXPECT_FALSE(ValidateConfig(cfg).ok());
   cfg = defaults;
   cfg.logging.format = "xml";
@@ -149,9 +150,34 @@ TEST(PredictionConfig, EnvironmentOverridesTheFile) {
   ASSERT_TRUE(s.ok()) << s.ToString();
   EXPECT_EQ(cfg.server.workers, 5);
   EXPECT_EQ(cfg.server.image_threads, 2);
-  EXPECT_EQ(cfg.memory.address, "127.0.0.1:1");
+  EXPECT_EQ(cfg.memory.address.remote_target(), "127.0.0.1:1");
   const Status bad = ApplyEnvironment(cfg, config::Environment({{"LOCOMEM_WORKERS", "lots"}}));
   EXPECT_EQ(bad.message(), "config: environment variable LOCOMEM_WORKERS must be an integer, got 'lots'");
+}
+
+TEST(PredictionConfig, MemoryAddressIsTheEmbeddedStoreOrARemoteTarget) {
+  PredictionConfig cfg;
+  config::Recorder recorder;
+  ASSERT_TRUE(LoadConfigText("memory:\n  address: embedded\n", cfg, &recorder).ok());
+  EXPECT_TRUE(cfg.memory.address.embedded());
+  EXPECT_EQ(cfg.memory.address.remote_target(), "");
+  // A remote target, from the environment; --print-config shows the address in force.
+  ASSERT_TRUE(ApplyEnvironment(cfg, config::Environment({{"LOCOMEM_MEMORY", "dns:///memory:50061"}})).ok());
+  EXPECT_FALSE(cfg.memory.address.embedded());
+  EXPECT_EQ(cfg.memory.address.remote_target(), "dns:///memory:50061");
+  EXPECT_NE(recorder.Dump().find("address: dns:///memory:50061"), std::string::npos) << recorder.Dump();
+  EXPECT_TRUE(MemoryAddress::FromText("embedded").embedded());
+  EXPECT_EQ(MemoryAddress::FromText("127.0.0.1:50061").ToString(), "127.0.0.1:50061");
+  EXPECT_EQ(MemoryAddress().ToString(), "embedded");
+}
+
+TEST(PredictionConfig, BadBackendSpellingNamesTheFileAndLine) {
+  PredictionConfig cfg;
+  EXPECT_EQ(LoadConfigText("agent:\n  backend: llm\n", cfg).message(),
+            "config: 'agent.backend' must be one of local, openai, or cascade, got 'llm' at line 2:12");
+  EXPECT_EQ(
+      ApplyEnvironment(cfg, config::Environment({{"LOCOMEM_BACKEND", "llm"}})).message(),
+      "config: environment variable LOCOMEM_BACKEND must be one of local, openai, or cascade, got 'llm'");
 }
 
 TEST(PredictionConfig, HostPort) {

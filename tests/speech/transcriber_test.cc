@@ -7,6 +7,7 @@
 #include <map>
 #include <mutex>
 
+#include "locomem/agent/speech/fallback_recognizer.h"
 #include "locomem/agent/speech/openai_transcriber.h"
 #include "locomem/agent/speech/pocketsphinx_recognizer.h"
 #include "locomem/synth/speech.h"

@@ -3,7 +3,7 @@
 #pragma once
 
 #include "command_lexicon.h"
-#include "locomem/agent/local/local_backend.h"
+#include "locomem/agent/local/local_backend_config.h"
 
 namespace locomem::agent::local {
 

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "command_lexicon.h"
-#include "locomem/agent/local/local_backend.h"
+#include "locomem/agent/local/local_backend_config.h"
 #include "mode_dist.h"
 
 namespace locomem::agent::local {

@@ -3,6 +3,7 @@
 #include <cctype>
 #include <sstream>
 
+#include "locomem/agent/local/construction_idioms.h"
 #include "locomem/text.h"
 
 namespace locomem::agent::local {
@@ -153,6 +154,16 @@ Result<std::vector<Phrase>> ParsePhrases(std::string_view text) {
     }
     if (p.concepts.Empty()) return InvalidArgument(where + ": no class after '='");
     out.push_back(std::move(p));
+  }
+  return out;
+}
+
+std::vector<std::string> ConstructionIdiomTexts() {
+  std::vector<std::string> out;
+  for (const Phrase& p : ConstructionPhrases()) {
+    std::string text;
+    for (const auto& w : p.words) text += (text.empty() ? "" : " ") + w;
+    out.push_back(std::move(text));
   }
   return out;
 }

@@ -9,7 +9,7 @@
 
 #include "command_model.h"
 #include "locomem/agent/local/fusion_model.h"
-#include "locomem/agent/local/local_backend.h"
+#include "locomem/agent/local/local_backend_config.h"
 #include "locomem/memory/decision.h"
 #include "memory_evidence.h"
 #include "visual_model.h"

@@ -12,6 +12,7 @@
 #include "fusion.h"
 #include "fusion_solver.h"
 #include "locomem/agent/local/calibration.h"
+#include "locomem/agent/local/local_backend.h"
 #include "locomem/agent/place_descriptor.h"
 #include "locomem/calibration_metrics.h"
 #include "memory_evidence.h"

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "locomem/agent/local/local_backend.h"
+#include "locomem/agent/local/local_backend_config.h"
 #include "locomem/types.h"
 #include "mode_dist.h"
 

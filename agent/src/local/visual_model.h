@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "locomem/agent/local/local_backend.h"
+#include "locomem/agent/local/local_backend_config.h"
 #include "mode_dist.h"
 #include "visual_features.h"
 

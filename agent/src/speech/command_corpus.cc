@@ -3,7 +3,7 @@
 
 #include <cctype>
 
-#include "local/construction_phrases.h"
+#include "locomem/agent/local/construction_idioms.h"
 
 namespace locomem::agent::speech::internal {
 namespace {
@@ -561,11 +561,7 @@ std::vector<CorpusSentence> CommandCorpus() {
     out.push_back(std::move(sequenced));
   }
   for (std::string_view idiom : kIdioms) Add(out, std::string(idiom), 20.0);
-  for (const local::Phrase& p : local::ConstructionPhrases()) {
-    std::string text;
-    for (const auto& w : p.words) text += (text.empty() ? "" : " ") + w;
-    Add(out, text, 5.0);
-  }
+  for (const std::string& idiom : local::ConstructionIdiomTexts()) Add(out, idiom, 5.0);
   return out;
 }
 

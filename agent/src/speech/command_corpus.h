@@ -6,7 +6,7 @@
 // office"), or a posture idiom ("taking a seat", "back to work"). The corpus
 // expands such frames from word lists written for this project from general
 // knowledge of how workers talk, and adds the local backend's construction
-// phrases (construction_phrases.h). It is never built from a recording's
+// phrases (local/construction_idioms.h). It is never built from a recording's
 // sentences. A site adds its own sentences (PocketSphinxConfig::site_phrases).
 #pragma once
 

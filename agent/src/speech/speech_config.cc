@@ -3,6 +3,10 @@
 #include <functional>
 #include <mutex>
 
+#include "locomem/agent/speech/fallback_recognizer.h"
+#include "locomem/agent/speech/openai_transcriber.h"
+#include "locomem/agent/speech/pocketsphinx_recognizer.h"
+
 namespace locomem::agent::speech {
 namespace {
 
@@ -37,16 +41,19 @@ class LazyRecognizer final : public SpeechRecognizer {
 
 }  // namespace
 
+const std::vector<std::pair<std::string, RecognizerKind>>& RecognizerKindNames() {
+  static const std::vector<std::pair<std::string, RecognizerKind>> kNames = {
+      {"pocketsphinx", RecognizerKind::kPocketSphinx},
+      {"openai", RecognizerKind::kOpenAi},
+      {"none", RecognizerKind::kNone},
+  };
+  return kNames;
+}
+
 std::string_view RecognizerKindName(RecognizerKind kind) {
-  switch (kind) {
-    case RecognizerKind::kPocketSphinx:
-      return "pocketsphinx";
-    case RecognizerKind::kOpenAi:
-      return "openai";
-    case RecognizerKind::kNone:
-      break;
-  }
-  return "none";
+  for (const auto& [name, value] : RecognizerKindNames())
+    if (value == kind) return name;
+  return "none";  // unreachable: every kind is in the table
 }
 
 Status ValidateSpeechConfig(const SpeechConfig& cfg) {

@@ -162,7 +162,8 @@ Status InProcessPredictor::EndCondition() {
 }
 
 std::string InProcessPredictor::Describe() const {
-  return agent_ ? "in-process " + agent_->Describe() : "in-process " + cfg_.agent.backend;
+  return agent_ ? "in-process " + agent_->Describe()
+                : "in-process " + std::string(agent::BackendKindName(cfg_.agent.backend));
 }
 
 }  // namespace locomem::eval

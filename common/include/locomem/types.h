@@ -102,7 +102,6 @@ enum class LabelSource : int {
   /// the exoskeleton was told to assist, not what the worker did.
   kGuardOverride = 2,
 };
-std::string_view LabelSourceName(LabelSource s);  ///< "prediction", "self_labelled", "guard_override"
 
 /// One event in long-term memory.
 struct LtmEvent {

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "locomem/agent/agent_config.h"
+#include "locomem/agent/backend_kind.h"
 #include "locomem/agent/cascade/cascade_coordinator.h"
 #include "locomem/agent/embedder.h"
 #include "locomem/agent/fallback_backend.h"
@@ -43,9 +44,9 @@ struct AgentOptions {
   /// one built to check a config).
   std::shared_ptr<memory::MemoryBackend> memory;
   /// false: only AgentConfig::backend is built (its errors fail Create).
-  /// true (a service): "local" and "openai" are built as well, so requests
+  /// true (a service): kLocal and kOpenAi are built as well, so requests
   /// may name either; one that cannot be built is refused per request, and
-  /// "openai" without an LLM (no api_key, the public base_url) is
+  /// kOpenAi without an LLM (no api_key, the public base_url) is
   /// FAILED_PRECONDITION saying what to set.
   bool all_backends = false;
   FallbackObserver* backend_fallbacks = nullptr;  ///< the openai backend's fallbacks and breaker
@@ -62,8 +63,10 @@ struct AgentOptions {
 /// One call of Agent::Predict.
 struct PredictOptions {
   RequestOptions request;  ///< condition, guard, namespace, deadline, memory access
-  std::string backend;     ///< empty = AgentConfig::backend
-  std::string audio;       ///< the spoken command (WAV or Ogg/Opus); empty = none
+  /// The backend the request names, as it was sent (a REST or gRPC field):
+  /// resolved through BackendKindFromName by the agent. Empty = AgentConfig::backend.
+  std::string backend;
+  std::string audio;  ///< the spoken command (WAV or Ogg/Opus); empty = none
   /// Cascade, unary: wait for the LLM's revision until request.deadline
   /// (cascade.llm_deadline when unset).
   bool wait_for_llm = false;
@@ -184,7 +187,7 @@ class Agent {
   [[nodiscard]] std::shared_ptr<PerceptionBackend> backend() const { return default_backend_; }
   [[nodiscard]] std::shared_ptr<TextEmbedder> text_embedder() const { return text_; }
   [[nodiscard]] std::shared_ptr<ImageEmbedder> image_embedder() const { return image_; }
-  /// The cascade (AgentConfig::backend "cascade"); null otherwise.
+  /// The cascade (AgentConfig::backend kCascade); null otherwise.
   [[nodiscard]] cascade::CascadeCoordinator* cascade() const { return cascade_.get(); }
 
  private:
@@ -193,6 +196,10 @@ class Agent {
   Status BuildBackends();
   Status BuildRecognizer();
   Status Hear(Event& event, const PredictOptions& options, AgentAnswer& answer);
+  /// CheckCall's audio checks.
+  Status CheckAudio(const PredictOptions& options) const;
+  /// The backend a call runs on: CheckCall's backend errors, or the kind.
+  Result<BackendKind> BackendOf(const PredictOptions& options) const;
   Result<AgentAnswer> PredictCascade(Event event, const PredictOptions& options,
                                      cascade::CascadeListener listener);
 
@@ -200,11 +207,11 @@ class Agent {
   AgentOptions options_;
   std::shared_ptr<TextEmbedder> text_;
   std::shared_ptr<ImageEmbedder> image_;
-  std::map<std::string, std::unique_ptr<Pipeline>> pipelines_;  ///< by backend name; immutable once built
+  std::map<BackendKind, std::unique_ptr<Pipeline>> pipelines_;  ///< immutable once built
   std::shared_ptr<PerceptionBackend> default_backend_;
   std::unique_ptr<cascade::CascadeCoordinator> cascade_;
   /// Backends known but not runnable here, with what is missing.
-  std::map<std::string, std::string> unavailable_;
+  std::map<BackendKind, std::string> unavailable_;
   std::shared_ptr<speech::SpeechRecognizer> recognizer_;
   std::string recognizer_missing_;  ///< why audio is refused when recognizer_ is null
   IdGenerator event_ids_{"evt"};

@@ -2,6 +2,8 @@
 // from YAML (unknown keys rejected), with environment overrides for the LLM
 // address and secrets. Defaults equal docs/METHOD.md's table. Declares the
 // config and its parsing only; agent_factory.h and agent.h build from it.
+// Each part's settings come from that part's own *_config.h, not from the
+// part's implementation headers.
 #pragma once
 
 #include <yaml-cpp/yaml.h>
@@ -10,13 +12,14 @@
 #include <string>
 #include <string_view>
 
+#include "locomem/agent/backend_kind.h"
 #include "locomem/agent/cascade/cascade_config.h"
-#include "locomem/agent/embedders.h"
-#include "locomem/agent/fallback_backend.h"
-#include "locomem/agent/local/local_backend.h"
-#include "locomem/agent/openai_backend.h"
-#include "locomem/agent/pipeline.h"
-#include "locomem/agent/safety_guard.h"
+#include "locomem/agent/embedder_config.h"
+#include "locomem/agent/fallback_config.h"
+#include "locomem/agent/local/local_backend_config.h"
+#include "locomem/agent/openai_config.h"
+#include "locomem/agent/pipeline.h"      // PipelineConfig
+#include "locomem/agent/safety_guard.h"  // GuardThresholds
 #include "locomem/agent/speech/speech_config.h"
 #include "locomem/config/environment.h"
 #include "locomem/config/section.h"
@@ -25,7 +28,7 @@ namespace locomem::agent {
 
 struct AgentConfig {
   PipelineConfig pipeline;
-  std::string backend = "local";  ///< "local" | "openai" | "cascade" (env LOCOMEM_BACKEND)
+  BackendKind backend = BackendKind::kLocal;  ///< `backend` (env LOCOMEM_BACKEND, flag --backend)
   OpenAiConfig llm;
   EmbedderConfig embedder;
   local::LocalBackendConfig local;
@@ -69,8 +72,6 @@ Status ParseAgentSection(const config::Section& section, AgentConfig* cfg);
 Result<AgentConfig> AgentConfigFromYaml(const YAML::Node& node);
 /// Same from YAML text.
 Result<AgentConfig> ParseAgentConfig(std::string_view yaml);
-/// INVALID_ARGUMENT unless `backend` is local, openai or cascade.
-Status ValidateBackendName(const std::string& backend);
 /// The environment overrides, applied by a binary's entry point:
 ///   LOCOMEM_BACKEND -> backend;
 ///   LOCOMEM_LLM_BASE_URL, LOCOMEM_LLM_MODEL, LOCOMEM_LLM_API_KEY -> llm.*;
@@ -78,7 +79,8 @@ Status ValidateBackendName(const std::string& backend);
 ///   LOCOMEM_LLM_API_KEY -> embedder.openai.*;
 ///   LOCOMEM_ASR_BASE_URL, LOCOMEM_ASR_MODEL, LOCOMEM_ASR_API_KEY -> speech.openai.*;
 ///   OPENAI_API_KEY -> each api_key still empty.
-/// Empty variables are ignored.
-void ApplyEnvOverrides(AgentConfig& cfg, const config::Environment& env);
+/// Empty variables are ignored. INVALID_ARGUMENT naming the variable when
+/// LOCOMEM_BACKEND is not a backend name (BackendKindNames()).
+Status ApplyEnvOverrides(AgentConfig& cfg, const config::Environment& env);
 
 }  // namespace locomem::agent

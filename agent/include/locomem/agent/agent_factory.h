@@ -4,9 +4,9 @@
 #pragma once
 
 #include <memory>
-#include <string_view>
 
 #include "locomem/agent/agent_config.h"
+#include "locomem/agent/backend_kind.h"
 #include "locomem/agent/cascade/cascade_coordinator.h"
 #include "locomem/agent/fallback_backend.h"
 #include "locomem/agent/perception_backend.h"
@@ -16,14 +16,13 @@
 
 namespace locomem::agent {
 
-/// "local" (the local backend's MakeLocalBackend) or "openai"
+/// kLocal (the local backend's MakeLocalBackend) or kOpenAi
 /// (MakeOpenAiBackend(cfg.llm), wrapped in a FallbackBackend with the local
 /// backend when cfg.fallback.enabled; `observer`, borrowed, receives its
-/// fallbacks and breaker states); INVALID_ARGUMENT for another name. "cascade"
-/// is not a single backend: it is built with cascade::MakeCascadeCoordinator,
-/// and asking for it here is INVALID_ARGUMENT saying so.
-Result<std::shared_ptr<PerceptionBackend>> MakePerceptionBackend(std::string_view name,
-                                                                 const AgentConfig& cfg,
+/// fallbacks and breaker states). kCascade is not a single backend: it is
+/// built with cascade::MakeCascadeCoordinator, and asking for it here is
+/// INVALID_ARGUMENT saying so.
+Result<std::shared_ptr<PerceptionBackend>> MakePerceptionBackend(BackendKind kind, const AgentConfig& cfg,
                                                                  FallbackObserver* observer = nullptr);
 /// The default guard, or the policy file's.
 Result<SafetyGuard> MakeSafetyGuard(const AgentConfig& cfg);

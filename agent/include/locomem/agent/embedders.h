@@ -14,11 +14,10 @@
 #include <string>
 
 #include "locomem/agent/embedder.h"
+#include "locomem/agent/embedder_config.h"
 #include "locomem/status.h"
 
 namespace locomem::agent {
-
-inline constexpr int kDefaultEmbeddingDim = 768;
 
 /// Word unigrams + word bigrams + character 3..5-grams inside each word of
 /// the lower-cased text (function words such as "I'm", "the" weigh 0.25),
@@ -56,17 +55,6 @@ class ImageDescriptorEmbedder final : public ImageEmbedder {
   int dim_;
 };
 
-/// Settings of a remote OpenAI-compatible embeddings endpoint.
-struct OpenAiEmbedderConfig {
-  std::string base_url =
-      "https://api.openai.com/v1";               ///< env LOCOMEM_EMBED_BASE_URL, else LOCOMEM_LLM_BASE_URL
-  std::string model = "text-embedding-ada-002";  ///< env LOCOMEM_EMBED_MODEL
-  std::string api_key;                           ///< env LOCOMEM_LLM_API_KEY, else OPENAI_API_KEY
-  int dim = kDefaultEmbeddingDim;                ///< expected length; a mismatch is an error
-  std::chrono::milliseconds timeout{10000};
-  int max_attempts = 3;
-};
-
 /// `POST {base_url}/embeddings {model, input, encoding_format:"float"}`, with
 /// retries on 429/5xx/connection errors. Errors as the LLM client's:
 /// UNAVAILABLE (unreachable, 429/5xx after the retries, or a reply without an
@@ -83,23 +71,22 @@ class OpenAiTextEmbedder final : public TextEmbedder {
   OpenAiEmbedderConfig cfg_;
 };
 
-/// Which embedders a deployment uses.
-struct EmbedderConfig {
-  std::string text = "hashed";       ///< "hashed" | "openai" | a registered name
-  std::string image = "descriptor";  ///< "descriptor" | a registered name
-  int text_dim = kDefaultEmbeddingDim;
-  int image_dim = kDefaultEmbeddingDim;
-  OpenAiEmbedderConfig openai;
-};
-
-/// Extra embedders by name (e.g. the local backend's image embedder). Owned by
-/// the caller (an App object), not global.
+/// Embedders by name. The built-in ones (hashed, openai; descriptor) are one
+/// such registry (BuiltinEmbedders()); a caller may pass extra ones (e.g. an
+/// experiment's image embedder), owned by the caller, not global.
 struct EmbedderRegistry {
   std::map<std::string, std::function<Result<std::shared_ptr<TextEmbedder>>(const EmbedderConfig&)>> text;
   std::map<std::string, std::function<Result<std::shared_ptr<ImageEmbedder>>(const EmbedderConfig&)>> image;
 };
 
-/// INVALID_ARGUMENT for an unknown name or a dimension outside [8, 8192].
+/// The built-in embedders: text "hashed" (HashedTextEmbedder) and "openai"
+/// (OpenAiTextEmbedder of EmbedderConfig::openai), image "descriptor"
+/// (ImageDescriptorEmbedder). Immutable.
+const EmbedderRegistry& BuiltinEmbedders();
+
+/// The embedder EmbedderConfig names, looked up in `extra` (which may
+/// replace a built-in), then in BuiltinEmbedders(). INVALID_ARGUMENT for an
+/// unknown name (listing the known ones) or a dimension outside [8, 8192].
 Result<std::shared_ptr<TextEmbedder>> MakeTextEmbedder(const EmbedderConfig& cfg,
                                                        const EmbedderRegistry* extra = nullptr);
 Result<std::shared_ptr<ImageEmbedder>> MakeImageEmbedder(const EmbedderConfig& cfg,

@@ -31,7 +31,7 @@ App::~App() {
 }
 
 Result<std::shared_ptr<memory::MemoryBackend>> App::OpenMemory() {
-  if (cfg_.memory.address == "embedded") {
+  if (cfg_.memory.address.embedded()) {
     LOCOMEM_ASSIGN_OR_RETURN(auto embedded, memory::EmbeddedMemory::Open(cfg_.memory.embedded));
     spdlog::info("embedded memory open (db {})", cfg_.memory.embedded.db_path);
     return std::shared_ptr<memory::MemoryBackend>(std::move(embedded));
@@ -39,13 +39,13 @@ Result<std::shared_ptr<memory::MemoryBackend>> App::OpenMemory() {
   // TLS/mTLS and the API token of memory.remote (the token is never logged).
   std::string how;
   service::RemoteMemoryOptions o;
-  o.target = cfg_.memory.address;
+  const std::string& target = cfg_.memory.address.remote_target();
+  o.target = target;
   o.default_timeout = cfg_.memory.call_timeout;
   o.load_balancing = cfg_.memory.load_balancing;
   LOCOMEM_ASSIGN_OR_RETURN(auto remote, service::ConnectRemoteMemory(std::move(o), cfg_.memory.remote, &how));
-  const std::string service_config =
-      service::MemoryChannelServiceConfig(cfg_.memory.address, cfg_.memory.load_balancing);
-  spdlog::info("remote memory service at {} ({}, load balancing {})", cfg_.memory.address, how,
+  const std::string service_config = service::MemoryChannelServiceConfig(target, cfg_.memory.load_balancing);
+  spdlog::info("remote memory service at {} ({}, load balancing {})", target, how,
                service_config.empty() ? std::string("gRPC default") : service_config);
   return std::shared_ptr<memory::MemoryBackend>(std::move(remote));
 }
@@ -59,9 +59,9 @@ std::shared_ptr<memory::DecisionRecorder> App::DecisionRecorderOf(
   auto embedded = std::dynamic_pointer_cast<memory::EmbeddedMemory>(store);
   if (!embedded) {
     spdlog::warn("decision records are kept in the embedded memory's database only: memory {} keeps none",
-                 cfg_.memory.address);
+                 cfg_.memory.address.ToString());
     *why_none = "records are kept in the embedded memory's database only, and memory is the remote " +
-                cfg_.memory.address;
+                cfg_.memory.address.remote_target();
     return nullptr;
   }
   // The recorder borrows the store's LTM: it shares the memory's ownership.
@@ -117,7 +117,7 @@ Status App::Start() {
   LOCOMEM_ASSIGN_OR_RETURN(security_, security::ServerSecurity::Create(cfg_.security, "locomem-prediction"));
   LOCOMEM_ASSIGN_OR_RETURN(auto store, OpenMemory());
   MemoryLink::Options link_opts;
-  link_opts.remote = cfg_.memory.address != "embedded";
+  link_opts.remote = !cfg_.memory.address.embedded();
   link_opts.call_timeout = cfg_.memory.call_timeout;
   link_opts.probe_interval = cfg_.memory.probe_interval;
   std::string no_records;
@@ -198,8 +198,8 @@ Status App::Start() {
       "workers, {} image threads",
       grpc_port_, cfg_.security.tls.enabled() ? "TLS" : "plaintext",
       security_->auth_enabled() ? "on" : "DISABLED",
-      gateway_ ? std::to_string(gateway_->port()) : std::string("(disabled)"), cfg_.memory.address,
-      cfg_.agent.backend, cfg_.server.workers, agent::ImageLibraryThreads());
+      gateway_ ? std::to_string(gateway_->port()) : std::string("(disabled)"), cfg_.memory.address.ToString(),
+      agent::BackendKindName(cfg_.agent.backend), cfg_.server.workers, agent::ImageLibraryThreads());
   return Status::Ok();
 }
 

@@ -7,6 +7,21 @@
 #include "locomem/service/memory_sections.h"
 
 namespace locomem::prediction {
+
+MemoryAddress MemoryAddress::FromText(std::string_view text) {
+  MemoryAddress a;
+  if (text != kEmbeddedName) a.remote_ = std::string(text);
+  return a;
+}
+
+const std::string& MemoryAddress::remote_target() const {
+  static const std::string kNone;
+  return remote_ ? *remote_ : kNone;
+}
+
+std::string MemoryAddress::ToString() const {
+  return remote_ ? *remote_ : std::string(kEmbeddedName);
+}
 namespace {
 
 using config::Section;
@@ -36,7 +51,8 @@ Status ApplyServer(const Section& s, ServerConfig* c) {
                                        "stream_max_queued_results",
                                        "stream_stall_timeout_ms",
                                        "grpc_max_threads",
-                                       "grpc_max_concurrent_streams", "grpc_bdp_probe",
+                                       "grpc_max_concurrent_streams",
+                                       "grpc_bdp_probe",
                                        "reuse_port",
                                        "overload_action",
                                        "max_queued_per_session",
@@ -96,7 +112,10 @@ Status ApplyLogging(const Section& s, LoggingConfig* c) {
 Status ApplyMemory(const Section& s, MemoryLinkConfig* c) {
   LOCOMEM_RETURN_IF_ERROR(s.CheckKeys(
       {"address", "load_balancing", "db", "call_timeout_ms", "probe_interval_ms", "remote", "stm", "ltm"}));
-  LOCOMEM_RETURN_IF_ERROR(s.String("address", &c->address));
+  std::string address = c->address.ToString();
+  LOCOMEM_RETURN_IF_ERROR(s.String("address", &address));
+  c->address = MemoryAddress::FromText(address);
+  s.Bind("address", [c] { return YAML::Node(c->address.ToString()); });
   LOCOMEM_RETURN_IF_ERROR(s.String("load_balancing", &c->load_balancing));
   LOCOMEM_RETURN_IF_ERROR(s.String("db", &c->embedded.db_path));
   LOCOMEM_RETURN_IF_ERROR(s.Millis("call_timeout_ms", &c->call_timeout));
@@ -176,7 +195,8 @@ Status ApplyEnvironment(PredictionConfig& cfg, const config::Environment& env) {
   int speech_budget_ms = static_cast<int>(cfg.server.speech_budget.count());
   LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_SPEECH_BUDGET_MS", &speech_budget_ms));
   cfg.server.speech_budget = std::chrono::milliseconds(speech_budget_ms);
-  LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_MEMORY", &cfg.memory.address));
+  if (const std::string memory = env.NonEmpty("LOCOMEM_MEMORY"); !memory.empty())
+    cfg.memory.address = MemoryAddress::FromText(memory);
   LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_DB", &cfg.memory.embedded.db_path));
   LOCOMEM_RETURN_IF_ERROR(service::ApplyLtmEnv(env, &cfg.memory.embedded.ltm));
   // LOCOMEM_MEMORY_TLS_* and the token LOCOMEM_MEMORY_TOKEN[_FILE].
@@ -184,7 +204,7 @@ Status ApplyEnvironment(PredictionConfig& cfg, const config::Environment& env) {
   LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_LOG_FORMAT", &cfg.logging.format));
   LOCOMEM_RETURN_IF_ERROR(env.Override("LOCOMEM_LOG_LEVEL", &cfg.logging.level));
   // LOCOMEM_BACKEND, LOCOMEM_LLM_*, LOCOMEM_EMBED_*, LOCOMEM_ASR_*, OPENAI_API_KEY.
-  agent::ApplyEnvOverrides(cfg.agent, env);
+  LOCOMEM_RETURN_IF_ERROR(agent::ApplyEnvOverrides(cfg.agent, env));
   // LOCOMEM_TLS_*, LOCOMEM_TOKENS_FILE, LOCOMEM_API_TOKENS[_FILE].
   return security::ApplySecurityEnv(cfg.security, env);
 }
@@ -255,9 +275,10 @@ Status ValidateConfig(const PredictionConfig& cfg) {
     return InvalidArgument("server.stream_stall_timeout_ms: must be > 0");
   if (cfg.logging.format != "text" && cfg.logging.format != "json")
     return InvalidArgument("logging.format: '" + cfg.logging.format + "' is not text or json");
-  if (cfg.memory.address != "embedded")
-    LOCOMEM_RETURN_IF_ERROR(service::ValidateMemoryTarget(cfg.memory.address, cfg.memory.load_balancing)
-                                .WithContext("memory.address"));
+  if (!cfg.memory.address.embedded())
+    LOCOMEM_RETURN_IF_ERROR(
+        service::ValidateMemoryTarget(cfg.memory.address.remote_target(), cfg.memory.load_balancing)
+            .WithContext("memory.address"));
   if (cfg.memory.call_timeout.count() <= 0) return InvalidArgument("memory.call_timeout_ms: must be > 0");
   if (cfg.memory.probe_interval.count() <= 0) return InvalidArgument("memory.probe_interval_ms: must be > 0");
   LOCOMEM_RETURN_IF_ERROR(

@@ -32,7 +32,7 @@
 
 #include "locomem/agent/embedder.h"
 #include "locomem/agent/local/fusion_model.h"
-#include "locomem/agent/local/local_backend.h"
+#include "locomem/agent/local/local_backend_config.h"
 #include "locomem/memory/memory_backend.h"
 #include "locomem/status.h"
 

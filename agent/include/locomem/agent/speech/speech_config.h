@@ -5,12 +5,14 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
-#include "locomem/agent/fallback_backend.h"
+#include "locomem/agent/fallback_config.h"
 #include "locomem/agent/speech/audio.h"
-#include "locomem/agent/speech/openai_transcriber.h"
-#include "locomem/agent/speech/pocketsphinx_recognizer.h"
+#include "locomem/agent/speech/pocketsphinx_config.h"
 #include "locomem/agent/speech/speech_recognizer.h"
+#include "locomem/agent/speech/transcription_config.h"
 #include "locomem/status.h"
 
 namespace locomem::agent::speech {
@@ -22,6 +24,9 @@ enum class RecognizerKind {
   kNone,          ///< "none": audio requests are refused with FAILED_PRECONDITION
 };
 
+/// Every recogniser kind by its one spelling, in enum order: the table the
+/// config reader (`speech.recognizer`) reads.
+const std::vector<std::pair<std::string, RecognizerKind>>& RecognizerKindNames();
 /// The config spelling of a kind ("pocketsphinx", "openai", "none").
 std::string_view RecognizerKindName(RecognizerKind kind);
 

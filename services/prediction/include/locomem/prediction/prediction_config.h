@@ -7,7 +7,9 @@
 
 #include <chrono>
 #include <cstddef>
+#include <optional>
 #include <string>
+#include <string_view>
 
 #include "locomem/agent/agent_config.h"
 #include "locomem/agent/frames.h"
@@ -127,10 +129,34 @@ struct LoggingConfig {
   std::string level = "info";   ///< spdlog level name; env LOCOMEM_LOG_LEVEL
 };
 
+/// Where the service's memory lives: the embedded store, or a remote
+/// locomem-memory. Read once from its spelling (`memory.address`, env
+/// LOCOMEM_MEMORY, --memory); the remote target is checked by ValidateConfig.
+class MemoryAddress {
+ public:
+  /// The spelling of the embedded store.
+  static constexpr std::string_view kEmbeddedName = "embedded";
+
+  /// The embedded store (the default).
+  MemoryAddress() = default;
+  /// "embedded", else the remote target it spells (HOST:PORT of
+  /// locomem-memory, or a gRPC target URI of several replicas:
+  /// dns:///HOST:PORT, ipv4:IP:PORT,IP:PORT; remote_memory.h).
+  static MemoryAddress FromText(std::string_view text);
+
+  [[nodiscard]] bool embedded() const { return !remote_; }
+  /// The remote target; empty for the embedded store.
+  [[nodiscard]] const std::string& remote_target() const;
+  /// The spelling: "embedded" or the remote target.
+  [[nodiscard]] std::string ToString() const;
+
+ private:
+  std::optional<std::string> remote_;
+};
+
 struct MemoryLinkConfig {
-  /// "embedded", HOST:PORT of locomem-memory, or a gRPC target URI of several
-  /// replicas (dns:///HOST:PORT, ipv4:IP:PORT,IP:PORT; remote_memory.h); env LOCOMEM_MEMORY
-  std::string address = "embedded";
+  /// The embedded store or a remote locomem-memory; env LOCOMEM_MEMORY.
+  MemoryAddress address;
   /// "" (round_robin for a target URI, pick_first for HOST:PORT), round_robin or pick_first.
   std::string load_balancing;
   std::chrono::milliseconds call_timeout{2000};
