@@ -1,6 +1,7 @@
 add_subdirectory(transport_status)
 add_subdirectory(common)
 add_subdirectory(security)
+add_subdirectory(rest)
 add_subdirectory(memory)
 add_subdirectory(prediction)
 add_subdirectory(probe)

@@ -142,7 +142,7 @@ Status MemoryApp::ServeMetrics() {
   limits.max_connections = 16;
   LOCOMEM_ASSIGN_OR_RETURN(metrics_http_, security::MakeGuardedHttpServer(config_.security.tls, limits));
   // The same tokens and roles as the gRPC port (GET /metrics: role admin).
-  security::InstallHttpGuard(*metrics_http_, security_);
+  rest::HttpGuard guard(*metrics_http_, security_);
   metrics_http_->Get("/metrics", [this](const httplib::Request&, httplib::Response& res) {
     res.set_content(metrics_server_->Serialize(), "text/plain; version=0.0.4; charset=utf-8");
   });

@@ -15,8 +15,8 @@
 #include <thread>
 
 #include "locomem/memory/embedded_memory.h"
+#include "locomem/rest/http_guard.h"
 #include "locomem/security/http_connection_guard.h"
-#include "locomem/security/http_guard.h"
 #include "locomem/security/server_security.h"
 #include "locomem/service/metrics.h"
 #include "memory_config.h"

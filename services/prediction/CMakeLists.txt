@@ -35,7 +35,7 @@ add_library(locomem_prediction_core STATIC
   src/metrics/speech_metrics.cc)
 target_include_directories(locomem_prediction_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(locomem_prediction_core PUBLIC
-  locomem_agent locomem_memory_store locomem_service_common locomem_result_convert locomem_security locomem_proto
+  locomem_agent locomem_memory_store locomem_service_common locomem_result_convert locomem_security locomem_rest locomem_proto
   locomem_common
   gRPC::grpc++ gRPC::grpc++_reflection protobuf::libprotobuf
   PkgConfig::HTTPLIB nlohmann_json::nlohmann_json spdlog::spdlog yaml-cpp

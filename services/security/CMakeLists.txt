@@ -13,7 +13,7 @@ add_library(locomem_security STATIC
   src/security_config.cc
   src/server_security.cc
   src/grpc_auth_processor.cc
-  src/http_guard.cc
+  src/http_admission.cc
   src/http_connection_guard.cc)
 target_include_directories(locomem_security PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(locomem_security

@@ -5,7 +5,7 @@
 # test servers of locomem_deploy_test_support).
 add_library(locomem_deploy_test_support STATIC cert_fixture.cc test_servers.cc service_launch.cc)
 target_include_directories(locomem_deploy_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(locomem_deploy_test_support PUBLIC locomem_security locomem_proto locomem_test_support
+target_link_libraries(locomem_deploy_test_support PUBLIC locomem_security locomem_rest locomem_proto locomem_test_support
   locomem_synth ${OpenCV_LIBS} GTest::gtest)
 locomem_target_defaults(locomem_deploy_test_support)
 

@@ -4,7 +4,7 @@
 #include <grpcpp/health_check_service_interface.h>
 #include <gtest/gtest.h>
 
-#include "locomem/security/http_guard.h"
+#include "locomem/rest/http_guard.h"
 #include "locomem/transport/grpc_status.h"
 #include "support/ports.h"
 
@@ -134,6 +134,11 @@ std::vector<std::string> TestHttpServer::Stored() const {
   return stored;
 }
 
+std::vector<std::string> TestHttpServer::Callers() const {
+  std::lock_guard lock(mu);
+  return callers;
+}
+
 std::unique_ptr<TestHttpServer> TestHttpServer::Start(security::SecurityConfig config,
                                                       security::TokenStore tokens) {
   auto t = std::make_unique<TestHttpServer>();
@@ -149,36 +154,46 @@ std::unique_ptr<TestHttpServer> TestHttpServer::Start(security::SecurityConfig c
     return nullptr;
   }
   t->server = std::move(*server);
-  security::InstallHttpGuard(*t->server, t->security);
+  rest::HttpGuard guard(*t->server, t->security);
   TestHttpServer* self = t.get();
   auto store = [self](const std::string& what) {
     std::lock_guard lock(self->mu);
     self->stored.push_back(what);
   };
-  t->server->Post("/v1/predict", [self, store](const httplib::Request& req, httplib::Response& res) {
+  guard.Post("/v1/predict", [self, store](const httplib::Request&, httplib::Response& res,
+                                          const httplib::ContentReader& reader, const rest::Caller& caller) {
     ++self->handler_calls;
+    std::string body;
+    reader([&body](const char* data, std::size_t n) {
+      body.append(data, n);
+      return true;
+    });
     // The test body is {"session_id":"<id>"}; a real service parses JSON properly.
-    const auto key = req.body.find("\"session_id\":\"");
+    const auto key = body.find("\"session_id\":\"");
     const auto start = key == std::string::npos ? key : key + 14;
     const std::string session =
-        start == std::string::npos ? "" : req.body.substr(start, req.body.find('"', start) - start);
-    if (!security::AdmitHttpSession(*self->security, req, res, session)) return;
+        start == std::string::npos ? "" : body.substr(start, body.find('"', start) - start);
+    if (!caller.AdmitSession(session, res)) return;
+    {
+      std::lock_guard lock(self->mu);
+      self->callers.push_back(caller.principal() ? caller.principal()->name : "(no security)");
+    }
     store("predict:" + session);
     res.set_content("{\"session_id\":\"" + session + "\"}", "application/json");
   });
-  t->server->Get(R"(/v1/sessions/([^/]+))", [self](const httplib::Request& req, httplib::Response& res) {
+  guard.Get(R"(/v1/sessions/([^/]+))",
+            [self](const httplib::Request& req, httplib::Response& res, const rest::Caller& caller) {
+              ++self->handler_calls;
+              if (!caller.AdmitSession(req.matches[1].str(), res)) return;
+              res.set_content("{\"session_id\":\"" + req.matches[1].str() + "\"}", "application/json");
+            });
+  guard.Delete(R"(/v1/sessions/([^/]+))", [self, store](const httplib::Request& req, httplib::Response& res,
+                                                        const rest::Caller& caller) {
     ++self->handler_calls;
-    if (!security::AdmitHttpSession(*self->security, req, res, req.matches[1].str())) return;
-    res.set_content("{\"session_id\":\"" + req.matches[1].str() + "\"}", "application/json");
+    if (!caller.AdmitSession(req.matches[1].str(), res)) return;
+    store("delete:" + req.matches[1].str());
+    res.set_content("{}", "application/json");
   });
-  t->server->Delete(R"(/v1/sessions/([^/]+))",
-                    [self, store](const httplib::Request& req, httplib::Response& res) {
-                      ++self->handler_calls;
-                      if (!security::AdmitHttpSession(*self->security, req, res, req.matches[1].str()))
-                        return;
-                      store("delete:" + req.matches[1].str());
-                      res.set_content("{}", "application/json");
-                    });
   t->server->Get("/healthz", [](const httplib::Request&, httplib::Response& res) {
     res.set_content("ok", "text/plain");
   });

@@ -76,9 +76,11 @@ struct TestHttpServer {
   int port = 0;
   mutable std::mutex mu;
   std::vector<std::string> stored;
+  std::vector<std::string> callers;  ///< the admitted caller of each POST /v1/predict, as its handler got it
   std::atomic<int> handler_calls{0};
   ~TestHttpServer();
   std::vector<std::string> Stored() const;
+  std::vector<std::string> Callers() const;
 
   static std::unique_ptr<TestHttpServer> Start(security::SecurityConfig config, security::TokenStore tokens);
 };

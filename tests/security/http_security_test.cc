@@ -126,6 +126,21 @@ TEST_F(HttpSecurity, TokenRolesPerRouteAreCheckedBeforeTheHandler) {
   EXPECT_EQ(server->Stored(), (std::vector<std::string>{"predict:w1", "predict:w2", "delete:w1"}));
 }
 
+TEST_F(HttpSecurity, TheHandlerGetsTheCallerAdmittedFromTheHeaders) {
+  auto server = TestHttpServer::Start({}, TestTokens());
+  ASSERT_TRUE(server);
+  auto client = Client(server->port, false, false);
+  EXPECT_EQ(PostPredict(*client, kAdminToken, "w1"), 200);
+  EXPECT_EQ(PostPredict(*client, kGatewayToken, "w2"), 200);
+  EXPECT_EQ(PostPredict(*client, "", "w3"), 401);
+  EXPECT_EQ(server->Callers(), (std::vector<std::string>{"ops", "gw-a"}));
+  // Without tokens every caller is the anonymous admin, admitted once as well.
+  auto open = TestHttpServer::Start({}, {});
+  ASSERT_TRUE(open);
+  EXPECT_EQ(PostPredict(*Client(open->port, false, false), "", "w1"), 200);
+  EXPECT_EQ(open->Callers(), std::vector<std::string>{"anonymous"});
+}
+
 TEST_F(HttpSecurity, GatewayOnlyUsesItsSessions) {
   auto server = TestHttpServer::Start({}, TestTokens());
   ASSERT_TRUE(server);

@@ -8,6 +8,7 @@
 #include "cert_fixture.h"
 #include "locomem/security/access_policy.h"
 #include "locomem/security/capability.h"
+#include "locomem/security/http_admission.h"
 #include "locomem/security/rate_limiter.h"
 #include "locomem/security/secrets.h"
 #include "locomem/security/security_config.h"
@@ -339,6 +340,49 @@ TEST(TlsConfig, ValidatesFilesAndKeyMatch) {
   EXPECT_EQ(ValidateTlsServerConfig({"/nonexistent.crt", c.server_key, "", false}).code(),
             StatusCode::kNotFound);
   EXPECT_TRUE(ValidateTlsServerConfig({}).ok());
+}
+
+/// A REST request as httplib hands it to a handler: method, path, headers.
+httplib::Request RestRequest(std::string method, std::string path, const std::string& token = "") {
+  httplib::Request req;
+  req.method = std::move(method);
+  req.path = std::move(path);
+  req.remote_addr = "127.0.0.1";
+  if (!token.empty()) req.headers.emplace("Authorization", "Bearer " + token);
+  return req;
+}
+
+TEST(HttpAdmission, DecidesInStatusesAndNamesTheCaller) {
+  TokenStore tokens;
+  ASSERT_TRUE(tokens.AddToken("gw", Role::kGateway, "gw-token-0123456789abcdef", {{"site-a-*"}, {}}).ok());
+  SecurityConfig cfg;
+  cfg.session_rate = {.rate_per_second = 0.01, .burst = 1};
+  auto sec = ServerSecurity::Create(cfg, std::move(tokens), "test");
+  ASSERT_TRUE(sec.ok()) << sec.status().ToString();
+
+  const Admission none = AdmitHttpRequest(**sec, RestRequest("POST", "/v1/predict"));
+  EXPECT_FALSE(none.admitted());
+  EXPECT_EQ(none.status.code(), StatusCode::kUnauthenticated);
+  EXPECT_EQ(
+      AdmitHttpRequest(**sec, RestRequest("GET", "/metrics", "gw-token-0123456789abcdef")).status.code(),
+      StatusCode::kPermissionDenied);
+  const Admission pub = AdmitHttpRequest(**sec, RestRequest("GET", "/healthz"));
+  ASSERT_TRUE(pub.admitted());
+  EXPECT_EQ(pub.principal.role, Role::kPublic);
+
+  const Admission gw =
+      AdmitHttpRequest(**sec, RestRequest("POST", "/v1/predict", "gw-token-0123456789abcdef"));
+  ASSERT_TRUE(gw.admitted()) << gw.status.ToString();
+  EXPECT_EQ(gw.principal.name, "gw");
+  // The session step takes the admitted caller: no second authentication.
+  EXPECT_EQ(AdmitSession(**sec, gw.principal, "site-b-1").status.code(), StatusCode::kPermissionDenied);
+  const Admission first = AdmitSession(**sec, gw.principal, "site-a-1");
+  ASSERT_TRUE(first.admitted());
+  EXPECT_EQ(first.principal.name, "gw");
+  const Admission limited = AdmitSession(**sec, gw.principal, "site-a-1");
+  EXPECT_EQ(limited.status.code(), StatusCode::kResourceExhausted);
+  EXPECT_GT(limited.retry_after_seconds, 0.0);
+  EXPECT_TRUE(AdmitSession(**sec, gw.principal, "").admitted()) << "no session, nothing to check";
 }
 
 }  // namespace

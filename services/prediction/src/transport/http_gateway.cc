@@ -10,7 +10,8 @@
 
 #include "locomem/prediction/rest_body.h"
 #include "locomem/prediction/rest_request.h"
-#include "locomem/security/http_guard.h"
+#include "locomem/rest/http_error.h"
+#include "locomem/rest/http_guard.h"
 #include "locomem/service/result_convert.h"
 #include "locomem/transport/http_status.h"
 
@@ -27,7 +28,7 @@ double UnixNow() {
 
 // Status, body and X-Locomem-Status of the one mapping (locomem/transport/http_status.h).
 void SendError(httplib::Response& res, const Status& status) {
-  security::WriteHttpError(res, status);
+  rest::WriteHttpError(res, status);
 }
 
 /// What httplib refused before any handler ran, by the status it chose
@@ -61,17 +62,19 @@ template <typename T>
 void SendResult(httplib::Response& res, const Result<T>& r) {
   // A shed or capped request may come back: say when (as the rate limits do).
   if (!r.ok())
-    return security::WriteHttpError(res, r.status(),
-                                    r.status().code() == StatusCode::kResourceExhausted ? 1.0 : 0.0);
+    return rest::WriteHttpError(res, r.status(),
+                                r.status().code() == StatusCode::kResourceExhausted ? 1.0 : 0.0);
   auto json = service::ApiJson(*r);
-  if (!json.ok()) return security::WriteHttpError(res, json.status());
+  if (!json.ok()) return rest::WriteHttpError(res, json.status());
   res.status = 200;
   res.set_content(*json, kJson);
 }
 
-CallContext HttpContext() {
+/// The call of an admitted REST caller.
+CallContext HttpContext(const rest::Caller& caller) {
   CallContext c;
   c.transport = "http";
+  c.principal = caller.principal();
   return c;
 }
 
@@ -96,8 +99,6 @@ HttpGateway::HttpGateway(PredictionLogic& logic, PredictionMetrics& metrics,
     init_status_ = made.status().WithContext("REST listener");
     server_ = std::make_unique<httplib::Server>();  // never bound: Bind() reports init_status_
   }
-  // Pre-routing: tokens, roles and the per-client limit from the headers, before any body is read.
-  if (security_) security::InstallHttpGuard(*server_, security_);
   server_->set_payload_max_length(options_.max_body_bytes);
   Routes();
 }
@@ -131,23 +132,14 @@ void HttpGateway::Stop() {
   if (thread_.joinable()) thread_.join();
 }
 
-bool HttpGateway::AdmitSession(const httplib::Request& req, httplib::Response& res,
-                               const std::string& session_id, CallContext* call) const {
-  if (!security_) return true;
-  security::Principal principal;
-  if (security::AdmitHttpSession(*security_, req, res, session_id, &principal)) {
-    if (call != nullptr) call->principal = std::make_shared<const security::Principal>(std::move(principal));
-    return true;
-  }
-  return false;  // refused (403/429, response written)
-}
-
 void HttpGateway::Routes() {
   httplib::Server& s = *server_;
+  // Tokens, roles and the per-client limit from the headers, before any body is read.
+  rest::HttpGuard guard(s, security_);
 
   // Errors by canonical code, for every failed request (also those httplib itself answers).
   s.set_logger([this](const httplib::Request& req, const httplib::Response& res) {
-    // Every error response is written by security::WriteHttpError, which names its code.
+    // Every error response is written by rest::WriteHttpError, which names its code.
     if (res.status >= 400) metrics_.CountErrorNamed("http", res.get_header_value(transport::kStatusHeader));
     spdlog::debug("http {} {} -> {}", req.method, req.path, res.status);
   });
@@ -171,22 +163,14 @@ void HttpGateway::Routes() {
     SendError(res, Internal("internal error"));
   });
 
-  auto timed = [this](std::string route, auto handler) {
-    return [this, route = std::move(route), handler](const httplib::Request& req, httplib::Response& res) {
-      const auto start = std::chrono::steady_clock::now();
-      handler(req, res);
-      metrics_.ObserveHttp(route, req.method, res.status,
-                           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-    };
-  };
-
+  // The handler's duration by route, for admitted callers (a refused one never reaches it).
   // Bodies are read by the handlers through a ContentReader: at most
   // max_body_bytes are kept whatever the framing (chunked included).
-  auto timed_body = [this](std::string route, auto handler) {
+  auto timed = [this](std::string route, auto handler) {
     return [this, route = std::move(route), handler](const httplib::Request& req, httplib::Response& res,
-                                                     const httplib::ContentReader& reader) {
+                                                     const auto&... reader_and_caller) {
       const auto start = std::chrono::steady_clock::now();
-      handler(req, res, reader);
+      handler(req, res, reader_and_caller...);
       metrics_.ObserveHttp(route, req.method, res.status,
                            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     };
@@ -214,51 +198,54 @@ void HttpGateway::Routes() {
     return std::make_pair(*kind, std::move(body).value());
   };
 
-  s.Post("/v1/predict",
-         timed_body("/v1/predict", [this, read_body](const httplib::Request& req, httplib::Response& res,
-                                                     const httplib::ContentReader& reader) {
-           auto body = read_body(req, res, reader, /*multipart_allowed=*/true);
-           if (!body) return;
-           RestDefaults defaults;
-           defaults.now = UnixNow();
-           auto parsed = body->first == BodyKind::kMultipart ? ParsePredictForm(body->second.parts, defaults)
-                                                             : ParsePredictJson(body->second.json, defaults);
-           if (!parsed.ok()) return SendError(res, parsed.status());
-           CallContext call = HttpContext();
-           if (!AdmitSession(req, res, parsed->session_id(), &call)) return;
-           auto result = logic_.Predict(std::move(parsed).value(), std::move(call));
-           if (result.ok()) res.set_header("X-Request-Id", result->request_id());
-           SendResult(res, result);
-         }));
+  guard.Post("/v1/predict",
+             timed("/v1/predict",
+                   [this, read_body](const httplib::Request& req, httplib::Response& res,
+                                     const httplib::ContentReader& reader, const rest::Caller& caller) {
+                     auto body = read_body(req, res, reader, /*multipart_allowed=*/true);
+                     if (!body) return;
+                     RestDefaults defaults;
+                     defaults.now = UnixNow();
+                     auto parsed = body->first == BodyKind::kMultipart
+                                       ? ParsePredictForm(body->second.parts, defaults)
+                                       : ParsePredictJson(body->second.json, defaults);
+                     if (!parsed.ok()) return SendError(res, parsed.status());
+                     if (!caller.AdmitSession(parsed->session_id(), res)) return;
+                     auto result = logic_.Predict(std::move(parsed).value(), HttpContext(caller));
+                     if (result.ok()) res.set_header("X-Request-Id", result->request_id());
+                     SendResult(res, result);
+                   }));
 
-  s.Get(R"(/v1/sessions/([^/]+))",
-        timed("/v1/sessions/{id}", [this](const httplib::Request& req, httplib::Response& res) {
-          v1::GetSessionRequest r;
-          r.set_session_id(req.matches[1]);
-          if (!AdmitSession(req, res, r.session_id())) return;
-          SendResult(res, logic_.GetSession(r, HttpContext()));
-        }));
-  s.Delete(R"(/v1/sessions/([^/]+))",
-           timed("/v1/sessions/{id}", [this](const httplib::Request& req, httplib::Response& res) {
-             v1::EndSessionRequest r;
-             r.set_session_id(req.matches[1]);
-             if (!AdmitSession(req, res, r.session_id())) return;
-             SendResult(res, logic_.EndSession(r, HttpContext()));
-           }));
+  guard.Get(R"(/v1/sessions/([^/]+))",
+            timed("/v1/sessions/{id}",
+                  [this](const httplib::Request& req, httplib::Response& res, const rest::Caller& caller) {
+                    v1::GetSessionRequest r;
+                    r.set_session_id(req.matches[1]);
+                    if (!caller.AdmitSession(r.session_id(), res)) return;
+                    SendResult(res, logic_.GetSession(r, HttpContext(caller)));
+                  }));
+  guard.Delete(R"(/v1/sessions/([^/]+))",
+               timed("/v1/sessions/{id}",
+                     [this](const httplib::Request& req, httplib::Response& res, const rest::Caller& caller) {
+                       v1::EndSessionRequest r;
+                       r.set_session_id(req.matches[1]);
+                       if (!caller.AdmitSession(r.session_id(), res)) return;
+                       SendResult(res, logic_.EndSession(r, HttpContext(caller)));
+                     }));
 
-  s.Post("/v1/feedback",
-         timed_body("/v1/feedback", [this, read_body](const httplib::Request& req, httplib::Response& res,
-                                                      const httplib::ContentReader& reader) {
-           auto body = read_body(req, res, reader, /*multipart_allowed=*/false);
-           if (!body) return;
-           auto parsed = ParseFeedbackJson(body->second.json);
-           if (!parsed.ok()) return SendError(res, parsed.status());
-           CallContext call = HttpContext();
-           if (!AdmitSession(req, res, parsed->session_id(), &call)) return;
-           SendResult(res, logic_.SubmitFeedback(*parsed, call));
-         }));
+  guard.Post("/v1/feedback",
+             timed("/v1/feedback",
+                   [this, read_body](const httplib::Request& req, httplib::Response& res,
+                                     const httplib::ContentReader& reader, const rest::Caller& caller) {
+                     auto body = read_body(req, res, reader, /*multipart_allowed=*/false);
+                     if (!body) return;
+                     auto parsed = ParseFeedbackJson(body->second.json);
+                     if (!parsed.ok()) return SendError(res, parsed.status());
+                     if (!caller.AdmitSession(parsed->session_id(), res)) return;
+                     SendResult(res, logic_.SubmitFeedback(*parsed, HttpContext(caller)));
+                   }));
 
-  DecisionRoutes();
+  DecisionRoutes(guard);
 
   s.Get("/healthz", [](const httplib::Request&, httplib::Response& res) {
     res.set_content(R"({"status":"ok"})", kJson);

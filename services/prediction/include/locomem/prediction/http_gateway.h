@@ -28,6 +28,10 @@ struct Request;
 struct Response;
 }  // namespace httplib
 
+namespace locomem::rest {
+class HttpGuard;
+}  // namespace locomem::rest
+
 namespace locomem::prediction {
 
 /// What /readyz and /healthz report.
@@ -49,9 +53,10 @@ class HttpGateway {
     std::shared_ptr<DecisionAccess> decisions;
   };
 
-  /// `security` guards every route (401/403/429 before the body is read, then
-  /// the session checks in the handlers that know the session id); null means
-  /// no guard (embedding tests only).
+  /// `security` guards every route (rest::HttpGuard: 401/403/429 before the
+  /// body is read, then the session checks in the handlers that know the
+  /// session id, for the caller admitted once); null means no guard
+  /// (embedding tests only).
   HttpGateway(PredictionLogic& logic, PredictionMetrics& metrics, std::function<HealthView()> health,
               Options options, std::shared_ptr<const security::ServerSecurity> security);
   ~HttpGateway();
@@ -70,12 +75,7 @@ class HttpGateway {
  private:
   void Routes();
   /// GET /v1/decisions and GET /v1/decisions/{event_id} (http_decision_routes.cc).
-  void DecisionRoutes();
-  /// Session checks once the handler knows the session id; false when refused
-  /// (response written). When admitted and `call` is non-null, the caller is
-  /// recorded in it.
-  bool AdmitSession(const httplib::Request& req, httplib::Response& res, const std::string& session_id,
-                    CallContext* call = nullptr) const;
+  void DecisionRoutes(rest::HttpGuard& guard);
   PredictionLogic& logic_;
   PredictionMetrics& metrics_;
   std::function<HealthView()> health_;

@@ -1,6 +1,6 @@
 // ServerSecurity: one object per server process that owns the TLS settings,
 // the API tokens, the access tables and the rate limiters, and adapts them to
-// gRPC (here) and REST (http_guard.h).
+// gRPC (here) and REST (http_admission.h; locomem/rest/http_guard.h writes the answers).
 //
 // gRPC integration (exact calls):
 //
