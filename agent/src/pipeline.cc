@@ -6,7 +6,7 @@
 
 #include "decision_builder.h"
 #include "locomem/agent/place_descriptor.h"
-#include "locomem/agent/speech/hearing.h"
+#include "locomem/agent/speech/heard_perception.h"
 #include "locomem/ids.h"
 #include "memory_judgement.h"
 #include "place_recall.h"

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstdio>
 
 namespace locomem::agent::speech {
 
@@ -22,25 +21,6 @@ Status Hear(Event& event, std::string_view audio, SpeechRecognizer& recognizer, 
   if (h.is_command) event.command = t.text;
   event.heard = std::move(h);
   return Status::Ok();
-}
-
-std::string DescribeHearing(const HeardCommand& heard) {
-  char conf[16];
-  std::snprintf(conf, sizeof conf, "%.2f", heard.confidence);
-  std::string out = "heard '" + heard.transcript + "' (" + conf + ", " + heard.recognizer + ")";
-  if (!heard.is_command) out += "; the command sent as text was used";
-  return out;
-}
-
-void ApplyHearing(Perception& p, const std::optional<HeardCommand>& heard) {
-  if (!heard) return;
-  p.scores.vagueness = HeardVagueness(p.scores.vagueness, heard);
-  const std::string line = "Speech: " + DescribeHearing(*heard) + ".";
-  if (p.chain_of_thought.rfind(line, 0) != 0)
-    p.chain_of_thought = line + (p.chain_of_thought.empty() ? "" : "\n") + p.chain_of_thought;
-  const std::string note = "(" + DescribeHearing(*heard) + ")";
-  if (p.short_summary.find(note) == std::string::npos)
-    p.short_summary += (p.short_summary.empty() ? "" : " ") + note;
 }
 
 }  // namespace locomem::agent::speech

@@ -5,9 +5,9 @@
 // transcript in Event::heard. The transcript becomes the command when the
 // event has none; when the caller sent the command as text too, the text
 // wins and the transcript is only reported.
-// ApplyHearing: a heard command's perception says what was heard and how
-// sure the recogniser was (chain of thought and summary, so STM and LTM keep
-// the transcript), and its vagueness is raised to HeardVagueness.
+// ApplyHearing (heard_perception.h): a heard command's perception says what
+// was heard and how sure the recogniser was (chain of thought and summary, so
+// STM and LTM keep the transcript), and its vagueness is raised to HeardVagueness.
 // Pure functions apart from the recogniser call; thread-safe.
 #pragma once
 
@@ -16,6 +16,7 @@
 
 #include "locomem/agent/event.h"
 #include "locomem/agent/speech/audio.h"
+#include "locomem/agent/speech/heard_perception.h"
 #include "locomem/agent/speech/speech_recognizer.h"
 #include "locomem/status.h"
 #include "locomem/types.h"
@@ -26,13 +27,5 @@ namespace locomem::agent::speech {
 /// when empty). Errors: those of DecodeAudio and the recogniser.
 Status Hear(Event& event, std::string_view audio, SpeechRecognizer& recognizer, const AudioLimits& limits,
             const RecognizeOptions& options);
-
-/// "heard 'i'm climbing down the ladder' (0.62)" (with the recogniser's name
-/// and, when text won, that the text was used).
-std::string DescribeHearing(const HeardCommand& heard);
-
-/// Adds the hearing to the chain of thought and the summary, and raises the
-/// vagueness (HeardVagueness). Nothing when `heard` is empty. Idempotent.
-void ApplyHearing(Perception& perception, const std::optional<HeardCommand>& heard);
 
 }  // namespace locomem::agent::speech
