@@ -86,9 +86,9 @@ struct PredictionServer {
     prediction::PredictionConfig cfg;
     cfg.server.listen = "127.0.0.1:0";
     cfg.server.http_listen = "";
-    cfg.memory.address = "embedded";
+    cfg.memory.address = prediction::MemoryAddress();  // the embedded store
     cfg.memory.embedded.db_path = (dir / "ltm.db").string();
-    cfg.agent.backend = locomem::agent::BackendKind::kLocal;
+    cfg.agent.backend = agent::BackendKind::kLocal;
     cfg.logging.level = "warn";
     // The level locomem-prediction's main would set from cfg.logging: the App
     // does not touch the process-wide logger, and at the default level every

@@ -170,7 +170,7 @@ TEST_F(HttpSecurity, RateLimitsAnswer429WithRetryAfterAndRecover) {
   EXPECT_EQ(server->Stored().size(), 4u);
 }
 
-TEST_F(HttpSecurity, ClientRateLimitRefusesInPreRouting) {
+TEST_F(HttpSecurity, ClientRateLimitRefusesBeforeTheHandler) {
   SecurityConfig cfg;
   cfg.client_rate = {.rate_per_second = 0.2, .burst = 2};
   auto server = TestHttpServer::Start(cfg, TestTokens());
