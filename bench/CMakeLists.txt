@@ -49,3 +49,7 @@ target_include_directories(locomem_bench_service SYSTEM PRIVATE ${LOCOMEM_BENCH_
 add_executable(locomem_bench_scaleout bench_scaleout.cc)
 target_link_libraries(locomem_bench_scaleout PRIVATE locomem_bench_support locomem_memory_store Threads::Threads)
 locomem_target_defaults(locomem_bench_scaleout)
+# Decision records in PostgreSQL (LOCOMEM_PG_DSN): list and verify at scale.
+add_executable(locomem_bench_decisions_pg bench_decisions_pg.cc)
+target_link_libraries(locomem_bench_decisions_pg PRIVATE locomem_bench_support locomem_memory_store PkgConfig::LIBPQ)
+locomem_target_defaults(locomem_bench_decisions_pg)

@@ -22,6 +22,7 @@ namespace {
 using namespace locomem;
 
 constexpr int kSessions = 1000;
+constexpr int kGateways = 10;  // each answered a tenth of the records
 constexpr double kStart = 1.76e9;
 
 memory::DecisionRecord Template() {
@@ -51,7 +52,7 @@ memory::DecisionRecord Template() {
 
 /// The cached file of `n` records (built when missing).
 std::string Fixture(long n) {
-  const auto path = bench::CacheDir() / ("decisions-" + std::to_string(n) + ".db");
+  const auto path = bench::CacheDir() / ("decisions-v7-" + std::to_string(n) + ".db");
   if (std::filesystem::exists(path)) return path.string();
   const auto partial = path.string() + ".partial";
   std::filesystem::remove(partial);
@@ -65,7 +66,8 @@ std::string Fixture(long n) {
   sqlite3_stmt* ins = nullptr;
   sqlite3_prepare_v2(db,
                      "INSERT INTO decisions(namespace, seq, event_id, session_id, capture_time, final_mode, "
-                     "needs_confirmation, body, prev_sha256, record_sha256) VALUES (?,?,?,?,?,?,?,?,?,?)",
+                     "needs_confirmation, body, prev_sha256, record_sha256, principal) "
+                     "VALUES (?,?,?,?,?,?,?,?,?,?,?)",
                      -1, &ins, nullptr);
   memory::DecisionRecord r = Template();
   std::string prev(memory::kGenesisSha256);
@@ -74,6 +76,7 @@ std::string Fixture(long n) {
     r.seq = i + 1;
     r.event_id = "evt-" + std::to_string(i);
     r.session_id = "worker-" + std::to_string(i % kSessions);
+    r.principal = "gateway-" + std::to_string(i % kGateways);
     r.capture_time = kStart + 2.0 * static_cast<double>(i / kSessions);
     r.received_at = r.capture_time + 0.05;
     r.answered_at = r.received_at + 0.004;
@@ -93,6 +96,7 @@ std::string Fixture(long n) {
     sqlite3_bind_text(ins, 8, body.c_str(), static_cast<int>(body.size()), SQLITE_TRANSIENT);
     sqlite3_bind_text(ins, 9, prev.c_str(), -1, SQLITE_TRANSIENT);
     sqlite3_bind_text(ins, 10, hash.c_str(), -1, SQLITE_TRANSIENT);
+    sqlite3_bind_text(ins, 11, r.principal.c_str(), -1, SQLITE_TRANSIENT);
     if (sqlite3_step(ins) != SQLITE_DONE) {
       sqlite3_finalize(ins);
       sqlite3_close(db);
@@ -158,6 +162,37 @@ BENCHMARK(BM_ListSessionWindow)
     ->Name("Decisions/ListSessionWindow")
     ->Unit(benchmark::kMillisecond)
     ->MinTime(3.0);
+
+/// A gateway's own list without a session (its principal's index), a page
+/// of 100 resumed at a random point of the chain.
+void BM_ListOwnRecords(benchmark::State& state) {
+  const long n = bench::EnvLong("LOCOMEM_BENCH_DECISIONS", 1000000);
+  auto log = OpenFixture(n);
+  if (!log.ok()) {
+    state.SkipWithError(log.status().ToString().c_str());
+    return;
+  }
+  std::mt19937_64 rng(13);
+  loadgen::Histogram wall_us;
+  for (auto _ : state) {
+    memory::DecisionQuery q;
+    q.ns = "default";
+    q.principal = "gateway-" + std::to_string(rng() % kGateways);
+    q.after_seq = static_cast<std::int64_t>(rng() % static_cast<std::uint64_t>(n));
+    q.limit = 100;
+    const auto t0 = std::chrono::steady_clock::now();
+    auto page = (*log)->List(q);
+    wall_us.Record(
+        std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0).count());
+    if (!page.ok()) {
+      state.SkipWithError(page.status().ToString().c_str());
+      break;
+    }
+  }
+  bench::SetLatencyCounters(state, wall_us);
+  state.counters["records"] = static_cast<double>(n);
+}
+BENCHMARK(BM_ListOwnRecords)->Name("Decisions/ListOwnRecords")->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
 /// `verify` of the whole file: every record parsed and hashed.
 void BM_VerifyChain(benchmark::State& state) {

@@ -32,7 +32,10 @@ add_library(locomem_memory_store STATIC
   src/ltm_store_write.cc
   src/ltm_store_decisions.cc
   src/decision_codec.cc
+  src/decision_chain.cc
   src/decision_sqlite.cc
+  src/postgres_decisions.cc
+  src/postgres_decision_log.cc
   src/decision_inputs_sqlite.cc
   src/ltm_store_query.cc
   src/ltm_store_models.cc

@@ -1,6 +1,7 @@
-// `locomem decisions ...`: the decision records of an LTM database file
+// `locomem decisions ...`: the decision records of an LTM database file, or
+// of a PostgreSQL LTM database with --postgres DSN in place of --db
 // (docs/DECISIONS.md), read without taking the store's lock, so a running
-// locomem-prediction may keep writing.
+// locomem-prediction or locomem-memory may keep writing.
 //
 //   locomem decisions --db ltm.db list [--namespace NS] [--session S] [--from T] [--to T]
 //                                      [--mode M] [--needs-confirmation true|false]
@@ -203,11 +204,7 @@ std::string CsvRow(const memory::DecisionRecord& r) {
 
 template <typename F>
 void Run(const DecisionsOptions& o, int& exit_code, F&& body) {
-  if (o.db.empty()) {
-    exit_code = Fail(InvalidArgument("--db PATH (the LTM database file) is required"));
-    return;
-  }
-  auto log = memory::OpenSqliteDecisionLog(o.db);
+  auto log = OpenDecisionLog(o);
   if (!log.ok()) {
     exit_code = Fail(log.status());
     return;
@@ -292,12 +289,29 @@ void AddInputsCommands(CLI::App& root, const std::shared_ptr<DecisionsOptions>& 
 
 }  // namespace
 
+Result<std::unique_ptr<memory::DecisionLog>> OpenDecisionLog(const DecisionsOptions& o) {
+  if (!o.postgres.empty()) {
+    memory::PostgresOptions pg;
+    pg.dsn = o.postgres;
+    return memory::OpenPostgresDecisionLog(pg);
+  }
+  if (o.db.empty())
+    return InvalidArgument(
+        "--db PATH (the LTM database file) or --postgres DSN (a PostgreSQL LTM database) "
+        "is required");
+  return memory::OpenSqliteDecisionLog(o.db);
+}
+
 void AddDecisionsCommand(CLI::App& app, int& exit_code) {
   auto options = std::make_shared<DecisionsOptions>();
   CLI::App* root =
       app.add_subcommand("decisions", "Review, export and verify the decision record of every answer");
   root->require_subcommand(1);
-  root->add_option("--db", options->db, "LTM database file (read without locking it)");
+  CLI::Option* db = root->add_option("--db", options->db, "LTM database file (read without locking it)");
+  root->add_option("--postgres", options->postgres,
+                   "or the PostgreSQL LTM database: a libpq DSN or URI (a passfile keeps the password out of "
+                   "the command line)")
+      ->excludes(db);
   root->add_option("--namespace", options->ns,
                    "LTM namespace (default: \"default\"; verify: every namespace)");
 

@@ -187,12 +187,14 @@ void AddDecisionsReplayCommand(CLI::App& root, std::shared_ptr<const DecisionsOp
   replay->add_option("--tolerance", flags->tolerance, "largest probability difference counted as the same")
       ->check(CLI::NonNegativeNumber);
   replay->callback([options, flags, &exit_code] {
-    if (options->db.empty()) {
-      std::fprintf(stderr, "locomem decisions replay: --db PATH (the LTM database file) is required\n");
+    if (options->db.empty() && options->postgres.empty()) {
+      std::fprintf(
+          stderr,
+          "locomem decisions replay: --db PATH (the LTM database file) or --postgres DSN is required\n");
       exit_code = kUsage;
       return;
     }
-    auto log = memory::OpenSqliteDecisionLog(options->db);
+    auto log = OpenDecisionLog(*options);
     if (!log.ok()) {
       exit_code = Fail(log.status());
       return;

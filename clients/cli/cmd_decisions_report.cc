@@ -128,8 +128,7 @@ int RunReport(const DecisionsOptions& o, const ReportFlags& f) {
         f.session.empty() ? "--session S" : "--out DIR");
     return kUsage;
   }
-  if (o.db.empty()) return Fail(InvalidArgument("--db PATH (the LTM database file) is required"));
-  auto log = memory::OpenSqliteDecisionLog(o.db);
+  auto log = OpenDecisionLog(o);
   if (!log.ok()) return Fail(log.status());
 
   ReportInput in;

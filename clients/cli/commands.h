@@ -7,6 +7,7 @@
 #include <string>
 
 #include "locomem/config/environment.h"
+#include "locomem/memory/decision.h"
 #include "locomem/modes.h"
 #include "locomem/status.h"
 
@@ -38,9 +39,14 @@ void AddDecisionsCommand(CLI::App& app, int& exit_code);
 
 /// The options of `locomem decisions` that its subcommands share.
 struct DecisionsOptions {
-  std::string db;  ///< the LTM database file
-  std::string ns;  ///< empty: "default" for list/show/export/report, every namespace for verify
+  std::string db;        ///< the LTM database file
+  std::string postgres;  ///< or: the PostgreSQL LTM database (a libpq DSN or URI)
+  std::string ns;        ///< empty: "default" for list/show/export/report, every namespace for verify
 };
+
+/// The reader of the records `o` names (--db or --postgres); INVALID_ARGUMENT
+/// when it names neither (cmd_decisions.cc).
+Result<std::unique_ptr<memory::DecisionLog>> OpenDecisionLog(const DecisionsOptions& o);
 
 /// `locomem decisions report`: a session's incident timeline as one HTML page
 /// (cmd_decisions_report.cc); registered by AddDecisionsCommand.

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 
+#include "decision_chain.h"
 #include "decision_inputs_sqlite.h"
 #include "locomem/memory/decision_log.h"
 
@@ -12,7 +13,8 @@ namespace locomem::memory {
 // The body is the record (canonical JSON, hashed as stored); the other
 // columns copy the fields queries filter on, and Verify checks that they
 // still agree with the body. (namespace, session_id, capture_time) serves
-// `list` by session and time; (namespace, seq) walks the chain.
+// `list` by session and time; (namespace, principal, seq) a gateway's own
+// records in commit order; (namespace, seq) walks the chain.
 const char* const kCreateDecisions = R"sql(
 CREATE TABLE decisions (
   namespace TEXT NOT NULL,
@@ -25,43 +27,43 @@ CREATE TABLE decisions (
   body TEXT NOT NULL,
   prev_sha256 TEXT NOT NULL,
   record_sha256 TEXT NOT NULL,
+  principal TEXT NOT NULL DEFAULT '',
   PRIMARY KEY (namespace, seq)
 );
 CREATE INDEX decisions_by_session ON decisions(namespace, session_id, capture_time);
 CREATE INDEX decisions_by_event ON decisions(namespace, event_id);
+CREATE INDEX decisions_by_principal ON decisions(namespace, principal, seq);
+)sql";
+
+// Schema version 7 on a file that has the table: the column, filled from
+// each record's body (the body stays as it was: the chain is unchanged).
+const char* const kAddDecisionPrincipal = R"sql(
+ALTER TABLE decisions ADD COLUMN principal TEXT NOT NULL DEFAULT '';
+UPDATE decisions SET principal = coalesce(json_extract(body, '$.principal'), '');
+CREATE INDEX decisions_by_principal ON decisions(namespace, principal, seq);
 )sql";
 
 namespace {
 
 constexpr const char* kDecisionColumns =
     "namespace, seq, event_id, session_id, capture_time, final_mode, needs_confirmation, body, prev_sha256, "
-    "record_sha256";
+    "record_sha256, principal";
 
-// Reads one row of kDecisionColumns: the record from its body, the chain
-// fields from their columns.
-Result<DecisionRecord> ReadDecision(const sqlite::Statement& s) {
-  std::string body = s.ColumnText(7);
-  LOCOMEM_ASSIGN_OR_RETURN(DecisionRecord r, ParseDecisionBody(body));
-  r.stored_body = std::move(body);
-  r.prev_sha256 = s.ColumnText(8);
-  r.record_sha256 = s.ColumnText(9);
-  return r;
-}
-
-// Why a stored row's columns disagree with its body; empty when they agree.
-std::string ColumnMismatch(const sqlite::Statement& s, const DecisionRecord& r) {
-  if (s.ColumnText(0) != r.ns) return "its namespace column differs from its body";
-  if (s.ColumnInt(1) != r.seq)
-    return "its seq column (" + std::to_string(s.ColumnInt(1)) + ") differs from its body (" +
-           std::to_string(r.seq) + "): moved";
-  if (s.ColumnText(2) != r.event_id) return "its event_id column differs from its body";
-  if (s.ColumnText(3) != r.session_id) return "its session_id column differs from its body";
-  if (s.ColumnDouble(4) != r.capture_time) return "its capture_time column differs from its body";
-  if (s.ColumnInt(5) != static_cast<std::int64_t>(r.final_mode))
-    return "its final_mode column differs from its body";
-  if ((s.ColumnInt(6) != 0) != r.needs_confirmation)
-    return "its needs_confirmation column differs from its body";
-  return "";
+// One row of kDecisionColumns as stored.
+StoredDecision RowOf(const sqlite::Statement& s) {
+  StoredDecision row;
+  row.ns = s.ColumnText(0);
+  row.seq = s.ColumnInt(1);
+  row.event_id = s.ColumnText(2);
+  row.session_id = s.ColumnText(3);
+  row.capture_time = s.ColumnDouble(4);
+  row.final_mode = s.ColumnInt(5);
+  row.needs_confirmation = s.ColumnInt(6) != 0;
+  row.body = s.ColumnText(7);
+  row.prev_sha256 = s.ColumnText(8);
+  row.record_sha256 = s.ColumnText(9);
+  row.principal = s.ColumnText(10);
+  return row;
 }
 
 class SqliteDecisionLog final : public DecisionLog {
@@ -77,24 +79,25 @@ class SqliteDecisionLog final : public DecisionLog {
     LOCOMEM_RETURN_IF_ERROR(s.Bind(2, std::string_view(event_id)));
     LOCOMEM_ASSIGN_OR_RETURN(bool row, s.Step());
     if (!row) return NotFound("no decision record of event '" + event_id + "' in namespace '" + ns + "'");
-    return ReadDecision(s);
+    return RecordOfRow(RowOf(s));
   }
 
   Result<DecisionPage> List(const DecisionQuery& q) override {
     // With a session, its index bounds the rows read (a session's records
-    // in the capture window), which are then sorted by seq; left to itself
-    // the planner walks the primary key in seq order over the whole namespace.
-    std::string sql = std::string("SELECT ") + kDecisionColumns + " FROM decisions" +
-                      (q.session_id ? " INDEXED BY decisions_by_session" : "") +
+    // in the capture window), which are then sorted by seq; a gateway's list
+    // without one walks its own records in seq order; left to itself the
+    // planner walks the primary key in seq order over the whole namespace.
+    const char* index = q.session_id  ? " INDEXED BY decisions_by_session"
+                        : q.principal ? " INDEXED BY decisions_by_principal"
+                                      : "";
+    std::string sql = std::string("SELECT ") + kDecisionColumns + " FROM decisions" + index +
                       " WHERE namespace = ?1 AND seq > ?2";
     if (q.session_id) sql += " AND session_id = ?3";
     if (q.from) sql += " AND capture_time >= ?4";
     if (q.to) sql += " AND capture_time < ?5";
     if (q.mode) sql += " AND final_mode = ?6";
     if (q.needs_confirmation) sql += " AND needs_confirmation = ?7";
-    // The principal is in the body only: the rows the other terms (and the
-    // session index) leave are read for it (SQLite's built-in JSON functions).
-    if (q.principal) sql += " AND json_extract(body, '$.principal') = ?9";
+    if (q.principal) sql += " AND principal = ?9";
     sql += " ORDER BY seq LIMIT ?8";
     LOCOMEM_ASSIGN_OR_RETURN(auto s, db_.Prepare(sql));
     LOCOMEM_RETURN_IF_ERROR(s.Bind(1, std::string_view(q.ns)));
@@ -116,8 +119,7 @@ class SqliteDecisionLog final : public DecisionLog {
         page.next_seq = page.records.back().seq;
         break;
       }
-      LOCOMEM_ASSIGN_OR_RETURN(DecisionRecord r, ReadDecision(s));
-      r.seq = s.ColumnInt(1);  // the page token follows the stored order
+      LOCOMEM_ASSIGN_OR_RETURN(DecisionRecord r, RecordOfRow(RowOf(s)));
       page.records.push_back(std::move(r));
     }
     return page;
@@ -195,41 +197,20 @@ class SqliteDecisionLog final : public DecisionLog {
     LOCOMEM_ASSIGN_OR_RETURN(auto s, db_.Prepare(std::string("SELECT ") + kDecisionColumns +
                                                  " FROM decisions WHERE namespace = ? ORDER BY seq"));
     LOCOMEM_RETURN_IF_ERROR(s.Bind(1, std::string_view(ns)));
-    std::string prev(kGenesisSha256);
-    std::int64_t expected = 1;
-    auto broken = [&](std::int64_t seq, std::string event_id, std::string why) {
-      report.first_break = ChainBreak{ns, seq, std::move(event_id), std::move(why)};
-      return Status::Ok();
-    };
+    ChainWalker walk(ns);
     while (true) {
       LOCOMEM_ASSIGN_OR_RETURN(bool row, s.Step());
-      if (!row) {
-        if (expected > 1) report.heads.push_back({ns, expected - 1, prev});
-        return Status::Ok();
+      if (!row) break;
+      if (auto broken = walk.Next(RowOf(s))) {
+        report.first_break = std::move(broken);
+        break;
       }
-      const std::int64_t seq = s.ColumnInt(1);
-      const std::string body = s.ColumnText(7);
-      const std::string stored_prev = s.ColumnText(8);
-      const std::string stored_hash = s.ColumnText(9);
-      auto parsed = ParseDecisionBody(body);
-      if (!parsed.ok())
-        return broken(seq, s.ColumnText(2), "its body does not parse: " + parsed.status().message());
-      if (std::string why = ColumnMismatch(s, *parsed); !why.empty())
-        return broken(seq, parsed->event_id, why);
-      if (ChainSha256(stored_prev, body) != stored_hash) {
-        return broken(seq, parsed->event_id, "its hash does not match its contents: edited");
-      }
-      if (seq != expected) {
-        return broken(seq, parsed->event_id,
-                      "expected seq " + std::to_string(expected) + ": a record before it was deleted");
-      }
-      if (stored_prev != prev) {
-        return broken(seq, parsed->event_id, "its prev_sha256 is not the previous record's hash");
-      }
-      prev = stored_hash;
-      ++expected;
-      ++report.records;
     }
+    report.records += walk.records();
+    if (!report.first_break) {
+      if (auto head = walk.head()) report.heads.push_back(*head);
+    }
+    return Status::Ok();
   }
 
   std::string path_;
@@ -255,7 +236,8 @@ Status InsertDecision(sqlite::Database& db, DecisionRecord& r) {
   r.record_sha256 = ChainSha256(r.prev_sha256, body);
   LOCOMEM_ASSIGN_OR_RETURN(auto* ins, db.Cached("INSERT INTO decisions(namespace, seq, event_id, session_id, "
                                                 "capture_time, final_mode, needs_confirmation, body, "
-                                                "prev_sha256, record_sha256) VALUES (?,?,?,?,?,?,?,?,?,?)"));
+                                                "prev_sha256, record_sha256, principal) "
+                                                "VALUES (?,?,?,?,?,?,?,?,?,?,?)"));
   LOCOMEM_RETURN_IF_ERROR(ins->Bind(1, std::string_view(r.ns)));
   LOCOMEM_RETURN_IF_ERROR(ins->Bind(2, r.seq));
   LOCOMEM_RETURN_IF_ERROR(ins->Bind(3, std::string_view(r.event_id)));
@@ -266,6 +248,7 @@ Status InsertDecision(sqlite::Database& db, DecisionRecord& r) {
   LOCOMEM_RETURN_IF_ERROR(ins->Bind(8, std::string_view(body)));
   LOCOMEM_RETURN_IF_ERROR(ins->Bind(9, std::string_view(r.prev_sha256)));
   LOCOMEM_RETURN_IF_ERROR(ins->Bind(10, std::string_view(r.record_sha256)));
+  LOCOMEM_RETURN_IF_ERROR(ins->Bind(11, std::string_view(r.principal)));
   Status s = ins->Run();
   if (!s.ok()) {
     ins->Reset();
@@ -289,6 +272,14 @@ Result<std::unique_ptr<DecisionLog>> OpenSqliteDecisionLog(const std::string& pa
                                 "version 4, or not one; opening it with locomem-memory or locomem-prediction "
                                 "migrates it)");
     }
+  }
+  // A reader migrates nothing: a file no store has opened since version 7
+  // lacks the principal column.
+  if (!db.Prepare("SELECT principal FROM decisions LIMIT 0").ok()) {
+    return FailedPrecondition(
+        "'" + path +
+        "' is an LTM database older than schema version 7 (no principal column); opening "
+        "it with locomem-memory or locomem-prediction migrates it");
   }
   return std::unique_ptr<DecisionLog>(new SqliteDecisionLog(path, std::move(db)));
 }

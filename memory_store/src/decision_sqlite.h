@@ -7,8 +7,12 @@
 
 namespace locomem::memory {
 
-/// Schema version 4: the decision records (docs/DECISIONS.md).
+/// The decision records (docs/DECISIONS.md): schema version 4, with the
+/// principal column of version 7.
 extern const char* const kCreateDecisions;
+/// Schema version 7 on a file holding the version-4 table: the principal
+/// column and its index, backfilled from the bodies.
+extern const char* const kAddDecisionPrincipal;
 
 /// Appends `record` to its namespace's chain inside the caller's open
 /// transaction: sets seq, prev_sha256 and record_sha256 from the namespace's

@@ -139,12 +139,14 @@ Status EnsureLtmSchema(sqlite::Database& db, const std::string& path) {
                   "ALTER TABLE events ADD COLUMN frame_set BLOB;"));
     }
     // Versions 1 and 2 had no fitted models, versions 1 to 3 no decision
-    // records, versions 1 to 4 no kept inputs, version 5 no replay context.
+    // records, versions 1 to 4 no kept inputs, version 5 no replay context,
+    // versions 4 to 6 no principal column.
     if (current < 3) LOCOMEM_RETURN_IF_ERROR(db.Exec(kCreateModels));
     if (current < 4) LOCOMEM_RETURN_IF_ERROR(db.Exec(kCreateDecisions));
+    if (current >= 4) LOCOMEM_RETURN_IF_ERROR(db.Exec(kAddDecisionPrincipal));
     if (current < 5) LOCOMEM_RETURN_IF_ERROR(db.Exec(kCreateDecisionInputs));
     if (current == 5) LOCOMEM_RETURN_IF_ERROR(db.Exec(kAddReplayContext));
-    LOCOMEM_RETURN_IF_ERROR(db.Exec(kCreateDecisionConfigs));
+    if (current < 6) LOCOMEM_RETURN_IF_ERROR(db.Exec(kCreateDecisionConfigs));
     LOCOMEM_RETURN_IF_ERROR(
         db.Exec("UPDATE schema_version SET version = " + std::to_string(kLtmSchemaVersion) + ";"));
     return txn.Commit();

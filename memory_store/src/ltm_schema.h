@@ -14,6 +14,9 @@
 //   6: decision_inputs.context (the replay context) and decision_configs (the
 //      configurations records name). A version-5 file gets the column (empty
 //      for the inputs kept before) and the table.
+//   7: decisions.principal and its index decisions_by_principal (a gateway's
+//      list without a session reads its own records only). Files of versions
+//      4-6 get the column, filled from each record's body.
 #pragma once
 
 #include <string>
@@ -23,7 +26,7 @@
 
 namespace locomem::memory {
 
-inline constexpr int kLtmSchemaVersion = 6;
+inline constexpr int kLtmSchemaVersion = 7;
 
 /// Creates the schema in an empty database, or checks that an existing one
 /// has kLtmSchemaVersion (migrating an older version in one transaction).

@@ -39,7 +39,6 @@ class LtmDecisionRecorder final : public DecisionRecorder {
 }  // namespace
 
 std::shared_ptr<DecisionRecorder> MakeLtmDecisionRecorder(LtmStore& store) {
-  if (store.store_kind() != StoreKind::kSqlite) return nullptr;
   return std::make_shared<LtmDecisionRecorder>(store);
 }
 

@@ -3,9 +3,11 @@
 
 #include <algorithm>
 #include <iterator>
+#include <set>
 #include <unordered_map>
 
 #include "postgres_conn.h"
+#include "postgres_decisions.h"
 #include "postgres_rows.h"
 #include "postgres_schema.h"
 
@@ -186,14 +188,19 @@ class PostgresRecords final : public LtmRecords {
     };
     if (Status s = CheckOpen(); !s.ok()) return fail_all(s);
     if (Status s = conn_->Begin(); !s.ok()) return fail_all(s);
+    // The chains this group extends are locked first, once, in sorted
+    // order, and held to the commit (postgres_decisions.h).
+    std::set<std::string> chains;
+    for (const RecordWrite* w : group) {
+      if (w->decision != nullptr) chains.insert(w->decision->ns);
+    }
+    if (Status s = LockDecisionChains(*conn_, chains); !s.ok()) return fail_all(s);
     bool any = false;
     for (RecordWrite* w : group) {
       if (auto r = conn_->Exec("SAVEPOINT add_call"); !r.ok()) return fail_all(r.status());
       Status s = w->events != nullptr ? InsertWrite(*w) : WriteAccess(*w->access);
-      // The decision records have a SQLite table only (docs/DECISIONS.md).
-      if (s.ok() && w->decision != nullptr) {
-        s = Status(StatusCode::kUnimplemented, "decision records are stored in SQLite LTM databases only");
-      }
+      // The record rides in its event's savepoint: both are stored or neither.
+      if (s.ok() && w->decision != nullptr) s = InsertPostgresDecision(*conn_, *w->decision);
       if (!s.ok()) {
         if (auto r = conn_->Exec("ROLLBACK TO SAVEPOINT add_call"); !r.ok()) return fail_all(r.status());
         w->status = s;

@@ -3,6 +3,7 @@
 #include <vector>
 
 #include "locomem/memory/postgres_records.h"
+#include "postgres_decisions.h"
 
 namespace locomem::memory {
 namespace {
@@ -99,6 +100,8 @@ const std::vector<Migration>& Migrations() {
   namespace text PRIMARY KEY,                -- '' = every namespace at once
   last_run timestamptz NOT NULL
 ))sql"}},
+      {4, "decision records chained per namespace, their kept inputs, feedback and configurations",
+       PostgresDecisionTables()},
   };
   return migrations;
 }

@@ -43,6 +43,7 @@ add_executable(memory_postgres_tests
   ltm_postgres_test.cc
   stm_store_test.cc
   ltm_migrate_test.cc
+  decision_postgres_test.cc
   memory_server.cc
   memory_postgres_service_test.cc)
 target_compile_definitions(memory_postgres_tests PRIVATE LOCOMEM_LTM_TEST_POSTGRES)

@@ -182,6 +182,7 @@ TEST(DecisionInputs, AVersionFourFileGainsTheTableWhenOpened) {
   }
   ExecSql(path,
           "DROP TABLE decision_inputs; DROP TABLE decision_feedback; DROP TABLE decision_configs; "
+          "DROP INDEX decisions_by_principal; ALTER TABLE decisions DROP COLUMN principal; "
           "UPDATE schema_version SET version = 4;");
   {
     auto store = LtmStore::Open(path);
@@ -246,6 +247,7 @@ TEST(DecisionInputs, AVersionFiveFileGainsTheReplayContextWhenOpened) {
   }
   ExecSql(path,
           "ALTER TABLE decision_inputs DROP COLUMN context; DROP TABLE decision_configs; "
+          "DROP INDEX decisions_by_principal; ALTER TABLE decisions DROP COLUMN principal; "
           "UPDATE schema_version SET version = 5;");
   {
     auto store = LtmStore::Open(path);

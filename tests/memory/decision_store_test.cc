@@ -371,6 +371,79 @@ TEST(DecisionStore, AVersionThreeFileGainsTheTableWhenOpened) {
   EXPECT_EQ(VerifyFile(path).records, 1);
 }
 
+TEST(DecisionStore, AVersionSixFileGainsThePrincipalColumnFilledFromTheBodies) {
+  TempDir dir;
+  const std::string path = dir.File("v6.db");
+  {
+    auto store = LtmStore::Open(path);
+    ASSERT_TRUE(store.ok());
+    for (int i = 1; i <= 4; ++i) {
+      DecisionRecord r = Record("e" + std::to_string(i), "w1", i);
+      r.ns = "site";
+      r.principal = i % 2 == 0 ? "gateway-b" : "gateway-a";
+      ASSERT_TRUE((*store)->AddDecision(r).ok());
+    }
+  }
+  // As version 6 wrote it: the principal in the bodies only.
+  ExecSql(path,
+          "DROP INDEX decisions_by_principal; ALTER TABLE decisions DROP COLUMN principal; "
+          "UPDATE schema_version SET version = 6;");
+  {
+    auto store = LtmStore::Open(path);
+    ASSERT_TRUE(store.ok()) << store.status().ToString();
+    DecisionRecord r = Record("e5", "w1", 5);
+    r.ns = "site";
+    r.principal = "gateway-b";
+    ASSERT_TRUE((*store)->AddDecision(r).ok());
+    EXPECT_EQ(r.seq, 5);
+  }
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  std::vector<std::string> principals;
+  sqlite3_exec(
+      db, "SELECT principal FROM decisions ORDER BY seq",
+      [](void* out, int, char** values, char**) {
+        static_cast<std::vector<std::string>*>(out)->push_back(values[0]);
+        return 0;
+      },
+      &principals, nullptr);
+  std::string plan;
+  sqlite3_exec(
+      db,
+      "EXPLAIN QUERY PLAN SELECT seq FROM decisions INDEXED BY decisions_by_principal WHERE namespace = "
+      "'site' "
+      "AND principal = 'gateway-b' AND seq > 0 ORDER BY seq",
+      [](void* out, int n, char** values, char**) {
+        *static_cast<std::string*>(out) += values[n - 1];
+        return 0;
+      },
+      &plan, nullptr);
+  sqlite3_close(db);
+  EXPECT_EQ(principals,
+            (std::vector<std::string>{"gateway-a", "gateway-b", "gateway-a", "gateway-b", "gateway-b"}));
+  EXPECT_NE(plan.find("decisions_by_principal"), std::string::npos) << plan;
+  EXPECT_EQ(plan.find("TEMP B-TREE"), std::string::npos) << "the index gives seq order: " << plan;
+
+  auto log = OpenSqliteDecisionLog(path);
+  ASSERT_TRUE(log.ok());
+  DecisionQuery own;
+  own.ns = "site";
+  own.principal = "gateway-b";
+  auto page = (*log)->List(own);
+  ASSERT_TRUE(page.ok()) << page.status().ToString();
+  ASSERT_EQ(page->records.size(), 3u);
+  EXPECT_EQ(page->records[0].event_id, "e2");
+  EXPECT_EQ(page->records[2].event_id, "e5");
+  EXPECT_FALSE(VerifyFile(path).first_break.has_value());
+
+  // The column is checked against the body like the others.
+  ExecSql(path, "UPDATE decisions SET principal = 'gateway-a' WHERE seq = 4");
+  const ChainReport report = VerifyFile(path);
+  ASSERT_TRUE(report.first_break.has_value());
+  EXPECT_EQ(report.first_break->seq, 4);
+  EXPECT_NE(report.first_break->reason.find("principal column"), std::string::npos);
+}
+
 TEST(DecisionLogOpen, RefusesMissingFilesAndFilesWithoutRecords) {
   TempDir dir;
   EXPECT_EQ(OpenSqliteDecisionLog(dir.File("missing.db")).status().code(), StatusCode::kNotFound);

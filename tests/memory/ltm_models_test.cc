@@ -177,7 +177,7 @@ TEST(LtmModels, AVersionTwoFileIsUpgradedInPlace) {
 
   auto store = LtmStore::Open(path);
   ASSERT_TRUE(store.ok()) << store.status().ToString();
-  EXPECT_EQ(QueryInt(path, "SELECT version FROM schema_version"), 6);
+  EXPECT_EQ(QueryInt(path, "SELECT version FROM schema_version"), 7);
   auto old = (*store)->Get("old");
   ASSERT_TRUE(old.ok()) << old.status().ToString();
   EXPECT_EQ(old->mode, Mode::kStairAscension);
@@ -206,7 +206,7 @@ TEST(LtmModels, AVersionOneFileIsUpgradedInPlace) {
           "version = 1;");
   auto store = LtmStore::Open(path);
   ASSERT_TRUE(store.ok()) << store.status().ToString();
-  EXPECT_EQ(QueryInt(path, "SELECT version FROM schema_version"), 6);
+  EXPECT_EQ(QueryInt(path, "SELECT version FROM schema_version"), 7);
   EXPECT_EQ((*store)->Stats("site-a").value().front().events, 1);
   ASSERT_TRUE((*store)->PutModel(Model("site-a", kBody2)).ok());
   EXPECT_EQ((*store)->GetModel("site-a", ModelKind::kFusion).value().id, "fusion-v1-30acb34ad156");

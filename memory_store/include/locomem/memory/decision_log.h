@@ -1,6 +1,6 @@
 // The decision record's canonical serialisation, its hash chain and the
-// SQLite reader (locomem/memory/decision.h has the record; docs/DECISIONS.md
-// the format).
+// readers of the two stores, SQLite and PostgreSQL (locomem/memory/decision.h
+// has the record; docs/DECISIONS.md the format).
 //
 // Thread safety: the functions are pure; a DecisionLog is used from one
 // thread at a time.
@@ -11,6 +11,7 @@
 #include <string_view>
 
 #include "locomem/memory/decision.h"
+#include "locomem/memory/ltm_config.h"
 #include "locomem/status.h"
 
 namespace locomem::memory {
@@ -34,14 +35,19 @@ std::string ChainSha256(std::string_view prev_sha256, std::string_view body);
 class LtmStore;
 
 /// Records decisions through `store`'s group commit (LtmStore::AddWithDecision,
-/// AddDecision). `store` must outlive the recorder. Null when the store's
-/// system of record keeps no decision records (only SQLite LTM files do): a
-/// record it refused would fail the event it describes.
+/// AddDecision), into its system of record (SQLite or PostgreSQL). `store`
+/// must outlive the recorder.
 std::shared_ptr<DecisionRecorder> MakeLtmDecisionRecorder(LtmStore& store);
 
 /// Opens the decision records of the LTM database at `path` for reading
 /// (NOT_FOUND when the file does not exist). It takes no lock: a running
 /// service may keep writing (SQLite's WAL lets both proceed).
 Result<std::unique_ptr<DecisionLog>> OpenSqliteDecisionLog(const std::string& path);
+
+/// Opens the decision records of the PostgreSQL LTM database `options.dsn`
+/// names, on a connection of its own (writers keep writing). It migrates
+/// nothing: FAILED_PRECONDITION when the database has no decision tables,
+/// UNAVAILABLE when the server cannot be reached.
+Result<std::unique_ptr<DecisionLog>> OpenPostgresDecisionLog(const PostgresOptions& options);
 
 }  // namespace locomem::memory

@@ -2,7 +2,9 @@
 // `ltm.store: postgres`, shared by every process that opens the database.
 //
 // Tables (all prefixed ltm_): ltm_namespaces, ltm_events (embeddings and
-// frame sets as float32 bytea), ltm_models, ltm_changes (every insert,
+// frame sets as float32 bytea), ltm_models, ltm_decisions and the tables
+// beside it (the decision records, written in the event's transaction;
+// postgres_decisions.h), ltm_changes (every insert,
 // update and delete of an event, numbered in commit order: each write takes
 // one advisory lock before numbering its changes, and NOTIFYs channel
 // `ltm_changes` at commit), and schema_migrations, one row
@@ -35,7 +37,7 @@
 namespace locomem::memory {
 
 /// The newest migration this build applies to a PostgreSQL LTM database.
-inline constexpr int kPostgresSchemaVersion = 3;
+inline constexpr int kPostgresSchemaVersion = 4;
 
 /// Connects, migrates and returns the records. UNAVAILABLE when the server
 /// cannot be reached or refuses the login (libpq's message, without the

@@ -282,7 +282,7 @@ class DecisionRecorder {
   virtual Status AddDecision(DecisionRecord& record) = 0;
 };
 
-/// Reads the stored records. The SQLite one reads the LTM file (OpenSqliteDecisionLog).
+/// Reads the stored records (decision_log.h has the SQLite and PostgreSQL readers).
 class DecisionLog {
  public:
   virtual ~DecisionLog() = default;
@@ -315,5 +315,10 @@ class DecisionLog {
   virtual Result<std::vector<DecisionFeedback>> FeedbackOf(const std::string& ns,
                                                            const std::string& event_id) = 0;
 };
+
+/// Opens a reader of the stored records, one per concurrent reader (the
+/// service pools them): over the LTM file (OpenSqliteDecisionLog), a
+/// PostgreSQL database (OpenPostgresDecisionLog) or a remote memory service.
+using DecisionLogOpener = std::function<Result<std::unique_ptr<DecisionLog>>()>;
 
 }  // namespace locomem::memory
