@@ -5,6 +5,8 @@ add_library(locomem_service_common STATIC
   src/convert.cc
   src/convert_ltm.cc
   src/convert_model.cc
+  src/convert_decision.cc
+  src/remote_decisions.cc
   src/remote_memory.cc
   src/remote_memory_config.cc
   src/memory_sections.cc

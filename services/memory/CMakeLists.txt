@@ -4,6 +4,7 @@ add_library(locomem_memory_service STATIC
   memory_service_stm.cc
   memory_service_ltm.cc
   memory_service_model.cc
+  memory_service_decisions.cc
   memory_app.cc)
 target_include_directories(locomem_memory_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(locomem_memory_service PUBLIC locomem_service_common locomem_security locomem_memory_store locomem_proto

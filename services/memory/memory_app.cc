@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cstdlib>
 
+#include "locomem/memory/decision_log.h"
+
 namespace locomem::memory_service {
 namespace {
 
@@ -86,7 +88,7 @@ Status MemoryApp::Start() {
   auto memory = memory::EmbeddedMemory::Open(mc);
   if (!memory.ok()) return memory.status().WithContext("opening the LTM database");
   memory_ = std::move(*memory);
-  service_ = std::make_unique<MemoryServiceImpl>(*memory_, *rpc_metrics_, *security_);
+  service_ = std::make_unique<MemoryServiceImpl>(*memory_, *rpc_metrics_, *security_, DecisionReaders());
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -270,6 +272,16 @@ Status MemoryApp::Shutdown() {
   if (memory_) s = memory_->Close();
   spdlog::info("locomem-memory stopped{}", s.ok() ? "" : " (close failed: " + s.ToString() + ")");
   return s;
+}
+
+memory::DecisionLogOpener MemoryApp::DecisionReaders() const {
+  if (config_.ltm.store == memory::StoreKind::kPostgres) {
+    const memory::PostgresOptions options = config_.ltm.postgres;
+    return [options] { return memory::OpenPostgresDecisionLog(options); };
+  }
+  const std::string path = config_.db;
+  if (path.empty() || path == ":memory:" || path.starts_with("file::memory:")) return nullptr;
+  return [path] { return memory::OpenSqliteDecisionLog(path); };
 }
 
 }  // namespace locomem::memory_service

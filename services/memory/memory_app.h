@@ -47,6 +47,9 @@ class MemoryApp {
   void RefreshGauges();
   // GET /metrics on metrics_listen behind the access rules (role admin).
   Status ServeMetrics();
+  /// Readers of the decision records in the memory's store (the file, or
+  /// PostgreSQL); null for a database in memory, which no other connection sees.
+  memory::DecisionLogOpener DecisionReaders() const;
 
   static constexpr std::size_t kMaxNamespaceLabels = 64;
 

@@ -8,9 +8,14 @@
 
 #include <grpcpp/grpcpp.h>
 
+#include <functional>
 #include <memory>
+#include <mutex>
+#include <string>
 #include <string_view>
+#include <vector>
 
+#include "locomem/memory/decision.h"
 #include "locomem/memory/embedded_memory.h"
 #include "locomem/security/server_security.h"
 #include "locomem/service/metrics.h"
@@ -23,9 +28,12 @@ class MemoryServiceImpl final : public v1::MemoryService::Service {
   /// `memory`, `metrics` and `security` must outlive the service. Every
   /// handler first passes the call through security.Admit() (token, role,
   /// session patterns, rate limits) and touches nothing when it is refused.
+  /// `decisions` opens readers of the decision records in the memory's
+  /// store (a SQLite file, PostgreSQL); null: the store cannot be read by
+  /// another connection (":memory:"), and the decision reads are UNIMPLEMENTED.
   MemoryServiceImpl(memory::EmbeddedMemory& memory, service::RpcMetrics& metrics,
-                    const security::ServerSecurity& security)
-      : memory_(memory), metrics_(metrics), security_(security) {}
+                    const security::ServerSecurity& security, memory::DecisionLogOpener decisions = nullptr)
+      : memory_(memory), metrics_(metrics), security_(security), open_decisions_(std::move(decisions)) {}
 
   grpc::Status AppendStm(grpc::ServerContext* ctx, const v1::AppendStmRequest* req,
                          v1::AppendStmResponse* resp) override;
@@ -60,7 +68,34 @@ class MemoryServiceImpl final : public v1::MemoryService::Service {
   grpc::Status GetModel(grpc::ServerContext* ctx, const v1::GetModelRequest* req,
                         v1::GetModelResponse* resp) override;
 
+  /// Decision records (memory_service_decisions.cc). The chain is the
+  /// store's: AddLtmEvent with a decision and AddDecision write through the
+  /// LTM's group commit; the reads go through pooled readers of their own.
+  grpc::Status AddDecision(grpc::ServerContext* ctx, const v1::AddDecisionRequest* req,
+                           v1::AddDecisionResponse* resp) override;
+  grpc::Status GetDecision(grpc::ServerContext* ctx, const v1::GetStoredDecisionRequest* req,
+                           v1::DecisionRecord* resp) override;
+  grpc::Status ListStoredDecisions(grpc::ServerContext* ctx, const v1::ListStoredDecisionsRequest* req,
+                                   v1::ListStoredDecisionsResponse* resp) override;
+  grpc::Status GetDecisionInputs(grpc::ServerContext* ctx, const v1::GetStoredDecisionRequest* req,
+                                 v1::DecisionInputsBytes* resp) override;
+  grpc::Status AddDecisionFeedback(grpc::ServerContext* ctx, const v1::AddDecisionFeedbackRequest* req,
+                                   v1::DecisionFeedback* resp) override;
+  grpc::Status ListDecisionFeedback(grpc::ServerContext* ctx, const v1::GetStoredDecisionRequest* req,
+                                    v1::ListDecisionFeedbackResponse* resp) override;
+  grpc::Status PutDecisionConfig(grpc::ServerContext* ctx, const v1::PutDecisionConfigRequest* req,
+                                 v1::PutDecisionConfigResponse* resp) override;
+  grpc::Status GetDecisionConfig(grpc::ServerContext* ctx, const v1::GetDecisionConfigRequest* req,
+                                 v1::PutDecisionConfigRequest* resp) override;
+  grpc::Status PruneDecisionInputs(grpc::ServerContext* ctx, const v1::PruneDecisionInputsRequest* req,
+                                   v1::PruneDecisionInputsResponse* resp) override;
+
  private:
+  /// AddLtmEvent with a decision record: both in one transaction.
+  Status AddEventWithDecision(const security::Principal& caller, const LtmEvent& event,
+                              const v1::DecisionWrite& decision, v1::AddLtmEventResponse* resp);
+  /// Runs `fn` on a pooled reader of the decision records.
+  Status WithDecisionLog(const std::function<Status(memory::DecisionLog&)>& fn);
   /// security_.Admit() for "/locomem.v1.MemoryService/<method>"; records a
   /// refusal on `timer`. `principal` (may be null) receives the caller.
   grpc::Status Admit(grpc::ServerContext* ctx, std::string_view method, std::string_view session_id,
@@ -69,6 +104,10 @@ class MemoryServiceImpl final : public v1::MemoryService::Service {
   memory::EmbeddedMemory& memory_;
   service::RpcMetrics& metrics_;
   const security::ServerSecurity& security_;
+  const memory::DecisionLogOpener open_decisions_;
+  std::mutex decision_readers_mu_;
+  std::vector<std::unique_ptr<memory::DecisionLog>>
+      idle_decision_readers_;  // guarded by decision_readers_mu_
 };
 
 /// Call options carrying the client's deadline (none when the client set none).

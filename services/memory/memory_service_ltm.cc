@@ -7,11 +7,13 @@ namespace locomem::memory_service {
 grpc::Status MemoryServiceImpl::AddLtmEvent(grpc::ServerContext* ctx, const v1::AddLtmEventRequest* req,
                                             v1::AddLtmEventResponse* resp) {
   service::RpcTimer timer(metrics_, "AddLtmEvent");
-  LOCOMEM_ADMIT_GRPC(timer, "/locomem.v1.MemoryService/AddLtmEvent", "");
+  security::Principal caller;
+  LOCOMEM_ADMIT_GRPC_AS(timer, "/locomem.v1.MemoryService/AddLtmEvent", "", &caller);
   LOCOMEM_RETURN_IF_ERROR_GRPC(timer, CheckCall(*ctx));
   if (!req->has_event()) return Finish(timer, InvalidArgument("event is required"));
   auto event = service::FromProto(req->event());
   if (!event.ok()) return Finish(timer, event.status());
+  if (req->has_decision()) return Finish(timer, AddEventWithDecision(caller, *event, req->decision(), resp));
   auto id = memory_.AddLtmEvent(*event, OptionsFrom(*ctx));
   if (id.ok()) resp->set_id(*id);
   return Finish(timer, id.status());

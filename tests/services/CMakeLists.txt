@@ -17,6 +17,7 @@ add_executable(prediction_integration_tests prediction_grpc_test.cc prediction_r
                                             prediction_degraded_test.cc prediction_clients_test.cc
                                             print_config_test.cc decisions_service_test.cc
                                             decisions_access_test.cc decisions_replay_test.cc
+                                            decisions_remote_test.cc
                                             doc_examples_test.cc)
 target_link_libraries(prediction_integration_tests PRIVATE locomem_prediction_test_util locomem_prediction_core
                                                            PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
@@ -34,7 +35,7 @@ gtest_discover_tests(prediction_integration_tests DISCOVERY_TIMEOUT 60 PROPERTIE
 add_executable(prediction_replicas_tests prediction_replicas_test.cc)
 target_link_libraries(prediction_replicas_tests PRIVATE locomem_prediction_test_util GTest::gtest_main)
 locomem_target_defaults(prediction_replicas_tests)
-add_dependencies(prediction_replicas_tests locomem-prediction locomem-memory)
+add_dependencies(prediction_replicas_tests locomem-prediction locomem-memory locomem)
 add_test(NAME prediction_replicas_tests COMMAND prediction_replicas_tests)
 set_tests_properties(prediction_replicas_tests PROPERTIES LABELS "integration;postgres" TIMEOUT 600)
 

@@ -3,13 +3,15 @@
 // with its STM and its clarity cycle; events of one session alternating
 // between replicas, or racing on both, end in STM in capture order. Over
 // PostgreSQL the same holds with two memory replicas, one per prediction
-// replica (`stm.store: postgres`, `ltm.store: postgres`).
+// replica (`stm.store: postgres`, `ltm.store: postgres`), and the decision
+// records of both memory replicas' writers form one chain in PostgreSQL.
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <fstream>
 #include <thread>
 
+#include "locomem/v1/decisions.grpc.pb.h"
 #include "prediction_test_util.h"
 #include "support/ports.h"
 #include "support/postgres_server.h"
@@ -157,7 +159,29 @@ TEST(PredictionReplicas, OneSessionsEventsOnBothReplicasEndInCaptureOrder) {
   ExpectCaptureOrder(StmTimes(*b, "racing"), static_cast<std::size_t>(accepted.load()));
 }
 
-class PredictionReplicasOverPostgres : public PostgresTest {};
+class PredictionReplicasOverPostgres : public PostgresTest {
+ protected:
+  /// `locomem decisions --postgres DSN verify`, run to its end.
+  static ChildRun VerifyDecisions(const std::string& dir, const std::string& dsn) {
+    return RunToExit(ChildProcess::Options::Command(BinaryPath("clients/cli/locomem"),
+                                                    {"decisions", "--postgres", dsn, "verify"}),
+                     dir + "/verify", std::chrono::seconds(60));
+  }
+  /// The event ids of the service's records (DecisionService, access control off), in commit order.
+  static std::vector<std::string> Records(PredictionServer& server) {
+    auto stub = v1::DecisionService::NewStub(server.Channel());
+    grpc::ClientContext ctx;
+    ctx.set_deadline(DeadlineIn(30));
+    v1::ListDecisionsRequest req;
+    req.set_page_size(100);
+    v1::ListDecisionsResponse resp;
+    const grpc::Status s = stub->ListDecisions(&ctx, req, &resp);
+    EXPECT_TRUE(s.ok()) << s.error_message();
+    std::vector<std::string> ids;
+    for (const auto& d : resp.decisions()) ids.push_back(d.event_id());
+    return ids;
+  }
+};
 
 TEST_F(PredictionReplicasOverPostgres, TwoMemoryReplicasShareEachSessionsStm) {
   const std::string dsn = FreshDatabase();
@@ -181,11 +205,17 @@ TEST_F(PredictionReplicasOverPostgres, TwoMemoryReplicasShareEachSessionsStm) {
   EXPECT_FALSE(res.degraded());
   EXPECT_NEAR(res.threshold(), ThresholdOfEvent(6), 1e-9);
   ExpectCaptureOrder(StmTimes(*b, "across-sites"), 7);
+  // Both memory replicas chained the records of their predictions into one
+  // namespace of the shared database: one intact chain of all seven.
+  EXPECT_EQ(Records(*b).size(), 7u);
+  const ChildRun verified = VerifyDecisions(dir, dsn);
+  EXPECT_EQ(verified.code, 0) << verified.out << verified.err;
+  EXPECT_NE(verified.out.find("OK: 7 records in 1 namespaces"), std::string::npos) << verified.out;
 }
 
 TEST_F(PredictionReplicasOverPostgres, AnEmbeddedMemoryOverPostgresAnswersAndCarriesTheCycle) {
-  // Decision records live in SQLite LTM files only: over PostgreSQL the
-  // service keeps none and must still answer every event.
+  // The decision records go to PostgreSQL with their events, and the
+  // service reads them back from there.
   const std::string dsn = FreshDatabase();
   const std::string dir = MakeTempDir("locomem-embedded-pg");
   const std::string config = dir + "/prediction.yaml";
@@ -195,14 +225,18 @@ TEST_F(PredictionReplicasOverPostgres, AnEmbeddedMemoryOverPostgresAnswersAndCar
   o.env["LOCOMEM_PG_DSN"] = dsn;
   auto server = PredictionServer::Start(o);
   ASSERT_NE(server, nullptr);
+  std::vector<std::string> answered;
   for (int i = 0; i < 3; ++i) {
     auto [status, res] = Predict(*server, "embedded-pg", 50.0 + i);
     ASSERT_TRUE(status.ok()) << status.error_message() << "\n" << server->process().Log();
     EXPECT_FALSE(res.degraded());
     EXPECT_NEAR(res.threshold(), ThresholdOfEvent(i), 1e-9);
+    answered.push_back(res.event_id());
   }
-  EXPECT_NE(server->process().Log().find("decision records are kept in SQLite LTM databases only"),
-            std::string::npos);
+  EXPECT_EQ(Records(*server), answered);
+  const ChildRun verified = VerifyDecisions(dir, dsn);
+  EXPECT_EQ(verified.code, 0) << verified.out << verified.err;
+  EXPECT_NE(verified.out.find("OK: 3 records in 1 namespaces"), std::string::npos) << verified.out;
 }
 
 }  // namespace

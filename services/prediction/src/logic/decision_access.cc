@@ -19,21 +19,21 @@ Status NoRecord(const std::string& ns, const std::string& event_id) {
 
 }  // namespace
 
-DecisionAccess::DecisionAccess(std::string db_path, std::string default_ns, std::size_t max_idle,
+DecisionAccess::DecisionAccess(memory::DecisionLogOpener open, std::string default_ns, std::size_t max_idle,
                                std::string unavailable)
-    : db_path_(std::move(db_path)),
+    : open_(std::move(open)),
       default_ns_(std::move(default_ns)),
       max_idle_(max_idle),
       unavailable_(std::move(unavailable)) {}
 
-std::shared_ptr<DecisionAccess> DecisionAccess::Open(std::string db_path, std::string default_ns,
+std::shared_ptr<DecisionAccess> DecisionAccess::Open(memory::DecisionLogOpener open, std::string default_ns,
                                                      std::size_t max_idle_readers) {
   return std::shared_ptr<DecisionAccess>(
-      new DecisionAccess(std::move(db_path), std::move(default_ns), max_idle_readers, ""));
+      new DecisionAccess(std::move(open), std::move(default_ns), max_idle_readers, ""));
 }
 
 std::shared_ptr<DecisionAccess> DecisionAccess::Unavailable(std::string why) {
-  return std::shared_ptr<DecisionAccess>(new DecisionAccess("", "", 0, std::move(why)));
+  return std::shared_ptr<DecisionAccess>(new DecisionAccess(nullptr, "", 0, std::move(why)));
 }
 
 Status DecisionAccess::CheckAvailable() const {
@@ -151,7 +151,7 @@ Result<std::unique_ptr<memory::DecisionLog>> DecisionAccess::Acquire() {
       return log;
     }
   }
-  auto opened = memory::OpenSqliteDecisionLog(db_path_);
+  auto opened = open_();
   if (!opened.ok()) return opened.status().WithContext("decision records");
   return std::move(opened).value();
 }

@@ -3,6 +3,7 @@
 #include <chrono>
 
 #include "locomem/service/convert.h"
+#include "locomem/service/convert_decision.h"
 #include "locomem/transport/grpc_status.h"
 
 namespace locomem::prediction {
@@ -14,20 +15,6 @@ using transport::ToGrpcStatus;
 constexpr std::string_view kService = "/locomem.v1.DecisionService/";
 
 }  // namespace
-
-void ToProto(const memory::DecisionRecord& in, v1::DecisionRecord* out) {
-  out->set_event_id(in.event_id);
-  out->set_session_id(in.session_id);
-  out->set_namespace_(in.ns);
-  out->set_principal(in.principal);
-  out->set_seq(in.seq);
-  out->set_capture_time(in.capture_time);
-  out->set_final_mode(service::ToProto(in.final_mode));
-  out->set_needs_confirmation(in.needs_confirmation);
-  out->set_body(in.stored_body);
-  out->set_prev_sha256(in.prev_sha256);
-  out->set_record_sha256(in.record_sha256);
-}
 
 Result<DecisionListRequest> FromProto(const v1::ListDecisionsRequest& in) {
   DecisionListRequest r;
@@ -72,18 +59,13 @@ grpc::Status DecisionGrpcService::GetDecision(grpc::ServerContext* ctx, const v1
     auto record = access_->Get(caller->get(), request->namespace_(), request->event_id());
     status = record.status();
     if (record.ok()) {
-      ToProto(*record, reply);
+      service::ToProto(*record, reply);
       // Who may see the record may see what was said about it.
       auto feedback = access_->FeedbackOf(record->ns, record->event_id);
       status = feedback.status();
       if (feedback.ok()) {
         for (const auto& f : *feedback) {
-          v1::DecisionFeedback* out = reply->add_feedback();
-          out->set_confirmed_mode(service::ToProto(f.confirmed_mode));
-          out->set_principal(f.principal);
-          out->set_at(f.at);
-          out->set_decision_seq(f.decision_seq);
-          out->set_decision_sha256(f.decision_sha256);
+          service::ToProto(f, reply->add_feedback());
         }
       }
     }
@@ -103,7 +85,7 @@ grpc::Status DecisionGrpcService::ListDecisions(grpc::ServerContext* ctx,
   } else {
     auto page = access_->List(caller->get(), *parsed);
     if (page.ok()) {
-      for (const auto& r : page->records) ToProto(r, reply->add_decisions());
+      for (const auto& r : page->records) service::ToProto(r, reply->add_decisions());
       reply->set_next_page_token(page->next_page_token);
     }
     status = page.status();

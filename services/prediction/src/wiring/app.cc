@@ -15,6 +15,7 @@
 #include "locomem/prediction/decision_grpc_service.h"
 #include "locomem/prediction/grpc_service.h"
 #include "locomem/prediction/stream_writer.h"
+#include "locomem/service/remote_decisions.h"
 #include "locomem/service/remote_memory.h"
 #include "locomem/service/remote_memory_config.h"
 
@@ -56,38 +57,42 @@ std::shared_ptr<memory::DecisionRecorder> App::DecisionRecorderOf(
     *why_none = "decisions.enabled is false";
     return nullptr;
   }
+  if (auto remote = std::dynamic_pointer_cast<service::RemoteMemory>(store)) {
+    // The memory service stores each record with its event and owns the chain.
+    spdlog::info("decision records are stored by the remote memory service at {}", cfg_.memory.address);
+    return service::MakeRemoteDecisionRecorder(std::move(remote));
+  }
   auto embedded = std::dynamic_pointer_cast<memory::EmbeddedMemory>(store);
   if (!embedded) {
-    spdlog::warn("decision records are kept in the embedded memory's database only: memory {} keeps none",
-                 cfg_.memory.address);
-    *why_none = "records are kept in the embedded memory's database only, and memory is the remote " +
-                cfg_.memory.address;
+    *why_none = "memory " + cfg_.memory.address + " is neither the embedded memory nor a locomem-memory";
     return nullptr;
   }
   // The recorder borrows the store's LTM: it shares the memory's ownership.
   auto recorder = memory::MakeLtmDecisionRecorder(embedded->ltm());
-  if (!recorder) {
-    spdlog::warn("decision records are kept in SQLite LTM databases only: ltm.store {} keeps none",
-                 memory::StoreKindName(embedded->ltm().store_kind()));
-    *why_none = "records are kept in SQLite LTM databases only, and ltm.store is " +
-                std::string(memory::StoreKindName(embedded->ltm().store_kind()));
-    return nullptr;
-  }
   auto owner = std::make_shared<
       std::pair<std::shared_ptr<memory::EmbeddedMemory>, std::shared_ptr<memory::DecisionRecorder>>>(
       embedded, recorder);
   return std::shared_ptr<memory::DecisionRecorder>(owner, recorder.get());
 }
 
-std::shared_ptr<DecisionAccess> App::DecisionAccessOf(bool recording, const std::string& why_none) const {
+std::shared_ptr<DecisionAccess> App::DecisionAccessOf(const std::shared_ptr<memory::MemoryBackend>& store,
+                                                      bool recording, const std::string& why_none) const {
   if (!recording) return DecisionAccess::Unavailable(why_none);
+  if (auto remote = std::dynamic_pointer_cast<service::RemoteMemory>(store))
+    return DecisionAccess::Open(service::RemoteDecisionLogOpener(std::move(remote)), cfg_.agent.pipeline.ns);
+  const memory::LtmConfig& ltm = cfg_.memory.embedded.ltm;
+  if (ltm.store == memory::StoreKind::kPostgres) {
+    const memory::PostgresOptions options = ltm.postgres;
+    return DecisionAccess::Open([options] { return memory::OpenPostgresDecisionLog(options); },
+                                cfg_.agent.pipeline.ns);
+  }
   const std::string& path = cfg_.memory.embedded.db_path;
   // Another connection cannot see an in-memory database.
   if (path.empty() || path == ":memory:" || path.starts_with("file::memory:"))
     return DecisionAccess::Unavailable(
         "the embedded memory's database is in memory (memory.embedded.db_path '" + path +
         "'), where no other connection can read it");
-  return DecisionAccess::Open(path, cfg_.agent.pipeline.ns);
+  return DecisionAccess::Open([path] { return memory::OpenSqliteDecisionLog(path); }, cfg_.agent.pipeline.ns);
 }
 
 Result<std::unique_ptr<agent::Agent>> App::MakeAgent() {
@@ -122,7 +127,7 @@ Status App::Start() {
   link_opts.probe_interval = cfg_.memory.probe_interval;
   std::string no_records;
   std::shared_ptr<memory::DecisionRecorder> decisions = DecisionRecorderOf(store, &no_records);
-  decision_access_ = DecisionAccessOf(decisions != nullptr, no_records);
+  decision_access_ = DecisionAccessOf(store, decisions != nullptr, no_records);
   if (decisions && decision_access_->available() && !cfg_.decisions.config_hash.empty()) {
     // A replay runs under the configuration its record names.
     if (Status s = decision_access_->RecordConfig(cfg_.decisions.config_hash, cfg_.decisions.config_text);
@@ -135,7 +140,7 @@ Status App::Start() {
     memory::InputRetention retention;
     retention.retention_days = cfg_.decisions.retention_days;
     retention.max_bytes = cfg_.decisions.inputs_max_mb << 20;
-    pruner_ = std::make_unique<InputsPruner>(cfg_.memory.embedded.db_path, retention,
+    pruner_ = std::make_unique<InputsPruner>(decision_access_->opener(), retention,
                                              cfg_.decisions.prune_interval, metrics_);
   }
   memory_ = std::make_unique<MemoryLink>(std::move(store), link_opts);

@@ -6,9 +6,9 @@
 
 namespace locomem::prediction {
 
-InputsPruner::InputsPruner(std::string db_path, memory::InputRetention retention,
+InputsPruner::InputsPruner(memory::DecisionLogOpener open, memory::InputRetention retention,
                            std::chrono::seconds interval, PredictionMetrics& metrics)
-    : db_path_(std::move(db_path)), retention_(retention), interval_(interval), metrics_(metrics) {
+    : open_(std::move(open)), retention_(retention), interval_(interval), metrics_(metrics) {
   thread_ = std::thread([this] { Loop(); });
 }
 
@@ -23,7 +23,7 @@ InputsPruner::~InputsPruner() {
 
 Result<memory::InputsPruned> InputsPruner::PruneOnce() {
   std::lock_guard pass(pass_mu_);
-  LOCOMEM_ASSIGN_OR_RETURN(auto log, memory::OpenSqliteDecisionLog(db_path_));
+  LOCOMEM_ASSIGN_OR_RETURN(auto log, open_());
   const double now =
       std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
   LOCOMEM_ASSIGN_OR_RETURN(const memory::InputsPruned pruned, log->PruneInputs(retention_, now));

@@ -84,10 +84,12 @@ class RemoteMemory final : public memory::MemoryBackend {
   bool Reachable() override;
 
   const std::shared_ptr<grpc::Channel>& channel() const { return channel_; }
-
- private:
+  /// The stub and the per-call setup (deadline, token) the other clients of
+  /// this memory service share (remote_decisions.h).
+  v1::MemoryService::Stub& stub() const { return *stub_; }
   void Prepare(grpc::ClientContext* ctx, const memory::CallOptions& opts) const;
 
+ private:
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::MemoryService::Stub> stub_;
   std::chrono::milliseconds default_timeout_;

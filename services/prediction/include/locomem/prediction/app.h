@@ -60,12 +60,14 @@ class App {
   Result<std::shared_ptr<memory::MemoryBackend>> OpenMemory();
   /// The agent over memory_, reporting to the service's metrics.
   Result<std::unique_ptr<agent::Agent>> MakeAgent();
-  /// Where answers are recorded (decisions.enabled, embedded memory); null:
-  /// nowhere, and `why_none` says why.
+  /// Where answers are recorded (decisions.enabled): the embedded memory's
+  /// LTM store, or the remote memory service; null: nowhere, and `why_none`
+  /// says why.
   std::shared_ptr<memory::DecisionRecorder> DecisionRecorderOf(
       const std::shared_ptr<memory::MemoryBackend>& store, std::string* why_none) const;
-  /// What the decision routes and RPCs read: the records `recorder` writes, or none and why.
-  std::shared_ptr<DecisionAccess> DecisionAccessOf(bool recording, const std::string& why_none) const;
+  /// What the decision routes and RPCs read: the records `store` keeps, or none and why.
+  std::shared_ptr<DecisionAccess> DecisionAccessOf(const std::shared_ptr<memory::MemoryBackend>& store,
+                                                   bool recording, const std::string& why_none) const;
   Status BuildGrpcServer();
   void OnMemoryReachable(bool reachable);
   void SetServing(bool serving);

@@ -6,13 +6,14 @@
 // auditor) sees every record of the namespaces its token may use; one that
 // holds only read_own_decisions (a gateway) sees the records whose principal
 // is its own name, and another's record is NOT_FOUND as if it did not exist.
-// A service that keeps no records (remote memory, decisions.enabled false, an
+// A service that keeps no records (decisions.enabled false, an
 // LTM database in memory) answers UNIMPLEMENTED saying why.
 //
-// The records are read from the LTM file through connections of their own
-// (memory::OpenSqliteDecisionLog), beside the store's writer: SQLite's WAL
-// lets both proceed. Connections are pooled: one per concurrent reader, up to
-// `max_idle_readers` kept open between calls.
+// The records are read through readers of their own (memory::DecisionLog,
+// made by the opener given to Open): the LTM file beside the store's writer
+// (SQLite's WAL lets both proceed), a PostgreSQL LTM database, or the remote
+// memory service that stores them. Readers are pooled: one per concurrent
+// caller, up to `max_idle_readers` kept open between calls.
 //
 // Thread safety: every method may be called concurrently.
 #pragma once
@@ -55,14 +56,16 @@ class DecisionAccess {
   static constexpr int kDefaultPageSize = 50;
   static constexpr int kMaxPageSize = 500;
 
-  /// Reads the records of the LTM database at `db_path`; `default_ns` is
-  /// the namespace of requests that name none.
-  static std::shared_ptr<DecisionAccess> Open(std::string db_path, std::string default_ns,
+  /// Reads the records through readers `open` makes; `default_ns` is the
+  /// namespace of requests that name none.
+  static std::shared_ptr<DecisionAccess> Open(memory::DecisionLogOpener open, std::string default_ns,
                                               std::size_t max_idle_readers = 4);
   /// A service that keeps no records: every call is UNIMPLEMENTED with `why`.
   static std::shared_ptr<DecisionAccess> Unavailable(std::string why);
   /// False for Unavailable().
   [[nodiscard]] bool available() const { return unavailable_.empty(); }
+  /// What makes the readers (null for Unavailable()): the inputs pruner opens its own.
+  [[nodiscard]] const memory::DecisionLogOpener& opener() const { return open_; }
 
   /// The record of `event_id` (the newest when it was answered twice).
   /// `caller` null = no access control (every record). INVALID_ARGUMENT for an
@@ -87,7 +90,8 @@ class DecisionAccess {
                                                            const std::string& event_id);
 
  private:
-  DecisionAccess(std::string db_path, std::string default_ns, std::size_t max_idle, std::string unavailable);
+  DecisionAccess(memory::DecisionLogOpener open, std::string default_ns, std::size_t max_idle,
+                 std::string unavailable);
 
   /// What `caller` may read in `ns`: the principal to limit lists to (nullopt = all).
   Result<std::optional<std::string>> ReaderScope(const security::Principal* caller,
@@ -97,7 +101,7 @@ class DecisionAccess {
   Result<std::unique_ptr<memory::DecisionLog>> Acquire();
   void Release(std::unique_ptr<memory::DecisionLog> log);
 
-  const std::string db_path_;
+  const memory::DecisionLogOpener open_;
   const std::string default_ns_;
   const std::size_t max_idle_;
   const std::string unavailable_;  ///< non-empty: why no records are kept

@@ -23,9 +23,6 @@
 
 namespace locomem::prediction {
 
-/// The message of a stored record: its indexed fields and its body as stored.
-void ToProto(const memory::DecisionRecord& in, v1::DecisionRecord* out);
-
 /// The list request of a ListDecisionsRequest; INVALID_ARGUMENT for a mode
 /// outside the enum.
 Result<DecisionListRequest> FromProto(const v1::ListDecisionsRequest& in);

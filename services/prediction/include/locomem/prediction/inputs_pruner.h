@@ -1,11 +1,12 @@
-// Prunes the decision inputs kept beside the records in the embedded LTM
-// file (decisions.keep_inputs, docs/DECISIONS.md): at start and every
+// Prunes the decision inputs kept beside the records in the embedded
+// memory's LTM database, a SQLite file or PostgreSQL
+// (decisions.keep_inputs, docs/DECISIONS.md): at start and every
 // `interval`, those past the retention and then the oldest beyond the size
 // cap. Each pass that removes something is logged; the counts go to
 // locomem_decision_inputs_pruned_total{reason}.
 //
-// It reads and writes the file through its own connection (SQLite's WAL
-// lets it run beside the store's writer). Thread safety: PruneOnce may be
+// It reads and writes through its own connection (beside the store's
+// writer: SQLite's WAL, or PostgreSQL's concurrency, lets both proceed). Thread safety: PruneOnce may be
 // called from any thread; the destructor stops the pass thread.
 #pragma once
 
@@ -24,8 +25,9 @@ namespace locomem::prediction {
 class InputsPruner {
  public:
   /// Starts the pass thread; `metrics` must outlive the pruner.
-  InputsPruner(std::string db_path, memory::InputRetention retention, std::chrono::seconds interval,
-               PredictionMetrics& metrics);
+  /// `open` makes the reader each pass prunes through (a fresh one per pass).
+  InputsPruner(memory::DecisionLogOpener open, memory::InputRetention retention,
+               std::chrono::seconds interval, PredictionMetrics& metrics);
   ~InputsPruner();
   InputsPruner(const InputsPruner&) = delete;
   InputsPruner& operator=(const InputsPruner&) = delete;
@@ -36,7 +38,7 @@ class InputsPruner {
  private:
   void Loop();
 
-  const std::string db_path_;
+  const memory::DecisionLogOpener open_;
   const memory::InputRetention retention_;
   const std::chrono::seconds interval_;
   PredictionMetrics& metrics_;
