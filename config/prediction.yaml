@@ -219,7 +219,7 @@ security:                         # TLS, API tokens, rate limits of both ports: 
     session: {rate_per_second: 0, burst: 1}   # per worker session; 0 = off
     max_keys: 100000
 decisions:                        # the decision record of every answer: docs/DECISIONS.md
-  enabled: true                   # kept in the embedded memory's database (none with a remote memory store);
+  enabled: true                   # kept in the memory's LTM store (SQLite, PostgreSQL, or the remote memory's);
                                   # read with GET /v1/decisions or DecisionService (auditor/admin/own gateway)
   config_version: ""              # your label of this configuration, copied into every record
   keep_inputs: none               # keep grid/audio bytes beside the record: none | safety_critical | all

@@ -94,8 +94,10 @@ paths:
       description: |
         The tamper-evident records of the service's answers (docs/DECISIONS.md,
         "Access"). An admin or auditor token sees every record of the namespaces
-        it may use; a gateway token only the records of its own answers. 501 when
-        the service keeps no records (remote memory, decisions.enabled false).
+        it may use; a gateway token only the records of its own answers. With a
+        remote memory they are read from the locomem-memory that stores them. 501
+        when the service keeps no records (decisions.enabled false, or a database
+        in memory).
       parameters:
         - {name: namespace, in: query, schema: {type: string}, description: 'LTM namespace; default: the deployment default'}
         - {name: session_id, in: query, schema: {type: string}, description: only this worker session}
