@@ -27,6 +27,7 @@ constexpr char kLink[] = "remote-memory-link-token-0123456789";
 constexpr char kGatewayA[] = "remote-gateway-a-token-0123456789";
 constexpr char kGatewayB[] = "remote-gateway-b-token-0123456789";
 constexpr char kAuditor[] = "remote-auditor-token-0123456789";
+constexpr char kSiteBAdmin[] = "remote-site-b-admin-token-0123456789";  // memory token, namespaces: [site-b]
 
 class DecisionsRemoteMemoryTest : public ::testing::Test {
  protected:
@@ -38,6 +39,11 @@ class DecisionsRemoteMemoryTest : public ::testing::Test {
     memory_address_ = LoopbackAddress(PickFreePort());
     m.args = {"--listen", memory_address_, "--db", memory_db_};
     m.env["LOCOMEM_API_TOKENS"] = std::string("link:admin:") + kLink;
+    // A scoped token needs the token file (the environment's tokens have no scope).
+    std::ofstream(dir_ + "/memory-tokens.yaml")
+        << "tokens:\n  - {name: site-b-ops, role: admin, token: " << kSiteBAdmin
+        << ", namespaces: [site-b]}\n";
+    m.env["LOCOMEM_TOKENS_FILE"] = dir_ + "/memory-tokens.yaml";
     m.log_file = dir_ + "/memory.log";
     std::string error;
     memory_ = ChildProcess::Start(m, &error);
@@ -55,13 +61,17 @@ class DecisionsRemoteMemoryTest : public ::testing::Test {
     ASSERT_NE(prediction_, nullptr);
   }
 
-  std::string Predict(const std::string& session, double t, Mode mode, const char* token) {
+  /// One answer; `condition` NO_MEM writes no LTM event (its record goes alone, AddDecision).
+  std::string Predict(const std::string& session, double t, Mode mode, const char* token,
+                      v1::Condition condition = v1::CONDITION_UNSPECIFIED) {
     auto stub = prediction_->Stub();
     grpc::ClientContext ctx;
     ctx.set_deadline(DeadlineIn(60));
     ctx.AddMetadata("authorization", std::string("Bearer ") + token);
+    v1::PredictRequest req = MakeRequest(session, t, "I'm walking forward", mode);
+    req.set_condition(condition);
     v1::PredictResult res;
-    const grpc::Status s = stub->Predict(&ctx, MakeRequest(session, t, "I'm walking forward", mode), &res);
+    const grpc::Status s = stub->Predict(&ctx, req, &res);
     EXPECT_TRUE(s.ok()) << s.error_message();
     EXPECT_TRUE(res.fallback_reason().find("decision record not written") == std::string::npos)
         << res.fallback_reason();
@@ -107,7 +117,7 @@ TEST_F(DecisionsRemoteMemoryTest, TheMemoryServiceKeepsTheRecordsThePredictionSe
   a.push_back(Predict("worker-1", t0, Mode::kLevelGround, kGatewayA));
   a.push_back(Predict("worker-1", t0 + 2, Mode::kStairAscension, kGatewayA));
   b.push_back(Predict("worker-2", t0 + 4, Mode::kLevelGround, kGatewayB));
-  a.push_back(Predict("worker-1", t0 + 6, Mode::kLevelGround, kGatewayA));
+  a.push_back(Predict("worker-1", t0 + 6, Mode::kLevelGround, kGatewayA, v1::NO_MEM));
   const std::vector<std::string> all{a[0], a[1], b[0], a[2]};
 
   // REST: the auditor sees every record in commit order, each gateway its own.
@@ -130,6 +140,7 @@ TEST_F(DecisionsRemoteMemoryTest, TheMemoryServiceKeepsTheRecordsThePredictionSe
   const json second = GetJson(
       "/v1/decisions?page_size=3&page_token=" + first["next_page_token"].get<std::string>(), kAuditor);
   EXPECT_EQ(Ids(second), std::vector<std::string>{a[2]});
+  EXPECT_EQ(second["decisions"][0]["condition"], "nomem") << second.dump();
 
   // gRPC DecisionService: the body as stored, its hash checkable by the client.
   {
@@ -169,7 +180,7 @@ TEST_F(DecisionsRemoteMemoryTest, TheMemoryServiceKeepsTheRecordsThePredictionSe
   EXPECT_EQ(corrected["feedback"][0]["decision_sha256"], corrected["record_sha256"]);
   EXPECT_EQ(corrected["feedback"][0]["principal"], "gw-a");
 
-  // The memory's own file holds the chain, with each record beside its event.
+  // The memory's own file holds the chain, each record beside its event (the NoMem one alone).
   const ChildRun verified = Cli({"verify"}, "verify");
   EXPECT_EQ(verified.code, 0) << verified.out << verified.err;
   EXPECT_NE(verified.out.find("OK: 4 records in 1 namespaces"), std::string::npos) << verified.out;
@@ -194,6 +205,38 @@ TEST_F(DecisionsRemoteMemoryTest, TheMemoryServiceKeepsTheRecordsThePredictionSe
     write.mutable_decision()->set_body("{not a record");
     v1::AddDecisionResponse out;
     EXPECT_EQ(stub->AddDecision(&bad, write, &out).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    // An admin of another namespace may not read this one's records.
+    grpc::ClientContext scoped;
+    scoped.set_deadline(DeadlineIn(30));
+    scoped.AddMetadata("authorization", std::string("Bearer ") + kSiteBAdmin);
+    EXPECT_EQ(stub->GetDecision(&scoped, req, &resp).error_code(), grpc::StatusCode::PERMISSION_DENIED);
+    // A record sent with an event must name that event; nothing is stored.
+    grpc::ClientContext mismatch;
+    mismatch.set_deadline(DeadlineIn(30));
+    mismatch.AddMetadata("authorization", std::string("Bearer ") + kLink);
+    grpc::ClientContext get;
+    get.set_deadline(DeadlineIn(30));
+    get.AddMetadata("authorization", std::string("Bearer ") + kLink);
+    v1::GetLtmEventRequest which;
+    which.set_id(a[0]);
+    v1::GetLtmEventResponse stored;
+    ASSERT_TRUE(stub->GetLtmEvent(&get, which, &stored).ok());
+    v1::AddLtmEventRequest add;
+    *add.mutable_event() = stored.event();
+    add.mutable_event()->set_id("evt-forged");
+    grpc::ClientContext body_ctx;
+    body_ctx.set_deadline(DeadlineIn(30));
+    body_ctx.AddMetadata("authorization", std::string("Bearer ") + kLink);
+    v1::DecisionRecord original;
+    ASSERT_TRUE(stub->GetDecision(&body_ctx, req, &original).ok());
+    add.mutable_decision()->set_body(original.body());  // names a[0], not evt-forged
+    v1::AddLtmEventResponse added;
+    EXPECT_EQ(stub->AddLtmEvent(&mismatch, add, &added).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    grpc::ClientContext after;
+    after.set_deadline(DeadlineIn(30));
+    after.AddMetadata("authorization", std::string("Bearer ") + kLink);
+    which.set_id("evt-forged");
+    EXPECT_EQ(stub->GetLtmEvent(&after, which, &stored).error_code(), grpc::StatusCode::NOT_FOUND);
   }
   EXPECT_TRUE(memory_->Running()) << memory_->Log();
 }
