@@ -17,12 +17,13 @@ add_executable(prediction_integration_tests prediction_grpc_test.cc prediction_r
                                             prediction_degraded_test.cc prediction_clients_test.cc
                                             print_config_test.cc decisions_service_test.cc
                                             decisions_access_test.cc decisions_replay_test.cc
-                                            decisions_remote_test.cc
                                             doc_examples_test.cc)
 target_link_libraries(prediction_integration_tests PRIVATE locomem_prediction_test_util locomem_prediction_core
                                                            PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
                                                            yaml-cpp SQLite::SQLite3 GTest::gtest_main)
 locomem_target_defaults(prediction_integration_tests)
+# Decision records kept by a remote locomem-memory.
+target_sources(prediction_integration_tests PRIVATE decisions_remote_test.cc)
 add_dependencies(prediction_integration_tests locomem-prediction locomem-memory locomem-synth locomem-replay locomem)
 if(TARGET locomem_python_stubs)
   add_dependencies(prediction_integration_tests locomem_python_stubs)
