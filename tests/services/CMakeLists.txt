@@ -23,6 +23,8 @@ target_link_libraries(prediction_integration_tests PRIVATE locomem_prediction_te
                                                            PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
                                                            yaml-cpp SQLite::SQLite3 GTest::gtest_main)
 locomem_target_defaults(prediction_integration_tests)
+# Decision records kept by a remote locomem-memory.
+target_sources(prediction_integration_tests PRIVATE decisions_remote_test.cc)
 add_dependencies(prediction_integration_tests locomem-prediction locomem-memory locomem-synth locomem-replay locomem)
 if(TARGET locomem_python_stubs)
   add_dependencies(prediction_integration_tests locomem_python_stubs)
@@ -35,7 +37,7 @@ gtest_discover_tests(prediction_integration_tests DISCOVERY_TIMEOUT 60 PROPERTIE
 add_executable(prediction_replicas_tests prediction_replicas_test.cc)
 target_link_libraries(prediction_replicas_tests PRIVATE locomem_prediction_test_util GTest::gtest_main)
 locomem_target_defaults(prediction_replicas_tests)
-add_dependencies(prediction_replicas_tests locomem-prediction locomem-memory)
+add_dependencies(prediction_replicas_tests locomem-prediction locomem-memory locomem)
 add_test(NAME prediction_replicas_tests COMMAND prediction_replicas_tests)
 set_tests_properties(prediction_replicas_tests PROPERTIES LABELS "integration;postgres" TIMEOUT 600)
 
