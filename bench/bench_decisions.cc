@@ -25,31 +25,6 @@ constexpr int kSessions = 1000;
 constexpr int kGateways = 10;  // each answered a tenth of the records
 constexpr double kStart = 1.76e9;
 
-memory::DecisionRecord Template() {
-  memory::DecisionRecord r;
-  r.ns = "default";
-  r.principal = "gateway-site-a";
-  r.command = "I'm climbing down the ladder now";
-  r.grid_sha256 = std::string(64, 'c');
-  r.condition = memory::DecisionCondition::kStmLtm;
-  for (auto s : {memory::EvidenceSource::kCommand, memory::EvidenceSource::kFrameCues,
-                 memory::EvidenceSource::kFrameModel, memory::EvidenceSource::kStmPrior,
-                 memory::EvidenceSource::kPlaceMemory, memory::EvidenceSource::kRetrieved,
-                 memory::EvidenceSource::kFused}) {
-    memory::SourceDistribution d;
-    d.source = s;
-    for (int i = 0; i < kModeCount; ++i) d.p[static_cast<std::size_t>(i)] = 0.0123456789 * (i + 1);
-    r.evidence.push_back(d);
-  }
-  r.guard = memory::GuardAction::kAllowed;
-  r.timings = {{"stm_read", 0.05}, {"embed", 1.2}, {"place_recall", 0.3}, {"perceive", 2.1}, {"guard", 0.01}};
-  r.backend = "local";
-  r.model_id = "local";
-  r.calibration_model_id = "cold-default-1";
-  r.config_hash = std::string(64, 'd');
-  return r;
-}
-
 /// The cached file of `n` records (built when missing).
 std::string Fixture(long n) {
   const auto path = bench::CacheDir() / ("decisions-v7-" + std::to_string(n) + ".db");
@@ -69,7 +44,7 @@ std::string Fixture(long n) {
                      "needs_confirmation, body, prev_sha256, record_sha256, principal) "
                      "VALUES (?,?,?,?,?,?,?,?,?,?,?)",
                      -1, &ins, nullptr);
-  memory::DecisionRecord r = Template();
+  memory::DecisionRecord r = bench::SyntheticDecisionRecord("default");
   std::string prev(memory::kGenesisSha256);
   std::mt19937_64 rng(7);
   for (long i = 0; i < n; ++i) {

@@ -35,29 +35,6 @@ constexpr double kStart = 1.76e9;
 constexpr int kRowsPerInsert = 400;
 constexpr const char* kNs = "bench";
 
-memory::DecisionRecord Template() {
-  memory::DecisionRecord r;
-  r.ns = kNs;
-  r.command = "I'm climbing down the ladder now";
-  r.grid_sha256 = std::string(64, 'c');
-  for (auto s : {memory::EvidenceSource::kCommand, memory::EvidenceSource::kFrameCues,
-                 memory::EvidenceSource::kFrameModel, memory::EvidenceSource::kStmPrior,
-                 memory::EvidenceSource::kPlaceMemory, memory::EvidenceSource::kRetrieved,
-                 memory::EvidenceSource::kFused}) {
-    memory::SourceDistribution d;
-    d.source = s;
-    for (int i = 0; i < kModeCount; ++i) d.p[static_cast<std::size_t>(i)] = 0.0123456789 * (i + 1);
-    r.evidence.push_back(d);
-  }
-  r.guard = memory::GuardAction::kAllowed;
-  r.timings = {{"stm_read", 0.05}, {"embed", 1.2}, {"place_recall", 0.3}, {"perceive", 2.1}, {"guard", 0.01}};
-  r.backend = "local";
-  r.model_id = "local";
-  r.calibration_model_id = "cold-default-1";
-  r.config_hash = std::string(64, 'd');
-  return r;
-}
-
 bool Ok(PGresult* res, const char* what) {
   const auto st = PQresultStatus(res);
   const bool ok = st == PGRES_COMMAND_OK || st == PGRES_TUPLES_OK;
@@ -78,7 +55,7 @@ bool BuildFixture(PGconn* conn, long n) {
   if (!Ok(PQexec(conn, "BEGIN"), "BEGIN") ||
       !Ok(PQexec(conn, "DELETE FROM ltm_decisions WHERE namespace = 'bench'"), "DELETE"))
     return false;
-  memory::DecisionRecord r = Template();
+  memory::DecisionRecord r = bench::SyntheticDecisionRecord(kNs);
   std::string prev(memory::kGenesisSha256);
   std::mt19937_64 rng(7);
   std::vector<std::string> values;

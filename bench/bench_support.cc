@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "locomem/agent/image_threads.h"
+#include "locomem/memory/decision.h"
 #include "locomem/modes.h"
 #include "locomem/synth/synth.h"
 
@@ -121,6 +122,29 @@ std::vector<float> ClusteredUnits::Draw(std::size_t cluster, std::mt19937_64& rn
   const auto inv = static_cast<float>(1.0 / std::sqrt(norm));
   for (float& x : v) x *= inv;
   return v;
+}
+
+memory::DecisionRecord SyntheticDecisionRecord(const std::string& ns) {
+  memory::DecisionRecord r;
+  r.ns = ns;
+  r.command = "I'm climbing down the ladder now";
+  r.grid_sha256 = std::string(64, 'c');
+  for (auto s : {memory::EvidenceSource::kCommand, memory::EvidenceSource::kFrameCues,
+                 memory::EvidenceSource::kFrameModel, memory::EvidenceSource::kStmPrior,
+                 memory::EvidenceSource::kPlaceMemory, memory::EvidenceSource::kRetrieved,
+                 memory::EvidenceSource::kFused}) {
+    memory::SourceDistribution d;
+    d.source = s;
+    for (int i = 0; i < kModeCount; ++i) d.p[static_cast<std::size_t>(i)] = 0.0123456789 * (i + 1);
+    r.evidence.push_back(d);
+  }
+  r.guard = memory::GuardAction::kAllowed;
+  r.timings = {{"stm_read", 0.05}, {"embed", 1.2}, {"place_recall", 0.3}, {"perceive", 2.1}, {"guard", 0.01}};
+  r.backend = "local";
+  r.model_id = "local";
+  r.calibration_model_id = "cold-default-1";
+  r.config_hash = std::string(64, 'd');
+  return r;
 }
 
 LtmEvent RandomLtmEvent(std::mt19937_64& rng, int dim, const std::string& ns, double timestamp) {

@@ -18,6 +18,10 @@
 #include "locomem/loadgen/histogram.h"
 #include "locomem/types.h"
 
+namespace locomem::memory {
+struct DecisionRecord;
+}  // namespace locomem::memory
+
 namespace locomem::bench {
 
 /// OpenCV on one thread per operation, as the services run it by default
@@ -70,6 +74,11 @@ long EnvLong(const char* name, long fallback);
 std::filesystem::path CacheDir();
 /// A fresh empty directory under the system temp dir (removed by the caller).
 std::filesystem::path FreshTempDir(const std::string& name);
+
+/// A decision record as the service writes one for an STM+LTM event (every
+/// evidence source, stage timings, versions), in namespace `ns`; the
+/// decision benchmarks set its ids, times and chain.
+memory::DecisionRecord SyntheticDecisionRecord(const std::string& ns);
 
 /// A valid LTM event with random 768-d embeddings (the dimension is `dim`).
 LtmEvent RandomLtmEvent(std::mt19937_64& rng, int dim, const std::string& ns, double timestamp);
